@@ -1,0 +1,38 @@
+"""What a controller sees each tick and what it returns."""
+
+from __future__ import annotations
+
+from typing import NamedTuple, Protocol
+
+
+class Measurement(NamedTuple):
+    """Sensor readings at one controller tick, SI units."""
+
+    time_s: float
+    angle_rad: float  # link angle theta
+    velocity_rad_s: float  # link angular velocity
+    p1_pa: float  # chamber 1 pressure
+    p2_pa: float  # chamber 2 pressure
+    contact_torque_nm: float  # tau_e: torque the environment applies to the link
+
+
+class ControlOutput(NamedTuple):
+    """The valve current to apply [A] and the controller's internal signals for the traces."""
+
+    current_a: float
+    signals: tuple[float, ...]
+
+
+class Controller(Protocol):
+    """A fixed-rate controller: ``signal_names`` label ``ControlOutput.signals``."""
+
+    signal_names: tuple[str, ...]
+
+    def reset(self) -> None: ...
+
+    def update(self, measurement: Measurement) -> ControlOutput: ...
+
+
+def saturate(current_a: float, limit_a: float) -> float:
+    """Clamp a current to ``[-limit_a, limit_a]`` [A]."""
+    return min(max(current_a, -limit_a), limit_a)

@@ -1,0 +1,31 @@
+"""Every error hydromj raises on purpose derives from :class:`HydromjError`."""
+
+from __future__ import annotations
+
+
+class HydromjError(Exception):
+    """Base class: the CLI turns any of these into one clear line and a non-zero exit."""
+
+
+class ParameterError(HydromjError, ValueError):
+    """A parameter is unknown, not finite, or outside its allowed range."""
+
+
+class SceneError(HydromjError):
+    """A scene cannot be found, does not compile, or breaks the scene contract."""
+
+
+class CallbackError(HydromjError, RuntimeError):
+    """The hydraulic actuator callbacks are not installed (MuJoCo would run on silently)."""
+
+
+class DivergenceError(HydromjError, RuntimeError):
+    """The simulation produced a non-finite or non-physical state, or MuJoCo raised a warning."""
+
+    def __init__(self, message: str, time_s: float) -> None:
+        super().__init__(message)
+        self.time_s = time_s
+
+
+class OutputError(HydromjError, OSError):
+    """An output file cannot be written."""

@@ -1,0 +1,111 @@
+"""Algebraic steady states of the truth model (orifice, line and leakage laws at rest).
+
+These solve ``f(y) = 0`` with SciPy instead of integrating, so they are an independent check
+of the dynamics' settling points and give the datasheet numbers of a parameter set.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import root
+
+from hydromj.hydraulics.layout import (
+    CHAMBER1_PRESSURE,
+    CHAMBER2_PRESSURE,
+    LINE1_FLOW,
+    LINE2_FLOW,
+    MOTOR_CURRENT,
+    N_STATES,
+    P_VCHAMBER,
+    P_VPORT,
+    PORT1_PRESSURE,
+    PORT2_PRESSURE,
+    TIP_POSITION,
+    pack_parameters,
+    state_scale,
+)
+from hydromj.hydraulics.truth_model import effective_bulk_modulus, rhs
+from hydromj.params import HydraulicParams
+
+_FREE = [i for i in range(N_STATES) if i != MOTOR_CURRENT]
+_PRESSURES = (PORT1_PRESSURE, PORT2_PRESSURE, CHAMBER1_PRESSURE, CHAMBER2_PRESSURE)
+
+
+def _balance(y: np.ndarray, dydt: np.ndarray, p: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Steady residual: pressure rows as net volume flow (``dP/dt V / beta_e``), so that the
+    vanishing bulk modulus near zero pressure cannot fake a root; all rows scaled."""
+    res = dydt / scale
+    volumes = {
+        PORT1_PRESSURE: p[P_VPORT],
+        PORT2_PRESSURE: p[P_VPORT],
+        CHAMBER1_PRESSURE: p[P_VCHAMBER],
+        CHAMBER2_PRESSURE: p[P_VCHAMBER],
+    }
+    for k in _PRESSURES:
+        res[k] = dydt[k] * volumes[k] / effective_bulk_modulus(y[k], p) / scale[LINE1_FLOW]
+    return res[_FREE]
+
+
+def _solve(residual, guess: np.ndarray) -> np.ndarray:
+    sol = root(residual, guess, method="hybr", tol=1e-14)
+    if not sol.success and np.max(np.abs(residual(sol.x))) > 1e-9:
+        raise ArithmeticError(f"no steady state found: {sol.message}")
+    return sol.x
+
+
+def _guess(params: HydraulicParams, effective_current_a: float) -> np.ndarray:
+    y = np.zeros(N_STATES)
+    y[MOTOR_CURRENT] = effective_current_a
+    y[TIP_POSITION] = params.tip_gain_m_per_a * effective_current_a
+    mid = 0.5 * (params.supply_pressure_pa + params.return_pressure_pa)
+    y[[PORT1_PRESSURE, PORT2_PRESSURE, CHAMBER1_PRESSURE, CHAMBER2_PRESSURE]] = mid
+    return y
+
+
+def held_vane_state(params: HydraulicParams, effective_current_a: float) -> np.ndarray:
+    """Steady hydraulic state with the vane held still and the torque motor at
+    ``effective_current_a`` [A] (the current after the hysteresis band)."""
+    p = pack_parameters(params)
+    scale = state_scale(params)
+    y = _guess(params, effective_current_a)
+    u = np.array([effective_current_a, 0.0, 0.0])
+    out = np.empty(N_STATES)
+
+    def residual(z: np.ndarray) -> np.ndarray:
+        y[_FREE] = z * scale[_FREE]
+        rhs(y, u, p, out)
+        return _balance(y, out, p, scale)
+
+    y[_FREE] = _solve(residual, y[_FREE] / scale[_FREE]) * scale[_FREE]
+    return y.copy()
+
+
+def no_load_speed(
+    params: HydraulicParams, effective_current_a: float, damping_nm_s_rad: float = 0.0
+) -> tuple[float, np.ndarray]:
+    """Steady vane speed [rad/s] at a current with only viscous load ``b omega``
+    (torque balance ``D_v (P1 - P2) = b omega``), and the hydraulic state there."""
+    p = pack_parameters(params)
+    scale = state_scale(params)
+    y = _guess(params, effective_current_a)
+    out = np.empty(N_STATES)
+    dv = params.displacement_m3_per_rad
+    speed_scale = 10.0
+
+    def residual(z: np.ndarray) -> np.ndarray:
+        y[_FREE] = z[:-1] * scale[_FREE]
+        speed = z[-1] * speed_scale
+        rhs(y, np.array([effective_current_a, 0.0, speed]), p, out)
+        torque = dv * (y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE]) - damping_nm_s_rad * speed
+        return np.append(_balance(y, out, p, scale), torque / params.stall_torque_nm)
+
+    z = _solve(residual, np.append(y[_FREE] / scale[_FREE], 0.5))
+    y[_FREE] = z[:-1] * scale[_FREE]
+    return float(z[-1] * speed_scale), y.copy()
+
+
+def no_load_flow_m3_s(params: HydraulicParams, current_a: float) -> float:
+    """Valve load flow with no load at ``current_a`` [A] (hysteresis approached from zero)."""
+    effective = np.sign(current_a) * max(abs(current_a) - params.hysteresis_half_width_a, 0.0)
+    _, y = no_load_speed(params, float(effective))
+    return float(y[LINE1_FLOW] - y[LINE2_FLOW]) / 2.0

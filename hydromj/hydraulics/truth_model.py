@@ -1,0 +1,171 @@
+"""The detailed ("truth") servovalve and vane-actuator model: the plant's hydraulics.
+
+State, inputs and parameters are flat float64 arrays laid out in :mod:`layout`. Every
+function here uses floats, ``math`` and array indexing only, so SciPy can integrate the very
+same right-hand side and a compiler (numba) can compile it unchanged.
+
+Model (paper §2.1; Somashekhar et al. 2007; Merritt 1967), all pressures absolute:
+
+- torque motor: the effective current ``i_m`` follows the command through a play operator of
+  half-width ``h`` (hysteresis) with first-order lag ``tau``:
+  ``di_m/dt = deadzone(i - i_m, h) / tau``;
+- jet-pipe tip: ``x'' + 2 zeta w x' + w^2 x = w^2 (k_x i_m - c_f (p_r1 - p_r2))`` (eq. 1 is
+  its static limit; ``c_f`` is the jet's flow-force reaction);
+- four orifices from the jet geometry: the overlap of the jet circle with each receiver mouth
+  feeds that port from supply (g1, g2); the uncovered part of each mouth, times a spill ratio,
+  plus the tip-to-receiver clearance drains it to return (g4, g3); eq. 4 with a square root
+  regularised below ``laminar_transition_pa``;
+- ports of small volume, lines with laminar resistance and inertance, chambers of volume
+  ``V_0 ± D_v theta`` (eqs. 2-3) with cross-port leakage ``R_v``;
+- an effective bulk modulus with entrained air (isothermal): it falls to zero as the absolute
+  pressure does, so pressures stay positive without clamping.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hydromj.hydraulics.layout import (
+    CHAMBER1_PRESSURE,
+    CHAMBER2_PRESSURE,
+    CURRENT,
+    LINE1_FLOW,
+    LINE2_FLOW,
+    MOTOR_CURRENT,
+    P_AIR,
+    P_BULK,
+    P_CD,
+    P_CLEAR,
+    P_DV,
+    P_FLOWFORCE,
+    P_HYST,
+    P_IRATED,
+    P_LAG,
+    P_LEAK,
+    P_LINE_I,
+    P_LINE_R,
+    P_OFFSET,
+    P_PLAM,
+    P_RADIUS,
+    P_RETURN,
+    P_RHO,
+    P_SPILL,
+    P_SUPPLY,
+    P_TIPGAIN,
+    P_VCHAMBER,
+    P_VPORT,
+    P_WN,
+    P_ZETA,
+    PORT1_PRESSURE,
+    PORT2_PRESSURE,
+    TIP_POSITION,
+    TIP_VELOCITY,
+    VANE_ANGLE,
+    VANE_SPEED,
+)
+
+ATMOSPHERIC_PRESSURE_PA = 101325.0
+"""Reference pressure at which the entrained air fraction is given [Pa]."""
+_MIN_PRESSURE_PA = 1e-3
+"""Floor inside the bulk-modulus law only, to avoid dividing by zero [Pa]."""
+
+
+def overlap_area(distance_m: float, radius_m: float) -> float:
+    """Area where two circles of equal radius overlap, centres ``distance_m`` apart [m^2]."""
+    d = abs(distance_m)
+    if d >= 2.0 * radius_m:
+        return 0.0
+    return 2.0 * radius_m * radius_m * math.acos(d / (2.0 * radius_m)) - 0.5 * d * math.sqrt(
+        4.0 * radius_m * radius_m - d * d
+    )
+
+
+def orifice_flow(area_m2: float, drop_pa: float, p: np.ndarray) -> float:
+    """Turbulent orifice flow ``C_d A sqrt(2 dp / rho)`` (eq. 4), signed, regularised [m^3/s].
+
+    ``dp (dp^2 + p_lam^2)^(-1/4)`` equals ``sign(dp) sqrt(|dp|)`` for ``|dp| >> p_lam`` and is
+    linear (laminar) below it, smooth everywhere.
+    """
+    root = drop_pa * (drop_pa * drop_pa + p[P_PLAM] * p[P_PLAM]) ** -0.25
+    return p[P_CD] * area_m2 * math.sqrt(2.0 / p[P_RHO]) * root
+
+
+def effective_bulk_modulus(pressure_pa: float, p: np.ndarray) -> float:
+    """Bulk modulus of oil with entrained air [Pa]: isothermal air,
+    ``1/beta_e = (1-x)/beta + x/P`` with ``x = x_0 P_atm / P``."""
+    pressure = max(pressure_pa, _MIN_PRESSURE_PA)
+    air = min(1.0, p[P_AIR] * ATMOSPHERIC_PRESSURE_PA / pressure)
+    return 1.0 / ((1.0 - air) / p[P_BULK] + air / pressure)
+
+
+def valve_areas(tip_position_m: float, p: np.ndarray) -> tuple[float, float, float, float]:
+    """Orifice areas (supply->1, supply->2, 2->return, 1->return) at a tip position [m^2]."""
+    radius = p[P_RADIUS]
+    mouth = math.pi * radius * radius
+    a1 = overlap_area(tip_position_m - p[P_OFFSET], radius)
+    a2 = overlap_area(tip_position_m + p[P_OFFSET], radius)
+    a3 = p[P_SPILL] * (mouth - a2) + p[P_CLEAR]
+    a4 = p[P_SPILL] * (mouth - a1) + p[P_CLEAR]
+    return a1, a2, a3, a4
+
+
+def deadzone(error: float, half_width: float) -> float:
+    """Play-operator drive: ``error`` shrunk towards zero by ``half_width``."""
+    if error > half_width:
+        return error - half_width
+    if error < -half_width:
+        return error + half_width
+    return 0.0
+
+
+def port_flows(y: np.ndarray, p: np.ndarray) -> tuple[float, float]:
+    """Net valve flow into port 1 and port 2, ``g1 - g4`` and ``g2 - g3`` [m^3/s]."""
+    a1, a2, a3, a4 = valve_areas(y[TIP_POSITION], p)
+    pr1 = y[PORT1_PRESSURE]
+    pr2 = y[PORT2_PRESSURE]
+    q1 = orifice_flow(a1, p[P_SUPPLY] - pr1, p) - orifice_flow(a4, pr1 - p[P_RETURN], p)
+    q2 = orifice_flow(a2, p[P_SUPPLY] - pr2, p) - orifice_flow(a3, pr2 - p[P_RETURN], p)
+    return q1, q2
+
+
+def rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
+    """Write dy/dt of the hydraulic state into ``out`` (units of ``y`` per second)."""
+    current = min(max(u[CURRENT], -p[P_IRATED]), p[P_IRATED])  # amplifier limit
+    out[MOTOR_CURRENT] = deadzone(current - y[MOTOR_CURRENT], p[P_HYST]) / p[P_LAG]
+
+    wn = p[P_WN]
+    pr1 = y[PORT1_PRESSURE]
+    pr2 = y[PORT2_PRESSURE]
+    tip_target = p[P_TIPGAIN] * y[MOTOR_CURRENT] - p[P_FLOWFORCE] * (pr1 - pr2)
+    out[TIP_POSITION] = y[TIP_VELOCITY]
+    out[TIP_VELOCITY] = (
+        wn * wn * (tip_target - y[TIP_POSITION]) - 2.0 * p[P_ZETA] * wn * y[TIP_VELOCITY]
+    )
+
+    valve1, valve2 = port_flows(y, p)
+    line1 = y[LINE1_FLOW]
+    line2 = y[LINE2_FLOW]
+    out[PORT1_PRESSURE] = effective_bulk_modulus(pr1, p) / p[P_VPORT] * (valve1 - line1)
+    out[PORT2_PRESSURE] = effective_bulk_modulus(pr2, p) / p[P_VPORT] * (valve2 - line2)
+
+    p1 = y[CHAMBER1_PRESSURE]
+    p2 = y[CHAMBER2_PRESSURE]
+    out[LINE1_FLOW] = (pr1 - p1 - p[P_LINE_R] * line1) / p[P_LINE_I]
+    out[LINE2_FLOW] = (pr2 - p2 - p[P_LINE_R] * line2) / p[P_LINE_I]
+
+    swept = p[P_DV] * u[VANE_ANGLE]
+    displaced = p[P_DV] * u[VANE_SPEED]
+    leak = p[P_LEAK] * (p1 - p2)
+    out[CHAMBER1_PRESSURE] = (
+        effective_bulk_modulus(p1, p) / (p[P_VCHAMBER] + swept) * (line1 - displaced - leak)
+    )
+    out[CHAMBER2_PRESSURE] = (
+        effective_bulk_modulus(p2, p) / (p[P_VCHAMBER] - swept) * (line2 + displaced + leak)
+    )
+
+
+def actuator_torque(y: np.ndarray, p: np.ndarray) -> float:
+    """Vane torque ``D_v (P1 - P2)`` [N·m]."""
+    return p[P_DV] * (y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE])

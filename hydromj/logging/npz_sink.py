@@ -1,0 +1,56 @@
+"""Write a run's traces to a NumPy ``.npz`` file when the run ends (or fails)."""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hydromj.errors import OutputError
+from hydromj.sim.recorder import Result
+
+
+def check_writable(path: Path) -> Path:
+    """Fail early, before a run, if ``path`` cannot be created; returns the path."""
+    path = Path(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(
+            f"cannot create folder {parent} for {path.name}: {exc.strerror}"
+        ) from None
+    if path.is_dir():
+        raise OutputError(f"output path {path} is a folder, not a file")
+    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise OutputError(f"output path {path} is not writable")
+    return path
+
+
+class NpzSink:
+    """Traces as arrays named like the :class:`Result` keys, plus ``metadata_json`` and
+    ``completed`` (False with an ``error`` string when the run failed)."""
+
+    def __init__(self, path: Path | str) -> None:
+        self.path = check_writable(Path(path))
+
+    def open(self, names: Sequence[str], metadata: dict[str, Any]) -> None:
+        """Nothing to do before the end."""
+
+    def write(self, chunk: dict[str, np.ndarray]) -> None:
+        """The recorder keeps the rows; the file is written once, at close."""
+
+    def close(self, result: Result) -> None:
+        extra = {"metadata_json": np.array(json.dumps(result.metadata, default=str))}
+        extra["completed"] = np.array(result.completed)
+        if result.error is not None:
+            extra["error"] = np.array(result.error)
+        try:
+            with open(self.path, "wb") as handle:
+                np.savez(handle, **result.traces, **extra)
+        except OSError as exc:
+            raise OutputError(f"cannot write {self.path}: {exc.strerror}") from None

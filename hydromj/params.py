@@ -1,0 +1,183 @@
+"""Parameter sets as frozen dataclasses in SI units, validated on creation.
+
+Each field carries its unit, allowed range and a one-line source in its metadata, so the
+CLI's parameter table, ``--set`` and the error messages all read from one place.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from typing import Any, TypeVar
+
+from hydromj.errors import ParameterError
+from hydromj.units import psi_to_pa
+
+T = TypeVar("T")
+
+
+def param(default: float, unit: str, low: float, high: float, source: str) -> Any:
+    """A dataclass field with unit, closed allowed range ``[low, high]`` and source."""
+    return dataclasses.field(
+        default=default, metadata={"unit": unit, "range": (low, high), "source": source}
+    )
+
+
+def validate(obj: Any) -> None:
+    """Raise :class:`ParameterError` naming the first field that is not finite or in range."""
+    for f in dataclasses.fields(obj):
+        if "range" not in f.metadata:
+            continue
+        value = getattr(obj, f.name)
+        low, high = f.metadata["range"]
+        unit = f.metadata["unit"]
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ParameterError(f"{type(obj).__name__}.{f.name} must be a number, got {value!r}")
+        if not math.isfinite(value) or not low <= value <= high:
+            raise ParameterError(
+                f"{type(obj).__name__}.{f.name} = {value!r} is outside the allowed range "
+                f"[{low:g}, {high:g}] {unit}"
+            )
+
+
+def field_names(cls: type) -> list[str]:
+    """Names of the validated fields of a parameter dataclass."""
+    return [f.name for f in dataclasses.fields(cls) if "range" in f.metadata]
+
+
+def replace_checked(obj: T, changes: Mapping[str, float]) -> T:
+    """``dataclasses.replace`` that names unknown fields and validates the result."""
+    known = field_names(type(obj))
+    for name in changes:
+        if name not in known:
+            raise ParameterError(
+                f"unknown parameter {name!r} for {type(obj).__name__}; known: {', '.join(known)}"
+            )
+    return dataclasses.replace(obj, **changes)
+
+
+def describe(obj: Any) -> list[tuple[str, float, str, str]]:
+    """Rows ``(name, value, unit, source)`` of a parameter dataclass, for tables."""
+    return [
+        (f.name, getattr(obj, f.name), f.metadata["unit"], f.metadata["source"])
+        for f in dataclasses.fields(obj)
+        if "range" in f.metadata
+    ]
+
+
+@dataclasses.dataclass(frozen=True)
+class HydraulicParams:
+    """Jet-pipe servovalve, lines and rotary vane chambers of one hydraulic actuator.
+
+    Defaults are the SARCOS elbow *estimate* documented in ``models/sarcos_elbow/README.md``;
+    the paper's own identified values (its reference [1]) could not be recovered.
+    Pressures are absolute.
+    """
+
+    # Supply and oil.
+    supply_pressure_pa: float = param(
+        psi_to_pa(3000.0), "Pa", 1e5, 1e8, "3000 psi: SARCOS-class arms, Moog mini servovalves"
+    )
+    return_pressure_pa: float = param(
+        2e5, "Pa", 0.0, 1e7, "estimate: tank (atmospheric) plus return-line drop"
+    )
+    bulk_modulus_pa: float = param(
+        1.0e9, "Pa", 1e7, 1e11, "estimate: mineral oil 1.5 GPa softened by hoses (0.7-1.2 GPa)"
+    )
+    entrained_air_fraction: float = param(
+        0.002, "1", 0.0, 0.2, "estimate: free air volume fraction at atmospheric pressure"
+    )
+    oil_density_kg_m3: float = param(860.0, "kg/m^3", 500.0, 2000.0, "ISO VG 32 mineral oil")
+    oil_viscosity_pa_s: float = param(
+        0.0275, "Pa·s", 1e-4, 1.0, "ISO VG 32 at 40 °C: 32 mm^2/s times 860 kg/m^3"
+    )
+    discharge_coefficient: float = param(
+        0.61, "1", 0.1, 1.0, "sharp-edged orifice, pi/(pi+2): Merritt (1967)"
+    )
+    laminar_transition_pa: float = param(
+        1e4, "Pa", 1.0, 1e6, "regularisation: orifice law turns linear below this drop"
+    )
+    # Torque motor and jet pipe.
+    rated_current_a: float = param(1.0, "A", 1e-3, 100.0, "paper §2.2: input limited to ±1 A")
+    hysteresis_half_width_a: float = param(
+        0.01, "A", 0.0, 1.0, "estimate: 2 % of rated current total width (catalogues: < 3 %)"
+    )
+    torque_motor_lag_s: float = param(
+        3e-4, "s", 1e-6, 0.1, "estimate: eddy-current lag of the torque motor"
+    )
+    valve_natural_frequency_rad_s: float = param(
+        2 * math.pi * 200.0, "rad/s", 10.0, 1e5, "estimate: 200 Hz (catalogues 100-250 Hz)"
+    )
+    valve_damping_ratio: float = param(0.7, "1", 0.01, 10.0, "estimate (catalogues 0.5-0.9)")
+    tip_gain_m_per_a: float = param(
+        3.6e-4, "m/A", 1e-6, 1e-2, "B/omega_n^2 of eq. 1; 1 A moves the jet 0.8 radius"
+    )
+    flow_force_m_per_pa: float = param(
+        1.8e-13, "m/Pa", 0.0, 1e-10, "estimate: 1 % of stroke at full receiver pressure drop"
+    )
+    jet_radius_m: float = param(
+        0.45e-3, "m", 1e-5, 1e-2, "estimate: sized for about 3 L/min no-load flow at 1 A"
+    )
+    receiver_offset_m: float = param(
+        0.45e-3, "m", 0.0, 1e-2, "receivers touch at the null: centres one jet radius off"
+    )
+    spill_ratio: float = param(
+        0.6, "1", 0.0, 1.0, "estimate: share of the uncovered receiver mouth open to return"
+    )
+    clearance_area_m2: float = param(
+        2e-8, "m^2", 0.0, 1e-5, "estimate: tip-to-receiver gap, about 3 % of the mouth"
+    )
+    # Ports, lines and chambers.
+    port_volume_m3: float = param(2e-7, "m^3", 1e-10, 1e-3, "estimate: receiver passages")
+    line_length_m: float = param(0.05, "m", 1e-4, 10.0, "estimate: valve mounted on the joint")
+    line_diameter_m: float = param(2.5e-3, "m", 1e-4, 0.1, "estimate: drilled passage")
+    chamber_volume_m3: float = param(
+        1e-5, "m^3", 1e-8, 1e-2, "V_c + V_p per side at theta = 0 (V_t = 2e-5 m^3)"
+    )
+    displacement_m3_per_rad: float = param(
+        5e-6, "m^3/rad", 1e-9, 1e-2, "D_v: about 100 N·m stall torque at 20.7 MPa"
+    )
+    leakage_m3_per_s_pa: float = param(
+        2e-13, "m^3/(s·Pa)", 0.0, 1e-9, "R_v: cross-port leakage (range 1e-13 to 5e-13)"
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+        if self.return_pressure_pa >= self.supply_pressure_pa:
+            raise ParameterError(
+                "HydraulicParams.return_pressure_pa must be below supply_pressure_pa "
+                f"({self.return_pressure_pa:g} >= {self.supply_pressure_pa:g} Pa)"
+            )
+
+    # Derived quantities [SI].
+    @property
+    def line_resistance_pa_s_m3(self) -> float:
+        """Laminar (Hagen-Poiseuille) line resistance 128 mu l / (pi d^4) [Pa·s/m^3]."""
+        return (
+            128 * self.oil_viscosity_pa_s * self.line_length_m / (math.pi * self.line_diameter_m**4)
+        )
+
+    @property
+    def line_inertance_kg_m4(self) -> float:
+        """Fluid inertance rho l / A of one line [kg/m^4]."""
+        return self.oil_density_kg_m3 * self.line_length_m / (math.pi * self.line_diameter_m**2 / 4)
+
+    @property
+    def total_volume_m3(self) -> float:
+        """V_t: both chambers and lines at theta = 0 [m^3]."""
+        return 2 * self.chamber_volume_m3
+
+    @property
+    def stall_torque_nm(self) -> float:
+        """D_v (P_S - P_R): torque with one chamber at supply, the other at return [N·m]."""
+        return self.displacement_m3_per_rad * (self.supply_pressure_pa - self.return_pressure_pa)
+
+    def hydraulic_natural_frequency_rad_s(self, inertia_kg_m2: float) -> float:
+        """omega_h = sqrt(4 beta D_v^2 / (V_t J)) for a rigid load of inertia J [rad/s]."""
+        return math.sqrt(
+            4
+            * self.bulk_modulus_pa
+            * self.displacement_m3_per_rad**2
+            / (self.total_volume_m3 * inertia_kg_m2)
+        )

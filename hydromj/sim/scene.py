@@ -1,0 +1,231 @@
+"""Scenes: find them, compile them, and check the contract the simulation relies on.
+
+The scene contract (README, "Scenes"):
+- every MJCF file of the scene declares ``<compiler angle="radian"/>`` and none says degree;
+- a hinge joint named ``elbow``: the link angle theta;
+- exactly one hydraulic actuator: ``dyntype="user" gaintype="user" biastype="user"``,
+  ``actdim`` equal to the hydraulic state size, on a limited hinge (the vane) with gear 1,
+  whose parameter preset is named by ``<text name="hydromj:ACTUATOR" data="PRESET"/>`` and
+  optionally overridden by ``<numeric name="hydromj:ACTUATOR:FIELD" data="VALUE"/>``;
+- the vane's range keeps both chamber volumes positive.
+Everything else is free: the interaction torque tau_e is read from MuJoCo's constraint forces
+on the elbow, so an environment made of plain bodies and geoms needs no extra names.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import mujoco
+
+from hydromj.errors import ParameterError, SceneError
+from hydromj.hydraulics import N_STATES
+from hydromj.params import HydraulicParams, replace_checked
+from hydromj.presets import preset
+from hydromj.sim.actuator import HUB
+
+SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
+ELBOW_JOINT = "elbow"
+DEFAULT_SCENE = "torsional_wall"
+
+
+@dataclasses.dataclass(frozen=True)
+class SceneInfo:
+    """A built-in scene: its name, file and one-line description."""
+
+    name: str
+    path: Path
+    description: str
+
+
+@dataclasses.dataclass(frozen=True)
+class ActuatorSpec:
+    """Where the hydraulic actuator sits in the compiled model, and its parameters."""
+
+    actuator_id: int
+    name: str
+    joint_id: int
+    qpos_adr: int
+    dof_adr: int
+    act_adr: int
+    params: HydraulicParams
+
+
+@dataclasses.dataclass(frozen=True)
+class Scene:
+    """A compiled scene that satisfies the contract."""
+
+    name: str
+    path: Path
+    model: mujoco.MjModel
+    elbow_qpos_adr: int
+    elbow_dof_adr: int
+    actuator: ActuatorSpec
+
+
+def _description(path: Path) -> str:
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError:
+        return "(malformed XML)"
+    for text in root.iter("text"):
+        if text.get("name") == "hydromj:description":
+            return text.get("data", "")
+    return ""
+
+
+def builtin_scenes() -> list[SceneInfo]:
+    """The scenes shipped in ``scenes/``, sorted by name."""
+    return [SceneInfo(p.stem, p, _description(p)) for p in sorted(SCENES_DIR.glob("*.xml"))]
+
+
+def resolve_scene(name_or_path: str | Path) -> Path:
+    """A built-in scene name or a path to an MJCF file -> an existing file path."""
+    candidate = Path(name_or_path)
+    if candidate.suffix == "" and (SCENES_DIR / f"{candidate}.xml").is_file():
+        return SCENES_DIR / f"{candidate}.xml"
+    if candidate.is_file():
+        return candidate.resolve()
+    names = ", ".join(s.name for s in builtin_scenes())
+    raise SceneError(f"scene {str(name_or_path)!r} not found: not a built-in ({names}) nor a file")
+
+
+def _check_radian(path: Path, seen: set[Path] | None = None) -> bool:
+    """Check every file of the include tree; True if some file declares radians."""
+    seen = set() if seen is None else seen
+    if path in seen:
+        return False
+    seen.add(path)
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise SceneError(f"scene file {path.name} is not well-formed XML: {exc}") from None
+    except OSError as exc:
+        raise SceneError(f"scene file {path} cannot be read: {exc.strerror}") from None
+    radian = False
+    for compiler in root.iter("compiler"):
+        angle = compiler.get("angle", "degree")
+        if angle != "radian":
+            raise SceneError(
+                f'{path.name}: <compiler angle="{angle}"> found; hydromj scenes use '
+                '<compiler angle="radian"/> in every file'
+            )
+        radian = True
+    if not any(c.get("angle") == "radian" for c in root.iter("compiler")):
+        raise SceneError(
+            f'{path.name}: missing <compiler angle="radian"/> (MJCF defaults to degrees)'
+        )
+    for include in root.iter("include"):
+        radian |= _check_radian((path.parent / include.get("file", "")).resolve(), seen)
+    return radian
+
+
+def compile_model(path: Path) -> mujoco.MjModel:
+    """Compile an MJCF file (callbacks suspended, as MuJoCo requires); SceneError on failure."""
+    _check_radian(path)
+    with HUB.suspended():
+        try:
+            return mujoco.MjModel.from_xml_path(str(path))
+        except ValueError as exc:
+            message = str(exc).strip().splitlines()
+            raise SceneError(
+                f"scene {path.name} does not compile: {' '.join(message[:2])}"
+            ) from None
+
+
+def _custom_text(model: mujoco.MjModel, name: str) -> str | None:
+    index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, name)
+    if index < 0:
+        return None
+    start = model.text_adr[index]
+    return bytes(model.text_data[start : start + model.text_size[index]]).rstrip(b"\0").decode()
+
+
+def actuator_params(model: mujoco.MjModel, actuator_name: str) -> HydraulicParams:
+    """The preset named by the model for this actuator, with the model's numeric overrides."""
+    preset_name = _custom_text(model, f"hydromj:{actuator_name}")
+    if preset_name is None:
+        raise SceneError(
+            f"actuator {actuator_name!r} names no parameter preset: add <custom><text "
+            f'name="hydromj:{actuator_name}" data="sarcos_elbow"/></custom>'
+        )
+    params = preset(preset_name)
+    prefix = f"hydromj:{actuator_name}:"
+    overrides = {}
+    for i in range(model.nnumeric):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_NUMERIC, i) or ""
+        if name.startswith(prefix):
+            overrides[name[len(prefix) :]] = float(model.numeric_data[model.numeric_adr[i]])
+    try:
+        return replace_checked(params, overrides)
+    except ParameterError as exc:
+        raise SceneError(f"actuator {actuator_name!r}: {exc}") from None
+
+
+def _hydraulic_actuator(model: mujoco.MjModel) -> ActuatorSpec:
+    user = mujoco.mjtDyn.mjDYN_USER
+    ids = [i for i in range(model.nu) if model.actuator_dyntype[i] == user]
+    if len(ids) != 1:
+        raise SceneError(
+            f'the scene must have exactly one hydraulic actuator (dyntype="user"), found {len(ids)}'
+        )
+    i = ids[0]
+    name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, i) or f"#{i}"
+    if (
+        model.actuator_gaintype[i] != mujoco.mjtGain.mjGAIN_USER
+        or model.actuator_biastype[i] != mujoco.mjtBias.mjBIAS_USER
+    ):
+        raise SceneError(f'actuator {name!r} needs gaintype="user" and biastype="user"')
+    if model.actuator_actnum[i] != N_STATES:
+        raise SceneError(
+            f"actuator {name!r} has actdim={model.actuator_actnum[i]}, the hydraulic model "
+            f"needs actdim={N_STATES}"
+        )
+    joint = int(model.actuator_trnid[i, 0])
+    if (
+        model.actuator_trntype[i] != mujoco.mjtTrn.mjTRN_JOINT
+        or model.jnt_type[joint] != mujoco.mjtJoint.mjJNT_HINGE
+    ):
+        raise SceneError(f"actuator {name!r} must drive a hinge joint (the vane)")
+    if model.actuator_gear[i, 0] != 1.0:
+        raise SceneError(f"actuator {name!r} must have gear 1 (torque is D_v (P1 - P2))")
+    params = actuator_params(model, name)
+    joint_name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
+    travel = params.chamber_volume_m3 / params.displacement_m3_per_rad
+    if not model.jnt_limited[joint] or max(abs(model.jnt_range[joint])) >= travel:
+        raise SceneError(
+            f"vane joint {joint_name!r} must be limited within ±{travel:.3g} rad, where a chamber "
+            "volume V_0 - D_v |theta| would reach zero"
+        )
+    return ActuatorSpec(
+        actuator_id=i,
+        name=name,
+        joint_id=joint,
+        qpos_adr=int(model.jnt_qposadr[joint]),
+        dof_adr=int(model.jnt_dofadr[joint]),
+        act_adr=int(model.actuator_actadr[i]),
+        params=params,
+    )
+
+
+def load_scene(name_or_path: str | Path) -> Scene:
+    """Find, compile and check a scene; :class:`SceneError` names what is wrong."""
+    path = resolve_scene(name_or_path)
+    model = compile_model(path)
+    elbow = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, ELBOW_JOINT)
+    if elbow < 0 or model.jnt_type[elbow] != mujoco.mjtJoint.mjJNT_HINGE:
+        raise SceneError(f"scene {path.name} has no hinge joint named {ELBOW_JOINT!r}")
+    actuator = _hydraulic_actuator(model)
+    if not math.isfinite(model.opt.timestep) or model.opt.timestep <= 0:
+        raise SceneError(f"scene {path.name}: timestep must be positive")
+    return Scene(
+        name=path.stem,
+        path=path,
+        model=model,
+        elbow_qpos_adr=int(model.jnt_qposadr[elbow]),
+        elbow_dof_adr=int(model.jnt_dofadr[elbow]),
+        actuator=actuator,
+    )

@@ -1,0 +1,228 @@
+"""The simulation loop: a scene, its hydraulic actuator, a fixed-rate controller, traces."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+import weakref
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+
+from hydromj import __version__
+from hydromj.control.base import Controller, Measurement
+from hydromj.errors import DivergenceError, ParameterError
+from hydromj.hydraulics import N_STATES, STATE_NAMES
+from hydromj.hydraulics.layout import (
+    CHAMBER1_PRESSURE,
+    CHAMBER2_PRESSURE,
+    TIP_POSITION,
+)
+from hydromj.hydraulics.steady_state import held_vane_state
+from hydromj.params import HydraulicParams, param, validate
+from hydromj.sim.actuator import HUB, HydraulicActuator
+from hydromj.sim.measure import environment_torque
+from hydromj.sim.recorder import Recorder, Result, Sink
+from hydromj.sim.scene import Scene, load_scene
+
+PLANT_TRACES = (
+    "time_s",
+    "theta_rad",
+    "omega_rad_s",
+    "vane_angle_rad",
+    "vane_speed_rad_s",
+    "current_a",
+    "p1_pa",
+    "p2_pa",
+    "load_pressure_pa",
+    "contact_torque_nm",
+    "valve_tip_m",
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class RunConfig:
+    """How long and how fast a run goes."""
+
+    duration_s: float = param(3.0, "s", 1e-6, 1e5, "paper §5.2: 1 s cycloid then settling")
+    control_rate_hz: float = param(1000.0, "Hz", 1.0, 1e6, "fixed controller rate, ZOH")
+    timestep_s: float = param(1e-4, "s", 1e-6, 1e-2, "MuJoCo step (mechanics)")
+    max_substep_s: float = param(1e-4, "s", 1e-7, 1e-2, "longest implicit hydraulic sub-step")
+
+    def __post_init__(self) -> None:
+        validate(self)
+        steps = self.control_rate_hz**-1 / self.timestep_s
+        if abs(steps - round(steps)) > 1e-6 * steps:
+            raise ParameterError(
+                f"RunConfig: the control period 1/{self.control_rate_hz:g} Hz must be a whole "
+                f"number of MuJoCo steps of {self.timestep_s:g} s"
+            )
+
+    @property
+    def steps_per_tick(self) -> int:
+        return round(self.control_rate_hz**-1 / self.timestep_s)
+
+    @property
+    def ticks(self) -> int:
+        return max(1, round(self.duration_s * self.control_rate_hz))
+
+
+class Simulation:
+    """One scene with its own MuJoCo model and data; safe to interleave with others.
+
+    ``hydraulics`` overrides the parameters the scene's actuator names.
+    """
+
+    def __init__(
+        self,
+        scene: Scene | str,
+        controller: Controller,
+        config: RunConfig | None = None,
+        hydraulics: HydraulicParams | None = None,
+    ) -> None:
+        self.scene = load_scene(scene) if isinstance(scene, str) else scene
+        self.controller = controller
+        self.config = config or RunConfig()
+        # A private copy: the scene's compiled model stays untouched.
+        self.model = copy.copy(self.scene.model)
+        self.model.opt.timestep = self.config.timestep_s
+        self.data = mujoco.MjData(self.model)
+        spec = self.scene.actuator
+        self.params = hydraulics or spec.params
+        self.actuator = HydraulicActuator(
+            actuator_id=spec.actuator_id,
+            act_adr=spec.act_adr,
+            qpos_adr=spec.qpos_adr,
+            dof_adr=spec.dof_adr,
+            params=self.params,
+            max_substep_s=self.config.max_substep_s,
+        )
+        HUB.register(self.model, [self.actuator])
+        weakref.finalize(self, HUB.unregister, self.model)
+        self._reset()
+
+    # State -------------------------------------------------------------------------------
+    def _reset(self) -> None:
+        m, d = self.model, self.data
+        home = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "home")
+        if home >= 0:
+            mujoco.mj_resetDataKeyframe(m, d, home)
+        else:
+            mujoco.mj_resetData(m, d)
+        a = self.actuator
+        # At rest with no current: the null-point pressures of the orifice and leakage laws.
+        d.act[a.act_adr : a.act_adr + N_STATES] = held_vane_state(self.params, 0.0)
+        self.controller.reset()
+        HUB.require_installed()
+        mujoco.mj_forward(m, d)
+        self._warnings = _warning_count(d)
+
+    def measure(self) -> Measurement:
+        """The sensor readings of the current state."""
+        d = self.data
+        adr = self.actuator.act_adr
+        return Measurement(
+            time_s=d.time,
+            angle_rad=float(d.qpos[self.scene.elbow_qpos_adr]),
+            velocity_rad_s=float(d.qvel[self.scene.elbow_dof_adr]),
+            p1_pa=float(d.act[adr + CHAMBER1_PRESSURE]),
+            p2_pa=float(d.act[adr + CHAMBER2_PRESSURE]),
+            contact_torque_nm=environment_torque(self.model, d, self.scene.elbow_dof_adr),
+        )
+
+    # Loop --------------------------------------------------------------------------------
+    def run(self, sinks: Sequence[Sink] = (), chunk_ticks: int = 100) -> Result:
+        """Run for ``config.duration_s``; return the traces. On failure the sinks still get
+        every tick computed, and the error carries the partial result as ``.result``."""
+        cfg = self.config
+        names = PLANT_TRACES + tuple(self.controller.signal_names)
+        recorder = Recorder(names, cfg.ticks, sinks, self.metadata(), chunk_ticks)
+        m, d = self.model, self.data
+        a = self.actuator
+        error: BaseException | None = None
+        try:
+            for _ in range(cfg.ticks):
+                meas = self.measure()
+                out = self.controller.update(meas)
+                d.ctrl[a.actuator_id] = out.current_a
+                recorder.append(self._row(meas, out.current_a) + tuple(out.signals))
+                HUB.require_installed()
+                for _ in range(cfg.steps_per_tick):
+                    mujoco.mj_step(m, d)
+                self._check(d.time)
+        except BaseException as exc:
+            error = exc
+            raise
+        finally:
+            message = None if error is None else (str(error) or type(error).__name__)
+            result = recorder.result(self.scene.name, message)
+            recorder.close(result)
+            if error is not None:
+                error.result = result  # type: ignore[attr-defined]
+        return result
+
+    def _row(self, meas: Measurement, current_a: float) -> tuple[float, ...]:
+        d = self.data
+        a = self.actuator
+        return (
+            meas.time_s,
+            meas.angle_rad,
+            meas.velocity_rad_s,
+            float(d.qpos[a.qpos_adr]),
+            float(d.qvel[a.dof_adr]),
+            current_a,
+            meas.p1_pa,
+            meas.p2_pa,
+            meas.p1_pa - meas.p2_pa,
+            meas.contact_torque_nm,
+            float(d.act[a.act_adr + TIP_POSITION]),
+        )
+
+    def _check(self, time_s: float) -> None:
+        """Stop loudly on a non-finite or non-physical state or a MuJoCo warning."""
+        d = self.data
+        a = self.actuator
+        if a.failure is not None:
+            raise DivergenceError(f"simulation diverged: {a.failure}", time_s)
+        for label, values in (("qpos", d.qpos), ("qvel", d.qvel)):
+            bad = np.flatnonzero(~np.isfinite(values))
+            if bad.size:
+                raise DivergenceError(
+                    f"simulation diverged at t = {time_s:.6g} s: {label}[{bad[0]}] is not finite",
+                    time_s,
+                )
+        hydraulic = d.act[a.act_adr : a.act_adr + N_STATES]
+        for k in range(N_STATES):
+            value = hydraulic[k]
+            if not math.isfinite(value) or (STATE_NAMES[k].endswith("pressure_pa") and value < 0):
+                raise DivergenceError(
+                    f"simulation diverged at t = {time_s:.6g} s: hydraulic state "
+                    f"{STATE_NAMES[k]} = {value:.6g}",
+                    time_s,
+                )
+        count = _warning_count(d)
+        if count != self._warnings:
+            names = [
+                mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number
+            ]
+            raise DivergenceError(
+                f"simulation diverged at t = {time_s:.6g} s: MuJoCo warning {', '.join(names)}",
+                time_s,
+            )
+
+    def metadata(self) -> dict:
+        """Static facts about the run, for the sinks."""
+        return {
+            "scene": self.scene.name,
+            "scene_path": self.scene.path.name,
+            "controller": type(self.controller).__name__,
+            "run": dataclasses.asdict(self.config),
+            "hydraulics": dataclasses.asdict(self.params),
+            "versions": {"hydromj": __version__, "mujoco": mujoco.__version__},
+        }
+
+
+def _warning_count(d: mujoco.MjData) -> int:
+    return sum(int(w.number) for w in d.warning)

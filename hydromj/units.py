@@ -1,0 +1,27 @@
+"""Unit conversions: the one place where the paper's imperial values become SI.
+
+The paper (Bilodeau & Papadopoulos, SARCOS elbow) reports torques in lb-in, stiffness in
+lb-in/rad and pressures in psi. Factors are exact by definition of the units
+(NIST SP 811: 1 lbf = 4.4482216152605 N, 1 in = 0.0254 m, 1 psi = 1 lbf/in^2).
+"""
+
+from __future__ import annotations
+
+LBF_N = 4.4482216152605
+"""One pound-force in [N]."""
+INCH_M = 0.0254
+"""One inch in [m]."""
+LB_IN_NM = LBF_N * INCH_M
+"""One lb-in in [N·m] (0.112985 N·m)."""
+PSI_PA = LBF_N / INCH_M**2
+"""One psi in [Pa] (6894.76 Pa)."""
+
+
+def lb_in_to_nm(value_lb_in: float) -> float:
+    """Torque (or torque per rad, per rad/s, ...) from lb-in to N·m."""
+    return value_lb_in * LB_IN_NM
+
+
+def psi_to_pa(value_psi: float) -> float:
+    """Pressure from psi to [Pa]."""
+    return value_psi * PSI_PA
