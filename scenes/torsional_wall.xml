@@ -16,10 +16,10 @@
          inverse weight that MuJoCo computes at qpos0 (body_invweight0 of "link").
          For a torsional stiffness K_e at lever r: k = K_e / r^2 * A0
          = 112.985 / 0.25 * 0.057471 = 25.974. The wall is undamped, as in the paper.
-         The slab is 0.6 m thick: even a stiff position servo pushing the tip 0.5 rad into
-         it stays short of its mid-plane (where the contact normal would flip). -->
+         The slab is 0.6 m deep, wide and tall: even a stiff position servo pushing the tip 0.5 rad into
+         it stays nearer the front face than any other (else the contact normal turns). -->
     <body name="wall" pos="0 0.06 0" euler="0 0.1 0">
-      <geom name="wall" type="box" priority="1" size="0.3 0.05 0.3" pos="-0.32 0 -0.5" condim="1"
+      <geom name="wall" type="box" priority="1" size="0.3 0.3 0.3" pos="-0.32 0 -0.5" condim="1"
             solref="-25.974 0" solimp="1e-4 1e-4 0.001 0.5 2" rgba="0.4 0.6 0.9 0.6"/>
     </body>
   </worldbody>

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -26,8 +25,14 @@ def check_writable(path: Path) -> Path:
         ) from None
     if path.is_dir():
         raise OutputError(f"output path {path} is a folder, not a file")
-    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
-        raise OutputError(f"output path {path} is not writable")
+    existed = path.exists()
+    try:  # access() says yes to root everywhere; only opening the file tells
+        with open(path, "ab"):
+            pass
+    except OSError as exc:
+        raise OutputError(f"output path {path} is not writable: {exc.strerror}") from None
+    if not existed:
+        path.unlink()
     return path
 
 

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
+from hydromj.errors import OutputError
 from hydromj.logging.npz_sink import check_writable
 from hydromj.sim.recorder import Result
 
@@ -32,7 +33,10 @@ class RerunSink:
 
     def open(self, names: Sequence[str], metadata: dict[str, Any]) -> None:
         stream = rr.RecordingStream(APPLICATION_ID, recording_id=uuid.uuid4())
-        stream.save(self.path)
+        try:
+            stream.save(self.path)
+        except RuntimeError as exc:
+            raise OutputError(f"cannot write {self.path}: {exc}") from None
         stream.log(
             "run/metadata",
             rr.TextDocument(json.dumps(metadata, indent=2, default=str)),

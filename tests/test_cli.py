@@ -1,0 +1,169 @@
+"""The command line: outputs, and one clear error line with a non-zero exit for bad input."""
+
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from rerun.chunk import RrdReader
+
+from hydromj.cli import EXIT_ERROR, main
+
+NO_ELBOW = """<mujoco><compiler angle="radian"/><worldbody><body>
+<joint name="knee" type="hinge"/><geom type="sphere" size="0.1"/></body></worldbody></mujoco>"""
+NO_ACTUATOR = """<mujoco><compiler angle="radian"/><worldbody><body>
+<joint name="elbow" type="hinge"/><geom type="sphere" size="0.1"/></body></worldbody></mujoco>"""
+DEGREES = """<mujoco><worldbody/></mujoco>"""
+
+
+def rrd_entities(path):
+    return {str(c.entity_path) for c in RrdReader(str(path)).stream().to_chunks()}
+
+
+def test_run_writes_rrd_and_npz(tmp_path, capsys):
+    rrd, npz = tmp_path / "run.rrd", tmp_path / "run.npz"
+    code = main(
+        [
+            "run",
+            "torsional_wall",
+            "--duration",
+            "0.3",
+            "--out",
+            str(rrd),
+            "--traces",
+            str(npz),
+            "--set",
+            "trajectory.rise_time_s=0.3",
+        ]
+    )
+    assert code == 0
+    assert "peak |tau_e|" in capsys.readouterr().out
+    traces = np.load(npz)
+    for name in (
+        "time_s",
+        "theta_rad",
+        "omega_rad_s",
+        "theta_des_rad",
+        "current_a",
+        "p1_pa",
+        "p2_pa",
+        "load_pressure_pa",
+        "contact_torque_nm",
+    ):
+        assert traces[name].shape == (300,), name
+    assert bool(traces["completed"])
+    np.testing.assert_allclose(traces["load_pressure_pa"], traces["p1_pa"] - traces["p2_pa"])
+    assert "/traces/theta_rad" in rrd_entities(rrd)
+
+
+def test_scenes_and_params_commands(capsys):
+    assert main(["scenes"]) == 0
+    assert "torsional_wall" in capsys.readouterr().out
+    assert main(["params", "free_space"]) == 0
+    out = capsys.readouterr().out
+    assert "bulk_modulus_pa" in out and "stall_torque_nm" in out
+
+
+def bad_scene(tmp_path, name, text):
+    path = tmp_path / f"{name}.xml"
+    path.write_text(text)
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["run", "no/such/scene.xml"], "not found"),
+        (["run", "{malformed}"], "not well-formed"),
+        (["run", "{no_elbow}"], "no hinge joint named 'elbow'"),
+        (["run", "{no_actuator}"], "exactly one hydraulic actuator"),
+        (["run", "{degrees}"], 'angle="radian"'),
+        (["run", "--set", "nonsense=1"], "unknown parameter"),
+        (["run", "--set", "kp_a_per_rad=nan"], "kp_a_per_rad = nan"),
+        (["run", "--set", "hydraulics.bulk_modulus_pa=-1e9"], "[1e+07, 1e+11] Pa"),
+        (["run", "--duration", "0"], "duration_s = 0.0"),
+        (["run", "--duration", "-1"], "duration_s = -1.0"),
+        (["run", "--out", "{file}/sub/run.rrd"], "cannot create folder"),
+    ],
+)
+def test_bad_input_is_one_clear_line(tmp_path, capsys, argv, message):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    subs = {
+        "{malformed}": bad_scene(
+            tmp_path, "malformed", '<mujoco><compiler angle="radian"/><worldbody></mujoco>'
+        ),
+        "{no_elbow}": bad_scene(tmp_path, "no_elbow", NO_ELBOW),
+        "{no_actuator}": bad_scene(tmp_path, "no_actuator", NO_ACTUATOR),
+        "{degrees}": bad_scene(tmp_path, "degrees", DEGREES),
+        "{file}": str(blocker),
+    }
+    argv = [
+        next((v for k, v in subs.items() if a == k), a).replace("{file}", str(blocker))
+        for a in argv
+    ]
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == EXIT_ERROR
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("hydromj: error:"), err
+    assert message in lines[0]
+    assert "Traceback" not in err
+
+
+def test_diverging_run_exits_nonzero_and_keeps_what_it_computed(tmp_path, capsys):
+    rrd, npz = tmp_path / "div.rrd", tmp_path / "div.npz"
+    code = main(
+        [
+            "run",
+            "free_space",
+            "--out",
+            str(rrd),
+            "--traces",
+            str(npz),
+            "--set",
+            "run.timestep_s=0.01",
+            "--set",
+            "run.control_rate_hz=100",
+        ]
+    )
+    err = capsys.readouterr().err
+    assert code == EXIT_ERROR
+    assert "diverged at t =" in err and "Traceback" not in err
+    traces = np.load(npz)
+    assert not bool(traces["completed"]) and "diverged" in str(traces["error"])
+    assert 0 < len(traces["time_s"]) < 300
+    assert "/traces/theta_rad" in rrd_entities(rrd)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupted_run_leaves_a_readable_recording(tmp_path, sig):
+    rrd, npz = tmp_path / "int.rrd", tmp_path / "int.npz"
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "hydromj.cli",
+            "run",
+            "--duration",
+            "60",
+            "--out",
+            str(rrd),
+            "--traces",
+            str(npz),
+        ],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and (not rrd.exists() or rrd.stat().st_size < 20000):
+        time.sleep(0.2)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    traces = np.load(npz)
+    assert len(traces["time_s"]) > 0 and not bool(traces["completed"])
+    assert "/traces/theta_rad" in rrd_entities(rrd)

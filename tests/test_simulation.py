@@ -1,0 +1,90 @@
+"""The loop: determinism, independent simulations in one process, callbacks, divergence."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from hydromj.control import Cycloid, PDServo
+from hydromj.errors import CallbackError, DivergenceError
+from hydromj.params import HydraulicParams
+from hydromj.sim import HUB, RunConfig, Simulation
+from tests.utils import OpenLoop
+
+SHORT = RunConfig(duration_s=0.2)
+
+
+def run(params=None, scene="torsional_wall"):
+    return Simulation(scene, PDServo(Cycloid(rise_time_s=0.2)), SHORT, params).run()
+
+
+def step_by_hand(sim, ticks=200):
+    """Step a simulation's MuJoCo model directly at 0.2 A; the activations after each tick."""
+    acts = [sim.data.act.copy()]
+    for _ in range(ticks):
+        sim.data.ctrl[0] = 0.2
+        for _ in range(10):
+            mujoco.mj_step(sim.model, sim.data)
+        acts.append(sim.data.act.copy())
+    return acts
+
+
+def test_same_run_twice_is_bit_identical():
+    a, b = run(), run()
+    for name in a.traces:
+        assert np.array_equal(a[name], b[name]), name
+
+
+def test_interleaved_simulations_do_not_trample_each_other():
+    soft = HydraulicParams(bulk_modulus_pa=0.5e9)
+    alone_a = run()
+    config = RunConfig(duration_s=0.2)
+    alone_b = step_by_hand(Simulation("free_space", OpenLoop(lambda t: 0.2), config, soft))
+
+    b2 = Simulation("free_space", OpenLoop(lambda t: 0.2), config, soft)
+    interleaved_b = [b2.data.act.copy()]
+
+    class StepOther:
+        """A sink that advances the other simulation by one tick whenever it is called."""
+
+        def open(self, names, metadata):
+            pass
+
+        def write(self, chunk):
+            b2.data.ctrl[0] = 0.2
+            for _ in range(10):
+                mujoco.mj_step(b2.model, b2.data)
+            interleaved_b.append(b2.data.act.copy())
+
+        def close(self, result):
+            pass
+
+    a2 = Simulation("torsional_wall", PDServo(Cycloid(rise_time_s=0.2)), SHORT)
+    together_a = a2.run([StepOther()], chunk_ticks=1)
+    for name in alone_a.traces:
+        assert np.array_equal(alone_a[name], together_a[name]), name
+    assert np.array_equal(np.array(alone_b), np.array(interleaved_b))
+    # The softer oil really changes the run, so sharing parameters would have shown.
+    stiff_b = step_by_hand(Simulation("free_space", OpenLoop(lambda t: 0.2), config))
+    assert np.max(np.abs(np.array(alone_b) - np.array(stiff_b))) > 1e3
+
+
+def test_refuses_to_step_without_callbacks():
+    sim = Simulation("free_space", OpenLoop(lambda t: 0.0), SHORT)
+    HUB.uninstall()
+    try:
+        with pytest.raises(CallbackError, match="not installed"):
+            sim.run()
+    finally:
+        HUB.install()
+
+
+def test_divergence_stops_with_time_and_state_and_keeps_the_ticks():
+    # A 10 ms MuJoCo step makes the stiff vane-shaft mode (3.5 krad/s) unstable.
+    config = RunConfig(duration_s=1.0, control_rate_hz=100.0, timestep_s=1e-2, max_substep_s=1e-4)
+    sim = Simulation("free_space", PDServo(Cycloid()), config)
+    with pytest.raises(DivergenceError, match=r"diverged at t = [0-9.e+-]+ s: ") as info:
+        sim.run()
+    partial = info.value.result
+    assert 0 < len(partial) < config.ticks
+    assert partial.error is not None
+    assert np.all(np.isfinite(partial["theta_rad"][:-1]))

@@ -1,0 +1,43 @@
+"""Shared helpers for the tests."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import mujoco
+
+from hydromj.control import ControlOutput, Measurement
+from hydromj.sim import Scene
+
+
+class OpenLoop:
+    """A controller that applies a prescribed current profile i(t) [A]."""
+
+    signal_names = ("theta_des_rad",)
+
+    def __init__(self, current) -> None:
+        self.current = current
+
+    def reset(self) -> None:
+        pass
+
+    def update(self, measurement: Measurement) -> ControlOutput:
+        return ControlOutput(float(self.current(measurement.time_s)), (0.0,))
+
+
+def sine_current(amplitude_a: float = 0.3, frequency_hz: float = 1.0):
+    return lambda t: amplitude_a * math.sin(2 * math.pi * frequency_hz * t)
+
+
+def modified_scene(scene: Scene, edit) -> Scene:
+    """A copy of ``scene`` whose compiled model ``edit(model)`` has changed."""
+    import copy
+
+    model = copy.copy(scene.model)
+    edit(model)
+    return dataclasses.replace(scene, model=model)
+
+
+def no_friction(model: mujoco.MjModel) -> None:
+    model.dof_frictionloss[:] = 0.0
