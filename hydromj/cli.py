@@ -78,9 +78,7 @@ def _run(args: argparse.Namespace) -> int:
     try:
         result = sim.run(sinks)
     except (HydromjError, KeyboardInterrupt, Terminated) as exc:
-        partial = getattr(exc, "result", None)
-        ticks = 0 if partial is None else len(partial)
-        print(f"hydromj: {ticks} ticks written to {written}", file=sys.stderr)
+        exc.outputs = written  # type: ignore[attr-defined]  # for main's one-line report
         raise
     wall = time.perf_counter() - start
     r = result
@@ -173,6 +171,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _kept(exc: BaseException) -> str:
+    """``; N ticks kept in FILES`` for a run that stopped after writing, else nothing."""
+    result = getattr(exc, "result", None)
+    outputs = getattr(exc, "outputs", None)
+    if result is None or outputs is None:
+        return ""
+    return f"; {len(result)} ticks kept in {outputs}"
+
+
 def _terminate(signum: int, frame: Any) -> None:
     raise Terminated()
 
@@ -184,10 +191,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.func(args)
     except HydromjError as exc:
-        print(f"hydromj: error: {exc}", file=sys.stderr)
+        print(f"hydromj: error: {exc}{_kept(exc)}", file=sys.stderr)
         return EXIT_ERROR
-    except (KeyboardInterrupt, Terminated):
-        print("hydromj: interrupted; what was computed is written", file=sys.stderr)
+    except (KeyboardInterrupt, Terminated) as exc:
+        print(f"hydromj: interrupted{_kept(exc)}", file=sys.stderr)
         return EXIT_INTERRUPTED
     finally:
         signal.signal(signal.SIGTERM, previous)

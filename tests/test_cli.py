@@ -22,22 +22,23 @@ def rrd_entities(path):
     return {str(c.entity_path) for c in RrdReader(str(path)).stream().to_chunks()}
 
 
+def run_argv(tmp_path, scene, *extra):
+    """``run`` arguments writing ``scene.rrd`` and ``scene.npz`` under tmp_path; and the paths."""
+    rrd, npz = tmp_path / f"{scene}.rrd", tmp_path / f"{scene}.npz"
+    return ["run", scene, "--out", str(rrd), "--traces", str(npz), *extra], rrd, npz
+
+
+def single_line(err):
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    return lines[0]
+
+
 def test_run_writes_rrd_and_npz(tmp_path, capsys):
-    rrd, npz = tmp_path / "run.rrd", tmp_path / "run.npz"
-    code = main(
-        [
-            "run",
-            "torsional_wall",
-            "--duration",
-            "0.3",
-            "--out",
-            str(rrd),
-            "--traces",
-            str(npz),
-            "--set",
-            "trajectory.rise_time_s=0.3",
-        ]
+    argv, rrd, npz = run_argv(
+        tmp_path, "torsional_wall", "--duration", "0.3", "--set", "trajectory.rise_time_s=0.3"
     )
+    code = main(argv)
     assert code == 0
     assert "peak |tau_e|" in capsys.readouterr().out
     traces = np.load(npz)
@@ -105,33 +106,20 @@ def test_bad_input_is_one_clear_line(tmp_path, capsys, argv, message):
         for a in argv
     ]
     code = main(argv)
-    err = capsys.readouterr().err
+    line = single_line(capsys.readouterr().err)
     assert code == EXIT_ERROR
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("hydromj: error:"), err
-    assert message in lines[0]
-    assert "Traceback" not in err
+    assert line.startswith("hydromj: error:")
+    assert message in line
 
 
 def test_diverging_run_exits_nonzero_and_keeps_what_it_computed(tmp_path, capsys):
-    rrd, npz = tmp_path / "div.rrd", tmp_path / "div.npz"
-    code = main(
-        [
-            "run",
-            "free_space",
-            "--out",
-            str(rrd),
-            "--traces",
-            str(npz),
-            "--set",
-            "run.timestep_s=0.01",
-            "--set",
-            "run.control_rate_hz=100",
-        ]
+    argv, rrd, npz = run_argv(
+        tmp_path, "free_space", "--set", "run.timestep_s=0.01", "--set", "run.control_rate_hz=100"
     )
-    err = capsys.readouterr().err
+    code = main(argv)
+    line = single_line(capsys.readouterr().err)
     assert code == EXIT_ERROR
-    assert "diverged at t =" in err and "Traceback" not in err
+    assert "diverged at t =" in line and "ticks kept in" in line
     traces = np.load(npz)
     assert not bool(traces["completed"]) and "diverged" in str(traces["error"])
     assert 0 < len(traces["time_s"]) < 300
@@ -140,22 +128,9 @@ def test_diverging_run_exits_nonzero_and_keeps_what_it_computed(tmp_path, capsys
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupted_run_leaves_a_readable_recording(tmp_path, sig):
-    rrd, npz = tmp_path / "int.rrd", tmp_path / "int.npz"
+    argv, rrd, npz = run_argv(tmp_path, "torsional_wall", "--duration", "60")
     proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "hydromj.cli",
-            "run",
-            "--duration",
-            "60",
-            "--out",
-            str(rrd),
-            "--traces",
-            str(npz),
-        ],
-        stderr=subprocess.PIPE,
-        text=True,
+        [sys.executable, "-m", "hydromj.cli", *argv], stderr=subprocess.PIPE, text=True
     )
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and (not rrd.exists() or rrd.stat().st_size < 20000):
@@ -163,7 +138,7 @@ def test_interrupted_run_leaves_a_readable_recording(tmp_path, sig):
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
-    assert "interrupted" in err and "Traceback" not in err
+    assert single_line(err).startswith("hydromj: interrupted; ")
     traces = np.load(npz)
     assert len(traces["time_s"]) > 0 and not bool(traces["completed"])
     assert "/traces/theta_rad" in rrd_entities(rrd)

@@ -51,7 +51,8 @@ def test_null_pressures_settle_to_the_orifice_law_prediction():
     assert predicted[P1] == pytest.approx(predicted[P2], rel=1e-9)
     mid = 0.5 * (PARAMS.supply_pressure_pa + PARAMS.return_pressure_pa)
     assert abs(predicted[P1] - mid) < 0.05 * PARAMS.supply_pressure_pa
-    np.testing.assert_allclose(settled[[P1, P2]], predicted[[P1, P2]], rtol=1e-6)
+    # Newton converges to 1e-10 of the state scale; measured agreement is 5e-15.
+    np.testing.assert_allclose(settled[[P1, P2]], predicted[[P1, P2]], rtol=1e-9)
 
 
 @pytest.mark.parametrize("current_a", [1.0, -1.0])
@@ -63,8 +64,9 @@ def test_blocked_vane_goes_to_supply_and_return(current_a):
     assert ps - 0.05 * ps < high < ps
     assert pr < low < pr + 0.05 * ps
     effective = current_a - np.sign(current_a) * PARAMS.hysteresis_half_width_a
+    # Newton converges to 1e-10 of the state scale; measured agreement is 1e-11.
     np.testing.assert_allclose(
-        settled[[P1, P2]], held_vane_state(PARAMS, effective)[[P1, P2]], rtol=1e-6
+        settled[[P1, P2]], held_vane_state(PARAMS, effective)[[P1, P2]], rtol=1e-9
     )
 
 
@@ -87,7 +89,9 @@ def test_no_load_speed_matches_the_orifice_law_in_mujoco():
     damping = float(scene.model.dof_damping[scene.actuator.dof_adr])
     effective = current - PARAMS.hysteresis_half_width_a
     predicted, _ = no_load_speed(PARAMS, effective, damping)
-    assert measured == pytest.approx(predicted, rel=5e-3)
+    # What is left is the first-order splitting of hydraulics and mechanics at dt = 1e-4 s
+    # (measured 3e-5); a wrong orifice, line or leakage term would show at the 1e-2 level.
+    assert measured == pytest.approx(predicted, rel=1e-3)
     assert np.ptp(result["omega_rad_s"][-20:]) < 1e-3 * predicted  # it is steady
 
 

@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -33,5 +34,6 @@ def test_model_folder_has_model_card_and_keyframe():
     assert (folder / "elbow.xml").is_file()
     card = (folder / "README.md").read_text()
     scene = load_scene("free_space")
+    assert mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_KEY, "home") >= 0
     for name in scene.actuator.params.__dataclass_fields__:
         assert name in card, f"model card misses {name}"

@@ -22,6 +22,9 @@ CHAMBER1_PRESSURE = 7  # chamber 1 pressure P1 [Pa]
 CHAMBER2_PRESSURE = 8  # chamber 2 pressure P2 [Pa]
 N_STATES = 9
 
+PRESSURE_STATES = (PORT1_PRESSURE, PORT2_PRESSURE, CHAMBER1_PRESSURE, CHAMBER2_PRESSURE)
+"""The absolute pressures among the states: never negative."""
+
 STATE_NAMES = (
     "motor_current_a",
     "tip_position_m",

@@ -20,6 +20,7 @@ from hydromj.hydraulics.layout import (
     P_VPORT,
     PORT1_PRESSURE,
     PORT2_PRESSURE,
+    PRESSURE_STATES,
     TIP_POSITION,
     pack_parameters,
     state_scale,
@@ -28,7 +29,6 @@ from hydromj.hydraulics.truth_model import effective_bulk_modulus, rhs
 from hydromj.params import HydraulicParams
 
 _FREE = [i for i in range(N_STATES) if i != MOTOR_CURRENT]
-_PRESSURES = (PORT1_PRESSURE, PORT2_PRESSURE, CHAMBER1_PRESSURE, CHAMBER2_PRESSURE)
 
 
 def _balance(y: np.ndarray, dydt: np.ndarray, p: np.ndarray, scale: np.ndarray) -> np.ndarray:
@@ -41,7 +41,7 @@ def _balance(y: np.ndarray, dydt: np.ndarray, p: np.ndarray, scale: np.ndarray) 
         CHAMBER1_PRESSURE: p[P_VCHAMBER],
         CHAMBER2_PRESSURE: p[P_VCHAMBER],
     }
-    for k in _PRESSURES:
+    for k in PRESSURE_STATES:
         res[k] = dydt[k] * volumes[k] / effective_bulk_modulus(y[k], p) / scale[LINE1_FLOW]
     return res[_FREE]
 

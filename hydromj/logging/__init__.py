@@ -1,6 +1,7 @@
 """Logging sinks for the recorder: ``.npz`` files and Rerun (only this layer imports rerun)."""
 
-from hydromj.logging.npz_sink import NpzSink, check_writable
+from hydromj.logging.npz_sink import NpzSink
+from hydromj.logging.paths import check_writable
 from hydromj.logging.rerun_sink import RerunSink
 
 __all__ = ["NpzSink", "RerunSink", "check_writable"]

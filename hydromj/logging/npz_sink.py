@@ -10,30 +10,8 @@ from typing import Any
 import numpy as np
 
 from hydromj.errors import OutputError
+from hydromj.logging.paths import check_writable
 from hydromj.sim.recorder import Result
-
-
-def check_writable(path: Path) -> Path:
-    """Fail early, before a run, if ``path`` cannot be created; returns the path."""
-    path = Path(path)
-    parent = path.parent if str(path.parent) else Path(".")
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputError(
-            f"cannot create folder {parent} for {path.name}: {exc.strerror}"
-        ) from None
-    if path.is_dir():
-        raise OutputError(f"output path {path} is a folder, not a file")
-    existed = path.exists()
-    try:  # access() says yes to root everywhere; only opening the file tells
-        with open(path, "ab"):
-            pass
-    except OSError as exc:
-        raise OutputError(f"output path {path} is not writable: {exc.strerror}") from None
-    if not existed:
-        path.unlink()
-    return path
 
 
 class NpzSink:

@@ -17,7 +17,7 @@ import numpy as np
 import rerun as rr
 
 from hydromj.errors import OutputError
-from hydromj.logging.npz_sink import check_writable
+from hydromj.logging.paths import check_writable
 from hydromj.sim.recorder import Result
 
 TIMELINE = "sim_time"

@@ -26,23 +26,35 @@ from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE, P_DV
 from hydromj.params import HydraulicParams
 
 
-@dataclasses.dataclass
-class HydraulicActuator:
-    """One hydraulic actuator of one compiled model, with its packed parameters."""
+@dataclasses.dataclass(frozen=True)
+class ActuatorSpec:
+    """Where a hydraulic actuator sits in a compiled model, and the parameters it names."""
 
     actuator_id: int
-    act_adr: int
+    name: str
+    joint_id: int
     qpos_adr: int
     dof_adr: int
+    act_adr: int
     params: HydraulicParams
-    max_substep_s: float
-    vector: np.ndarray = dataclasses.field(init=False)
-    scale: np.ndarray = dataclasses.field(init=False)
-    failure: str | None = None
 
-    def __post_init__(self) -> None:
-        self.vector = pack_parameters(self.params)
-        self.scale = state_scale(self.params)
+
+class HydraulicActuator:
+    """One hydraulic actuator of one simulation: its place, packed parameters and sub-step.
+
+    ``failure`` holds the message of a step whose implicit solve did not converge.
+    """
+
+    def __init__(self, spec: ActuatorSpec, params: HydraulicParams, max_substep_s: float) -> None:
+        self.actuator_id = spec.actuator_id
+        self.act_adr = spec.act_adr
+        self.qpos_adr = spec.qpos_adr
+        self.dof_adr = spec.dof_adr
+        self.params = params
+        self.max_substep_s = max_substep_s
+        self.vector = pack_parameters(params)
+        self.scale = state_scale(params)
+        self.failure: str | None = None
         self._inputs = np.zeros(3)
         self._next = np.zeros(N_STATES)
 

@@ -25,7 +25,7 @@ from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics import N_STATES
 from hydromj.params import HydraulicParams, replace_checked
 from hydromj.presets import preset
-from hydromj.sim.actuator import HUB
+from hydromj.sim.actuator import HUB, ActuatorSpec
 
 SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
 ELBOW_JOINT = "elbow"
@@ -39,19 +39,6 @@ class SceneInfo:
     name: str
     path: Path
     description: str
-
-
-@dataclasses.dataclass(frozen=True)
-class ActuatorSpec:
-    """Where the hydraulic actuator sits in the compiled model, and its parameters."""
-
-    actuator_id: int
-    name: str
-    joint_id: int
-    qpos_adr: int
-    dof_adr: int
-    act_adr: int
-    params: HydraulicParams
 
 
 @dataclasses.dataclass(frozen=True)
@@ -93,11 +80,11 @@ def resolve_scene(name_or_path: str | Path) -> Path:
     raise SceneError(f"scene {str(name_or_path)!r} not found: not a built-in ({names}) nor a file")
 
 
-def _check_radian(path: Path, seen: set[Path] | None = None) -> bool:
-    """Check every file of the include tree; True if some file declares radians."""
+def _check_radian(path: Path, seen: set[Path] | None = None) -> None:
+    """Every file of the include tree must declare radians, and none degrees."""
     seen = set() if seen is None else seen
     if path in seen:
-        return False
+        return
     seen.add(path)
     try:
         root = ET.parse(path).getroot()
@@ -105,7 +92,6 @@ def _check_radian(path: Path, seen: set[Path] | None = None) -> bool:
         raise SceneError(f"scene file {path.name} is not well-formed XML: {exc}") from None
     except OSError as exc:
         raise SceneError(f"scene file {path} cannot be read: {exc.strerror}") from None
-    radian = False
     for compiler in root.iter("compiler"):
         angle = compiler.get("angle", "degree")
         if angle != "radian":
@@ -113,14 +99,12 @@ def _check_radian(path: Path, seen: set[Path] | None = None) -> bool:
                 f'{path.name}: <compiler angle="{angle}"> found; hydromj scenes use '
                 '<compiler angle="radian"/> in every file'
             )
-        radian = True
     if not any(c.get("angle") == "radian" for c in root.iter("compiler")):
         raise SceneError(
             f'{path.name}: missing <compiler angle="radian"/> (MJCF defaults to degrees)'
         )
     for include in root.iter("include"):
-        radian |= _check_radian((path.parent / include.get("file", "")).resolve(), seen)
-    return radian
+        _check_radian((path.parent / include.get("file", "")).resolve(), seen)
 
 
 def compile_model(path: Path) -> mujoco.MjModel:

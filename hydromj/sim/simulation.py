@@ -18,6 +18,7 @@ from hydromj.hydraulics import N_STATES, STATE_NAMES
 from hydromj.hydraulics.layout import (
     CHAMBER1_PRESSURE,
     CHAMBER2_PRESSURE,
+    PRESSURE_STATES,
     TIP_POSITION,
 )
 from hydromj.hydraulics.steady_state import held_vane_state
@@ -91,14 +92,7 @@ class Simulation:
         self.data = mujoco.MjData(self.model)
         spec = self.scene.actuator
         self.params = hydraulics or spec.params
-        self.actuator = HydraulicActuator(
-            actuator_id=spec.actuator_id,
-            act_adr=spec.act_adr,
-            qpos_adr=spec.qpos_adr,
-            dof_adr=spec.dof_adr,
-            params=self.params,
-            max_substep_s=self.config.max_substep_s,
-        )
+        self.actuator = HydraulicActuator(spec, self.params, self.config.max_substep_s)
         HUB.register(self.model, [self.actuator])
         weakref.finalize(self, HUB.unregister, self.model)
         self._reset()
@@ -196,7 +190,7 @@ class Simulation:
         hydraulic = d.act[a.act_adr : a.act_adr + N_STATES]
         for k in range(N_STATES):
             value = hydraulic[k]
-            if not math.isfinite(value) or (STATE_NAMES[k].endswith("pressure_pa") and value < 0):
+            if not math.isfinite(value) or (k in PRESSURE_STATES and value < 0):
                 raise DivergenceError(
                     f"simulation diverged at t = {time_s:.6g} s: hydraulic state "
                     f"{STATE_NAMES[k]} = {value:.6g}",
