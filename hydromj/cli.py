@@ -12,6 +12,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import mujoco
+
 from hydromj.control import TRAJECTORIES, PDGains, PDServo
 from hydromj.errors import HydromjError, ParameterError
 from hydromj.params import describe, field_names, replace_checked
@@ -188,6 +190,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``hydromj`` console script."""
     args = build_parser().parse_args(argv)
     previous = signal.signal(signal.SIGTERM, _terminate)
+    # MuJoCo prints its warnings to stderr itself; the loop turns each into an error of its
+    # own, so the command keeps to its one line.
+    previous_warning = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda message: None)
     try:
         return args.func(args)
     except HydromjError as exc:
@@ -198,6 +204,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
     finally:
         signal.signal(signal.SIGTERM, previous)
+        mujoco.set_mju_user_warning(previous_warning)
 
 
 if __name__ == "__main__":

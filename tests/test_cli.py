@@ -112,13 +112,16 @@ def test_bad_input_is_one_clear_line(tmp_path, capsys, argv, message):
     assert message in line
 
 
-def test_diverging_run_exits_nonzero_and_keeps_what_it_computed(tmp_path, capsys):
+def test_diverging_run_exits_nonzero_and_keeps_what_it_computed(tmp_path):
     argv, rrd, npz = run_argv(
         tmp_path, "free_space", "--set", "run.timestep_s=0.01", "--set", "run.control_rate_hz=100"
     )
-    code = main(argv)
-    line = single_line(capsys.readouterr().err)
-    assert code == EXIT_ERROR
+    # A subprocess, so that what MuJoCo itself writes to stderr counts too.
+    proc = subprocess.run(
+        [sys.executable, "-m", "hydromj.cli", *argv], capture_output=True, text=True, timeout=120
+    )
+    line = single_line(proc.stderr)
+    assert proc.returncode == EXIT_ERROR
     assert "diverged at t =" in line and "ticks kept in" in line
     traces = np.load(npz)
     assert not bool(traces["completed"]) and "diverged" in str(traces["error"])

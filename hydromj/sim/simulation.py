@@ -143,8 +143,12 @@ class Simulation:
                 d.ctrl[a.actuator_id] = out.current_a
                 recorder.append(self._row(meas, out.current_a) + tuple(out.signals))
                 HUB.require_installed()
-                for _ in range(cfg.steps_per_tick):
+                for step in range(1, cfg.steps_per_tick + 1):
                     mujoco.mj_step(m, d)
+                    # MuJoCo answers a bad acceleration by resetting the data (time too),
+                    # so stop at the step it happened, at the time it happened.
+                    if _warning_count(d) != self._warnings:
+                        self._check(meas.time_s + step * cfg.timestep_s)
                 self._check(d.time)
         except BaseException as exc:
             error = exc
