@@ -145,9 +145,9 @@ class Simulation:
                 HUB.require_installed()
                 for step in range(1, cfg.steps_per_tick + 1):
                     mujoco.mj_step(m, d)
-                    # MuJoCo answers a bad acceleration by resetting the data (time too),
-                    # so stop at the step it happened, at the time it happened.
-                    if _warning_count(d) != self._warnings:
+                    # MuJoCo answers a bad acceleration by resetting the data, time too: stop
+                    # at that step. (Comparing times is free; reading d.warning costs ~80 µs.)
+                    if d.time < meas.time_s:
                         self._check(meas.time_s + step * cfg.timestep_s)
                 self._check(d.time)
         except BaseException as exc:
