@@ -1,5 +1,5 @@
-"""Command line: ``hydromj run | scenes | params``. Parses, calls the API, reports errors
-as one line with a non-zero exit code."""
+"""Command line: ``hydromj run | scenes | params | design | reproduce``. Parses, calls the
+API, reports errors as one line with a non-zero exit code."""
 
 from __future__ import annotations
 
@@ -14,9 +14,18 @@ from typing import Any
 
 import mujoco
 
-from hydromj.control import TRAJECTORIES, PDGains, PDServo
+from hydromj.control import (
+    TRAJECTORIES,
+    FeedbackGains,
+    ImpedanceController,
+    ImpedanceParams,
+    PDGains,
+    PDServo,
+    ReducedModel,
+)
 from hydromj.errors import HydromjError, ParameterError
-from hydromj.params import describe, field_names, replace_checked
+from hydromj.params import HydraulicParams, describe, field_names, replace_checked
+from hydromj.units import LB_IN_NM
 
 EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130
@@ -26,8 +35,8 @@ class Terminated(BaseException):
     """SIGTERM, raised like KeyboardInterrupt so the run flushes what it has."""
 
 
-def _parse_sets(items: Sequence[str], groups: dict[str, Any]) -> dict[str, Any]:
-    """Apply ``GROUP.NAME=VALUE`` (or a bare ``NAME`` unique among groups) to parameter sets."""
+def _split_sets(items: Sequence[str], groups: dict[str, type]) -> dict[str, dict[str, float]]:
+    """``GROUP.NAME=VALUE`` (or a bare ``NAME`` unique among the groups) sorted by group."""
     changes: dict[str, dict[str, float]] = {g: {} for g in groups}
     for item in items:
         name, sep, text = item.partition("=")
@@ -44,37 +53,56 @@ def _parse_sets(items: Sequence[str], groups: dict[str, Any]) -> dict[str, Any]:
                     f"--set {name}: unknown group {group!r}; known: {', '.join(groups)}"
                 )
         else:
-            owners = [g for g, obj in groups.items() if field in field_names(type(obj))]
+            owners = [g for g, cls in groups.items() if field in field_names(cls)]
             if len(owners) != 1:
-                every = [f"{g}.{f}" for g, obj in groups.items() for f in field_names(type(obj))]
+                every = [f"{g}.{f}" for g, cls in groups.items() for f in field_names(cls)]
                 what = "ambiguous" if owners else "unknown"
                 raise ParameterError(f"--set {name}: {what} parameter; known: {', '.join(every)}")
             group = owners[0]
         changes[group][field] = value
-    return {g: replace_checked(obj, changes[g]) for g, obj in groups.items()}
+    return changes
 
 
 def _run(args: argparse.Namespace) -> int:
     from hydromj.logging import NpzSink, RerunSink
     from hydromj.sim import RunConfig, Simulation, load_scene
+    from hydromj.sim.mechanics import nominal_reduced_model
 
     scene = load_scene(args.scene)
     trajectory_cls = TRAJECTORIES[args.trajectory]
-    groups = _parse_sets(
+    changes = _split_sets(
         args.set,
         {
-            "hydraulics": scene.actuator.params,
-            "controller": PDGains(),
-            "trajectory": trajectory_cls(),
-            "run": RunConfig() if args.duration is None else RunConfig(duration_s=args.duration),
+            "hydraulics": HydraulicParams,
+            "impedance": ImpedanceParams,
+            "feedback": FeedbackGains,
+            "model": ReducedModel,
+            "pd": PDGains,
+            "trajectory": trajectory_cls,
+            "run": RunConfig,
         },
     )
+    hydraulics = replace_checked(scene.actuator.params, changes["hydraulics"])
+    run_config = RunConfig() if args.duration is None else RunConfig(duration_s=args.duration)
+    run_config = replace_checked(run_config, changes["run"])
+    trajectory = replace_checked(trajectory_cls(), changes["trajectory"])
+    if args.controller == "impedance":
+        # The controller's model is the nominal plant (after --set hydraulics.*), then model.*.
+        model = replace_checked(nominal_reduced_model(scene, hydraulics), changes["model"])
+        gains = replace_checked(FeedbackGains(), changes["feedback"])
+        controller: Any = ImpedanceController(
+            trajectory, model, replace_checked(ImpedanceParams(), changes["impedance"]), gains
+        )
+        limit, reference, label = gains.current_limit_a, "theta_imp_rad", "impedance control"
+    else:
+        pd = replace_checked(PDGains(), changes["pd"])
+        controller = PDServo(trajectory, pd)
+        limit, reference, label = pd.current_limit_a, "theta_des_rad", "PD servo"
     out = Path(args.out) if args.out else Path("runs") / f"{scene.name}.rrd"
     sinks: list[Any] = [RerunSink(out)]
     if args.traces:
         sinks.append(NpzSink(args.traces))
-    controller = PDServo(groups["trajectory"], groups["controller"])
-    sim = Simulation(scene, controller, groups["run"], groups["hydraulics"])
+    sim = Simulation(scene, controller, run_config, hydraulics)
     written = ", ".join(str(s.path) for s in sinks)
     start = time.perf_counter()
     try:
@@ -84,18 +112,79 @@ def _run(args: argparse.Namespace) -> int:
         raise
     wall = time.perf_counter() - start
     r = result
-    err = abs(r["theta_rad"] - r["theta_des_rad"])
-    saturated = (abs(r["current_unsaturated_a"]) > groups["controller"].current_limit_a).mean()
-    print(f"scene      {scene.name} ({scene.path.name}), {args.trajectory} trajectory, PD servo")
-    print(f"simulated  {r['time_s'][-1] + 1 / groups['run'].control_rate_hz:.3f} s in {wall:.2f} s")
+    err = abs(r["theta_rad"] - r[reference])
+    saturated = (abs(r["current_unsaturated_a"]) > limit).mean()
+    symbol = "theta_I" if reference == "theta_imp_rad" else "theta_d"
+    print(f"scene      {scene.name} ({scene.path.name}), {args.trajectory} trajectory, {label}")
+    print(f"simulated  {r['time_s'][-1] + 1 / run_config.control_rate_hz:.3f} s in {wall:.2f} s")
     print(
-        f"angle      final {r['theta_rad'][-1]:.4f} rad, max |theta - theta_d| {err.max():.4f} rad"
+        f"angle      final {r['theta_rad'][-1]:.4f} rad, max |theta - {symbol}| {err.max():.4f} rad"
     )
     print(
         f"current    max |i| {abs(r['current_a']).max():.3f} A, saturated {100 * saturated:.1f} %"
     )
     print(f"contact    peak |tau_e| {abs(r['contact_torque_nm']).max():.3f} N·m")
     print(f"written    {written}")
+    return 0
+
+
+def _float_list(text: str) -> list[float]:
+    return [float(x) for x in text.split(",")]
+
+
+def _design(args: argparse.Namespace) -> int:
+    from hydromj.control.design import contact_damping_ratio, design_contact
+
+    scale = LB_IN_NM if args.lb_in else 1.0
+    for name in ("inertia", "damping", "stiffness", "env_stiffness"):
+        value = getattr(args, name)
+        if value is not None and not (math.isfinite(value) and value >= 0):
+            raise ParameterError(f"--{name.replace('_', '-')} = {value!r} must be >= 0")
+    params = ImpedanceParams(
+        inertia_kg_m2=args.inertia * scale,
+        damping_nm_s_rad=args.damping * scale,
+        stiffness_nm_rad=args.stiffness * scale,
+        torque_rate_gain_s=args.torque_rate_gain,
+        torque_gain=args.torque_gain,
+    )
+    k_lo = args.env_stiffness * scale
+    k_hi = args.env_stiffness_max if args.env_stiffness_max is not None else args.env_stiffness
+    design = design_contact(params, k_lo, k_hi * scale)
+    unit = " (lb-in units converted)" if args.lb_in else ""
+    print(
+        f"impedance  M_d {params.inertia_kg_m2:.6g} kg·m^2, B_d {params.damping_nm_s_rad:.6g} "
+        f"N·m·s/rad, K_d {params.stiffness_nm_rad:.6g} N·m/rad, B_f {params.torque_rate_gain_s:g} "
+        f"s, K_f {params.torque_gain:g}{unit}"
+    )
+    print(
+        f"contact    K_e in [{k_lo:.6g}, {k_hi * scale:.6g}] N·m/rad: "
+        f"damping ratio {contact_damping_ratio(params, k_lo):.3f} .. "
+        f"{contact_damping_ratio(params, k_hi * scale):.3f}"
+    )
+    verdict = "non-oscillatory (eq. 18 holds)" if design.non_oscillatory else "OSCILLATORY"
+    print(
+        f"verdict    {verdict} over the whole range; worst at K_e = "
+        f"{design.worst_stiffness_nm_rad:.6g} N·m/rad (damping ratio "
+        f"{design.worst_damping_ratio:.3f})"
+    )
+    print(
+        f"minimum    B_d >= {design.min_damping_nm_s_rad:.6g} N·m·s/rad"
+        + (f" = {design.min_damping_nm_s_rad / LB_IN_NM:.6g} lb-in·s/rad" if args.lb_in else "")
+    )
+    return 0 if design.non_oscillatory else 1
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from hydromj.paper import reproduce
+
+    out = Path(args.out)
+    report = reproduce(out, progress=print)
+    print(
+        f"written    {out}/: .rrd and .npz per experiment, {len(report['figures'])} figures, "
+        "results.md, results.json"
+    )
+    if report.get("figures_skipped"):
+        print(f"note       figures skipped: {report['figures_skipped']}")
     return 0
 
 
@@ -158,13 +247,40 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--traces", help="also write the traces to this .npz")
     run.add_argument("--trajectory", choices=sorted(TRAJECTORIES), default="cycloid")
     run.add_argument(
+        "--controller",
+        choices=("impedance", "pd"),
+        default="impedance",
+        help="the paper's impedance controller (default) or the plain PD servo",
+    )
+    run.add_argument(
         "--set",
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="override a parameter: hydraulics.*, controller.*, trajectory.*, run.*",
+        help="override a parameter: hydraulics.*, impedance.*, feedback.*, model.* (the "
+        "controller's reduced model), pd.*, trajectory.*, run.*",
     )
     run.set_defaults(func=_run)
+    design = sub.add_parser(
+        "design",
+        help="check an impedance for non-oscillatory contact (eqs. 16-18), give the minimum B_d",
+    )
+    design.add_argument("--inertia", type=float, required=True, help="M_d [kg·m^2]")
+    design.add_argument("--damping", type=float, required=True, help="B_d [N·m·s/rad]")
+    design.add_argument("--stiffness", type=float, required=True, help="K_d [N·m/rad]")
+    design.add_argument("--torque-gain", type=float, default=1.0, help="K_f [1] (default 1)")
+    design.add_argument("--torque-rate-gain", type=float, default=0.0, help="B_f [s] (default 0)")
+    design.add_argument("--env-stiffness", type=float, required=True, help="K_e (or min) [N·m/rad]")
+    design.add_argument("--env-stiffness-max", type=float, help="upper end of a K_e range")
+    design.add_argument(
+        "--lb-in", action="store_true", help="M_d, B_d, K_d, K_e given in lb-in units (the paper's)"
+    )
+    design.set_defaults(func=_design)
+    repro = sub.add_parser(
+        "reproduce", help="run the paper's §5 experiments, write .rrd/.npz/figures/results"
+    )
+    repro.add_argument("--out", default="runs/paper", help="output folder (default runs/paper)")
+    repro.set_defaults(func=_reproduce)
     scenes = sub.add_parser("scenes", help="list the built-in scenes")
     scenes.set_defaults(func=_scenes)
     params = sub.add_parser("params", help="the parameter table of a scene, SI units")

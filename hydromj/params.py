@@ -17,8 +17,9 @@ from hydromj.units import psi_to_pa
 T = TypeVar("T")
 
 
-def param(default: float, unit: str, low: float, high: float, source: str) -> Any:
-    """A dataclass field with unit, closed allowed range ``[low, high]`` and source."""
+def param(default: Any, unit: str, low: float, high: float, source: str) -> Any:
+    """A dataclass field with unit, closed allowed range ``[low, high]`` and source;
+    ``default=dataclasses.MISSING`` makes the field required."""
     return dataclasses.field(
         default=default, metadata={"unit": unit, "range": (low, high), "source": source}
     )

@@ -25,3 +25,8 @@ def lb_in_to_nm(value_lb_in: float) -> float:
 def psi_to_pa(value_psi: float) -> float:
     """Pressure from psi to [Pa]."""
     return value_psi * PSI_PA
+
+
+def per_psi_to_per_pa(value_per_psi: float) -> float:
+    """A gain per psi (e.g. A/psi) to the same gain per [Pa]."""
+    return value_per_psi / PSI_PA

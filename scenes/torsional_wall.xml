@@ -5,6 +5,10 @@
   <include file="../models/sarcos_elbow/elbow.xml"/>
   <custom>
     <text name="hydromj:description" data="the paper's torsional wall: K_e = 113 N·m/rad at theta_e = 0.1 rad"/>
+    <!-- What the environment is meant to be, for analytic references and reports
+         (hydromj.sim.scene.environment_numbers); the geometry below is what acts. -->
+    <numeric name="hydromj:environment:angle_rad" data="0.1"/>
+    <numeric name="hydromj:environment:stiffness_nm_rad" data="112.985"/>
   </custom>
   <worldbody>
     <light pos="0 -2 1" dir="0 1 -0.5"/>

@@ -40,13 +40,18 @@ def test_run_writes_rrd_and_npz(tmp_path, capsys):
     )
     code = main(argv)
     assert code == 0
-    assert "peak |tau_e|" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "peak |tau_e|" in out and "impedance control" in out
     traces = np.load(npz)
     for name in (
         "time_s",
         "theta_rad",
         "omega_rad_s",
         "theta_des_rad",
+        "theta_imp_rad",
+        "current_ff_a",
+        "current_fb_a",
+        "load_pressure_ref_pa",
         "current_a",
         "p1_pa",
         "p2_pa",
@@ -57,6 +62,41 @@ def test_run_writes_rrd_and_npz(tmp_path, capsys):
     assert bool(traces["completed"])
     np.testing.assert_allclose(traces["load_pressure_pa"], traces["p1_pa"] - traces["p2_pa"])
     assert "/traces/theta_rad" in rrd_entities(rrd)
+
+
+def test_run_with_the_pd_servo_and_overrides(tmp_path, capsys):
+    argv, _, npz = run_argv(
+        tmp_path,
+        "free_space",
+        "--controller",
+        "pd",
+        "--trajectory",
+        "step",
+        "--duration",
+        "0.05",
+        "--set",
+        "pd.kp_a_per_rad=3",
+        "--set",
+        "amplitude_rad=0.1",
+    )
+    assert main(argv) == 0
+    assert "PD servo" in capsys.readouterr().out
+    traces = np.load(npz)
+    assert "theta_imp_rad" not in traces
+    # One tick of P control from rest: i = K_p (theta_d - theta) = 3 * 0.1 A.
+    assert traces["current_a"][0] == pytest.approx(0.3)
+
+
+def test_design_command_gives_the_eq18_minimum(capsys):
+    paper = ["--inertia", "1", "--stiffness", "4900", "--torque-gain", "50"]
+    paper += ["--env-stiffness", "1000", "--lb-in"]
+    assert main(["design", "--damping", "700", *paper]) == 0
+    out = capsys.readouterr().out
+    assert "non-oscillatory" in out
+    # 2 sqrt(M_d (K_d + K_f K_e)) = 2 sqrt(4900 + 50 * 1000) = 468.6 lb-in·s/rad.
+    assert "468.6" in out
+    assert main(["design", "--damping", "100", *paper]) == 1
+    assert "OSCILLATORY" in capsys.readouterr().out
 
 
 def test_scenes_and_params_commands(capsys):
@@ -82,7 +122,41 @@ def bad_scene(tmp_path, name, text):
         (["run", "{no_actuator}"], "exactly one hydraulic actuator"),
         (["run", "{degrees}"], 'angle="radian"'),
         (["run", "--set", "nonsense=1"], "unknown parameter"),
-        (["run", "--set", "kp_a_per_rad=nan"], "kp_a_per_rad = nan"),
+        (["run", "--set", "feedback.kp_a_per_rad=nan"], "kp_a_per_rad = nan"),
+        (["run", "--set", "kp_a_per_rad=1"], "ambiguous parameter"),
+        (["run", "--set", "model.flow_gain_m3_s_a_sqrt_pa=-1"], "flow_gain_m3_s_a_sqrt_pa = -1"),
+        (["run", "--controller", "pd", "--set", "pd.kv_a_s_per_rad=inf"], "kv_a_s_per_rad = inf"),
+        (
+            [
+                "design",
+                "--inertia",
+                "1",
+                "--damping",
+                "nan",
+                "--stiffness",
+                "1",
+                "--env-stiffness",
+                "1",
+            ],
+            "--damping = nan",
+        ),
+        (
+            [
+                "design",
+                "--inertia",
+                "1",
+                "--damping",
+                "1",
+                "--stiffness",
+                "1",
+                "--env-stiffness",
+                "2",
+                "--env-stiffness-max",
+                "1",
+            ],
+            "0 <= min <= max",
+        ),
+        (["reproduce", "--out", "{file}/sub"], "cannot create"),
         (["run", "--set", "hydraulics.bulk_modulus_pa=-1e9"], "[1e+07, 1e+11] Pa"),
         (["run", "--duration", "0"], "duration_s = 0.0"),
         (["run", "--duration", "-1"], "duration_s = -1.0"),

@@ -9,7 +9,7 @@ from hydromj.control import Cycloid, PDServo
 from hydromj.sim import RunConfig, Simulation, load_scene
 from hydromj.sim.measure import environment_torque
 from hydromj.units import lb_in_to_nm
-from tests.utils import OpenLoop, modified_scene
+from tests.utils import OpenLoop, modified_scene, no_friction
 
 K_E = lb_in_to_nm(1000.0)  # paper §5.2: 1000 lb-in/rad
 THETA_E = 0.1
@@ -61,10 +61,11 @@ def test_wall_stiffness_measured_in_a_closed_loop_run():
 
 
 def test_contact_oscillation_frequency_is_sqrt_ke_over_j():
-    """The link alone (shaft cut, gravity off) pressed on the wall by a constant torque
-    oscillates at sqrt(K_e / J): the contact does not inflate the link's inertia."""
+    """The link alone (shaft cut, gravity and friction off) pressed on the wall by a constant
+    torque oscillates at sqrt(K_e / J): the contact does not inflate the link's inertia."""
 
     def cut_shaft(model):
+        no_friction(model)
         model.tendon_stiffness[:] = 0.0
         model.tendon_damping[:] = 0.0
         model.opt.gravity[:] = 0.0

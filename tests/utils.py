@@ -19,7 +19,7 @@ class OpenLoop:
     def __init__(self, current) -> None:
         self.current = current
 
-    def reset(self) -> None:
+    def reset(self, period_s: float) -> None:
         pass
 
     def update(self, measurement: Measurement) -> ControlOutput:

@@ -1,25 +1,44 @@
-"""Control: trajectories and controllers; pure Python, no MuJoCo import."""
+"""Control: trajectories, the impedance controller and its parts, the PD servo; pure Python,
+no MuJoCo import."""
 
 from hydromj.control.base import Controller, ControlOutput, Measurement, saturate
+from hydromj.control.design import ContactDesign, design_contact, settled_contact_torque
+from hydromj.control.feedback import Feedback, FeedbackGains
+from hydromj.control.impedance_controller import ImpedanceController
+from hydromj.control.impedance_filter import ImpedanceFilter, ImpedanceParams
 from hydromj.control.pd_servo import PDGains, PDServo
+from hydromj.control.reduced_model import ReducedModel
 from hydromj.control.trajectories import (
     TRAJECTORIES,
+    ConstantTorque,
     Cycloid,
     Setpoint,
     Step,
+    TorqueSetpoint,
     Trajectory,
 )
 
 __all__ = [
     "TRAJECTORIES",
+    "ConstantTorque",
+    "ContactDesign",
     "ControlOutput",
     "Controller",
     "Cycloid",
+    "Feedback",
+    "FeedbackGains",
+    "ImpedanceController",
+    "ImpedanceFilter",
+    "ImpedanceParams",
     "Measurement",
     "PDGains",
     "PDServo",
+    "ReducedModel",
     "Setpoint",
     "Step",
+    "TorqueSetpoint",
     "Trajectory",
+    "design_contact",
     "saturate",
+    "settled_contact_torque",
 ]

@@ -24,11 +24,12 @@ class ControlOutput(NamedTuple):
 
 
 class Controller(Protocol):
-    """A fixed-rate controller: ``signal_names`` label ``ControlOutput.signals``."""
+    """A fixed-rate controller: ``signal_names`` label ``ControlOutput.signals``; ``reset``
+    gives the period [s] it will be called at, before the first ``update``."""
 
     signal_names: tuple[str, ...]
 
-    def reset(self) -> None: ...
+    def reset(self, period_s: float) -> None: ...
 
     def update(self, measurement: Measurement) -> ControlOutput: ...
 

@@ -30,7 +30,7 @@ class PDServo:
         self.trajectory = trajectory
         self.gains = gains or PDGains()
 
-    def reset(self) -> None:
+    def reset(self, period_s: float) -> None:
         """Stateless: nothing to reset."""
 
     def update(self, measurement: Measurement) -> ControlOutput:

@@ -109,3 +109,34 @@ def no_load_flow_m3_s(params: HydraulicParams, current_a: float) -> float:
     effective = np.sign(current_a) * max(abs(current_a) - params.hysteresis_half_width_a, 0.0)
     _, y = no_load_speed(params, float(effective))
     return float(y[LINE1_FLOW] - y[LINE2_FLOW]) / 2.0
+
+
+def valve_flow_gain(params: HydraulicParams, currents_a: np.ndarray | None = None) -> float:
+    """K [m^3/(s·A·Pa^0.5)] of the ideal valve ``Q_L = K i sqrt(P_S - P_R)`` fitted by least
+    squares (through the origin) to the truth valve's no-load flow at ``currents_a`` [A]
+    (default: ten points from 10 % to 100 % of rated current)."""
+    if currents_a is None:
+        currents_a = np.linspace(0.1, 1.0, 10) * params.rated_current_a
+    flows = np.array([no_load_flow_m3_s(params, float(i)) for i in currents_a])
+    root_drop = np.sqrt(params.supply_pressure_pa - params.return_pressure_pa)
+    x = currents_a * root_drop
+    return float(np.dot(x, flows) / np.dot(x, x))
+
+
+def working_bulk_modulus_pa(params: HydraulicParams) -> float:
+    """Effective bulk modulus [Pa] (oil with entrained air) at the null-point pressure."""
+    y = held_vane_state(params, 0.0)
+    return float(effective_bulk_modulus(y[CHAMBER1_PRESSURE], pack_parameters(params)))
+
+
+def load_leakage_m3_s_pa(params: HydraulicParams, flow_gain: float | None = None) -> float:
+    """Leakage coefficient [m^3/(s·Pa)] that the ideal valve of eqs. 7-9 needs to hold the
+    truth valve's blocked load pressure: cross-port R_v plus the jet pipe's null spill and
+    clearance flow. From the blocked state at 1 % of rated current:
+    ``K i sqrt(P_S - P_R - P_L) / P_L``."""
+    gain = valve_flow_gain(params) if flow_gain is None else flow_gain
+    current = 0.01 * params.rated_current_a
+    y = held_vane_state(params, current)
+    load = float(y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE])
+    drop = params.supply_pressure_pa - params.return_pressure_pa
+    return gain * current * float(np.sqrt(drop - load)) / load

@@ -128,6 +128,22 @@ def _custom_text(model: mujoco.MjModel, name: str) -> str | None:
     return bytes(model.text_data[start : start + model.text_size[index]]).rstrip(b"\0").decode()
 
 
+def _custom_numbers(model: mujoco.MjModel, prefix: str) -> dict[str, float]:
+    numbers = {}
+    for i in range(model.nnumeric):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_NUMERIC, i) or ""
+        if name.startswith(prefix):
+            numbers[name[len(prefix) :]] = float(model.numeric_data[model.numeric_adr[i]])
+    return numbers
+
+
+def environment_numbers(scene: Scene) -> dict[str, float]:
+    """What a scene declares about its environment in ``<numeric
+    name="hydromj:environment:KEY">`` (e.g. ``angle_rad``, ``stiffness_nm_rad``); empty if
+    nothing. These feed analytic references, not the physics."""
+    return _custom_numbers(scene.model, "hydromj:environment:")
+
+
 def actuator_params(model: mujoco.MjModel, actuator_name: str) -> HydraulicParams:
     """The preset named by the model for this actuator, with the model's numeric overrides."""
     preset_name = _custom_text(model, f"hydromj:{actuator_name}")
@@ -137,12 +153,7 @@ def actuator_params(model: mujoco.MjModel, actuator_name: str) -> HydraulicParam
             f'name="hydromj:{actuator_name}" data="sarcos_elbow"/></custom>'
         )
     params = preset(preset_name)
-    prefix = f"hydromj:{actuator_name}:"
-    overrides = {}
-    for i in range(model.nnumeric):
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_NUMERIC, i) or ""
-        if name.startswith(prefix):
-            overrides[name[len(prefix) :]] = float(model.numeric_data[model.numeric_adr[i]])
+    overrides = _custom_numbers(model, f"hydromj:{actuator_name}:")
     try:
         return replace_checked(params, overrides)
     except ParameterError as exc:

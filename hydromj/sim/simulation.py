@@ -108,7 +108,7 @@ class Simulation:
         a = self.actuator
         # At rest with no current: the null-point pressures of the orifice and leakage laws.
         d.act[a.act_adr : a.act_adr + N_STATES] = held_vane_state(self.params, 0.0)
-        self.controller.reset()
+        self.controller.reset(1.0 / self.config.control_rate_hz)
         HUB.require_installed()
         mujoco.mj_forward(m, d)
         self._warnings = _warning_count(d)

@@ -25,17 +25,21 @@
       <geom class="visual" type="cylinder" size="0.06 0.03" euler="1.5707963 0 0" rgba="0.3 0.3 0.35 1"/>
     </body>
     <!-- Vane rotor and its half of the shaft: 2e-3 kg·m^2 about the axis (estimate).
-         Seal drag 1 N·m·s/rad and Coulomb friction 2 N·m act here (estimates), which keeps
-         the elbow joint free of friction rows so tau_e is only the environment's. -->
+         Seal drag 1 N·m·s/rad acts here (estimate). -->
     <body name="vane">
-      <joint name="vane" type="hinge" axis="0 1 0" damping="1.0" frictionloss="2.0" range="-1.5 1.5"/>
+      <joint name="vane" type="hinge" axis="0 1 0" damping="1.0" range="-1.5 1.5"/>
       <inertial pos="0 0 0" mass="0.8" diaginertia="2e-3 2e-3 2e-3"/>
       <geom class="visual" type="box" size="0.004 0.025 0.05" pos="0 0 -0.05" rgba="0.8 0.6 0.2 1"/>
     </body>
     <!-- Forearm and wrist: 5 kg with its centre of mass 0.25 m from the axis (estimate):
          W = m g l_c = 12.26 N·m, J = 0.05 + 5 * 0.25^2 = 0.3625 kg·m^2 about the axis. -->
     <body name="link" pos="0 0.06 0">
-      <joint name="elbow" type="hinge" axis="0 1 0"/>
+      <!-- Coulomb friction 2 N·m of the vane seals and bearings (estimate). It sits on this
+           joint, not on the light vane: MuJoCo's soft dry friction on a 2e-3 kg·m^2 joint
+           behaves like a ~1.7 N·m·s/rad damper below ~1 rad/s and never holds 2 N·m at low
+           speed; on the link it is saturated down to < 0.005 rad/s. The loop's tau_e leaves
+           the friction rows out. -->
+      <joint name="elbow" type="hinge" axis="0 1 0" frictionloss="2.0"/>
       <inertial pos="0 0 -0.25" mass="5" diaginertia="0.05 0.05 0.005"/>
       <geom class="visual" name="forearm" type="capsule" fromto="0 0 0 0 0 -0.47" size="0.025" rgba="0.7 0.7 0.75 1"/>
       <!-- The tip that touches environments: 0.5 m lever arm, frictionless contact. -->

@@ -1,0 +1,105 @@
+"""Impedance-parameter selection for contact (paper eqs. 16-18).
+
+In contact with a stationary environment of stiffness ``K_e`` and constant desired torque,
+eq. 15 has the characteristic polynomial (eq. 16)
+
+    F(s) = M_d s² + (B_d + B_f K_e) s + (K_d + K_f K_e),
+
+which is non-oscillatory (critically or over-damped) when (eq. 17, expanded as eq. 18)
+
+    (B_d + B_f K_e)² ≥ 4 M_d (K_d + K_f K_e).
+
+Over a range ``K_e ∈ [k_min, k_max]`` the smallest damping that satisfies it is
+``B_d* = max_K (2 √(M_d (K_d + K_f K_e)) − B_f K_e)``; the bracket is concave in ``K_e``, so the
+maximum is at an end of the range or at its one stationary point.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from hydromj.control.impedance_filter import ImpedanceParams
+from hydromj.errors import ParameterError
+
+
+class ContactDesign(NamedTuple):
+    """What eq. 18 says about an impedance over an environment-stiffness range."""
+
+    non_oscillatory: bool
+    min_damping_nm_s_rad: float  # smallest B_d that makes the whole range non-oscillatory
+    worst_stiffness_nm_rad: float  # the K_e where the margin of eq. 18 is smallest
+    worst_damping_ratio: float  # damping ratio of eq. 16 at that K_e
+
+
+def eq18_margin(p: ImpedanceParams, env_stiffness_nm_rad: float) -> float:
+    """Left side of eq. 18 [(N·m·s/rad)²]: ≥ 0 means non-oscillatory at this ``K_e``."""
+    m, b, k = p.inertia_kg_m2, p.damping_nm_s_rad, p.stiffness_nm_rad
+    bf, kf, ke = p.torque_rate_gain_s, p.torque_gain, env_stiffness_nm_rad
+    return bf**2 * ke**2 + (2 * b * bf - 4 * m * kf) * ke + (b**2 - 4 * m * k)
+
+
+def contact_damping_ratio(p: ImpedanceParams, env_stiffness_nm_rad: float) -> float:
+    """Damping ratio of eq. 16: ``(B_d + B_f K_e) / (2 √(M_d (K_d + K_f K_e)))``."""
+    ke = env_stiffness_nm_rad
+    stiffness = p.stiffness_nm_rad + p.torque_gain * ke
+    if stiffness <= 0:
+        return math.inf
+    return (p.damping_nm_s_rad + p.torque_rate_gain_s * ke) / (
+        2.0 * math.sqrt(p.inertia_kg_m2 * stiffness)
+    )
+
+
+def _needed_damping(p: ImpedanceParams, ke: float) -> float:
+    return 2.0 * math.sqrt(p.inertia_kg_m2 * (p.stiffness_nm_rad + p.torque_gain * ke)) - (
+        p.torque_rate_gain_s * ke
+    )
+
+
+def design_contact(
+    p: ImpedanceParams, min_stiffness_nm_rad: float, max_stiffness_nm_rad: float | None = None
+) -> ContactDesign:
+    """Check eq. 18 for every ``K_e`` in ``[min, max]`` [N·m/rad] and give the smallest B_d."""
+    k_lo = min_stiffness_nm_rad
+    k_hi = k_lo if max_stiffness_nm_rad is None else max_stiffness_nm_rad
+    if not (math.isfinite(k_lo) and math.isfinite(k_hi) and 0 <= k_lo <= k_hi):
+        raise ParameterError(
+            f"environment stiffness range [{k_lo!r}, {k_hi!r}] N·m/rad must be finite with "
+            "0 <= min <= max"
+        )
+    candidates = [k_lo, k_hi]
+    m, kd, bf, kf = p.inertia_kg_m2, p.stiffness_nm_rad, p.torque_rate_gain_s, p.torque_gain
+    if bf > 0 and kf > 0:
+        stationary = (m * kf**2 / bf**2 - kd) / kf
+        if k_lo < stationary < k_hi:
+            candidates.append(stationary)
+    needed = max(max(_needed_damping(p, ke) for ke in candidates), 0.0)
+    # The margin of eq. 18 is a convex quadratic in K_e: its minimum is at an end or vertex.
+    margins = [k_lo, k_hi]
+    if bf > 0:
+        vertex = -(2 * p.damping_nm_s_rad * bf - 4 * m * kf) / (2 * bf**2)
+        if k_lo < vertex < k_hi:
+            margins.append(vertex)
+    worst = min(margins, key=lambda ke: eq18_margin(p, ke))
+    return ContactDesign(
+        non_oscillatory=all(eq18_margin(p, ke) >= 0 for ke in margins),
+        min_damping_nm_s_rad=needed,
+        worst_stiffness_nm_rad=worst,
+        worst_damping_ratio=contact_damping_ratio(p, worst),
+    )
+
+
+def settled_contact_torque(
+    p: ImpedanceParams,
+    env_stiffness_nm_rad: float,
+    env_angle_rad: float,
+    desired_angle_rad: float,
+    desired_torque_nm: float = 0.0,
+) -> float:
+    """Torque [N·m] the link settles to apply to a wall ``K_e`` at ``θ_e`` when eq. 19 is
+    tracked exactly with constant ``θ_d`` and ``τ_d`` (positive pushes towards +θ):
+    ``K_e (K_d (θ_d − θ_e) + K_f τ_d) / (K_d + K_f K_e)``, or 0 if that leaves the wall."""
+    ke, kd, kf = env_stiffness_nm_rad, p.stiffness_nm_rad, p.torque_gain
+    push = kd * (desired_angle_rad - env_angle_rad) + kf * desired_torque_nm
+    torque = ke * push / (kd + kf * ke)
+    return max(torque, 0.0)

@@ -1,0 +1,71 @@
+"""Feedback of the paper's eq. 23, with signs that stabilise for positive gains.
+
+    i_fb = K_p (θ_I − θ) + K_v (θ̇_I − θ̇) + K_pl H(s) (P_LI − P_L)
+
+The paper prints ``K_p (θ − θ_I) + ...``; with positive current driving θ and P_L up, that
+form needs negative gains. We write the errors as reference minus measurement and keep the
+paper's positive gain values. ``K_pl = 0`` is the first law of eq. 23 (PD only).
+
+``H(s)`` is 1 in the paper (static load-pressure feedback). Optionally it is the washout
+``s / (s + ω_w)`` (classical *transient* pressure feedback): it keeps the damping the pressure
+loop adds at the hydraulic frequency but drops its steady part, which otherwise holds the
+joint off target when Coulomb friction sticks it with a load pressure the reduced model does
+not predict (``K_pl ΔP_L = K_p Δθ``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from hydromj.errors import ParameterError
+from hydromj.params import param, validate
+from hydromj.units import per_psi_to_per_pa
+
+
+@dataclasses.dataclass(frozen=True)
+class FeedbackGains:
+    """Gains of eq. 23 and the valve current limit. Defaults: the paper's §5.2 values; its
+    K_pl is per psi (0.0003 A/psi) and is converted to A/Pa here."""
+
+    kp_a_per_rad: float = param(7.0, "A/rad", 0.0, 1e4, "paper §5.1-5.2: K_p = 7")
+    kv_a_s_per_rad: float = param(0.2, "A·s/rad", 0.0, 1e3, "paper §5.1-5.2: K_v = 0.2")
+    kpl_a_per_pa: float = param(
+        per_psi_to_per_pa(0.0003), "A/Pa", 0.0, 1e-3, "paper §5.2: K_pl = 0.0003 A/psi"
+    )
+    pressure_washout_hz: float = param(
+        0.0, "Hz", 0.0, 1e3, "corner of the pressure-feedback washout; 0 = static, as the paper"
+    )
+    current_limit_a: float = param(1.0, "A", 1e-3, 100.0, "paper §2.2: ±1 A")
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+
+class Feedback:
+    """Eq. 23 at a fixed period; ``update`` takes the errors reference − measurement."""
+
+    def __init__(self, gains: FeedbackGains, period_s: float) -> None:
+        if not period_s > 0:
+            raise ParameterError(f"Feedback: period_s = {period_s!r} must be > 0")
+        self.gains = gains
+        # Exact discretisation of the washout's low-pass state for a held input.
+        self._blend = 1.0 - math.exp(-2.0 * math.pi * gains.pressure_washout_hz * period_s)
+        self._pressure_lowpass_pa = 0.0
+
+    def reset(self) -> None:
+        """Forget the washout state: the pressure error is taken as zero before the start."""
+        self._pressure_lowpass_pa = 0.0
+
+    def update(
+        self, angle_error_rad: float, velocity_error_rad_s: float, load_pressure_error_pa: float
+    ) -> float:
+        """i_fb [A] now; then advance the washout one tick."""
+        g = self.gains
+        pressure_term = load_pressure_error_pa - self._pressure_lowpass_pa
+        self._pressure_lowpass_pa += self._blend * pressure_term
+        return (
+            g.kp_a_per_rad * angle_error_rad
+            + g.kv_a_s_per_rad * velocity_error_rad_s
+            + g.kpl_a_per_pa * pressure_term
+        )

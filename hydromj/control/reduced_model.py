@@ -1,0 +1,151 @@
+"""The controller's reduced joint model (paper eqs. 9-10) and the feed-forward it yields
+(eqs. 21-22).
+
+    Q_L = V_t/(4β) Ṗ_L + D_v ω + R_v P_L,        Q_L = K i √(ΔP − sgn(i) P_L)      (9, 7)
+    J θ̈ + b θ̇ + W sin θ + F_c s(θ̇) = D_v P_L + τ_e                               (10)
+
+``P_L = P1 − P2`` [Pa], ``ΔP = P_S − P_R`` (supply above return) and ``τ_e`` is the torque the
+environment applies to the link. The valve is ideal critical-centre with no leakage from
+supply to return and the shaft is rigid, as in the paper. The paper also neglects friction;
+we add an optional Coulomb term ``F_c s(θ̇)`` with the smooth sign
+``s(v) = tanh(v / v_s)``. ``F_c = 0`` is the paper's model exactly.
+
+**Square-root guard.** Eq. 22 divides by ``√(ΔP − sgn(Q) P_LI)``, which vanishes when the
+impedance trajectory asks for a load pressure the supply cannot give. The argument is floored
+at ``sqrt_guard_fraction · ΔP``: the feed-forward then stays finite (and large) and the
+±1 A saturation limits it, instead of a division by zero or the root of a negative number.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from hydromj.params import param, validate
+
+_REQUIRED = dataclasses.MISSING
+
+
+@dataclasses.dataclass(frozen=True)
+class ReducedModel:
+    """Parameters of eqs. 9-10 as the controller believes them; build the nominal set from a
+    plant with :func:`hydromj.sim.mechanics.nominal_reduced_model` and ``replace`` fields to
+    study model mismatch."""
+
+    inertia_kg_m2: float = param(_REQUIRED, "kg·m^2", 1e-9, 1e6, "J_t: vane and link, rigid")
+    damping_nm_s_rad: float = param(_REQUIRED, "N·m·s/rad", 0.0, 1e6, "b_t: viscous")
+    gravity_torque_nm: float = param(_REQUIRED, "N·m", 0.0, 1e6, "W_t of W_t sin(theta)")
+    friction_torque_nm: float = param(_REQUIRED, "N·m", 0.0, 1e6, "F_c: 0 in the paper")
+    displacement_m3_per_rad: float = param(_REQUIRED, "m^3/rad", 1e-9, 1e-2, "D_v")
+    total_volume_m3: float = param(_REQUIRED, "m^3", 1e-9, 1e-1, "V_t: both sides")
+    bulk_modulus_pa: float = param(_REQUIRED, "Pa", 1e6, 1e11, "beta at the working pressure")
+    leakage_m3_per_s_pa: float = param(_REQUIRED, "m^3/(s·Pa)", 0.0, 1e-8, "R_v")
+    pressure_drop_pa: float = param(_REQUIRED, "Pa", 1e5, 1e8, "P_S - P_R")
+    flow_gain_m3_s_a_sqrt_pa: float = param(
+        _REQUIRED, "m^3/(s·A·Pa^0.5)", 1e-15, 1e-3, "K of Q_L = K i sqrt(dP - sgn P_L)"
+    )
+    friction_smoothing_rad_s: float = param(
+        0.02, "rad/s", 1e-6, 1e3, "v_s of the smooth sign tanh(v / v_s) of the friction term"
+    )
+    sqrt_guard_fraction: float = param(
+        0.05, "1", 1e-6, 1.0, "floor of the eq. 22 root argument, share of P_S - P_R"
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    @property
+    def compliance_m3_pa(self) -> float:
+        """V_t / (4 β) of eq. 9 [m^3/Pa]."""
+        return self.total_volume_m3 / (4.0 * self.bulk_modulus_pa)
+
+
+def load_pressure_for(
+    m: ReducedModel,
+    angle_rad: float,
+    velocity_rad_s: float,
+    acceleration_rad_s2: float,
+    torque_nm: float,
+) -> float:
+    """P_L [Pa] that moves the joint along the given motion against ``τ_e`` (eq. 21)."""
+    return (
+        m.inertia_kg_m2 * acceleration_rad_s2
+        + m.damping_nm_s_rad * velocity_rad_s
+        + m.gravity_torque_nm * math.sin(angle_rad)
+        + m.friction_torque_nm * math.tanh(velocity_rad_s / m.friction_smoothing_rad_s)
+        - torque_nm
+    ) / m.displacement_m3_per_rad
+
+
+def load_pressure_rate_for(
+    m: ReducedModel,
+    angle_rad: float,
+    velocity_rad_s: float,
+    acceleration_rad_s2: float,
+    jerk_rad_s3: float,
+    torque_rate_nm_s: float,
+) -> float:
+    """dP_L/dt [Pa/s]: the time derivative of eq. 21."""
+    slip = velocity_rad_s / m.friction_smoothing_rad_s
+    # d/dt F_c tanh(v / v_s) = F_c a / (v_s cosh²(v / v_s)); cosh overflows past |slip| ~ 700.
+    friction_rate = 0.0
+    if abs(slip) < 300.0:
+        friction_rate = (
+            m.friction_torque_nm * acceleration_rad_s2 / m.friction_smoothing_rad_s
+        ) / math.cosh(slip) ** 2
+    return (
+        m.inertia_kg_m2 * jerk_rad_s3
+        + m.damping_nm_s_rad * acceleration_rad_s2
+        + m.gravity_torque_nm * math.cos(angle_rad) * velocity_rad_s
+        + friction_rate
+        - torque_rate_nm_s
+    ) / m.displacement_m3_per_rad
+
+
+def load_flow_for(
+    m: ReducedModel, velocity_rad_s: float, load_pressure_pa: float, load_pressure_rate_pa_s: float
+) -> float:
+    """Q_L [m^3/s] that gives this vane speed and load-pressure rate (eq. 9)."""
+    return (
+        m.compliance_m3_pa * load_pressure_rate_pa_s
+        + m.displacement_m3_per_rad * velocity_rad_s
+        + m.leakage_m3_per_s_pa * load_pressure_pa
+    )
+
+
+def feedforward_current(m: ReducedModel, load_flow_m3_s: float, load_pressure_pa: float) -> float:
+    """i_ff [A] of eq. 22: the valve current that passes ``Q_L`` at ``P_L`` (root guarded)."""
+    direction = 1.0 if load_flow_m3_s >= 0.0 else -1.0
+    drop = m.pressure_drop_pa
+    argument = max(drop - direction * load_pressure_pa, m.sqrt_guard_fraction * drop)
+    return load_flow_m3_s / (m.flow_gain_m3_s_a_sqrt_pa * math.sqrt(argument))
+
+
+def valve_load_flow(m: ReducedModel, current_a: float, load_pressure_pa: float) -> float:
+    """Q_L [m^3/s] of the ideal valve (eq. 7); zero where ``P_L`` would exceed the supply."""
+    direction = 1.0 if current_a >= 0.0 else -1.0
+    argument = max(m.pressure_drop_pa - direction * load_pressure_pa, 0.0)
+    return m.flow_gain_m3_s_a_sqrt_pa * current_a * math.sqrt(argument)
+
+
+def reduced_rhs(
+    m: ReducedModel,
+    angle_rad: float,
+    velocity_rad_s: float,
+    load_pressure_pa: float,
+    current_a: float,
+    torque_nm: float,
+) -> tuple[float, float, float]:
+    """``(θ̇, θ̈, Ṗ_L)`` of the reduced plant (eqs. 7, 9, 10) driven by ``current_a``."""
+    acceleration = (
+        m.displacement_m3_per_rad * load_pressure_pa
+        + torque_nm
+        - m.damping_nm_s_rad * velocity_rad_s
+        - m.gravity_torque_nm * math.sin(angle_rad)
+        - m.friction_torque_nm * math.tanh(velocity_rad_s / m.friction_smoothing_rad_s)
+    ) / m.inertia_kg_m2
+    flow = valve_load_flow(m, current_a, load_pressure_pa)
+    pressure_rate = (
+        flow - m.displacement_m3_per_rad * velocity_rad_s - m.leakage_m3_per_s_pa * load_pressure_pa
+    ) / m.compliance_m3_pa
+    return velocity_rad_s, acceleration, pressure_rate

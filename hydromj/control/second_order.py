@@ -1,0 +1,56 @@
+"""A linear second-order filter ``m x'' + b x' + k x = u``, discretised exactly for a
+zero-order-hold input at a fixed period."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import expm
+
+from hydromj.errors import ParameterError
+
+
+class SecondOrderFilter:
+    """State ``(x, x')`` advanced by the matrix exponential of one period, so a piecewise
+    constant input gives the continuous solution at the sample times exactly (to rounding).
+
+    ``m``, ``b``, ``k`` are in any consistent units; ``m`` must be positive.
+    """
+
+    def __init__(self, mass: float, damping: float, stiffness: float, period_s: float) -> None:
+        if not mass > 0 or not period_s > 0:
+            raise ParameterError(
+                f"SecondOrderFilter: mass ({mass!r}) and period_s ({period_s!r}) must be > 0"
+            )
+        self.mass, self.damping, self.stiffness = mass, damping, stiffness
+        self.period_s = period_s
+        block = np.zeros((3, 3))
+        block[0, 1] = 1.0
+        block[1, 0] = -stiffness / mass
+        block[1, 1] = -damping / mass
+        block[1, 2] = 1.0 / mass
+        step = expm(block * period_s)
+        self._phi = step[:2, :2].copy()
+        self._gamma = step[:2, 2].copy()
+        self.position = 0.0
+        self.velocity = 0.0
+
+    def reset(self, position: float, velocity: float = 0.0) -> None:
+        """Set the state ``(x, x')``."""
+        self.position, self.velocity = float(position), float(velocity)
+
+    def acceleration(self, u: float) -> float:
+        """``x''`` now, for the input ``u`` applied now."""
+        return (u - self.damping * self.velocity - self.stiffness * self.position) / self.mass
+
+    def jerk(self, u: float, u_rate: float) -> float:
+        """``x'''`` now, for the input ``u`` and its rate ``u'``."""
+        return (u_rate - self.damping * self.acceleration(u) - self.stiffness * self.velocity) / (
+            self.mass
+        )
+
+    def advance(self, u: float) -> None:
+        """Hold ``u`` for one period and move the state to the end of it."""
+        phi, gamma = self._phi, self._gamma
+        x, v = self.position, self.velocity
+        self.position = phi[0, 0] * x + phi[0, 1] * v + gamma[0] * u
+        self.velocity = phi[1, 0] * x + phi[1, 1] * v + gamma[1] * u
