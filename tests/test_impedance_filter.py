@@ -31,9 +31,7 @@ def run_filter(params: ImpedanceParams, period_s: float, ticks: int, torque=0.0)
     f = ImpedanceFilter(params, period_s)
     f.reset(0.0, 0.0)
     step = Step(AMPLITUDE)
-    states = [
-        f.update(step(k * period_s), torque, NO_RATE, NO_TORQUE) for k in range(ticks)
-    ]
+    states = [f.update(step(k * period_s), torque, NO_RATE, NO_TORQUE).now for k in range(ticks)]
     return np.array([s.angle_rad for s in states]), states
 
 
@@ -84,6 +82,21 @@ def test_derivatives_are_consistent_with_the_angle():
     )
 
 
+def test_midpoint_is_the_state_half_a_tick_on():
+    # The same filter run at half the period, input held: its odd samples are the midpoints.
+    params = ImpedanceParams()
+    coarse, fine = ImpedanceFilter(params, 2e-3), ImpedanceFilter(params, 1e-3)
+    coarse.reset(0.0)
+    fine.reset(0.0)
+    step = Step(AMPLITUDE)
+    for _ in range(50):
+        tick = coarse.update(step(0.0), 0.0, NO_RATE, NO_TORQUE)
+        fine.update(step(0.0), 0.0, NO_RATE, NO_TORQUE)
+        half = fine.update(step(0.0), 0.0, NO_RATE, NO_TORQUE).now
+        assert tick.midpoint.angle_rad == pytest.approx(half.angle_rad, abs=1e-12)
+        assert tick.midpoint.velocity_rad_s == pytest.approx(half.velocity_rad_s, rel=1e-9)
+
+
 def test_contact_torque_shifts_the_settled_trajectory():
     # Settled eq. 19: K_d theta_I = K_d theta_d + K_f (tau_e + tau_d).
     params = ImpedanceParams()  # §5.2
@@ -92,7 +105,7 @@ def test_contact_torque_shifts_the_settled_trajectory():
     desired = Setpoint(0.3, 0.0, 0.0)
     tau_e, tau_d = -1.5, 0.5
     for _ in range(5000):
-        state = f.update(desired, tau_e, NO_RATE, TorqueSetpoint(tau_d))
+        state = f.update(desired, tau_e, NO_RATE, TorqueSetpoint(tau_d)).now
     expected = 0.3 + params.torque_gain * (tau_e + tau_d) / params.stiffness_nm_rad
     assert state.angle_rad == pytest.approx(expected, abs=1e-9)
 

@@ -47,6 +47,7 @@ class ImpedanceController:
         self._filter: ImpedanceFilter | None = None
         self._torque_rate: TorqueRateFilter | None = None
         self._feedback: Feedback | None = None
+        self._period_s = 0.0
         self._started = False
 
     def reset(self, period_s: float) -> None:
@@ -56,6 +57,7 @@ class ImpedanceController:
         self._filter = ImpedanceFilter(self.impedance, period_s)
         self._torque_rate = TorqueRateFilter(self.impedance.torque_rate_cutoff_hz, period_s)
         self._feedback = Feedback(self.gains, period_s)
+        self._period_s = period_s
         self._started = False
 
     def update(self, measurement: Measurement) -> ControlOutput:
@@ -69,21 +71,27 @@ class ImpedanceController:
             self._started = True
         desired = self.trajectory(meas.time_s)
         tau_rate = self._torque_rate.update(tau)
-        imp = self._filter.update(desired, tau, tau_rate, self.contact_torque(meas.time_s))
+        tick = self._filter.update(desired, tau, tau_rate, self.contact_torque(meas.time_s))
+        imp, mid = tick.now, tick.midpoint
         m = self.model
         p_ref = load_pressure_for(
             m, imp.angle_rad, imp.velocity_rad_s, imp.acceleration_rad_s2, tau
         )
-        p_ref_rate = load_pressure_rate_for(
+        # Feed-forward at mid-tick (the held current's mean), tau_e extrapolated there.
+        tau_mid = tau + 0.5 * self._period_s * tau_rate.rate_nm_s
+        p_mid = load_pressure_for(
+            m, mid.angle_rad, mid.velocity_rad_s, mid.acceleration_rad_s2, tau_mid
+        )
+        p_mid_rate = load_pressure_rate_for(
             m,
-            imp.angle_rad,
-            imp.velocity_rad_s,
-            imp.acceleration_rad_s2,
-            imp.jerk_rad_s3,
+            mid.angle_rad,
+            mid.velocity_rad_s,
+            mid.acceleration_rad_s2,
+            mid.jerk_rad_s3,
             tau_rate.rate_nm_s,
         )
-        flow = load_flow_for(m, imp.velocity_rad_s, p_ref, p_ref_rate)
-        i_ff = feedforward_current(m, flow, p_ref)
+        flow = load_flow_for(m, mid.velocity_rad_s, p_mid, p_mid_rate)
+        i_ff = feedforward_current(m, flow, p_mid)
         i_fb = self._feedback.update(
             imp.angle_rad - meas.angle_rad,
             imp.velocity_rad_s - meas.velocity_rad_s,

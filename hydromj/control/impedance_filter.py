@@ -13,9 +13,14 @@ Sign conventions (SI, angles positive the way positive valve current turns the j
   torque is ``τ_e = −K_e (K_d (θ_d − θ_e) + K_f τ_d) / (K_d + K_f K_e)``.
 
 The filter is linear, so it is discretised exactly at the controller period for inputs held
-over one tick. ``τ̇_e`` (and ``τ̈_e`` when ``B_f ≠ 0``) come from a second-order low-pass
-state-variable filter of the measured torque with a set cut-off: the measured torque is never
-differenced directly.
+over one tick. Besides θ_I at the tick it gives θ_I half a tick later: the feed-forward is
+taken there, because the valve current it sets is then held for the whole tick (with the
+desired impedance's fast pole near the tick rate, e.g. B_d/M_d = 700 1/s, the tick-start
+sample makes a first-order lag: 0.021 rad on the reduced plant at 1 kHz, see the tests).
+
+``τ̇_e`` (and ``τ̈_e`` when ``B_f ≠ 0``) come from a second-order low-pass state-variable
+filter of the measured torque with a set cut-off: the measured torque is never differenced
+directly.
 """
 
 from __future__ import annotations
@@ -81,6 +86,14 @@ class ImpedanceState(NamedTuple):
     jerk_rad_s3: float
 
 
+class ImpedanceTick(NamedTuple):
+    """The filter's output for one tick: at the tick (for feedback) and half a tick on (for
+    the feed-forward, so that a current held over the tick delivers the tick's mean flow)."""
+
+    now: ImpedanceState
+    midpoint: ImpedanceState
+
+
 class TorqueRate(NamedTuple):
     """Filtered first and second derivatives of the measured contact torque."""
 
@@ -128,8 +141,9 @@ class ImpedanceFilter:
         torque_nm: float,
         torque_rate: TorqueRate,
         torque_desired: TorqueSetpoint,
-    ) -> ImpedanceState:
-        """θ_I now for the measured ``τ_e`` now, then advance one tick holding this input."""
+    ) -> ImpedanceTick:
+        """θ_I now and half a tick on for the measured ``τ_e`` now, then advance one tick
+        holding this input."""
         p = self.params
         m, b, k = p.inertia_kg_m2, p.damping_nm_s_rad, p.stiffness_nm_rad
         bf, kf = p.torque_rate_gain_s, p.torque_gain
@@ -148,6 +162,9 @@ class ImpedanceFilter:
             + kf * (torque_rate.rate_nm_s + torque_desired.rate_nm_s)
         )
         f = self._filter
-        state = ImpedanceState(f.position, f.velocity, f.acceleration(u), f.jerk(u, u_rate))
+        now = ImpedanceState(f.position, f.velocity, f.acceleration(u), f.jerk(u, u_rate))
+        x, v = f.midpoint(u)
+        a = (u - b * v - k * x) / m
+        midpoint = ImpedanceState(x, v, a, (u_rate - b * a - k * v) / m)
         f.advance(u)
-        return state
+        return ImpedanceTick(now, midpoint)

@@ -31,6 +31,9 @@ class SecondOrderFilter:
         step = expm(block * period_s)
         self._phi = step[:2, :2].copy()
         self._gamma = step[:2, 2].copy()
+        half = expm(block * period_s / 2)
+        self._phi_half = half[:2, :2].copy()
+        self._gamma_half = half[:2, 2].copy()
         self.position = 0.0
         self.velocity = 0.0
 
@@ -46,6 +49,15 @@ class SecondOrderFilter:
         """``x'''`` now, for the input ``u`` and its rate ``u'``."""
         return (u_rate - self.damping * self.acceleration(u) - self.stiffness * self.velocity) / (
             self.mass
+        )
+
+    def midpoint(self, u: float) -> tuple[float, float]:
+        """``(x, x')`` half a period ahead with ``u`` held: where the tick is on average."""
+        phi, gamma = self._phi_half, self._gamma_half
+        x, v = self.position, self.velocity
+        return (
+            phi[0, 0] * x + phi[0, 1] * v + gamma[0] * u,
+            phi[1, 0] * x + phi[1, 1] * v + gamma[1] * u,
         )
 
     def advance(self, u: float) -> None:

@@ -4,7 +4,7 @@ PD servo into the same wall for comparison."""
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from hydromj.control import (
     Cycloid,
@@ -17,6 +17,7 @@ from hydromj.control import (
     Trajectory,
 )
 from hydromj.control.base import Controller
+from hydromj.params import replace_checked
 from hydromj.sim import Result, RunConfig, Scene, Simulation, Sink, load_scene
 from hydromj.sim.mechanics import nominal_reduced_model
 from hydromj.units import per_psi_to_per_pa
@@ -56,13 +57,15 @@ class Experiment:
     gains: FeedbackGains = CONTACT_GAINS
     pd_gains: PDGains = PD_GAINS
 
-    def controller(self, scene: Scene) -> Controller:
-        """The controller, with its reduced model matched to the scene's nominal plant."""
+    def controller(
+        self, scene: Scene, model_changes: Mapping[str, float] | None = None
+    ) -> Controller:
+        """The controller, with its reduced model matched to the scene's nominal plant and
+        then changed by ``model_changes`` (field -> value; to study model mismatch)."""
         if self.impedance is None:
             return PDServo(self.trajectory, self.pd_gains)
-        return ImpedanceController(
-            self.trajectory, nominal_reduced_model(scene), self.impedance, self.gains
-        )
+        model = replace_checked(nominal_reduced_model(scene), model_changes or {})
+        return ImpedanceController(self.trajectory, model, self.impedance, self.gains)
 
 
 def _step(zeta: float) -> Experiment:
@@ -108,9 +111,13 @@ def experiment(name: str) -> Experiment:
 
 
 def run_experiment(
-    exp: Experiment, sinks: Sequence[Sink] = (), duration_s: float | None = None
+    exp: Experiment,
+    sinks: Sequence[Sink] = (),
+    duration_s: float | None = None,
+    model_changes: Mapping[str, float] | None = None,
 ) -> Result:
-    """Run one experiment on the truth plant; ``duration_s`` shortens it (tests, previews)."""
+    """Run one experiment on the truth plant; ``duration_s`` shortens it (tests, previews),
+    ``model_changes`` edits the controller's reduced model."""
     scene = load_scene(exp.scene)
     config = RunConfig(duration_s=exp.duration_s if duration_s is None else duration_s)
-    return Simulation(scene, exp.controller(scene), config).run(sinks)
+    return Simulation(scene, exp.controller(scene, model_changes), config).run(sinks)
