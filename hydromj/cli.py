@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import signal
 import sys
 import time
@@ -199,7 +200,7 @@ def _scenes(args: argparse.Namespace) -> int:
 def _params(args: argparse.Namespace) -> int:
     from hydromj.hydraulics.steady_state import no_load_flow_m3_s
     from hydromj.sim import load_scene
-    from hydromj.sim.mechanics import link_mechanics
+    from hydromj.sim.mechanics import link_mechanics, nominal_reduced_model
 
     scene = load_scene(args.scene)
     hp = scene.actuator.params
@@ -209,6 +210,9 @@ def _params(args: argparse.Namespace) -> int:
         print(f"{name:32s} {value:<12.6g} {unit:12s} {source}")
     print("# mechanics (from the compiled MJCF)")
     for name, value, unit, source in describe(mech):
+        print(f"{name:32s} {value:<12.6g} {unit:12s} {source}")
+    print("# the impedance controller's nominal reduced model (eqs. 9-10; --set model.*)")
+    for name, value, unit, source in describe(nominal_reduced_model(scene)):
         print(f"{name:32s} {value:<12.6g} {unit:12s} {source}")
     q = no_load_flow_m3_s(hp, hp.rated_current_a)
     print("# derived")
@@ -318,6 +322,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (KeyboardInterrupt, Terminated) as exc:
         print(f"hydromj: interrupted{_kept(exc)}", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # The reader went away (e.g. `| head`): stop quietly, as Unix tools do.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_ERROR
     finally:
         signal.signal(signal.SIGTERM, previous)
         mujoco.set_mju_user_warning(previous_warning)

@@ -39,7 +39,9 @@ class ReducedModel:
     displacement_m3_per_rad: float = param(_REQUIRED, "m^3/rad", 1e-9, 1e-2, "D_v")
     total_volume_m3: float = param(_REQUIRED, "m^3", 1e-9, 1e-1, "V_t: both sides")
     bulk_modulus_pa: float = param(_REQUIRED, "Pa", 1e6, 1e11, "beta at the working pressure")
-    leakage_m3_per_s_pa: float = param(_REQUIRED, "m^3/(s·Pa)", 0.0, 1e-8, "R_v")
+    leakage_m3_per_s_pa: float = param(
+        _REQUIRED, "m^3/(s·Pa)", 0.0, 1e-8, "R_v of eq. 9 (nominal: plus the valve null leakage)"
+    )
     pressure_drop_pa: float = param(_REQUIRED, "Pa", 1e5, 1e8, "P_S - P_R")
     flow_gain_m3_s_a_sqrt_pa: float = param(
         _REQUIRED, "m^3/(s·A·Pa^0.5)", 1e-15, 1e-3, "K of Q_L = K i sqrt(dP - sgn P_L)"
