@@ -110,6 +110,16 @@ def test_contact_torque_shifts_the_settled_trajectory():
     assert state.angle_rad == pytest.approx(expected, abs=1e-9)
 
 
+def test_torque_rate_gain_enters_through_the_filtered_rate():
+    # B_f (tau_e' + tau_d'): a held torque rate r shifts the settled theta_I by B_f r / K_d.
+    params = ImpedanceParams(torque_rate_gain_s=0.05, torque_gain=0.0)
+    f = ImpedanceFilter(params, 1e-3)
+    f.reset(0.0)
+    for _ in range(5000):
+        state = f.update(Setpoint(0.0, 0.0, 0.0), 0.0, TorqueRate(2.0, 0.0), NO_TORQUE).now
+    assert state.angle_rad == pytest.approx(0.05 * 2.0 / params.stiffness_nm_rad, rel=1e-9)
+
+
 def test_torque_rate_filter_follows_a_ramp_and_a_slow_sine():
     period, cutoff = 1e-3, 50.0
     f = TorqueRateFilter(cutoff, period)

@@ -9,6 +9,7 @@ import json
 
 import numpy as np
 import pytest
+from rerun.chunk import RrdReader
 
 from hydromj.cli import main
 from hydromj.control import design_contact
@@ -34,7 +35,12 @@ def test_reproduction_writes_every_file(reproduction):
         for trace in ("theta_imp_rad", "current_ff_a", "current_fb_a", "load_pressure_ref_pa"):
             assert trace in traces, (name, trace)
         assert bool(traces["completed"])
-        assert (out / f"{name}.rrd").stat().st_size > 10000
+        settings = json.loads(str(traces["metadata_json"]))["controller_settings"]
+        assert {"model", "impedance", "gains", "trajectory"} <= set(settings)
+        entities = {
+            str(c.entity_path) for c in RrdReader(str(out / f"{name}.rrd")).stream().to_chunks()
+        }
+        assert {"/traces/theta_imp_rad", "/traces/current_ff_a"} <= entities
     numbers = sorted(int(f.split("_")[0][3:]) for f in report["figures"] if f.startswith("fig"))
     assert numbers == list(range(4, 11))  # the paper's Figures 4-10
     for figure in report["figures"]:

@@ -216,10 +216,20 @@ class Simulation:
             "scene": self.scene.name,
             "scene_path": self.scene.path.name,
             "controller": type(self.controller).__name__,
+            "controller_settings": _settings(self.controller),
             "run": dataclasses.asdict(self.config),
             "hydraulics": dataclasses.asdict(self.params),
             "versions": {"hydromj": __version__, "mujoco": mujoco.__version__},
         }
+
+
+def _settings(controller: Controller) -> dict:
+    """The controller's parameter sets (its dataclass attributes), for the metadata."""
+    return {
+        name: dataclasses.asdict(value)
+        for name, value in vars(controller).items()
+        if dataclasses.is_dataclass(value) and not isinstance(value, type)
+    }
 
 
 def _warning_count(d: mujoco.MjData) -> int:
