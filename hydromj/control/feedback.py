@@ -51,11 +51,7 @@ class Feedback:
         self.gains = gains
         # Exact discretisation of the washout's low-pass state for a held input.
         self._blend = 1.0 - math.exp(-2.0 * math.pi * gains.pressure_washout_hz * period_s)
-        self._pressure_lowpass_pa = 0.0
-
-    def reset(self) -> None:
-        """Forget the washout state: the pressure error is taken as zero before the start."""
-        self._pressure_lowpass_pa = 0.0
+        self._pressure_lowpass_pa = 0.0  # the pressure error is taken as zero before the start
 
     def update(
         self, angle_error_rad: float, velocity_error_rad_s: float, load_pressure_error_pa: float
