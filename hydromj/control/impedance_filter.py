@@ -116,7 +116,7 @@ class TorqueRateFilter:
     def update(self, torque_nm: float) -> TorqueRate:
         """Derivatives now for the torque measured now; then advance one tick."""
         f = self._filter
-        rate = TorqueRate(f.velocity, f.acceleration(torque_nm))
+        rate = TorqueRate(f.velocity, f.derivatives(torque_nm)[0])
         f.advance(torque_nm)
         return rate
 
@@ -162,9 +162,8 @@ class ImpedanceFilter:
             + kf * (torque_rate.rate_nm_s + torque_desired.rate_nm_s)
         )
         f = self._filter
-        now = ImpedanceState(f.position, f.velocity, f.acceleration(u), f.jerk(u, u_rate))
+        now = ImpedanceState(f.position, f.velocity, *f.derivatives(u, u_rate))
         x, v = f.midpoint(u)
-        a = (u - b * v - k * x) / m
-        midpoint = ImpedanceState(x, v, a, (u_rate - b * a - k * v) / m)
+        midpoint = ImpedanceState(x, v, *f.derivatives(u, u_rate, (x, v)))
         f.advance(u)
         return ImpedanceTick(now, midpoint)

@@ -41,15 +41,14 @@ class SecondOrderFilter:
         """Set the state ``(x, x')``."""
         self.position, self.velocity = float(position), float(velocity)
 
-    def acceleration(self, u: float) -> float:
-        """``x''`` now, for the input ``u`` applied now."""
-        return (u - self.damping * self.velocity - self.stiffness * self.position) / self.mass
-
-    def jerk(self, u: float, u_rate: float) -> float:
-        """``x'''`` now, for the input ``u`` and its rate ``u'``."""
-        return (u_rate - self.damping * self.acceleration(u) - self.stiffness * self.velocity) / (
-            self.mass
-        )
+    def derivatives(
+        self, u: float, u_rate: float = 0.0, state: tuple[float, float] | None = None
+    ) -> tuple[float, float]:
+        """Second and third derivatives of x for the input ``u`` and its rate, at the current
+        state or at ``state = (x, dx/dt)``."""
+        x, v = (self.position, self.velocity) if state is None else state
+        a = (u - self.damping * v - self.stiffness * x) / self.mass
+        return a, (u_rate - self.damping * a - self.stiffness * v) / self.mass
 
     def midpoint(self, u: float) -> tuple[float, float]:
         """``(x, x')`` half a period ahead with ``u`` held: where the tick is on average."""

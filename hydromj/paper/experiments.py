@@ -80,23 +80,21 @@ def _step(zeta: float) -> Experiment:
     )
 
 
+def _contact(name: str, title: str, impedance: ImpedanceParams | None) -> Experiment:
+    return Experiment(name, title, "torsional_wall", Cycloid(), 3.0, impedance, CONTACT_GAINS)
+
+
 EXPERIMENTS: tuple[Experiment, ...] = (
     *(_step(z) for z in STEP_DAMPING_RATIOS),
-    Experiment(
-        name="contact_cycloid",
-        title="§5.2 cycloid 0 → 0.3 rad in 1 s into the wall at 0.1 rad, impedance control",
-        scene="torsional_wall",
-        trajectory=Cycloid(),
-        duration_s=3.0,
-        impedance=CONTACT_IMPEDANCE,
-        gains=CONTACT_GAINS,
+    _contact(
+        "contact_cycloid",
+        "§5.2 cycloid 0 → 0.3 rad in 1 s into the wall at 0.1 rad, impedance control",
+        CONTACT_IMPEDANCE,
     ),
-    Experiment(
-        name="contact_cycloid_pd",
-        title="the same cycloid into the same wall under the plain PD servo (K_p 7, K_v 0.2)",
-        scene="torsional_wall",
-        trajectory=Cycloid(),
-        duration_s=3.0,
+    _contact(
+        "contact_cycloid_pd",
+        "the same cycloid into the same wall under the plain PD servo (K_p 7, K_v 0.2)",
+        None,
     ),
 )
 """Every run of the reproduction, in order."""
@@ -115,9 +113,11 @@ def run_experiment(
     sinks: Sequence[Sink] = (),
     duration_s: float | None = None,
     model_changes: Mapping[str, float] | None = None,
+    scene: Scene | None = None,
 ) -> Result:
     """Run one experiment on the truth plant; ``duration_s`` shortens it (tests, previews),
-    ``model_changes`` edits the controller's reduced model."""
-    scene = load_scene(exp.scene)
+    ``model_changes`` edits the controller's reduced model; ``scene`` is ``exp.scene``
+    already loaded."""
+    scene = scene or load_scene(exp.scene)
     config = RunConfig(duration_s=exp.duration_s if duration_s is None else duration_s)
     return Simulation(scene, exp.controller(scene, model_changes), config).run(sinks)

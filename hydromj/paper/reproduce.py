@@ -19,7 +19,7 @@ from hydromj.logging import NpzSink, RerunSink
 from hydromj.paper import figures
 from hydromj.paper.experiments import EXPERIMENTS, PAPER_REPORTS, Experiment, run_experiment
 from hydromj.paper.metrics import contact, tracking
-from hydromj.sim import Result, load_scene
+from hydromj.sim import Result, Scene, load_scene
 from hydromj.sim.scene import environment_numbers
 
 
@@ -31,8 +31,8 @@ def _measure(exp: Experiment, result: Result) -> dict[str, Any]:
     return out
 
 
-def _contact_reference(exp: Experiment) -> dict[str, float]:
-    env = environment_numbers(load_scene(exp.scene))
+def _contact_reference(exp: Experiment, scene: Scene) -> dict[str, float]:
+    env = environment_numbers(scene)
     k_e, theta_e = env["stiffness_nm_rad"], env["angle_rad"]
     final = exp.trajectory(exp.duration_s).angle_rad
     assert exp.impedance is not None
@@ -72,16 +72,19 @@ def reproduce(
         },
         "experiments": {},
     }
+    wall_angle = None
     for exp in EXPERIMENTS:
         sinks = [RerunSink(out / f"{exp.name}.rrd"), NpzSink(out / f"{exp.name}.npz")]
+        scene = load_scene(exp.scene)
         start = time.perf_counter()
-        result = run_experiment(exp, sinks, exp.duration_s * duration_scale)
+        result = run_experiment(exp, sinks, exp.duration_s * duration_scale, scene=scene)
         wall = time.perf_counter() - start
         results[exp.name] = result
         entry = _measure(exp, result)
         entry["wall_time_s"] = wall
         if "contact" in entry and exp.impedance is not None:
-            entry["reference"] = _contact_reference(exp)
+            entry["reference"] = _contact_reference(exp, scene)
+            wall_angle = entry["reference"]["env_angle_rad"]
         report["experiments"][exp.name] = entry
         simulated = exp.duration_s * duration_scale
         progress(f"{exp.name:20s} {simulated:.1f} s simulated in {wall:.1f} s")
@@ -90,7 +93,6 @@ def reproduce(
     if imp and pd and imp["peak_torque_nm"] > 0:
         report["pd_to_impedance_peak_torque_ratio"] = pd["peak_torque_nm"] / imp["peak_torque_nm"]
     if figures.available():
-        wall_angle = environment_numbers(load_scene("torsional_wall")).get("angle_rad")
         report["figures"] = [p.name for p in figures.write_figures(results, out, wall_angle)]
     else:
         report["figures"] = []
