@@ -100,7 +100,7 @@ def _run(args: argparse.Namespace) -> int:
         controller = PDServo(trajectory, pd)
         limit, reference, label = pd.current_limit_a, "theta_des_rad", "PD servo"
     out = Path(args.out) if args.out else Path("runs") / f"{scene.name}.rrd"
-    sinks: list[Any] = [RerunSink(out)]
+    sinks: list[Any] = [RerunSink(out, model=scene.model, spawn=args.spawn, connect=args.connect)]
     if args.traces:
         sinks.append(NpzSink(args.traces))
     sim = Simulation(scene, controller, run_config, hydraulics)
@@ -240,6 +240,7 @@ def _params(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for tests and docs)."""
+    from hydromj.logging.rerun_sink import DEFAULT_VIEWER_URL
     from hydromj.sim.scene import DEFAULT_SCENE
 
     parser = argparse.ArgumentParser(prog="hydromj", description=__doc__)
@@ -249,6 +250,14 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--duration", type=float, help="simulated time [s] (default 3)")
     run.add_argument("--out", help="Rerun recording (default runs/SCENE.rrd)")
     run.add_argument("--traces", help="also write the traces to this .npz")
+    run.add_argument("--spawn", action="store_true", help="also stream to a new Rerun viewer, live")
+    run.add_argument(
+        "--connect",
+        metavar="URL",
+        nargs="?",
+        const=DEFAULT_VIEWER_URL,
+        help="also stream to a running Rerun viewer (default URL: the local one)",
+    )
     run.add_argument("--trajectory", choices=sorted(TRAJECTORIES), default="cycloid")
     run.add_argument(
         "--controller",

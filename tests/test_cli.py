@@ -10,6 +10,7 @@ import pytest
 from rerun.chunk import RrdReader
 
 from hydromj.cli import EXIT_ERROR, main
+from hydromj.logging.readback import read_rrd
 
 NO_ELBOW = """<mujoco><compiler angle="radian"/><worldbody><body>
 <joint name="knee" type="hinge"/><geom type="sphere" size="0.1"/></body></worldbody></mujoco>"""
@@ -61,7 +62,7 @@ def test_run_writes_rrd_and_npz(tmp_path, capsys):
         assert traces[name].shape == (300,), name
     assert bool(traces["completed"])
     np.testing.assert_allclose(traces["load_pressure_pa"], traces["p1_pa"] - traces["p2_pa"])
-    assert "/traces/theta_rad" in rrd_entities(rrd)
+    assert "/joint/angle/actual" in rrd_entities(rrd)
 
 
 def test_run_with_the_pd_servo_and_overrides(tmp_path, capsys):
@@ -200,7 +201,9 @@ def test_diverging_run_exits_nonzero_and_keeps_what_it_computed(tmp_path):
     traces = np.load(npz)
     assert not bool(traces["completed"]) and "diverged" in str(traces["error"])
     assert 0 < len(traces["time_s"]) < 300
-    assert "/traces/theta_rad" in rrd_entities(rrd)
+    # The recording holds every tick computed up to the failure, the same values.
+    angle = read_rrd(rrd)["/joint/angle/actual"]
+    np.testing.assert_array_equal(angle["Scalars:scalars"][:, 0], traces["theta_rad"])
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
@@ -218,4 +221,10 @@ def test_interrupted_run_leaves_a_readable_recording(tmp_path, sig):
     assert single_line(err).startswith("hydromj: interrupted; ")
     traces = np.load(npz)
     assert len(traces["time_s"]) > 0 and not bool(traces["completed"])
-    assert "/traces/theta_rad" in rrd_entities(rrd)
+    # Every tick before the signal is in the recording: the chunks flushed while running
+    # and the partial one flushed on the way out.
+    recording = read_rrd(rrd)
+    np.testing.assert_allclose(
+        recording["/joint/angle/actual"]["time_s"], traces["time_s"], rtol=0, atol=2e-9
+    )
+    assert "stopped" in str(recording["/run/status"]["static"])

@@ -13,6 +13,7 @@ from rerun.chunk import RrdReader
 
 from hydromj.cli import main
 from hydromj.control import design_contact
+from hydromj.logging.readback import read_rrd
 from hydromj.paper.experiments import experiment, run_experiment
 from hydromj.paper.metrics import contact
 from hydromj.units import lb_in_to_nm
@@ -40,12 +41,20 @@ def test_reproduction_writes_every_file(reproduction):
         entities = {
             str(c.entity_path) for c in RrdReader(str(out / f"{name}.rrd")).stream().to_chunks()
         }
-        assert {"/traces/theta_imp_rad", "/traces/current_ff_a"} <= entities
+        assert {"/joint/angle/impedance", "/valve/current/feedforward"} <= entities
     numbers = sorted(int(f.split("_")[0][3:]) for f in report["figures"] if f.startswith("fig"))
     assert numbers == list(range(4, 11))  # the paper's Figures 4-10
     for figure in report["figures"]:
         assert (out / figure).read_bytes()[:4] == b"\x89PNG"
     assert "| 0.6 |" in (out / "results.md").read_text()
+    # The comparison recordings: several runs side by side, each under runs/<name>.
+    assert report["comparisons"] == ["steps_compared.rrd", "contact_compared.rrd"]
+    both = read_rrd(out / "contact_compared.rrd")
+    for name in ("contact_cycloid", "contact_cycloid_pd"):
+        np.testing.assert_array_equal(
+            both[f"/runs/{name}/joint/angle/actual"]["Scalars:scalars"][:, 0],
+            np.load(out / f"{name}.npz")["theta_rad"],
+        )
 
 
 @pytest.mark.parametrize("name", STEPS)

@@ -2,6 +2,6 @@
 
 from hydromj.logging.npz_sink import NpzSink
 from hydromj.logging.paths import check_writable
-from hydromj.logging.rerun_sink import RerunSink
+from hydromj.logging.rerun_sink import RerunRecording, RerunSink, log_result
 
-__all__ = ["NpzSink", "RerunSink", "check_writable"]
+__all__ = ["NpzSink", "RerunRecording", "RerunSink", "check_writable", "log_result"]

@@ -1,67 +1,220 @@
-"""Stream a run's traces to a Rerun recording saved as ``.rrd``, chunk by chunk.
+"""Stream runs to a Rerun recording saved as ``.rrd`` (and, if asked, to a live viewer).
 
-Each chunk goes out with one columnar ``send_columns`` per trace and is flushed to the file
-at once, so a run that fails or is interrupted leaves a readable recording up to its last
-chunk. Entities: ``traces/<trace name>`` (the unit is in the name), timeline ``sim_time``.
+Each chunk of ticks goes out as one columnar ``send_columns`` per entity and is flushed at
+once, so a viewer watches the run progress and a run that fails or is interrupted leaves a
+readable recording up to its last chunk. Layout (below an optional per-run prefix):
+``joint/…``, ``valve/…``, ``actuator/…``, ``environment/…`` (see :mod:`layout`), the 3D
+``world/<body>/<geom>`` of the compiled model with animated body poses, ``run/metadata``
+(static) and ``run/status``; timeline ``sim_time``. The blueprint is stored in the file.
 """
 
 from __future__ import annotations
 
 import json
+import socket
+import time
+import urllib.parse
 import uuid
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 import rerun as rr
 
 from hydromj.errors import OutputError
+from hydromj.logging.blueprint import blueprint
+from hydromj.logging.geometry import WORLD, PoseLogger, log_geometry
+from hydromj.logging.layout import QPOS_PREFIX, TRACKING_ERROR, join, series_for
 from hydromj.logging.paths import check_writable
 from hydromj.sim.recorder import Result
 
 TIMELINE = "sim_time"
 APPLICATION_ID = "hydromj"
+DEFAULT_VIEWER_URL = "rerun+http://127.0.0.1:9876/proxy"
+"""Where ``rerun`` (the viewer) listens by default."""
+RUN_SPACING_M = 0.8
+"""3D offset between the runs of one recording along +y [m], so they stand side by side."""
+
+
+def _require_listening(url: str, wait_s: float = 0.0, started: bool = False) -> None:
+    """Fail early and clearly when nothing listens at a viewer's gRPC URL (Rerun itself
+    would retry in the background and drop the stream at the end); ``wait_s`` gives a viewer
+    just spawned time to come up."""
+    parsed = urllib.parse.urlparse(url.replace("rerun+", "", 1))
+    host, port = parsed.hostname, parsed.port
+    if host is None or port is None:
+        raise OutputError(f"--connect {url!r}: expected a URL like {DEFAULT_VIEWER_URL}")
+    deadline = time.monotonic() + wait_s
+    while True:
+        try:
+            socket.create_connection((host, port), timeout=2.0).close()
+            return
+        except OSError:
+            if time.monotonic() >= deadline:
+                break
+            time.sleep(0.2)
+    if started:
+        raise OutputError(
+            f"the spawned Rerun viewer is not listening at {url} after {wait_s:g} s "
+            "(no display here? run headless and open the .rrd later)"
+        )
+    raise OutputError(
+        f"no Rerun viewer listening at {url} (start one with `rerun`, or use --spawn)"
+    )
+
+
+class RerunRecording:
+    """One recording stream: an ``.rrd`` file, optionally a viewer too (``spawn`` starts
+    one, ``connect`` is the gRPC URL of a running one). ``prefixes`` name the runs it will
+    hold, for the stored blueprint; each run logs through :meth:`sink`."""
+
+    def __init__(
+        self,
+        path: Path | str,
+        prefixes: Sequence[str] = ("",),
+        spawn: bool = False,
+        connect: str | None = None,
+    ) -> None:
+        self.path = check_writable(Path(path))
+        self.prefixes = tuple(prefixes)
+        self.stream = rr.RecordingStream(APPLICATION_ID, recording_id=uuid.uuid4())
+        sinks: list[Any] = [rr.FileSink(str(self.path))]
+        if spawn:
+            try:
+                self.stream.spawn(connect=False)
+            except (RuntimeError, OSError) as exc:
+                raise OutputError(f"cannot start a Rerun viewer: {exc}") from None
+            connect = connect or DEFAULT_VIEWER_URL
+            _require_listening(connect, wait_s=10.0, started=True)
+        elif connect is not None:
+            _require_listening(connect)
+        if connect is not None:
+            sinks.append(rr.GrpcSink(connect))
+        try:
+            self.stream.set_sinks(*sinks, default_blueprint=blueprint(self.prefixes))
+        except (RuntimeError, OSError, ValueError) as exc:
+            raise OutputError(f"cannot write the Rerun recording {self.path}: {exc}") from None
+        self._runs = 0
+
+    def sink(self, prefix: str = "", model: mujoco.MjModel | None = None) -> RerunSink:
+        """A sink for one run under ``prefix``; ``model`` adds the 3D view of its scene."""
+        return RerunSink(self, prefix, model)
+
+    def next_offset(self) -> np.ndarray:
+        offset = np.array([0.0, RUN_SPACING_M * self._runs, 0.0])
+        self._runs += 1
+        return offset
+
+    def close(self) -> None:
+        """Flush everything and close the file."""
+        self.stream.flush()
+        self.stream.disconnect()
 
 
 class RerunSink:
-    """Writes an ``.rrd`` file as the run goes."""
+    """Writes one run into a recording: a path (a recording of its own, optionally also
+    streamed to a viewer: ``spawn``, ``connect``) or a shared :class:`RerunRecording`
+    (several runs, one file). ``model`` adds the 3D view of the run's scene."""
 
-    def __init__(self, path: Path | str) -> None:
-        self.path = check_writable(Path(path))
-        self._stream: rr.RecordingStream | None = None
+    def __init__(
+        self,
+        target: Path | str | RerunRecording,
+        prefix: str = "",
+        model: mujoco.MjModel | None = None,
+        spawn: bool = False,
+        connect: str | None = None,
+    ) -> None:
+        self._own = not isinstance(target, RerunRecording)
+        self._target = target
+        self.path = (
+            target.path if isinstance(target, RerunRecording) else check_writable(Path(target))
+        )
+        self.prefix = prefix
+        self.model = model
+        self._viewer = {"spawn": spawn, "connect": connect}
+        self._recording: RerunRecording | None = None
 
     def open(self, names: Sequence[str], metadata: dict[str, Any]) -> None:
-        stream = rr.RecordingStream(APPLICATION_ID, recording_id=uuid.uuid4())
-        try:
-            stream.save(self.path)
-        except RuntimeError as exc:
-            raise OutputError(f"cannot write {self.path}: {exc}") from None
+        target = self._target
+        if self._own:
+            recording = RerunRecording(self.path, (self.prefix,), **self._viewer)
+        else:
+            recording = target
+        assert isinstance(recording, RerunRecording)
+        stream = recording.stream
+        p = self.prefix
         stream.log(
-            "run/metadata",
-            rr.TextDocument(json.dumps(metadata, indent=2, default=str)),
+            join(p, "run/metadata"),
+            rr.TextDocument(
+                "```json\n" + json.dumps(metadata, indent=2, default=str) + "\n```",
+                media_type=rr.MediaType.MARKDOWN,
+            ),
             static=True,
         )
-        self._names = [n for n in names if n != "time_s"]
-        self._stream = stream
+        self._series = {}
+        for name in names:
+            if name == "time_s" or name.startswith(QPOS_PREFIX):
+                continue
+            series = series_for(name)
+            self._series[name] = join(p, series.entity)
+            stream.log(self._series[name], rr.SeriesLines(names=series.label), static=True)
+        self._reference = next((n for n in ("theta_imp_rad", "theta_des_rad") if n in names), None)
+        if self._reference is not None:
+            stream.log(
+                join(p, TRACKING_ERROR.entity),
+                rr.SeriesLines(names=TRACKING_ERROR.label),
+                static=True,
+            )
+        self._qpos = [n for n in names if n.startswith(QPOS_PREFIX)]
+        self._poses = None
+        if self.model is not None:
+            stream.log(
+                join(p, WORLD), rr.Transform3D(translation=recording.next_offset()), static=True
+            )
+            log_geometry(stream, self.model, p)
+            if len(self._qpos) == self.model.nq:
+                self._poses = PoseLogger(self.model, p)
+        self._recording = recording
 
     def write(self, chunk: dict[str, np.ndarray]) -> None:
-        stream = self._stream
-        if stream is None:
+        recording = self._recording
+        if recording is None:
             return
+        stream = recording.stream
         times = rr.TimeColumn(TIMELINE, duration=chunk["time_s"])
-        for name in self._names:
+        for name, entity in self._series.items():
             stream.send_columns(
-                f"traces/{name}", indexes=[times], columns=rr.Scalars.columns(scalars=chunk[name])
+                entity, indexes=[times], columns=rr.Scalars.columns(scalars=chunk[name])
             )
+        if self._reference is not None:
+            stream.send_columns(
+                join(self.prefix, TRACKING_ERROR.entity),
+                indexes=[times],
+                columns=rr.Scalars.columns(scalars=chunk["theta_rad"] - chunk[self._reference]),
+            )
+        if self._poses is not None:
+            qpos = np.column_stack([chunk[n] for n in self._qpos])
+            self._poses.send(stream, times, qpos)
         stream.flush()
 
     def close(self, result: Result) -> None:
-        stream = self._stream
-        if stream is None:
+        recording = self._recording
+        if recording is None:
             return
         status = "completed" if result.completed else f"stopped: {result.error}"
-        stream.log("run/status", rr.TextLog(status), static=True)
-        stream.flush()
-        stream.disconnect()
-        self._stream = None
+        recording.stream.log(join(self.prefix, "run/status"), rr.TextLog(status), static=True)
+        recording.stream.flush()
+        if self._own:
+            recording.close()
+        self._recording = None
+
+
+def log_result(recording: RerunRecording, prefix: str, result: Result, model=None) -> None:
+    """Replay a finished :class:`Result` into a shared recording under ``prefix``."""
+    sink = recording.sink(prefix, model)
+    names = list(result.traces)
+    sink.open(names, result.metadata)
+    sink.write(result.traces)
+    sink.close(result)

@@ -15,7 +15,7 @@ import mujoco
 from hydromj import __version__
 from hydromj.control.design import design_contact, settled_contact_torque
 from hydromj.errors import OutputError
-from hydromj.logging import NpzSink, RerunSink
+from hydromj.logging import NpzSink, RerunRecording, RerunSink, log_result
 from hydromj.paper import figures
 from hydromj.paper.experiments import EXPERIMENTS, PAPER_REPORTS, Experiment, run_experiment
 from hydromj.paper.metrics import contact, tracking
@@ -52,8 +52,9 @@ def reproduce(
     progress: Callable[[str], None] = lambda line: None,
     duration_scale: float = 1.0,
 ) -> dict[str, Any]:
-    """Run :data:`EXPERIMENTS` into ``out_dir``: ``NAME.rrd``, ``NAME.npz``, the PNG figures
-    (when matplotlib is installed), ``results.json`` and ``results.md``. Returns the results.
+    """Run :data:`EXPERIMENTS` into ``out_dir``: ``NAME.rrd``, ``NAME.npz``, the comparison
+    recordings of :data:`COMPARISONS`, the PNG figures (when matplotlib is installed),
+    ``results.json`` and ``results.md``. Returns the results.
     ``duration_scale`` < 1 shortens every run (previews only: the table then is not §5's)."""
     out = Path(out_dir)
     try:
@@ -73,9 +74,12 @@ def reproduce(
         "experiments": {},
     }
     wall_angle = None
+    scenes: dict[str, Scene] = {}
     for exp in EXPERIMENTS:
-        sinks = [RerunSink(out / f"{exp.name}.rrd"), NpzSink(out / f"{exp.name}.npz")]
         scene = load_scene(exp.scene)
+        scenes[exp.name] = scene
+        rrd = RerunSink(out / f"{exp.name}.rrd", model=scene.model)
+        sinks = [rrd, NpzSink(out / f"{exp.name}.npz")]
         start = time.perf_counter()
         result = run_experiment(exp, sinks, exp.duration_s * duration_scale, scene=scene)
         wall = time.perf_counter() - start
@@ -92,6 +96,7 @@ def reproduce(
     pd = report["experiments"].get("contact_cycloid_pd", {}).get("contact")
     if imp and pd and imp["peak_torque_nm"] > 0:
         report["pd_to_impedance_peak_torque_ratio"] = pd["peak_torque_nm"] / imp["peak_torque_nm"]
+    report["comparisons"] = _comparisons(out, results, scenes)
     if figures.available():
         report["figures"] = [p.name for p in figures.write_figures(results, out, wall_angle)]
     else:
@@ -100,6 +105,27 @@ def reproduce(
     (out / "results.json").write_text(json.dumps(report, indent=2) + "\n")
     (out / "results.md").write_text(results_markdown(report))
     return report
+
+
+COMPARISONS = {
+    "steps_compared.rrd": ("step_zeta_0.6", "step_zeta_1.0", "step_zeta_1.6"),
+    "contact_compared.rrd": ("contact_cycloid", "contact_cycloid_pd"),
+}
+"""Recordings that hold several runs side by side, each under ``runs/<name>``."""
+
+
+def _comparisons(out: Path, results: dict[str, Result], scenes: dict[str, Scene]) -> list[str]:
+    written = []
+    for file, names in COMPARISONS.items():
+        present = [n for n in names if n in results]
+        if not present:
+            continue
+        recording = RerunRecording(out / file, [f"runs/{n}" for n in present])
+        for name in present:
+            log_result(recording, f"runs/{name}", results[name], scenes[name].model)
+        recording.close()
+        written.append(file)
+    return written
 
 
 def _f(value: float | None, digits: int = 4) -> str:

@@ -97,6 +97,12 @@ class Simulation:
         weakref.finalize(self, HUB.unregister, self.model)
         self._reset()
 
+    @property
+    def qpos_names(self) -> tuple[str, ...]:
+        """Trace names of MuJoCo's generalised coordinates, ``qpos_<k>`` (rad for hinges, m
+        and quaternion parts for free and slide joints): the poses of every body follow."""
+        return tuple(f"qpos_{k}" for k in range(self.model.nq))
+
     # State -------------------------------------------------------------------------------
     def _reset(self) -> None:
         m, d = self.model, self.data
@@ -131,7 +137,7 @@ class Simulation:
         """Run for ``config.duration_s``; return the traces. On failure the sinks still get
         every tick computed, and the error carries the partial result as ``.result``."""
         cfg = self.config
-        names = PLANT_TRACES + tuple(self.controller.signal_names)
+        names = PLANT_TRACES + tuple(self.controller.signal_names) + self.qpos_names
         recorder = Recorder(names, cfg.ticks, sinks, self.metadata(), chunk_ticks)
         m, d = self.model, self.data
         a = self.actuator
@@ -141,7 +147,7 @@ class Simulation:
                 meas = self.measure()
                 out = self.controller.update(meas)
                 d.ctrl[a.actuator_id] = out.current_a
-                recorder.append(self._row(meas, out.current_a) + tuple(out.signals))
+                recorder.append(self._row(meas, out.current_a) + tuple(out.signals) + tuple(d.qpos))
                 HUB.require_installed()
                 for step in range(1, cfg.steps_per_tick + 1):
                     mujoco.mj_step(m, d)

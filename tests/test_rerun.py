@@ -1,0 +1,156 @@
+"""The Rerun recording read back: traces, timeline, static facts, 3D geometry and poses,
+the stored blueprint, several runs in one file, and live streaming to a viewer."""
+
+import math
+import socket
+
+import mujoco
+import numpy as np
+import pytest
+import rerun as rr
+
+from hydromj.cli import EXIT_ERROR, main
+from hydromj.logging import RerunRecording, log_result
+from hydromj.logging.layout import SERIES
+from hydromj.logging.readback import read_rrd
+from hydromj.paper.experiments import experiment, run_experiment
+from hydromj.sim import load_scene
+
+
+@pytest.fixture(scope="module")
+def wall_run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("rrd")
+    rrd, npz = folder / "wall.rrd", folder / "wall.npz"
+    argv = ["run", "torsional_wall", "--duration", "0.5", "--out", str(rrd), "--traces", str(npz)]
+    assert main([*argv, "--set", "trajectory.rise_time_s=0.4"]) == 0
+    return read_rrd(rrd), np.load(npz)
+
+
+def test_every_trace_is_in_its_entity_with_the_same_values(wall_run):
+    recording, traces = wall_run
+    for name, series in SERIES.items():
+        if name not in traces:
+            continue  # the PD servo's desired velocity
+        entry = recording[f"/{series.entity}"]
+        np.testing.assert_array_equal(entry["Scalars:scalars"][:, 0], traces[name], err_msg=name)
+        assert entry["static"]["SeriesLines:names"] == [[series.label]]
+        assert "[" in series.label  # the unit
+        np.testing.assert_allclose(entry["time_s"], traces["time_s"], rtol=0, atol=2e-9)
+    error = recording["/joint/tracking_error"]["Scalars:scalars"][:, 0]
+    np.testing.assert_allclose(error, traces["theta_rad"] - traces["theta_imp_rad"], atol=1e-15)
+    assert len(traces["time_s"]) == 500
+
+
+def test_run_facts_are_static(wall_run):
+    recording, _ = wall_run
+    text = str(recording["/run/metadata"]["static"])
+    for fact in ("torsional_wall", "mujoco", "hydromj", "bulk_modulus_pa", "stiffness_nm_rad"):
+        assert fact in text, fact
+    assert "completed" in str(recording["/run/status"]["static"])
+
+
+def test_geometry_is_logged_once_and_bodies_move_with_the_joint(wall_run):
+    recording, traces = wall_run
+    assert "Capsules3D:lengths" in recording["/world/link/forearm"]["static"]
+    tip = recording["/world/link/tip"]["static"]
+    # Sizes are stored as float32: compare to its resolution.
+    np.testing.assert_allclose(tip["Ellipsoids3D:half_sizes"], [[[0.02] * 3]], rtol=1e-7)
+    wall = recording["/world/wall/wall"]["static"]
+    np.testing.assert_allclose(wall["Boxes3D:half_sizes"], [[[0.3] * 3]], rtol=1e-7)
+    assert "Cylinders3D:radii" in recording["/world/housing/geom_0"]["static"]
+    # The link's pose: a rotation about +y by theta (MuJoCo's hinge axis), xyzw quaternion.
+    link = recording["/world/link"]
+    quat = link["Transform3D:quaternion"]
+    theta = traces["theta_rad"]
+    np.testing.assert_allclose(quat[:, 1], np.sin(theta / 2), atol=1e-6)  # float32 storage
+    np.testing.assert_allclose(quat[:, 3], np.cos(theta / 2), atol=1e-6)
+    assert np.ptp(theta) > 0.05  # it did swing
+    vane = recording["/world/vane"]["Transform3D:quaternion"]
+    np.testing.assert_allclose(vane[:, 1], np.sin(traces["vane_angle_rad"] / 2), atol=1e-6)
+
+
+def test_blueprint_is_stored(wall_run):
+    recording, _ = wall_run
+    views = {p for p in recording["__blueprint__"] if p.startswith("/view/")}
+    # Five time-series views, the 3D view and the run document (each with its contents).
+    assert len({v.split("/")[2] for v in views}) == 7
+
+
+def test_user_scene_geometry_includes_meshes(tmp_path):
+    scene = tmp_path / "mesh_wall.xml"
+    elbow = load_scene("free_space").path.parent.parent / "models/sarcos_elbow/elbow.xml"
+    scene.write_text(
+        f"""<mujoco><compiler angle="radian"/><include file="{elbow}"/>
+        <asset><mesh name="wedge" vertex="0 0 0  0.2 0 0  0 0.2 0  0 0 0.2"/></asset>
+        <worldbody><body name="rock" pos="0.5 0 -0.4">
+        <geom name="rock" type="mesh" mesh="wedge" contype="0" conaffinity="0"/>
+        </body></worldbody></mujoco>"""
+    )
+    rrd = tmp_path / "mesh.rrd"
+    assert main(["run", str(scene), "--duration", "0.01", "--out", str(rrd)]) == 0
+    rock = read_rrd(rrd)["/world/rock/rock"]["static"]
+    assert len(rock["Mesh3D:triangle_indices"][0]) == 4  # the tetrahedron's faces
+
+
+def test_several_runs_in_one_recording(tmp_path):
+    exp = experiment("contact_cycloid")
+    scene = load_scene(exp.scene)
+    prefixes = ["runs/impedance", "runs/pd"]
+    results = {
+        "runs/impedance": run_experiment(exp, duration_s=0.05, scene=scene),
+        "runs/pd": run_experiment(experiment("contact_cycloid_pd"), duration_s=0.05, scene=scene),
+    }
+    recording = RerunRecording(tmp_path / "both.rrd", prefixes)
+    for prefix, result in results.items():
+        log_result(recording, prefix, result, scene.model)
+    recording.close()
+    back = read_rrd(tmp_path / "both.rrd")
+    for prefix, result in results.items():
+        np.testing.assert_array_equal(
+            back[f"/{prefix}/joint/angle/actual"]["Scalars:scalars"][:, 0], result["theta_rad"]
+        )
+        assert f"/{prefix}/world/link/forearm" in back
+    assert "/runs/impedance/joint/angle/impedance" in back
+    assert "/runs/pd/joint/angle/impedance" not in back
+    # Side by side in 3D: each run's world is offset along +y.
+    offsets = [back[f"/{p}/world"]["static"]["Transform3D:translation"][0][0] for p in prefixes]
+    assert offsets[1][1] - offsets[0][1] == pytest.approx(0.8)
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_connect_streams_to_a_running_viewer_and_still_writes_the_file(tmp_path):
+    server = rr.RecordingStream("viewer_stand_in")
+    url = server.serve_grpc(grpc_port=free_port())
+    rrd = tmp_path / "live.rrd"
+    assert (
+        main(["run", "free_space", "--duration", "0.05", "--out", str(rrd), "--connect", url]) == 0
+    )
+    assert len(read_rrd(rrd)["/joint/angle/actual"]["time_s"]) == 50
+
+
+def test_connect_to_nothing_is_one_clear_line(tmp_path, capsys):
+    url = f"rerun+http://127.0.0.1:{free_port()}/proxy"
+    code = main(["run", "free_space", "--out", str(tmp_path / "x.rrd"), "--connect", url])
+    err = capsys.readouterr().err.strip()
+    assert code == EXIT_ERROR and len(err.splitlines()) == 1
+    assert "no Rerun viewer listening" in err
+
+
+def test_mujoco_quaternion_convention_is_converted():
+    # A body turned 90° about +z: MuJoCo wxyz (cos 45°, 0, 0, sin 45°) -> Rerun xyzw.
+    from hydromj.logging.geometry import PoseLogger
+
+    model = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><body name="b"><joint type="hinge" axis="0 0 1"/>'
+        '<geom type="box" size="0.1 0.2 0.3"/></body></worldbody></mujoco>'
+    )
+    poses = PoseLogger(model)
+    poses.data.qpos[0] = math.pi / 2
+    mujoco.mj_kinematics(model, poses.data)
+    xyzw = np.concatenate([poses.data.xquat[1][1:], poses.data.xquat[1][:1]])
+    np.testing.assert_allclose(xyzw, [0, 0, math.sin(math.pi / 4), math.cos(math.pi / 4)])
