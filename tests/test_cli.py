@@ -4,6 +4,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -206,21 +207,32 @@ def test_diverging_run_exits_nonzero_and_keeps_what_it_computed(tmp_path):
     np.testing.assert_array_equal(angle["Scalars:scalars"][:, 0], traces["theta_rad"])
 
 
+def flushed_ticks(rrd) -> int:
+    """Ticks of θ readable so far from a recording still being written (0 if none yet)."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # no footer yet: the file is still growing
+            return len(read_rrd(rrd)["/joint/angle/actual"]["time_s"])
+    except Exception:  # not there yet, or its last message half-written
+        return 0
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupted_run_leaves_a_readable_recording(tmp_path, sig):
     argv, rrd, npz = run_argv(tmp_path, "torsional_wall", "--duration", "60")
     proc = subprocess.Popen(
         [sys.executable, "-m", "hydromj.cli", *argv], stderr=subprocess.PIPE, text=True
     )
+    # Signal once two chunks of traces can be read back from the growing file.
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and (not rrd.exists() or rrd.stat().st_size < 20000):
+    while time.monotonic() < deadline and flushed_ticks(rrd) < 200:
         time.sleep(0.2)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert single_line(err).startswith("hydromj: interrupted; ")
     traces = np.load(npz)
-    assert len(traces["time_s"]) > 0 and not bool(traces["completed"])
+    assert len(traces["time_s"]) >= 200 and not bool(traces["completed"])
     # Every tick before the signal is in the recording: the chunks flushed while running
     # and the partial one flushed on the way out.
     recording = read_rrd(rrd)
