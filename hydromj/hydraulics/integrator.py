@@ -7,7 +7,9 @@ two-stage SDIRK method (order 2, L-stable, stiffly accurate), holding the vane's
 speed and the valve current fixed over the step, and hands MuJoCo the increment.
 
 Newton iterations run in scaled coordinates ``z = y / scale`` with a finite-difference
-Jacobian taken once per sub-step; a sub-step whose Newton iteration fails is halved.
+Jacobian taken and LU-factored once per sub-step (simplified Newton); a sub-step whose Newton
+iteration fails is halved. Every function here is :func:`jitable`: the fast path compiles
+these very functions.
 """
 
 from __future__ import annotations
@@ -16,7 +18,9 @@ import math
 
 import numpy as np
 
+from hydromj.hydraulics.jit import jitable
 from hydromj.hydraulics.layout import N_STATES
+from hydromj.hydraulics.linalg import lu_factor, lu_solve
 from hydromj.hydraulics.truth_model import rhs
 
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
@@ -27,6 +31,7 @@ MAX_HALVINGS = 8
 _FD_STEP = 1e-7
 
 
+@jitable
 def scaled_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """Forward-difference Jacobian of ``f(y)/scale`` with respect to ``y/scale``."""
     n = N_STATES
@@ -45,6 +50,7 @@ def scaled_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, scale: np.ndarr
     return jac
 
 
+@jitable
 def _solve_stage(
     base: np.ndarray,
     guess: np.ndarray,
@@ -52,19 +58,21 @@ def _solve_stage(
     p: np.ndarray,
     scale: np.ndarray,
     hg: float,
-    matrix: np.ndarray,
+    lu: np.ndarray,
+    pivots: np.ndarray,
     out: np.ndarray,
 ) -> bool:
-    """Solve ``Y = base + hg f(Y)`` by simplified Newton into ``out``; True if converged."""
+    """Solve ``Y = base + hg f(Y)`` by simplified Newton into ``out`` (``lu``, ``pivots``: the
+    factored iteration matrix); True if converged."""
     n = N_STATES
     out[:] = guess
     f = np.empty(n)
-    residual = np.empty(n)
+    delta = np.empty(n)
     for _ in range(NEWTON_MAX_ITERATIONS):
         rhs(out, u, p, f)
         for i in range(n):
-            residual[i] = (base[i] + hg * f[i] - out[i]) / scale[i]
-        delta = np.linalg.solve(matrix, residual)
+            delta[i] = (base[i] + hg * f[i] - out[i]) / scale[i]
+        lu_solve(lu, pivots, delta)
         largest = 0.0
         for i in range(n):
             out[i] += delta[i] * scale[i]
@@ -76,24 +84,29 @@ def _solve_stage(
     return False
 
 
+@jitable
 def sdirk2_step(
     y: np.ndarray, u: np.ndarray, p: np.ndarray, scale: np.ndarray, h: float, out: np.ndarray
 ) -> bool:
     """One SDIRK2 step of length ``h`` [s] from ``y`` into ``out``; False if Newton failed."""
     n = N_STATES
     hg = h * GAMMA
-    matrix = np.eye(n) - hg * scaled_jacobian(y, u, p, scale)
+    lu = np.eye(n) - hg * scaled_jacobian(y, u, p, scale)
+    pivots = np.empty(n, dtype=np.int64)
+    if not lu_factor(lu, pivots):
+        return False
     stage1 = np.empty(n)
-    if not _solve_stage(y, y, u, p, scale, hg, matrix, stage1):
+    if not _solve_stage(y, y, u, p, scale, hg, lu, pivots, stage1):
         return False
     f1 = np.empty(n)
     rhs(stage1, u, p, f1)
     base = np.empty(n)
     for i in range(n):
         base[i] = y[i] + h * (1.0 - GAMMA) * f1[i]
-    return _solve_stage(base, stage1, u, p, scale, hg, matrix, out)
+    return _solve_stage(base, stage1, u, p, scale, hg, lu, pivots, out)
 
 
+@jitable
 def advance(
     y: np.ndarray,
     u: np.ndarray,
@@ -115,6 +128,7 @@ def advance(
     return True
 
 
+@jitable
 def _step_halving(
     y: np.ndarray,
     u: np.ndarray,
@@ -124,12 +138,62 @@ def _step_halving(
     depth: int,
     out: np.ndarray,
 ) -> bool:
-    """One step of ``h``, split into halves (recursively) wherever Newton fails."""
-    if sdirk2_step(y, u, p, scale, h, out):
-        return True
-    if depth == 0:
+    """One step of ``h``, split into halves (again and again, up to ``depth`` times) wherever
+    Newton fails. Iterative, with a stack of the segments still to go (numba compiles no
+    recursion here): the same attempts in the same order as the recursive definition."""
+    pending_h = np.empty(depth + 2)
+    pending_depth = np.empty(depth + 2, dtype=np.int64)
+    pending_h[0] = h
+    pending_depth[0] = depth
+    top = 1
+    current = y.copy()
+    while top > 0:
+        top -= 1
+        length = pending_h[top]
+        level = pending_depth[top]
+        if sdirk2_step(current, u, p, scale, length, out):
+            current[:] = out
+            continue
+        if level == 0:
+            return False
+        for _ in range(2):  # both halves, from the current state, one after the other
+            pending_h[top] = 0.5 * length
+            pending_depth[top] = level - 1
+            top += 1
+    out[:] = current
+    return True
+
+
+@jitable
+def step_activation(
+    act: np.ndarray,
+    act_dot: np.ndarray,
+    ctrl: np.ndarray,
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    actuator_id: int,
+    act_adr: int,
+    qpos_adr: int,
+    dof_adr: int,
+    p: np.ndarray,
+    scale: np.ndarray,
+    dt: float,
+    max_substep_s: float,
+    inputs: np.ndarray,
+    next_state: np.ndarray,
+) -> bool:
+    """One MuJoCo step of an actuator's hydraulic block, on MuJoCo's own flat arrays: take
+    current, vane angle and speed, integrate over ``dt`` and write ``act_dot`` so that
+    MuJoCo's Euler update lands on the implicit solution (NaN if Newton failed). ``inputs``
+    and ``next_state`` are work arrays (``inputs`` keeps the values for error messages)."""
+    inputs[0] = ctrl[actuator_id]
+    inputs[1] = qpos[qpos_adr]
+    inputs[2] = qvel[dof_adr]
+    state = act[act_adr : act_adr + N_STATES]
+    if not advance(state, inputs, p, scale, dt, max_substep_s, next_state):
+        for i in range(N_STATES):
+            act_dot[act_adr + i] = math.nan
         return False
-    middle = np.empty(N_STATES)
-    if not _step_halving(y, u, p, scale, 0.5 * h, depth - 1, middle):
-        return False
-    return _step_halving(middle, u, p, scale, 0.5 * h, depth - 1, out)
+    for i in range(N_STATES):
+        act_dot[act_adr + i] = (next_state[i] - state[i]) / dt
+    return True

@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 
+from hydromj.hydraulics.jit import jitable
 from hydromj.hydraulics.layout import (
     CHAMBER1_PRESSURE,
     CHAMBER2_PRESSURE,
@@ -72,6 +73,7 @@ _MIN_PRESSURE_PA = 1e-3
 """Floor inside the bulk-modulus law only, to avoid dividing by zero [Pa]."""
 
 
+@jitable
 def overlap_area(distance_m: float, radius_m: float) -> float:
     """Area where two circles of equal radius overlap, centres ``distance_m`` apart [m^2]."""
     d = abs(distance_m)
@@ -82,6 +84,7 @@ def overlap_area(distance_m: float, radius_m: float) -> float:
     )
 
 
+@jitable
 def orifice_flow(area_m2: float, drop_pa: float, p: np.ndarray) -> float:
     """Turbulent orifice flow ``C_d A sqrt(2 dp / rho)`` (eq. 4), signed, regularised [m^3/s].
 
@@ -92,6 +95,7 @@ def orifice_flow(area_m2: float, drop_pa: float, p: np.ndarray) -> float:
     return p[P_CD] * area_m2 * math.sqrt(2.0 / p[P_RHO]) * root
 
 
+@jitable
 def effective_bulk_modulus(pressure_pa: float, p: np.ndarray) -> float:
     """Bulk modulus of oil with entrained air [Pa]: isothermal air,
     ``1/beta_e = (1-x)/beta + x/P`` with ``x = x_0 P_atm / P``."""
@@ -100,6 +104,7 @@ def effective_bulk_modulus(pressure_pa: float, p: np.ndarray) -> float:
     return 1.0 / ((1.0 - air) / p[P_BULK] + air / pressure)
 
 
+@jitable
 def valve_areas(tip_position_m: float, p: np.ndarray) -> tuple[float, float, float, float]:
     """Orifice areas (supply->1, supply->2, 2->return, 1->return) at a tip position [m^2]."""
     radius = p[P_RADIUS]
@@ -111,6 +116,7 @@ def valve_areas(tip_position_m: float, p: np.ndarray) -> tuple[float, float, flo
     return a1, a2, a3, a4
 
 
+@jitable
 def deadzone(error: float, half_width: float) -> float:
     """Play-operator drive: ``error`` shrunk towards zero by ``half_width``."""
     if error > half_width:
@@ -120,6 +126,7 @@ def deadzone(error: float, half_width: float) -> float:
     return 0.0
 
 
+@jitable
 def port_flows(y: np.ndarray, p: np.ndarray) -> tuple[float, float]:
     """Net valve flow into port 1 and port 2, ``g1 - g4`` and ``g2 - g3`` [m^3/s]."""
     a1, a2, a3, a4 = valve_areas(y[TIP_POSITION], p)
@@ -130,6 +137,7 @@ def port_flows(y: np.ndarray, p: np.ndarray) -> tuple[float, float]:
     return q1, q2
 
 
+@jitable
 def rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """Write dy/dt of the hydraulic state into ``out`` (units of ``y`` per second)."""
     current = min(max(u[CURRENT], -p[P_IRATED]), p[P_IRATED])  # amplifier limit
@@ -166,6 +174,7 @@ def rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     )
 
 
+@jitable
 def actuator_torque(y: np.ndarray, p: np.ndarray) -> float:
     """Vane torque ``D_v (P1 - P2)`` [N·m]."""
     return p[P_DV] * (y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE])

@@ -15,13 +15,14 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 import mujoco
 import numpy as np
 
 from hydromj.errors import CallbackError
-from hydromj.hydraulics import N_STATES, advance, pack_parameters, state_scale
+from hydromj.hydraulics import N_STATES, pack_parameters, state_scale
+from hydromj.hydraulics.integrator import step_activation
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE, P_DV
 from hydromj.params import HydraulicParams
 
@@ -40,18 +41,26 @@ class ActuatorSpec:
 
 
 class HydraulicActuator:
-    """One hydraulic actuator of one simulation: its place, packed parameters and sub-step.
+    """One hydraulic actuator of one simulation: its place, packed parameters and sub-step,
+    and ``step_fn``: :func:`hydromj.hydraulics.integrator.step_activation` or its compiled twin.
 
     ``failure`` holds the message of a step whose implicit solve did not converge.
     """
 
-    def __init__(self, spec: ActuatorSpec, params: HydraulicParams, max_substep_s: float) -> None:
+    def __init__(
+        self,
+        spec: ActuatorSpec,
+        params: HydraulicParams,
+        max_substep_s: float,
+        step_fn: Callable = step_activation,
+    ) -> None:
         self.actuator_id = spec.actuator_id
         self.act_adr = spec.act_adr
         self.qpos_adr = spec.qpos_adr
         self.dof_adr = spec.dof_adr
         self.params = params
         self.max_substep_s = max_substep_s
+        self._step = step_fn  # integrator.step_activation or its compiled twin
         self.vector = pack_parameters(params)
         self.scale = state_scale(params)
         self.failure: str | None = None
@@ -60,23 +69,28 @@ class HydraulicActuator:
 
     def act_dot(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         """Integrate this actuator's state over one step and write the increment rate."""
-        adr = self.act_adr
-        state = d.act[adr : adr + N_STATES]
-        self._inputs[0] = d.ctrl[self.actuator_id]
-        self._inputs[1] = d.qpos[self.qpos_adr]
-        self._inputs[2] = d.qvel[self.dof_adr]
-        dt = m.opt.timestep
-        if advance(
-            state, self._inputs, self.vector, self.scale, dt, self.max_substep_s, self._next
+        if not self._step(
+            d.act,
+            d.act_dot,
+            d.ctrl,
+            d.qpos,
+            d.qvel,
+            self.actuator_id,
+            self.act_adr,
+            self.qpos_adr,
+            self.dof_adr,
+            self.vector,
+            self.scale,
+            m.opt.timestep,
+            self.max_substep_s,
+            self._inputs,
+            self._next,
         ):
-            d.act_dot[adr : adr + N_STATES] = (self._next - state) / dt
-        else:
             self.failure = (
                 f"the hydraulic integrator did not converge at t = {d.time:.6g} s "
                 f"(current {self._inputs[0]:.4g} A, vane {self._inputs[1]:.4g} rad, "
                 f"{self._inputs[2]:.4g} rad/s)"
             )
-            d.act_dot[adr : adr + N_STATES] = np.nan
 
     def torque(self, d: mujoco.MjData) -> float:
         """Vane torque ``D_v (P1 - P2)`` of the current state [N·m]."""

@@ -15,6 +15,8 @@ from hydromj import __version__
 from hydromj.control.base import Controller, Measurement
 from hydromj.errors import DivergenceError, ParameterError
 from hydromj.hydraulics import N_STATES, STATE_NAMES
+from hydromj.hydraulics.compiled import compiled_step_activation
+from hydromj.hydraulics.integrator import step_activation
 from hydromj.hydraulics.layout import (
     CHAMBER1_PRESSURE,
     CHAMBER2_PRESSURE,
@@ -51,6 +53,8 @@ class RunConfig:
     control_rate_hz: float = param(1000.0, "Hz", 1.0, 1e6, "fixed controller rate, ZOH")
     timestep_s: float = param(1e-4, "s", 1e-6, 1e-2, "MuJoCo step (mechanics)")
     max_substep_s: float = param(1e-4, "s", 1e-7, 1e-2, "longest implicit hydraulic sub-step")
+    fast_path: bool = dataclasses.field(default=True)
+    """Compiled (numba) hydraulic step; False: the plain-Python one, same equations."""
 
     def __post_init__(self) -> None:
         validate(self)
@@ -92,7 +96,8 @@ class Simulation:
         self.data = mujoco.MjData(self.model)
         spec = self.scene.actuator
         self.params = hydraulics or spec.params
-        self.actuator = HydraulicActuator(spec, self.params, self.config.max_substep_s)
+        step = compiled_step_activation() if self.config.fast_path else step_activation
+        self.actuator = HydraulicActuator(spec, self.params, self.config.max_substep_s, step)
         HUB.register(self.model, [self.actuator])
         weakref.finalize(self, HUB.unregister, self.model)
         self._reset()
@@ -117,7 +122,10 @@ class Simulation:
         self.controller.reset(1.0 / self.config.control_rate_hz)
         HUB.require_installed()
         mujoco.mj_forward(m, d)
-        self._warnings = _warning_count(d)
+        # A live view of MuJoCo's warning counters: one sum per tick (~2 µs; reading the
+        # counters one struct at a time cost ~80 µs).
+        self._warning_numbers = d.warning.number
+        self._warnings = int(self._warning_numbers.sum())
 
     def measure(self) -> Measurement:
         """The sensor readings of the current state."""
@@ -149,12 +157,12 @@ class Simulation:
                 d.ctrl[a.actuator_id] = out.current_a
                 recorder.append(self._row(meas, out.current_a) + tuple(out.signals) + tuple(d.qpos))
                 HUB.require_installed()
-                for step in range(1, cfg.steps_per_tick + 1):
-                    mujoco.mj_step(m, d)
-                    # MuJoCo answers a bad acceleration by resetting the data, time too: stop
-                    # at that step. (Comparing times is free; reading d.warning costs ~80 µs.)
-                    if d.time < meas.time_s:
-                        self._check(meas.time_s + step * cfg.timestep_s)
+                mujoco.mj_step(m, d, cfg.steps_per_tick)
+                # MuJoCo answers a bad acceleration by resetting the data, time too: the
+                # tick's end time then stands for the failure (within one tick).
+                tick_end = meas.time_s + cfg.steps_per_tick * cfg.timestep_s
+                if d.time < meas.time_s:
+                    self._check(tick_end)
                 self._check(d.time)
         except BaseException as exc:
             error = exc
@@ -206,7 +214,7 @@ class Simulation:
                     f"{STATE_NAMES[k]} = {value:.6g}",
                     time_s,
                 )
-        count = _warning_count(d)
+        count = int(self._warning_numbers.sum())
         if count != self._warnings:
             names = [
                 mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number
@@ -236,7 +244,3 @@ def _settings(controller: Controller) -> dict:
         for name, value in vars(controller).items()
         if dataclasses.is_dataclass(value) and not isinstance(value, type)
     }
-
-
-def _warning_count(d: mujoco.MjData) -> int:
-    return sum(int(w.number) for w in d.warning)

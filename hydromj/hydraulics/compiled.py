@@ -1,0 +1,67 @@
+"""The fast path: numba-compiled twins of the hydraulic step, built from the same functions
+as the plain path (:mod:`truth_model`, :mod:`integrator`), so the two cannot drift apart.
+
+Compiled code is cached on disk. numba only checks this file's own timestamp for its cache,
+so a hash of the source files the compiled code inlines guards it: when any of them changes,
+the stale cache entries of this module are removed before compiling.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Callable
+from functools import cache
+from pathlib import Path
+
+from hydromj.errors import ParameterError
+from hydromj.hydraulics import integrator, layout, linalg, truth_model
+from hydromj.hydraulics.jit import numba_available
+
+_SOURCES = (truth_model, integrator, linalg, layout)
+
+
+def _source_hash() -> str:
+    digest = hashlib.sha256()
+    for module in _SOURCES:
+        digest.update(Path(module.__file__).read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _guard_cache() -> None:
+    """Drop this module's numba cache entries if the inlined sources changed."""
+    cache_dir = Path(__file__).parent / "__pycache__"
+    stamp = cache_dir / "compiled.sources"
+    current = _source_hash()
+    try:
+        if stamp.read_text() == current:
+            return
+    except OSError:
+        pass
+    try:
+        cache_dir.mkdir(exist_ok=True)
+        for stale in cache_dir.glob("compiled.*.nb[ic]"):
+            stale.unlink()
+        stamp.write_text(current)
+    except OSError:  # a read-only install: numba then compiles without a cache
+        pass
+
+
+def _compile(function: Callable) -> Callable:
+    if not numba_available():
+        raise ParameterError("the fast path needs numba (pip install numba); use the plain path")
+    import numba
+
+    _guard_cache()
+    return numba.njit(cache=True)(function)
+
+
+@cache
+def compiled_advance() -> Callable:
+    """``integrator.advance`` compiled (seconds the first time, then from the disk cache)."""
+    return _compile(integrator.advance)
+
+
+@cache
+def compiled_step_activation() -> Callable:
+    """``integrator.step_activation`` compiled: the whole per-step actuator update."""
+    return _compile(integrator.step_activation)

@@ -1,0 +1,47 @@
+"""The compiled fast path runs the very same equations as the plain path: same traces.
+
+Both paths execute the same Python functions (numba compiles them unchanged, callees
+inlined), with the same operation order, so the traces are expected bit-identical; the test
+asserts exactly that (measured: 0.0 difference in every trace)."""
+
+import numpy as np
+import pytest
+
+from hydromj.hydraulics.compiled import compiled_advance
+from hydromj.hydraulics.integrator import advance, sdirk2_step
+from hydromj.hydraulics.layout import pack_parameters, state_scale
+from hydromj.hydraulics.steady_state import held_vane_state
+from hydromj.paper.experiments import experiment
+from hydromj.sim import RunConfig, Simulation, load_scene
+
+
+@pytest.mark.parametrize(
+    ("name", "duration_s"),
+    [("step_zeta_0.6", 0.3), ("contact_cycloid", 0.6)],  # the wall is met at 0.415 s
+)
+def test_fast_and_plain_paths_give_identical_traces(name, duration_s):
+    exp = experiment(name)
+    scene = load_scene(exp.scene)
+    runs = {
+        fast: Simulation(
+            scene, exp.controller(scene), RunConfig(duration_s=duration_s, fast_path=fast)
+        ).run()
+        for fast in (True, False)
+    }
+    for trace, values in runs[False].traces.items():
+        np.testing.assert_array_equal(runs[True][trace], values, err_msg=trace)
+    if name == "contact_cycloid":
+        assert np.min(runs[True]["contact_torque_nm"]) < -0.5  # contact was part of it
+
+
+def test_step_halving_is_identical_too():
+    # A 10 ms step from rest at full current: one SDIRK step fails, halving rescues it.
+    hp = load_scene("free_space").actuator.params
+    p, scale = pack_parameters(hp), state_scale(hp)
+    y, u = held_vane_state(hp, 0.0), np.array([1.0, 0.0, 5.0])
+    single = np.empty(9)
+    assert not sdirk2_step(y, u, p, scale, 1e-2, single)
+    plain, fast = np.empty(9), np.empty(9)
+    assert advance(y, u, p, scale, 1e-2, 1e-2, plain)
+    assert compiled_advance()(y, u, p, scale, 1e-2, 1e-2, fast)
+    np.testing.assert_array_equal(fast, plain)
