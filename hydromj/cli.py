@@ -4,6 +4,7 @@ API, reports errors as one line with a non-zero exit code."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import os
 import signal
@@ -86,6 +87,8 @@ def _run(args: argparse.Namespace) -> int:
     hydraulics = replace_checked(scene.actuator.params, changes["hydraulics"])
     run_config = RunConfig() if args.duration is None else RunConfig(duration_s=args.duration)
     run_config = replace_checked(run_config, changes["run"])
+    if args.plain:
+        run_config = dataclasses.replace(run_config, fast_path=False)
     trajectory = replace_checked(trajectory_cls(), changes["trajectory"])
     if args.controller == "impedance":
         # The controller's model is the nominal plant (after --set hydraulics.*), then model.*.
@@ -116,7 +119,11 @@ def _run(args: argparse.Namespace) -> int:
     err = abs(r["theta_rad"] - r[reference])
     saturated = (abs(r["current_unsaturated_a"]) > limit).mean()
     symbol = "theta_I" if reference == "theta_imp_rad" else "theta_d"
-    print(f"scene      {scene.name} ({scene.path.name}), {args.trajectory} trajectory, {label}")
+    path = "plain-Python" if args.plain else "compiled"
+    print(
+        f"scene      {scene.name} ({scene.path.name}), {args.trajectory} trajectory, {label}, "
+        f"{path} hydraulics"
+    )
     print(f"simulated  {r['time_s'][-1] + 1 / run_config.control_rate_hz:.3f} s in {wall:.2f} s")
     print(
         f"angle      final {r['theta_rad'][-1]:.4f} rad, max |theta - {symbol}| {err.max():.4f} rad"
@@ -251,6 +258,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", help="Rerun recording (default runs/SCENE.rrd)")
     run.add_argument("--traces", help="also write the traces to this .npz")
     run.add_argument("--spawn", action="store_true", help="also stream to a new Rerun viewer, live")
+    run.add_argument(
+        "--plain",
+        action="store_true",
+        help="the plain-Python hydraulic step instead of the compiled one (same equations; "
+        "for debugging, about 20x slower)",
+    )
     run.add_argument(
         "--connect",
         metavar="URL",

@@ -1,9 +1,15 @@
-"""Benchmark: wall time of the paper's contact experiment with and without logging.
+"""Benchmark: the bare MuJoCo floor, the plain and the compiled actuator paths, and SciPy's
+stiff solvers (BDF, LSODA, Radau) on the same truth model, with and without logging; errors
+against a tight reference; scaling with duration and with parallel processes.
 
     python scripts/benchmark.py [--duration S] [--repeats N] [--json FILE]
 
-Variants are interleaved (A B C A B C ...) so drifts of the machine hit them alike; the
-table shows the median of the repeats. Start-up (imports, scene compile) is timed apart.
+The workload is the paper's contact experiment (impedance control, cycloid into the wall)
+with Coulomb friction off on every side, because MuJoCo's dry friction has no exact ODE twin
+(the SciPy runs integrate ``hydromj.sim.reference.PlantODE``: the same hydraulic right-hand
+side, the scene's mechanics and the wall's closed-form law). Every run restarts its solver
+each 1 ms controller tick, the current held between ticks. Timed variants are interleaved and
+the table shows medians of the repeats. Start-up (imports, compile, JIT) is timed apart.
 """
 
 from __future__ import annotations
@@ -15,19 +21,34 @@ import platform
 import statistics
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 START = time.perf_counter()
 
 import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
 import rerun  # noqa: E402
+import scipy  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
 
 from hydromj import __version__  # noqa: E402
-from hydromj.logging import NpzSink, RerunSink  # noqa: E402
+from hydromj.control import Measurement  # noqa: E402
+from hydromj.hydraulics.compiled import compiled_step_activation  # noqa: E402
+from hydromj.logging import RerunSink, log_result  # noqa: E402
+from hydromj.logging.rerun_sink import RerunRecording  # noqa: E402
 from hydromj.paper.experiments import experiment  # noqa: E402
-from hydromj.sim import RunConfig, Simulation, load_scene  # noqa: E402
+from hydromj.sim import Result, RunConfig, Simulation, load_scene  # noqa: E402
+from hydromj.sim.reference import OMEGA, THETA, PlantODE  # noqa: E402
+from hydromj.sim.scene import environment_numbers  # noqa: E402
 
 IMPORT_S = time.perf_counter() - START
+PERIOD_S = 1e-3
+TIMESTEP_S = 1e-4
+SOLVERS = ("BDF", "LSODA", "Radau")
+RTOLS = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
+POOL_JOB_S = 2.0
+"""Simulated seconds of each job in the process-pool measurement."""
 
 
 def cpu_name() -> str:
@@ -40,81 +61,247 @@ def cpu_name() -> str:
     return platform.processor() or platform.machine()
 
 
-def run_once(variant: str, duration_s: float, folder: Path) -> float:
-    exp = experiment("contact_cycloid")
-    scene = load_scene(exp.scene)
-    sim = Simulation(scene, exp.controller(scene), RunConfig(duration_s=duration_s))
-    sinks = []
-    if variant in ("rerun", "rerun+npz"):
-        sinks.append(RerunSink(folder / f"{variant}.rrd", model=scene.model))
-    if variant == "rerun+npz":
-        sinks.append(NpzSink(folder / f"{variant}.npz"))
+def frictionless_wall():
+    """The contact scene with Coulomb friction off (compiled model edited, not the file)."""
+    import copy
+    import dataclasses
+
+    scene = load_scene("torsional_wall")
+    model = copy.copy(scene.model)
+    model.dof_frictionloss[:] = 0.0
+    return dataclasses.replace(scene, model=model)
+
+
+def floor_us_per_step(steps: int) -> float:
+    """Bare MuJoCo: the same mechanics and wall, a plain motor, no callbacks."""
+    scene = frictionless_wall()
+    spec = mujoco.MjSpec.from_file(str(scene.path))
+    valve = spec.actuators[0]
+    valve.set_to_motor()
+    valve.dyntype = mujoco.mjtDyn.mjDYN_NONE
+    valve.actdim = -1
+    model = spec.compile()
+    model.dof_frictionloss[:] = 0.0
+    data = mujoco.MjData(model)
+    data.ctrl[0] = 0.3
     start = time.perf_counter()
-    sim.run(sinks)
-    return time.perf_counter() - start
+    for _ in range(steps // 10):  # one call per 1 ms tick, as the loop does
+        mujoco.mj_step(model, data, 10)
+    return (time.perf_counter() - start) / steps * 1e6
+
+
+def mujoco_run(fast: bool, duration_s: float, log: bool, folder: Path) -> tuple[float, Result]:
+    exp = experiment("contact_cycloid")
+    scene = frictionless_wall()
+    config = RunConfig(duration_s=duration_s, fast_path=fast)
+    sim = Simulation(scene, exp.controller(scene), config)
+    sinks = [RerunSink(folder / f"mujoco_{fast}.rrd", model=scene.model)] if log else []
+    start = time.perf_counter()
+    result = sim.run(sinks)
+    return time.perf_counter() - start, result
+
+
+def scipy_run(method: str, rtol: float, duration_s: float, log: bool, folder: Path):
+    """The same experiment through solve_ivp: returns (wall s, θ at the ticks, Result)."""
+    exp = experiment("contact_cycloid")
+    scene = frictionless_wall()
+    env = environment_numbers(scene)
+    plant = PlantODE(scene, wall=(env["stiffness_nm_rad"], env["angle_rad"]))
+    controller = exp.controller(scene)
+    controller.reset(PERIOD_S)
+    atol = plant.atol(rtol * 1e-3)
+    rows = []
+
+    def current_for(k: int, x: np.ndarray) -> float:
+        meas = Measurement(
+            k * PERIOD_S, x[THETA], x[OMEGA], x[7], x[8], plant.contact_torque(x[THETA])
+        )
+        out = controller.update(meas)
+        rows.append((meas.time_s, x[THETA], out.current_a, meas.contact_torque_nm))
+        return out.current_a
+
+    def solve(f, span, x, args):
+        return solve_ivp(f, span, x, method=method, args=args, rtol=rtol, atol=atol)
+
+    ticks = round(duration_s / PERIOD_S)
+    start = time.perf_counter()
+    states = plant.run_ticks(current_for, ticks, PERIOD_S, solve)
+    array = np.array(rows)
+    result = Result(
+        "torsional_wall",
+        {
+            "time_s": array[:, 0],
+            "theta_rad": array[:, 1],
+            "current_a": array[:, 2],
+            "contact_torque_nm": array[:, 3],
+        },
+        {"solver": method, "rtol": rtol},
+    )
+    if log:
+        recording = RerunRecording(folder / f"{method}.rrd")
+        log_result(recording, "", result)
+        recording.close()
+    return time.perf_counter() - start, states[:, THETA], result
+
+
+def _pool_job(duration_s: float) -> float:
+    compiled_step_activation()
+    with tempfile.TemporaryDirectory() as tmp:
+        return mujoco_run(True, duration_s, False, Path(tmp))[0]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--duration", type=float, default=1.0, help="simulated s per run")
+    parser.add_argument(
+        "--duration", type=float, default=0.6, help="simulated s (contact at 0.415)"
+    )
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--json", help="write the numbers here")
+    parser.add_argument("--json", help="write every number here")
     args = parser.parse_args()
+    duration = args.duration
+    steps = round(duration / TIMESTEP_S)
+    report: dict = {
+        "machine": {
+            "cpu": cpu_name(),
+            "cores": os.cpu_count(),
+            "python": platform.python_version(),
+            "mujoco": mujoco.__version__,
+            "numpy": np.__version__,
+            "scipy": scipy.__version__,
+            "rerun": rerun.__version__,
+            "hydromj": __version__,
+        },
+        "duration_s": duration,
+        "repeats": args.repeats,
+    }
     start = time.perf_counter()
-    load_scene("torsional_wall")
+    frictionless_wall()
     compile_s = time.perf_counter() - start
-    variants = ("no logging", "rerun", "rerun+npz")
-    times: dict[str, list[float]] = {v: [] for v in variants}
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:  # numba compiles (or loads) at the first call
+        mujoco_run(True, 0.001, False, Path(tmp))
+    jit_s = time.perf_counter() - start
+    report["startup_s"] = {"imports": IMPORT_S, "scene_compile": compile_s, "jit_or_cache": jit_s}
+    print(f"machine   {report['machine']}")
+    print(
+        f"start-up  imports {IMPORT_S:.2f} s, scene {compile_s:.3f} s, "
+        f"first compiled run (JIT or its disk cache) {jit_s:.2f} s"
+    )
+
+    # Tight reference: Radau at rtol 1e-10.
     with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        start = time.perf_counter()
+        _, reference, _ = scipy_run("Radau", 1e-10, duration, False, folder)
+        print(f"reference Radau rtol 1e-10: {time.perf_counter() - start:.1f} s")
+
+        def error(theta: np.ndarray) -> float:
+            return float(np.max(np.abs(theta - reference)))
+
+        # Accuracy of each path, and for each SciPy solver the loosest rtol that matches the
+        # fast path's accuracy.
+        _, fast_result = mujoco_run(True, duration, False, folder)
+        target = error(fast_result["theta_rad"])
+        chosen: dict[str, tuple[float, float]] = {}
+        for method in SOLVERS:
+            for rtol in RTOLS:
+                _, theta, _ = scipy_run(method, rtol, duration, False, folder)
+                if error(theta) <= target:
+                    chosen[method] = (rtol, error(theta))
+                    break
+            else:
+                chosen[method] = (RTOLS[-1], error(theta))
+        print(
+            f"accuracy  fast path max |θ − θ_ref| {target:.2e} rad; SciPy rtol chosen: "
+            + ", ".join(f"{m} {r:g} ({e:.1e} rad)" for m, (r, e) in chosen.items())
+        )
+
+        variants = {"floor": None}
+        for log in (False, True):
+            suffix = " + rerun" if log else ""
+            variants[f"plain{suffix}"] = ("plain", log)
+            variants[f"fast{suffix}"] = ("fast", log)
+            for method in SOLVERS:
+                variants[f"{method}{suffix}"] = (method, log)
+        times: dict[str, list[float]] = {name: [] for name in variants}
+        errors: dict[str, float] = {}
         for _ in range(args.repeats):
-            for variant in variants:
-                times[variant].append(run_once(variant, args.duration, Path(tmp)))
-    steps = args.duration / 1e-4
-    base = statistics.median(times["no logging"])
+            for name, spec in variants.items():
+                if spec is None:
+                    times[name].append(floor_us_per_step(steps) * steps * 1e-6)
+                    continue
+                kind, log = spec
+                if kind in ("plain", "fast"):
+                    wall, result = mujoco_run(kind == "fast", duration, log, folder)
+                    errors[name] = error(result["theta_rad"])
+                else:
+                    rtol = chosen[kind][0]
+                    wall, theta, _ = scipy_run(kind, rtol, duration, log, folder)
+                    errors[name] = error(theta)
+                times[name].append(wall)
+
+    floor_wall = statistics.median(times["floor"])
     rows = []
-    for variant in variants:
-        wall = statistics.median(times[variant])
+    for name, samples in times.items():
+        wall = statistics.median(samples)
         rows.append(
             {
-                "variant": variant,
+                "variant": name,
                 "wall_s": wall,
-                "wall_s_per_sim_s": wall / args.duration,
-                "real_time_factor": args.duration / wall,
-                "us_per_mujoco_step": wall / steps * 1e6,
-                "overhead_vs_no_logging": wall / base - 1,
-                "repeats_s": times[variant],
+                "us_per_step": wall / steps * 1e6,
+                "wall_s_per_sim_s": wall / duration,
+                "real_time_factor": duration / wall,
+                "ratio_to_floor": wall / floor_wall,
+                "max_angle_error_rad": errors.get(name, 0.0),
+                "rtol": chosen[name.split(" ")[0]][0] if name.split(" ")[0] in chosen else None,
+                "samples_s": samples,
             }
         )
-    machine = {
-        "cpu": cpu_name(),
-        "cores": os.cpu_count(),
-        "python": platform.python_version(),
-        "mujoco": mujoco.__version__,
-        "rerun": rerun.__version__,
-        "hydromj": __version__,
-    }
-    print(f"machine: {machine}")
-    print(f"start-up: imports {IMPORT_S:.2f} s, scene compile {compile_s:.3f} s")
-    print(
-        f"contact experiment (impedance control, plain Python path), {args.duration:g} s "
-        f"simulated, median of {args.repeats}"
-    )
-    header = ("variant", "wall s", "s/sim s", "RTF", "µs/step", "overhead")
-    print(f"{header[0]:12s} " + " ".join(f"{h:>8s}" for h in header[1:]))
+    report["variants"] = rows
+    print(f"contact experiment, {duration:g} s simulated (dt = 1e-4 s), median of {args.repeats}")
+    header = ("variant", "µs/step", "s/sim s", "RTF", "×floor", "err [rad]")
+    print(f"{header[0]:16s} " + " ".join(f"{h:>10s}" for h in header[1:]))
     for r in rows:
         print(
-            f"{r['variant']:12s} {r['wall_s']:8.2f} {r['wall_s_per_sim_s']:8.2f} "
-            f"{r['real_time_factor']:7.3f} {r['us_per_mujoco_step']:8.0f} "
-            f"{100 * r['overhead_vs_no_logging']:8.1f} %"
+            f"{r['variant']:16s} {r['us_per_step']:10.2f} {r['wall_s_per_sim_s']:10.4f} "
+            f"{r['real_time_factor']:10.2f} {r['ratio_to_floor']:10.1f} "
+            f"{r['max_angle_error_rad']:10.1e}"
         )
+
+    # Scaling: duration (fast path), and parallel processes.
+    scaling = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for sim_s in (0.25, 0.5, 1.0, 2.0):
+            wall = statistics.median(mujoco_run(True, sim_s, False, Path(tmp))[0] for _ in range(3))
+            scaling.append({"duration_s": sim_s, "wall_s": wall, "wall_s_per_sim_s": wall / sim_s})
+    report["scaling_duration"] = scaling
+    print("duration  " + ", ".join(f"{s['duration_s']:g} s: {s['wall_s']:.3f} s" for s in scaling))
+    pool = []
+    jobs = 4
+    for workers in (1, 2):
+        with ProcessPoolExecutor(workers) as executor:
+            list(executor.map(_pool_job, [0.05] * workers))  # warm: imports and JIT cache
+            start = time.perf_counter()
+            list(executor.map(_pool_job, [POOL_JOB_S] * jobs))
+            wall = time.perf_counter() - start
+        pool.append(
+            {
+                "workers": workers,
+                "jobs": jobs,
+                "wall_s": wall,
+                "sim_s_per_wall_s": jobs * duration / wall,
+            }
+        )
+    report["scaling_processes"] = pool
+    print(
+        "processes "
+        + ", ".join(
+            f"{p['workers']} worker(s): {p['jobs']} runs in {p['wall_s']:.2f} s "
+            f"({p['sim_s_per_wall_s']:.2f} sim s per s)"
+            for p in pool
+        )
+    )
     if args.json:
-        report = {
-            "machine": machine,
-            "startup_s": {"imports": IMPORT_S, "scene_compile": compile_s},
-            "duration_s": args.duration,
-            "repeats": args.repeats,
-            "logging": rows,
-        }
         Path(args.json).write_text(json.dumps(report, indent=2) + "\n")
 
 

@@ -6,16 +6,12 @@ the shaft spring, vane damping, gravity W sin(theta)). Coulomb friction is switc
 because MuJoCo's dry friction is a soft constraint with no exact ODE twin.
 """
 
-import math
-
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from hydromj.hydraulics import N_STATES, pack_parameters, rhs, state_scale
-from hydromj.hydraulics.steady_state import held_vane_state
 from hydromj.sim import RunConfig, Simulation, load_scene
-from hydromj.sim.mechanics import link_mechanics
+from hydromj.sim.reference import THETA, PlantODE
 from tests.utils import OpenLoop, modified_scene, no_friction, sine_current
 
 DURATION_S = 1.0
@@ -25,40 +21,15 @@ CURRENT = sine_current(0.3, 1.0)
 
 def bdf_reference(scene):
     """Traces (theta, p1, p2) at the controller ticks from solve_ivp(BDF), interval by interval."""
-    params = scene.actuator.params
-    mech = link_mechanics(scene)
-    p = pack_parameters(params)
-    scale = state_scale(params)
-    n = N_STATES
-    dydt = np.empty(n)
+    plant = PlantODE(scene)
+    atol = plant.atol(1e-9)
 
-    def f(_t, x, current):
-        y = x[:n]
-        vane, vane_speed, theta, omega = x[n:]
-        rhs(y, np.array([current, vane, vane_speed]), p, dydt)
-        twist = mech.shaft_stiffness_nm_rad * (vane - theta) + mech.shaft_damping_nm_s_rad * (
-            vane_speed - omega
-        )
-        torque = params.displacement_m3_per_rad * (y[7] - y[8])
-        vane_acc = (
-            torque - mech.vane_damping_nm_s_rad * vane_speed - twist
-        ) / mech.vane_inertia_kg_m2
-        link_acc = (twist - mech.gravity_torque_nm * math.sin(theta)) / mech.link_inertia_kg_m2
-        return np.concatenate([dydt, [vane_speed, vane_acc, omega, link_acc]])
+    def solve(f, span, x, args):
+        return solve_ivp(f, span, x, method="BDF", args=args, rtol=1e-9, atol=atol)
 
-    x = np.concatenate([held_vane_state(params, 0.0), np.zeros(4)])
-    atol = np.concatenate([scale * 1e-9, [1e-10] * 4])
     ticks = round(DURATION_S * RATE_HZ)
-    out = np.empty((ticks, 3))
-    for k in range(ticks):
-        t0 = k / RATE_HZ
-        out[k] = x[n + 2], x[7], x[8]
-        sol = solve_ivp(
-            f, (t0, t0 + 1 / RATE_HZ), x, method="BDF", args=(CURRENT(t0),), rtol=1e-9, atol=atol
-        )
-        assert sol.success, sol.message
-        x = sol.y[:, -1]
-    return out
+    states = plant.run_ticks(lambda k, x: CURRENT(k / RATE_HZ), ticks, 1 / RATE_HZ, solve)
+    return np.column_stack([states[:, THETA], states[:, 7], states[:, 8]])
 
 
 @pytest.fixture(scope="module")
@@ -101,3 +72,35 @@ def test_error_shrinks_with_the_step(scene, reference):
     pressures = [p for _, p in found]
     assert angles[0] > angles[1] > angles[2], angles
     assert pressures[0] > pressures[1] > pressures[2], pressures
+
+
+def test_contact_experiment_agrees_with_the_ode_of_the_same_plant():
+    """The paper's contact experiment (impedance control into the wall), friction off: the
+    fast path against LSODA on ``PlantODE`` with the wall's closed-form law, 0.6 s (impact at
+    0.415 s). Bound 1e-3 rad, the issue's accuracy for the plant (measured 3.4e-4 rad: the
+    step splitting plus MuJoCo's soft contact sampled one step late)."""
+    from hydromj.control import Measurement
+    from hydromj.paper.experiments import experiment
+    from hydromj.sim.reference import OMEGA
+    from hydromj.sim.scene import environment_numbers
+
+    exp = experiment("contact_cycloid")
+    scene = modified_scene(load_scene("torsional_wall"), no_friction)
+    env = environment_numbers(scene)
+    plant = PlantODE(scene, wall=(env["stiffness_nm_rad"], env["angle_rad"]))
+    controller = exp.controller(scene)
+    controller.reset(1 / RATE_HZ)
+    atol = plant.atol(1e-9)
+
+    def current_for(k, x):
+        torque = plant.contact_torque(x[THETA])
+        meas = Measurement(k / RATE_HZ, x[THETA], x[OMEGA], x[7], x[8], torque)
+        return controller.update(meas).current_a
+
+    def solve(f, span, x, args):
+        return solve_ivp(f, span, x, method="LSODA", args=args, rtol=1e-7, atol=atol)
+
+    states = plant.run_ticks(current_for, 600, 1 / RATE_HZ, solve)
+    result = Simulation(scene, exp.controller(scene), RunConfig(duration_s=0.6)).run()
+    assert np.min(result["contact_torque_nm"]) < -1.0  # well into the wall
+    assert np.max(np.abs(result["theta_rad"] - states[:, THETA])) <= 1e-3

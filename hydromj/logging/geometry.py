@@ -91,6 +91,14 @@ def log_geometry(stream: rr.RecordingStream, model: mujoco.MjModel, prefix: str 
     return count
 
 
+def _has_joint_chain(model: mujoco.MjModel, body: int) -> bool:
+    while body > 0:
+        if model.body_jntnum[body] > 0:
+            return True
+        body = int(model.body_parentid[body])
+    return False
+
+
 class PoseLogger:
     """Turns rows of ``qpos`` into per-body ``Transform3D`` columns (forward kinematics on a
     private ``MjData``, so the simulation's own data is never touched)."""
@@ -99,6 +107,20 @@ class PoseLogger:
         self.model = model
         self.data = mujoco.MjData(model)
         self.entities = [body_entity(model, b, prefix) for b in range(model.nbody)]
+        # Bodies that can move: a joint on them or on an ancestor (others are logged once).
+        self.moving = [b for b in range(1, model.nbody) if _has_joint_chain(model, b)]
+        self.fixed = [b for b in range(1, model.nbody) if b not in self.moving]
+
+    def send_fixed(self, stream: rr.RecordingStream) -> None:
+        """The poses of bodies that never move, once, statically."""
+        m, d = self.model, self.data
+        mujoco.mj_kinematics(m, d)
+        for b in self.fixed:
+            stream.log(
+                self.entities[b],
+                rr.Transform3D(translation=d.xpos[b], quaternion=_wxyz_to_xyzw(d.xquat[b])),
+                static=True,
+            )
 
     def send(self, stream: rr.RecordingStream, times: rr.TimeColumn, qpos: np.ndarray) -> None:
         """``qpos``: one row per tick, ``model.nq`` columns."""
@@ -111,7 +133,7 @@ class PoseLogger:
             mujoco.mj_kinematics(m, d)
             positions[r] = d.xpos
             quats[r] = d.xquat
-        for b in range(1, m.nbody):  # body 0 is the world itself
+        for b in self.moving:
             stream.send_columns(
                 self.entities[b],
                 indexes=[times],

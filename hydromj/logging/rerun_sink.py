@@ -1,8 +1,10 @@
 """Stream runs to a Rerun recording saved as ``.rrd`` (and, if asked, to a live viewer).
 
-Each chunk of ticks goes out as one columnar ``send_columns`` per entity and is flushed at
-once, so a viewer watches the run progress and a run that fails or is interrupted leaves a
-readable recording up to its last chunk. Layout (below an optional per-run prefix):
+Chunks of ticks go out as one columnar ``send_columns`` per entity at most 0.1 s of wall
+time after they were computed, flushed at most every 0.25 s and always at the end, so a
+viewer watches the run progress and a run that fails or is interrupted leaves a readable
+recording up to its last tick (a run killed outright, SIGKILL, loses at most the last 0.25 s).
+Layout (below an optional per-run prefix):
 ``joint/…``, ``valve/…``, ``actuator/…``, ``environment/…`` (see :mod:`layout`), the 3D
 ``world/<body>/<geom>`` of the compiled model with animated body poses, ``run/metadata``
 (static) and ``run/status``; timeline ``sim_time``. The blueprint is stored in the file.
@@ -34,6 +36,10 @@ TIMELINE = "sim_time"
 APPLICATION_ID = "hydromj"
 DEFAULT_VIEWER_URL = "rerun+http://127.0.0.1:9876/proxy"
 """Where ``rerun`` (the viewer) listens by default."""
+SEND_INTERVAL_S = 0.1
+"""Longest wall time a chunk waits before it is sent (a live viewer updates at 10 Hz) [s]."""
+FLUSH_INTERVAL_S = 0.25
+"""Longest wall time between flushes while a run goes [s]; the end always flushes."""
 RUN_SPACING_M = 0.8
 """3D offset between the runs of one recording along +y [m], so they stand side by side."""
 
@@ -176,13 +182,32 @@ class RerunSink:
             log_geometry(stream, self.model, p)
             if len(self._qpos) == self.model.nq:
                 self._poses = PoseLogger(self.model, p)
+                self._poses.send_fixed(stream)
+        self._flushed_at = self._sent_at = time.monotonic()
+        self._pending: list[dict[str, np.ndarray]] = []
         self._recording = recording
 
     def write(self, chunk: dict[str, np.ndarray]) -> None:
-        recording = self._recording
-        if recording is None:
+        """Take a chunk; send what has gathered every SEND_INTERVAL_S of wall time (a fast
+        run's chunks go out several at a time, which costs less per tick), flush every
+        FLUSH_INTERVAL_S."""
+        if self._recording is None:
             return
-        stream = recording.stream
+        self._pending.append(chunk)
+        now = time.monotonic()
+        if now - self._sent_at >= SEND_INTERVAL_S:
+            self._send()
+            self._sent_at = now
+        if now - self._flushed_at >= FLUSH_INTERVAL_S:
+            self._recording.stream.flush()
+            self._flushed_at = now
+
+    def _send(self) -> None:
+        if not self._pending or self._recording is None:
+            return
+        chunk = {k: np.concatenate([c[k] for c in self._pending]) for k in self._pending[0]}
+        self._pending = []
+        stream = self._recording.stream
         times = rr.TimeColumn(TIMELINE, duration=chunk["time_s"])
         for name, entity in self._series.items():
             stream.send_columns(
@@ -197,12 +222,12 @@ class RerunSink:
         if self._poses is not None:
             qpos = np.column_stack([chunk[n] for n in self._qpos])
             self._poses.send(stream, times, qpos)
-        stream.flush()
 
     def close(self, result: Result) -> None:
         recording = self._recording
         if recording is None:
             return
+        self._send()
         status = "completed" if result.completed else f"stopped: {result.error}"
         recording.stream.log(join(self.prefix, "run/status"), rr.TextLog(status), static=True)
         recording.stream.flush()

@@ -1,0 +1,111 @@
+"""The plant as one ODE for SciPy's stiff solvers: the truth hydraulics (the very same
+right-hand side) coupled to the scene's mechanics written out, and optionally the paper's
+wall as the closed-form law of the scene's contact.
+
+Mechanics: vane and link on one axis joined by the shaft spring-damper, vane damping,
+gravity ``W sin θ``. Coulomb friction is left out: MuJoCo's dry friction is a soft
+constraint with no exact ODE twin, so comparisons switch it off on both sides. The wall of
+``scenes/torsional_wall.xml`` (a flat face met by the tip at lever ``r``, penetration
+``r sin δ``, force along the face normal) gives ``τ_e = −(K_e / 2) sin 2δ`` for
+``δ = θ − θ_e > 0``: ``K_e δ`` for small δ.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from hydromj.hydraulics import N_STATES, pack_parameters, rhs, state_scale
+from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE
+from hydromj.hydraulics.steady_state import held_vane_state
+from hydromj.params import HydraulicParams
+from hydromj.sim.mechanics import link_mechanics
+from hydromj.sim.scene import Scene
+
+VANE, VANE_SPEED, THETA, OMEGA = range(N_STATES, N_STATES + 4)
+"""Indices of the mechanical states after the hydraulic block."""
+
+
+class PlantODE:
+    """``dx/dt = f(t, x, current)`` of hydraulics + mechanics (+ wall) for ``solve_ivp``."""
+
+    def __init__(
+        self,
+        scene: Scene,
+        hydraulics: HydraulicParams | None = None,
+        wall: tuple[float, float] | None = None,
+    ) -> None:
+        self.params = hydraulics or scene.actuator.params
+        self.mech = link_mechanics(scene)
+        self.vector = pack_parameters(self.params)
+        self.scale = state_scale(self.params)
+        self.wall = wall  # (K_e [N·m/rad], θ_e [rad]) or None
+        self._dydt = np.empty(N_STATES)
+        self._inputs = np.zeros(3)
+
+    def initial_state(self) -> np.ndarray:
+        """At rest, θ = 0, hydraulics at the null-point steady state (as the loop starts)."""
+        return np.concatenate([held_vane_state(self.params, 0.0), np.zeros(4)])
+
+    def atol(self, relative: float) -> np.ndarray:
+        """Absolute tolerances: ``relative`` times each state's typical magnitude."""
+        return np.concatenate([self.scale * relative, [relative * 10.0] * 4])
+
+    def contact_torque(self, theta_rad: float) -> float:
+        """τ_e [N·m] the wall applies to the link (0 without a wall or apart from it)."""
+        if self.wall is None:
+            return 0.0
+        stiffness, angle = self.wall
+        depth = theta_rad - angle
+        return -0.5 * stiffness * math.sin(2.0 * depth) if depth > 0 else 0.0
+
+    def load_pressure(self, x: np.ndarray) -> float:
+        return float(x[CHAMBER1_PRESSURE] - x[CHAMBER2_PRESSURE])
+
+    def f(self, _t: float, x: np.ndarray, current_a: float) -> np.ndarray:
+        m = self.mech
+        inputs = self._inputs
+        inputs[0], inputs[1], inputs[2] = current_a, x[VANE], x[VANE_SPEED]
+        rhs(x[:N_STATES], inputs, self.vector, self._dydt)
+        twist = m.shaft_stiffness_nm_rad * (x[VANE] - x[THETA]) + m.shaft_damping_nm_s_rad * (
+            x[VANE_SPEED] - x[OMEGA]
+        )
+        torque = self.params.displacement_m3_per_rad * self.load_pressure(x)
+        vane_acc = (torque - m.vane_damping_nm_s_rad * x[VANE_SPEED] - twist) / (
+            m.vane_inertia_kg_m2
+        )
+        link_acc = (
+            twist - m.gravity_torque_nm * math.sin(x[THETA]) + self.contact_torque(x[THETA])
+        ) / m.link_inertia_kg_m2
+        out = np.empty(N_STATES + 4)
+        out[:N_STATES] = self._dydt
+        out[VANE], out[VANE_SPEED], out[THETA], out[OMEGA] = (
+            x[VANE_SPEED],
+            vane_acc,
+            x[OMEGA],
+            link_acc,
+        )
+        return out
+
+    def run_ticks(
+        self,
+        current_for: Callable[[int, np.ndarray], float],
+        ticks: int,
+        period_s: float,
+        solve: Callable,
+    ) -> np.ndarray:
+        """Integrate tick by tick with the current held (ZOH), ``current_for(k, x)`` giving
+        tick ``k``'s current from the state at its start; ``solve(f, span, x, args)`` is a
+        configured ``solve_ivp``. Returns the state at every tick start, shape (ticks, 13)."""
+        x = self.initial_state()
+        states = np.empty((ticks, x.size))
+        for k in range(ticks):
+            states[k] = x
+            t0 = k * period_s
+            sol = solve(self.f, (t0, t0 + period_s), x, (current_for(k, x),))
+            if not sol.success:
+                raise ArithmeticError(f"solve_ivp failed at t = {t0:.6g} s: {sol.message}")
+            x = sol.y[:, -1]
+        return states
