@@ -120,8 +120,12 @@ def scipy_run(method: str, rtol: float, duration_s: float, log: bool, folder: Pa
         rows.append((meas.time_s, x[THETA], out.current_a, meas.contact_torque_nm))
         return out.current_a
 
+    evaluations = []
+
     def solve(f, span, x, args):
-        return solve_ivp(f, span, x, method=method, args=args, rtol=rtol, atol=atol)
+        sol = solve_ivp(f, span, x, method=method, args=args, rtol=rtol, atol=atol)
+        evaluations.append(sol.nfev)
+        return sol
 
     ticks = round(duration_s / PERIOD_S)
     start = time.perf_counter()
@@ -135,7 +139,7 @@ def scipy_run(method: str, rtol: float, duration_s: float, log: bool, folder: Pa
             "current_a": array[:, 2],
             "contact_torque_nm": array[:, 3],
         },
-        {"solver": method, "rtol": rtol},
+        {"solver": method, "rtol": rtol, "nfev_per_tick": np.array(evaluations)},
     )
     if log:
         recording = RerunRecording(folder / f"{method}.rrd")
@@ -211,6 +215,27 @@ def main() -> None:
                     break
             else:
                 chosen[method] = (RTOLS[-1], error(theta))
+        effort = {}
+        for method, (rtol, _) in chosen.items():
+            _, _, res = scipy_run(method, rtol, duration, False, folder)
+            nfev = res.metadata["nfev_per_tick"]
+            touching = res["contact_torque_nm"] < 0
+            first = int(np.argmax(touching)) if touching.any() else None
+            effort[method] = {
+                "rtol": rtol,
+                "nfev_per_tick_free": float(nfev[~touching].mean()),
+                "nfev_per_tick_contact": float(nfev[touching].mean()) if first else None,
+                "nfev_at_impact": int(nfev[first - 1 : first + 1].max()) if first else None,
+            }
+        report["scipy_effort"] = effort
+        print(
+            "effort    SciPy right-hand-side calls per 1 ms tick, free / in contact / at impact: "
+            + ", ".join(
+                f"{m} {e['nfev_per_tick_free']:.0f} / {e['nfev_per_tick_contact']:.0f} / "
+                f"{e['nfev_at_impact']}"
+                for m, e in effort.items()
+            )
+        )
         print(
             f"accuracy  fast path max |θ − θ_ref| {target:.2e} rad; SciPy rtol chosen: "
             + ", ".join(f"{m} {r:g} ({e:.1e} rad)" for m, (r, e) in chosen.items())
@@ -258,6 +283,13 @@ def main() -> None:
             }
         )
     report["variants"] = rows
+    report["accuracy"] = {
+        "reference": "Radau rtol 1e-10 on PlantODE",
+        "fast_path_max_angle_error_rad": target,
+        "scipy_rtol_chosen": {
+            m: {"rtol": r, "max_angle_error_rad": e} for m, (r, e) in chosen.items()
+        },
+    }
     print(f"contact experiment, {duration:g} s simulated (dt = 1e-4 s), median of {args.repeats}")
     header = ("variant", "µs/step", "s/sim s", "RTF", "×floor", "err [rad]")
     print(f"{header[0]:16s} " + " ".join(f"{h:>10s}" for h in header[1:]))
