@@ -4,6 +4,9 @@ Both paths execute the same Python functions (numba compiles them unchanged, cal
 inlined), with the same operation order, so the traces are expected bit-identical; the test
 asserts exactly that (measured: 0.0 difference in every trace)."""
 
+import gc
+
+import mujoco
 import numpy as np
 import pytest
 
@@ -12,7 +15,7 @@ from hydromj.hydraulics.integrator import advance, sdirk2_step
 from hydromj.hydraulics.layout import pack_parameters, state_scale
 from hydromj.hydraulics.steady_state import held_vane_state
 from hydromj.paper.experiments import experiment
-from hydromj.sim import RunConfig, Simulation, load_scene
+from hydromj.sim import HUB, RunConfig, Simulation, load_scene
 
 
 @pytest.mark.parametrize(
@@ -22,12 +25,20 @@ from hydromj.sim import RunConfig, Simulation, load_scene
 def test_fast_and_plain_paths_give_identical_traces(name, duration_s):
     exp = experiment(name)
     scene = load_scene(exp.scene)
-    runs = {
+    sims = {
         fast: Simulation(
             scene, exp.controller(scene), RunConfig(duration_s=duration_s, fast_path=fast)
-        ).run()
+        )
         for fast in (True, False)
     }
+    del sims[False]  # alone, so that the fast one runs on MuJoCo's native callbacks
+    assert sims[True].actuator.native_slot is not None
+    assert HUB.is_installed() and mujoco.get_mjcb_act_dyn() is not HUB._act_dyn
+    runs = {True: sims[True].run()}
+    plain = Simulation(
+        scene, exp.controller(scene), RunConfig(duration_s=duration_s, fast_path=False)
+    )
+    runs[False] = plain.run()
     for trace, values in runs[False].traces.items():
         np.testing.assert_array_equal(runs[True][trace], values, err_msg=trace)
     if name == "contact_cycloid":
@@ -45,3 +56,38 @@ def test_step_halving_is_identical_too():
     assert advance(y, u, p, scale, 1e-2, 1e-2, plain)
     assert compiled_advance()(y, u, p, scale, 1e-2, 1e-2, fast)
     np.testing.assert_array_equal(fast, plain)
+
+
+def tick(sim: Simulation, ticks: int) -> None:
+    """Step a simulation by hand, tick by tick, its controller in the loop."""
+    for _ in range(ticks):
+        out = sim.controller.update(sim.measure())
+        sim.data.ctrl[sim.actuator.actuator_id] = out.current_a
+        mujoco.mj_step(sim.model, sim.data, sim.config.steps_per_tick)
+
+
+def test_plain_and_fast_simulations_side_by_side():
+    # A plain simulation alive makes the hub serve everything through the Python callbacks
+    # (which call the compiled step for the fast one). Stepped alternately, each ends where a
+    # fast simulation alone (on the native callbacks) ends: the same state, bit for bit.
+    exp = experiment("contact_cycloid")
+    scene = load_scene(exp.scene)
+    gc.collect()
+    alone = Simulation(scene, exp.controller(scene), RunConfig())
+    assert mujoco.get_mjcb_act_dyn() is not HUB._act_dyn  # native
+    tick(alone, 50)
+    expected = alone.data.qpos.copy(), alone.data.act.copy()
+    del alone
+    gc.collect()
+    fast = Simulation(scene, exp.controller(scene), RunConfig())
+    plain = Simulation(scene, exp.controller(scene), RunConfig(fast_path=False))
+    assert mujoco.get_mjcb_act_dyn() == HUB._act_dyn  # Python callbacks while mixed
+    for _ in range(50):
+        tick(fast, 1)
+        tick(plain, 1)
+    for sim in (fast, plain):
+        np.testing.assert_array_equal(sim.data.qpos, expected[0])
+        np.testing.assert_array_equal(sim.data.act, expected[1])
+    del plain
+    gc.collect()
+    assert mujoco.get_mjcb_act_dyn() is not HUB._act_dyn  # native again once alone

@@ -27,11 +27,13 @@ def _source_hash() -> str:
     return digest.hexdigest()[:16]
 
 
-def _guard_cache() -> None:
-    """Drop this module's numba cache entries if the inlined sources changed."""
-    cache_dir = Path(__file__).parent / "__pycache__"
-    stamp = cache_dir / "compiled.sources"
-    current = _source_hash()
+def guard_cache(module_file: str, extra: str = "") -> None:
+    """Drop the numba cache entries of ``module_file`` if the sources it inlines (and
+    ``extra``, e.g. a MuJoCo struct offset) changed since they were written."""
+    path = Path(module_file)
+    cache_dir = path.parent / "__pycache__"
+    stamp = cache_dir / f"{path.stem}.sources"
+    current = _source_hash() + extra
     try:
         if stamp.read_text() == current:
             return
@@ -39,7 +41,7 @@ def _guard_cache() -> None:
         pass
     try:
         cache_dir.mkdir(exist_ok=True)
-        for stale in cache_dir.glob("compiled.*.nb[ic]"):
+        for stale in cache_dir.glob(f"{path.stem}.*.nb[ic]"):
             stale.unlink()
         stamp.write_text(current)
     except OSError:  # a read-only install: numba then compiles without a cache
@@ -51,7 +53,7 @@ def _compile(function: Callable) -> Callable:
         raise ParameterError("the fast path needs numba (pip install numba); use the plain path")
     import numba
 
-    _guard_cache()
+    guard_cache(__file__)
     return numba.njit(cache=True)(function)
 
 

@@ -25,6 +25,7 @@ from hydromj.hydraulics import N_STATES, pack_parameters, state_scale
 from hydromj.hydraulics.integrator import step_activation
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE, P_DV
 from hydromj.params import HydraulicParams
+from hydromj.sim.native import NativeRegistry, native_callbacks
 
 
 @dataclasses.dataclass(frozen=True)
@@ -63,7 +64,9 @@ class HydraulicActuator:
         self._step = step_fn  # integrator.step_activation or its compiled twin
         self.vector = pack_parameters(params)
         self.scale = state_scale(params)
-        self.failure: str | None = None
+        self._failure: str | None = None
+        self.native_slot: int | None = None  # set when it runs on the native callbacks
+        self._registry: NativeRegistry | None = None
         self._inputs = np.zeros(3)
         self._next = np.zeros(N_STATES)
 
@@ -86,11 +89,16 @@ class HydraulicActuator:
             self._inputs,
             self._next,
         ):
-            self.failure = (
-                f"the hydraulic integrator did not converge at t = {d.time:.6g} s "
-                f"(current {self._inputs[0]:.4g} A, vane {self._inputs[1]:.4g} rad, "
-                f"{self._inputs[2]:.4g} rad/s)"
-            )
+            self._failure = _failure_message(self._inputs, d.time)
+
+    @property
+    def failure(self) -> str | None:
+        """Why the implicit step failed (the first time it did), or None."""
+        if self._failure is None and self._registry is not None and self.native_slot is not None:
+            inputs = self._registry.failed(self.native_slot)
+            if inputs is not None:
+                self._failure = _failure_message(inputs, None)
+        return self._failure
 
     def torque(self, d: mujoco.MjData) -> float:
         """Vane torque ``D_v (P1 - P2)`` of the current state [N·m]."""
@@ -98,11 +106,21 @@ class HydraulicActuator:
         return self.vector[P_DV] * (d.act[adr + CHAMBER1_PRESSURE] - d.act[adr + CHAMBER2_PRESSURE])
 
 
+def _failure_message(inputs: np.ndarray, time_s: float | None) -> str:
+    when = "" if time_s is None else f" at t = {time_s:.6g} s"
+    return (
+        f"the hydraulic integrator did not converge{when} (current {inputs[0]:.4g} A, "
+        f"vane {inputs[1]:.4g} rad, {inputs[2]:.4g} rad/s)"
+    )
+
+
 class CallbackHub:
     """Owner of MuJoCo's global actuator callbacks; dispatches to registered actuators."""
 
     def __init__(self) -> None:
         self._models: dict[int, dict[int, HydraulicActuator]] = {}
+        self._registry: NativeRegistry | None = None
+        self._native: tuple | None = None  # the cfuncs, once compiled
 
     # MuJoCo callbacks --------------------------------------------------------------------
     def _lookup(self, m: mujoco.MjModel, actuator_id: int) -> HydraulicActuator | None:
@@ -126,11 +144,24 @@ class CallbackHub:
         return float("nan") if actuator is None else actuator.torque(d)
 
     # Installation ------------------------------------------------------------------------
+    def _wanted(self) -> tuple:
+        """The callbacks to install: the native ones when every registered actuator has a
+        native slot, else the Python ones (which serve every actuator)."""
+        actuators = [a for group in self._models.values() for a in group.values()]
+        if (
+            self._native is not None
+            and actuators
+            and all(a.native_slot is not None for a in actuators)
+        ):
+            return tuple(c.ctypes for c in self._native)
+        return (self._act_dyn, self._act_gain, self._act_bias)
+
     def install(self) -> None:
         """Install the callbacks (idempotent)."""
-        mujoco.set_mjcb_act_dyn(self._act_dyn)
-        mujoco.set_mjcb_act_gain(self._act_gain)
-        mujoco.set_mjcb_act_bias(self._act_bias)
+        dyn, gain, bias = self._wanted()
+        mujoco.set_mjcb_act_dyn(dyn)
+        mujoco.set_mjcb_act_gain(gain)
+        mujoco.set_mjcb_act_bias(bias)
 
     def uninstall(self) -> None:
         """Remove the callbacks, if they are ours."""
@@ -141,10 +172,11 @@ class CallbackHub:
 
     def is_installed(self) -> bool:
         """True when MuJoCo's three actuator callbacks are this hub's."""
+        dyn, gain, bias = self._wanted()
         return (
-            mujoco.get_mjcb_act_dyn() == self._act_dyn
-            and mujoco.get_mjcb_act_gain() == self._act_gain
-            and mujoco.get_mjcb_act_bias() == self._act_bias
+            mujoco.get_mjcb_act_dyn() == dyn
+            and mujoco.get_mjcb_act_gain() == gain
+            and mujoco.get_mjcb_act_bias() == bias
         )
 
     def require_installed(self) -> None:
@@ -168,15 +200,37 @@ class CallbackHub:
                 self.install()
 
     # Registry ----------------------------------------------------------------------------
-    def register(self, model: mujoco.MjModel, actuators: list[HydraulicActuator]) -> None:
-        """Serve ``actuators`` of ``model`` and install the callbacks."""
+    def register(
+        self,
+        model: mujoco.MjModel,
+        actuators: list[HydraulicActuator],
+        data: mujoco.MjData | None = None,
+    ) -> None:
+        """Serve ``actuators`` of ``model`` and install the callbacks. With ``data`` (the one
+        MjData the model is stepped with) they run on the native callbacks where possible."""
+        self.unregister(model, reinstall=False)
         self._models[model._address] = {a.actuator_id: a for a in actuators}
+        if data is not None:
+            if self._native is None:
+                self._native = native_callbacks()
+            if self._registry is None:
+                self._registry = NativeRegistry()
+            for a in actuators:
+                a.native_slot = self._registry.register(model, data, a)
+                a._registry = self._registry
         self.install()
 
-    def unregister(self, model: mujoco.MjModel) -> None:
+    def unregister(self, model: mujoco.MjModel, reinstall: bool = True) -> None:
         """Stop serving ``model``; remove the callbacks when no model is left."""
-        self._models.pop(model._address, None)
-        if not self._models:
+        for a in self._models.pop(model._address, {}).values():
+            if a.native_slot is not None and self._registry is not None:
+                self._registry.release(a.native_slot)
+                a.native_slot = None
+        if not reinstall:
+            return
+        if self._models:
+            self.install()
+        else:
             self.uninstall()
 
     def actuators(self, model: mujoco.MjModel) -> dict[int, HydraulicActuator]:

@@ -98,7 +98,7 @@ class Simulation:
         self.params = hydraulics or spec.params
         step = compiled_step_activation() if self.config.fast_path else step_activation
         self.actuator = HydraulicActuator(spec, self.params, self.config.max_substep_s, step)
-        HUB.register(self.model, [self.actuator])
+        HUB.register(self.model, [self.actuator], self.data if self.config.fast_path else None)
         weakref.finalize(self, HUB.unregister, self.model)
         self._reset()
 
