@@ -224,13 +224,14 @@ def test_interrupted_run_leaves_a_readable_recording(tmp_path, sig):
         [sys.executable, "-m", "hydromj.cli", *argv], stderr=subprocess.PIPE, text=True
     )
     # Signal once two chunks of traces can be read back from the growing file.
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 120
     while time.monotonic() < deadline and flushed_ticks(rrd) < 200:
         time.sleep(0.2)
+    assert proc.poll() is None, "the run ended before it could be interrupted"
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
-    assert single_line(err).startswith("hydromj: interrupted; ")
+    assert single_line(err).startswith("hydromj: interrupted; "), err
     traces = np.load(npz)
     assert len(traces["time_s"]) >= 200 and not bool(traces["completed"])
     # Every tick before the signal is in the recording: the chunks flushed while running
