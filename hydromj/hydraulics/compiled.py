@@ -1,9 +1,10 @@
 """The fast path: numba-compiled twins of the hydraulic step, built from the same functions
 as the plain path (:mod:`truth_model`, :mod:`integrator`), so the two cannot drift apart.
 
-Compiled code is cached on disk. numba only checks this file's own timestamp for its cache,
-so a hash of the source files the compiled code inlines guards it: when any of them changes,
-the stale cache entries of this module are removed before compiling.
+Compiled code is cached on disk. numba checks only the timestamp of the compiled function's
+own file, not of the functions it inlines, so a hash of every source file the compiled code
+uses guards the cache: when any of them changes, the cache entries are removed before
+compiling.
 """
 
 from __future__ import annotations
@@ -27,9 +28,10 @@ def _source_hash() -> str:
     return digest.hexdigest()[:16]
 
 
-def guard_cache(module_file: str, extra: str = "") -> None:
-    """Drop the numba cache entries of ``module_file`` if the sources it inlines (and
-    ``extra``, e.g. a MuJoCo struct offset) changed since they were written."""
+def guard_cache(module_file: str, extra: str = "", stale: str | None = None) -> None:
+    """Drop numba cache entries (``stale``: a glob in ``module_file``'s ``__pycache__``,
+    default every entry of that module) if the sources they inline, or ``extra`` (e.g. a
+    MuJoCo struct offset), changed since they were written."""
     path = Path(module_file)
     cache_dir = path.parent / "__pycache__"
     stamp = cache_dir / f"{path.stem}.sources"
@@ -41,8 +43,8 @@ def guard_cache(module_file: str, extra: str = "") -> None:
         pass
     try:
         cache_dir.mkdir(exist_ok=True)
-        for stale in cache_dir.glob(f"{path.stem}.*.nb[ic]"):
-            stale.unlink()
+        for entry in cache_dir.glob(stale or f"{path.stem}.*.nb[ic]"):
+            entry.unlink()
         stamp.write_text(current)
     except OSError:  # a read-only install: numba then compiles without a cache
         pass
@@ -53,7 +55,9 @@ def _compile(function: Callable) -> Callable:
         raise ParameterError("the fast path needs numba (pip install numba); use the plain path")
     import numba
 
-    guard_cache(__file__)
+    # numba files the entries under the compiled function's own module (integrator.*), so
+    # the guard clears every entry of this package's cache folder.
+    guard_cache(__file__, stale="*.nb[ic]")
     return numba.njit(cache=True)(function)
 
 
