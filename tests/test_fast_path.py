@@ -91,3 +91,21 @@ def test_plain_and_fast_simulations_side_by_side():
     del plain
     gc.collect()
     assert mujoco.get_mjcb_act_dyn() is not HUB._act_dyn  # native again once alone
+
+
+def test_native_failure_reaches_the_loop():
+    # The callback flags a step whose Newton iteration failed in the actuator's slot, with
+    # its inputs; the loop's check turns that into a DivergenceError naming them.
+    from hydromj.errors import DivergenceError
+    from hydromj.sim.native import F_FAILED_INPUTS, I_FAILED
+
+    exp = experiment("step_zeta_0.6")
+    scene = load_scene(exp.scene)
+    sim = Simulation(scene, exp.controller(scene), RunConfig(duration_s=0.01))
+    slot = sim.actuator.native_slot
+    assert slot is not None and sim.actuator.failure is None
+    registry = sim.actuator._registry
+    registry.floats[slot, F_FAILED_INPUTS : F_FAILED_INPUTS + 3] = (0.5, 0.1, -2.0)
+    registry.ints[slot, I_FAILED] = 1
+    with pytest.raises(DivergenceError, match=r"did not converge.*current 0\.5 A"):
+        sim.run()

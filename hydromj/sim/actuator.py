@@ -91,6 +91,12 @@ class HydraulicActuator:
         ):
             self._failure = _failure_message(self._inputs, d.time)
 
+    def attach_native(self, registry: NativeRegistry, slot: int | None) -> None:
+        """Run on the native callbacks through ``slot`` of ``registry`` (None: not possible,
+        the Python callbacks serve it)."""
+        self._registry = registry
+        self.native_slot = slot
+
     @property
     def failure(self) -> str | None:
         """Why the implicit step failed (the first time it did), or None."""
@@ -216,8 +222,7 @@ class CallbackHub:
             if self._registry is None:
                 self._registry = NativeRegistry()
             for a in actuators:
-                a.native_slot = self._registry.register(model, data, a)
-                a._registry = self._registry
+                a.attach_native(self._registry, self._registry.register(model, data, a))
         self.install()
 
     def unregister(self, model: mujoco.MjModel, reinstall: bool = True) -> None:
@@ -225,7 +230,7 @@ class CallbackHub:
         for a in self._models.pop(model._address, {}).values():
             if a.native_slot is not None and self._registry is not None:
                 self._registry.release(a.native_slot)
-                a.native_slot = None
+                a.attach_native(self._registry, None)
         if not reinstall:
             return
         if self._models:

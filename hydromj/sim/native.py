@@ -33,12 +33,14 @@ I_DATA, I_ACTUATOR, I_ACT, I_ACT_DOT, I_CTRL, I_QPOS, I_QVEL, I_ACT_ADR, I_QPOS_
 )
 I_FAILED = 10  # set to 1 by the callback when the implicit step did not converge
 N_INTS = 11
-# Float columns: step, sub-step, packed parameters, state scale, the failed step's inputs.
+# Float columns: step, sub-step, packed parameters, state scale, the step's inputs (work
+# space) and the inputs of the first step that failed.
 F_DT, F_SUBSTEP = 0, 1
 F_PARAMS = 2
 F_SCALE = F_PARAMS + N_PARAMS
 F_INPUTS = F_SCALE + N_STATES
-N_FLOATS = F_INPUTS + 3
+F_FAILED_INPUTS = F_INPUTS + 3
+N_FLOATS = F_FAILED_INPUTS + 3
 DYNPRM_WIDTH = 10  # mjNDYN
 
 
@@ -127,7 +129,7 @@ class NativeRegistry:
 
     def failed(self, slot: int) -> np.ndarray | None:
         """The inputs of the step that failed in ``slot``, or None."""
-        return self.floats[slot, F_INPUTS:] if self.ints[slot, I_FAILED] else None
+        return self.floats[slot, F_FAILED_INPUTS:] if self.ints[slot, I_FAILED] else None
 
 
 @cache

@@ -3,6 +3,9 @@ Import through :func:`hydromj.sim.native.native_callbacks`, never directly."""
 
 from __future__ import annotations
 
+import hashlib
+from pathlib import Path
+
 import numba
 import numpy as np
 from llvmlite import ir
@@ -15,6 +18,7 @@ from hydromj.sim import native
 from hydromj.sim.native import (
     DYNPRM_WIDTH,
     F_DT,
+    F_FAILED_INPUTS,
     F_INPUTS,
     F_PARAMS,
     F_SCALE,
@@ -37,7 +41,9 @@ from hydromj.sim.native import (
 
 OFFSET = native.dynprm_offset()
 """Byte offset of ``actuator_dynprm`` in this MuJoCo build's ``mjModel`` (a constant here)."""
-guard_cache(__file__, f"dynprm offset {OFFSET}")
+# The slot layout constants of native.py are compiled in as constants: hash that file too.
+_LAYOUT = hashlib.sha256(Path(native.__file__).read_bytes()).hexdigest()[:16]
+guard_cache(__file__, f"dynprm offset {OFFSET} layout {_LAYOUT}")
 _step = compiled_step_activation()
 _SIGNATURE = types.float64(types.voidptr, types.voidptr, types.int32)
 
@@ -102,10 +108,11 @@ def act_dyn(m, d, actuator_id):
         floats[slot, F_SCALE:F_INPUTS],
         floats[slot, F_DT],
         floats[slot, F_SUBSTEP],
-        floats[slot, F_INPUTS:N_FLOATS],
+        floats[slot, F_INPUTS:F_FAILED_INPUTS],
         np.empty(N_STATES),
     )
-    if not ok:
+    if not ok and ints[slot, I_FAILED] == 0:  # keep the first failure's inputs
+        floats[slot, F_FAILED_INPUTS:N_FLOATS] = floats[slot, F_INPUTS:F_FAILED_INPUTS]
         ints[slot, I_FAILED] = 1
     return 0.0
 
