@@ -127,6 +127,7 @@ class CallbackHub:
         self._models: dict[int, dict[int, HydraulicActuator]] = {}
         self._registry: NativeRegistry | None = None
         self._native: tuple | None = None  # the cfuncs, once compiled
+        self._installed: tuple = (self._act_dyn, self._act_gain, self._act_bias)
 
     # MuJoCo callbacks --------------------------------------------------------------------
     def _lookup(self, m: mujoco.MjModel, actuator_id: int) -> HydraulicActuator | None:
@@ -164,7 +165,8 @@ class CallbackHub:
 
     def install(self) -> None:
         """Install the callbacks (idempotent)."""
-        dyn, gain, bias = self._wanted()
+        self._installed = self._wanted()
+        dyn, gain, bias = self._installed
         mujoco.set_mjcb_act_dyn(dyn)
         mujoco.set_mjcb_act_gain(gain)
         mujoco.set_mjcb_act_bias(bias)
@@ -177,8 +179,8 @@ class CallbackHub:
             mujoco.set_mjcb_act_bias(None)
 
     def is_installed(self) -> bool:
-        """True when MuJoCo's three actuator callbacks are this hub's."""
-        dyn, gain, bias = self._wanted()
+        """True when MuJoCo's three actuator callbacks are the ones this hub installed."""
+        dyn, gain, bias = self._installed
         return (
             mujoco.get_mjcb_act_dyn() == dyn
             and mujoco.get_mjcb_act_gain() == gain
