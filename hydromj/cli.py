@@ -144,10 +144,7 @@ def _design(args: argparse.Namespace) -> int:
     from hydromj.control.design import contact_damping_ratio, design_contact
 
     scale = LB_IN_NM if args.lb_in else 1.0
-    for name in ("inertia", "damping", "stiffness", "env_stiffness"):
-        value = getattr(args, name)
-        if value is not None and not (math.isfinite(value) and value >= 0):
-            raise ParameterError(f"--{name.replace('_', '-')} = {value!r} must be >= 0")
+    # ImpedanceParams and design_contact check every value (finite, in range) themselves.
     params = ImpedanceParams(
         inertia_kg_m2=args.inertia * scale,
         damping_nm_s_rad=args.damping * scale,
@@ -156,8 +153,10 @@ def _design(args: argparse.Namespace) -> int:
         torque_gain=args.torque_gain,
     )
     k_lo = args.env_stiffness * scale
-    k_hi = args.env_stiffness_max if args.env_stiffness_max is not None else args.env_stiffness
-    design = design_contact(params, k_lo, k_hi * scale)
+    k_hi = scale * (
+        args.env_stiffness if args.env_stiffness_max is None else args.env_stiffness_max
+    )
+    design = design_contact(params, k_lo, k_hi)
     unit = " (lb-in units converted)" if args.lb_in else ""
     print(
         f"impedance  M_d {params.inertia_kg_m2:.6g} kg·m^2, B_d {params.damping_nm_s_rad:.6g} "
@@ -165,9 +164,9 @@ def _design(args: argparse.Namespace) -> int:
         f"s, K_f {params.torque_gain:g}{unit}"
     )
     print(
-        f"contact    K_e in [{k_lo:.6g}, {k_hi * scale:.6g}] N·m/rad: "
+        f"contact    K_e in [{k_lo:.6g}, {k_hi:.6g}] N·m/rad: "
         f"damping ratio {contact_damping_ratio(params, k_lo):.3f} .. "
-        f"{contact_damping_ratio(params, k_hi * scale):.3f}"
+        f"{contact_damping_ratio(params, k_hi):.3f}"
     )
     verdict = "non-oscillatory (eq. 18 holds)" if design.non_oscillatory else "OSCILLATORY"
     print(

@@ -33,13 +33,12 @@ import scipy  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 from hydromj import __version__  # noqa: E402
-from hydromj.control import Measurement  # noqa: E402
 from hydromj.hydraulics.compiled import compiled_step_activation  # noqa: E402
 from hydromj.logging import RerunSink, log_result  # noqa: E402
 from hydromj.logging.rerun_sink import RerunRecording  # noqa: E402
 from hydromj.paper.experiments import experiment  # noqa: E402
 from hydromj.sim import Result, RunConfig, Simulation, load_scene  # noqa: E402
-from hydromj.sim.reference import OMEGA, THETA, PlantODE  # noqa: E402
+from hydromj.sim.reference import THETA, PlantODE  # noqa: E402
 from hydromj.sim.scene import environment_numbers  # noqa: E402
 
 IMPORT_S = time.perf_counter() - START
@@ -113,9 +112,7 @@ def scipy_run(method: str, rtol: float, duration_s: float, log: bool, folder: Pa
     rows = []
 
     def current_for(k: int, x: np.ndarray) -> float:
-        meas = Measurement(
-            k * PERIOD_S, x[THETA], x[OMEGA], x[7], x[8], plant.contact_torque(x[THETA])
-        )
+        meas = plant.measure(k * PERIOD_S, x)
         out = controller.update(meas)
         rows.append((meas.time_s, x[THETA], out.current_a, meas.contact_torque_nm))
         return out.current_a
@@ -224,15 +221,21 @@ def main() -> None:
             effort[method] = {
                 "rtol": rtol,
                 "nfev_per_tick_free": float(nfev[~touching].mean()),
-                "nfev_per_tick_contact": float(nfev[touching].mean()) if first else None,
-                "nfev_at_impact": int(nfev[first - 1 : first + 1].max()) if first else None,
+                "nfev_per_tick_contact": None if first is None else float(nfev[touching].mean()),
+                "nfev_at_impact": None
+                if first is None
+                else int(nfev[max(first - 1, 0) : first + 1].max()),
             }
         report["scipy_effort"] = effort
         print(
             "effort    SciPy right-hand-side calls per 1 ms tick, free / in contact / at impact: "
             + ", ".join(
-                f"{m} {e['nfev_per_tick_free']:.0f} / {e['nfev_per_tick_contact']:.0f} / "
-                f"{e['nfev_at_impact']}"
+                f"{m} {e['nfev_per_tick_free']:.0f} / "
+                + (
+                    "no contact"
+                    if e["nfev_at_impact"] is None
+                    else f"{e['nfev_per_tick_contact']:.0f} / {e['nfev_at_impact']}"
+                )
                 for m, e in effort.items()
             )
         )
@@ -321,7 +324,8 @@ def main() -> None:
                 "workers": workers,
                 "jobs": jobs,
                 "wall_s": wall,
-                "sim_s_per_wall_s": jobs * duration / wall,
+                "job_sim_s": POOL_JOB_S,
+                "sim_s_per_wall_s": jobs * POOL_JOB_S / wall,
             }
         )
     report["scaling_processes"] = pool

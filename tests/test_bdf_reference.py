@@ -79,9 +79,7 @@ def test_contact_experiment_agrees_with_the_ode_of_the_same_plant():
     fast path against LSODA on ``PlantODE`` with the wall's closed-form law, 0.6 s (impact at
     0.415 s). Bound 1e-3 rad, the issue's accuracy for the plant (measured 3.4e-4 rad: the
     step splitting plus MuJoCo's soft contact sampled one step late)."""
-    from hydromj.control import Measurement
     from hydromj.paper.experiments import experiment
-    from hydromj.sim.reference import OMEGA
     from hydromj.sim.scene import environment_numbers
 
     exp = experiment("contact_cycloid")
@@ -93,9 +91,7 @@ def test_contact_experiment_agrees_with_the_ode_of_the_same_plant():
     atol = plant.atol(1e-9)
 
     def current_for(k, x):
-        torque = plant.contact_torque(x[THETA])
-        meas = Measurement(k / RATE_HZ, x[THETA], x[OMEGA], x[7], x[8], torque)
-        return controller.update(meas).current_a
+        return controller.update(plant.measure(k / RATE_HZ, x)).current_a
 
     def solve(f, span, x, args):
         return solve_ivp(f, span, x, method="LSODA", args=args, rtol=1e-7, atol=atol)

@@ -140,7 +140,7 @@ def bad_scene(tmp_path, name, text):
                 "--env-stiffness",
                 "1",
             ],
-            "--damping = nan",
+            "damping_nm_s_rad = nan",
         ),
         (
             [

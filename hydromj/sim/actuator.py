@@ -21,9 +21,8 @@ import mujoco
 import numpy as np
 
 from hydromj.errors import CallbackError
-from hydromj.hydraulics import N_STATES, pack_parameters, state_scale
+from hydromj.hydraulics import N_STATES, actuator_torque, pack_parameters, state_scale
 from hydromj.hydraulics.integrator import step_activation
-from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE, P_DV
 from hydromj.params import HydraulicParams
 from hydromj.sim.native import NativeRegistry, native_callbacks
 
@@ -89,7 +88,7 @@ class HydraulicActuator:
             self._inputs,
             self._next,
         ):
-            self._failure = _failure_message(self._inputs, d.time)
+            self._failure = _failure_message(self._inputs)
 
     def attach_native(self, registry: NativeRegistry, slot: int | None) -> None:
         """Run on the native callbacks through ``slot`` of ``registry`` (None: not possible,
@@ -103,19 +102,18 @@ class HydraulicActuator:
         if self._failure is None and self._registry is not None and self.native_slot is not None:
             inputs = self._registry.failed(self.native_slot)
             if inputs is not None:
-                self._failure = _failure_message(inputs, None)
+                self._failure = _failure_message(inputs)
         return self._failure
 
     def torque(self, d: mujoco.MjData) -> float:
         """Vane torque ``D_v (P1 - P2)`` of the current state [N·m]."""
-        adr = self.act_adr
-        return self.vector[P_DV] * (d.act[adr + CHAMBER1_PRESSURE] - d.act[adr + CHAMBER2_PRESSURE])
+        return actuator_torque(d.act[self.act_adr : self.act_adr + N_STATES], self.vector)
 
 
-def _failure_message(inputs: np.ndarray, time_s: float | None) -> str:
-    when = "" if time_s is None else f" at t = {time_s:.6g} s"
+def _failure_message(inputs: np.ndarray) -> str:
+    """Which step failed; the loop adds when (the same for both callback paths)."""
     return (
-        f"the hydraulic integrator did not converge{when} (current {inputs[0]:.4g} A, "
+        f"the hydraulic integrator did not converge (current {inputs[0]:.4g} A, "
         f"vane {inputs[1]:.4g} rad, {inputs[2]:.4g} rad/s)"
     )
 

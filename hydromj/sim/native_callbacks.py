@@ -13,7 +13,8 @@ from numba import types
 from numba.extending import intrinsic
 
 from hydromj.hydraulics.compiled import compiled_step_activation, guard_cache
-from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE, N_STATES, P_DV
+from hydromj.hydraulics.layout import N_STATES
+from hydromj.hydraulics.truth_model import actuator_torque
 from hydromj.sim import native
 from hydromj.sim.native import (
     DYNPRM_WIDTH,
@@ -129,6 +130,4 @@ def act_bias(m, d, actuator_id):
         return np.nan  # a user actuator nobody registered: fail loudly
     adr = ints[slot, I_ACT_ADR]
     act = numba.carray(_f64(ints[slot, I_ACT]), (adr + N_STATES,))
-    return floats[slot, F_PARAMS + P_DV] * (
-        act[adr + CHAMBER1_PRESSURE] - act[adr + CHAMBER2_PRESSURE]
-    )
+    return actuator_torque(act[adr : adr + N_STATES], floats[slot, F_PARAMS:F_SCALE])

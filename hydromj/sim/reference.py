@@ -17,6 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from hydromj.control.base import Measurement
 from hydromj.hydraulics import N_STATES, pack_parameters, rhs, state_scale
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE
 from hydromj.hydraulics.steady_state import held_vane_state
@@ -60,6 +61,17 @@ class PlantODE:
         stiffness, angle = self.wall
         depth = theta_rad - angle
         return -0.5 * stiffness * math.sin(2.0 * depth) if depth > 0 else 0.0
+
+    def measure(self, time_s: float, x: np.ndarray) -> Measurement:
+        """What the controller's sensors read in state ``x`` (as ``Simulation.measure``)."""
+        return Measurement(
+            time_s,
+            float(x[THETA]),
+            float(x[OMEGA]),
+            float(x[CHAMBER1_PRESSURE]),
+            float(x[CHAMBER2_PRESSURE]),
+            self.contact_torque(x[THETA]),
+        )
 
     def load_pressure(self, x: np.ndarray) -> float:
         return float(x[CHAMBER1_PRESSURE] - x[CHAMBER2_PRESSURE])

@@ -122,10 +122,13 @@ class Simulation:
         self.controller.reset(1.0 / self.config.control_rate_hz)
         HUB.require_installed()
         mujoco.mj_forward(m, d)
-        # A live view of MuJoCo's warning counters: one sum per tick (~2 µs; reading the
-        # counters one struct at a time cost ~80 µs).
+        # Live views into MjData (its buffers never move) for the per-tick check; reading
+        # the warning counters one struct at a time cost ~80 µs.
         self._warning_numbers = d.warning.number
-        self._warnings = int(self._warning_numbers.sum())
+        self._warnings_at_start = self._warning_numbers.tobytes()
+        self._qpos, self._qvel = d.qpos, d.qvel
+        adr = self.actuator.act_adr
+        self._hydraulic = d.act[adr : adr + N_STATES]
 
     def measure(self) -> Measurement:
         """The sensor readings of the current state."""
@@ -158,12 +161,9 @@ class Simulation:
                 recorder.append(self._row(meas, out.current_a) + tuple(out.signals) + tuple(d.qpos))
                 HUB.require_installed()
                 mujoco.mj_step(m, d, cfg.steps_per_tick)
-                # MuJoCo answers a bad acceleration by resetting the data, time too: the
-                # tick's end time then stands for the failure (within one tick).
-                tick_end = meas.time_s + cfg.steps_per_tick * cfg.timestep_s
-                if d.time < meas.time_s:
-                    self._check(tick_end)
-                self._check(d.time)
+                # The tick's end time, not d.time: MuJoCo answers a bad acceleration by
+                # resetting the data, time too (the failure is then placed within a tick).
+                self._check(meas.time_s + cfg.steps_per_tick * cfg.timestep_s)
         except BaseException as exc:
             error = exc
             raise
@@ -193,11 +193,28 @@ class Simulation:
         )
 
     def _check(self, time_s: float) -> None:
-        """Stop loudly on a non-finite or non-physical state or a MuJoCo warning."""
+        """Stop loudly on a non-finite or non-physical state or a MuJoCo warning.
+
+        Once a tick: a sum over the state (finite exactly when every entry is, short of an
+        overflow that only a runaway state reaches) and the warning counters first; only a
+        failing state is looked at entry by entry, to name the culprit.
+        """
         d = self.data
         a = self.actuator
+        # Python floats and a byte compare: numpy's reductions cost ~2 µs each on arrays
+        # this small, and this runs every tick.
+        hydraulic = self._hydraulic.tolist()
+        total = sum(self._qpos.tolist()) + sum(self._qvel.tolist()) + sum(hydraulic)
+        if (
+            math.isfinite(total)
+            and min(hydraulic[k] for k in PRESSURE_STATES) >= 0
+            and self._warning_numbers.tobytes() == self._warnings_at_start
+            and a.failure is None
+        ):
+            return
+        hydraulic = d.act[a.act_adr : a.act_adr + N_STATES]
         if a.failure is not None:
-            raise DivergenceError(f"simulation diverged: {a.failure}", time_s)
+            raise DivergenceError(f"simulation diverged at t = {time_s:.6g} s: {a.failure}", time_s)
         for label, values in (("qpos", d.qpos), ("qvel", d.qvel)):
             bad = np.flatnonzero(~np.isfinite(values))
             if bad.size:
@@ -205,7 +222,6 @@ class Simulation:
                     f"simulation diverged at t = {time_s:.6g} s: {label}[{bad[0]}] is not finite",
                     time_s,
                 )
-        hydraulic = d.act[a.act_adr : a.act_adr + N_STATES]
         for k in range(N_STATES):
             value = hydraulic[k]
             if not math.isfinite(value) or (k in PRESSURE_STATES and value < 0):
@@ -214,8 +230,7 @@ class Simulation:
                     f"{STATE_NAMES[k]} = {value:.6g}",
                     time_s,
                 )
-        count = int(self._warning_numbers.sum())
-        if count != self._warnings:
+        if self._warning_numbers.tobytes() != self._warnings_at_start:
             names = [
                 mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number
             ]
