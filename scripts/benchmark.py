@@ -33,7 +33,6 @@ import scipy  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 from hydromj import __version__  # noqa: E402
-from hydromj.hydraulics.compiled import compiled_step_activation  # noqa: E402
 from hydromj.logging import RerunSink, log_result  # noqa: E402
 from hydromj.logging.rerun_sink import RerunRecording  # noqa: E402
 from hydromj.paper.experiments import experiment  # noqa: E402
@@ -146,9 +145,14 @@ def scipy_run(method: str, rtol: float, duration_s: float, log: bool, folder: Pa
 
 
 def _pool_job(duration_s: float) -> float:
-    compiled_step_activation()
     with tempfile.TemporaryDirectory() as tmp:
         return mujoco_run(True, duration_s, False, Path(tmp))[0]
+
+
+def _warm_worker() -> None:
+    """Every worker loads the compiled code before the clock starts (a map of warm-up jobs
+    may hand them all to one worker)."""
+    _pool_job(0.01)
 
 
 def main() -> None:
@@ -314,8 +318,8 @@ def main() -> None:
     pool = []
     jobs = 4
     for workers in (1, 2):
-        with ProcessPoolExecutor(workers) as executor:
-            list(executor.map(_pool_job, [0.05] * workers))  # warm: imports and JIT cache
+        with ProcessPoolExecutor(workers, initializer=_warm_worker) as executor:
+            list(executor.map(_pool_job, [0.01] * workers))  # all workers started
             start = time.perf_counter()
             list(executor.map(_pool_job, [POOL_JOB_S] * jobs))
             wall = time.perf_counter() - start
