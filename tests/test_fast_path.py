@@ -96,8 +96,8 @@ def test_plain_and_fast_simulations_side_by_side():
 def test_native_failure_reaches_the_loop():
     # The callback flags a step whose Newton iteration failed in the actuator's slot, with
     # its inputs; the loop's check turns that into a DivergenceError naming them.
+    from hydromj.bridge.slots import F_FAILED_INPUTS, I_FAILED
     from hydromj.errors import DivergenceError
-    from hydromj.sim.native import F_FAILED_INPUTS, I_FAILED
 
     exp = experiment("step_zeta_0.6")
     scene = load_scene(exp.scene)

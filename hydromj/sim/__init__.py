@@ -1,6 +1,6 @@
 """Simulation: scenes, the MuJoCo actuator bridge, the fixed-rate loop and its results."""
 
-from hydromj.sim.actuator import HUB, ActuatorSpec, CallbackHub, HydraulicActuator
+from hydromj.bridge import HUB, ActuatorSpec, CallbackHub, HydraulicActuator
 from hydromj.sim.recorder import Recorder, Result, Sink
 from hydromj.sim.scene import (
     DEFAULT_SCENE,

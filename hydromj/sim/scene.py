@@ -21,11 +21,11 @@ from pathlib import Path
 
 import mujoco
 
+from hydromj.bridge import HUB, ActuatorSpec
 from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics import N_STATES
 from hydromj.params import HydraulicParams, replace_checked
 from hydromj.presets import preset
-from hydromj.sim.actuator import HUB, ActuatorSpec
 
 SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
 ELBOW_JOINT = "elbow"

@@ -12,6 +12,7 @@ import mujoco
 import numpy as np
 
 from hydromj import __version__
+from hydromj.bridge import HUB, HydraulicActuator
 from hydromj.control.base import Controller, Measurement
 from hydromj.errors import DivergenceError, ParameterError
 from hydromj.hydraulics import N_STATES, STATE_NAMES
@@ -25,7 +26,6 @@ from hydromj.hydraulics.layout import (
 )
 from hydromj.hydraulics.steady_state import held_vane_state
 from hydromj.params import HydraulicParams, param, validate
-from hydromj.sim.actuator import HUB, HydraulicActuator
 from hydromj.sim.measure import environment_torque
 from hydromj.sim.recorder import Recorder, Result, Sink
 from hydromj.sim.scene import Scene, load_scene

@@ -1,5 +1,5 @@
-"""C-level actuator callbacks: numba ``cfunc``s that MuJoCo calls directly (no Python, no
-GIL), running the compiled hydraulic step of :mod:`hydromj.hydraulics.compiled`.
+"""The slots through which the native callbacks (:mod:`hydromj.bridge.native_callbacks`:
+numba ``cfunc``s that MuJoCo calls directly, no Python, no GIL) find their actuators.
 
 A callback only gets ``(m, d, actuator_id)``. It finds its actuator's data through the
 model: the private model copy of each simulation carries, in ``actuator_dynprm[id, 0:2]``
@@ -12,7 +12,7 @@ on the Python callbacks instead. Nothing process-specific is compiled in, so the
 are cached on disk like the rest of the fast path.
 
 The registry is process-global state forced by MuJoCo's process-global callbacks; the
-:class:`~hydromj.sim.actuator.CallbackHub` owns it, like the callbacks themselves.
+:class:`~hydromj.bridge.hub.CallbackHub` owns it, like the callbacks themselves.
 """
 
 from __future__ import annotations
@@ -130,13 +130,3 @@ class NativeRegistry:
     def failed(self, slot: int) -> np.ndarray | None:
         """The inputs of the step that failed in ``slot``, or None."""
         return self.floats[slot, F_FAILED_INPUTS:] if self.ints[slot, I_FAILED] else None
-
-
-@cache
-def native_callbacks():
-    """The three cfuncs ``(act_dyn, act_gain, act_bias)``, compiled (or from the cache)."""
-    if dynprm_offset() is None:
-        raise RuntimeError("mjModel layout not recognised")
-    from hydromj.sim import native_callbacks as compiled
-
-    return compiled.act_dyn, compiled.act_gain, compiled.act_bias

@@ -1,5 +1,5 @@
 """The native callbacks themselves (compiled when this module is imported; cached on disk).
-Import through :func:`hydromj.sim.native.native_callbacks`, never directly."""
+Import through :func:`hydromj.bridge.hub.native_callbacks`, never directly."""
 
 from __future__ import annotations
 
@@ -12,11 +12,8 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from hydromj.hydraulics.compiled import compiled_step_activation, guard_cache
-from hydromj.hydraulics.layout import N_STATES
-from hydromj.hydraulics.truth_model import actuator_torque
-from hydromj.sim import native
-from hydromj.sim.native import (
+from hydromj.bridge import slots
+from hydromj.bridge.slots import (
     DYNPRM_WIDTH,
     F_DT,
     F_FAILED_INPUTS,
@@ -39,11 +36,14 @@ from hydromj.sim.native import (
     N_INTS,
     SLOTS,
 )
+from hydromj.hydraulics.compiled import compiled_step_activation, guard_cache
+from hydromj.hydraulics.layout import N_STATES
+from hydromj.hydraulics.truth_model import actuator_torque
 
-OFFSET = native.dynprm_offset()
+OFFSET = slots.dynprm_offset()
 """Byte offset of ``actuator_dynprm`` in this MuJoCo build's ``mjModel`` (a constant here)."""
-# The slot layout constants of native.py are compiled in as constants: hash that file too.
-_LAYOUT = hashlib.sha256(Path(native.__file__).read_bytes()).hexdigest()[:16]
+# The slot layout constants of slots.py are compiled in as constants: hash that file too.
+_LAYOUT = hashlib.sha256(Path(slots.__file__).read_bytes()).hexdigest()[:16]
 guard_cache(__file__, f"dynprm offset {OFFSET} layout {_LAYOUT}")
 _step = compiled_step_activation()
 _SIGNATURE = types.float64(types.voidptr, types.voidptr, types.int32)
