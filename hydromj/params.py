@@ -17,34 +17,58 @@ from hydromj.units import psi_to_pa
 T = TypeVar("T")
 
 
-def param(default: Any, unit: str, low: float, high: float, source: str) -> Any:
+def param(
+    default: Any, unit: str, low: float, high: float, source: str, optional: bool = False
+) -> Any:
     """A dataclass field with unit, closed allowed range ``[low, high]`` and source;
-    ``default=dataclasses.MISSING`` makes the field required."""
+    ``default=dataclasses.MISSING`` makes the field required; ``optional`` lets it be None
+    (meaning: taken from elsewhere, as the docstring of the field says)."""
     return dataclasses.field(
-        default=default, metadata={"unit": unit, "range": (low, high), "source": source}
+        default=default,
+        metadata={"unit": unit, "range": (low, high), "source": source, "optional": optional},
     )
+
+
+def flag(default: bool, source: str) -> Any:
+    """A yes/no dataclass field with its source (validated as a bool)."""
+    return dataclasses.field(default=default, metadata={"unit": "", "flag": True, "source": source})
+
+
+def is_flag(cls: type, name: str) -> bool:
+    """True when field ``name`` of ``cls`` is a :func:`flag`."""
+    return any(f.name == name and f.metadata.get("flag") for f in dataclasses.fields(cls))
+
+
+def _check_number(owner: str, f: dataclasses.Field, value: Any) -> None:
+    low, high = f.metadata["range"]
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ParameterError(f"{owner}.{f.name} must be a number, got {value!r}")
+    if not math.isfinite(value) or not low <= value <= high:
+        raise ParameterError(
+            f"{owner}.{f.name} = {value!r} is outside the allowed range "
+            f"[{low:g}, {high:g}] {f.metadata['unit']}"
+        )
 
 
 def validate(obj: Any) -> None:
     """Raise :class:`ParameterError` naming the first field that is not finite or in range."""
+    owner = type(obj).__name__
     for f in dataclasses.fields(obj):
-        if "range" not in f.metadata:
-            continue
         value = getattr(obj, f.name)
-        low, high = f.metadata["range"]
-        unit = f.metadata["unit"]
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ParameterError(f"{type(obj).__name__}.{f.name} must be a number, got {value!r}")
-        if not math.isfinite(value) or not low <= value <= high:
-            raise ParameterError(
-                f"{type(obj).__name__}.{f.name} = {value!r} is outside the allowed range "
-                f"[{low:g}, {high:g}] {unit}"
-            )
+        if f.metadata.get("flag"):
+            if not isinstance(value, bool):
+                raise ParameterError(f"{owner}.{f.name} must be true or false, got {value!r}")
+        elif "range" in f.metadata and not (value is None and f.metadata.get("optional")):
+            _check_number(owner, f, value)
+
+
+def _settable(f: dataclasses.Field) -> bool:
+    return "range" in f.metadata or bool(f.metadata.get("flag"))
 
 
 def field_names(cls: type) -> list[str]:
-    """Names of the validated fields of a parameter dataclass."""
-    return [f.name for f in dataclasses.fields(cls) if "range" in f.metadata]
+    """Names of the validated fields (numbers and flags) of a parameter dataclass."""
+    return [f.name for f in dataclasses.fields(cls) if _settable(f)]
 
 
 def replace_checked(obj: T, changes: Mapping[str, float]) -> T:
@@ -58,13 +82,25 @@ def replace_checked(obj: T, changes: Mapping[str, float]) -> T:
     return dataclasses.replace(obj, **changes)
 
 
-def describe(obj: Any) -> list[tuple[str, float, str, str]]:
+def describe(obj: Any) -> list[tuple[str, Any, str, str]]:
     """Rows ``(name, value, unit, source)`` of a parameter dataclass, for tables."""
     return [
         (f.name, getattr(obj, f.name), f.metadata["unit"], f.metadata["source"])
         for f in dataclasses.fields(obj)
-        if "range" in f.metadata
+        if _settable(f)
     ]
+
+
+def check_value(cls: type, name: str, value: Any) -> float:
+    """One value for numeric field ``name`` of ``cls``, checked as :func:`validate` checks
+    it: an unknown name, a non-number or a value out of range is a :class:`ParameterError`."""
+    numeric = {f.name: f for f in dataclasses.fields(cls) if "range" in f.metadata}
+    if name not in numeric:
+        raise ParameterError(
+            f"unknown parameter {name!r} for {cls.__name__}; known: {', '.join(numeric)}"
+        )
+    _check_number(cls.__name__, numeric[name], value)
+    return float(value)
 
 
 @dataclasses.dataclass(frozen=True)

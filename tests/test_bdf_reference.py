@@ -10,26 +10,32 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from hydromj.sim import RunConfig, Simulation, load_scene
-from hydromj.sim.reference import THETA, PlantODE
+from hydromj.sim import RunConfig, Simulation, load_scene, run_loop
+from hydromj.sim.reference import PlantODE, ReferencePlant
 from tests.utils import OpenLoop, modified_scene, no_friction, sine_current
 
 DURATION_S = 1.0
 RATE_HZ = 1000.0
 CURRENT = sine_current(0.3, 1.0)
+TICKS = round(DURATION_S * RATE_HZ)
+
+
+def reference_plant(scene, method, rtol, atol_relative, wall=None):
+    """The same plant as one ODE for ``solve_ivp(method)``, behind the loop's interface."""
+    ode = PlantODE(scene, wall=wall)
+    atol = ode.atol(atol_relative)
+
+    def solve(f, span, x, args):
+        return solve_ivp(f, span, x, method=method, args=args, rtol=rtol, atol=atol)
+
+    return ReferencePlant(ode, solve, 1 / RATE_HZ, scene.name)
 
 
 def bdf_reference(scene):
-    """Traces (theta, p1, p2) at the controller ticks from solve_ivp(BDF), interval by interval."""
-    plant = PlantODE(scene)
-    atol = plant.atol(1e-9)
-
-    def solve(f, span, x, args):
-        return solve_ivp(f, span, x, method="BDF", args=args, rtol=1e-9, atol=atol)
-
-    ticks = round(DURATION_S * RATE_HZ)
-    states = plant.run_ticks(lambda k, x: CURRENT(k / RATE_HZ), ticks, 1 / RATE_HZ, solve)
-    return np.column_stack([states[:, THETA], states[:, 7], states[:, 8]])
+    """Traces (theta, p1, p2) at the controller ticks from solve_ivp(BDF), interval by
+    interval, through the same loop as the MuJoCo plant."""
+    result = run_loop(reference_plant(scene, "BDF", 1e-9, 1e-9), OpenLoop(CURRENT), TICKS)
+    return np.column_stack([result["theta_rad"], result["p1_pa"], result["p2_pa"]])
 
 
 @pytest.fixture(scope="module")
@@ -85,18 +91,10 @@ def test_contact_experiment_agrees_with_the_ode_of_the_same_plant():
     exp = experiment("contact_cycloid")
     scene = modified_scene(load_scene("torsional_wall"), no_friction)
     env = environment_numbers(scene)
-    plant = PlantODE(scene, wall=(env["stiffness_nm_rad"], env["angle_rad"]))
-    controller = exp.controller(scene)
-    controller.reset(1 / RATE_HZ)
-    atol = plant.atol(1e-9)
-
-    def current_for(k, x):
-        return controller.update(plant.measure(k / RATE_HZ, x)).current_a
-
-    def solve(f, span, x, args):
-        return solve_ivp(f, span, x, method="LSODA", args=args, rtol=1e-7, atol=atol)
-
-    states = plant.run_ticks(current_for, 600, 1 / RATE_HZ, solve)
+    wall = (env["stiffness_nm_rad"], env["angle_rad"])
+    reference = run_loop(
+        reference_plant(scene, "LSODA", 1e-7, 1e-9, wall), exp.controller(scene), 600
+    )
     result = Simulation(scene, exp.controller(scene), RunConfig(duration_s=0.6)).run()
     assert np.min(result["contact_torque_nm"]) < -1.0  # well into the wall
-    assert np.max(np.abs(result["theta_rad"] - states[:, THETA])) <= 1e-3
+    assert np.max(np.abs(result["theta_rad"] - reference["theta_rad"])) <= 1e-3

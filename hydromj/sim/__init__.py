@@ -1,7 +1,10 @@
 """Simulation: scenes, the MuJoCo actuator bridge, the fixed-rate loop and its results."""
 
 from hydromj.bridge import HUB, ActuatorSpec, CallbackHub, HydraulicActuator
+from hydromj.sim.loop import PLANT_TRACES, Plant, run_loop
+from hydromj.sim.mujoco_plant import MujocoPlant
 from hydromj.sim.recorder import Recorder, Result, Sink
+from hydromj.sim.run_config import RunConfig
 from hydromj.sim.scene import (
     DEFAULT_SCENE,
     Scene,
@@ -9,7 +12,7 @@ from hydromj.sim.scene import (
     builtin_scenes,
     load_scene,
 )
-from hydromj.sim.simulation import PLANT_TRACES, RunConfig, Simulation
+from hydromj.sim.simulation import Simulation
 
 __all__ = [
     "DEFAULT_SCENE",
@@ -18,6 +21,8 @@ __all__ = [
     "ActuatorSpec",
     "CallbackHub",
     "HydraulicActuator",
+    "MujocoPlant",
+    "Plant",
     "Recorder",
     "Result",
     "RunConfig",
@@ -27,4 +32,5 @@ __all__ = [
     "Sink",
     "builtin_scenes",
     "load_scene",
+    "run_loop",
 ]

@@ -1,4 +1,4 @@
-"""One row of traces per controller tick, kept in memory and fed to sinks in chunks."""
+"""One row of traces per controller tick, handed to sinks in chunks, kept only if asked."""
 
 from __future__ import annotations
 
@@ -24,13 +24,15 @@ class Result:
     """The traces of a run, one row per controller tick, SI units (names carry the unit).
 
     ``error`` is None for a completed run, else the message of what stopped it; the traces
-    then hold every tick computed before the failure.
+    then hold every tick computed before the failure. ``ticks`` counts the rows, also when
+    the run kept no traces in memory (``traces`` is then empty: the sinks have them).
     """
 
     scene: str
     traces: dict[str, np.ndarray]
     metadata: dict[str, Any]
     error: str | None = None
+    ticks: int = 0
 
     @property
     def completed(self) -> bool:
@@ -40,55 +42,67 @@ class Result:
         return self.traces[name]
 
     def __len__(self) -> int:
-        return len(self.traces["time_s"])
+        return self.ticks
 
 
 class Recorder:
-    """Preallocated trace buffer; hands every ``chunk_ticks`` new rows to the sinks."""
+    """Gathers rows into chunks of ``chunk_ticks``, hands each full chunk to the sinks, and
+    keeps the chunks for the :class:`Result` only when ``keep`` (memory then grows with the
+    run; without it, it stays one chunk)."""
 
     def __init__(
         self,
         names: Sequence[str],
-        capacity: int,
         sinks: Sequence[Sink],
         metadata: dict[str, Any],
         chunk_ticks: int = 100,
+        keep: bool = True,
     ) -> None:
         self.names = tuple(names)
-        self._data = np.full((capacity, len(self.names)), np.nan)
-        self._rows = 0
-        self._flushed = 0
-        self._sinks = list(sinks)
         self._chunk_ticks = max(1, chunk_ticks)
+        self._buffer = np.full((self._chunk_ticks, len(self.names)), np.nan)
+        self._rows = 0
+        self._ticks = 0
+        self._kept: list[np.ndarray] = []
+        self._keep = keep
+        self._sinks = list(sinks)
         self.metadata = metadata
         for sink in self._sinks:
             sink.open(self.names, metadata)
 
     def append(self, row: Sequence[float]) -> None:
         """Store one tick's values, in the order of ``names``."""
-        self._data[self._rows] = row
+        self._buffer[self._rows] = row
         self._rows += 1
-        if self._rows - self._flushed >= self._chunk_ticks:
+        self._ticks += 1
+        if self._rows == self._chunk_ticks:
             self.flush()
 
     def flush(self) -> None:
         """Send the rows not yet sent to every sink."""
-        if self._rows == self._flushed:
+        if self._rows == 0:
             return
-        block = self._data[self._flushed : self._rows]
-        chunk = {name: block[:, j].copy() for j, name in enumerate(self.names)}
-        self._flushed = self._rows
+        columns = self._buffer[: self._rows].T.copy()  # one contiguous row per trace
+        self._rows = 0
+        if self._keep:
+            self._kept.append(columns)
+        chunk = dict(zip(self.names, columns, strict=True))
         for sink in self._sinks:
             sink.write(chunk)
 
     def result(self, scene: str, error: str | None = None) -> Result:
-        """The rows recorded so far as a :class:`Result`."""
-        block = self._data[: self._rows]
-        traces = {name: block[:, j].copy() for j, name in enumerate(self.names)}
-        return Result(scene=scene, traces=traces, metadata=self.metadata, error=error)
+        """Every row so far (sent to the sinks first) as a :class:`Result`."""
+        self.flush()
+        traces: dict[str, np.ndarray] = {}
+        if self._keep:
+            columns = (
+                np.concatenate(self._kept, axis=1) if self._kept else np.empty((len(self.names), 0))
+            )
+            traces = dict(zip(self.names, columns, strict=True))
+        return Result(scene, traces, self.metadata, error, self._ticks)
 
     def close(self, result: Result) -> None:
-        """Flush and close every sink (each sink is closed even if another fails)."""
+        """Close every sink (each sink is closed even if another fails)."""
         self.flush()
         first_error: BaseException | None = None
         for sink in self._sinks:

@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
 from hydromj.control.base import Measurement
+from hydromj.errors import DivergenceError
 from hydromj.hydraulics import N_STATES, pack_parameters, rhs, state_scale
-from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE
+from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE, TIP_POSITION
 from hydromj.hydraulics.steady_state import held_vane_state
 from hydromj.params import HydraulicParams
 from hydromj.sim.mechanics import link_mechanics
@@ -101,23 +103,69 @@ class PlantODE:
         )
         return out
 
-    def run_ticks(
-        self,
-        current_for: Callable[[int, np.ndarray], float],
-        ticks: int,
-        period_s: float,
-        solve: Callable,
-    ) -> np.ndarray:
-        """Integrate tick by tick with the current held (ZOH), ``current_for(k, x)`` giving
-        tick ``k``'s current from the state at its start; ``solve(f, span, x, args)`` is a
-        configured ``solve_ivp``. Returns the state at every tick start, shape (ticks, 13)."""
-        x = self.initial_state()
-        states = np.empty((ticks, x.size))
-        for k in range(ticks):
-            states[k] = x
-            t0 = k * period_s
-            sol = solve(self.f, (t0, t0 + period_s), x, (current_for(k, x),))
-            if not sol.success:
-                raise ArithmeticError(f"solve_ivp failed at t = {t0:.6g} s: {sol.message}")
-            x = sol.y[:, -1]
-        return states
+
+Solver = Callable[..., Any]
+"""``solve(f, span, x, args)``: a configured ``scipy.integrate.solve_ivp``."""
+
+
+class ReferencePlant:
+    """:class:`PlantODE` behind the loop's plant interface: each controller period is one
+    call of ``solve`` with the current held (ZOH), so SciPy's solvers run the same loop, the
+    same controller and the same sinks as the MuJoCo plant. ``evaluations`` counts the
+    right-hand-side calls of every tick."""
+
+    pose_names: tuple[str, ...] = ()
+
+    def __init__(self, ode: PlantODE, solve: Solver, period_s: float, name: str = "") -> None:
+        self.ode = ode
+        self.solve = solve
+        self.period_s = period_s
+        self.name = name
+        self.reset()
+
+    def reset(self) -> None:
+        self.x = self.ode.initial_state()
+        self.tick = 0
+        self.current_a = 0.0
+        self.evaluations: list[int] = []
+
+    @property
+    def time_s(self) -> float:
+        return self.tick * self.period_s
+
+    def measure(self) -> Measurement:
+        return self.ode.measure(self.time_s, self.x)
+
+    def apply(self, current_a: float) -> None:
+        self.current_a = current_a
+
+    def row(self, meas: Measurement, current_a: float) -> tuple[float, ...]:
+        x = self.x
+        return (
+            meas.time_s,
+            meas.angle_rad,
+            meas.velocity_rad_s,
+            float(x[VANE]),
+            float(x[VANE_SPEED]),
+            current_a,
+            meas.p1_pa,
+            meas.p2_pa,
+            meas.p1_pa - meas.p2_pa,
+            meas.contact_torque_nm,
+            float(x[TIP_POSITION]),
+        )
+
+    def pose(self) -> tuple[float, ...]:
+        return ()
+
+    def advance(self) -> None:
+        t0 = self.time_s
+        sol = self.solve(self.ode.f, (t0, t0 + self.period_s), self.x, (self.current_a,))
+        if not sol.success:
+            raise DivergenceError(f"solve_ivp failed at t = {t0:.6g} s: {sol.message}", t0)
+        self.evaluations.append(int(sol.nfev))
+        self.x = sol.y[:, -1]
+        self.tick += 1
+
+    def metadata(self) -> dict[str, Any]:
+        return {"scene": self.name, "plant": "SciPy reference (PlantODE)"}

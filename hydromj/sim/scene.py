@@ -7,7 +7,10 @@ The scene contract (README, "Scenes"):
   ``actdim`` equal to the hydraulic state size, on a limited hinge (the vane) with gear 1,
   whose parameter preset is named by ``<text name="hydromj:ACTUATOR" data="PRESET"/>`` and
   optionally overridden by ``<numeric name="hydromj:ACTUATOR:FIELD" data="VALUE"/>``;
-- the vane's range keeps both chamber volumes positive.
+- the vane's range keeps both chamber volumes positive (for the scene's parameters and for
+  any that a run sets instead: :func:`check_actuator_params`);
+- a run's MuJoCo step is the scene's ``<option timestep>`` unless the run sets its own; a
+  scene that declares none is refused rather than run at MuJoCo's 2 ms default.
 Everything else is free: the interaction torque tau_e is read from MuJoCo's constraint forces
 on the elbow, so an environment made of plain bodies and geoms needs no extra names.
 """
@@ -26,8 +29,8 @@ from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics import N_STATES
 from hydromj.params import HydraulicParams, replace_checked
 from hydromj.presets import preset
+from hydromj.resources import SCENES_DIR
 
-SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
 ELBOW_JOINT = "elbow"
 DEFAULT_SCENE = "torsional_wall"
 
@@ -51,6 +54,7 @@ class Scene:
     elbow_qpos_adr: int
     elbow_dof_adr: int
     actuator: ActuatorSpec
+    timestep_declared: bool = True  # some file of the scene sets <option timestep>
 
 
 def _description(path: Path) -> str:
@@ -80,11 +84,12 @@ def resolve_scene(name_or_path: str | Path) -> Path:
     raise SceneError(f"scene {str(name_or_path)!r} not found: not a built-in ({names}) nor a file")
 
 
-def _check_radian(path: Path, seen: set[Path] | None = None) -> None:
-    """Every file of the include tree must declare radians, and none degrees."""
+def _check_files(path: Path, seen: set[Path] | None = None) -> bool:
+    """Every file of the include tree must declare radians, and none degrees; True when
+    some file sets ``<option timestep>``."""
     seen = set() if seen is None else seen
     if path in seen:
-        return
+        return False
     seen.add(path)
     try:
         root = ET.parse(path).getroot()
@@ -103,13 +108,14 @@ def _check_radian(path: Path, seen: set[Path] | None = None) -> None:
         raise SceneError(
             f'{path.name}: missing <compiler angle="radian"/> (MJCF defaults to degrees)'
         )
+    declared = any(option.get("timestep") is not None for option in root.iter("option"))
     for include in root.iter("include"):
-        _check_radian((path.parent / include.get("file", "")).resolve(), seen)
+        declared |= _check_files((path.parent / include.get("file", "")).resolve(), seen)
+    return declared
 
 
 def compile_model(path: Path) -> mujoco.MjModel:
     """Compile an MJCF file (callbacks suspended, as MuJoCo requires); SceneError on failure."""
-    _check_radian(path)
     with HUB.suspended():
         try:
             return mujoco.MjModel.from_xml_path(str(path))
@@ -188,13 +194,7 @@ def _hydraulic_actuator(model: mujoco.MjModel) -> ActuatorSpec:
     if model.actuator_gear[i, 0] != 1.0:
         raise SceneError(f"actuator {name!r} must have gear 1 (torque is D_v (P1 - P2))")
     params = actuator_params(model, name)
-    joint_name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
-    travel = params.chamber_volume_m3 / params.displacement_m3_per_rad
-    if not model.jnt_limited[joint] or max(abs(model.jnt_range[joint])) >= travel:
-        raise SceneError(
-            f"vane joint {joint_name!r} must be limited within ±{travel:.3g} rad, where a chamber "
-            "volume V_0 - D_v |theta| would reach zero"
-        )
+    _check_vane_travel(model, joint, params, f"the preset of actuator {name!r}")
     return ActuatorSpec(
         actuator_id=i,
         name=name,
@@ -206,9 +206,31 @@ def _hydraulic_actuator(model: mujoco.MjModel) -> ActuatorSpec:
     )
 
 
+def _check_vane_travel(
+    model: mujoco.MjModel, joint: int, params: HydraulicParams, whose: str
+) -> None:
+    joint_name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
+    travel = params.chamber_volume_m3 / params.displacement_m3_per_rad
+    if not model.jnt_limited[joint] or max(abs(model.jnt_range[joint])) >= travel:
+        limit = max(abs(model.jnt_range[joint])) if model.jnt_limited[joint] else math.inf
+        raise SceneError(
+            f"vane joint {joint_name!r} must be limited within ±{travel:.3g} rad, where a chamber "
+            f"volume V_0 - D_v |theta| would reach zero with {whose} (chamber_volume_m3 = "
+            f"{params.chamber_volume_m3:g}, displacement_m3_per_rad = "
+            f"{params.displacement_m3_per_rad:g}); the joint's range reaches ±{limit:.3g} rad"
+        )
+
+
+def check_actuator_params(scene: Scene, params: HydraulicParams) -> None:
+    """The contract checks that depend on the hydraulic parameters, for parameters a run
+    sets instead of the scene's (``--set hydraulics.*``): :class:`SceneError` if they fail."""
+    _check_vane_travel(scene.model, scene.actuator.joint_id, params, "these hydraulics")
+
+
 def load_scene(name_or_path: str | Path) -> Scene:
     """Find, compile and check a scene; :class:`SceneError` names what is wrong."""
     path = resolve_scene(name_or_path)
+    declared = _check_files(path)
     model = compile_model(path)
     elbow = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, ELBOW_JOINT)
     if elbow < 0 or model.jnt_type[elbow] != mujoco.mjtJoint.mjJNT_HINGE:
@@ -223,4 +245,5 @@ def load_scene(name_or_path: str | Path) -> Scene:
         elbow_qpos_adr=int(model.jnt_qposadr[elbow]),
         elbow_dof_adr=int(model.jnt_dofadr[elbow]),
         actuator=actuator,
+        timestep_declared=declared,
     )

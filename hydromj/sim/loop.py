@@ -1,0 +1,103 @@
+"""One loop for every plant: a fixed-rate controller on a plant, traces to the sinks.
+
+A plant is anything with the small interface of :class:`Plant`: the MuJoCo simulation
+(:class:`~hydromj.sim.mujoco_plant.MujocoPlant`) and SciPy's integration of the same equations
+(:class:`~hydromj.sim.reference.ReferencePlant`) both are, so the benchmark and the tests run
+the very loop that users run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any, Protocol
+
+from hydromj.control.base import Controller, Measurement
+from hydromj.sim.recorder import Recorder, Result, Sink
+
+PLANT_TRACES = (
+    "time_s",
+    "theta_rad",
+    "omega_rad_s",
+    "vane_angle_rad",
+    "vane_speed_rad_s",
+    "current_a",
+    "p1_pa",
+    "p2_pa",
+    "load_pressure_pa",
+    "contact_torque_nm",
+    "valve_tip_m",
+)
+"""The plant's traces, the first columns of every run (SI units in the names)."""
+
+
+class Plant(Protocol):
+    """What the loop needs of a plant. ``period_s`` is the controller period [s]."""
+
+    name: str
+    period_s: float
+    pose_names: tuple[str, ...]  # trailing traces: generalised coordinates (may be empty)
+
+    def reset(self) -> None:
+        """Back to the initial state (at rest, hydraulics at their null point)."""
+
+    def measure(self) -> Measurement:
+        """The controller's sensor readings now."""
+
+    def apply(self, current_a: float) -> None:
+        """Hold this valve current [A] over the next tick."""
+
+    def row(self, measurement: Measurement, current_a: float) -> tuple[float, ...]:
+        """The values of :data:`PLANT_TRACES` now."""
+
+    def pose(self) -> tuple[float, ...]:
+        """The values of ``pose_names`` now."""
+
+    def advance(self) -> None:
+        """Integrate one controller period; :class:`~hydromj.errors.DivergenceError` if the
+        state turns non-finite or non-physical."""
+
+    def metadata(self) -> dict[str, Any]:
+        """Static facts about the plant for the sinks."""
+
+
+def run_loop(
+    plant: Plant,
+    controller: Controller,
+    ticks: int,
+    sinks: Sequence[Sink] = (),
+    metadata: Mapping[str, Any] | None = None,
+    chunk_ticks: int = 100,
+    keep_traces: bool = True,
+    reset: bool = True,
+) -> Result:
+    """Run ``controller`` on ``plant`` for ``ticks`` periods, both reset first (``reset``
+    False: from their present state, to continue a run).
+
+    Rows go to the sinks in chunks of ``chunk_ticks`` while the run goes; ``keep_traces``
+    False keeps none in memory (the Result then holds only the count), so memory stays
+    bounded whatever the length. On failure the sinks still get every tick computed, and
+    the error carries the partial result as ``.result``.
+    """
+    if reset:
+        plant.reset()
+        controller.reset(plant.period_s)
+    names = PLANT_TRACES + tuple(controller.signal_names) + tuple(plant.pose_names)
+    recorder = Recorder(names, sinks, dict(metadata or {}), chunk_ticks, keep_traces)
+    error: BaseException | None = None
+    try:
+        for _ in range(ticks):
+            meas = plant.measure()
+            out = controller.update(meas)
+            plant.apply(out.current_a)
+            recorder.append(plant.row(meas, out.current_a) + tuple(out.signals) + plant.pose())
+            plant.advance()
+    except BaseException as exc:
+        error = exc
+        raise
+    finally:
+        message = None if error is None else (str(error) or type(error).__name__)
+        result = recorder.result(plant.name, message)
+        recorder.close(result)
+        if error is not None:
+            error.result = result  # type: ignore[attr-defined]
+    return result

@@ -1,0 +1,176 @@
+"""The plant simulated by MuJoCo: a scene's own model and data, its hydraulic actuator served
+by the callback hub, stepped one controller period at a time and checked after each."""
+
+from __future__ import annotations
+
+import copy
+import math
+import weakref
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from hydromj.bridge import HUB, HydraulicActuator
+from hydromj.control.base import Measurement
+from hydromj.errors import DivergenceError
+from hydromj.hydraulics import N_STATES, STATE_NAMES
+from hydromj.hydraulics.compiled import compiled_step_activation
+from hydromj.hydraulics.integrator import step_activation
+from hydromj.hydraulics.layout import (
+    CHAMBER1_PRESSURE,
+    CHAMBER2_PRESSURE,
+    PRESSURE_STATES,
+    TIP_POSITION,
+)
+from hydromj.hydraulics.steady_state import held_vane_state
+from hydromj.params import HydraulicParams
+from hydromj.sim.measure import environment_torque
+from hydromj.sim.run_config import RunConfig
+from hydromj.sim.scene import Scene, check_actuator_params
+
+
+class MujocoPlant:
+    """One scene with a private copy of its compiled model, its data and its hydraulic
+    actuator (``hydraulics`` overrides what the scene names, checked against the scene's
+    contract). ``close`` unregisters from the callback hub at once (else the garbage
+    collector does)."""
+
+    def __init__(self, scene: Scene, config: RunConfig, hydraulics: HydraulicParams) -> None:
+        check_actuator_params(scene, hydraulics)
+        self.scene = scene
+        self.name = scene.name
+        self.config = config
+        self.period_s = 1.0 / config.control_rate_hz
+        self.model = copy.copy(scene.model)  # the scene's compiled model stays untouched
+        self.model.opt.timestep = config.timestep_s
+        self.data = mujoco.MjData(self.model)
+        self.params = hydraulics
+        step = compiled_step_activation() if config.fast_path else step_activation
+        self.actuator = HydraulicActuator(scene.actuator, hydraulics, config.max_substep_s, step)
+        HUB.register(self.model, [self.actuator], self.data if config.fast_path else None)
+        self._unregister = weakref.finalize(self, HUB.unregister, self.model)
+        self.pose_names = tuple(f"qpos_{k}" for k in range(self.model.nq))
+        self._steps = config.steps_per_tick
+        self._home = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_KEY, "home")
+        d = self.data
+        # Live views into MjData (its buffers never move) for the per-tick check; reading
+        # the warning counters one struct at a time cost ~80 µs.
+        self._warning_numbers = d.warning.number
+        self._qpos, self._qvel = d.qpos, d.qvel
+        adr = self.actuator.act_adr
+        self._hydraulic = d.act[adr : adr + N_STATES]
+        self.reset()
+
+    @property
+    def closed(self) -> bool:
+        return not self._unregister.alive
+
+    def close(self) -> None:
+        """Stop being served by the callback hub (idempotent)."""
+        self._unregister()
+
+    def reset(self) -> None:
+        """The ``home`` keyframe (or qpos0), at rest, hydraulics at the null-point pressures."""
+        m, d = self.model, self.data
+        if self._home >= 0:
+            mujoco.mj_resetDataKeyframe(m, d, self._home)
+        else:
+            mujoco.mj_resetData(m, d)
+        a = self.actuator
+        d.act[a.act_adr : a.act_adr + N_STATES] = held_vane_state(self.params, 0.0)
+        self._require_served()
+        mujoco.mj_forward(m, d)
+        self._warnings_at_start = self._warning_numbers.tobytes()
+
+    def _require_served(self) -> None:
+        if self.closed:
+            raise RuntimeError("this simulation was closed; build a new one")
+        HUB.require_installed()
+
+    def measure(self) -> Measurement:
+        """The sensor readings of the current state."""
+        d = self.data
+        adr = self.actuator.act_adr
+        return Measurement(
+            time_s=d.time,
+            angle_rad=float(d.qpos[self.scene.elbow_qpos_adr]),
+            velocity_rad_s=float(d.qvel[self.scene.elbow_dof_adr]),
+            p1_pa=float(d.act[adr + CHAMBER1_PRESSURE]),
+            p2_pa=float(d.act[adr + CHAMBER2_PRESSURE]),
+            contact_torque_nm=environment_torque(self.model, d, self.scene.elbow_dof_adr),
+        )
+
+    def apply(self, current_a: float) -> None:
+        self.data.ctrl[self.actuator.actuator_id] = current_a
+
+    def row(self, meas: Measurement, current_a: float) -> tuple[float, ...]:
+        d = self.data
+        a = self.actuator
+        return (
+            meas.time_s,
+            meas.angle_rad,
+            meas.velocity_rad_s,
+            float(d.qpos[a.qpos_adr]),
+            float(d.qvel[a.dof_adr]),
+            current_a,
+            meas.p1_pa,
+            meas.p2_pa,
+            meas.p1_pa - meas.p2_pa,
+            meas.contact_torque_nm,
+            float(d.act[a.act_adr + TIP_POSITION]),
+        )
+
+    def pose(self) -> tuple[float, ...]:
+        return tuple(self._qpos.tolist())
+
+    def advance(self) -> None:
+        """One controller period of MuJoCo steps, then the state check."""
+        start = self.data.time
+        self._require_served()
+        mujoco.mj_step(self.model, self.data, self._steps)
+        # The tick's end time, not d.time: MuJoCo answers a bad acceleration by resetting
+        # the data, time too (the failure is then placed within a tick).
+        self._check(start + self._steps * self.config.timestep_s)
+
+    def _check(self, time_s: float) -> None:
+        """Stop loudly on a non-finite or non-physical state or a MuJoCo warning.
+
+        Once a tick: a sum over the state (finite exactly when every entry is, short of an
+        overflow that only a runaway state reaches) and the warning counters first; only a
+        failing state is looked at entry by entry, to name the culprit.
+        """
+        a = self.actuator
+        # Python floats and a byte compare: numpy's reductions cost ~2 µs each on arrays
+        # this small, and this runs every tick.
+        hydraulic = self._hydraulic.tolist()
+        total = sum(self._qpos.tolist()) + sum(self._qvel.tolist()) + sum(hydraulic)
+        if (
+            math.isfinite(total)
+            and min(hydraulic[k] for k in PRESSURE_STATES) >= 0
+            and self._warning_numbers.tobytes() == self._warnings_at_start
+            and a.failure is None
+        ):
+            return
+        d = self.data
+        at = f"simulation diverged at t = {time_s:.6g} s"
+        if a.failure is not None:
+            raise DivergenceError(f"{at}: {a.failure}", time_s)
+        for label, values in (("qpos", d.qpos), ("qvel", d.qvel)):
+            bad = np.flatnonzero(~np.isfinite(values))
+            if bad.size:
+                raise DivergenceError(f"{at}: {label}[{bad[0]}] is not finite", time_s)
+        for k in range(N_STATES):
+            value = hydraulic[k]
+            if not math.isfinite(value) or (k in PRESSURE_STATES and value < 0):
+                raise DivergenceError(
+                    f"{at}: hydraulic state {STATE_NAMES[k]} = {value:.6g}", time_s
+                )
+        if self._warning_numbers.tobytes() != self._warnings_at_start:
+            names = [
+                mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number
+            ]
+            raise DivergenceError(f"{at}: MuJoCo warning {', '.join(names)}", time_s)
+
+    def metadata(self) -> dict[str, Any]:
+        return {"scene": self.scene.name, "scene_path": self.scene.path.name}

@@ -1,0 +1,51 @@
+"""How long and how fast a run goes."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from hydromj.errors import ParameterError
+from hydromj.params import flag, param, validate
+
+
+@dataclasses.dataclass(frozen=True)
+class RunConfig:
+    """Duration, controller rate and MuJoCo step of a run. ``timestep_s`` None takes the
+    scene's own ``<option timestep>`` (see :meth:`for_timestep`)."""
+
+    duration_s: float = param(3.0, "s", 1e-6, 1e5, "paper §5.2: 1 s cycloid then settling")
+    control_rate_hz: float = param(1000.0, "Hz", 1.0, 1e6, "fixed controller rate, ZOH")
+    timestep_s: float | None = param(
+        None, "s", 1e-6, 1e-2, "MuJoCo step; default: the scene's <option timestep>", True
+    )
+    max_substep_s: float = param(1e-4, "s", 1e-7, 1e-2, "longest implicit hydraulic sub-step")
+    fast_path: bool = flag(True, "compiled (numba) hydraulic step; false: plain Python, same")
+
+    def __post_init__(self) -> None:
+        validate(self)
+        if self.timestep_s is None:
+            return
+        steps = self.control_rate_hz**-1 / self.timestep_s
+        if abs(steps - round(steps)) > 1e-6 * steps:
+            raise ParameterError(
+                f"RunConfig: the control period 1/{self.control_rate_hz:g} Hz must be a whole "
+                f"number of MuJoCo steps of {self.timestep_s:g} s"
+            )
+
+    def for_timestep(self, scene_timestep_s: float) -> RunConfig:
+        """This config with the scene's step where it names none (checked like any other)."""
+        if self.timestep_s is not None:
+            return self
+        return dataclasses.replace(self, timestep_s=float(scene_timestep_s))
+
+    @property
+    def steps_per_tick(self) -> int:
+        """MuJoCo steps per controller period (the timestep must be resolved)."""
+        if self.timestep_s is None:
+            raise ParameterError("RunConfig.timestep_s is not resolved: use for_timestep()")
+        return round(self.control_rate_hz**-1 / self.timestep_s)
+
+    @property
+    def ticks(self) -> int:
+        """Controller ticks of the run."""
+        return max(1, round(self.duration_s * self.control_rate_hz))
