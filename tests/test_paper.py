@@ -92,6 +92,7 @@ def test_eq18_violation_oscillates_on_the_wall_and_the_paper_set_does_not(reprod
     exp = experiment("contact_cycloid")
     weak = dataclasses.replace(exp.impedance, damping_nm_s_rad=lb_in_to_nm(100.0))
     assert not design_contact(weak, K_E).non_oscillatory  # contact damping ratio 0.21
-    result = run_experiment(dataclasses.replace(exp, impedance=weak), duration_s=1.6)
+    weak_spec = dataclasses.replace(exp.spec, impedance=weak)
+    result = run_experiment(dataclasses.replace(exp, spec=weak_spec), duration_s=1.6)
     ct = contact(result)
     assert ct["swings"] >= 3 or ct["bounces"] > 0, ct

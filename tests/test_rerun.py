@@ -97,8 +97,8 @@ def test_several_runs_in_one_recording(tmp_path):
     scene = load_scene(exp.scene)
     prefixes = ["runs/impedance", "runs/pd"]
     results = {
-        "runs/impedance": run_experiment(exp, duration_s=0.05, scene=scene),
-        "runs/pd": run_experiment(experiment("contact_cycloid_pd"), duration_s=0.05, scene=scene),
+        "runs/impedance": run_experiment(exp, duration_s=0.05),
+        "runs/pd": run_experiment(experiment("contact_cycloid_pd"), duration_s=0.05),
     }
     recording = RerunRecording(tmp_path / "both.rrd", prefixes)
     for prefix, result in results.items():

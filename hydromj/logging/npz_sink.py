@@ -1,11 +1,19 @@
-"""Write a run's traces to a NumPy ``.npz`` file when the run ends (or fails)."""
+"""Write a run's traces to a NumPy ``.npz`` file, spooled to disk chunk by chunk.
+
+Chunks go to one raw float64 file per trace in a hidden folder beside the output while the
+run goes; at the end (or on failure) the ``.npz`` is assembled from them column by column,
+so the sink's memory stays one block whatever the run's length.
+"""
 
 from __future__ import annotations
 
 import json
+import shutil
+import tempfile
+import zipfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
@@ -13,27 +21,65 @@ from hydromj.errors import OutputError
 from hydromj.logging.paths import check_writable
 from hydromj.sim.recorder import Result
 
+_COPY_BYTES = 1 << 20
+
 
 class NpzSink:
-    """Traces as arrays named like the :class:`Result` keys, plus ``metadata_json`` and
-    ``completed`` (False with an ``error`` string when the run failed)."""
+    """Traces as arrays named like the :class:`Result` keys, plus ``metadata_json``,
+    ``completed`` and ``error`` (empty for a completed run, else what stopped it)."""
 
     def __init__(self, path: Path | str) -> None:
         self.path = check_writable(Path(path))
+        self._spool: Path | None = None
+        self._files: dict[str, IO[bytes]] = {}
+        self._rows = 0
 
     def open(self, names: Sequence[str], metadata: dict[str, Any]) -> None:
-        """Nothing to do before the end."""
+        """Start the spool folder, one file per trace."""
+        try:
+            self._spool = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", dir=self.path.parent))
+            self._files = {
+                name: open(self._spool / f"{k}.f8", "wb") for k, name in enumerate(names)
+            }
+        except OSError as exc:
+            self._discard()
+            raise OutputError(f"cannot spool traces for {self.path}: {exc.strerror}") from None
 
     def write(self, chunk: dict[str, np.ndarray]) -> None:
-        """The recorder keeps the rows; the file is written once, at close."""
+        try:
+            for name, handle in self._files.items():
+                handle.write(np.ascontiguousarray(chunk[name], dtype="<f8").tobytes())
+        except OSError as exc:
+            raise OutputError(f"cannot spool traces for {self.path}: {exc.strerror}") from None
+        self._rows += len(next(iter(chunk.values()))) if chunk else 0
 
     def close(self, result: Result) -> None:
-        extra = {"metadata_json": np.array(json.dumps(result.metadata, default=str))}
-        extra["completed"] = np.array(result.completed)
-        if result.error is not None:
-            extra["error"] = np.array(result.error)
+        extra = {
+            "metadata_json": np.array(json.dumps(result.metadata, default=str)),
+            "completed": np.array(result.completed),
+            "error": np.array(result.error or ""),
+        }
         try:
-            with open(self.path, "wb") as handle:
-                np.savez(handle, **result.traces, **extra)
+            for handle in self._files.values():
+                handle.close()
+            with zipfile.ZipFile(self.path, "w", zipfile.ZIP_STORED, allowZip64=True) as npz:
+                for name, handle in self._files.items():
+                    with npz.open(f"{name}.npy", "w", force_zip64=True) as out:
+                        header = {"descr": "<f8", "fortran_order": False, "shape": (self._rows,)}
+                        np.lib.format.write_array_header_1_0(out, header)
+                        with open(handle.name, "rb") as column:
+                            shutil.copyfileobj(column, out, _COPY_BYTES)
+                for name, value in extra.items():
+                    with npz.open(f"{name}.npy", "w") as out:
+                        np.lib.format.write_array(out, value, allow_pickle=False)
         except OSError as exc:
             raise OutputError(f"cannot write {self.path}: {exc.strerror}") from None
+        finally:
+            self._discard()
+
+    def _discard(self) -> None:
+        for handle in self._files.values():
+            handle.close()
+        if self._spool is not None:
+            shutil.rmtree(self._spool, ignore_errors=True)
+            self._spool = None

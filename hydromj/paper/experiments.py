@@ -1,27 +1,25 @@
-"""The paper's simulation experiments (§5.1 step, §5.2 contact), in SI units, plus the plain
-PD servo into the same wall for comparison."""
+"""The paper's simulation experiments (§5.1 step, §5.2 contact), in SI units, as RunSpecs,
+plus the plain PD servo into the same wall for comparison.
+
+Each is shipped as a TOML file in ``hydromj/paper/specs/`` (``hydromj run --spec FILE``
+runs it alone); :func:`write_specs` writes them from the definitions here, and a test holds
+the committed files equal to what it writes now.
+"""
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 
-from hydromj.control import (
-    Cycloid,
-    FeedbackGains,
-    ImpedanceController,
-    ImpedanceParams,
-    PDGains,
-    PDServo,
-    Step,
-    Trajectory,
-)
+from hydromj.control import FeedbackGains, ImpedanceParams, PDGains, Step, Trajectory
 from hydromj.control.base import Controller
-from hydromj.params import replace_checked
-from hydromj.sim import Result, RunConfig, Scene, Simulation, Sink, load_scene
-from hydromj.sim.mechanics import nominal_reduced_model
+from hydromj.sim import Result, Scene, Sink
+from hydromj.spec import RunSpec
 from hydromj.units import per_psi_to_per_pa
 
+SPECS_DIR = Path(__file__).resolve().parent / "specs"
+"""The shipped TOML file of every experiment."""
 STEP_NATURAL_FREQUENCY_RAD_S = 10.0
 """§5.1: desired natural frequency of the step response."""
 STEP_DAMPING_RATIOS = (0.6, 1.0, 1.6)
@@ -46,42 +44,71 @@ PAPER_REPORTS = {
 
 @dataclasses.dataclass(frozen=True)
 class Experiment:
-    """One run of the reproduction: a scene, a trajectory and a controller set-up."""
+    """One run of the reproduction: its name, a title, and the run itself."""
 
     name: str
     title: str
-    scene: str
-    trajectory: Trajectory
-    duration_s: float
-    impedance: ImpedanceParams | None = None  # None: the plain PD servo
-    gains: FeedbackGains = CONTACT_GAINS
-    pd_gains: PDGains = PD_GAINS
+    spec: RunSpec
+
+    @property
+    def scene(self) -> str:
+        return self.spec.scene
+
+    @property
+    def trajectory(self) -> Trajectory:
+        return self.spec.trajectory
+
+    @property
+    def duration_s(self) -> float:
+        assert self.spec.run is not None
+        return self.spec.run.duration_s
+
+    @property
+    def impedance(self) -> ImpedanceParams | None:
+        """The impedance, or None for the plain PD servo."""
+        return self.spec.impedance if self.spec.controller == "impedance" else None
+
+    @property
+    def current_limit_a(self) -> float:
+        s = self.spec
+        return s.feedback.current_limit_a if s.controller == "impedance" else s.pd.current_limit_a
 
     def controller(
-        self, scene: Scene, model_changes: Mapping[str, float] | None = None
+        self, scene: Scene | None = None, model_changes: Mapping[str, float] | None = None
     ) -> Controller:
-        """The controller, with its reduced model matched to the scene's nominal plant and
+        """The controller, with its reduced model matched to the plant's nominal one and
         then changed by ``model_changes`` (field -> value; to study model mismatch)."""
-        if self.impedance is None:
-            return PDServo(self.trajectory, self.pd_gains)
-        model = replace_checked(nominal_reduced_model(scene), model_changes or {})
-        return ImpedanceController(self.trajectory, model, self.impedance, self.gains)
+        changes = {f"model.{k}": v for k, v in (model_changes or {}).items()}
+        return self.spec.with_changes(changes).make_controller(scene)
+
+    @property
+    def spec_path(self) -> Path:
+        return SPECS_DIR / f"{self.name}.toml"
 
 
 def _step(zeta: float) -> Experiment:
+    spec = RunSpec(
+        scene="free_space",
+        trajectory=Step(),
+        impedance=ImpedanceParams.free_space(STEP_NATURAL_FREQUENCY_RAD_S, zeta),
+        feedback=STEP_GAINS,
+    )
     return Experiment(
         name=f"step_zeta_{zeta:.1f}",
         title=f"§5.1 step 0.4 rad, ω_n = 10 rad/s, ζ_d = {zeta:.1f}",
-        scene="free_space",
-        trajectory=Step(),
-        duration_s=2.0,
-        impedance=ImpedanceParams.free_space(STEP_NATURAL_FREQUENCY_RAD_S, zeta),
-        gains=STEP_GAINS,
+        spec=spec.with_changes({"run.duration_s": 2.0}),
     )
 
 
-def _contact(name: str, title: str, impedance: ImpedanceParams | None) -> Experiment:
-    return Experiment(name, title, "torsional_wall", Cycloid(), 3.0, impedance, CONTACT_GAINS)
+def _contact(name: str, title: str, controller: str) -> Experiment:
+    spec = RunSpec(
+        scene="torsional_wall",
+        controller=controller,
+        impedance=CONTACT_IMPEDANCE,
+        feedback=CONTACT_GAINS,
+        pd=PD_GAINS,
+    )
+    return Experiment(name, title, spec.with_changes({"run.duration_s": 3.0}))
 
 
 EXPERIMENTS: tuple[Experiment, ...] = (
@@ -89,12 +116,12 @@ EXPERIMENTS: tuple[Experiment, ...] = (
     _contact(
         "contact_cycloid",
         "§5.2 cycloid 0 → 0.3 rad in 1 s into the wall at 0.1 rad, impedance control",
-        CONTACT_IMPEDANCE,
+        "impedance",
     ),
     _contact(
         "contact_cycloid_pd",
         "the same cycloid into the same wall under the plain PD servo (K_p 7, K_v 0.2)",
-        None,
+        "pd",
     ),
 )
 """Every run of the reproduction, in order."""
@@ -108,16 +135,32 @@ def experiment(name: str) -> Experiment:
     raise KeyError(name)
 
 
+def spec_text(exp: Experiment) -> str:
+    """The TOML file of an experiment: a title line, then the whole spec."""
+    return f"# {exp.title}\n{exp.spec.to_toml()}"
+
+
+def write_specs(folder: Path = SPECS_DIR) -> list[Path]:
+    """Write every experiment's TOML file into ``folder``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for exp in EXPERIMENTS:
+        path = folder / f"{exp.name}.toml"
+        path.write_text(spec_text(exp), encoding="utf-8")
+        paths.append(path)
+    return paths
+
+
 def run_experiment(
     exp: Experiment,
     sinks: Sequence[Sink] = (),
     duration_s: float | None = None,
     model_changes: Mapping[str, float] | None = None,
-    scene: Scene | None = None,
 ) -> Result:
     """Run one experiment on the truth plant; ``duration_s`` shortens it (tests, previews),
-    ``model_changes`` edits the controller's reduced model; ``scene`` is ``exp.scene``
-    already loaded."""
-    scene = scene or load_scene(exp.scene)
-    config = RunConfig(duration_s=exp.duration_s if duration_s is None else duration_s)
-    return Simulation(scene, exp.controller(scene, model_changes), config).run(sinks)
+    ``model_changes`` edits the controller's reduced model."""
+    changes: dict[str, float] = {f"model.{k}": v for k, v in (model_changes or {}).items()}
+    if duration_s is not None:
+        changes["run.duration_s"] = duration_s
+    with exp.spec.with_changes(changes).build() as sim:
+        return sim.run(sinks)

@@ -17,15 +17,14 @@ from hydromj.control.design import design_contact, settled_contact_torque
 from hydromj.errors import OutputError
 from hydromj.logging import NpzSink, RerunRecording, RerunSink, log_result
 from hydromj.paper import figures
-from hydromj.paper.experiments import EXPERIMENTS, PAPER_REPORTS, Experiment, run_experiment
+from hydromj.paper.experiments import EXPERIMENTS, PAPER_REPORTS, Experiment
 from hydromj.paper.metrics import contact, tracking
-from hydromj.sim import Result, Scene, load_scene
+from hydromj.sim import Result, Scene
 from hydromj.sim.scene import environment_numbers
 
 
 def _measure(exp: Experiment, result: Result) -> dict[str, Any]:
-    limit = exp.gains.current_limit_a if exp.impedance else exp.pd_gains.current_limit_a
-    out: dict[str, Any] = {"title": exp.title, "tracking": tracking(result, limit)}
+    out: dict[str, Any] = {"title": exp.title, "tracking": tracking(result, exp.current_limit_a)}
     if exp.scene != "free_space":
         out["contact"] = contact(result)
     return out
@@ -76,12 +75,12 @@ def reproduce(
     wall_angle = None
     scenes: dict[str, Scene] = {}
     for exp in EXPERIMENTS:
-        scene = load_scene(exp.scene)
-        scenes[exp.name] = scene
-        rrd = RerunSink(out / f"{exp.name}.rrd", model=scene.model)
-        sinks = [rrd, NpzSink(out / f"{exp.name}.npz")]
+        spec = exp.spec.with_changes({"run.duration_s": exp.duration_s * duration_scale})
         start = time.perf_counter()
-        result = run_experiment(exp, sinks, exp.duration_s * duration_scale, scene=scene)
+        with spec.build() as sim:
+            scene = scenes[exp.name] = sim.scene
+            rrd = RerunSink(out / f"{exp.name}.rrd", model=scene.model)
+            result = sim.run([rrd, NpzSink(out / f"{exp.name}.npz")])
         wall = time.perf_counter() - start
         results[exp.name] = result
         entry = _measure(exp, result)

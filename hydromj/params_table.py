@@ -1,0 +1,88 @@
+"""The parameter table of a run (``hydromj params``): every group of a
+:class:`~hydromj.RunSpec` with value, unit, allowed range and source, the mechanics read
+from the compiled scene, the controller's nominal model and a few derived quantities."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+from hydromj.hydraulics.steady_state import no_load_flow_m3_s
+from hydromj.sim.mechanics import link_mechanics
+from hydromj.spec import RunSpec
+
+
+def _rows(obj: Any) -> list[tuple[str, Any, str, str, str]]:
+    rows = []
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if "range" in f.metadata:
+            low, high = f.metadata["range"]
+            rows.append(
+                (f.name, value, f.metadata["unit"], f"[{low:g}, {high:g}]", f.metadata["source"])
+            )
+        elif f.metadata.get("flag"):
+            rows.append((f.name, value, "", "true|false", f.metadata["source"]))
+    return rows
+
+
+def _line(name: str, value: Any, unit: str, allowed: str, source: str) -> str:
+    if isinstance(value, bool):
+        text = str(value).lower()
+    else:
+        text = value if isinstance(value, str) else f"{value:.6g}"
+    return f"{name:32s} {text:<12s} {unit:12s} {allowed:20s} {source}"
+
+
+def parameter_table(spec: RunSpec) -> list[str]:
+    """The lines of the table, section headers starting with ``#``."""
+    scene = spec.load_scene()
+    hp = spec.hydraulics
+    assert hp is not None
+    mech = link_mechanics(scene)
+    header = _line("name", "value", "unit", "allowed", "source")
+    lines = [f"# {scene.name}: {spec.controller} controller, actuator {scene.actuator.name!r}"]
+    lines.append(header.rstrip())
+    kind = type(spec.trajectory).__name__.lower()
+    sections: list[tuple[str, Any]] = [
+        ("hydraulics: the plant (--set hydraulics.*)", hp),
+        ("impedance: eq. 19 (--set impedance.*)", spec.impedance),
+        ("feedback: eq. 23 and the current limit (--set feedback.*)", spec.feedback),
+        ("pd: the plain PD servo (--set pd.*)", spec.pd),
+        (f"trajectory: {kind} (--set trajectory.*)", spec.trajectory),
+        ("run (--set run.*)", spec.run),
+        ("mechanics, read from the compiled MJCF", mech),
+    ]
+    for title, obj in sections:
+        lines.append(f"# {title}")
+        lines += [_line(*row) for row in _rows(obj) if row[1] is not None]
+    changed = ", ".join(name for name, _ in spec.model) or "none"
+    lines.append(
+        f"# model: the impedance controller's reduced model, eqs. 9-10, derived from the plant "
+        f"(--set model.*; changed: {changed})"
+    )
+    lines += [_line(*row) for row in _rows(spec.nominal_model(scene))]
+    q = no_load_flow_m3_s(hp, hp.rated_current_a)
+    lines.append("# derived")
+    derived = [
+        ("stall_torque_nm", hp.stall_torque_nm, "N·m", "", "D_v (P_S - P_R)"),
+        ("no_load_flow_at_rated_m3_s", q, "m^3/s", "", f"{q * 6e4:.2f} L/min"),
+        ("no_load_speed_at_rated_rad_s", q / hp.displacement_m3_per_rad, "rad/s", "", "Q / D_v"),
+        (
+            "hydraulic_frequency_rad_s",
+            hp.hydraulic_natural_frequency_rad_s(mech.link_inertia_kg_m2),
+            "rad/s",
+            "",
+            "sqrt(4 beta D_v^2 / (V_t J)), rigid shaft",
+        ),
+        (
+            "valve_bandwidth_hz",
+            hp.valve_natural_frequency_rad_s / (2 * math.pi),
+            "Hz",
+            "",
+            "tip natural frequency",
+        ),
+    ]
+    lines += [_line(*row) for row in derived]
+    return lines

@@ -1,0 +1,50 @@
+"""A sink that keeps a run's headline numbers as the chunks pass, in constant memory."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from hydromj.sim.recorder import Result
+
+
+class RunSummary:
+    """Final angle, the largest tracking error ``|θ − reference|``, the largest current, the
+    share of ticks whose unsaturated current passed ``limit_a``, the peak contact torque."""
+
+    def __init__(self, reference: str, limit_a: float) -> None:
+        self.reference = reference
+        self.limit_a = limit_a
+        self.ticks = 0
+        self.final_angle_rad = math.nan
+        self.final_time_s = math.nan
+        self.max_tracking_error_rad = 0.0
+        self.max_current_a = 0.0
+        self.peak_contact_torque_nm = 0.0
+        self._saturated_ticks = 0
+
+    @property
+    def saturated_fraction(self) -> float:
+        return self._saturated_ticks / self.ticks if self.ticks else 0.0
+
+    def open(self, names: Sequence[str], metadata: dict[str, Any]) -> None:
+        """Nothing to prepare."""
+
+    def write(self, chunk: dict[str, np.ndarray]) -> None:
+        theta = chunk["theta_rad"]
+        self.ticks += len(theta)
+        self.final_angle_rad = float(theta[-1])
+        self.final_time_s = float(chunk["time_s"][-1])
+        error = np.abs(theta - chunk[self.reference]).max()
+        self.max_tracking_error_rad = max(self.max_tracking_error_rad, float(error))
+        self.max_current_a = max(self.max_current_a, float(np.abs(chunk["current_a"]).max()))
+        torque = float(np.abs(chunk["contact_torque_nm"]).max())
+        self.peak_contact_torque_nm = max(self.peak_contact_torque_nm, torque)
+        unsaturated = chunk["current_unsaturated_a"]
+        self._saturated_ticks += int((np.abs(unsaturated) > self.limit_a).sum())
+
+    def close(self, result: Result) -> None:
+        """Nothing to release."""

@@ -1,0 +1,479 @@
+"""The run description: everything that makes one run, in one frozen, serialisable object.
+
+The CLI (``--spec FILE``, ``--set GROUP.NAME=VALUE``), the Python API and study workers all
+edit the same :class:`RunSpec`; :meth:`RunSpec.build` turns it into a ready
+:class:`~hydromj.sim.Simulation`, deriving the controller's model from the spec's own plant,
+once. TOML and JSON round-trip it exactly (floats are written as their shortest exact
+``repr``), and :meth:`RunSpec.key` hashes its content the same way on every machine.
+
+Groups (each a parameter dataclass, so unit, range and source come from ``param()``):
+
+=============== ==========================================================================
+``hydraulics``  the plant's :class:`~hydromj.params.HydraulicParams` (default: the scene's)
+``impedance``   the impedance filter, eq. 19 (:class:`~hydromj.control.ImpedanceParams`)
+``feedback``    eq. 23's gains and the current limit (:class:`~hydromj.control.FeedbackGains`)
+``model``       changes to the controller's nominal reduced model (eqs. 9-10), by field
+``pd``          the plain PD servo's gains (:class:`~hydromj.control.PDGains`)
+``trajectory``  θ_d(t): ``kind`` (``cycloid`` | ``step``) and its parameters
+``run``         duration, rates, MuJoCo step (default: the scene's), fast path
+``environment`` the scene's environment parameters (none are settable yet)
+=============== ==========================================================================
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import json
+import math
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from hydromj.control import (
+    TRAJECTORIES,
+    FeedbackGains,
+    ImpedanceController,
+    ImpedanceParams,
+    PDGains,
+    PDServo,
+    ReducedModel,
+)
+from hydromj.control.base import Controller
+from hydromj.errors import HydromjError, ParameterError
+from hydromj.params import HydraulicParams, check_value, field_names, is_flag, replace_checked
+from hydromj.sim.run_config import RunConfig
+from hydromj.sim.scene import DEFAULT_SCENE, Scene, load_scene, resolve_scene
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+CONTROLLERS = ("impedance", "pd")
+"""The controller kinds: the paper's impedance controller, or the plain PD servo."""
+PARAMETER_GROUPS: dict[str, type] = {
+    "hydraulics": HydraulicParams,
+    "impedance": ImpedanceParams,
+    "feedback": FeedbackGains,
+    "model": ReducedModel,
+    "pd": PDGains,
+    "run": RunConfig,
+}
+"""The groups held as a whole parameter set (``model`` as changes to the nominal one)."""
+GROUP_ORDER = ("trajectory", "hydraulics", "impedance", "feedback", "model", "pd", "run")
+ENVIRONMENT = "environment"
+TOP_LEVEL = ("scene", "controller")
+FORMAT_VERSION = 1
+"""Written into every TOML/JSON file; a file of another version is refused."""
+
+Changes = tuple[tuple[str, float], ...]
+
+
+def _trajectory_kind(trajectory: Any) -> str:
+    for kind, cls in TRAJECTORIES.items():
+        if type(trajectory) is cls:
+            return kind
+    raise ParameterError(
+        f"trajectory {trajectory!r} is not one of the kinds {', '.join(sorted(TRAJECTORIES))}"
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class RunSpec:
+    """One run, completely: scene, controller kind, and every parameter group.
+
+    ``hydraulics`` None takes the scene's (its preset and ``<numeric>`` overrides), and
+    ``run`` None a :class:`~hydromj.sim.RunConfig` at the scene's timestep; both are filled
+    in on creation, so a spec, once made, no longer depends on what the scene file says of
+    them. ``model`` holds changes to the controller's nominal reduced model (which
+    :meth:`build` derives from this spec's plant); ``environment`` is reserved for the
+    scene's environment parameters.
+    """
+
+    scene: str = DEFAULT_SCENE
+    controller: str = "impedance"
+    trajectory: Any = dataclasses.field(default_factory=lambda: TRAJECTORIES["cycloid"]())
+    hydraulics: HydraulicParams | None = None
+    impedance: ImpedanceParams = dataclasses.field(default_factory=ImpedanceParams)
+    feedback: FeedbackGains = dataclasses.field(default_factory=FeedbackGains)
+    model: Changes = ()
+    pd: PDGains = dataclasses.field(default_factory=PDGains)
+    run: RunConfig | None = None
+    environment: Changes = ()
+
+    def __post_init__(self) -> None:
+        # Normalise and fill in (the dataclass is frozen: set through object.__setattr__).
+        scene = str(self.scene) if isinstance(self.scene, Path) else self.scene
+        if not isinstance(scene, str) or not scene:
+            raise ParameterError(f"scene must be a built-in name or an MJCF path, got {scene!r}")
+        object.__setattr__(self, "scene", scene)
+        if self.controller not in CONTROLLERS:
+            raise ParameterError(
+                f"controller {self.controller!r} unknown; known: {', '.join(CONTROLLERS)}"
+            )
+        _trajectory_kind(self.trajectory)
+        for group, cls in PARAMETER_GROUPS.items():
+            value = getattr(self, group)
+            if group == "model" or (value is None and group in ("hydraulics", "run")):
+                continue
+            if not isinstance(value, cls):
+                raise ParameterError(f"{group} must be a {cls.__name__}, got {value!r}")
+        object.__setattr__(self, "model", _changes(ReducedModel, "model", self.model))
+        object.__setattr__(self, "environment", _environment_changes(self.environment))
+        if self.hydraulics is None or self.run is None:
+            loaded = load_scene(scene)
+            if self.hydraulics is None:
+                object.__setattr__(self, "hydraulics", loaded.actuator.params)
+            run = self.run or RunConfig()
+            if run.timestep_s is None and loaded.timestep_declared:
+                run = run.for_timestep(loaded.model.opt.timestep)
+            object.__setattr__(self, "run", run)
+
+    # Editing -----------------------------------------------------------------------------
+    def with_changes(self, changes: Mapping[str, Any]) -> RunSpec:
+        """A new spec with ``changes`` applied, ``--set``'s semantics: keys ``GROUP.NAME``
+        or a bare ``NAME`` unique among the groups, numbers (or their text) as values;
+        ``controller`` and ``trajectory.kind`` take a kind's name (a new trajectory kind
+        starts from its defaults). Every value is validated; the message names the key."""
+        spec = self
+        grouped: dict[str, dict[str, Any]] = {}
+        for key, value in changes.items():
+            if key == "controller":
+                spec = dataclasses.replace(spec, controller=str(value))
+            elif key == "trajectory.kind":
+                if value not in TRAJECTORIES:
+                    raise ParameterError(
+                        f"trajectory.kind {value!r} unknown; known: {', '.join(TRAJECTORIES)}"
+                    )
+                spec = dataclasses.replace(spec, trajectory=TRAJECTORIES[value]())
+            elif key == "scene":
+                raise ParameterError(
+                    "scene: not a parameter; make a new RunSpec(scene=...) (the scene's "
+                    "hydraulics and timestep are then taken afresh)"
+                )
+            else:
+                group, name = spec._locate(key)
+                grouped.setdefault(group, {})[name] = (key, value)
+        for group, items in grouped.items():
+            spec = spec._apply(group, items)
+        return spec
+
+    def _groups(self) -> dict[str, type | None]:
+        """Every group by name with its parameter class (None: nothing settable)."""
+        return {
+            "hydraulics": HydraulicParams,
+            "impedance": ImpedanceParams,
+            "feedback": FeedbackGains,
+            "model": ReducedModel,
+            "pd": PDGains,
+            "trajectory": type(self.trajectory),
+            "run": RunConfig,
+            ENVIRONMENT: None,
+        }
+
+    def _locate(self, key: str) -> tuple[str, str]:
+        groups = self._groups()
+        group, dot, name = key.rpartition(".")
+        if dot:
+            if group not in groups:
+                raise ParameterError(f"{key}: unknown group {group!r}; known: {', '.join(groups)}")
+            return group, name
+        owners = [g for g, cls in groups.items() if cls is not None and key in field_names(cls)]
+        if len(owners) > 1:
+            spelled = " or ".join(f"{g}.{key}" for g in owners)
+            raise ParameterError(f"{key}: ambiguous parameter; say {spelled}")
+        if not owners:
+            every = [f"{g}.{f}" for g, cls in groups.items() if cls for f in field_names(cls)]
+            close = difflib.get_close_matches(key, [*every, *(e.split(".")[1] for e in every)])
+            hint = f"did you mean {', '.join(close)}? " if close else ""
+            raise ParameterError(
+                f"{key}: unknown parameter; {hint}groups: {', '.join(groups)} "
+                "(`hydromj params` lists every name)"
+            )
+        return owners[0], key
+
+    def _apply(self, group: str, items: dict[str, tuple[str, Any]]) -> RunSpec:
+        cls = self._groups()[group]
+        if cls is None:
+            key = next(iter(items.values()))[0]
+            raise ParameterError(f"{key}: scene {self.scene!r} has no settable environment")
+        values = {name: _value(cls, name, key, value) for name, (key, value) in items.items()}
+        if group == "model":
+            merged = dict(self.model)
+            merged.update(values)
+            return dataclasses.replace(self, model=tuple(sorted(merged.items())))
+        current = getattr(self, group)
+        try:
+            return dataclasses.replace(self, **{group: replace_checked(current, values)})
+        except ParameterError as exc:
+            keys = ", ".join(key for key, _ in items.values())
+            raise ParameterError(f"{keys}: {exc}") from None
+
+    # Building ----------------------------------------------------------------------------
+    def load_scene(self) -> Scene:
+        """The spec's scene, compiled and checked."""
+        return load_scene(self.scene)
+
+    def nominal_model(self, scene: Scene | None = None) -> ReducedModel:
+        """The impedance controller's reduced model: the nominal one of this spec's plant
+        (:func:`hydromj.sim.mechanics.nominal_reduced_model`), then ``model``'s changes.
+        A plant the nominal model cannot be derived from is named by its hydraulics."""
+        from hydromj.sim.mechanics import nominal_reduced_model
+
+        scene = scene or self.load_scene()
+        try:
+            nominal = nominal_reduced_model(scene, self.hydraulics)
+        except (HydromjError, ArithmeticError, ValueError) as exc:
+            changed = self.changed_hydraulics(scene)
+            which = ", ".join(f"hydraulics.{n}={v:g}" for n, v in changed.items()) or "the scene's"
+            raise ParameterError(
+                f"{which}: the controller's nominal model (eqs. 9-10) cannot be derived from "
+                f"this plant: {exc}"
+            ) from None
+        try:
+            return replace_checked(nominal, dict(self.model))
+        except ParameterError as exc:
+            if self.model:
+                raise ParameterError(f"model: {exc}") from None
+            changed = self.changed_hydraulics(scene)
+            which = ", ".join(f"hydraulics.{n}={v:g}" for n, v in changed.items()) or "the scene's"
+            raise ParameterError(
+                f"{which}: the controller's nominal model derived from it is out of range: "
+                f"{exc}; set model.* to give it directly"
+            ) from None
+
+    def changed_hydraulics(self, scene: Scene | None = None) -> dict[str, float]:
+        """The hydraulic fields that differ from the scene's own."""
+        own = (scene or self.load_scene()).actuator.params
+        return {
+            f.name: getattr(self.hydraulics, f.name)
+            for f in dataclasses.fields(HydraulicParams)
+            if getattr(self.hydraulics, f.name) != getattr(own, f.name)
+        }
+
+    def make_controller(self, scene: Scene | None = None) -> Controller:
+        """The controller this spec runs (its model derived from this spec's plant)."""
+        if self.controller == "pd":
+            return PDServo(self.trajectory, self.pd)
+        model = self.nominal_model(scene)
+        return ImpedanceController(self.trajectory, model, self.impedance, self.feedback)
+
+    def build(self):
+        """A ready :class:`~hydromj.sim.Simulation` of this run (its scene compiled once)."""
+        from hydromj.sim.simulation import Simulation
+
+        scene = self.load_scene()
+        controller = self.make_controller(scene)
+        return Simulation(scene, controller, self.run, self.hydraulics, self.to_dict())
+
+    # Serialising -------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (str, float, bool, nested dicts): JSON and TOML are written from it."""
+        assert self.hydraulics is not None and self.run is not None  # filled in on creation
+        trajectory = {"kind": _trajectory_kind(self.trajectory)}
+        trajectory.update(dataclasses.asdict(self.trajectory))
+        return {
+            "format": FORMAT_VERSION,
+            "scene": self.scene,
+            "controller": self.controller,
+            "trajectory": trajectory,
+            "hydraulics": dataclasses.asdict(self.hydraulics),
+            "impedance": dataclasses.asdict(self.impedance),
+            "feedback": dataclasses.asdict(self.feedback),
+            "model": dict(self.model),
+            "pd": dataclasses.asdict(self.pd),
+            "run": {k: v for k, v in dataclasses.asdict(self.run).items() if v is not None},
+            ENVIRONMENT: dict(self.environment),
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], base_dir: Path | None = None) -> RunSpec:
+        """The spec of :meth:`to_dict`'s data, or of a partial one: a group may list only
+        some fields (the rest: the scene's hydraulics and timestep, the defaults
+        otherwise). A relative scene path is taken from ``base_dir`` when it is there."""
+        data = dict(data)
+        version = data.pop("format", FORMAT_VERSION)
+        if version != FORMAT_VERSION:
+            raise ParameterError(
+                f"format = {version!r}: this hydromj reads format {FORMAT_VERSION}"
+            )
+        known = (*TOP_LEVEL, *GROUP_ORDER, ENVIRONMENT)
+        unknown = [k for k in data if k not in known]
+        if unknown:
+            raise ParameterError(f"unknown key(s) {', '.join(unknown)}; known: {', '.join(known)}")
+        for group in (*GROUP_ORDER, ENVIRONMENT):
+            if not isinstance(data.get(group, {}), Mapping):
+                raise ParameterError(f"[{group}] must be a table of NAME = VALUE")
+        scene = data.get("scene", DEFAULT_SCENE)
+        if base_dir is not None and isinstance(scene, str):
+            scene = _relative_scene(scene, base_dir)
+        trajectory = dict(data.get("trajectory", {}))
+        kind = trajectory.pop("kind", "cycloid")
+        if kind not in TRAJECTORIES:
+            raise ParameterError(
+                f"trajectory.kind {kind!r} unknown; known: {', '.join(TRAJECTORIES)}"
+            )
+        spec = cls(
+            scene=scene,
+            controller=data.get("controller", "impedance"),
+            trajectory=TRAJECTORIES[kind](),
+        )
+        changes = {f"trajectory.{k}": v for k, v in trajectory.items()}
+        for group in (*GROUP_ORDER[1:], ENVIRONMENT):
+            changes.update({f"{group}.{k}": v for k, v in data.get(group, {}).items()})
+        return spec.with_changes(changes)
+
+    def to_json(self) -> str:
+        """JSON of :meth:`to_dict` (floats exact), indented."""
+        return json.dumps(self.to_dict(), indent=2, allow_nan=False) + "\n"
+
+    @classmethod
+    def from_json(cls, text: str, base_dir: Path | None = None) -> RunSpec:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ParameterError(f"not a JSON run description: {exc}") from None
+        if not isinstance(data, Mapping):
+            raise ParameterError("a JSON run description is an object of groups")
+        return cls.from_dict(data, base_dir)
+
+    def to_toml(self) -> str:
+        """TOML of :meth:`to_dict`: one table per group, each value commented with its unit,
+        allowed range and source."""
+        data = self.to_dict()
+        lines = [
+            "# hydromj run description: `hydromj run --spec THIS_FILE` runs it. SI units.",
+            "# Any group may list only some of its fields; the rest take their defaults.",
+            f"format = {FORMAT_VERSION}",
+            f"scene = {_toml_value(data['scene'])}",
+            f"controller = {_toml_value(data['controller'])}  # {' | '.join(CONTROLLERS)}",
+        ]
+        groups = self._groups()
+        for group in (*GROUP_ORDER, ENVIRONMENT):
+            lines += ["", f"[{group}]"]
+            if group == "model":
+                lines.append(
+                    "# changes to the controller's nominal reduced model, derived from the "
+                    "plant (`hydromj params` lists it)"
+                )
+            if group == ENVIRONMENT:
+                lines.append("# the scene's environment parameters (none are settable yet)")
+            for name, value in data[group].items():
+                lines.append(f"{name} = {_toml_value(value)}{_comment(groups[group], name)}")
+        return "\n".join(lines) + "\n"
+
+    @classmethod
+    def from_toml(cls, path: Path | str) -> RunSpec:
+        """The spec in a TOML (or, by its ``.json`` suffix, JSON) file."""
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ParameterError(f"cannot read run description {path}: {exc.strerror}") from None
+        except UnicodeDecodeError:
+            raise ParameterError(f"run description {path} is not UTF-8 text") from None
+        try:
+            if path.suffix == ".json":
+                return cls.from_json(text, path.parent)
+            try:
+                data = tomllib.loads(text)
+            except tomllib.TOMLDecodeError as exc:
+                raise ParameterError(f"not valid TOML: {exc}") from None
+            return cls.from_dict(data, path.parent)
+        except ParameterError as exc:
+            raise ParameterError(f"{path.name}: {exc}") from None
+
+    def key(self) -> str:
+        """A stable hash of the content (hex, 20 digits): equal specs give equal keys in
+        every process and on every machine. It covers the spec, not the scene file."""
+        canonical = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(canonical.encode()).hexdigest()[:20]
+
+
+def _value(cls: type, name: str, key: str, value: Any) -> Any:
+    """One ``--set`` value for field ``name`` of ``cls``: a bool for a flag, else a number
+    (text is parsed); unknown names and bad values name ``key``."""
+    if name not in field_names(cls):
+        raise ParameterError(
+            f"{key}: unknown parameter {name!r} for {cls.__name__}; known: "
+            f"{', '.join(field_names(cls))}"
+        )
+    if is_flag(cls, name):
+        text = str(value).strip().lower()
+        if isinstance(value, bool):
+            return value
+        if text in ("true", "1", "1.0", "yes"):
+            return True
+        if text in ("false", "0", "0.0", "no"):
+            return False
+        raise ParameterError(f"{key}: {value!r} is not true or false")
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            raise ParameterError(f"{key}: {value!r} is not a number") from None
+    if isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    try:
+        return check_value(cls, name, value)
+    except ParameterError as exc:
+        raise ParameterError(f"{key}: {exc}") from None
+
+
+def _changes(cls: type, group: str, changes: Any) -> Changes:
+    """``(name, value)`` pairs, sorted, each checked against ``cls``'s field."""
+    items = changes.items() if isinstance(changes, Mapping) else changes
+    try:
+        checked = {str(n): _value(cls, str(n), f"{group}.{n}", v) for n, v in items}
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, ParameterError):
+            raise
+        raise ParameterError(f"{group} must be pairs of NAME, VALUE, got {changes!r}") from None
+    return tuple(sorted(checked.items()))
+
+
+def _environment_changes(changes: Any) -> Changes:
+    items = tuple(changes.items() if isinstance(changes, Mapping) else changes)
+    if items:
+        raise ParameterError(
+            f"{ENVIRONMENT}.{items[0][0]}: this scene has no settable environment parameters"
+        )
+    return ()
+
+
+def _relative_scene(scene: str, base_dir: Path) -> str:
+    """A scene path relative to a spec file's folder, when it is not a built-in."""
+    candidate = base_dir / scene
+    try:
+        resolve_scene(scene)
+        return scene
+    except HydromjError:
+        return str(candidate) if candidate.is_file() else scene
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        if not math.isfinite(value):
+            raise ParameterError(f"cannot write the non-finite value {value!r}")
+        return repr(float(value))
+    return json.dumps(str(value))  # a TOML basic string: JSON's escapes are TOML's
+
+
+def _comment(cls: type | None, name: str) -> str:
+    if cls is None or not dataclasses.is_dataclass(cls):
+        return ""
+    for f in dataclasses.fields(cls):
+        if f.name != name:
+            continue
+        if "range" in f.metadata:
+            low, high = f.metadata["range"]
+            unit = f.metadata["unit"]
+            return f"  # [{unit}] in [{low:g}, {high:g}]: {f.metadata['source']}"
+        if f.metadata.get("flag"):
+            return f"  # {f.metadata['source']}"
+    return ""
