@@ -304,6 +304,12 @@ def _kept(exc: BaseException) -> str:
     return f"; {len(result)} ticks kept in {outputs}"
 
 
+def _fail(message: str, exc: BaseException) -> int:
+    """The one error line (whitespace of multi-line messages folded), exit code 2."""
+    print(f"hydromj: error: {' '.join(message.split())}{_kept(exc)}", file=sys.stderr)
+    return EXIT_ERROR
+
+
 def _terminate(signum: int, frame: Any) -> None:
     raise Terminated()
 
@@ -324,18 +330,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         finally:
             mujoco.set_mju_user_warning(previous_warning)
     except HydromjError as exc:
-        print(f"hydromj: error: {exc}{_kept(exc)}", file=sys.stderr)
-        return EXIT_ERROR
+        return _fail(str(exc), exc)
     except (KeyboardInterrupt, Terminated) as exc:
         print(f"hydromj: interrupted{_kept(exc)}", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except MemoryError:
-        print("hydromj: error: out of memory", file=sys.stderr)
-        return EXIT_ERROR
     except BrokenPipeError:
         # The reader went away (e.g. `| head`): stop quietly, as Unix tools do.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_ERROR
+    except MemoryError as exc:
+        return _fail("out of memory", exc)
+    except OSError as exc:
+        where = f" ({exc.filename})" if exc.filename else ""
+        return _fail(f"{exc.strerror or exc}{where}", exc)
     finally:
         signal.signal(signal.SIGTERM, previous)
 

@@ -15,6 +15,9 @@ actuator force is the hydraulic torque of the current state.
 from __future__ import annotations
 
 import contextlib
+import signal
+import sys
+import threading
 from collections.abc import Iterator
 from functools import cache
 
@@ -25,13 +28,50 @@ from hydromj.bridge.actuator import HydraulicActuator
 from hydromj.bridge.slots import NativeRegistry, dynprm_offset
 from hydromj.errors import CallbackError
 
+COMPILE_NOTICE_AFTER_S = 1.0
+"""A compile still going after this long [s] is numba's first one (the cached load takes
+about 0.3 s), and says so on stderr."""
+_DEFERRED_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def _compiling() -> Iterator[None]:
+    """Around numba's compile of the fast path: a one-line notice on stderr when it takes
+    long, and SIGINT/SIGTERM held back until it ends and then delivered (numba's compiler
+    swallowed an interrupt in some tries, or turned it into a RuntimeError)."""
+    notice = threading.Timer(
+        COMPILE_NOTICE_AFTER_S,
+        lambda: print(
+            "hydromj: compiling the fast path with numba (once, about 10 s; then cached)",
+            file=sys.stderr,
+            flush=True,
+        ),
+    )
+    notice.daemon = True
+    main = threading.current_thread() is threading.main_thread()
+    caught: list[int] = []
+    previous = {}
+    if main:
+        for signum in _DEFERRED_SIGNALS:
+            previous[signum] = signal.signal(signum, lambda n, _frame: caught.append(n))
+    notice.start()
+    try:
+        yield
+    finally:
+        notice.cancel()
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        for signum in caught[:1]:
+            signal.raise_signal(signum)  # now, to the handler that was there before
+
 
 @cache
 def native_callbacks() -> tuple:
     """The three cfuncs ``(act_dyn, act_gain, act_bias)``, compiled (or from the cache)."""
     if dynprm_offset() is None:
         raise RuntimeError("mjModel layout not recognised")
-    from hydromj.bridge import native_callbacks as compiled
+    with _compiling():
+        from hydromj.bridge import native_callbacks as compiled
 
     return compiled.act_dyn, compiled.act_gain, compiled.act_bias
 
@@ -132,11 +172,11 @@ class CallbackHub:
     ) -> None:
         """Serve ``actuators`` of ``model`` and install the callbacks. With ``data`` (the one
         MjData the model is stepped with) they run on the native callbacks where possible."""
+        if data is not None and self._native is None:
+            self._native = native_callbacks()  # first, so a failed compile registers nothing
         self.unregister(model, reinstall=False)
         self._models[model._address] = {a.actuator_id: a for a in actuators}
         if data is not None:
-            if self._native is None:
-                self._native = native_callbacks()
             if self._registry is None:
                 self._registry = NativeRegistry()
             for a in actuators:

@@ -16,6 +16,7 @@ from hydromj.hydraulics.layout import (
     LINE2_FLOW,
     MOTOR_CURRENT,
     N_STATES,
+    P_LINE_I,
     P_VCHAMBER,
     P_VPORT,
     PORT1_PRESSURE,
@@ -33,8 +34,12 @@ _FREE = [i for i in range(N_STATES) if i != MOTOR_CURRENT]
 
 def _balance(y: np.ndarray, dydt: np.ndarray, p: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """Steady residual: pressure rows as net volume flow (``dP/dt V / beta_e``), so that the
-    vanishing bulk modulus near zero pressure cannot fake a root; all rows scaled."""
+    vanishing bulk modulus near zero pressure cannot fake a root; line rows as the pressure
+    drop they leave unbalanced (``dQ/dt I``), so that a short, wide line (tiny inertance)
+    does not swamp the others; all rows scaled."""
     res = dydt / scale
+    for k in (LINE1_FLOW, LINE2_FLOW):
+        res[k] = dydt[k] * p[P_LINE_I] / scale[PORT1_PRESSURE]
     volumes = {
         PORT1_PRESSURE: p[P_VPORT],
         PORT2_PRESSURE: p[P_VPORT],
@@ -51,6 +56,23 @@ def _solve(residual, guess: np.ndarray) -> np.ndarray:
     if not sol.success and np.max(np.abs(residual(sol.x))) > 1e-9:
         raise ArithmeticError(f"no steady state found: {sol.message}")
     return sol.x
+
+
+def _jet_flow_m3_s(params: HydraulicParams) -> float:
+    """The jet's flow at full supply drop, ``C_d π r² sqrt(2 ΔP / ρ)`` [m^3/s]: the size of
+    any valve flow, whatever the vane's displacement."""
+    drop = params.supply_pressure_pa - params.return_pressure_pa
+    area = np.pi * params.jet_radius_m**2
+    return float(params.discharge_coefficient * area * np.sqrt(2 * drop / params.oil_density_kg_m3))
+
+
+def _scale(params: HydraulicParams) -> np.ndarray:
+    """The integrator's state scale with the line flows sized by the jet's flow (the
+    integrator sizes them by a fast vane motion, which misjudges very small or very large
+    vanes in a steady solve)."""
+    scale = state_scale(params)
+    scale[[LINE1_FLOW, LINE2_FLOW]] = _jet_flow_m3_s(params)
+    return scale
 
 
 def _guess(params: HydraulicParams, effective_current_a: float) -> np.ndarray:
@@ -86,11 +108,11 @@ def no_load_speed(
     """Steady vane speed [rad/s] at a current with only viscous load ``b omega``
     (torque balance ``D_v (P1 - P2) = b omega``), and the hydraulic state there."""
     p = pack_parameters(params)
-    scale = state_scale(params)
+    scale = _scale(params)
     y = _guess(params, effective_current_a)
     out = np.empty(N_STATES)
     dv = params.displacement_m3_per_rad
-    speed_scale = 10.0
+    speed_scale = _jet_flow_m3_s(params) / dv  # the no-load speed of a wide-open valve
 
     def residual(z: np.ndarray) -> np.ndarray:
         y[_FREE] = z[:-1] * scale[_FREE]
@@ -99,7 +121,8 @@ def no_load_speed(
         torque = dv * (y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE]) - damping_nm_s_rad * speed
         return np.append(_balance(y, out, p, scale), torque / params.stall_torque_nm)
 
-    z = _solve(residual, np.append(y[_FREE] / scale[_FREE], 0.5))
+    guess_speed = np.clip(effective_current_a / params.rated_current_a, -1.0, 1.0) * 0.5
+    z = _solve(residual, np.append(y[_FREE] / scale[_FREE], guess_speed))
     y[_FREE] = z[:-1] * scale[_FREE]
     return float(z[-1] * speed_scale), y.copy()
 
@@ -120,7 +143,12 @@ def valve_flow_gain(params: HydraulicParams, currents_a: np.ndarray | None = Non
     flows = np.array([no_load_flow_m3_s(params, float(i)) for i in currents_a])
     root_drop = np.sqrt(params.supply_pressure_pa - params.return_pressure_pa)
     x = currents_a * root_drop
-    return float(np.dot(x, flows) / np.dot(x, x))
+    gain = float(np.dot(x, flows) / np.dot(x, x))
+    if not gain > 0:
+        raise ArithmeticError(
+            f"the valve gives no load flow for a positive current (fitted K = {gain:.3g})"
+        )
+    return gain
 
 
 def working_bulk_modulus_pa(params: HydraulicParams) -> float:
@@ -139,4 +167,9 @@ def load_leakage_m3_s_pa(params: HydraulicParams, flow_gain: float | None = None
     y = held_vane_state(params, current)
     load = float(y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE])
     drop = params.supply_pressure_pa - params.return_pressure_pa
+    if not 0 < load < drop:
+        raise ArithmeticError(
+            f"the blocked valve holds a load pressure of {load:.4g} Pa at 1 % of rated current, "
+            f"outside (0, P_S - P_R = {drop:.4g} Pa): no leakage can be identified"
+        )
     return gain * current * float(np.sqrt(drop - load)) / load

@@ -13,7 +13,9 @@ Layout (below an optional per-run prefix):
 from __future__ import annotations
 
 import json
+import os
 import socket
+import sys
 import time
 import urllib.parse
 import uuid
@@ -71,6 +73,18 @@ def _require_listening(url: str, wait_s: float = 0.0, started: bool = False) -> 
     )
 
 
+def _require_display() -> None:
+    """Fail in one line before spawning a viewer that cannot open a window (it would print
+    its own log lines, then die)."""
+    if sys.platform.startswith("linux") and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    ):
+        raise OutputError(
+            "cannot start a Rerun viewer: no display (neither DISPLAY nor WAYLAND_DISPLAY is "
+            "set); run headless and open the .rrd later, or --connect to a viewer elsewhere"
+        )
+
+
 class RerunRecording:
     """One recording stream: an ``.rrd`` file, optionally a viewer too (``spawn`` starts
     one, ``connect`` is the gRPC URL of a running one). ``prefixes`` name the runs it will
@@ -88,6 +102,7 @@ class RerunRecording:
         self.stream = rr.RecordingStream(APPLICATION_ID, recording_id=uuid.uuid4())
         sinks: list[Any] = [rr.FileSink(str(self.path))]
         if spawn:
+            _require_display()
             try:
                 self.stream.spawn(connect=False)
             except (RuntimeError, OSError) as exc:
