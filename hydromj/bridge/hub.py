@@ -15,7 +15,6 @@ actuator force is the hydraulic torque of the current state.
 from __future__ import annotations
 
 import contextlib
-import signal
 import sys
 import threading
 from collections.abc import Iterator
@@ -27,18 +26,18 @@ import numpy as np
 from hydromj.bridge.actuator import HydraulicActuator
 from hydromj.bridge.slots import NativeRegistry, dynprm_offset
 from hydromj.errors import CallbackError
+from hydromj.signals import held_signals
 
 COMPILE_NOTICE_AFTER_S = 1.0
 """A compile still going after this long [s] is numba's first one (the cached load takes
 about 0.3 s), and says so on stderr."""
-_DEFERRED_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 @contextlib.contextmanager
 def _compiling() -> Iterator[None]:
     """Around numba's compile of the fast path: a one-line notice on stderr when it takes
-    long, and SIGINT/SIGTERM held back until it ends and then delivered (numba's compiler
-    swallowed an interrupt in some tries, or turned it into a RuntimeError)."""
+    long, and SIGINT/SIGTERM held until it ends, then delivered (an interrupt inside numba's
+    compiler was swallowed in some tries, or turned into a RuntimeError)."""
     notice = threading.Timer(
         COMPILE_NOTICE_AFTER_S,
         lambda: print(
@@ -48,21 +47,12 @@ def _compiling() -> Iterator[None]:
         ),
     )
     notice.daemon = True
-    main = threading.current_thread() is threading.main_thread()
-    caught: list[int] = []
-    previous = {}
-    if main:
-        for signum in _DEFERRED_SIGNALS:
-            previous[signum] = signal.signal(signum, lambda n, _frame: caught.append(n))
-    notice.start()
-    try:
-        yield
-    finally:
-        notice.cancel()
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
-        for signum in caught[:1]:
-            signal.raise_signal(signum)  # now, to the handler that was there before
+    with held_signals():
+        notice.start()
+        try:
+            yield
+        finally:
+            notice.cancel()
 
 
 @cache

@@ -8,6 +8,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from hydromj.signals import held_signals
+
 
 class Sink(Protocol):
     """Receives traces in chunks while a run goes on; ``close`` is called exactly once."""
@@ -87,8 +89,9 @@ class Recorder:
         if self._keep:
             self._kept.append(columns)
         chunk = dict(zip(self.names, columns, strict=True))
-        for sink in self._sinks:
-            sink.write(chunk)
+        with held_signals():  # every sink gets the whole chunk, or none does
+            for sink in self._sinks:
+                sink.write(chunk)
 
     def result(self, scene: str, error: str | None = None) -> Result:
         """Every row so far (sent to the sinks first) as a :class:`Result`."""
@@ -102,13 +105,15 @@ class Recorder:
         return Result(scene, traces, self.metadata, error, self._ticks)
 
     def close(self, result: Result) -> None:
-        """Close every sink (each sink is closed even if another fails)."""
+        """Close every sink (each sink is closed even if another fails; an interrupt waits
+        until all are, so no file is left half-written)."""
         self.flush()
         first_error: BaseException | None = None
-        for sink in self._sinks:
-            try:
-                sink.close(result)
-            except Exception as exc:  # close every sink, then re-raise the first error
-                first_error = first_error or exc
+        with held_signals():
+            for sink in self._sinks:
+                try:
+                    sink.close(result)
+                except Exception as exc:  # close every sink, then re-raise the first error
+                    first_error = first_error or exc
         if first_error is not None:
             raise first_error
