@@ -1,3 +1,90 @@
-"""hydromj: hydraulic actuators and model-based impedance control in MuJoCo."""
+"""hydromj: hydraulic actuators and model-based impedance control in MuJoCo.
+
+The user's nouns are here (imported on first use, so ``import hydromj`` stays light)::
+
+    import hydromj
+
+    spec = hydromj.RunSpec(scene="torsional_wall").with_changes({"impedance.torque_gain": 20})
+    with spec.build() as sim:
+        result = sim.run()
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+_EXPORTS = {
+    "RunSpec": "hydromj.spec",
+    "load_scene": "hydromj.sim",
+    "Simulation": "hydromj.sim",
+    "Result": "hydromj.sim",
+    "RunConfig": "hydromj.sim",
+    "ImpedanceController": "hydromj.control",
+    "ImpedanceParams": "hydromj.control",
+    "FeedbackGains": "hydromj.control",
+    "PDServo": "hydromj.control",
+    "PDGains": "hydromj.control",
+    "ReducedModel": "hydromj.control",
+    "design_contact": "hydromj.control",
+    "nominal_reduced_model": "hydromj.sim.mechanics",
+    "HydraulicParams": "hydromj.params",
+    "RerunRecording": "hydromj.logging",
+    "RerunSink": "hydromj.logging",
+    "NpzSink": "hydromj.logging",
+    "HydromjError": "hydromj.errors",
+}
+
+__all__ = [
+    "FeedbackGains",
+    "HydraulicParams",
+    "HydromjError",
+    "ImpedanceController",
+    "ImpedanceParams",
+    "NpzSink",
+    "PDGains",
+    "PDServo",
+    "ReducedModel",
+    "RerunRecording",
+    "RerunSink",
+    "Result",
+    "RunConfig",
+    "RunSpec",
+    "Simulation",
+    "__version__",
+    "design_contact",
+    "load_scene",
+    "nominal_reduced_model",
+]
+
+if TYPE_CHECKING:  # for type checkers and editors; at run time __getattr__ imports lazily
+    from hydromj.control import (
+        FeedbackGains,
+        ImpedanceController,
+        ImpedanceParams,
+        PDGains,
+        PDServo,
+        ReducedModel,
+        design_contact,
+    )
+    from hydromj.errors import HydromjError
+    from hydromj.logging import NpzSink, RerunRecording, RerunSink
+    from hydromj.params import HydraulicParams
+    from hydromj.sim import Result, RunConfig, Simulation, load_scene
+    from hydromj.sim.mechanics import nominal_reduced_model
+    from hydromj.spec import RunSpec
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'hydromj' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

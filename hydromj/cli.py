@@ -81,7 +81,7 @@ def _run(args: argparse.Namespace) -> int:
     try:
         with sim:
             sim.run([*sinks, summary], keep_traces=False)
-    except (HydromjError, KeyboardInterrupt, Terminated) as exc:
+    except BaseException as exc:
         exc.outputs = written  # type: ignore[attr-defined]  # for main's one-line report
         raise
     wall = time.perf_counter() - start

@@ -19,6 +19,8 @@ import json
 import os
 import platform
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -33,11 +35,10 @@ import scipy  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 from hydromj import __version__  # noqa: E402
-from hydromj.logging import RerunSink, log_result  # noqa: E402
-from hydromj.logging.rerun_sink import RerunRecording  # noqa: E402
+from hydromj.logging import RerunSink  # noqa: E402
 from hydromj.paper.experiments import experiment  # noqa: E402
-from hydromj.sim import Result, RunConfig, Simulation, load_scene  # noqa: E402
-from hydromj.sim.reference import THETA, PlantODE  # noqa: E402
+from hydromj.sim import Result, RunConfig, Simulation, load_scene, run_loop  # noqa: E402
+from hydromj.sim.reference import PlantODE, ReferencePlant  # noqa: E402
 from hydromj.sim.scene import environment_numbers  # noqa: E402
 
 IMPORT_S = time.perf_counter() - START
@@ -100,48 +101,54 @@ def mujoco_run(fast: bool, duration_s: float, log: bool, folder: Path) -> tuple[
 
 
 def scipy_run(method: str, rtol: float, duration_s: float, log: bool, folder: Path):
-    """The same experiment through solve_ivp: returns (wall s, θ at the ticks, Result)."""
+    """The same experiment through solve_ivp, on the same loop and sinks: returns (wall s,
+    θ at the ticks, Result with the right-hand-side calls per tick in its metadata)."""
     exp = experiment("contact_cycloid")
     scene = frictionless_wall()
     env = environment_numbers(scene)
-    plant = PlantODE(scene, wall=(env["stiffness_nm_rad"], env["angle_rad"]))
-    controller = exp.controller(scene)
-    controller.reset(PERIOD_S)
-    atol = plant.atol(rtol * 1e-3)
-    rows = []
-
-    def current_for(k: int, x: np.ndarray) -> float:
-        meas = plant.measure(k * PERIOD_S, x)
-        out = controller.update(meas)
-        rows.append((meas.time_s, x[THETA], out.current_a, meas.contact_torque_nm))
-        return out.current_a
-
-    evaluations = []
+    ode = PlantODE(scene, wall=(env["stiffness_nm_rad"], env["angle_rad"]))
+    atol = ode.atol(rtol * 1e-3)
 
     def solve(f, span, x, args):
-        sol = solve_ivp(f, span, x, method=method, args=args, rtol=rtol, atol=atol)
-        evaluations.append(sol.nfev)
-        return sol
+        return solve_ivp(f, span, x, method=method, args=args, rtol=rtol, atol=atol)
 
-    ticks = round(duration_s / PERIOD_S)
+    plant = ReferencePlant(ode, solve, PERIOD_S, scene.name)
+    sinks = [RerunSink(folder / f"{method}.rrd")] if log else []
     start = time.perf_counter()
-    states = plant.run_ticks(current_for, ticks, PERIOD_S, solve)
-    array = np.array(rows)
-    result = Result(
-        "torsional_wall",
-        {
-            "time_s": array[:, 0],
-            "theta_rad": array[:, 1],
-            "current_a": array[:, 2],
-            "contact_torque_nm": array[:, 3],
-        },
-        {"solver": method, "rtol": rtol, "nfev_per_tick": np.array(evaluations)},
+    result = run_loop(plant, exp.controller(scene), round(duration_s / PERIOD_S), sinks)
+    wall = time.perf_counter() - start
+    result.metadata["nfev_per_tick"] = np.array(plant.evaluations)
+    return wall, result["theta_rad"], result
+
+
+_PEAK_RSS = (
+    "import resource, sys\n"
+    "from hydromj.cli import main\n"
+    "code = main(sys.argv[1:])\n"
+    "print('peak_rss_kib', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n"
+    "sys.exit(code)\n"
+)
+
+
+def peak_rss(duration_s: float, folder: Path) -> dict:
+    """Peak resident memory of ``hydromj run --duration S --traces`` (with its .rrd), in a
+    process of its own: memory must not grow with the run's length."""
+    argv = ["run", "--duration", f"{duration_s:g}", "--out", str(folder / "memory.rrd")]
+    argv += ["--traces", str(folder / "memory.npz")]
+    start = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-c", _PEAK_RSS, *argv], capture_output=True, text=True, check=True
     )
-    if log:
-        recording = RerunRecording(folder / f"{method}.rrd")
-        log_result(recording, "", result)
-        recording.close()
-    return time.perf_counter() - start, states[:, THETA], result
+    wall = time.perf_counter() - start
+    kib = int(proc.stdout.split("peak_rss_kib")[1].split()[0])
+    sizes = {p.suffix: p.stat().st_size for p in folder.glob("memory.*")}
+    return {
+        "duration_s": duration_s,
+        "peak_rss_mib": kib / 1024,
+        "wall_s": wall,
+        "npz_mib": sizes.get(".npz", 0) / 2**20,
+        "rrd_mib": sizes.get(".rrd", 0) / 2**20,
+    }
 
 
 def _pool_job(duration_s: float) -> float:
@@ -162,6 +169,14 @@ def main() -> None:
     )
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--json", help="write every number here")
+    parser.add_argument(
+        "--memory",
+        default="6,600",
+        help="durations [s] of the peak-memory runs, comma-separated ('' to skip)",
+    )
+    parser.add_argument(
+        "--only-memory", action="store_true", help="measure only the peak memory, then stop"
+    )
     args = parser.parse_args()
     duration = args.duration
     steps = round(duration / TIMESTEP_S)
@@ -179,6 +194,22 @@ def main() -> None:
         "duration_s": duration,
         "repeats": args.repeats,
     }
+    memory = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for text in filter(None, args.memory.split(",")):
+            memory.append(peak_rss(float(text), Path(tmp)))
+            m = memory[-1]
+            print(
+                f"memory    {m['duration_s']:g} s run with --traces: peak RSS "
+                f"{m['peak_rss_mib']:.0f} MiB (npz {m['npz_mib']:.1f} MiB, rrd "
+                f"{m['rrd_mib']:.1f} MiB, {m['wall_s']:.1f} s)",
+                flush=True,
+            )
+    report["memory"] = memory
+    if args.only_memory:
+        if args.json:
+            Path(args.json).write_text(json.dumps(report, indent=2) + "\n")
+        return
     start = time.perf_counter()
     frictionless_wall()
     compile_s = time.perf_counter() - start

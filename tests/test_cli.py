@@ -1,5 +1,6 @@
 """The command line: outputs, and one clear error line with a non-zero exit for bad input."""
 
+import os
 import signal
 import subprocess
 import sys
@@ -101,12 +102,74 @@ def test_design_command_gives_the_eq18_minimum(capsys):
     assert "OSCILLATORY" in capsys.readouterr().out
 
 
+def test_design_judges_the_run_against_the_scene(capsys):
+    """Done-when: the controller `hydromj run` would run, against the scene's wall."""
+    assert main(["design", "torsional_wall"]) == 0
+    out = capsys.readouterr().out
+    assert "K_f 50" in out and "scene torsional_wall" in out and "52.9464" in out
+    # With the controller's K_f = 50, eq. 18 needs B_d >= 52.9 N·m·s/rad.
+    assert main(["design", "torsional_wall", "--set", "impedance.damping_nm_s_rad=40"]) == 1
+    assert "OSCILLATORY" in capsys.readouterr().out
+    # The same judgement as the explicit flags in SI units.
+    assert main(["design", "--damping", "40", "--env-stiffness", "112.985"]) == 1
+
+
 def test_scenes_and_params_commands(capsys):
     assert main(["scenes"]) == 0
     assert "torsional_wall" in capsys.readouterr().out
-    assert main(["params", "free_space"]) == 0
+    assert main(["params", "free_space", "--set", "impedance.torque_gain=20"]) == 0
     out = capsys.readouterr().out
     assert "bulk_modulus_pa" in out and "stall_torque_nm" in out
+    for group in ("impedance", "feedback", "pd", "trajectory", "run", "model"):
+        assert f"# {group}" in out, group
+    line = next(x for x in out.splitlines() if x.startswith("torque_gain "))
+    assert line.split()[1:4] == ["20", "1", "[0,"]  # value, unit, allowed range
+    assert "paper §5.2" in line  # the source
+
+
+def test_a_completed_run_has_an_empty_error_entry(tmp_path):
+    argv, _, npz = run_argv(tmp_path, "free_space", "--duration", "0.01")
+    assert main(argv) == 0
+    traces = np.load(npz)
+    assert bool(traces["completed"]) and str(traces["error"]) == ""
+
+
+@pytest.mark.parametrize("failure", [MemoryError, OSError])
+def test_out_of_memory_or_a_system_error_is_one_line_with_the_ticks_kept(
+    tmp_path, capsys, monkeypatch, failure
+):
+    from hydromj.sim.summary import RunSummary
+
+    write = RunSummary.write
+
+    def fail_at_the_third_chunk(self, chunk):
+        write(self, chunk)
+        if self.ticks >= 300:
+            raise failure(28, "No space left on device") if failure is OSError else failure()
+
+    monkeypatch.setattr(RunSummary, "write", fail_at_the_third_chunk)
+    argv, rrd, npz = run_argv(tmp_path, "torsional_wall", "--duration", "1")
+    assert main(argv) == EXIT_ERROR
+    line = single_line(capsys.readouterr().err)
+    assert line.startswith("hydromj: error: ") and "300 ticks kept in" in line
+    assert ("out of memory" if failure is MemoryError else "No space left") in line
+    traces = np.load(npz)
+    assert len(traces["time_s"]) == 300 and not bool(traces["completed"])
+    assert len(read_rrd(rrd)["/joint/angle/actual"]["time_s"]) == 300
+
+
+def test_spawn_without_a_display_is_only_our_line(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    argv, _, _ = run_argv(tmp_path, "free_space", "--duration", "0.01", "--spawn")
+    proc = subprocess.run(
+        [sys.executable, "-m", "hydromj.cli", *argv],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+    )
+    assert proc.returncode == EXIT_ERROR
+    assert "no display" in single_line(proc.stderr)
 
 
 def bad_scene(tmp_path, name, text):
@@ -163,11 +226,19 @@ def bad_scene(tmp_path, name, text):
         (["run", "--duration", "0"], "duration_s = 0.0"),
         (["run", "--duration", "-1"], "duration_s = -1.0"),
         (["run", "--out", "{file}/sub/run.rrd"], "cannot create folder"),
+        (["run", "--set", "hydraulics.chamber_volume_m3=1e-6"], "limited within ±0.2 rad"),
+        (["run", "--set", "nothing"], "expected NAME=VALUE"),
+        (["run", "--spec", "{file}"], "file: unknown key"),
+        (["run", "--spec", "{file}.toml"], "cannot read run description"),
+        (["design", "free_space"], "declares no environment stiffness"),
+        (["design", "--set", "controller=pd"], "design judges the impedance controller"),
+        (["params", "--set", "pd.kp_a_per_rad=-1"], "kp_a_per_rad = -1.0"),
+        (["spec", "--set", "run.fast_path=2"], "is not true or false"),
     ],
 )
 def test_bad_input_is_one_clear_line(tmp_path, capsys, argv, message):
     blocker = tmp_path / "file"
-    blocker.write_text("")
+    blocker.write_text("stray = 1\n")  # also a run description with an unknown key
     subs = {
         "{malformed}": bad_scene(
             tmp_path, "malformed", '<mujoco><compiler angle="radian"/><worldbody></mujoco>'

@@ -88,3 +88,56 @@ def test_divergence_stops_with_time_and_state_and_keeps_the_ticks():
     assert 0 < len(partial) < config.ticks
     assert partial.error is not None
     assert np.all(np.isfinite(partial["theta_rad"][:-1]))
+
+
+def test_run_starts_from_the_reset_state_and_resume_continues():
+    sim = Simulation("torsional_wall", PDServo(Cycloid(rise_time_s=0.2)), SHORT)
+    first, again = sim.run(), sim.run()
+    for name in first.traces:
+        np.testing.assert_array_equal(first[name], again[name], err_msg=name)
+    # Two halves resumed make the whole: the same ticks, the same values.
+    half = Simulation(
+        "torsional_wall", PDServo(Cycloid(rise_time_s=0.2)), RunConfig(duration_s=0.1)
+    )
+    a = half.run()
+    b = half.run(resume=True)
+    np.testing.assert_allclose(b["time_s"][0], 0.1, atol=1e-12)
+    for name in first.traces:
+        joined = np.concatenate([a[name], b[name]])
+        np.testing.assert_array_equal(joined, first[name], err_msg=name)
+    half.close()
+    sim.close()
+
+
+def test_close_and_with_unregister_at_once():
+    before = HUB.served_models
+    with Simulation("free_space", OpenLoop(lambda t: 0.0), SHORT) as sim:
+        assert HUB.served_models == before + 1 and HUB.is_installed()
+    assert HUB.served_models == before  # no garbage collector needed
+    assert mujoco.get_mjcb_act_dyn() is None
+    sim.close()  # idempotent
+    with pytest.raises(RuntimeError, match="closed"):
+        sim.run()
+
+
+def test_a_run_that_keeps_no_traces_still_feeds_its_sinks():
+    class Rows:
+        def __init__(self):
+            self.theta = []
+
+        def open(self, names, metadata):
+            pass
+
+        def write(self, chunk):
+            self.theta.append(chunk["theta_rad"])
+
+        def close(self, result):
+            pass
+
+    sink = Rows()
+    sim = Simulation("torsional_wall", PDServo(Cycloid(rise_time_s=0.2)), SHORT)
+    kept = sim.run()
+    light = sim.run([sink], chunk_ticks=7, keep_traces=False)
+    assert light.traces == {} and len(light) == len(kept) == 200
+    np.testing.assert_array_equal(np.concatenate(sink.theta), kept["theta_rad"])
+    sim.close()

@@ -186,6 +186,11 @@ class CallbackHub:
         else:
             self.uninstall()
 
+    @property
+    def served_models(self) -> int:
+        """How many models the hub serves now."""
+        return len(self._models)
+
     def actuators(self, model: mujoco.MjModel) -> dict[int, HydraulicActuator]:
         """The registered actuators of ``model`` by actuator id."""
         return self._models.get(model._address, {})

@@ -158,10 +158,9 @@ def actuator_params(model: mujoco.MjModel, actuator_name: str) -> HydraulicParam
             f"actuator {actuator_name!r} names no parameter preset: add <custom><text "
             f'name="hydromj:{actuator_name}" data="sarcos_elbow"/></custom>'
         )
-    params = preset(preset_name)
     overrides = _custom_numbers(model, f"hydromj:{actuator_name}:")
     try:
-        return replace_checked(params, overrides)
+        return replace_checked(preset(preset_name), overrides)
     except ParameterError as exc:
         raise SceneError(f"actuator {actuator_name!r}: {exc}") from None
 
