@@ -52,11 +52,12 @@ def parameter_table(spec: RunSpec) -> list[str]:
         ("pd: the plain PD servo (--set pd.*)", spec.pd),
         (f"trajectory: {kind} (--set trajectory.*)", spec.trajectory),
         ("run (--set run.*)", spec.run),
-        ("mechanics, read from the compiled MJCF", mech),
     ]
     for title, obj in sections:
         lines.append(f"# {title}")
         lines += [_line(*row) for row in _rows(obj) if row[1] is not None]
+    lines.append("# mechanics, read from the compiled MJCF (edit the scene to change them)")
+    lines += [_line(name, value, unit, "", source) for name, value, unit, _, source in _rows(mech)]
     changed = ", ".join(name for name, _ in spec.model) or "none"
     lines.append(
         f"# model: the impedance controller's reduced model, eqs. 9-10, derived from the plant "

@@ -233,17 +233,7 @@ class RunSpec:
                 f"{which}: the controller's nominal model (eqs. 9-10) cannot be derived from "
                 f"this plant: {exc}"
             ) from None
-        try:
-            return replace_checked(nominal, dict(self.model))
-        except ParameterError as exc:
-            if self.model:
-                raise ParameterError(f"model: {exc}") from None
-            changed = self.changed_hydraulics(scene)
-            which = ", ".join(f"hydraulics.{n}={v:g}" for n, v in changed.items()) or "the scene's"
-            raise ParameterError(
-                f"{which}: the controller's nominal model derived from it is out of range: "
-                f"{exc}; set model.* to give it directly"
-            ) from None
+        return replace_checked(nominal, dict(self.model))  # each change checked already
 
     def changed_hydraulics(self, scene: Scene | None = None) -> dict[str, float]:
         """The hydraulic fields that differ from the scene's own."""
