@@ -163,16 +163,7 @@ class RunSpec:
 
     def _groups(self) -> dict[str, type | None]:
         """Every group by name with its parameter class (None: nothing settable)."""
-        return {
-            "hydraulics": HydraulicParams,
-            "impedance": ImpedanceParams,
-            "feedback": FeedbackGains,
-            "model": ReducedModel,
-            "pd": PDGains,
-            "trajectory": type(self.trajectory),
-            "run": RunConfig,
-            ENVIRONMENT: None,
-        }
+        return {**PARAMETER_GROUPS, "trajectory": type(self.trajectory), ENVIRONMENT: None}
 
     def _locate(self, key: str) -> tuple[str, str]:
         groups = self._groups()

@@ -92,7 +92,11 @@ def test_the_small_scene_satisfies_the_contract(tmp_path):
         (scene_xml(actuator=VALVE.replace("/>", ' gear="2"/>')), "must have gear 1"),
         (
             scene_xml(vane='<joint name="vane" type="hinge" axis="0 1 0"/>'),
-            "must be limited within ±2 rad",
+            "must be limited within ±2 rad, where a chamber volume",
+        ),
+        (
+            scene_xml(vane='<joint name="vane" type="hinge" axis="0 1 0"/>'),
+            "the joint is not limited",
         ),
         (
             scene_xml(vane='<joint name="vane" type="hinge" axis="0 1 0" range="-2.5 2.5"/>'),

@@ -211,12 +211,16 @@ def _check_vane_travel(
     joint_name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
     travel = params.chamber_volume_m3 / params.displacement_m3_per_rad
     if not model.jnt_limited[joint] or max(abs(model.jnt_range[joint])) >= travel:
-        limit = max(abs(model.jnt_range[joint])) if model.jnt_limited[joint] else math.inf
+        reach = (
+            f"the joint's range reaches ±{max(abs(model.jnt_range[joint])):.3g} rad"
+            if model.jnt_limited[joint]
+            else "the joint is not limited"
+        )
         raise SceneError(
             f"vane joint {joint_name!r} must be limited within ±{travel:.3g} rad, where a chamber "
             f"volume V_0 - D_v |theta| would reach zero with {whose} (chamber_volume_m3 = "
             f"{params.chamber_volume_m3:g}, displacement_m3_per_rad = "
-            f"{params.displacement_m3_per_rad:g}); the joint's range reaches ±{limit:.3g} rad"
+            f"{params.displacement_m3_per_rad:g}); {reach}"
         )
 
 
