@@ -211,3 +211,23 @@ def test_every_group_of_set_is_reachable():
     for group in ("hydraulics", "impedance", "feedback", "pd", "run"):
         for name in field_names(type(getattr(spec, group))):
             assert spec._locate(f"{group}.{name}") == (group, name)
+
+
+def test_a_worker_rebuilds_the_run_bit_for_bit(tmp_path):
+    """Another process, given the spec as JSON (or a pickle), runs the very same traces."""
+    import pickle
+
+    spec = RunSpec().with_changes({"impedance.torque_gain": 30.0, "run.duration_s": 0.6})
+    assert pickle.loads(pickle.dumps(spec)) == spec
+    (tmp_path / "s.json").write_text(spec.to_json())
+    npz = tmp_path / "worker.npz"
+    argv = [sys.executable, "-m", "hydromj.cli", "run", "--spec", str(tmp_path / "s.json")]
+    argv += ["--out", str(tmp_path / "w.rrd"), "--traces", str(npz)]
+    worker = subprocess.run(argv, capture_output=True, text=True, timeout=300)
+    assert worker.returncode == 0, worker.stderr
+    with spec.build() as sim:
+        here = sim.run()
+    there = np.load(npz)
+    assert np.min(here["contact_torque_nm"]) < -0.5  # the wall is part of it
+    for name, values in here.traces.items():
+        np.testing.assert_array_equal(there[name], values, err_msg=name)
