@@ -187,6 +187,31 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _scene_new(args: argparse.Namespace) -> int:
+    from hydromj.environments import ENVIRONMENTS
+    from hydromj.environments.builder import write_scene
+    from hydromj.logging import check_writable
+    from hydromj.params import replace_checked
+
+    cls = ENVIRONMENTS[args.kind]
+    changes: dict[str, float] = {}
+    for key, text in _set_items(args.set).items():
+        group, _, name = key.rpartition(".")
+        if group not in ("", "environment"):
+            raise ParameterError(f"--set {key}: a new scene takes environment.* only")
+        try:
+            changes[name] = float(text)
+        except ValueError:
+            raise ParameterError(f"--set {key}: {text!r} is not a number") from None
+    try:
+        env = replace_checked(cls(), changes)
+    except ParameterError as exc:
+        raise ParameterError(f"environment: {exc}") from None
+    path = write_scene(env, check_writable(Path(args.out)))
+    print(f"written    {path}: {env.describe()}")
+    return 0
+
+
 def _scenes(args: argparse.Namespace) -> int:
     from hydromj.sim import builtin_scenes
 
@@ -225,6 +250,7 @@ def _add_spec_arguments(parser: argparse.ArgumentParser) -> None:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for tests and docs)."""
     from hydromj.control import TRAJECTORIES
+    from hydromj.environments import ENVIRONMENTS
     from hydromj.logging.rerun_sink import DEFAULT_VIEWER_URL
     from hydromj.spec import CONTROLLERS
 
@@ -286,6 +312,19 @@ def build_parser() -> argparse.ArgumentParser:
     repro.set_defaults(func=_reproduce)
     scenes = sub.add_parser("scenes", help="list the built-in scenes")
     scenes.set_defaults(func=_scenes)
+    scene = sub.add_parser("scene", help="write a new scene: `hydromj scene new KIND --out FILE`")
+    scene_sub = scene.add_subparsers(dest="action", required=True)
+    new = scene_sub.add_parser("new", help="write an MJCF scene of one environment kind")
+    new.add_argument("kind", choices=sorted(ENVIRONMENTS), help="the environment")
+    new.add_argument("--out", required=True, help="the scene file to write (.xml)")
+    new.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="an environment parameter: environment.NAME=VALUE (see `hydromj params`)",
+    )
+    new.set_defaults(func=_scene_new)
     params = sub.add_parser(
         "params", help="every parameter of a run with unit, range and source, SI units"
     )

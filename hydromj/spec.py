@@ -42,6 +42,7 @@ from hydromj.control import (
     ReducedModel,
 )
 from hydromj.control.base import Controller
+from hydromj.environments.base import Environment
 from hydromj.errors import HydromjError, ParameterError
 from hydromj.params import HydraulicParams, check_value, field_names, is_flag, replace_checked
 from hydromj.sim.run_config import RunConfig
@@ -102,7 +103,7 @@ class RunSpec:
     model: Changes = ()
     pd: PDGains = dataclasses.field(default_factory=PDGains)
     run: RunConfig | None = None
-    environment: Changes = ()
+    environment: Any = None
 
     def __post_init__(self) -> None:
         # Normalise and fill in (the dataclass is frozen: set through object.__setattr__).
@@ -122,9 +123,12 @@ class RunSpec:
             if not isinstance(value, cls):
                 raise ParameterError(f"{group} must be a {cls.__name__}, got {value!r}")
         object.__setattr__(self, "model", _changes(ReducedModel, "model", self.model))
-        object.__setattr__(self, "environment", _environment_changes(self.environment))
+        if self.environment is not None and not isinstance(self.environment, Environment):
+            raise ParameterError(f"environment must be an Environment, got {self.environment!r}")
         if self.hydraulics is None or self.run is None:
             loaded = load_scene(scene)
+            if self.environment is None:
+                object.__setattr__(self, "environment", loaded.environment)
             if self.hydraulics is None:
                 object.__setattr__(self, "hydraulics", loaded.actuator.params)
             run = self.run or RunConfig()
@@ -163,7 +167,8 @@ class RunSpec:
 
     def _groups(self) -> dict[str, type | None]:
         """Every group by name with its parameter class (None: nothing settable)."""
-        return {**PARAMETER_GROUPS, "trajectory": type(self.trajectory), ENVIRONMENT: None}
+        environment = type(self.environment) if self.environment is not None else None
+        return {**PARAMETER_GROUPS, "trajectory": type(self.trajectory), ENVIRONMENT: environment}
 
     def _locate(self, key: str) -> tuple[str, str]:
         groups = self._groups()
@@ -190,7 +195,10 @@ class RunSpec:
         cls = self._groups()[group]
         if cls is None:
             key = next(iter(items.values()))[0]
-            raise ParameterError(f"{key}: scene {self.scene!r} has no settable environment")
+            raise ParameterError(
+                f"{key}: scene {self.scene!r} has no settable environment (it was not written "
+                "from one: no hydromj:environment kind)"
+            )
         values = {name: _value(cls, name, key, value) for name, (key, value) in items.items()}
         if group == "model":
             merged = dict(self.model)
@@ -247,6 +255,10 @@ class RunSpec:
         from hydromj.sim.simulation import Simulation
 
         scene = self.load_scene()
+        if self.environment is not None and self.environment != scene.environment:
+            from hydromj.environments.builder import rebuilt_scene
+
+            scene = rebuilt_scene(scene, self.environment)
         controller = self.make_controller(scene)
         return Simulation(scene, controller, self.run, self.hydraulics, self.to_dict())
 
@@ -267,7 +279,9 @@ class RunSpec:
             "model": dict(self.model),
             "pd": dataclasses.asdict(self.pd),
             "run": {k: v for k, v in dataclasses.asdict(self.run).items() if v is not None},
-            ENVIRONMENT: dict(self.environment),
+            ENVIRONMENT: {}
+            if self.environment is None
+            else {"kind": self.environment.kind, **self.environment.fields()},
         }
 
     @classmethod
@@ -303,8 +317,14 @@ class RunSpec:
             trajectory=TRAJECTORIES[kind](),
         )
         changes = {f"trajectory.{k}": v for k, v in trajectory.items()}
-        for group in (*GROUP_ORDER[1:], ENVIRONMENT):
+        environment = dict(data.get(ENVIRONMENT, {}))
+        kind = environment.pop("kind", None)
+        if kind is not None and (spec.environment is None or kind != spec.environment.kind):
+            has = spec.environment.kind if spec.environment is not None else "no settable one"
+            raise ParameterError(f"environment.kind = {kind!r}, but scene {spec.scene!r} has {has}")
+        for group in GROUP_ORDER[1:]:
             changes.update({f"{group}.{k}": v for k, v in data.get(group, {}).items()})
+        changes.update({f"{ENVIRONMENT}.{k}": v for k, v in environment.items()})
         return spec.with_changes(changes)
 
     def to_json(self) -> str:
@@ -341,7 +361,12 @@ class RunSpec:
                     "plant (`hydromj params` lists it)"
                 )
             if group == ENVIRONMENT:
-                lines.append("# the scene's environment parameters (none are settable yet)")
+                lines.append(
+                    "# the scene's environment (its kind is the scene's); changing a field "
+                    "rebuilds it"
+                    if self.environment is not None
+                    else "# this scene's environment is its own MJCF: nothing settable here"
+                )
             for name, value in data[group].items():
                 lines.append(f"{name} = {_toml_value(value)}{_comment(groups[group], name)}")
         return "\n".join(lines) + "\n"
@@ -414,15 +439,6 @@ def _changes(cls: type, group: str, changes: Any) -> Changes:
             raise
         raise ParameterError(f"{group} must be pairs of NAME, VALUE, got {changes!r}") from None
     return tuple(sorted(checked.items()))
-
-
-def _environment_changes(changes: Any) -> Changes:
-    items = tuple(changes.items() if isinstance(changes, Mapping) else changes)
-    if items:
-        raise ParameterError(
-            f"{ENVIRONMENT}.{items[0][0]}: this scene has no settable environment parameters"
-        )
-    return ()
 
 
 def _relative_scene(scene: str, base_dir: Path) -> str:

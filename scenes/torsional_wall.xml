@@ -1,30 +1,19 @@
-<!-- The paper's environment (§5.2): a stiff torsional wall at theta_e = 0.1 rad with
-     K_e = 1000 lb-in/rad = 112.985 N·m/rad, met by the link's tip sphere (lever r = 0.5 m). -->
+<!-- torsional_wall: a wall: K_e = 112.985 N·m/rad at theta_e = 0.1 rad.
+     Written by hydromj.environments.builder from the parameters below (SI units);
+     `hydromj scene new KIND` writes your own. The contact solref is computed from the
+     compiled model for the pair of bodies in contact (both inverse weights). -->
 <mujoco model="torsional_wall">
   <compiler angle="radian"/>
   <include file="../models/sarcos_elbow/elbow.xml"/>
   <custom>
-    <text name="hydromj:description" data="the paper's torsional wall: K_e = 113 N·m/rad at theta_e = 0.1 rad"/>
-    <!-- What the environment is meant to be, for analytic references and reports
-         (hydromj.sim.scene.environment_numbers); the geometry below is what acts. -->
+    <text name="hydromj:description" data="a wall: K_e = 112.985 N·m/rad at theta_e = 0.1 rad"/>
+    <text name="hydromj:environment" data="wall"/>
+    <numeric name="hydromj:environment:stiffness_nm_rad" data="112.98482902761668"/>
     <numeric name="hydromj:environment:angle_rad" data="0.1"/>
-    <numeric name="hydromj:environment:stiffness_nm_rad" data="112.985"/>
+    <numeric name="hydromj:environment:damping_nm_s_rad" data="0.0"/>
   </custom>
   <worldbody>
     <light pos="0 -2 1" dir="0 1 -0.5"/>
-    <!-- The wall frame is the link frame turned to theta_e, so the face below touches the
-         tip sphere (radius 0.02 m at 0.5 m) exactly when theta = theta_e = 0.1 rad.
-         Contact law: MuJoCo's direct solref "-k -b" with a pinned tiny impedance
-         (solimp d = 1e-4, so the link's inertia is not inflated) gives a normal force
-         f = (k pen + b pen_rate) / A0, where A0 = 0.057471 is the tip body's translational
-         inverse weight that MuJoCo computes at qpos0 (body_invweight0 of "link").
-         For a torsional stiffness K_e at lever r: k = K_e / r^2 * A0
-         = 112.985 / 0.25 * 0.057471 = 25.974. The wall is undamped, as in the paper.
-         The slab is 0.6 m deep, wide and tall: even a stiff position servo pushing the tip 0.5 rad into
-         it stays nearer the front face than any other (else the contact normal turns). -->
-    <body name="wall" pos="0 0.06 0" euler="0 0.1 0">
-      <geom name="wall" type="box" priority="1" size="0.3 0.3 0.3" pos="-0.32 0 -0.5" condim="1"
-            solref="-25.974 0" solimp="1e-4 1e-4 0.001 0.5 2" rgba="0.4 0.6 0.9 0.6"/>
-    </body>
+    <body name="wall" pos="0.0 0.06 0.0"><geom name="face" type="box" priority="1" size="0.3 0.3 0.3" pos="-0.3683180412123823 0.0 -0.4655553893120279" euler="0.0 0.1 0.0" condim="1" solref="-25.973523914394644 -0.0" solimp="0.0001 0.0001 0.001 0.5 2.0" rgba="0.4 0.6 0.9 0.6"/></body>
   </worldbody>
 </mujoco>

@@ -55,7 +55,7 @@ def test_geometry_is_logged_once_and_bodies_move_with_the_joint(wall_run):
     tip = recording["/world/link/tip"]["static"]
     # Sizes are stored as float32: compare to its resolution.
     np.testing.assert_allclose(tip["Ellipsoids3D:half_sizes"], [[[0.02] * 3]], rtol=1e-7)
-    wall = recording["/world/wall/wall"]["static"]
+    wall = recording["/world/wall/face"]["static"]
     np.testing.assert_allclose(wall["Boxes3D:half_sizes"], [[[0.3] * 3]], rtol=1e-7)
     assert "Cylinders3D:radii" in recording["/world/housing/geom_0"]["static"]
     # The link's pose: a rotation about +y by theta (MuJoCo's hinge axis), xyzw quaternion.

@@ -32,6 +32,8 @@ SERIES: dict[str, Series] = {
     "vane_angle_rad": Series("actuator/vane/angle", "vane angle [rad]"),
     "vane_speed_rad_s": Series("actuator/vane/speed", "vane speed [rad/s]"),
     "contact_torque_nm": Series("environment/contact_torque", "τ_e on the link [N·m]"),
+    "environment_angle_rad": Series("environment/angle", "the environment's face θ [rad]"),
+    "environment_broken": Series("environment/broken", "the environment gave way [0/1]"),
 }
 """The known traces. Others (a user controller's signals) go to ``controller/<name>``."""
 

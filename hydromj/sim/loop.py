@@ -35,6 +35,7 @@ class Plant(Protocol):
 
     name: str
     period_s: float
+    signal_names: tuple[str, ...]  # the environment's own traces (may be empty)
     pose_names: tuple[str, ...]  # trailing traces: generalised coordinates (may be empty)
 
     def reset(self) -> None:
@@ -48,6 +49,9 @@ class Plant(Protocol):
 
     def row(self, measurement: Measurement, current_a: float) -> tuple[float, ...]:
         """The values of :data:`PLANT_TRACES` now."""
+
+    def signals(self) -> tuple[float, ...]:
+        """The values of ``signal_names`` now."""
 
     def pose(self) -> tuple[float, ...]:
         """The values of ``pose_names`` now."""
@@ -81,7 +85,12 @@ def run_loop(
     if reset:
         plant.reset()
         controller.reset(plant.period_s)
-    names = PLANT_TRACES + tuple(controller.signal_names) + tuple(plant.pose_names)
+    names = (
+        PLANT_TRACES
+        + tuple(controller.signal_names)
+        + tuple(plant.signal_names)
+        + tuple(plant.pose_names)
+    )
     recorder = Recorder(names, sinks, dict(metadata or {}), chunk_ticks, keep_traces)
     error: BaseException | None = None
     try:
@@ -89,7 +98,8 @@ def run_loop(
             meas = plant.measure()
             out = controller.update(meas)
             plant.apply(out.current_a)
-            recorder.append(plant.row(meas, out.current_a) + tuple(out.signals) + plant.pose())
+            row = plant.row(meas, out.current_a) + tuple(out.signals)
+            recorder.append(row + plant.signals() + plant.pose())
             plant.advance()
     except BaseException as exc:
         error = exc

@@ -51,6 +51,9 @@ class MujocoPlant:
         HUB.register(self.model, [self.actuator], self.data if config.fast_path else None)
         self._unregister = weakref.finalize(self, HUB.unregister, self.model)
         self.pose_names = tuple(f"qpos_{k}" for k in range(self.model.nq))
+        env = scene.environment
+        self.driver = env.driver(self.model) if env is not None else None
+        self.signal_names = self.driver.signal_names if self.driver is not None else ()
         self._steps = config.steps_per_tick
         self._home = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_KEY, "home")
         d = self.data
@@ -79,6 +82,8 @@ class MujocoPlant:
             mujoco.mj_resetData(m, d)
         a = self.actuator
         d.act[a.act_adr : a.act_adr + N_STATES] = held_vane_state(self.params, 0.0)
+        if self.driver is not None:
+            self.driver.reset(m, d)
         self._require_served()
         mujoco.mj_forward(m, d)
         self._warnings_at_start = self._warning_numbers.tobytes()
@@ -89,10 +94,11 @@ class MujocoPlant:
         HUB.require_installed()
 
     def measure(self) -> Measurement:
-        """The sensor readings of the current state."""
+        """The sensor readings of the current state (the environment's driver, if any, sees
+        them: a roof decides here whether it breaks)."""
         d = self.data
         adr = self.actuator.act_adr
-        return Measurement(
+        meas = Measurement(
             time_s=d.time,
             angle_rad=float(d.qpos[self.scene.elbow_qpos_adr]),
             velocity_rad_s=float(d.qvel[self.scene.elbow_dof_adr]),
@@ -100,6 +106,9 @@ class MujocoPlant:
             p2_pa=float(d.act[adr + CHAMBER2_PRESSURE]),
             contact_torque_nm=environment_torque(self.model, d, self.scene.elbow_dof_adr),
         )
+        if self.driver is not None:
+            self.driver.tick(self.model, d, meas)
+        return meas
 
     def apply(self, current_a: float) -> None:
         self.data.ctrl[self.actuator.actuator_id] = current_a
@@ -124,11 +133,20 @@ class MujocoPlant:
     def pose(self) -> tuple[float, ...]:
         return tuple(self._qpos.tolist())
 
+    def signals(self) -> tuple[float, ...]:
+        """The environment's own traces (``signal_names``)."""
+        return self.driver.signals() if self.driver is not None else ()
+
     def advance(self) -> None:
         """One controller period of MuJoCo steps, then the state check."""
         start = self.data.time
         self._require_served()
-        mujoco.mj_step(self.model, self.data, self._steps)
+        if self.driver is not None and self.driver.per_step:
+            for _ in range(self._steps):  # a moving environment is posed before every step
+                self.driver.step(self.model, self.data)
+                mujoco.mj_step(self.model, self.data)
+        else:
+            mujoco.mj_step(self.model, self.data, self._steps)
         # The tick's end time, not d.time: MuJoCo answers a bad acceleration by resetting
         # the data, time too (the failure is then placed within a tick).
         self._check(start + self._steps * self.config.timestep_s)

@@ -114,6 +114,7 @@ class ReferencePlant:
     same controller and the same sinks as the MuJoCo plant. ``evaluations`` counts the
     right-hand-side calls of every tick."""
 
+    signal_names: tuple[str, ...] = ()
     pose_names: tuple[str, ...] = ()
 
     def __init__(self, ode: PlantODE, solve: Solver, period_s: float, name: str = "") -> None:
@@ -154,6 +155,9 @@ class ReferencePlant:
             meas.contact_torque_nm,
             float(x[TIP_POSITION]),
         )
+
+    def signals(self) -> tuple[float, ...]:
+        return ()
 
     def pose(self) -> tuple[float, ...]:
         return ()

@@ -25,6 +25,8 @@ from pathlib import Path
 import mujoco
 
 from hydromj.bridge import HUB, ActuatorSpec
+from hydromj.environments.base import Environment
+from hydromj.environments.registry import environment_from
 from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics import N_STATES
 from hydromj.params import HydraulicParams, replace_checked
@@ -55,6 +57,7 @@ class Scene:
     elbow_dof_adr: int
     actuator: ActuatorSpec
     timestep_declared: bool = True  # some file of the scene sets <option timestep>
+    environment: Environment | None = None  # what it was built from (None: hand-made)
 
 
 def _description(path: Path) -> str:
@@ -97,27 +100,38 @@ def _check_files(path: Path, seen: set[Path] | None = None) -> bool:
         raise SceneError(f"scene file {path.name} is not well-formed XML: {exc}") from None
     except OSError as exc:
         raise SceneError(f"scene file {path} cannot be read: {exc.strerror}") from None
+    return _check_tree(root, path.name, path.parent, seen)
+
+
+def _check_tree(root: ET.Element, name: str, folder: Path, seen: set[Path]) -> bool:
     for compiler in root.iter("compiler"):
         angle = compiler.get("angle", "degree")
         if angle != "radian":
             raise SceneError(
-                f'{path.name}: <compiler angle="{angle}"> found; hydromj scenes use '
+                f'{name}: <compiler angle="{angle}"> found; hydromj scenes use '
                 '<compiler angle="radian"/> in every file'
             )
     if not any(c.get("angle") == "radian" for c in root.iter("compiler")):
-        raise SceneError(
-            f'{path.name}: missing <compiler angle="radian"/> (MJCF defaults to degrees)'
-        )
+        raise SceneError(f'{name}: missing <compiler angle="radian"/> (MJCF defaults to degrees)')
     declared = any(option.get("timestep") is not None for option in root.iter("option"))
     for include in root.iter("include"):
-        declared |= _check_files((path.parent / include.get("file", "")).resolve(), seen)
+        declared |= _check_files((folder / include.get("file", "")).resolve(), seen)
     return declared
 
 
-def compile_model(path: Path) -> mujoco.MjModel:
-    """Compile an MJCF file (callbacks suspended, as MuJoCo requires); SceneError on failure."""
+def included_files(path: Path) -> list[Path]:
+    """The files a scene file includes directly, as absolute paths."""
+    root = ET.parse(path).getroot()
+    return [(path.parent / i.get("file", "")).resolve() for i in root.iter("include")]
+
+
+def compile_model(path: Path, text: str | None = None) -> mujoco.MjModel:
+    """Compile an MJCF file, or ``text`` standing for it (callbacks suspended, as MuJoCo
+    requires); SceneError on failure."""
     with HUB.suspended():
         try:
+            if text is not None:
+                return mujoco.MjModel.from_xml_string(text)
             return mujoco.MjModel.from_xml_path(str(path))
         except ValueError as exc:
             message = str(exc).strip().splitlines()
@@ -230,11 +244,37 @@ def check_actuator_params(scene: Scene, params: HydraulicParams) -> None:
     _check_vane_travel(scene.model, scene.actuator.joint_id, params, "these hydraulics")
 
 
+def _environment(model: mujoco.MjModel, name: str) -> Environment | None:
+    """The environment a scene says it was built from (``hydromj:environment``), or None
+    for a hand-made one."""
+    kind = _custom_text(model, "hydromj:environment")
+    if kind is None:
+        return None
+    try:
+        return environment_from(kind, _custom_numbers(model, "hydromj:environment:"))
+    except ParameterError as exc:
+        raise SceneError(f"scene {name}: environment: {exc}") from None
+
+
 def load_scene(name_or_path: str | Path) -> Scene:
     """Find, compile and check a scene; :class:`SceneError` names what is wrong."""
     path = resolve_scene(name_or_path)
     declared = _check_files(path)
-    model = compile_model(path)
+    return _checked(path, compile_model(path), declared)
+
+
+def load_scene_text(text: str, path: Path) -> Scene:
+    """A scene from MJCF ``text`` (its includes absolute), standing for the file ``path``
+    (its name and folder); checked as :func:`load_scene` checks a file."""
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise SceneError(f"scene {path.name} is not well-formed XML: {exc}") from None
+    declared = _check_tree(root, path.name, path.parent, set())
+    return _checked(path, compile_model(path, text), declared)
+
+
+def _checked(path: Path, model: mujoco.MjModel, declared: bool) -> Scene:
     elbow = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, ELBOW_JOINT)
     if elbow < 0 or model.jnt_type[elbow] != mujoco.mjtJoint.mjJNT_HINGE:
         raise SceneError(f"scene {path.name} has no hinge joint named {ELBOW_JOINT!r}")
@@ -249,4 +289,5 @@ def load_scene(name_or_path: str | Path) -> Scene:
         elbow_dof_adr=int(model.jnt_dofadr[elbow]),
         actuator=actuator,
         timestep_declared=declared,
+        environment=_environment(model, path.name),
     )

@@ -1,0 +1,189 @@
+"""Scenes written from environments: the MJCF text around a model, its contact parameters
+computed from the compiled model for the actual pair of bodies, and a probe that the face
+really meets the link's tip where it should.
+
+    text = scene_text(Wall(stiffness_nm_rad=300.0, angle_rad=0.15), "wall_300")
+    write_scene(Wall(...), Path("w.xml"))        # an MJCF a user can edit and run by path
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import mujoco
+
+from hydromj.bridge import HUB
+from hydromj.environments.base import TIP_GEOM, Environment, Tip, find_tip, number
+from hydromj.environments.brittle_roof import BrittleRoof
+from hydromj.environments.contact import SOLIMP, torsional_contact_parameters
+from hydromj.environments.free_space import FreeSpace
+from hydromj.environments.spring_paddle import SpringPaddle
+from hydromj.environments.swaying_pole import SwayingPole
+from hydromj.environments.wall import Wall
+from hydromj.errors import SceneError
+from hydromj.resources import MODELS_DIR, SCENES_DIR
+from hydromj.sim.scene import Scene, included_files, load_scene_text
+
+DEFAULT_MODEL = MODELS_DIR / "sarcos_elbow" / "elbow.xml"
+"""The model the built-in scenes include."""
+PROBE_RAD = 0.005
+"""How far past θ_e the probe turns the link to find the contact [rad]."""
+
+BUILTIN: dict[str, Environment] = {
+    "free_space": FreeSpace(),
+    "torsional_wall": Wall(),
+    "damped_wall": Wall(damping_nm_s_rad=5.0),
+    "spring_paddle": SpringPaddle(),
+    "swaying_pole": SwayingPole(),
+    "brittle_roof": BrittleRoof(),
+}
+"""The built-in scenes and the environment each is written from (``scenes/NAME.xml``)."""
+
+
+def _document(
+    env: Environment, name: str, include: str, tip: Tip, solref: tuple[float, float]
+) -> str:
+    numbers = "".join(
+        f'\n    <numeric name="hydromj:environment:{field}" data="{number(value)}"/>'
+        for field, value in env.fields().items()
+    )
+    bodies = env.bodies(tip, solref, SOLIMP)
+    extras = env.extras()
+    return (
+        f"<!-- {name}: {env.describe()}.\n"
+        "     Written by hydromj.environments.builder from the parameters below (SI units);\n"
+        "     `hydromj scene new KIND` writes your own. The contact solref is computed from the\n"
+        "     compiled model for the pair of bodies in contact (both inverse weights). -->\n"
+        f'<mujoco model="{name}">\n'
+        '  <compiler angle="radian"/>\n'
+        f'  <include file="{include}"/>\n'
+        "  <custom>\n"
+        f'    <text name="hydromj:description" data="{env.describe()}"/>\n'
+        f'    <text name="hydromj:environment" data="{env.kind}"/>{numbers}\n'
+        "  </custom>\n"
+        "  <worldbody>\n"
+        '    <light pos="0 -2 1" dir="0 1 -0.5"/>\n'
+        + (f"    {bodies}\n" if bodies else "")
+        + "  </worldbody>\n"
+        + (f"  {extras}\n" if extras else "")
+        + "</mujoco>\n"
+    )
+
+
+def _bare(include: str) -> str:
+    return f'<mujoco><compiler angle="radian"/><include file="{include}"/></mujoco>'
+
+
+def _compile(text: str) -> mujoco.MjModel:
+    with HUB.suspended():
+        try:
+            return mujoco.MjModel.from_xml_string(text)
+        except ValueError as exc:
+            message = " ".join(str(exc).split())
+            raise SceneError(f"the environment's MJCF does not compile: {message}") from None
+
+
+def _solref(env: Environment, model: mujoco.MjModel) -> tuple[float, float]:
+    """``(-k, -b)`` that give the environment's face stiffness and damping about the axis."""
+    if env.face_body is None:
+        return (0.0, 0.0)
+    tip = find_tip(model)
+    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, env.face_body)
+    params = torsional_contact_parameters(
+        model,
+        tip.body,
+        body,
+        env.face_stiffness_nm_rad(),
+        tip.lever_m,
+        env.face_damping_nm_s_rad(),
+    )
+    return params.solref
+
+
+def _penetration(model: mujoco.MjModel, env: Environment, angle_rad: float) -> float | None:
+    """The tip's penetration into the face [m] with the link at ``angle_rad``, the rest at
+    the home keyframe (None: no contact)."""
+    data = mujoco.MjData(model)
+    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
+    if key >= 0:
+        mujoco.mj_resetDataKeyframe(model, data, key)
+    elbow = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "elbow")
+    data.qpos[model.jnt_qposadr[elbow]] = angle_rad
+    mujoco.mj_forward(model, data)
+    tip = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, TIP_GEOM)
+    face = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, env.face_geom_name)
+    for c in data.contact[: data.ncon]:
+        if {int(c.geom1), int(c.geom2)} == {tip, face}:
+            return -float(c.dist)
+    return None
+
+
+def _probe(model: mujoco.MjModel, env: Environment) -> None:
+    """The face must be clear of the tip just before θ_e and meet it just after."""
+    if env.face_body is None:
+        return
+    angle = env.contact_angle_rad
+    lever = find_tip(model).lever_m
+    before = _penetration(model, env, angle - PROBE_RAD)
+    after = _penetration(model, env, angle + PROBE_RAD)
+    expected = lever * math.sin(PROBE_RAD)
+    if before is not None or after is None or abs(after - expected) > 0.05 * expected:
+        fields = ", ".join(f"environment.{k}={v:g}" for k, v in env.fields().items())
+        raise SceneError(
+            f"the {env.kind} ({fields}) does not meet the link's tip at angle_rad = {angle:g} "
+            "rad as built (the face must stand clear of the link's home pose and of every "
+            "other body)"
+        )
+
+
+def scene_text(
+    env: Environment,
+    name: str,
+    include: str | Path = DEFAULT_MODEL,
+    base_dir: Path | None = None,
+) -> str:
+    """The MJCF of a scene: ``include`` (a model file, written as given: a relative path is
+    relative to ``base_dir``, the folder the scene file will be in) plus ``env``."""
+    include = str(include)
+    absolute = include if Path(include).is_absolute() else str((base_dir or Path.cwd()) / include)
+    tip = find_tip(_compile(_bare(absolute)))
+    draft = _compile(_document(env, name, absolute, tip, (-1.0, 0.0)))
+    solref = _solref(env, draft)
+    _probe(_compile(_document(env, name, absolute, tip, solref)), env)
+    return _document(env, name, include, tip, solref)
+
+
+def write_scene(
+    env: Environment, path: Path | str, name: str | None = None, model: Path = DEFAULT_MODEL
+) -> Path:
+    """Write ``env`` around ``model`` into ``path`` (the include relative to it)."""
+    path = Path(path)
+    folder = path.resolve().parent
+    include = Path(os.path.relpath(Path(model).resolve(), folder)).as_posix()
+    text = scene_text(env, name or path.stem, include, folder)
+    try:
+        path.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise SceneError(f"cannot write scene {path}: {exc.strerror}") from None
+    return path
+
+
+def rebuilt_scene(scene: Scene, env: Environment) -> Scene:
+    """``scene`` with ``env`` in place of the environment it was written from, around the
+    same model (compiled from text, never written; named as the scene)."""
+    if scene.environment is None or type(env) is not type(scene.environment):
+        raise SceneError(
+            f"scene {scene.name} was not written from a {env.kind} environment, so its "
+            "environment cannot be rebuilt"
+        )
+    models = included_files(scene.path)
+    if len(models) != 1:
+        raise SceneError(f"scene {scene.name} must include exactly one model to be rebuilt")
+    return load_scene_text(scene_text(env, scene.name, models[0]), scene.path)
+
+
+def write_builtin_scenes(folder: Path = SCENES_DIR) -> list[Path]:
+    """Rewrite every built-in scene from its environment."""
+    return [write_scene(env, folder / f"{name}.xml") for name, env in BUILTIN.items()]

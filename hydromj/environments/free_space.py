@@ -1,0 +1,26 @@
+"""No environment at all: the elbow in free space, gravity only."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import ClassVar
+
+from hydromj.environments.base import Environment, Tip
+
+
+@dataclasses.dataclass(frozen=True)
+class FreeSpace(Environment):
+    """Nothing to touch."""
+
+    kind: ClassVar[str] = "free_space"
+
+    @property
+    def contact_angle_rad(self) -> float:
+        return math.nan
+
+    def describe(self) -> str:
+        return "the SARCOS elbow in free space, gravity only"
+
+    def bodies(self, tip: Tip, solref: tuple[float, float], solimp: tuple) -> str:
+        return ""

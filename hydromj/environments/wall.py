@@ -1,0 +1,39 @@
+"""A stationary, rigid wall: the paper's §5.2 environment, damped if asked."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import ClassVar
+
+from hydromj.environments.base import Environment, Tip, angle_param, face_geom, vector
+from hydromj.params import param, validate
+from hydromj.units import lb_in_to_nm
+
+
+@dataclasses.dataclass(frozen=True)
+class Wall(Environment):
+    """A flat face fixed to the world at θ_e: torque ``−K_e δ − B_e δ̇`` for a penetration
+    δ = θ − θ_e > 0 (``−(K_e/2) sin 2δ`` exactly: the face is flat, met at a lever)."""
+
+    kind: ClassVar[str] = "wall"
+    face_body: ClassVar[str | None] = "wall"
+
+    stiffness_nm_rad: float = param(
+        lb_in_to_nm(1000.0), "N·m/rad", 1e-3, 1e6, "K_e: paper §5.2, 1000 lb-in/rad"
+    )
+    angle_rad: float = angle_param(0.1, "θ_e: paper §5.2")
+    damping_nm_s_rad: float = param(0.0, "N·m·s/rad", 0.0, 1e4, "B_e: the paper's wall is undamped")
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    def describe(self) -> str:
+        damped = f", B_e = {self.damping_nm_s_rad:g} N·m·s/rad" if self.damping_nm_s_rad else ""
+        return (
+            f"a wall: K_e = {self.stiffness_nm_rad:g} N·m/rad at theta_e = "
+            f"{self.angle_rad:g} rad{damped}"
+        )
+
+    def bodies(self, tip: Tip, solref: tuple[float, float], solimp: tuple) -> str:
+        face = face_geom("face", tip, self.angle_rad, solref, solimp, "0.4 0.6 0.9 0.6")
+        return f'<body name="wall" pos="{vector(*tip.axis_point)}">{face}</body>'
