@@ -88,7 +88,7 @@ def _run(args: argparse.Namespace) -> int:
     s = summary
     symbol = "theta_I" if reference == "theta_imp_rad" else "theta_d"
     path = "compiled" if spec.run.fast_path else "plain-Python"
-    kind = type(spec.trajectory).__name__.lower()
+    kind = spec.to_dict()["trajectory"]["kind"]
     print(
         f"scene      {sim.scene.name} ({sim.scene.path.name}), {kind} trajectory, "
         f"{label} control, {path} hydraulics"
@@ -139,6 +139,10 @@ def _design(args: argparse.Namespace) -> int:
     if args.env_stiffness is not None:
         k_lo = args.env_stiffness * scale
         where = "given"
+    elif spec.environment is not None and spec.environment.face_body is not None:
+        # What the link feels: a paddle's face in series with its spring, say.
+        k_lo = spec.environment.stiffness_felt_nm_rad()
+        where = f"scene {spec.scene}, its {spec.environment.kind}"
     else:
         k_lo = environment_numbers(spec.load_scene()).get("stiffness_nm_rad", math.nan)
         if not math.isfinite(k_lo):

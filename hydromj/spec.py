@@ -14,7 +14,8 @@ Groups (each a parameter dataclass, so unit, range and source come from ``param(
 ``feedback``    eq. 23's gains and the current limit (:class:`~hydromj.control.FeedbackGains`)
 ``model``       changes to the controller's nominal reduced model (eqs. 9-10), by field
 ``pd``          the plain PD servo's gains (:class:`~hydromj.control.PDGains`)
-``trajectory``  θ_d(t): ``kind`` (``cycloid`` | ``step``) and its parameters
+``trajectory``  θ_d(t): ``kind`` (``cycloid`` | ``step`` | ``in_out`` | ``ramp`` | ``sine``)
+``desired_torque`` τ_d(t) of eq. 19: ``kind`` (``constant`` | ``ramp``) and its parameters
 ``run``         duration, rates, MuJoCo step (default: the scene's), fast path
 ``environment`` the scene's environment parameters (none are settable yet)
 =============== ==========================================================================
@@ -33,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from hydromj.control import (
+    TORQUE_PROFILES,
     TRAJECTORIES,
     FeedbackGains,
     ImpedanceController,
@@ -64,7 +66,22 @@ PARAMETER_GROUPS: dict[str, type] = {
     "run": RunConfig,
 }
 """The groups held as a whole parameter set (``model`` as changes to the nominal one)."""
-GROUP_ORDER = ("trajectory", "hydraulics", "impedance", "feedback", "model", "pd", "run")
+GROUP_ORDER = (
+    "trajectory",
+    "desired_torque",
+    "hydraulics",
+    "impedance",
+    "feedback",
+    "model",
+    "pd",
+    "run",
+)
+KINDED: dict[str, dict[str, type]] = {
+    "trajectory": TRAJECTORIES,
+    "desired_torque": TORQUE_PROFILES,
+}
+"""The groups that are one of several kinds, each with its own fields."""
+DEFAULT_KINDS = {"trajectory": "cycloid", "desired_torque": "constant"}
 ENVIRONMENT = "environment"
 TOP_LEVEL = ("scene", "controller")
 FORMAT_VERSION = 1
@@ -73,13 +90,19 @@ FORMAT_VERSION = 1
 Changes = tuple[tuple[str, float], ...]
 
 
-def _trajectory_kind(trajectory: Any) -> str:
-    for kind, cls in TRAJECTORIES.items():
-        if type(trajectory) is cls:
+def _kind(group: str, value: Any) -> str:
+    for kind, cls in KINDED[group].items():
+        if type(value) is cls:
             return kind
     raise ParameterError(
-        f"trajectory {trajectory!r} is not one of the kinds {', '.join(sorted(TRAJECTORIES))}"
+        f"{group} {value!r} is not one of the kinds {', '.join(sorted(KINDED[group]))}"
     )
+
+
+def _new_kind(group: str, kind: Any) -> Any:
+    if kind not in KINDED[group]:
+        raise ParameterError(f"{group}.kind {kind!r} unknown; known: {', '.join(KINDED[group])}")
+    return KINDED[group][kind]()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -96,7 +119,10 @@ class RunSpec:
 
     scene: str = DEFAULT_SCENE
     controller: str = "impedance"
-    trajectory: Any = dataclasses.field(default_factory=lambda: TRAJECTORIES["cycloid"]())
+    trajectory: Any = dataclasses.field(default_factory=lambda: _new_kind("trajectory", "cycloid"))
+    desired_torque: Any = dataclasses.field(
+        default_factory=lambda: _new_kind("desired_torque", "constant")
+    )
     hydraulics: HydraulicParams | None = None
     impedance: ImpedanceParams = dataclasses.field(default_factory=ImpedanceParams)
     feedback: FeedbackGains = dataclasses.field(default_factory=FeedbackGains)
@@ -115,7 +141,8 @@ class RunSpec:
             raise ParameterError(
                 f"controller {self.controller!r} unknown; known: {', '.join(CONTROLLERS)}"
             )
-        _trajectory_kind(self.trajectory)
+        for group in KINDED:
+            _kind(group, getattr(self, group))
         for group, cls in PARAMETER_GROUPS.items():
             value = getattr(self, group)
             if group == "model" or (value is None and group in ("hydraulics", "run")):
@@ -140,19 +167,17 @@ class RunSpec:
     def with_changes(self, changes: Mapping[str, Any]) -> RunSpec:
         """A new spec with ``changes`` applied, ``--set``'s semantics: keys ``GROUP.NAME``
         or a bare ``NAME`` unique among the groups, numbers (or their text) as values;
-        ``controller`` and ``trajectory.kind`` take a kind's name (a new trajectory kind
-        starts from its defaults). Every value is validated; the message names the key."""
+        ``controller``, ``trajectory.kind`` and ``desired_torque.kind`` take a kind's name
+        (a new kind starts from its defaults). Every value is validated; the message names
+        the key."""
         spec = self
         grouped: dict[str, dict[str, Any]] = {}
         for key, value in changes.items():
             if key == "controller":
                 spec = dataclasses.replace(spec, controller=str(value))
-            elif key == "trajectory.kind":
-                if value not in TRAJECTORIES:
-                    raise ParameterError(
-                        f"trajectory.kind {value!r} unknown; known: {', '.join(TRAJECTORIES)}"
-                    )
-                spec = dataclasses.replace(spec, trajectory=TRAJECTORIES[value]())
+            elif key.endswith(".kind") and key[: -len(".kind")] in KINDED:
+                group = key[: -len(".kind")]
+                spec = dataclasses.replace(spec, **{group: _new_kind(group, value)})
             elif key == "scene":
                 raise ParameterError(
                     "scene: not a parameter; make a new RunSpec(scene=...) (the scene's "
@@ -168,7 +193,8 @@ class RunSpec:
     def _groups(self) -> dict[str, type | None]:
         """Every group by name with its parameter class (None: nothing settable)."""
         environment = type(self.environment) if self.environment is not None else None
-        return {**PARAMETER_GROUPS, "trajectory": type(self.trajectory), ENVIRONMENT: environment}
+        kinded = {group: type(getattr(self, group)) for group in KINDED}
+        return {**PARAMETER_GROUPS, **kinded, ENVIRONMENT: environment}
 
     def _locate(self, key: str) -> tuple[str, str]:
         groups = self._groups()
@@ -248,7 +274,9 @@ class RunSpec:
         if self.controller == "pd":
             return PDServo(self.trajectory, self.pd)
         model = self.nominal_model(scene)
-        return ImpedanceController(self.trajectory, model, self.impedance, self.feedback)
+        return ImpedanceController(
+            self.trajectory, model, self.impedance, self.feedback, self.desired_torque
+        )
 
     def build(self):
         """A ready :class:`~hydromj.sim.Simulation` of this run (its scene compiled once)."""
@@ -266,13 +294,18 @@ class RunSpec:
     def to_dict(self) -> dict[str, Any]:
         """Plain data (str, float, bool, nested dicts): JSON and TOML are written from it."""
         assert self.hydraulics is not None and self.run is not None  # filled in on creation
-        trajectory = {"kind": _trajectory_kind(self.trajectory)}
-        trajectory.update(dataclasses.asdict(self.trajectory))
+        kinded = {
+            group: {
+                "kind": _kind(group, getattr(self, group)),
+                **dataclasses.asdict(getattr(self, group)),
+            }
+            for group in KINDED
+        }
         return {
             "format": FORMAT_VERSION,
             "scene": self.scene,
             "controller": self.controller,
-            "trajectory": trajectory,
+            **kinded,
             "hydraulics": dataclasses.asdict(self.hydraulics),
             "impedance": dataclasses.asdict(self.impedance),
             "feedback": dataclasses.asdict(self.feedback),
@@ -305,24 +338,24 @@ class RunSpec:
         scene = data.get("scene", DEFAULT_SCENE)
         if base_dir is not None and isinstance(scene, str):
             scene = _relative_scene(scene, base_dir)
-        trajectory = dict(data.get("trajectory", {}))
-        kind = trajectory.pop("kind", "cycloid")
-        if kind not in TRAJECTORIES:
-            raise ParameterError(
-                f"trajectory.kind {kind!r} unknown; known: {', '.join(TRAJECTORIES)}"
-            )
+        kinded = {group: dict(data.get(group, {})) for group in KINDED}
         spec = cls(
             scene=scene,
             controller=data.get("controller", "impedance"),
-            trajectory=TRAJECTORIES[kind](),
+            **{
+                group: _new_kind(group, table.pop("kind", DEFAULT_KINDS[group]))
+                for group, table in kinded.items()
+            },
         )
-        changes = {f"trajectory.{k}": v for k, v in trajectory.items()}
+        changes = {f"{g}.{k}": v for g, table in kinded.items() for k, v in table.items()}
         environment = dict(data.get(ENVIRONMENT, {}))
         kind = environment.pop("kind", None)
         if kind is not None and (spec.environment is None or kind != spec.environment.kind):
             has = spec.environment.kind if spec.environment is not None else "no settable one"
             raise ParameterError(f"environment.kind = {kind!r}, but scene {spec.scene!r} has {has}")
-        for group in GROUP_ORDER[1:]:
+        for group in GROUP_ORDER:
+            if group in KINDED:
+                continue
             changes.update({f"{group}.{k}": v for k, v in data.get(group, {}).items()})
         changes.update({f"{ENVIRONMENT}.{k}": v for k, v in environment.items()})
         return spec.with_changes(changes)

@@ -9,16 +9,22 @@ from hydromj.control.impedance_filter import ImpedanceFilter, ImpedanceParams
 from hydromj.control.pd_servo import PDGains, PDServo
 from hydromj.control.reduced_model import ReducedModel
 from hydromj.control.trajectories import (
+    TORQUE_PROFILES,
     TRAJECTORIES,
     ConstantTorque,
     Cycloid,
+    InOut,
+    Ramp,
+    RampTorque,
     Setpoint,
+    Sine,
     Step,
     TorqueSetpoint,
     Trajectory,
 )
 
 __all__ = [
+    "TORQUE_PROFILES",
     "TRAJECTORIES",
     "ConstantTorque",
     "ContactDesign",
@@ -30,11 +36,15 @@ __all__ = [
     "ImpedanceController",
     "ImpedanceFilter",
     "ImpedanceParams",
+    "InOut",
     "Measurement",
     "PDGains",
     "PDServo",
+    "Ramp",
+    "RampTorque",
     "ReducedModel",
     "Setpoint",
+    "Sine",
     "Step",
     "TorqueSetpoint",
     "Trajectory",
