@@ -44,15 +44,23 @@ def parameter_table(spec: RunSpec) -> list[str]:
     header = _line("name", "value", "unit", "allowed", "source")
     lines = [f"# {scene.name}: {spec.controller} controller, actuator {scene.actuator.name!r}"]
     lines.append(header.rstrip())
-    kind = type(spec.trajectory).__name__.lower()
+    kind = spec.to_dict()["trajectory"]["kind"]
+    torque = type(spec.desired_torque).__name__
     sections: list[tuple[str, Any]] = [
         ("hydraulics: the plant (--set hydraulics.*)", hp),
         ("impedance: eq. 19 (--set impedance.*)", spec.impedance),
         ("feedback: eq. 23 and the current limit (--set feedback.*)", spec.feedback),
         ("pd: the plain PD servo (--set pd.*)", spec.pd),
         (f"trajectory: {kind} (--set trajectory.*)", spec.trajectory),
+        (
+            f"desired_torque: {torque}, tau_d of eq. 19 (--set desired_torque.*)",
+            spec.desired_torque,
+        ),
         ("run (--set run.*)", spec.run),
     ]
+    if spec.environment is not None:
+        env = spec.environment
+        sections.append((f"environment: {env.kind} (--set environment.*)", env))
     for title, obj in sections:
         lines.append(f"# {title}")
         lines += [_line(*row) for row in _rows(obj) if row[1] is not None]

@@ -103,3 +103,21 @@ def settled_contact_torque(
     push = kd * (desired_angle_rad - env_angle_rad) + kf * desired_torque_nm
     torque = ke * push / (kd + kf * ke)
     return max(torque, 0.0)
+
+
+def contact_torque_response(
+    p: ImpedanceParams, env_stiffness_nm_rad: float, frequency_hz: float
+) -> complex:
+    """τ_e / φ at ``frequency_hz``: the contact torque [N·m] per radian of motion φ of a
+    stiff environment (``K_e``) that the link presses on, when the joint follows eq. 19's
+    θ_I exactly (constant θ_d and τ_d):
+
+        τ_e/φ = K_e (M_d s² + B_d s + K_d) / (M_d s² + (B_d + B_f K_e) s + K_d + K_f K_e).
+
+    At zero frequency it is the stiffness felt through the impedance, K_e K_d/(K_d + K_f K_e).
+    """
+    s = 2j * math.pi * frequency_hz
+    m, b, k = p.inertia_kg_m2, p.damping_nm_s_rad, p.stiffness_nm_rad
+    ke = env_stiffness_nm_rad
+    impedance = m * s**2 + b * s + k
+    return ke * impedance / (impedance + ke * (p.torque_rate_gain_s * s + p.torque_gain))

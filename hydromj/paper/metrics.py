@@ -76,3 +76,49 @@ def contact(result: Result, swing_band_fraction: float = 0.02) -> dict:
         "overshoot_fraction": (peak - settled) / settled if settled > 0 else float("inf"),
         "swings": reversals(torque[first:], swing_band_fraction * max(abs(settled), 1e-9)),
     }
+
+
+def settled_ripple(result: Result) -> float:
+    """Half the peak-to-peak of the torque on the environment over the settled window,
+    relative to its mean there (0 for a steady contact; inf with no mean torque)."""
+    t = result["time_s"]
+    torque = -result["contact_torque_nm"][t >= t[-1] - SETTLED_WINDOW_S]
+    mean = float(np.mean(torque))
+    return float(np.ptp(torque)) / 2 / mean if mean > CONTACT_THRESHOLD_NM else float("inf")
+
+
+def sinusoid_amplitude(time_s: np.ndarray, values: np.ndarray, frequency_hz: float) -> float:
+    """Amplitude of the ``frequency_hz`` component of ``values`` (least squares on a sine,
+    a cosine and a constant) [the unit of ``values``]."""
+    w = 2 * np.pi * frequency_hz
+    basis = np.column_stack([np.sin(w * time_s), np.cos(w * time_s), np.ones_like(time_s)])
+    coeffs, *_ = np.linalg.lstsq(basis, values, rcond=None)
+    return float(np.hypot(coeffs[0], coeffs[1]))
+
+
+STOPPED_RAD_S = 0.01
+"""|θ̇| below this, and staying below, counts as stopped [rad/s]."""
+
+
+def break_response(result: Result, current_limit_a: float) -> dict | None:
+    """What the joint does after an environment gives way (``environment_broken``): when,
+    at what torque, how far θ runs past where it was, the peak current, the time to stop."""
+    broken = result.traces.get("environment_broken")
+    if broken is None or not np.any(broken > 0):
+        return None
+    t, theta, omega = result["time_s"], result["theta_rad"], result["omega_rad_s"]
+    k = int(np.argmax(broken > 0))
+    moving = np.flatnonzero(np.abs(omega[k:]) >= STOPPED_RAD_S)
+    stop = k + int(moving[-1]) + 1 if moving.size else k
+    return {
+        "break_time_s": float(t[k]),
+        "torque_at_break_nm": float(-result["contact_torque_nm"][k]),
+        "torque_tick_before_nm": float(-result["contact_torque_nm"][k - 1]) if k else 0.0,
+        "angle_at_break_rad": float(theta[k]),
+        "overshoot_rad": float(np.max(theta[k:]) - theta[-1]),
+        "peak_current_after_a": float(np.max(np.abs(result["current_a"][k:]))),
+        "saturated_after_fraction": float(
+            np.mean(np.abs(result["current_unsaturated_a"][k:]) > current_limit_a)
+        ),
+        "time_to_stop_s": float(t[stop] - t[k]) if stop < len(t) else None,
+    }
