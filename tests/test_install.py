@@ -32,6 +32,8 @@ def test_the_wheel_runs_from_an_empty_folder(tmp_path):
             if path.is_file():
                 assert f"hydromj/{path.relative_to(ROOT)}" in shipped, path
     assert any(name.startswith("hydromj/paper/specs/") for name in shipped)
+    for source in (ROOT / "hydromj").rglob("*.py"):  # every module of every package
+        assert f"{source.relative_to(ROOT).as_posix()}" in shipped, source
     venv = tmp_path / "venv"
     assert run([sys.executable, "-m", "venv", str(venv)], tmp_path).returncode == 0
     pip = run([str(venv / "bin" / "pip"), "install", "-q", str(wheel)], tmp_path)

@@ -117,6 +117,12 @@ def table_markdown(rows: list[dict]) -> str:
         settles = "yes" if r["settles"] else ("breaks" if brk else "no")
         settled = c["settled_torque_nm"] if brk is None else None
         ripple = "—" if brk else f"{100 * r['ripple_fraction']:.1f} %"
+        if "ripple_amplitude_nm" in r and c["bounces"] == 0:  # a moving environment
+            settles, settled = "keeps contact", r["mean_torque_nm"]
+            ripple = (
+                f"± {r['ripple_amplitude_nm']:.3f} N·m (linear model "
+                f"{r['predicted_ripple_amplitude_nm']:.3f})"
+            )
         lines.append(
             f"| `{r['scene']}` | {r['what']} | {settles} | {c['bounces']} | "
             f"{100 * tr['saturated_fraction']:.1f} % | {_f(c['peak_torque_nm'])} | "
