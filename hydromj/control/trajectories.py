@@ -26,6 +26,19 @@ class Trajectory(Protocol):
     def __call__(self, time_s: float) -> Setpoint: ...
 
 
+def _blend(a: float, b: float, s: float, duration_s: float) -> Setpoint:
+    """A cycloidal move from ``a`` to ``b`` at phase ``s`` ∈ [0, 1] of ``duration_s``: zero
+    velocity and acceleration at both ends."""
+    w = 2.0 * math.pi
+    span, t = b - a, duration_s
+    return Setpoint(
+        a + span * (s - math.sin(w * s) / w),
+        span / t * (1.0 - math.cos(w * s)),
+        span / t**2 * w * math.sin(w * s),
+        span / t**3 * w**2 * math.cos(w * s),
+    )
+
+
 @dataclasses.dataclass(frozen=True)
 class Step:
     """A step of ``amplitude_rad`` at ``start_s``; its derivatives are taken as zero
@@ -60,27 +73,7 @@ class Cycloid:
             return Setpoint(0.0, 0.0, 0.0, 0.0)
         if s >= 1.0:
             return Setpoint(self.amplitude_rad, 0.0, 0.0, 0.0)
-        a, t = self.amplitude_rad, self.rise_time_s
-        w = 2.0 * math.pi
-        return Setpoint(
-            a * (s - math.sin(w * s) / w),
-            a / t * (1.0 - math.cos(w * s)),
-            a / t**2 * w * math.sin(w * s),
-            a / t**3 * w**2 * math.cos(w * s),
-        )
-
-
-def _blend(a: float, b: float, s: float, duration_s: float) -> Setpoint:
-    """A cycloidal move from ``a`` to ``b`` at phase ``s`` ∈ [0, 1] of ``duration_s``: zero
-    velocity and acceleration at both ends."""
-    w = 2.0 * math.pi
-    span, t = b - a, duration_s
-    return Setpoint(
-        a + span * (s - math.sin(w * s) / w),
-        span / t * (1.0 - math.cos(w * s)),
-        span / t**2 * w * math.sin(w * s),
-        span / t**3 * w**2 * math.cos(w * s),
-    )
+        return _blend(0.0, self.amplitude_rad, s, self.rise_time_s)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -10,17 +10,17 @@ from typing import ClassVar
 import mujoco
 
 from hydromj.control.base import Measurement
-from hydromj.environments.base import Environment, Tip, angle_param, face_geom, vector
+from hydromj.environments.base import Tip, vector
 from hydromj.environments.swaying_pole import quat_about_y
+from hydromj.environments.wall import RigidFace
 from hydromj.params import param, validate
-from hydromj.units import lb_in_to_nm
 
 FALL_SPEED_RAD_S = 2.0
 """How fast the broken plate turns away, for the 3D view [rad/s] (it touches nothing)."""
 
 
 @dataclasses.dataclass(frozen=True)
-class BrittleRoof(Environment):
+class BrittleRoof(RigidFace):
     """Holds as a wall (K_e, B_e at θ_e) while the torque on it stays below
     ``break_torque_nm``; checked every controller tick, so the break comes within one tick
     of the torque passing the threshold."""
@@ -28,11 +28,6 @@ class BrittleRoof(Environment):
     kind: ClassVar[str] = "brittle_roof"
     face_body: ClassVar[str | None] = "roof"
 
-    stiffness_nm_rad: float = param(
-        lb_in_to_nm(1000.0), "N·m/rad", 1e-3, 1e6, "K_e: as the paper's wall"
-    )
-    angle_rad: float = angle_param(0.1, "θ_e: where the plate stands")
-    damping_nm_s_rad: float = param(0.0, "N·m·s/rad", 0.0, 1e4, "B_e: undamped by default")
     break_torque_nm: float = param(
         1.5, "N·m", 1e-3, 1e4, "the torque on the plate at which it gives way"
     )
@@ -41,13 +36,10 @@ class BrittleRoof(Environment):
         validate(self)
 
     def describe(self) -> str:
-        return (
-            f"a brittle roof: K_e = {self.stiffness_nm_rad:g} N·m/rad at theta_e = "
-            f"{self.angle_rad:g} rad, gives way at {self.break_torque_nm:g} N·m"
-        )
+        return f"a brittle roof: {self._contact_text()}, gives way at {self.break_torque_nm:g} N·m"
 
     def bodies(self, tip: Tip, solref: tuple[float, float], solimp: tuple) -> str:
-        face = face_geom("face", tip, self.angle_rad, solref, solimp, "0.7 0.4 0.3 0.8")
+        face = self._face(tip, solref, solimp, "0.7 0.4 0.3 0.8")
         return f'<body name="roof" mocap="true" pos="{vector(*tip.axis_point)}">{face}</body>'
 
     def driver(self, model: mujoco.MjModel) -> BreakDriver:

@@ -11,9 +11,9 @@ from typing import ClassVar
 import mujoco
 
 from hydromj.control.base import Measurement
-from hydromj.environments.base import Environment, Tip, angle_param, face_geom, vector
+from hydromj.environments.base import Tip, vector
+from hydromj.environments.wall import RigidFace
 from hydromj.params import param, validate
-from hydromj.units import lb_in_to_nm
 
 
 def quat_about_y(angle_rad: float) -> tuple[float, float, float, float]:
@@ -22,17 +22,12 @@ def quat_about_y(angle_rad: float) -> tuple[float, float, float, float]:
 
 
 @dataclasses.dataclass(frozen=True)
-class SwayingPole(Environment):
+class SwayingPole(RigidFace):
     """The face stands at ``θ_e + A sin(2π f t)``; contact as the wall's (K_e, B_e)."""
 
     kind: ClassVar[str] = "swaying_pole"
     face_body: ClassVar[str | None] = "pole"
 
-    stiffness_nm_rad: float = param(
-        lb_in_to_nm(1000.0), "N·m/rad", 1e-3, 1e6, "K_e: as the paper's wall"
-    )
-    angle_rad: float = angle_param(0.1, "θ_e: the face's mean angle")
-    damping_nm_s_rad: float = param(0.0, "N·m·s/rad", 0.0, 1e4, "B_e: undamped by default")
     sway_amplitude_rad: float = param(0.01, "rad", 0.0, 0.5, "A: amplitude of the sway")
     sway_frequency_hz: float = param(1.0, "Hz", 0.0, 50.0, "f: frequency of the sway")
 
@@ -41,8 +36,7 @@ class SwayingPole(Environment):
 
     def describe(self) -> str:
         return (
-            f"a swaying pole: K_e = {self.stiffness_nm_rad:g} N·m/rad at theta_e = "
-            f"{self.angle_rad:g} rad, swaying ±{self.sway_amplitude_rad:g} rad at "
+            f"a swaying pole: {self._contact_text()}, swaying ±{self.sway_amplitude_rad:g} rad at "
             f"{self.sway_frequency_hz:g} Hz"
         )
 
@@ -51,7 +45,7 @@ class SwayingPole(Environment):
         return self.sway_amplitude_rad * math.sin(2 * math.pi * self.sway_frequency_hz * time_s)
 
     def bodies(self, tip: Tip, solref: tuple[float, float], solimp: tuple) -> str:
-        face = face_geom("face", tip, self.angle_rad, solref, solimp, "0.6 0.5 0.3 0.8")
+        face = self._face(tip, solref, solimp, "0.6 0.5 0.3 0.8")
         return f'<body name="pole" mocap="true" pos="{vector(*tip.axis_point)}">{face}</body>'
 
     def driver(self, model: mujoco.MjModel) -> SwayDriver:

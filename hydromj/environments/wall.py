@@ -11,12 +11,8 @@ from hydromj.units import lb_in_to_nm
 
 
 @dataclasses.dataclass(frozen=True)
-class Wall(Environment):
-    """A flat face fixed to the world at θ_e: torque ``−K_e δ − B_e δ̇`` for a penetration
-    δ = θ − θ_e > 0 (``−(K_e/2) sin 2δ`` exactly: the face is flat, met at a lever)."""
-
-    kind: ClassVar[str] = "wall"
-    face_body: ClassVar[str | None] = "wall"
+class RigidFace(Environment):
+    """The fields of a rigid face met at θ_e: its contact stiffness and damping."""
 
     stiffness_nm_rad: float = param(
         lb_in_to_nm(1000.0), "N·m/rad", 1e-3, 1e6, "K_e: paper §5.2, 1000 lb-in/rad"
@@ -27,13 +23,27 @@ class Wall(Environment):
     def __post_init__(self) -> None:
         validate(self)
 
-    def describe(self) -> str:
+    def _face(self, tip: Tip, solref: tuple[float, float], solimp: tuple, rgba: str) -> str:
+        return face_geom("face", tip, self.angle_rad, solref, solimp, rgba)
+
+    def _contact_text(self) -> str:
         damped = f", B_e = {self.damping_nm_s_rad:g} N·m·s/rad" if self.damping_nm_s_rad else ""
         return (
-            f"a wall: K_e = {self.stiffness_nm_rad:g} N·m/rad at theta_e = "
-            f"{self.angle_rad:g} rad{damped}"
+            f"K_e = {self.stiffness_nm_rad:g} N·m/rad at theta_e = {self.angle_rad:g} rad{damped}"
         )
 
+
+@dataclasses.dataclass(frozen=True)
+class Wall(RigidFace):
+    """A flat face fixed to the world at θ_e: torque ``−K_e δ − B_e δ̇`` for a penetration
+    δ = θ − θ_e > 0 (``−(K_e/2) sin 2δ`` exactly: the face is flat, met at a lever)."""
+
+    kind: ClassVar[str] = "wall"
+    face_body: ClassVar[str | None] = "wall"
+
+    def describe(self) -> str:
+        return f"a wall: {self._contact_text()}"
+
     def bodies(self, tip: Tip, solref: tuple[float, float], solimp: tuple) -> str:
-        face = face_geom("face", tip, self.angle_rad, solref, solimp, "0.4 0.6 0.9 0.6")
+        face = self._face(tip, solref, solimp, "0.4 0.6 0.9 0.6")
         return f'<body name="wall" pos="{vector(*tip.axis_point)}">{face}</body>'
