@@ -401,7 +401,10 @@ class RunSpec:
                     else "# this scene's environment is its own MJCF: nothing settable here"
                 )
             for name, value in data[group].items():
-                lines.append(f"{name} = {_toml_value(value)}{_comment(groups[group], name)}")
+                comment = _comment(groups[group], name)
+                if name == "kind" and group in KINDED:
+                    comment = f"  # {' | '.join(KINDED[group])}"
+                lines.append(f"{name} = {_toml_value(value)}{comment}")
         return "\n".join(lines) + "\n"
 
     @classmethod
