@@ -13,6 +13,7 @@ from rerun.chunk import RrdReader
 
 from hydromj.cli import EXIT_ERROR, main
 from hydromj.logging.readback import read_rrd
+from tests.utils import default_signals
 
 NO_ELBOW = """<mujoco><compiler angle="radian"/><worldbody><body>
 <joint name="knee" type="hinge"/><geom type="sphere" size="0.1"/></body></worldbody></mujoco>"""
@@ -292,7 +293,10 @@ def flushed_ticks(rrd) -> int:
 def test_interrupted_run_leaves_a_readable_recording(tmp_path, sig):
     argv, rrd, npz = run_argv(tmp_path, "torsional_wall", "--duration", "60")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "hydromj.cli", *argv], stderr=subprocess.PIPE, text=True
+        [sys.executable, "-m", "hydromj.cli", *argv],
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=default_signals,
     )
     # Signal once two chunks of traces can be read back from the growing file.
     deadline = time.monotonic() + 120

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.utils import default_signals
+
 ROOT = Path(__file__).resolve().parents[1]
 NOTICE = "hydromj: compiling the fast path with numba"
 
@@ -61,7 +63,14 @@ def test_an_interrupt_during_the_first_compile_is_honoured(tmp_path, sig):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))  # a cold cache
     argv = [sys.executable, "-m", "hydromj.cli", "run", "--duration", "5"]
     argv += ["--out", str(tmp_path / "r.rrd")]
-    proc = subprocess.Popen(argv, stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
+    proc = subprocess.Popen(
+        argv,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        preexec_fn=default_signals,
+    )
     first = proc.stderr.readline()  # the notice: the compile is under way
     assert first.startswith(NOTICE), first
     proc.send_signal(sig)

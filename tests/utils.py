@@ -41,3 +41,12 @@ def modified_scene(scene: Scene, edit) -> Scene:
 
 def no_friction(model: mujoco.MjModel) -> None:
     model.dof_frictionloss[:] = 0.0
+
+
+def default_signals() -> None:
+    """For ``subprocess.Popen(preexec_fn=...)``: SIGINT back to its default in the child, so
+    that Python installs its KeyboardInterrupt handler there even when this test run was
+    started with SIGINT ignored (a background job of a non-interactive shell, nohup)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
