@@ -109,3 +109,36 @@ def test_native_failure_reaches_the_loop():
     registry.ints[slot, I_FAILED] = 1
     with pytest.raises(DivergenceError, match=r"did not converge.*current 0\.5 A"):
         sim.run()
+
+
+FOREIGN = """
+import mujoco
+from hydromj import RunSpec
+
+sim = RunSpec().with_changes({"run.duration_s": 0.01}).build()  # the native callbacks are in
+xml = (
+    '<mujoco><worldbody><body><joint name="a"/><geom size=".1"/></body></worldbody>'
+    '<actuator><general joint="a" dyntype="user" gaintype="user" biastype="user" actdim="1"'
+    ' dynprm="0.5 2"/></actuator></mujoco>'
+)
+m = mujoco.MjModel.from_xml_string(xml)
+d = mujoco.MjData(m)
+mujoco.mj_step(m, d)
+print("bad qacc warned:", d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0)
+sim.run()
+"""
+
+
+def test_a_foreign_user_actuator_does_not_crash_the_process():
+    """A user's own dyntype="user" actuator whose dynprm looks like addresses ("0.5 2") was
+    followed as one by the native callbacks: the process died (exit 139). Now nothing is
+    followed that the registry did not write: it fails loudly (no torque, MuJoCo warns) and
+    our simulation still runs."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-c", FOREIGN], capture_output=True, text=True, timeout=300
+    )
+    assert proc.returncode == 0, (proc.returncode, proc.stderr)
+    assert "bad qacc warned: True" in proc.stdout

@@ -14,6 +14,13 @@ from numba.extending import intrinsic
 
 from hydromj.bridge import slots
 from hydromj.bridge.slots import (
+    CHECK_MASK,
+    D_CHECK,
+    D_FLOATS,
+    D_INTS,
+    D_SLOT,
+    D_TAG,
+    DYNPRM_TAG,
     DYNPRM_WIDTH,
     F_DT,
     F_FAILED_INPUTS,
@@ -75,14 +82,21 @@ def _i64(typingctx, address):
 
 @numba.njit(cache=True)
 def _slot(m, d, actuator_id):
-    """(ints, floats, slot) of this actuator; slot -1 if not registered for this data."""
+    """(ints, floats, slot) of this actuator; slot -1 if not registered for this data. No
+    address is followed before the tag and the checksum prove it was written by the
+    registry (a model that is not ours keeps MuJoCo from crashing)."""
     dynprm = numba.carray(_i64(_address(m) + OFFSET), (1,))[0]
     row = numba.carray(_f64(dynprm), ((actuator_id + 1) * DYNPRM_WIDTH,))
     base = actuator_id * DYNPRM_WIDTH
-    ints = numba.carray(_i64(np.int64(row[base])), (SLOTS, N_INTS))
-    floats = numba.carray(_f64(np.int64(row[base + 1])), (SLOTS, N_FLOATS))
-    slot = np.int64(row[base + 2])
-    if row[base] == 0.0 or row[base + 1] == 0.0 or slot < 0 or slot >= SLOTS:
+    ints_address = np.int64(row[base + D_INTS])
+    floats_address = np.int64(row[base + D_FLOATS])
+    slot = np.int64(row[base + D_SLOT])
+    ints = numba.carray(_i64(ints_address), (SLOTS, N_INTS))  # not read unless proven ours
+    floats = numba.carray(_f64(floats_address), (SLOTS, N_FLOATS))
+    if row[base + D_TAG] != DYNPRM_TAG or slot < 0 or slot >= SLOTS:
+        return ints, floats, -1
+    check = (ints_address ^ floats_address ^ (slot * 1000003 + 12345)) & CHECK_MASK
+    if np.float64(check) != row[base + D_CHECK] or ints_address == 0 or floats_address == 0:
         return ints, floats, -1
     if ints[slot, I_DATA] != _address(d) or ints[slot, I_ACTUATOR] != actuator_id:
         return ints, floats, -1

@@ -42,6 +42,18 @@ F_INPUTS = F_SCALE + N_STATES
 F_FAILED_INPUTS = F_INPUTS + 3
 N_FLOATS = F_FAILED_INPUTS + 3
 DYNPRM_WIDTH = 10  # mjNDYN
+# Columns of actuator_dynprm that point a model at its slot. A callback reads addresses from
+# them only after the tag and the checksum prove they were written here: any other model's
+# dynprm (a user's own dyntype="user" actuator with dynprm="0.5 2", say) is never followed.
+D_INTS, D_FLOATS, D_SLOT, D_TAG, D_CHECK = range(5)
+DYNPRM_TAG = -7.130095402381793e-101
+"""A value no user writes into dynprm by chance, marking the columns as ours."""
+CHECK_MASK = (1 << 52) - 1
+
+
+def dynprm_check(ints_address: int, floats_address: int, slot: int) -> float:
+    """The checksum of a slot's columns (exact in a double; the same in numba's int64)."""
+    return float((ints_address ^ floats_address ^ (slot * 1000003 + 12345)) & CHECK_MASK)
 
 
 def _scan_offset(struct_address: int, target: int, words: int = 1 << 16) -> list[int]:
@@ -117,9 +129,11 @@ class NativeRegistry:
         floats[F_PARAMS:F_SCALE] = actuator.vector
         floats[F_SCALE:F_INPUTS] = actuator.scale
         row = model.actuator_dynprm[actuator.actuator_id]
-        row[0] = float(self.ints.ctypes.data)  # < 2^47: exact in a double
-        row[1] = float(self.floats.ctypes.data)
-        row[2] = float(slot)
+        row[D_INTS] = float(self.ints.ctypes.data)  # < 2^47: exact in a double
+        row[D_FLOATS] = float(self.floats.ctypes.data)
+        row[D_SLOT] = float(slot)
+        row[D_TAG] = DYNPRM_TAG
+        row[D_CHECK] = dynprm_check(self.ints.ctypes.data, self.floats.ctypes.data, slot)
         return slot
 
     def release(self, slot: int) -> None:
