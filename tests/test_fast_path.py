@@ -142,3 +142,25 @@ def test_a_foreign_user_actuator_does_not_crash_the_process():
     )
     assert proc.returncode == 0, (proc.returncode, proc.stderr)
     assert "bad qacc warned: True" in proc.stdout
+
+
+def test_the_cache_guard_clears_wherever_numba_keeps_the_cache(tmp_path, monkeypatch):
+    """With NUMBA_CACHE_DIR set, numba caches outside the package; the guard used to clear
+    only the package's __pycache__, so an edit of the truth model kept the old compiled
+    step there. It now clears the folder numba itself would use."""
+    from numba.core import config
+
+    from hydromj.hydraulics import compiled
+
+    monkeypatch.setattr(config, "CACHE_DIR", str(tmp_path))
+    folder = compiled.cache_dir(compiled.__file__)
+    assert tmp_path in folder.parents
+    folder.mkdir(parents=True, exist_ok=True)  # numba makes it as it looks
+    entry = folder / "integrator.step_activation-1.py311.nbi"
+    entry.write_bytes(b"stale")
+    (folder / "compiled.sources").write_text("sources of another version")
+    compiled.guard_cache(compiled.__file__, stale="*.nb[ic]")
+    assert not entry.exists()
+    entry.write_bytes(b"fresh")  # written after the stamp: kept
+    compiled.guard_cache(compiled.__file__, stale="*.nb[ic]")
+    assert entry.exists()

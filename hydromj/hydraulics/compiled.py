@@ -28,13 +28,34 @@ def _source_hash() -> str:
     return digest.hexdigest()[:16]
 
 
+def cache_dir(module_file: str) -> Path:
+    """The folder numba keeps the cache of ``module_file``'s functions in: the first of its
+    cache locators that applies (``NUMBA_CACHE_DIR``'s folder for it when set, else the
+    module's ``__pycache__`` when writable, else the user-wide one), as numba picks it."""
+    in_tree = Path(module_file).parent / "__pycache__"
+    try:
+        from numba.core.caching import FunctionCache
+
+        locators = FunctionCache._impl_class._locator_classes
+    except (ImportError, AttributeError):
+        return in_tree
+    for locator in locators:
+        try:
+            found = locator.from_function(cache_dir, module_file)
+        except Exception:  # a locator for other settings (IPython, zip files)
+            continue
+        if found is not None:
+            return Path(found.get_cache_path())
+    return in_tree
+
+
 def guard_cache(module_file: str, extra: str = "", stale: str | None = None) -> None:
-    """Drop numba cache entries (``stale``: a glob in ``module_file``'s ``__pycache__``,
-    default every entry of that module) if the sources they inline, or ``extra`` (e.g. a
-    MuJoCo struct offset), changed since they were written."""
+    """Drop numba cache entries (``stale``: a glob, default every entry of that module)
+    where numba keeps them for ``module_file``, if the sources they inline, or ``extra``
+    (e.g. a MuJoCo struct offset), changed since they were written."""
     path = Path(module_file)
-    cache_dir = path.parent / "__pycache__"
-    stamp = cache_dir / f"{path.stem}.sources"
+    folder = cache_dir(module_file)
+    stamp = folder / f"{path.stem}.sources"
     current = _source_hash() + extra
     try:
         if stamp.read_text() == current:
@@ -42,8 +63,8 @@ def guard_cache(module_file: str, extra: str = "", stale: str | None = None) -> 
     except OSError:
         pass
     try:
-        cache_dir.mkdir(exist_ok=True)
-        for entry in cache_dir.glob(stale or f"{path.stem}.*.nb[ic]"):
+        folder.mkdir(parents=True, exist_ok=True)
+        for entry in folder.glob(stale or f"{path.stem}.*.nb[ic]"):
             entry.unlink()
         stamp.write_text(current)
     except OSError:  # a read-only install: numba then compiles without a cache
