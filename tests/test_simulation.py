@@ -141,3 +141,13 @@ def test_a_run_that_keeps_no_traces_still_feeds_its_sinks():
     assert light.traces == {} and len(light) == len(kept) == 200
     np.testing.assert_array_equal(np.concatenate(sink.theta), kept["theta_rad"])
     sim.close()
+
+
+def test_the_simulation_data_cannot_be_swapped_behind_its_back():
+    """Replacing ``sim.data`` used to run on the old data and report zeros as completed; the
+    model and data are the plant's now, read-only from the simulation."""
+    with Simulation("free_space", OpenLoop(lambda t: 0.0), SHORT) as sim:
+        with pytest.raises(AttributeError):
+            sim.data = mujoco.MjData(sim.model)
+        with pytest.raises(AttributeError):
+            sim.model = sim.scene.model
