@@ -151,3 +151,15 @@ def test_the_simulation_data_cannot_be_swapped_behind_its_back():
             sim.data = mujoco.MjData(sim.model)
         with pytest.raises(AttributeError):
             sim.model = sim.scene.model
+
+
+def test_a_model_stepped_after_its_simulation_fails_loudly():
+    """Stepped without its simulation, a model of ours ran with no callbacks and no warning
+    (the link fell through 21 516 rad in 50 ms); now MuJoCo warns of a NaN acceleration."""
+    sim = Simulation("free_space", OpenLoop(lambda t: 0.2), SHORT)
+    model = sim.model
+    sim.close()
+    data = mujoco.MjData(model)
+    for _ in range(10):
+        mujoco.mj_step(model, data)
+    assert data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0

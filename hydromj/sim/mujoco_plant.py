@@ -30,6 +30,19 @@ from hydromj.sim.run_config import RunConfig
 from hydromj.sim.scene import Scene, check_actuator_params
 
 
+def _retire(model: mujoco.MjModel, actuator_id: int) -> None:
+    """Unregister ``model`` from the hub and spoil its hydraulic actuator: a NaN bias with no
+    dynamics, so that stepping the model without its simulation (no callbacks serve it) is a
+    loud NaN, not a silent actuator without force."""
+    HUB.unregister(model)
+    model.actuator_dyntype[actuator_id] = mujoco.mjtDyn.mjDYN_NONE
+    model.actuator_gaintype[actuator_id] = mujoco.mjtGain.mjGAIN_FIXED
+    model.actuator_gainprm[actuator_id, :] = 0.0
+    model.actuator_biastype[actuator_id] = mujoco.mjtBias.mjBIAS_AFFINE
+    model.actuator_biasprm[actuator_id, :] = 0.0
+    model.actuator_biasprm[actuator_id, 0] = np.nan
+
+
 class MujocoPlant:
     """One scene with a private copy of its compiled model, its data and its hydraulic
     actuator (``hydraulics`` overrides what the scene names, checked against the scene's
@@ -49,7 +62,7 @@ class MujocoPlant:
         step = compiled_step_activation() if config.fast_path else step_activation
         self.actuator = HydraulicActuator(scene.actuator, hydraulics, config.max_substep_s, step)
         HUB.register(self.model, [self.actuator], self.data if config.fast_path else None)
-        self._unregister = weakref.finalize(self, HUB.unregister, self.model)
+        self._unregister = weakref.finalize(self, _retire, self.model, self.actuator.actuator_id)
         self.pose_names = tuple(f"qpos_{k}" for k in range(self.model.nq))
         env = scene.environment
         self.driver = env.driver(self.model) if env is not None else None
@@ -70,7 +83,8 @@ class MujocoPlant:
         return not self._unregister.alive
 
     def close(self) -> None:
-        """Stop being served by the callback hub (idempotent)."""
+        """Stop being served by the callback hub (idempotent); the model copy is then spent:
+        stepped anyway, it fails loudly (MuJoCo warns of a NaN acceleration)."""
         self._unregister()
 
     def reset(self) -> None:
