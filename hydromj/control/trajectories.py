@@ -55,10 +55,9 @@ class Step:
 
 
 @dataclasses.dataclass(frozen=True)
-class Cycloid:
-    """Cycloidal rise 0 -> ``amplitude_rad`` over ``rise_time_s`` from ``start_s``, with zero
-    velocity and acceleration at both ends (paper §5.2):
-    ``theta = A (s - sin(2 pi s) / (2 pi))``, ``s = (t - t0) / T``."""
+class _Rise:
+    """A rise 0 → ``amplitude_rad`` over ``rise_time_s`` from ``start_s``, then a hold; the
+    subclass gives its shape over the phase ``s`` ∈ (0, 1)."""
 
     amplitude_rad: float = param(0.3, "rad", -3.0, 3.0, "paper §5.2: 0.3 rad")
     rise_time_s: float = param(1.0, "s", 1e-3, 1e6, "paper §5.2: 1 s")
@@ -73,6 +72,19 @@ class Cycloid:
             return Setpoint(0.0, 0.0, 0.0, 0.0)
         if s >= 1.0:
             return Setpoint(self.amplitude_rad, 0.0, 0.0, 0.0)
+        return self._shape(s)
+
+    def _shape(self, s: float) -> Setpoint:
+        raise NotImplementedError
+
+
+@dataclasses.dataclass(frozen=True)
+class Cycloid(_Rise):
+    """Cycloidal rise 0 -> ``amplitude_rad`` over ``rise_time_s`` from ``start_s``, with zero
+    velocity and acceleration at both ends (paper §5.2):
+    ``theta = A (s - sin(2 pi s) / (2 pi))``, ``s = (t - t0) / T``."""
+
+    def _shape(self, s: float) -> Setpoint:
         return _blend(0.0, self.amplitude_rad, s, self.rise_time_s)
 
 
@@ -116,23 +128,11 @@ class InOut:
 
 
 @dataclasses.dataclass(frozen=True)
-class Ramp:
+class Ramp(_Rise):
     """A straight ramp 0 → ``amplitude_rad`` over ``rise_time_s`` from ``start_s``, then a
     hold (velocity steps at both ends)."""
 
-    amplitude_rad: float = param(0.3, "rad", -3.0, 3.0, "final angle")
-    rise_time_s: float = param(1.0, "s", 1e-3, 1e6, "duration of the ramp")
-    start_s: float = param(0.0, "s", 0.0, 1e6, "time the ramp begins")
-
-    def __post_init__(self) -> None:
-        validate(self)
-
-    def __call__(self, time_s: float) -> Setpoint:
-        s = (time_s - self.start_s) / self.rise_time_s
-        if s <= 0.0:
-            return Setpoint(0.0, 0.0, 0.0, 0.0)
-        if s >= 1.0:
-            return Setpoint(self.amplitude_rad, 0.0, 0.0, 0.0)
+    def _shape(self, s: float) -> Setpoint:
         return Setpoint(self.amplitude_rad * s, self.amplitude_rad / self.rise_time_s, 0.0, 0.0)
 
 
