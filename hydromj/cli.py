@@ -66,29 +66,28 @@ def _run(args: argparse.Namespace) -> int:
     from hydromj.sim.summary import RunSummary
 
     spec = _spec(args)
-    sim = spec.build()
     if spec.controller == "impedance":
         limit, reference, label = spec.feedback.current_limit_a, "theta_imp_rad", "impedance"
     else:
         limit, reference, label = spec.pd.current_limit_a, "theta_des_rad", "PD servo"
-    out = Path(args.out) if args.out else Path("runs") / f"{sim.scene.name}.rrd"
     summary = RunSummary(reference, limit)
-    sinks: list[Any] = [RerunSink(out, model=sim.model, spawn=args.spawn, connect=args.connect)]
-    if args.traces:
-        sinks.append(NpzSink(args.traces))
-    written = ", ".join(str(s.path) for s in sinks)
-    start = time.perf_counter()
-    try:
-        with sim:
+    with spec.build() as sim:
+        out = Path(args.out) if args.out else Path("runs") / f"{sim.scene.name}.rrd"
+        sinks: list[Any] = [RerunSink(out, model=sim.model, spawn=args.spawn, connect=args.connect)]
+        if args.traces:
+            sinks.append(NpzSink(args.traces))
+        written = ", ".join(str(s.path) for s in sinks)
+        start = time.perf_counter()
+        try:
             sim.run([*sinks, summary], keep_traces=False)
-    except BaseException as exc:
-        exc.outputs = written  # type: ignore[attr-defined]  # for main's one-line report
-        raise
-    wall = time.perf_counter() - start
+        except BaseException as exc:
+            exc.outputs = written  # type: ignore[attr-defined]  # for main's one-line report
+            raise
+        wall = time.perf_counter() - start
     s = summary
     symbol = "theta_I" if reference == "theta_imp_rad" else "theta_d"
     path = "compiled" if spec.run.fast_path else "plain-Python"
-    kind = spec.to_dict()["trajectory"]["kind"]
+    kind = spec.kind_of("trajectory")
     print(
         f"scene      {sim.scene.name} ({sim.scene.path.name}), {kind} trajectory, "
         f"{label} control, {path} hydraulics"
@@ -195,7 +194,7 @@ def _scene_new(args: argparse.Namespace) -> int:
     from hydromj.environments import ENVIRONMENTS
     from hydromj.environments.builder import write_scene
     from hydromj.logging import check_writable
-    from hydromj.params import replace_checked
+    from hydromj.spec import parse_value
 
     cls = ENVIRONMENTS[args.kind]
     changes: dict[str, float] = {}
@@ -203,13 +202,10 @@ def _scene_new(args: argparse.Namespace) -> int:
         group, _, name = key.rpartition(".")
         if group not in ("", "environment"):
             raise ParameterError(f"--set {key}: a new scene takes environment.* only")
-        try:
-            changes[name] = float(text)
-        except ValueError:
-            raise ParameterError(f"--set {key}: {text!r} is not a number") from None
+        changes[name] = parse_value(cls, name, key, text)  # named, parsed, range-checked
     try:
-        env = replace_checked(cls(), changes)
-    except ParameterError as exc:
+        env = cls(**changes)
+    except ParameterError as exc:  # a check across fields
         raise ParameterError(f"environment: {exc}") from None
     path = write_scene(env, check_writable(Path(args.out)))
     print(f"written    {path}: {env.describe()}")
@@ -270,7 +266,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--plain",
         action="store_true",
         help="the plain-Python hydraulic step instead of the compiled one (same equations; "
-        "for debugging, about 40x slower; run.fast_path=false)",
+        "for debugging, about 50x slower (the benchmark); run.fast_path=false)",
     )
     run.add_argument(
         "--connect",

@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Mapping
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 from hydromj.errors import ParameterError
 from hydromj.units import psi_to_pa
@@ -82,13 +82,32 @@ def replace_checked(obj: T, changes: Mapping[str, float]) -> T:
     return dataclasses.replace(obj, **changes)
 
 
-def describe(obj: Any) -> list[tuple[str, Any, str, str]]:
-    """Rows ``(name, value, unit, source)`` of a parameter dataclass, for tables."""
-    return [
-        (f.name, getattr(obj, f.name), f.metadata["unit"], f.metadata["source"])
-        for f in dataclasses.fields(obj)
-        if _settable(f)
-    ]
+class FieldInfo(NamedTuple):
+    """What ``param()`` (or ``flag()``) says of a field: unit, allowed values, source."""
+
+    unit: str
+    allowed: str  # "[low, high]" or "true|false"
+    source: str
+    is_flag: bool
+
+
+def field_info(cls: type) -> dict[str, FieldInfo]:
+    """The :class:`FieldInfo` of every validated field of a parameter dataclass."""
+    info = {}
+    for f in dataclasses.fields(cls):
+        if f.metadata.get("flag"):
+            info[f.name] = FieldInfo("", "true|false", f.metadata["source"], True)
+        elif "range" in f.metadata:
+            low, high = f.metadata["range"]
+            info[f.name] = FieldInfo(
+                f.metadata["unit"], f"[{low:g}, {high:g}]", f.metadata["source"], False
+            )
+    return info
+
+
+def describe(obj: Any) -> list[tuple[str, Any, FieldInfo]]:
+    """Rows ``(name, value, info)`` of a parameter dataclass, for tables."""
+    return [(name, getattr(obj, name), info) for name, info in field_info(type(obj)).items()]
 
 
 def check_value(cls: type, name: str, value: Any) -> float:

@@ -4,27 +4,17 @@ from the compiled scene, the controller's nominal model and a few derived quanti
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import Any
 
 from hydromj.hydraulics.steady_state import no_load_flow_m3_s
+from hydromj.params import describe
 from hydromj.sim.mechanics import link_mechanics
 from hydromj.spec import RunSpec
 
 
 def _rows(obj: Any) -> list[tuple[str, Any, str, str, str]]:
-    rows = []
-    for f in dataclasses.fields(obj):
-        value = getattr(obj, f.name)
-        if "range" in f.metadata:
-            low, high = f.metadata["range"]
-            rows.append(
-                (f.name, value, f.metadata["unit"], f"[{low:g}, {high:g}]", f.metadata["source"])
-            )
-        elif f.metadata.get("flag"):
-            rows.append((f.name, value, "", "true|false", f.metadata["source"]))
-    return rows
+    return [(name, value, i.unit, i.allowed, i.source) for name, value, i in describe(obj)]
 
 
 def _line(name: str, value: Any, unit: str, allowed: str, source: str) -> str:
@@ -44,7 +34,7 @@ def parameter_table(spec: RunSpec) -> list[str]:
     header = _line("name", "value", "unit", "allowed", "source")
     lines = [f"# {scene.name}: {spec.controller} controller, actuator {scene.actuator.name!r}"]
     lines.append(header.rstrip())
-    kind = spec.to_dict()["trajectory"]["kind"]
+    kind = spec.kind_of("trajectory")
     torque = type(spec.desired_torque).__name__
     sections: list[tuple[str, Any]] = [
         ("hydraulics: the plant (--set hydraulics.*)", hp),

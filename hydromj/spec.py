@@ -17,7 +17,8 @@ Groups (each a parameter dataclass, so unit, range and source come from ``param(
 ``trajectory``  θ_d(t): ``kind`` (``cycloid`` | ``step`` | ``in_out`` | ``ramp`` | ``sine``)
 ``desired_torque`` τ_d(t) of eq. 19: ``kind`` (``constant`` | ``ramp``) and its parameters
 ``run``         duration, rates, MuJoCo step (default: the scene's), fast path
-``environment`` the scene's environment parameters (none are settable yet)
+``environment`` the fields of the environment the scene was written from (changing one
+                rebuilds it; None for a hand-made scene)
 =============== ==========================================================================
 """
 
@@ -46,9 +47,16 @@ from hydromj.control import (
 from hydromj.control.base import Controller
 from hydromj.environments.base import Environment
 from hydromj.errors import HydromjError, ParameterError
-from hydromj.params import HydraulicParams, check_value, field_names, is_flag, replace_checked
+from hydromj.params import (
+    HydraulicParams,
+    check_value,
+    field_info,
+    field_names,
+    is_flag,
+    replace_checked,
+)
 from hydromj.sim.run_config import RunConfig
-from hydromj.sim.scene import DEFAULT_SCENE, Scene, load_scene, resolve_scene
+from hydromj.sim.scene import DEFAULT_SCENE, Scene, load_scene
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -113,8 +121,9 @@ class RunSpec:
     ``run`` None a :class:`~hydromj.sim.RunConfig` at the scene's timestep; both are filled
     in on creation, so a spec, once made, no longer depends on what the scene file says of
     them. ``model`` holds changes to the controller's nominal reduced model (which
-    :meth:`build` derives from this spec's plant); ``environment`` is reserved for the
-    scene's environment parameters.
+    :meth:`build` derives from this spec's plant); ``environment`` the fields of the
+    environment the scene was written from (None: the scene's own MJCF, nothing settable),
+    filled in from the scene like the hydraulics.
     """
 
     scene: str = DEFAULT_SCENE
@@ -190,6 +199,10 @@ class RunSpec:
             spec = spec._apply(group, items)
         return spec
 
+    def kind_of(self, group: str) -> str:
+        """The kind of a kinded group (``trajectory``, ``desired_torque``)."""
+        return _kind(group, getattr(self, group))
+
     def _groups(self) -> dict[str, type | None]:
         """Every group by name with its parameter class (None: nothing settable)."""
         environment = type(self.environment) if self.environment is not None else None
@@ -225,7 +238,7 @@ class RunSpec:
                 f"{key}: scene {self.scene!r} has no settable environment (it was not written "
                 "from one: no hydromj:environment kind)"
             )
-        values = {name: _value(cls, name, key, value) for name, (key, value) in items.items()}
+        values = {name: parse_value(cls, name, key, value) for name, (key, value) in items.items()}
         if group == "model":
             merged = dict(self.model)
             merged.update(values)
@@ -435,7 +448,7 @@ class RunSpec:
         return hashlib.sha256(canonical.encode()).hexdigest()[:20]
 
 
-def _value(cls: type, name: str, key: str, value: Any) -> Any:
+def parse_value(cls: type, name: str, key: str, value: Any) -> Any:
     """One ``--set`` value for field ``name`` of ``cls``: a bool for a flag, else a number
     (text is parsed); unknown names and bad values name ``key``."""
     if name not in field_names(cls):
@@ -469,7 +482,7 @@ def _changes(cls: type, group: str, changes: Any) -> Changes:
     """``(name, value)`` pairs, sorted, each checked against ``cls``'s field."""
     items = changes.items() if isinstance(changes, Mapping) else changes
     try:
-        checked = {str(n): _value(cls, str(n), f"{group}.{n}", v) for n, v in items}
+        checked = {str(n): parse_value(cls, str(n), f"{group}.{n}", v) for n, v in items}
     except (TypeError, ValueError) as exc:
         if isinstance(exc, ParameterError):
             raise
@@ -478,13 +491,12 @@ def _changes(cls: type, group: str, changes: Any) -> Changes:
 
 
 def _relative_scene(scene: str, base_dir: Path) -> str:
-    """A scene path relative to a spec file's folder, when it is not a built-in."""
-    candidate = base_dir / scene
-    try:
-        resolve_scene(scene)
+    """A relative scene path read from the spec file's folder when the file is there (a
+    built-in name and an absolute path stay as they are)."""
+    path = Path(scene)
+    if path.suffix == "" or path.is_absolute() or not (base_dir / path).is_file():
         return scene
-    except HydromjError:
-        return str(candidate) if candidate.is_file() else scene
+    return str(base_dir / path)
 
 
 def _toml_value(value: Any) -> str:
@@ -498,15 +510,9 @@ def _toml_value(value: Any) -> str:
 
 
 def _comment(cls: type | None, name: str) -> str:
-    if cls is None or not dataclasses.is_dataclass(cls):
+    info = field_info(cls).get(name) if cls is not None else None
+    if info is None:
         return ""
-    for f in dataclasses.fields(cls):
-        if f.name != name:
-            continue
-        if "range" in f.metadata:
-            low, high = f.metadata["range"]
-            unit = f.metadata["unit"]
-            return f"  # [{unit}] in [{low:g}, {high:g}]: {f.metadata['source']}"
-        if f.metadata.get("flag"):
-            return f"  # {f.metadata['source']}"
-    return ""
+    if info.is_flag:
+        return f"  # {info.source}"
+    return f"  # [{info.unit}] in {info.allowed}: {info.source}"

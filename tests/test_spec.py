@@ -233,3 +233,17 @@ def test_a_worker_rebuilds_the_run_bit_for_bit(tmp_path):
     assert np.min(here["contact_torque_nm"]) < -0.5  # the wall is part of it
     for name, values in here.traces.items():
         np.testing.assert_array_equal(there[name], values, err_msg=name)
+
+
+def test_the_spec_file_folder_wins_over_the_working_directory(tmp_path, monkeypatch):
+    elbow = load_scene("torsional_wall").path.parent.parent / "models/sarcos_elbow/elbow.xml"
+    text = f'<mujoco><compiler angle="radian"/><include file="{elbow}"/></mujoco>'
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "mine.xml").write_text(text)
+    (tmp_path / "mine.xml").write_text(text)  # the same name where the user stands
+    (tmp_path / "sub" / "s.toml").write_text('scene = "mine.xml"\n')
+    monkeypatch.chdir(tmp_path)
+    assert RunSpec.from_toml(tmp_path / "sub" / "s.toml").scene == str(
+        tmp_path / "sub" / "mine.xml"
+    )
+    assert RunSpec.from_toml(tmp_path / "sub" / "s.toml").scene != "mine.xml"

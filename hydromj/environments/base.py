@@ -16,6 +16,8 @@ from hydromj.params import param
 
 TIP_GEOM = "tip"
 """The link's geom that meets environments (a sphere), named in the model."""
+FACE_GEOM = "face"
+"""The environment's geom the tip meets, named so by every builder."""
 LINK_BODY_JOINT = "elbow"
 FACE_HALF_SIZE_M = 0.3
 """Half-size of a face's slab [m]: deep, wide and tall enough that a tip pushed 0.5 rad into
@@ -70,7 +72,7 @@ def vector(*values: float) -> str:
 
 
 def face_geom(
-    name: str, tip: Tip, angle_rad: float, solref: tuple[float, float], solimp: tuple, rgba: str
+    tip: Tip, angle_rad: float, solref: tuple[float, float], solimp: tuple, rgba: str
 ) -> str:
     """A slab whose front face touches the tip sphere exactly when the link is at
     ``angle_rad``, in a frame at the elbow axis point (turned about +y by the angle)."""
@@ -79,7 +81,7 @@ def face_geom(
     c, s = math.cos(angle_rad), math.sin(angle_rad)
     pos = (x * c + z * s, 0.0, -x * s + z * c)
     return (
-        f'<geom name="{name}" type="box" priority="1" size="{vector(h, h, h)}" '
+        f'<geom name="{FACE_GEOM}" type="box" priority="1" size="{vector(h, h, h)}" '
         f'pos="{vector(*pos)}" euler="{vector(0.0, angle_rad, 0.0)}" condim="1" '
         f'solref="{vector(*solref)}" solimp="{vector(*solimp)}" rgba="{rgba}"/>'
     )
@@ -105,26 +107,27 @@ class Environment:
     """Mixin of the environment parameter dataclasses (frozen, validated by ``param()``).
 
     ``kind`` names it in scenes and run descriptions; ``face_body`` is the body whose geom
-    ``face_geom_name`` meets the tip (None: nothing to meet). Subclasses give the MJCF of
-    their bodies and, if they move on their own, a :class:`Driver`.
+    :data:`FACE_GEOM` meets the tip (None: nothing to meet). Subclasses with a face give its
+    angle, stiffness and damping, the MJCF of their bodies and, if they move on their own, a
+    :class:`Driver`.
     """
 
     kind: ClassVar[str]
     face_body: ClassVar[str | None] = None
-    face_geom_name: ClassVar[str] = "face"
 
     @property
     def contact_angle_rad(self) -> float:
-        """θ at which the tip first meets the face (with everything else at rest)."""
-        return float(getattr(self, "angle_rad", math.nan))
+        """θ at which the tip first meets the face (with everything else at rest); NaN for
+        nothing to meet."""
+        return math.nan
 
     def face_stiffness_nm_rad(self) -> float:
         """The torsional stiffness of the contact itself (the face), about the elbow axis."""
-        return float(getattr(self, "stiffness_nm_rad", 0.0))
+        return 0.0
 
     def face_damping_nm_s_rad(self) -> float:
         """The torsional damping of the contact itself."""
-        return float(getattr(self, "damping_nm_s_rad", 0.0))
+        return 0.0
 
     def describe(self) -> str:
         """One line for ``hydromj scenes``."""
@@ -133,10 +136,6 @@ class Environment:
     def bodies(self, tip: Tip, solref: tuple[float, float], solimp: tuple) -> str:
         """MJCF of the environment's bodies, for ``<worldbody>``."""
         raise NotImplementedError
-
-    def extras(self) -> str:
-        """MJCF after ``<worldbody>`` (equalities, actuators...); none by default."""
-        return ""
 
     def stiffness_felt_nm_rad(self, gravity_m_s2: float = 9.81) -> float:
         """The static torsional stiffness the link feels in contact (for references)."""

@@ -10,7 +10,7 @@ from typing import ClassVar
 import mujoco
 
 from hydromj.control.base import Measurement
-from hydromj.environments.base import Tip, vector
+from hydromj.environments.base import FACE_GEOM, Tip, vector
 from hydromj.environments.swaying_pole import quat_about_y
 from hydromj.environments.wall import RigidFace
 from hydromj.params import param, validate
@@ -57,7 +57,7 @@ class BreakDriver:
         self.roof = roof
         body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "roof")
         self.mocap = int(model.body_mocapid[body])
-        self.geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "face")
+        self.geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FACE_GEOM)
         self._collides = (
             int(model.geom_contype[self.geom]),
             int(model.geom_conaffinity[self.geom]),

@@ -14,8 +14,7 @@ from pathlib import Path
 
 import mujoco
 
-from hydromj.bridge import HUB
-from hydromj.environments.base import TIP_GEOM, Environment, Tip, find_tip, number
+from hydromj.environments.base import FACE_GEOM, TIP_GEOM, Environment, Tip, find_tip, number
 from hydromj.environments.brittle_roof import BrittleRoof
 from hydromj.environments.contact import SOLIMP, torsional_contact_parameters
 from hydromj.environments.free_space import FreeSpace
@@ -24,7 +23,7 @@ from hydromj.environments.swaying_pole import SwayingPole
 from hydromj.environments.wall import Wall
 from hydromj.errors import SceneError
 from hydromj.resources import MODELS_DIR, SCENES_DIR
-from hydromj.sim.scene import Scene, included_files, load_scene_text
+from hydromj.sim.scene import Scene, compile_model, included_files, load_scene_text
 
 DEFAULT_MODEL = MODELS_DIR / "sarcos_elbow" / "elbow.xml"
 """The model the built-in scenes include."""
@@ -50,7 +49,6 @@ def _document(
         for field, value in env.fields().items()
     )
     bodies = env.bodies(tip, solref, SOLIMP)
-    extras = env.extras()
     return (
         f"<!-- {name}: {env.describe()}.\n"
         "     Written by hydromj.environments.builder from the parameters below (SI units);\n"
@@ -67,7 +65,6 @@ def _document(
         '    <light pos="0 -2 1" dir="0 1 -0.5"/>\n'
         + (f"    {bodies}\n" if bodies else "")
         + "  </worldbody>\n"
-        + (f"  {extras}\n" if extras else "")
         + "</mujoco>\n"
     )
 
@@ -76,13 +73,8 @@ def _bare(include: str) -> str:
     return f'<mujoco><compiler angle="radian"/><include file="{include}"/></mujoco>'
 
 
-def _compile(text: str) -> mujoco.MjModel:
-    with HUB.suspended():
-        try:
-            return mujoco.MjModel.from_xml_string(text)
-        except ValueError as exc:
-            message = " ".join(str(exc).split())
-            raise SceneError(f"the environment's MJCF does not compile: {message}") from None
+def _compile(text: str, name: str) -> mujoco.MjModel:
+    return compile_model(Path(f"{name}.xml"), text)
 
 
 def _solref(env: Environment, model: mujoco.MjModel) -> tuple[float, float]:
@@ -113,7 +105,7 @@ def _penetration(model: mujoco.MjModel, env: Environment, angle_rad: float) -> f
     data.qpos[model.jnt_qposadr[elbow]] = angle_rad
     mujoco.mj_forward(model, data)
     tip = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, TIP_GEOM)
-    face = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, env.face_geom_name)
+    face = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FACE_GEOM)
     for c in data.contact[: data.ncon]:
         if {int(c.geom1), int(c.geom2)} == {tip, face}:
             return -float(c.dist)
@@ -148,11 +140,12 @@ def scene_text(
     relative to ``base_dir``, the folder the scene file will be in) plus ``env``."""
     include = str(include)
     absolute = include if Path(include).is_absolute() else str((base_dir or Path.cwd()) / include)
-    tip = find_tip(_compile(_bare(absolute)))
-    draft = _compile(_document(env, name, absolute, tip, (-1.0, 0.0)))
-    solref = _solref(env, draft)
-    _probe(_compile(_document(env, name, absolute, tip, solref)), env)
-    return _document(env, name, include, tip, solref)
+    tip = find_tip(_compile(_bare(absolute), name))
+    # The inverse weights and the contacts are the geometry's: a draft with any solref
+    # gives the contact parameters and is probed as the scene itself.
+    draft = _compile(_document(env, name, absolute, tip, (-1.0, 0.0)), name)
+    _probe(draft, env)
+    return _document(env, name, include, tip, _solref(env, draft))
 
 
 def write_scene(

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import ClassVar
 
 from hydromj.environments.base import Environment, Tip
@@ -14,10 +13,6 @@ class FreeSpace(Environment):
     """Nothing to touch."""
 
     kind: ClassVar[str] = "free_space"
-
-    @property
-    def contact_angle_rad(self) -> float:
-        return math.nan
 
     def describe(self) -> str:
         return "the SARCOS elbow in free space, gravity only"

@@ -41,11 +41,12 @@ class SpringPaddle(Environment):
         contact = self.contact_stiffness_nm_rad
         return contact * spring / (contact + spring)
 
-    def face_stiffness_nm_rad(self) -> float:
-        return self.contact_stiffness_nm_rad
+    @property
+    def contact_angle_rad(self) -> float:
+        return self.angle_rad
 
-    def face_damping_nm_s_rad(self) -> float:
-        return 0.0  # the paddle's damping is its spring's, not the face's
+    def face_stiffness_nm_rad(self) -> float:
+        return self.contact_stiffness_nm_rad  # the face undamped: B is the spring's
 
     def describe(self) -> str:
         return (
@@ -55,7 +56,7 @@ class SpringPaddle(Environment):
         )
 
     def bodies(self, tip: Tip, solref: tuple[float, float], solimp: tuple) -> str:
-        face = face_geom("face", tip, self.angle_rad, solref, solimp, "0.5 0.8 0.4 0.6")
+        face = face_geom(tip, self.angle_rad, solref, solimp, "0.5 0.8 0.4 0.6")
         i = number(self.inertia_kg_m2)
         return (
             f'<body name="paddle" pos="{vector(*tip.axis_point)}">'

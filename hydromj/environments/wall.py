@@ -23,8 +23,18 @@ class RigidFace(Environment):
     def __post_init__(self) -> None:
         validate(self)
 
+    @property
+    def contact_angle_rad(self) -> float:
+        return self.angle_rad
+
+    def face_stiffness_nm_rad(self) -> float:
+        return self.stiffness_nm_rad
+
+    def face_damping_nm_s_rad(self) -> float:
+        return self.damping_nm_s_rad
+
     def _face(self, tip: Tip, solref: tuple[float, float], solimp: tuple, rgba: str) -> str:
-        return face_geom("face", tip, self.angle_rad, solref, solimp, rgba)
+        return face_geom(tip, self.angle_rad, solref, solimp, rgba)
 
     def _contact_text(self) -> str:
         damped = f", B_e = {self.damping_nm_s_rad:g} N·m·s/rad" if self.damping_nm_s_rad else ""

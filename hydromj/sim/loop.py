@@ -47,8 +47,8 @@ class Plant(Protocol):
     def apply(self, current_a: float) -> None:
         """Hold this valve current [A] over the next tick."""
 
-    def row(self, measurement: Measurement, current_a: float) -> tuple[float, ...]:
-        """The values of :data:`PLANT_TRACES` now."""
+    def actuator_state(self) -> tuple[float, float, float]:
+        """Vane angle [rad], vane speed [rad/s] and valve tip position [m] now."""
 
     def signals(self) -> tuple[float, ...]:
         """The values of ``signal_names`` now."""
@@ -98,8 +98,21 @@ def run_loop(
             meas = plant.measure()
             out = controller.update(meas)
             plant.apply(out.current_a)
-            row = plant.row(meas, out.current_a) + tuple(out.signals)
-            recorder.append(row + plant.signals() + plant.pose())
+            vane, vane_speed, tip = plant.actuator_state()
+            row = (
+                meas.time_s,
+                meas.angle_rad,
+                meas.velocity_rad_s,
+                vane,
+                vane_speed,
+                out.current_a,
+                meas.p1_pa,
+                meas.p2_pa,
+                meas.p1_pa - meas.p2_pa,
+                meas.contact_torque_nm,
+                tip,
+            )  # PLANT_TRACES
+            recorder.append(row + tuple(out.signals) + plant.signals() + plant.pose())
             plant.advance()
     except BaseException as exc:
         error = exc

@@ -13,7 +13,7 @@ import numpy as np
 
 from hydromj.bridge import HUB, HydraulicActuator
 from hydromj.control.base import Measurement
-from hydromj.errors import DivergenceError
+from hydromj.errors import CallbackError, DivergenceError
 from hydromj.hydraulics import N_STATES, STATE_NAMES
 from hydromj.hydraulics.compiled import compiled_step_activation
 from hydromj.hydraulics.integrator import step_activation
@@ -69,6 +69,8 @@ class MujocoPlant:
         self.signal_names = self.driver.signal_names if self.driver is not None else ()
         self._steps = config.steps_per_tick
         self._home = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_KEY, "home")
+        # At rest with no current: the null-point pressures (a root solve, done once).
+        self._null_state = held_vane_state(hydraulics, 0.0)
         d = self.data
         # Live views into MjData (its buffers never move) for the per-tick check; reading
         # the warning counters one struct at a time cost ~80 µs.
@@ -95,7 +97,7 @@ class MujocoPlant:
         else:
             mujoco.mj_resetData(m, d)
         a = self.actuator
-        d.act[a.act_adr : a.act_adr + N_STATES] = held_vane_state(self.params, 0.0)
+        d.act[a.act_adr : a.act_adr + N_STATES] = self._null_state
         if self.driver is not None:
             self.driver.reset(m, d)
         self._require_served()
@@ -104,7 +106,7 @@ class MujocoPlant:
 
     def _require_served(self) -> None:
         if self.closed:
-            raise RuntimeError("this simulation was closed; build a new one")
+            raise CallbackError("this simulation was closed; build a new one")
         HUB.require_installed()
 
     def measure(self) -> Measurement:
@@ -127,20 +129,12 @@ class MujocoPlant:
     def apply(self, current_a: float) -> None:
         self.data.ctrl[self.actuator.actuator_id] = current_a
 
-    def row(self, meas: Measurement, current_a: float) -> tuple[float, ...]:
+    def actuator_state(self) -> tuple[float, float, float]:
         d = self.data
         a = self.actuator
         return (
-            meas.time_s,
-            meas.angle_rad,
-            meas.velocity_rad_s,
             float(d.qpos[a.qpos_adr]),
             float(d.qvel[a.dof_adr]),
-            current_a,
-            meas.p1_pa,
-            meas.p2_pa,
-            meas.p1_pa - meas.p2_pa,
-            meas.contact_torque_nm,
             float(d.act[a.act_adr + TIP_POSITION]),
         )
 

@@ -140,21 +140,9 @@ class ReferencePlant:
     def apply(self, current_a: float) -> None:
         self.current_a = current_a
 
-    def row(self, meas: Measurement, current_a: float) -> tuple[float, ...]:
+    def actuator_state(self) -> tuple[float, float, float]:
         x = self.x
-        return (
-            meas.time_s,
-            meas.angle_rad,
-            meas.velocity_rad_s,
-            float(x[VANE]),
-            float(x[VANE_SPEED]),
-            current_a,
-            meas.p1_pa,
-            meas.p2_pa,
-            meas.p1_pa - meas.p2_pa,
-            meas.contact_torque_nm,
-            float(x[TIP_POSITION]),
-        )
+        return float(x[VANE]), float(x[VANE_SPEED]), float(x[TIP_POSITION])
 
     def signals(self) -> tuple[float, ...]:
         return ()
