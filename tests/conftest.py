@@ -1,6 +1,6 @@
-"""Every test leaves the callback hub as it found it: no model still served, MuJoCo's
-callbacks removed (a simulation left registered would keep MuJoCo's process-global
-callbacks pointing at it)."""
+"""Every test leaves the callback hub as it found it: no model still served, and MuJoCo's
+actuator callbacks either unset or the hub's own (they are installed once and never swapped:
+a test that replaced them would break every later simulation)."""
 
 import gc
 
@@ -15,4 +15,6 @@ def hub_left_clean():
     yield
     gc.collect()  # simulations a test dropped without closing unregister here
     assert HUB.served_models == 0, "a simulation is still registered with the callback hub"
-    assert mujoco.get_mjcb_act_dyn() is None, "MuJoCo's actuator callbacks are still set"
+    assert mujoco.get_mjcb_act_dyn() is None or HUB.is_installed(), (
+        "MuJoCo's actuator callbacks were replaced"
+    )

@@ -65,19 +65,21 @@ def test_motion_is_large_enough_to_mean_something(reference):
 
 
 def test_default_step_agrees_with_bdf(scene, reference):
-    angle, pressure = errors(scene, reference, 1e-4)
-    # Issue bounds: 1e-3 rad and 1 % of the supply pressure.
+    angle, pressure = errors(scene, reference, scene.model.opt.timestep)
+    # Issue bounds: 1e-3 rad and 1 % of the supply pressure (measured at the default 0.25 ms
+    # discrete step: 5.9e-4 rad, 3.0 kPa).
     assert angle <= 1e-3, angle
     assert pressure <= 0.01 * scene.actuator.params.supply_pressure_pa, pressure
 
 
 def test_error_shrinks_with_the_step(scene, reference):
-    steps = (2.5e-4, 1e-4, 5e-5)
+    """First order, as the discrete integrator and the held vane motion are: halving the
+    step halves the error (measured ratios 2.00-2.04 from 1 ms to 0.125 ms)."""
+    steps = (1e-3, 5e-4, 2.5e-4, 1.25e-4)
     found = [errors(scene, reference, dt) for dt in steps]
-    angles = [a for a, _ in found]
-    pressures = [p for _, p in found]
-    assert angles[0] > angles[1] > angles[2], angles
-    assert pressures[0] > pressures[1] > pressures[2], pressures
+    for errors_by_step in zip(*found, strict=True):
+        ratios = np.array(errors_by_step[:-1]) / np.array(errors_by_step[1:])
+        assert np.all((ratios > 1.8) & (ratios < 2.2)), ratios
 
 
 def test_contact_experiment_agrees_with_the_ode_of_the_same_plant():

@@ -13,7 +13,7 @@ from rerun.chunk import RrdReader
 
 from hydromj.cli import EXIT_ERROR, main
 from hydromj.logging.readback import read_rrd
-from tests.utils import default_signals
+from tests.utils import default_signals, explicit_scene
 
 NO_ELBOW = """<mujoco><compiler angle="radian"/><worldbody><body>
 <joint name="knee" type="hinge"/><geom type="sphere" size="0.1"/></body></worldbody></mujoco>"""
@@ -261,9 +261,7 @@ def test_bad_input_is_one_clear_line(tmp_path, capsys, argv, message):
 
 
 def test_diverging_run_exits_nonzero_and_keeps_what_it_computed(tmp_path):
-    argv, rrd, npz = run_argv(
-        tmp_path, "free_space", "--set", "run.timestep_s=0.01", "--set", "run.control_rate_hz=100"
-    )
+    argv, rrd, npz = run_argv(tmp_path, str(explicit_scene(tmp_path)))
     # A subprocess, so that what MuJoCo itself writes to stderr counts too.
     proc = subprocess.run(
         [sys.executable, "-m", "hydromj.cli", *argv], capture_output=True, text=True, timeout=120

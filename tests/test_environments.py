@@ -39,10 +39,14 @@ def test_builtin_scenes_are_listed_with_one_line_each(capsys):
 @pytest.mark.parametrize("offset_m", [0.0, 0.5])
 def test_the_contact_weight_is_both_bodies_as_mujoco_uses_it(offset_m):
     """A paddle whose mass sits off its axis weighs in the contact: the weight the builder
-    uses is MuJoCo's own diagonal for the contact row, read in contact."""
+    uses is MuJoCo's own diagonal for the contact row, read in contact. That diagonal is
+    the explicit integrators' one: the discrete integrator (the default) folds the springs'
+    implicit terms into the row, which moved a paddle's contact force by 4-8 % (measured at
+    10 mrad; a wall of the world body by 0.04 %)."""
     spec = RunSpec(scene="spring_paddle").with_changes({"environment.mass_offset_m": offset_m})
     with spec.build() as sim:
         m, d = sim.model, sim.data
+        m.opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
         d.qpos[sim.scene.elbow_qpos_adr] = spec.environment.angle_rad + 0.01
         mujoco.mj_forward(m, d)
         row = next(

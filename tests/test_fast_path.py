@@ -4,8 +4,6 @@ Both paths execute the same Python functions (numba compiles them unchanged, cal
 inlined), with the same operation order, so the traces are expected bit-identical; the test
 asserts exactly that (measured: 0.0 difference in every trace)."""
 
-import gc
-
 import mujoco
 import numpy as np
 import pytest
@@ -15,7 +13,7 @@ from hydromj.hydraulics.integrator import advance, sdirk2_step
 from hydromj.hydraulics.layout import pack_parameters, state_scale
 from hydromj.hydraulics.steady_state import held_vane_state
 from hydromj.paper.experiments import experiment
-from hydromj.sim import HUB, RunConfig, Simulation, load_scene
+from hydromj.sim import RunConfig, Simulation, load_scene
 
 
 @pytest.mark.parametrize(
@@ -25,20 +23,11 @@ from hydromj.sim import HUB, RunConfig, Simulation, load_scene
 def test_fast_and_plain_paths_give_identical_traces(name, duration_s):
     exp = experiment(name)
     scene = load_scene(exp.scene)
-    sims = {
-        fast: Simulation(
-            scene, exp.controller(scene), RunConfig(duration_s=duration_s, fast_path=fast)
-        )
-        for fast in (True, False)
-    }
-    del sims[False]  # alone, so that the fast one runs on MuJoCo's native callbacks
-    assert sims[True].actuator.native_slot is not None
-    assert HUB.is_installed() and mujoco.get_mjcb_act_dyn() is not HUB._act_dyn
-    runs = {True: sims[True].run()}
-    plain = Simulation(
-        scene, exp.controller(scene), RunConfig(duration_s=duration_s, fast_path=False)
-    )
-    runs[False] = plain.run()
+    runs = {}
+    for fast in (True, False):
+        config = RunConfig(duration_s=duration_s, fast_path=fast)
+        with Simulation(scene, exp.controller(scene), config) as sim:
+            runs[fast] = sim.run()
     for trace, values in runs[False].traces.items():
         np.testing.assert_array_equal(runs[True][trace], values, err_msg=trace)
     if name == "contact_cycloid":
@@ -58,57 +47,199 @@ def test_step_halving_is_identical_too():
     np.testing.assert_array_equal(fast, plain)
 
 
-def tick(sim: Simulation, ticks: int) -> None:
-    """Step a simulation by hand, tick by tick, its controller in the loop."""
+def tick(sim: Simulation, ticks: int, data=None) -> None:
+    """Step a simulation by hand, tick by tick, its controller in the loop (on ``data``, a
+    copy of the simulation's own, if given)."""
+    d = sim.data if data is None else data
     for _ in range(ticks):
         out = sim.controller.update(sim.measure())
-        sim.data.ctrl[sim.actuator.actuator_id] = out.current_a
-        mujoco.mj_step(sim.model, sim.data, sim.config.steps_per_tick)
+        d.ctrl[sim.actuator.actuator_id] = out.current_a
+        mujoco.mj_step(sim.model, d, sim.config.steps_per_tick)
+
+
+def by_ticks(sims: list[Simulation], ticks: int) -> None:
+    """Run simulations tick by tick through their plants, interleaved."""
+    for sim in sims:
+        sim.reset()
+        sim.controller.reset(sim.plant.period_s)
+    for _ in range(ticks):
+        for sim in sims:
+            sim.plant.apply(sim.controller.update(sim.measure()).current_a)
+            sim.plant.advance()
 
 
 def test_plain_and_fast_simulations_side_by_side():
-    # A plain simulation alive makes the hub serve everything through the Python callbacks
-    # (which call the compiled step for the fast one). Stepped alternately, each ends where a
-    # fast simulation alone (on the native callbacks) ends: the same state, bit for bit.
+    # One set of callbacks serves both paths at once: stepped alternately, each ends where a
+    # fast simulation alone ends, bit for bit, and the callbacks are never swapped.
     exp = experiment("contact_cycloid")
     scene = load_scene(exp.scene)
-    gc.collect()
-    alone = Simulation(scene, exp.controller(scene), RunConfig())
-    assert mujoco.get_mjcb_act_dyn() is not HUB._act_dyn  # native
-    tick(alone, 50)
-    expected = alone.data.qpos.copy(), alone.data.act.copy()
-    del alone
-    gc.collect()
+    with Simulation(scene, exp.controller(scene), RunConfig()) as alone:
+        installed = mujoco.get_mjcb_act_dyn()
+        by_ticks([alone], 50)
+        expected = alone.data.qpos.copy(), alone.data.act.copy()
     fast = Simulation(scene, exp.controller(scene), RunConfig())
     plain = Simulation(scene, exp.controller(scene), RunConfig(fast_path=False))
-    assert mujoco.get_mjcb_act_dyn() == HUB._act_dyn  # Python callbacks while mixed
-    for _ in range(50):
-        tick(fast, 1)
-        tick(plain, 1)
+    by_ticks([fast, plain], 50)
+    assert mujoco.get_mjcb_act_dyn() == installed
     for sim in (fast, plain):
         np.testing.assert_array_equal(sim.data.qpos, expected[0])
         np.testing.assert_array_equal(sim.data.act, expected[1])
-    del plain
-    gc.collect()
-    assert mujoco.get_mjcb_act_dyn() is not HUB._act_dyn  # native again once alone
+        sim.close()
+
+
+def test_a_plain_step_is_handed_over_once():
+    """On the plain path the callback hands MuJoCo the step Python computed; stepping the
+    model by hand, with no fresh step waiting, gives a loud NaN rather than a stale step."""
+    with Simulation(
+        "free_space",
+        experiment("step_zeta_0.6").controller(load_scene("free_space")),
+        RunConfig(fast_path=False),
+    ) as sim:
+        sim.plant.advance()
+        mujoco.mj_step(sim.model, sim.data)
+        assert np.all(np.isnan(sim.data.act[sim.actuator.act_adr :]))
 
 
 def test_native_failure_reaches_the_loop():
-    # The callback flags a step whose Newton iteration failed in the actuator's slot, with
+    # The callback records a step whose Newton iteration failed in the data's block, with
     # its inputs; the loop's check turns that into a DivergenceError naming them.
-    from hydromj.bridge.slots import F_FAILED_INPUTS, I_FAILED
+    from hydromj.bridge import blocks
     from hydromj.errors import DivergenceError
 
     exp = experiment("step_zeta_0.6")
     scene = load_scene(exp.scene)
     sim = Simulation(scene, exp.controller(scene), RunConfig(duration_s=0.01))
-    slot = sim.actuator.native_slot
-    assert slot is not None and sim.actuator.failure is None
-    registry = sim.actuator._registry
-    registry.floats[slot, F_FAILED_INPUTS : F_FAILED_INPUTS + 3] = (0.5, 0.1, -2.0)
-    registry.ints[slot, I_FAILED] = 1
+    assert sim.actuator.failure(sim.model, sim.data) is None
+
+    class Fail:
+        def open(self, names, metadata):
+            block = blocks.data_block(sim.model, sim.data)
+            block[blocks.D_INPUTS : blocks.D_RATE] = (0.5, 0.1, -2.0)
+            block[blocks.D_FAILED] = 1.0
+
+        def write(self, chunk):
+            pass
+
+        def close(self, result):
+            pass
+
     with pytest.raises(DivergenceError, match=r"did not converge.*current 0\.5 A"):
-        sim.run()
+        sim.run([Fail()])
+    sim.close()
+
+
+def test_a_copy_of_the_data_steps_as_the_original_does():
+    """The callbacks read everything from the (m, d) MuJoCo hands them: a copy of the data
+    stepped with the simulation's model (on the fast path it gave NaN and a reset) ends
+    where the original ends, bit for bit."""
+    import copy
+
+    exp = experiment("contact_cycloid")
+    scene = load_scene(exp.scene)
+    with Simulation(scene, exp.controller(scene), RunConfig()) as sim:
+        tick(sim, 200)
+        twin = copy.copy(sim.data)
+        for d in (sim.data, twin):
+            d.ctrl[sim.actuator.actuator_id] = 0.2
+            mujoco.mj_step(sim.model, d, 100)
+        assert np.all(np.isfinite(twin.act)) and twin.time > 0.2
+        np.testing.assert_array_equal(twin.qpos, sim.data.qpos)
+        np.testing.assert_array_equal(twin.act, sim.data.act)
+
+
+def test_rollout_and_batch_run_the_hydraulics_as_a_simulation_does():
+    """MuJoCo's own multi-threaded engines (``rollout``, ``batch.Batch``) call the callbacks
+    on their threads with their own data: the same states as stepping by hand."""
+    from mujoco import batch as mujoco_batch
+    from mujoco import rollout
+
+    exp = experiment("contact_cycloid")
+    scene = load_scene(exp.scene)
+    with Simulation(scene, exp.controller(scene), RunConfig()) as sim:
+        m, d = sim.model, sim.data
+        tick(sim, 10)
+        state_spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        start = np.empty(mujoco.mj_stateSize(m, state_spec))
+        mujoco.mj_getState(m, d, start, state_spec)
+        controls = np.tile([[0.3]], (4, 400, 1)) * np.array([1.0, -1.0, 0.5, 0.0])[:, None, None]
+        states, _ = rollout.rollout(
+            m, [copy_of(d) for _ in range(2)], np.tile(start, (4, 1)), controls
+        )
+        for k in range(4):
+            by_hand = copy_of(d)
+            for step in range(400):
+                by_hand.ctrl[0] = controls[k, step, 0]
+                mujoco.mj_step(m, by_hand)
+            final = np.empty_like(start)
+            mujoco.mj_getState(m, by_hand, final, state_spec)
+            np.testing.assert_array_equal(states[k, -1], final)
+        batch = mujoco_batch.Batch(m, 3, nthread=2)
+        batch.reset()
+        qpos, act, ctrl = batch.bind("qpos"), batch.bind("act"), batch.bind("ctrl")
+        qpos[:] = d.qpos
+        act[:] = d.act
+        ctrl[:, 0] = [0.3, -0.3, 0.0]
+        batch.step(nstep=400)
+        assert np.all(np.isfinite(act)) and np.ptp(act[:, 7]) > 1e5  # three different runs
+        for k, current in enumerate([0.3, -0.3, 0.0]):
+            by_hand = mujoco.MjData(m)
+            by_hand.qpos[:] = d.qpos
+            by_hand.act[:] = d.act
+            by_hand.ctrl[0] = current
+            mujoco.mj_step(m, by_hand, 400)
+            np.testing.assert_array_equal(act[k], by_hand.act)
+            np.testing.assert_array_equal(qpos[k], by_hand.qpos)
+
+
+def copy_of(d):
+    import copy
+
+    return copy.copy(d)
+
+
+THREADS = """
+import threading, numpy as np
+from hydromj import RunSpec
+from hydromj.sim import load_scene
+
+spec = RunSpec(scene="contact_cycloid".replace("contact_cycloid", "torsional_wall"))
+spec = spec.with_changes({"run.duration_s": 1.0})
+alone = spec.build().run()
+errors, results = [], []
+
+def run():
+    try:
+        with spec.build() as sim:
+            results.append(sim.run())
+    except Exception as exc:
+        errors.append(repr(exc))
+
+def disturb():  # compiles, plain simulations appearing and going, while the others step
+    for _ in range(6):
+        load_scene("free_space")
+        with spec.with_changes({"run.fast_path": False, "run.duration_s": 0.002}).build() as p:
+            p.run()
+
+threads = [threading.Thread(target=run) for _ in range(3)] + [threading.Thread(target=disturb)]
+[t.start() for t in threads]
+[t.join() for t in threads]
+same = all(np.array_equal(r["theta_rad"], alone["theta_rad"]) for r in results)
+print("errors", errors, "runs", len(results), "same", same)
+"""
+
+
+def test_threads_run_while_others_compile_and_come_and_go():
+    """The hub used to swap MuJoCo's global callbacks when a plain simulation appeared or
+    went, and removed them while a scene compiled: a simulation stepping in another thread
+    died (12 of 12 tries). One set of callbacks now serves every path, installed once."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-c", THREADS], capture_output=True, text=True, timeout=300
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "errors [] runs 3 same True" in proc.stdout, proc.stdout + proc.stderr
 
 
 FOREIGN = """
@@ -132,8 +263,8 @@ sim.run()
 def test_a_foreign_user_actuator_does_not_crash_the_process():
     """A user's own dyntype="user" actuator whose dynprm looks like addresses ("0.5 2") was
     followed as one by the native callbacks: the process died (exit 139). Now nothing is
-    followed that the registry did not write: it fails loudly (no torque, MuJoCo warns) and
-    our simulation still runs."""
+    followed that is not tagged and checked as ours: it fails loudly (a NaN torque, MuJoCo
+    warns) and our simulation still runs."""
     import subprocess
     import sys
 

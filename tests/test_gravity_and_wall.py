@@ -33,9 +33,8 @@ def test_gravity_torque_is_w_sin_theta():
 
 
 def test_wall_static_stiffness_is_ke_within_2_percent():
-    scene = load_scene("torsional_wall")
-    m = scene.model
-    d = mujoco.MjData(m)
+    sim = Simulation("torsional_wall", PDServo(Cycloid()), RunConfig(duration_s=0.01))
+    scene, m, d = sim.scene, sim.model, sim.data
     for depth in (0.002, 0.005, 0.01, 0.02):
         d.qpos[:] = THETA_E + depth  # vane and link together: no shaft twist
         d.qvel[:] = 0.0
@@ -45,6 +44,7 @@ def test_wall_static_stiffness_is_ke_within_2_percent():
     d.qpos[:] = THETA_E - 0.01
     mujoco.mj_forward(m, d)
     assert environment_torque(m, d, scene.elbow_dof_adr) == 0.0
+    sim.close()
 
 
 def test_wall_stiffness_measured_in_a_closed_loop_run():
@@ -56,7 +56,7 @@ def test_wall_stiffness_measured_in_a_closed_loop_run():
     contact = (depth > 0.003) & (depth < 0.05)
     assert contact.sum() > 50
     slope = np.polyfit(depth[contact], -tau[contact], 1)[0]
-    # tau_e is sampled one MuJoCo step (1e-4 s) before theta: a lag well under 1 % here.
+    # tau_e is sampled one MuJoCo step (5e-4 s) before theta: a lag well under 1 % here.
     assert abs(slope - K_E) <= 0.02 * K_E, slope
 
 

@@ -8,7 +8,7 @@ from hydromj.control import Cycloid, PDServo
 from hydromj.errors import CallbackError, DivergenceError
 from hydromj.params import HydraulicParams
 from hydromj.sim import HUB, RunConfig, Simulation
-from tests.utils import OpenLoop
+from tests.utils import OpenLoop, explicit_scene
 
 SHORT = RunConfig(duration_s=0.2)
 
@@ -68,20 +68,23 @@ def test_interleaved_simulations_do_not_trample_each_other():
     assert np.max(np.abs(np.array(alone_b) - np.array(stiff_b))) > 1e3
 
 
-def test_refuses_to_step_without_callbacks():
+def test_refuses_to_step_when_the_callbacks_were_replaced():
     sim = Simulation("free_space", OpenLoop(lambda t: 0.0), SHORT)
-    HUB.uninstall()
+    mine = mujoco.get_mjcb_act_bias()
+    mujoco.set_mjcb_act_bias(None)  # someone else's code removed MuJoCo's callback
     try:
         with pytest.raises(CallbackError, match="not installed"):
             sim.run()
     finally:
-        HUB.install()
+        mujoco.set_mjcb_act_bias(mine)
+    assert len(sim.run()) == SHORT.ticks
+    sim.close()
 
 
-def test_divergence_stops_with_time_and_state_and_keeps_the_ticks():
-    # A 10 ms MuJoCo step makes the stiff vane-shaft mode (3.5 krad/s) unstable.
-    config = RunConfig(duration_s=1.0, control_rate_hz=100.0, timestep_s=1e-2, max_substep_s=1e-4)
-    sim = Simulation("free_space", PDServo(Cycloid()), config)
+def test_divergence_stops_with_time_and_state_and_keeps_the_ticks(tmp_path):
+    # Explicit Euler at 1 ms makes the stiff vane-shaft mode (3.5 krad/s) unstable.
+    config = RunConfig(duration_s=1.0)
+    sim = Simulation(explicit_scene(tmp_path), PDServo(Cycloid()), config)
     with pytest.raises(DivergenceError, match=r"diverged at t = [0-9.e+-]+ s: ") as info:
         sim.run()
     partial = info.value.result
@@ -114,7 +117,7 @@ def test_close_and_with_unregister_at_once():
     with Simulation("free_space", OpenLoop(lambda t: 0.0), SHORT) as sim:
         assert HUB.served_models == before + 1 and HUB.is_installed()
     assert HUB.served_models == before  # no garbage collector needed
-    assert mujoco.get_mjcb_act_dyn() is None
+    assert HUB.is_installed()  # the callbacks stay: one set, never swapped
     sim.close()  # idempotent
     with pytest.raises(RuntimeError, match="closed"):
         sim.run()

@@ -26,7 +26,7 @@ def test_defaults_are_the_scene_and_the_paper():
     assert spec.trajectory == Cycloid() and spec.impedance == ImpedanceParams()
     assert spec.hydraulics == load_scene("torsional_wall").actuator.params
     # The run's step is the scene's own <option timestep>.
-    assert spec.run.timestep_s == load_scene("torsional_wall").model.opt.timestep == 1e-4
+    assert spec.run.timestep_s == load_scene("torsional_wall").model.opt.timestep == 2.5e-4
 
 
 def random_spec(seed: int) -> RunSpec:
@@ -84,7 +84,7 @@ def test_a_partial_file_fills_in_the_rest(tmp_path):
     spec = RunSpec.from_toml(path)
     assert spec.controller == "pd" and spec.pd.kp_a_per_rad == 3.0
     assert spec.trajectory == Step(amplitude_rad=0.2)
-    assert spec.run.duration_s == 0.5 and spec.run.timestep_s == 1e-4
+    assert spec.run.duration_s == 0.5 and spec.run.timestep_s == 2.5e-4
     assert spec.hydraulics == load_scene("free_space").actuator.params
 
 

@@ -50,3 +50,18 @@ def default_signals() -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def explicit_scene(folder, timestep_s: float = 1e-3):
+    """A free-space scene stepped by explicit Euler at ``timestep_s`` [s]: the vane-shaft mode
+    (3.5 krad/s) is unstable beyond 5.7e-4 s, so its runs diverge (the default discrete
+    integrator is stable at any step). Written into ``folder``; its path."""
+    from hydromj.resources import MODELS_DIR
+
+    path = folder / "explicit_free_space.xml"
+    path.write_text(
+        '<mujoco><compiler angle="radian"/>'
+        f'<include file="{MODELS_DIR / "sarcos_elbow" / "elbow.xml"}"/>'
+        f'<option integrator="Euler" timestep="{timestep_s}"/></mujoco>'
+    )
+    return path

@@ -1,8 +1,9 @@
 """The MuJoCo bridge: the hydraulic actuator as MuJoCo's process-global actuator callbacks.
 
 - :mod:`~hydromj.bridge.actuator`: one actuator of one simulation (its place, parameters, step);
-- :mod:`~hydromj.bridge.hub`: the one owner of the callbacks, dispatching per model;
-- :mod:`~hydromj.bridge.slots`: the registry through which the native callbacks find their data;
+- :mod:`~hydromj.bridge.hub`: the one owner of the callbacks (installed once, never swapped);
+- :mod:`~hydromj.bridge.structs`: the struct fields the callbacks read, found in this build;
+- :mod:`~hydromj.bridge.blocks`: what an actuator carries in the model and data for them;
 - :mod:`~hydromj.bridge.native_callbacks`: the numba ``cfunc``s MuJoCo calls as C functions.
 """
 

@@ -1,15 +1,14 @@
-"""One hydraulic actuator of one simulation, as the callbacks see it: where it sits in the
-compiled model, its packed parameters and its implicit step."""
+"""One hydraulic actuator of one simulation: where it sits in the compiled model, its packed
+parameters and its implicit step."""
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
 
 import mujoco
 import numpy as np
 
-from hydromj.bridge.slots import NativeRegistry
+from hydromj.bridge import blocks
 from hydromj.hydraulics import N_STATES, actuator_torque, pack_parameters, state_scale
 from hydromj.hydraulics.integrator import step_activation
 from hydromj.params import HydraulicParams
@@ -29,39 +28,32 @@ class ActuatorSpec:
 
 
 class HydraulicActuator:
-    """One hydraulic actuator of one simulation: its place, packed parameters and sub-step,
-    and ``step_fn``: :func:`hydromj.hydraulics.integrator.step_activation` or its compiled twin.
+    """One hydraulic actuator of one simulation: its place, packed parameters and sub-step.
+    The native callbacks read them from the model's parameter block; :meth:`hand_step`
+    computes a step in plain Python (:func:`~hydromj.hydraulics.integrator.step_activation`,
+    the very function the callbacks run compiled) for the callback to hand over."""
 
-    ``failure`` holds the message of a step whose implicit solve did not converge.
-    """
-
-    def __init__(
-        self,
-        spec: ActuatorSpec,
-        params: HydraulicParams,
-        max_substep_s: float,
-        step_fn: Callable = step_activation,
-    ) -> None:
+    def __init__(self, spec: ActuatorSpec, params: HydraulicParams, max_substep_s: float) -> None:
         self.actuator_id = spec.actuator_id
         self.act_adr = spec.act_adr
         self.qpos_adr = spec.qpos_adr
         self.dof_adr = spec.dof_adr
         self.params = params
         self.max_substep_s = max_substep_s
-        self._step = step_fn  # integrator.step_activation or its compiled twin
         self.vector = pack_parameters(params)
         self.scale = state_scale(params)
-        self._failure: str | None = None
-        self.native_slot: int | None = None  # set when it runs on the native callbacks
-        self._registry: NativeRegistry | None = None
         self._inputs = np.zeros(3)
         self._next = np.zeros(N_STATES)
 
-    def act_dot(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        """Integrate this actuator's state over one step and write the increment rate."""
-        if not self._step(
+    def hand_step(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        """The plain path, between ``mj_step1`` and ``mj_step2``: integrate this actuator's
+        state over one step in Python and leave the rate in the data block, where the
+        callback takes it from (a failure is recorded there as the compiled step does)."""
+        block = blocks.data_block(m, d)
+        rate = np.zeros(self.act_adr + N_STATES)
+        ok = step_activation(
             d.act,
-            d.act_dot,
+            rate,
             d.ctrl,
             d.qpos,
             d.qvel,
@@ -75,31 +67,25 @@ class HydraulicActuator:
             self.max_substep_s,
             self._inputs,
             self._next,
-        ):
-            self._failure = _failure_message(self._inputs)
+        )
+        block[blocks.D_RATE :] = rate[self.act_adr :]
+        block[blocks.D_HANDED] = 1.0
+        if not ok and not block[blocks.D_FAILED]:
+            block[blocks.D_FAILED] = 1.0
+            block[blocks.D_INPUTS : blocks.D_RATE] = self._inputs
 
-    def attach_native(self, registry: NativeRegistry, slot: int | None) -> None:
-        """Run on the native callbacks through ``slot`` of ``registry`` (None: not possible,
-        the Python callbacks serve it)."""
-        self._registry = registry
-        self.native_slot = slot
-
-    @property
-    def failure(self) -> str | None:
-        """Why the implicit step failed (the first time it did), or None."""
-        if self._failure is None and self._registry is not None and self.native_slot is not None:
-            inputs = self._registry.failed(self.native_slot)
-            if inputs is not None:
-                self._failure = _failure_message(inputs)
-        return self._failure
+    def failure(self, m: mujoco.MjModel, d: mujoco.MjData) -> str | None:
+        """Why the implicit step failed in ``d`` (the first time it did), or None."""
+        inputs = blocks.failed_inputs(m, d)
+        return None if inputs is None else failure_message(inputs)
 
     def torque(self, d: mujoco.MjData) -> float:
         """Vane torque ``D_v (P1 - P2)`` of the current state [N·m]."""
         return actuator_torque(d.act[self.act_adr : self.act_adr + N_STATES], self.vector)
 
 
-def _failure_message(inputs: np.ndarray) -> str:
-    """Which step failed; the loop adds when (the same for both callback paths)."""
+def failure_message(inputs: np.ndarray) -> str:
+    """Which step failed; the loop adds when (the same for both paths)."""
     return (
         f"the hydraulic integrator did not converge (current {inputs[0]:.4g} A, "
         f"vane {inputs[1]:.4g} rad, {inputs[2]:.4g} rad/s)"

@@ -1,30 +1,34 @@
-"""MuJoCo's process-global actuator callbacks, owned by one hub that dispatches per model
-and actuator.
+"""MuJoCo's process-global actuator callbacks, owned by one hub.
 
-MuJoCo has one set of ``mjcb_act_dyn/gain/bias`` callbacks per process. :class:`CallbackHub`
-owns them and holds, for each live model (keyed by its C address), the hydraulic actuators it
-serves; two simulations in one process therefore never share state.
+MuJoCo has one set of ``mjcb_act_dyn/gain/bias`` callbacks per process. The hub installs the
+native ones (:mod:`~hydromj.bridge.native_callbacks`) once, the first time a simulation
+needs them, and never swaps or removes them: they serve every hydraulic actuator of every
+model, on every path and thread, from what the model and data carry themselves
+(:mod:`~hydromj.bridge.blocks`). Two simulations therefore never share state, a compile or a
+new simulation in one thread cannot disturb a step in another, and copies of a model and its
+data (rollouts, batches) step correctly.
 
 Per step, for each hydraulic actuator, ``act_dyn`` integrates the hydraulic state over the
 MuJoCo step with the implicit integrator (vane angle, speed and valve current held) and writes
 ``act_dot = (y_next - y) / dt``, so MuJoCo's explicit-Euler activation update lands exactly on
-the implicit solution. ``gain`` is 0 and ``bias`` is the vane torque ``D_v (P1 - P2)``, so the
-actuator force is the hydraulic torque of the current state.
+the implicit solution (on the plain path, Python computes that step between ``mj_step1`` and
+``mj_step2`` and the callback hands it over). ``gain`` is 0 and ``bias`` is the vane torque
+``D_v (P1 - P2)``, so the actuator force is the hydraulic torque of the current state.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import sys
 import threading
 from collections.abc import Iterator
 from functools import cache
 
 import mujoco
-import numpy as np
 
-from hydromj.bridge.actuator import HydraulicActuator
-from hydromj.bridge.slots import NativeRegistry, dynprm_offset
+from hydromj.bridge import blocks
+from hydromj.bridge.structs import struct_layout
 from hydromj.errors import CallbackError
 from hydromj.signals import held_signals
 
@@ -58,8 +62,10 @@ def _compiling() -> Iterator[None]:
 @cache
 def native_callbacks() -> tuple:
     """The three cfuncs ``(act_dyn, act_gain, act_bias)``, compiled (or from the cache)."""
-    if dynprm_offset() is None:
-        raise RuntimeError("mjModel layout not recognised")
+    if struct_layout() is None:
+        raise CallbackError(
+            f"this MuJoCo build ({mujoco.__version__}): mjModel/mjData layout not recognised"
+        )
     with _compiling():
         from hydromj.bridge import native_callbacks as compiled
 
@@ -67,133 +73,83 @@ def native_callbacks() -> tuple:
 
 
 class CallbackHub:
-    """Owner of MuJoCo's global actuator callbacks; dispatches to registered actuators."""
+    """Owner of MuJoCo's global actuator callbacks (the native ones, installed once) and of
+    the count of models they serve."""
 
     def __init__(self) -> None:
-        self._models: dict[int, dict[int, HydraulicActuator]] = {}
-        self._registry: NativeRegistry | None = None
-        self._native: tuple | None = None  # the cfuncs, once compiled
-        self._installed: tuple = (self._act_dyn, self._act_gain, self._act_bias)
-
-    # MuJoCo callbacks --------------------------------------------------------------------
-    def _lookup(self, m: mujoco.MjModel, actuator_id: int) -> HydraulicActuator | None:
-        actuators = self._models.get(m._address)
-        return None if actuators is None else actuators.get(actuator_id)
-
-    def _act_dyn(self, m: mujoco.MjModel, d: mujoco.MjData, actuator_id: int) -> float:
-        actuator = self._lookup(m, actuator_id)
-        if actuator is None:  # a user-type actuator nobody registered: fail loudly
-            adr = m.actuator_actadr[actuator_id]
-            d.act_dot[adr : adr + m.actuator_actnum[actuator_id]] = np.nan
-            return 0.0
-        actuator.act_dot(m, d)
-        return 0.0  # ignored by MuJoCo when actdim > 1
-
-    def _act_gain(self, m: mujoco.MjModel, d: mujoco.MjData, actuator_id: int) -> float:
-        return 0.0
-
-    def _act_bias(self, m: mujoco.MjModel, d: mujoco.MjData, actuator_id: int) -> float:
-        actuator = self._lookup(m, actuator_id)
-        return float("nan") if actuator is None else actuator.torque(d)
-
-    # Installation ------------------------------------------------------------------------
-    def _wanted(self) -> tuple:
-        """The callbacks to install: the native ones when every registered actuator has a
-        native slot, else the Python ones (which serve every actuator)."""
-        actuators = [a for group in self._models.values() for a in group.values()]
-        if (
-            self._native is not None
-            and actuators
-            and all(a.native_slot is not None for a in actuators)
-        ):
-            return tuple(c.ctypes for c in self._native)
-        return (self._act_dyn, self._act_gain, self._act_bias)
+        self._served: set[int] = set()
+        self._lock = threading.Lock()
+        self._installed: tuple | None = None  # the C pointers, once installed
 
     def install(self) -> None:
-        """Install the callbacks (idempotent)."""
-        self._installed = self._wanted()
-        dyn, gain, bias = self._installed
-        mujoco.set_mjcb_act_dyn(dyn)
-        mujoco.set_mjcb_act_gain(gain)
-        mujoco.set_mjcb_act_bias(bias)
-
-    def uninstall(self) -> None:
-        """Remove the callbacks, if they are ours."""
-        if self.is_installed():
-            mujoco.set_mjcb_act_dyn(None)
-            mujoco.set_mjcb_act_gain(None)
-            mujoco.set_mjcb_act_bias(None)
+        """Compile (or load) the native callbacks and install them, once per process."""
+        with self._lock:
+            if self._installed is None:
+                native = native_callbacks()
+                self._installed = tuple(c.address for c in native)
+                dyn, gain, bias = (c.ctypes for c in native)
+                mujoco.set_mjcb_act_dyn(dyn)
+                mujoco.set_mjcb_act_gain(gain)
+                mujoco.set_mjcb_act_bias(bias)
 
     def is_installed(self) -> bool:
-        """True when MuJoCo's three actuator callbacks are the ones this hub installed."""
-        dyn, gain, bias = self._installed
-        return (
-            mujoco.get_mjcb_act_dyn() == dyn
-            and mujoco.get_mjcb_act_gain() == gain
-            and mujoco.get_mjcb_act_bias() == bias
+        """True when MuJoCo's three actuator callbacks are the native ones installed here."""
+        if self._installed is None:
+            return False
+        current = (
+            mujoco.get_mjcb_act_dyn(),
+            mujoco.get_mjcb_act_gain(),
+            mujoco.get_mjcb_act_bias(),
         )
+        return tuple(_address_of(c) for c in current) == self._installed
 
     def require_installed(self) -> None:
         """Raise :class:`CallbackError` unless the callbacks are installed."""
         if not self.is_installed():
             raise CallbackError(
-                "the hydraulic actuator callbacks are not installed: MuJoCo would step the "
-                "actuator with zero dynamics and no torque"
+                "the hydraulic actuator callbacks are not installed (something replaced "
+                "MuJoCo's actuator callbacks): MuJoCo would step the actuator wrongly"
             )
 
-    @contextlib.contextmanager
-    def suspended(self) -> Iterator[None]:
-        """Remove the callbacks while MuJoCo compiles a model (it refuses to compile with
-        Python callbacks installed), then restore them if they were installed."""
-        was_installed = self.is_installed()
-        self.uninstall()
-        try:
-            yield
-        finally:
-            if was_installed:
-                self.install()
-
-    # Registry ----------------------------------------------------------------------------
-    def register(
-        self,
-        model: mujoco.MjModel,
-        actuators: list[HydraulicActuator],
-        data: mujoco.MjData | None = None,
-    ) -> None:
-        """Serve ``actuators`` of ``model`` and install the callbacks. With ``data`` (the one
-        MjData the model is stepped with) they run on the native callbacks where possible."""
-        if data is not None and self._native is None:
-            self._native = native_callbacks()  # first, so a failed compile registers nothing
-        self.unregister(model, reinstall=False)
-        self._models[model._address] = {a.actuator_id: a for a in actuators}
-        if data is not None:
-            if self._registry is None:
-                self._registry = NativeRegistry()
-            for a in actuators:
-                a.attach_native(self._registry, self._registry.register(model, data, a))
+    def register(self, model: mujoco.MjModel, data: mujoco.MjData, actuator, mode: float) -> None:
+        """Serve ``actuator`` of ``model`` (a private copy: its parameter block is written
+        here), checked with ``data``, on the compiled or the handed-over step (``mode``)."""
+        layout = struct_layout()
+        if not blocks.reserved(model):
+            raise CallbackError(
+                "the model was not compiled with room for the hydraulic actuator's blocks "
+                "(compile scenes with hydromj.sim.scene.compile_model)"
+            )
         self.install()
+        if layout is None or not layout.matches(model, data):
+            raise CallbackError(
+                f"this MuJoCo build ({mujoco.__version__}): the callbacks cannot read this "
+                "model's structs"
+            )
+        blocks.write_block(model, actuator, mode)
+        with self._lock:
+            self._served.add(model._address)
 
-    def unregister(self, model: mujoco.MjModel, reinstall: bool = True) -> None:
-        """Stop serving ``model``; remove the callbacks when no model is left."""
-        for a in self._models.pop(model._address, {}).values():
-            if a.native_slot is not None and self._registry is not None:
-                self._registry.release(a.native_slot)
-                a.attach_native(self._registry, None)
-        if not reinstall:
-            return
-        if self._models:
-            self.install()
-        else:
-            self.uninstall()
+    def unregister(self, model: mujoco.MjModel, actuator_id: int) -> None:
+        """Stop serving ``model``: its block is unmarked, so stepping it anyway is a NaN."""
+        blocks.clear_block(model, actuator_id)
+        with self._lock:
+            self._served.discard(model._address)
 
     @property
     def served_models(self) -> int:
         """How many models the hub serves now."""
-        return len(self._models)
+        return len(self._served)
 
-    def actuators(self, model: mujoco.MjModel) -> dict[int, HydraulicActuator]:
-        """The registered actuators of ``model`` by actuator id."""
-        return self._models.get(model._address, {})
+
+def _address_of(callback) -> int | None:
+    """The C address of an installed callback (None when none is)."""
+    if callback is None:
+        return None
+    try:
+        return ctypes.cast(callback, ctypes.c_void_p).value
+    except (TypeError, ctypes.ArgumentError):
+        return None
 
 
 HUB = CallbackHub()

@@ -1,9 +1,17 @@
 """The native callbacks themselves (compiled when this module is imported; cached on disk).
-Import through :func:`hydromj.bridge.hub.native_callbacks`, never directly."""
+Import through :func:`hydromj.bridge.hub.native_callbacks`, never directly.
+
+Each is a pure function of the ``(m, d, actuator_id)`` MuJoCo hands it: it reads the sizes,
+the timestep and the array pointers at the offsets of :mod:`~hydromj.bridge.structs`, and
+the actuator's parameter block (:mod:`~hydromj.bridge.blocks`) from ``actuator_user``. It
+follows nothing until the block's tag and checksum prove the actuator is ours and every
+address it will touch lies inside the arrays; any other actuator gets a NaN (loud) answer.
+"""
 
 from __future__ import annotations
 
 import hashlib
+import math
 from pathlib import Path
 
 import numba
@@ -12,46 +20,42 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from hydromj.bridge import slots
-from hydromj.bridge.slots import (
-    CHECK_MASK,
-    D_CHECK,
-    D_FLOATS,
-    D_INTS,
-    D_SLOT,
-    D_TAG,
-    DYNPRM_TAG,
-    DYNPRM_WIDTH,
-    F_DT,
-    F_FAILED_INPUTS,
-    F_INPUTS,
-    F_PARAMS,
-    F_SCALE,
-    F_SUBSTEP,
-    I_ACT,
-    I_ACT_ADR,
-    I_ACT_DOT,
-    I_ACTUATOR,
-    I_CTRL,
-    I_DATA,
-    I_DOF_ADR,
-    I_FAILED,
-    I_QPOS,
-    I_QPOS_ADR,
-    I_QVEL,
-    N_FLOATS,
-    N_INTS,
-    SLOTS,
+from hydromj.bridge import blocks, structs
+from hydromj.bridge.blocks import (
+    D_FAILED,
+    D_HANDED,
+    D_INPUTS,
+    D_RATE,
+    MODE_COMPILED,
+    MODE_HANDED,
+    TAG,
+    U_ACT_ADR,
+    U_CHECK,
+    U_DOF_ADR,
+    U_MODE,
+    U_PARAMS,
+    U_QPOS_ADR,
+    U_SCALE,
+    U_SUBSTEP,
+    U_TAG,
+    U_USERDATA_ADR,
+    USER_WIDTH,
+    USERDATA_WIDTH,
 )
 from hydromj.hydraulics.compiled import compiled_step_activation, guard_cache
 from hydromj.hydraulics.layout import N_STATES
 from hydromj.hydraulics.truth_model import actuator_torque
 
-OFFSET = slots.dynprm_offset()
-"""Byte offset of ``actuator_dynprm`` in this MuJoCo build's ``mjModel`` (a constant here)."""
-# The slot layout constants of slots.py are compiled in as constants: hash that file too.
-_LAYOUT = hashlib.sha256(Path(slots.__file__).read_bytes()).hexdigest()[:16]
-guard_cache(__file__, f"dynprm offset {OFFSET} layout {_LAYOUT}")
+_LAYOUT = structs.struct_layout()
+if _LAYOUT is None:
+    raise ImportError("this MuJoCo build's mjModel/mjData layout is not recognised")
+NQ, NV, NU, NA, NUSERDATA, NUSER = _LAYOUT.model_sizes
+TIMESTEP = _LAYOUT.timestep
+(ACTUATOR_USER,) = _LAYOUT.model_arrays
+QPOS, QVEL, ACT, ACT_DOT, CTRL, USERDATA = _LAYOUT.data_arrays
+# The offsets and the block layout are compiled in as constants: they key the cache too.
+_BLOCKS = hashlib.sha256(Path(blocks.__file__).read_bytes()).hexdigest()[:16]
+guard_cache(__file__, f"layout {_LAYOUT.describe()} blocks {_BLOCKS}")
 _step = compiled_step_activation()
 _SIGNATURE = types.float64(types.voidptr, types.voidptr, types.int32)
 
@@ -81,67 +85,112 @@ def _i64(typingctx, address):
 
 
 @numba.njit(cache=True)
-def _slot(m, d, actuator_id):
-    """(ints, floats, slot) of this actuator; slot -1 if not registered for this data. No
-    address is followed before the tag and the checksum prove it was written by the
-    registry (a model that is not ours keeps MuJoCo from crashing)."""
-    dynprm = numba.carray(_i64(_address(m) + OFFSET), (1,))[0]
-    row = numba.carray(_f64(dynprm), ((actuator_id + 1) * DYNPRM_WIDTH,))
-    base = actuator_id * DYNPRM_WIDTH
-    ints_address = np.int64(row[base + D_INTS])
-    floats_address = np.int64(row[base + D_FLOATS])
-    slot = np.int64(row[base + D_SLOT])
-    ints = numba.carray(_i64(ints_address), (SLOTS, N_INTS))  # not read unless proven ours
-    floats = numba.carray(_f64(floats_address), (SLOTS, N_FLOATS))
-    if row[base + D_TAG] != DYNPRM_TAG or slot < 0 or slot >= SLOTS:
-        return ints, floats, -1
-    check = (ints_address ^ floats_address ^ (slot * 1000003 + 12345)) & CHECK_MASK
-    if np.float64(check) != row[base + D_CHECK] or ints_address == 0 or floats_address == 0:
-        return ints, floats, -1
-    if ints[slot, I_DATA] != _address(d) or ints[slot, I_ACTUATOR] != actuator_id:
-        return ints, floats, -1
-    return ints, floats, slot
+def _word(base, offset):
+    return numba.carray(_i64(base + offset), (1,))[0]
+
+
+@numba.njit(cache=True)
+def _array(base, offset, size):
+    """The float64 array whose pointer sits at ``base + offset``, ``size`` long."""
+    return numba.carray(_f64(_word(base, offset)), (max(size, 1),))
+
+
+@numba.njit(cache=True)
+def _block(m, actuator_id):
+    """The actuator's parameter block, and whether it is ours and its addresses in range."""
+    model = _address(m)
+    nuser = _word(model, NUSER)
+    nu = _word(model, NU)
+    if nuser < USER_WIDTH or actuator_id < 0 or actuator_id >= nu:
+        return np.empty(0), False
+    user = _array(model, ACTUATOR_USER, nu * nuser)
+    start = actuator_id * nuser + nuser - USER_WIDTH
+    block = user[start : start + USER_WIDTH]
+    if block[U_TAG] != TAG:
+        return block, False
+    act_adr = np.int64(block[U_ACT_ADR])
+    qpos_adr = np.int64(block[U_QPOS_ADR])
+    dof_adr = np.int64(block[U_DOF_ADR])
+    data_adr = np.int64(block[U_USERDATA_ADR])
+    mode = np.int64(block[U_MODE])
+    check = (
+        act_adr * 7919
+        + qpos_adr * 104729
+        + dof_adr * 1299709
+        + data_adr * 15485863
+        + mode * 31
+        + 12345
+    )
+    ok = (
+        np.float64(check) == block[U_CHECK]
+        and 0 <= act_adr
+        and act_adr + N_STATES <= _word(model, NA)
+        and 0 <= qpos_adr < _word(model, NQ)
+        and 0 <= dof_adr < _word(model, NV)
+        and 0 <= data_adr
+        and data_adr + USERDATA_WIDTH <= _word(model, NUSERDATA)
+    )
+    return block, ok
 
 
 @numba.cfunc(_SIGNATURE, cache=True)
 def act_dyn(m, d, actuator_id):
-    ints, floats, slot = _slot(m, d, actuator_id)
-    if slot < 0:
+    block, ours = _block(m, actuator_id)
+    if not ours:
+        return math.nan  # a user actuator that is not ours: fail loudly
+    model = _address(m)
+    data = _address(d)
+    na = _word(model, NA)
+    act_dot = _array(data, ACT_DOT, na)
+    adr = np.int64(block[U_ACT_ADR])
+    userdata = _array(data, USERDATA, _word(model, NUSERDATA))
+    start = np.int64(block[U_USERDATA_ADR])
+    if block[U_MODE] == MODE_HANDED:  # the plain path computed the step: hand it over once
+        fresh = userdata[start + D_HANDED] == 1.0
+        userdata[start + D_HANDED] = 0.0
+        for i in range(N_STATES):
+            act_dot[adr + i] = userdata[start + D_RATE + i] if fresh else math.nan
         return 0.0
-    adr = ints[slot, I_ACT_ADR]
+    if block[U_MODE] != MODE_COMPILED:
+        for i in range(N_STATES):
+            act_dot[adr + i] = math.nan
+        return math.nan
+    inputs = np.empty(3)
     ok = _step(
-        numba.carray(_f64(ints[slot, I_ACT]), (adr + N_STATES,)),
-        numba.carray(_f64(ints[slot, I_ACT_DOT]), (adr + N_STATES,)),
-        numba.carray(_f64(ints[slot, I_CTRL]), (actuator_id + 1,)),
-        numba.carray(_f64(ints[slot, I_QPOS]), (ints[slot, I_QPOS_ADR] + 1,)),
-        numba.carray(_f64(ints[slot, I_QVEL]), (ints[slot, I_DOF_ADR] + 1,)),
+        _array(data, ACT, na),
+        act_dot,
+        _array(data, CTRL, _word(model, NU)),
+        _array(data, QPOS, _word(model, NQ)),
+        _array(data, QVEL, _word(model, NV)),
         actuator_id,
         adr,
-        ints[slot, I_QPOS_ADR],
-        ints[slot, I_DOF_ADR],
-        floats[slot, F_PARAMS:F_SCALE],
-        floats[slot, F_SCALE:F_INPUTS],
-        floats[slot, F_DT],
-        floats[slot, F_SUBSTEP],
-        floats[slot, F_INPUTS:F_FAILED_INPUTS],
+        np.int64(block[U_QPOS_ADR]),
+        np.int64(block[U_DOF_ADR]),
+        block[U_PARAMS:U_SCALE],
+        block[U_SCALE:USER_WIDTH],
+        numba.carray(_f64(model + TIMESTEP), (1,))[0],
+        block[U_SUBSTEP],
+        inputs,
         np.empty(N_STATES),
     )
-    if not ok and ints[slot, I_FAILED] == 0:  # keep the first failure's inputs
-        floats[slot, F_FAILED_INPUTS:N_FLOATS] = floats[slot, F_INPUTS:F_FAILED_INPUTS]
-        ints[slot, I_FAILED] = 1
+    if not ok and userdata[start + D_FAILED] == 0.0:  # keep the first failure's inputs
+        userdata[start + D_FAILED] = 1.0
+        for i in range(3):
+            userdata[start + D_INPUTS + i] = inputs[i]
     return 0.0
 
 
 @numba.cfunc(_SIGNATURE, cache=True)
 def act_gain(m, d, actuator_id):
-    return 0.0
+    _, ours = _block(m, actuator_id)
+    return 0.0 if ours else math.nan
 
 
 @numba.cfunc(_SIGNATURE, cache=True)
 def act_bias(m, d, actuator_id):
-    ints, floats, slot = _slot(m, d, actuator_id)
-    if slot < 0:
-        return np.nan  # a user actuator nobody registered: fail loudly
-    adr = ints[slot, I_ACT_ADR]
-    act = numba.carray(_f64(ints[slot, I_ACT]), (adr + N_STATES,))
-    return actuator_torque(act[adr : adr + N_STATES], floats[slot, F_PARAMS:F_SCALE])
+    block, ours = _block(m, actuator_id)
+    if not ours:
+        return math.nan  # a user actuator that is not ours: fail loudly
+    adr = np.int64(block[U_ACT_ADR])
+    act = _array(_address(d), ACT, _word(_address(m), NA))
+    return actuator_torque(act[adr : adr + N_STATES], block[U_PARAMS:U_SCALE])

@@ -11,12 +11,10 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from hydromj.bridge import HUB, HydraulicActuator
+from hydromj.bridge import HUB, HydraulicActuator, blocks
 from hydromj.control.base import Measurement
 from hydromj.errors import CallbackError, DivergenceError
 from hydromj.hydraulics import N_STATES, STATE_NAMES
-from hydromj.hydraulics.compiled import compiled_step_activation
-from hydromj.hydraulics.integrator import step_activation
 from hydromj.hydraulics.layout import (
     CHAMBER1_PRESSURE,
     CHAMBER2_PRESSURE,
@@ -28,19 +26,6 @@ from hydromj.params import HydraulicParams
 from hydromj.sim.measure import environment_torque
 from hydromj.sim.run_config import RunConfig
 from hydromj.sim.scene import Scene, check_actuator_params
-
-
-def _retire(model: mujoco.MjModel, actuator_id: int) -> None:
-    """Unregister ``model`` from the hub and spoil its hydraulic actuator: a NaN bias with no
-    dynamics, so that stepping the model without its simulation (no callbacks serve it) is a
-    loud NaN, not a silent actuator without force."""
-    HUB.unregister(model)
-    model.actuator_dyntype[actuator_id] = mujoco.mjtDyn.mjDYN_NONE
-    model.actuator_gaintype[actuator_id] = mujoco.mjtGain.mjGAIN_FIXED
-    model.actuator_gainprm[actuator_id, :] = 0.0
-    model.actuator_biastype[actuator_id] = mujoco.mjtBias.mjBIAS_AFFINE
-    model.actuator_biasprm[actuator_id, :] = 0.0
-    model.actuator_biasprm[actuator_id, 0] = np.nan
 
 
 class MujocoPlant:
@@ -59,10 +44,12 @@ class MujocoPlant:
         self.model.opt.timestep = config.timestep_s
         self.data = mujoco.MjData(self.model)
         self.params = hydraulics
-        step = compiled_step_activation() if config.fast_path else step_activation
-        self.actuator = HydraulicActuator(scene.actuator, hydraulics, config.max_substep_s, step)
-        HUB.register(self.model, [self.actuator], self.data if config.fast_path else None)
-        self._unregister = weakref.finalize(self, _retire, self.model, self.actuator.actuator_id)
+        self.actuator = HydraulicActuator(scene.actuator, hydraulics, config.max_substep_s)
+        mode = blocks.MODE_COMPILED if config.fast_path else blocks.MODE_HANDED
+        HUB.register(self.model, self.data, self.actuator, mode)
+        self._unregister = weakref.finalize(
+            self, HUB.unregister, self.model, self.actuator.actuator_id
+        )
         self.pose_names = tuple(f"qpos_{k}" for k in range(self.model.nq))
         env = scene.environment
         self.driver = env.driver(self.model) if env is not None else None
@@ -78,6 +65,7 @@ class MujocoPlant:
         self._qpos, self._qvel = d.qpos, d.qvel
         adr = self.actuator.act_adr
         self._hydraulic = d.act[adr : adr + N_STATES]
+        self._failed = blocks.data_block(self.model, d)[blocks.D_FAILED :]
         self.reset()
 
     @property
@@ -86,7 +74,7 @@ class MujocoPlant:
 
     def close(self) -> None:
         """Stop being served by the callback hub (idempotent); the model copy is then spent:
-        stepped anyway, it fails loudly (MuJoCo warns of a NaN acceleration)."""
+        stepped anyway, it fails loudly (a NaN torque: MuJoCo warns of a bad acceleration)."""
         self._unregister()
 
     def reset(self) -> None:
@@ -147,14 +135,22 @@ class MujocoPlant:
 
     def advance(self) -> None:
         """One controller period of MuJoCo steps, then the state check."""
-        start = self.data.time
+        m, d = self.model, self.data
+        start = d.time
         self._require_served()
-        if self.driver is not None and self.driver.per_step:
+        if not self.config.fast_path:  # the plain path: Python computes each hydraulic step
+            for _ in range(self._steps):
+                if self.driver is not None and self.driver.per_step:
+                    self.driver.step(m, d)
+                mujoco.mj_step1(m, d)
+                self.actuator.hand_step(m, d)
+                mujoco.mj_step2(m, d)
+        elif self.driver is not None and self.driver.per_step:
             for _ in range(self._steps):  # a moving environment is posed before every step
-                self.driver.step(self.model, self.data)
-                mujoco.mj_step(self.model, self.data)
+                self.driver.step(m, d)
+                mujoco.mj_step(m, d)
         else:
-            mujoco.mj_step(self.model, self.data, self._steps)
+            mujoco.mj_step(m, d, self._steps)
         # The tick's end time, not d.time: MuJoCo answers a bad acceleration by resetting
         # the data, time too (the failure is then placed within a tick).
         self._check(start + self._steps * self.config.timestep_s)
@@ -175,13 +171,14 @@ class MujocoPlant:
             math.isfinite(total)
             and min(hydraulic[k] for k in PRESSURE_STATES) >= 0
             and self._warning_numbers.tobytes() == self._warnings_at_start
-            and a.failure is None
+            and not self._failed[0]
         ):
             return
         d = self.data
         at = f"simulation diverged at t = {time_s:.6g} s"
-        if a.failure is not None:
-            raise DivergenceError(f"{at}: {a.failure}", time_s)
+        failure = a.failure(self.model, d)
+        if failure is not None:
+            raise DivergenceError(f"{at}: {failure}", time_s)
         for label, values in (("qpos", d.qpos), ("qvel", d.qvel)):
             bad = np.flatnonzero(~np.isfinite(values))
             if bad.size:

@@ -18,7 +18,9 @@ class RunConfig:
     timestep_s: float | None = param(
         None, "s", 1e-6, 1e-2, "MuJoCo step; default: the scene's <option timestep>", True
     )
-    max_substep_s: float = param(1e-4, "s", 1e-7, 1e-2, "longest implicit hydraulic sub-step")
+    max_substep_s: float = param(
+        2.5e-4, "s", 1e-7, 1e-2, "longest implicit hydraulic sub-step (one per 0.25 ms step)"
+    )
     fast_path: bool = flag(True, "compiled (numba) hydraulic step; false: plain Python, same")
 
     def __post_init__(self) -> None:

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import mujoco
 
-from hydromj.bridge import HUB, ActuatorSpec
+from hydromj.bridge import ActuatorSpec, blocks
 from hydromj.environments.base import Environment
 from hydromj.environments.registry import environment_from
 from hydromj.errors import ParameterError, SceneError
@@ -126,18 +126,18 @@ def included_files(path: Path) -> list[Path]:
 
 
 def compile_model(path: Path, text: str | None = None) -> mujoco.MjModel:
-    """Compile an MJCF file, or ``text`` standing for it (callbacks suspended, as MuJoCo
-    requires); SceneError on failure."""
-    with HUB.suspended():
-        try:
-            if text is not None:
-                return mujoco.MjModel.from_xml_string(text)
-            return mujoco.MjModel.from_xml_path(str(path))
-        except ValueError as exc:
-            message = str(exc).strip().splitlines()
-            raise SceneError(
-                f"scene {path.name} does not compile: {' '.join(message[:2])}"
-            ) from None
+    """Compile an MJCF file, or ``text`` standing for it, with room for the hydraulic
+    actuator's blocks (:func:`hydromj.bridge.blocks.reserve`); SceneError on failure."""
+    try:
+        if text is not None:
+            spec = mujoco.MjSpec.from_string(text)
+        else:
+            spec = mujoco.MjSpec.from_file(str(path))
+        blocks.reserve(spec)
+        return spec.compile()
+    except ValueError as exc:
+        message = str(exc).strip().splitlines()
+        raise SceneError(f"scene {path.name} does not compile: {' '.join(message[:2])}") from None
 
 
 def _custom_text(model: mujoco.MjModel, name: str) -> str | None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import mujoco
@@ -30,13 +31,13 @@ class Simulation:
 
     def __init__(
         self,
-        scene: Scene | str,
+        scene: Scene | str | Path,
         controller: Controller,
         config: RunConfig | None = None,
         hydraulics: HydraulicParams | None = None,
         description: Mapping[str, Any] | None = None,
     ) -> None:
-        self.scene = load_scene(scene) if isinstance(scene, str) else scene
+        self.scene = scene if isinstance(scene, Scene) else load_scene(scene)
         self.controller = controller
         config = config or RunConfig()
         if config.timestep_s is None and not self.scene.timestep_declared:

@@ -5,8 +5,12 @@
 <mujoco model="sarcos_elbow">
   <compiler angle="radian" autolimits="true"/>
   <!-- The hydraulic state is stiff: the actuator callback integrates it implicitly inside
-       each step. Euler keeps MuJoCo's own act update to a single explicit increment. -->
-  <option timestep="1e-4" integrator="Euler"/>
+       each step (MuJoCo's own act update stays a single explicit increment). The shaft
+       mode (~3.5e3 rad/s) caps explicit stiffness below 5.7e-4 s; the discrete integrator
+       treats the shaft's stiffness implicitly, so longer steps run stable. It is first
+       order: 0.25 ms keeps the open-loop error against SciPy BDF at 5.9e-4 rad (0.5 ms:
+       1.2e-3, past the 1e-3 rad bound; README, "Performance"). -->
+  <option timestep="2.5e-4" integrator="discrete"/>
 
   <custom>
     <!-- The hydraulic parameter set of actuator "valve" (hydromj.params presets).
