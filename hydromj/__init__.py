@@ -18,6 +18,7 @@ __version__ = "0.1.0"
 
 _EXPORTS = {
     "RunSpec": "hydromj.spec",
+    "run_batch": "hydromj.batch",
     "load_scene": "hydromj.sim",
     "Simulation": "hydromj.sim",
     "Result": "hydromj.sim",
@@ -57,6 +58,7 @@ __all__ = [
     "design_contact",
     "load_scene",
     "nominal_reduced_model",
+    "run_batch",
 ]
 
 if TYPE_CHECKING:  # for type checkers and editors; at run time __getattr__ imports lazily

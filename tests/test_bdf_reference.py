@@ -100,3 +100,23 @@ def test_contact_experiment_agrees_with_the_ode_of_the_same_plant():
     result = Simulation(scene, exp.controller(scene), RunConfig(duration_s=0.6)).run()
     assert np.min(result["contact_torque_nm"]) < -1.0  # well into the wall
     assert np.max(np.abs(result["theta_rad"] - reference["theta_rad"])) <= 1e-3
+
+
+def test_the_default_step_against_a_fine_step_of_the_same_spec():
+    """The paper's contact run (3 s) at the default step against the same spec at
+    ``run.timestep_s=1e-4``: max |Δθ| ≤ 1e-3 rad and the settled contact torque within 1 %
+    (the issue's bounds; measured 1.1e-4 rad and 0.03 %)."""
+    from hydromj import RunSpec
+    from hydromj.batch import run_one
+    from hydromj.paper.experiments import SPECS_DIR
+
+    spec = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
+    coarse = run_one(spec)  # the scene's default step, written into the shipped spec
+    fine = run_one(spec.with_changes({"run.timestep_s": 1e-4}))
+    assert coarse.completed and fine.completed
+    assert coarse.metadata["spec"]["run"]["timestep_s"] == 2.5e-4
+    assert np.max(np.abs(coarse["theta_rad"] - fine["theta_rad"])) <= 1e-3
+    settled = slice(-500, None)  # the last 0.5 s
+    tau_coarse = np.mean(coarse["contact_torque_nm"][settled])
+    tau_fine = np.mean(fine["contact_torque_nm"][settled])
+    assert abs(tau_coarse - tau_fine) <= 0.01 * abs(tau_fine)

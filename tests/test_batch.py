@@ -1,0 +1,64 @@
+"""Many runs at once: each exactly what it gives alone, failures kept in their own Result."""
+
+import numpy as np
+import pytest
+
+import hydromj
+from hydromj.batch import run_one
+from hydromj.errors import ParameterError
+from tests.utils import explicit_scene
+
+
+@pytest.fixture(scope="module")
+def mixed_specs(tmp_path_factory):
+    """Different hydraulics, gains, controllers, environments and durations, and one that
+    diverges (explicit Euler past the shaft mode's limit)."""
+    base = hydromj.RunSpec().with_changes({"run.duration_s": 0.5})
+    diverging = hydromj.RunSpec(scene=str(explicit_scene(tmp_path_factory.mktemp("x"))))
+    return [
+        base,
+        base.with_changes({"impedance.torque_gain": 5.0, "run.duration_s": 0.3}),
+        base.with_changes({"hydraulics.bulk_modulus_pa": 1.2e9}),
+        diverging.with_changes({"run.duration_s": 0.5}),
+        hydromj.RunSpec(scene="free_space", controller="pd").with_changes({"run.duration_s": 0.2}),
+        base.with_changes({"environment.stiffness_nm_rad": 300.0}),
+    ]
+
+
+@pytest.fixture(scope="module")
+def alone(mixed_specs):
+    return [run_one(spec) for spec in mixed_specs]
+
+
+@pytest.mark.parametrize("threads", [1, 2, 3])
+def test_a_batch_is_each_run_alone_bit_for_bit(mixed_specs, alone, threads):
+    results = hydromj.run_batch(mixed_specs, threads=threads)
+    assert len(results) == len(mixed_specs)
+    for expected, got in zip(alone, results, strict=True):
+        assert got.error == expected.error and got.ticks == expected.ticks
+        assert got.traces.keys() == expected.traces.keys()
+        for name, values in expected.traces.items():
+            np.testing.assert_array_equal(got[name], values, err_msg=name)
+
+
+def test_a_diverging_run_is_its_own_result(alone, mixed_specs):
+    errors = [r.error for r in alone]
+    assert errors[3] is not None and "diverged at t =" in errors[3]
+    assert 0 < alone[3].ticks < 500  # the ticks before the failure are kept
+    assert all(e is None for k, e in enumerate(errors) if k != 3)
+    assert [r.ticks for r in alone] == [500, 300, 500, alone[3].ticks, 200, 500]
+
+
+def test_a_run_that_cannot_be_built_is_reported_not_raised(tmp_path):
+    broken = tmp_path / "broken.xml"
+    broken.write_text("<mujoco>")
+    spec = hydromj.RunSpec(scene="free_space")
+    object.__setattr__(spec, "scene", str(broken))  # a file that broke after the spec
+    (result,) = hydromj.run_batch([spec])
+    assert not result.completed and "well-formed" in result.error and result.ticks == 0
+
+
+@pytest.mark.parametrize("threads", [0, -1, 1.5])
+def test_bad_thread_counts_are_refused(threads):
+    with pytest.raises(ParameterError, match="threads"):
+        hydromj.run_batch([hydromj.RunSpec()], threads=threads)
