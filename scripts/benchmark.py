@@ -2,7 +2,7 @@
 stiff solvers (BDF, LSODA, Radau) on the same truth model, with and without logging; errors
 against a tight reference; scaling with duration and with parallel processes.
 
-    python scripts/benchmark.py [--duration S] [--repeats N] [--json FILE]
+    python scripts/benchmark.py [--duration S] [--repeats N] [--json FILE] [--plot PNG]
 
 The workload is the paper's contact experiment (impedance control, cycloid into the wall)
 with Coulomb friction off on every side, because MuJoCo's dry friction has no exact ODE twin
@@ -10,6 +10,10 @@ with Coulomb friction off on every side, because MuJoCo's dry friction has no ex
 side, the scene's mechanics and the wall's closed-form law). Every run restarts its solver
 each 1 ms controller tick, the current held between ticks. Timed variants are interleaved and
 the table shows medians of the repeats. Start-up (imports, compile, JIT) is timed apart.
+MuJoCo runs at the scene's own step (the discrete integrator at 0.25 ms) unless a variant
+says ``dt=1e-4``. Then: one run of the shipped contact spec with its ``.rrd`` against a
+0.1 s run (the per-run fixed cost apart), and ``hydromj.run_batch`` over 64 contact runs of
+3 s on 1 and 2 threads.
 """
 
 from __future__ import annotations
@@ -34,16 +38,20 @@ import rerun  # noqa: E402
 import scipy  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
+import hydromj  # noqa: E402
 from hydromj import __version__  # noqa: E402
 from hydromj.logging import RerunSink  # noqa: E402
-from hydromj.paper.experiments import experiment  # noqa: E402
+from hydromj.paper.experiments import SPECS_DIR, experiment  # noqa: E402
 from hydromj.sim import Result, RunConfig, Simulation, load_scene, run_loop  # noqa: E402
 from hydromj.sim.reference import PlantODE, ReferencePlant  # noqa: E402
 from hydromj.sim.scene import environment_numbers  # noqa: E402
 
 IMPORT_S = time.perf_counter() - START
 PERIOD_S = 1e-3
-TIMESTEP_S = 1e-4
+TIMESTEP_S = load_scene("torsional_wall").model.opt.timestep
+FINE_STEP_S = 1e-4
+BATCH_RUNS = 64
+BATCH_RUN_S = 3.0
 SOLVERS = ("BDF", "LSODA", "Radau")
 RTOLS = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
 POOL_JOB_S = 2.0
@@ -72,7 +80,8 @@ def frictionless_wall():
 
 
 def floor_us_per_step(steps: int) -> float:
-    """Bare MuJoCo: the same mechanics and wall, a plain motor, no callbacks."""
+    """Bare MuJoCo: the same mechanics, wall, integrator and step, a plain motor, no
+    callbacks."""
     scene = frictionless_wall()
     spec = mujoco.MjSpec.from_file(str(scene.path))
     valve = spec.actuators[0]
@@ -83,16 +92,19 @@ def floor_us_per_step(steps: int) -> float:
     model.dof_frictionloss[:] = 0.0
     data = mujoco.MjData(model)
     data.ctrl[0] = 0.3
+    per_tick = round(PERIOD_S / TIMESTEP_S)
     start = time.perf_counter()
-    for _ in range(steps // 10):  # one call per 1 ms tick, as the loop does
-        mujoco.mj_step(model, data, 10)
+    for _ in range(steps // per_tick):  # one call per 1 ms tick, as the loop does
+        mujoco.mj_step(model, data, per_tick)
     return (time.perf_counter() - start) / steps * 1e6
 
 
-def mujoco_run(fast: bool, duration_s: float, log: bool, folder: Path) -> tuple[float, Result]:
+def mujoco_run(
+    fast: bool, duration_s: float, log: bool, folder: Path, timestep_s: float | None = None
+) -> tuple[float, Result]:
     exp = experiment("contact_cycloid")
     scene = frictionless_wall()
-    config = RunConfig(duration_s=duration_s, fast_path=fast)
+    config = RunConfig(duration_s=duration_s, fast_path=fast, timestep_s=timestep_s)
     sim = Simulation(scene, exp.controller(scene), config)
     sinks = [RerunSink(folder / f"mujoco_{fast}.rrd", model=scene.model)] if log else []
     start = time.perf_counter()
@@ -162,6 +174,91 @@ def _warm_worker() -> None:
     _pool_job(0.01)
 
 
+def one_run() -> dict:
+    """The shipped contact spec with its ``.rrd``, against a 0.1 s run of it (medians of 3):
+    the per-run fixed cost (scene, recording set-up, reset) apart."""
+    spec = hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
+
+    def timed(duration_s: float) -> float:
+        samples = []
+        for _ in range(3):
+            with tempfile.TemporaryDirectory() as tmp:
+                start = time.perf_counter()
+                run = spec.with_changes({"run.duration_s": duration_s})
+                with run.build() as sim:
+                    sim.run([RerunSink(Path(tmp) / "run.rrd", model=sim.scene.model)])
+                samples.append(time.perf_counter() - start)
+        return statistics.median(samples)
+
+    full, fixed = timed(spec.run.duration_s), timed(0.1)
+    marginal = (spec.run.duration_s - 0.1) / (full - fixed)
+    return {
+        "duration_s": spec.run.duration_s,
+        "wall_s": full,
+        "fixed_wall_s": fixed,
+        "real_time_factor": spec.run.duration_s / full,
+        "marginal_real_time_factor": marginal,
+    }
+
+
+BATCH_SIZES = (8, 16, BATCH_RUNS)
+
+
+def batch_throughput() -> list[dict]:
+    """``hydromj.run_batch`` over 8, 16 and :data:`BATCH_RUNS` contact runs (impedance gains
+    varied) of :data:`BATCH_RUN_S`, on 1 and 2 threads."""
+    base = hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
+    specs = [
+        base.with_changes({"run.duration_s": BATCH_RUN_S, "impedance.torque_gain": 5.0 + k % 8})
+        for k in range(BATCH_RUNS)
+    ]
+    rows = []
+    for threads in (1, 2):
+        for size in BATCH_SIZES:
+            start = time.perf_counter()
+            results = hydromj.run_batch(specs[:size], threads=threads, keep_traces=False)
+            wall = time.perf_counter() - start
+            rows.append(
+                {
+                    "threads": threads,
+                    "runs": size,
+                    "run_s": BATCH_RUN_S,
+                    "failed": sum(not r.completed for r in results),
+                    "wall_s": wall,
+                    "sim_s_per_wall_s": size * BATCH_RUN_S / wall,
+                }
+            )
+    return rows
+
+
+def plot(report: dict, path: Path) -> None:
+    """Wall time against simulated duration (one run) and against batch size (threads)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+    scaling = report["scaling_duration"]
+    left.plot([s["duration_s"] for s in scaling], [s["wall_s"] for s in scaling], "o-")
+    one = report["one_run"]
+    left.plot([0.1, one["duration_s"]], [one["fixed_wall_s"], one["wall_s"]], "s--")
+    left.legend(["fast path, no logging", "shipped spec with .rrd"])
+    left.set(xlabel="simulated duration [s]", ylabel="wall time [s]", title="one run")
+    for threads in (1, 2):
+        rows = [b for b in report["batch"] if b["threads"] == threads]
+        right.plot(
+            [b["runs"] for b in rows],
+            [b["wall_s"] for b in rows],
+            "o-",
+            label=f"run_batch, {threads} thread(s)",
+        )
+    right.set(xlabel="runs of 3 s in the batch", ylabel="wall time [s]", title="many runs")
+    right.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -169,6 +266,7 @@ def main() -> None:
     )
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--json", help="write every number here")
+    parser.add_argument("--plot", help="write the cost-against-duration/batch figure here")
     parser.add_argument(
         "--memory",
         default="6,600",
@@ -284,6 +382,7 @@ def main() -> None:
             suffix = " + rerun" if log else ""
             variants[f"plain{suffix}"] = ("plain", log)
             variants[f"fast{suffix}"] = ("fast", log)
+            variants[f"fast dt=1e-4{suffix}"] = ("fine", log)
             for method in SOLVERS:
                 variants[f"{method}{suffix}"] = (method, log)
         times: dict[str, list[float]] = {name: [] for name in variants}
@@ -294,8 +393,9 @@ def main() -> None:
                     times[name].append(floor_us_per_step(steps) * steps * 1e-6)
                     continue
                 kind, log = spec
-                if kind in ("plain", "fast"):
-                    wall, result = mujoco_run(kind == "fast", duration, log, folder)
+                if kind in ("plain", "fast", "fine"):
+                    step = FINE_STEP_S if kind == "fine" else None
+                    wall, result = mujoco_run(kind != "plain", duration, log, folder, step)
                     errors[name] = error(result["theta_rad"])
                 else:
                     rtol = chosen[kind][0]
@@ -307,11 +407,12 @@ def main() -> None:
     rows = []
     for name, samples in times.items():
         wall = statistics.median(samples)
+        variant_steps = round(duration / FINE_STEP_S) if "dt=1e-4" in name else steps
         rows.append(
             {
                 "variant": name,
                 "wall_s": wall,
-                "us_per_step": wall / steps * 1e6,
+                "us_per_step": wall / variant_steps * 1e6,
                 "wall_s_per_sim_s": wall / duration,
                 "real_time_factor": duration / wall,
                 "ratio_to_floor": wall / floor_wall,
@@ -328,7 +429,10 @@ def main() -> None:
             m: {"rtol": r, "max_angle_error_rad": e} for m, (r, e) in chosen.items()
         },
     }
-    print(f"contact experiment, {duration:g} s simulated (dt = 1e-4 s), median of {args.repeats}")
+    print(
+        f"contact experiment, {duration:g} s simulated (dt = {TIMESTEP_S:g} s), median of "
+        f"{args.repeats} (×floor: wall time against the floor's at the default step)"
+    )
     header = ("variant", "µs/step", "s/sim s", "RTF", "×floor", "err [rad]")
     print(f"{header[0]:16s} " + " ".join(f"{h:>10s}" for h in header[1:]))
     for r in rows:
@@ -372,6 +476,25 @@ def main() -> None:
             for p in pool
         )
     )
+    report["one_run"] = one_run()
+    o = report["one_run"]
+    print(
+        f"one run   the shipped contact spec, {o['duration_s']:g} s with its .rrd: "
+        f"{o['wall_s']:.3f} s; a 0.1 s run {o['fixed_wall_s']:.3f} s; "
+        f"{o['marginal_real_time_factor']:.1f} × real time beyond the fixed cost"
+    )
+    report["batch"] = batch_throughput()
+    print(
+        "batch     "
+        + ", ".join(
+            f"{b['threads']} thread(s): {b['runs']} runs of {b['run_s']:g} s in "
+            f"{b['wall_s']:.1f} s ({b['sim_s_per_wall_s']:.1f} sim s per s)"
+            for b in report["batch"]
+            if b["runs"] == BATCH_RUNS
+        )
+    )
+    if args.plot:
+        plot(report, Path(args.plot))
     if args.json:
         Path(args.json).write_text(json.dumps(report, indent=2) + "\n")
 

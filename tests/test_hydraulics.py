@@ -104,3 +104,32 @@ def test_parameters_are_validated():
         replace_checked(PARAMS, {"bulk": 1.0})
     with pytest.raises(ParameterError, match="below supply"):
         dataclasses.replace(PARAMS, supply_pressure_pa=5e6, return_pressure_pa=6e6)
+
+
+def test_the_analytic_jacobian_is_the_finite_difference_one():
+    """The step's analytic Jacobian against forward differences of the same right-hand side
+    on 300 random states (currents beyond the rated one, the jet over both receivers and
+    past them, pressures from near zero to supply, any line flow and vane motion). Bound
+    1e-5 of the largest entry: forward differences of step 1e-7 (scaled) carry a truncation
+    error of about 1e-7 times the curvature; measured worst 3.9e-6 (near the laminar
+    transition of an orifice, where the curvature is largest)."""
+    from hydromj.hydraulics.integrator import finite_difference_jacobian, scaled_jacobian
+    from hydromj.hydraulics.layout import pack_parameters, state_scale
+    from hydromj.sim import load_scene
+
+    hp = load_scene("free_space").actuator.params
+    p, scale = pack_parameters(hp), state_scale(hp)
+    rng = np.random.default_rng(1)
+    for _ in range(300):
+        y = np.empty(9)
+        y[0] = rng.uniform(-1.0, 1.0)
+        y[1] = rng.uniform(-2.5, 2.5) * hp.jet_radius_m
+        y[2] = rng.normal() * 0.1 * scale[2]
+        y[3:5] = rng.uniform(0.3e6, 20e6, 2)
+        y[5:7] = rng.normal(size=2) * 0.3 * scale[5]
+        y[7:9] = rng.uniform(0.05e6, 20.5e6, 2)
+        u = np.array([rng.uniform(-1.2, 1.2), rng.uniform(-1.0, 1.0), rng.normal() * 3.0])
+        analytic = scaled_jacobian(y, u, p, scale)
+        differences = finite_difference_jacobian(y, u, p, scale)
+        largest = max(1.0, np.max(np.abs(differences)))
+        assert np.max(np.abs(analytic - differences)) <= 1e-5 * largest

@@ -79,21 +79,24 @@ class CallbackHub:
     def __init__(self) -> None:
         self._served: set[int] = set()
         self._lock = threading.Lock()
-        self._installed: tuple | None = None  # the C pointers, once installed
+        self._installed: tuple | None = None  # the C addresses, once installed
+        self._objects: tuple = (None, None, None)  # the ctypes objects handed to MuJoCo
 
     def install(self) -> None:
         """Compile (or load) the native callbacks and install them, once per process."""
         with self._lock:
             if self._installed is None:
                 native = native_callbacks()
-                self._installed = tuple(c.address for c in native)
                 dyn, gain, bias = (c.ctypes for c in native)
                 mujoco.set_mjcb_act_dyn(dyn)
                 mujoco.set_mjcb_act_gain(gain)
                 mujoco.set_mjcb_act_bias(bias)
+                self._objects = (dyn, gain, bias)
+                self._installed = tuple(c.address for c in native)
 
     def is_installed(self) -> bool:
-        """True when MuJoCo's three actuator callbacks are the native ones installed here."""
+        """True when MuJoCo's three actuator callbacks are the native ones installed here
+        (checked every tick: the very objects set first, their addresses only otherwise)."""
         if self._installed is None:
             return False
         current = (
@@ -101,6 +104,8 @@ class CallbackHub:
             mujoco.get_mjcb_act_gain(),
             mujoco.get_mjcb_act_bias(),
         )
+        if all(c is mine for c, mine in zip(current, self._objects, strict=True)):
+            return True
         return tuple(_address_of(c) for c in current) == self._installed
 
     def require_installed(self) -> None:

@@ -6,10 +6,10 @@ The actuator callback therefore integrates the hydraulic state itself with Alexa
 two-stage SDIRK method (order 2, L-stable, stiffly accurate), holding the vane's angle and
 speed and the valve current fixed over the step, and hands MuJoCo the increment.
 
-Newton iterations run in scaled coordinates ``z = y / scale`` with a finite-difference
-Jacobian taken and LU-factored once per sub-step (simplified Newton); a sub-step whose Newton
-iteration fails is halved. Every function here is :func:`jitable`: the fast path compiles
-these very functions.
+Newton iterations run in scaled coordinates ``z = y / scale`` with the analytic Jacobian
+(:func:`~hydromj.hydraulics.truth_model.rhs_jacobian`) taken and LU-factored once per sub-step
+(simplified Newton); a sub-step whose Newton iteration fails is halved. Every function here
+is :func:`jitable`: the fast path compiles these very functions.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import numpy as np
 from hydromj.hydraulics.jit import jitable
 from hydromj.hydraulics.layout import N_STATES
 from hydromj.hydraulics.linalg import lu_factor, lu_solve
-from hydromj.hydraulics.truth_model import rhs
+from hydromj.hydraulics.truth_model import rhs, rhs_jacobian
 
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
 NEWTON_TOLERANCE = 1e-10
@@ -33,7 +33,22 @@ _FD_STEP = 1e-7
 
 @jitable
 def scaled_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """Forward-difference Jacobian of ``f(y)/scale`` with respect to ``y/scale``."""
+    """The analytic Jacobian of ``f(y)/scale`` with respect to ``y/scale``."""
+    n = N_STATES
+    jac = np.empty((n, n))
+    rhs_jacobian(y, u, p, jac)
+    for i in range(n):
+        for j in range(n):
+            jac[i, j] *= scale[j] / scale[i]
+    return jac
+
+
+@jitable
+def finite_difference_jacobian(
+    y: np.ndarray, u: np.ndarray, p: np.ndarray, scale: np.ndarray
+) -> np.ndarray:
+    """Forward-difference Jacobian of ``f(y)/scale`` with respect to ``y/scale`` (the check
+    of the analytic one, and what the step used before it)."""
     n = N_STATES
     f0 = np.empty(n)
     f1 = np.empty(n)

@@ -175,6 +175,124 @@ def rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
 
 
 @jitable
+def _overlap_slope(distance_m: float, radius_m: float) -> float:
+    """d(overlap_area)/d(distance) [m]: minus the chord, ``-sign(d) sqrt(4 r^2 - d^2)``."""
+    d = abs(distance_m)
+    if d >= 2.0 * radius_m:
+        return 0.0
+    chord = math.sqrt(4.0 * radius_m * radius_m - d * d)
+    return -chord if distance_m >= 0.0 else chord
+
+
+@jitable
+def _orifice_root(drop_pa: float, p: np.ndarray) -> float:
+    """``dp (dp^2 + p_lam^2)^(-1/4)``, the regularised square root of :func:`orifice_flow`."""
+    return drop_pa * (drop_pa * drop_pa + p[P_PLAM] * p[P_PLAM]) ** -0.25
+
+
+@jitable
+def _orifice_root_slope(drop_pa: float, p: np.ndarray) -> float:
+    """d(_orifice_root)/d(dp) = ``(dp^2/2 + p_lam^2) (dp^2 + p_lam^2)^(-5/4)``."""
+    lam2 = p[P_PLAM] * p[P_PLAM]
+    sq = drop_pa * drop_pa
+    return (0.5 * sq + lam2) * (sq + lam2) ** -1.25
+
+
+@jitable
+def _bulk_modulus_slope(pressure_pa: float, p: np.ndarray) -> float:
+    """d(effective_bulk_modulus)/dP [1]."""
+    if pressure_pa <= _MIN_PRESSURE_PA:
+        return 0.0
+    trapped = p[P_AIR] * ATMOSPHERIC_PRESSURE_PA
+    if trapped >= pressure_pa:  # all air: beta = P
+        return 1.0
+    beta = effective_bulk_modulus(pressure_pa, p)
+    inverse_slope = trapped / (pressure_pa * pressure_pa * p[P_BULK]) - 2.0 * trapped / (
+        pressure_pa * pressure_pa * pressure_pa
+    )
+    return -beta * beta * inverse_slope
+
+
+@jitable
+def rhs_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
+    """Write d(rhs)/dy, the analytic Jacobian of :func:`rhs`, into ``out`` (n x n, row i the
+    derivatives of dy_i/dt). Where :func:`rhs` has a kink (the play operator's edges, the
+    jet leaving a receiver), the slope of the side the state is on."""
+    out[:, :] = 0.0
+    current = min(max(u[CURRENT], -p[P_IRATED]), p[P_IRATED])
+    if abs(current - y[MOTOR_CURRENT]) > p[P_HYST]:
+        out[MOTOR_CURRENT, MOTOR_CURRENT] = -1.0 / p[P_LAG]
+
+    wn2 = p[P_WN] * p[P_WN]
+    out[TIP_POSITION, TIP_VELOCITY] = 1.0
+    out[TIP_VELOCITY, MOTOR_CURRENT] = wn2 * p[P_TIPGAIN]
+    out[TIP_VELOCITY, TIP_POSITION] = -wn2
+    out[TIP_VELOCITY, TIP_VELOCITY] = -2.0 * p[P_ZETA] * p[P_WN]
+    out[TIP_VELOCITY, PORT1_PRESSURE] = -wn2 * p[P_FLOWFORCE]
+    out[TIP_VELOCITY, PORT2_PRESSURE] = wn2 * p[P_FLOWFORCE]
+
+    gain = p[P_CD] * math.sqrt(2.0 / p[P_RHO])
+    tip = y[TIP_POSITION]
+    a1, a2, a3, a4 = valve_areas(tip, p)
+    slope1 = _overlap_slope(tip - p[P_OFFSET], p[P_RADIUS])
+    slope2 = _overlap_slope(tip + p[P_OFFSET], p[P_RADIUS])
+    valve1, valve2 = port_flows(y, p)
+    for port, line, area_in, area_out, slope, net in (
+        (PORT1_PRESSURE, LINE1_FLOW, a1, a4, slope1, valve1),
+        (PORT2_PRESSURE, LINE2_FLOW, a2, a3, slope2, valve2),
+    ):
+        pr = y[port]
+        supply_drop = p[P_SUPPLY] - pr
+        return_drop = pr - p[P_RETURN]
+        # d(net)/d(pr) and d(net)/d(tip): the mouth's uncovered part drains what it loses
+        d_pressure = -gain * (
+            area_in * _orifice_root_slope(supply_drop, p)
+            + area_out * _orifice_root_slope(return_drop, p)
+        )
+        d_tip = (
+            gain
+            * slope
+            * (_orifice_root(supply_drop, p) + p[P_SPILL] * _orifice_root(return_drop, p))
+        )
+        beta = effective_bulk_modulus(pr, p)
+        out[port, port] = (_bulk_modulus_slope(pr, p) * (net - y[line]) + beta * d_pressure) / p[
+            P_VPORT
+        ]
+        out[port, TIP_POSITION] = beta * d_tip / p[P_VPORT]
+        out[port, line] = -beta / p[P_VPORT]
+
+    for line, port, chamber in (
+        (LINE1_FLOW, PORT1_PRESSURE, CHAMBER1_PRESSURE),
+        (LINE2_FLOW, PORT2_PRESSURE, CHAMBER2_PRESSURE),
+    ):
+        out[line, port] = 1.0 / p[P_LINE_I]
+        out[line, chamber] = -1.0 / p[P_LINE_I]
+        out[line, line] = -p[P_LINE_R] / p[P_LINE_I]
+
+    swept = p[P_DV] * u[VANE_ANGLE]
+    displaced = p[P_DV] * u[VANE_SPEED]
+    p1 = y[CHAMBER1_PRESSURE]
+    p2 = y[CHAMBER2_PRESSURE]
+    leak = p[P_LEAK] * (p1 - p2)
+    volume1 = p[P_VCHAMBER] + swept
+    volume2 = p[P_VCHAMBER] - swept
+    beta1 = effective_bulk_modulus(p1, p)
+    beta2 = effective_bulk_modulus(p2, p)
+    flow1 = y[LINE1_FLOW] - displaced - leak
+    flow2 = y[LINE2_FLOW] + displaced + leak
+    out[CHAMBER1_PRESSURE, LINE1_FLOW] = beta1 / volume1
+    out[CHAMBER1_PRESSURE, CHAMBER1_PRESSURE] = (
+        _bulk_modulus_slope(p1, p) * flow1 - beta1 * p[P_LEAK]
+    ) / volume1
+    out[CHAMBER1_PRESSURE, CHAMBER2_PRESSURE] = beta1 * p[P_LEAK] / volume1
+    out[CHAMBER2_PRESSURE, LINE2_FLOW] = beta2 / volume2
+    out[CHAMBER2_PRESSURE, CHAMBER2_PRESSURE] = (
+        _bulk_modulus_slope(p2, p) * flow2 - beta2 * p[P_LEAK]
+    ) / volume2
+    out[CHAMBER2_PRESSURE, CHAMBER1_PRESSURE] = beta2 * p[P_LEAK] / volume2
+
+
+@jitable
 def actuator_torque(y: np.ndarray, p: np.ndarray) -> float:
     """Vane torque ``D_v (P1 - P2)`` [N·m]."""
     return p[P_DV] * (y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE])
