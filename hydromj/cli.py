@@ -266,7 +266,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--plain",
         action="store_true",
         help="the plain-Python hydraulic step instead of the compiled one (same equations; "
-        "for debugging, about 50x slower (the benchmark); run.fast_path=false)",
+        "for debugging, about 30x slower (the benchmark); run.fast_path=false)",
     )
     run.add_argument(
         "--connect",

@@ -99,6 +99,20 @@ def floor_us_per_step(steps: int) -> float:
     return (time.perf_counter() - start) / steps * 1e6
 
 
+def native_us_per_step(steps: int) -> float:
+    """The compiled path with no controller: MuJoCo steps with the hydraulic callbacks, the
+    valve current held, one call per 1 ms tick (the per-step cost against the floor)."""
+    exp = experiment("contact_cycloid")
+    scene = frictionless_wall()
+    with Simulation(scene, exp.controller(scene), RunConfig()) as sim:
+        sim.data.ctrl[sim.actuator.actuator_id] = 0.3
+        per_tick = round(PERIOD_S / TIMESTEP_S)
+        start = time.perf_counter()
+        for _ in range(steps // per_tick):
+            mujoco.mj_step(sim.model, sim.data, per_tick)
+        return (time.perf_counter() - start) / steps * 1e6
+
+
 def mujoco_run(
     fast: bool, duration_s: float, log: bool, folder: Path, timestep_s: float | None = None
 ) -> tuple[float, Result]:
@@ -377,7 +391,7 @@ def main() -> None:
             + ", ".join(f"{m} {r:g} ({e:.1e} rad)" for m, (r, e) in chosen.items())
         )
 
-        variants = {"floor": None}
+        variants = {"floor": None, "native step": None}
         for log in (False, True):
             suffix = " + rerun" if log else ""
             variants[f"plain{suffix}"] = ("plain", log)
@@ -390,7 +404,8 @@ def main() -> None:
         for _ in range(args.repeats):
             for name, spec in variants.items():
                 if spec is None:
-                    times[name].append(floor_us_per_step(steps) * steps * 1e-6)
+                    per_step = floor_us_per_step if name == "floor" else native_us_per_step
+                    times[name].append(per_step(steps) * steps * 1e-6)
                     continue
                 kind, log = spec
                 if kind in ("plain", "fast", "fine"):
