@@ -173,7 +173,52 @@ def _design(args: argparse.Namespace) -> int:
         f"minimum    B_d >= {design.min_damping_nm_s_rad:.6g} N·m·s/rad"
         + (f" = {design.min_damping_nm_s_rad / LB_IN_NM:.6g} lb-in·s/rad" if args.lb_in else "")
     )
-    return 0 if design.non_oscillatory else 1
+    full = _full_loop(spec.with_changes(changes), args, k_lo, k_hi)
+    # Exit 0 only when both hold: the desired impedance meets contact without overshoot
+    # (eq. 18) and the whole loop, actuator included, keeps it smooth.
+    return 0 if design.non_oscillatory and full.smooth else 1
+
+
+def _full_loop(spec, args: argparse.Namespace, k_lo: float, k_hi: float):
+    """The full-loop rule's lines of ``design`` (valve, oil, feed-forward and the 1 kHz hold
+    linearised with the controller); its verdict decides the exit code."""
+    from hydromj.sim.full_loop import DAMPING_FLOOR, Contact, full_loop_design
+
+    env = spec.environment
+    angle = args.env_angle
+    if angle is None:
+        angle = env.contact_angle_rad if env is not None else math.nan
+    if not math.isfinite(angle):
+        raise ParameterError(
+            f"scene {spec.scene!r} has no contact angle for the full-loop rule: give --env-angle"
+        )
+    damping = env.face_damping_nm_s_rad() if env is not None and args.env_stiffness is None else 0.0
+    full = full_loop_design(spec, Contact(k_lo, angle, damping), k_hi)
+    w = full.worst
+    state = "smooth" if w.smooth else ("OSCILLATORY" if w.stable else "UNSTABLE")
+    print(
+        f"full loop  {state} over the range (valve, oil, feed-forward, "
+        f"{spec.run.control_rate_hz:g} Hz hold); worst at K_e = "
+        f"{full.worst_stiffness_nm_rad:.6g} N·m/rad: least damped mode "
+        f"{w.frequency_hz:.1f} Hz, damping ratio {w.damping_ratio:.3f} (smooth: >= "
+        f"{DAMPING_FLOOR:g}), spectral radius {w.spectral_radius:.4f}"
+    )
+
+    def upto(value: float) -> str:
+        if math.isnan(value):
+            return "none"
+        return "beyond the search" if math.isinf(value) else f"{value:.4g}"
+
+    print(
+        f"K_e range  smooth up to {upto(full.smooth_up_to_nm_rad)} N·m/rad, stable up to "
+        f"{upto(full.stable_up_to_nm_rad)} N·m/rad (at θ_e = {angle:g} rad)"
+    )
+    low, high = full.damping_range_nm_s_rad
+    print(
+        f"to be smooth at K_e = {k_hi:.6g}: K_f <= {upto(full.largest_torque_gain)}; B_d in "
+        + ("none" if math.isnan(low) else f"[{low:.4g}, {upto(high)}] N·m·s/rad")
+    )
+    return full
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -301,6 +346,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--env-stiffness", type=float, help="K_e (or the low end) [N·m/rad] (default: the scene's)"
     )
     design.add_argument("--env-stiffness-max", type=float, help="upper end of a K_e range")
+    design.add_argument(
+        "--env-angle", type=float, help="θ_e [rad] for the full-loop rule (default: the scene's)"
+    )
     design.add_argument(
         "--lb-in", action="store_true", help="M_d, B_d, K_d, K_e given in lb-in units (the paper's)"
     )

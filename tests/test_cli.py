@@ -115,6 +115,20 @@ def test_design_judges_the_run_against_the_scene(capsys):
     assert main(["design", "--damping", "40", "--env-stiffness", "112.985"]) == 1
 
 
+def test_design_sees_what_eq18_misses(capsys):
+    """Done-when: against 300 N·m/rad at 0.15 rad eq. 18 calls B_d = 160 fine; the full loop
+    (and the plant, tests/test_full_loop.py) does not, and says how far K_f may go."""
+    wall = ["--set", "environment.stiffness_nm_rad=300", "--set", "environment.angle_rad=0.15"]
+    assert main(["design", *wall, "--set", "impedance.damping_nm_s_rad=160"]) == 1
+    out = capsys.readouterr().out
+    assert "non-oscillatory (eq. 18 holds)" in out and "full loop  UNSTABLE" in out
+    assert main(["design", *wall, "--set", "impedance.torque_gain=20"]) == 0
+    out = capsys.readouterr().out
+    assert "full loop  smooth" in out
+    kf = float(out.split("K_f <= ")[1].split(";")[0])
+    assert 20 < kf < 35  # measured 28.6; the plant settles at 28 and rings at 35
+
+
 def test_scenes_and_params_commands(capsys):
     assert main(["scenes"]) == 0
     assert "torsional_wall" in capsys.readouterr().out

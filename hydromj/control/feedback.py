@@ -53,6 +53,13 @@ class Feedback:
         self._blend = 1.0 - math.exp(-2.0 * math.pi * gains.pressure_washout_hz * period_s)
         self._pressure_lowpass_pa = 0.0  # the pressure error is taken as zero before the start
 
+    def state(self) -> float:
+        """The washout's low-passed pressure error [Pa] (0 for the paper's static law)."""
+        return self._pressure_lowpass_pa
+
+    def set_state(self, lowpass_pa: float) -> None:
+        self._pressure_lowpass_pa = float(lowpass_pa)
+
     def update(
         self, angle_error_rad: float, velocity_error_rad_s: float, load_pressure_error_pa: float
     ) -> float:

@@ -60,6 +60,32 @@ class ImpedanceController:
         self._period_s = period_s
         self._started = False
 
+    STATE_NAMES = (
+        "theta_imp_rad",
+        "omega_imp_rad_s",
+        "torque_filtered_nm",
+        "torque_rate_filtered_nm_s",
+        "pressure_washout_lowpass_pa",
+    )
+    """The controller's own state between ticks (:meth:`state`), in SI units."""
+
+    def state(self) -> tuple[float, ...]:
+        """The state the next :meth:`update` starts from (``STATE_NAMES``)."""
+        if self._filter is None or self._torque_rate is None or self._feedback is None:
+            raise ParameterError("ImpedanceController.state called before reset(period_s)")
+        return (*self._filter.state(), *self._torque_rate.state(), self._feedback.state())
+
+    def set_state(self, values: tuple[float, ...]) -> None:
+        """Start the next :meth:`update` from ``values`` (``STATE_NAMES``), as if running
+        (the linearised full loop differentiates the tick map through this)."""
+        if self._filter is None or self._torque_rate is None or self._feedback is None:
+            raise ParameterError("ImpedanceController.set_state called before reset(period_s)")
+        x, v, z, z_rate, lowpass = values
+        self._filter.reset(x, v)
+        self._torque_rate.set_state(z, z_rate)
+        self._feedback.set_state(lowpass)
+        self._started = True
+
     def update(self, measurement: Measurement) -> ControlOutput:
         if self._filter is None or self._torque_rate is None or self._feedback is None:
             raise ParameterError("ImpedanceController.update called before reset(period_s)")

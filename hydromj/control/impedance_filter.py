@@ -113,6 +113,13 @@ class TorqueRateFilter:
     def reset(self, torque_nm: float) -> None:
         self._filter.reset(torque_nm, 0.0)
 
+    def state(self) -> tuple[float, float]:
+        """The filtered torque [N·m] and its rate [N·m/s]."""
+        return self._filter.position, self._filter.velocity
+
+    def set_state(self, torque_nm: float, rate_nm_s: float) -> None:
+        self._filter.reset(torque_nm, rate_nm_s)
+
     def update(self, torque_nm: float) -> TorqueRate:
         """Derivatives now for the torque measured now; then advance one tick."""
         f = self._filter
@@ -134,6 +141,10 @@ class ImpedanceFilter:
     def reset(self, angle_rad: float, velocity_rad_s: float = 0.0) -> None:
         """Start θ_I at the joint's state (a bumpless start)."""
         self._filter.reset(angle_rad, velocity_rad_s)
+
+    def state(self) -> tuple[float, float]:
+        """θ_I [rad] and θ̇_I [rad/s] the next update starts from."""
+        return self._filter.position, self._filter.velocity
 
     def update(
         self,

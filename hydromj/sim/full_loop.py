@@ -1,0 +1,377 @@
+"""The whole contact loop linearised: the design rule that sees the actuator.
+
+Eq. 18 judges the impedance filter alone. Here the closed loop is linearised as it runs, at
+the contact's operating point:
+
+- **the plant**: the truth hydraulics (valve lag and tip dynamics, orifices, ports, lines,
+  compressible chambers with leakage), the vane, shaft and link (:class:`PlantODE`), and the
+  environment as a spring ``K_e`` and damper ``B_e`` at the contact angle, differentiated
+  numerically and held over each tick (zero-order hold, the matrix exponential of one
+  period);
+- **the controller**: its tick map itself (impedance filter, torque-rate filter, the
+  feed-forward's derivative chain, the feedback, the washout), differentiated numerically
+  through :meth:`~hydromj.control.ImpedanceController.set_state`, so it is exactly the
+  controller the run uses.
+
+The closed loop's eigenvalues at the tick give stability (spectral radius below 1), and the
+dominant pole its frequency and damping. Left out: the torque motor's play (a dead band,
+zero gain for small signals; it is what makes the plant's small limit cycles near the
+boundary), Coulomb friction with the feed-forward's term for it (relays at rest, with no
+linear twin), saturation, and contact loss: the rule speaks for small motions about a
+settled contact.
+"""
+
+from __future__ import annotations
+
+import cmath
+import dataclasses
+import math
+
+import numpy as np
+from scipy.linalg import expm
+from scipy.optimize import brentq
+
+from hydromj.control.base import Measurement
+from hydromj.control.design import settled_contact_torque
+from hydromj.control.impedance_controller import ImpedanceController
+from hydromj.errors import ParameterError
+from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE
+from hydromj.hydraulics.steady_state import held_vane_state
+from hydromj.params import HydraulicParams
+from hydromj.sim.reference import OMEGA, THETA, VANE, PlantODE
+from hydromj.sim.scene import Scene
+
+
+@dataclasses.dataclass(frozen=True)
+class Contact:
+    """The environment as the linear rule sees it: ``τ_e = K_e (θ_e − θ) − B_e θ̇``."""
+
+    stiffness_nm_rad: float
+    angle_rad: float
+    damping_nm_s_rad: float = 0.0
+
+
+DAMPING_FLOOR = 0.1
+"""Least damping ratio of every oscillatory closed-loop mode for a *smooth* contact: below
+it the valve's play keeps a lightly damped mode ringing (the paper's set at 200 N·m/rad:
+ζ = 0.04, a sustained ripple on the plant; at 150: ζ = 0.16, settled)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class LoopVerdict:
+    """The linearised loop at one operating point."""
+
+    stable: bool  # every closed-loop pole inside the unit circle
+    spectral_radius: float  # largest |z| of the closed-loop poles at the tick
+    frequency_hz: float  # of the least damped oscillatory mode (the contact mode)
+    damping_ratio: float  # of that mode (its continuous equivalent; < 0: growing)
+    angle_rad: float  # the operating point: θ
+    contact_torque_nm: float  # τ_e there
+
+    @property
+    def smooth(self) -> bool:
+        """Stable, and every oscillatory mode damped at least :data:`DAMPING_FLOOR`."""
+        return self.stable and self.damping_ratio >= DAMPING_FLOOR
+
+
+def _operating_point(ode: PlantODE, contact: Contact, torque_nm: float) -> np.ndarray:
+    """Plant state at rest pressing ``torque_nm`` (τ_e = −torque) into the contact."""
+    mech = ode.mech
+    theta = contact.angle_rad + torque_nm / contact.stiffness_nm_rad if torque_nm > 0 else None
+    if theta is None:
+        raise ParameterError("no contact at the operating point")
+    twist = mech.gravity_torque_nm * math.sin(theta) + torque_nm
+    load_pressure = twist / ode.params.displacement_m3_per_rad
+    rated = ode.params.rated_current_a
+
+    def pressure_error(current_a: float) -> float:
+        y = held_vane_state(ode.params, current_a)
+        return y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE] - load_pressure
+
+    if pressure_error(-rated) * pressure_error(rated) > 0:
+        raise ParameterError(
+            f"the valve cannot hold the contact's load pressure {load_pressure:.4g} Pa"
+        )
+    current = brentq(pressure_error, -rated, rated, xtol=1e-12)
+    x = np.zeros(len(ode.initial_state()))
+    x[:VANE] = held_vane_state(ode.params, current)
+    x[VANE] = theta + twist / mech.shaft_stiffness_nm_rad
+    x[THETA] = theta
+    return x
+
+
+def _measure(x: np.ndarray, contact: Contact, time_s: float) -> Measurement:
+    tau = contact.stiffness_nm_rad * (contact.angle_rad - x[THETA]) - (
+        contact.damping_nm_s_rad * x[OMEGA]
+    )
+    return Measurement(
+        time_s,
+        float(x[THETA]),
+        float(x[OMEGA]),
+        float(x[CHAMBER1_PRESSURE]),
+        float(x[CHAMBER2_PRESSURE]),
+        float(tau),
+    )
+
+
+MEASURED = ("theta", "omega", "p1", "p2", "tau")
+_MEASURE_STEPS = np.array([1e-7, 1e-5, 1.0, 1.0, 1e-6])
+_STATE_STEPS = np.array([1e-7, 1e-5, 1e-6, 1e-4, 1.0])
+
+
+def _controller_jacobians(
+    controller: ImpedanceController, state: np.ndarray, y: np.ndarray, time_s: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``A_c, B_c, C_c, D_c`` of ``s' = A_c s + B_c y``, ``i = C_c s + D_c y`` (central
+    differences of the tick map)."""
+
+    def tick(s: np.ndarray, meas: np.ndarray) -> np.ndarray:
+        controller.set_state(tuple(s))
+        out = controller.update(Measurement(time_s, *(float(v) for v in meas)))
+        return np.array([*controller.state(), out.current_a])
+
+    n, m = len(state), len(y)
+    a = np.empty((n + 1, n))
+    b = np.empty((n + 1, m))
+    for j in range(n):
+        h = _STATE_STEPS[j]
+        up, down = state.copy(), state.copy()
+        up[j] += h
+        down[j] -= h
+        a[:, j] = (tick(up, y) - tick(down, y)) / (2 * h)
+    for j in range(m):
+        h = _MEASURE_STEPS[j]
+        up, down = y.copy(), y.copy()
+        up[j] += h
+        down[j] -= h
+        b[:, j] = (tick(state, up) - tick(state, down)) / (2 * h)
+    return a[:n], b[:n], a[n:], b[n:]
+
+
+def _plant_jacobians(ode: PlantODE, x: np.ndarray, current_a: float, contact: Contact):
+    """``A, B`` of ``dx/dt = A x + B i`` about ``(x, current_a)``, the contact's spring and
+    damper on the link."""
+    steps = ode.atol(1e-6)
+    n = len(x)
+    a = np.empty((n, n))
+    for j in range(n):
+        up, down = x.copy(), x.copy()
+        up[j] += steps[j]
+        down[j] -= steps[j]
+        a[:, j] = (ode.f(0.0, up, current_a) - ode.f(0.0, down, current_a)) / (2 * steps[j])
+    h = 1e-6
+    b = (ode.f(0.0, x, current_a + h) - ode.f(0.0, x, current_a - h)) / (2 * h)
+    inertia = ode.mech.link_inertia_kg_m2
+    a[OMEGA, THETA] -= contact.stiffness_nm_rad / inertia
+    a[OMEGA, OMEGA] -= contact.damping_nm_s_rad / inertia
+    return a, b
+
+
+def _measurement_matrix(n: int, contact: Contact) -> np.ndarray:
+    c = np.zeros((len(MEASURED), n))
+    c[0, THETA] = 1.0
+    c[1, OMEGA] = 1.0
+    c[2, CHAMBER1_PRESSURE] = 1.0
+    c[3, CHAMBER2_PRESSURE] = 1.0
+    c[4, THETA] = -contact.stiffness_nm_rad
+    c[4, OMEGA] = -contact.damping_nm_s_rad
+    return c
+
+
+def closed_loop_matrix(
+    scene: Scene,
+    hydraulics: HydraulicParams,
+    controller: ImpedanceController,
+    contact: Contact,
+    desired_angle_rad: float,
+    desired_torque_nm: float,
+    period_s: float,
+    time_s: float,
+) -> tuple[np.ndarray, float, float]:
+    """The closed loop's state-transition matrix over one tick at the settled contact,
+    with the operating angle and contact torque. ``time_s``: when the controller is asked
+    (after its trajectory has settled)."""
+    if not contact.stiffness_nm_rad > 0:
+        raise ParameterError("the full-loop rule needs a contact stiffness K_e > 0")
+    rule_params = dataclasses.replace(hydraulics, hysteresis_half_width_a=0.0)
+    ode = PlantODE(scene, rule_params)
+    impedance = controller.impedance
+    torque = settled_contact_torque(
+        impedance,
+        contact.stiffness_nm_rad,
+        contact.angle_rad,
+        desired_angle_rad,
+        desired_torque_nm,
+    )
+    x = _operating_point(ode, contact, torque)
+    controller.reset(period_s)
+    theta_imp = desired_angle_rad
+    if impedance.stiffness_nm_rad > 0:
+        theta_imp += (
+            impedance.torque_gain * (desired_torque_nm - torque) / (impedance.stiffness_nm_rad)
+        )
+    meas = _measure(x, contact, time_s)
+    y = np.array(
+        [meas.angle_rad, meas.velocity_rad_s, meas.p1_pa, meas.p2_pa, meas.contact_torque_nm]
+    )
+    state = np.array([theta_imp, 0.0, meas.contact_torque_nm, 0.0, 0.0])
+    if controller.gains.pressure_washout_hz > 0:  # the washout's low-pass holds the error
+        controller.set_state(tuple(state))
+        reference = controller.update(meas).signals[3]
+        state[4] = reference - (meas.p1_pa - meas.p2_pa)
+    controller.set_state(tuple(state))
+    current = controller.update(meas).current_a
+    a_c, b_c, c_c, d_c = _controller_jacobians(controller, state, y, time_s)
+    if controller.gains.pressure_washout_hz == 0:  # the static law: its low-pass never moves
+        a_c, b_c, c_c = a_c[:4, :4], b_c[:4], c_c[:, :4]
+    a_p, b_p = _plant_jacobians(ode, x, current, contact)
+    n = len(x)
+    block = np.zeros((n + 1, n + 1))
+    block[:n, :n] = a_p
+    block[:n, n] = b_p
+    held = expm(block * period_s)
+    phi, gamma = held[:n, :n], held[:n, n : n + 1]
+    c = _measurement_matrix(n, contact)
+    top = np.hstack([phi + gamma @ d_c @ c, gamma @ c_c])
+    bottom = np.hstack([b_c @ c, a_c])
+    return np.vstack([top, bottom]), float(x[THETA]), -torque
+
+
+def verdict(matrix: np.ndarray, period_s: float, angle_rad: float, torque_nm: float):
+    """Stability (spectral radius) and the least damped oscillatory mode of a closed-loop
+    tick matrix."""
+    poles = np.linalg.eigvals(matrix)
+    radius = float(np.max(np.abs(poles)))
+    frequency, damping = 0.0, 1.0
+    for z in poles:
+        if z.imag <= 1e-12 or abs(z) < 1e-9:  # one of each pair; modes faster than the tick
+            continue
+        s = cmath.log(z) / period_s
+        zeta = -s.real / abs(s)
+        if zeta < damping:
+            frequency, damping = abs(s.imag) / (2 * math.pi), zeta
+    return LoopVerdict(radius < 1.0, radius, frequency, float(damping), angle_rad, torque_nm)
+
+
+def full_loop_verdict(spec, contact: Contact | None = None) -> LoopVerdict:
+    """The linearised loop of a RunSpec (impedance controller) at its settled contact:
+    the environment of the spec unless ``contact`` is given; the setpoints the trajectory
+    and the desired torque have at the end of the run."""
+    if spec.controller != "impedance":
+        raise ParameterError("the full-loop rule judges the impedance controller")
+    scene = spec.load_scene()
+    if contact is None:
+        contact = spec_contact(spec)
+    # The feed-forward's friction term, F_c tanh(θ̇_I / v_s), has a slope of F_c / v_s at rest
+    # (100 N·m·s/rad for the elbow) that only the plant's dry friction, a relay at rest
+    # with no linear twin, balances: both are left out.
+    controller = spec.with_changes({"model.friction_torque_nm": 0.0}).make_controller(scene)
+    end = spec.run.duration_s
+    period = 1.0 / spec.run.control_rate_hz
+    matrix, angle, torque = closed_loop_matrix(
+        scene,
+        spec.hydraulics,
+        controller,
+        contact,
+        spec.trajectory(end).angle_rad,
+        spec.desired_torque(end).torque_nm,
+        period,
+        end,
+    )
+    return verdict(matrix, period, angle, torque)
+
+
+def spec_contact(spec) -> Contact:
+    """The contact of a spec's environment: the stiffness the link feels, at its angle."""
+    env = spec.environment
+    if env is None or env.face_body is None:
+        raise ParameterError(
+            f"scene {spec.scene!r} has no environment the link presses: give the contact "
+            "stiffness and angle"
+        )
+    return Contact(env.stiffness_felt_nm_rad(), env.contact_angle_rad, env.face_damping_nm_s_rad())
+
+
+def _last_true(test, lo: float, hi: float, iterations: int = 18) -> float:
+    """The largest x in [lo, hi] (geometric bisection) where ``test`` still holds, given it
+    holds at ``lo`` and fails at ``hi``."""
+    for _ in range(iterations):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if test(mid) else (lo, mid)
+    return lo
+
+
+@dataclasses.dataclass(frozen=True)
+class FullLoopDesign:
+    """The full-loop rule over a K_e range: the worst point, and how far the design goes."""
+
+    worst: LoopVerdict  # the least damped over the range
+    worst_stiffness_nm_rad: float
+    smooth_up_to_nm_rad: float  # K_e beyond which contact stops being smooth (nan: never)
+    stable_up_to_nm_rad: float  # ... stops being stable
+    largest_torque_gain: float  # K_f that keeps the top of the range smooth (nan: none)
+    damping_range_nm_s_rad: tuple[float, float]  # B_d that keeps it smooth (nan: none;
+    # inf: no upper edge within the search)
+
+    @property
+    def smooth(self) -> bool:
+        return self.worst.smooth
+
+
+SEARCH_STIFFNESS_NM_RAD = (1.0, 1e5)
+SEARCH_TORQUE_GAIN = (1e-3, 1e5)
+SEARCH_DAMPING_NM_S_RAD = (1e-2, 1e5)
+
+
+def full_loop_design(spec, contact: Contact, top_stiffness_nm_rad: float) -> FullLoopDesign:
+    """Judge ``spec``'s impedance over K_e from ``contact.stiffness_nm_rad`` to
+    ``top_stiffness_nm_rad`` (9 log-spaced points), then search K_e, K_f and B_d for the
+    edges of the smooth region (geometric bisection on the full-loop verdict)."""
+
+    def at(run_spec, stiffness: float) -> LoopVerdict:
+        return full_loop_verdict(run_spec, dataclasses.replace(contact, stiffness_nm_rad=stiffness))
+
+    lo, hi = contact.stiffness_nm_rad, top_stiffness_nm_rad
+    grid = np.geomspace(lo, hi, 9) if hi > lo else np.array([lo])
+    judged = [(at(spec, float(k)), float(k)) for k in grid]
+    worst, worst_k = min(judged, key=lambda v: (v[0].smooth, v[0].damping_ratio))
+
+    def edge(test, low: float, high: float) -> float:
+        if not test(low):
+            return math.nan
+        return math.inf if test(high) else _last_true(test, low, high)
+
+    k_min, k_max = SEARCH_STIFFNESS_NM_RAD
+    smooth_k = edge(lambda k: at(spec, k).smooth, k_min, k_max)
+    stable_k = edge(lambda k: at(spec, k).stable, k_min, k_max)
+
+    def with_gain(kf: float):
+        return spec.with_changes({"impedance.torque_gain": kf})
+
+    kf_min, kf_max = SEARCH_TORQUE_GAIN
+    largest_kf = edge(lambda kf: at(with_gain(kf), hi).smooth, kf_min, kf_max)
+
+    def with_damping(bd: float):
+        return spec.with_changes({"impedance.damping_nm_s_rad": bd})
+
+    bd_min, bd_max = SEARCH_DAMPING_NM_S_RAD
+    grid_bd = np.geomspace(bd_min, bd_max, 29)
+    smooth_bd = [float(b) for b in grid_bd if at(with_damping(float(b)), hi).smooth]
+    if smooth_bd:
+        first, last = smooth_bd[0], smooth_bd[-1]
+
+        def smooth_at(bd: float) -> bool:
+            return at(with_damping(bd), hi).smooth
+
+        # The lower edge: the smallest B_d still smooth (bisected on 1/B_d); none within the
+        # search is 0 and none above it inf.
+        low_edge = (
+            0.0
+            if first <= grid_bd[0]
+            else 1.0 / _last_true(lambda inv: smooth_at(1.0 / inv), 1.0 / first, 1.0 / bd_min)
+        )
+        high_edge = math.inf if last >= grid_bd[-1] else _last_true(smooth_at, last, bd_max)
+        damping_range = (low_edge, high_edge)
+    else:
+        damping_range = (math.nan, math.nan)
+    return FullLoopDesign(worst, worst_k, smooth_k, stable_k, largest_kf, damping_range)
