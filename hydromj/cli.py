@@ -221,6 +221,44 @@ def _full_loop(spec, args: argparse.Namespace, k_lo: float, k_hi: float):
     return full
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from hydromj.study import Sweep, parse_grid, parse_vary, run_sweep
+
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError(f"--workers {args.workers}: must be >= 1")
+    if args.workers and args.scheduler:
+        raise ParameterError("give --workers (a local cluster) or --scheduler, not both")
+    base = _spec(args)
+    if args.pin_model:
+        nominal = dataclasses.asdict(base.nominal_model())
+        base = base.with_changes({f"model.{name}": value for name, value in nominal.items()})
+    sweep = Sweep(
+        base,
+        tuple(parse_grid(g) for g in args.grid),
+        tuple(parse_vary(v) for v in args.vary),
+        args.samples,
+        args.seed,
+    )
+    out = Path(args.out)
+    report = run_sweep(sweep, out, args.workers, args.scheduler, args.record)
+    rows = report["rows"]
+    failed = sum(1 for r in rows if r["error"])
+    oscillating = sum(1 for r in rows if r["oscillating"])
+    print(
+        f"sweep      {report['points']} points, {report['computed']} computed now "
+        f"({report['points'] - report['computed']} stored before), {failed} failed, "
+        f"{oscillating} oscillating"
+    )
+    print(f"written    {report['table']}, {report['csv'].name}")
+    if report["maps"]:
+        print("maps       " + ", ".join(p.name for p in report["maps"]))
+    elif len(sweep.grids) == 2 and not sweep.samples:
+        print("maps       none: they need matplotlib (pip install 'hydromj[figures]')")
+    if report["recordings"]:
+        print("recorded   " + ", ".join(p.name for p in report["recordings"]))
+    return 0
+
+
 def _reproduce(args: argparse.Namespace) -> int:
     from hydromj.paper import reproduce
 
@@ -353,6 +391,38 @@ def build_parser() -> argparse.ArgumentParser:
         "--lb-in", action="store_true", help="M_d, B_d, K_d, K_e given in lb-in units (the paper's)"
     )
     design.set_defaults(func=_design)
+    sweep = sub.add_parser(
+        "sweep", help="run a grid or Monte Carlo study; write a table and maps into --out DIR"
+    )
+    _add_spec_arguments(sweep)
+    sweep.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        metavar="GROUP.NAME=V1,V2|START:STOP:N",
+        help="a swept field (several make a product; N ending in 'log': geometric)",
+    )
+    sweep.add_argument("--samples", type=int, default=0, help="Monte Carlo draws per grid point")
+    sweep.add_argument(
+        "--vary",
+        action="append",
+        default=[],
+        metavar="GROUP.NAME=±P%",
+        help="a field drawn uniformly within ±P %% of its value (with --samples)",
+    )
+    sweep.add_argument("--seed", type=int, default=0, help="seed of the Monte Carlo draws")
+    sweep.add_argument(
+        "--pin-model",
+        action="store_true",
+        help="keep the controller's model at the base spec's nominal one while the plant's "
+        "hydraulics vary (otherwise it is derived from each point's hydraulics)",
+    )
+    sweep.add_argument("--out", required=True, help="folder of the table, maps and runs")
+    sweep.add_argument("--workers", type=int, help="an embedded Dask LocalCluster of N processes")
+    sweep.add_argument("--scheduler", help="a Dask scheduler's address (tcp://HOST:8786)")
+    sweep.add_argument("--record", type=int, default=0, help="write the .rrd of N runs")
+    sweep.add_argument("--duration", type=float, help="simulated time [s] (run.duration_s)")
+    sweep.set_defaults(func=_sweep)
     repro = sub.add_parser(
         "reproduce", help="run the paper's §5 experiments, write .rrd/.npz/figures/results"
     )

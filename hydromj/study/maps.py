@@ -1,0 +1,80 @@
+"""Maps of a two-field grid sweep: the plant's result in cells, eq. 18's and the full-loop
+rule's boundaries drawn over it (PNG, matplotlib)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hydromj.study.points import Sweep
+
+MAPPED = (
+    ("oscillating", "plant: oscillating (1) / settled (0)"),
+    ("settled_torque_error", "settled torque error vs eq. 19 [1]"),
+    ("saturated_fraction", "share of ticks saturated [1]"),
+)
+
+
+def _grid(rows: list[dict[str, Any]], x: str, y: str, name: str, xs, ys) -> np.ndarray:
+    values = np.full((len(ys), len(xs)), np.nan)
+    for row in rows:
+        value = row.get(name)
+        if value is None:
+            continue
+        i, j = ys.index(row[y]), xs.index(row[x])
+        values[i, j] = float(value)
+    return values
+
+
+def _boundary(ax, xs, ys, values: np.ndarray, colour: str, label: str) -> None:
+    """The 0.5 contour of a 0/1 field: where a rule's verdict changes."""
+    if np.all(np.isnan(values)) or np.nanmin(values) == np.nanmax(values):
+        return
+    ax.contour(xs, ys, values, levels=[0.5], colors=colour, linewidths=2)
+    ax.plot([], [], color=colour, linewidth=2, label=label)  # the legend's entry
+
+
+def write_maps(sweep: Sweep, rows: list[dict[str, Any]], folder: Path) -> list[Path]:
+    """One PNG per mapped metric for a sweep of exactly two grids (no Monte Carlo); none
+    otherwise, or without matplotlib."""
+    if len(sweep.grids) != 2 or sweep.samples:
+        return []
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return []
+    (x, _), (y, _) = sweep.grids
+    xs = sorted({row[x] for row in rows})
+    ys = sorted({row[y] for row in rows})
+    if any(isinstance(v, str) for v in xs + ys):
+        return []
+    paths = []
+    eq18 = _grid(rows, x, y, "eq18_holds", xs, ys)
+    smooth = _grid(rows, x, y, "full_loop_smooth", xs, ys)
+    stable = _grid(rows, x, y, "full_loop_stable", xs, ys)
+    for name, title in MAPPED:
+        values = _grid(rows, x, y, name, xs, ys)
+        fig, ax = plt.subplots(figsize=(6.4, 4.8))
+        mesh = ax.pcolormesh(xs, ys, values, shading="nearest", cmap="viridis")
+        fig.colorbar(mesh, ax=ax, label=title)
+        _boundary(ax, xs, ys, eq18, "white", "eq. 18 holds / fails")
+        _boundary(ax, xs, ys, smooth, "red", "full loop: smooth / not")
+        _boundary(ax, xs, ys, stable, "orange", "full loop: stable / unstable")
+        ax.set(xlabel=x, ylabel=y, title=f"{title}\n{len(rows)} runs")
+        if all(v > 0 for v in xs) and max(xs) / min(xs) > 20:
+            ax.set_xscale("log")
+        if all(v > 0 for v in ys) and max(ys) / min(ys) > 20:
+            ax.set_yscale("log")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="upper right", fontsize=8, framealpha=0.7)
+        fig.tight_layout()
+        path = folder / f"map_{name}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths

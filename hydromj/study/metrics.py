@@ -1,0 +1,152 @@
+"""What a sweep measures of each run (one row of its table), and the design rules' verdicts
+at the same point. Every metric is named with its unit; NaN (or None) where it does not
+apply (no contact, a failed run)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from hydromj.control.design import design_contact, settled_contact_torque
+from hydromj.errors import HydromjError
+from hydromj.sim.recorder import Result
+
+TOUCHING_NM = 1e-6
+"""|τ_e| above this counts as touching [N·m] (the contact force is exactly zero apart)."""
+SETTLED_S = 1.0
+"""The settled part of a run: its last second (its last third, if shorter than 3 s)."""
+OSCILLATION_FRACTION = 0.01
+"""A settled contact oscillates when its ripple (half the peak-to-peak) passes 1 % of its
+mean torque, or when it loses contact there."""
+
+METRICS = {
+    "contact_losses": "times the tip left the environment after first touching it [1]",
+    "oscillating": "settled ripple over 1 % of the settled torque, or contact lost there",
+    "ripple_nm": "half the peak-to-peak of the torque on the environment about its trend "
+    "(a straight line fitted), settled part [N·m]",
+    "ripple_frequency_hz": "strongest frequency of that torque, settled part [Hz]",
+    "saturated_fraction": "share of ticks whose unsaturated current passed the limit [1]",
+    "peak_torque_nm": "largest torque on the environment, -τ_e [N·m]",
+    "settled_torque_nm": "mean torque on the environment, settled part [N·m]",
+    "settled_torque_error": "(settled - eq. 19's analytic settled torque) / analytic [1]",
+    "max_tracking_error_rad": "largest |θ − θ_I| (θ_d for the PD servo) [rad]",
+    "settled_tracking_error_rad": "mean |θ − θ_I| over the settled part [rad]",
+    "diverged": "the run stopped on a non-finite or non-physical state",
+    "error": "why the run stopped early (empty when it completed)",
+    "eq18_holds": "eq. 18: the desired impedance meets the contact without overshoot",
+    "full_loop_stable": "the linearised full loop's poles all inside the unit circle",
+    "full_loop_smooth": "stable, every oscillatory mode damped at least 0.1",
+    "full_loop_damping_ratio": "damping of the full loop's least damped mode [1]",
+    "full_loop_frequency_hz": "frequency of that mode [Hz]",
+}
+"""Each metric's name and meaning (the columns of ``results.parquet`` after the swept
+fields and the run's key)."""
+
+
+def _settled(result: Result) -> slice:
+    ticks = len(result["time_s"])
+    duration = result["time_s"][-1] - result["time_s"][0] if ticks > 1 else 0.0
+    window = min(SETTLED_S, duration / 3.0)
+    rate = (ticks - 1) / duration if duration > 0 else 1.0
+    return slice(max(0, ticks - max(1, round(window * rate))), ticks)
+
+
+def _frequency(values: np.ndarray, period_s: float) -> float:
+    if len(values) < 8 or np.ptp(values) == 0:
+        return 0.0
+    spectrum = np.abs(np.fft.rfft(values - values.mean()))
+    frequencies = np.fft.rfftfreq(len(values), period_s)
+    return float(frequencies[1 + int(np.argmax(spectrum[1:]))])
+
+
+def trace_metrics(result: Result, reference: str, current_limit_a: float) -> dict[str, Any]:
+    """The metrics measured on the traces alone."""
+    if result.ticks == 0 or not result.traces:
+        return {k: math.nan for k in METRICS if k not in ("diverged", "error")} | {
+            "contact_losses": 0,
+            "oscillating": None,
+        }
+    push = -np.asarray(result["contact_torque_nm"])
+    touching = push > TOUCHING_NM
+    first = int(np.argmax(touching)) if touching.any() else None
+    losses = 0 if first is None else int(np.sum(touching[first:-1] & ~touching[first + 1 :]))
+    settled = _settled(result)
+    tail = push[settled]
+    touched_late = first is not None and touching[settled].all()
+    mean = float(tail.mean()) if first is not None else math.nan
+    ripple = math.nan
+    if first is not None:  # about the trend: a contact still settling slowly is no ripple
+        ticks = np.arange(len(tail))
+        trend = np.polyval(np.polyfit(ticks, tail, 1), ticks) if len(tail) > 2 else tail
+        ripple = float(np.ptp(tail - trend) / 2)
+    period = float(np.median(np.diff(result["time_s"]))) if result.ticks > 1 else 1.0
+    error = np.abs(np.asarray(result["theta_rad"]) - np.asarray(result[reference]))
+    unsaturated = (
+        np.abs(np.asarray(result["current_unsaturated_a"]))
+        if ("current_unsaturated_a" in result.traces)
+        else np.abs(np.asarray(result["current_a"]))
+    )
+    oscillating = None
+    if first is not None:
+        oscillating = bool(not touched_late or ripple > OSCILLATION_FRACTION * abs(mean))
+    return {
+        "contact_losses": losses,
+        "oscillating": oscillating,
+        "ripple_nm": ripple,
+        "ripple_frequency_hz": _frequency(tail, period) if oscillating else 0.0,
+        "saturated_fraction": float(np.mean(unsaturated > current_limit_a)),
+        "peak_torque_nm": float(push.max()),
+        "settled_torque_nm": mean,
+        "max_tracking_error_rad": float(error.max()),
+        "settled_tracking_error_rad": float(error[settled].mean()),
+    }
+
+
+def run_metrics(spec, result: Result) -> dict[str, Any]:
+    """One row: the trace metrics, the analytic settled torque's error, and eq. 18's and
+    the full-loop rule's verdicts at this point (impedance controller in contact)."""
+    impedance = spec.controller == "impedance"
+    reference = "theta_imp_rad" if impedance else "theta_des_rad"
+    limit = spec.feedback.current_limit_a if impedance else spec.pd.current_limit_a
+    row = trace_metrics(result, reference, limit)
+    row["diverged"] = bool(result.error is not None and "diverged" in result.error)
+    row["error"] = result.error or ""
+    row |= {
+        "settled_torque_error": math.nan,
+        "eq18_holds": None,
+        "full_loop_stable": None,
+        "full_loop_smooth": None,
+        "full_loop_damping_ratio": math.nan,
+        "full_loop_frequency_hz": math.nan,
+    }
+    env = spec.environment
+    if not impedance or env is None or env.face_body is None:
+        return row
+    stiffness = env.stiffness_felt_nm_rad()
+    end = spec.run.duration_s
+    analytic = settled_contact_torque(
+        spec.impedance,
+        stiffness,
+        env.contact_angle_rad,
+        spec.trajectory(end).angle_rad,
+        spec.desired_torque(end).torque_nm,
+    )
+    if analytic > 0 and math.isfinite(row["settled_torque_nm"]):
+        row["settled_torque_error"] = (row["settled_torque_nm"] - analytic) / analytic
+    row["eq18_holds"] = bool(design_contact(spec.impedance, stiffness, stiffness).non_oscillatory)
+    if analytic > 0:
+        from hydromj.sim.full_loop import full_loop_verdict
+
+        try:
+            verdict = full_loop_verdict(spec)
+        except HydromjError:
+            return row
+        row |= {
+            "full_loop_stable": verdict.stable,
+            "full_loop_smooth": verdict.smooth,
+            "full_loop_damping_ratio": verdict.damping_ratio,
+            "full_loop_frequency_hz": verdict.frequency_hz,
+        }
+    return row

@@ -1,0 +1,188 @@
+"""Sweeps: the same table whatever executes them, resumable, failure-isolated, and bad input
+refused in one line before any run."""
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import pyarrow.parquet as pq
+import pytest
+
+from hydromj.cli import EXIT_ERROR, main
+from hydromj.spec import RunSpec
+from hydromj.study import Sweep, parse_grid
+from hydromj.study.sweep import Store, compute, run_sweep, table_rows
+from tests.utils import default_signals, explicit_scene
+
+BASE = RunSpec(scene="torsional_wall").with_changes(
+    {"run.duration_s": 2.0, "environment.angle_rad": 0.15}
+)
+GRID = (
+    parse_grid("environment.stiffness_nm_rad=100,300"),
+    parse_grid("impedance.torque_gain=10:50:2"),
+)
+
+
+def table(folder):
+    return pq.read_table(folder / "results.parquet")
+
+
+@pytest.fixture(scope="module")
+def in_process(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("in_process")
+    report = run_sweep(Sweep(BASE, GRID), folder, progress=None)
+    return folder, report
+
+
+def test_a_grid_sweep_writes_every_point_its_metrics_and_maps(in_process):
+    folder, report = in_process
+    assert report["points"] == report["computed"] == 4
+    rows = table(folder).to_pylist()
+    assert [(r["environment.stiffness_nm_rad"], r["impedance.torque_gain"]) for r in rows] == [
+        (100.0, 10.0),
+        (100.0, 50.0),
+        (300.0, 10.0),
+        (300.0, 50.0),
+    ]
+    # The paper's K_f against 300 N·m/rad: the plant bounces and the full loop says
+    # unstable; K_f = 10 there is smooth on every count.
+    worst = rows[3]
+    assert worst["oscillating"] and not worst["full_loop_stable"] and worst["contact_losses"]
+    assert rows[2]["full_loop_smooth"] and not rows[2]["oscillating"]
+    assert (folder / "results.csv").read_text().count("\n") == 5
+    assert sorted(p.name for p in report["maps"]) == [
+        "map_oscillating.png",
+        "map_saturated_fraction.png",
+        "map_settled_torque_error.png",
+    ]
+
+
+def test_a_repeated_sweep_computes_nothing_and_gives_the_same_table(in_process):
+    folder, _ = in_process
+    before = table(folder)
+    again = run_sweep(Sweep(BASE, GRID), folder, progress=None)
+    assert again["computed"] == 0
+    assert table(folder).equals(before)
+
+
+def test_a_local_cluster_gives_the_same_table_bit_for_bit(in_process, tmp_path):
+    folder, _ = in_process
+    report = run_sweep(Sweep(BASE, GRID), tmp_path, workers=2, progress=None)
+    assert report["computed"] == 4
+    assert table(tmp_path).equals(table(folder))
+
+
+def test_an_interrupted_sweep_computes_only_what_is_missing(in_process, tmp_path):
+    folder, _ = in_process
+    shutil.copytree(folder / "runs", tmp_path / "runs")
+    for path in sorted((tmp_path / "runs").glob("*.json"))[:2]:
+        path.unlink()  # as if stopped half-way
+    report = run_sweep(Sweep(BASE, GRID), tmp_path, progress=None)
+    assert report["computed"] == 2
+    assert table(tmp_path).equals(table(folder))
+
+
+def test_a_diverging_point_is_a_row_with_its_error(tmp_path):
+    base = RunSpec(scene=str(explicit_scene(tmp_path))).with_changes({"run.duration_s": 0.2})
+    sweep = Sweep(base, (parse_grid("run.timestep_s=2.5e-4,1e-3"),))
+    rows = run_sweep(sweep, tmp_path / "out", progress=None)["rows"]
+    assert rows[0]["error"] == "" and not rows[0]["diverged"]
+    assert rows[1]["diverged"] and "diverged at t =" in rows[1]["error"]
+
+
+def _start(argv, **kwargs):
+    return subprocess.Popen(argv, preexec_fn=default_signals, **kwargs)
+
+
+def test_a_worker_killed_mid_sweep_costs_no_rows(in_process, tmp_path):
+    """A cluster started the usual way (`dask scheduler`, `dask worker`); one of its two
+    workers is killed after the first block arrives: its blocks are redone elsewhere."""
+    dask = shutil.which("dask") or os.path.join(os.path.dirname(sys.executable), "dask")
+    scheduler_file = tmp_path / "scheduler.json"
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    scheduler = _start(
+        [
+            dask,
+            "scheduler",
+            "--port",
+            "0",
+            "--no-dashboard",
+            "--scheduler-file",
+            str(scheduler_file),
+        ],
+        **quiet,
+    )
+    workers = []
+    try:
+        for _ in range(60):
+            if scheduler_file.exists():
+                break
+            time.sleep(0.2)
+        import json
+
+        address = json.loads(scheduler_file.read_text())["address"]
+        for _ in range(2):
+            workers.append(
+                _start(
+                    [
+                        dask,
+                        "worker",
+                        address,
+                        "--nworkers",
+                        "1",
+                        "--nthreads",
+                        "1",
+                        "--no-dashboard",
+                    ],
+                    **quiet,
+                )
+            )
+        from distributed import Client
+
+        with Client(address) as client:
+            client.wait_for_workers(2, timeout=60)
+        points = Sweep(BASE, (GRID[0], parse_grid("impedance.torque_gain=10:50:4")))
+        store = Store(tmp_path / "out")
+        killed = []
+
+        def kill_one(done, total, started):
+            if not killed:
+                workers[0].send_signal(signal.SIGKILL)
+                killed.append(done)
+
+        specs = points.specs()
+        assert compute(specs, store, scheduler=address, progress=kill_one) == 8
+        assert killed and workers[0].wait(timeout=10) == -signal.SIGKILL
+        rows = table_rows(points, specs, store)
+        assert len(rows) == 8 and all(r["error"] == "" for r in rows)
+        reference = run_sweep(points, tmp_path / "alone", progress=None)["rows"]
+        assert rows == reference
+    finally:
+        for process in [*workers, scheduler]:
+            process.kill()
+            process.wait(timeout=10)
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--grid", "impedance.nonsense=1,2"], "unknown parameter 'nonsense'"),
+        (["--grid", "impedance.torque_gain=1:2"], "a range is START:STOP:N"),
+        (["--grid", "impedance.torque_gain=1:2:x"], "must be a whole number"),
+        (["--grid", "impedance.torque_gain=a,b"], "'a' is not a number"),
+        (["--grid", "impedance.torque_gain"], "expected GROUP.NAME=V1,V2"),
+        (["--vary", "hydraulics.bulk_modulus_pa=±20%"], "--vary needs --samples"),
+        (["--samples", "3", "--vary", "hydraulics.bulk_modulus_pa=20"], "expected GROUP.NAME=±P%"),
+        ([], "a sweep needs --grid or --samples"),
+        (["--grid", "impedance.torque_gain=10", "--scheduler", "tcp://127.0.0.1:9"], "unreachable"),
+    ],
+)
+def test_bad_sweeps_fail_in_one_line_before_any_run(tmp_path, capsys, argv, message):
+    out = tmp_path / "out"
+    assert main(["sweep", "torsional_wall", "--out", str(out), *argv]) == EXIT_ERROR
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err
+    assert not list(out.glob("runs/*.json"))
