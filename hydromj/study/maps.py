@@ -28,12 +28,12 @@ def _grid(rows: list[dict[str, Any]], x: str, y: str, name: str, xs, ys) -> np.n
     return values
 
 
-def _boundary(ax, xs, ys, values: np.ndarray, colour: str, label: str) -> None:
+def _boundary(ax, xs, ys, values: np.ndarray, colour: str, style: str, label: str) -> None:
     """The 0.5 contour of a 0/1 field: where a rule's verdict changes."""
     if np.all(np.isnan(values)) or np.nanmin(values) == np.nanmax(values):
         return
-    ax.contour(xs, ys, values, levels=[0.5], colors=colour, linewidths=2)
-    ax.plot([], [], color=colour, linewidth=2, label=label)  # the legend's entry
+    ax.contour(xs, ys, values, levels=[0.5], colors=colour, linewidths=2, linestyles=style)
+    ax.plot([], [], color=colour, linewidth=2, linestyle=style, label=label)  # for the legend
 
 
 def write_maps(sweep: Sweep, rows: list[dict[str, Any]], folder: Path) -> list[Path]:
@@ -62,13 +62,13 @@ def write_maps(sweep: Sweep, rows: list[dict[str, Any]], folder: Path) -> list[P
         fig, ax = plt.subplots(figsize=(6.4, 4.8))
         mesh = ax.pcolormesh(xs, ys, values, shading="nearest", cmap="viridis")
         fig.colorbar(mesh, ax=ax, label=title)
-        _boundary(ax, xs, ys, eq18, "white", "eq. 18 holds / fails")
-        _boundary(ax, xs, ys, smooth, "red", "full loop: smooth / not")
-        _boundary(ax, xs, ys, stable, "orange", "full loop: stable / unstable")
+        _boundary(ax, xs, ys, eq18, "magenta", "dashed", "eq. 18 holds / fails")
+        _boundary(ax, xs, ys, smooth, "red", "solid", "full loop: smooth / not")
+        _boundary(ax, xs, ys, stable, "orange", "solid", "full loop: stable / unstable")
         ax.set(xlabel=x, ylabel=y, title=f"{title}\n{len(rows)} runs")
-        if all(v > 0 for v in xs) and max(xs) / min(xs) > 20:
+        if all(v > 0 for v in xs) and max(xs) / min(xs) >= 5:
             ax.set_xscale("log")
-        if all(v > 0 for v in ys) and max(ys) / min(ys) > 20:
+        if all(v > 0 for v in ys) and max(ys) / min(ys) >= 5:
             ax.set_yscale("log")
         if ax.get_legend_handles_labels()[0]:
             ax.legend(loc="upper right", fontsize=8, framealpha=0.7)
