@@ -45,6 +45,7 @@ from hydromj.control import (
     ReducedModel,
 )
 from hydromj.control.base import Controller
+from hydromj.control.impedance_controller import VARIANTS
 from hydromj.environments.base import Environment
 from hydromj.errors import HydromjError, ParameterError
 from hydromj.params import (
@@ -91,7 +92,7 @@ KINDED: dict[str, dict[str, type]] = {
 """The groups that are one of several kinds, each with its own fields."""
 DEFAULT_KINDS = {"trajectory": "cycloid", "desired_torque": "constant"}
 ENVIRONMENT = "environment"
-TOP_LEVEL = ("scene", "controller")
+TOP_LEVEL = ("scene", "controller", "variant")
 FORMAT_VERSION = 1
 """Written into every TOML/JSON file; a file of another version is refused."""
 
@@ -128,6 +129,7 @@ class RunSpec:
 
     scene: str = DEFAULT_SCENE
     controller: str = "impedance"
+    variant: str = "paper"  # the impedance controller's: paper | robust (controller.variant)
     trajectory: Any = dataclasses.field(default_factory=lambda: _new_kind("trajectory", "cycloid"))
     desired_torque: Any = dataclasses.field(
         default_factory=lambda: _new_kind("desired_torque", "constant")
@@ -149,6 +151,10 @@ class RunSpec:
         if self.controller not in CONTROLLERS:
             raise ParameterError(
                 f"controller {self.controller!r} unknown; known: {', '.join(CONTROLLERS)}"
+            )
+        if self.variant not in VARIANTS:
+            raise ParameterError(
+                f"controller.variant {self.variant!r} unknown; known: {', '.join(VARIANTS)}"
             )
         for group in KINDED:
             _kind(group, getattr(self, group))
@@ -184,6 +190,8 @@ class RunSpec:
         for key, value in changes.items():
             if key == "controller":
                 spec = dataclasses.replace(spec, controller=str(value))
+            elif key in ("controller.variant", "variant"):
+                spec = dataclasses.replace(spec, variant=str(value))
             elif key.endswith(".kind") and key[: -len(".kind")] in KINDED:
                 group = key[: -len(".kind")]
                 spec = dataclasses.replace(spec, **{group: _new_kind(group, value)})
@@ -288,7 +296,12 @@ class RunSpec:
             return PDServo(self.trajectory, self.pd)
         model = self.nominal_model(scene)
         return ImpedanceController(
-            self.trajectory, model, self.impedance, self.feedback, self.desired_torque
+            self.trajectory,
+            model,
+            self.impedance,
+            self.feedback,
+            self.desired_torque,
+            self.variant,
         )
 
     def build(self):
@@ -318,6 +331,7 @@ class RunSpec:
             "format": FORMAT_VERSION,
             "scene": self.scene,
             "controller": self.controller,
+            "variant": self.variant,
             **kinded,
             "hydraulics": dataclasses.asdict(self.hydraulics),
             "impedance": dataclasses.asdict(self.impedance),
@@ -355,6 +369,7 @@ class RunSpec:
         spec = cls(
             scene=scene,
             controller=data.get("controller", "impedance"),
+            variant=data.get("variant", "paper"),
             **{
                 group: _new_kind(group, table.pop("kind", DEFAULT_KINDS[group]))
                 for group, table in kinded.items()
@@ -397,6 +412,8 @@ class RunSpec:
             f"format = {FORMAT_VERSION}",
             f"scene = {_toml_value(data['scene'])}",
             f"controller = {_toml_value(data['controller'])}  # {' | '.join(CONTROLLERS)}",
+            f"variant = {_toml_value(data['variant'])}  # {' | '.join(VARIANTS)}: the impedance "
+            "controller's feed-forward along θ_I (the paper) or θ_I^free (contact-robust)",
         ]
         groups = self._groups()
         for group in (*GROUP_ORDER, ENVIRONMENT):

@@ -127,6 +127,7 @@ def test_with_changes_has_the_semantics_of_set():
         ({"run.control_rate_hz": 300}, "whole number of MuJoCo steps"),
         ({"trajectory.kind": "spiral"}, "trajectory.kind 'spiral' unknown"),
         ({"controller": "fuzzy"}, "controller 'fuzzy' unknown; known: impedance, pd"),
+        ({"controller.variant": "fuzzy"}, "controller.variant 'fuzzy' unknown; known: paper"),
         ({"environment.break_torque_nm": 1}, "unknown parameter 'break_torque_nm' for Wall"),
         ({"environment.stiffness_nm_rad": -1}, "Wall.stiffness_nm_rad = -1.0 is outside"),
         ({"stiffness_nm_rad": 300}, "say impedance.stiffness_nm_rad or environment."),

@@ -59,6 +59,14 @@ class ImpedanceParams:
     torque_rate_cutoff_hz: float = param(
         50.0, "Hz", 0.1, 1e4, "cut-off of the filtered torque derivative (our choice)"
     )
+    feedforward_torque_cutoff_hz: float = param(
+        10.0,
+        "Hz",
+        0.0,
+        1e4,
+        "robust variant: low-pass of the torque that drives the feed-forward's motion "
+        "(0: none reaches it); unused by the paper's variant",
+    )
 
     def __post_init__(self) -> None:
         validate(self)

@@ -116,11 +116,14 @@ def _measure(x: np.ndarray, contact: Contact, time_s: float) -> Measurement:
 
 MEASURED = ("theta", "omega", "p1", "p2", "tau")
 _MEASURE_STEPS = np.array([1e-7, 1e-5, 1.0, 1.0, 1e-6])
-_STATE_STEPS = np.array([1e-7, 1e-5, 1e-6, 1e-4, 1.0])
 
 
 def _controller_jacobians(
-    controller: ImpedanceController, state: np.ndarray, y: np.ndarray, time_s: float
+    controller: ImpedanceController,
+    state: np.ndarray,
+    y: np.ndarray,
+    time_s: float,
+    state_steps: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``A_c, B_c, C_c, D_c`` of ``s' = A_c s + B_c y``, ``i = C_c s + D_c y`` (central
     differences of the tick map)."""
@@ -134,7 +137,7 @@ def _controller_jacobians(
     a = np.empty((n + 1, n))
     b = np.empty((n + 1, m))
     for j in range(n):
-        h = _STATE_STEPS[j]
+        h = state_steps[j]
         up, down = state.copy(), state.copy()
         up[j] += h
         down[j] -= h
@@ -205,25 +208,23 @@ def closed_loop_matrix(
     )
     x = _operating_point(ode, contact, torque)
     controller.reset(period_s)
-    theta_imp = desired_angle_rad
-    if impedance.stiffness_nm_rad > 0:
-        theta_imp += (
-            impedance.torque_gain * (desired_torque_nm - torque) / (impedance.stiffness_nm_rad)
-        )
     meas = _measure(x, contact, time_s)
     y = np.array(
         [meas.angle_rad, meas.velocity_rad_s, meas.p1_pa, meas.p2_pa, meas.contact_torque_nm]
     )
-    state = np.array([theta_imp, 0.0, meas.contact_torque_nm, 0.0, 0.0])
-    if controller.gains.pressure_washout_hz > 0:  # the washout's low-pass holds the error
-        controller.set_state(tuple(state))
-        reference = controller.update(meas).signals[3]
-        state[4] = reference - (meas.p1_pa - meas.p2_pa)
+    state = np.array(controller.steady_state(meas))
     controller.set_state(tuple(state))
     current = controller.update(meas).current_a
-    a_c, b_c, c_c, d_c = _controller_jacobians(controller, state, y, time_s)
-    if controller.gains.pressure_washout_hz == 0:  # the static law: its low-pass never moves
-        a_c, b_c, c_c = a_c[:4, :4], b_c[:4], c_c[:, :4]
+    steps = np.array(controller.STATE_STEPS[: len(state)])
+    a_c, b_c, c_c, d_c = _controller_jacobians(controller, state, y, time_s, steps)
+    # A state the tick never moves (the static pressure law's washout low-pass) is a pole
+    # at exactly 1 that nothing excites: left out.
+    moving = [
+        j
+        for j in range(len(state))
+        if not (a_c[j, j] == 1.0 and not np.any(np.delete(a_c[j], j)) and not np.any(b_c[j]))
+    ]
+    a_c, b_c, c_c = a_c[np.ix_(moving, moving)], b_c[moving], c_c[:, moving]
     a_p, b_p = _plant_jacobians(ode, x, current, contact)
     n = len(x)
     block = np.zeros((n + 1, n + 1))

@@ -71,7 +71,7 @@ def write_maps(sweep: Sweep, rows: list[dict[str, Any]], folder: Path) -> list[P
         if all(v > 0 for v in ys) and max(ys) / min(ys) >= 5:
             ax.set_yscale("log")
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(loc="upper right", fontsize=8, framealpha=0.7)
+            ax.legend(loc="lower left", fontsize=8, framealpha=0.7)
         fig.tight_layout()
         path = folder / f"map_{name}.png"
         fig.savefig(path, dpi=110)
