@@ -26,6 +26,7 @@ from __future__ import annotations
 import cmath
 import dataclasses
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.linalg import expm
@@ -40,6 +41,9 @@ from hydromj.hydraulics.steady_state import held_vane_state
 from hydromj.params import HydraulicParams
 from hydromj.sim.reference import OMEGA, THETA, VANE, PlantODE
 from hydromj.sim.scene import Scene
+
+if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
+    from hydromj.spec import RunSpec
 
 
 @dataclasses.dataclass(frozen=True)
@@ -254,7 +258,7 @@ def verdict(matrix: np.ndarray, period_s: float, angle_rad: float, torque_nm: fl
     return LoopVerdict(radius < 1.0, radius, frequency, float(damping), angle_rad, torque_nm)
 
 
-def full_loop_verdict(spec, contact: Contact | None = None) -> LoopVerdict:
+def full_loop_verdict(spec: RunSpec, contact: Contact | None = None) -> LoopVerdict:
     """The linearised loop of a RunSpec (impedance controller) at its settled contact:
     the environment of the spec unless ``contact`` is given; the setpoints the trajectory
     and the desired torque have at the end of the run."""
@@ -282,7 +286,7 @@ def full_loop_verdict(spec, contact: Contact | None = None) -> LoopVerdict:
     return verdict(matrix, period, angle, torque)
 
 
-def spec_contact(spec) -> Contact:
+def spec_contact(spec: RunSpec) -> Contact:
     """The contact of a spec's environment: the stiffness the link feels, at its angle."""
     env = spec.environment
     if env is None or env.face_body is None:
@@ -324,7 +328,9 @@ SEARCH_TORQUE_GAIN = (1e-3, 1e5)
 SEARCH_DAMPING_NM_S_RAD = (1e-2, 1e5)
 
 
-def full_loop_design(spec, contact: Contact, top_stiffness_nm_rad: float) -> FullLoopDesign:
+def full_loop_design(
+    spec: RunSpec, contact: Contact, top_stiffness_nm_rad: float
+) -> FullLoopDesign:
     """Judge ``spec``'s impedance over K_e from ``contact.stiffness_nm_rad`` to
     ``top_stiffness_nm_rad`` (9 log-spaced points), then search K_e, K_f and B_d for the
     edges of the smooth region (geometric bisection on the full-loop verdict)."""

@@ -5,13 +5,16 @@ apply (no contact, a failed run)."""
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from hydromj.control.design import design_contact, settled_contact_torque
 from hydromj.errors import HydromjError
 from hydromj.sim.recorder import Result
+
+if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
+    from hydromj.spec import RunSpec
 
 TOUCHING_NM = 1e-6
 """|τ_e| above this counts as touching [N·m] (the contact force is exactly zero apart)."""
@@ -104,7 +107,7 @@ def trace_metrics(result: Result, reference: str, current_limit_a: float) -> dic
     }
 
 
-def run_metrics(spec, result: Result) -> dict[str, Any]:
+def run_metrics(spec: RunSpec, result: Result) -> dict[str, Any]:
     """One row: the trace metrics, the analytic settled torque's error, and eq. 18's and
     the full-loop rule's verdicts at this point (impedance controller in contact)."""
     impedance = spec.controller == "impedance"
