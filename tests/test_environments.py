@@ -41,8 +41,8 @@ def test_the_contact_weight_is_both_bodies_as_mujoco_uses_it(offset_m):
     """A paddle whose mass sits off its axis weighs in the contact: the weight the builder
     uses is MuJoCo's own diagonal for the contact row, read in contact. That diagonal is
     the explicit integrators' one: the discrete integrator (the default) folds the springs'
-    implicit terms into the row, which moved a paddle's contact force by 4-8 % (measured at
-    10 mrad; a wall of the world body by 0.04 %)."""
+    implicit terms into the row (a paddle's face came out 0.3-2.6 % stiffer, settled; a wall
+    of the world body 0.04 %)."""
     spec = RunSpec(scene="spring_paddle").with_changes({"environment.mass_offset_m": offset_m})
     with spec.build() as sim:
         m, d = sim.model, sim.data
