@@ -117,7 +117,10 @@ def _last(found: list[set[int]]) -> int | None:
 
 MODEL_WINDOW = 1 << 14
 """Bytes of ``mjModel`` scanned: past the fields read here (the struct is larger)."""
-DATA_STEP = 1 << 12
+DATA_STEP = 512
+"""Bytes added to the ``mjData`` window per try: the scan stops within 512 bytes of the last
+field it needs, which more than 64 pointer fields of the struct follow (it never reads
+past the struct's end)."""
 
 
 def _data_offsets(probes: list[tuple[mujoco.MjModel, mujoco.MjData]]) -> list[int | None]:
