@@ -115,12 +115,35 @@ def _last(found: list[set[int]]) -> int | None:
     return max(common) if common else None
 
 
-MODEL_WINDOW = 1 << 14
-"""Bytes of ``mjModel`` scanned: past the fields read here (the struct is larger)."""
+MODEL_WINDOW = 1 << 16
+"""The most of ``mjModel`` scanned for its fields [bytes]."""
 DATA_STEP = 512
 """Bytes added to the ``mjData`` window per try: the scan stops within 512 bytes of the last
 field it needs, which more than 64 pointer fields of the struct follow (it never reads
 past the struct's end)."""
+
+
+def _model_offsets(probes) -> tuple[int | None, list[int | None]]:
+    """``opt.timestep`` and the pointer offsets in ``mjModel``, in growing windows (as for
+    ``mjData``: the scan stops within 512 bytes of the last field it needs)."""
+    window = DATA_STEP
+    while window <= MODEL_WINDOW:
+        timestep = _unique(
+            [_candidates(m._address, m.opt.timestep, np.float64, window) for m, _ in probes]
+        )
+        arrays = [
+            _last(
+                [
+                    _candidates(m._address, _pointer(getattr(m, n)), np.uint64, window)
+                    for m, _ in probes
+                ]
+            )
+            for n in MODEL_ARRAYS
+        ]
+        if timestep is not None and None not in arrays:
+            return timestep, arrays
+        window += DATA_STEP
+    return None, [None] * len(MODEL_ARRAYS)
 
 
 def _data_offsets(probes: list[tuple[mujoco.MjModel, mujoco.MjData]]) -> list[int | None]:
@@ -153,18 +176,7 @@ def struct_layout() -> StructLayout | None:
         _first([_candidates(m._address, getattr(m, n), np.int64, 1024) for m, _ in probes])
         for n in MODEL_SIZES
     ]
-    timestep = _unique(
-        [_candidates(m._address, m.opt.timestep, np.float64, MODEL_WINDOW) for m, _ in probes]
-    )
-    arrays = [
-        _last(
-            [
-                _candidates(m._address, _pointer(getattr(m, n)), np.uint64, MODEL_WINDOW)
-                for m, _ in probes
-            ]
-        )
-        for n in MODEL_ARRAYS
-    ]
+    timestep, arrays = _model_offsets(probes)
     data = _data_offsets(probes)
     if None in sizes or timestep is None or None in arrays or None in data:
         return None
