@@ -62,6 +62,7 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:  # for type checkers and editors; at run time __getattr__ imports lazily
+    from hydromj.batch import run_batch
     from hydromj.control import (
         FeedbackGains,
         ImpedanceController,
