@@ -290,11 +290,14 @@ class RunSpec:
             if getattr(self.hydraulics, f.name) != getattr(own, f.name)
         }
 
-    def make_controller(self, scene: Scene | None = None) -> Controller:
-        """The controller this spec runs (its model derived from this spec's plant)."""
+    def make_controller(
+        self, scene: Scene | None = None, model: ReducedModel | None = None
+    ) -> Controller:
+        """The controller this spec runs, its model derived from this spec's plant (or
+        ``model``, already derived)."""
         if self.controller == "pd":
             return PDServo(self.trajectory, self.pd)
-        model = self.nominal_model(scene)
+        model = model or self.nominal_model(scene)
         return ImpedanceController(
             self.trajectory,
             model,

@@ -35,6 +35,7 @@ from scipy.optimize import brentq
 from hydromj.control.base import Measurement
 from hydromj.control.design import settled_contact_torque
 from hydromj.control.impedance_controller import ImpedanceController
+from hydromj.control.reduced_model import ReducedModel
 from hydromj.errors import ParameterError
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE
 from hydromj.hydraulics.steady_state import held_vane_state
@@ -80,16 +81,18 @@ class LoopVerdict:
 
 def _operating_point(ode: PlantODE, contact: Contact, torque_nm: float) -> np.ndarray:
     """Plant state at rest pressing ``torque_nm`` (τ_e = −torque) into the contact."""
-    mech = ode.mech
-    theta = contact.angle_rad + torque_nm / contact.stiffness_nm_rad if torque_nm > 0 else None
-    if theta is None:
+    if not torque_nm > 0:
         raise ParameterError("no contact at the operating point")
+    mech = ode.mech
+    theta = contact.angle_rad + torque_nm / contact.stiffness_nm_rad
     twist = mech.gravity_torque_nm * math.sin(theta) + torque_nm
     load_pressure = twist / ode.params.displacement_m3_per_rad
     rated = ode.params.rated_current_a
 
+    held: dict[float, np.ndarray] = {}  # the root solve's states, the last one kept
+
     def pressure_error(current_a: float) -> float:
-        y = held_vane_state(ode.params, current_a)
+        y = held[current_a] = held_vane_state(ode.params, current_a)
         return y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE] - load_pressure
 
     if pressure_error(-rated) * pressure_error(rated) > 0:
@@ -98,28 +101,33 @@ def _operating_point(ode: PlantODE, contact: Contact, torque_nm: float) -> np.nd
         )
     current = brentq(pressure_error, -rated, rated, xtol=1e-12)
     x = np.zeros(len(ode.initial_state()))
-    x[:VANE] = held_vane_state(ode.params, current)
+    x[:VANE] = held[current] if current in held else held_vane_state(ode.params, current)
     x[VANE] = theta + twist / mech.shaft_stiffness_nm_rad
     x[THETA] = theta
     return x
 
 
-def _measure(x: np.ndarray, contact: Contact, time_s: float) -> Measurement:
+def _measure(ode: PlantODE, x: np.ndarray, contact: Contact, time_s: float) -> Measurement:
+    """What the controller reads in ``x``, the contact the linear spring and damper."""
     tau = contact.stiffness_nm_rad * (contact.angle_rad - x[THETA]) - (
         contact.damping_nm_s_rad * x[OMEGA]
     )
-    return Measurement(
-        time_s,
-        float(x[THETA]),
-        float(x[OMEGA]),
-        float(x[CHAMBER1_PRESSURE]),
-        float(x[CHAMBER2_PRESSURE]),
-        float(tau),
-    )
+    return ode.measure(time_s, x)._replace(contact_torque_nm=float(tau))
 
 
 MEASURED = ("theta", "omega", "p1", "p2", "tau")
 _MEASURE_STEPS = np.array([1e-7, 1e-5, 1.0, 1.0, 1e-6])
+
+
+def _central_differences(f, x: np.ndarray, steps) -> np.ndarray:
+    """The columns ``df/dx_j`` of a vector function, by central differences of ``steps[j]``."""
+    columns = []
+    for j, h in enumerate(steps):
+        up, down = x.copy(), x.copy()
+        up[j] += h
+        down[j] -= h
+        columns.append((f(up) - f(down)) / (2 * h))
+    return np.column_stack(columns)
 
 
 def _controller_jacobians(
@@ -137,37 +145,17 @@ def _controller_jacobians(
         out = controller.update(Measurement(time_s, *(float(v) for v in meas)))
         return np.array([*controller.state(), out.current_a])
 
-    n, m = len(state), len(y)
-    a = np.empty((n + 1, n))
-    b = np.empty((n + 1, m))
-    for j in range(n):
-        h = state_steps[j]
-        up, down = state.copy(), state.copy()
-        up[j] += h
-        down[j] -= h
-        a[:, j] = (tick(up, y) - tick(down, y)) / (2 * h)
-    for j in range(m):
-        h = _MEASURE_STEPS[j]
-        up, down = y.copy(), y.copy()
-        up[j] += h
-        down[j] -= h
-        b[:, j] = (tick(state, up) - tick(state, down)) / (2 * h)
+    a = _central_differences(lambda s: tick(s, y), state, state_steps)
+    b = _central_differences(lambda meas: tick(state, meas), y, _MEASURE_STEPS)
+    n = len(state)
     return a[:n], b[:n], a[n:], b[n:]
 
 
 def _plant_jacobians(ode: PlantODE, x: np.ndarray, current_a: float, contact: Contact):
     """``A, B`` of ``dx/dt = A x + B i`` about ``(x, current_a)``, the contact's spring and
     damper on the link."""
-    steps = ode.atol(1e-6)
-    n = len(x)
-    a = np.empty((n, n))
-    for j in range(n):
-        up, down = x.copy(), x.copy()
-        up[j] += steps[j]
-        down[j] -= steps[j]
-        a[:, j] = (ode.f(0.0, up, current_a) - ode.f(0.0, down, current_a)) / (2 * steps[j])
-    h = 1e-6
-    b = (ode.f(0.0, x, current_a + h) - ode.f(0.0, x, current_a - h)) / (2 * h)
+    a = _central_differences(lambda v: ode.f(0.0, v, current_a), x, ode.atol(1e-6))
+    b = _central_differences(lambda i: ode.f(0.0, x, i[0]), np.array([current_a]), [1e-6])[:, 0]
     inertia = ode.mech.link_inertia_kg_m2
     a[OMEGA, THETA] -= contact.stiffness_nm_rad / inertia
     a[OMEGA, OMEGA] -= contact.damping_nm_s_rad / inertia
@@ -212,7 +200,7 @@ def closed_loop_matrix(
     )
     x = _operating_point(ode, contact, torque)
     controller.reset(period_s)
-    meas = _measure(x, contact, time_s)
+    meas = _measure(ode, x, contact, time_s)
     y = np.array(
         [meas.angle_rad, meas.velocity_rad_s, meas.p1_pa, meas.p2_pa, meas.contact_torque_nm]
     )
@@ -242,7 +230,7 @@ def closed_loop_matrix(
     return np.vstack([top, bottom]), float(x[THETA]), -torque
 
 
-def verdict(matrix: np.ndarray, period_s: float, angle_rad: float, torque_nm: float):
+def verdict(matrix: np.ndarray, period_s: float, angle_rad: float, torque_nm: float) -> LoopVerdict:
     """Stability (spectral radius) and the least damped oscillatory mode of a closed-loop
     tick matrix."""
     poles = np.linalg.eigvals(matrix)
@@ -258,19 +246,32 @@ def verdict(matrix: np.ndarray, period_s: float, angle_rad: float, torque_nm: fl
     return LoopVerdict(radius < 1.0, radius, frequency, float(damping), angle_rad, torque_nm)
 
 
-def full_loop_verdict(spec: RunSpec, contact: Contact | None = None) -> LoopVerdict:
+def rule_model(spec: RunSpec, scene: Scene) -> ReducedModel:
+    """The controller's model as the rule uses it: the spec's, without its friction term.
+    The feed-forward's F_c tanh(θ̇_I / v_s) has a slope of F_c / v_s at rest (100 N·m·s/rad
+    for the elbow) that only the plant's dry friction, a relay at rest with no linear twin,
+    balances: both are left out."""
+    return spec.with_changes({"model.friction_torque_nm": 0.0}).nominal_model(scene)
+
+
+def full_loop_verdict(
+    spec: RunSpec,
+    contact: Contact | None = None,
+    *,
+    scene: Scene | None = None,
+    model: ReducedModel | None = None,
+) -> LoopVerdict:
     """The linearised loop of a RunSpec (impedance controller) at its settled contact:
     the environment of the spec unless ``contact`` is given; the setpoints the trajectory
-    and the desired torque have at the end of the run."""
+    and the desired torque have at the end of the run. ``scene`` and ``model`` (the
+    :func:`rule_model`), when given, spare deriving them again for variations of one spec
+    that leave the plant alone (its contact, impedance or gains)."""
     if spec.controller != "impedance":
         raise ParameterError("the full-loop rule judges the impedance controller")
-    scene = spec.load_scene()
+    scene = scene or spec.load_scene()
     if contact is None:
         contact = spec_contact(spec)
-    # The feed-forward's friction term, F_c tanh(θ̇_I / v_s), has a slope of F_c / v_s at rest
-    # (100 N·m·s/rad for the elbow) that only the plant's dry friction, a relay at rest
-    # with no linear twin, balances: both are left out.
-    controller = spec.with_changes({"model.friction_torque_nm": 0.0}).make_controller(scene)
+    controller = spec.make_controller(scene, model or rule_model(spec, scene))
     end = spec.run.duration_s
     period = 1.0 / spec.run.control_rate_hz
     matrix, angle, torque = closed_loop_matrix(
@@ -335,8 +336,12 @@ def full_loop_design(
     ``top_stiffness_nm_rad`` (9 log-spaced points), then search K_e, K_f and B_d for the
     edges of the smooth region (geometric bisection on the full-loop verdict)."""
 
-    def at(run_spec, stiffness: float) -> LoopVerdict:
-        return full_loop_verdict(run_spec, dataclasses.replace(contact, stiffness_nm_rad=stiffness))
+    scene = spec.load_scene()
+    model = rule_model(spec, scene)  # the plant is the same at every point judged here
+
+    def at(run_spec: RunSpec, stiffness: float) -> LoopVerdict:
+        changed = dataclasses.replace(contact, stiffness_nm_rad=stiffness)
+        return full_loop_verdict(run_spec, changed, scene=scene, model=model)
 
     lo, hi = contact.stiffness_nm_rad, top_stiffness_nm_rad
     grid = np.geomspace(lo, hi, 9) if hi > lo else np.array([lo])
