@@ -22,6 +22,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from hydromj.hydraulics.jit import jitable
 from hydromj.hydraulics.layout import N_PARAMS, N_STATES
 
 # Columns of the parameter block (offsets from its start).
@@ -56,14 +57,16 @@ D_RATE = D_INPUTS + 3  # the plain path's act_dot for the callback to hand over
 USERDATA_WIDTH = D_RATE + N_STATES
 
 
-def block_check(act_adr: int, qpos_adr: int, dof_adr: int, userdata_adr: int, mode: float) -> float:
-    """The checksum of a block's integer columns (exact in a double; the same in numba)."""
+@jitable
+def block_check(act_adr: int, qpos_adr: int, dof_adr: int, userdata_adr: int, mode: int) -> float:
+    """The checksum of a block's integer columns (exact in a double); the native callbacks
+    compile this very function."""
     return float(
         act_adr * 7919
         + qpos_adr * 104729
         + dof_adr * 1299709
         + userdata_adr * 15485863
-        + int(mode) * 31
+        + mode * 31
         + 12345
     )
 
@@ -105,7 +108,9 @@ def write_block(model: mujoco.MjModel, actuator, mode: float) -> None:
     block[U_SUBSTEP] = actuator.max_substep_s
     block[U_PARAMS:U_SCALE] = actuator.vector
     block[U_SCALE:USER_WIDTH] = actuator.scale
-    block[U_CHECK] = block_check(actuator.act_adr, actuator.qpos_adr, actuator.dof_adr, adr, mode)
+    block[U_CHECK] = block_check(
+        actuator.act_adr, actuator.qpos_adr, actuator.dof_adr, adr, int(mode)
+    )
     block[U_TAG] = TAG
 
 

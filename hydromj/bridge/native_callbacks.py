@@ -41,6 +41,7 @@ from hydromj.bridge.blocks import (
     U_USERDATA_ADR,
     USER_WIDTH,
     USERDATA_WIDTH,
+    block_check,
 )
 from hydromj.hydraulics.compiled import compiled_step_activation, guard_cache
 from hydromj.hydraulics.layout import N_STATES
@@ -112,17 +113,9 @@ def _block(m, actuator_id):
     qpos_adr = np.int64(block[U_QPOS_ADR])
     dof_adr = np.int64(block[U_DOF_ADR])
     data_adr = np.int64(block[U_USERDATA_ADR])
-    mode = np.int64(block[U_MODE])
-    check = (
-        act_adr * 7919
-        + qpos_adr * 104729
-        + dof_adr * 1299709
-        + data_adr * 15485863
-        + mode * 31
-        + 12345
-    )
+    check = block_check(act_adr, qpos_adr, dof_adr, data_adr, np.int64(block[U_MODE]))
     ok = (
-        np.float64(check) == block[U_CHECK]
+        check == block[U_CHECK]
         and 0 <= act_adr
         and act_adr + N_STATES <= _word(model, NA)
         and 0 <= qpos_adr < _word(model, NQ)

@@ -138,19 +138,19 @@ class MujocoPlant:
         m, d = self.model, self.data
         start = d.time
         self._require_served()
-        if not self.config.fast_path:  # the plain path: Python computes each hydraulic step
-            for _ in range(self._steps):
-                if self.driver is not None and self.driver.per_step:
-                    self.driver.step(m, d)
-                mujoco.mj_step1(m, d)
-                self.actuator.hand_step(m, d)
-                mujoco.mj_step2(m, d)
-        elif self.driver is not None and self.driver.per_step:
-            for _ in range(self._steps):  # a moving environment is posed before every step
-                self.driver.step(m, d)
-                mujoco.mj_step(m, d)
-        else:
+        per_step = self.driver is not None and self.driver.per_step
+        if self.config.fast_path and not per_step:
             mujoco.mj_step(m, d, self._steps)
+        else:
+            for _ in range(self._steps):
+                if per_step:  # a moving environment is posed before every step
+                    self.driver.step(m, d)
+                if self.config.fast_path:
+                    mujoco.mj_step(m, d)
+                else:  # the plain path: Python computes each hydraulic step
+                    mujoco.mj_step1(m, d)
+                    self.actuator.hand_step(m, d)
+                    mujoco.mj_step2(m, d)
         # The tick's end time, not d.time: MuJoCo answers a bad acceleration by resetting
         # the data, time too (the failure is then placed within a tick).
         self._check(start + self._steps * self.config.timestep_s)
