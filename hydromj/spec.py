@@ -211,6 +211,23 @@ class RunSpec:
         """The kind of a kinded group (``trajectory``, ``desired_torque``)."""
         return _kind(group, getattr(self, group))
 
+    def value(self, key: str) -> Any:
+        """The present value of a ``--set`` key (``GROUP.NAME`` or a unique ``NAME``,
+        ``controller``, ``controller.variant``, ``GROUP.kind``); a ``model`` field is the
+        nominal model's (after this spec's changes)."""
+        if key == "controller":
+            return self.controller
+        if key in ("controller.variant", "variant"):
+            return self.variant
+        if key.endswith(".kind") and key[: -len(".kind")] in KINDED:
+            group = key[: -len(".kind")]
+            return _kind(group, getattr(self, group))
+        group, name = self._locate(key)
+        owner = self.nominal_model() if group == "model" else getattr(self, group)
+        if owner is None or name not in field_names(type(owner)):
+            raise ParameterError(f"{key}: not a parameter of this spec")
+        return getattr(owner, name)
+
     def _groups(self) -> dict[str, type | None]:
         """Every group by name with its parameter class (None: nothing settable)."""
         environment = type(self.environment) if self.environment is not None else None

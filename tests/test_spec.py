@@ -248,3 +248,16 @@ def test_the_spec_file_folder_wins_over_the_working_directory(tmp_path, monkeypa
         tmp_path / "sub" / "mine.xml"
     )
     assert RunSpec.from_toml(tmp_path / "sub" / "s.toml").scene != "mine.xml"
+
+
+def test_value_reads_back_what_with_changes_sets():
+    spec = RunSpec().with_changes(
+        {"torque_gain": 20, "model.leakage_m3_per_s_pa": 2e-12, "controller.variant": "robust"}
+    )
+    assert spec.value("torque_gain") == spec.value("impedance.torque_gain") == 20.0
+    assert spec.value("model.leakage_m3_per_s_pa") == 2e-12  # the nominal model, changed
+    assert spec.value("controller.variant") == "robust"
+    assert spec.value("trajectory.kind") == "cycloid"
+    assert spec.value("environment.stiffness_nm_rad") == spec.environment.stiffness_nm_rad
+    with pytest.raises(ParameterError, match=r"impedance\.nonsense: not a parameter"):
+        spec.value("impedance.nonsense")

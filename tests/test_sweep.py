@@ -12,8 +12,9 @@ import pyarrow.parquet as pq
 import pytest
 
 from hydromj.cli import EXIT_ERROR, main
+from hydromj.errors import ParameterError
 from hydromj.spec import RunSpec
-from hydromj.study import Sweep, parse_grid
+from hydromj.study import Sweep, parse_grid, parse_vary
 from hydromj.study.sweep import Store, compute, run_sweep, table_rows
 from tests.utils import default_signals, explicit_scene
 
@@ -186,3 +187,18 @@ def test_bad_sweeps_fail_in_one_line_before_any_run(tmp_path, capsys, argv, mess
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0], err
     assert not list(out.glob("runs/*.json"))
+
+
+def test_monte_carlo_points_are_seeded_and_within_the_spread():
+    """Bare names work as in --set (an ambiguous one is refused as there); the same seed
+    gives the same draws."""
+    base = RunSpec()
+    sweep = Sweep(base, vary=(parse_vary("tip_gain_m_per_a=±20%"),), samples=50, seed=3)
+    values = [p["tip_gain_m_per_a"] for p in sweep.points()]
+    nominal = base.hydraulics.tip_gain_m_per_a
+    assert all(0.8 * nominal <= v <= 1.2 * nominal for v in values)
+    assert max(values) > 1.1 * nominal and min(values) < 0.9 * nominal
+    again = Sweep(base, vary=(parse_vary("tip_gain_m_per_a=±20%"),), samples=50, seed=3)
+    assert again.points() == sweep.points()
+    with pytest.raises(ParameterError, match="ambiguous parameter"):
+        Sweep(base, vary=(parse_vary("bulk_modulus_pa=±20%"),), samples=2).points()

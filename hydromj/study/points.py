@@ -114,12 +114,7 @@ class Sweep:
         return points
 
     def _base_value(self, key: str) -> float:
-        data = self.base.to_dict()
-        group, _, name = key.partition(".")
-        if group == "model":  # changes to the nominal model: its present value
-            value = getattr(self.base.nominal_model(), name, None)
-        else:
-            value = data.get(group, {}).get(name) if name else None
+        value = self.base.value(key)
         if not isinstance(value, (int, float)) or isinstance(value, bool):
             raise ParameterError(f"--vary {key}: not a numeric field of the spec")
         return float(value)

@@ -10,6 +10,7 @@ run that fails is a row with its error; a worker that dies has its blocks redone
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import sys
@@ -155,20 +156,7 @@ def compute(
 
 
 def _block_key(block: list[str]) -> str:
-    import hashlib
-
-    digest = hashlib.sha256("\n".join(block).encode()).hexdigest()
-    return digest[:20]
-
-
-def _swept_value(spec: RunSpec, key: str):
-    group, _, name = key.partition(".")
-    data = spec.to_dict()
-    if group in data and isinstance(data[group], dict) and name in data[group]:
-        return data[group][name]
-    if group == "model":
-        return getattr(spec.nominal_model(), name)
-    return data.get(key)
+    return hashlib.sha256("\n".join(block).encode()).hexdigest()[:20]
 
 
 def table_rows(sweep: Sweep, specs: list[RunSpec], store: Store) -> list[dict[str, Any]]:
@@ -177,7 +165,7 @@ def table_rows(sweep: Sweep, specs: list[RunSpec], store: Store) -> list[dict[st
     for index, spec in enumerate(specs):
         stored = store.get(spec.key())
         row: dict[str, Any] = {"point": index}
-        row |= {key: _swept_value(spec, key) for key in sweep.swept}
+        row |= {key: spec.value(key) for key in sweep.swept}
         row["key"] = stored["key"]
         row |= {name: stored.get(name) for name in METRICS}
         rows.append(row)
