@@ -11,13 +11,12 @@ import numpy as np
 
 from hydromj.control.design import design_contact, settled_contact_torque
 from hydromj.errors import HydromjError
+from hydromj.paper.metrics import CONTACT_THRESHOLD_NM, contact
 from hydromj.sim.recorder import Result
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
     from hydromj.spec import RunSpec
 
-TOUCHING_NM = 1e-6
-"""|τ_e| above this counts as touching [N·m] (the contact force is exactly zero apart)."""
 SETTLED_S = 1.0
 """The settled part of a run: its last second (its last third, if shorter than 3 s)."""
 OSCILLATION_FRACTION = 0.01
@@ -65,46 +64,46 @@ def _frequency(values: np.ndarray, period_s: float) -> float:
 
 
 def trace_metrics(result: Result, reference: str, current_limit_a: float) -> dict[str, Any]:
-    """The metrics measured on the traces alone."""
+    """The metrics measured on the traces alone (contact losses and peak as
+    :func:`hydromj.paper.metrics.contact` counts them)."""
     if result.ticks == 0 or not result.traces:
         return {k: math.nan for k in METRICS if k not in ("diverged", "error")} | {
             "contact_losses": 0,
             "oscillating": None,
         }
-    push = -np.asarray(result["contact_torque_nm"])
-    touching = push > TOUCHING_NM
-    first = int(np.argmax(touching)) if touching.any() else None
-    losses = 0 if first is None else int(np.sum(touching[first:-1] & ~touching[first + 1 :]))
+    touch = contact(result)
     settled = _settled(result)
-    tail = push[settled]
-    touched_late = first is not None and touching[settled].all()
-    mean = float(tail.mean()) if first is not None else math.nan
-    ripple = math.nan
-    if first is not None:  # about the trend: a contact still settling slowly is no ripple
-        ticks = np.arange(len(tail))
-        trend = np.polyval(np.polyfit(ticks, tail, 1), ticks) if len(tail) > 2 else tail
-        ripple = float(np.ptp(tail - trend) / 2)
-    period = float(np.median(np.diff(result["time_s"]))) if result.ticks > 1 else 1.0
     error = np.abs(np.asarray(result["theta_rad"]) - np.asarray(result[reference]))
-    unsaturated = (
-        np.abs(np.asarray(result["current_unsaturated_a"]))
-        if ("current_unsaturated_a" in result.traces)
-        else np.abs(np.asarray(result["current_a"]))
-    )
-    oscillating = None
-    if first is not None:
-        oscillating = bool(not touched_late or ripple > OSCILLATION_FRACTION * abs(mean))
-    return {
-        "contact_losses": losses,
-        "oscillating": oscillating,
-        "ripple_nm": ripple,
-        "ripple_frequency_hz": _frequency(tail, period) if oscillating else 0.0,
-        "saturated_fraction": float(np.mean(unsaturated > current_limit_a)),
-        "peak_torque_nm": float(push.max()),
-        "settled_torque_nm": mean,
+    name = "current_unsaturated_a" if "current_unsaturated_a" in result.traces else "current_a"
+    row: dict[str, Any] = {
+        "contact_losses": touch["bounces"],
+        "oscillating": None,
+        "ripple_nm": math.nan,
+        "ripple_frequency_hz": 0.0,
+        "saturated_fraction": float(np.mean(np.abs(result[name]) > current_limit_a)),
+        "peak_torque_nm": touch["peak_torque_nm"],
+        "settled_torque_nm": math.nan,
         "max_tracking_error_rad": float(error.max()),
         "settled_tracking_error_rad": float(error[settled].mean()),
     }
+    if touch["first_contact_s"] is None:
+        return row
+    tail = -np.asarray(result["contact_torque_nm"])[settled]
+    ticks = np.arange(len(tail))
+    # About the trend: a contact still settling slowly is no ripple.
+    trend = np.polyval(np.polyfit(ticks, tail, 1), ticks) if len(tail) > 2 else tail
+    ripple = float(np.ptp(tail - trend) / 2)
+    mean = float(tail.mean())
+    touching = bool((np.abs(tail) > CONTACT_THRESHOLD_NM).all())
+    oscillating = not touching or ripple > OSCILLATION_FRACTION * abs(mean)
+    period = float(np.median(np.diff(result["time_s"]))) if result.ticks > 1 else 1.0
+    row |= {
+        "oscillating": oscillating,
+        "ripple_nm": ripple,
+        "ripple_frequency_hz": _frequency(tail, period) if oscillating else 0.0,
+        "settled_torque_nm": mean,
+    }
+    return row
 
 
 def run_metrics(spec: RunSpec, result: Result) -> dict[str, Any]:
