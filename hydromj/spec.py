@@ -45,7 +45,7 @@ from hydromj.control import (
     ReducedModel,
 )
 from hydromj.control.base import Controller
-from hydromj.control.impedance_controller import VARIANTS
+from hydromj.control.impedance_controller import VARIANTS, check_variant
 from hydromj.environments.base import Environment
 from hydromj.errors import HydromjError, ParameterError
 from hydromj.params import (
@@ -152,10 +152,7 @@ class RunSpec:
             raise ParameterError(
                 f"controller {self.controller!r} unknown; known: {', '.join(CONTROLLERS)}"
             )
-        if self.variant not in VARIANTS:
-            raise ParameterError(
-                f"controller.variant {self.variant!r} unknown; known: {', '.join(VARIANTS)}"
-            )
+        check_variant(self.variant)
         for group in KINDED:
             _kind(group, getattr(self, group))
         for group, cls in PARAMETER_GROUPS.items():

@@ -42,6 +42,14 @@ VARIANTS = ("paper", "robust")
 _NO_TORQUE_RATE = TorqueRate(0.0, 0.0)
 
 
+def check_variant(variant: str) -> None:
+    """Refuse a variant that is not one of :data:`VARIANTS`, naming the key."""
+    if variant not in VARIANTS:
+        raise ParameterError(
+            f"controller.variant {variant!r} unknown; known: {', '.join(VARIANTS)}"
+        )
+
+
 class ImpedanceController:
     """``i = sat(i_ff + i_fb, ±i_max)`` with the feed-forward of eqs. 21-22 along θ_I (eq. 19)
     and the feedback of eq. 23. ``model`` is the controller's own belief about the joint;
@@ -66,10 +74,7 @@ class ImpedanceController:
         contact_torque: TorqueProfile | None = None,
         variant: str = "paper",
     ) -> None:
-        if variant not in VARIANTS:
-            raise ParameterError(
-                f"controller.variant {variant!r} unknown; known: {', '.join(VARIANTS)}"
-            )
+        check_variant(variant)
         self.variant = variant
         self.trajectory = trajectory
         self.model = model
@@ -161,8 +166,7 @@ class ImpedanceController:
         return tuple(values)
 
     def update(self, measurement: Measurement) -> ControlOutput:
-        if self._filter is None or self._torque_rate is None or self._feedback is None:
-            raise ParameterError("ImpedanceController.update called before reset(period_s)")
+        self._require_reset()
         meas = measurement
         tau = meas.contact_torque_nm
         if not self._started:
