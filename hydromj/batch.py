@@ -31,13 +31,12 @@ def run_one(spec: RunSpec, keep_traces: bool = True) -> Result:
     try:
         with spec.build() as sim:
             return sim.run(keep_traces=keep_traces)
-    except HydromjError as exc:
+    except Exception as exc:  # any failure of one run (MuJoCo's FatalError too) is its error
         partial = getattr(exc, "result", None)
         if isinstance(partial, Result):
             return partial
-        return Result(
-            scene=spec.scene, traces={}, metadata={"spec": spec.to_dict()}, error=str(exc)
-        )
+        message = str(exc) if isinstance(exc, HydromjError) else f"{type(exc).__name__}: {exc}"
+        return Result(scene=spec.scene, traces={}, metadata={"spec": spec.to_dict()}, error=message)
 
 
 def run_batch(

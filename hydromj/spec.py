@@ -57,7 +57,7 @@ from hydromj.params import (
     replace_checked,
 )
 from hydromj.sim.run_config import RunConfig
-from hydromj.sim.scene import DEFAULT_SCENE, Scene, load_scene
+from hydromj.sim.scene import DEFAULT_SCENE, Scene, load_scene, resolve_scene, scene_digest
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -476,10 +476,13 @@ class RunSpec:
             raise ParameterError(f"{path.name}: {exc}") from None
 
     def key(self) -> str:
-        """A stable hash of the content (hex, 20 digits): equal specs give equal keys in
-        every process and on every machine. It covers the spec, not the scene file."""
+        """A stable hash of the content (hex, 20 digits): equal specs of equal scenes give
+        equal keys in every process and on every machine. It covers the spec and the content
+        of the scene file and of everything it includes (:func:`~hydromj.sim.scene.
+        scene_digest`): edit the model or the scene, and the key changes."""
         canonical = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
-        return hashlib.sha256(canonical.encode()).hexdigest()[:20]
+        scene = scene_digest(resolve_scene(self.scene))
+        return hashlib.sha256(f"{canonical}\n{scene}".encode()).hexdigest()[:20]
 
 
 def parse_value(cls: type, name: str, key: str, value: Any) -> Any:

@@ -62,3 +62,26 @@ def test_a_run_that_cannot_be_built_is_reported_not_raised(tmp_path):
 def test_bad_thread_counts_are_refused(threads):
     with pytest.raises(ParameterError, match="threads"):
         hydromj.run_batch([hydromj.RunSpec()], threads=threads)
+
+
+def test_a_mujoco_fatal_error_is_that_runs_error(mixed_specs, alone, monkeypatch):
+    """mujoco.FatalError (an arena overflow, say) escaped run_batch and threw the good
+    results away; now it is the failing run's error, with its ticks, and the other runs are
+    what they are alone."""
+    import mujoco
+
+    step = mujoco.mj_step
+    odd = hydromj.RunSpec().with_changes({"run.duration_s": 0.2, "run.timestep_s": 1.25e-4})
+
+    def overflowing(m, d, nstep=1):
+        if m.opt.timestep == 1.25e-4 and d.time > 0.05:
+            raise mujoco.FatalError("mj_stackAlloc: out of memory (increase <size memory>)")
+        return step(m, d, nstep)
+
+    monkeypatch.setattr(mujoco, "mj_step", overflowing)
+    first, failed, last = hydromj.run_batch([mixed_specs[0], odd, mixed_specs[1]])
+    assert "MuJoCo: mj_stackAlloc: out of memory" in failed.error
+    assert 50 <= failed.ticks < 200
+    for result, expected in ((first, alone[0]), (last, alone[1])):
+        assert result.error is None
+        np.testing.assert_array_equal(result["theta_rad"], expected["theta_rad"])

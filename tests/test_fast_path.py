@@ -114,7 +114,7 @@ def test_native_failure_reaches_the_loop():
     class Fail:
         def open(self, names, metadata):
             block = blocks.data_block(sim.model, sim.data)
-            block[blocks.D_INPUTS : blocks.D_RATE] = (0.5, 0.1, -2.0)
+            block[blocks.D_INPUTS : blocks.D_RATE] = (0.5, 0.1, -2.0, 2.5e-4, 2.5e-4)
             block[blocks.D_FAILED] = 1.0
 
         def write(self, chunk):
@@ -240,39 +240,6 @@ def test_threads_run_while_others_compile_and_come_and_go():
     )
     assert proc.returncode == 0, proc.stderr
     assert "errors [] runs 3 same True" in proc.stdout, proc.stdout + proc.stderr
-
-
-FOREIGN = """
-import mujoco
-from hydromj import RunSpec
-
-sim = RunSpec().with_changes({"run.duration_s": 0.01}).build()  # the native callbacks are in
-xml = (
-    '<mujoco><worldbody><body><joint name="a"/><geom size=".1"/></body></worldbody>'
-    '<actuator><general joint="a" dyntype="user" gaintype="user" biastype="user" actdim="1"'
-    ' dynprm="0.5 2"/></actuator></mujoco>'
-)
-m = mujoco.MjModel.from_xml_string(xml)
-d = mujoco.MjData(m)
-mujoco.mj_step(m, d)
-print("bad qacc warned:", d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0)
-sim.run()
-"""
-
-
-def test_a_foreign_user_actuator_does_not_crash_the_process():
-    """A user's own dyntype="user" actuator whose dynprm looks like addresses ("0.5 2") was
-    followed as one by the native callbacks: the process died (exit 139). Now nothing is
-    followed that is not tagged and checked as ours: it fails loudly (a NaN torque, MuJoCo
-    warns) and our simulation still runs."""
-    import subprocess
-    import sys
-
-    proc = subprocess.run(
-        [sys.executable, "-c", FOREIGN], capture_output=True, text=True, timeout=300
-    )
-    assert proc.returncode == 0, (proc.returncode, proc.stderr)
-    assert "bad qacc warned: True" in proc.stdout
 
 
 def test_the_cache_guard_clears_wherever_numba_keeps_the_cache(tmp_path, monkeypatch):

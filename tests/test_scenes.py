@@ -117,6 +117,25 @@ def test_the_small_scene_satisfies_the_contract(tmp_path):
             "actuator 'valve': HydraulicParams.bulk_modulus_pa = -1.0 is outside",
         ),
         (scene_xml().replace("<worldbody>", "<worldbody><bad/>"), "does not compile"),
+        # Valve settings the callbacks would ignore (each ran to "success" before).
+        (
+            scene_xml(actuator=VALVE.replace("/>", ' ctrlrange="-0.5 0.5"/>')),
+            'ctrlrange="-0.5 0.5" is narrower than the valve\'s rated current ±1 A',
+        ),
+        (
+            scene_xml(actuator=VALVE.replace("/>", ' actlimited="true" actrange="0 1e8"/>')),
+            "actlimited",
+        ),
+        (scene_xml(actuator=VALVE.replace("/>", ' actearly="true"/>')), "actearly"),
+        (scene_xml(actuator=VALVE.replace("/>", ' delay="0.002" nsample="3"/>')), "delay/nsample"),
+        (
+            scene_xml(actuator=VALVE.replace("/>", ' forcelimited="true" forcerange="-5 5"/>')),
+            "forcelimited",
+        ),
+        (
+            scene_xml(option='<option timestep="1e-4"><flag actuation="disable"/></option>'),
+            '<flag actuation="disable"/>',
+        ),
     ],
 )
 def test_each_contract_check_has_its_message(tmp_path, xml, message):
@@ -158,3 +177,110 @@ def test_hydraulic_overrides_meet_the_same_vane_check():
     small = HydraulicParams(chamber_volume_m3=1e-6)  # travel 0.2 rad, the vane's range 1.5
     with pytest.raises(SceneError, match=r"limited within ±0.2 rad.*chamber_volume_m3 = 1e-06"):
         Simulation("free_space", PDServo(Cycloid()), RunConfig(duration_s=0.01), small)
+
+
+DUMMY_BODY = (
+    '<worldbody><body name="dummy" pos="2 0 0"><joint name="dummy" axis="0 1 0"/>'
+    '<geom size="0.05" mass="0.1" contype="0" conaffinity="0"/></body></worldbody>'
+)
+BEFORE_THE_VALVE = {
+    "a motor with no control": (
+        '<dcmotor joint="dummy" input="none" resistance="1" motorconst="0.1"/>'
+    ),
+    "a pid with two controls": '<pid joint="dummy" kp="0"/>',
+    "two motors": '<motor joint="dummy" gear="0"/><motor joint="dummy" gear="0"/>',
+}
+
+
+def _wall_with_actuators_first(tmp_path, actuators: str) -> Path:
+    """The torsional wall with ``actuators`` (on a body the link never meets) defined before
+    the model's valve, so the valve's actuator id and its control slot differ."""
+    text = (ROOT / "scenes" / "torsional_wall.xml").read_text()
+    text = text.replace(
+        '<include file="../models/sarcos_elbow/elbow.xml"/>',
+        f'{DUMMY_BODY}<actuator>{actuators}</actuator><include file="{ELBOW}"/>',
+    )
+    path = tmp_path / "first.xml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("case", list(BEFORE_THE_VALVE))
+def test_the_valve_is_driven_through_its_own_control_slot(tmp_path, case):
+    """MuJoCo 4 actuators take 0 or several controls. With such an actuator before the valve,
+    its current went to ctrl[actuator id], another actuator's slot: the elbow ended 7.7 mrad
+    off and the run said success (a pid there made the contract raise IndexError). Now the
+    valve's slot is MuJoCo's actuator_ctrladr, on both paths: the run matches the wall without
+    the extra actuators to 1e-9 rad (the dummy body shares no contact; only the size of
+    MuJoCo's systems differs)."""
+    import hydromj
+
+    path = _wall_with_actuators_first(tmp_path, BEFORE_THE_VALVE[case])
+    scene = load_scene(path)
+    assert scene.actuator.actuator_id != scene.actuator.ctrl_adr or case == "two motors"
+    base = hydromj.RunSpec().with_changes({"run.duration_s": 0.4})
+    plain = base.build().run()["theta_rad"]
+    for fast in (True, False):
+        spec = hydromj.RunSpec(scene=str(path)).with_changes(
+            {"run.duration_s": 0.4, "run.fast_path": fast}
+        )
+        with spec.build() as sim:
+            theta = sim.run()["theta_rad"]
+        assert np.max(np.abs(theta - plain)) < 1e-9, (case, fast)
+
+
+def test_nested_includes_are_checked_where_mujoco_finds_them(tmp_path):
+    """MuJoCo resolves every include relative to the main file's folder. The contract read
+    nested ones relative to the including file, so a nested include MuJoCo loads from
+    elsewhere could switch the model to degrees while the check read radians."""
+    from hydromj.errors import SceneError
+
+    (tmp_path / "sub").mkdir()
+    main = tmp_path / "main.xml"
+    main.write_text(scene_xml().replace("<worldbody>", '<include file="sub/a.xml"/><worldbody>'))
+    (tmp_path / "sub" / "a.xml").write_text(
+        '<mujoco><compiler angle="radian"/><include file="b.xml"/></mujoco>'
+    )
+    (tmp_path / "sub" / "b.xml").write_text('<mujoco><compiler angle="radian"/></mujoco>')
+    (tmp_path / "b.xml").write_text('<mujoco><compiler angle="degree"/></mujoco>')  # MuJoCo's
+    with pytest.raises(SceneError, match="degree"):
+        load_scene(main)
+    (tmp_path / "b.xml").write_text('<mujoco><compiler angle="radian"/></mujoco>')
+    (tmp_path / "sub" / "b.xml").write_text('<mujoco><compiler angle="degree"/></mujoco>')
+    assert load_scene(main).model.jnt_range[1, 1] == 1.5  # the file MuJoCo never reads
+
+
+def test_what_mujoco_compiled_in_degrees_is_refused(tmp_path):
+    """The compiler's setting is global: whichever file says degrees last, MuJoCo compiles
+    the whole model in degrees; the check asks MuJoCo's own spec."""
+    from hydromj.errors import SceneError
+    from hydromj.sim.scene import compile_model
+
+    path = tmp_path / "deg.xml"
+    path.write_text(scene_xml().replace('<compiler angle="radian"/>', ""))
+    with pytest.raises(SceneError, match="MuJoCo compiles it in degrees"):
+        compile_model(path)
+
+
+def test_an_edited_environment_number_is_refused(tmp_path):
+    """Editing hydromj:environment:stiffness_nm_rad in a written scene changed what spec,
+    design and the metrics believed (1000) but not the contact's solref (still 113). Now the
+    scene is rebuilt from its numbers on load and a disagreement is refused by name."""
+    from hydromj.environments.builder import write_scene
+    from hydromj.environments.wall import Wall
+    from hydromj.errors import SceneError
+
+    path = write_scene(Wall(), tmp_path / "wall.xml")
+    assert load_scene(path).environment == Wall()
+    text = path.read_text()
+    edited = text.replace(
+        'stiffness_nm_rad" data="112.98482902761668"', 'stiffness_nm_rad" data="1000"'
+    )
+    assert edited != text
+    path.write_text(edited)
+    with pytest.raises(SceneError, match=r"geom_solref.*hydromj scene new wall"):
+        load_scene(path)
+    moved = text.replace('angle_rad" data="0.1"', 'angle_rad" data="0.2"')
+    path.write_text(moved)
+    with pytest.raises(SceneError, match="not what those numbers build"):
+        load_scene(path)

@@ -68,17 +68,46 @@ def test_interleaved_simulations_do_not_trample_each_other():
     assert np.max(np.abs(np.array(alone_b) - np.array(stiff_b))) > 1e3
 
 
-def test_refuses_to_step_when_the_callbacks_were_replaced():
-    sim = Simulation("free_space", OpenLoop(lambda t: 0.0), SHORT)
-    mine = mujoco.get_mjcb_act_bias()
-    mujoco.set_mjcb_act_bias(None)  # someone else's code removed MuJoCo's callback
-    try:
-        with pytest.raises(CallbackError, match="not installed"):
-            sim.run()
-    finally:
-        mujoco.set_mjcb_act_bias(mine)
-    assert len(sim.run()) == SHORT.ticks
+def test_callbacks_cleared_behind_its_back_are_installed_again():
+    """Someone else's code removed MuJoCo's callback: the next tick installs it again (it
+    used to refuse every later run and build); the run is what it was."""
+    sim = Simulation("free_space", OpenLoop(lambda t: 0.2), SHORT)
+    before = sim.run()
+    mujoco.set_mjcb_act_bias(None)
+    again = sim.run()
+    assert again.completed and np.array_equal(before["theta_rad"], again["theta_rad"])
     sim.close()
+
+
+def test_a_timestep_changed_behind_its_back_is_refused():
+    """A zero timestep written into the model printed "Exception ignored ...
+    ZeroDivisionError" from the compiled step two thousand times and returned error=None
+    with time stuck at 0. The simulation now refuses to step a model whose timestep is not
+    its run's, and the hydraulic step itself fails, never raises, on such a step."""
+    sim = Simulation("free_space", OpenLoop(lambda t: 0.2), SHORT)
+    sim.model.opt.timestep = 0.0
+    with pytest.raises(CallbackError, match="timestep was changed to 0 s"):
+        sim.run()
+    sim.close()
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_a_zero_step_inside_mujoco_fails_the_run_in_words(fast):
+    """Stepped by hand with a zero step, both paths record a failure the loop names."""
+    from hydromj.bridge import blocks
+
+    config = RunConfig(duration_s=0.01, fast_path=fast)
+    with Simulation("free_space", OpenLoop(lambda t: 0.2), config) as sim:
+        sim.model.opt.timestep = 0.0
+        m, d = sim.model, sim.data
+        if fast:
+            mujoco.mj_step(m, d)
+        else:
+            mujoco.mj_step1(m, d)
+            sim.actuator.hand_step(m, d)
+            mujoco.mj_step2(m, d)
+        assert blocks.failed_inputs(m, d) is not None
+        assert "MuJoCo step of 0 s" in sim.actuator.failure(m, d)
 
 
 def test_divergence_stops_with_time_and_state_and_keeps_the_ticks(tmp_path):

@@ -261,3 +261,31 @@ def test_value_reads_back_what_with_changes_sets():
     assert spec.value("environment.stiffness_nm_rad") == spec.environment.stiffness_nm_rad
     with pytest.raises(ParameterError, match=r"impedance\.nonsense: not a parameter"):
         spec.value("impedance.nonsense")
+
+
+def test_the_key_follows_the_content_of_the_scene_and_its_includes(tmp_path):
+    """The key hashed the scene's path: an edited model or scene file kept its key, and a
+    sweep answered "0 computed now" with the old metrics. It now hashes the content of the
+    scene and of everything it includes."""
+    import shutil
+
+    from tests.test_scenes import ROOT
+
+    for copy in ("a", "b"):
+        (tmp_path / copy / "scenes").mkdir(parents=True)
+        shutil.copytree(ROOT / "models", tmp_path / copy / "models")
+        shutil.copy(ROOT / "scenes" / "torsional_wall.xml", tmp_path / copy / "scenes")
+    a, b = (str(tmp_path / c / "scenes" / "torsional_wall.xml") for c in ("a", "b"))
+
+    def key(path):
+        return RunSpec(scene=path).key(), None
+
+    assert key(a)[0] != key(b)[0]  # the path is part of the description
+    model = tmp_path / "b" / "models" / "sarcos_elbow" / "elbow.xml"
+    before = key(b)[0]
+    model.write_text(model.read_text().replace('damping="0.3"', 'damping="0.31"'))
+    assert key(b)[0] != before
+    scene = tmp_path / "b" / "scenes" / "torsional_wall.xml"
+    edited = key(b)[0]
+    scene.write_text(scene.read_text().replace("<light", "<light diffuse='0.5 0.5 0.5'"))
+    assert key(b)[0] != edited

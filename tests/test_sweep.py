@@ -202,3 +202,75 @@ def test_monte_carlo_points_are_seeded_and_within_the_spread():
     assert again.points() == sweep.points()
     with pytest.raises(ParameterError, match="ambiguous parameter"):
         Sweep(base, vary=(parse_vary("bulk_modulus_pa=±20%"),), samples=2).points()
+
+
+def test_a_corrupt_or_swapped_store_file_is_named_and_computed_again(in_process, tmp_path, capsys):
+    """A corrupt store file (empty, truncated, binary, not an object, no key) crashed every
+    later sweep, and two swapped files showed each other's metrics. Each is now named on
+    stderr, counts as missing and is computed again; the table is the clean one."""
+    folder, _ = in_process
+    shutil.copytree(folder / "runs", tmp_path / "runs")
+    files = sorted((tmp_path / "runs").glob("*.json"))
+    first, second = files[0].read_text(), files[1].read_text()
+    files[0].write_text(second)  # swapped
+    files[1].write_text(first)
+    files[2].write_bytes(b"\x00\xff binary")
+    files[3].write_text(first[: len(first) // 2])  # truncated
+    report = run_sweep(Sweep(BASE, GRID), tmp_path, progress=None)
+    assert report["computed"] == 4
+    assert table(tmp_path).equals(table(folder))
+    err = capsys.readouterr().err
+    assert err.count("computing it again") == 4 and files[2].name in err
+    for text in ("", "[1, 2]", '{"metrics": 1}'):
+        files[0].write_text(text)
+        assert run_sweep(Sweep(BASE, GRID), tmp_path, progress=None)["computed"] == 1
+
+
+def test_store_writes_are_whole_and_never_share_a_temporary_file(tmp_path):
+    """Two sweeps on one folder shared one temporary name (61 failed writes, 10 half-read
+    files in 2 x 3000 puts). Now each write has a file of its own: two threads writing the
+    same key 300 times each never fail, and every read sees a whole row."""
+    import threading
+
+    store = Store(tmp_path)
+    rows = [{"key": "k" * 20, "value": n, "pad": "x" * 5000} for n in range(2)]
+    failures = []
+
+    def writer(row):
+        for _ in range(300):
+            try:
+                store.put(row)
+                assert store.read(row["key"]) is not None
+            except Exception as exc:  # any failure counts
+                failures.append(exc)
+
+    threads = [threading.Thread(target=writer, args=(row,)) for row in rows]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert failures == []
+    assert list((tmp_path / "runs").glob("*.part")) == []
+
+
+def test_a_table_that_cannot_be_written_leaves_the_previous_one(in_process, tmp_path, monkeypatch):
+    """A full disk while the table is written must not replace the previous table."""
+    import pyarrow.parquet as parquet
+
+    from hydromj.errors import OutputError
+    from hydromj.study.sweep import write_table
+
+    folder, _ = in_process
+    shutil.copytree(folder, tmp_path / "copy")
+    before = (tmp_path / "copy" / "results.parquet").read_bytes()
+
+    def full_disk(table, path, **kwargs):
+        with open(path, "wb") as half:
+            half.write(b"PAR1")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(parquet, "write_table", full_disk)
+    with pytest.raises(OutputError, match="No space left on device"):
+        write_table([{"point": 0}], tmp_path / "copy")
+    assert (tmp_path / "copy" / "results.parquet").read_bytes() == before
+    assert not list((tmp_path / "copy").glob(".*.part"))

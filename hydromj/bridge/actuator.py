@@ -4,13 +4,14 @@ parameters and its implicit step."""
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import mujoco
 import numpy as np
 
 from hydromj.bridge import blocks
 from hydromj.hydraulics import N_STATES, actuator_torque, pack_parameters, state_scale
-from hydromj.hydraulics.integrator import step_activation
+from hydromj.hydraulics.integrator import MAX_SUBSTEPS_PER_TICK, step_activation
 from hydromj.params import HydraulicParams
 
 
@@ -24,6 +25,7 @@ class ActuatorSpec:
     qpos_adr: int
     dof_adr: int
     act_adr: int
+    ctrl_adr: int  # its one control in d.ctrl (MuJoCo's actuator_ctrladr)
     params: HydraulicParams
 
 
@@ -38,11 +40,12 @@ class HydraulicActuator:
         self.act_adr = spec.act_adr
         self.qpos_adr = spec.qpos_adr
         self.dof_adr = spec.dof_adr
+        self.ctrl_adr = spec.ctrl_adr
         self.params = params
         self.max_substep_s = max_substep_s
         self.vector = pack_parameters(params)
         self.scale = state_scale(params)
-        self._inputs = np.zeros(3)
+        self._inputs = np.zeros(blocks.D_RATE - blocks.D_INPUTS)
         self._next = np.zeros(N_STATES)
 
     def hand_step(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
@@ -57,7 +60,7 @@ class HydraulicActuator:
             d.ctrl,
             d.qpos,
             d.qvel,
-            self.actuator_id,
+            self.ctrl_adr,
             self.act_adr,
             self.qpos_adr,
             self.dof_adr,
@@ -86,7 +89,18 @@ class HydraulicActuator:
 
 def failure_message(inputs: np.ndarray) -> str:
     """Which step failed; the loop adds when (the same for both paths)."""
+    current, angle, speed, step, substep = inputs
+    if not (step > 0 and substep > 0 and math.isfinite(step)):
+        return (
+            f"the hydraulic step was asked for a MuJoCo step of {step:.4g} s with sub-steps "
+            f"of {substep:.4g} s (both must be positive: was the model's timestep changed?)"
+        )
+    if step > MAX_SUBSTEPS_PER_TICK * substep:
+        return (
+            f"the hydraulic step was asked for {step / substep:.4g} sub-steps of {substep:.4g} s "
+            f"in one MuJoCo step (at most {MAX_SUBSTEPS_PER_TICK})"
+        )
     return (
-        f"the hydraulic integrator did not converge (current {inputs[0]:.4g} A, "
-        f"vane {inputs[1]:.4g} rad, {inputs[2]:.4g} rad/s)"
+        f"the hydraulic integrator did not converge (current {current:.4g} A, "
+        f"vane {angle:.4g} rad, {speed:.4g} rad/s)"
     )

@@ -33,10 +33,11 @@ from hydromj.hydraulics.layout import N_PARAMS, N_STATES
     U_QPOS_ADR,
     U_DOF_ADR,
     U_USERDATA_ADR,
+    U_CTRL_ADR,
     U_MODE,
     U_SUBSTEP,
-) = range(8)
-U_PARAMS = 8
+) = range(9)
+U_PARAMS = 9
 U_SCALE = U_PARAMS + N_PARAMS
 USER_WIDTH = U_SCALE + N_STATES
 """Columns of ``actuator_user`` that a hydraulic actuator takes (after the scene's own)."""
@@ -48,17 +49,23 @@ MODE_HANDED = 1.0
 
 TAG = -7.130095402381793e-101
 """A value no user writes into ``actuator_user`` by chance, marking the block as ours."""
+UNSERVED = -3.0517578125e-102
+"""The tag of a hydraulic actuator that no simulation serves (compiled, or closed): its
+callbacks answer NaN, loudly, instead of treating it as someone else's."""
 
 # Entries of the data block.
 D_FAILED = 0  # 1 once a step's implicit solve failed
 D_HANDED = 1  # 1 while a plain-path step waits to be handed over (a stale one is refused)
 D_INPUTS = 2  # the failed step's current [A], vane angle [rad], vane speed [rad/s]
-D_RATE = D_INPUTS + 3  # the plain path's act_dot for the callback to hand over
+D_STEP = D_INPUTS + 3  # the failed step's MuJoCo step and longest sub-step [s]
+D_RATE = D_STEP + 2  # the plain path's act_dot for the callback to hand over
 USERDATA_WIDTH = D_RATE + N_STATES
 
 
 @jitable
-def block_check(act_adr: int, qpos_adr: int, dof_adr: int, userdata_adr: int, mode: int) -> float:
+def block_check(
+    act_adr: int, qpos_adr: int, dof_adr: int, userdata_adr: int, ctrl_adr: int, mode: int
+) -> float:
     """The checksum of a block's integer columns (exact in a double); the native callbacks
     compile this very function."""
     return float(
@@ -66,6 +73,7 @@ def block_check(act_adr: int, qpos_adr: int, dof_adr: int, userdata_adr: int, mo
         + qpos_adr * 104729
         + dof_adr * 1299709
         + userdata_adr * 15485863
+        + ctrl_adr * 179424673
         + mode * 31
         + 12345
     )
@@ -74,10 +82,18 @@ def block_check(act_adr: int, qpos_adr: int, dof_adr: int, userdata_adr: int, mo
 def reserve(spec: mujoco.MjSpec) -> None:
     """Widen a model being compiled by the blocks: ``nuser_actuator`` by :data:`USER_WIDTH`
     and ``nuserdata`` by :data:`USERDATA_WIDTH`, after what the scene itself declares or
-    uses."""
+    uses. Every user-dynamics actuator's block is tagged :data:`UNSERVED` (a hydraulic
+    actuator not yet served answers NaN, never someone else's callback's value)."""
     longest = max((len(a.userdata) for a in spec.actuators), default=0)
-    spec.nuser_actuator = max(spec.nuser_actuator, longest, 0) + USER_WIDTH
+    own = max(spec.nuser_actuator, longest, 0)
+    spec.nuser_actuator = own + USER_WIDTH
     spec.nuserdata = max(spec.nuserdata, 0) + USERDATA_WIDTH
+    for actuator in spec.actuators:
+        if actuator.dyntype == mujoco.mjtDyn.mjDYN_USER:
+            row = np.zeros(own + USER_WIDTH)
+            row[: len(actuator.userdata)] = actuator.userdata
+            row[own + U_TAG] = UNSERVED
+            actuator.userdata = row
 
 
 def reserved(model: mujoco.MjModel) -> bool:
@@ -104,19 +120,20 @@ def write_block(model: mujoco.MjModel, actuator, mode: float) -> None:
     block[U_QPOS_ADR] = actuator.qpos_adr
     block[U_DOF_ADR] = actuator.dof_adr
     block[U_USERDATA_ADR] = adr
+    block[U_CTRL_ADR] = actuator.ctrl_adr
     block[U_MODE] = mode
     block[U_SUBSTEP] = actuator.max_substep_s
     block[U_PARAMS:U_SCALE] = actuator.vector
     block[U_SCALE:USER_WIDTH] = actuator.scale
     block[U_CHECK] = block_check(
-        actuator.act_adr, actuator.qpos_adr, actuator.dof_adr, adr, int(mode)
+        actuator.act_adr, actuator.qpos_adr, actuator.dof_adr, adr, actuator.ctrl_adr, int(mode)
     )
     block[U_TAG] = TAG
 
 
 def clear_block(model: mujoco.MjModel, actuator_id: int) -> None:
-    """Unmark the block: the callbacks then treat the actuator as not ours (a NaN torque)."""
-    parameter_block(model, actuator_id)[U_TAG] = 0.0
+    """Mark the block :data:`UNSERVED`: stepped anyway, the actuator answers NaN."""
+    parameter_block(model, actuator_id)[U_TAG] = UNSERVED
 
 
 def data_block(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:

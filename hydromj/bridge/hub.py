@@ -81,18 +81,35 @@ class CallbackHub:
         self._lock = threading.Lock()
         self._installed: tuple | None = None  # the C addresses, once installed
         self._objects: tuple = (None, None, None)  # the ctypes objects handed to MuJoCo
+        self._previous: list = [None, None, None]  # the callbacks there before (kept alive)
 
     def install(self) -> None:
-        """Compile (or load) the native callbacks and install them, once per process."""
+        """Compile (or load) the native callbacks and install them; where MuJoCo's actuator
+        callbacks are not ours (the first time, or after something replaced or cleared
+        them), what is there is kept as the previous callbacks (:mod:`.chain`), which then
+        serve every actuator that is not ours."""
+        if self.is_installed():
+            return
+        native = native_callbacks()
+        from hydromj.bridge import chain  # numba's: loaded with the callbacks, not before
+
         with self._lock:
-            if self._installed is None:
-                native = native_callbacks()
-                dyn, gain, bias = (c.ctypes for c in native)
-                mujoco.set_mjcb_act_dyn(dyn)
-                mujoco.set_mjcb_act_gain(gain)
-                mujoco.set_mjcb_act_bias(bias)
-                self._objects = (dyn, gain, bias)
-                self._installed = tuple(c.address for c in native)
+            if self.is_installed():
+                return
+            mine = tuple(c.ctypes for c in native)
+            addresses = tuple(c.address for c in native)
+            current = _current_callbacks()
+            for k, (obj, address) in enumerate(current):
+                if address in addresses:
+                    continue  # ours already (a partial replacement): keep the previous one
+                if obj is not None and not _is_native(obj):
+                    raise CallbackError(python_callback_message([_NAMES[k]]))
+                chain.PREVIOUS[k] = address or 0
+                self._previous[k] = obj  # kept alive while MuJoCo may call it
+            for setter, callback in zip(_SETTERS, mine, strict=True):
+                setter(callback)
+            self._objects = mine
+            self._installed = addresses
 
     def is_installed(self) -> bool:
         """True when MuJoCo's three actuator callbacks are the native ones installed here
@@ -109,12 +126,11 @@ class CallbackHub:
         return tuple(_address_of(c) for c in current) == self._installed
 
     def require_installed(self) -> None:
-        """Raise :class:`CallbackError` unless the callbacks are installed."""
+        """Make sure the callbacks are installed: where something replaced or cleared them
+        since, install them again (what replaced them serves the actuators that are not
+        ours); :class:`CallbackError` if that cannot be done."""
         if not self.is_installed():
-            raise CallbackError(
-                "the hydraulic actuator callbacks are not installed (something replaced "
-                "MuJoCo's actuator callbacks): MuJoCo would step the actuator wrongly"
-            )
+            self.install()
 
     def register(self, model: mujoco.MjModel, data: mujoco.MjData, actuator, mode: float) -> None:
         """Serve ``actuator`` of ``model`` (a private copy: its parameter block is written
@@ -145,6 +161,63 @@ class CallbackHub:
     def served_models(self) -> int:
         """How many models the hub serves now."""
         return len(self._served)
+
+
+_NAMES = ("mjcb_act_dyn", "mjcb_act_gain", "mjcb_act_bias")
+_SETTERS = (mujoco.set_mjcb_act_dyn, mujoco.set_mjcb_act_gain, mujoco.set_mjcb_act_bias)
+_GETTERS = (mujoco.get_mjcb_act_dyn, mujoco.get_mjcb_act_gain, mujoco.get_mjcb_act_bias)
+
+
+def _current_callbacks() -> list[tuple[object, int | None]]:
+    """MuJoCo's three actuator callbacks now: the object the bindings hold and its C
+    address (a C-level one set outside the bindings has no object)."""
+    found = []
+    for name, getter in zip(_NAMES, _GETTERS, strict=True):
+        obj = getter()
+        address = _address_of(obj) if obj is not None else _c_global(name)
+        found.append((obj, address))
+    return found
+
+
+def python_callbacks() -> list[str]:
+    """The names of MuJoCo's actuator callbacks that are Python functions now."""
+    return [
+        name
+        for name, getter in zip(_NAMES, _GETTERS, strict=True)
+        if getter() is not None and not _is_native(getter())
+    ]
+
+
+def python_callback_message(names: list[str]) -> str:
+    """Why a Python function as an actuator callback is refused."""
+    return (
+        f"a Python function is installed as MuJoCo's {', '.join(names)}: hydromj passes the "
+        "actuators that are not its own to native callbacks only (a ctypes CFUNCTYPE or a "
+        "numba cfunc), and MuJoCo calls it on every model it compiles; install it as one"
+    )
+
+
+def _is_native(callback) -> bool:
+    """A C function the callbacks can call: a ctypes function pointer (numba's cfunc
+    ``.ctypes`` is one)."""
+    return isinstance(callback, ctypes._CFuncPtr)
+
+
+@cache
+def _library() -> ctypes.CDLL:
+    """The MuJoCo library the bindings loaded (the same soname gives the same instance)."""
+    import os
+
+    folder = os.path.dirname(mujoco.__file__)
+    return ctypes.CDLL(os.path.join(folder, f"libmujoco.so.{mujoco.__version__}"))
+
+
+def _c_global(name: str) -> int | None:
+    """The C value of MuJoCo's global callback pointer ``name`` (None when unset)."""
+    try:
+        return ctypes.c_void_p.in_dll(_library(), name).value
+    except (OSError, ValueError):
+        return None
 
 
 def _address_of(callback) -> int | None:

@@ -5,7 +5,9 @@ Each is a pure function of the ``(m, d, actuator_id)`` MuJoCo hands it: it reads
 the timestep and the array pointers at the offsets of :mod:`~hydromj.bridge.structs`, and
 the actuator's parameter block (:mod:`~hydromj.bridge.blocks`) from ``actuator_user``. It
 follows nothing until the block's tag and checksum prove the actuator is ours and every
-address it will touch lies inside the arrays; any other actuator gets a NaN (loud) answer.
+address it will touch lies inside the arrays. A hydraulic actuator of ours that no simulation
+serves (tagged ``UNSERVED``), or whose block does not check out, gets a NaN (loud) answer;
+any other user actuator goes to the callbacks installed before ours (:mod:`.chain`).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from hydromj.bridge import blocks, structs
+from hydromj.bridge import blocks, chain, structs
 from hydromj.bridge.blocks import (
     D_FAILED,
     D_HANDED,
@@ -31,6 +33,7 @@ from hydromj.bridge.blocks import (
     TAG,
     U_ACT_ADR,
     U_CHECK,
+    U_CTRL_ADR,
     U_DOF_ADR,
     U_MODE,
     U_PARAMS,
@@ -39,10 +42,12 @@ from hydromj.bridge.blocks import (
     U_SUBSTEP,
     U_TAG,
     U_USERDATA_ADR,
+    UNSERVED,
     USER_WIDTH,
     USERDATA_WIDTH,
     block_check,
 )
+from hydromj.bridge.chain import BIAS, DYN, GAIN, call_callback, previous_callback
 from hydromj.hydraulics.compiled import compiled_step_activation, guard_cache
 from hydromj.hydraulics.layout import N_STATES
 from hydromj.hydraulics.truth_model import actuator_torque
@@ -50,12 +55,14 @@ from hydromj.hydraulics.truth_model import actuator_torque
 _LAYOUT = structs.struct_layout()
 if _LAYOUT is None:
     raise ImportError("this MuJoCo build's mjModel/mjData layout is not recognised")
-NQ, NV, NU, NA, NUSERDATA, NUSER = _LAYOUT.model_sizes
+NQ, NV, NU, NACTUATOR, NA, NUSERDATA, NUSER = _LAYOUT.model_sizes
 TIMESTEP = _LAYOUT.timestep
-(ACTUATOR_USER,) = _LAYOUT.model_arrays
+ACTUATOR_USER, ACTUATOR_ACTNUM, ACTUATOR_ACTADR = _LAYOUT.model_arrays
 QPOS, QVEL, ACT, ACT_DOT, CTRL, USERDATA = _LAYOUT.data_arrays
 # The offsets and the block layout are compiled in as constants: they key the cache too.
-_BLOCKS = hashlib.sha256(Path(blocks.__file__).read_bytes()).hexdigest()[:16]
+_BLOCKS = hashlib.sha256(
+    Path(blocks.__file__).read_bytes() + Path(chain.__file__).read_bytes()
+).hexdigest()[:16]
 guard_cache(__file__, f"layout {_LAYOUT.describe()} blocks {_BLOCKS}")
 _step = compiled_step_activation()
 _SIGNATURE = types.float64(types.voidptr, types.voidptr, types.int32)
@@ -85,6 +92,14 @@ def _i64(typingctx, address):
     return types.CPointer(types.int64)(types.int64), codegen
 
 
+@intrinsic
+def _i32(typingctx, address):
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], ir.IntType(32).as_pointer())
+
+    return types.CPointer(types.int32)(types.int64), codegen
+
+
 @numba.njit(cache=True)
 def _word(base, offset):
     return numba.carray(_i64(base + offset), (1,))[0]
@@ -97,40 +112,74 @@ def _array(base, offset, size):
 
 
 @numba.njit(cache=True)
+def _int(base, offset, index):
+    """Entry ``index`` of the int32 array whose pointer sits at ``base + offset``."""
+    return numba.carray(_i32(_word(base, offset)), (index + 1,))[index]
+
+
+OURS, SPOILED, FOREIGN = 0, 1, 2
+"""What :func:`_block` finds: our served actuator, ours but unserved or inconsistent (NaN),
+or not ours at all (the previous callbacks answer)."""
+
+
+@numba.njit(cache=True)
 def _block(m, actuator_id):
-    """The actuator's parameter block, and whether it is ours and its addresses in range."""
+    """The actuator's parameter block, and whose it is (:data:`OURS`, :data:`SPOILED` or
+    :data:`FOREIGN`); OURS only with every address in range."""
     model = _address(m)
     nuser = _word(model, NUSER)
-    nu = _word(model, NU)
-    if nuser < USER_WIDTH or actuator_id < 0 or actuator_id >= nu:
-        return np.empty(0), False
-    user = _array(model, ACTUATOR_USER, nu * nuser)
+    nactuator = _word(model, NACTUATOR)
+    if actuator_id < 0 or actuator_id >= nactuator:
+        return np.empty(0), SPOILED  # MuJoCo never asks this: refuse to read anything
+    if nuser < USER_WIDTH:
+        return np.empty(0), FOREIGN
+    user = _array(model, ACTUATOR_USER, nactuator * nuser)
     start = actuator_id * nuser + nuser - USER_WIDTH
     block = user[start : start + USER_WIDTH]
+    if block[U_TAG] == UNSERVED:
+        return block, SPOILED
     if block[U_TAG] != TAG:
-        return block, False
+        return block, FOREIGN
     act_adr = np.int64(block[U_ACT_ADR])
     qpos_adr = np.int64(block[U_QPOS_ADR])
     dof_adr = np.int64(block[U_DOF_ADR])
     data_adr = np.int64(block[U_USERDATA_ADR])
-    check = block_check(act_adr, qpos_adr, dof_adr, data_adr, np.int64(block[U_MODE]))
+    ctrl_adr = np.int64(block[U_CTRL_ADR])
+    check = block_check(act_adr, qpos_adr, dof_adr, data_adr, ctrl_adr, np.int64(block[U_MODE]))
     ok = (
         check == block[U_CHECK]
         and 0 <= act_adr
         and act_adr + N_STATES <= _word(model, NA)
         and 0 <= qpos_adr < _word(model, NQ)
         and 0 <= dof_adr < _word(model, NV)
+        and 0 <= ctrl_adr < _word(model, NU)
         and 0 <= data_adr
         and data_adr + USERDATA_WIDTH <= _word(model, NUSERDATA)
     )
-    return block, ok
+    return block, OURS if ok else SPOILED
+
+
+@numba.njit(cache=True)
+def _foreign_dyn(m, d, actuator_id):
+    """An actuator that is not ours: the previous ``act_dyn``, else MuJoCo's answer without
+    one (no rate: an activation of one is left as it is, of several untouched)."""
+    previous = previous_callback(DYN)
+    if previous != 0:
+        return call_callback(previous, m, d, actuator_id)
+    model = _address(m)
+    if _int(model, ACTUATOR_ACTNUM, actuator_id) == 1:
+        adr = _int(model, ACTUATOR_ACTADR, actuator_id)
+        return _array(_address(d), ACT_DOT, _word(model, NA))[adr]
+    return 0.0
 
 
 @numba.cfunc(_SIGNATURE, cache=True)
 def act_dyn(m, d, actuator_id):
-    block, ours = _block(m, actuator_id)
-    if not ours:
-        return math.nan  # a user actuator that is not ours: fail loudly
+    block, whose = _block(m, actuator_id)
+    if whose == FOREIGN:
+        return _foreign_dyn(m, d, actuator_id)
+    if whose == SPOILED:
+        return math.nan  # ours, but unserved or inconsistent: fail loudly
     model = _address(m)
     data = _address(d)
     na = _word(model, NA)
@@ -148,14 +197,14 @@ def act_dyn(m, d, actuator_id):
         for i in range(N_STATES):
             act_dot[adr + i] = math.nan
         return math.nan
-    inputs = np.empty(3)
+    inputs = np.empty(D_RATE - D_INPUTS)
     ok = _step(
         _array(data, ACT, na),
         act_dot,
         _array(data, CTRL, _word(model, NU)),
         _array(data, QPOS, _word(model, NQ)),
         _array(data, QVEL, _word(model, NV)),
-        actuator_id,
+        np.int64(block[U_CTRL_ADR]),
         adr,
         np.int64(block[U_QPOS_ADR]),
         np.int64(block[U_DOF_ADR]),
@@ -168,22 +217,28 @@ def act_dyn(m, d, actuator_id):
     )
     if not ok and userdata[start + D_FAILED] == 0.0:  # keep the first failure's inputs
         userdata[start + D_FAILED] = 1.0
-        for i in range(3):
+        for i in range(D_RATE - D_INPUTS):
             userdata[start + D_INPUTS + i] = inputs[i]
     return 0.0
 
 
 @numba.cfunc(_SIGNATURE, cache=True)
 def act_gain(m, d, actuator_id):
-    _, ours = _block(m, actuator_id)
-    return 0.0 if ours else math.nan
+    _, whose = _block(m, actuator_id)
+    if whose == FOREIGN:
+        previous = previous_callback(GAIN)
+        return call_callback(previous, m, d, actuator_id) if previous != 0 else 1.0
+    return 0.0 if whose == OURS else math.nan
 
 
 @numba.cfunc(_SIGNATURE, cache=True)
 def act_bias(m, d, actuator_id):
-    block, ours = _block(m, actuator_id)
-    if not ours:
-        return math.nan  # a user actuator that is not ours: fail loudly
+    block, whose = _block(m, actuator_id)
+    if whose == FOREIGN:
+        previous = previous_callback(BIAS)
+        return call_callback(previous, m, d, actuator_id) if previous != 0 else 0.0
+    if whose == SPOILED:
+        return math.nan  # ours, but unserved or inconsistent: fail loudly
     adr = np.int64(block[U_ACT_ADR])
     act = _array(_address(d), ACT, _word(_address(m), NA))
     return actuator_torque(act[adr : adr + N_STATES], block[U_PARAMS:U_SCALE])

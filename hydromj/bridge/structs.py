@@ -4,7 +4,8 @@ are known from Python, and checked against every model and data before a callbac
 on them.
 
 A callback gets only ``(m, d, actuator_id)``: raw pointers to the structs. The offsets here
-let it read the sizes (``nq``, ``nv``, ``nu``, ``na``, ``nuserdata``, ``nuser_actuator``),
+let it read the sizes (``nq``, ``nv``, ``nu``, ``nactuator``, ``na``, ``nuserdata``,
+``nuser_actuator``),
 the timestep and the arrays it needs, so it is a pure function of what MuJoCo hands it: any
 copy of a model and any ``MjData`` of it (a rollout's, a batch's) work the same.
 """
@@ -18,9 +19,10 @@ from functools import cache
 import mujoco
 import numpy as np
 
-MODEL_SIZES = ("nq", "nv", "nu", "na", "nuserdata", "nuser_actuator")
-"""The int fields of ``mjModel`` the callbacks read (array bounds and the user row stride)."""
-MODEL_ARRAYS = ("actuator_user",)
+MODEL_SIZES = ("nq", "nv", "nu", "nactuator", "na", "nuserdata", "nuser_actuator")
+"""The int fields of ``mjModel`` the callbacks read (array bounds and the user row stride;
+``nu`` counts controls, ``nactuator`` actuators: MuJoCo 4 actuators take 0 or several)."""
+MODEL_ARRAYS = ("actuator_user", "actuator_actnum", "actuator_actadr")
 DATA_ARRAYS = ("qpos", "qvel", "act", "act_dot", "ctrl", "userdata")
 
 
@@ -76,6 +78,7 @@ def _probe(seed: int) -> tuple[mujoco.MjModel, mujoco.MjData]:
         + "</body>" * links
     )
     motors = '<motor joint="h0"/>' * (6 + 5 * seed)
+    motors += '<pid joint="h1" kp="1"/>' * (1 + seed)  # two controls each: nu != nactuator
     spec = mujoco.MjSpec.from_string(
         f'<mujoco><option timestep="{0.0012345 + 1e-4 * seed}"/>'
         f'<size nuserdata="{37 + 11 * seed}"/><worldbody>{chain}'

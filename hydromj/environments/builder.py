@@ -8,11 +8,13 @@ really meets the link's tip where it should.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
 from hydromj.environments.base import FACE_GEOM, TIP_GEOM, Environment, Tip, find_tip, number
 from hydromj.environments.brittle_roof import BrittleRoof
@@ -23,7 +25,7 @@ from hydromj.environments.swaying_pole import SwayingPole
 from hydromj.environments.wall import Wall
 from hydromj.errors import SceneError
 from hydromj.resources import MODELS_DIR, SCENES_DIR
-from hydromj.sim.scene import Scene, compile_model, included_files, load_scene_text
+from hydromj.sim.scene import Scene, compile_model, included_files, load_scene_text, scene_digest
 
 DEFAULT_MODEL = MODELS_DIR / "sarcos_elbow" / "elbow.xml"
 """The model the built-in scenes include."""
@@ -180,3 +182,71 @@ def rebuilt_scene(scene: Scene, env: Environment) -> Scene:
 def write_builtin_scenes(folder: Path = SCENES_DIR) -> list[Path]:
     """Rewrite every built-in scene from its environment."""
     return [write_scene(env, folder / f"{name}.xml") for name, env in BUILTIN.items()]
+
+
+_BODY_FIELDS = ("body_pos", "body_quat", "body_ipos", "body_iquat", "body_mass", "body_inertia")
+_GEOM_FIELDS = ("geom_type", "geom_size", "geom_pos", "geom_quat", "geom_solref", "geom_solimp")
+_JOINT_FIELDS = ("jnt_type", "jnt_axis", "jnt_stiffness", "jnt_range", "qpos_spring")
+_DOF_FIELDS = ("dof_damping", "dof_armature", "dof_frictionloss")
+CONSISTENCY_RTOL = 1e-9
+"""How closely a written scene's environment bodies must match a rebuild from its numbers:
+both are compiled from the same values, so only an edit separates them (MJCF round-trips
+floats exactly; 1e-9 leaves room for the quaternion of an ``euler``)."""
+
+
+@functools.lru_cache(maxsize=64)
+def _consistency(digest: str, path: Path) -> str | None:
+    """What disagrees between the scene at ``path`` (content ``digest``) and the rebuild of
+    its environment from its own numbers; None when nothing does."""
+    from hydromj.sim.scene import declared_environment
+
+    scene_model = compile_model(path)
+    env = declared_environment(scene_model, path.name)
+    models = included_files(path)
+    if env is None or len(models) != 1:
+        return None
+    rebuilt = load_scene_text(scene_text(env, path.stem, models[0]), path).model
+    bare = _compile(_bare(str(models[0])), path.stem)
+    own = {mujoco.mj_id2name(bare, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(bare.nbody)}
+    for b in range(rebuilt.nbody):
+        name = mujoco.mj_id2name(rebuilt, mujoco.mjtObj.mjOBJ_BODY, b)
+        if name in own:
+            continue
+        mine = mujoco.mj_name2id(scene_model, mujoco.mjtObj.mjOBJ_BODY, name or "")
+        if mine < 0:
+            return f"body {name!r} is missing"
+        pairs = [(f, b, mine) for f in _BODY_FIELDS]
+        for kind, start, count, fields in (
+            ("geom", "body_geomadr", "body_geomnum", _GEOM_FIELDS),
+            ("jnt", "body_jntadr", "body_jntnum", _JOINT_FIELDS),
+            ("dof", "body_dofadr", "body_dofnum", _DOF_FIELDS),
+        ):
+            n = getattr(rebuilt, count)[b]
+            if n != getattr(scene_model, count)[mine]:
+                return f"body {name!r} has another number of {kind}s"
+            first, first_mine = getattr(rebuilt, start)[b], getattr(scene_model, start)[mine]
+            pairs += [(f, first + k, first_mine + k) for f in fields for k in range(n)]
+        for field, theirs, ours in pairs:
+            expected = np.asarray(getattr(rebuilt, field)[theirs], dtype=float)
+            found = np.asarray(getattr(scene_model, field)[ours], dtype=float)
+            if not np.allclose(found, expected, rtol=CONSISTENCY_RTOL, atol=1e-12):
+                return (
+                    f"body {name!r}: {field} is {found.tolist()}, its numbers give "
+                    f"{expected.tolist()}"
+                )
+    return None
+
+
+def check_environment(scene: Scene) -> None:
+    """A scene written from an environment must be what its ``hydromj:environment`` numbers
+    build: an edit of a number alone (the contact's solref, a spring, the face's place not
+    following) is refused, naming what disagrees."""
+    problem = _consistency(scene_digest(scene.path), scene.path)
+    if problem is not None:
+        fields = ", ".join(f"{k}={v:g}" for k, v in scene.environment.fields().items())
+        raise SceneError(
+            f"scene {scene.path.name} says it was written from a {scene.environment.kind} "
+            f"({fields}), but its bodies are not what those numbers build: {problem}. Write "
+            f"it again (hydromj scene new {scene.environment.kind} --set ...), or remove its "
+            '<text name="hydromj:environment"> to make it a hand-made scene'
+        )

@@ -28,6 +28,10 @@ NEWTON_TOLERANCE = 1e-10
 """Convergence threshold on the scaled Newton update (state scale x 1e-10)."""
 NEWTON_MAX_ITERATIONS = 10
 MAX_HALVINGS = 8
+MAX_SUBSTEPS_PER_TICK = 20_000
+"""The most implicit sub-steps a controller tick may take (about 0.1 s of compute): a run
+asking for more is refused (:class:`~hydromj.sim.RunConfig`), and a step asked for more
+inside MuJoCo fails loudly rather than hang where no signal reaches it."""
 _FD_STEP = 1e-7
 
 
@@ -186,7 +190,7 @@ def step_activation(
     ctrl: np.ndarray,
     qpos: np.ndarray,
     qvel: np.ndarray,
-    actuator_id: int,
+    ctrl_adr: int,
     act_adr: int,
     qpos_adr: int,
     dof_adr: int,
@@ -198,14 +202,24 @@ def step_activation(
     next_state: np.ndarray,
 ) -> bool:
     """One MuJoCo step of an actuator's hydraulic block, on MuJoCo's own flat arrays: take
-    current, vane angle and speed, integrate over ``dt`` and write ``act_dot`` so that
-    MuJoCo's Euler update lands on the implicit solution (NaN if Newton failed). ``inputs``
-    and ``next_state`` are work arrays (``inputs`` keeps the values for error messages)."""
-    inputs[0] = ctrl[actuator_id]
+    the current (``ctrl[ctrl_adr]``), vane angle and speed, integrate over ``dt`` and write
+    ``act_dot`` so that MuJoCo's Euler update lands on the implicit solution. NaN and False
+    if Newton failed, or the step ``dt`` [s] and sub-step are not positive or would take
+    more than :data:`MAX_SUBSTEPS_PER_TICK` sub-steps (never an exception: this runs inside
+    MuJoCo). ``inputs`` (5: current, angle, speed, ``dt``, ``max_substep_s``, kept for the
+    error message) and ``next_state`` are work arrays."""
+    inputs[0] = ctrl[ctrl_adr]
     inputs[1] = qpos[qpos_adr]
     inputs[2] = qvel[dof_adr]
+    inputs[3] = dt
+    inputs[4] = max_substep_s
     state = act[act_adr : act_adr + N_STATES]
-    if not advance(state, inputs, p, scale, dt, max_substep_s, next_state):
+    sane = dt > 0.0 and max_substep_s > 0.0 and dt < math.inf
+    if (
+        not sane
+        or dt > MAX_SUBSTEPS_PER_TICK * max_substep_s
+        or not advance(state, inputs, p, scale, dt, max_substep_s, next_state)
+    ):
         for i in range(N_STATES):
             act_dot[act_adr + i] = math.nan
         return False

@@ -89,12 +89,22 @@ class MujocoPlant:
         if self.driver is not None:
             self.driver.reset(m, d)
         self._require_served()
-        mujoco.mj_forward(m, d)
+        try:
+            mujoco.mj_forward(m, d)
+        except mujoco.FatalError as exc:
+            message = f"the initial state fails: MuJoCo: {str(exc).strip()}"
+            raise DivergenceError(message, 0.0) from None
         self._warnings_at_start = self._warning_numbers.tobytes()
 
     def _require_served(self) -> None:
         if self.closed:
             raise CallbackError("this simulation was closed; build a new one")
+        if self.model.opt.timestep != self.config.timestep_s:
+            raise CallbackError(
+                f"the model's timestep was changed to {self.model.opt.timestep:g} s behind the "
+                f"simulation's back (its run steps {self.config.timestep_s:g} s): set "
+                "run.timestep_s instead"
+            )
         HUB.require_installed()
 
     def measure(self) -> Measurement:
@@ -115,7 +125,7 @@ class MujocoPlant:
         return meas
 
     def apply(self, current_a: float) -> None:
-        self.data.ctrl[self.actuator.actuator_id] = current_a
+        self.data.ctrl[self.actuator.ctrl_adr] = current_a
 
     def actuator_state(self) -> tuple[float, float, float]:
         d = self.data
@@ -139,18 +149,23 @@ class MujocoPlant:
         start = d.time
         self._require_served()
         per_step = self.driver is not None and self.driver.per_step
-        if self.config.fast_path and not per_step:
-            mujoco.mj_step(m, d, self._steps)
-        else:
-            for _ in range(self._steps):
-                if per_step:  # a moving environment is posed before every step
-                    self.driver.step(m, d)
-                if self.config.fast_path:
-                    mujoco.mj_step(m, d)
-                else:  # the plain path: Python computes each hydraulic step
-                    mujoco.mj_step1(m, d)
-                    self.actuator.hand_step(m, d)
-                    mujoco.mj_step2(m, d)
+        try:
+            if self.config.fast_path and not per_step:
+                mujoco.mj_step(m, d, self._steps)
+            else:
+                for _ in range(self._steps):
+                    if per_step:  # a moving environment is posed before every step
+                        self.driver.step(m, d)
+                    if self.config.fast_path:
+                        mujoco.mj_step(m, d)
+                    else:  # the plain path: Python computes each hydraulic step
+                        mujoco.mj_step1(m, d)
+                        self.actuator.hand_step(m, d)
+                        mujoco.mj_step2(m, d)
+        except mujoco.FatalError as exc:  # e.g. the arena overflowing: this run's failure
+            raise DivergenceError(
+                f"simulation failed at t = {start:.6g} s: MuJoCo: {str(exc).strip()}", start
+            ) from None
         # The tick's end time, not d.time: MuJoCo answers a bad acceleration by resetting
         # the data, time too (the failure is then placed within a tick).
         self._check(start + self._steps * self.config.timestep_s)

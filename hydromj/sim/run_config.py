@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 from hydromj.errors import ParameterError
+from hydromj.hydraulics.integrator import MAX_SUBSTEPS_PER_TICK
 from hydromj.params import flag, param, validate
 
 
@@ -25,6 +27,16 @@ class RunConfig:
 
     def __post_init__(self) -> None:
         validate(self)
+        ticks = self.duration_s * self.control_rate_hz
+        if round(ticks) < 1 or abs(ticks - round(ticks)) > 1e-9 * max(1.0, ticks):
+            below, above = math.floor(ticks), math.floor(ticks) + 1
+            choices = " or ".join(
+                f"{n / self.control_rate_hz:.9g} s" for n in (below, above) if n >= 1
+            )
+            raise ParameterError(
+                f"RunConfig.duration_s = {self.duration_s!r} s is not a whole number of control "
+                f"periods (1/{self.control_rate_hz:g} Hz): use {choices}"
+            )
         if self.timestep_s is None:
             return
         steps = self.control_rate_hz**-1 / self.timestep_s
@@ -32,6 +44,14 @@ class RunConfig:
             raise ParameterError(
                 f"RunConfig: the control period 1/{self.control_rate_hz:g} Hz must be a whole "
                 f"number of MuJoCo steps of {self.timestep_s:g} s"
+            )
+        substeps = round(steps) * math.ceil(self.timestep_s / self.max_substep_s - 1e-9)
+        if substeps > MAX_SUBSTEPS_PER_TICK:
+            raise ParameterError(
+                f"RunConfig: {substeps} hydraulic sub-steps per control period (1/"
+                f"{self.control_rate_hz:g} Hz in steps of {self.timestep_s:g} s, sub-steps of at "
+                f"most {self.max_substep_s:g} s) is more than {MAX_SUBSTEPS_PER_TICK}: raise "
+                "max_substep_s or the control rate"
             )
 
     def for_timestep(self, scene_timestep_s: float) -> RunConfig:
@@ -50,4 +70,4 @@ class RunConfig:
     @property
     def ticks(self) -> int:
         """Controller ticks of the run."""
-        return max(1, round(self.duration_s * self.control_rate_hz))
+        return round(self.duration_s * self.control_rate_hz)

@@ -18,6 +18,7 @@ on the elbow, so an environment made of plain bodies and geoms needs no extra na
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -25,6 +26,7 @@ from pathlib import Path
 import mujoco
 
 from hydromj.bridge import ActuatorSpec, blocks
+from hydromj.bridge.hub import python_callback_message, python_callbacks
 from hydromj.environments.base import Environment
 from hydromj.environments.registry import environment_from
 from hydromj.errors import ParameterError, SceneError
@@ -87,56 +89,115 @@ def resolve_scene(name_or_path: str | Path) -> Path:
     raise SceneError(f"scene {str(name_or_path)!r} not found: not a built-in ({names}) nor a file")
 
 
-def _check_files(path: Path, seen: set[Path] | None = None) -> bool:
-    """Every file of the include tree must declare radians, and none degrees; True when
-    some file sets ``<option timestep>``."""
-    seen = set() if seen is None else seen
-    if path in seen:
-        return False
-    seen.add(path)
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise SceneError(f"scene file {path.name} is not well-formed XML: {exc}") from None
-    except OSError as exc:
-        raise SceneError(f"scene file {path} cannot be read: {exc.strerror}") from None
-    return _check_tree(root, path.name, path.parent, seen)
+def _include_tree(path: Path) -> tuple[list[tuple[Path, ET.Element]], bool]:
+    """Every file of the scene and its parsed root, the main one first, with includes
+    resolved as MuJoCo resolves them (relative to the main file's folder, however deeply
+    nested), and whether any of them sets ``<option timestep>``."""
+    folder = path.parent
+    files: list[tuple[Path, ET.Element]] = []
+    seen: set[Path] = set()
+    pending = [path]
+    while pending:
+        current = pending.pop(0)
+        if current in seen:
+            continue
+        seen.add(current)
+        try:
+            root = ET.parse(current).getroot()
+        except ET.ParseError as exc:
+            raise SceneError(f"scene file {current.name} is not well-formed XML: {exc}") from None
+        except OSError as exc:
+            raise SceneError(f"scene file {current} cannot be read: {exc.strerror}") from None
+        files.append((current, root))
+        pending += [(folder / i.get("file", "")).resolve() for i in root.iter("include")]
+    declared = any(o.get("timestep") is not None for _, root in files for o in root.iter("option"))
+    return files, declared
 
 
-def _check_tree(root: ET.Element, name: str, folder: Path, seen: set[Path]) -> bool:
-    for compiler in root.iter("compiler"):
-        angle = compiler.get("angle", "degree")
-        if angle != "radian":
+def _check_radians(files: list[tuple[Path, ET.Element]]) -> None:
+    """Every file declares radians and none degrees: a file written for degrees and included
+    into a radian scene would be read wrongly (MuJoCo's compiler setting is global)."""
+    for path, root in files:
+        for compiler in root.iter("compiler"):
+            angle = compiler.get("angle", "degree")
+            if angle != "radian":
+                raise SceneError(
+                    f'{path.name}: <compiler angle="{angle}"> found; hydromj scenes use '
+                    '<compiler angle="radian"/> in every file'
+                )
+        if not any(c.get("angle") == "radian" for c in root.iter("compiler")):
             raise SceneError(
-                f'{name}: <compiler angle="{angle}"> found; hydromj scenes use '
-                '<compiler angle="radian"/> in every file'
+                f'{path.name}: missing <compiler angle="radian"/> (MJCF defaults to degrees)'
             )
-    if not any(c.get("angle") == "radian" for c in root.iter("compiler")):
-        raise SceneError(f'{name}: missing <compiler angle="radian"/> (MJCF defaults to degrees)')
-    declared = any(option.get("timestep") is not None for option in root.iter("option"))
-    for include in root.iter("include"):
-        declared |= _check_files((folder / include.get("file", "")).resolve(), seen)
-    return declared
+
+
+def scene_files(path: Path) -> list[Path]:
+    """The scene file, every file it includes and every asset file they name (meshes,
+    height fields, textures, skins), as MuJoCo finds them (main file first)."""
+    tree = _include_tree(path)[0]
+    folders = {"meshdir": "", "texturedir": ""}
+    for _, root in tree:
+        for compiler in root.iter("compiler"):
+            asset = compiler.get("assetdir")
+            for name in folders:
+                folders[name] = compiler.get(name, asset if asset is not None else folders[name])
+    assets = []
+    for _, root in tree:
+        for element in root.iter():
+            file = element.get("file")
+            if element.tag in ASSET_TAGS and file:
+                kind = "texturedir" if element.tag == "texture" else "meshdir"
+                assets.append((path.parent / folders[kind] / file).resolve())
+    return [p for p, _ in tree] + assets
+
+
+ASSET_TAGS = ("mesh", "hfield", "texture", "skin")
+"""MJCF elements whose ``file`` names an asset the compiled model is made of."""
+
+
+def scene_digest(path: Path) -> str:
+    """A hash of the content of a scene file and of everything it includes or loads (hex):
+    an edit to any of them changes it; moving the files does not."""
+    digest = hashlib.sha256()
+    for file in scene_files(path):
+        try:
+            content = file.read_bytes()
+        except OSError:
+            content = b"<missing>"
+        digest.update(len(content).to_bytes(8, "little") + content)
+    return digest.hexdigest()
 
 
 def included_files(path: Path) -> list[Path]:
-    """The files a scene file includes directly, as absolute paths."""
+    """The files a scene file includes directly, as absolute paths (as MuJoCo finds them)."""
     root = ET.parse(path).getroot()
     return [(path.parent / i.get("file", "")).resolve() for i in root.iter("include")]
 
 
 def compile_model(path: Path, text: str | None = None) -> mujoco.MjModel:
     """Compile an MJCF file, or ``text`` standing for it, with room for the hydraulic
-    actuator's blocks (:func:`hydromj.bridge.blocks.reserve`); SceneError on failure."""
+    actuator's blocks (:func:`hydromj.bridge.blocks.reserve`); SceneError on failure, or
+    when MuJoCo compiled it in degrees (its compiler setting is what counts, whichever file
+    said it)."""
     try:
         if text is not None:
             spec = mujoco.MjSpec.from_string(text)
         else:
             spec = mujoco.MjSpec.from_file(str(path))
+        if spec.compiler.degree:
+            raise SceneError(
+                f"scene {path.name}: MuJoCo compiles it in degrees (a file it includes says "
+                '<compiler angle="degree">, or none says radian); hydromj scenes use '
+                '<compiler angle="radian"/>'
+            )
         blocks.reserve(spec)
         return spec.compile()
     except ValueError as exc:
         message = str(exc).strip().splitlines()
+        if "Python exception" in str(exc) and python_callbacks():
+            raise SceneError(
+                f"scene {path.name} does not compile: {python_callback_message(python_callbacks())}"
+            ) from None
         raise SceneError(f"scene {path.name} does not compile: {' '.join(message[:2])}") from None
 
 
@@ -181,7 +242,7 @@ def actuator_params(model: mujoco.MjModel, actuator_name: str) -> HydraulicParam
 
 def _hydraulic_actuator(model: mujoco.MjModel) -> ActuatorSpec:
     user = mujoco.mjtDyn.mjDYN_USER
-    ids = [i for i in range(model.nu) if model.actuator_dyntype[i] == user]
+    ids = [i for i in range(model.nactuator) if model.actuator_dyntype[i] == user]
     if len(ids) != 1:
         raise SceneError(
             f'the scene must have exactly one hydraulic actuator (dyntype="user"), found {len(ids)}'
@@ -198,6 +259,11 @@ def _hydraulic_actuator(model: mujoco.MjModel) -> ActuatorSpec:
             f"actuator {name!r} has actdim={model.actuator_actnum[i]}, the hydraulic model "
             f"needs actdim={N_STATES}"
         )
+    if model.actuator_ctrlnum[i] != 1:
+        raise SceneError(
+            f"actuator {name!r} takes {model.actuator_ctrlnum[i]} controls; the valve takes "
+            "exactly one, its current [A]"
+        )
     joint = int(model.actuator_trnid[i, 0])
     if (
         model.actuator_trntype[i] != mujoco.mjtTrn.mjTRN_JOINT
@@ -207,6 +273,8 @@ def _hydraulic_actuator(model: mujoco.MjModel) -> ActuatorSpec:
     if model.actuator_gear[i, 0] != 1.0:
         raise SceneError(f"actuator {name!r} must have gear 1 (torque is D_v (P1 - P2))")
     params = actuator_params(model, name)
+    ctrl_adr = int(model.actuator_ctrladr[i])
+    _check_valve_settings(model, i, ctrl_adr, name, params)
     _check_vane_travel(model, joint, params, f"the preset of actuator {name!r}")
     return ActuatorSpec(
         actuator_id=i,
@@ -215,8 +283,37 @@ def _hydraulic_actuator(model: mujoco.MjModel) -> ActuatorSpec:
         qpos_adr=int(model.jnt_qposadr[joint]),
         dof_adr=int(model.jnt_dofadr[joint]),
         act_adr=int(model.actuator_actadr[i]),
+        ctrl_adr=ctrl_adr,
         params=params,
     )
+
+
+def _check_valve_settings(
+    model: mujoco.MjModel, i: int, ctrl_adr: int, name: str, params: HydraulicParams
+) -> None:
+    """MuJoCo actuator settings the hydraulic callbacks would not honour are refused, each
+    by name: the callbacks read the current and write the state themselves."""
+    ignored = []
+    if model.actuator_ctrllimited[ctrl_adr]:  # per control, like ctrlrange
+        low, high = model.actuator_ctrlrange[ctrl_adr]
+        rated = params.rated_current_a
+        if low > -rated or high < rated:
+            ignored.append(
+                f'ctrlrange="{low:g} {high:g}" is narrower than the valve\'s rated current '
+                f"±{rated:g} A (the callbacks read the current unclamped); widen it or drop it"
+            )
+    if model.actuator_actlimited[i]:
+        ignored.append("actlimited (MuJoCo would clamp the hydraulic state: drop actrange)")
+    if model.actuator_actearly[i]:
+        ignored.append("actearly (the hydraulic torque is that of the present state)")
+    if model.actuator_delay[i] > 0 or model.actuator_history[i, 0] > 0:
+        ignored.append("delay/nsample (the valve's own dynamics carry its lag)")
+    if model.actuator_forcelimited[i]:
+        ignored.append("forcelimited (the torque is D_v (P1 - P2), limited by the supply)")
+    if model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ACTUATION:
+        ignored.append('<flag actuation="disable"/> (the valve would drive nothing)')
+    if ignored:
+        raise SceneError(f"actuator {name!r}: {'; '.join(ignored)}")
 
 
 def _check_vane_travel(
@@ -244,7 +341,7 @@ def check_actuator_params(scene: Scene, params: HydraulicParams) -> None:
     _check_vane_travel(scene.model, scene.actuator.joint_id, params, "these hydraulics")
 
 
-def _environment(model: mujoco.MjModel, name: str) -> Environment | None:
+def declared_environment(model: mujoco.MjModel, name: str) -> Environment | None:
     """The environment a scene says it was built from (``hydromj:environment``), or None
     for a hand-made one."""
     kind = _custom_text(model, "hydromj:environment")
@@ -259,8 +356,14 @@ def _environment(model: mujoco.MjModel, name: str) -> Environment | None:
 def load_scene(name_or_path: str | Path) -> Scene:
     """Find, compile and check a scene; :class:`SceneError` names what is wrong."""
     path = resolve_scene(name_or_path)
-    declared = _check_files(path)
-    return _checked(path, compile_model(path), declared)
+    files, declared = _include_tree(path)
+    _check_radians(files)
+    scene = _checked(path, compile_model(path), declared)
+    if scene.environment is not None:
+        from hydromj.environments.builder import check_environment
+
+        check_environment(scene)
+    return scene
 
 
 def load_scene_text(text: str, path: Path) -> Scene:
@@ -270,7 +373,14 @@ def load_scene_text(text: str, path: Path) -> Scene:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
         raise SceneError(f"scene {path.name} is not well-formed XML: {exc}") from None
-    declared = _check_tree(root, path.name, path.parent, set())
+    files = [(path, root)]
+    declared = False
+    for include in root.iter("include"):
+        tree, found = _include_tree((path.parent / include.get("file", "")).resolve())
+        files += tree
+        declared |= found
+    declared |= any(o.get("timestep") is not None for o in root.iter("option"))
+    _check_radians(files)
     return _checked(path, compile_model(path, text), declared)
 
 
@@ -289,5 +399,5 @@ def _checked(path: Path, model: mujoco.MjModel, declared: bool) -> Scene:
         elbow_dof_adr=int(model.jnt_dofadr[elbow]),
         actuator=actuator,
         timestep_declared=declared,
-        environment=_environment(model, path.name),
+        environment=declared_environment(model, path.name),
     )

@@ -10,10 +10,13 @@ run that fails is a row with its error; a worker that dies has its blocks redone
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import math
+import os
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -29,38 +32,65 @@ BLOCK_RUNS = 4
 
 
 def run_block(spec_texts: Sequence[str]) -> list[dict[str, Any]]:
-    """A task: the runs of a block (JSON run descriptions), each with its metrics."""
-    from hydromj.batch import run_batch
+    """A task: the runs of a block (JSON run descriptions), each with its metrics; one run's
+    traces are held at a time (its metrics computed, they are dropped)."""
+    from hydromj.batch import run_one
 
-    specs = [RunSpec.from_json(text) for text in spec_texts]
-    results = run_batch(specs, threads=1)
-    return [
-        {"key": spec.key(), **run_metrics(spec, result)}
-        for spec, result in zip(specs, results, strict=True)
-    ]
+    rows = []
+    for text in spec_texts:
+        spec = RunSpec.from_json(text)
+        rows.append({"key": spec.key(), **run_metrics(spec, run_one(spec))})
+    return rows
 
 
 class Store:
-    """One JSON file per run under ``folder/runs``, named by the run's key."""
+    """One JSON file per run under ``folder/runs``, named by the run's key and holding it.
 
-    def __init__(self, folder: Path) -> None:
+    Written whole or not at all (a temporary file of its own, flushed to disk, then renamed),
+    so sweeps sharing a folder never see each other's half-written files. A stored file that
+    cannot be read back as the row of its key (empty, truncated, not JSON, another key) is
+    named on stderr and counts as missing: it is computed again.
+    """
+
+    def __init__(self, folder: Path, warn: Callable[[str], None] | None = None) -> None:
         self.runs = folder / "runs"
+        self._warn = warn or (lambda text: print(f"hydromj: {text}", file=sys.stderr))
         try:
             self.runs.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise OutputError(f"cannot write the sweep into {folder}: {exc.strerror}") from None
 
+    def _path(self, key: str) -> Path:
+        return self.runs / f"{key}.json"
+
+    def read(self, key: str) -> dict[str, Any] | None:
+        """The stored row of ``key``, or None when there is none or it is unreadable."""
+        path = self._path(key)
+        try:
+            row = json.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            return None
+        except (OSError, UnicodeDecodeError, ValueError) as exc:
+            self._warn(f"sweep store: {path.name} is unreadable ({exc}); computing it again")
+            return None
+        if not isinstance(row, dict) or row.get("key") != key:
+            found = row.get("key") if isinstance(row, dict) else type(row).__name__
+            self._warn(f"sweep store: {path.name} holds {found!r}, not its key; computing it again")
+            return None
+        return row
+
     def has(self, key: str) -> bool:
-        return (self.runs / f"{key}.json").is_file()
+        return self.read(key) is not None
 
     def put(self, row: dict[str, Any]) -> None:
-        path = self.runs / f"{row['key']}.json"
-        partial = path.with_suffix(".part")
-        partial.write_text(json.dumps(row, allow_nan=True))
-        partial.replace(path)  # whole or not at all: an interrupted write leaves no row
+        text = json.dumps(row, allow_nan=True)
+        _write_whole(self._path(row["key"]), lambda path: Path(path).write_text(text, "utf-8"))
 
     def get(self, key: str) -> dict[str, Any]:
-        return json.loads((self.runs / f"{key}.json").read_text())
+        row = self.read(key)
+        if row is None:
+            raise OutputError(f"sweep store: the run {key} is missing from {self.runs}")
+        return row
 
 
 def _progress(done: int, total: int, started: float, stream=sys.stderr) -> None:
@@ -180,9 +210,30 @@ def write_table(rows: list[dict[str, Any]], folder: Path) -> tuple[Path, Path]:
 
     table = pa.Table.from_pylist(rows)
     parquet, csv = folder / "results.parquet", folder / "results.csv"
-    pq.write_table(table, parquet)
-    pa_csv.write_csv(table, csv)
+    _write_whole(parquet, lambda path: pq.write_table(table, path))
+    _write_whole(csv, lambda path: pa_csv.write_csv(table, path))
     return parquet, csv
+
+
+def _write_whole(path: Path, write: Callable[[str], None]) -> None:
+    """Write ``path`` through a temporary file renamed over it once complete and on disk: a
+    full disk or an interrupt leaves the previous file as it was."""
+    try:
+        handle, partial = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    except OSError as exc:
+        raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
+    os.close(handle)
+    try:
+        write(partial)
+        with open(partial, "rb") as written:
+            os.fsync(written.fileno())
+        os.replace(partial, path)
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(partial)
+        if isinstance(exc, OSError):
+            raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
+        raise
 
 
 def record(specs: list[RunSpec], count: int, folder: Path) -> list[Path]:
