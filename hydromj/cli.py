@@ -1,4 +1,5 @@
-"""Command line: ``hydromj run | spec | params | design | reproduce | scenes``. Parses the
+"""Command line: ``hydromj run | spec | params | design | sweep | reproduce | scenes | scene``.
+Parses the
 arguments into a :class:`~hydromj.RunSpec`, calls the API, reports errors as one line with a
 non-zero exit code."""
 
@@ -228,6 +229,10 @@ def _sweep(args: argparse.Namespace) -> int:
         raise ParameterError(f"--workers {args.workers}: must be >= 1")
     if args.workers and args.scheduler:
         raise ParameterError("give --workers (a local cluster) or --scheduler, not both")
+    if args.scheduler is not None:
+        from hydromj.study.sweep import check_scheduler_address
+
+        check_scheduler_address(args.scheduler)
     base = _spec(args)
     if args.pin_model:
         nominal = dataclasses.asdict(base.nominal_model())
@@ -328,20 +333,29 @@ def _add_spec_arguments(parser: argparse.ArgumentParser) -> None:
         "controller's reduced model), pd.*, trajectory.* (and trajectory.kind), run.*, "
         "controller; a bare NAME where it is unique",
     )
+    from hydromj.control import TRAJECTORIES
+    from hydromj.spec import CONTROLLERS
+
+    parser.add_argument("--duration", type=float, help="simulated time [s] (run.duration_s)")
+    parser.add_argument("--trajectory", choices=sorted(TRAJECTORIES), help="trajectory.kind")
+    parser.add_argument(
+        "--controller",
+        choices=CONTROLLERS,
+        help="the paper's impedance controller (default) or the plain PD servo",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for tests and docs)."""
-    from hydromj.control import TRAJECTORIES
+    from hydromj import __version__
     from hydromj.environments import ENVIRONMENTS
     from hydromj.logging.rerun_sink import DEFAULT_VIEWER_URL
-    from hydromj.spec import CONTROLLERS
 
     parser = argparse.ArgumentParser(prog="hydromj", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser.add_argument("--version", action="version", version=f"hydromj {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     run = sub.add_parser("run", help="simulate a scene, write an .rrd (and .npz)")
     _add_spec_arguments(run)
-    run.add_argument("--duration", type=float, help="simulated time [s] (run.duration_s)")
     run.add_argument("--out", help="Rerun recording (default runs/SCENE.rrd)")
     run.add_argument("--traces", help="also write the traces to this .npz")
     run.add_argument("--spawn", action="store_true", help="also stream to a new Rerun viewer, live")
@@ -357,12 +371,6 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="?",
         const=DEFAULT_VIEWER_URL,
         help="also stream to a running Rerun viewer (default URL: the local one)",
-    )
-    run.add_argument("--trajectory", choices=sorted(TRAJECTORIES), help="trajectory.kind")
-    run.add_argument(
-        "--controller",
-        choices=CONTROLLERS,
-        help="the paper's impedance controller (default) or the plain PD servo",
     )
     run.set_defaults(func=_run)
     spec = sub.add_parser("spec", help="print the whole run description as TOML (or JSON)")
@@ -421,7 +429,6 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--workers", type=int, help="an embedded Dask LocalCluster of N processes")
     sweep.add_argument("--scheduler", help="a Dask scheduler's address (tcp://HOST:8786)")
     sweep.add_argument("--record", type=int, default=0, help="write the .rrd of N runs")
-    sweep.add_argument("--duration", type=float, help="simulated time [s] (run.duration_s)")
     sweep.set_defaults(func=_sweep)
     repro = sub.add_parser(
         "reproduce", help="run the paper's §5 experiments, write .rrd/.npz/figures/results"
@@ -500,6 +507,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:
         where = f" ({exc.filename})" if exc.filename else ""
         return _fail(f"{exc.strerror or exc}{where}", exc)
+    except RecursionError as exc:
+        return _fail("input nested too deeply", exc)
+    except Exception as exc:  # a bug of ours: still one line, naming it, never a traceback
+        return _fail(f"internal error, please report it: {type(exc).__name__}: {exc}", exc)
     finally:
         signal.signal(signal.SIGTERM, previous)
 

@@ -413,8 +413,10 @@ class RunSpec:
     def from_json(cls, text: str, base_dir: Path | None = None) -> RunSpec:
         try:
             data = json.loads(text)
-        except json.JSONDecodeError as exc:
+        except ValueError as exc:  # malformed, or a 5000-digit integer
             raise ParameterError(f"not a JSON run description: {exc}") from None
+        except RecursionError:
+            raise ParameterError("not a JSON run description: nested too deeply") from None
         if not isinstance(data, Mapping):
             raise ParameterError("a JSON run description is an object of groups")
         return cls.from_dict(data, base_dir)
@@ -469,8 +471,10 @@ class RunSpec:
                 return cls.from_json(text, path.parent)
             try:
                 data = tomllib.loads(text)
-            except tomllib.TOMLDecodeError as exc:
+            except (tomllib.TOMLDecodeError, ValueError) as exc:  # a 5000-digit integer too
                 raise ParameterError(f"not valid TOML: {exc}") from None
+            except RecursionError:
+                raise ParameterError("not a run description: nested too deeply") from None
             return cls.from_dict(data, path.parent)
         except ParameterError as exc:
             raise ParameterError(f"{path.name}: {exc}") from None

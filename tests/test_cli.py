@@ -193,6 +193,11 @@ def bad_scene(tmp_path, name, text):
     return str(path)
 
 
+def _written(path, text):
+    path.write_text(text)
+    return str(path)
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
@@ -249,6 +254,20 @@ def bad_scene(tmp_path, name, text):
         (["design", "--set", "controller=pd"], "design judges the impedance controller"),
         (["params", "--set", "pd.kp_a_per_rad=-1"], "kp_a_per_rad = -1.0"),
         (["spec", "--set", "run.fast_path=2"], "is not true or false"),
+        # Each of these was a wrong number with exit 0, or a traceback.
+        (["run", "--duration", "0.0025"], "not a whole number of control periods"),
+        (["run", "--duration", "0.0025"], "use 0.002 s or 0.003 s"),
+        (["run", "--set", "run.control_rate_hz=1", "--set", "run.duration_s=0.0025"], "use 1 s"),
+        (
+            ["run", "--set", "run.max_substep_s=1e-6", "--set", "run.control_rate_hz=10"],
+            "sub-steps",
+        ),
+        (["spec", "--spec", "{nested}"], "nested too deeply"),
+        (["spec", "--spec", "{nested_json}"], "nested too deeply"),
+        (["spec", "--spec", "{huge_int}"], "not valid TOML"),
+        (["sweep", "--out", "{file}_out", "--scheduler", "garbage"], "not a Dask scheduler"),
+        (["sweep", "--out", "{file}_out", "--scheduler", ""], "not a Dask scheduler"),
+        (["sweep", "--out", "{file}_out", "--scheduler", "http://x:1/"], "not a Dask scheduler"),
     ],
 )
 def test_bad_input_is_one_clear_line(tmp_path, capsys, argv, message):
@@ -262,6 +281,9 @@ def test_bad_input_is_one_clear_line(tmp_path, capsys, argv, message):
         "{no_actuator}": bad_scene(tmp_path, "no_actuator", NO_ACTUATOR),
         "{degrees}": bad_scene(tmp_path, "degrees", DEGREES),
         "{file}": str(blocker),
+        "{nested}": _written(tmp_path / "nested.toml", "x = " + "[" * 5000 + "]" * 5000 + "\n"),
+        "{nested_json}": _written(tmp_path / "nested.json", "[" * 100000 + "]" * 100000),
+        "{huge_int}": _written(tmp_path / "huge.toml", "[run]\nduration_s = " + "9" * 5000),
     }
     argv = [
         next((v for k, v in subs.items() if a == k), a).replace("{file}", str(blocker))
@@ -328,3 +350,35 @@ def test_interrupted_run_leaves_a_readable_recording(tmp_path, sig):
         recording["/joint/angle/actual"]["time_s"], traces["time_s"], rtol=0, atol=2e-9
     )
     assert "stopped" in str(recording["/run/status"]["static"])
+
+
+def test_a_scene_named_with_xml_special_characters_is_written_readable(tmp_path, capsys):
+    """``scene new`` with a&b.xml wrote a file it could not read back."""
+    out = tmp_path / "a&b <1>.xml"
+    assert main(["scene", "new", "wall", "--out", str(out)]) == 0
+    from hydromj.sim import load_scene
+
+    assert load_scene(out).environment is not None
+
+
+def test_every_command_named_in_help_and_a_version(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    text = capsys.readouterr().out
+    for command in ("run", "spec", "params", "design", "sweep", "reproduce", "scenes", "scene"):
+        assert command in text
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0 and capsys.readouterr().out.startswith("hydromj ")
+
+
+@pytest.mark.parametrize("command", ["spec", "params", "design"])
+def test_the_run_flags_work_on_every_spec_command(command, capsys):
+    """The README says every command takes --trajectory, --controller and --duration."""
+    argv = [command, "--duration", "1.5", "--trajectory", "cycloid"]
+    if command != "design":
+        argv += ["--controller", "pd"]
+    code = main(argv)
+    assert code in (0, 1), capsys.readouterr().err
+    if command == "spec":
+        assert "duration_s = 1.5" in capsys.readouterr().out

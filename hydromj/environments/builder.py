@@ -12,6 +12,7 @@ import functools
 import math
 import os
 from pathlib import Path
+from xml.sax.saxutils import escape
 
 import mujoco
 import numpy as np
@@ -51,8 +52,9 @@ def _document(
         for field, value in env.fields().items()
     )
     bodies = env.bodies(tip, solref, SOLIMP)
+    name, include = xml_attribute(name), xml_attribute(include)
     return (
-        f"<!-- {name}: {env.describe()}.\n"
+        f"<!-- {name.replace('--', '- -')}: {env.describe()}.\n"
         "     Written by hydromj.environments.builder from the parameters below (SI units);\n"
         "     `hydromj scene new KIND` writes your own. The contact solref is computed from the\n"
         "     compiled model for the pair of bodies in contact (both inverse weights). -->\n"
@@ -71,8 +73,13 @@ def _document(
     )
 
 
+def xml_attribute(text: str) -> str:
+    """``text`` escaped for a double-quoted XML attribute (a file named ``a&b.xml``)."""
+    return escape(text, {'"': "&quot;"})
+
+
 def _bare(include: str) -> str:
-    return f'<mujoco><compiler angle="radian"/><include file="{include}"/></mujoco>'
+    return f'<mujoco><compiler angle="radian"/><include file="{xml_attribute(include)}"/></mujoco>'
 
 
 def _compile(text: str, name: str) -> mujoco.MjModel:

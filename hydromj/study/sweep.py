@@ -15,6 +15,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import sys
 import tempfile
 import time
@@ -27,6 +28,11 @@ from hydromj.spec import RunSpec
 from hydromj.study.metrics import METRICS, run_metrics
 from hydromj.study.points import Sweep
 
+SCHEDULER_ADDRESS = re.compile(
+    r"((tcp|tls|ws|wss)://)?[A-Za-z0-9.\-]+:\d{1,5}|(tcp|tls)://\[[0-9a-fA-F:]+\]:\d{1,5}"
+)
+"""What ``--scheduler`` takes: a Dask address with a port (an empty one would start a
+cluster of its own, an HTTP one hang)."""
 BLOCK_RUNS = 4
 """Runs per task: big enough to amortise a task's overhead, small enough to spread."""
 
@@ -111,6 +117,15 @@ def _progress(done: int, total: int, started: float, stream=sys.stderr) -> None:
     stream.flush()
 
 
+def check_scheduler_address(scheduler: str) -> None:
+    """:class:`ParameterError` unless ``scheduler`` reads as a Dask scheduler's address."""
+    if not SCHEDULER_ADDRESS.fullmatch(scheduler):
+        raise ParameterError(
+            f"--scheduler {scheduler!r}: not a Dask scheduler address "
+            "(tcp://HOST:PORT, tls://HOST:PORT or HOST:PORT)"
+        )
+
+
 def _client(workers: int | None, scheduler: str | None):
     """A Dask client: on the scheduler at ``scheduler``, or on an embedded LocalCluster of
     ``workers`` processes; None to run in this process."""
@@ -121,9 +136,10 @@ def _client(workers: int | None, scheduler: str | None):
     except ImportError:
         raise ParameterError("--workers and --scheduler need dask[distributed]") from None
     if scheduler is not None:
+        check_scheduler_address(scheduler)
         try:
             return Client(scheduler, timeout="5s")
-        except (OSError, TimeoutError) as exc:
+        except Exception as exc:  # distributed raises many kinds for an address it cannot use
             raise ParameterError(f"--scheduler {scheduler}: unreachable ({exc})") from None
     cluster = LocalCluster(
         n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
