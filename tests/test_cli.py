@@ -382,3 +382,23 @@ def test_the_run_flags_work_on_every_spec_command(command, capsys):
     assert code in (0, 1), capsys.readouterr().err
     if command == "spec":
         assert "duration_s = 1.5" in capsys.readouterr().out
+
+
+def test_a_new_scene_runs_from_any_folder(tmp_path, monkeypatch, capsys):
+    """A scene from ``scene new``, copied to another folder, failed (its include was relative
+    to where it was written) with a message naming elbow.xml. It now carries the model
+    inline: the copy runs from anywhere, and its environment can still be changed."""
+    import shutil
+
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    monkeypatch.chdir(tmp_path / "a")
+    assert main(["scene", "new", "wall", "--out", "w.xml", "--set", "angle_rad=0.12"]) == 0
+    shutil.copy(tmp_path / "a" / "w.xml", tmp_path / "b" / "w.xml")
+    monkeypatch.chdir(tmp_path)
+    scene = str(tmp_path / "b" / "w.xml")
+    rrd = str(tmp_path / "b" / "w.rrd")
+    assert main(["run", scene, "--duration", "0.05", "--out", rrd]) == 0
+    changed = ["--set", "environment.stiffness_nm_rad=300", "--duration", "0.05", "--out", rrd]
+    assert main(["run", scene, *changed]) == 0
+    assert "include" not in (tmp_path / "b" / "w.xml").read_text()

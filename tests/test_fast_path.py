@@ -262,3 +262,34 @@ def test_the_cache_guard_clears_wherever_numba_keeps_the_cache(tmp_path, monkeyp
     entry.write_bytes(b"fresh")  # written after the stamp: kept
     compiled.guard_cache(compiled.__file__, stale="*.nb[ic]")
     assert entry.exists()
+
+
+RUN_ONCE = """
+import hydromj
+result = hydromj.RunSpec().with_changes({"run.duration_s": 0.01}).build().run()
+print("completed", result.completed)
+"""
+
+
+def test_an_unreadable_numba_cache_is_cleared_and_said(tmp_path):
+    """A corrupt numba cache made every command end in a traceback from numba's loader. Now
+    it is cleared, said in one line, and the fast path compiled again."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+
+    def run():
+        return subprocess.run(
+            [sys.executable, "-c", RUN_ONCE], capture_output=True, text=True, env=env, timeout=600
+        )
+
+    assert "completed True" in run().stdout
+    index = sorted(tmp_path.rglob("*.nbi"))
+    assert index
+    for path in index:
+        path.write_text("garbage")
+    proc = run()
+    assert proc.returncode == 0 and "completed True" in proc.stdout, proc.stderr
+    assert "could not be read" in proc.stderr and "Traceback" not in proc.stderr

@@ -24,6 +24,7 @@ import sys
 import threading
 from collections.abc import Iterator
 from functools import cache
+from pathlib import Path
 
 import mujoco
 
@@ -67,9 +68,33 @@ def native_callbacks() -> tuple:
             f"this MuJoCo build ({mujoco.__version__}): mjModel/mjData layout not recognised"
         )
     with _compiling():
-        from hydromj.bridge import native_callbacks as compiled
-
+        try:
+            from hydromj.bridge import native_callbacks as compiled
+        except Exception as exc:  # numba's on-disk cache unreadable (corrupt, truncated)
+            _drop_cache(exc)
+            try:
+                from hydromj.bridge import native_callbacks as compiled
+            except Exception as again:
+                raise CallbackError(
+                    f"the fast path does not compile ({type(again).__name__}: {again}); use "
+                    "the plain path (run.fast_path=false)"
+                ) from None
     return compiled.act_dyn, compiled.act_gain, compiled.act_bias
+
+
+def _drop_cache(exc: Exception) -> None:
+    """Clear numba's cache of the fast path after it failed to load, saying so once."""
+    from hydromj.hydraulics import compiled, integrator
+
+    sys.modules.pop("hydromj.bridge.native_callbacks", None)
+    for module_file in (integrator.__file__, str(Path(__file__).with_name("native_callbacks.py"))):
+        compiled.clear_cache(module_file)
+    print(
+        f"hydromj: numba's cache of the fast path could not be read ({type(exc).__name__}: "
+        f"{exc}); cleared it, compiling again",
+        file=sys.stderr,
+        flush=True,
+    )
 
 
 class CallbackHub:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import functools
 import math
 import os
+import re
 from pathlib import Path
 from xml.sax.saxutils import escape
 
@@ -26,7 +27,14 @@ from hydromj.environments.swaying_pole import SwayingPole
 from hydromj.environments.wall import Wall
 from hydromj.errors import SceneError
 from hydromj.resources import MODELS_DIR, SCENES_DIR
-from hydromj.sim.scene import Scene, compile_model, included_files, load_scene_text, scene_digest
+from hydromj.sim.scene import (
+    Scene,
+    compile_model,
+    included_files,
+    load_scene_text,
+    scene_digest,
+    scene_files,
+)
 
 DEFAULT_MODEL = MODELS_DIR / "sarcos_elbow" / "elbow.xml"
 """The model the built-in scenes include."""
@@ -45,14 +53,14 @@ BUILTIN: dict[str, Environment] = {
 
 
 def _document(
-    env: Environment, name: str, include: str, tip: Tip, solref: tuple[float, float]
+    env: Environment, name: str, model_part: str, tip: Tip, solref: tuple[float, float]
 ) -> str:
     numbers = "".join(
         f'\n    <numeric name="hydromj:environment:{field}" data="{number(value)}"/>'
         for field, value in env.fields().items()
     )
     bodies = env.bodies(tip, solref, SOLIMP)
-    name, include = xml_attribute(name), xml_attribute(include)
+    name = xml_attribute(name)
     return (
         f"<!-- {name.replace('--', '- -')}: {env.describe()}.\n"
         "     Written by hydromj.environments.builder from the parameters below (SI units);\n"
@@ -60,7 +68,7 @@ def _document(
         "     compiled model for the pair of bodies in contact (both inverse weights). -->\n"
         f'<mujoco model="{name}">\n'
         '  <compiler angle="radian"/>\n'
-        f'  <include file="{include}"/>\n'
+        f"  {model_part}\n"
         "  <custom>\n"
         f'    <text name="hydromj:description" data="{env.describe()}"/>\n'
         f'    <text name="hydromj:environment" data="{env.kind}"/>{numbers}\n'
@@ -78,8 +86,46 @@ def xml_attribute(text: str) -> str:
     return escape(text, {'"': "&quot;"})
 
 
-def _bare(include: str) -> str:
-    return f'<mujoco><compiler angle="radian"/><include file="{xml_attribute(include)}"/></mujoco>'
+def include_part(include: str | Path) -> str:
+    """The model part of a scene that includes the model file ``include``."""
+    return f'<include file="{xml_attribute(str(include))}"/>'
+
+
+INLINE_BEGIN = "<!-- hydromj:model {name}: inlined, so that the scene runs from any folder -->"
+INLINE_END = "<!-- hydromj:model end -->"
+_INLINED = re.compile(r"<!-- hydromj:model [^ ]+: inlined.*?<!-- hydromj:model end -->", re.S)
+
+
+def inline_part(model: Path) -> str:
+    """The model part of a self-contained scene: the model file's own elements, marked.
+    A model that includes or loads other files cannot be moved so, and is refused."""
+    if len(scene_files(model)) > 1:
+        raise SceneError(
+            f"model {model.name} includes or loads other files, so a scene cannot carry it "
+            "inline: write the scene next to the model"
+        )
+    found = re.search(r"<mujoco\b[^>]*>(.*)</mujoco>", model.read_text(encoding="utf-8"), re.S)
+    if found is None:
+        raise SceneError(f"model {model.name} has no <mujoco> element")
+    return f"{INLINE_BEGIN.format(name=model.stem)}{found.group(1)}{INLINE_END}"
+
+
+def model_part_of(path: Path) -> str:
+    """The model part of the written scene at ``path``: its inlined model, or its one
+    include (as an absolute path)."""
+    inlined = _INLINED.search(path.read_text(encoding="utf-8"))
+    if inlined is not None:
+        return inlined.group(0)
+    models = included_files(path)
+    if len(models) != 1:
+        raise SceneError(
+            f"scene {path.name} must include exactly one model, or carry one inline, to be rebuilt"
+        )
+    return include_part(models[0])
+
+
+def _bare(model_part: str) -> str:
+    return f'<mujoco><compiler angle="radian"/>{model_part}</mujoco>'
 
 
 def _compile(text: str, name: str) -> mujoco.MjModel:
@@ -149,22 +195,37 @@ def scene_text(
     relative to ``base_dir``, the folder the scene file will be in) plus ``env``."""
     include = str(include)
     absolute = include if Path(include).is_absolute() else str((base_dir or Path.cwd()) / include)
+    return _scene_text(env, name, include_part(include), include_part(absolute))
+
+
+def _scene_text(env: Environment, name: str, written: str, absolute: str) -> str:
+    """A scene's MJCF around the model part ``written`` (``absolute``: the same, compiled
+    from anywhere)."""
     tip = find_tip(_compile(_bare(absolute), name))
     # The inverse weights and the contacts are the geometry's: a draft with any solref
     # gives the contact parameters and is probed as the scene itself.
     draft = _compile(_document(env, name, absolute, tip, (-1.0, 0.0)), name)
     _probe(draft, env)
-    return _document(env, name, include, tip, _solref(env, draft))
+    return _document(env, name, written, tip, _solref(env, draft))
 
 
 def write_scene(
-    env: Environment, path: Path | str, name: str | None = None, model: Path = DEFAULT_MODEL
+    env: Environment,
+    path: Path | str,
+    name: str | None = None,
+    model: Path = DEFAULT_MODEL,
+    inline: bool = True,
 ) -> Path:
-    """Write ``env`` around ``model`` into ``path`` (the include relative to it)."""
+    """Write ``env`` around ``model`` into ``path``: the model inline (``inline``, the file
+    then runs from any folder), or included by a path relative to the scene file."""
     path = Path(path)
     folder = path.resolve().parent
-    include = Path(os.path.relpath(Path(model).resolve(), folder)).as_posix()
-    text = scene_text(env, name or path.stem, include, folder)
+    if inline:
+        part = inline_part(Path(model))
+        text = _scene_text(env, name or path.stem, part, part)
+    else:
+        include = Path(os.path.relpath(Path(model).resolve(), folder)).as_posix()
+        text = scene_text(env, name or path.stem, include, folder)
     try:
         path.write_text(text, encoding="utf-8")
     except OSError as exc:
@@ -180,15 +241,13 @@ def rebuilt_scene(scene: Scene, env: Environment) -> Scene:
             f"scene {scene.name} was not written from a {env.kind} environment, so its "
             "environment cannot be rebuilt"
         )
-    models = included_files(scene.path)
-    if len(models) != 1:
-        raise SceneError(f"scene {scene.name} must include exactly one model to be rebuilt")
-    return load_scene_text(scene_text(env, scene.name, models[0]), scene.path)
+    part = model_part_of(scene.path)
+    return load_scene_text(_scene_text(env, scene.name, part, part), scene.path)
 
 
 def write_builtin_scenes(folder: Path = SCENES_DIR) -> list[Path]:
     """Rewrite every built-in scene from its environment."""
-    return [write_scene(env, folder / f"{name}.xml") for name, env in BUILTIN.items()]
+    return [write_scene(env, folder / f"{name}.xml", inline=False) for name, env in BUILTIN.items()]
 
 
 _BODY_FIELDS = ("body_pos", "body_quat", "body_ipos", "body_iquat", "body_mass", "body_inertia")
@@ -209,11 +268,11 @@ def _consistency(digest: str, path: Path) -> str | None:
 
     scene_model = compile_model(path)
     env = declared_environment(scene_model, path.name)
-    models = included_files(path)
-    if env is None or len(models) != 1:
+    if env is None:
         return None
-    rebuilt = load_scene_text(scene_text(env, path.stem, models[0]), path).model
-    bare = _compile(_bare(str(models[0])), path.stem)
+    part = model_part_of(path)
+    rebuilt = load_scene_text(_scene_text(env, path.stem, part, part), path).model
+    bare = _compile(_bare(part), path.stem)
     own = {mujoco.mj_id2name(bare, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(bare.nbody)}
     for b in range(rebuilt.nbody):
         name = mujoco.mj_id2name(rebuilt, mujoco.mjtObj.mjOBJ_BODY, b)

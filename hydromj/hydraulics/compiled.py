@@ -71,6 +71,17 @@ def guard_cache(module_file: str, extra: str = "", stale: str | None = None) -> 
         pass
 
 
+def clear_cache(module_file: str) -> None:
+    """Remove every numba cache entry (and the guard's stamp) where numba keeps them for
+    ``module_file``: the next compile starts afresh (an unreadable cache is dropped so)."""
+    folder = cache_dir(module_file)
+    for entry in [*folder.glob("*.nb[ic]"), *folder.glob("*.sources")]:
+        try:
+            entry.unlink()
+        except OSError:
+            pass
+
+
 def _compile(function: Callable) -> Callable:
     if not numba_available():
         raise ParameterError("the fast path needs numba (pip install numba); use the plain path")
