@@ -16,6 +16,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from hydromj.errors import HydromjError, ParameterError
 
 EXIT_ERROR = 2
@@ -164,9 +166,13 @@ def _design(args: argparse.Namespace) -> int:
         f"damping ratio {contact_damping_ratio(params, k_lo):.3f} .. "
         f"{contact_damping_ratio(params, k_hi):.3f}"
     )
-    verdict = "non-oscillatory (eq. 18 holds)" if design.non_oscillatory else "OSCILLATORY"
+    from hydromj.control.design import eq18_margin
+    from hydromj.sim.full_loop import RANGE_POINTS, range_wording
+
+    grid = [k_lo] if k_hi <= k_lo else list(np.geomspace(k_lo, k_hi, RANGE_POINTS))
+    eq18 = [(k, "non-oscillatory" if eq18_margin(params, k) >= 0 else "OSCILLATORY") for k in grid]
     print(
-        f"verdict    {verdict} over the whole range; worst at K_e = "
+        f"verdict    eq. 18: {range_wording(eq18)}; worst at K_e = "
         f"{design.worst_stiffness_nm_rad:.6g} N·m/rad (damping ratio "
         f"{design.worst_damping_ratio:.3f})"
     )
@@ -183,7 +189,7 @@ def _design(args: argparse.Namespace) -> int:
 def _full_loop(spec, args: argparse.Namespace, k_lo: float, k_hi: float):
     """The full-loop rule's lines of ``design`` (valve, oil, feed-forward and the 1 kHz hold
     linearised with the controller); its verdict decides the exit code."""
-    from hydromj.sim.full_loop import DAMPING_FLOOR, Contact, full_loop_design
+    from hydromj.sim.full_loop import DAMPING_FLOOR, Contact, full_loop_design, range_wording
 
     env = spec.environment
     angle = args.env_angle
@@ -194,15 +200,26 @@ def _full_loop(spec, args: argparse.Namespace, k_lo: float, k_hi: float):
             f"scene {spec.scene!r} has no contact angle for the full-loop rule: give --env-angle"
         )
     damping = env.face_damping_nm_s_rad() if env is not None and args.env_stiffness is None else 0.0
-    full = full_loop_design(spec, Contact(k_lo, angle, damping), k_hi)
+    started = time.perf_counter()
+
+    def progress(stage: str) -> None:
+        if sys.stderr.isatty() or time.perf_counter() - started > 1.0:
+            print(f"hydromj: design: judging {stage} ...", file=sys.stderr, flush=True)
+
+    full = full_loop_design(spec, Contact(k_lo, angle, damping), k_hi, progress)
     w = full.worst
-    state = "smooth" if w.smooth else ("OSCILLATORY" if w.stable else "UNSTABLE")
+    states = [(k, v.state) for k, v in full.judged]
+    hold = f"valve, oil, feed-forward, {spec.run.control_rate_hz:g} Hz hold"
+    if w.infeasible:
+        detail = f"infeasible: {w.infeasible}"
+    else:
+        detail = (
+            f"least damped mode {w.frequency_hz:.1f} Hz, damping ratio {w.damping_ratio:.3f} "
+            f"(smooth: >= {DAMPING_FLOOR:g}), spectral radius {w.spectral_radius:.4f}"
+        )
     print(
-        f"full loop  {state} over the range (valve, oil, feed-forward, "
-        f"{spec.run.control_rate_hz:g} Hz hold); worst at K_e = "
-        f"{full.worst_stiffness_nm_rad:.6g} N·m/rad: least damped mode "
-        f"{w.frequency_hz:.1f} Hz, damping ratio {w.damping_ratio:.3f} (smooth: >= "
-        f"{DAMPING_FLOOR:g}), spectral radius {w.spectral_radius:.4f}"
+        f"full loop  {range_wording(states)} ({hold}); worst at K_e = "
+        f"{full.worst_stiffness_nm_rad:.6g} N·m/rad: {detail}"
     )
 
     def upto(value: float) -> str:

@@ -11,6 +11,11 @@ class ParameterError(HydromjError, ValueError):
     """A parameter is unknown, not finite, or outside its allowed range."""
 
 
+class InfeasibleError(ParameterError):
+    """A design point the plant cannot hold at rest (no contact, or a load pressure beyond
+    the valve): a verdict of the design rule, not a failure of the command."""
+
+
 class SceneError(HydromjError):
     """A scene cannot be found, does not compile, or breaks the scene contract."""
 

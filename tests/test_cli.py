@@ -121,7 +121,8 @@ def test_design_sees_what_eq18_misses(capsys):
     wall = ["--set", "environment.stiffness_nm_rad=300", "--set", "environment.angle_rad=0.15"]
     assert main(["design", *wall, "--set", "impedance.damping_nm_s_rad=160"]) == 1
     out = capsys.readouterr().out
-    assert "non-oscillatory (eq. 18 holds)" in out and "full loop  UNSTABLE" in out
+    assert "eq. 18: non-oscillatory over the whole range" in out
+    assert "full loop  unstable over the whole range" in out
     assert main(["design", *wall, "--set", "impedance.torque_gain=20"]) == 0
     out = capsys.readouterr().out
     assert "full loop  smooth" in out

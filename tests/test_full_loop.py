@@ -60,3 +60,49 @@ def test_the_paper_set_loses_stability_near_kf_ke_11000_at_35_hz():
     assert below.stable and not above.stable
     assert 30.0 < above.frequency_hz < 40.0
     assert above.damping_ratio < 0 < below.damping_ratio < 0.1  # oscillatory before unstable
+
+
+def test_a_point_the_plant_cannot_hold_is_a_verdict_with_its_reason():
+    """ "No contact" and "the valve cannot hold the load pressure" aborted the whole design
+    command (exit 2, half a report). Each is now a verdict: infeasible, with the reason."""
+    short = BASE.with_changes({"trajectory.amplitude_rad": 0.05})  # stops short of θ_e 0.1
+    none = full_loop_verdict(short)
+    assert none.state == "infeasible" and "no contact" in none.infeasible
+    assert not none.stable and not none.smooth
+    # Asked to press 200 N·m: the vane gives D_v P_S ≈ 103 N·m at the most.
+    crushing = full_loop_verdict(BASE.with_changes({"desired_torque.torque_nm": 200.0}))
+    assert crushing.state == "infeasible"
+    assert "cannot hold the contact's load pressure" in crushing.infeasible
+    assert "MPa" in crushing.infeasible
+
+
+def test_range_wording_names_the_sub_ranges():
+    from hydromj.sim.full_loop import range_wording
+
+    assert range_wording([(50.0, "smooth"), (100.0, "smooth")]) == "smooth over the whole range"
+    points = [(50.0, "smooth"), (100.0, "smooth"), (171.0, "oscillatory"), (222.0, "unstable")]
+    assert range_wording(points) == "smooth 50-171, oscillatory 171-222, unstable 222-222 N·m/rad"
+
+
+def test_design_on_an_infeasible_point_is_exit_1_with_the_reason(capsys):
+    from hydromj.cli import main
+
+    code = main(["design", "torsional_wall", "--set", "trajectory.amplitude_rad=0.05"])
+    captured = capsys.readouterr()
+    assert code == 1 and "error" not in captured.err
+    assert "full loop  infeasible over the whole range" in captured.out
+    assert "no contact at the operating point" in captured.out
+
+
+def test_design_on_the_readme_point_that_crashed_gives_its_verdict(capsys):
+    """K_e 1000, K_f 5, θ_e 0.15, a point of the README's own table: it printed half a
+    report and failed (the K_f search met a load the valve cannot hold). Now it reports
+    smooth, and the largest K_f as the plant shows it (settled at 6.9, rings at 9.7)."""
+    from hydromj.cli import main
+
+    argv = ["design", "torsional_wall", "--set", "environment.angle_rad=0.15"]
+    argv += ["--set", "environment.stiffness_nm_rad=1000", "--set", "impedance.torque_gain=5"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    largest = float(out.split("K_f <= ")[1].split(";")[0])
+    assert 6.9 < largest < 9.7

@@ -26,6 +26,7 @@ from __future__ import annotations
 import cmath
 import dataclasses
 import math
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -36,7 +37,7 @@ from hydromj.control.base import Measurement
 from hydromj.control.design import settled_contact_torque
 from hydromj.control.impedance_controller import ImpedanceController
 from hydromj.control.reduced_model import ReducedModel
-from hydromj.errors import ParameterError
+from hydromj.errors import InfeasibleError, ParameterError
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE
 from hydromj.hydraulics.steady_state import held_vane_state
 from hydromj.params import HydraulicParams
@@ -72,17 +73,34 @@ class LoopVerdict:
     damping_ratio: float  # of that mode (its continuous equivalent; < 0: growing)
     angle_rad: float  # the operating point: θ
     contact_torque_nm: float  # τ_e there
+    infeasible: str = ""  # why the point cannot be held at rest (then nothing else holds)
 
     @property
     def smooth(self) -> bool:
         """Stable, and every oscillatory mode damped at least :data:`DAMPING_FLOOR`."""
         return self.stable and self.damping_ratio >= DAMPING_FLOOR
 
+    @property
+    def state(self) -> str:
+        """``smooth``, ``oscillatory``, ``unstable`` or ``infeasible``."""
+        if self.infeasible:
+            return "infeasible"
+        return "smooth" if self.smooth else ("oscillatory" if self.stable else "unstable")
+
+
+def infeasible_verdict(reason: str) -> LoopVerdict:
+    """The verdict of a point the plant cannot hold at rest."""
+    nan = math.nan
+    return LoopVerdict(False, nan, nan, nan, nan, nan, reason)
+
 
 def _operating_point(ode: PlantODE, contact: Contact, torque_nm: float) -> np.ndarray:
     """Plant state at rest pressing ``torque_nm`` (τ_e = −torque) into the contact."""
     if not torque_nm > 0:
-        raise ParameterError("no contact at the operating point")
+        raise InfeasibleError(
+            f"no contact at the operating point (the settled torque on the environment would "
+            f"be {torque_nm:.4g} N·m)"
+        )
     mech = ode.mech
     theta = contact.angle_rad + torque_nm / contact.stiffness_nm_rad
     twist = mech.gravity_torque_nm * math.sin(theta) + torque_nm
@@ -95,9 +113,12 @@ def _operating_point(ode: PlantODE, contact: Contact, torque_nm: float) -> np.nd
         y = held[current_a] = held_vane_state(ode.params, current_a)
         return y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE] - load_pressure
 
-    if pressure_error(-rated) * pressure_error(rated) > 0:
-        raise ParameterError(
-            f"the valve cannot hold the contact's load pressure {load_pressure:.4g} Pa"
+    low, high = pressure_error(-rated), pressure_error(rated)
+    if low * high > 0:
+        raise InfeasibleError(
+            f"the valve cannot hold the contact's load pressure {load_pressure / 1e6:.4g} MPa "
+            f"(at ±{rated:g} A it holds {(low + load_pressure) / 1e6:.4g} to "
+            f"{(high + load_pressure) / 1e6:.4g} MPa)"
         )
     current = brentq(pressure_error, -rated, rated, xtol=1e-12)
     x = np.zeros(len(ode.initial_state()))
@@ -274,16 +295,19 @@ def full_loop_verdict(
     controller = spec.make_controller(scene, model or rule_model(spec, scene))
     end = spec.run.duration_s
     period = 1.0 / spec.run.control_rate_hz
-    matrix, angle, torque = closed_loop_matrix(
-        scene,
-        spec.hydraulics,
-        controller,
-        contact,
-        spec.trajectory(end).angle_rad,
-        spec.desired_torque(end).torque_nm,
-        period,
-        end,
-    )
+    try:
+        matrix, angle, torque = closed_loop_matrix(
+            scene,
+            spec.hydraulics,
+            controller,
+            contact,
+            spec.trajectory(end).angle_rad,
+            spec.desired_torque(end).torque_nm,
+            period,
+            end,
+        )
+    except InfeasibleError as exc:
+        return infeasible_verdict(str(exc))
     return verdict(matrix, period, angle, torque)
 
 
@@ -318,6 +342,7 @@ class FullLoopDesign:
     largest_torque_gain: float  # K_f that keeps the top of the range smooth (nan: none)
     damping_range_nm_s_rad: tuple[float, float]  # B_d that keeps it smooth (nan: none;
     # inf: no upper edge within the search)
+    judged: tuple[tuple[float, LoopVerdict], ...] = ()  # (K_e, verdict) over the range
 
     @property
     def smooth(self) -> bool:
@@ -329,12 +354,24 @@ SEARCH_TORQUE_GAIN = (1e-3, 1e5)
 SEARCH_DAMPING_NM_S_RAD = (1e-2, 1e5)
 
 
+RANK = {"infeasible": 0, "unstable": 1, "oscillatory": 2, "smooth": 3}
+"""Verdicts from worst to best: the worst point of a range is the lowest."""
+RANGE_POINTS = 9
+"""Log-spaced K_e at which a range is judged."""
+
+
 def full_loop_design(
-    spec: RunSpec, contact: Contact, top_stiffness_nm_rad: float
+    spec: RunSpec,
+    contact: Contact,
+    top_stiffness_nm_rad: float,
+    progress: Callable[[str], None] | None = None,
 ) -> FullLoopDesign:
     """Judge ``spec``'s impedance over K_e from ``contact.stiffness_nm_rad`` to
-    ``top_stiffness_nm_rad`` (9 log-spaced points), then search K_e, K_f and B_d for the
-    edges of the smooth region (geometric bisection on the full-loop verdict)."""
+    ``top_stiffness_nm_rad`` (:data:`RANGE_POINTS` log-spaced points), then search K_e, K_f
+    and B_d for the edges of the smooth region (geometric bisection on the full-loop
+    verdict; a point the plant cannot hold counts as not smooth). ``progress(stage)`` is
+    told each stage as it starts (the searches take seconds)."""
+    say = progress or (lambda stage: None)
 
     scene = spec.load_scene()
     model = rule_model(spec, scene)  # the plant is the same at every point judged here
@@ -344,15 +381,17 @@ def full_loop_design(
         return full_loop_verdict(run_spec, changed, scene=scene, model=model)
 
     lo, hi = contact.stiffness_nm_rad, top_stiffness_nm_rad
-    grid = np.geomspace(lo, hi, 9) if hi > lo else np.array([lo])
+    say("the K_e range")
+    grid = np.geomspace(lo, hi, RANGE_POINTS) if hi > lo else np.array([lo])
     judged = [(at(spec, float(k)), float(k)) for k in grid]
-    worst, worst_k = min(judged, key=lambda v: (v[0].smooth, v[0].damping_ratio))
+    worst, worst_k = min(judged, key=lambda v: (RANK[v[0].state], v[0].damping_ratio))
 
     def edge(test, low: float, high: float) -> float:
         if not test(low):
             return math.nan
         return math.inf if test(high) else _last_true(test, low, high)
 
+    say("the K_e edges")
     k_min, k_max = SEARCH_STIFFNESS_NM_RAD
     smooth_k = edge(lambda k: at(spec, k).smooth, k_min, k_max)
     stable_k = edge(lambda k: at(spec, k).stable, k_min, k_max)
@@ -360,12 +399,20 @@ def full_loop_design(
     def with_gain(kf: float):
         return spec.with_changes({"impedance.torque_gain": kf})
 
+    say("the largest K_f")
     kf_min, kf_max = SEARCH_TORQUE_GAIN
-    largest_kf = edge(lambda kf: at(with_gain(kf), hi).smooth, kf_min, kf_max)
+    # From the design's own K_f where it is smooth there (smoothness need not hold all the
+    # way down: a small K_f can leave a mode less damped), else from the bottom.
+    own_kf = spec.impedance.torque_gain
+    smooth_here = judged[-1][0].smooth and kf_min < own_kf < kf_max
+    largest_kf = edge(
+        lambda kf: at(with_gain(kf), hi).smooth, own_kf if smooth_here else kf_min, kf_max
+    )
 
     def with_damping(bd: float):
         return spec.with_changes({"impedance.damping_nm_s_rad": bd})
 
+    say("the B_d range")
     bd_min, bd_max = SEARCH_DAMPING_NM_S_RAD
     grid_bd = np.geomspace(bd_min, bd_max, 29)
     smooth_bd = [float(b) for b in grid_bd if at(with_damping(float(b)), hi).smooth]
@@ -386,4 +433,29 @@ def full_loop_design(
         damping_range = (low_edge, high_edge)
     else:
         damping_range = (math.nan, math.nan)
-    return FullLoopDesign(worst, worst_k, smooth_k, stable_k, largest_kf, damping_range)
+    return FullLoopDesign(
+        worst,
+        worst_k,
+        smooth_k,
+        stable_k,
+        largest_kf,
+        damping_range,
+        tuple((k, v) for v, k in judged),
+    )
+
+
+def range_wording(points: Sequence[tuple[float, str]], unit: str = "N·m/rad") -> str:
+    """Sub-ranges of verdicts over judged points ``(K_e, state)``, in order: "smooth over
+    the whole range" only when every point is; else e.g. "smooth 50-171, oscillatory
+    171-222, unstable 222-300" (a boundary: the first point of the next verdict)."""
+    if len({state for _, state in points}) == 1:
+        return f"{points[0][1]} over the whole range"
+    runs: list[list] = []
+    for k, state in points:
+        if runs and runs[-1][0] == state:
+            runs[-1][2] = k
+        else:
+            if runs:
+                runs[-1][2] = k  # the run ends where the next one starts
+            runs.append([state, k, k])
+    return ", ".join(f"{state} {a:.4g}-{b:.4g}" for state, a, b in runs) + f" {unit}"
