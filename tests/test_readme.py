@@ -28,3 +28,43 @@ def test_import_hydromj_gives_the_user_nouns():
     assert sorted(hydromj.__all__) == sorted(["__version__", *hydromj._EXPORTS])
     with pytest.raises(AttributeError, match="no attribute 'Nonsense'"):
         _ = hydromj.Nonsense
+
+
+def test_every_number_the_readme_ties_to_docs_is_current():
+    """Every table and number tied to docs/*.json (hydromj.docs) says what the file says
+    now: after a script rewrote a file, `python scripts/update_readme.py` brings the README
+    along, or this fails naming each stale line."""
+    from hydromj.docs import stale, ties
+
+    text = README.read_text(encoding="utf-8")
+    assert ties(text) >= 40
+    assert stale(text, README.parent / "docs") == []
+
+
+def test_a_stale_number_is_caught(tmp_path):
+    import json
+
+    from hydromj.docs import refresh, stale
+
+    (tmp_path / "x.json").write_text(json.dumps({"a": [1.23456, {"b": 0.5}]}))
+    text = "peak 1.23<!-- docs:x.json a/0 .3g --> N·m, 50<!-- docs:x.json a/1/b %.0f --> %\n"
+    assert stale(text, tmp_path) == []
+    assert stale(text.replace("1.23<", "1.24<"), tmp_path) != []
+    assert refresh(text.replace("1.23<", "9<"), tmp_path) == text
+
+
+DESIGN_BLOCKS = re.findall(
+    r"```text\n\$ hydromj (design[^\n]*)\n(.*?)```", README.read_text(encoding="utf-8"), re.S
+)
+
+
+@pytest.mark.parametrize("command, shown", DESIGN_BLOCKS, ids=[c for c, _ in DESIGN_BLOCKS])
+def test_the_readme_shows_what_design_prints(command, shown, capsys):
+    import shlex
+
+    from hydromj.cli import main
+
+    main(shlex.split(command))
+    printed = capsys.readouterr().out
+    for line in shown.splitlines():
+        assert line in printed, line

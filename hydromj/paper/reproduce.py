@@ -131,25 +131,17 @@ def _f(value: float | None, digits: int = 4) -> str:
     return "—" if value is None else f"{value:.{digits}g}"
 
 
-def results_markdown(report: dict[str, Any]) -> str:
-    """The reproduction table: the paper's numbers next to the measured ones."""
+def step_table(report: dict[str, Any]) -> str:
+    """The §5.1 table: the paper's numbers above the measured ones (Markdown)."""
     paper = report["paper_reports"]
-    exps = report["experiments"]
     lines = [
-        "# Reproduction of the paper's §5 on the truth plant",
-        "",
-        f"hydromj {report['versions']['hydromj']}, MuJoCo {report['versions']['mujoco']}, "
-        f"Python {report['versions']['python']}; {report['machine']}.",
-        "",
-        "## §5.1 step 0.4 rad, ω_n = 10 rad/s (free space)",
-        "",
         "| ζ_d | max abs(θ − θ_I) [rad] | settled abs(θ − θ_I) [rad] | max abs(i) [A] | "
         "saturated | RMS i_ff [A] | RMS i_fb [A] |",
         "|---|---|---|---|---|---|---|",
         f"| paper | ≈ {paper['step_max_error_rad']} | {paper['step_settled_error_rad']} | "
         "below 1 | none | — | smaller than i_ff |",
     ]
-    for name, e in exps.items():
+    for name, e in report["experiments"].items():
         if not name.startswith("step_zeta_"):
             continue
         tr = e["tracking"]
@@ -159,33 +151,60 @@ def results_markdown(report: dict[str, Any]) -> str:
             f"{100 * tr['saturated_fraction']:.1f} % | {_f(tr['rms_current_ff_a'], 3)} | "
             f"{_f(tr['rms_current_fb_a'], 3)} |"
         )
-    c = exps.get("contact_cycloid")
-    if c:
-        ct, tr, ref = c["contact"], c["tracking"], c["reference"]
-        lines += [
-            "",
-            "## §5.2 cycloid 0 → 0.3 rad in 1 s into the wall (K_e = "
-            f"{ref['env_stiffness_nm_rad']:.1f} N·m/rad at θ_e = {ref['env_angle_rad']} rad)",
-            "",
-            "| quantity | paper | measured |",
-            "|---|---|---|",
-            f"| peak torque on the wall [N·m] | just over {paper['contact_torque_nm']} | "
-            f"{_f(ct['peak_torque_nm'])} |",
-            f"| settled torque [N·m] | — | {_f(ct['settled_torque_nm'])} |",
-            "| analytic settled torque K_e K_d (θ_d − θ_e) / (K_d + K_f K_e) [N·m] | — | "
-            f"{_f(ref['analytic_settled_torque_nm'])} |",
-            f"| peak over settled | no oscillation | {100 * ct['overshoot_fraction']:.1f} % |",
-            f"| bounces off the wall after first contact | none | {ct['bounces']} |",
-            f"| swings of the torque (> 2 % of settled) | none | {ct['swings']} |",
-            f"| first contact [s] | — | {_f(ct['first_contact_s'], 3)} |",
-            f"| max abs(θ − θ_I) [rad] | — | {_f(tr['max_error_rad'], 3)} |",
-            f"| max abs(i) [A] | below 1 | {_f(tr['max_current_a'], 3)} |",
-            f"| RMS i_ff / RMS i_fb [A] | i_ff larger in free space | "
-            f"{_f(tr['rms_current_ff_a'], 3)} / {_f(tr['rms_current_fb_a'], 3)} |",
-            f"| B_d against the eq. 18 minimum [N·m·s/rad] | 700 vs 469 lb-in·s | "
-            f"{_f(ref['damping_nm_s_rad'])} vs {_f(ref['eq18_min_damping_nm_s_rad'])} "
-            f"(contact ζ = {_f(ref['contact_damping_ratio'], 3)}) |",
-        ]
+    return "\n".join(lines) + "\n"
+
+
+def contact_heading(report: dict[str, Any]) -> str:
+    ref = report["experiments"]["contact_cycloid"]["reference"]
+    return (
+        "§5.2 cycloid 0 → 0.3 rad in 1 s into the wall (K_e = "
+        f"{ref['env_stiffness_nm_rad']:.1f} N·m/rad at θ_e = {ref['env_angle_rad']} rad)"
+    )
+
+
+def contact_table(report: dict[str, Any]) -> str:
+    """The §5.2 table: the paper's words beside the measured numbers (Markdown)."""
+    paper = report["paper_reports"]
+    c = report["experiments"]["contact_cycloid"]
+    ct, tr, ref = c["contact"], c["tracking"], c["reference"]
+    lines = [
+        "| quantity | paper | measured |",
+        "|---|---|---|",
+        f"| peak torque on the wall [N·m] | just over {paper['contact_torque_nm']} | "
+        f"{_f(ct['peak_torque_nm'])} |",
+        f"| settled torque [N·m] | — | {_f(ct['settled_torque_nm'])} |",
+        "| analytic settled torque K_e K_d (θ_d − θ_e) / (K_d + K_f K_e) [N·m] | — | "
+        f"{_f(ref['analytic_settled_torque_nm'])} |",
+        f"| peak over settled | no oscillation | {100 * ct['overshoot_fraction']:.1f} % |",
+        f"| bounces off the wall after first contact | none | {ct['bounces']} |",
+        f"| swings of the torque (> 2 % of settled) | none | {ct['swings']} |",
+        f"| first contact [s] | — | {_f(ct['first_contact_s'], 3)} |",
+        f"| max abs(θ − θ_I) [rad] | — | {_f(tr['max_error_rad'], 3)} |",
+        f"| max abs(i) [A] | below 1 | {_f(tr['max_current_a'], 3)} |",
+        f"| RMS i_ff / RMS i_fb [A] | i_ff larger in free space | "
+        f"{_f(tr['rms_current_ff_a'], 3)} / {_f(tr['rms_current_fb_a'], 3)} |",
+        f"| B_d against the eq. 18 minimum [N·m·s/rad] | 700 vs 469 lb-in·s | "
+        f"{_f(ref['damping_nm_s_rad'])} vs {_f(ref['eq18_min_damping_nm_s_rad'])} "
+        f"(contact ζ = {_f(ref['contact_damping_ratio'], 3)}) |",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def results_markdown(report: dict[str, Any]) -> str:
+    """The reproduction table: the paper's numbers next to the measured ones."""
+    exps = report["experiments"]
+    lines = [
+        "# Reproduction of the paper's §5 on the truth plant",
+        "",
+        f"hydromj {report['versions']['hydromj']}, MuJoCo {report['versions']['mujoco']}, "
+        f"Python {report['versions']['python']}; {report['machine']}.",
+        "",
+        "## §5.1 step 0.4 rad, ω_n = 10 rad/s (free space)",
+        "",
+        step_table(report).rstrip("\n"),
+    ]
+    if exps.get("contact_cycloid"):
+        lines += ["", f"## {contact_heading(report)}", "", contact_table(report).rstrip("\n")]
     pd = exps.get("contact_cycloid_pd")
     if pd and "pd_to_impedance_peak_torque_ratio" in report:
         lines += [

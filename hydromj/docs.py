@@ -1,0 +1,136 @@
+"""The README's measured numbers, tied to the ``docs/*.json`` files the scripts write.
+
+Two kinds of ties, both invisible in the rendered Markdown:
+
+- a **block**, a table rendered whole from one file::
+
+      <!-- docs:paper.json step_table -->
+      | ζ_d | ... |
+      <!-- /docs -->
+
+- an **inline number**, the value of one entry in a format::
+
+      19.94<!-- docs:paper.json experiments/contact_cycloid_pd/contact/peak_torque_nm .4g -->
+
+  (the path is ``/``-separated, list entries by index; a format starting with ``%`` shows
+  the value × 100).
+
+:func:`refresh` writes every tie from the files (``python scripts/update_readme.py``), and
+:func:`stale` lists every tie whose text is not what its file says now: a test fails on
+any, so a number in the README is never older than the file it comes from.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from hydromj.errors import ParameterError
+
+BLOCK = re.compile(
+    r"(?P<open><!-- docs:(?P<file>[\w.-]+) (?P<renderer>\w+) -->\n)"
+    r"(?P<body>.*?)(?P<close><!-- /docs -->)",
+    re.S,
+)
+INLINE = re.compile(
+    r"(?P<value>[−+-]?[0-9][0-9.,]*(?:e[−+-]?[0-9]+)?)"
+    r"(?P<tie><!-- docs:(?P<file>[\w.-]+) (?P<path>[^ ]+) (?P<format>%?[^ ]+) -->)"
+)
+
+
+def _renderers() -> dict[str, Callable[[Any], str]]:
+    from hydromj.paper.environments import table_markdown
+    from hydromj.paper.reproduce import contact_table, step_table
+
+    return {
+        "step_table": step_table,
+        "contact_table": contact_table,
+        "environment_table": table_markdown,
+        "benchmark_table": benchmark_table,
+    }
+
+
+BENCHMARK_LABELS = {
+    "floor": "floor (bare MuJoCo, plain motor, no callbacks)",
+    "native step": "native step (compiled hydraulics, no controller)",
+}
+
+
+def benchmark_table(report: dict[str, Any]) -> str:
+    """The benchmark's variants, one row each (Markdown)."""
+    lines = [
+        "| variant | µs per MuJoCo step | wall s per simulated s | real-time factor | × floor "
+        "| max abs(θ − θ_ref) [rad] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row in report["variants"]:
+        error = row["max_angle_error_rad"]
+        label = BENCHMARK_LABELS.get(row["variant"], row["variant"])
+        lines.append(
+            f"| {label} | {row['us_per_step']:.1f} | {row['wall_s_per_sim_s']:.4f} | "
+            f"{row['real_time_factor']:.2f} | {row['ratio_to_floor']:.1f} | "
+            f"{'—' if not error else f'{error:.1e}'} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _load(docs: Path, file: str, cache: dict[str, Any]) -> Any:
+    if file not in cache:
+        try:
+            cache[file] = json.loads((docs / file).read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise ParameterError(f"docs/{file} cannot be read: {exc}") from None
+    return cache[file]
+
+
+def lookup(data: Any, path: str) -> Any:
+    """The entry at the ``/``-separated ``path`` of ``data``."""
+    for part in path.split("/"):
+        data = data[int(part)] if isinstance(data, list) else data[part]
+    return data
+
+
+def formatted(value: float, spec: str) -> str:
+    """``value`` in the format ``spec`` (``%`` first: the value × 100)."""
+    if spec.startswith("%"):
+        return format(100 * value, spec[1:])
+    return format(value, spec)
+
+
+def refresh(text: str, docs: Path) -> str:
+    """``text`` with every block and inline number written from the files in ``docs``."""
+    cache: dict[str, Any] = {}
+    renderers = _renderers()
+
+    def block(match: re.Match) -> str:
+        name = match["renderer"]
+        if name not in renderers:
+            raise ParameterError(f"README: unknown docs renderer {name!r}")
+        body = renderers[name](_load(docs, match["file"], cache))
+        return match["open"] + body + match["close"]
+
+    def inline(match: re.Match) -> str:
+        value = lookup(_load(docs, match["file"], cache), match["path"])
+        return formatted(value, match["format"]) + match["tie"]
+
+    return INLINE.sub(inline, BLOCK.sub(block, text))
+
+
+def ties(text: str) -> int:
+    """How many blocks and inline numbers ``text`` ties to files."""
+    return len(BLOCK.findall(text)) + len(INLINE.findall(text))
+
+
+def stale(text: str, docs: Path) -> list[str]:
+    """Every line of ``text`` that :func:`refresh` would change (empty: all current)."""
+    fresh = refresh(text, docs)
+    return [
+        f"{number}: {old!r} -> {new!r}"
+        for number, (old, new) in enumerate(
+            zip(text.splitlines(), fresh.splitlines(), strict=True), start=1
+        )
+        if old != new
+    ]
