@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
+from typing import Any
 
 from hydromj.errors import HydromjError, ParameterError
 from hydromj.sim.recorder import Result
@@ -39,28 +40,41 @@ def run_one(spec: RunSpec, keep_traces: bool = True) -> Result:
         return Result(scene=spec.scene, traces={}, metadata={"spec": spec.to_dict()}, error=message)
 
 
+def _run_kept(spec: RunSpec, keep_traces: bool, each) -> Any:
+    result = run_one(spec, keep_traces)
+    return result if each is None else each(spec, result)
+
+
 def run_batch(
     specs: Sequence[RunSpec],
     threads: int | None = None,
     *,
     keep_traces: bool = True,
     progress: Callable[[int, int], None] | None = None,
-) -> list[Result]:
+    each: Callable[[RunSpec, Result], Any] | None = None,
+) -> list[Any]:
     """Run every spec and return the Results in the specs' order. ``threads`` None picks the
     fastest measured choice (:data:`DEFAULT_THREADS`); a failing run is reported in its own
     Result (``error``) and leaves the others alone. ``progress(done, total)`` is called as
-    runs finish."""
+    runs finish.
+
+    Every Result holds its whole traces (about 0.3 MiB per simulated second); for many or
+    long runs, ``each(spec, result)`` returns what to keep of a run instead (its metrics,
+    say), called as the run ends: then the list holds those, and at most one run's traces
+    per thread are in memory at a time."""
     specs = list(specs)
     if not all(isinstance(s, RunSpec) for s in specs):
         raise ParameterError("run_batch: every item must be a RunSpec")
     count = DEFAULT_THREADS if threads is None else threads
     if not isinstance(count, int) or count < 1:
         raise ParameterError(f"run_batch: threads = {threads!r} must be a whole number >= 1")
-    results: list[Result | None] = [None] * len(specs)
+    results: list[Any] = [None] * len(specs)
     with ThreadPoolExecutor(max_workers=min(count, max(1, len(specs)))) as pool:
-        futures = {pool.submit(run_one, spec, keep_traces): k for k, spec in enumerate(specs)}
+        futures = {
+            pool.submit(_run_kept, spec, keep_traces, each): k for k, spec in enumerate(specs)
+        }
         for done, future in enumerate(as_completed(futures), start=1):
             results[futures[future]] = future.result()
             if progress is not None:
                 progress(done, len(specs))
-    return [r for r in results if r is not None]
+    return results

@@ -85,3 +85,21 @@ def test_a_mujoco_fatal_error_is_that_runs_error(mixed_specs, alone, monkeypatch
     for result, expected in ((first, alone[0]), (last, alone[1])):
         assert result.error is None
         np.testing.assert_array_equal(result["theta_rad"], expected["theta_rad"])
+
+
+def test_each_keeps_what_the_caller_asks_and_drops_the_traces(mixed_specs, alone):
+    """run_batch kept every run's full traces (31 MiB per 100 s run); with ``each`` it keeps
+    what the caller asks for, as each run ends, and no Result at all."""
+    import gc
+    import weakref
+
+    seen = []
+
+    def final_angle(spec, result):
+        seen.append(weakref.ref(result.traces["theta_rad"]) if result.traces else None)
+        return result.ticks, float(result["theta_rad"][-1]) if result.ticks else None
+
+    kept = hydromj.run_batch(mixed_specs[:3], each=final_angle)
+    gc.collect()
+    assert kept == [(r.ticks, float(r["theta_rad"][-1])) for r in alone[:3]]
+    assert all(ref is not None and ref() is None for ref in seen)  # the traces are gone

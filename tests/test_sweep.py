@@ -274,3 +274,14 @@ def test_a_table_that_cannot_be_written_leaves_the_previous_one(in_process, tmp_
         write_table([{"point": 0}], tmp_path / "copy")
     assert (tmp_path / "copy" / "results.parquet").read_bytes() == before
     assert not list((tmp_path / "copy").glob(".*.part"))
+
+
+def test_the_compile_notice_is_said_once_for_a_sweep_on_workers(tmp_path):
+    """The numba notice appeared again inside every Dask worker. The sweep now compiles in
+    its own process first, says so once, and its local workers load the cache quietly."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    argv = [sys.executable, "-m", "hydromj.cli", "sweep", "--out", str(tmp_path / "s")]
+    argv += ["--grid", "impedance.torque_gain=10,20", "--duration", "0.05", "--workers", "2"]
+    proc = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.count("compiling the fast path") == 1, proc.stderr

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import os
 import sys
 import threading
 from collections.abc import Iterator
@@ -36,6 +37,9 @@ from hydromj.signals import held_signals
 COMPILE_NOTICE_AFTER_S = 1.0
 """A compile still going after this long [s] is numba's first one (the cached load takes
 about 0.3 s), and says so on stderr."""
+QUIET_COMPILE = "HYDROMJ_COMPILE_NOTICE"
+"""Set to ``0`` in the environment of processes that should not say it (a sweep's local
+workers: the sweep compiles once in its own process first and says it there)."""
 
 
 @contextlib.contextmanager
@@ -53,7 +57,8 @@ def _compiling() -> Iterator[None]:
     )
     notice.daemon = True
     with held_signals():
-        notice.start()
+        if os.environ.get(QUIET_COMPILE, "1") != "0":
+            notice.start()
         try:
             yield
         finally:
@@ -231,8 +236,6 @@ def _is_native(callback) -> bool:
 @cache
 def _library() -> ctypes.CDLL:
     """The MuJoCo library the bindings loaded (the same soname gives the same instance)."""
-    import os
-
     folder = os.path.dirname(mujoco.__file__)
     return ctypes.CDLL(os.path.join(folder, f"libmujoco.so.{mujoco.__version__}"))
 

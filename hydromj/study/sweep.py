@@ -40,13 +40,12 @@ BLOCK_RUNS = 4
 def run_block(spec_texts: Sequence[str]) -> list[dict[str, Any]]:
     """A task: the runs of a block (JSON run descriptions), each with its metrics; one run's
     traces are held at a time (its metrics computed, they are dropped)."""
-    from hydromj.batch import run_one
+    from hydromj.batch import run_batch
 
-    rows = []
-    for text in spec_texts:
-        spec = RunSpec.from_json(text)
-        rows.append({"key": spec.key(), **run_metrics(spec, run_one(spec))})
-    return rows
+    specs = [RunSpec.from_json(text) for text in spec_texts]
+    return run_batch(
+        specs, threads=1, each=lambda spec, result: {"key": spec.key(), **run_metrics(spec, result)}
+    )
 
 
 class Store:
@@ -141,8 +140,14 @@ def _client(workers: int | None, scheduler: str | None):
             return Client(scheduler, timeout="5s")
         except Exception as exc:  # distributed raises many kinds for an address it cannot use
             raise ParameterError(f"--scheduler {scheduler}: unreachable ({exc})") from None
+    from hydromj.bridge.hub import QUIET_COMPILE
+
     cluster = LocalCluster(
-        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        env={QUIET_COMPILE: "0"},  # compiled here first (compute), said once
     )
     return Client(cluster)
 
@@ -166,6 +171,10 @@ def compute(
             missing.setdefault(key, spec.to_json())
     if not missing:
         return 0
+    if workers:
+        from hydromj.bridge import HUB
+
+        HUB.install()  # numba's first compile here, once, not in every worker at the same time
     client = _client(workers, scheduler)
     blocks = _blocks(list(missing.values()), BLOCK_RUNS)
     started = time.perf_counter()
