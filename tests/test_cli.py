@@ -403,4 +403,3 @@ def test_a_new_scene_runs_from_any_folder(tmp_path, monkeypatch, capsys):
     changed = ["--set", "environment.stiffness_nm_rad=300", "--duration", "0.05", "--out", rrd]
     assert main(["run", scene, *changed]) == 0
     assert "include" not in (tmp_path / "b" / "w.xml").read_text()
-
