@@ -292,4 +292,26 @@ def test_an_unreadable_numba_cache_is_cleared_and_said(tmp_path):
         path.write_text("garbage")
     proc = run()
     assert proc.returncode == 0 and "completed True" in proc.stdout, proc.stderr
-    assert "could not be read" in proc.stderr and "Traceback" not in proc.stderr
+    assert "cache of the fast path failed" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_a_full_cache_disk_runs_uncached_and_says_so(tmp_path):
+    """A full disk under numba's cache ended every command in a traceback; the run now
+    compiles without the cache and says so (a 64 KiB tmpfs: needs root to mount)."""
+    import os
+    import subprocess
+    import sys
+
+    tiny = tmp_path / "tiny"
+    tiny.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(tiny)]).returncode:
+        pytest.skip("cannot mount a small tmpfs here")
+    try:
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(tiny / "cache")}
+        proc = subprocess.run(
+            [sys.executable, "-c", RUN_ONCE], capture_output=True, text=True, env=env, timeout=600
+        )
+    finally:
+        subprocess.run(["umount", str(tiny)])
+    assert proc.returncode == 0 and "completed True" in proc.stdout, proc.stderr
+    assert "compiling without it" in proc.stderr and "Traceback" not in proc.stderr

@@ -79,12 +79,33 @@ def native_callbacks() -> tuple:
             _drop_cache(exc)
             try:
                 from hydromj.bridge import native_callbacks as compiled
-            except Exception as again:
-                raise CallbackError(
-                    f"the fast path does not compile ({type(again).__name__}: {again}); use "
-                    "the plain path (run.fast_path=false)"
-                ) from None
+            except Exception as again:  # nor writable (a full disk): go without it
+                compiled = _uncached(again)
     return compiled.act_dyn, compiled.act_gain, compiled.act_bias
+
+
+def _uncached(exc: Exception):
+    """The native callbacks compiled without numba's disk cache, saying so once."""
+    from hydromj.hydraulics import compiled
+
+    print(
+        f"hydromj: numba's cache of the fast path cannot be used ({type(exc).__name__}: "
+        f"{exc}); compiling without it (about 10 s at every start)",
+        file=sys.stderr,
+        flush=True,
+    )
+    os.environ[compiled.NO_CACHE] = "0"
+    compiled.compiled_step_activation.cache_clear()
+    compiled.compiled_advance.cache_clear()
+    sys.modules.pop("hydromj.bridge.native_callbacks", None)
+    try:
+        from hydromj.bridge import native_callbacks
+    except Exception as again:
+        raise CallbackError(
+            f"the fast path does not compile ({type(again).__name__}: {again}); use the plain "
+            "path (run.fast_path=false)"
+        ) from None
+    return native_callbacks
 
 
 def _drop_cache(exc: Exception) -> None:
@@ -95,8 +116,8 @@ def _drop_cache(exc: Exception) -> None:
     for module_file in (integrator.__file__, str(Path(__file__).with_name("native_callbacks.py"))):
         compiled.clear_cache(module_file)
     print(
-        f"hydromj: numba's cache of the fast path could not be read ({type(exc).__name__}: "
-        f"{exc}); cleared it, compiling again",
+        f"hydromj: numba's cache of the fast path failed ({type(exc).__name__}: {exc}); "
+        "cleared it, compiling again",
         file=sys.stderr,
         flush=True,
     )

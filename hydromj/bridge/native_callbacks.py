@@ -48,7 +48,7 @@ from hydromj.bridge.blocks import (
     block_check,
 )
 from hydromj.bridge.chain import BIAS, DYN, GAIN, call_callback, previous_callback
-from hydromj.hydraulics.compiled import compiled_step_activation, guard_cache
+from hydromj.hydraulics.compiled import caching, compiled_step_activation, guard_cache
 from hydromj.hydraulics.layout import N_STATES
 from hydromj.hydraulics.truth_model import actuator_torque
 
@@ -65,6 +65,7 @@ _BLOCKS = hashlib.sha256(
 ).hexdigest()[:16]
 guard_cache(__file__, f"layout {_LAYOUT.describe()} blocks {_BLOCKS}")
 _step = compiled_step_activation()
+CACHE = caching()
 _SIGNATURE = types.float64(types.voidptr, types.voidptr, types.int32)
 
 
@@ -100,18 +101,18 @@ def _i32(typingctx, address):
     return types.CPointer(types.int32)(types.int64), codegen
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _word(base, offset):
     return numba.carray(_i64(base + offset), (1,))[0]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _array(base, offset, size):
     """The float64 array whose pointer sits at ``base + offset``, ``size`` long."""
     return numba.carray(_f64(_word(base, offset)), (max(size, 1),))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _int(base, offset, index):
     """Entry ``index`` of the int32 array whose pointer sits at ``base + offset``."""
     return numba.carray(_i32(_word(base, offset)), (index + 1,))[index]
@@ -122,7 +123,7 @@ OURS, SPOILED, FOREIGN = 0, 1, 2
 or not ours at all (the previous callbacks answer)."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _block(m, actuator_id):
     """The actuator's parameter block, and whose it is (:data:`OURS`, :data:`SPOILED` or
     :data:`FOREIGN`); OURS only with every address in range."""
@@ -159,7 +160,7 @@ def _block(m, actuator_id):
     return block, OURS if ok else SPOILED
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _foreign_dyn(m, d, actuator_id):
     """An actuator that is not ours: the previous ``act_dyn``, else MuJoCo's answer without
     one (no rate: an activation of one is left as it is, of several untouched)."""
@@ -173,7 +174,7 @@ def _foreign_dyn(m, d, actuator_id):
     return 0.0
 
 
-@numba.cfunc(_SIGNATURE, cache=True)
+@numba.cfunc(_SIGNATURE, cache=CACHE)
 def act_dyn(m, d, actuator_id):
     block, whose = _block(m, actuator_id)
     if whose == FOREIGN:
@@ -222,7 +223,7 @@ def act_dyn(m, d, actuator_id):
     return 0.0
 
 
-@numba.cfunc(_SIGNATURE, cache=True)
+@numba.cfunc(_SIGNATURE, cache=CACHE)
 def act_gain(m, d, actuator_id):
     _, whose = _block(m, actuator_id)
     if whose == FOREIGN:
@@ -231,7 +232,7 @@ def act_gain(m, d, actuator_id):
     return 0.0 if whose == OURS else math.nan
 
 
-@numba.cfunc(_SIGNATURE, cache=True)
+@numba.cfunc(_SIGNATURE, cache=CACHE)
 def act_bias(m, d, actuator_id):
     block, whose = _block(m, actuator_id)
     if whose == FOREIGN:

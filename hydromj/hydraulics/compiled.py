@@ -10,6 +10,7 @@ compiling.
 from __future__ import annotations
 
 import hashlib
+import os
 from collections.abc import Callable
 from functools import cache
 from pathlib import Path
@@ -71,6 +72,16 @@ def guard_cache(module_file: str, extra: str = "", stale: str | None = None) -> 
         pass
 
 
+NO_CACHE = "HYDROMJ_NUMBA_CACHE"
+"""Set to ``0`` in the environment to compile the fast path without numba's disk cache
+(what a process falls back on when the cache cannot be written: a full disk)."""
+
+
+def caching() -> bool:
+    """Whether the compiled functions use numba's disk cache (see :data:`NO_CACHE`)."""
+    return os.environ.get(NO_CACHE, "1") != "0"
+
+
 def clear_cache(module_file: str) -> None:
     """Remove every numba cache entry (and the guard's stamp) where numba keeps them for
     ``module_file``: the next compile starts afresh (an unreadable cache is dropped so)."""
@@ -90,7 +101,7 @@ def _compile(function: Callable) -> Callable:
     # numba files the entries under the compiled function's own module (integrator.*), so
     # the guard clears every entry of this package's cache folder.
     guard_cache(__file__, stale="*.nb[ic]")
-    return numba.njit(cache=True)(function)
+    return numba.njit(cache=caching())(function)
 
 
 @cache
