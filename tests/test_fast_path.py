@@ -315,3 +315,34 @@ def test_a_full_cache_disk_runs_uncached_and_says_so(tmp_path):
         subprocess.run(["umount", str(tiny)])
     assert proc.returncode == 0 and "completed True" in proc.stdout, proc.stderr
     assert "compiling without it" in proc.stderr and "Traceback" not in proc.stderr
+
+
+FRESH = """
+from hydromj.bridge.hub import _cache_is_fresh
+print("fresh", _cache_is_fresh())
+"""
+
+
+def test_the_compile_notice_knows_a_load_from_a_compile(tmp_path):
+    """The notice came after 1 s of compiling, so a slow load of a good cache (a busy
+    machine, a new scene kind, a Dask worker) said "compiling" too. It is now said only when
+    numba's own index is not current for the present sources."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+
+    def run(script):
+        proc = subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=600
+        )
+        assert proc.returncode == 0, proc.stderr
+        return proc.stdout
+
+    assert "fresh False" in run(FRESH)
+    assert "completed True" in run(RUN_ONCE)
+    assert "fresh True" in run(FRESH)
+    for index in tmp_path.rglob("native_callbacks.act_bias-*.nbi"):
+        index.write_bytes(b"not an index")
+    assert "fresh False" in run(FRESH)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import hashlib
 import os
 import sys
 import threading
@@ -42,11 +43,37 @@ QUIET_COMPILE = "HYDROMJ_COMPILE_NOTICE"
 workers: the sweep compiles once in its own process first and says it there)."""
 
 
+def callbacks_cache_stamp() -> str:
+    """What the native callbacks' numba cache is keyed on beyond their sources: this MuJoCo
+    build's struct offsets and the block layout, compiled in as constants."""
+    layout = struct_layout()
+    sources = (
+        Path(blocks.__file__).read_bytes()
+        + Path(blocks.__file__).with_name("chain.py").read_bytes()
+    )
+    digest = hashlib.sha256(sources).hexdigest()[:16]
+    return f"layout {layout.describe() if layout else None} blocks {digest}"
+
+
+def _cache_is_fresh() -> bool:
+    """Whether the native callbacks and the step they compile in will load from the cache."""
+    from hydromj.hydraulics import compiled
+
+    native = str(Path(__file__).with_name("native_callbacks.py"))
+    callbacks = ("act_dyn", "act_gain", "act_bias")
+    return compiled.cache_is_fresh(
+        native, callbacks, callbacks_cache_stamp()
+    ) and compiled.cache_is_fresh(
+        compiled.__file__, ("step_activation",), source=compiled.integrator.__file__
+    )
+
+
 @contextlib.contextmanager
 def _compiling() -> Iterator[None]:
     """Around numba's compile of the fast path: a one-line notice on stderr when it takes
-    long, and SIGINT/SIGTERM held until it ends, then delivered (an interrupt inside numba's
-    compiler was swallowed in some tries, or turned into a RuntimeError)."""
+    long and a compile it is (not a slow load of a fresh cache: that is said nowhere), and
+    SIGINT/SIGTERM held until it ends, then delivered (an interrupt inside numba's compiler
+    was swallowed in some tries, or turned into a RuntimeError)."""
     notice = threading.Timer(
         COMPILE_NOTICE_AFTER_S,
         lambda: print(
@@ -57,7 +84,7 @@ def _compiling() -> Iterator[None]:
     )
     notice.daemon = True
     with held_signals():
-        if os.environ.get(QUIET_COMPILE, "1") != "0":
+        if os.environ.get(QUIET_COMPILE, "1") != "0" and not _cache_is_fresh():
             notice.start()
         try:
             yield

@@ -12,9 +12,7 @@ any other user actuator goes to the callbacks installed before ours (:mod:`.chai
 
 from __future__ import annotations
 
-import hashlib
 import math
-from pathlib import Path
 
 import numba
 import numpy as np
@@ -22,7 +20,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from hydromj.bridge import blocks, chain, structs
+from hydromj.bridge import structs
 from hydromj.bridge.blocks import (
     D_FAILED,
     D_HANDED,
@@ -48,6 +46,7 @@ from hydromj.bridge.blocks import (
     block_check,
 )
 from hydromj.bridge.chain import BIAS, DYN, GAIN, call_callback, previous_callback
+from hydromj.bridge.hub import callbacks_cache_stamp
 from hydromj.hydraulics.compiled import caching, compiled_step_activation, guard_cache
 from hydromj.hydraulics.layout import N_STATES
 from hydromj.hydraulics.truth_model import actuator_torque
@@ -60,10 +59,7 @@ TIMESTEP = _LAYOUT.timestep
 ACTUATOR_USER, ACTUATOR_ACTNUM, ACTUATOR_ACTADR = _LAYOUT.model_arrays
 QPOS, QVEL, ACT, ACT_DOT, CTRL, USERDATA = _LAYOUT.data_arrays
 # The offsets and the block layout are compiled in as constants: they key the cache too.
-_BLOCKS = hashlib.sha256(
-    Path(blocks.__file__).read_bytes() + Path(chain.__file__).read_bytes()
-).hexdigest()[:16]
-guard_cache(__file__, f"layout {_LAYOUT.describe()} blocks {_BLOCKS}")
+guard_cache(__file__, callbacks_cache_stamp())
 _step = compiled_step_activation()
 CACHE = caching()
 _SIGNATURE = types.float64(types.voidptr, types.voidptr, types.int32)

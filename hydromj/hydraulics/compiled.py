@@ -29,25 +29,35 @@ def _source_hash() -> str:
     return digest.hexdigest()[:16]
 
 
-def cache_dir(module_file: str) -> Path:
-    """The folder numba keeps the cache of ``module_file``'s functions in: the first of its
-    cache locators that applies (``NUMBA_CACHE_DIR``'s folder for it when set, else the
-    module's ``__pycache__`` when writable, else the user-wide one), as numba picks it."""
-    in_tree = Path(module_file).parent / "__pycache__"
+def _locator(module_file: str):
+    """numba's cache locator for ``module_file``'s functions: the first of its locators that
+    applies (``NUMBA_CACHE_DIR``'s folder for it when set, else the module's
+    ``__pycache__`` when writable, else the user-wide one), as numba picks it; None if none
+    can be found in this numba."""
     try:
         from numba.core.caching import FunctionCache
 
         locators = FunctionCache._impl_class._locator_classes
     except (ImportError, AttributeError):
-        return in_tree
+        return None
     for locator in locators:
         try:
             found = locator.from_function(cache_dir, module_file)
         except Exception:  # a locator for other settings (IPython, zip files)
             continue
         if found is not None:
-            return Path(found.get_cache_path())
-    return in_tree
+            return found
+    return None
+
+
+def cache_dir(module_file: str) -> Path:
+    """The folder numba keeps the cache of ``module_file``'s functions in."""
+    found = _locator(module_file)
+    return (
+        Path(found.get_cache_path())
+        if found is not None
+        else Path(module_file).parent / "__pycache__"
+    )
 
 
 def guard_cache(module_file: str, extra: str = "", stale: str | None = None) -> None:
@@ -70,6 +80,41 @@ def guard_cache(module_file: str, extra: str = "", stale: str | None = None) -> 
         stamp.write_text(current)
     except OSError:  # a read-only install: numba then compiles without a cache
         pass
+
+
+def cache_is_fresh(
+    module_file: str, functions: tuple[str, ...], extra: str = "", source: str | None = None
+) -> bool:
+    """True when numba's cache for ``module_file`` (its guard's stamp) was written from the
+    present sources and ``extra``, and holds, for each of ``functions`` of ``source``
+    (default ``module_file``), an index numba itself will take as current: a start then
+    loads and compiles nothing. Reads numba's index files as numba does; anything
+    unexpected is False."""
+    import pickle
+
+    import numba
+
+    path, source = Path(module_file), source or module_file
+    folder = cache_dir(module_file)
+
+    def current(index: Path, expected: bytes) -> bool:
+        with open(index, "rb") as f:
+            if pickle.load(f) != numba.__version__:
+                return False
+            stamp, _ = pickle.loads(f.read())
+        return stamp == expected
+
+    try:
+        if (folder / f"{path.stem}.sources").read_text() != _source_hash() + extra:
+            return False
+        expected = _locator(source).get_source_stamp()
+        stem = Path(source).stem
+        return all(
+            any(current(index, expected) for index in folder.glob(f"{stem}.{name}-*.nbi"))
+            for name in functions
+        )
+    except Exception:  # no stamp, no locator, an index numba would not read either
+        return False
 
 
 NO_CACHE = "HYDROMJ_NUMBA_CACHE"
