@@ -50,7 +50,59 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "contact_table": contact_table,
         "environment_table": table_markdown,
         "benchmark_table": benchmark_table,
+        "ablation_table": ablation_table,
+        "full_loop_table": full_loop_table,
     }
+
+
+def _percent(fraction: float) -> str:
+    """A share in % with two significant figures, whole numbers from 10 % on."""
+    value = 100 * fraction
+    return f"{value:.0f} %" if abs(value) >= 10 else f"{value:.2g} %"
+
+
+def full_loop_table(report: dict[str, Any]) -> str:
+    """The full-loop rule beside the plant (scripts/full_loop_table.py), Markdown."""
+    lines = [
+        "| K_e [N·m/rad] | K_f | B_d [N·m·s/rad] | eq. 18 | full loop | least damped mode | "
+        "plant: settled ripple | contact losses |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in report["rows"]:
+        imp, env = r["impedance"], r["environment"]
+        zeta = f"{r['full_loop_damping_ratio']:.2f}".replace("-", "−")
+        lines.append(
+            f"| {env['stiffness_nm_rad']:g} | {imp['torque_gain']:g} | "
+            f"{imp['damping_nm_s_rad']:.3g} | {'holds' if r['eq18_holds'] else 'violated'} | "
+            f"{r['full_loop']} | {r['full_loop_frequency_hz']:.1f} Hz, ζ {zeta} | "
+            f"{_percent(r['ripple_fraction'])} | {r['contact_losses']} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+ABLATION_RUNS = {
+    "step_zeta_0.6": "§5.1 ζ_d = 0.6",
+    "step_zeta_1.0": "§5.1 ζ_d = 1.0",
+    "step_zeta_1.6": "§5.1 ζ_d = 1.6",
+    "contact_cycloid": "§5.2 contact",
+}
+
+
+def ablation_table(rows: list[dict[str, Any]]) -> str:
+    """The reduced model's ablation (scripts/reduced_model_ablation.py), Markdown."""
+    by = {(r["experiment"], r["model"]): r for r in rows}
+    lines = [
+        "| run | max abs(θ − θ_I), nominal model | paper's eqs. 9-10 | settled, nominal "
+        "| paper's eqs. 9-10 |",
+        "|---|---|---|---|---|",
+    ]
+    for name, label in ABLATION_RUNS.items():
+        nominal, paper = by[(name, "nominal")], by[(name, "paper eqs. 9-10")]
+        lines.append(
+            f"| {label} | {nominal['max_error_rad']:.4f} rad | {paper['max_error_rad']:.4f} rad "
+            f"| {nominal['settled_error_rad']:.4f} rad | {paper['settled_error_rad']:.4f} rad |"
+        )
+    return "\n".join(lines) + "\n"
 
 
 BENCHMARK_LABELS = {

@@ -1,0 +1,67 @@
+"""The full-loop design rule against the plant on the README's points (θ_e = 0.15 rad, the
+§5.2 impedance unless a point says otherwise): every number into docs/full_loop.json.
+
+    python scripts/full_loop_table.py [--json docs/full_loop.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from hydromj.paper.experiments import SPECS_DIR
+from hydromj.spec import RunSpec
+from hydromj.study.validation import agreement, validate
+
+POINTS = (  # K_e [N·m/rad], K_f, B_d [N·m·s/rad] (None: the paper's)
+    (300.0, 20.0, None),
+    (300.0, 28.0, None),
+    (300.0, 35.0, None),
+    (300.0, 40.0, None),
+    (250.0, 50.0, None),
+    (300.0, 50.0, 160.0),
+    (500.0, 10.0, None),
+    (500.0, 25.0, None),
+    (1000.0, 5.0, None),
+    (1000.0, 15.0, None),
+)
+
+
+def specs() -> dict[str, RunSpec]:
+    base = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
+    points = {}
+    for stiffness, gain, damping in POINTS:
+        changes = {
+            "environment.stiffness_nm_rad": stiffness,
+            "environment.angle_rad": 0.15,
+            "impedance.torque_gain": gain,
+        }
+        if damping is not None:
+            changes["impedance.damping_nm_s_rad"] = damping
+        points[f"K_e {stiffness:g}, K_f {gain:g}, B_d {damping or 'paper'}"] = base.with_changes(
+            changes
+        )
+    return points
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    default = Path(__file__).resolve().parents[1] / "docs" / "full_loop.json"
+    parser.add_argument("--json", default=str(default), help="where to write the numbers")
+    args = parser.parse_args()
+    rows = validate(specs())
+    agreed, total = agreement(rows)
+    for row in rows:
+        print(
+            f"{row['point']:32s} rule {row['full_loop']:11s} plant "
+            f"{'smooth' if row['plant_smooth'] else 'oscillating':11s} "
+            f"ripple {100 * row['ripple_fraction']:7.3f} % losses {row['contact_losses']}"
+        )
+    print(f"the full loop agrees with the plant on {agreed} of {total}")
+    report = {"agreed": agreed, "points": total, "rows": rows}
+    Path(args.json).write_text(json.dumps(report, indent=2, allow_nan=True) + "\n")
+
+
+if __name__ == "__main__":
+    main()
