@@ -13,7 +13,7 @@ Two kinds of ties, both invisible in the rendered Markdown:
       19.94<!-- docs:paper.json experiments/contact_cycloid_pd/contact/peak_torque_nm .4g -->
 
   (the path is ``/``-separated, list entries by index; a format starting with ``%`` shows
-  the value × 100).
+  the value × 100, with ``m`` × 1000).
 
 :func:`refresh` writes every tie from the files (``python scripts/update_readme.py``), and
 :func:`stale` lists every tie whose text is not what its file says now: a test fails on
@@ -36,8 +36,9 @@ BLOCK = re.compile(
     re.S,
 )
 INLINE = re.compile(
-    r"(?P<value>[−+-]?[0-9][0-9.,]*(?:e[−+-]?[0-9]+)?)"
-    r"(?P<tie><!-- docs:(?P<file>[\w.-]+) (?P<path>[^ ]+) (?P<format>%?[^ ]+) -->)"
+    # A sign right after another tie's "-->" is a range's dash, not part of the number.
+    r"(?P<value>(?<!>)[−+-]?[0-9][0-9.,]*(?:e[−+-]?[0-9]+)?)"
+    r"(?P<tie><!-- docs:(?P<file>[\w.-]+) (?P<path>[^ ]+) (?P<format>[^ ]+) -->)"
 )
 
 
@@ -145,10 +146,15 @@ def lookup(data: Any, path: str) -> Any:
     return data
 
 
+SCALES = {"%": 100.0, "m": 1e3}
+"""A format's first character may scale the value: ``%`` × 100 (a share in percent), ``m`` ×
+1000 (milli: rad to mrad)."""
+
+
 def formatted(value: float, spec: str) -> str:
-    """``value`` in the format ``spec`` (``%`` first: the value × 100)."""
-    if spec.startswith("%"):
-        return format(100 * value, spec[1:])
+    """``value`` in the format ``spec`` (a first ``%`` or ``m``: scaled, :data:`SCALES`)."""
+    if spec[:1] in SCALES:
+        return format(SCALES[spec[0]] * value, spec[1:])
     return format(value, spec)
 
 

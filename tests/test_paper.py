@@ -96,3 +96,30 @@ def test_eq18_violation_oscillates_on_the_wall_and_the_paper_set_does_not(reprod
     result = run_experiment(dataclasses.replace(exp, spec=weak_spec), duration_s=1.6)
     ct = contact(result)
     assert ct["swings"] >= 3 or ct["bounces"] > 0, ct
+
+
+def _numbers(data, path=""):
+    """Every number of a JSON tree, by its path."""
+    if isinstance(data, dict):
+        for key, value in data.items():
+            yield from _numbers(value, f"{path}/{key}")
+    elif isinstance(data, list):
+        for k, value in enumerate(data):
+            yield from _numbers(value, f"{path}/{k}")
+    elif isinstance(data, int | float) and not isinstance(data, bool):
+        yield path, data
+
+
+def test_the_readme_numbers_file_is_what_the_reproduction_gives(reproduction):
+    """docs/paper.json (the README's §5 numbers) must be what `hydromj reproduce` gives now;
+    rtol 1e-6 leaves room for another CPU's last bits, far below the 3-4 figures shown.
+    Stale: run `python scripts/reproduce_paper.py` and `python scripts/update_readme.py`."""
+    from pathlib import Path
+
+    _, report = reproduction
+    stored = json.loads((Path(__file__).parents[1] / "docs" / "paper.json").read_text())
+    fresh = dict(_numbers(report["experiments"]))
+    kept = dict(_numbers(stored["experiments"]))
+    assert set(kept) == {k for k in fresh if not k.endswith("wall_time_s")}
+    for path, value in kept.items():
+        assert value == pytest.approx(fresh[path], rel=1e-6, abs=1e-12), path
