@@ -53,7 +53,52 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "benchmark_table": benchmark_table,
         "ablation_table": ablation_table,
         "full_loop_table": full_loop_table,
+        "damping_table": damping_table,
+        "cutoff_table": cutoff_table,
     }
+
+
+def damping_table(report: dict[str, Any]) -> str:
+    """Eq. 18 against the §5.2 contact over B_d (scripts/controller_table.py), Markdown."""
+    rows = report["damping"]
+    minimum = next(r for r in rows if r["eq18_holds"])
+    lines = [
+        "| B_d [lb-in·s/rad] | eq. 18 | contact ζ | bounces | torque swings > 2 % | "
+        "peak over settled |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        verdict = "holds" if r["eq18_holds"] else "violated"
+        if r is minimum:
+            verdict += " (the minimum)"
+        lines.append(
+            f"| {r['damping_lb_in_s_rad']:g} | {verdict} | {r['contact_damping_ratio']:.2f} | "
+            f"{r['bounces']} | {r['swings']} | {_percent(r['overshoot_fraction'])} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _signed_percent(fraction: float) -> str:
+    return f"{100 * fraction:+.2f} %".replace("-", "−")
+
+
+def cutoff_table(report: dict[str, Any]) -> str:
+    """The robust variant's cut-off against range and impact (scripts/controller_table.py)."""
+    rows = report["robust"]["cutoffs"]
+    lines = [
+        "| cut-off [Hz] | " + " | ".join(f"{r['cutoff_hz']:g}" for r in rows) + " |",
+        "|---|" + "---|" * len(rows),
+        "| plant settles at K_e = 600, K_f 50 | "
+        + " | ".join("yes" if r["settles_at_600"] else "no" for r in rows)
+        + " |",
+        "| §5.2 settled torque vs the paper's | "
+        + " | ".join(_signed_percent(r["settled_vs_paper"]) for r in rows)
+        + " |",
+        "| §5.2 peak torque vs the paper's | "
+        + " | ".join(_signed_percent(r["peak_vs_paper"]) for r in rows)
+        + " |",
+    ]
+    return "\n".join(lines) + "\n"
 
 
 def _percent(fraction: float) -> str:
