@@ -183,22 +183,26 @@ DUMMY_BODY = (
     '<worldbody><body name="dummy" pos="2 0 0"><joint name="dummy" axis="0 1 0"/>'
     '<geom size="0.05" mass="0.1" contype="0" conaffinity="0"/></body></worldbody>'
 )
-BEFORE_THE_VALVE = {
-    "a motor with no control": (
-        '<dcmotor joint="dummy" input="none" resistance="1" motorconst="0.1"/>'
-    ),
-    "a pid with two controls": '<pid joint="dummy" kp="0"/>',
-    "two motors": '<motor joint="dummy" gear="0"/><motor joint="dummy" gear="0"/>',
+NO_CONTROL = '<dcmotor joint="dummy" input="none" resistance="1" motorconst="0.1"/>'
+BEFORE_THE_VALVE = {  # actuators before the valve, and after it
+    "a motor with no control": (NO_CONTROL, ""),
+    "a pid with two controls": ('<pid joint="dummy" kp="0"/>', ""),
+    "two motors": ('<motor joint="dummy" gear="0"/><motor joint="dummy" gear="0"/>', ""),
+    # The valve's current went into the elbow motor's slot: it pushed the elbow (0.2 mrad
+    # off over the §5.2 run, exit 0); now the motor's slot stays 0.
+    "no control before, an elbow motor after": (NO_CONTROL, '<motor joint="elbow"/>'),
 }
 
 
-def _wall_with_actuators_first(tmp_path, actuators: str) -> Path:
-    """The torsional wall with ``actuators`` (on a body the link never meets) defined before
-    the model's valve, so the valve's actuator id and its control slot differ."""
+def _wall_with_actuators_first(tmp_path, before: str, after: str) -> Path:
+    """The torsional wall with ``before`` (on a body the link never meets) defined before
+    the model's valve and ``after`` after it, so the valve's actuator id and its control
+    slot differ."""
     text = (ROOT / "scenes" / "torsional_wall.xml").read_text()
     text = text.replace(
         '<include file="../models/sarcos_elbow/elbow.xml"/>',
-        f'{DUMMY_BODY}<actuator>{actuators}</actuator><include file="{ELBOW}"/>',
+        f'{DUMMY_BODY}<actuator>{before}</actuator><include file="{ELBOW}"/>'
+        + (f"<actuator>{after}</actuator>" if after else ""),
     )
     path = tmp_path / "first.xml"
     path.write_text(text)
@@ -211,11 +215,11 @@ def test_the_valve_is_driven_through_its_own_control_slot(tmp_path, case):
     its current went to ctrl[actuator id], another actuator's slot: the elbow ended 7.7 mrad
     off and the run said success (a pid there made the contract raise IndexError). Now the
     valve's slot is MuJoCo's actuator_ctrladr, on both paths: the run matches the wall without
-    the extra actuators to 1e-9 rad (the dummy body shares no contact; only the size of
-    MuJoCo's systems differs)."""
+    the extra actuators to 1e-9 rad (measured: bit for bit; the dummy body shares no contact,
+    only the size of MuJoCo's systems differs)."""
     import hydromj
 
-    path = _wall_with_actuators_first(tmp_path, BEFORE_THE_VALVE[case])
+    path = _wall_with_actuators_first(tmp_path, *BEFORE_THE_VALVE[case])
     scene = load_scene(path)
     assert scene.actuator.actuator_id != scene.actuator.ctrl_adr or case == "two motors"
     base = hydromj.RunSpec().with_changes({"run.duration_s": 0.4})

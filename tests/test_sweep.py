@@ -281,7 +281,7 @@ def test_the_compile_notice_is_said_once_for_a_sweep_on_workers(tmp_path):
     its own process first, says so once, and its local workers load the cache quietly."""
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
     argv = [sys.executable, "-m", "hydromj.cli", "sweep", "--out", str(tmp_path / "s")]
-    argv += ["--grid", "impedance.torque_gain=10,20", "--duration", "0.05", "--workers", "2"]
+    argv += ["--grid", "impedance.torque_gain=10:20:8", "--duration", "0.05", "--workers", "2"]
     proc = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=900)
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.count("compiling the fast path") == 1, proc.stderr
