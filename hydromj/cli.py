@@ -16,8 +16,6 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from hydromj.errors import HydromjError, ParameterError
 
 EXIT_ERROR = 2
@@ -115,7 +113,8 @@ def _print_spec(args: argparse.Namespace) -> int:
 
 
 def _design(args: argparse.Namespace) -> int:
-    from hydromj.control.design import contact_damping_ratio, design_contact
+    from hydromj.sim.design_report import design_report
+    from hydromj.sim.full_loop import Contact
     from hydromj.sim.scene import environment_numbers
     from hydromj.units import LB_IN_NM
 
@@ -136,15 +135,15 @@ def _design(args: argparse.Namespace) -> int:
         changes["impedance.torque_gain"] = args.torque_gain
     if args.torque_rate_gain is not None:
         changes["impedance.torque_rate_gain_s"] = args.torque_rate_gain
-    # The spec checks every value (finite, in range) itself.
-    params = spec.with_changes(changes).impedance
+    spec = spec.with_changes(changes)  # the spec checks every value (finite, in range)
+    env = spec.environment
     if args.env_stiffness is not None:
         k_lo = args.env_stiffness * scale
         where = "given"
-    elif spec.environment is not None and spec.environment.face_body is not None:
+    elif env is not None and env.face_body is not None:
         # What the link feels: a paddle's face in series with its spring, say.
-        k_lo = spec.environment.stiffness_felt_nm_rad()
-        where = f"scene {spec.scene}, its {spec.environment.kind}"
+        k_lo = env.stiffness_felt_nm_rad()
+        where = f"scene {spec.scene}, its {env.kind}"
     else:
         k_lo = environment_numbers(spec.load_scene()).get("stiffness_nm_rad", math.nan)
         if not math.isfinite(k_lo):
@@ -154,44 +153,10 @@ def _design(args: argparse.Namespace) -> int:
             )
         where = f"scene {spec.scene}"
     k_hi = k_lo if args.env_stiffness_max is None else args.env_stiffness_max * scale
-    design = design_contact(params, k_lo, k_hi)
-    unit = " (lb-in units converted)" if args.lb_in else ""
-    print(
-        f"impedance  M_d {params.inertia_kg_m2:.6g} kg·m^2, B_d {params.damping_nm_s_rad:.6g} "
-        f"N·m·s/rad, K_d {params.stiffness_nm_rad:.6g} N·m/rad, B_f {params.torque_rate_gain_s:g} "
-        f"s, K_f {params.torque_gain:g}{unit}"
-    )
-    print(
-        f"contact    K_e in [{k_lo:.6g}, {k_hi:.6g}] N·m/rad ({where}): "
-        f"damping ratio {contact_damping_ratio(params, k_lo):.3f} .. "
-        f"{contact_damping_ratio(params, k_hi):.3f}"
-    )
-    from hydromj.control.design import eq18_margin
-    from hydromj.sim.full_loop import RANGE_POINTS, range_wording
-
-    grid = [k_lo] if k_hi <= k_lo else list(np.geomspace(k_lo, k_hi, RANGE_POINTS))
-    eq18 = [(k, "non-oscillatory" if eq18_margin(params, k) >= 0 else "OSCILLATORY") for k in grid]
-    print(
-        f"verdict    eq. 18: {range_wording(eq18)}; worst at K_e = "
-        f"{design.worst_stiffness_nm_rad:.6g} N·m/rad (damping ratio "
-        f"{design.worst_damping_ratio:.3f})"
-    )
-    print(
-        f"minimum    B_d >= {design.min_damping_nm_s_rad:.6g} N·m·s/rad"
-        + (f" = {design.min_damping_nm_s_rad / LB_IN_NM:.6g} lb-in·s/rad" if args.lb_in else "")
-    )
-    full = _full_loop(spec.with_changes(changes), args, k_lo, k_hi)
-    # Exit 0 only when both hold: the desired impedance meets contact without overshoot
-    # (eq. 18) and the whole loop, actuator included, keeps it smooth.
-    return 0 if design.non_oscillatory and full.smooth else 1
-
-
-def _full_loop(spec, args: argparse.Namespace, k_lo: float, k_hi: float):
-    """The full-loop rule's lines of ``design`` (valve, oil, feed-forward and the 1 kHz hold
-    linearised with the controller); its verdict decides the exit code."""
-    from hydromj.sim.full_loop import DAMPING_FLOOR, Contact, full_loop_design, range_wording
-
-    env = spec.environment
+    if not (math.isfinite(k_lo) and math.isfinite(k_hi) and 0 <= k_lo <= k_hi):
+        raise ParameterError(
+            f"K_e range [{k_lo:g}, {k_hi:g}] N·m/rad: need 0 <= min <= max, both finite"
+        )
     angle = args.env_angle
     if angle is None:
         angle = env.contact_angle_rad if env is not None else math.nan
@@ -199,44 +164,31 @@ def _full_loop(spec, args: argparse.Namespace, k_lo: float, k_hi: float):
         raise ParameterError(
             f"scene {spec.scene!r} has no contact angle for the full-loop rule: give --env-angle"
         )
-    damping = env.face_damping_nm_s_rad() if env is not None and args.env_stiffness is None else 0.0
+    # The contact's damping is the scene's own unless given: a K_e given by flag keeps it
+    # (it used to drop to 0, and a damped wall that limit-cycles passed as smooth).
+    if args.env_damping is not None:
+        damping = args.env_damping
+        if not (math.isfinite(damping) and 0 <= damping <= 1e6):
+            raise ParameterError(f"--env-damping {damping:g}: must be in [0, 1e+06] N·m·s/rad")
+    else:
+        damping = env.face_damping_nm_s_rad() if env is not None else 0.0
     started = time.perf_counter()
 
     def progress(stage: str) -> None:
         if sys.stderr.isatty() or time.perf_counter() - started > 1.0:
             print(f"hydromj: design: judging {stage} ...", file=sys.stderr, flush=True)
 
-    full = full_loop_design(spec, Contact(k_lo, angle, damping), k_hi, progress)
-    w = full.worst
-    states = [(k, v.state) for k, v in full.judged]
-    hold = f"valve, oil, feed-forward, {spec.run.control_rate_hz:g} Hz hold"
-    if w.infeasible:
-        detail = f"infeasible: {w.infeasible}"
+    contact = Contact(k_lo, angle, damping)
+    report = design_report(spec, k_lo, k_hi, contact, where, progress, lb_in=args.lb_in)
+    if args.json:
+        import json
+
+        print(json.dumps(report.to_dict(), indent=2))
     else:
-        detail = (
-            f"least damped mode {w.frequency_hz:.1f} Hz, damping ratio {w.damping_ratio:.3f} "
-            f"(smooth: >= {DAMPING_FLOOR:g}), spectral radius {w.spectral_radius:.4f}"
-        )
-    print(
-        f"full loop  {range_wording(states)} ({hold}); worst at K_e = "
-        f"{full.worst_stiffness_nm_rad:.6g} N·m/rad: {detail}"
-    )
-
-    def upto(value: float) -> str:
-        if math.isnan(value):
-            return "none"
-        return "beyond the search" if math.isinf(value) else f"{value:.4g}"
-
-    print(
-        f"K_e range  smooth up to {upto(full.smooth_up_to_nm_rad)} N·m/rad, stable up to "
-        f"{upto(full.stable_up_to_nm_rad)} N·m/rad (at θ_e = {angle:g} rad)"
-    )
-    low, high = full.damping_range_nm_s_rad
-    print(
-        f"to be smooth at K_e = {k_hi:.6g}: K_f <= {upto(full.largest_torque_gain)}; B_d in "
-        + ("none" if math.isnan(low) else f"[{low:.4g}, {upto(high)}] N·m·s/rad")
-    )
-    return full
+        print("\n".join(report.lines()))
+    # Exit 0 only when both hold: the desired impedance meets contact without overshoot
+    # (eq. 18) and the whole loop, actuator included, keeps it smooth.
+    return 0 if report.passes else 1
 
 
 def _sweep(args: argparse.Namespace) -> int:
@@ -410,11 +362,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     design.add_argument("--env-stiffness-max", type=float, help="upper end of a K_e range")
     design.add_argument(
+        "--env-damping",
+        type=float,
+        help="B_e [N·m·s/rad] for the full-loop rule (default: the scene's, 0 for none)",
+    )
+    design.add_argument(
         "--env-angle", type=float, help="θ_e [rad] for the full-loop rule (default: the scene's)"
     )
     design.add_argument(
         "--lb-in", action="store_true", help="M_d, B_d, K_d, K_e given in lb-in units (the paper's)"
     )
+    design.add_argument("--json", action="store_true", help="every verdict and number as JSON")
     design.set_defaults(func=_design)
     sweep = sub.add_parser(
         "sweep", help="run a grid or Monte Carlo study; write a table and maps into --out DIR"

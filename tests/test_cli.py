@@ -263,6 +263,7 @@ def _written(path, text):
             ["run", "--set", "run.max_substep_s=1e-6", "--set", "run.control_rate_hz=10"],
             "sub-steps",
         ),
+        (["design", "--env-damping", "-1"], "--env-damping -1: must be in [0, 1e+06]"),
         (["spec", "--spec", "{nested}"], "nested too deeply"),
         (["spec", "--spec", "{nested_json}"], "nested too deeply"),
         (["spec", "--spec", "{huge_int}"], "not valid TOML"),
@@ -403,3 +404,30 @@ def test_a_new_scene_runs_from_any_folder(tmp_path, monkeypatch, capsys):
     changed = ["--set", "environment.stiffness_nm_rad=300", "--duration", "0.05", "--out", rrd]
     assert main(["run", scene, *changed]) == 0
     assert "include" not in (tmp_path / "b" / "w.xml").read_text()
+
+
+def test_a_stiffness_given_by_flag_keeps_the_scenes_damping(capsys):
+    """--env-stiffness set B_e to 0 without a word: the damped wall (B_e 5, it limit-cycles)
+    passed as smooth when its own K_e was given by flag. It keeps the scene's B_e now, says
+    it, and --env-damping sets another."""
+    assert main(["design", "damped_wall"]) == 1
+    own = capsys.readouterr().out
+    assert main(["design", "damped_wall", "--env-stiffness", "112.98482902761668"]) == 1
+    flagged = capsys.readouterr().out
+    line = next(x for x in own.splitlines() if x.startswith("full loop"))
+    assert "B_e 5 N·m·s/rad" in line and line in flagged
+    assert main(["design", "damped_wall", "--env-damping", "0"]) in (0, 1)
+    assert "B_e 0 N·m·s/rad" in capsys.readouterr().out
+
+
+def test_design_json_holds_every_verdict_and_number(capsys):
+    import json
+
+    assert main(["design", "torsional_wall", "--env-stiffness-max", "400", "--json"]) == 1
+    report = json.loads(capsys.readouterr().out)
+    assert report["passes"] is False and report["eq18"]["holds"] is False
+    states = [p["state"] for p in report["full_loop"]["points"]]
+    assert states[0] == "smooth" and states[-1] == "unstable" and len(states) == 9
+    assert report["full_loop"]["worst"]["state"] == "unstable"
+    assert 150 < report["full_loop"]["smooth_up_to_nm_rad"] < 200
+    assert report["contact"]["damping_nm_s_rad"] == 0.0

@@ -107,6 +107,16 @@ class InOut:
         if self.taps != int(self.taps):
             raise ParameterError(f"InOut.taps = {self.taps!r} must be a whole number")
 
+    def pressed_until_s(self, duration_s: float) -> float:
+        """The end of the last pressed hold within ``duration_s`` [s] (the run's end if no
+        press completes in it): where a contact is settled, if it ever is."""
+        period = 2.0 * (self.move_time_s + self.hold_time_s)
+        for tap in range(int(self.taps) - 1, -1, -1):
+            end = self.start_s + tap * period + self.move_time_s + self.hold_time_s
+            if end <= duration_s:
+                return end
+        return duration_s
+
     def __call__(self, time_s: float) -> Setpoint:
         t = time_s - self.start_s
         if t <= 0.0:
@@ -217,3 +227,10 @@ TRAJECTORIES = {"step": Step, "cycloid": Cycloid, "in_out": InOut, "ramp": Ramp,
 TORQUE_PROFILES = {"constant": ConstantTorque, "ramp": RampTorque}
 """Built-in desired contact torque (τ_d) kinds by name: a constant (a step at ``start_s``)
 or a ramp."""
+
+
+def settled_time_s(trajectory, duration_s: float) -> float:
+    """The instant [s] whose setpoint a settled contact holds: the end of the run, or for
+    taps the end of the last pressed hold (a run of taps ends retracted)."""
+    pressed = getattr(trajectory, "pressed_until_s", None)
+    return pressed(duration_s) if pressed is not None else duration_s

@@ -37,6 +37,7 @@ from hydromj.control.base import Measurement
 from hydromj.control.design import settled_contact_torque
 from hydromj.control.impedance_controller import ImpedanceController
 from hydromj.control.reduced_model import ReducedModel
+from hydromj.control.trajectories import settled_time_s
 from hydromj.errors import InfeasibleError, ParameterError
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE
 from hydromj.hydraulics.steady_state import held_vane_state
@@ -284,7 +285,8 @@ def full_loop_verdict(
 ) -> LoopVerdict:
     """The linearised loop of a RunSpec (impedance controller) at its settled contact:
     the environment of the spec unless ``contact`` is given; the setpoints the trajectory
-    and the desired torque have at the end of the run. ``scene`` and ``model`` (the
+    and the desired torque have where the contact settles (the end of the run; for taps, the
+    end of the last pressed hold). ``scene`` and ``model`` (the
     :func:`rule_model`), when given, spare deriving them again for variations of one spec
     that leave the plant alone (its contact, impedance or gains)."""
     if spec.controller != "impedance":
@@ -293,7 +295,7 @@ def full_loop_verdict(
     if contact is None:
         contact = spec_contact(spec)
     controller = spec.make_controller(scene, model or rule_model(spec, scene))
-    end = spec.run.duration_s
+    end = settled_time_s(spec.trajectory, spec.run.duration_s)
     period = 1.0 / spec.run.control_rate_hz
     try:
         matrix, angle, torque = closed_loop_matrix(

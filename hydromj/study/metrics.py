@@ -38,7 +38,11 @@ METRICS = {
     "diverged": "the run stopped on a non-finite or non-physical state",
     "error": "why the run stopped early (empty when it completed)",
     "eq18_holds": "eq. 18: the desired impedance meets the contact without overshoot",
+    "full_loop_state": "the full-loop rule's verdict: smooth, oscillatory, unstable or "
+    "infeasible (the plant cannot hold the point at rest)",
+    "full_loop_reason": "why a point is infeasible (empty otherwise)",
     "full_loop_stable": "the linearised full loop's poles all inside the unit circle",
+    "full_loop_spectral_radius": "the largest |z| of its poles at the tick [1]",
     "full_loop_smooth": "stable, every oscillatory mode damped at least 0.1",
     "full_loop_damping_ratio": "damping of the full loop's least damped mode [1]",
     "full_loop_frequency_hz": "frequency of that mode [Hz]",
@@ -118,7 +122,10 @@ def run_metrics(spec: RunSpec, result: Result) -> dict[str, Any]:
     row |= {
         "settled_torque_error": math.nan,
         "eq18_holds": None,
+        "full_loop_state": "",
+        "full_loop_reason": "",
         "full_loop_stable": None,
+        "full_loop_spectral_radius": math.nan,
         "full_loop_smooth": None,
         "full_loop_damping_ratio": math.nan,
         "full_loop_frequency_hz": math.nan,
@@ -146,7 +153,10 @@ def run_metrics(spec: RunSpec, result: Result) -> dict[str, Any]:
         except HydromjError:
             return row
         row |= {
+            "full_loop_state": verdict.state,
+            "full_loop_reason": verdict.infeasible,
             "full_loop_stable": verdict.stable,
+            "full_loop_spectral_radius": verdict.spectral_radius,
             "full_loop_smooth": verdict.smooth,
             "full_loop_damping_ratio": verdict.damping_ratio,
             "full_loop_frequency_hz": verdict.frequency_hz,

@@ -1,0 +1,182 @@
+"""What ``hydromj design`` says: eq. 18 and the full-loop rule over a K_e range, as one
+report that prints as text or JSON (scripts and studies read the JSON)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from hydromj.control.design import (
+    ContactDesign,
+    contact_damping_ratio,
+    design_contact,
+    eq18_margin,
+)
+from hydromj.control.impedance_filter import ImpedanceParams
+from hydromj.sim.full_loop import (
+    DAMPING_FLOOR,
+    RANGE_POINTS,
+    Contact,
+    FullLoopDesign,
+    LoopVerdict,
+    full_loop_design,
+    range_wording,
+)
+from hydromj.units import LB_IN_NM
+
+if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
+    from hydromj.spec import RunSpec
+
+
+@dataclasses.dataclass(frozen=True)
+class DesignReport:
+    """Eq. 18 and the full-loop rule on one impedance over ``[k_lo, k_hi]`` [N·m/rad]."""
+
+    impedance: ImpedanceParams
+    k_lo: float
+    k_hi: float
+    where: str  # where the K_e comes from ("given", "scene torsional_wall, its wall")
+    contact: Contact  # the low end's contact: its angle [rad] and damping [N·m·s/rad]
+    control_rate_hz: float
+    eq18: ContactDesign
+    eq18_points: tuple[tuple[float, bool], ...]  # (K_e, eq. 18 holds)
+    full: FullLoopDesign
+    lb_in: bool = False  # the impedance was given in the paper's units (shown so too)
+
+    @property
+    def passes(self) -> bool:
+        """Both rules hold over the whole range: eq. 18 and a smooth full loop."""
+        return self.eq18.non_oscillatory and self.full.smooth
+
+    def lines(self) -> list[str]:
+        """The text of ``hydromj design``."""
+        p, full, w = self.impedance, self.full, self.full.worst
+        unit = " (lb-in units converted)" if self.lb_in else ""
+        eq18 = [(k, "non-oscillatory" if ok else "OSCILLATORY") for k, ok in self.eq18_points]
+        hold = (
+            f"valve, oil, feed-forward, {self.control_rate_hz:g} Hz hold, "
+            f"B_e {self.contact.damping_nm_s_rad:g} N·m·s/rad"
+        )
+        if w.infeasible:
+            detail = f"infeasible: {w.infeasible}"
+        else:
+            detail = (
+                f"least damped mode {w.frequency_hz:.1f} Hz, damping ratio "
+                f"{w.damping_ratio:.3f} (smooth: >= {DAMPING_FLOOR:g}), spectral radius "
+                f"{w.spectral_radius:.4f}"
+            )
+        low, high = full.damping_range_nm_s_rad
+        minimum = self.eq18.min_damping_nm_s_rad
+        return [
+            f"impedance  M_d {p.inertia_kg_m2:.6g} kg·m^2, B_d {p.damping_nm_s_rad:.6g} "
+            f"N·m·s/rad, K_d {p.stiffness_nm_rad:.6g} N·m/rad, B_f {p.torque_rate_gain_s:g} "
+            f"s, K_f {p.torque_gain:g}{unit}",
+            f"contact    K_e in [{self.k_lo:.6g}, {self.k_hi:.6g}] N·m/rad ({self.where}): "
+            f"damping ratio {contact_damping_ratio(p, self.k_lo):.3f} .. "
+            f"{contact_damping_ratio(p, self.k_hi):.3f}",
+            f"verdict    eq. 18: {range_wording(eq18)}; worst at K_e = "
+            f"{self.eq18.worst_stiffness_nm_rad:.6g} N·m/rad (damping ratio "
+            f"{self.eq18.worst_damping_ratio:.3f})",
+            f"minimum    B_d >= {minimum:.6g} N·m·s/rad"
+            + (f" = {minimum / LB_IN_NM:.6g} lb-in·s/rad" if self.lb_in else ""),
+            f"full loop  {range_wording([(k, v.state) for k, v in full.judged])} ({hold}); "
+            f"worst at K_e = {full.worst_stiffness_nm_rad:.6g} N·m/rad: {detail}",
+            f"K_e range  smooth up to {_upto(full.smooth_up_to_nm_rad)} N·m/rad, stable up to "
+            f"{_upto(full.stable_up_to_nm_rad)} N·m/rad (at θ_e = {self.contact.angle_rad:g} "
+            "rad)",
+            f"to be smooth at K_e = {self.k_hi:.6g}: K_f <= {_upto(full.largest_torque_gain)}; "
+            "B_d in " + ("none" if math.isnan(low) else f"[{low:.4g}, {_upto(high)}] N·m·s/rad"),
+        ]
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every verdict and number, JSON-ready (NaN and infinities as null and strings)."""
+        full = self.full
+        return _plain(
+            {
+                "passes": self.passes,
+                "impedance": dataclasses.asdict(self.impedance),
+                "contact": {
+                    "stiffness_nm_rad": [self.k_lo, self.k_hi],
+                    "from": self.where,
+                    "angle_rad": self.contact.angle_rad,
+                    "damping_nm_s_rad": self.contact.damping_nm_s_rad,
+                },
+                "control_rate_hz": self.control_rate_hz,
+                "eq18": {
+                    "holds": self.eq18.non_oscillatory,
+                    "min_damping_nm_s_rad": self.eq18.min_damping_nm_s_rad,
+                    "worst_stiffness_nm_rad": self.eq18.worst_stiffness_nm_rad,
+                    "worst_damping_ratio": self.eq18.worst_damping_ratio,
+                    "points": [{"stiffness_nm_rad": k, "holds": ok} for k, ok in self.eq18_points],
+                },
+                "full_loop": {
+                    "smooth": full.smooth,
+                    "worst_stiffness_nm_rad": full.worst_stiffness_nm_rad,
+                    "worst": verdict_dict(full.worst),
+                    "points": [{"stiffness_nm_rad": k, **verdict_dict(v)} for k, v in full.judged],
+                    "smooth_up_to_nm_rad": full.smooth_up_to_nm_rad,
+                    "stable_up_to_nm_rad": full.stable_up_to_nm_rad,
+                    "largest_torque_gain": full.largest_torque_gain,
+                    "damping_range_nm_s_rad": list(full.damping_range_nm_s_rad),
+                    "damping_floor": DAMPING_FLOOR,
+                },
+            }
+        )
+
+
+def verdict_dict(v: LoopVerdict) -> dict[str, Any]:
+    """One verdict of the full-loop rule as plain data."""
+    return {"state": v.state, **dataclasses.asdict(v)}
+
+
+def _upto(value: float) -> str:
+    if math.isnan(value):
+        return "none"
+    return "beyond the search" if math.isinf(value) else f"{value:.4g}"
+
+
+def _plain(value: Any) -> Any:
+    """JSON-ready: NaN as None, ±inf as "inf"/"-inf", numpy scalars as Python ones."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float):
+        if math.isnan(value):
+            return None
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+    return value
+
+
+def design_report(
+    spec: RunSpec,
+    k_lo: float,
+    k_hi: float,
+    contact: Contact,
+    where: str,
+    progress: Callable[[str], None] | None = None,
+    lb_in: bool = False,
+) -> DesignReport:
+    """Judge ``spec``'s impedance over K_e in ``[k_lo, k_hi]`` by eq. 18 and the full loop
+    (``contact``: the angle and damping of the contact, its stiffness the low end)."""
+    params = spec.impedance
+    grid = [k_lo] if k_hi <= k_lo else [float(k) for k in np.geomspace(k_lo, k_hi, RANGE_POINTS)]
+    return DesignReport(
+        impedance=params,
+        k_lo=k_lo,
+        k_hi=k_hi,
+        where=where,
+        contact=contact,
+        control_rate_hz=spec.run.control_rate_hz,
+        eq18=design_contact(params, k_lo, k_hi),
+        eq18_points=tuple((k, eq18_margin(params, k) >= 0) for k in grid),
+        full=full_loop_design(spec, contact, k_hi, progress),
+        lb_in=lb_in,
+    )
