@@ -52,14 +52,18 @@ def main() -> None:
     args = parser.parse_args()
     rows = validate(specs())
     agreed, total = agreement(rows)
+    mujoco_agreed, _ = agreement(rows, "mujoco_loop")
     for row in rows:
         print(
             f"{row['point']:32s} rule {row['full_loop']:11s} plant "
             f"{'smooth' if row['plant_smooth'] else 'oscillating':11s} "
             f"ripple {100 * row['ripple_fraction']:7.3f} % losses {row['contact_losses']}"
         )
-    print(f"the full loop agrees with the plant on {agreed} of {total}")
-    report = {"agreed": agreed, "points": total, "rows": rows}
+    print(
+        f"the full loop agrees with the plant on {agreed} of {total} (linearised in MuJoCo: "
+        f"{mujoco_agreed})"
+    )
+    report = {"agreed": agreed, "mujoco_agreed": mujoco_agreed, "points": total, "rows": rows}
     Path(args.json).write_text(json.dumps(report, indent=2, allow_nan=True) + "\n")
 
 

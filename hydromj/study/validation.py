@@ -11,6 +11,8 @@ import math
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from hydromj.study.metrics import run_metrics
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
@@ -19,17 +21,23 @@ if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
 
 def _row(label: str, spec: RunSpec, result) -> dict[str, Any]:
     from hydromj.sim.full_loop import full_loop_verdict
+    from hydromj.sim.linearise import mujoco_loop_verdict
 
     row = {"point": label, **run_metrics(spec, result)}
-    verdict = full_loop_verdict(spec)
-    row["full_loop"] = verdict.state
-    row["full_loop_reason"] = verdict.infeasible
     settled = row["settled_torque_nm"]
     row["ripple_fraction"] = (
         row["ripple_nm"] / abs(settled) if settled and math.isfinite(settled) else math.nan
     )
-    row["plant_smooth"] = not row["oscillating"] and not row["error"]
-    row["agrees"] = (verdict.state == "smooth") == row["plant_smooth"]
+    row["plant"] = plant_state(row, spec, result)
+    row["plant_smooth"] = row["plant"] == "smooth"
+    for name, rule in (("full_loop", full_loop_verdict), ("mujoco_loop", mujoco_loop_verdict)):
+        verdict = rule(spec)
+        row[name] = verdict.state
+        row[f"{name}_reason"] = verdict.infeasible
+        row[f"{name}_frequency_hz"] = verdict.frequency_hz
+        row[f"{name}_damping_ratio"] = verdict.damping_ratio
+        row[f"{name}_agrees"] = agrees(verdict.state, row["plant"])
+    row["agrees"] = row["full_loop_agrees"]
     row["impedance"] = {
         "stiffness_nm_rad": spec.impedance.stiffness_nm_rad,
         "damping_nm_s_rad": spec.impedance.damping_nm_s_rad,
@@ -38,6 +46,48 @@ def _row(label: str, spec: RunSpec, result) -> dict[str, Any]:
     env = spec.environment
     row["environment"] = {"kind": env.kind, **env.fields()} if env is not None else None
     return row
+
+
+MOVING = ("swaying_pole",)
+"""Environments that move on their own: their torque ripples with their motion, so the
+plant counts as smooth there when it keeps contact (the rule judges the loop's own modes)."""
+
+
+def plant_state(row: dict[str, Any], spec: RunSpec, result) -> str:
+    """The plant's verdict at a point, from its traces: ``oscillating`` (the settled contact
+    ripples over 1 % or loses contact; for a moving environment: loses contact at all after
+    the first touch, its torque ripples with its motion), ``no contact``, ``saturated``
+    (settled, the current at its limit over the settled part), else ``smooth``."""
+    if row["error"]:
+        return "oscillating"
+    if not math.isfinite(row["settled_torque_nm"]) or row["peak_torque_nm"] <= 0:
+        return "no contact"
+    env = spec.environment
+    moving = env is not None and env.kind in MOVING
+    if (row["contact_losses"] > 0) if moving else row["oscillating"]:
+        return "oscillating"
+    limit = (
+        spec.feedback.current_limit_a if spec.controller == "impedance" else spec.pd.current_limit_a
+    )
+    tail = np.abs(result["current_unsaturated_a"][-SETTLED_TICKS:])
+    return "saturated" if np.all(tail > limit) else "smooth"
+
+
+SETTLED_TICKS = 100
+"""The last ticks whose current decides whether a settled plant holds at its limit."""
+
+AGREEING = {
+    "smooth": ("smooth",),
+    "oscillatory": ("oscillating",),
+    "unstable": ("oscillating",),
+    "infeasible": ("saturated", "no contact"),
+}
+"""The plant's states that agree with each of the rule's verdicts."""
+
+
+def agrees(rule_state: str, plant: str) -> bool:
+    """Whether the rule called the plant right."""
+    return plant in AGREEING.get(rule_state, ())
 
 
 def validate(points: Mapping[str, RunSpec]) -> list[dict[str, Any]]:
@@ -52,6 +102,7 @@ def validate(points: Mapping[str, RunSpec]) -> list[dict[str, Any]]:
     )
 
 
-def agreement(rows: list[dict[str, Any]]) -> tuple[int, int]:
-    """How many rows the full-loop rule called as the plant behaved, of how many."""
-    return sum(bool(r["agrees"]) for r in rows), len(rows)
+def agreement(rows: list[dict[str, Any]], rule: str = "full_loop") -> tuple[int, int]:
+    """How many rows a rule (``full_loop``: the hand-built plant; ``mujoco_loop``: the
+    simulation itself) called as the plant behaved, of how many."""
+    return sum(bool(r[f"{rule}_agrees"]) for r in rows), len(rows)

@@ -1,0 +1,223 @@
+"""The loop as it runs, linearised: one controller tick of the MuJoCo simulation itself (the
+compiled scene, its environment's bodies and joints, its contacts, the shaft, the hydraulics
+through the callbacks) and the controller's own tick, differenced together about the state
+where the contact settles.
+
+Nothing is modelled twice: a paddle's inertia and hinge, a damped wall, a pole's mount are
+whatever MuJoCo steps. Two relays with no linear twin are left out of the linearised copy,
+as the hand-built rule leaves them out: the torque motor's play (its half-width set to 0) and
+Coulomb friction (the joints' ``frictionloss`` and the feed-forward's friction term at 0).
+
+    verdict = mujoco_loop_verdict(spec)   # a LoopVerdict, as full_loop_verdict gives
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+
+from hydromj.control.trajectories import settled_time_s
+from hydromj.errors import HydromjError
+from hydromj.paper.metrics import CONTACT_THRESHOLD_NM
+from hydromj.sim.full_loop import LoopVerdict, infeasible_verdict, verdict
+
+if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
+    from hydromj.spec import RunSpec
+
+STATE_SIGNATURE = mujoco.mjtState.mjSTATE_INTEGRATION
+"""What a tick starts from: MuJoCo's whole integration state (warm start included, so that
+the constraint solver starts each differenced tick alike)."""
+NEWTON_ITERATIONS = 12
+HOLD_S = 2.0
+"""How long the PD servo holds the plant at the static rest, for a start [s]."""
+NEWTON_TOLERANCE = 1e-9
+"""Largest scaled change of the tick map at the settled state, where Newton stops."""
+SETTLED_RESIDUAL = 1e-6
+"""Largest scaled change a state may keep and still count as settled."""
+
+
+class _Tick:
+    """The closed loop's tick as a map of one flat vector: MuJoCo's ``qpos, qvel, act`` and
+    the controller's state, at the settled setpoints (time held)."""
+
+    def __init__(self, spec: RunSpec) -> None:
+        rule = spec.with_changes(
+            {"hydraulics.hysteresis_half_width_a": 0.0, "model.friction_torque_nm": 0.0}
+        )
+        self.sim = rule.build()
+        m = self.sim.model
+        m.dof_frictionloss[:] = 0.0
+        self.plant, self.controller = self.sim.plant, self.sim.controller
+        self.time_s = settled_time_s(rule.trajectory, rule.run.duration_s)
+        self.sizes = (m.nq, m.nv, m.na)
+        self.base = np.empty(mujoco.mj_stateSize(m, STATE_SIGNATURE))
+        act_scale = np.ones(m.na)
+        adr = self.plant.actuator.act_adr
+        act_scale[adr : adr + len(self.plant.actuator.scale)] = self.plant.actuator.scale
+        controller_steps = np.array(self.controller.STATE_STEPS[: len(self.controller.state())])
+        self.steps = np.concatenate(
+            [np.full(m.nq, 1e-7), np.full(m.nv, 1e-5), act_scale * 1e-6, controller_steps]
+        )
+
+    def close(self) -> None:
+        self.sim.close()
+
+    def settle(self) -> np.ndarray:
+        """Run the loop to the settled time and return where it is (a start for Newton)."""
+        sim = self.sim
+        ticks = round(self.time_s * sim.config.control_rate_hz)
+        config = dataclasses.replace(sim.config, duration_s=ticks / sim.config.control_rate_hz)
+        sim.config = config
+        sim.run(keep_traces=False)
+        m, d = sim.model, sim.data
+        mujoco.mj_getState(m, d, self.base, STATE_SIGNATURE)
+        return self.vector()
+
+    def start_held(self, spec: RunSpec) -> np.ndarray:
+        """A start near the settled state for a loop that does not settle: the plant held at
+        eq. 19's static rest by the PD servo (its contact then static), the controller at its
+        steady state there."""
+        from hydromj.control.design import settled_contact_torque
+
+        env = spec.environment
+        stiffness = env.stiffness_felt_nm_rad()
+        torque = settled_contact_torque(
+            spec.impedance,
+            stiffness,
+            env.contact_angle_rad,
+            spec.trajectory(self.time_s).angle_rad,
+            spec.desired_torque(self.time_s).torque_nm,
+        )
+        rest = env.contact_angle_rad + torque / stiffness
+        held = spec.with_changes(
+            {
+                "controller": "pd",
+                "trajectory.kind": "cycloid",
+                "trajectory.amplitude_rad": rest,
+                "hydraulics.hysteresis_half_width_a": 0.0,
+                "run.duration_s": HOLD_S,
+            }
+        )
+        with held.build() as sim:
+            sim.model.dof_frictionloss[:] = 0.0
+            sim.run(keep_traces=False)
+            mujoco.mj_getState(sim.model, sim.data, self.base, STATE_SIGNATURE)
+        m, d = self.sim.model, self.sim.data
+        mujoco.mj_setState(m, d, self.base, STATE_SIGNATURE)
+        d.time = self.time_s
+        mujoco.mj_forward(m, d)
+        self.controller.reset(1.0 / self.sim.config.control_rate_hz)
+        meas = self.plant.measure()._replace(time_s=self.time_s)
+        self.controller.set_state(self.controller.steady_state(meas))
+        return self.vector()
+
+    def vector(self) -> np.ndarray:
+        d = self.sim.data
+        return np.concatenate([d.qpos, d.qvel, d.act, self.controller.state()])
+
+    def __call__(self, z: np.ndarray) -> np.ndarray:
+        m, d = self.sim.model, self.sim.data
+        nq, nv, na = self.sizes
+        mujoco.mj_setState(m, d, self.base, STATE_SIGNATURE)
+        d.qpos[:] = z[:nq]
+        d.qvel[:] = z[nq : nq + nv]
+        d.act[:] = z[nq + nv : nq + nv + na]
+        d.time = self.time_s
+        mujoco.mj_forward(m, d)
+        self.controller.set_state(tuple(z[nq + nv + na :]))
+        out = self.last_output = self.controller.update(self.plant.measure())
+        self.plant.apply(out.current_a)
+        self.plant.advance()
+        return self.vector()
+
+
+def _jacobian(tick: _Tick, z: np.ndarray) -> np.ndarray:
+    columns = []
+    for j, h in enumerate(tick.steps):
+        up, down = z.copy(), z.copy()
+        up[j] += h
+        down[j] -= h
+        columns.append((tick(up) - tick(down)) / (2 * h))
+    return np.column_stack(columns)
+
+
+def _moving(jacobian: np.ndarray) -> list[int]:
+    """The states the tick moves: one whose row is the identity's (the static pressure
+    law's washout held, a pole at exactly 1 that nothing excites) is left out."""
+    n = len(jacobian)
+    return [j for j in range(n) if not np.allclose(jacobian[j], np.eye(n)[j], rtol=0, atol=1e-12)]
+
+
+def _residual(tick: _Tick, z: np.ndarray, scale: np.ndarray) -> float:
+    try:
+        return float(np.max(np.abs(tick(z) - z) / scale))
+    except HydromjError:  # the step took the state where the plant cannot go
+        return np.inf
+
+
+def _newton(tick: _Tick, z: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """The settled state: a fixed point of the tick map, by Newton's method with the
+    differenced Jacobian, each step halved until the residual falls."""
+    residual = _residual(tick, z, scale)
+    for _ in range(NEWTON_ITERATIONS):
+        if residual < NEWTON_TOLERANCE:
+            break
+        jacobian = _jacobian(tick, z)
+        keep = _moving(jacobian)
+        step = np.zeros_like(z)
+        # In scaled coordinates (pressures in MPa-sized units and flows in 1e-5 m³/s alike):
+        # unscaled, the system spans 20 decades and the solve loses the step.
+        s = scale[keep]
+        system = (jacobian[np.ix_(keep, keep)] - np.eye(len(keep))) * s[None, :] / s[:, None]
+        step[keep] = s * np.linalg.lstsq(system, -(tick(z) - z)[keep] / s, rcond=None)[0]
+        for _ in range(12):
+            trial = _residual(tick, z + step, scale)
+            if trial < residual:
+                z, residual = z + step, trial
+                break
+            step = step / 2
+        else:
+            break  # no step lowers it: as settled as it gets
+    return z
+
+
+def mujoco_loop_verdict(spec: RunSpec) -> LoopVerdict:
+    """The linearised loop of ``spec`` as it runs in MuJoCo, about its settled state."""
+    tick = _Tick(spec)
+    try:
+        try:
+            z = tick.settle()
+            scale = np.maximum(np.abs(z), tick.steps * 1e3)
+            settled = np.max(np.abs(tick(z) - z) / scale) < 1e-4
+        except HydromjError:
+            settled = False
+        if not settled:  # it oscillates (or diverged): start from the static rest instead
+            z = tick.start_held(spec)
+            scale = np.maximum(np.abs(z), tick.steps * 1e3)
+        z = _newton(tick, z, scale)
+        residual = _residual(tick, z, scale)
+        if not residual < SETTLED_RESIDUAL:
+            return infeasible_verdict(f"no settled state found (residual {residual:.2g})")
+        jacobian = _jacobian(tick, z)
+        keep = _moving(jacobian)
+        tick(z)  # the data at the settled state, the controller's output there
+        meas = tick.plant.measure()
+        if abs(meas.contact_torque_nm) <= CONTACT_THRESHOLD_NM:
+            return infeasible_verdict("no contact at the settled state")
+        asked = dict(zip(tick.controller.signal_names, tick.last_output.signals, strict=True))
+        unsaturated = asked.get("current_unsaturated_a", 0.0)
+        limit = spec.feedback.current_limit_a
+        if abs(unsaturated) > limit:
+            return infeasible_verdict(
+                f"the valve saturates at the settled contact: the controller asks "
+                f"{unsaturated:.3g} A (limit ±{limit:g} A)"
+            )
+        period = 1.0 / spec.run.control_rate_hz
+        return verdict(
+            jacobian[np.ix_(keep, keep)], period, meas.angle_rad, -meas.contact_torque_nm
+        )
+    finally:
+        tick.close()

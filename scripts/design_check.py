@@ -1,0 +1,130 @@
+"""The design rule against the plant on a held-out set the rule was not tuned on: walls at
+other angles, stiffnesses, gains and dampings, non-zero desired torques, damped walls,
+spring paddles, the swaying pole, both controller variants (3 s runs of the §5.2 cycloid).
+Every number into docs/design_check.json.
+
+    python scripts/design_check.py [--json docs/design_check.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from hydromj.paper.experiments import SPECS_DIR
+from hydromj.spec import RunSpec
+from hydromj.study.validation import agreement, validate
+
+ROBUST = {"controller.variant": "robust"}
+POINTS = {  # label: (scene, changes)
+    "wall 0.08 rad, K_e 80": (
+        "torsional_wall",
+        {"environment.angle_rad": 0.08, "environment.stiffness_nm_rad": 80.0},
+    ),
+    "wall 0.20 rad, K_e 900, K_f 5": (
+        "torsional_wall",
+        {
+            "environment.angle_rad": 0.2,
+            "environment.stiffness_nm_rad": 900.0,
+            "impedance.torque_gain": 5.0,
+        },
+    ),
+    "wall 0.12 rad, K_e 300, K_f 80": (
+        "torsional_wall",
+        {
+            "environment.angle_rad": 0.12,
+            "environment.stiffness_nm_rad": 300.0,
+            "impedance.torque_gain": 80.0,
+        },
+    ),
+    "wall 0.15 rad, K_e 150, B_d 900": (
+        "torsional_wall",
+        {
+            "environment.angle_rad": 0.15,
+            "environment.stiffness_nm_rad": 150.0,
+            "impedance.damping_nm_s_rad": 900.0,
+        },
+    ),
+    "wall, B_d 150, tau_d 1": (
+        "torsional_wall",
+        {"impedance.damping_nm_s_rad": 150.0, "desired_torque.torque_nm": 1.0},
+    ),
+    "wall 0.15 rad, K_e 400, K_f 20, tau_d -0.5": (
+        "torsional_wall",
+        {
+            "environment.angle_rad": 0.15,
+            "environment.stiffness_nm_rad": 400.0,
+            "impedance.torque_gain": 20.0,
+            "desired_torque.torque_nm": -0.5,
+        },
+    ),
+    "wall 0.15 rad, K_e 1000, K_f 0": (
+        "torsional_wall",
+        {
+            "environment.angle_rad": 0.15,
+            "environment.stiffness_nm_rad": 1000.0,
+            "impedance.torque_gain": 0.0,
+        },
+    ),
+    "damped wall B_e 3": ("damped_wall", {"environment.damping_nm_s_rad": 3.0}),
+    "damped wall B_e 5": ("damped_wall", {}),
+    "damped wall B_e 5, K_f 10": ("damped_wall", {"impedance.torque_gain": 10.0}),
+    "paddle, face 2000": ("spring_paddle", {}),
+    "paddle K 150, face 400, 0.14 rad": (
+        "spring_paddle",
+        {
+            "environment.stiffness_nm_rad": 150.0,
+            "environment.contact_stiffness_nm_rad": 400.0,
+            "environment.angle_rad": 0.14,
+        },
+    ),
+    "paddle, face 150": ("spring_paddle", {"environment.contact_stiffness_nm_rad": 150.0}),
+    "paddle, face 5000, robust": (
+        "spring_paddle",
+        {"environment.contact_stiffness_nm_rad": 5000.0, **ROBUST},
+    ),
+    "pole": ("swaying_pole", {}),
+    "robust, wall 0.15 rad, K_e 800, K_f 30": (
+        "torsional_wall",
+        {
+            "environment.angle_rad": 0.15,
+            "environment.stiffness_nm_rad": 800.0,
+            "impedance.torque_gain": 30.0,
+            **ROBUST,
+        },
+    ),
+}
+
+
+def specs() -> dict[str, RunSpec]:
+    base = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml").to_dict()
+    points = {}
+    for label, (scene, changes) in POINTS.items():
+        data = {**base, "scene": scene, "environment": {}}
+        points[label] = RunSpec.from_dict(data).with_changes(changes)
+    return points
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    default = Path(__file__).resolve().parents[1] / "docs" / "design_check.json"
+    parser.add_argument("--json", default=str(default), help="where to write the numbers")
+    args = parser.parse_args()
+    rows = validate(specs())
+    for row in rows:
+        print(
+            f"{row['point']:44s} plant {row['plant']:11s} hand-built {row['full_loop']:11s}"
+            f"{'' if row['full_loop_agrees'] else '(wrong)':8s} mujoco {row['mujoco_loop']:11s}"
+            f"{'' if row['mujoco_loop_agrees'] else '(wrong)'}"
+        )
+    report = {"points": len(rows), "rows": rows}
+    for rule in ("full_loop", "mujoco_loop"):
+        agreed, total = agreement(rows, rule)
+        report[f"{rule}_agreed"] = agreed
+        print(f"{rule}: agrees with the plant on {agreed} of {total}")
+    Path(args.json).write_text(json.dumps(report, indent=2, allow_nan=True) + "\n")
+
+
+if __name__ == "__main__":
+    main()
