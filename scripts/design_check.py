@@ -114,12 +114,12 @@ def main() -> None:
     rows = validate(specs())
     for row in rows:
         print(
-            f"{row['point']:44s} plant {row['plant']:11s} hand-built {row['full_loop']:11s}"
-            f"{'' if row['full_loop_agrees'] else '(wrong)':8s} mujoco {row['mujoco_loop']:11s}"
-            f"{'' if row['mujoco_loop_agrees'] else '(wrong)'}"
+            f"{row['point']:44s} plant {row['plant']:11s} rule {row['full_loop']:11s}"
+            f"{'' if row['full_loop_agrees'] else '(wrong)':8s} hand-built "
+            f"{row['hand_built']:11s}{'' if row['hand_built_agrees'] else '(wrong)'}"
         )
     report = {"points": len(rows), "rows": rows}
-    for rule in ("full_loop", "mujoco_loop"):
+    for rule in ("full_loop", "hand_built"):
         agreed, total = agreement(rows, rule)
         report[f"{rule}_agreed"] = agreed
         print(f"{rule}: agrees with the plant on {agreed} of {total}")

@@ -45,6 +45,18 @@ def specs() -> dict[str, RunSpec]:
     return points
 
 
+def paper_set() -> dict:
+    """`hydromj design` of the paper's set against 300 N·m/rad at 0.15 rad (its edges)."""
+    from hydromj.sim.design_report import design_report
+    from hydromj.sim.full_loop import Contact
+
+    spec = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml").with_changes(
+        {"environment.stiffness_nm_rad": 300.0, "environment.angle_rad": 0.15}
+    )
+    report = design_report(spec, 300.0, 300.0, Contact(300.0, 0.15), "the README's wall")
+    return report.to_dict()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     default = Path(__file__).resolve().parents[1] / "docs" / "full_loop.json"
@@ -52,7 +64,7 @@ def main() -> None:
     args = parser.parse_args()
     rows = validate(specs())
     agreed, total = agreement(rows)
-    mujoco_agreed, _ = agreement(rows, "mujoco_loop")
+    hand_built, _ = agreement(rows, "hand_built")
     for row in rows:
         print(
             f"{row['point']:32s} rule {row['full_loop']:11s} plant "
@@ -60,10 +72,11 @@ def main() -> None:
             f"ripple {100 * row['ripple_fraction']:7.3f} % losses {row['contact_losses']}"
         )
     print(
-        f"the full loop agrees with the plant on {agreed} of {total} (linearised in MuJoCo: "
-        f"{mujoco_agreed})"
+        f"the full loop agrees with the plant on {agreed} of {total} (the hand-built plant: "
+        f"{hand_built})"
     )
-    report = {"agreed": agreed, "mujoco_agreed": mujoco_agreed, "points": total, "rows": rows}
+    report = {"agreed": agreed, "hand_built_agreed": hand_built, "points": total, "rows": rows}
+    report["paper_set"] = paper_set()
     Path(args.json).write_text(json.dumps(report, indent=2, allow_nan=True) + "\n")
 
 

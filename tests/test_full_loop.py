@@ -51,15 +51,31 @@ def test_the_rule_predicts_the_plant(stiffness, torque_gain, damping, smooth):
     assert (ripple < RIPPLE_SMOOTH) is smooth, ripple
 
 
-def test_the_paper_set_loses_stability_near_kf_ke_11000_at_35_hz():
-    """The issue's sketch put the boundary near K_f K_e ≈ 11 000 N·m/rad with the oscillation
-    at ~35 Hz (the plant limit-cycles at ~33 Hz at 300 N·m/rad); this rule: stable up to
-    K_e = 221.9 (K_f K_e = 11 097), the growing mode at 34-36 Hz just past it."""
-    below = full_loop_verdict(BASE, Contact(215.0, 0.15))
-    above = full_loop_verdict(BASE, Contact(230.0, 0.15))
-    assert below.stable and not above.stable
-    assert 30.0 < above.frequency_hz < 40.0
-    assert above.damping_ratio < 0 < below.damping_ratio < 0.1  # oscillatory before unstable
+def test_the_paper_set_stops_being_smooth_where_the_plant_starts_to_ring():
+    """At θ_e = 0.15 rad the plant settles at 200 N·m/rad and rings at 210
+    (tests/test_robust.py). The rule: smooth at 185, damped below the 0.1 floor from 200 on
+    (a little cautious), unstable by 260, the growing mode at 30-40 Hz, the contact against
+    the oil column."""
+    smooth = full_loop_verdict(BASE, Contact(185.0, 0.15))
+    ringing = full_loop_verdict(BASE, Contact(210.0, 0.15))
+    growing = full_loop_verdict(BASE, Contact(260.0, 0.15))
+    assert smooth.state == "smooth" and ringing.state == "oscillatory"
+    assert growing.state == "unstable" and 30.0 < growing.frequency_hz < 40.0
+    assert growing.damping_ratio < 0 < ringing.damping_ratio < 0.1 <= smooth.damping_ratio
+
+
+def test_the_rule_linearises_the_scene_and_the_hand_built_plant_agrees_on_a_wall():
+    """On a rigid wall both plants (MuJoCo's scene and the hand-built spring and damper)
+    give the same contact mode within a few per cent; on a paddle only the scene sees it."""
+    from hydromj.sim.full_loop import hand_built_verdict
+
+    wall = BASE.with_changes({"environment.stiffness_nm_rad": 300.0, "environment.angle_rad": 0.15})
+    scene, hand = full_loop_verdict(wall), hand_built_verdict(wall)
+    assert scene.state == hand.state == "unstable"
+    assert abs(scene.frequency_hz - hand.frequency_hz) < 0.05 * hand.frequency_hz
+    paddle = RunSpec.from_dict({**BASE.to_dict(), "scene": "spring_paddle", "environment": {}})
+    assert full_loop_verdict(paddle).state == "unstable"  # the plant limit-cycles here
+    assert hand_built_verdict(paddle).state == "smooth"  # a static series spring
 
 
 def test_a_point_the_plant_cannot_hold_is_a_verdict_with_its_reason():
@@ -67,7 +83,7 @@ def test_a_point_the_plant_cannot_hold_is_a_verdict_with_its_reason():
     command (exit 2, half a report). Each is now a verdict: infeasible, with the reason."""
     short = BASE.with_changes({"trajectory.amplitude_rad": 0.05})  # stops short of θ_e 0.1
     none = full_loop_verdict(short)
-    assert none.state == "infeasible" and "no contact" in none.infeasible
+    assert none.state == "infeasible" and "no contact at the" in none.infeasible
     assert not none.stable and not none.smooth
     # Asked to press 200 N·m: the vane gives D_v P_S ≈ 103 N·m at the most.
     crushing = full_loop_verdict(BASE.with_changes({"desired_torque.torque_nm": 200.0}))
@@ -91,7 +107,7 @@ def test_design_on_an_infeasible_point_is_exit_1_with_the_reason(capsys):
     captured = capsys.readouterr()
     assert code == 1 and "error" not in captured.err
     assert "full loop  infeasible over the whole range" in captured.out
-    assert "no contact at the operating point" in captured.out
+    assert "no contact at the" in captured.out
 
 
 def test_design_on_the_readme_point_that_crashed_gives_its_verdict(capsys):

@@ -58,7 +58,7 @@ class DesignReport:
         unit = " (lb-in units converted)" if self.lb_in else ""
         eq18 = [(k, "non-oscillatory" if ok else "OSCILLATORY") for k, ok in self.eq18_points]
         hold = (
-            f"valve, oil, feed-forward, {self.control_rate_hz:g} Hz hold, "
+            f"{full.plant}, {self.control_rate_hz:g} Hz hold, "
             f"B_e {self.contact.damping_nm_s_rad:g} N·m·s/rad"
         )
         if w.infeasible:
@@ -114,6 +114,7 @@ class DesignReport:
                     "points": [{"stiffness_nm_rad": k, "holds": ok} for k, ok in self.eq18_points],
                 },
                 "full_loop": {
+                    "plant": full.plant,
                     "smooth": full.smooth,
                     "worst_stiffness_nm_rad": full.worst_stiffness_nm_rad,
                     "worst": verdict_dict(full.worst),

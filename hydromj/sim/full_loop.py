@@ -276,14 +276,15 @@ def rule_model(spec: RunSpec, scene: Scene) -> ReducedModel:
     return spec.with_changes({"model.friction_torque_nm": 0.0}).nominal_model(scene)
 
 
-def full_loop_verdict(
+def hand_built_verdict(
     spec: RunSpec,
     contact: Contact | None = None,
     *,
     scene: Scene | None = None,
     model: ReducedModel | None = None,
 ) -> LoopVerdict:
-    """The linearised loop of a RunSpec (impedance controller) at its settled contact:
+    """The hand-built rule (:class:`PlantODE`, the contact a spring and damper): the
+    linearised loop of a RunSpec (impedance controller) at its settled contact:
     the environment of the spec unless ``contact`` is given; the setpoints the trajectory
     and the desired torque have where the contact settles (the end of the run; for taps, the
     end of the last pressed hold). ``scene`` and ``model`` (the
@@ -311,6 +312,77 @@ def full_loop_verdict(
     except InfeasibleError as exc:
         return infeasible_verdict(str(exc))
     return verdict(matrix, period, angle, torque)
+
+
+def full_loop_verdict(
+    spec: RunSpec, contact: Contact | None = None, start: np.ndarray | None = None
+) -> LoopVerdict:
+    """The full-loop rule's verdict on ``spec`` (impedance controller) at its settled
+    contact: the loop linearised as it runs in MuJoCo (:mod:`hydromj.sim.linearise`)
+    wherever the scene holds the contact, ``contact`` (when given) set into its environment;
+    the hand-built plant (:func:`hand_built_verdict`) only where no environment of the scene
+    can take it (a K_e given for free space, a paddle judged at another stiffness)."""
+    return judge(spec, contact, start)[0]
+
+
+def judge(
+    spec: RunSpec, contact: Contact | None = None, start: np.ndarray | None = None
+) -> tuple[LoopVerdict, np.ndarray | None]:
+    """:func:`full_loop_verdict` and the settled state it linearised about (None for the
+    hand-built plant): a search passes it on as the next point's ``start``."""
+    if spec.controller != "impedance":
+        raise ParameterError("the full-loop rule judges the impedance controller")
+    judged = in_scene(spec, contact)
+    if judged is None:
+        return hand_built_verdict(spec, contact), None
+    problem = static_problem(judged)
+    if problem:  # the statics say it first, and surely: no search for a fixed point
+        return infeasible_verdict(problem), None
+    from hydromj.sim.linearise import mujoco_loop_point
+
+    return mujoco_loop_point(judged, start)
+
+
+def static_problem(spec: RunSpec) -> str:
+    """Why the plant cannot hold ``spec``'s settled contact at rest (eq. 19's torque into
+    the stiffness the link feels, against what the valve holds at its rated current), or
+    "" where it can."""
+    contact = spec_contact(spec)
+    end = settled_time_s(spec.trajectory, spec.run.duration_s)
+    torque = settled_contact_torque(
+        spec.impedance,
+        contact.stiffness_nm_rad,
+        contact.angle_rad,
+        spec.trajectory(end).angle_rad,
+        spec.desired_torque(end).torque_nm,
+    )
+    ode = PlantODE(spec.load_scene(), spec.hydraulics)
+    try:
+        _operating_point(ode, contact, torque)
+    except InfeasibleError as exc:
+        return str(exc)
+    return ""
+
+
+def in_scene(spec: RunSpec, contact: Contact | None) -> RunSpec | None:
+    """``spec`` with ``contact`` set into its environment, or None where the scene cannot
+    hold it: no environment, or one whose felt stiffness is not its face's (a paddle)."""
+    env = spec.environment
+    if env is None or env.face_body is None:
+        return None
+    if contact is None or contact == spec_contact(spec):
+        return spec
+    fields = env.fields()
+    settable = {"stiffness_nm_rad", "angle_rad", "damping_nm_s_rad"} <= set(fields)
+    if not settable or env.stiffness_felt_nm_rad() != env.face_stiffness_nm_rad():
+        return None
+    return spec.with_changes(
+        {
+            "environment.stiffness_nm_rad": contact.stiffness_nm_rad,
+            "environment.angle_rad": contact.angle_rad,
+            "environment.damping_nm_s_rad": contact.damping_nm_s_rad,
+        }
+    )
 
 
 def spec_contact(spec: RunSpec) -> Contact:
@@ -345,6 +417,7 @@ class FullLoopDesign:
     damping_range_nm_s_rad: tuple[float, float]  # B_d that keeps it smooth (nan: none;
     # inf: no upper edge within the search)
     judged: tuple[tuple[float, LoopVerdict], ...] = ()  # (K_e, verdict) over the range
+    plant: str = "the MuJoCo scene"  # what was linearised
 
     @property
     def smooth(self) -> bool:
@@ -376,11 +449,18 @@ def full_loop_design(
     say = progress or (lambda stage: None)
 
     scene = spec.load_scene()
-    model = rule_model(spec, scene)  # the plant is the same at every point judged here
+    model = rule_model(spec, scene)  # the hand-built plant is the same at every point
+    in_mujoco = in_scene(spec, contact) is not None
+    settled: list = [None]  # the last settled state: the next point's start (continuation)
 
     def at(run_spec: RunSpec, stiffness: float) -> LoopVerdict:
         changed = dataclasses.replace(contact, stiffness_nm_rad=stiffness)
-        return full_loop_verdict(run_spec, changed, scene=scene, model=model)
+        if not in_mujoco:
+            return hand_built_verdict(run_spec, changed, scene=scene, model=model)
+        result, state = judge(run_spec, changed, settled[0])
+        if state is not None:
+            settled[0] = state
+        return result
 
     lo, hi = contact.stiffness_nm_rad, top_stiffness_nm_rad
     say("the K_e range")
@@ -443,6 +523,7 @@ def full_loop_design(
         largest_kf,
         damping_range,
         tuple((k, v) for v, k in judged),
+        "the MuJoCo scene" if in_mujoco else "hand-built (the contact a spring and damper)",
     )
 
 

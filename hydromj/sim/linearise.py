@@ -31,7 +31,7 @@ STATE_SIGNATURE = mujoco.mjtState.mjSTATE_INTEGRATION
 """What a tick starts from: MuJoCo's whole integration state (warm start included, so that
 the constraint solver starts each differenced tick alike)."""
 NEWTON_ITERATIONS = 12
-HOLD_S = 2.0
+HOLD_S = 1.0
 """How long the PD servo holds the plant at the static rest, for a start [s]."""
 NEWTON_TOLERANCE = 1e-9
 """Largest scaled change of the tick map at the settled state, where Newton stops."""
@@ -184,40 +184,61 @@ def _newton(tick: _Tick, z: np.ndarray, scale: np.ndarray) -> np.ndarray:
     return z
 
 
-def mujoco_loop_verdict(spec: RunSpec) -> LoopVerdict:
-    """The linearised loop of ``spec`` as it runs in MuJoCo, about its settled state."""
+def _settled_state(tick: _Tick, spec: RunSpec, start: np.ndarray | None) -> np.ndarray | None:
+    """The loop's fixed point by Newton, from ``start`` (a neighbour's, when given), else
+    from the PD servo's static hold, else from the run itself; None if none converges."""
+    starts = []
+    if start is not None and len(start) == len(tick.steps):
+        starts.append(lambda: start.copy())
+    starts += [lambda: tick.start_held(spec), tick.settle]
+    for begin in starts:
+        try:
+            z = begin()
+            scale = np.maximum(np.abs(z), tick.steps * 1e3)
+            z = _newton(tick, z, scale)
+        except HydromjError:  # this start led where the plant cannot go: the next one
+            continue
+        if _residual(tick, z, scale) < SETTLED_RESIDUAL:
+            return z
+    return None
+
+
+def mujoco_loop_point(
+    spec: RunSpec, start: np.ndarray | None = None
+) -> tuple[LoopVerdict, np.ndarray | None]:
+    """The linearised loop of ``spec`` as it runs in MuJoCo, about its settled state, and
+    that state (``start``: a neighbouring point's, to begin Newton from: a search's next
+    point then costs a few differenced Jacobians)."""
     tick = _Tick(spec)
     try:
+        z = _settled_state(tick, spec, start)
+        if z is None:
+            return infeasible_verdict("no settled state found"), None
         try:
-            z = tick.settle()
-            scale = np.maximum(np.abs(z), tick.steps * 1e3)
-            settled = np.max(np.abs(tick(z) - z) / scale) < 1e-4
-        except HydromjError:
-            settled = False
-        if not settled:  # it oscillates (or diverged): start from the static rest instead
-            z = tick.start_held(spec)
-            scale = np.maximum(np.abs(z), tick.steps * 1e3)
-        z = _newton(tick, z, scale)
-        residual = _residual(tick, z, scale)
-        if not residual < SETTLED_RESIDUAL:
-            return infeasible_verdict(f"no settled state found (residual {residual:.2g})")
-        jacobian = _jacobian(tick, z)
+            jacobian = _jacobian(tick, z)
+            tick(z)  # the data at the settled state, the controller's output there
+        except HydromjError as exc:
+            return infeasible_verdict(f"the settled state cannot be differenced: {exc}"), None
         keep = _moving(jacobian)
-        tick(z)  # the data at the settled state, the controller's output there
         meas = tick.plant.measure()
         if abs(meas.contact_torque_nm) <= CONTACT_THRESHOLD_NM:
-            return infeasible_verdict("no contact at the settled state")
+            return infeasible_verdict("no contact at the settled state"), z
         asked = dict(zip(tick.controller.signal_names, tick.last_output.signals, strict=True))
         unsaturated = asked.get("current_unsaturated_a", 0.0)
         limit = spec.feedback.current_limit_a
         if abs(unsaturated) > limit:
-            return infeasible_verdict(
+            reason = (
                 f"the valve saturates at the settled contact: the controller asks "
                 f"{unsaturated:.3g} A (limit ±{limit:g} A)"
             )
+            return infeasible_verdict(reason), z
         period = 1.0 / spec.run.control_rate_hz
-        return verdict(
-            jacobian[np.ix_(keep, keep)], period, meas.angle_rad, -meas.contact_torque_nm
-        )
+        matrix = jacobian[np.ix_(keep, keep)]
+        return verdict(matrix, period, meas.angle_rad, -meas.contact_torque_nm), z
     finally:
         tick.close()
+
+
+def mujoco_loop_verdict(spec: RunSpec) -> LoopVerdict:
+    """The linearised loop of ``spec`` as it runs in MuJoCo, about its settled state."""
+    return mujoco_loop_point(spec)[0]

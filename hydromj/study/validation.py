@@ -20,8 +20,7 @@ if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
 
 
 def _row(label: str, spec: RunSpec, result) -> dict[str, Any]:
-    from hydromj.sim.full_loop import full_loop_verdict
-    from hydromj.sim.linearise import mujoco_loop_verdict
+    from hydromj.sim.full_loop import full_loop_verdict, hand_built_verdict
 
     row = {"point": label, **run_metrics(spec, result)}
     settled = row["settled_torque_nm"]
@@ -30,7 +29,7 @@ def _row(label: str, spec: RunSpec, result) -> dict[str, Any]:
     )
     row["plant"] = plant_state(row, spec, result)
     row["plant_smooth"] = row["plant"] == "smooth"
-    for name, rule in (("full_loop", full_loop_verdict), ("mujoco_loop", mujoco_loop_verdict)):
+    for name, rule in (("full_loop", full_loop_verdict), ("hand_built", hand_built_verdict)):
         verdict = rule(spec)
         row[name] = verdict.state
         row[f"{name}_reason"] = verdict.infeasible
@@ -103,6 +102,6 @@ def validate(points: Mapping[str, RunSpec]) -> list[dict[str, Any]]:
 
 
 def agreement(rows: list[dict[str, Any]], rule: str = "full_loop") -> tuple[int, int]:
-    """How many rows a rule (``full_loop``: the hand-built plant; ``mujoco_loop``: the
-    simulation itself) called as the plant behaved, of how many."""
+    """How many rows a rule (``full_loop``: the loop linearised in MuJoCo; ``hand_built``:
+    the hand-built plant) called as the plant behaved, of how many."""
     return sum(bool(r[f"{rule}_agrees"]) for r in rows), len(rows)
