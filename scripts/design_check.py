@@ -116,9 +116,17 @@ def main() -> None:
         print(
             f"{row['point']:44s} plant {row['plant']:11s} rule {row['full_loop']:11s}"
             f"{'' if row['full_loop_agrees'] else '(wrong)':8s} hand-built "
-            f"{row['hand_built']:11s}{'' if row['hand_built_agrees'] else '(wrong)'}"
+            f"{row['hand_built']:11s}{'' if row['hand_built_agrees'] else '(wrong)':8s}"
+            f" peak {row['peak_torque_nm']:.3f} predicted {row['predicted_peak_torque_nm']:.3f}"
         )
     report = {"points": len(rows), "rows": rows}
+    smooth = [
+        r for r in rows if r["plant"] == "smooth" and r["environment"]["kind"] != "swaying_pole"
+    ]
+    report["smooth_points"] = len(smooth)
+    errors = sorted(abs(r["peak_torque_error"]) for r in smooth)
+    report["max_abs_peak_torque_error"] = errors[-1]
+    report["peaks_within_1_percent"] = sum(e <= 0.01 for e in errors)
     for rule in ("full_loop", "hand_built"):
         agreed, total = agreement(rows, rule)
         report[f"{rule}_agreed"] = agreed

@@ -77,3 +77,27 @@ def test_torque_rate_gain_moves_the_worst_stiffness_inside_the_range():
     k_star = (p.inertia_kg_m2 * p.torque_gain**2 / p.torque_rate_gain_s**2 - 100.0) / 10.0
     needed = 2 * math.sqrt(100.0 + 10.0 * k_star) - 0.1 * k_star
     assert design.min_damping_nm_s_rad == pytest.approx(needed, rel=1e-12)
+
+
+def test_the_predicted_impact_is_eq19_followed_exactly():
+    """The paper's §5.2 into its wall: the peak comes from eq. 19's own response to the
+    approach (its B_d θ̇_d and M_d θ̈_d terms); the plant's peak is 2.174 N·m
+    (docs/paper.json), the prediction within 0.2 %; the end is eq. 19's settled torque."""
+    from hydromj import RunSpec
+    from hydromj.control.design import predicted_contact
+    from hydromj.paper.experiments import SPECS_DIR
+
+    spec = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
+    env = spec.environment
+    found = predicted_contact(
+        spec.impedance,
+        env.stiffness_nm_rad,
+        env.angle_rad,
+        spec.trajectory,
+        spec.desired_torque,
+        spec.run.duration_s,
+    )
+    assert found["peak_torque_nm"] == pytest.approx(2.1736, rel=2e-3)
+    settled = settled_contact_torque(spec.impedance, env.stiffness_nm_rad, env.angle_rad, 0.3)
+    assert found["final_torque_nm"] == pytest.approx(settled, rel=1e-6)
+    assert 0.4 < found["peak_time_s"] < 1.0

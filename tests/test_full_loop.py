@@ -122,3 +122,13 @@ def test_design_on_the_readme_point_that_crashed_gives_its_verdict(capsys):
     out = capsys.readouterr().out
     largest = float(out.split("K_f <= ")[1].split(";")[0])
     assert 6.9 < largest < 9.7
+
+
+def test_the_settling_time_is_the_slowest_pole_and_a_creeping_point_shows_it():
+    """ "Smooth" said nothing about how long contact takes to settle. The verdict now carries
+    the time to 2 % on the slowest pole: the paper's wall settles within a fraction of a
+    second; a B_d ten times the paper's, with its K_d / B_d pole, creeps for seconds."""
+    quick = full_loop_verdict(BASE)
+    creeping = full_loop_verdict(BASE.with_changes({"impedance.damping_nm_s_rad": 800.0}))
+    assert quick.smooth and 0.05 < quick.settling_time_s < 0.5
+    assert creeping.settling_time_s > 3 * quick.settling_time_s

@@ -121,3 +121,55 @@ def contact_torque_response(
     ke = env_stiffness_nm_rad
     impedance = m * s**2 + b * s + k
     return ke * impedance / (impedance + ke * (p.torque_rate_gain_s * s + p.torque_gain))
+
+
+IMPACT_STEP_S = 1e-4
+"""Step of the impact prediction's RK4 [s]: eq. 19's fast pole (B_d/M_d = 700 s⁻¹ for the
+§5.2 set) times it is 0.07, far inside RK4's stable region."""
+
+
+def predicted_contact(
+    p: ImpedanceParams,
+    env_stiffness_nm_rad: float,
+    env_angle_rad: float,
+    trajectory,
+    desired_torque,
+    duration_s: float,
+) -> dict[str, float]:
+    """The contact when the joint follows eq. 19's θ_I exactly into a linear wall ``K_e`` at
+    ``θ_e`` (``trajectory(t)``: a setpoint, ``desired_torque(t)``: τ_d), over ``duration_s``:
+    the peak torque on the wall [N·m] and when [s], the torque at the end [N·m]. The
+    impact's overshoot is this filter's own response to the approach (its B_d θ̇_d and
+    M_d θ̈_d terms), whatever the actuator does."""
+    m, b, k = p.inertia_kg_m2, p.damping_nm_s_rad, p.stiffness_nm_rad
+    kf, bf, ke, te = p.torque_gain, p.torque_rate_gain_s, env_stiffness_nm_rad, env_angle_rad
+
+    def rate(t: float, x: float, v: float) -> tuple[float, float]:
+        d = trajectory(t)
+        tau_d = desired_torque(t).torque_nm
+        touching = x > te
+        tau_e = -ke * (x - te) if touching else 0.0
+        tau_e_rate = -ke * v if touching else 0.0
+        force = m * d.acceleration_rad_s2 + b * d.velocity_rad_s + k * d.angle_rad
+        force += bf * tau_e_rate + kf * (tau_e + tau_d)
+        return v, (force - b * v - k * x) / m
+
+    steps = max(1, round(duration_s / IMPACT_STEP_S))
+    h = duration_s / steps
+    x, v, peak, peak_t = trajectory(0.0).angle_rad, 0.0, 0.0, 0.0
+    for n in range(steps):
+        t = n * h
+        k1 = rate(t, x, v)
+        k2 = rate(t + h / 2, x + h / 2 * k1[0], v + h / 2 * k1[1])
+        k3 = rate(t + h / 2, x + h / 2 * k2[0], v + h / 2 * k2[1])
+        k4 = rate(t + h, x + h * k3[0], v + h * k3[1])
+        x += h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        v += h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        torque = ke * (x - te) if x > te else 0.0
+        if torque > peak:
+            peak, peak_t = torque, t + h
+    return {
+        "peak_torque_nm": peak,
+        "peak_time_s": peak_t,
+        "final_torque_nm": ke * (x - te) if x > te else 0.0,
+    }

@@ -15,6 +15,7 @@ from hydromj.control.design import (
     contact_damping_ratio,
     design_contact,
     eq18_margin,
+    predicted_contact,
 )
 from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.sim.full_loop import (
@@ -45,6 +46,7 @@ class DesignReport:
     eq18: ContactDesign
     eq18_points: tuple[tuple[float, bool], ...]  # (K_e, eq. 18 holds)
     full: FullLoopDesign
+    impact: dict[str, float]  # eq. 19 with perfect tracking into the low end's wall
     lb_in: bool = False  # the impedance was given in the paper's units (shown so too)
 
     @property
@@ -90,6 +92,10 @@ class DesignReport:
             "rad)",
             f"to be smooth at K_e = {self.k_hi:.6g}: K_f <= {_upto(full.largest_torque_gain)}; "
             "B_d in " + ("none" if math.isnan(low) else f"[{low:.4g}, {_upto(high)}] N·m·s/rad"),
+            f"impact     peak {self.impact['peak_torque_nm']:.4g} N·m at "
+            f"{self.impact['peak_time_s']:.3g} s, settling to {self.impact['final_torque_nm']:.4g} "
+            f"N·m (eq. 19 followed exactly into K_e = {self.k_lo:.6g}); the loop settles to 2 % "
+            f"in {_seconds(w.settling_time_s)} (its slowest pole)",
         ]
 
     def to_dict(self) -> dict[str, Any]:
@@ -113,6 +119,7 @@ class DesignReport:
                     "worst_damping_ratio": self.eq18.worst_damping_ratio,
                     "points": [{"stiffness_nm_rad": k, "holds": ok} for k, ok in self.eq18_points],
                 },
+                "impact": self.impact,
                 "full_loop": {
                     "plant": full.plant,
                     "smooth": full.smooth,
@@ -132,6 +139,12 @@ class DesignReport:
 def verdict_dict(v: LoopVerdict) -> dict[str, Any]:
     """One verdict of the full-loop rule as plain data."""
     return {"state": v.state, **dataclasses.asdict(v)}
+
+
+def _seconds(value: float) -> str:
+    if math.isnan(value):
+        return "—"
+    return "never" if math.isinf(value) else f"{value:.3g} s"
 
 
 def _upto(value: float) -> str:
@@ -179,5 +192,13 @@ def design_report(
         eq18=design_contact(params, k_lo, k_hi),
         eq18_points=tuple((k, eq18_margin(params, k) >= 0) for k in grid),
         full=full_loop_design(spec, contact, k_hi, progress),
+        impact=predicted_contact(
+            params,
+            k_lo,
+            contact.angle_rad,
+            spec.trajectory,
+            spec.desired_torque,
+            spec.run.duration_s,
+        ),
         lb_in=lb_in,
     )

@@ -75,6 +75,7 @@ class LoopVerdict:
     angle_rad: float  # the operating point: θ
     contact_torque_nm: float  # τ_e there
     infeasible: str = ""  # why the point cannot be held at rest (then nothing else holds)
+    settling_time_s: float = math.nan  # to 2 % on the slowest pole (inf: it does not settle)
 
     @property
     def smooth(self) -> bool:
@@ -265,7 +266,16 @@ def verdict(matrix: np.ndarray, period_s: float, angle_rad: float, torque_nm: fl
         zeta = -s.real / abs(s)
         if zeta < damping:
             frequency, damping = abs(s.imag) / (2 * math.pi), zeta
-    return LoopVerdict(radius < 1.0, radius, frequency, float(damping), angle_rad, torque_nm)
+    settling = math.log(50.0) * period_s / -math.log(radius) if 0 < radius < 1 else math.inf
+    return LoopVerdict(
+        radius < 1.0,
+        radius,
+        frequency,
+        float(damping),
+        angle_rad,
+        torque_nm,
+        settling_time_s=settling,
+    )
 
 
 def rule_model(spec: RunSpec, scene: Scene) -> ReducedModel:

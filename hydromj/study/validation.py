@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from hydromj.control.design import predicted_contact
 from hydromj.study.metrics import run_metrics
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
@@ -37,6 +38,23 @@ def _row(label: str, spec: RunSpec, result) -> dict[str, Any]:
         row[f"{name}_damping_ratio"] = verdict.damping_ratio
         row[f"{name}_agrees"] = agrees(verdict.state, row["plant"])
     row["agrees"] = row["full_loop_agrees"]
+    row["full_loop_settling_time_s"] = full_loop_verdict(spec).settling_time_s
+    env = spec.environment
+    if env is not None and env.face_body is not None:
+        predicted = predicted_contact(
+            spec.impedance,
+            env.stiffness_felt_nm_rad(),
+            env.contact_angle_rad,
+            spec.trajectory,
+            spec.desired_torque,
+            spec.run.duration_s,
+        )
+        row["predicted_peak_torque_nm"] = predicted["peak_torque_nm"]
+        row["peak_torque_error"] = (
+            row["peak_torque_nm"] / predicted["peak_torque_nm"] - 1
+            if predicted["peak_torque_nm"] > 0
+            else math.nan
+        )
     row["impedance"] = {
         "stiffness_nm_rad": spec.impedance.stiffness_nm_rad,
         "damping_nm_s_rad": spec.impedance.damping_nm_s_rad,
