@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.utils import json_numbers
+
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = {  # docs file: the script that writes it, with its output flag
     "full_loop.json": ("full_loop_table.py", "--json"),
@@ -16,18 +18,6 @@ SCRIPTS = {  # docs file: the script that writes it, with its output flag
     "ablation.json": ("reduced_model_ablation.py", "--json"),
     "environments.json": ("environment_table.py", "--json"),
 }
-
-
-def numbers(data, path=""):
-    """Every number (and bool, str) of a JSON tree, by its path."""
-    if isinstance(data, dict):
-        for key, value in data.items():
-            yield from numbers(value, f"{path}/{key}")
-    elif isinstance(data, list):
-        for k, value in enumerate(data):
-            yield from numbers(value, f"{path}/{k}")
-    else:
-        yield path, data
 
 
 @pytest.mark.parametrize("name", list(SCRIPTS))
@@ -41,8 +31,8 @@ def test_the_docs_file_is_what_its_script_writes(name, tmp_path):
         capture_output=True,
         timeout=600,
     )
-    fresh = dict(numbers(json.loads(out.read_text())))
-    stored = dict(numbers(json.loads((ROOT / "docs" / name).read_text())))
+    fresh = dict(json_numbers(json.loads(out.read_text())))
+    stored = dict(json_numbers(json.loads((ROOT / "docs" / name).read_text())))
     assert set(fresh) == set(stored)
     for path, value in stored.items():
         if isinstance(value, float):

@@ -17,6 +17,7 @@ from hydromj.logging.readback import read_rrd
 from hydromj.paper.experiments import experiment, run_experiment
 from hydromj.paper.metrics import contact
 from hydromj.units import lb_in_to_nm
+from tests.utils import json_numbers
 
 STEPS = ("step_zeta_0.6", "step_zeta_1.0", "step_zeta_1.6")
 K_E = 112.985  # the scene's wall [N·m/rad]
@@ -98,16 +99,8 @@ def test_eq18_violation_oscillates_on_the_wall_and_the_paper_set_does_not(reprod
     assert ct["swings"] >= 3 or ct["bounces"] > 0, ct
 
 
-def _numbers(data, path=""):
-    """Every number of a JSON tree, by its path."""
-    if isinstance(data, dict):
-        for key, value in data.items():
-            yield from _numbers(value, f"{path}/{key}")
-    elif isinstance(data, list):
-        for k, value in enumerate(data):
-            yield from _numbers(value, f"{path}/{k}")
-    elif isinstance(data, int | float) and not isinstance(data, bool):
-        yield path, data
+def _number(value) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 def test_the_readme_numbers_file_is_what_the_reproduction_gives(reproduction):
@@ -118,8 +111,8 @@ def test_the_readme_numbers_file_is_what_the_reproduction_gives(reproduction):
 
     _, report = reproduction
     stored = json.loads((Path(__file__).parents[1] / "docs" / "paper.json").read_text())
-    fresh = dict(_numbers(report["experiments"]))
-    kept = dict(_numbers(stored["experiments"]))
+    fresh = {k: v for k, v in json_numbers(report["experiments"]) if _number(v)}
+    kept = {k: v for k, v in json_numbers(stored["experiments"]) if _number(v)}
     assert set(kept) == {k for k in fresh if not k.endswith("wall_time_s")}
     for path, value in kept.items():
         assert value == pytest.approx(fresh[path], rel=1e-6, abs=1e-12), path

@@ -65,3 +65,15 @@ def explicit_scene(folder, timestep_s: float = 1e-3):
         f'<option integrator="Euler" timestep="{timestep_s}"/></mujoco>'
     )
     return path
+
+
+def json_numbers(data, path=""):
+    """Every leaf (number, bool, text) of a JSON tree, by its ``/``-separated path."""
+    if isinstance(data, dict):
+        for key, value in data.items():
+            yield from json_numbers(value, f"{path}/{key}")
+    elif isinstance(data, list):
+        for k, value in enumerate(data):
+            yield from json_numbers(value, f"{path}/{k}")
+    else:
+        yield path, data
