@@ -320,7 +320,10 @@ def build_parser() -> argparse.ArgumentParser:
     from hydromj.environments import ENVIRONMENTS
     from hydromj.logging.rerun_sink import DEFAULT_VIEWER_URL
 
-    parser = argparse.ArgumentParser(prog="hydromj", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="hydromj",
+        description="Hydraulic actuators and model-based impedance control in MuJoCo.",
+    )
     parser.add_argument("--version", action="version", version=f"hydromj {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     run = sub.add_parser("run", help="simulate a scene, write an .rrd (and .npz)")
@@ -348,8 +351,8 @@ def build_parser() -> argparse.ArgumentParser:
     spec.set_defaults(func=_print_spec)
     design = sub.add_parser(
         "design",
-        help="judge the run's impedance for non-oscillatory contact (eqs. 16-18) against the "
-        "scene's environment; exit 1 when oscillatory",
+        help="judge the run's impedance against the scene's environment: eq. 18 and the full "
+        "loop linearised as it runs; exit 1 unless both hold (--json for every number)",
     )
     _add_spec_arguments(design)
     design.add_argument("--inertia", type=float, help="M_d [kg·m^2] (impedance.inertia_kg_m2)")
