@@ -40,12 +40,13 @@ METRICS = {
     "eq18_holds": "eq. 18: the desired impedance meets the contact without overshoot",
     "full_loop_state": "the full-loop rule's verdict: smooth, oscillatory, unstable or "
     "infeasible (the plant cannot hold the point at rest)",
-    "full_loop_reason": "why a point is infeasible (empty otherwise)",
+    "full_loop_reason": "why a point is infeasible, or why it was not judged (empty otherwise)",
     "full_loop_stable": "the linearised full loop's poles all inside the unit circle",
     "full_loop_spectral_radius": "the largest |z| of its poles at the tick [1]",
     "full_loop_smooth": "stable, every oscillatory mode damped at least 0.1",
     "full_loop_damping_ratio": "damping of the full loop's least damped mode [1]",
     "full_loop_frequency_hz": "frequency of that mode [Hz]",
+    "full_loop_settling_time_s": "time to 2 % on the linearised loop's slowest pole [s]",
 }
 """Each metric's name and meaning (the columns of ``results.parquet`` after the swept
 fields and the run's key)."""
@@ -129,6 +130,7 @@ def run_metrics(spec: RunSpec, result: Result) -> dict[str, Any]:
         "full_loop_smooth": None,
         "full_loop_damping_ratio": math.nan,
         "full_loop_frequency_hz": math.nan,
+        "full_loop_settling_time_s": math.nan,
     }
     env = spec.environment
     if not impedance or env is None or env.face_body is None:
@@ -145,20 +147,19 @@ def run_metrics(spec: RunSpec, result: Result) -> dict[str, Any]:
     if analytic > 0 and math.isfinite(row["settled_torque_nm"]):
         row["settled_torque_error"] = (row["settled_torque_nm"] - analytic) / analytic
     row["eq18_holds"] = bool(design_contact(spec.impedance, stiffness, stiffness).non_oscillatory)
-    if analytic > 0:
-        from hydromj.sim.full_loop import full_loop_verdict
+    from hydromj.sim.full_loop import full_loop_verdict
 
-        try:
-            verdict = full_loop_verdict(spec)
-        except HydromjError:
-            return row
-        row |= {
-            "full_loop_state": verdict.state,
-            "full_loop_reason": verdict.infeasible,
-            "full_loop_stable": verdict.stable,
-            "full_loop_spectral_radius": verdict.spectral_radius,
-            "full_loop_smooth": verdict.smooth,
-            "full_loop_damping_ratio": verdict.damping_ratio,
-            "full_loop_frequency_hz": verdict.frequency_hz,
-        }
-    return row
+    try:  # a point with no contact is a verdict too (infeasible, its reason)
+        verdict = full_loop_verdict(spec)
+    except HydromjError as exc:  # said in the row, never dropped without a word
+        return row | {"full_loop_reason": f"not judged: {exc}"}
+    return row | {
+        "full_loop_state": verdict.state,
+        "full_loop_reason": verdict.infeasible,
+        "full_loop_stable": verdict.stable,
+        "full_loop_spectral_radius": verdict.spectral_radius,
+        "full_loop_smooth": verdict.smooth,
+        "full_loop_damping_ratio": verdict.damping_ratio,
+        "full_loop_frequency_hz": verdict.frequency_hz,
+        "full_loop_settling_time_s": verdict.settling_time_s,
+    }

@@ -21,24 +21,26 @@ if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
 
 
 def _row(label: str, spec: RunSpec, result) -> dict[str, Any]:
-    from hydromj.sim.full_loop import full_loop_verdict, hand_built_verdict
+    from hydromj.sim.full_loop import hand_built_verdict
 
-    row = {"point": label, **run_metrics(spec, result)}
+    row = {"point": label, **run_metrics(spec, result)}  # the rule's verdict among them
     settled = row["settled_torque_nm"]
     row["ripple_fraction"] = (
         row["ripple_nm"] / abs(settled) if settled and math.isfinite(settled) else math.nan
     )
     row["plant"] = plant_state(row, spec, result)
     row["plant_smooth"] = row["plant"] == "smooth"
-    for name, rule in (("full_loop", full_loop_verdict), ("hand_built", hand_built_verdict)):
-        verdict = rule(spec)
-        row[name] = verdict.state
-        row[f"{name}_reason"] = verdict.infeasible
-        row[f"{name}_frequency_hz"] = verdict.frequency_hz
-        row[f"{name}_damping_ratio"] = verdict.damping_ratio
-        row[f"{name}_agrees"] = agrees(verdict.state, row["plant"])
+    row["full_loop"] = row["full_loop_state"]
+    row["full_loop_agrees"] = agrees(row["full_loop"], row["plant"])
+    hand = hand_built_verdict(spec)
+    row |= {
+        "hand_built": hand.state,
+        "hand_built_reason": hand.infeasible,
+        "hand_built_frequency_hz": hand.frequency_hz,
+        "hand_built_damping_ratio": hand.damping_ratio,
+        "hand_built_agrees": agrees(hand.state, row["plant"]),
+    }
     row["agrees"] = row["full_loop_agrees"]
-    row["full_loop_settling_time_s"] = full_loop_verdict(spec).settling_time_s
     env = spec.environment
     if env is not None and env.face_body is not None:
         predicted = predicted_contact(
