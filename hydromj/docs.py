@@ -22,6 +22,7 @@ any, so a number in the README is never older than the file it comes from.
 
 from __future__ import annotations
 
+import itertools
 import json
 import re
 from collections.abc import Callable
@@ -227,13 +228,24 @@ def ties(text: str) -> int:
     return len(BLOCK.findall(text)) + len(INLINE.findall(text))
 
 
+TIE = re.compile(r"<!-- docs:[\w.-]+ [^ ]+ [^ ]+ -->")
+"""An inline tie's comment, with or without a number before it that :data:`INLINE` reads."""
+
+
 def stale(text: str, docs: Path) -> list[str]:
-    """Every line of ``text`` that :func:`refresh` would change (empty: all current)."""
+    """Every line of ``text`` that :func:`refresh` would change, and every tie with no number
+    before it (it would be skipped: never checked); empty when all are current."""
     fresh = refresh(text, docs)
-    return [
+    lines = [
         f"{number}: {old!r} -> {new!r}"
         for number, (old, new) in enumerate(
-            zip(text.splitlines(), fresh.splitlines(), strict=True), start=1
+            itertools.zip_longest(text.splitlines(), fresh.splitlines(), fillvalue=""), start=1
         )
         if old != new
     ]
+    tied = {m.start("tie") for m in INLINE.finditer(text)}
+    for orphan in TIE.finditer(text):
+        if orphan.start() not in tied:
+            number = text.count("\n", 0, orphan.start()) + 1
+            lines.append(f"{number}: {orphan.group(0)} has no number before it")
+    return lines

@@ -51,6 +51,11 @@ def test_a_stale_number_is_caught(tmp_path):
     assert stale(text, tmp_path) == []
     assert stale(text.replace("1.23<", "1.24<"), tmp_path) != []
     assert refresh(text.replace("1.23<", "9<"), tmp_path) == text
+    orphan = text.replace("1.23<", "x<")  # a tie with no number would never be checked
+    assert any("has no number before it" in line for line in stale(orphan, tmp_path))
+    (tmp_path / "t.json").write_text(json.dumps({"variants": []}))
+    grown = "<!-- docs:t.json benchmark_table -->\n<!-- /docs -->\n"
+    assert stale(grown, tmp_path) != []  # a table that gains lines is caught, not a crash
 
 
 DESIGN_BLOCKS = re.findall(
