@@ -12,7 +12,7 @@ from pathlib import Path
 
 from hydromj.paper.experiments import SPECS_DIR
 from hydromj.spec import RunSpec
-from hydromj.study.validation import agreement, validate
+from hydromj.study.validation import agreement, validate, wall_point
 
 POINTS = (  # K_e [N·m/rad], K_f, B_d [N·m·s/rad] (None: the paper's)
     (300.0, 20.0, None),
@@ -30,19 +30,12 @@ POINTS = (  # K_e [N·m/rad], K_f, B_d [N·m·s/rad] (None: the paper's)
 
 def specs() -> dict[str, RunSpec]:
     base = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
-    points = {}
-    for stiffness, gain, damping in POINTS:
-        changes = {
-            "environment.stiffness_nm_rad": stiffness,
-            "environment.angle_rad": 0.15,
-            "impedance.torque_gain": gain,
-        }
-        if damping is not None:
-            changes["impedance.damping_nm_s_rad"] = damping
-        points[f"K_e {stiffness:g}, K_f {gain:g}, B_d {damping or 'paper'}"] = base.with_changes(
-            changes
+    return {
+        f"K_e {stiffness:g}, K_f {gain:g}, B_d {damping or 'paper'}": wall_point(
+            base, stiffness, gain, damping
         )
-    return points
+        for stiffness, gain, damping in POINTS
+    }
 
 
 def paper_set() -> dict:

@@ -12,6 +12,7 @@ from hydromj import RunSpec
 from hydromj.batch import run_one
 from hydromj.paper.experiments import SPECS_DIR
 from hydromj.sim.full_loop import Contact, full_loop_verdict
+from hydromj.study.validation import wall_point
 
 BASE = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
 RIPPLE_SMOOTH = 0.02
@@ -37,14 +38,7 @@ def plant_ripple(spec: RunSpec) -> float:
     ],
 )
 def test_the_rule_predicts_the_plant(stiffness, torque_gain, damping, smooth):
-    changes = {
-        "environment.stiffness_nm_rad": stiffness,
-        "environment.angle_rad": 0.15,
-        "impedance.torque_gain": torque_gain,
-    }
-    if damping is not None:
-        changes["impedance.damping_nm_s_rad"] = damping
-    spec = BASE.with_changes(changes)
+    spec = wall_point(BASE, stiffness, torque_gain, damping)
     verdict = full_loop_verdict(spec)
     assert verdict.smooth is smooth
     ripple = plant_ripple(spec)  # measured: under 0.001 where smooth, over 0.18 where not
@@ -69,7 +63,7 @@ def test_the_rule_linearises_the_scene_and_the_hand_built_plant_agrees_on_a_wall
     give the same contact mode within a few per cent; on a paddle only the scene sees it."""
     from hydromj.sim.full_loop import hand_built_verdict
 
-    wall = BASE.with_changes({"environment.stiffness_nm_rad": 300.0, "environment.angle_rad": 0.15})
+    wall = wall_point(BASE, 300.0, BASE.impedance.torque_gain)
     scene, hand = full_loop_verdict(wall), hand_built_verdict(wall)
     assert scene.state == hand.state == "unstable"
     assert abs(scene.frequency_hz - hand.frequency_hz) < 0.05 * hand.frequency_hz

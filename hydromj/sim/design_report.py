@@ -73,6 +73,15 @@ class DesignReport:
             )
         low, high = full.damping_range_nm_s_rad
         minimum = self.eq18.min_damping_nm_s_rad
+        edges = "" if full.edge_plant == full.plant else f"; plant {full.edge_plant}"
+        gains = "" if full.gain_plant == full.plant else f" (plant {full.gain_plant})"
+        settles = (
+            f"settles to 2 % in {w.settling_time_s:.3g} s (its slowest pole)"
+            if math.isfinite(w.settling_time_s)
+            else "does not settle (a pole outside the unit circle)"
+            if not math.isnan(w.settling_time_s)
+            else "is not judged"
+        )
         return [
             f"impedance  M_d {p.inertia_kg_m2:.6g} kg·m^2, B_d {p.damping_nm_s_rad:.6g} "
             f"N·m·s/rad, K_d {p.stiffness_nm_rad:.6g} N·m/rad, B_f {p.torque_rate_gain_s:g} "
@@ -89,13 +98,14 @@ class DesignReport:
             f"worst at K_e = {full.worst_stiffness_nm_rad:.6g} N·m/rad: {detail}",
             f"K_e range  smooth up to {_upto(full.smooth_up_to_nm_rad)} N·m/rad, stable up to "
             f"{_upto(full.stable_up_to_nm_rad)} N·m/rad (at θ_e = {self.contact.angle_rad:g} "
-            "rad)",
+            f"rad{edges})",
             f"to be smooth at K_e = {self.k_hi:.6g}: K_f <= {_upto(full.largest_torque_gain)}; "
-            "B_d in " + ("none" if math.isnan(low) else f"[{low:.4g}, {_upto(high)}] N·m·s/rad"),
+            "B_d in "
+            + ("none" if math.isnan(low) else f"[{low:.4g}, {_upto(high)}] N·m·s/rad")
+            + gains,
             f"impact     peak {self.impact['peak_torque_nm']:.4g} N·m at "
             f"{self.impact['peak_time_s']:.3g} s, settling to {self.impact['final_torque_nm']:.4g} "
-            f"N·m (eq. 19 followed exactly into K_e = {self.k_lo:.6g}); the loop settles to 2 % "
-            f"in {_seconds(w.settling_time_s)} (its slowest pole)",
+            f"N·m (eq. 19 followed exactly into K_e = {self.k_lo:.6g}); the loop {settles}",
         ]
 
     def to_dict(self) -> dict[str, Any]:
@@ -122,6 +132,8 @@ class DesignReport:
                 "impact": self.impact,
                 "full_loop": {
                     "plant": full.plant,
+                    "edge_plant": full.edge_plant,
+                    "gain_plant": full.gain_plant,
                     "smooth": full.smooth,
                     "worst_stiffness_nm_rad": full.worst_stiffness_nm_rad,
                     "worst": verdict_dict(full.worst),
@@ -139,12 +151,6 @@ class DesignReport:
 def verdict_dict(v: LoopVerdict) -> dict[str, Any]:
     """One verdict of the full-loop rule as plain data."""
     return {"state": v.state, **dataclasses.asdict(v)}
-
-
-def _seconds(value: float) -> str:
-    if math.isnan(value):
-        return "—"
-    return "never" if math.isinf(value) else f"{value:.3g} s"
 
 
 def _upto(value: float) -> str:

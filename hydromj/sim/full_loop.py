@@ -96,38 +96,67 @@ def infeasible_verdict(reason: str) -> LoopVerdict:
     return LoopVerdict(False, nan, nan, nan, nan, nan, reason)
 
 
-def _operating_point(ode: PlantODE, contact: Contact, torque_nm: float) -> np.ndarray:
-    """Plant state at rest pressing ``torque_nm`` (τ_e = −torque) into the contact."""
+def _statics(ode: PlantODE, contact: Contact, torque_nm: float) -> tuple[float, float, float]:
+    """The link angle [rad], the shaft's twist torque [N·m] and the load pressure [Pa] that
+    press ``torque_nm`` (τ_e = −torque) into the contact at rest; :class:`InfeasibleError`
+    when that is no contact, or a load pressure the valve cannot hold at its rated current
+    (two algebraic steady states, at ±rated)."""
     if not torque_nm > 0:
         raise InfeasibleError(
             f"no contact at the operating point (the settled torque on the environment would "
             f"be {torque_nm:.4g} N·m)"
         )
-    mech = ode.mech
     theta = contact.angle_rad + torque_nm / contact.stiffness_nm_rad
-    twist = mech.gravity_torque_nm * math.sin(theta) + torque_nm
+    twist = ode.mech.gravity_torque_nm * math.sin(theta) + torque_nm
     load_pressure = twist / ode.params.displacement_m3_per_rad
     rated = ode.params.rated_current_a
-
-    held: dict[float, np.ndarray] = {}  # the root solve's states, the last one kept
-
-    def pressure_error(current_a: float) -> float:
-        y = held[current_a] = held_vane_state(ode.params, current_a)
-        return y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE] - load_pressure
-
-    low, high = pressure_error(-rated), pressure_error(rated)
+    low, high = (
+        _held_load_pressure(ode.params, current) - load_pressure for current in (-rated, rated)
+    )
     if low * high > 0:
         raise InfeasibleError(
             f"the valve cannot hold the contact's load pressure {load_pressure / 1e6:.4g} MPa "
             f"(at ±{rated:g} A it holds {(low + load_pressure) / 1e6:.4g} to "
             f"{(high + load_pressure) / 1e6:.4g} MPa)"
         )
-    current = brentq(pressure_error, -rated, rated, xtol=1e-12)
+    return theta, twist, load_pressure
+
+
+def _held_load_pressure(params: HydraulicParams, current_a: float) -> float:
+    """P1 − P2 [Pa] of the blocked vane at ``current_a`` [A] (the algebraic steady state)."""
+    y = held_vane_state(params, current_a)
+    return float(y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE])
+
+
+def _operating_point(ode: PlantODE, contact: Contact, torque_nm: float) -> np.ndarray:
+    """Plant state at rest pressing ``torque_nm`` (τ_e = −torque) into the contact."""
+    theta, twist, load_pressure = _statics(ode, contact, torque_nm)
+    rated = ode.params.rated_current_a
+    current = brentq(
+        lambda i: _held_load_pressure(ode.params, i) - load_pressure, -rated, rated, xtol=1e-12
+    )
     x = np.zeros(len(ode.initial_state()))
-    x[:VANE] = held[current] if current in held else held_vane_state(ode.params, current)
-    x[VANE] = theta + twist / mech.shaft_stiffness_nm_rad
+    x[:VANE] = held_vane_state(ode.params, current)
+    x[VANE] = theta + twist / ode.mech.shaft_stiffness_nm_rad
     x[THETA] = theta
     return x
+
+
+def settled_setpoints(spec: RunSpec) -> tuple[float, float, float]:
+    """When a contact settles [s] (:func:`settled_time_s`), and the desired angle [rad] and
+    desired torque [N·m] it holds there."""
+    end = settled_time_s(spec.trajectory, spec.run.duration_s)
+    return end, spec.trajectory(end).angle_rad, spec.desired_torque(end).torque_nm
+
+
+def settled_torque(spec: RunSpec) -> float:
+    """Eq. 19's settled torque on ``spec``'s environment [N·m], into the stiffness the link
+    feels, with the setpoints it settles at."""
+    contact = spec_contact(spec)
+    _, angle, torque = settled_setpoints(spec)
+    return settled_contact_torque(
+        spec.impedance, contact.stiffness_nm_rad, contact.angle_rad, angle, torque
+    )
 
 
 def _measure(ode: PlantODE, x: np.ndarray, contact: Contact, time_s: float) -> Measurement:
@@ -306,7 +335,7 @@ def hand_built_verdict(
     if contact is None:
         contact = spec_contact(spec)
     controller = spec.make_controller(scene, model or rule_model(spec, scene))
-    end = settled_time_s(spec.trajectory, spec.run.duration_s)
+    end, desired_angle, desired_torque = settled_setpoints(spec)
     period = 1.0 / spec.run.control_rate_hz
     try:
         matrix, angle, torque = closed_loop_matrix(
@@ -314,8 +343,8 @@ def hand_built_verdict(
             spec.hydraulics,
             controller,
             contact,
-            spec.trajectory(end).angle_rad,
-            spec.desired_torque(end).torque_nm,
+            desired_angle,
+            desired_torque,
             period,
             end,
         )
@@ -335,40 +364,40 @@ def full_loop_verdict(
     return judge(spec, contact, start)[0]
 
 
+MUJOCO_PLANT = "the MuJoCo scene"
+HAND_BUILT_PLANT = "hand-built (the contact a spring and damper)"
+
+
 def judge(
-    spec: RunSpec, contact: Contact | None = None, start: np.ndarray | None = None
-) -> tuple[LoopVerdict, np.ndarray | None]:
-    """:func:`full_loop_verdict` and the settled state it linearised about (None for the
-    hand-built plant): a search passes it on as the next point's ``start``."""
+    spec: RunSpec,
+    contact: Contact | None = None,
+    start: np.ndarray | None = None,
+    scene: Scene | None = None,
+) -> tuple[LoopVerdict, np.ndarray | None, str]:
+    """:func:`full_loop_verdict`, the settled state it linearised about (None where there is
+    none) and the plant it judged (:data:`MUJOCO_PLANT` or :data:`HAND_BUILT_PLANT`). A
+    search passes the state on as the next point's ``start``, and the scene it loaded once
+    (``scene``)."""
     if spec.controller != "impedance":
         raise ParameterError("the full-loop rule judges the impedance controller")
     judged = in_scene(spec, contact)
     if judged is None:
-        return hand_built_verdict(spec, contact), None
-    problem = static_problem(judged)
+        return hand_built_verdict(spec, contact, scene=scene), None, HAND_BUILT_PLANT
+    problem = static_problem(judged, scene)
     if problem:  # the statics say it first, and surely: no search for a fixed point
-        return infeasible_verdict(problem), None
+        return infeasible_verdict(problem), None, MUJOCO_PLANT
     from hydromj.sim.linearise import mujoco_loop_point
 
-    return mujoco_loop_point(judged, start)
+    return (*mujoco_loop_point(judged, start), MUJOCO_PLANT)
 
 
-def static_problem(spec: RunSpec) -> str:
+def static_problem(spec: RunSpec, scene: Scene | None = None) -> str:
     """Why the plant cannot hold ``spec``'s settled contact at rest (eq. 19's torque into
     the stiffness the link feels, against what the valve holds at its rated current), or
-    "" where it can."""
-    contact = spec_contact(spec)
-    end = settled_time_s(spec.trajectory, spec.run.duration_s)
-    torque = settled_contact_torque(
-        spec.impedance,
-        contact.stiffness_nm_rad,
-        contact.angle_rad,
-        spec.trajectory(end).angle_rad,
-        spec.desired_torque(end).torque_nm,
-    )
-    ode = PlantODE(spec.load_scene(), spec.hydraulics)
+    "" where it can (``scene``: the spec's, loaded already)."""
+    ode = PlantODE(scene or spec.load_scene(), spec.hydraulics)
     try:
-        _operating_point(ode, contact, torque)
+        _statics(ode, spec_contact(spec), settled_torque(spec))
     except InfeasibleError as exc:
         return str(exc)
     return ""
@@ -427,7 +456,9 @@ class FullLoopDesign:
     damping_range_nm_s_rad: tuple[float, float]  # B_d that keeps it smooth (nan: none;
     # inf: no upper edge within the search)
     judged: tuple[tuple[float, LoopVerdict], ...] = ()  # (K_e, verdict) over the range
-    plant: str = "the MuJoCo scene"  # what was linearised
+    plant: str = "the MuJoCo scene"  # what was linearised over the range
+    edge_plant: str = "the MuJoCo scene"  # ... in the K_e edges (a paddle: hand-built)
+    gain_plant: str = "the MuJoCo scene"  # ... in the K_f and B_d searches
 
     @property
     def smooth(self) -> bool:
@@ -462,15 +493,27 @@ def full_loop_design(
     model = rule_model(spec, scene)  # the hand-built plant is the same at every point
     in_mujoco = in_scene(spec, contact) is not None
     settled: list = [None]  # the last settled state: the next point's start (continuation)
+    plants: dict[str, set[str]] = {}  # the plants each stage judged
+    stage = ["range"]
 
     def at(run_spec: RunSpec, stiffness: float) -> LoopVerdict:
         changed = dataclasses.replace(contact, stiffness_nm_rad=stiffness)
         if not in_mujoco:
-            return hand_built_verdict(run_spec, changed, scene=scene, model=model)
-        result, state = judge(run_spec, changed, settled[0])
+            result, state, plant = (
+                hand_built_verdict(run_spec, changed, scene=scene, model=model),
+                None,
+                HAND_BUILT_PLANT,
+            )
+        else:
+            result, state, plant = judge(run_spec, changed, settled[0], scene)
+        plants.setdefault(stage[0], set()).add(plant)
         if state is not None:
             settled[0] = state
         return result
+
+    def plant_of(*stages: str) -> str:
+        used = set().union(*(plants.get(name, set()) for name in stages))
+        return " and ".join(sorted(used)) or HAND_BUILT_PLANT
 
     lo, hi = contact.stiffness_nm_rad, top_stiffness_nm_rad
     say("the K_e range")
@@ -484,6 +527,7 @@ def full_loop_design(
         return math.inf if test(high) else _last_true(test, low, high)
 
     say("the K_e edges")
+    stage[0] = "edges"
     k_min, k_max = SEARCH_STIFFNESS_NM_RAD
     smooth_k = edge(lambda k: at(spec, k).smooth, k_min, k_max)
     stable_k = edge(lambda k: at(spec, k).stable, k_min, k_max)
@@ -492,6 +536,7 @@ def full_loop_design(
         return spec.with_changes({"impedance.torque_gain": kf})
 
     say("the largest K_f")
+    stage[0] = "gains"
     kf_min, kf_max = SEARCH_TORQUE_GAIN
     # From the design's own K_f where it is smooth there (smoothness need not hold all the
     # way down: a small K_f can leave a mode less damped), else from the bottom.
@@ -533,7 +578,9 @@ def full_loop_design(
         largest_kf,
         damping_range,
         tuple((k, v) for v, k in judged),
-        "the MuJoCo scene" if in_mujoco else "hand-built (the contact a spring and damper)",
+        plant_of("range"),
+        plant_of("edges"),
+        plant_of("gains"),
     )
 
 

@@ -22,7 +22,7 @@ import numpy as np
 from hydromj.control.trajectories import settled_time_s
 from hydromj.errors import HydromjError
 from hydromj.paper.metrics import CONTACT_THRESHOLD_NM
-from hydromj.sim.full_loop import LoopVerdict, infeasible_verdict, verdict
+from hydromj.sim.full_loop import LoopVerdict, infeasible_verdict, settled_torque, verdict
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
     from hydromj.spec import RunSpec
@@ -80,18 +80,8 @@ class _Tick:
         """A start near the settled state for a loop that does not settle: the plant held at
         eq. 19's static rest by the PD servo (its contact then static), the controller at its
         steady state there."""
-        from hydromj.control.design import settled_contact_torque
-
         env = spec.environment
-        stiffness = env.stiffness_felt_nm_rad()
-        torque = settled_contact_torque(
-            spec.impedance,
-            stiffness,
-            env.contact_angle_rad,
-            spec.trajectory(self.time_s).angle_rad,
-            spec.desired_torque(self.time_s).torque_nm,
-        )
-        rest = env.contact_angle_rad + torque / stiffness
+        rest = env.contact_angle_rad + settled_torque(spec) / env.stiffness_felt_nm_rad()
         held = spec.with_changes(
             {
                 "controller": "pd",

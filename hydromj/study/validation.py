@@ -67,6 +67,26 @@ def _row(label: str, spec: RunSpec, result) -> dict[str, Any]:
     return row
 
 
+def wall_point(
+    base: RunSpec,
+    stiffness_nm_rad: float,
+    torque_gain: float,
+    damping_nm_s_rad: float | None = None,
+    angle_rad: float = 0.15,
+) -> RunSpec:
+    """``base`` against a wall of ``stiffness_nm_rad`` at ``angle_rad`` with the impedance's
+    ``torque_gain`` (and ``damping_nm_s_rad``, None: the base's): a point of the rule's
+    tables and tests."""
+    changes = {
+        "environment.stiffness_nm_rad": stiffness_nm_rad,
+        "environment.angle_rad": angle_rad,
+        "impedance.torque_gain": torque_gain,
+    }
+    if damping_nm_s_rad is not None:
+        changes["impedance.damping_nm_s_rad"] = damping_nm_s_rad
+    return base.with_changes(changes)
+
+
 MOVING = ("swaying_pole",)
 """Environments that move on their own: their torque ripples with their motion, so the
 plant counts as smooth there when it keeps contact (the rule judges the loop's own modes)."""
