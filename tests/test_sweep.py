@@ -1,6 +1,7 @@
 """Sweeps: the same table whatever executes them, resumable, failure-isolated, and bad input
 refused in one line before any run."""
 
+import json
 import os
 import shutil
 import signal
@@ -221,8 +222,10 @@ def test_a_corrupt_or_swapped_store_file_is_named_and_computed_again(in_process,
     assert table(tmp_path).equals(table(folder))
     err = capsys.readouterr().err
     assert err.count("computing it again") == 4 and files[2].name in err
-    for text in ("", "[1, 2]", '{"metrics": 1}'):
-        files[0].write_text(text)
+    older = json.loads(files[1].read_text())
+    del older["full_loop_state"]  # a metric an older hydromj did not write: recomputed too
+    for text in ("", "[1, 2]", '{"metrics": 1}', json.dumps(older)):
+        files[1].write_text(text)
         assert run_sweep(Sweep(BASE, GRID), tmp_path, progress=None)["computed"] == 1
 
 
@@ -233,7 +236,9 @@ def test_store_writes_are_whole_and_never_share_a_temporary_file(tmp_path):
     import threading
 
     store = Store(tmp_path)
-    rows = [{"key": "k" * 20, "value": n, "pad": "x" * 5000} for n in range(2)]
+    from hydromj.study.metrics import METRICS
+
+    rows = [{"key": "k" * 20, **dict.fromkeys(METRICS, n), "pad": "x" * 5000} for n in range(2)]
     failures = []
 
     def writer(row):

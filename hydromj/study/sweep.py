@@ -82,6 +82,13 @@ class Store:
             found = row.get("key") if isinstance(row, dict) else type(row).__name__
             self._warn(f"sweep store: {path.name} holds {found!r}, not its key; computing it again")
             return None
+        lacking = [name for name in METRICS if name not in row]
+        if lacking:  # written before these metrics existed: its table row would be blank
+            self._warn(
+                f"sweep store: {path.name} lacks {', '.join(lacking)} (an older hydromj wrote "
+                "it); computing it again"
+            )
+            return None
         return row
 
     def has(self, key: str) -> bool:
