@@ -63,7 +63,8 @@ def main() -> None:
     for name in MAPS:
         r = report[name]
         print(
-            f"{name:13s} full loop smooth {r['full_loop_smooth']}/{r['points']}, stable "
+            f"{name:13s} full loop settles {r['full_loop_settles']}/{r['points']} (linear loop "
+            f"smooth {r['full_loop_smooth']}), stable "
             f"{r['full_loop_stable']}, eq. 18 {r['eq18']} ({r['eq18_fine_but_oscillating']} "
             f"fine but oscillating)"
         )

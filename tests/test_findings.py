@@ -14,12 +14,15 @@ from hydromj.study.findings import agreements, monte_carlo, settled_edges, sprea
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def row(ke, kf, oscillating, smooth, eq18, stable=None, **extra):
+def row(ke, kf, oscillating, smooth, eq18, stable=None, state=None, **extra):
+    state = state or ("smooth" if smooth else "oscillatory")
     return {
         "k": ke,
         "f": kf,
         "oscillating": oscillating,
         "error": "",
+        "full_loop_state": state,
+        "full_loop_settles": state in ("smooth", "quiet"),
         "full_loop_smooth": smooth,
         "full_loop_stable": smooth if stable is None else stable,
         "eq18_holds": eq18,
@@ -32,16 +35,22 @@ def test_agreements_count_each_rule_against_the_plant():
         row(100, 10, False, True, True),
         row(100, 50, True, False, True),  # eq. 18 optimistic
         row(300, 10, False, False, True, stable=True),  # the rule cautious
+        row(300, 20, False, False, True, stable=True, state="quiet"),  # linear loop cautious
+        row(300, 30, True, True, True, state="oscillatory"),  # the kick rings, linear smooth
         row(300, 50, True, False, False),
     ]
     found = agreements(rows)
     assert found == {
-        "points": 4,
+        "points": 6,
+        "full_loop_settles": 5,
+        "full_loop_quiet": 1,
         "full_loop_smooth": 3,
-        "full_loop_stable": 4,
-        "eq18": 3,
-        "eq18_fine_but_oscillating": 1,
+        "full_loop_stable": 5,
+        "eq18": 4,
+        "eq18_fine_but_oscillating": 2,
         "full_loop_conservative_misses": 1,
+        "full_loop_optimistic_misses": 0,
+        "linear_conservative_misses": 2,
     }
 
 

@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from hydromj.sim import Result
+from hydromj.sim.settled import CONTACT_THRESHOLD_NM
 
-CONTACT_THRESHOLD_NM = 1e-6
-"""|τ_e| above this counts as touching [N·m] (the wall's force is exactly zero apart)."""
 SETTLED_WINDOW_S = 0.5
 """The last this-many seconds of a run are its settled part [s]."""
 

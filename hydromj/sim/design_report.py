@@ -51,8 +51,9 @@ class DesignReport:
 
     @property
     def passes(self) -> bool:
-        """Both rules hold over the whole range: eq. 18 and a smooth full loop."""
-        return self.eq18.non_oscillatory and self.full.smooth
+        """Both rules hold over the whole range: eq. 18, and a full loop whose contact comes
+        to rest (smooth, or quiet: held still by the play and the friction)."""
+        return self.eq18.non_oscillatory and self.full.settles
 
     def lines(self) -> list[str]:
         """The text of ``hydromj design``."""
@@ -96,10 +97,13 @@ class DesignReport:
             + (f" = {minimum / LB_IN_NM:.6g} lb-in·s/rad" if self.lb_in else ""),
             f"full loop  {range_wording([(k, v.state) for k, v in full.judged])} ({hold}); "
             f"worst at K_e = {full.worst_stiffness_nm_rad:.6g} N·m/rad: {detail}",
-            f"K_e range  smooth up to {_upto(full.smooth_up_to_nm_rad)} N·m/rad, stable up to "
+            f"kicked     {kick_wording(w, full.worst_stiffness_nm_rad)}",
+            f"K_e range  the linear loop smooth up to {_upto(full.smooth_up_to_nm_rad)} N·m/rad, "
+            "stable up to "
             f"{_upto(full.stable_up_to_nm_rad)} N·m/rad (at θ_e = {self.contact.angle_rad:g} "
             f"rad{edges})",
-            f"to be smooth at K_e = {self.k_hi:.6g}: K_f <= {_upto(full.largest_torque_gain)}; "
+            f"to be smooth at K_e = {self.k_hi:.6g} (linear loop): K_f <= "
+            f"{_upto(full.largest_torque_gain)}; "
             "B_d in "
             + ("none" if math.isnan(low) else f"[{low:.4g}, {_upto(high)}] N·m·s/rad")
             + gains,
@@ -135,6 +139,7 @@ class DesignReport:
                     "edge_plant": full.edge_plant,
                     "gain_plant": full.gain_plant,
                     "smooth": full.smooth,
+                    "settles": full.settles,
                     "worst_stiffness_nm_rad": full.worst_stiffness_nm_rad,
                     "worst": verdict_dict(full.worst),
                     "points": [{"stiffness_nm_rad": k, **verdict_dict(v)} for k, v in full.judged],
@@ -148,9 +153,34 @@ class DesignReport:
         )
 
 
+def kick_wording(v: LoopVerdict, stiffness_nm_rad: float) -> str:
+    """What the kicked settled contact did, in words."""
+    if v.infeasible:
+        return "not kicked: the point cannot be held at rest"
+    if not v.kicked:
+        return "not kicked: no scene holds this contact (the hand-built plant is linear only)"
+    where = (
+        f"the settled contact at K_e = {stiffness_nm_rad:.6g} N·m/rad, kicked up to "
+        f"{v.kicked_rad_s:.3g} rad/s in the scene (play, friction, current limit in place)"
+    )
+    if v.kick_error:
+        return f"{where}: {v.kick_error}"
+    if v.settles:
+        held = (
+            ""
+            if v.smooth
+            else f", though its linear loop is {'oscillatory' if v.stable else 'unstable'}"
+        )
+        return f"{where}: holds still (ripple {v.ripple_nm:.2g} N·m){held}"
+    return (
+        f"{where}: rings from {v.rings_from_rad_s:.3g} rad/s, ±{v.ripple_nm:.3g} N·m at "
+        f"{v.ripple_frequency_hz:.4g} Hz, valve current ±{v.ripple_current_a:.3g} A"
+    )
+
+
 def verdict_dict(v: LoopVerdict) -> dict[str, Any]:
     """One verdict of the full-loop rule as plain data."""
-    return {"state": v.state, **dataclasses.asdict(v)}
+    return {"state": v.state, "settles": v.settles, **dataclasses.asdict(v)}
 
 
 def _upto(value: float) -> str:

@@ -64,6 +64,10 @@ it the valve's play keeps a lightly damped mode ringing (the paper's set at 200 
 ζ = 0.04, a sustained ripple on the plant; at 150: ζ = 0.16, settled)."""
 
 
+SETTLING = ("smooth", "quiet")
+"""The verdicts of a contact that comes to rest."""
+
+
 @dataclasses.dataclass(frozen=True)
 class LoopVerdict:
     """The linearised loop at one operating point."""
@@ -76,18 +80,45 @@ class LoopVerdict:
     contact_torque_nm: float  # τ_e there
     infeasible: str = ""  # why the point cannot be held at rest (then nothing else holds)
     settling_time_s: float = math.nan  # to 2 % on the slowest pole (inf: it does not settle)
+    # The settled contact kicked in the scene, every relay in place (hydromj.sim.kick);
+    # nan where it was not kicked (a search's point, the hand-built plant, infeasible).
+    kicked_rad_s: float = math.nan  # the largest kick [rad/s]
+    rings_from_rad_s: float = math.nan  # the least kick after which it rang (nan: none)
+    ripple_nm: float = math.nan  # the torque ripple after the largest kick [N·m]
+    ripple_current_a: float = math.nan  # the valve current's ripple there [A]
+    ripple_frequency_hz: float = math.nan  # its strongest frequency (0: still) [Hz]
+    kick_error: str = ""  # why a kicked run stopped (it then rings)
 
     @property
     def smooth(self) -> bool:
-        """Stable, and every oscillatory mode damped at least :data:`DAMPING_FLOOR`."""
+        """The linear loop: stable, every oscillatory mode damped at least
+        :data:`DAMPING_FLOOR`."""
         return self.stable and self.damping_ratio >= DAMPING_FLOOR
 
     @property
+    def kicked(self) -> bool:
+        """Whether the settled contact was kicked (then the kick decides ringing)."""
+        return not math.isnan(self.kicked_rad_s)
+
+    @property
     def state(self) -> str:
-        """``smooth``, ``oscillatory``, ``unstable`` or ``infeasible``."""
+        """``smooth``, ``quiet`` (the linear loop is not smooth, but the kicked contact holds
+        still: the play and the friction stop it), ``oscillatory``, ``unstable`` or
+        ``infeasible``. Kicked, a contact that rings is ``oscillatory`` (``unstable`` where
+        its linear loop is), however smooth its linear loop; one that holds still is
+        ``smooth`` or ``quiet``. Not kicked, the linear loop alone speaks."""
         if self.infeasible:
             return "infeasible"
-        return "smooth" if self.smooth else ("oscillatory" if self.stable else "unstable")
+        if self.kicked and math.isnan(self.rings_from_rad_s):
+            return "smooth" if self.smooth else "quiet"
+        if self.kicked or not self.smooth:
+            return "oscillatory" if self.stable else "unstable"
+        return "smooth"
+
+    @property
+    def settles(self) -> bool:
+        """The contact comes to rest: ``smooth`` or ``quiet``."""
+        return self.state in SETTLING
 
 
 def infeasible_verdict(reason: str) -> LoopVerdict:
@@ -354,14 +385,19 @@ def hand_built_verdict(
 
 
 def full_loop_verdict(
-    spec: RunSpec, contact: Contact | None = None, start: np.ndarray | None = None
+    spec: RunSpec,
+    contact: Contact | None = None,
+    start: np.ndarray | None = None,
+    kick: bool = True,
 ) -> LoopVerdict:
     """The full-loop rule's verdict on ``spec`` (impedance controller) at its settled
     contact: the loop linearised as it runs in MuJoCo (:mod:`hydromj.sim.linearise`)
-    wherever the scene holds the contact, ``contact`` (when given) set into its environment;
-    the hand-built plant (:func:`hand_built_verdict`) only where no environment of the scene
-    can take it (a K_e given for free space, a paddle judged at another stiffness)."""
-    return judge(spec, contact, start)[0]
+    wherever the scene holds the contact, ``contact`` (when given) set into its environment,
+    and (``kick``) that settled contact kicked in the scene with every relay in place
+    (:mod:`hydromj.sim.kick`); the hand-built plant (:func:`hand_built_verdict`, linear only)
+    where no environment of the scene can take it (a K_e given for free space, a paddle
+    judged at another stiffness)."""
+    return judge(spec, contact, start, kick=kick)[0]
 
 
 MUJOCO_PLANT = "the MuJoCo scene"
@@ -373,11 +409,12 @@ def judge(
     contact: Contact | None = None,
     start: np.ndarray | None = None,
     scene: Scene | None = None,
+    kick: bool = True,
 ) -> tuple[LoopVerdict, np.ndarray | None, str]:
     """:func:`full_loop_verdict`, the settled state it linearised about (None where there is
     none) and the plant it judged (:data:`MUJOCO_PLANT` or :data:`HAND_BUILT_PLANT`). A
     search passes the state on as the next point's ``start``, and the scene it loaded once
-    (``scene``)."""
+    (``scene``); it judges the linear loop alone (``kick=False``)."""
     if spec.controller != "impedance":
         raise ParameterError("the full-loop rule judges the impedance controller")
     judged = in_scene(spec, contact)
@@ -388,7 +425,7 @@ def judge(
         return infeasible_verdict(problem), None, MUJOCO_PLANT
     from hydromj.sim.linearise import mujoco_loop_point
 
-    return (*mujoco_loop_point(judged, start), MUJOCO_PLANT)
+    return (*mujoco_loop_point(judged, start, kick), MUJOCO_PLANT)
 
 
 def static_problem(spec: RunSpec, scene: Scene | None = None) -> str:
@@ -462,7 +499,13 @@ class FullLoopDesign:
 
     @property
     def smooth(self) -> bool:
+        """The worst point's linear loop is smooth."""
         return self.worst.smooth
+
+    @property
+    def settles(self) -> bool:
+        """The contact comes to rest at every point of the range (smooth or quiet)."""
+        return self.worst.settles
 
 
 SEARCH_STIFFNESS_NM_RAD = (1.0, 1e5)
@@ -470,7 +513,7 @@ SEARCH_TORQUE_GAIN = (1e-3, 1e5)
 SEARCH_DAMPING_NM_S_RAD = (1e-2, 1e5)
 
 
-RANK = {"infeasible": 0, "unstable": 1, "oscillatory": 2, "smooth": 3}
+RANK = {"infeasible": 0, "unstable": 1, "oscillatory": 2, "quiet": 3, "smooth": 4}
 """Verdicts from worst to best: the worst point of a range is the lowest."""
 RANGE_POINTS = 9
 """Log-spaced K_e at which a range is judged."""
@@ -496,7 +539,7 @@ def full_loop_design(
     plants: dict[str, set[str]] = {}  # the plants each stage judged
     stage = ["range"]
 
-    def at(run_spec: RunSpec, stiffness: float) -> LoopVerdict:
+    def at(run_spec: RunSpec, stiffness: float, kick: bool = False) -> LoopVerdict:
         changed = dataclasses.replace(contact, stiffness_nm_rad=stiffness)
         if not in_mujoco:
             result, state, plant = (
@@ -505,7 +548,7 @@ def full_loop_design(
                 HAND_BUILT_PLANT,
             )
         else:
-            result, state, plant = judge(run_spec, changed, settled[0], scene)
+            result, state, plant = judge(run_spec, changed, settled[0], scene, kick)
         plants.setdefault(stage[0], set()).add(plant)
         if state is not None:
             settled[0] = state
@@ -518,7 +561,7 @@ def full_loop_design(
     lo, hi = contact.stiffness_nm_rad, top_stiffness_nm_rad
     say("the K_e range")
     grid = np.geomspace(lo, hi, RANGE_POINTS) if hi > lo else np.array([lo])
-    judged = [(at(spec, float(k)), float(k)) for k in grid]
+    judged = [(at(spec, float(k), kick=True), float(k)) for k in grid]
     worst, worst_k = min(judged, key=lambda v: (RANK[v[0].state], v[0].damping_ratio))
 
     def edge(test, low: float, high: float) -> float:

@@ -14,6 +14,7 @@ Coulomb friction (the joints' ``frictionloss`` and the feed-forward's friction t
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import TYPE_CHECKING
 
 import mujoco
@@ -21,8 +22,9 @@ import numpy as np
 
 from hydromj.control.trajectories import settled_time_s
 from hydromj.errors import HydromjError
-from hydromj.paper.metrics import CONTACT_THRESHOLD_NM
 from hydromj.sim.full_loop import LoopVerdict, infeasible_verdict, settled_torque, verdict
+from hydromj.sim.kick import Kick, kick_settled
+from hydromj.sim.settled import CONTACT_THRESHOLD_NM
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
     from hydromj.spec import RunSpec
@@ -193,12 +195,35 @@ def _settled_state(tick: _Tick, spec: RunSpec, start: np.ndarray | None) -> np.n
     return None
 
 
+@dataclasses.dataclass(frozen=True)
+class SettledState:
+    """Where the loop settles: the tick map's fixed point."""
+
+    vector: np.ndarray  # qpos, qvel, act and the controller's state
+    integration_state: np.ndarray  # MuJoCo's integration state it was found in
+    time_s: float  # the setpoints' time there [s]
+
+
+def settled_state(spec: RunSpec, start: np.ndarray | None = None) -> SettledState | None:
+    """The fixed point of ``spec``'s tick map, as :func:`mujoco_loop_point` finds it (None
+    if Newton converges from no start): for kicking the settled contact in variants of the
+    scene (:func:`hydromj.sim.kick.kick_settled`)."""
+    tick = _Tick(spec)
+    try:
+        z = _settled_state(tick, spec, start)
+        return None if z is None else SettledState(z, tick.base.copy(), tick.time_s)
+    finally:
+        tick.close()
+
+
 def mujoco_loop_point(
-    spec: RunSpec, start: np.ndarray | None = None
+    spec: RunSpec, start: np.ndarray | None = None, kick: bool = True
 ) -> tuple[LoopVerdict, np.ndarray | None]:
     """The linearised loop of ``spec`` as it runs in MuJoCo, about its settled state, and
     that state (``start``: a neighbouring point's, to begin Newton from: a search's next
-    point then costs a few differenced Jacobians)."""
+    point then costs a few differenced Jacobians). ``kick``: the settled contact is also
+    kicked in the scene with every relay in place (:mod:`hydromj.sim.kick`), which decides
+    whether it rings (about 1 s more)."""
     tick = _Tick(spec)
     try:
         z = _settled_state(tick, spec, start)
@@ -224,11 +249,32 @@ def mujoco_loop_point(
             return infeasible_verdict(reason), z
         period = 1.0 / spec.run.control_rate_hz
         matrix = jacobian[np.ix_(keep, keep)]
-        return verdict(matrix, period, meas.angle_rad, -meas.contact_torque_nm), z
+        linear = verdict(matrix, period, meas.angle_rad, -meas.contact_torque_nm)
+        if not kick:
+            return linear, z
+        settled = SettledState(z, tick.base.copy(), tick.time_s)
+        return with_kicks(linear, kick_settled(spec, settled)), z
     finally:
         tick.close()
 
 
-def mujoco_loop_verdict(spec: RunSpec) -> LoopVerdict:
-    """The linearised loop of ``spec`` as it runs in MuJoCo, about its settled state."""
-    return mujoco_loop_point(spec)[0]
+def with_kicks(linear: LoopVerdict, kicks: tuple[Kick, ...]) -> LoopVerdict:
+    """``linear`` with what the kicked settled contact did (the largest kick's ripple; the
+    least kick after which it rang)."""
+    largest = max(kicks, key=lambda k: k.speed_rad_s)
+    rang = [k.speed_rad_s for k in kicks if k.rings]
+    return dataclasses.replace(
+        linear,
+        kicked_rad_s=largest.speed_rad_s,
+        rings_from_rad_s=min(rang) if rang else math.nan,
+        ripple_nm=largest.ripple_nm,
+        ripple_current_a=largest.ripple_current_a,
+        ripple_frequency_hz=largest.frequency_hz,
+        kick_error=next((k.error for k in kicks if k.error), ""),
+    )
+
+
+def mujoco_loop_verdict(spec: RunSpec, kick: bool = True) -> LoopVerdict:
+    """The linearised loop of ``spec`` as it runs in MuJoCo, about its settled state (and,
+    with ``kick``, its settled contact kicked)."""
+    return mujoco_loop_point(spec, kick=kick)[0]

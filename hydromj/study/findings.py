@@ -17,17 +17,25 @@ def _settled(row: Row) -> bool:
 
 
 def agreements(rows: Sequence[Row]) -> dict[str, int]:
-    """Points where each verdict matches the plant (settled = smooth/holds/stable), of all;
-    and eq. 18's optimistic misses (it holds, the plant oscillates)."""
+    """Points where each verdict matches the plant (settled = settles/smooth/holds/stable),
+    of all: the full-loop rule (its linear loop and kicked contact), its linear loop alone
+    (smooth, stable) and eq. 18; the rule's misses each way, and eq. 18's optimistic ones
+    (it holds, the plant oscillates)."""
     return {
         "points": len(rows),
+        "full_loop_settles": sum(bool(r["full_loop_settles"]) == _settled(r) for r in rows),
+        "full_loop_quiet": sum(r["full_loop_state"] == "quiet" for r in rows),
         "full_loop_smooth": sum(bool(r["full_loop_smooth"]) == _settled(r) for r in rows),
         "full_loop_stable": sum(bool(r["full_loop_stable"]) == _settled(r) for r in rows),
         "eq18": sum(bool(r["eq18_holds"]) == _settled(r) for r in rows),
         "eq18_fine_but_oscillating": sum(bool(r["eq18_holds"]) and not _settled(r) for r in rows),
         "full_loop_conservative_misses": sum(
-            not r["full_loop_smooth"] and _settled(r) for r in rows
+            not r["full_loop_settles"] and _settled(r) for r in rows
         ),
+        "full_loop_optimistic_misses": sum(
+            bool(r["full_loop_settles"]) and not _settled(r) for r in rows
+        ),
+        "linear_conservative_misses": sum(not r["full_loop_smooth"] and _settled(r) for r in rows),
     }
 
 
@@ -76,6 +84,7 @@ def monte_carlo(rows: Sequence[Row], analytic_torque_nm: float) -> dict[str, Any
         "with_contact_loss": sum(r["contact_losses"] > 0 for r in rows),
         "saturated": sum(r["saturated_fraction"] > 0 for r in rows),
         "full_loop_smooth": sum(bool(r["full_loop_smooth"]) for r in rows),
+        "full_loop_settles": sum(bool(r["full_loop_settles"]) for r in rows),
         "full_loop_damping_ratio": spread([r["full_loop_damping_ratio"] for r in rows]),
         "settled_torque_nm": spread(settled),
         "peak_torque_nm": spread([r["peak_torque_nm"] for r in rows]),

@@ -55,7 +55,7 @@ def write_maps(sweep: Sweep, rows: list[dict[str, Any]], folder: Path) -> list[P
         return []
     paths = []
     eq18 = _grid(rows, x, y, "eq18_holds", xs, ys)
-    smooth = _grid(rows, x, y, "full_loop_smooth", xs, ys)
+    settles = _grid(rows, x, y, "full_loop_settles", xs, ys)
     stable = _grid(rows, x, y, "full_loop_stable", xs, ys)
     for name, title in MAPPED:
         values = _grid(rows, x, y, name, xs, ys)
@@ -63,7 +63,7 @@ def write_maps(sweep: Sweep, rows: list[dict[str, Any]], folder: Path) -> list[P
         mesh = ax.pcolormesh(xs, ys, values, shading="nearest", cmap="viridis")
         fig.colorbar(mesh, ax=ax, label=title)
         _boundary(ax, xs, ys, eq18, "magenta", "dashed", "eq. 18 holds / fails")
-        _boundary(ax, xs, ys, smooth, "red", "solid", "full loop: smooth / not")
+        _boundary(ax, xs, ys, settles, "red", "solid", "full loop: settles / rings")
         _boundary(ax, xs, ys, stable, "orange", "solid", "full loop: stable / unstable")
         ax.set(xlabel=x, ylabel=y, title=f"{title}\n{len(rows)} runs")
         if all(v > 0 for v in xs) and max(xs) / min(xs) >= 5:

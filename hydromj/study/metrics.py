@@ -11,17 +11,15 @@ import numpy as np
 
 from hydromj.control.design import design_contact, settled_contact_torque
 from hydromj.errors import HydromjError
-from hydromj.paper.metrics import CONTACT_THRESHOLD_NM, contact
+from hydromj.paper.metrics import contact
 from hydromj.sim.recorder import Result
+from hydromj.sim.settled import judge_settled
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
     from hydromj.spec import RunSpec
 
 SETTLED_S = 1.0
 """The settled part of a run: its last second (its last third, if shorter than 3 s)."""
-OSCILLATION_FRACTION = 0.01
-"""A settled contact oscillates when its ripple (half the peak-to-peak) passes 1 % of its
-mean torque, or when it loses contact there."""
 
 METRICS = {
     "contact_losses": "times the tip left the environment after first touching it [1]",
@@ -38,8 +36,10 @@ METRICS = {
     "diverged": "the run stopped on a non-finite or non-physical state",
     "error": "why the run stopped early (empty when it completed)",
     "eq18_holds": "eq. 18: the desired impedance meets the contact without overshoot",
-    "full_loop_state": "the full-loop rule's verdict: smooth, oscillatory, unstable or "
-    "infeasible (the plant cannot hold the point at rest)",
+    "full_loop_state": "the full-loop rule's verdict: smooth, quiet (held still by the play "
+    "and friction), oscillatory, unstable or infeasible (the plant cannot hold the point at "
+    "rest)",
+    "full_loop_settles": "the rule's contact comes to rest: smooth or quiet",
     "full_loop_reason": "why a point is infeasible, or why it was not judged (empty otherwise)",
     "full_loop_stable": "the linearised full loop's poles all inside the unit circle",
     "full_loop_spectral_radius": "the largest |z| of its poles at the tick [1]",
@@ -47,6 +47,11 @@ METRICS = {
     "full_loop_damping_ratio": "damping of the full loop's least damped mode [1]",
     "full_loop_frequency_hz": "frequency of that mode [Hz]",
     "full_loop_settling_time_s": "time to 2 % on the linearised loop's slowest pole [s]",
+    "full_loop_kicked_rad_s": "the largest kick of the settled contact's link speed [rad/s]",
+    "full_loop_rings_from_rad_s": "the least kick after which it rang (NaN: none) [rad/s]",
+    "full_loop_ripple_nm": "the kicked contact's torque ripple, its last second [N·m]",
+    "full_loop_ripple_current_a": "the valve current's ripple there [A]",
+    "full_loop_ripple_frequency_hz": "the kicked contact's strongest frequency [Hz]",
 }
 """Each metric's name and meaning (the columns of ``results.parquet`` after the swept
 fields and the run's key)."""
@@ -58,14 +63,6 @@ def _settled(result: Result) -> slice:
     window = min(SETTLED_S, duration / 3.0)
     rate = (ticks - 1) / duration if duration > 0 else 1.0
     return slice(max(0, ticks - max(1, round(window * rate))), ticks)
-
-
-def _frequency(values: np.ndarray, period_s: float) -> float:
-    if len(values) < 8 or np.ptp(values) == 0:
-        return 0.0
-    spectrum = np.abs(np.fft.rfft(values - values.mean()))
-    frequencies = np.fft.rfftfreq(len(values), period_s)
-    return float(frequencies[1 + int(np.argmax(spectrum[1:]))])
 
 
 def trace_metrics(result: Result, reference: str, current_limit_a: float) -> dict[str, Any]:
@@ -93,20 +90,13 @@ def trace_metrics(result: Result, reference: str, current_limit_a: float) -> dic
     }
     if touch["first_contact_s"] is None:
         return row
-    tail = -np.asarray(result["contact_torque_nm"])[settled]
-    ticks = np.arange(len(tail))
-    # About the trend: a contact still settling slowly is no ripple.
-    trend = np.polyval(np.polyfit(ticks, tail, 1), ticks) if len(tail) > 2 else tail
-    ripple = float(np.ptp(tail - trend) / 2)
-    mean = float(tail.mean())
-    touching = bool((np.abs(tail) > CONTACT_THRESHOLD_NM).all())
-    oscillating = not touching or ripple > OSCILLATION_FRACTION * abs(mean)
     period = float(np.median(np.diff(result["time_s"]))) if result.ticks > 1 else 1.0
+    judged = judge_settled(-np.asarray(result["contact_torque_nm"])[settled], period)
     row |= {
-        "oscillating": oscillating,
-        "ripple_nm": ripple,
-        "ripple_frequency_hz": _frequency(tail, period) if oscillating else 0.0,
-        "settled_torque_nm": mean,
+        "oscillating": judged.oscillating,
+        "ripple_nm": judged.ripple_nm,
+        "ripple_frequency_hz": judged.frequency_hz,
+        "settled_torque_nm": judged.mean_nm,
     }
     return row
 
@@ -124,6 +114,7 @@ def run_metrics(spec: RunSpec, result: Result) -> dict[str, Any]:
         "settled_torque_error": math.nan,
         "eq18_holds": None,
         "full_loop_state": "",
+        "full_loop_settles": None,
         "full_loop_reason": "",
         "full_loop_stable": None,
         "full_loop_spectral_radius": math.nan,
@@ -131,6 +122,11 @@ def run_metrics(spec: RunSpec, result: Result) -> dict[str, Any]:
         "full_loop_damping_ratio": math.nan,
         "full_loop_frequency_hz": math.nan,
         "full_loop_settling_time_s": math.nan,
+        "full_loop_kicked_rad_s": math.nan,
+        "full_loop_rings_from_rad_s": math.nan,
+        "full_loop_ripple_nm": math.nan,
+        "full_loop_ripple_current_a": math.nan,
+        "full_loop_ripple_frequency_hz": math.nan,
     }
     env = spec.environment
     if not impedance or env is None or env.face_body is None:
@@ -155,11 +151,17 @@ def run_metrics(spec: RunSpec, result: Result) -> dict[str, Any]:
         return row | {"full_loop_reason": f"not judged: {exc}"}
     return row | {
         "full_loop_state": verdict.state,
-        "full_loop_reason": verdict.infeasible,
+        "full_loop_settles": verdict.settles,
+        "full_loop_reason": verdict.infeasible or verdict.kick_error,
         "full_loop_stable": verdict.stable,
         "full_loop_spectral_radius": verdict.spectral_radius,
         "full_loop_smooth": verdict.smooth,
         "full_loop_damping_ratio": verdict.damping_ratio,
         "full_loop_frequency_hz": verdict.frequency_hz,
         "full_loop_settling_time_s": verdict.settling_time_s,
+        "full_loop_kicked_rad_s": verdict.kicked_rad_s,
+        "full_loop_rings_from_rad_s": verdict.rings_from_rad_s,
+        "full_loop_ripple_nm": verdict.ripple_nm,
+        "full_loop_ripple_current_a": verdict.ripple_current_a,
+        "full_loop_ripple_frequency_hz": verdict.ripple_frequency_hz,
     }

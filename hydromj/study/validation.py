@@ -117,6 +117,7 @@ SETTLED_TICKS = 100
 
 AGREEING = {
     "smooth": ("smooth",),
+    "quiet": ("smooth",),
     "oscillatory": ("oscillating",),
     "unstable": ("oscillating",),
     "infeasible": ("saturated", "no contact"),
