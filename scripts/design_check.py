@@ -1,6 +1,7 @@
 """The design rule against the plant on a held-out set the rule was not tuned on: walls at
 other angles, stiffnesses, gains and dampings, non-zero desired torques, damped walls,
-spring paddles, the swaying pole, both controller variants (3 s runs of the §5.2 cycloid).
+spring paddles, the swaying pole, both controller variants, and eight walls the linear loop
+alone finds lightly damped (3 s runs of the §5.2 cycloid).
 Every number into docs/design_check.json.
 
     python scripts/design_check.py [--json docs/design_check.json]
@@ -95,6 +96,54 @@ POINTS = {  # label: (scene, changes)
         },
     ),
 }
+# Lightly damped by the linear loop alone (ζ 0.03-0.11), where the play and the friction
+# decide: picked by that verdict alone, before any of them was run, and all kept.
+LIGHTLY_DAMPED = {  # label: (variant changes, θ_e [rad], K_e [N·m/rad], field, value)
+    "wall 0.10 rad, K_e 230, K_f 40": ({}, 0.10, 230.0, "impedance.torque_gain", 40.0),
+    "wall 0.18 rad, K_e 350, K_f 28": ({}, 0.18, 350.0, "impedance.torque_gain", 28.0),
+    "wall 0.12 rad, K_e 600, K_f 15": ({}, 0.12, 600.0, "impedance.torque_gain", 15.0),
+    "wall 0.15 rad, K_e 240, B_d 250": ({}, 0.15, 240.0, "impedance.damping_nm_s_rad", 250.0),
+    "robust, wall 0.15 rad, K_e 850, K_f 32": (
+        ROBUST,
+        0.15,
+        850.0,
+        "impedance.torque_gain",
+        32.0,
+    ),
+    "robust, wall 0.12 rad, K_e 600, B_d 80": (
+        ROBUST,
+        0.12,
+        600.0,
+        "impedance.damping_nm_s_rad",
+        80.0,
+    ),
+    "robust, wall 0.18 rad, K_e 450, B_d 60": (
+        ROBUST,
+        0.18,
+        450.0,
+        "impedance.damping_nm_s_rad",
+        60.0,
+    ),
+    "robust, wall 0.10 rad, K_e 300, B_d 35": (
+        ROBUST,
+        0.10,
+        300.0,
+        "impedance.damping_nm_s_rad",
+        35.0,
+    ),
+}
+POINTS |= {
+    label: (
+        "torsional_wall",
+        {
+            **variant,
+            "environment.angle_rad": angle,
+            "environment.stiffness_nm_rad": stiffness,
+            field: value,
+        },
+    )
+    for label, (variant, angle, stiffness, field, value) in LIGHTLY_DAMPED.items()
+}
 
 
 def specs() -> dict[str, RunSpec]:
@@ -127,7 +176,12 @@ def main() -> None:
     errors = sorted(abs(r["peak_torque_error"]) for r in smooth)
     report["max_abs_peak_torque_error"] = errors[-1]
     report["peaks_within_1_percent"] = sum(e <= 0.01 for e in errors)
-    for rule in ("full_loop", "hand_built"):
+    light = [r for r in rows if r["point"] in LIGHTLY_DAMPED]
+    report["lightly_damped_points"] = len(light)
+    report["lightly_damped_full_loop_agreed"] = agreement(light)[0]
+    report["lightly_damped_linear_agreed"] = agreement(light, "linear")[0]
+    report["quiet_points"] = sum(r["full_loop"] == "quiet" for r in rows)
+    for rule in ("full_loop", "linear", "hand_built"):
         agreed, total = agreement(rows, rule)
         report[f"{rule}_agreed"] = agreed
         print(f"{rule}: agrees with the plant on {agreed} of {total}")

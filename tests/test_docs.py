@@ -17,6 +17,7 @@ SCRIPTS = {  # docs file: the script that writes it, with its output flag
     "controller.json": ("controller_table.py", "--json"),
     "ablation.json": ("reduced_model_ablation.py", "--json"),
     "environments.json": ("environment_table.py", "--json"),
+    "relays.json": ("relay_check.py", "--json"),
 }
 
 

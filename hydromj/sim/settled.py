@@ -21,7 +21,7 @@ class SettledTorque:
 
     mean_nm: float  # its mean [N·m]
     ripple_nm: float  # half the peak-to-peak about a straight-line trend [N·m]
-    frequency_hz: float  # the strongest frequency (0 when it does not oscillate) [Hz]
+    frequency_hz: float  # the strongest frequency about the trend (0: not oscillating) [Hz]
     touching: bool  # in contact over the whole window
     oscillating: bool  # ripple over OSCILLATION_FRACTION of the mean, or contact lost
 
@@ -47,5 +47,5 @@ def judge_settled(torque_nm: np.ndarray, period_s: float) -> SettledTorque:
     mean = float(tail.mean())
     touching = bool((np.abs(tail) > CONTACT_THRESHOLD_NM).all())
     oscillating = not touching or ripple > OSCILLATION_FRACTION * abs(mean)
-    frequency = strongest_frequency(tail, period_s) if oscillating else 0.0
+    frequency = strongest_frequency(tail - trend, period_s) if oscillating else 0.0
     return SettledTorque(mean, ripple, frequency, touching, oscillating)

@@ -32,6 +32,8 @@ def _row(label: str, spec: RunSpec, result) -> dict[str, Any]:
     row["plant_smooth"] = row["plant"] == "smooth"
     row["full_loop"] = row["full_loop_state"]
     row["full_loop_agrees"] = agrees(row["full_loop"], row["plant"])
+    row["linear"] = linear_state(row)
+    row["linear_agrees"] = agrees(row["linear"], row["plant"])
     hand = hand_built_verdict(spec)
     row |= {
         "hand_built": hand.state,
@@ -65,6 +67,15 @@ def _row(label: str, spec: RunSpec, result) -> dict[str, Any]:
     env = spec.environment
     row["environment"] = {"kind": env.kind, **env.fields()} if env is not None else None
     return row
+
+
+def linear_state(row: dict[str, Any]) -> str:
+    """The verdict of the rule's linear loop alone at a metrics row (its kick set aside)."""
+    if row["full_loop_state"] in ("infeasible", ""):
+        return row["full_loop_state"]
+    if row["full_loop_smooth"]:
+        return "smooth"
+    return "oscillatory" if row["full_loop_stable"] else "unstable"
 
 
 def wall_point(
@@ -143,6 +154,7 @@ def validate(points: Mapping[str, RunSpec]) -> list[dict[str, Any]]:
 
 
 def agreement(rows: list[dict[str, Any]], rule: str = "full_loop") -> tuple[int, int]:
-    """How many rows a rule (``full_loop``: the loop linearised in MuJoCo; ``hand_built``:
-    the hand-built plant) called as the plant behaved, of how many."""
+    """How many rows a rule (``full_loop``: the loop linearised in MuJoCo with its settled
+    contact kicked; ``linear``: that linear loop alone; ``hand_built``: the hand-built
+    plant) called as the plant behaved, of how many."""
     return sum(bool(r[f"{rule}_agrees"]) for r in rows), len(rows)

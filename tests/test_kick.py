@@ -1,0 +1,159 @@
+"""The design rule's kicked settled contact (hydromj.sim.kick) against the plant's own runs,
+and what each relay the linear loop leaves out does to it.
+
+Points from the stored maps (θ_e = 0.15 rad, 3 s runs of the §5.2 cycloid), measured by
+``scripts/relay_check.py`` (docs/relays.json):
+- K_e 268, K_f 36: the linear loop is oscillatory (ζ 0.09 at 32 Hz); the plant settles.
+- robust, K_e 193, B_d 29.7: the linear loop is smooth (ζ 0.12); the plant limit-cycles at
+  28 Hz with a ripple of 5.4 % of its torque.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from hydromj import RunSpec
+from hydromj.batch import run_one
+from hydromj.errors import DivergenceError
+from hydromj.sim.full_loop import Contact, LoopVerdict, full_loop_verdict
+from hydromj.sim.kick import KICK_FLOOR_RAD_S, KICK_FRACTIONS, kick_settled, kick_speeds
+from hydromj.sim.linearise import settled_state, with_kicks
+from hydromj.sim.mujoco_plant import MujocoPlant
+from hydromj.sim.settled import OSCILLATION_FRACTION, judge_settled
+from hydromj.study.metrics import trace_metrics
+from hydromj.study.validation import wall_point
+
+WALL = RunSpec(scene="torsional_wall")
+KE = np.geomspace(100.0, 1000.0, 8)  # the maps' grids
+QUIET = wall_point(WALL, float(KE[3]), float(np.geomspace(5.0, 50.0, 8)[6]))
+CYCLE = wall_point(
+    WALL.with_changes({"controller.variant": "robust"}),
+    float(KE[2]),
+    50.0,
+    float(np.geomspace(20.0, 320.0, 8)[1]),
+)
+FRICTIONLESS = {"model.friction_torque_nm": 0.0}  # the feed-forward's term goes with the joints'
+
+
+def plant_settled(spec: RunSpec) -> dict:
+    result = run_one(spec)
+    assert result.completed, result.error
+    return trace_metrics(result, "theta_imp_rad", spec.feedback.current_limit_a)
+
+
+def test_a_lightly_damped_loop_that_the_friction_holds_still_is_quiet():
+    verdict = full_loop_verdict(QUIET)
+    assert not verdict.smooth and verdict.stable  # the linear loop alone: oscillatory
+    assert verdict.state == "quiet" and verdict.settles
+    assert verdict.ripple_nm < OSCILLATION_FRACTION * verdict.contact_torque_nm
+    assert not plant_settled(QUIET)["oscillating"]  # the plant settles too (0.01 %)
+
+
+def test_the_play_makes_the_loop_ring_and_the_friction_holds_it():
+    """Measured, each relay alone: without Coulomb friction (the joints' and the
+    feed-forward's term) the play keeps a cycle of about 3 % going; without the play the
+    friction stops the kick dead; without both the linear loop's mode dies as its ζ says."""
+    settled = settled_state(QUIET)
+    no_play = QUIET.with_changes({"hydraulics.hysteresis_half_width_a": 0.0})
+
+    def rings(spec, joint_friction):
+        return kick_settled(spec, settled, joint_friction)[-1].rings
+
+    assert rings(QUIET.with_changes(FRICTIONLESS), joint_friction=False)
+    assert not rings(no_play, joint_friction=True)
+    assert not rings(no_play.with_changes(FRICTIONLESS), joint_friction=False)
+    assert not rings(QUIET, joint_friction=True)
+
+
+def test_a_cycle_the_linear_loop_misses_is_oscillatory_with_the_plants_amplitude():
+    """The kicked contact and the run are the same plant in the same limit cycle, judged
+    over a second each: amplitude within 10 % (measured 2 %), frequency within 1 Hz (the
+    resolution of a one-second window)."""
+    verdict = full_loop_verdict(CYCLE)
+    assert verdict.smooth  # the linear loop alone calls it smooth
+    assert verdict.state == "oscillatory" and not verdict.settles
+    plant = plant_settled(CYCLE)
+    assert plant["oscillating"]
+    assert verdict.ripple_nm == pytest.approx(plant["ripple_nm"], rel=0.1)
+    assert abs(verdict.ripple_frequency_hz - plant["ripple_frequency_hz"]) <= 1.0
+    assert verdict.ripple_current_a > CYCLE.hydraulics.hysteresis_half_width_a  # out of the play
+
+
+def test_the_paper_set_at_200_is_quiet_and_at_210_rings_as_the_plant_does():
+    """The plant settles at 200 N·m/rad and rings at 210 (tests/test_robust.py); the linear
+    loop alone calls both oscillatory (ζ 0.086 and 0.067)."""
+    base = wall_point(WALL, 200.0, 50.0)
+    quiet = full_loop_verdict(base)
+    ringing = full_loop_verdict(base, Contact(210.0, 0.15))
+    assert quiet.state == "quiet" and not quiet.smooth
+    assert ringing.state == "oscillatory" and 30.0 <= ringing.ripple_frequency_hz <= 34.0
+
+
+def test_searches_judge_the_linear_loop_alone_and_name_it():
+    verdict = full_loop_verdict(QUIET, kick=False)
+    assert not verdict.kicked and math.isnan(verdict.ripple_nm)
+    assert verdict.state == "oscillatory"  # the linear loop's word, unchanged
+
+
+def test_an_infeasible_point_is_not_kicked():
+    verdict = full_loop_verdict(WALL.with_changes({"desired_torque.torque_nm": 200.0}))
+    assert verdict.state == "infeasible" and not verdict.kicked
+
+
+def test_the_kicks_scale_with_the_trajectorys_peak_speed():
+    # The §5.2 cycloid rises 0.3 rad in 1 s: its peak speed is 2 × 0.3 / 1 = 0.6 rad/s.
+    assert kick_speeds(WALL) == pytest.approx(tuple(f * 0.6 for f in KICK_FRACTIONS), rel=1e-6)
+    still = WALL.with_changes({"trajectory.kind": "step"})  # a step's derivatives are zero
+    assert kick_speeds(still) == pytest.approx(tuple(f * KICK_FLOOR_RAD_S for f in KICK_FRACTIONS))
+
+
+def test_a_kicked_run_that_fails_rings_and_says_why(monkeypatch):
+    settled = settled_state(QUIET)
+
+    def diverge(self):
+        raise DivergenceError("the test's plant diverged", 1.0)
+
+    monkeypatch.setattr(MujocoPlant, "advance", diverge)
+    kicks = kick_settled(QUIET, settled)
+    assert all(k.rings and "the test's plant diverged" in k.error for k in kicks)
+    linear = LoopVerdict(True, 0.9, 30.0, 0.3, 0.2, 5.0)
+    judged = with_kicks(linear, kicks)
+    assert judged.state == "oscillatory" and "diverged" in judged.kick_error
+
+
+def test_verdict_states_from_the_linear_loop_and_the_kick():
+    smooth = LoopVerdict(True, 0.9, 30.0, 0.3, 0.2, 5.0)
+    light = LoopVerdict(True, 0.99, 30.0, 0.05, 0.2, 5.0)
+    growing = LoopVerdict(False, 1.01, 30.0, -0.01, 0.2, 5.0)
+    still = {"kicked_rad_s": 0.6}
+    rang = {"kicked_rad_s": 0.6, "rings_from_rad_s": 0.03}
+    states = {
+        (name, kick): LoopVerdict(**{**v.__dict__, **extra}).state
+        for name, v in {"smooth": smooth, "light": light, "growing": growing}.items()
+        for kick, extra in {"none": {}, "still": still, "rang": rang}.items()
+    }
+    assert states == {
+        ("smooth", "none"): "smooth",
+        ("smooth", "still"): "smooth",
+        ("smooth", "rang"): "oscillatory",
+        ("light", "none"): "oscillatory",
+        ("light", "still"): "quiet",
+        ("light", "rang"): "oscillatory",
+        ("growing", "none"): "unstable",
+        ("growing", "still"): "quiet",
+        ("growing", "rang"): "unstable",
+    }
+
+
+def test_the_settled_judgement_measures_a_sine_about_its_trend():
+    t = np.arange(1000) * 1e-3
+    creeping = 4.0 + 0.5 * t  # settling slowly: no ripple
+    ringing = creeping + 0.1 * np.sin(2 * np.pi * 30.0 * t)
+    assert judge_settled(creeping, 1e-3).ripple_nm == pytest.approx(0.0, abs=1e-12)
+    judged = judge_settled(ringing, 1e-3)
+    # The straight-line trend takes up a little of the sine itself (3 % over 30 periods).
+    assert judged.ripple_nm == pytest.approx(0.1, rel=0.05) and judged.oscillating
+    assert judged.frequency_hz == 30.0 and judged.touching
+    lost = judge_settled(np.where(t < 0.5, 4.0, 0.0), 1e-3)
+    assert not lost.touching and lost.oscillating
