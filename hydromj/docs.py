@@ -56,6 +56,7 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "full_loop_table": full_loop_table,
         "damping_table": damping_table,
         "cutoff_table": cutoff_table,
+        "relay_table": relay_table,
     }
 
 
@@ -123,6 +124,32 @@ def full_loop_table(report: dict[str, Any]) -> str:
             f"{imp['damping_nm_s_rad']:.3g} | {'holds' if r['eq18_holds'] else 'violated'} | "
             f"{r['full_loop']} | {r['full_loop_frequency_hz']:.1f} Hz, ζ {zeta} | "
             f"{_percent(r['ripple_fraction'])} | {r['contact_losses']} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+RELAY_CASES = ("all_relays", "no_friction", "no_play", "neither")
+
+
+def _ripple(fraction: float) -> str:
+    """A ripple as a share of the torque, "< 0.01 %" below a ten-thousandth (still)."""
+    return "< 0.01 %" if fraction < 1e-4 else _percent(fraction)
+
+
+def relay_table(report: dict[str, Any]) -> str:
+    """What each relay does to the kicked settled contact (scripts/relay_check.py), Markdown:
+    the ripple after the largest kick, a share of the settled torque."""
+    lines = [
+        "| point | linear loop | rule | plant (its ripple) | kicked: all relays | "
+        "no friction | no play | neither |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in report["rows"]:
+        zeta = f"{r['linear_damping_ratio']:.2f}".replace("-", "−")
+        kicked = " | ".join(_ripple(r["kicked"][case]["ripple_fraction"]) for case in RELAY_CASES)
+        lines.append(
+            f"| {r['point']} | {r['linear']} (ζ {zeta}) | {r['rule']} | {r['plant']} "
+            f"({_ripple(r['plant_ripple_fraction'])}) | {kicked} |"
         )
     return "\n".join(lines) + "\n"
 

@@ -37,7 +37,7 @@ POINTS = {  # label: (variant, K_e, K_f or None, B_d or None)
     "robust, K_e 193, B_d 29.7": ("robust", KE[2], None, BD[1]),
     "the paper's wall": ("paper", None, None, None),
 }
-VARIANTS = ("all relays", "no friction", "no play", "neither")
+VARIANTS = ("all_relays", "no_friction", "no_play", "neither")
 
 
 def spec_of(variant: str, stiffness, gain, damping) -> RunSpec:
@@ -60,9 +60,9 @@ def kicked_ripples(spec: RunSpec) -> dict[str, dict]:
     # pushes a frictionless joint: a relay of its own).
     unfeed = {"model.friction_torque_nm": 0.0}
     cases = {
-        "all relays": (spec, True),
-        "no friction": (spec.with_changes(unfeed), False),
-        "no play": (no_play, True),
+        "all_relays": (spec, True),
+        "no_friction": (spec.with_changes(unfeed), False),
+        "no_play": (no_play, True),
         "neither": (no_play.with_changes(unfeed), False),
     }
     out = {}
@@ -102,6 +102,7 @@ def main() -> None:
             }
         )
     quiet = [r for r in rows if r["rule"] == "quiet"]
+    stable = [r for r in rows if r["linear"] != "unstable"]
     summary = {
         "points": len(rows),
         "oscillation_fraction": OSCILLATION_FRACTION,
@@ -109,11 +110,22 @@ def main() -> None:
         "linear_agreed": sum((r["linear"] == "smooth") == (r["plant"] == "smooth") for r in rows),
         "quiet": len(quiet),
         **{
-            f"quiet_ringing_{name.replace(' ', '_')}": sum(
-                r["kicked"][name]["rings"] for r in quiet
-            )
+            f"quiet_ringing_{name}": sum(r["kicked"][name]["rings"] for r in quiet)
             for name in VARIANTS[1:]
         },
+        "stable_points": len(stable),
+        **{
+            f"stable_ringing_{name}": sum(r["kicked"][name]["rings"] for r in stable)
+            for name in VARIANTS
+        },
+        "no_friction_ripple_range": [
+            min(
+                r["kicked"]["no_friction"]["ripple_fraction"]
+                for r in stable
+                if r["kicked"]["no_friction"]["rings"]
+            ),
+            max(r["kicked"]["no_friction"]["ripple_fraction"] for r in stable),
+        ],
         "rows": rows,
     }
     Path(args.json).write_text(json.dumps(summary, indent=2) + "\n")

@@ -166,15 +166,14 @@ def kick_wording(v: LoopVerdict, stiffness_nm_rad: float) -> str:
     if v.kick_error:
         return f"{where}: {v.kick_error}"
     if v.settles:
-        held = (
-            ""
-            if v.smooth
-            else f", though its linear loop is {'oscillatory' if v.stable else 'unstable'}"
-        )
-        return f"{where}: holds still (ripple {v.ripple_nm:.2g} N·m){held}"
+        share = v.ripple_nm / abs(v.contact_torque_nm)
+        ripple = "under 0.01 %" if share < 1e-4 else f"{100 * share:.2g} %"
+        state = "oscillatory" if v.stable else "unstable"
+        held = "" if v.smooth else f", though its linear loop is {state}"
+        return f"{where}: holds still (ripple {ripple} of its torque){held}"
     return (
-        f"{where}: rings from {v.rings_from_rad_s:.3g} rad/s, ±{v.ripple_nm:.3g} N·m at "
-        f"{v.ripple_frequency_hz:.4g} Hz, valve current ±{v.ripple_current_a:.3g} A"
+        f"{where}: rings after a kick of {v.rings_from_rad_s:.3g} rad/s, ±{v.ripple_nm:.3g} N·m "
+        f"at {v.ripple_frequency_hz:.4g} Hz, valve current ±{v.ripple_current_a:.3g} A"
     )
 
 
