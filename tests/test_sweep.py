@@ -5,6 +5,7 @@ import json
 import os
 import shutil
 import signal
+import struct
 import subprocess
 import sys
 import time
@@ -30,6 +31,20 @@ GRID = (
 
 def table(folder):
     return pq.read_table(folder / "results.parquet")
+
+
+def same(a, b) -> bool:
+    """Two tables alike bit for bit: the schema, and every value (NaN where NaN is: Arrow's
+    own ``equals`` calls two NaN different)."""
+
+    def plain(value):
+        if isinstance(value, float):
+            return struct.pack("<d", value)
+        return value
+
+    return a.schema == b.schema and [
+        {k: plain(v) for k, v in row.items()} for row in a.to_pylist()
+    ] == [{k: plain(v) for k, v in row.items()} for row in b.to_pylist()]
 
 
 @pytest.fixture(scope="module")
@@ -67,14 +82,14 @@ def test_a_repeated_sweep_computes_nothing_and_gives_the_same_table(in_process):
     before = table(folder)
     again = run_sweep(Sweep(BASE, GRID), folder, progress=None)
     assert again["computed"] == 0
-    assert table(folder).equals(before)
+    assert same(table(folder), before)
 
 
 def test_a_local_cluster_gives_the_same_table_bit_for_bit(in_process, tmp_path):
     folder, _ = in_process
     report = run_sweep(Sweep(BASE, GRID), tmp_path, workers=2, progress=None)
     assert report["computed"] == 4
-    assert table(tmp_path).equals(table(folder))
+    assert same(table(tmp_path), table(folder))
 
 
 def test_an_interrupted_sweep_computes_only_what_is_missing(in_process, tmp_path):
@@ -84,7 +99,7 @@ def test_an_interrupted_sweep_computes_only_what_is_missing(in_process, tmp_path
         path.unlink()  # as if stopped half-way
     report = run_sweep(Sweep(BASE, GRID), tmp_path, progress=None)
     assert report["computed"] == 2
-    assert table(tmp_path).equals(table(folder))
+    assert same(table(tmp_path), table(folder))
 
 
 def test_a_diverging_point_is_a_row_with_its_error(tmp_path):
@@ -219,7 +234,7 @@ def test_a_corrupt_or_swapped_store_file_is_named_and_computed_again(in_process,
     files[3].write_text(first[: len(first) // 2])  # truncated
     report = run_sweep(Sweep(BASE, GRID), tmp_path, progress=None)
     assert report["computed"] == 4
-    assert table(tmp_path).equals(table(folder))
+    assert same(table(tmp_path), table(folder))
     err = capsys.readouterr().err
     assert err.count("computing it again") == 4 and files[2].name in err
     older = json.loads(files[1].read_text())
