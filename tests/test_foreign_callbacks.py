@@ -5,6 +5,7 @@ a fresh process, where the callbacks start as the user left them."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -151,3 +152,42 @@ def test_a_hydraulic_actuator_no_simulation_serves_fails_loudly():
     """A scene's compiled model stepped by hand, with no simulation serving it, gets NaN
     (MuJoCo warns), never the default of a foreign actuator (a torque of act[8])."""
     assert "warned True" in _run(UNSERVED)
+
+
+TIMER = (
+    PRELUDE
+    + """
+from hydromj.bridge.hub import _c_global
+def timed_trajectory():
+    m = mujoco.MjModel.from_xml_string(FOREIGN.format(actdim=1)); KEPT.append(m)
+    d = mujoco.MjData(m)
+    mujoco.mj_step(m, d, 20)
+    return d.timer[mujoco.mjtTimer.mjTIMER_STEP].duration > 0
+before = timed_trajectory(), _c_global("mjcb_time") is not None
+result = our_run()
+after = timed_trajectory(), _c_global("mjcb_time") is not None
+print("before", before, "after", after, "ours", result[0])
+"""
+)
+
+
+def test_the_wheels_profiling_timer_is_cleared_unless_kept_or_the_users():
+    """MuJoCo's wheel installs a timer callback in C that times every step's stages (0.5 µs
+    of a 5 µs hydraulic step); the hub clears it, keeps it with HYDROMJ_MUJOCO_TIMER=1, and
+    never touches one the user set through the bindings."""
+    assert "before (True, True) after (False, False) ours True" in _run(TIMER)
+    kept = subprocess.run(
+        [sys.executable, "-c", TIMER],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "HYDROMJ_MUJOCO_TIMER": "1"},
+    )
+    assert "before (True, True) after (True, True) ours True" in kept.stdout, kept.stderr
+    users = TIMER.replace(
+        "before = timed_trajectory()",
+        "TICK = ctypes.CFUNCTYPE(ctypes.c_double)(lambda: 7.0)\n"
+        "mujoco.set_mjcb_time(TICK)\nbefore = timed_trajectory()",
+    )
+    out = _run(users)
+    assert "after (False, True)" in out  # the user's timer stays (a constant: no duration)

@@ -188,6 +188,7 @@ class CallbackHub:
                 setter(callback)
             self._objects = mine
             self._installed = addresses
+            clear_builtin_timer()
 
     def is_installed(self) -> bool:
         """True when MuJoCo's three actuator callbacks are the native ones installed here
@@ -286,6 +287,28 @@ def _library() -> ctypes.CDLL:
     """The MuJoCo library the bindings loaded (the same soname gives the same instance)."""
     folder = os.path.dirname(mujoco.__file__)
     return ctypes.CDLL(os.path.join(folder, f"libmujoco.so.{mujoco.__version__}"))
+
+
+KEEP_TIMER_ENV = "HYDROMJ_MUJOCO_TIMER"
+"""Set to 1 to keep MuJoCo's built-in profiling timer (``mjData.timer``)."""
+
+
+def clear_builtin_timer() -> bool:
+    """Clear the profiling timer callback the MuJoCo wheel installs in C (``mjcb_time``):
+    it times every stage of every step for ``mjData.timer`` and costs about 0.5 µs of a
+    5 µs hydraulic step (measured). A timer set through the bindings
+    (``mujoco.set_mjcb_time``) is the user's and stays, as does the built-in one with
+    :data:`KEEP_TIMER_ENV` = 1. Returns whether it cleared one."""
+    if os.environ.get(KEEP_TIMER_ENV) == "1" or mujoco.get_mjcb_time() is not None:
+        return False
+    try:
+        pointer = ctypes.c_void_p.in_dll(_library(), "mjcb_time")
+    except (OSError, ValueError):
+        return False
+    if pointer.value is None:
+        return False
+    pointer.value = None
+    return True
 
 
 def _c_global(name: str) -> int | None:

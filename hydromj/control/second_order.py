@@ -3,10 +3,38 @@ zero-order-hold input at a fixed period."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.linalg import expm
 
 from hydromj.errors import ParameterError
+
+
+@functools.lru_cache(maxsize=1024)
+def _transitions(
+    mass: float, damping: float, stiffness: float, period_s: float
+) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    block = np.zeros((3, 3))
+    block[0, 1] = 1.0
+    block[1, 0] = -stiffness / mass
+    block[1, 1] = -damping / mass
+    block[1, 2] = 1.0 / mass
+    step = expm(block * period_s)
+    half = expm(block * period_s / 2)
+    return tuple(step[:2].ravel()), tuple(half[:2].ravel())
+
+
+def held_transitions(
+    mass: float, damping: float, stiffness: float, period_s: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """``[Φ | Γ]`` (2 × 3) of the filter held over one period and over half of one: the
+    matrix exponential of the augmented system, computed once per parameter set. SciPy's
+    ``expm`` leaves OpenBLAS's worker threads spinning for about 0.1 s of CPU after each
+    call, which every controller reset paid (measured: a design verdict took 0.71 s of CPU
+    for 0.42 s of wall time)."""
+    step, half = _transitions(float(mass), float(damping), float(stiffness), float(period_s))
+    return np.array(step).reshape(2, 3), np.array(half).reshape(2, 3)
 
 
 class SecondOrderFilter:
@@ -23,17 +51,9 @@ class SecondOrderFilter:
             )
         self.mass, self.damping, self.stiffness = mass, damping, stiffness
         self.period_s = period_s
-        block = np.zeros((3, 3))
-        block[0, 1] = 1.0
-        block[1, 0] = -stiffness / mass
-        block[1, 1] = -damping / mass
-        block[1, 2] = 1.0 / mass
-        step = expm(block * period_s)
-        self._phi = step[:2, :2].copy()
-        self._gamma = step[:2, 2].copy()
-        half = expm(block * period_s / 2)
-        self._phi_half = half[:2, :2].copy()
-        self._gamma_half = half[:2, 2].copy()
+        step, half = held_transitions(mass, damping, stiffness, period_s)
+        self._phi, self._gamma = step[:, :2], step[:, 2]
+        self._phi_half, self._gamma_half = half[:, :2], half[:, 2]
         self.position = 0.0
         self.velocity = 0.0
 
