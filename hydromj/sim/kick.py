@@ -63,11 +63,17 @@ class Kick:
     error: str = ""  # why the kicked run stopped (then it rings)
 
 
+SPEED_SAMPLES = 20001
+"""At most this many samples of the trajectory find its peak speed (a long run's are spread
+over it; a 1 s rise in a 600 s run still gets 33)."""
+
+
 def kick_speeds(spec: RunSpec) -> tuple[float, ...]:
     """The kicks for ``spec`` [rad/s]: :data:`KICK_FRACTIONS` of its trajectory's peak speed
-    over the run (sampled at the control rate), at least :data:`KICK_FLOOR_RAD_S`."""
+    over the run (sampled at the control rate, at most :data:`SPEED_SAMPLES` times), at
+    least :data:`KICK_FLOOR_RAD_S`."""
     ticks = max(2, round(spec.run.duration_s * spec.run.control_rate_hz) + 1)
-    times = np.linspace(0.0, spec.run.duration_s, ticks)
+    times = np.linspace(0.0, spec.run.duration_s, min(ticks, SPEED_SAMPLES))
     peak = max(abs(spec.trajectory(float(t)).velocity_rad_s) for t in times)
     return tuple(fraction * max(peak, KICK_FLOOR_RAD_S) for fraction in KICK_FRACTIONS)
 
