@@ -157,3 +157,24 @@ def test_the_settled_judgement_measures_a_sine_about_its_trend():
     assert judged.frequency_hz == 30.0 and judged.touching
     lost = judge_settled(np.where(t < 0.5, 4.0, 0.0), 1e-3)
     assert not lost.touching and lost.oscillating
+
+
+def test_a_paddles_range_is_judged_in_its_scene_through_its_spring():
+    """A felt K_e below the face's comes from the paddle's spring (K in series with the
+    face): the scene judges it, kicked; at or above the face's no spring gives it, and the
+    hand-built plant (linear only) stands in."""
+    from hydromj.sim.full_loop import HAND_BUILT_PLANT, MUJOCO_PLANT, in_scene, judge
+
+    paddle = RunSpec(scene="spring_paddle")
+    env = paddle.environment
+    softer = Contact(0.5 * env.stiffness_felt_nm_rad(), env.contact_angle_rad)
+    moved = in_scene(paddle, softer)
+    assert moved is not None
+    assert moved.environment.stiffness_felt_nm_rad() == pytest.approx(softer.stiffness_nm_rad)
+    assert moved.environment.contact_stiffness_nm_rad == env.contact_stiffness_nm_rad
+    verdict, _, plant = judge(paddle, softer)
+    assert plant == MUJOCO_PLANT and verdict.kicked
+    beyond = Contact(2.0 * env.contact_stiffness_nm_rad, env.contact_angle_rad)
+    assert in_scene(paddle, beyond) is None
+    verdict, _, plant = judge(paddle, beyond)
+    assert plant == HAND_BUILT_PLANT and not verdict.kicked

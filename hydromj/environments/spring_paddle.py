@@ -41,6 +41,18 @@ class SpringPaddle(Environment):
         contact = self.contact_stiffness_nm_rad
         return contact * spring / (contact + spring)
 
+    def felt_stiffness_changes(self, stiffness_nm_rad: float) -> dict[str, float] | None:
+        """The paddle's spring K that puts ``stiffness_nm_rad`` [N·m/rad] in series with its
+        face, the face, mass and damper kept; None at or above the face's stiffness (no
+        spring is that stiff) or where K leaves its range."""
+        contact = self.contact_stiffness_nm_rad
+        if not 0 < stiffness_nm_rad < contact:
+            return None
+        gravity = self.mass_kg * 9.81 * self.mass_offset_m
+        spring = contact * stiffness_nm_rad / (contact - stiffness_nm_rad) - gravity
+        low, high = 1e-3, 1e6  # the range of stiffness_nm_rad
+        return {"stiffness_nm_rad": spring} if low <= spring <= high else None
+
     @property
     def contact_angle_rad(self) -> float:
         return self.angle_rad

@@ -396,7 +396,7 @@ def full_loop_verdict(
     and (``kick``) that settled contact kicked in the scene with every relay in place
     (:mod:`hydromj.sim.kick`); the hand-built plant (:func:`hand_built_verdict`, linear only)
     where no environment of the scene can take it (a K_e given for free space, a paddle
-    judged at another stiffness)."""
+    judged at or above its face's stiffness)."""
     return judge(spec, contact, start, kick=kick)[0]
 
 
@@ -441,24 +441,28 @@ def static_problem(spec: RunSpec, scene: Scene | None = None) -> str:
 
 
 def in_scene(spec: RunSpec, contact: Contact | None) -> RunSpec | None:
-    """``spec`` with ``contact`` set into its environment, or None where the scene cannot
-    hold it: no environment, or one whose felt stiffness is not its face's (a paddle)."""
+    """``spec`` with ``contact`` set into its environment (through
+    :meth:`~hydromj.environments.Environment.felt_stiffness_changes`: a wall's stiffness, a
+    paddle's spring), or None where the scene cannot hold it (no environment; a felt
+    stiffness no field gives; a damping that is not the environment's own)."""
     env = spec.environment
     if env is None or env.face_body is None:
         return None
     if contact is None or contact == spec_contact(spec):
         return spec
+    changes = env.felt_stiffness_changes(contact.stiffness_nm_rad)
     fields = env.fields()
-    settable = {"stiffness_nm_rad", "angle_rad", "damping_nm_s_rad"} <= set(fields)
-    if not settable or env.stiffness_felt_nm_rad() != env.face_stiffness_nm_rad():
+    if changes is None or "angle_rad" not in fields:
         return None
-    return spec.with_changes(
-        {
-            "environment.stiffness_nm_rad": contact.stiffness_nm_rad,
-            "environment.angle_rad": contact.angle_rad,
-            "environment.damping_nm_s_rad": contact.damping_nm_s_rad,
-        }
-    )
+    changes = dict(changes, angle_rad=contact.angle_rad)
+    if contact.damping_nm_s_rad != env.face_damping_nm_s_rad():
+        # The face's damping, where it is the environment's own damper (a damped wall).
+        if env.face_damping_nm_s_rad() != fields.get("damping_nm_s_rad"):
+            return None
+        changes["damping_nm_s_rad"] = contact.damping_nm_s_rad
+    changed = spec.with_changes({f"environment.{k}": v for k, v in changes.items()})
+    felt = changed.environment.stiffness_felt_nm_rad()
+    return changed if math.isclose(felt, contact.stiffness_nm_rad, rel_tol=1e-9) else None
 
 
 def spec_contact(spec: RunSpec) -> Contact:
@@ -494,7 +498,7 @@ class FullLoopDesign:
     # inf: no upper edge within the search)
     judged: tuple[tuple[float, LoopVerdict], ...] = ()  # (K_e, verdict) over the range
     plant: str = "the MuJoCo scene"  # what was linearised over the range
-    edge_plant: str = "the MuJoCo scene"  # ... in the K_e edges (a paddle: hand-built)
+    edge_plant: str = "the MuJoCo scene"  # ... in the K_e edges (past a paddle's face: hand-built)
     gain_plant: str = "the MuJoCo scene"  # ... in the K_f and B_d searches
 
     @property
