@@ -178,3 +178,23 @@ def test_a_paddles_range_is_judged_in_its_scene_through_its_spring():
     assert in_scene(paddle, beyond) is None
     verdict, _, plant = judge(paddle, beyond)
     assert plant == HAND_BUILT_PLANT and not verdict.kicked
+
+
+def test_a_tick_starts_from_the_reset_state_until_a_start_replaces_it():
+    """A search's next point starts Newton from a neighbour's vector, with no run behind it:
+    the ticks then start from MuJoCo's freshly reset integration state (the controls, the
+    applied forces, the warm start and the actuator's user data), never from uninitialised
+    memory."""
+    import mujoco
+
+    from hydromj.sim.kick import STATE_SIGNATURE
+    from hydromj.sim.linearise import _Tick
+
+    tick = _Tick(QUIET)
+    try:
+        m, d = tick.sim.model, tick.sim.data
+        reset = np.empty(mujoco.mj_stateSize(m, STATE_SIGNATURE))
+        mujoco.mj_getState(m, d, reset, STATE_SIGNATURE)
+        assert np.array_equal(tick.base, reset)
+    finally:
+        tick.close()

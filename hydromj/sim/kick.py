@@ -48,6 +48,8 @@ plant settles.)"""
 JUDGED_S = 1.0
 """The kicked contact's judged window: its last second [s]."""
 STATE_SIGNATURE = mujoco.mjtState.mjSTATE_INTEGRATION
+"""What a loop state starts from: MuJoCo's whole integration state (warm start included, so
+that the constraint solver starts each differenced tick alike)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -78,22 +80,31 @@ def kick_speeds(spec: RunSpec) -> tuple[float, ...]:
     return tuple(fraction * max(peak, KICK_FLOOR_RAD_S) for fraction in KICK_FRACTIONS)
 
 
-def _kicked(sim, start: np.ndarray, z: np.ndarray, time_s: float, speed: float) -> Kick:
-    """Run ``sim`` from the settled state ``z`` (``start``: MuJoCo's integration state it
-    was found in) with the link's speed kicked by ``speed`` [rad/s]."""
+def place(sim, start: np.ndarray, z: np.ndarray, time_s: float, kick_rad_s: float = 0.0) -> None:
+    """Put ``sim`` in the flat loop state ``z`` (``qpos, qvel, act`` and the controller's
+    state): MuJoCo's integration state ``start`` (warm start, controls, applied forces, user
+    data) with ``z``'s part of it, the link's speed raised by ``kick_rad_s``, at ``time_s``
+    [s], forward computed; then the controller's state."""
     m, d = sim.model, sim.data
-    plant, controller = sim.plant, sim.controller
     nq, nv, na = m.nq, m.nv, m.na
     mujoco.mj_setState(m, d, start, STATE_SIGNATURE)
     d.qpos[:] = z[:nq]
     d.qvel[:] = z[nq : nq + nv]
     d.act[:] = z[nq + nv : nq + nv + na]
-    d.qvel[plant.scene.elbow_dof_adr] += speed
+    d.qvel[sim.plant.scene.elbow_dof_adr] += kick_rad_s
     d.time = time_s
     mujoco.mj_forward(m, d)
+    sim.controller.set_state(tuple(z[nq + nv + na :]))
+
+
+def _kicked(sim, start: np.ndarray, z: np.ndarray, time_s: float, speed: float) -> Kick:
+    """Run ``sim`` from the settled state ``z`` (``start``: MuJoCo's integration state it
+    was found in) with the link's speed kicked by ``speed`` [rad/s]."""
+    d = sim.data
+    plant, controller = sim.plant, sim.controller
     period = 1.0 / sim.config.control_rate_hz
-    controller.reset(period)
-    controller.set_state(tuple(z[nq + nv + na :]))
+    controller.reset(period)  # the controller's other parts as a run starts them
+    place(sim, start, z, time_s, speed)
     ticks = round(KICK_S / period)
     judged = round(JUDGED_S / period)
     torque = np.empty(ticks)

@@ -23,15 +23,12 @@ import numpy as np
 from hydromj.control.trajectories import settled_time_s
 from hydromj.errors import HydromjError
 from hydromj.sim.full_loop import LoopVerdict, infeasible_verdict, settled_torque, verdict
-from hydromj.sim.kick import Kick, kick_settled
+from hydromj.sim.kick import STATE_SIGNATURE, Kick, kick_settled, place
 from hydromj.sim.settled import CONTACT_THRESHOLD_NM
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
     from hydromj.spec import RunSpec
 
-STATE_SIGNATURE = mujoco.mjtState.mjSTATE_INTEGRATION
-"""What a tick starts from: MuJoCo's whole integration state (warm start included, so that
-the constraint solver starts each differenced tick alike)."""
 NEWTON_ITERATIONS = 12
 HOLD_S = 1.0
 """How long the PD servo holds the plant at the static rest, for a start [s]."""
@@ -55,7 +52,10 @@ class _Tick:
         self.plant, self.controller = self.sim.plant, self.sim.controller
         self.time_s = settled_time_s(rule.trajectory, rule.run.duration_s)
         self.sizes = (m.nq, m.nv, m.na)
+        # MuJoCo's integration state each tick starts from: the freshly reset one until a
+        # start (the run, the PD hold) replaces it. A neighbour's start vector keeps it.
         self.base = np.empty(mujoco.mj_stateSize(m, STATE_SIGNATURE))
+        mujoco.mj_getState(m, self.sim.data, self.base, STATE_SIGNATURE)
         act_scale = np.ones(m.na)
         adr = self.plant.actuator.act_adr
         act_scale[adr : adr + len(self.plant.actuator.scale)] = self.plant.actuator.scale
@@ -102,8 +102,7 @@ class _Tick:
         d.time = self.time_s
         mujoco.mj_forward(m, d)
         self.controller.reset(1.0 / self.sim.config.control_rate_hz)
-        meas = self.plant.measure()._replace(time_s=self.time_s)
-        self.controller.set_state(self.controller.steady_state(meas))
+        self.controller.set_state(self.controller.steady_state(self.plant.measure()))
         return self.vector()
 
     def vector(self) -> np.ndarray:
@@ -111,15 +110,7 @@ class _Tick:
         return np.concatenate([d.qpos, d.qvel, d.act, self.controller.state()])
 
     def __call__(self, z: np.ndarray) -> np.ndarray:
-        m, d = self.sim.model, self.sim.data
-        nq, nv, na = self.sizes
-        mujoco.mj_setState(m, d, self.base, STATE_SIGNATURE)
-        d.qpos[:] = z[:nq]
-        d.qvel[:] = z[nq : nq + nv]
-        d.act[:] = z[nq + nv : nq + nv + na]
-        d.time = self.time_s
-        mujoco.mj_forward(m, d)
-        self.controller.set_state(tuple(z[nq + nv + na :]))
+        place(self.sim, self.base, z, self.time_s)
         out = self.last_output = self.controller.update(self.plant.measure())
         self.plant.apply(out.current_a)
         self.plant.advance()
@@ -223,7 +214,7 @@ def mujoco_loop_point(
     that state (``start``: a neighbouring point's, to begin Newton from: a search's next
     point then costs a few differenced Jacobians). ``kick``: the settled contact is also
     kicked in the scene with every relay in place (:mod:`hydromj.sim.kick`), which decides
-    whether it rings (about 1 s more)."""
+    whether it rings (measured: 0.35 s more, for two 3 s kicks)."""
     tick = _Tick(spec)
     try:
         z = _settled_state(tick, spec, start)
