@@ -174,6 +174,10 @@ def test_a_paddles_range_is_judged_in_its_scene_through_its_spring():
     assert moved.environment.contact_stiffness_nm_rad == env.contact_stiffness_nm_rad
     verdict, _, plant = judge(paddle, softer)
     assert plant == MUJOCO_PLANT and verdict.kicked
+    # A damped face is not this paddle's: its damper is the spring's (even at B = 0, where
+    # setting it would have passed unnoticed), so the scene cannot take the contact.
+    undamped = paddle.with_changes({"environment.damping_nm_s_rad": 0.0})
+    assert in_scene(undamped, Contact(softer.stiffness_nm_rad, softer.angle_rad, 5.0)) is None
     beyond = Contact(2.0 * env.contact_stiffness_nm_rad, env.contact_angle_rad)
     assert in_scene(paddle, beyond) is None
     verdict, _, plant = judge(paddle, beyond)

@@ -141,17 +141,14 @@ class Environment:
         """The static torsional stiffness the link feels in contact (for references)."""
         return self.face_stiffness_nm_rad()
 
-    def felt_stiffness_changes(self, stiffness_nm_rad: float) -> dict[str, float] | None:
-        """The changes of this environment's own fields under which the link feels
-        ``stiffness_nm_rad`` [N·m/rad] in contact (the design rule judges a K_e range in the
-        scene so), or None where no field can give it. By default: a face the link feels
-        alone, with a ``stiffness_nm_rad`` of its own."""
-        fields = self.fields()
-        if "stiffness_nm_rad" not in fields:
-            return None
-        if self.stiffness_felt_nm_rad() != self.face_stiffness_nm_rad():
-            return None
-        return {"stiffness_nm_rad": stiffness_nm_rad}
+    def contact_changes(
+        self, stiffness_nm_rad: float, angle_rad: float, damping_nm_s_rad: float
+    ) -> dict[str, float] | None:
+        """The changes of this environment's own fields under which the link meets a contact
+        of felt stiffness [N·m/rad] at ``angle_rad`` with face damping [N·m·s/rad] (the
+        design rule judges a K_e range in the scene so), or None where its fields cannot
+        give that contact. None here: an environment with no contact to move."""
+        return None
 
     def driver(self, model: mujoco.MjModel) -> Driver | None:
         """The runtime part, if the environment moves or changes on its own."""

@@ -41,17 +41,22 @@ class SpringPaddle(Environment):
         contact = self.contact_stiffness_nm_rad
         return contact * spring / (contact + spring)
 
-    def felt_stiffness_changes(self, stiffness_nm_rad: float) -> dict[str, float] | None:
-        """The paddle's spring K that puts ``stiffness_nm_rad`` [N·m/rad] in series with its
-        face, the face, mass and damper kept; None at or above the face's stiffness (no
-        spring is that stiff) or where K leaves its range."""
+    def contact_changes(
+        self, stiffness_nm_rad: float, angle_rad: float, damping_nm_s_rad: float
+    ) -> dict[str, float] | None:
+        """The paddle's spring K that puts a felt ``stiffness_nm_rad`` [N·m/rad] in series
+        with its face (face, mass and damper kept), and its angle. None for a damped face
+        (this face has no damping of its own), at or above the face's stiffness (no spring is
+        that stiff), or where K leaves its range."""
         contact = self.contact_stiffness_nm_rad
-        if not 0 < stiffness_nm_rad < contact:
+        if damping_nm_s_rad != self.face_damping_nm_s_rad() or not 0 < stiffness_nm_rad < contact:
             return None
         gravity = self.mass_kg * 9.81 * self.mass_offset_m
         spring = contact * stiffness_nm_rad / (contact - stiffness_nm_rad) - gravity
         low, high = 1e-3, 1e6  # the range of stiffness_nm_rad
-        return {"stiffness_nm_rad": spring} if low <= spring <= high else None
+        if not low <= spring <= high:
+            return None
+        return {"stiffness_nm_rad": spring, "angle_rad": angle_rad}
 
     @property
     def contact_angle_rad(self) -> float:

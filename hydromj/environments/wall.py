@@ -33,6 +33,16 @@ class RigidFace(Environment):
     def face_damping_nm_s_rad(self) -> float:
         return self.damping_nm_s_rad
 
+    def contact_changes(
+        self, stiffness_nm_rad: float, angle_rad: float, damping_nm_s_rad: float
+    ) -> dict[str, float] | None:
+        """The face's own stiffness, angle and damping."""
+        return {
+            "stiffness_nm_rad": stiffness_nm_rad,
+            "angle_rad": angle_rad,
+            "damping_nm_s_rad": damping_nm_s_rad,
+        }
+
     def _face(self, tip: Tip, solref: tuple[float, float], solimp: tuple, rgba: str) -> str:
         return face_geom(tip, self.angle_rad, solref, solimp, rgba)
 

@@ -442,27 +442,19 @@ def static_problem(spec: RunSpec, scene: Scene | None = None) -> str:
 
 def in_scene(spec: RunSpec, contact: Contact | None) -> RunSpec | None:
     """``spec`` with ``contact`` set into its environment (through
-    :meth:`~hydromj.environments.Environment.felt_stiffness_changes`: a wall's stiffness, a
-    paddle's spring), or None where the scene cannot hold it (no environment; a felt
-    stiffness no field gives; a damping that is not the environment's own)."""
+    :meth:`~hydromj.environments.Environment.contact_changes`: a face's own stiffness, angle
+    and damping; a paddle's spring and angle), or None where the scene cannot hold it."""
     env = spec.environment
     if env is None or env.face_body is None:
         return None
     if contact is None or contact == spec_contact(spec):
         return spec
-    changes = env.felt_stiffness_changes(contact.stiffness_nm_rad)
-    fields = env.fields()
-    if changes is None or "angle_rad" not in fields:
+    changes = env.contact_changes(
+        contact.stiffness_nm_rad, contact.angle_rad, contact.damping_nm_s_rad
+    )
+    if changes is None:
         return None
-    changes = dict(changes, angle_rad=contact.angle_rad)
-    if contact.damping_nm_s_rad != env.face_damping_nm_s_rad():
-        # The face's damping, where it is the environment's own damper (a damped wall).
-        if env.face_damping_nm_s_rad() != fields.get("damping_nm_s_rad"):
-            return None
-        changes["damping_nm_s_rad"] = contact.damping_nm_s_rad
-    changed = spec.with_changes({f"environment.{k}": v for k, v in changes.items()})
-    felt = changed.environment.stiffness_felt_nm_rad()
-    return changed if math.isclose(felt, contact.stiffness_nm_rad, rel_tol=1e-9) else None
+    return spec.with_changes({f"environment.{k}": v for k, v in changes.items()})
 
 
 def spec_contact(spec: RunSpec) -> Contact:
