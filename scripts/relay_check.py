@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hydromj.sim.full_loop import SETTLING, full_loop_verdict
+from hydromj.sim.full_loop import SETTLING
 from hydromj.sim.kick import kick_settled
 from hydromj.sim.linearise import settled_state
 from hydromj.sim.settled import OSCILLATION_FRACTION
@@ -54,7 +54,7 @@ def kicked_ripples(spec: RunSpec) -> dict[str, dict]:
     out of the scene."""
     settled = settled_state(spec)
     if settled is None:
-        return {}
+        raise SystemExit(f"relay_check: no settled state to kick at {spec.environment}")
     no_play = spec.with_changes({"hydraulics.hysteresis_half_width_a": 0.0})
     # Friction out: the joints' and the feed-forward's term for it (kept alone, that term
     # pushes a frictionless joint: a relay of its own).
@@ -83,24 +83,20 @@ def main() -> None:
     parser.add_argument("--json", default=str(default), help="where to write the numbers")
     args = parser.parse_args()
     specs = {label: spec_of(*point) for label, point in POINTS.items()}
-    plant = {row["point"]: row for row in validate(specs)}
-    rows = []
-    for label, spec in specs.items():
-        linear = full_loop_verdict(spec, kick=False)
-        rule = full_loop_verdict(spec)
-        run = plant[label]
-        rows.append(
-            {
-                "point": label,
-                "linear": linear.state,
-                "linear_frequency_hz": linear.frequency_hz,
-                "linear_damping_ratio": linear.damping_ratio,
-                "rule": rule.state,
-                "plant": run["plant"],
-                "plant_ripple_fraction": run["ripple_fraction"],
-                "kicked": kicked_ripples(spec),
-            }
-        )
+    # The plant's run, the rule's verdict and its linear loop's, from the sweep's metrics.
+    rows = [
+        {
+            "point": row["point"],
+            "linear": row["linear"],
+            "linear_frequency_hz": row["full_loop_frequency_hz"],
+            "linear_damping_ratio": row["full_loop_damping_ratio"],
+            "rule": row["full_loop"],
+            "plant": row["plant"],
+            "plant_ripple_fraction": row["ripple_fraction"],
+            "kicked": kicked_ripples(specs[row["point"]]),
+        }
+        for row in validate(specs)
+    ]
     quiet = [r for r in rows if r["rule"] == "quiet"]
     stable = [r for r in rows if r["linear"] != "unstable"]
     summary = {
