@@ -25,7 +25,7 @@ from __future__ import annotations
 import itertools
 import json
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -60,47 +60,62 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
     }
 
 
+def markdown_table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
+    """A Markdown table: the header's cells, a rule, one line per row."""
+    lines = ["| " + " | ".join(str(cell) for cell in line) + " |" for line in [header, *rows]]
+    lines.insert(1, "|" + "---|" * len(header))
+    return "\n".join(lines) + "\n"
+
+
+def _minus(text: str) -> str:
+    """A printed number with a true minus sign."""
+    return text.replace("-", "−")
+
+
 def damping_table(report: dict[str, Any]) -> str:
     """Eq. 18 against the §5.2 contact over B_d (scripts/controller_table.py), Markdown."""
     rows = report["damping"]
     minimum = next(r for r in rows if r["eq18_holds"])
-    lines = [
-        "| B_d [lb-in·s/rad] | eq. 18 | contact ζ | bounces | torque swings > 2 % | "
-        "peak over settled |",
-        "|---|---|---|---|---|---|",
-    ]
-    for r in rows:
-        verdict = "holds" if r["eq18_holds"] else "violated"
-        if r is minimum:
-            verdict += " (the minimum)"
-        lines.append(
-            f"| {r['damping_lb_in_s_rad']:g} | {verdict} | {r['contact_damping_ratio']:.2f} | "
-            f"{r['bounces']} | {r['swings']} | {_percent(r['overshoot_fraction'])} |"
-        )
-    return "\n".join(lines) + "\n"
+
+    def verdict(r: dict[str, Any]) -> str:
+        held = "holds" if r["eq18_holds"] else "violated"
+        return held + (" (the minimum)" if r is minimum else "")
+
+    header = ["B_d [lb-in·s/rad]", "eq. 18", "contact ζ", "bounces", "torque swings > 2 %"]
+    return markdown_table(
+        [*header, "peak over settled"],
+        (
+            [
+                f"{r['damping_lb_in_s_rad']:g}",
+                verdict(r),
+                f"{r['contact_damping_ratio']:.2f}",
+                r["bounces"],
+                r["swings"],
+                _percent(r["overshoot_fraction"]),
+            ]
+            for r in rows
+        ),
+    )
 
 
 def _signed_percent(fraction: float) -> str:
-    return f"{100 * fraction:+.2f} %".replace("-", "−")
+    return _minus(f"{100 * fraction:+.2f} %")
 
 
 def cutoff_table(report: dict[str, Any]) -> str:
     """The robust variant's cut-off against range and impact (scripts/controller_table.py)."""
     rows = report["robust"]["cutoffs"]
-    lines = [
-        "| cut-off [Hz] | " + " | ".join(f"{r['cutoff_hz']:g}" for r in rows) + " |",
-        "|---|" + "---|" * len(rows),
-        "| plant settles at K_e = 600, K_f 50 | "
-        + " | ".join("yes" if r["settles_at_600"] else "no" for r in rows)
-        + " |",
-        "| §5.2 settled torque vs the paper's | "
-        + " | ".join(_signed_percent(r["settled_vs_paper"]) for r in rows)
-        + " |",
-        "| §5.2 peak torque vs the paper's | "
-        + " | ".join(_signed_percent(r["peak_vs_paper"]) for r in rows)
-        + " |",
-    ]
-    return "\n".join(lines) + "\n"
+    return markdown_table(
+        ["cut-off [Hz]", *(f"{r['cutoff_hz']:g}" for r in rows)],
+        [
+            ["plant settles at K_e = 600, K_f 50"]
+            + ["yes" if r["settles_at_600"] else "no" for r in rows],
+            ["§5.2 settled torque vs the paper's"]
+            + [_signed_percent(r["settled_vs_paper"]) for r in rows],
+            ["§5.2 peak torque vs the paper's"]
+            + [_signed_percent(r["peak_vs_paper"]) for r in rows],
+        ],
+    )
 
 
 def _percent(fraction: float) -> str:
@@ -111,21 +126,25 @@ def _percent(fraction: float) -> str:
 
 def full_loop_table(report: dict[str, Any]) -> str:
     """The full-loop rule beside the plant (scripts/full_loop_table.py), Markdown."""
-    lines = [
-        "| K_e [N·m/rad] | K_f | B_d [N·m·s/rad] | eq. 18 | full loop | least damped mode | "
-        "plant: settled ripple | contact losses |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for r in report["rows"]:
-        imp, env = r["impedance"], r["environment"]
-        zeta = f"{r['full_loop_damping_ratio']:.2f}".replace("-", "−")
-        lines.append(
-            f"| {env['stiffness_nm_rad']:g} | {imp['torque_gain']:g} | "
-            f"{imp['damping_nm_s_rad']:.3g} | {'holds' if r['eq18_holds'] else 'violated'} | "
-            f"{r['full_loop']} | {r['full_loop_frequency_hz']:.1f} Hz, ζ {zeta} | "
-            f"{_percent(r['ripple_fraction'])} | {r['contact_losses']} |"
-        )
-    return "\n".join(lines) + "\n"
+    header = ["K_e [N·m/rad]", "K_f", "B_d [N·m·s/rad]", "eq. 18", "full loop"]
+    header += ["least damped mode", "plant: settled ripple", "contact losses"]
+    return markdown_table(
+        header,
+        (
+            [
+                f"{r['environment']['stiffness_nm_rad']:g}",
+                f"{r['impedance']['torque_gain']:g}",
+                f"{r['impedance']['damping_nm_s_rad']:.3g}",
+                "holds" if r["eq18_holds"] else "violated",
+                r["full_loop"],
+                f"{r['full_loop_frequency_hz']:.1f} Hz, ζ "
+                + _minus(f"{r['full_loop_damping_ratio']:.2f}"),
+                _percent(r["ripple_fraction"]),
+                r["contact_losses"],
+            ]
+            for r in report["rows"]
+        ),
+    )
 
 
 RELAY_CASES = ("all_relays", "no_friction", "no_play", "neither")
@@ -139,19 +158,20 @@ def _ripple(fraction: float) -> str:
 def relay_table(report: dict[str, Any]) -> str:
     """What each relay does to the kicked settled contact (scripts/relay_check.py), Markdown:
     the ripple after the largest kick, a share of the settled torque."""
-    lines = [
-        "| point | linear loop | rule | plant (its ripple) | kicked: all relays | "
-        "no friction | no play | neither |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for r in report["rows"]:
-        zeta = f"{r['linear_damping_ratio']:.2f}".replace("-", "−")
-        kicked = " | ".join(_ripple(r["kicked"][case]["ripple_fraction"]) for case in RELAY_CASES)
-        lines.append(
-            f"| {r['point']} | {r['linear']} (ζ {zeta}) | {r['rule']} | {r['plant']} "
-            f"({_ripple(r['plant_ripple_fraction'])}) | {kicked} |"
-        )
-    return "\n".join(lines) + "\n"
+    header = ["point", "linear loop", "rule", "plant (its ripple)", "kicked: all relays"]
+    return markdown_table(
+        [*header, "no friction", "no play", "neither"],
+        (
+            [
+                r["point"],
+                f"{r['linear']} (ζ {_minus(format(r['linear_damping_ratio'], '.2f'))})",
+                r["rule"],
+                f"{r['plant']} ({_ripple(r['plant_ripple_fraction'])})",
+                *(_ripple(r["kicked"][case]["ripple_fraction"]) for case in RELAY_CASES),
+            ]
+            for r in report["rows"]
+        ),
+    )
 
 
 ABLATION_RUNS = {
@@ -165,18 +185,13 @@ ABLATION_RUNS = {
 def ablation_table(rows: list[dict[str, Any]]) -> str:
     """The reduced model's ablation (scripts/reduced_model_ablation.py), Markdown."""
     by = {(r["experiment"], r["model"]): r for r in rows}
-    lines = [
-        "| run | max abs(θ − θ_I), nominal model | paper's eqs. 9-10 | settled, nominal "
-        "| paper's eqs. 9-10 |",
-        "|---|---|---|---|---|",
-    ]
+    cells = []
     for name, label in ABLATION_RUNS.items():
         nominal, paper = by[(name, "nominal")], by[(name, "paper eqs. 9-10")]
-        lines.append(
-            f"| {label} | {nominal['max_error_rad']:.4f} rad | {paper['max_error_rad']:.4f} rad "
-            f"| {nominal['settled_error_rad']:.4f} rad | {paper['settled_error_rad']:.4f} rad |"
-        )
-    return "\n".join(lines) + "\n"
+        errors = [r[k] for k in ("max_error_rad", "settled_error_rad") for r in (nominal, paper)]
+        cells.append([label, *(f"{e:.4f} rad" for e in errors)])
+    header = ["run", "max abs(θ − θ_I), nominal model", "paper's eqs. 9-10", "settled, nominal"]
+    return markdown_table([*header, "paper's eqs. 9-10"], cells)
 
 
 BENCHMARK_LABELS = {
@@ -187,20 +202,21 @@ BENCHMARK_LABELS = {
 
 def benchmark_table(report: dict[str, Any]) -> str:
     """The benchmark's variants, one row each (Markdown)."""
-    lines = [
-        "| variant | µs per MuJoCo step | wall s per simulated s | real-time factor | × floor "
-        "| max abs(θ − θ_ref) [rad] |",
-        "|---|---|---|---|---|---|",
-    ]
-    for row in report["variants"]:
-        error = row["max_angle_error_rad"]
-        label = BENCHMARK_LABELS.get(row["variant"], row["variant"])
-        lines.append(
-            f"| {label} | {row['us_per_step']:.1f} | {row['wall_s_per_sim_s']:.4f} | "
-            f"{row['real_time_factor']:.2f} | {row['ratio_to_floor']:.1f} | "
-            f"{'—' if not error else f'{error:.1e}'} |"
-        )
-    return "\n".join(lines) + "\n"
+    header = ["variant", "µs per MuJoCo step", "wall s per simulated s", "real-time factor"]
+    return markdown_table(
+        [*header, "× floor", "max abs(θ − θ_ref) [rad]"],
+        (
+            [
+                BENCHMARK_LABELS.get(row["variant"], row["variant"]),
+                f"{row['us_per_step']:.1f}",
+                f"{row['wall_s_per_sim_s']:.4f}",
+                f"{row['real_time_factor']:.2f}",
+                f"{row['ratio_to_floor']:.1f}",
+                f"{row['max_angle_error_rad']:.1e}" if row["max_angle_error_rad"] else "—",
+            ]
+            for row in report["variants"]
+        ),
+    )
 
 
 def _load(docs: Path, file: str, cache: dict[str, Any]) -> Any:
