@@ -149,12 +149,13 @@ def test_verdict_states_from_the_linear_loop_and_the_kick():
 def test_the_settled_judgement_measures_a_sine_about_its_trend():
     t = np.arange(1000) * 1e-3
     creeping = 4.0 + 0.5 * t  # settling slowly: no ripple
-    ringing = creeping + 0.1 * np.sin(2 * np.pi * 30.0 * t)
+    # A cosine over whole periods, sampled on its crests: the fitted line takes up next to
+    # nothing of it (0.3 % measured; a sine's slope would take 3 %).
+    ringing = creeping + 0.1 * np.cos(2 * np.pi * 25.0 * t)
     assert judge_settled(creeping, 1e-3).ripple_nm == pytest.approx(0.0, abs=1e-12)
     judged = judge_settled(ringing, 1e-3)
-    # The straight-line trend takes up a little of the sine itself (3 % over 30 periods).
-    assert judged.ripple_nm == pytest.approx(0.1, rel=0.05) and judged.oscillating
-    assert judged.frequency_hz == 30.0 and judged.touching
+    assert judged.ripple_nm == pytest.approx(0.1, rel=0.01) and judged.oscillating
+    assert judged.frequency_hz == 25.0 and judged.touching
     lost = judge_settled(np.where(t < 0.5, 4.0, 0.0), 1e-3)
     assert not lost.touching and lost.oscillating
 
