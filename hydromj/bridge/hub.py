@@ -295,8 +295,8 @@ KEEP_TIMER_ENV = "HYDROMJ_MUJOCO_TIMER"
 
 def clear_builtin_timer() -> bool:
     """Clear the profiling timer callback the MuJoCo wheel installs in C (``mjcb_time``):
-    it times every stage of every step for ``mjData.timer`` and costs about 0.5 µs of a
-    5 µs hydraulic step (measured). A timer set through the bindings
+    it times every stage of every step for ``mjData.timer`` and costs about 0.6 µs of a
+    5 µs hydraulic step (docs/timings.json). A timer set through the bindings
     (``mujoco.set_mjcb_time``) is the user's and stays, as does the built-in one with
     :data:`KEEP_TIMER_ENV` = 1. Returns whether it cleared one."""
     if os.environ.get(KEEP_TIMER_ENV) == "1" or mujoco.get_mjcb_time() is not None:

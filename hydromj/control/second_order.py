@@ -30,9 +30,8 @@ def held_transitions(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``[Φ | Γ]`` (2 × 3) of the filter held over one period and over half of one: the
     matrix exponential of the augmented system, computed once per parameter set. SciPy's
-    ``expm`` leaves OpenBLAS's worker threads spinning for about 0.1 s of CPU after each
-    call, which every controller reset paid (measured: a design verdict took 0.71 s of CPU
-    for 0.42 s of wall time)."""
+    ``expm`` leaves OpenBLAS's worker threads spinning after each call, which every
+    controller reset paid: 0.1 s of CPU for 0.5 ms of wall time (docs/timings.json)."""
     step, half = _transitions(float(mass), float(damping), float(stiffness), float(period_s))
     return np.array(step).reshape(2, 3), np.array(half).reshape(2, 3)
 

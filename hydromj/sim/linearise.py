@@ -214,7 +214,7 @@ def mujoco_loop_point(
     that state (``start``: a neighbouring point's, to begin Newton from: a search's next
     point then costs a few differenced Jacobians). ``kick``: the settled contact is also
     kicked in the scene with every relay in place (:mod:`hydromj.sim.kick`), which decides
-    whether it rings (measured: 0.35 s more, for two 3 s kicks)."""
+    whether it rings (about 0.3 s more: docs/timings.json)."""
     tick = _Tick(spec)
     try:
         z = _settled_state(tick, spec, start)
