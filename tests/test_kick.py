@@ -203,3 +203,15 @@ def test_a_tick_starts_from_the_reset_state_until_a_start_replaces_it():
         assert np.array_equal(tick.base, reset)
     finally:
         tick.close()
+
+
+def test_a_small_kicks_cycle_is_reported_even_where_the_large_kick_dies():
+    from hydromj.sim.kick import Kick
+
+    linear = LoopVerdict(True, 0.99, 30.0, 0.05, 0.2, 5.0)
+    small = Kick(0.03, True, 5.0, 0.2, 0.05, 31.0)
+    large = Kick(0.6, False, 5.0, 1e-4, 1e-5, 0.0)
+    judged = with_kicks(linear, (small, large))
+    assert judged.state == "oscillatory" and judged.rings_from_rad_s == 0.03
+    assert (judged.ripple_nm, judged.ripple_frequency_hz) == (0.2, 31.0)
+    assert judged.kicked_rad_s == 0.6

@@ -250,17 +250,18 @@ def mujoco_loop_point(
 
 
 def with_kicks(linear: LoopVerdict, kicks: tuple[Kick, ...]) -> LoopVerdict:
-    """``linear`` with what the kicked settled contact did (the largest kick's ripple; the
-    least kick after which it rang)."""
-    largest = max(kicks, key=lambda k: k.speed_rad_s)
-    rang = [k.speed_rad_s for k in kicks if k.rings]
+    """``linear`` with what the kicked settled contact did: the least kick after which it
+    rang, and the ripple of the largest kick that rang (of the largest kick, where none
+    did: a small kick's cycle is never reported with a larger kick's stillness)."""
+    rang = [k for k in kicks if k.rings]
+    shown = max(rang or kicks, key=lambda k: k.speed_rad_s)
     return dataclasses.replace(
         linear,
-        kicked_rad_s=largest.speed_rad_s,
-        rings_from_rad_s=min(rang) if rang else math.nan,
-        ripple_nm=largest.ripple_nm,
-        ripple_current_a=largest.ripple_current_a,
-        ripple_frequency_hz=largest.frequency_hz,
+        kicked_rad_s=max(k.speed_rad_s for k in kicks),
+        rings_from_rad_s=min(k.speed_rad_s for k in rang) if rang else math.nan,
+        ripple_nm=shown.ripple_nm,
+        ripple_current_a=shown.ripple_current_a,
+        ripple_frequency_hz=shown.frequency_hz,
         kick_error=next((k.error for k in kicks if k.error), ""),
     )
 
