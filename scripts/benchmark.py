@@ -113,14 +113,26 @@ def native_us_per_step(steps: int) -> float:
         return (time.perf_counter() - start) / steps * 1e6
 
 
+LOOPS = ("plain", "python loop", "compiled loop")
+"""The MuJoCo variants: the plain hydraulic step (Python) on the Python loop; the compiled
+step on the Python loop; the compiled step on the compiled loop (the default)."""
+
+
 def mujoco_run(
-    fast: bool, duration_s: float, log: bool, folder: Path, timestep_s: float | None = None
+    loop: str, duration_s: float, log: bool, folder: Path, timestep_s: float | None = None
 ) -> tuple[float, Result]:
     exp = experiment("contact_cycloid")
     scene = frictionless_wall()
-    config = RunConfig(duration_s=duration_s, fast_path=fast, timestep_s=timestep_s)
+    config = RunConfig(
+        duration_s=duration_s,
+        fast_path=loop != "plain",
+        compiled_loop=loop == "compiled loop",
+        timestep_s=timestep_s,
+    )
     sim = Simulation(scene, exp.controller(scene), config)
-    sinks = [RerunSink(folder / f"mujoco_{fast}.rrd", model=scene.model)] if log else []
+    expected = "compiled" if loop == "compiled loop" else "python"
+    assert sim.metadata()["loop"].startswith(expected), sim.metadata()["loop"]
+    sinks = [RerunSink(folder / f"mujoco_{loop}.rrd", model=scene.model)] if log else []
     start = time.perf_counter()
     result = sim.run(sinks)
     return time.perf_counter() - start, result
@@ -179,7 +191,7 @@ def peak_rss(duration_s: float, folder: Path) -> dict:
 
 def _pool_job(duration_s: float) -> float:
     with tempfile.TemporaryDirectory() as tmp:
-        return mujoco_run(True, duration_s, False, Path(tmp))[0]
+        return mujoco_run("compiled loop", duration_s, False, Path(tmp))[0]
 
 
 def _warm_worker() -> None:
@@ -213,6 +225,64 @@ def one_run() -> dict:
         "real_time_factor": spec.run.duration_s / full,
         "marginal_real_time_factor": marginal,
     }
+
+
+SETTLED_S = 0.1
+"""The closing span [s] whose mean contact torque is a run's settled torque."""
+
+
+def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
+    """Every built-in scene's default 3 s run at its own step (and coarser ones) against
+    the same spec at 1e-4 s: max |Δθ| and the settled contact torque's relative change,
+    with each run's wall time (compiled loop, no sinks)."""
+    from hydromj.resources import SCENES_DIR
+
+    rows = []
+    for path in sorted(SCENES_DIR.glob("*.xml")):
+        spec = hydromj.RunSpec(scene=path.stem)
+        fine = spec.with_changes({"run.timestep_s": FINE_STEP_S})
+        with fine.build() as sim:
+            reference = sim.run()
+        settled = round(SETTLED_S * 1000)
+        torque_ref = float(np.mean(reference["contact_torque_nm"][-settled:]))
+        for step in timesteps_s:
+            run = spec if step is None else spec.with_changes({"run.timestep_s": step})
+            with run.build() as sim:
+                start = time.perf_counter()
+                try:
+                    result = sim.run()
+                except hydromj.HydromjError as exc:
+                    rows.append(
+                        {
+                            "scene": path.stem,
+                            "timestep_s": run.run.timestep_s,
+                            "completed": False,
+                            "error": str(exc),
+                        }
+                    )
+                    continue
+                wall = time.perf_counter() - start
+                loop = sim.metadata()["loop"]
+            torque = float(np.mean(result["contact_torque_nm"][-settled:]))
+            rows.append(
+                {
+                    "scene": path.stem,
+                    "timestep_s": run.run.timestep_s,
+                    "loop": loop,
+                    "completed": result.completed,
+                    "max_angle_change_rad": float(
+                        np.max(np.abs(result["theta_rad"] - reference["theta_rad"]))
+                    ),
+                    "settled_torque_nm": torque,
+                    "settled_torque_reference_nm": torque_ref,
+                    "settled_torque_change": abs(torque - torque_ref) / abs(torque_ref)
+                    if abs(torque_ref) > 1e-3
+                    else None,
+                    "wall_s": wall,
+                    "real_time_factor": run.run.duration_s / wall,
+                }
+            )
+    return rows
 
 
 BATCH_SIZES = (8, 16, BATCH_RUNS)
@@ -257,7 +327,7 @@ def plot(report: dict, path: Path) -> None:
     left.plot([s["duration_s"] for s in scaling], [s["wall_s"] for s in scaling], "o-")
     one = report["one_run"]
     left.plot([0.1, one["duration_s"]], [one["fixed_wall_s"], one["wall_s"]], "s--")
-    left.legend(["fast path, no logging", "shipped spec with .rrd"])
+    left.legend(["compiled loop, no logging", "shipped spec with .rrd"])
     left.set(xlabel="simulated duration [s]", ylabel="wall time [s]", title="one run")
     for threads in (1, 2):
         rows = [b for b in report["batch"] if b["threads"] == threads]
@@ -327,7 +397,7 @@ def main() -> None:
     compile_s = time.perf_counter() - start
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:  # numba compiles (or loads) at the first call
-        mujoco_run(True, 0.001, False, Path(tmp))
+        mujoco_run("compiled loop", 0.001, False, Path(tmp))
     jit_s = time.perf_counter() - start
     report["startup_s"] = {"imports": IMPORT_S, "scene_compile": compile_s, "jit_or_cache": jit_s}
     print(f"machine   {report['machine']}")
@@ -348,7 +418,7 @@ def main() -> None:
 
         # Accuracy of each path, and for each SciPy solver the loosest rtol that matches the
         # fast path's accuracy.
-        _, fast_result = mujoco_run(True, duration, False, folder)
+        _, fast_result = mujoco_run("compiled loop", duration, False, folder)
         target = error(fast_result["theta_rad"])
         chosen: dict[str, tuple[float, float]] = {}
         for method in SOLVERS:
@@ -394,9 +464,9 @@ def main() -> None:
         variants = {"floor": None, "native step": None}
         for log in (False, True):
             suffix = " + rerun" if log else ""
-            variants[f"plain{suffix}"] = ("plain", log)
-            variants[f"fast{suffix}"] = ("fast", log)
-            variants[f"fast dt=1e-4{suffix}"] = ("fine", log)
+            for loop in LOOPS:
+                variants[f"{loop}{suffix}"] = (loop, log)
+            variants[f"compiled loop dt=1e-4{suffix}"] = ("fine", log)
             for method in SOLVERS:
                 variants[f"{method}{suffix}"] = (method, log)
         times: dict[str, list[float]] = {name: [] for name in variants}
@@ -408,9 +478,10 @@ def main() -> None:
                     times[name].append(per_step(steps) * steps * 1e-6)
                     continue
                 kind, log = spec
-                if kind in ("plain", "fast", "fine"):
+                if kind in (*LOOPS, "fine"):
                     step = FINE_STEP_S if kind == "fine" else None
-                    wall, result = mujoco_run(kind != "plain", duration, log, folder, step)
+                    loop = "compiled loop" if kind == "fine" else kind
+                    wall, result = mujoco_run(loop, duration, log, folder, step)
                     errors[name] = error(result["theta_rad"])
                 else:
                     rtol = chosen[kind][0]
@@ -457,11 +528,13 @@ def main() -> None:
             f"{r['max_angle_error_rad']:10.1e}"
         )
 
-    # Scaling: duration (fast path), and parallel processes.
+    # Scaling: duration (compiled loop), and parallel processes.
     scaling = []
     with tempfile.TemporaryDirectory() as tmp:
         for sim_s in (0.25, 0.5, 1.0, 2.0):
-            wall = statistics.median(mujoco_run(True, sim_s, False, Path(tmp))[0] for _ in range(3))
+            wall = statistics.median(
+                mujoco_run("compiled loop", sim_s, False, Path(tmp))[0] for _ in range(3)
+            )
             scaling.append({"duration_s": sim_s, "wall_s": wall, "wall_s_per_sim_s": wall / sim_s})
     report["scaling_duration"] = scaling
     print("duration  " + ", ".join(f"{s['duration_s']:g} s: {s['wall_s']:.3f} s" for s in scaling))

@@ -71,7 +71,11 @@ def test_a_mujoco_fatal_error_is_that_runs_error(mixed_specs, alone, monkeypatch
     import mujoco
 
     step = mujoco.mj_step
-    odd = hydromj.RunSpec().with_changes({"run.duration_s": 0.2, "run.timestep_s": 1.25e-4})
+    # The Python loop steps through mujoco.mj_step (patched here); the compiled one calls
+    # MuJoCo's C function and leaves a filling arena to the Python loop (test_compiled_loop).
+    odd = hydromj.RunSpec().with_changes(
+        {"run.duration_s": 0.2, "run.timestep_s": 1.25e-4, "run.compiled_loop": False}
+    )
 
     def overflowing(m, d, nstep=1):
         if m.opt.timestep == 1.25e-4 and d.time > 0.05:

@@ -24,7 +24,7 @@ import hashlib
 import os
 import sys
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from functools import cache
 from pathlib import Path
 
@@ -50,9 +50,35 @@ def callbacks_cache_stamp() -> str:
     sources = (
         Path(blocks.__file__).read_bytes()
         + Path(blocks.__file__).with_name("chain.py").read_bytes()
+        + Path(blocks.__file__).with_name("pointers.py").read_bytes()
     )
     digest = hashlib.sha256(sources).hexdigest()[:16]
     return f"layout {layout.describe() if layout else None} blocks {digest}"
+
+
+def loop_cache_stamp() -> str:
+    """What the compiled tick loop's numba cache is keyed on beyond the hydraulics' sources:
+    the control functions it inlines, the pointer readers and this build's offsets."""
+    from hydromj.bridge.structs import loop_layout
+    from hydromj.control import (
+        base,
+        feedback,
+        impedance_filter,
+        impedance_tick,
+        pd_servo,
+        reduced_model,
+        second_order,
+        trajectories,
+    )
+
+    layout = loop_layout()
+    digest = hashlib.sha256()
+    for module in (base, feedback, impedance_filter, impedance_tick, pd_servo, reduced_model):
+        digest.update(Path(module.__file__).read_bytes())
+    for module in (second_order, trajectories):
+        digest.update(Path(module.__file__).read_bytes())
+    digest.update(Path(__file__).with_name("pointers.py").read_bytes())
+    return f"loop {layout.describe() if layout else None} {digest.hexdigest()[:16]}"
 
 
 def _cache_is_fresh() -> bool:
@@ -69,9 +95,10 @@ def _cache_is_fresh() -> bool:
 
 
 @contextlib.contextmanager
-def _compiling() -> Iterator[None]:
-    """Around numba's compile of the fast path: a one-line notice on stderr when it takes
-    long and a compile it is (not a slow load of a fresh cache: that is said nowhere), and
+def compiling(fresh: Callable[[], bool] = _cache_is_fresh) -> Iterator[None]:
+    """Around numba's compile of the fast path (``fresh``: whether its cache will load):
+    a one-line notice on stderr when it takes long and a compile it is (not a slow load of
+    a fresh cache: that is said nowhere), and
     SIGINT/SIGTERM held until it ends, then delivered (an interrupt inside numba's compiler
     was swallowed in some tries, or turned into a RuntimeError)."""
     notice = threading.Timer(
@@ -84,7 +111,7 @@ def _compiling() -> Iterator[None]:
     )
     notice.daemon = True
     with held_signals():
-        if os.environ.get(QUIET_COMPILE, "1") != "0" and not _cache_is_fresh():
+        if os.environ.get(QUIET_COMPILE, "1") != "0" and not fresh():
             notice.start()
         try:
             yield
@@ -99,7 +126,7 @@ def native_callbacks() -> tuple:
         raise CallbackError(
             f"this MuJoCo build ({mujoco.__version__}): mjModel/mjData layout not recognised"
         )
-    with _compiling():
+    with compiling():
         try:
             from hydromj.bridge import native_callbacks as compiled
         except Exception as exc:  # numba's on-disk cache unreadable (corrupt, truncated)

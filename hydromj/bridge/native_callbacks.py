@@ -16,9 +16,7 @@ import math
 
 import numba
 import numpy as np
-from llvmlite import ir
 from numba import types
-from numba.extending import intrinsic
 
 from hydromj.bridge import structs
 from hydromj.bridge.blocks import (
@@ -47,6 +45,10 @@ from hydromj.bridge.blocks import (
 )
 from hydromj.bridge.chain import BIAS, DYN, GAIN, call_callback, previous_callback
 from hydromj.bridge.hub import callbacks_cache_stamp
+from hydromj.bridge.pointers import address as _address
+from hydromj.bridge.pointers import f64 as _f64
+from hydromj.bridge.pointers import i32 as _i32
+from hydromj.bridge.pointers import i64 as _i64
 from hydromj.hydraulics.compiled import caching, compiled_step_activation, guard_cache
 from hydromj.hydraulics.layout import N_STATES
 from hydromj.hydraulics.truth_model import actuator_torque
@@ -63,38 +65,6 @@ guard_cache(__file__, callbacks_cache_stamp())
 _step = compiled_step_activation()
 CACHE = caching()
 _SIGNATURE = types.float64(types.voidptr, types.voidptr, types.int32)
-
-
-@intrinsic
-def _address(typingctx, ptr):
-    def codegen(context, builder, signature, args):
-        return builder.ptrtoint(args[0], ir.IntType(64))
-
-    return types.int64(types.voidptr), codegen
-
-
-@intrinsic
-def _f64(typingctx, address):
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], ir.DoubleType().as_pointer())
-
-    return types.CPointer(types.float64)(types.int64), codegen
-
-
-@intrinsic
-def _i64(typingctx, address):
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], ir.IntType(64).as_pointer())
-
-    return types.CPointer(types.int64)(types.int64), codegen
-
-
-@intrinsic
-def _i32(typingctx, address):
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], ir.IntType(32).as_pointer())
-
-    return types.CPointer(types.int32)(types.int64), codegen
 
 
 @numba.njit(cache=CACHE)

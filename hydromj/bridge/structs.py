@@ -185,3 +185,125 @@ def struct_layout() -> StructLayout | None:
         return None
     layout = StructLayout(tuple(sizes), timestep, tuple(arrays), tuple(data))
     return layout if all(layout.matches(m, d) for m, d in probes) else None
+
+
+EFC_ARRAYS = ("efc_type", "efc_J_rownnz", "efc_J_rowadr", "efc_J_colind", "efc_J", "efc_force")
+"""The constraint rows the compiled loop reads to measure τ_e (pointers into the arena)."""
+VARIABLE_SIZES = ("ncon", "ne", "nf", "nl", "nefc", "nJ")
+"""The int fields of ``mjData`` that follow its timer array, in declaration order."""
+
+
+ARENA_SIZES = ("narena", "maxuse_stack", "maxuse_arena")
+"""The int64 fields of ``mjData`` that say how full its arena has been."""
+
+
+@dataclasses.dataclass(frozen=True)
+class LoopLayout:
+    """Byte offsets in ``mjData`` that the compiled tick loop reads: ``time`` (float64),
+    ``nefc`` (int32), the constraint rows' pointers (in :data:`EFC_ARRAYS` order) and the
+    arena's size and high-water marks (int64, :data:`ARENA_SIZES` order)."""
+
+    time: int
+    nefc: int
+    efc_arrays: tuple[int, ...]
+    arena_sizes: tuple[int, ...]
+
+    def describe(self) -> str:
+        return f"{self.time} {self.nefc} {self.efc_arrays} {self.arena_sizes}"
+
+    def matches(self, data: mujoco.MjData) -> bool:
+        """True when every offset reads back what Python sees in ``data`` now."""
+        if _read(data._address + self.time, ctypes.c_double) != data.time:
+            return False
+        for name, offset in zip(ARENA_SIZES, self.arena_sizes, strict=True):
+            if _read(data._address + offset, ctypes.c_int64) != getattr(data, name):
+                return False
+        if _read(data._address + self.nefc, ctypes.c_int32) != data.nefc:
+            return False
+        return all(
+            _read(data._address + offset, ctypes.c_uint64) == _pointer(getattr(data, name))
+            for name, offset in zip(EFC_ARRAYS, self.efc_arrays, strict=True)
+            if getattr(data, name).size
+        )
+
+
+def _constrained_probe(seed: int) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """A probe whose data holds constraint rows of three kinds (dry friction, a joint at its
+    limit, contacts), in sparse form, their counts differing from the other probes'."""
+    joints = "".join(
+        f'<body pos="0 {0.5 * k} 1"><joint axis="1 0 0" frictionloss="0.1"/>'
+        '<geom size=".05"/></body>'
+        for k in range(2 + seed)
+    )
+    spec = mujoco.MjSpec.from_string(
+        '<mujoco><option jacobian="sparse"/><worldbody><geom type="plane" size="5 5 .1"/>'
+        f"{joints}"
+        '<body pos="2 0 1"><joint axis="0 1 0" range="0 .1" limited="true" ref="0"/>'
+        '<geom size=".05"/></body>'
+        f'<body pos="-2 0 {0.099 - 0.001 * seed}"><freejoint/><geom type="box" size=".1 .1 .1"/>'
+        "</body></worldbody></mujoco>"
+    )
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    limited = model.jnt_qposadr[model.njnt - 2]
+    data.qpos[limited] = -0.2  # past its range: a limit row
+    data.time = 1234.5678 + seed
+    mujoco.mj_forward(model, data)
+    return model, data
+
+
+def _pointer_fields() -> tuple[str, ...]:
+    """The pointer fields of ``mjData`` from ``qpos`` to its end, in declaration order, as
+    the wheel's own header declares them (every field there is a pointer: 8 bytes, no
+    padding); empty if the header is not where the wheel keeps it."""
+    import re
+    from pathlib import Path
+
+    header = Path(mujoco.__file__).parent / "include" / "mujoco" / "mjdata.h"
+    try:
+        text = header.read_text()
+    except OSError:
+        return ()
+    body = text[text.find("typedef struct mjData_") :]
+    body = body[: body.find("} mjData;")]
+    names = re.findall(r"^\s*\w+\s*\*\s*(\w+)\s*;", body, flags=re.MULTILINE)
+    return tuple(names[names.index("qpos") :]) if "qpos" in names else ()
+
+
+@cache
+def loop_layout() -> LoopLayout | None:
+    """This build's offsets for the compiled loop, or None where one does not check out (the
+    loop then stays in Python, and says why). Each is derived, then read back on probes
+    whose data hold rows of three constraint kinds: ``time`` sits just before the inline
+    ``energy`` array; the variable sizes follow the timer array in the header's order; the
+    constraint pointers lie 8 bytes apart after ``qpos`` (found by :func:`struct_layout`);
+    the arena's sizes are found by their values among the struct's first 128 bytes."""
+    callbacks = struct_layout()
+    pointers = _pointer_fields()
+    if callbacks is None or not set(EFC_ARRAYS) <= set(pointers):
+        return None
+    qpos = callbacks.data_arrays[DATA_ARRAYS.index("qpos")]
+    efc = tuple(qpos + 8 * pointers.index(name) for name in EFC_ARRAYS)
+    probes = [_constrained_probe(seed) for seed in range(3)]
+    if not all(d.nefc and d.ncon and d.nl for _, d in probes):
+        return None
+    time, sizes = set(), set()
+    for _, d in probes:
+        time.add(d.energy.ctypes.data - d._address - 8)
+        timer = d.timer.duration
+        sizes.add(timer.ctypes.data - d._address + timer.strides[0] * len(d.timer))
+    if len(time) != 1 or len(sizes) != 1:
+        return None
+    start = sizes.pop()
+    for _, d in probes:
+        read = [_read(d._address + start + 4 * k, ctypes.c_int32) for k in range(6)]
+        if read != [int(getattr(d, name)) for name in VARIABLE_SIZES]:
+            return None
+    arena = [
+        _unique([_candidates(d._address, getattr(d, name), np.int64, 128) for _, d in probes])
+        for name in ARENA_SIZES
+    ]  # the struct's first fields
+    if None in arena:
+        return None
+    layout = LoopLayout(time.pop(), start + 4 * VARIABLE_SIZES.index("nefc"), efc, tuple(arena))
+    return layout if all(layout.matches(d) for _, d in probes) else None

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import NamedTuple, Protocol
 
+from hydromj.hydraulics.jit import jitable
+
 
 class Measurement(NamedTuple):
     """Sensor readings at one controller tick, SI units."""
@@ -34,6 +36,11 @@ class Controller(Protocol):
     def update(self, measurement: Measurement) -> ControlOutput: ...
 
 
+@jitable
 def saturate(current_a: float, limit_a: float) -> float:
-    """Clamp a current to ``[-limit_a, limit_a]`` [A]."""
-    return min(max(current_a, -limit_a), limit_a)
+    """Clamp a current to ``[-limit_a, limit_a]`` [A] (a NaN stays NaN)."""
+    if current_a < -limit_a:
+        return -limit_a
+    if current_a > limit_a:
+        return limit_a
+    return current_a

@@ -19,6 +19,7 @@ import dataclasses
 import math
 
 from hydromj.errors import ParameterError
+from hydromj.hydraulics.jit import jitable
 from hydromj.params import param, validate
 from hydromj.units import per_psi_to_per_pa
 
@@ -42,6 +43,30 @@ class FeedbackGains:
         validate(self)
 
 
+def washout_blend(gains: FeedbackGains, period_s: float) -> float:
+    """The washout low-pass's share of the error taken per tick (its exact discretisation
+    for a held input; 0 for the paper's static law)."""
+    return 1.0 - math.exp(-2.0 * math.pi * gains.pressure_washout_hz * period_s)
+
+
+@jitable
+def feedback_current(
+    kp: float,
+    kv: float,
+    kpl: float,
+    blend: float,
+    lowpass_pa: float,
+    angle_error_rad: float,
+    velocity_error_rad_s: float,
+    load_pressure_error_pa: float,
+) -> tuple[float, float]:
+    """i_fb [A] of eq. 23 and the washout's low-passed pressure error [Pa] a tick on."""
+    pressure_term = load_pressure_error_pa - lowpass_pa
+    lowpass_pa += blend * pressure_term
+    current = kp * angle_error_rad + kv * velocity_error_rad_s + kpl * pressure_term
+    return current, lowpass_pa
+
+
 class Feedback:
     """Eq. 23 at a fixed period; ``update`` takes the errors reference − measurement."""
 
@@ -49,8 +74,7 @@ class Feedback:
         if not period_s > 0:
             raise ParameterError(f"Feedback: period_s = {period_s!r} must be > 0")
         self.gains = gains
-        # Exact discretisation of the washout's low-pass state for a held input.
-        self._blend = 1.0 - math.exp(-2.0 * math.pi * gains.pressure_washout_hz * period_s)
+        self._blend = washout_blend(gains, period_s)
         self._pressure_lowpass_pa = 0.0  # the pressure error is taken as zero before the start
 
     def state(self) -> float:
@@ -65,10 +89,14 @@ class Feedback:
     ) -> float:
         """i_fb [A] now; then advance the washout one tick."""
         g = self.gains
-        pressure_term = load_pressure_error_pa - self._pressure_lowpass_pa
-        self._pressure_lowpass_pa += self._blend * pressure_term
-        return (
-            g.kp_a_per_rad * angle_error_rad
-            + g.kv_a_s_per_rad * velocity_error_rad_s
-            + g.kpl_a_per_pa * pressure_term
+        current, self._pressure_lowpass_pa = feedback_current(
+            g.kp_a_per_rad,
+            g.kv_a_s_per_rad,
+            g.kpl_a_per_pa,
+            self._blend,
+            self._pressure_lowpass_pa,
+            angle_error_rad,
+            velocity_error_rad_s,
+            load_pressure_error_pa,
         )
+        return current

@@ -31,6 +31,7 @@ from typing import NamedTuple
 
 from hydromj.control.second_order import SecondOrderFilter
 from hydromj.control.trajectories import Setpoint, TorqueSetpoint
+from hydromj.hydraulics.jit import jitable
 from hydromj.params import param, validate
 from hydromj.units import lb_in_to_nm
 
@@ -85,6 +86,36 @@ class ImpedanceParams:
         )
 
 
+@jitable
+def filter_input(
+    m, b, k, bf, kf, desired, torque_nm, rate_nm_s, rate2_nm_s2, torque_desired
+) -> tuple[float, float]:
+    """Eq. 19's right-hand side ``u`` and its rate for the setpoint ``desired`` (θ_d and three
+    derivatives), the measured torque with its filtered rates and ``torque_desired`` (τ_d
+    and two rates); any indexables of floats."""
+    u = (
+        m * desired[2]
+        + b * desired[1]
+        + k * desired[0]
+        + bf * (rate_nm_s + torque_desired[1])
+        + kf * (torque_nm + torque_desired[0])
+    )
+    u_rate = (
+        m * desired[3]
+        + b * desired[2]
+        + k * desired[1]
+        + bf * (rate2_nm_s2 + torque_desired[2])
+        + kf * (rate_nm_s + torque_desired[1])
+    )
+    return u, u_rate
+
+
+def torque_rate_filter(cutoff_hz: float, period_s: float) -> SecondOrderFilter:
+    """``z'' = ω_c² (τ − z) − 2 ζ ω_c z'`` at ``period_s``: τ̇_e and τ̈_e low-passed at ω_c."""
+    w = 2.0 * math.pi * cutoff_hz
+    return SecondOrderFilter(1.0 / w**2, 2.0 * TORQUE_RATE_FILTER_DAMPING / w, 1.0, period_s)
+
+
 class ImpedanceState(NamedTuple):
     """θ_I [rad] and its derivatives [rad/s, rad/s², rad/s³] at one tick."""
 
@@ -113,10 +144,7 @@ class TorqueRateFilter:
     """``ż, z̈`` of ``z'' = ω_c² (τ − z) − 2 ζ ω_c z'``: τ̇_e and τ̈_e low-passed at ω_c."""
 
     def __init__(self, cutoff_hz: float, period_s: float) -> None:
-        w = 2.0 * math.pi * cutoff_hz
-        self._filter = SecondOrderFilter(
-            1.0 / w**2, 2.0 * TORQUE_RATE_FILTER_DAMPING / w, 1.0, period_s
-        )
+        self._filter = torque_rate_filter(cutoff_hz, period_s)
 
     def reset(self, torque_nm: float) -> None:
         self._filter.reset(torque_nm, 0.0)
@@ -164,21 +192,17 @@ class ImpedanceFilter:
         """θ_I now and half a tick on for the measured ``τ_e`` now, then advance one tick
         holding this input."""
         p = self.params
-        m, b, k = p.inertia_kg_m2, p.damping_nm_s_rad, p.stiffness_nm_rad
-        bf, kf = p.torque_rate_gain_s, p.torque_gain
-        u = (
-            m * desired.acceleration_rad_s2
-            + b * desired.velocity_rad_s
-            + k * desired.angle_rad
-            + bf * (torque_rate.rate_nm_s + torque_desired.rate_nm_s)
-            + kf * (torque_nm + torque_desired.torque_nm)
-        )
-        u_rate = (
-            m * desired.jerk_rad_s3
-            + b * desired.acceleration_rad_s2
-            + k * desired.velocity_rad_s
-            + bf * (torque_rate.rate2_nm_s2 + torque_desired.rate2_nm_s2)
-            + kf * (torque_rate.rate_nm_s + torque_desired.rate_nm_s)
+        u, u_rate = filter_input(
+            p.inertia_kg_m2,
+            p.damping_nm_s_rad,
+            p.stiffness_nm_rad,
+            p.torque_rate_gain_s,
+            p.torque_gain,
+            desired,
+            torque_nm,
+            torque_rate.rate_nm_s,
+            torque_rate.rate2_nm_s2,
+            torque_desired,
         )
         f = self._filter
         now = ImpedanceState(f.position, f.velocity, *f.derivatives(u, u_rate))

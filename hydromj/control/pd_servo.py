@@ -6,6 +6,7 @@ import dataclasses
 
 from hydromj.control.base import ControlOutput, Measurement, saturate
 from hydromj.control.trajectories import Trajectory
+from hydromj.hydraulics.jit import jitable
 from hydromj.params import param, validate
 
 
@@ -21,6 +22,15 @@ class PDGains:
         validate(self)
 
 
+@jitable
+def pd_tick(gains, desired, measurement, out) -> float:
+    """One tick of the servo: the valve current [A]; ``gains`` = (K_p, K_v, i_max), ``desired``
+    θ_d and its rates, ``measurement`` (time, θ, θ̇, ...); ``out`` gets the three signals."""
+    raw = gains[0] * (desired[0] - measurement[1]) + gains[1] * (desired[1] - measurement[2])
+    out[0], out[1], out[2] = desired[0], desired[1], raw
+    return saturate(raw, gains[2])
+
+
 class PDServo:
     """Tracks ``trajectory`` with joint PD feedback; signals: desired angle, unsaturated current."""
 
@@ -34,10 +44,12 @@ class PDServo:
         """Stateless: nothing to reset."""
 
     def update(self, measurement: Measurement) -> ControlOutput:
-        target = self.trajectory(measurement.time_s)
+        signals = [0.0, 0.0, 0.0]
+        current = pd_tick(self.row, self.trajectory(measurement.time_s), measurement, signals)
+        return ControlOutput(current, tuple(signals))
+
+    @property
+    def row(self) -> tuple[float, float, float]:
+        """The gains as :func:`pd_tick` reads them: (K_p, K_v, i_max)."""
         g = self.gains
-        raw = g.kp_a_per_rad * (target.angle_rad - measurement.angle_rad) + g.kv_a_s_per_rad * (
-            target.velocity_rad_s - measurement.velocity_rad_s
-        )
-        current = saturate(raw, g.current_limit_a)
-        return ControlOutput(current, (target.angle_rad, target.velocity_rad_s, raw))
+        return (g.kp_a_per_rad, g.kv_a_s_per_rad, g.current_limit_a)

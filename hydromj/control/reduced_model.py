@@ -19,8 +19,10 @@ at ``sqrt_guard_fraction · ΔP``: the feed-forward then stays finite (and large
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
+from hydromj.hydraulics.jit import jitable
 from hydromj.params import param, validate
 
 _REQUIRED = dataclasses.MISSING
@@ -61,6 +63,80 @@ class ReducedModel:
         """V_t / (4 β) of eq. 9 [m^3/Pa]."""
         return self.total_volume_m3 / (4.0 * self.bulk_modulus_pa)
 
+    @functools.cached_property
+    def vector(self) -> tuple[float, ...]:
+        """The model as the flat row the array functions read (``M_*`` indices, SI)."""
+        return (
+            self.inertia_kg_m2,
+            self.damping_nm_s_rad,
+            self.gravity_torque_nm,
+            self.friction_torque_nm,
+            self.displacement_m3_per_rad,
+            self.compliance_m3_pa,
+            self.leakage_m3_per_s_pa,
+            self.pressure_drop_pa,
+            self.flow_gain_m3_s_a_sqrt_pa,
+            self.friction_smoothing_rad_s,
+            self.sqrt_guard_fraction,
+        )
+
+
+# Where each parameter sits in ReducedModel.vector (and in the controller's parameter row).
+M_INERTIA, M_DAMPING, M_GRAVITY, M_FRICTION, M_DISPLACEMENT, M_COMPLIANCE = range(6)
+M_LEAKAGE, M_DROP, M_FLOW_GAIN, M_SMOOTHING, M_GUARD = range(6, 11)
+M_SIZE = 11
+
+
+# The array functions: ``r`` is ReducedModel.vector (a tuple) on the plain path and a slice
+# of the controller's parameter array on the compiled one; the same code runs both ways.
+@jitable
+def pressure_for(r, angle_rad, velocity_rad_s, acceleration_rad_s2, torque_nm):
+    """P_L [Pa] of eq. 21 (see :func:`load_pressure_for`)."""
+    return (
+        r[M_INERTIA] * acceleration_rad_s2
+        + r[M_DAMPING] * velocity_rad_s
+        + r[M_GRAVITY] * math.sin(angle_rad)
+        + r[M_FRICTION] * math.tanh(velocity_rad_s / r[M_SMOOTHING])
+        - torque_nm
+    ) / r[M_DISPLACEMENT]
+
+
+@jitable
+def pressure_rate_for(r, angle_rad, velocity_rad_s, acceleration_rad_s2, jerk_rad_s3, rate_nm_s):
+    """dP_L/dt [Pa/s] (see :func:`load_pressure_rate_for`)."""
+    slip = velocity_rad_s / r[M_SMOOTHING]
+    # d/dt F_c tanh(v / v_s) = F_c a / (v_s cosh²(v / v_s)); cosh overflows past |slip| ~ 700.
+    friction_rate = 0.0
+    if abs(slip) < 300.0:
+        cosh = math.cosh(slip)  # squared as a product: numba and Python then agree bitwise
+        friction_rate = (r[M_FRICTION] * acceleration_rad_s2 / r[M_SMOOTHING]) / (cosh * cosh)
+    return (
+        r[M_INERTIA] * jerk_rad_s3
+        + r[M_DAMPING] * acceleration_rad_s2
+        + r[M_GRAVITY] * math.cos(angle_rad) * velocity_rad_s
+        + friction_rate
+        - rate_nm_s
+    ) / r[M_DISPLACEMENT]
+
+
+@jitable
+def flow_for(r, velocity_rad_s, load_pressure_pa, load_pressure_rate_pa_s):
+    """Q_L [m^3/s] of eq. 9 (see :func:`load_flow_for`)."""
+    return (
+        r[M_COMPLIANCE] * load_pressure_rate_pa_s
+        + r[M_DISPLACEMENT] * velocity_rad_s
+        + r[M_LEAKAGE] * load_pressure_pa
+    )
+
+
+@jitable
+def current_for(r, load_flow_m3_s, load_pressure_pa):
+    """i_ff [A] of eq. 22 (see :func:`feedforward_current`)."""
+    direction = 1.0 if load_flow_m3_s >= 0.0 else -1.0
+    drop = r[M_DROP]
+    argument = max(drop - direction * load_pressure_pa, r[M_GUARD] * drop)
+    return load_flow_m3_s / (r[M_FLOW_GAIN] * math.sqrt(argument))
+
 
 def load_pressure_for(
     m: ReducedModel,
@@ -70,13 +146,7 @@ def load_pressure_for(
     torque_nm: float,
 ) -> float:
     """P_L [Pa] that moves the joint along the given motion against ``τ_e`` (eq. 21)."""
-    return (
-        m.inertia_kg_m2 * acceleration_rad_s2
-        + m.damping_nm_s_rad * velocity_rad_s
-        + m.gravity_torque_nm * math.sin(angle_rad)
-        + m.friction_torque_nm * math.tanh(velocity_rad_s / m.friction_smoothing_rad_s)
-        - torque_nm
-    ) / m.displacement_m3_per_rad
+    return pressure_for(m.vector, angle_rad, velocity_rad_s, acceleration_rad_s2, torque_nm)
 
 
 def load_pressure_rate_for(
@@ -88,39 +158,21 @@ def load_pressure_rate_for(
     torque_rate_nm_s: float,
 ) -> float:
     """dP_L/dt [Pa/s]: the time derivative of eq. 21."""
-    slip = velocity_rad_s / m.friction_smoothing_rad_s
-    # d/dt F_c tanh(v / v_s) = F_c a / (v_s cosh²(v / v_s)); cosh overflows past |slip| ~ 700.
-    friction_rate = 0.0
-    if abs(slip) < 300.0:
-        friction_rate = (
-            m.friction_torque_nm * acceleration_rad_s2 / m.friction_smoothing_rad_s
-        ) / math.cosh(slip) ** 2
-    return (
-        m.inertia_kg_m2 * jerk_rad_s3
-        + m.damping_nm_s_rad * acceleration_rad_s2
-        + m.gravity_torque_nm * math.cos(angle_rad) * velocity_rad_s
-        + friction_rate
-        - torque_rate_nm_s
-    ) / m.displacement_m3_per_rad
+    return pressure_rate_for(
+        m.vector, angle_rad, velocity_rad_s, acceleration_rad_s2, jerk_rad_s3, torque_rate_nm_s
+    )
 
 
 def load_flow_for(
     m: ReducedModel, velocity_rad_s: float, load_pressure_pa: float, load_pressure_rate_pa_s: float
 ) -> float:
     """Q_L [m^3/s] that gives this vane speed and load-pressure rate (eq. 9)."""
-    return (
-        m.compliance_m3_pa * load_pressure_rate_pa_s
-        + m.displacement_m3_per_rad * velocity_rad_s
-        + m.leakage_m3_per_s_pa * load_pressure_pa
-    )
+    return flow_for(m.vector, velocity_rad_s, load_pressure_pa, load_pressure_rate_pa_s)
 
 
 def feedforward_current(m: ReducedModel, load_flow_m3_s: float, load_pressure_pa: float) -> float:
     """i_ff [A] of eq. 22: the valve current that passes ``Q_L`` at ``P_L`` (root guarded)."""
-    direction = 1.0 if load_flow_m3_s >= 0.0 else -1.0
-    drop = m.pressure_drop_pa
-    argument = max(drop - direction * load_pressure_pa, m.sqrt_guard_fraction * drop)
-    return load_flow_m3_s / (m.flow_gain_m3_s_a_sqrt_pa * math.sqrt(argument))
+    return current_for(m.vector, load_flow_m3_s, load_pressure_pa)
 
 
 def valve_load_flow(m: ReducedModel, current_a: float, load_pressure_pa: float) -> float:

@@ -9,6 +9,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from hydromj.errors import ParameterError
+from hydromj.hydraulics.jit import jitable
 
 
 @functools.lru_cache(maxsize=1024)
@@ -36,6 +37,26 @@ def held_transitions(
     return np.array(step).reshape(2, 3), np.array(half).reshape(2, 3)
 
 
+@jitable
+def held_step(transition, offset: int, x: float, v: float, u: float) -> tuple[float, float]:
+    """``(x, x')`` after holding ``u`` for the period of ``transition[offset : offset + 6]``,
+    the ``[Φ | Γ]`` rows of :func:`held_transitions` flattened (any indexable of floats)."""
+    t, o = transition, offset
+    return (
+        t[o] * x + t[o + 1] * v + t[o + 2] * u,
+        t[o + 3] * x + t[o + 4] * v + t[o + 5] * u,
+    )
+
+
+@jitable
+def accelerations(
+    mass: float, damping: float, stiffness: float, x: float, v: float, u: float, u_rate: float
+) -> tuple[float, float]:
+    """Second and third derivatives of x at ``(x, x')`` for the input ``u`` and its rate."""
+    a = (u - damping * v - stiffness * x) / mass
+    return a, (u_rate - damping * a - stiffness * v) / mass
+
+
 class SecondOrderFilter:
     """State ``(x, x')`` advanced by the matrix exponential of one period, so a piecewise
     constant input gives the continuous solution at the sample times exactly (to rounding).
@@ -51,8 +72,8 @@ class SecondOrderFilter:
         self.mass, self.damping, self.stiffness = mass, damping, stiffness
         self.period_s = period_s
         step, half = held_transitions(mass, damping, stiffness, period_s)
-        self._phi, self._gamma = step[:, :2], step[:, 2]
-        self._phi_half, self._gamma_half = half[:, :2], half[:, 2]
+        self.step = tuple(step.ravel().tolist())  # [Φ | Γ] over one period, flattened
+        self.half = tuple(half.ravel().tolist())  # and over half of one
         self.position = 0.0
         self.velocity = 0.0
 
@@ -66,21 +87,12 @@ class SecondOrderFilter:
         """Second and third derivatives of x for the input ``u`` and its rate, at the current
         state or at ``state = (x, dx/dt)``."""
         x, v = (self.position, self.velocity) if state is None else state
-        a = (u - self.damping * v - self.stiffness * x) / self.mass
-        return a, (u_rate - self.damping * a - self.stiffness * v) / self.mass
+        return accelerations(self.mass, self.damping, self.stiffness, x, v, u, u_rate)
 
     def midpoint(self, u: float) -> tuple[float, float]:
         """``(x, x')`` half a period ahead with ``u`` held: where the tick is on average."""
-        phi, gamma = self._phi_half, self._gamma_half
-        x, v = self.position, self.velocity
-        return (
-            phi[0, 0] * x + phi[0, 1] * v + gamma[0] * u,
-            phi[1, 0] * x + phi[1, 1] * v + gamma[1] * u,
-        )
+        return held_step(self.half, 0, self.position, self.velocity, u)
 
     def advance(self, u: float) -> None:
         """Hold ``u`` for one period and move the state to the end of it."""
-        phi, gamma = self._phi, self._gamma
-        x, v = self.position, self.velocity
-        self.position = phi[0, 0] * x + phi[0, 1] * v + gamma[0] * u
-        self.velocity = phi[1, 0] * x + phi[1, 1] * v + gamma[1] * u
+        self.position, self.velocity = held_step(self.step, 0, self.position, self.velocity, u)

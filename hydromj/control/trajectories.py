@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from typing import NamedTuple, Protocol
 
 from hydromj.errors import ParameterError
+from hydromj.hydraulics.jit import jitable
 from hydromj.params import param, validate
 
 
@@ -26,21 +28,93 @@ class Trajectory(Protocol):
     def __call__(self, time_s: float) -> Setpoint: ...
 
 
-def _blend(a: float, b: float, s: float, duration_s: float) -> Setpoint:
+# Each kind's setpoint is a jitable function of its parameter row (the dataclass's fields in
+# order, ``row``) and the time, returning (θ, θ̇, θ̈, θ⃛): the classes call it on the
+# plain path, the compiled loop through :func:`setpoint`, so both follow one source. Powers
+# are written as products: numba multiplies where Python calls pow(), an ulp apart.
+@jitable
+def _blend(a: float, b: float, s: float, duration_s: float) -> tuple[float, float, float, float]:
     """A cycloidal move from ``a`` to ``b`` at phase ``s`` ∈ [0, 1] of ``duration_s``: zero
     velocity and acceleration at both ends."""
     w = 2.0 * math.pi
     span, t = b - a, duration_s
-    return Setpoint(
+    return (
         a + span * (s - math.sin(w * s) / w),
         span / t * (1.0 - math.cos(w * s)),
-        span / t**2 * w * math.sin(w * s),
-        span / t**3 * w**2 * math.cos(w * s),
+        span / (t * t) * w * math.sin(w * s),
+        span / (t * t * t) * (w * w) * math.cos(w * s),
     )
 
 
+@jitable
+def step_setpoint(p, time_s: float) -> tuple[float, float, float, float]:
+    """:class:`Step` (``p`` = amplitude, start)."""
+    return (p[0] if time_s >= p[1] else 0.0, 0.0, 0.0, 0.0)
+
+
+@jitable
+def rise_setpoint(p, time_s: float, cycloidal: bool) -> tuple[float, float, float, float]:
+    """:class:`Cycloid` or :class:`Ramp` (``p`` = amplitude, rise time, start)."""
+    amplitude, rise, start = p[0], p[1], p[2]
+    s = (time_s - start) / rise
+    if s <= 0.0:
+        return (0.0, 0.0, 0.0, 0.0)
+    if s >= 1.0:
+        return (amplitude, 0.0, 0.0, 0.0)
+    if cycloidal:
+        return _blend(0.0, amplitude, s, rise)
+    return (amplitude * s, amplitude / rise, 0.0, 0.0)
+
+
+@jitable
+def in_out_setpoint(p, time_s: float) -> tuple[float, float, float, float]:
+    """:class:`InOut` (``p`` = press, retract, taps, move time, hold time, start)."""
+    press, retract, taps, move, hold, start = p[0], p[1], p[2], p[3], p[4], p[5]
+    t = time_s - start
+    if t <= 0.0:
+        return (0.0, 0.0, 0.0, 0.0)
+    period = 2.0 * (move + hold)
+    tap = int(t // period)
+    if tap >= taps:
+        return (retract, 0.0, 0.0, 0.0)
+    phase = t - tap * period
+    begin = 0.0 if tap == 0 else retract
+    if phase < move:
+        return _blend(begin, press, phase / move, move)
+    if phase < move + hold:
+        return (press, 0.0, 0.0, 0.0)
+    if phase < 2.0 * move + hold:
+        return _blend(press, retract, (phase - move - hold) / move, move)
+    return (retract, 0.0, 0.0, 0.0)
+
+
+@jitable
+def sine_setpoint(p, time_s: float) -> tuple[float, float, float, float]:
+    """:class:`Sine` (``p`` = amplitude, frequency, offset, start)."""
+    amplitude, frequency, offset, start = p[0], p[1], p[2], p[3]
+    t = time_s - start
+    if t <= 0.0:
+        return (offset, 0.0, 0.0, 0.0)
+    w = 2.0 * math.pi * frequency
+    a = amplitude
+    return (
+        offset + a * math.sin(w * t),
+        a * w * math.cos(w * t),
+        -a * (w * w) * math.sin(w * t),
+        -a * (w * w * w) * math.cos(w * t),
+    )
+
+
+class _Row:
+    """A built-in kind's parameter row: its fields in order, as floats (computed once)."""
+
+    @functools.cached_property
+    def row(self) -> tuple[float, ...]:
+        return tuple(float(getattr(self, f.name)) for f in dataclasses.fields(self))
+
+
 @dataclasses.dataclass(frozen=True)
-class Step:
+class Step(_Row):
     """A step of ``amplitude_rad`` at ``start_s``; its derivatives are taken as zero
     (a set-point change, as in the paper's §5.1, not an impulse)."""
 
@@ -51,11 +125,11 @@ class Step:
         validate(self)
 
     def __call__(self, time_s: float) -> Setpoint:
-        return Setpoint(self.amplitude_rad if time_s >= self.start_s else 0.0, 0.0, 0.0, 0.0)
+        return Setpoint(*step_setpoint(self.row, time_s))
 
 
 @dataclasses.dataclass(frozen=True)
-class _Rise:
+class _Rise(_Row):
     """A rise 0 → ``amplitude_rad`` over ``rise_time_s`` from ``start_s``, then a hold; the
     subclass gives its shape over the phase ``s`` ∈ (0, 1)."""
 
@@ -66,16 +140,10 @@ class _Rise:
     def __post_init__(self) -> None:
         validate(self)
 
-    def __call__(self, time_s: float) -> Setpoint:
-        s = (time_s - self.start_s) / self.rise_time_s
-        if s <= 0.0:
-            return Setpoint(0.0, 0.0, 0.0, 0.0)
-        if s >= 1.0:
-            return Setpoint(self.amplitude_rad, 0.0, 0.0, 0.0)
-        return self._shape(s)
+    cycloidal = False
 
-    def _shape(self, s: float) -> Setpoint:
-        raise NotImplementedError
+    def __call__(self, time_s: float) -> Setpoint:
+        return Setpoint(*rise_setpoint(self.row, time_s, self.cycloidal))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -84,12 +152,11 @@ class Cycloid(_Rise):
     velocity and acceleration at both ends (paper §5.2):
     ``theta = A (s - sin(2 pi s) / (2 pi))``, ``s = (t - t0) / T``."""
 
-    def _shape(self, s: float) -> Setpoint:
-        return _blend(0.0, self.amplitude_rad, s, self.rise_time_s)
+    cycloidal = True
 
 
 @dataclasses.dataclass(frozen=True)
-class InOut:
+class InOut(_Row):
     """Taps into the environment and out of it again: from rest at 0, a cycloidal move out
     to ``press_rad``, a hold, a move back to ``retract_rad``, a hold; ``taps`` times, then
     it stays retracted. With the press past the contact angle and the retract short of it,
@@ -118,23 +185,7 @@ class InOut:
         return duration_s
 
     def __call__(self, time_s: float) -> Setpoint:
-        t = time_s - self.start_s
-        if t <= 0.0:
-            return Setpoint(0.0, 0.0, 0.0, 0.0)
-        move, hold = self.move_time_s, self.hold_time_s
-        period = 2.0 * (move + hold)
-        tap = int(t // period)
-        if tap >= self.taps:
-            return Setpoint(self.retract_rad, 0.0, 0.0, 0.0)
-        phase = t - tap * period
-        start = 0.0 if tap == 0 else self.retract_rad
-        if phase < move:
-            return _blend(start, self.press_rad, phase / move, move)
-        if phase < move + hold:
-            return Setpoint(self.press_rad, 0.0, 0.0, 0.0)
-        if phase < 2.0 * move + hold:
-            return _blend(self.press_rad, self.retract_rad, (phase - move - hold) / move, move)
-        return Setpoint(self.retract_rad, 0.0, 0.0, 0.0)
+        return Setpoint(*in_out_setpoint(self.row, time_s))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -142,12 +193,9 @@ class Ramp(_Rise):
     """A straight ramp 0 → ``amplitude_rad`` over ``rise_time_s`` from ``start_s``, then a
     hold (velocity steps at both ends)."""
 
-    def _shape(self, s: float) -> Setpoint:
-        return Setpoint(self.amplitude_rad * s, self.amplitude_rad / self.rise_time_s, 0.0, 0.0)
-
 
 @dataclasses.dataclass(frozen=True)
-class Sine:
+class Sine(_Row):
     """``offset + A sin(2π f (t − t0))`` from ``start_s`` on (``offset`` before)."""
 
     amplitude_rad: float = param(0.1, "rad", -3.0, 3.0, "A")
@@ -159,17 +207,7 @@ class Sine:
         validate(self)
 
     def __call__(self, time_s: float) -> Setpoint:
-        t = time_s - self.start_s
-        if t <= 0.0:
-            return Setpoint(self.offset_rad, 0.0, 0.0, 0.0)
-        w = 2.0 * math.pi * self.frequency_hz
-        a = self.amplitude_rad
-        return Setpoint(
-            self.offset_rad + a * math.sin(w * t),
-            a * w * math.cos(w * t),
-            -a * w**2 * math.sin(w * t),
-            -a * w**3 * math.cos(w * t),
-        )
+        return Setpoint(*sine_setpoint(self.row, time_s))
 
 
 class TorqueSetpoint(NamedTuple):
@@ -187,8 +225,26 @@ class TorqueProfile(Protocol):
     def __call__(self, time_s: float) -> TorqueSetpoint: ...
 
 
+@jitable
+def constant_torque(p, time_s: float) -> tuple[float, float, float]:
+    """:class:`ConstantTorque` (``p`` = torque, start): (τ_d, τ̇_d, τ̈_d)."""
+    return (p[0] if time_s >= p[1] else 0.0, 0.0, 0.0)
+
+
+@jitable
+def ramp_torque(p, time_s: float) -> tuple[float, float, float]:
+    """:class:`RampTorque` (``p`` = torque, rise time, start)."""
+    torque, rise, start = p[0], p[1], p[2]
+    s = (time_s - start) / rise
+    if s <= 0.0:
+        return (0.0, 0.0, 0.0)
+    if s >= 1.0:
+        return (torque, 0.0, 0.0)
+    return (torque * s, torque / rise, 0.0)
+
+
 @dataclasses.dataclass(frozen=True)
-class ConstantTorque:
+class ConstantTorque(_Row):
     """A desired contact torque that steps to ``torque_nm`` at ``start_s`` (paper §5.2: zero)."""
 
     torque_nm: float = param(0.0, "N·m", -1e4, 1e4, "paper §5.2: zero desired contact torque")
@@ -198,11 +254,11 @@ class ConstantTorque:
         validate(self)
 
     def __call__(self, time_s: float) -> TorqueSetpoint:
-        return TorqueSetpoint(self.torque_nm if time_s >= self.start_s else 0.0)
+        return TorqueSetpoint(*constant_torque(self.row, time_s))
 
 
 @dataclasses.dataclass(frozen=True)
-class RampTorque:
+class RampTorque(_Row):
     """A desired contact torque that ramps 0 → ``torque_nm`` over ``rise_time_s`` from
     ``start_s``, then holds."""
 
@@ -214,12 +270,40 @@ class RampTorque:
         validate(self)
 
     def __call__(self, time_s: float) -> TorqueSetpoint:
-        s = (time_s - self.start_s) / self.rise_time_s
-        if s <= 0.0:
-            return TorqueSetpoint(0.0)
-        if s >= 1.0:
-            return TorqueSetpoint(self.torque_nm)
-        return TorqueSetpoint(self.torque_nm * s, self.torque_nm / self.rise_time_s)
+        return TorqueSetpoint(*ramp_torque(self.row, time_s))
+
+
+TRAJECTORY_CODES = {Step: 0, Cycloid: 1, Ramp: 2, InOut: 3, Sine: 4}
+"""The compiled loop's number for each built-in trajectory class (:func:`setpoint`)."""
+TORQUE_CODES = {ConstantTorque: 0, RampTorque: 1}
+"""The compiled loop's number for each built-in torque profile class (:func:`torque_setpoint`)."""
+
+
+@jitable
+def setpoint(code: int, p, time_s: float) -> tuple[float, float, float, float]:
+    """The setpoint of the built-in trajectory numbered ``code`` (:data:`TRAJECTORY_CODES`)
+    with parameter row ``p`` at ``time_s`` [s]; NaNs for an unknown code."""
+    if code == 0:
+        return step_setpoint(p, time_s)
+    if code == 1:
+        return rise_setpoint(p, time_s, True)
+    if code == 2:
+        return rise_setpoint(p, time_s, False)
+    if code == 3:
+        return in_out_setpoint(p, time_s)
+    if code == 4:
+        return sine_setpoint(p, time_s)
+    return (math.nan, math.nan, math.nan, math.nan)
+
+
+@jitable
+def torque_setpoint(code: int, p, time_s: float) -> tuple[float, float, float]:
+    """τ_d and its rates of the built-in profile numbered ``code`` (:data:`TORQUE_CODES`)."""
+    if code == 0:
+        return constant_torque(p, time_s)
+    if code == 1:
+        return ramp_torque(p, time_s)
+    return (math.nan, math.nan, math.nan)
 
 
 TRAJECTORIES = {"step": Step, "cycloid": Cycloid, "in_out": InOut, "ramp": Ramp, "sine": Sine}

@@ -8,7 +8,7 @@ the very loop that users run.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Protocol
 
 from hydromj.control.base import Controller, Measurement
@@ -73,9 +73,12 @@ def run_loop(
     chunk_ticks: int = 100,
     keep_traces: bool = True,
     reset: bool = True,
+    compiled: Callable[[Recorder, int], int] | None = None,
 ) -> Result:
     """Run ``controller`` on ``plant`` for ``ticks`` periods, both reset first (``reset``
-    False: from their present state, to continue a run).
+    False: from their present state, to continue a run). ``compiled`` runs the ticks
+    first, rows to the recorder (:func:`~hydromj.sim.compiled_loop.compiled_ticks`: the
+    same rows, bit for bit), and returns how many it ran; the Python loop runs the rest.
 
     Rows go to the sinks in chunks of ``chunk_ticks`` while the run goes; ``keep_traces``
     False keeps none in memory (the Result then holds only the count), so memory stays
@@ -94,6 +97,8 @@ def run_loop(
     recorder = Recorder(names, sinks, dict(metadata or {}), chunk_ticks, keep_traces)
     error: BaseException | None = None
     try:
+        if compiled is not None:
+            ticks -= compiled(recorder, ticks)
         for _ in range(ticks):
             meas = plant.measure()
             out = controller.update(meas)

@@ -65,7 +65,8 @@ class MujocoPlant:
         self._qpos, self._qvel = d.qpos, d.qvel
         adr = self.actuator.act_adr
         self._hydraulic = d.act[adr : adr + N_STATES]
-        self._failed = blocks.data_block(self.model, d)[blocks.D_FAILED :]
+        # the hydraulic step's failure flag (nonzero: it failed)
+        self.failed_flag = blocks.data_block(self.model, d)[blocks.D_FAILED :]
         self.reset()
 
     @property
@@ -88,15 +89,15 @@ class MujocoPlant:
         d.act[a.act_adr : a.act_adr + N_STATES] = self._null_state
         if self.driver is not None:
             self.driver.reset(m, d)
-        self._require_served()
+        self.require_served()
         try:
             mujoco.mj_forward(m, d)
         except mujoco.FatalError as exc:
             message = f"the initial state fails: MuJoCo: {str(exc).strip()}"
             raise DivergenceError(message, 0.0) from None
-        self._warnings_at_start = self._warning_numbers.tobytes()
+        self.warnings_at_start = self._warning_numbers.tobytes()
 
-    def _require_served(self) -> None:
+    def require_served(self) -> None:
         if self.closed:
             raise CallbackError("this simulation was closed; build a new one")
         if self.model.opt.timestep != self.config.timestep_s:
@@ -147,7 +148,7 @@ class MujocoPlant:
         """One controller period of MuJoCo steps, then the state check."""
         m, d = self.model, self.data
         start = d.time
-        self._require_served()
+        self.require_served()
         per_step = self.driver is not None and self.driver.per_step
         try:
             if self.config.fast_path and not per_step:
@@ -168,9 +169,9 @@ class MujocoPlant:
             ) from None
         # The tick's end time, not d.time: MuJoCo answers a bad acceleration by resetting
         # the data, time too (the failure is then placed within a tick).
-        self._check(start + self._steps * self.config.timestep_s)
+        self.check(start + self._steps * self.config.timestep_s)
 
-    def _check(self, time_s: float) -> None:
+    def check(self, time_s: float) -> None:
         """Stop loudly on a non-finite or non-physical state or a MuJoCo warning.
 
         Once a tick: a sum over the state (finite exactly when every entry is, short of an
@@ -185,8 +186,8 @@ class MujocoPlant:
         if (
             math.isfinite(total)
             and min(hydraulic[k] for k in PRESSURE_STATES) >= 0
-            and self._warning_numbers.tobytes() == self._warnings_at_start
-            and not self._failed[0]
+            and self._warning_numbers.tobytes() == self.warnings_at_start
+            and not self.failed_flag[0]
         ):
             return
         d = self.data
@@ -204,7 +205,7 @@ class MujocoPlant:
                 raise DivergenceError(
                     f"{at}: hydraulic state {STATE_NAMES[k]} = {value:.6g}", time_s
                 )
-        if self._warning_numbers.tobytes() != self._warnings_at_start:
+        if self._warning_numbers.tobytes() != self.warnings_at_start:
             names = [
                 mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number
             ]

@@ -61,8 +61,8 @@ class Recorder:
         keep: bool = True,
     ) -> None:
         self.names = tuple(names)
-        self._chunk_ticks = max(1, chunk_ticks)
-        self._buffer = np.full((self._chunk_ticks, len(self.names)), np.nan)
+        self.chunk_ticks = max(1, chunk_ticks)
+        self._buffer = np.full((self.chunk_ticks, len(self.names)), np.nan)
         self._rows = 0
         self._ticks = 0
         self._kept: list[np.ndarray] = []
@@ -77,8 +77,20 @@ class Recorder:
         self._buffer[self._rows] = row
         self._rows += 1
         self._ticks += 1
-        if self._rows == self._chunk_ticks:
+        if self._rows == self.chunk_ticks:
             self.flush()
+
+    def extend(self, rows: np.ndarray) -> None:
+        """Store a block of ticks' rows (one row per tick, columns in ``names`` order)."""
+        start = 0
+        while start < len(rows):
+            take = min(self.chunk_ticks - self._rows, len(rows) - start)
+            self._buffer[self._rows : self._rows + take] = rows[start : start + take]
+            self._rows += take
+            self._ticks += take
+            start += take
+            if self._rows == self.chunk_ticks:
+                self.flush()
 
     def flush(self) -> None:
         """Send the rows not yet sent to every sink."""

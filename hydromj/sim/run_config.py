@@ -24,6 +24,9 @@ class RunConfig:
         2.5e-4, "s", 1e-7, 1e-2, "longest implicit hydraulic sub-step (one per 0.25 ms step)"
     )
     fast_path: bool = flag(True, "compiled (numba) hydraulic step; false: plain Python, same")
+    compiled_loop: bool = flag(
+        True, "compiled tick loop where the run allows it; false: the Python loop, same rows"
+    )
 
     def __post_init__(self) -> None:
         validate(self)

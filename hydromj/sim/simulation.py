@@ -13,6 +13,7 @@ from hydromj import __version__
 from hydromj.control.base import Controller, Measurement
 from hydromj.errors import SceneError
 from hydromj.params import HydraulicParams
+from hydromj.sim.compiled_loop import COMPILED, compiled_ticks, refusal
 from hydromj.sim.loop import run_loop
 from hydromj.sim.mujoco_plant import MujocoPlant
 from hydromj.sim.recorder import Result, Sink
@@ -104,6 +105,10 @@ class Simulation:
         False keeps none in memory (the sinks get them; memory stays bounded). On failure
         the sinks still get every tick computed, and the error carries the partial result
         as ``.result``."""
+        why_not = self.loop_refusal()
+        if not resume:  # the compiled loop reads the controller's rows, made by reset
+            self.reset()
+        compiled = compiled_ticks(self.plant, self.controller) if why_not is None else None
         return run_loop(
             self.plant,
             self.controller,
@@ -112,14 +117,23 @@ class Simulation:
             self.metadata(),
             chunk_ticks,
             keep_traces,
-            reset=not resume,
+            reset=False,
+            compiled=compiled,
         )
+
+    def loop_refusal(self) -> str | None:
+        """Why this run takes the Python tick loop (``run.compiled_loop`` false, a Python
+        driver, a controller of the user's...), or None: the compiled one."""
+        if not self.config.compiled_loop:
+            return "run.compiled_loop = false"
+        return refusal(self.plant, self.controller)
 
     def metadata(self) -> dict:
         """Static facts about the run, for the sinks."""
         return {
             **self.plant.metadata(),
             "controller": type(self.controller).__name__,
+            "loop": COMPILED if (why := self.loop_refusal()) is None else f"python: {why}",
             "controller_settings": _settings(self.controller),
             "run": dataclasses.asdict(self.config),
             "hydraulics": dataclasses.asdict(self.params),

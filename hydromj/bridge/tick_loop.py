@@ -1,0 +1,198 @@
+"""The compiled tick loop (compiled when this module is imported; cached on disk). Import
+through :func:`hydromj.sim.compiled_loop.tick_kernel`, never directly.
+
+:func:`run_ticks` runs a chunk of controller ticks without the GIL: measure (the sensors, τ_e
+from the constraint rows), control (the very functions the Python controllers call:
+:func:`~hydromj.control.impedance_tick.impedance_tick`, :func:`~hydromj.control.pd_servo.pd_tick`,
+the built-in setpoints), write the valve's control, step MuJoCo through its C ``mj_step`` (the
+hub's native callbacks integrate the hydraulics inside it, as on every path), check the state,
+and write the tick's row. It stops at the first tick whose state fails the check; Python then
+names the failure (:meth:`~hydromj.sim.mujoco_plant.MujocoPlant.check`).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import mujoco
+import numba
+import numpy as np
+from llvmlite import binding
+from numba import types
+from numba.extending import register_jitable
+
+from hydromj.bridge.hub import loop_cache_stamp
+from hydromj.bridge.pointers import f64, float_at, i32, int32_at, word
+from hydromj.bridge.structs import loop_layout
+from hydromj.control.impedance_tick import impedance_tick as _impedance_tick
+from hydromj.control.pd_servo import pd_tick
+from hydromj.control.trajectories import setpoint, torque_setpoint
+from hydromj.hydraulics.compiled import caching, guard_cache
+from hydromj.hydraulics.layout import (
+    CHAMBER1_PRESSURE,
+    CHAMBER2_PRESSURE,
+    N_STATES,
+    PRESSURE_STATES,
+    TIP_POSITION,
+)
+
+_LAYOUT = loop_layout()
+if _LAYOUT is None:
+    raise ImportError("this MuJoCo build's mjData layout is not recognised for the loop")
+TIME, NEFC = _LAYOUT.time, _LAYOUT.nefc
+EFC_TYPE, EFC_ROWNNZ, EFC_ROWADR, EFC_COLIND, EFC_J, EFC_FORCE = _LAYOUT.efc_arrays
+NARENA, MAXUSE_STACK, MAXUSE_ARENA = _LAYOUT.arena_sizes
+FRICTION_DOF = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF)
+FRICTION_TENDON = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)
+guard_cache(__file__, loop_cache_stamp(), stale="tick_loop.*.nb[ic]")
+binding.load_library_permanently(
+    os.path.join(os.path.dirname(mujoco.__file__), f"libmujoco.so.{mujoco.__version__}")
+)
+_mj_step = types.ExternalFunction("mj_step", types.void(types.int64, types.int64))
+CACHE = caching()
+
+# The index row: where the loop finds the joint, the vane and the actuator.
+I_ELBOW_QPOS, I_ELBOW_DOF, I_VANE_QPOS, I_VANE_DOF, I_ACT, I_CTRL = range(6)
+I_NV, I_SPARSE, I_STEPS, I_CONTROLLER, I_TRAJECTORY, I_TORQUE = range(6, 12)
+I_ARENA_LIMIT = 12  # the arena use [bytes] past which the loop hands the run to Python
+I_SIZE = 13
+IMPEDANCE, PD = 0, 1
+"""Controller kinds of ``index[I_CONTROLLER]``."""
+OK, FAILED, ARENA = 0, 1, 2
+"""What :func:`run_ticks` returns beside the ticks it ran: all ran; the last one's state
+failed the check; the arena filled past ``index[I_ARENA_LIMIT]`` (MuJoCo's answer to an
+overflowing stack is an error that compiled code cannot catch: Python must step on)."""
+
+
+@register_jitable
+def _i32_pointer(base, offset):
+    """The int32 array whose pointer sits at ``base + offset``."""
+    return i32(word(base, offset))
+
+
+@register_jitable
+def _f64_pointer(base, offset):
+    """The float64 array whose pointer sits at ``base + offset``."""
+    return f64(word(base, offset))
+
+
+@numba.njit(cache=CACHE)
+def environment_torque(data_address, qfrc_constraint, dof, nv, sparse):
+    """τ_e [N·m] as :func:`hydromj.sim.measure.environment_torque` reads it: the constraint
+    force on ``dof`` less the dry-friction rows, read from the arena's rows."""
+    torque = qfrc_constraint[dof]
+    nefc = int32_at(data_address, NEFC)
+    if nefc == 0:
+        return torque
+    kinds = numba.carray(_i32_pointer(data_address, EFC_TYPE), (nefc,))
+    force = numba.carray(_f64_pointer(data_address, EFC_FORCE), (nefc,))
+    if sparse:
+        rownnz = numba.carray(_i32_pointer(data_address, EFC_ROWNNZ), (nefc,))
+        rowadr = numba.carray(_i32_pointer(data_address, EFC_ROWADR), (nefc,))
+        nnz = rowadr[nefc - 1] + rownnz[nefc - 1]
+        colind = numba.carray(_i32_pointer(data_address, EFC_COLIND), (max(nnz, 1),))
+        jacobian = numba.carray(_f64_pointer(data_address, EFC_J), (max(nnz, 1),))
+    else:
+        rownnz = rowadr = colind = numba.carray(_i32_pointer(data_address, EFC_TYPE), (nefc,))
+        jacobian = numba.carray(_f64_pointer(data_address, EFC_J), (nefc * nv,))
+    for row in range(nefc):
+        if kinds[row] != FRICTION_DOF and kinds[row] != FRICTION_TENDON:
+            continue
+        if sparse:
+            start = rowadr[row]
+            for k in range(start, start + rownnz[row]):
+                if colind[k] == dof:
+                    torque -= jacobian[k] * force[row]
+        else:
+            torque -= jacobian[row * nv + dof] * force[row]
+    return torque
+
+
+@numba.njit(nogil=True, cache=CACHE)
+def run_ticks(
+    model_address,
+    data_address,
+    qpos,
+    qvel,
+    act,
+    ctrl,
+    qfrc_constraint,
+    warnings,
+    warnings_at_start,
+    failed,
+    index,
+    parameters,
+    model_row,
+    state,
+    trajectory_row,
+    torque_row,
+    rows,
+):
+    """Run ``len(rows)`` ticks, writing each tick's row (the plant's traces, the controller's
+    signals, qpos) before its MuJoCo steps; return the ticks run and :data:`OK`, or
+    :data:`FAILED` with the failing tick's row written and its state left for Python, or
+    :data:`ARENA` before a tick that would start with the arena fuller than its limit."""
+    elbow_qpos, elbow_dof = index[I_ELBOW_QPOS], index[I_ELBOW_DOF]
+    vane_qpos, vane_dof = index[I_VANE_QPOS], index[I_VANE_DOF]
+    adr, ctrl_adr, nv = index[I_ACT], index[I_CTRL], index[I_NV]
+    sparse, steps, kind = index[I_SPARSE] != 0, index[I_STEPS], index[I_CONTROLLER]
+    trajectory, torque_kind = index[I_TRAJECTORY], index[I_TORQUE]
+    measurement = np.empty(6)
+    signals = np.empty(7)
+    n_signals = 7 if kind == IMPEDANCE else 3
+    arena_limit = index[I_ARENA_LIMIT]
+    for tick in range(rows.shape[0]):
+        used = word(data_address, MAXUSE_STACK) + word(data_address, MAXUSE_ARENA)
+        if used > arena_limit:
+            return tick, ARENA
+        time = float_at(data_address, TIME)
+        p1, p2 = act[adr + CHAMBER1_PRESSURE], act[adr + CHAMBER2_PRESSURE]
+        measurement[0], measurement[1], measurement[2] = time, qpos[elbow_qpos], qvel[elbow_dof]
+        measurement[3], measurement[4] = p1, p2
+        measurement[5] = environment_torque(data_address, qfrc_constraint, elbow_dof, nv, sparse)
+        desired = setpoint(trajectory, trajectory_row, time)
+        if kind == IMPEDANCE:
+            torque_desired = torque_setpoint(torque_kind, torque_row, time)
+            current = _impedance_tick(
+                parameters, model_row, state, desired, torque_desired, measurement, signals
+            )
+        else:
+            current = pd_tick(parameters, desired, measurement, signals)
+        ctrl[ctrl_adr] = current
+        row = rows[tick]
+        row[0], row[1], row[2] = time, measurement[1], measurement[2]
+        row[3], row[4], row[5] = qpos[vane_qpos], qvel[vane_dof], current
+        row[6], row[7], row[8] = p1, p2, p1 - p2
+        row[9], row[10] = measurement[5], act[adr + TIP_POSITION]
+        for k in range(n_signals):
+            row[11 + k] = signals[k]
+        for k in range(qpos.shape[0]):
+            row[11 + n_signals + k] = qpos[k]
+        for _ in range(steps):
+            _mj_step(model_address, data_address)
+        if not _state_ok(qpos, qvel, act, adr, warnings, warnings_at_start, failed):
+            return tick + 1, FAILED
+    return rows.shape[0], OK
+
+
+@numba.njit(cache=CACHE)
+def _state_ok(qpos, qvel, act, adr, warnings, warnings_at_start, failed):
+    """The per-tick check of :meth:`~hydromj.sim.mujoco_plant.MujocoPlant.check`: a finite
+    state, non-negative pressures, no new MuJoCo warning, no failed hydraulic step."""
+    total = 0.0
+    for value in qpos:
+        total += value
+    for value in qvel:
+        total += value
+    for k in range(N_STATES):
+        total += act[adr + k]
+    if not math.isfinite(total) or failed[0] != 0.0:
+        return False
+    for k in PRESSURE_STATES:
+        if act[adr + k] < 0.0:
+            return False
+    for k in range(warnings.shape[0]):
+        if warnings[k] != warnings_at_start[k]:
+            return False
+    return True
