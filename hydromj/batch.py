@@ -1,19 +1,16 @@
 """Many runs in one process: :func:`run_batch` runs RunSpecs, on a pool of threads if asked.
 
-MuJoCo and the hydraulic step run in native code without the GIL (the callbacks are pure
-functions of the model and data MuJoCo hands them, so simulations on different threads share
-nothing); the controller's Python tick holds it. Each run is exactly what ``spec.build().run()``
-gives alone, whatever the thread count or the mix of specs.
-
-Measured (README, "Performance"): with a Python tick of ~55 µs against ~30 µs of native
-stepping per 1 ms tick, two threads hand the GIL back and forth at every tick and run
-*slower* than one (7.4 against 11.7 simulated s per wall s on 2 cores), so the default is
-one thread; more cores pay across processes (Dask workers), or once the controller's tick is
-compiled too.
+The compiled tick loop (:mod:`hydromj.sim.compiled_loop`) runs a chunk of ticks without the
+GIL: measurement, controller, MuJoCo's steps with the hydraulics inside them. Simulations on
+different threads share nothing (the callbacks are pure functions of the model and data
+MuJoCo hands them), so threads scale, and each run is exactly what ``spec.build().run()``
+gives alone, whatever the thread count or the mix of specs. Runs the compiled loop cannot
+take (a Python driver, a controller of the user's) hold the GIL every tick, as before.
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from typing import Any
@@ -22,8 +19,8 @@ from hydromj.errors import HydromjError, ParameterError
 from hydromj.sim.recorder import Result
 from hydromj.spec import RunSpec
 
-DEFAULT_THREADS = 1
-"""Threads when none are asked for: one, because the GIL-bound tick makes more slower."""
+DEFAULT_THREADS = os.cpu_count() or 1
+"""Threads when none are asked for: one per core (measured: README, "Performance")."""
 
 
 def run_one(spec: RunSpec, keep_traces: bool = True) -> Result:

@@ -133,3 +133,15 @@ def test_the_analytic_jacobian_is_the_finite_difference_one():
         differences = finite_difference_jacobian(y, u, p, scale)
         largest = max(1.0, np.max(np.abs(differences)))
         assert np.max(np.abs(analytic - differences)) <= 1e-5 * largest
+
+
+def test_the_steady_state_is_solved_once_and_handed_out_fresh():
+    """Held states are cached per parameter set (a batch's runs share them): each call gets
+    its own array, so a caller that writes into it changes nothing for the next."""
+    hp = load_scene("free_space").actuator.params
+    first = held_vane_state(hp, 0.0)
+    first[:] = -1.0
+    again = held_vane_state(hp, 0.0)
+    assert np.all(again > 0) and again is not first
+    other = held_vane_state(dataclasses.replace(hp, supply_pressure_pa=1.5e7), 0.0)
+    assert not np.array_equal(other, again)  # another parameter set, another solve

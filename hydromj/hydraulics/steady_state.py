@@ -6,6 +6,8 @@ of the dynamics' settling points and give the datasheet numbers of a parameter s
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.optimize import root
 
@@ -86,7 +88,14 @@ def _guess(params: HydraulicParams, effective_current_a: float) -> np.ndarray:
 
 def held_vane_state(params: HydraulicParams, effective_current_a: float) -> np.ndarray:
     """Steady hydraulic state with the vane held still and the torque motor at
-    ``effective_current_a`` [A] (the current after the hysteresis band)."""
+    ``effective_current_a`` [A] (the current after the hysteresis band). Solved once per
+    parameter set and current (a root solve of ~1 ms, paid by every plant's reset and every
+    nominal model before: a batch's per-run cost); a fresh array each call."""
+    return np.array(_held_vane_state(params, float(effective_current_a)))
+
+
+@functools.lru_cache(maxsize=256)
+def _held_vane_state(params: HydraulicParams, effective_current_a: float) -> tuple[float, ...]:
     p = pack_parameters(params)
     scale = state_scale(params)
     y = _guess(params, effective_current_a)
@@ -99,7 +108,7 @@ def held_vane_state(params: HydraulicParams, effective_current_a: float) -> np.n
         return _balance(y, out, p, scale)
 
     y[_FREE] = _solve(residual, y[_FREE] / scale[_FREE]) * scale[_FREE]
-    return y.copy()
+    return tuple(y.tolist())
 
 
 def no_load_speed(
@@ -137,9 +146,19 @@ def no_load_flow_m3_s(params: HydraulicParams, current_a: float) -> float:
 def valve_flow_gain(params: HydraulicParams, currents_a: np.ndarray | None = None) -> float:
     """K [m^3/(s·A·Pa^0.5)] of the ideal valve ``Q_L = K i sqrt(P_S - P_R)`` fitted by least
     squares (through the origin) to the truth valve's no-load flow at ``currents_a`` [A]
-    (default: ten points from 10 % to 100 % of rated current)."""
+    (default: ten points from 10 % to 100 % of rated current, fitted once per parameter
+    set)."""
     if currents_a is None:
-        currents_a = np.linspace(0.1, 1.0, 10) * params.rated_current_a
+        return _default_flow_gain(params)
+    return _fitted_flow_gain(params, np.asarray(currents_a, dtype=float))
+
+
+@functools.lru_cache(maxsize=256)
+def _default_flow_gain(params: HydraulicParams) -> float:
+    return _fitted_flow_gain(params, np.linspace(0.1, 1.0, 10) * params.rated_current_a)
+
+
+def _fitted_flow_gain(params: HydraulicParams, currents_a: np.ndarray) -> float:
     flows = np.array([no_load_flow_m3_s(params, float(i)) for i in currents_a])
     root_drop = np.sqrt(params.supply_pressure_pa - params.return_pressure_pa)
     x = currents_a * root_drop
