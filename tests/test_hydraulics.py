@@ -140,8 +140,9 @@ def test_the_steady_state_is_solved_once_and_handed_out_fresh():
     its own array, so a caller that writes into it changes nothing for the next."""
     hp = load_scene("free_space").actuator.params
     first = held_vane_state(hp, 0.0)
+    kept = first.copy()
     first[:] = -1.0
     again = held_vane_state(hp, 0.0)
-    assert np.all(again > 0) and again is not first
+    np.testing.assert_array_equal(again, kept)
     other = held_vane_state(dataclasses.replace(hp, supply_pressure_pa=1.5e7), 0.0)
     assert not np.array_equal(other, again)  # another parameter set, another solve
