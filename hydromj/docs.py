@@ -52,6 +52,8 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "contact_table": contact_table,
         "environment_table": table_markdown,
         "benchmark_table": benchmark_table,
+        "step_accuracy_table": step_accuracy_table,
+        "speed_targets_table": speed_targets_table,
         "ablation_table": ablation_table,
         "full_loop_table": full_loop_table,
         "damping_table": damping_table,
@@ -197,6 +199,9 @@ def ablation_table(rows: list[dict[str, Any]]) -> str:
 BENCHMARK_LABELS = {
     "floor": "floor (bare MuJoCo, plain motor, no callbacks)",
     "native step": "native step (compiled hydraulics, no controller)",
+    "plain": "plain (hydraulics and loop in Python)",
+    "python loop": "python loop (compiled hydraulics, Python ticks)",
+    "compiled loop": "compiled loop (the default)",
 }
 
 
@@ -217,6 +222,80 @@ def benchmark_table(report: dict[str, Any]) -> str:
             for row in report["variants"]
         ),
     )
+
+
+def speed_targets_table(report: dict[str, Any]) -> str:
+    """The compiled tick's speed targets (issue 19) against the benchmark's numbers, each
+    marked met or missed from the numbers themselves (Markdown)."""
+    variant = {row["variant"]: row for row in report["variants"]}["compiled loop"]
+    batch = {(b["threads"], b["runs"]): b["sim_s_per_wall_s"] for b in report["batch"]}
+    one, two = batch[(1, max(r for _, r in batch))], batch[(2, max(r for _, r in batch))]
+    start = report["startup_process_s"]
+    rows = [
+        (
+            "one run of the 3 s contact spec with its `.rrd`, beyond the fixed cost",
+            "≥ 100 × real time",
+            report["one_run"]["marginal_real_time_factor"] >= 100,
+            f"{report['one_run']['marginal_real_time_factor']:.1f} ×",
+        ),
+        (
+            "per-run fixed cost in a batch",
+            "≤ 10 ms",
+            report["batch_fixed_cost_s"] <= 0.010,
+            f"{report['batch_fixed_cost_s'] * 1e3:.1f} ms",
+        ),
+        (
+            "per MuJoCo step, the compiled loop against bare MuJoCo at the same step",
+            "≤ 3 ×",
+            variant["ratio_to_floor"] <= 3.0,
+            f"{variant['ratio_to_floor']:.2f} ×",
+        ),
+        (
+            "`run_batch`, 64 contact runs of 3 s on 2 threads",
+            "≥ 200 simulated s per s",
+            two >= 200,
+            f"{two:.1f}",
+        ),
+        ("`run_batch` from 1 to 2 threads", "≥ 1.8 ×", two / one >= 1.8, f"{two / one:.2f} ×"),
+        (
+            '`hydromj run --duration 0.1` against `python -c "import numpy, mujoco"`',
+            "≤ 4 ×",
+            start["run_s"] <= 4 * start["numpy_mujoco_s"],
+            f"{start['run_s']:.2f} s against {start['numpy_mujoco_s']:.2f} s "
+            f"({start['run_s'] / start['numpy_mujoco_s']:.1f} ×)",
+        ),
+    ]
+    return markdown_table(
+        ["what", "target", "measured", ""],
+        (
+            [what, target, measured, "met" if met else "missed"]
+            for what, target, met, measured in rows
+        ),
+    )
+
+
+def step_accuracy_table(report: dict[str, Any]) -> str:
+    """Every built-in scene's default run at its step and coarser ones against 1e-4 s
+    (scripts/benchmark.py), Markdown."""
+    rows = []
+    for row in report["accuracy_by_scene"]:
+        step = f"{row['timestep_s'] * 1e3:g} ms"
+        if not row["completed"]:
+            rows.append([row["scene"], step, "failed", "", "", ""])
+            continue
+        change = row["settled_torque_change"]
+        rows.append(
+            [
+                row["scene"],
+                step,
+                f"{row['max_angle_change_rad']:.1e}",
+                "—" if change is None else f"{100 * change:.2f} %",
+                f"{row['real_time_factor']:.0f}",
+                "compiled" if row["loop"] == "compiled" else "Python",
+            ]
+        )
+    header = ["scene", "MuJoCo step", "max abs(Δθ) [rad]", "settled torque off"]
+    return markdown_table([*header, "× real time", "loop"], rows)
 
 
 def _load(docs: Path, file: str, cache: dict[str, Any]) -> Any:

@@ -12,8 +12,10 @@ each 1 ms controller tick, the current held between ticks. Timed variants are in
 the table shows medians of the repeats. Start-up (imports, compile, JIT) is timed apart.
 MuJoCo runs at the scene's own step (the discrete integrator at 0.25 ms) unless a variant
 says ``dt=1e-4``. Then: one run of the shipped contact spec with its ``.rrd`` against a
-0.1 s run (the per-run fixed cost apart), and ``hydromj.run_batch`` over 64 contact runs of
-3 s on 1 and 2 threads.
+0.1 s run (the per-run fixed cost apart); every built-in scene's default run at its step and
+at 0.5 and 1 ms against 1e-4 s; and ``hydromj.run_batch`` over 64 contact runs of 3 s on 1
+and 2 threads. "python loop" and "compiled loop" run the same compiled hydraulic step; the
+first ticks in Python, the second in compiled code (the default).
 """
 
 from __future__ import annotations
@@ -189,6 +191,24 @@ def peak_rss(duration_s: float, folder: Path) -> dict:
     }
 
 
+def process_startup(repeats: int = 3) -> dict:
+    """``hydromj run --duration 0.1`` (with its ``.rrd``) as a whole process, against
+    ``python -c "import numpy, mujoco"``: medians [s]."""
+    with tempfile.TemporaryDirectory() as tmp:
+        run = [sys.executable, "-m", "hydromj.cli", "run", "--duration", "0.1"]
+        run += ["--out", str(Path(tmp) / "startup.rrd")]
+        bare = [sys.executable, "-c", "import numpy, mujoco"]
+        out = {}
+        for name, command in (("run_s", run), ("numpy_mujoco_s", bare)):
+            samples = []
+            for _ in range(repeats):
+                start = time.perf_counter()
+                subprocess.run(command, capture_output=True, check=True)
+                samples.append(time.perf_counter() - start)
+            out[name] = statistics.median(samples)
+    return out
+
+
 def _pool_job(duration_s: float) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         return mujoco_run("compiled loop", duration_s, False, Path(tmp))[0]
@@ -234,7 +254,8 @@ SETTLED_S = 0.1
 def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
     """Every built-in scene's default 3 s run at its own step (and coarser ones) against
     the same spec at 1e-4 s: max |Δθ| and the settled contact torque's relative change,
-    with each run's wall time (compiled loop, no sinks)."""
+    with each run's wall time (compiled loop, no sinks); and the reference against a run at
+    half its step, with its speed at the end (a run still moving has nothing to settle to)."""
     from hydromj.resources import SCENES_DIR
 
     rows = []
@@ -243,8 +264,14 @@ def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
         fine = spec.with_changes({"run.timestep_s": FINE_STEP_S})
         with fine.build() as sim:
             reference = sim.run()
+        finer = spec.with_changes({"run.timestep_s": FINE_STEP_S / 2})
+        with finer.build() as sim:
+            half = sim.run()  # is the reference itself converged?
+        half_change = float(np.max(np.abs(half["theta_rad"] - reference["theta_rad"])))
         settled = round(SETTLED_S * 1000)
         torque_ref = float(np.mean(reference["contact_torque_nm"][-settled:]))
+        # A run still moving at its end (a limit cycle) has no settled value to converge to.
+        final_speed = float(np.max(np.abs(reference["omega_rad_s"][-2 * settled :])))
         for step in timesteps_s:
             run = spec if step is None else spec.with_changes({"run.timestep_s": step})
             with run.build() as sim:
@@ -264,6 +291,11 @@ def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
                 wall = time.perf_counter() - start
                 loop = sim.metadata()["loop"]
             torque = float(np.mean(result["contact_torque_nm"][-settled:]))
+            breaks = {}
+            if "environment_broken" in result.traces:  # when a breaking environment broke
+                for name, run_result in (("break_s", result), ("reference_break_s", reference)):
+                    broken = np.flatnonzero(run_result["environment_broken"] > 0.5)
+                    breaks[name] = float(run_result["time_s"][broken[0]]) if broken.size else None
             rows.append(
                 {
                     "scene": path.stem,
@@ -275,11 +307,14 @@ def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
                     ),
                     "settled_torque_nm": torque,
                     "settled_torque_reference_nm": torque_ref,
+                    "reference_final_speed_rad_s": final_speed,
+                    "reference_half_step_change_rad": half_change,
                     "settled_torque_change": abs(torque - torque_ref) / abs(torque_ref)
                     if abs(torque_ref) > 1e-3
                     else None,
                     "wall_s": wall,
                     "real_time_factor": run.run.duration_s / wall,
+                    **breaks,
                 }
             )
     return rows
@@ -288,15 +323,22 @@ def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
 BATCH_SIZES = (8, 16, BATCH_RUNS)
 
 
-def batch_throughput() -> list[dict]:
+def batch_throughput() -> tuple[list[dict], float]:
     """``hydromj.run_batch`` over 8, 16 and :data:`BATCH_RUNS` contact runs (impedance gains
-    varied) of :data:`BATCH_RUN_S`, on 1 and 2 threads."""
+    varied) of :data:`BATCH_RUN_S`, on 1 and 2 threads; and the per-run fixed cost [s] (a
+    batch of runs of ten ticks on one thread)."""
     base = hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
     specs = [
         base.with_changes({"run.duration_s": BATCH_RUN_S, "impedance.torque_gain": 5.0 + k % 8})
         for k in range(BATCH_RUNS)
     ]
     rows = []
+    short = [s.with_changes({"run.duration_s": 0.01}) for s in specs]
+    hydromj.run_batch(short[:2], threads=1)
+    start = time.perf_counter()
+    hydromj.run_batch(short, threads=1, keep_traces=False)
+    fixed = (time.perf_counter() - start) / len(short)
+    print(f"batch     per-run fixed cost (runs of 10 ticks, one thread): {fixed * 1e3:.1f} ms")
     for threads in (1, 2):
         for size in BATCH_SIZES:
             start = time.perf_counter()
@@ -312,7 +354,7 @@ def batch_throughput() -> list[dict]:
                     "sim_s_per_wall_s": size * BATCH_RUN_S / wall,
                 }
             )
-    return rows
+    return rows, fixed
 
 
 def plot(report: dict, path: Path) -> None:
@@ -400,10 +442,13 @@ def main() -> None:
         mujoco_run("compiled loop", 0.001, False, Path(tmp))
     jit_s = time.perf_counter() - start
     report["startup_s"] = {"imports": IMPORT_S, "scene_compile": compile_s, "jit_or_cache": jit_s}
+    report["startup_process_s"] = process_startup()
     print(f"machine   {report['machine']}")
     print(
         f"start-up  imports {IMPORT_S:.2f} s, scene {compile_s:.3f} s, "
-        f"first compiled run (JIT or its disk cache) {jit_s:.2f} s"
+        f"first compiled run (JIT or its disk cache) {jit_s:.2f} s; `hydromj run --duration "
+        f"0.1` {report['startup_process_s']['run_s']:.2f} s as a process, `import numpy, "
+        f"mujoco` {report['startup_process_s']['numpy_mujoco_s']:.2f} s"
     )
 
     # Tight reference: Radau at rtol 1e-10.
@@ -571,7 +616,19 @@ def main() -> None:
         f"{o['wall_s']:.3f} s; a 0.1 s run {o['fixed_wall_s']:.3f} s; "
         f"{o['marginal_real_time_factor']:.1f} × real time beyond the fixed cost"
     )
-    report["batch"] = batch_throughput()
+    report["accuracy_by_scene"] = accuracy_by_scene()
+    for a in report["accuracy_by_scene"]:
+        if not a["completed"]:
+            print(f"accuracy  {a['scene']} at {a['timestep_s']:g} s: {a['error']}")
+            continue
+        change = a["settled_torque_change"]
+        print(
+            f"accuracy  {a['scene']:15s} dt {a['timestep_s']:g} s: max |Δθ| "
+            f"{a['max_angle_change_rad']:.2e} rad, settled torque "
+            + ("—" if change is None else f"{100 * change:.2f} %")
+            + f" off the 1e-4 s run, {a['real_time_factor']:.0f} × real time ({a['loop']})"
+        )
+    report["batch"], report["batch_fixed_cost_s"] = batch_throughput()
     print(
         "batch     "
         + ", ".join(

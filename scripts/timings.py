@@ -74,7 +74,7 @@ def startup() -> dict:
     """`hydromj run` as a whole process against importing NumPy and MuJoCo alone, and what
     its biggest imports cost (``-X importtime``, cumulative)."""
     with tempfile.TemporaryDirectory() as tmp:
-        run = ["hydromj", "run", "--duration", "0.001", "--out", str(Path(tmp) / "x.rrd")]
+        run = ["hydromj", "run", "--duration", "0.1", "--out", str(Path(tmp) / "x.rrd")]
         process = median_s(lambda: subprocess.run(run, capture_output=True, check=True))
     bare = [sys.executable, "-c", "import numpy, mujoco"]
     imports = {}

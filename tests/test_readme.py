@@ -73,3 +73,22 @@ def test_the_readme_shows_what_design_prints(command, shown, capsys):
     printed = capsys.readouterr().out
     for line in shown.splitlines():
         assert line in printed, line
+
+
+def test_the_speed_targets_are_marked_from_the_numbers():
+    """The targets table says met or missed from the benchmark's numbers, never by hand."""
+    from hydromj.docs import speed_targets_table
+
+    report = {
+        "variants": [{"variant": "compiled loop", "ratio_to_floor": 2.9}],
+        "batch": [
+            {"threads": 1, "runs": 64, "sim_s_per_wall_s": 100.0},
+            {"threads": 2, "runs": 64, "sim_s_per_wall_s": 190.0},
+        ],
+        "one_run": {"marginal_real_time_factor": 120.0},
+        "batch_fixed_cost_s": 0.012,
+        "startup_process_s": {"run_s": 0.8, "numpy_mujoco_s": 0.25},
+    }
+    rows = speed_targets_table(report).splitlines()[2:]
+    marks = [row.rstrip(" |").rsplit("| ", 1)[1] for row in rows]
+    assert marks == ["met", "missed", "met", "missed", "met", "met"]
