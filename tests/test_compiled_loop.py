@@ -320,3 +320,21 @@ def test_a_filling_arena_hands_the_rest_of_the_run_to_the_python_loop(share, mon
         result = sim.run()
     assert_identical(result, plain)
     assert calls and (calls[0] == 0.0) == (share == 0.0)  # where the Python loop took over
+
+
+def test_data_that_does_not_read_back_at_the_offsets_keeps_the_python_loop(monkeypatch):
+    """The loop reads mjData at offsets found on probes; each run's own data is read back
+    first, and data that disagree (here: a layout one field off) take the Python loop."""
+    from hydromj.bridge import structs
+    from hydromj.sim import compiled_loop
+
+    good = loop_layout()
+    shifted = dataclasses.replace(good, nefc=good.nefc + 4)
+    monkeypatch.setattr(structs, "loop_layout", lambda: shifted)
+    spec = hydromj.RunSpec().with_changes({"run.duration_s": 0.05})
+    with spec.build() as sim:
+        sim.run()  # in contact or not, nefc sits where it sits: the shifted read differs
+        assert not shifted.matches(sim.data)
+        assert "does not read back" in compiled_loop.refusal(sim.plant, sim.controller)
+        result = sim.run()
+        assert result.completed and result.metadata["loop"].startswith("python: ")

@@ -54,8 +54,11 @@ def refusal(plant: MujocoPlant, controller: object) -> str | None:
     callbacks = python_callbacks()
     if callbacks:
         return f"a Python callback is installed ({', '.join(callbacks)})"
-    if loop_layout() is None:
+    layout = loop_layout()
+    if layout is None:
         return f"this MuJoCo build's ({mujoco.__version__}) mjData layout is not recognised"
+    if not layout.matches(plant.data):
+        return "this simulation's mjData does not read back at the probed offsets"
     return None
 
 
