@@ -154,3 +154,30 @@ def test_mujoco_quaternion_convention_is_converted():
     mujoco.mj_kinematics(model, poses.data)
     xyzw = np.concatenate([poses.data.xquat[1][1:], poses.data.xquat[1][:1]])
     np.testing.assert_allclose(xyzw, [0, 0, math.sin(math.pi / 4), math.cos(math.pi / 4)])
+
+
+def test_the_compiled_poses_are_mujocos_row_by_row():
+    """One compiled call for a chunk's poses gives what mj_kinematics gives row by row."""
+    from hydromj.logging.geometry import pose_kernel
+
+    model = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><body name="a"><joint type="hinge" axis="0 1 0"/>'
+        '<geom size=".1"/><body name="b" pos="0 0 -.3"><joint type="slide" axis="1 0 0"/>'
+        '<geom size=".1"/></body></body><body name="c" pos="1 0 0"><freejoint/>'
+        '<geom size=".1"/></body></worldbody></mujoco>'
+    )
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(5)
+    rows = rng.normal(size=(50, model.nq))
+    rows[:, 5:9] /= np.linalg.norm(rows[:, 5:9], axis=1, keepdims=True)  # unit quaternions
+    positions = np.empty((50, model.nbody, 3))
+    quats = np.empty((50, model.nbody, 4))
+    pose_kernel().body_poses(
+        model._address, data._address, data.qpos, data.xpos, data.xquat, rows, positions, quats
+    )
+    check = mujoco.MjData(model)
+    for r in range(50):
+        check.qpos[:] = rows[r]
+        mujoco.mj_kinematics(model, check)
+        np.testing.assert_array_equal(positions[r], check.xpos)
+        np.testing.assert_array_equal(quats[r], check.xquat)

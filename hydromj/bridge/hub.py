@@ -78,7 +78,24 @@ def loop_cache_stamp() -> str:
     for module in (second_order, trajectories):
         digest.update(Path(module.__file__).read_bytes())
     digest.update(Path(__file__).with_name("pointers.py").read_bytes())
+    digest.update(Path(__file__).with_name("mujoco_c.py").read_bytes())
     return f"loop {layout.describe() if layout else None} {digest.hexdigest()[:16]}"
+
+
+def kinematics_cache_stamp() -> str:
+    """What the compiled pose kernel's cache is keyed on beyond its source: the C
+    declarations it calls and the MuJoCo build."""
+    declarations = Path(__file__).with_name("mujoco_c.py").read_bytes()
+    return f"kinematics {mujoco.__version__} {hashlib.sha256(declarations).hexdigest()[:16]}"
+
+
+def cache_is_fresh(module: str, functions: tuple[str, ...], stamp: str) -> bool:
+    """Whether ``functions`` of the compiled module ``module`` of this package (a file name
+    in ``bridge/``) will load from numba's cache under ``stamp``."""
+    from hydromj.hydraulics import compiled
+
+    path = str(Path(__file__).with_name(module))
+    return compiled.cache_is_fresh(path, functions, stamp)
 
 
 def _cache_is_fresh() -> bool:
@@ -309,11 +326,15 @@ def _is_native(callback) -> bool:
     return isinstance(callback, ctypes._CFuncPtr)
 
 
+def library_path() -> str:
+    """The wheel's MuJoCo library, the one the bindings loaded."""
+    return os.path.join(os.path.dirname(mujoco.__file__), f"libmujoco.so.{mujoco.__version__}")
+
+
 @cache
 def _library() -> ctypes.CDLL:
     """The MuJoCo library the bindings loaded (the same soname gives the same instance)."""
-    folder = os.path.dirname(mujoco.__file__)
-    return ctypes.CDLL(os.path.join(folder, f"libmujoco.so.{mujoco.__version__}"))
+    return ctypes.CDLL(library_path())
 
 
 KEEP_TIMER_ENV = "HYDROMJ_MUJOCO_TIMER"

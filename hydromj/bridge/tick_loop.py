@@ -13,16 +13,14 @@ names the failure (:meth:`~hydromj.sim.mujoco_plant.MujocoPlant.check`).
 from __future__ import annotations
 
 import math
-import os
 
 import mujoco
 import numba
 import numpy as np
-from llvmlite import binding
-from numba import types
 from numba.extending import register_jitable
 
 from hydromj.bridge.hub import loop_cache_stamp
+from hydromj.bridge.mujoco_c import mj_step as _mj_step
 from hydromj.bridge.pointers import f64, float_at, i32, int32_at, word
 from hydromj.bridge.structs import loop_layout
 from hydromj.control.impedance_tick import impedance_tick as _impedance_tick
@@ -46,10 +44,6 @@ NARENA, MAXUSE_STACK, MAXUSE_ARENA = _LAYOUT.arena_sizes
 FRICTION_DOF = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF)
 FRICTION_TENDON = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)
 guard_cache(__file__, loop_cache_stamp(), stale="tick_loop.*.nb[ic]")
-binding.load_library_permanently(
-    os.path.join(os.path.dirname(mujoco.__file__), f"libmujoco.so.{mujoco.__version__}")
-)
-_mj_step = types.ExternalFunction("mj_step", types.void(types.int64, types.int64))
 CACHE = caching()
 
 # The index row: where the loop finds the joint, the vane and the actuator.

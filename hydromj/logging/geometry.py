@@ -3,6 +3,8 @@ body, and the bodies' poses over time from the recorded ``qpos``."""
 
 from __future__ import annotations
 
+from functools import cache
+
 import mujoco
 import numpy as np
 import rerun as rr
@@ -99,6 +101,19 @@ def _has_joint_chain(model: mujoco.MjModel, body: int) -> bool:
     return False
 
 
+@cache
+def pose_kernel():
+    """The compiled pose kernel (compiled the first time, then from numba's disk cache)."""
+    from hydromj.bridge import hub
+
+    def fresh() -> bool:
+        return hub.cache_is_fresh("kinematics.py", ("body_poses",), hub.kinematics_cache_stamp())
+
+    with hub.compiling(fresh):
+        from hydromj.bridge import kinematics
+    return kinematics
+
+
 class PoseLogger:
     """Turns rows of ``qpos`` into per-body ``Transform3D`` columns (forward kinematics on a
     private ``MjData``, so the simulation's own data is never touched)."""
@@ -123,16 +138,15 @@ class PoseLogger:
             )
 
     def send(self, stream: rr.RecordingStream, times: rr.TimeColumn, qpos: np.ndarray) -> None:
-        """``qpos``: one row per tick, ``model.nq`` columns."""
+        """``qpos``: one row per tick, ``model.nq`` columns (the poses computed in one
+        compiled call, :mod:`hydromj.bridge.kinematics`)."""
         m, d = self.model, self.data
-        rows = qpos.shape[0]
-        positions = np.empty((rows, m.nbody, 3))
-        quats = np.empty((rows, m.nbody, 4))
-        for r in range(rows):
-            d.qpos[:] = qpos[r]
-            mujoco.mj_kinematics(m, d)
-            positions[r] = d.xpos
-            quats[r] = d.xquat
+        rows = np.ascontiguousarray(qpos, dtype=float)
+        positions = np.empty((rows.shape[0], m.nbody, 3))
+        quats = np.empty((rows.shape[0], m.nbody, 4))
+        pose_kernel().body_poses(
+            m._address, d._address, d.qpos, d.xpos, d.xquat, rows, positions, quats
+        )
         for b in self.moving:
             stream.send_columns(
                 self.entities[b],

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from functools import cache
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -65,10 +64,8 @@ def refusal(plant: MujocoPlant, controller: object) -> str | None:
 def _cache_is_fresh() -> bool:
     """Whether the compiled loop will load from numba's cache (no compile)."""
     from hydromj.bridge import hub
-    from hydromj.hydraulics import compiled
 
-    module = str(Path(hub.__file__).with_name("tick_loop.py"))
-    return compiled.cache_is_fresh(module, ("run_ticks",), hub.loop_cache_stamp())
+    return hub.cache_is_fresh("tick_loop.py", ("run_ticks",), hub.loop_cache_stamp())
 
 
 @cache

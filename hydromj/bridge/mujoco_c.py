@@ -1,0 +1,17 @@
+"""MuJoCo's C functions for compiled code: the wheel's library (the one the bindings loaded,
+so the hub's callbacks serve its steps) made visible to numba's JIT, and the functions the
+compiled loops call, declared as numba externals (they cache; a ctypes function does not)."""
+
+from __future__ import annotations
+
+from llvmlite import binding
+from numba import types
+
+from hydromj.bridge.hub import library_path
+
+binding.load_library_permanently(library_path())
+
+mj_step = types.ExternalFunction("mj_step", types.void(types.int64, types.int64))
+"""``mj_step(m, d)`` on the addresses of an ``MjModel`` and an ``MjData``."""
+mj_kinematics = types.ExternalFunction("mj_kinematics", types.void(types.int64, types.int64))
+"""``mj_kinematics(m, d)``: the bodies' poses from ``d.qpos``."""
