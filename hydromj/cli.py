@@ -264,9 +264,28 @@ def _scene_new(args: argparse.Namespace) -> int:
         env = cls(**changes)
     except ParameterError as exc:  # a check across fields
         raise ParameterError(f"environment: {exc}") from None
-    path = write_scene(env, check_writable(Path(args.out)))
+    path = write_scene(env, check_writable(Path(args.out)), model=model_file(args.model))
     print(f"written    {path}: {env.describe()}")
     return 0
+
+
+def model_file(model: str | None) -> Path:
+    """The model a new scene is written around: a path to an MJCF file, or the name of a
+    shipped model (``elbow``, ``elbow_rigid``); None: the built-in elbow."""
+    from hydromj.environments.builder import DEFAULT_MODEL
+    from hydromj.resources import MODELS_DIR
+
+    if model is None:
+        return DEFAULT_MODEL
+    shipped = {path.stem: path for path in sorted(MODELS_DIR.glob("*/*.xml"))}
+    if model in shipped:
+        return shipped[model]
+    path = Path(model)
+    if not path.is_file():
+        raise ParameterError(
+            f"--model {model}: no such file, nor a shipped model ({', '.join(shipped)})"
+        )
+    return path
 
 
 def _scenes(args: argparse.Namespace) -> int:
@@ -426,6 +445,11 @@ def build_parser() -> argparse.ArgumentParser:
         default=[],
         metavar="NAME=VALUE",
         help="an environment parameter: environment.NAME=VALUE (see `hydromj params`)",
+    )
+    new.add_argument(
+        "--model",
+        help="the model to write it around: an MJCF file, or a shipped model's name "
+        "(elbow: the default; elbow_rigid: the rigid shaft, one 1 ms step a tick)",
     )
     new.set_defaults(func=_scene_new)
     params = sub.add_parser(

@@ -54,6 +54,7 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "benchmark_table": benchmark_table,
         "step_accuracy_table": step_accuracy_table,
         "speed_targets_table": speed_targets_table,
+        "rigid_shaft_table": rigid_shaft_table,
         "ablation_table": ablation_table,
         "full_loop_table": full_loop_table,
         "damping_table": damping_table,
@@ -272,6 +273,32 @@ def speed_targets_table(report: dict[str, Any]) -> str:
             for what, target, met, measured in rows
         ),
     )
+
+
+def _change(change: dict[str, Any]) -> list[str]:
+    torque = change["settled_torque_change"]
+    return [
+        f"{change['max_angle_change_rad']:.1e}",
+        "—" if torque is None else f"{100 * torque:.2f} %",
+    ]
+
+
+def rigid_shaft_table(report: dict[str, Any]) -> str:
+    """The rigid-shaft elbow at its 1 ms step around every built-in environment, against
+    itself at 0.1 ms and against the flexible elbow (scripts/benchmark.py), Markdown."""
+    rows = [
+        [
+            row["scene"],
+            f"{row['real_time_factor']:.0f}",
+            "compiled" if row["loop"] == "compiled" else "Python",
+            *_change(row["step"]),
+            *_change(row["shaft"]),
+        ]
+        for row in report["rigid_shaft"]["scenes"]
+    ]
+    header = ["environment", "× real time", "loop", "max abs(Δθ) [rad], 1 ms against 0.1 ms"]
+    header += ["settled torque off", "max abs(Δθ) [rad], rigid against flexible shaft"]
+    return markdown_table([*header, "settled torque off"], rows)
 
 
 def step_accuracy_table(report: dict[str, Any]) -> str:

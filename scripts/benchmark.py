@@ -220,10 +220,10 @@ def _warm_worker() -> None:
     _pool_job(0.01)
 
 
-def one_run() -> dict:
-    """The shipped contact spec with its ``.rrd``, against a 0.1 s run of it (medians of 3):
-    the per-run fixed cost (scene, recording set-up, reset) apart."""
-    spec = hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
+def one_run(spec: hydromj.RunSpec | None = None) -> dict:
+    """The shipped contact spec (or ``spec``) with its ``.rrd``, against a 0.1 s run of it
+    (medians of 3): the per-run fixed cost (scene, recording set-up, reset) apart."""
+    spec = spec or hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
 
     def timed(duration_s: float) -> float:
         samples = []
@@ -318,6 +318,66 @@ def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
                 }
             )
     return rows
+
+
+def _compare(run: Result, reference: Result) -> dict:
+    """Max |Δθ| [rad] and the settled contact torque's relative change (None off contact)."""
+    settled = round(SETTLED_S * 1000)
+    torque = float(np.mean(run["contact_torque_nm"][-settled:]))
+    torque_ref = float(np.mean(reference["contact_torque_nm"][-settled:]))
+    return {
+        "max_angle_change_rad": float(np.max(np.abs(run["theta_rad"] - reference["theta_rad"]))),
+        "settled_torque_change": abs(torque - torque_ref) / abs(torque_ref)
+        if abs(torque_ref) > 1e-3
+        else None,
+    }
+
+
+def rigid_shaft(folder: Path) -> dict:
+    """The rigid-shaft elbow (``models/sarcos_elbow/elbow_rigid.xml``, one 1 ms MuJoCo step a
+    tick) around every built-in scene's environment, default 3 s runs: against itself at
+    1e-4 s (the step) and against the flexible elbow at 1e-4 s (the shaft), with its speed;
+    and the contact spec on the rigid wall with its ``.rrd`` (:func:`one_run`)."""
+    from hydromj.cli import model_file
+    from hydromj.environments.builder import write_scene
+    from hydromj.resources import SCENES_DIR
+
+    rows = []
+    for path in sorted(SCENES_DIR.glob("*.xml")):
+        scene = load_scene(path.stem)
+        rigid = write_scene(
+            scene.environment, folder / f"{path.stem}_rigid.xml", model=model_file("elbow_rigid")
+        )
+
+        def result(scene_name: str, step: float | None):
+            spec = hydromj.RunSpec(scene=scene_name)
+            if step is not None:
+                spec = spec.with_changes({"run.timestep_s": step})
+            with spec.build() as sim:
+                start = time.perf_counter()
+                out = sim.run()
+                return out, time.perf_counter() - start, sim.metadata()["loop"], spec
+
+        fast, wall, loop, spec = result(str(rigid), None)
+        fine = result(str(rigid), FINE_STEP_S)[0]
+        flexible = result(path.stem, FINE_STEP_S)[0]
+        rows.append(
+            {
+                "scene": path.stem,
+                "timestep_s": spec.run.timestep_s,
+                "max_substep_s": spec.run.max_substep_s,
+                "loop": loop,
+                "real_time_factor": spec.run.duration_s / wall,
+                "step": _compare(fast, fine),
+                "shaft": _compare(fine, flexible),
+            }
+        )
+    wall_scene = next(r for r in folder.glob("torsional_wall_rigid.xml"))
+    contact = hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
+    described = {k: v for k, v in contact.to_dict().items() if k != "run"}
+    spec = hydromj.RunSpec.from_dict({**described, "scene": str(wall_scene)})
+    spec = spec.with_changes({"run.duration_s": contact.run.duration_s})
+    return {"scenes": rows, "one_run": one_run(spec)}
 
 
 BATCH_SIZES = (8, 16, BATCH_RUNS)
@@ -628,6 +688,20 @@ def main() -> None:
             + ("—" if change is None else f"{100 * change:.2f} %")
             + f" off the 1e-4 s run, {a['real_time_factor']:.0f} × real time ({a['loop']})"
         )
+    with tempfile.TemporaryDirectory() as tmp:
+        report["rigid_shaft"] = rigid_shaft(Path(tmp))
+    for r in report["rigid_shaft"]["scenes"]:
+        print(
+            f"rigid     {r['scene']:15s} at {r['timestep_s']:g} s: "
+            f"{r['real_time_factor']:.0f} × real time ({r['loop']}); against itself at 1e-4 s "
+            f"{r['step']['max_angle_change_rad']:.1e} rad, against the flexible shaft "
+            f"{r['shaft']['max_angle_change_rad']:.1e} rad"
+        )
+    o = report["rigid_shaft"]["one_run"]
+    print(
+        f"rigid     the contact spec on the rigid wall with its .rrd: "
+        f"{o['marginal_real_time_factor']:.1f} × real time beyond the fixed cost"
+    )
     report["batch"], report["batch_fixed_cost_s"] = batch_throughput()
     print(
         "batch     "

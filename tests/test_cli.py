@@ -264,6 +264,11 @@ def _written(path, text):
             "sub-steps",
         ),
         (["design", "--env-damping", "-1"], "--env-damping -1: must be in [0, 1e+06]"),
+        (
+            ["scene", "new", "wall", "--out", "{file}.xml", "--model", "nosuch"],
+            "--model nosuch: no such file, nor a shipped model (elbow, elbow_rigid)",
+        ),
+        (["scene", "new", "wall", "--out", "{file}.xml", "--model", "{malformed}"], "well-formed"),
         (["spec", "--spec", "{nested}"], "nested too deeply"),
         (["spec", "--spec", "{nested_json}"], "nested too deeply"),
         (["spec", "--spec", "{huge_int}"], "not valid TOML"),
@@ -404,6 +409,26 @@ def test_a_new_scene_runs_from_any_folder(tmp_path, monkeypatch, capsys):
     changed = ["--set", "environment.stiffness_nm_rad=300", "--duration", "0.05", "--out", rrd]
     assert main(["run", scene, *changed]) == 0
     assert "include" not in (tmp_path / "b" / "w.xml").read_text()
+
+
+def test_a_new_scene_around_the_rigid_elbow_takes_one_step_a_tick(tmp_path, capsys):
+    """`scene new --model elbow_rigid`: any environment around the one-hinge elbow, which
+    runs at its 1 ms step on the compiled loop; a model given by path works the same."""
+    import hydromj
+    from hydromj.resources import MODELS_DIR
+
+    out = tmp_path / "wall_rigid.xml"
+    assert main(["scene", "new", "wall", "--model", "elbow_rigid", "--out", str(out)]) == 0
+    by_path = tmp_path / "by_path.xml"
+    rigid = str(MODELS_DIR / "sarcos_elbow" / "elbow_rigid.xml")
+    assert main(["scene", "new", "wall", "--model", rigid, "--out", str(by_path)]) == 0
+    assert out.read_text().replace("wall_rigid", "x") == by_path.read_text().replace("by_path", "x")
+    spec = hydromj.RunSpec(scene=str(out)).with_changes({"run.duration_s": 0.6})
+    assert spec.run.timestep_s == 1e-3 and spec.run.max_substep_s == 5e-4
+    with spec.build() as sim:
+        assert sim.config.steps_per_tick == 1 and sim.loop_refusal() is None
+        result = sim.run()
+    assert result.completed and np.min(result["contact_torque_nm"]) < -0.5
 
 
 def test_a_stiffness_given_by_flag_keeps_the_scenes_damping(capsys):

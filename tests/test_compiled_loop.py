@@ -338,3 +338,17 @@ def test_data_that_does_not_read_back_at_the_offsets_keeps_the_python_loop(monke
         assert "does not read back" in compiled_loop.refusal(sim.plant, sim.controller)
         result = sim.run()
         assert result.completed and result.metadata["loop"].startswith("python: ")
+
+
+def test_the_rigid_elbow_runs_the_same_rows_on_both_loops(tmp_path):
+    """One hinge (the actuator on the link itself) at one 1 ms MuJoCo step a tick."""
+    from hydromj.cli import model_file
+    from hydromj.environments.builder import write_scene
+    from hydromj.sim import load_scene
+
+    env = load_scene("torsional_wall").environment
+    scene = write_scene(env, tmp_path / "wall_rigid.xml", model=model_file("elbow_rigid"))
+    both = runs(str(scene), {})
+    assert both[True][0].metadata["loop"] == COMPILED
+    assert_identical(both[True][0], both[False][0])
+    assert np.min(both[True][0]["contact_torque_nm"]) < -0.5

@@ -241,3 +241,32 @@ def test_a_face_that_misses_the_tip_is_refused():
 def test_environment_parameters_are_validated():
     with pytest.raises(ParameterError, match=r"SpringPaddle\.mass_kg = 0\.0 is outside"):
         SpringPaddle(mass_kg=0.0)
+
+
+def test_a_one_hinge_elbow_counts_its_inertia_once(tmp_path):
+    """The nominal model of the rigid elbow (vane and link on one hinge) took the hinge's
+    inertia twice, as the vane's and as the link's: a feed-forward for twice the inertia.
+    The SciPy reference, which integrates a vane and a link, refuses it in one line."""
+    from hydromj.cli import model_file
+    from hydromj.environments.builder import write_scene
+    from hydromj.sim import load_scene
+    from hydromj.sim.mechanics import nominal_reduced_model
+
+    flexible = load_scene("torsional_wall")
+    path = write_scene(
+        flexible.environment, tmp_path / "rigid.xml", model=model_file("elbow_rigid")
+    )
+    rigid = load_scene(path)
+    full = np.zeros((rigid.model.nv, rigid.model.nv))
+    data = mujoco.MjData(rigid.model)
+    mujoco.mj_forward(rigid.model, data)
+    mujoco.mj_fullM(rigid.model, data, full)
+    model = nominal_reduced_model(rigid)
+    assert model.inertia_kg_m2 == pytest.approx(full[0, 0], rel=1e-12)
+    # the same vane and link as the flexible elbow's, so the same nominal model
+    assert model.inertia_kg_m2 == pytest.approx(nominal_reduced_model(flexible).inertia_kg_m2)
+    assert model.damping_nm_s_rad == nominal_reduced_model(flexible).damping_nm_s_rad
+    from hydromj.sim.reference import PlantODE
+
+    with pytest.raises(SceneError, match="shaft tendon"):
+        PlantODE(rigid)

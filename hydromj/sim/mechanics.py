@@ -46,7 +46,8 @@ def link_mechanics(scene: Scene) -> LinkMechanics:
     shaft = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "shaft")
     return LinkMechanics(
         link_inertia_kg_m2=float(full[elbow, elbow]),
-        vane_inertia_kg_m2=float(full[vane, vane]),
+        # One hinge (a rigid shaft): the whole inertia is the link's, counted once.
+        vane_inertia_kg_m2=float(full[vane, vane]) if elbow != vane else 0.0,
         gravity_torque_nm=gravity,
         vane_damping_nm_s_rad=float(m.dof_damping[vane]),
         link_damping_nm_s_rad=float(m.dof_damping[elbow]) if elbow != vane else 0.0,

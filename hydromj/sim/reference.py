@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from hydromj.control.base import Measurement
-from hydromj.errors import DivergenceError
+from hydromj.errors import DivergenceError, SceneError
 from hydromj.hydraulics import N_STATES, pack_parameters, rhs, state_scale
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE, TIP_POSITION
 from hydromj.hydraulics.steady_state import held_vane_state
@@ -42,6 +42,11 @@ class PlantODE:
     ) -> None:
         self.params = hydraulics or scene.actuator.params
         self.mech = link_mechanics(scene)
+        if not self.mech.vane_inertia_kg_m2 > 0 or not self.mech.shaft_stiffness_nm_rad > 0:
+            raise SceneError(
+                f"scene {scene.name}: the SciPy reference integrates a vane and a link coupled "
+                "by a shaft tendon named 'shaft'; this scene has no such pair (a rigid elbow?)"
+            )
         self.vector = pack_parameters(self.params)
         self.scale = state_scale(self.params)
         self.wall = wall  # (K_e [N·m/rad], θ_e [rad]) or None

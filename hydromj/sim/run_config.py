@@ -21,7 +21,12 @@ class RunConfig:
         None, "s", 1e-6, 1e-2, "MuJoCo step; default: the scene's <option timestep>", True
     )
     max_substep_s: float = param(
-        2.5e-4, "s", 1e-7, 1e-2, "longest implicit hydraulic sub-step (one per 0.25 ms step)"
+        5e-4,
+        "s",
+        1e-7,
+        1e-2,
+        "longest implicit hydraulic sub-step: one per 0.25 or 0.5 ms step, two per 1 ms "
+        "(as accurate as 0.25 ms sub-steps there: README, Performance)",
     )
     fast_path: bool = flag(True, "compiled (numba) hydraulic step; false: plain Python, same")
     compiled_loop: bool = flag(
