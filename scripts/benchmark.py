@@ -72,10 +72,15 @@ def cpu_name() -> str:
 
 def frictionless_wall():
     """The contact scene with Coulomb friction off (compiled model edited, not the file)."""
+    return frictionless("torsional_wall")
+
+
+def frictionless(name: str):
+    """A scene (built-in name or path) with Coulomb friction off, its compiled model edited."""
     import copy
     import dataclasses
 
-    scene = load_scene("torsional_wall")
+    scene = load_scene(name)
     model = copy.copy(scene.model)
     model.dof_frictionloss[:] = 0.0
     return dataclasses.replace(scene, model=model)
@@ -331,6 +336,62 @@ def _compare(run: Result, reference: Result) -> dict:
         if abs(torque_ref) > 1e-3
         else None,
     }
+
+
+class SineCurrent:
+    """Open loop: ``0.3 sin(2π t)`` A at the controller's ticks."""
+
+    signal_names = ()
+
+    def reset(self, period_s: float) -> None:
+        pass
+
+    def update(self, measurement):
+        from hydromj.control import ControlOutput
+
+        return ControlOutput(0.3 * np.sin(2 * np.pi * measurement.time_s), ())
+
+
+def open_loop_against_bdf(folder: Path, duration_s: float = 1.0) -> list[dict]:
+    """Free space, friction off, the open-loop 0.3 A sine for 1 s: the flexible and the rigid
+    elbow at 1, 0.5 and 0.25 ms against SciPy BDF (rtol 1e-9) on the same equations: max
+    angle [rad] and chamber pressure [Pa] errors (the step's splitting, measured alone)."""
+    from hydromj.cli import model_file
+    from hydromj.environments.builder import write_scene
+
+    free = load_scene("free_space")
+    rigid = write_scene(
+        free.environment, folder / "free_rigid.xml", model=model_file("elbow_rigid")
+    )
+    rows = []
+    for model, name in (("flexible", "free_space"), ("rigid", str(rigid))):
+        scene = frictionless(name)
+        ode = PlantODE(scene)
+        atol = ode.atol(1e-9)
+
+        def solve(f, span, x, args, ode=ode, atol=atol):
+            return solve_ivp(f, span, x, method="BDF", args=args, rtol=1e-9, atol=atol)
+
+        plant = ReferencePlant(ode, solve, PERIOD_S, scene.name)
+        reference = run_loop(plant, SineCurrent(), round(duration_s / PERIOD_S))
+        for step in (1e-3, 5e-4, 2.5e-4):
+            config = RunConfig(duration_s=duration_s, timestep_s=step, max_substep_s=step)
+            with Simulation(scene, SineCurrent(), config) as sim:
+                result = sim.run()
+            pressure = max(
+                float(np.max(np.abs(result[k] - reference[k]))) for k in ("p1_pa", "p2_pa")
+            )
+            rows.append(
+                {
+                    "model": model,
+                    "timestep_s": step,
+                    "max_angle_error_rad": float(
+                        np.max(np.abs(result["theta_rad"] - reference["theta_rad"]))
+                    ),
+                    "max_pressure_error_pa": pressure,
+                }
+            )
+    return rows
 
 
 def rigid_shaft(folder: Path) -> dict:
@@ -690,6 +751,12 @@ def main() -> None:
         )
     with tempfile.TemporaryDirectory() as tmp:
         report["rigid_shaft"] = rigid_shaft(Path(tmp))
+        report["open_loop_bdf"] = open_loop_against_bdf(Path(tmp))
+    for r in report["open_loop_bdf"]:
+        print(
+            f"open loop {r['model']:8s} elbow at {r['timestep_s']:g} s against BDF: "
+            f"{r['max_angle_error_rad']:.2e} rad, {r['max_pressure_error_pa'] / 1e3:.1f} kPa"
+        )
     for r in report["rigid_shaft"]["scenes"]:
         print(
             f"rigid     {r['scene']:15s} at {r['timestep_s']:g} s: "

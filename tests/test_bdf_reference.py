@@ -120,3 +120,23 @@ def test_the_default_step_against_a_fine_step_of_the_same_spec():
     tau_coarse = np.mean(coarse["contact_torque_nm"][settled])
     tau_fine = np.mean(fine["contact_torque_nm"][settled])
     assert abs(tau_coarse - tau_fine) <= 0.01 * abs(tau_fine)
+
+
+def test_the_rigid_elbow_against_bdf_is_first_order_in_the_step(tmp_path):
+    """The one-hinge elbow (the reference then integrates one body): the same first-order
+    error as the flexible elbow, halving with the step (measured 2.4e-3 rad at its 1 ms
+    step, 5.95e-4 at 0.25 ms: the step's splitting, hydraulics integrated with the vane's
+    motion held, bounds the step, not the shaft); within the bounds at 0.25 ms."""
+    from hydromj.cli import model_file
+    from hydromj.environments.builder import write_scene
+
+    free = load_scene("free_space")
+    path = write_scene(free.environment, tmp_path / "rigid.xml", model=model_file("elbow_rigid"))
+    rigid = modified_scene(load_scene(path), no_friction)
+    reference = bdf_reference(rigid)
+    found = [errors(rigid, reference, dt) for dt in (1e-3, 5e-4, 2.5e-4)]
+    for errors_by_step in zip(*found, strict=True):
+        ratios = np.array(errors_by_step[:-1]) / np.array(errors_by_step[1:])
+        assert np.all((ratios > 1.8) & (ratios < 2.2)), ratios
+    angle, pressure = found[-1]
+    assert angle <= 1e-3 and pressure <= 0.01 * rigid.actuator.params.supply_pressure_pa

@@ -22,6 +22,7 @@ from hydromj.control.impedance_controller import ImpedanceController
 from hydromj.control.pd_servo import PDServo
 from hydromj.control.trajectories import TORQUE_CODES, TRAJECTORY_CODES, ConstantTorque
 from hydromj.errors import CallbackError
+from hydromj.sim.loop import PLANT_TRACES
 from hydromj.sim.mujoco_plant import MujocoPlant
 from hydromj.sim.recorder import Recorder
 
@@ -115,6 +116,12 @@ def compiled_ticks(
             parameters, model_row, state = (np.array(row) for row in controller.rows())
         else:
             parameters, model_row, state = np.array(controller.row), np.zeros(1), np.zeros(1)
+        written = len(PLANT_TRACES) + len(controller.signal_names) + model.nq
+        if len(recorder.names) != written:  # the kernel's row: plant, controller, qpos
+            raise CallbackError(
+                f"the compiled loop writes {written} traces a tick, the run records "
+                f"{len(recorder.names)}: please report it"
+            )
         warnings_at_start = np.frombuffer(plant.warnings_at_start, np.int32).copy()
         index[kernel.I_ARENA_LIMIT] = int(ARENA_SHARE * data.narena)
         block = np.empty((min(count, recorder.chunk_ticks), len(recorder.names)))

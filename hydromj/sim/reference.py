@@ -42,10 +42,15 @@ class PlantODE:
     ) -> None:
         self.params = hydraulics or scene.actuator.params
         self.mech = link_mechanics(scene)
-        if not self.mech.vane_inertia_kg_m2 > 0 or not self.mech.shaft_stiffness_nm_rad > 0:
+        # One hinge (the rigid elbow): the vane is the link; else a vane and a link joined
+        # by the shaft tendon.
+        self.rigid = scene.actuator.dof_adr == scene.elbow_dof_adr
+        if not self.rigid and not (
+            self.mech.vane_inertia_kg_m2 > 0 and self.mech.shaft_stiffness_nm_rad > 0
+        ):
             raise SceneError(
-                f"scene {scene.name}: the SciPy reference integrates a vane and a link coupled "
-                "by a shaft tendon named 'shaft'; this scene has no such pair (a rigid elbow?)"
+                f"scene {scene.name}: the SciPy reference integrates one hinge, or a vane and a "
+                "link coupled by a shaft tendon named 'shaft'; this scene has neither"
             )
         self.vector = pack_parameters(self.params)
         self.scale = state_scale(self.params)
@@ -92,12 +97,21 @@ class PlantODE:
             x[VANE_SPEED] - x[OMEGA]
         )
         torque = self.params.displacement_m3_per_rad * self.load_pressure(x)
-        vane_acc = (torque - m.vane_damping_nm_s_rad * x[VANE_SPEED] - twist) / (
-            m.vane_inertia_kg_m2
-        )
-        link_acc = (
-            twist - m.gravity_torque_nm * math.sin(x[THETA]) + self.contact_torque(x[THETA])
-        ) / m.link_inertia_kg_m2
+        if self.rigid:  # one body: the vane's states are the link's, moved alike
+            link_acc = (
+                torque
+                - m.vane_damping_nm_s_rad * x[OMEGA]
+                - m.gravity_torque_nm * math.sin(x[THETA])
+                + self.contact_torque(x[THETA])
+            ) / m.link_inertia_kg_m2
+            vane_acc = link_acc
+        else:
+            vane_acc = (torque - m.vane_damping_nm_s_rad * x[VANE_SPEED] - twist) / (
+                m.vane_inertia_kg_m2
+            )
+            link_acc = (
+                twist - m.gravity_torque_nm * math.sin(x[THETA]) + self.contact_torque(x[THETA])
+            ) / m.link_inertia_kg_m2
         out = np.empty(N_STATES + 4)
         out[:N_STATES] = self._dydt
         out[VANE], out[VANE_SPEED], out[THETA], out[OMEGA] = (
