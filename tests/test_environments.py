@@ -246,7 +246,8 @@ def test_environment_parameters_are_validated():
 def test_a_one_hinge_elbow_counts_its_inertia_once(tmp_path):
     """The nominal model of the rigid elbow (vane and link on one hinge) took the hinge's
     inertia twice, as the vane's and as the link's: a feed-forward for twice the inertia.
-    The SciPy reference, which integrates a vane and a link, refuses it in one line."""
+    The SciPy reference integrates one hinge or a vane and a link joined by the shaft; a
+    vane and a link with no shaft between them it refuses in one line."""
     from hydromj.cli import model_file
     from hydromj.environments.builder import write_scene
     from hydromj.sim import load_scene
@@ -267,6 +268,9 @@ def test_a_one_hinge_elbow_counts_its_inertia_once(tmp_path):
     assert model.inertia_kg_m2 == pytest.approx(nominal_reduced_model(flexible).inertia_kg_m2)
     assert model.damping_nm_s_rad == nominal_reduced_model(flexible).damping_nm_s_rad
     from hydromj.sim.reference import PlantODE
+    from tests.utils import modified_scene
 
+    assert PlantODE(rigid).rigid and not PlantODE(flexible).rigid
+    loose = modified_scene(flexible, lambda model: model.tendon_stiffness.fill(0.0))
     with pytest.raises(SceneError, match="shaft tendon"):
-        PlantODE(rigid)
+        PlantODE(loose)
