@@ -18,6 +18,7 @@ SCRIPTS = {  # docs file: the script that writes it, with its output flag
     "ablation.json": ("reduced_model_ablation.py", "--json"),
     "environments.json": ("environment_table.py", "--json"),
     "relays.json": ("relay_check.py", "--json"),
+    "splitting.json": ("splitting_study.py", "--json"),
 }
 
 
