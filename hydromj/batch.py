@@ -20,7 +20,27 @@ from hydromj.sim.recorder import Result
 from hydromj.spec import RunSpec
 
 DEFAULT_THREADS = os.cpu_count() or 1
-"""Threads when none are asked for: one per core (measured: README, "Performance")."""
+"""Threads when none are asked for and every run takes the compiled loop: one per core
+(measured: README, "Performance"). Runs on the Python loop hold the GIL every tick, and two
+threads of them ran at half the speed of one: those batches take one thread."""
+
+
+def ticks_compiled(spec: RunSpec) -> bool:
+    """Whether ``spec``'s run takes the compiled tick loop, read from the spec without
+    building it: the fast path and the compiled loop on, no environment with a Python
+    driver, no Python MuJoCo callback (:func:`hydromj.sim.compiled_loop.refusal` decides
+    for a built simulation; this agrees with it for every built-in kind)."""
+    from hydromj.bridge.hub import python_callbacks
+    from hydromj.environments.base import Environment
+
+    env = spec.environment
+    driven = env is not None and type(env).driver is not Environment.driver
+    return spec.run.fast_path and spec.run.compiled_loop and not driven and not python_callbacks()
+
+
+def default_threads(specs: Sequence[RunSpec]) -> int:
+    """:data:`DEFAULT_THREADS` when every run ticks compiled, else one."""
+    return DEFAULT_THREADS if all(ticks_compiled(spec) for spec in specs) else 1
 
 
 def run_one(spec: RunSpec, keep_traces: bool = True) -> Result:
@@ -51,7 +71,7 @@ def run_batch(
     each: Callable[[RunSpec, Result], Any] | None = None,
 ) -> list[Any]:
     """Run every spec and return the Results in the specs' order. ``threads`` None picks the
-    fastest measured choice (:data:`DEFAULT_THREADS`); a failing run is reported in its own
+    fastest measured choice (:func:`default_threads`); a failing run is reported in its own
     Result (``error``) and leaves the others alone. ``progress(done, total)`` is called as
     runs finish.
 
@@ -62,7 +82,7 @@ def run_batch(
     specs = list(specs)
     if not all(isinstance(s, RunSpec) for s in specs):
         raise ParameterError("run_batch: every item must be a RunSpec")
-    count = DEFAULT_THREADS if threads is None else threads
+    count = default_threads(specs) if threads is None else threads
     if not isinstance(count, int) or count < 1:
         raise ParameterError(f"run_batch: threads = {threads!r} must be a whole number >= 1")
     results: list[Any] = [None] * len(specs)

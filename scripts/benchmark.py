@@ -444,10 +444,11 @@ def rigid_shaft(folder: Path) -> dict:
 BATCH_SIZES = (8, 16, BATCH_RUNS)
 
 
-def batch_throughput() -> tuple[list[dict], float]:
+def batch_throughput() -> tuple[list[dict], float, list[dict]]:
     """``hydromj.run_batch`` over 8, 16 and :data:`BATCH_RUNS` contact runs (impedance gains
-    varied) of :data:`BATCH_RUN_S`, on 1 and 2 threads; and the per-run fixed cost [s] (a
-    batch of runs of ten ticks on one thread)."""
+    varied) of :data:`BATCH_RUN_S`, on 1 and 2 threads; the per-run fixed cost [s] (a
+    batch of runs of ten ticks on one thread); and 12 runs of 2 s of the swaying pole, whose
+    driver keeps the Python loop, on 1 and 2 threads."""
     base = hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
     specs = [
         base.with_changes({"run.duration_s": BATCH_RUN_S, "impedance.torque_gain": 5.0 + k % 8})
@@ -460,6 +461,23 @@ def batch_throughput() -> tuple[list[dict], float]:
     hydromj.run_batch(short, threads=1, keep_traces=False)
     fixed = (time.perf_counter() - start) / len(short)
     print(f"batch     per-run fixed cost (runs of 10 ticks, one thread): {fixed * 1e3:.1f} ms")
+    pole = hydromj.RunSpec(scene="swaying_pole").with_changes({"run.duration_s": 2.0})
+    poles = [pole.with_changes({"impedance.torque_gain": 5.0 + k % 8}) for k in range(12)]
+    python_loop = []
+    for threads in (1, 2):  # runs on the Python loop (the pole's driver) hold the GIL
+        start = time.perf_counter()
+        hydromj.run_batch(poles, threads=threads, keep_traces=False)
+        wall = time.perf_counter() - start
+        python_loop.append(
+            {
+                "threads": threads,
+                "runs": len(poles),
+                "run_s": 2.0,
+                "scene": "swaying_pole",
+                "wall_s": wall,
+                "sim_s_per_wall_s": len(poles) * 2.0 / wall,
+            }
+        )
     for threads in (1, 2):
         for size in BATCH_SIZES:
             start = time.perf_counter()
@@ -475,7 +493,7 @@ def batch_throughput() -> tuple[list[dict], float]:
                     "sim_s_per_wall_s": size * BATCH_RUN_S / wall,
                 }
             )
-    return rows, fixed
+    return rows, fixed, python_loop
 
 
 def plot(report: dict, path: Path) -> None:
@@ -769,7 +787,7 @@ def main() -> None:
         f"rigid     the contact spec on the rigid wall with its .rrd: "
         f"{o['marginal_real_time_factor']:.1f} × real time beyond the fixed cost"
     )
-    report["batch"], report["batch_fixed_cost_s"] = batch_throughput()
+    report["batch"], report["batch_fixed_cost_s"], report["batch_python_loop"] = batch_throughput()
     print(
         "batch     "
         + ", ".join(

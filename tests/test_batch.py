@@ -107,3 +107,22 @@ def test_each_keeps_what_the_caller_asks_and_drops_the_traces(mixed_specs, alone
     gc.collect()
     assert kept == [(r.ticks, float(r["theta_rad"][-1])) for r in alone[:3]]
     assert all(ref is not None and ref() is None for ref in seen)  # the traces are gone
+
+
+def test_the_default_thread_count_follows_the_loop_the_runs_take():
+    """One thread per core when every run ticks compiled (the GIL is free); one thread when
+    any runs the Python loop (two such threads ran at half the speed of one), and each
+    built spec's loop agrees with what was read from the spec."""
+    from hydromj.batch import DEFAULT_THREADS, default_threads, ticks_compiled
+
+    wall = hydromj.RunSpec().with_changes({"run.duration_s": 0.01})
+    pole = hydromj.RunSpec(scene="swaying_pole").with_changes({"run.duration_s": 0.01})
+    roof = hydromj.RunSpec(scene="brittle_roof").with_changes({"run.duration_s": 0.01})
+    python = wall.with_changes({"run.compiled_loop": False})
+    plain = wall.with_changes({"run.fast_path": False})
+    assert default_threads([wall, wall]) == DEFAULT_THREADS
+    for other in (pole, roof, python, plain):
+        assert default_threads([wall, other]) == 1
+    for spec in (wall, pole, roof, python, plain):
+        with spec.build() as sim:
+            assert ticks_compiled(spec) == (sim.loop_refusal() is None)
