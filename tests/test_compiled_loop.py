@@ -352,3 +352,12 @@ def test_the_rigid_elbow_runs_the_same_rows_on_both_loops(tmp_path):
     assert both[True][0].metadata["loop"] == COMPILED
     assert_identical(both[True][0], both[False][0])
     assert np.min(both[True][0]["contact_torque_nm"]) < -0.5
+
+
+def test_a_state_whose_sum_overflows_is_refused_in_one_line():
+    """The shared check sums the state; entries all finite but past 1e308 together used to
+    pass the Python loop's check silently (the compiled loop then said 'please report')."""
+    with hydromj.RunSpec().with_changes({"run.duration_s": 0.01}).build() as sim:
+        sim.data.qpos[:] = 1e308
+        with pytest.raises(DivergenceError, match="overflows"):
+            sim.plant.check(0.0)

@@ -77,8 +77,8 @@ def loop_cache_stamp() -> str:
         digest.update(Path(module.__file__).read_bytes())
     for module in (second_order, trajectories):
         digest.update(Path(module.__file__).read_bytes())
-    digest.update(Path(__file__).with_name("pointers.py").read_bytes())
-    digest.update(Path(__file__).with_name("mujoco_c.py").read_bytes())
+    for name in ("pointers.py", "mujoco_c.py", "readings.py"):
+        digest.update(Path(__file__).with_name(name).read_bytes())
     return f"loop {layout.describe() if layout else None} {digest.hexdigest()[:16]}"
 
 

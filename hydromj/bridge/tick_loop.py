@@ -12,9 +12,6 @@ names the failure (:meth:`~hydromj.sim.mujoco_plant.MujocoPlant.check`).
 
 from __future__ import annotations
 
-import math
-
-import mujoco
 import numba
 import numpy as np
 from numba.extending import register_jitable
@@ -22,6 +19,7 @@ from numba.extending import register_jitable
 from hydromj.bridge.hub import loop_cache_stamp
 from hydromj.bridge.mujoco_c import mj_step as _mj_step
 from hydromj.bridge.pointers import f64, float_at, i32, int32_at, word
+from hydromj.bridge.readings import constraint_torque, state_ok
 from hydromj.bridge.structs import loop_layout
 from hydromj.control.impedance_tick import impedance_tick as _impedance_tick
 from hydromj.control.pd_servo import pd_tick
@@ -31,7 +29,6 @@ from hydromj.hydraulics.layout import (
     CHAMBER1_PRESSURE,
     CHAMBER2_PRESSURE,
     N_STATES,
-    PRESSURE_STATES,
     TIP_POSITION,
 )
 
@@ -41,8 +38,6 @@ if _LAYOUT is None:
 TIME, NEFC = _LAYOUT.time, _LAYOUT.nefc
 EFC_TYPE, EFC_ROWNNZ, EFC_ROWADR, EFC_COLIND, EFC_J, EFC_FORCE = _LAYOUT.efc_arrays
 NARENA, MAXUSE_STACK, MAXUSE_ARENA = _LAYOUT.arena_sizes
-FRICTION_DOF = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF)
-FRICTION_TENDON = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)
 guard_cache(__file__, loop_cache_stamp(), stale="tick_loop.*.nb[ic]")
 CACHE = caching()
 
@@ -73,34 +68,24 @@ def _f64_pointer(base, offset):
 
 @numba.njit(cache=CACHE)
 def environment_torque(data_address, qfrc_constraint, dof, nv, sparse):
-    """τ_e [N·m] as :func:`hydromj.sim.measure.environment_torque` reads it: the constraint
-    force on ``dof`` less the dry-friction rows, read from the arena's rows."""
-    torque = qfrc_constraint[dof]
+    """τ_e [N·m] as the Python loop measures it
+    (:func:`~hydromj.bridge.readings.constraint_torque`), on the constraint rows read from
+    the data at ``data_address``."""
     nefc = int32_at(data_address, NEFC)
-    if nefc == 0:
-        return torque
-    kinds = numba.carray(_i32_pointer(data_address, EFC_TYPE), (nefc,))
-    force = numba.carray(_f64_pointer(data_address, EFC_FORCE), (nefc,))
+    rows = max(nefc, 1)  # an empty arena array: a row never read
+    kinds = numba.carray(_i32_pointer(data_address, EFC_TYPE), (rows,))
+    force = numba.carray(_f64_pointer(data_address, EFC_FORCE), (rows,))
+    rownnz = numba.carray(_i32_pointer(data_address, EFC_ROWNNZ), (rows,))
+    rowadr = numba.carray(_i32_pointer(data_address, EFC_ROWADR), (rows,))
     if sparse:
-        rownnz = numba.carray(_i32_pointer(data_address, EFC_ROWNNZ), (nefc,))
-        rowadr = numba.carray(_i32_pointer(data_address, EFC_ROWADR), (nefc,))
-        nnz = rowadr[nefc - 1] + rownnz[nefc - 1]
-        colind = numba.carray(_i32_pointer(data_address, EFC_COLIND), (max(nnz, 1),))
-        jacobian = numba.carray(_f64_pointer(data_address, EFC_J), (max(nnz, 1),))
+        nnz = max(rowadr[nefc - 1] + rownnz[nefc - 1], 1) if nefc else 1
     else:
-        rownnz = rowadr = colind = numba.carray(_i32_pointer(data_address, EFC_TYPE), (nefc,))
-        jacobian = numba.carray(_f64_pointer(data_address, EFC_J), (nefc * nv,))
-    for row in range(nefc):
-        if kinds[row] != FRICTION_DOF and kinds[row] != FRICTION_TENDON:
-            continue
-        if sparse:
-            start = rowadr[row]
-            for k in range(start, start + rownnz[row]):
-                if colind[k] == dof:
-                    torque -= jacobian[k] * force[row]
-        else:
-            torque -= jacobian[row * nv + dof] * force[row]
-    return torque
+        nnz = max(nefc * nv, 1)
+    colind = numba.carray(_i32_pointer(data_address, EFC_COLIND), (nnz if sparse else 1,))
+    jacobian = numba.carray(_f64_pointer(data_address, EFC_J), (nnz,))
+    return constraint_torque(
+        qfrc_constraint, kinds, force, jacobian, rownnz, rowadr, colind, nefc, dof, nv, sparse
+    )
 
 
 @numba.njit(nogil=True, cache=CACHE)
@@ -165,28 +150,7 @@ def run_ticks(
             row[11 + n_signals + k] = qpos[k]
         for _ in range(steps):
             _mj_step(model_address, data_address)
-        if not _state_ok(qpos, qvel, act, adr, warnings, warnings_at_start, failed):
+        hydraulic = act[adr : adr + N_STATES]
+        if not state_ok(qpos, qvel, hydraulic, warnings, warnings_at_start, failed[0]):
             return tick + 1, FAILED
     return rows.shape[0], OK
-
-
-@numba.njit(cache=CACHE)
-def _state_ok(qpos, qvel, act, adr, warnings, warnings_at_start, failed):
-    """The per-tick check of :meth:`~hydromj.sim.mujoco_plant.MujocoPlant.check`: a finite
-    state, non-negative pressures, no new MuJoCo warning, no failed hydraulic step."""
-    total = 0.0
-    for value in qpos:
-        total += value
-    for value in qvel:
-        total += value
-    for k in range(N_STATES):
-        total += act[adr + k]
-    if not math.isfinite(total) or failed[0] != 0.0:
-        return False
-    for k in PRESSURE_STATES:
-        if act[adr + k] < 0.0:
-            return False
-    for k in range(warnings.shape[0]):
-        if warnings[k] != warnings_at_start[k]:
-            return False
-    return True

@@ -122,7 +122,7 @@ def compiled_ticks(
                 f"the compiled loop writes {written} traces a tick, the run records "
                 f"{len(recorder.names)}: please report it"
             )
-        warnings_at_start = np.frombuffer(plant.warnings_at_start, np.int32).copy()
+        warnings_at_start = np.array(plant.warnings_at_start, np.int32)
         index[kernel.I_ARENA_LIMIT] = int(ARENA_SHARE * data.narena)
         block = np.empty((min(count, recorder.chunk_ticks), len(recorder.names)))
         done = 0

@@ -12,6 +12,7 @@ import mujoco
 import numpy as np
 
 from hydromj.bridge import HUB, HydraulicActuator, blocks
+from hydromj.bridge.readings import state_ok
 from hydromj.control.base import Measurement
 from hydromj.errors import CallbackError, DivergenceError
 from hydromj.hydraulics import N_STATES, STATE_NAMES
@@ -95,7 +96,7 @@ class MujocoPlant:
         except mujoco.FatalError as exc:
             message = f"the initial state fails: MuJoCo: {str(exc).strip()}"
             raise DivergenceError(message, 0.0) from None
-        self.warnings_at_start = self._warning_numbers.tobytes()
+        self.warnings_at_start = tuple(self._warning_numbers.tolist())
 
     def require_served(self) -> None:
         if self.closed:
@@ -179,15 +180,16 @@ class MujocoPlant:
         failing state is looked at entry by entry, to name the culprit.
         """
         a = self.actuator
-        # Python floats and a byte compare: numpy's reductions cost ~2 µs each on arrays
-        # this small, and this runs every tick.
+        # Python lists: the shared check (bridge.readings, the compiled loop's too) then runs
+        # on floats; numpy's element access would cost more than the check.
         hydraulic = self._hydraulic.tolist()
-        total = sum(self._qpos.tolist()) + sum(self._qvel.tolist()) + sum(hydraulic)
-        if (
-            math.isfinite(total)
-            and min(hydraulic[k] for k in PRESSURE_STATES) >= 0
-            and self._warning_numbers.tobytes() == self.warnings_at_start
-            and not self.failed_flag[0]
+        if state_ok(
+            self._qpos.tolist(),
+            self._qvel.tolist(),
+            hydraulic,
+            self._warning_numbers.tolist(),
+            self.warnings_at_start,
+            self.failed_flag[0],
         ):
             return
         d = self.data
@@ -205,11 +207,13 @@ class MujocoPlant:
                 raise DivergenceError(
                     f"{at}: hydraulic state {STATE_NAMES[k]} = {value:.6g}", time_s
                 )
-        if self._warning_numbers.tobytes() != self.warnings_at_start:
+        if tuple(self._warning_numbers.tolist()) != self.warnings_at_start:
             names = [
                 mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number
             ]
             raise DivergenceError(f"{at}: MuJoCo warning {', '.join(names)}", time_s)
+        # Every entry finite, yet their sum not: a runaway past 1e308.
+        raise DivergenceError(f"{at}: the state overflows (its sum is not finite)", time_s)
 
     def metadata(self) -> dict[str, Any]:
         return {"scene": self.scene.name, "scene_path": self.scene.path.name}

@@ -1,0 +1,62 @@
+"""What the tick loops read of MuJoCo's data, as jitable functions of its arrays: the torque
+the environment applies to a joint, from the constraint rows, and the per-tick state check.
+The Python loop calls them on the bindings' arrays (:mod:`hydromj.sim.measure`,
+:meth:`~hydromj.sim.mujoco_plant.MujocoPlant.check`); the compiled loop calls the very same
+functions on the arrays it reads at their offsets (:mod:`hydromj.bridge.tick_loop`)."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+
+from hydromj.hydraulics.jit import jitable
+from hydromj.hydraulics.layout import PRESSURE_STATES
+
+FRICTION_DOF = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF)
+FRICTION_TENDON = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)
+
+
+@jitable
+def constraint_torque(
+    qfrc_constraint, efc_type, efc_force, efc_j, rownnz, rowadr, colind, nefc, dof, nv, sparse
+) -> float:
+    """τ_e on ``dof`` [N·m]: MuJoCo's constraint forces projected on the joint (contacts,
+    limits, equalities), less the dry-friction rows, which belong to the joint itself. The
+    ``efc_*`` rows as MuJoCo stores them (``efc_j``: the Jacobian, dense ``nefc × nv`` or
+    sparse by ``rownnz``, ``rowadr``, ``colind``)."""
+    torque = qfrc_constraint[dof]
+    for row in range(nefc):
+        if efc_type[row] != FRICTION_DOF and efc_type[row] != FRICTION_TENDON:
+            continue
+        if sparse:
+            start = rowadr[row]
+            for k in range(start, start + rownnz[row]):
+                if colind[k] == dof:
+                    torque -= efc_j[k] * efc_force[row]
+        else:
+            torque -= efc_j[row * nv + dof] * efc_force[row]
+    return torque
+
+
+@jitable
+def state_ok(qpos, qvel, hydraulic, warnings, warnings_at_start, failed) -> bool:
+    """The per-tick check: every position, speed and hydraulic state finite (their sum is,
+    short of an overflow only a runaway reaches), no pressure negative, no MuJoCo warning
+    since the start, no failed hydraulic step (``failed`` nonzero)."""
+    total = 0.0
+    for value in qpos:
+        total += value
+    for value in qvel:
+        total += value
+    for value in hydraulic:
+        total += value
+    if not math.isfinite(total) or failed != 0.0:
+        return False
+    for k in PRESSURE_STATES:
+        if hydraulic[k] < 0.0:
+            return False
+    for k in range(len(warnings)):
+        if warnings[k] != warnings_at_start[k]:
+            return False
+    return True
