@@ -87,26 +87,25 @@ class ImpedanceParams:
 
 
 @jitable
+def _impedance_sum(impedance, second, first, value, rate_term, torque_term) -> float:
+    """``M_d x'' + B_d x' + K_d x + B_f r + K_f t`` for ``impedance`` = (M_d, B_d, K_d, B_f,
+    K_f): one side of eq. 19 at one derivative."""
+    m, b, k, bf, kf = impedance
+    return m * second + b * first + k * value + bf * rate_term + kf * torque_term
+
+
+@jitable
 def filter_input(
     m, b, k, bf, kf, desired, torque_nm, rate_nm_s, rate2_nm_s2, torque_desired
 ) -> tuple[float, float]:
     """Eq. 19's right-hand side ``u`` and its rate for the setpoint ``desired`` (θ_d and three
     derivatives), the measured torque with its filtered rates and ``torque_desired`` (τ_d
-    and two rates); any indexables of floats."""
-    u = (
-        m * desired[2]
-        + b * desired[1]
-        + k * desired[0]
-        + bf * (rate_nm_s + torque_desired[1])
-        + kf * (torque_nm + torque_desired[0])
-    )
-    u_rate = (
-        m * desired[3]
-        + b * desired[2]
-        + k * desired[1]
-        + bf * (rate2_nm_s2 + torque_desired[2])
-        + kf * (rate_nm_s + torque_desired[1])
-    )
+    and two rates); any indexables of floats. The rate is the same sum a derivative up."""
+    impedance = (m, b, k, bf, kf)
+    rate, rate2 = rate_nm_s + torque_desired[1], rate2_nm_s2 + torque_desired[2]
+    torque = torque_nm + torque_desired[0]
+    u = _impedance_sum(impedance, desired[2], desired[1], desired[0], rate, torque)
+    u_rate = _impedance_sum(impedance, desired[3], desired[2], desired[1], rate2, rate)
     return u, u_rate
 
 
