@@ -68,6 +68,16 @@ SETTLING = ("smooth", "quiet")
 """The verdicts of a contact that comes to rest."""
 
 
+def linear_state(infeasible: bool, smooth: bool, stable: bool) -> str:
+    """A linear loop's verdict: ``infeasible``, ``smooth``, ``oscillatory`` or ``unstable``
+    (for a verdict, and for a sweep's row, which stores the three)."""
+    if infeasible:
+        return "infeasible"
+    if smooth:
+        return "smooth"
+    return "oscillatory" if stable else "unstable"
+
+
 @dataclasses.dataclass(frozen=True)
 class LoopVerdict:
     """The linearised loop at one operating point."""
@@ -101,19 +111,22 @@ class LoopVerdict:
         return not math.isnan(self.kicked_rad_s)
 
     @property
+    def linear_state(self) -> str:
+        """The linear loop's own verdict, the kick set aside (:func:`linear_state`)."""
+        return linear_state(bool(self.infeasible), self.smooth, self.stable)
+
+    @property
     def state(self) -> str:
         """``smooth``, ``quiet`` (the linear loop is not smooth, but the kicked contact holds
         still: the play and the friction stop it), ``oscillatory``, ``unstable`` or
         ``infeasible``. Kicked, a contact that rings is ``oscillatory`` (``unstable`` where
         its linear loop is), however smooth its linear loop; one that holds still is
         ``smooth`` or ``quiet``. Not kicked, the linear loop alone speaks."""
-        if self.infeasible:
-            return "infeasible"
-        if self.kicked and math.isnan(self.rings_from_rad_s):
+        if self.infeasible or not self.kicked:
+            return self.linear_state
+        if math.isnan(self.rings_from_rad_s):
             return "smooth" if self.smooth else "quiet"
-        if self.kicked or not self.smooth:
-            return "oscillatory" if self.stable else "unstable"
-        return "smooth"
+        return "oscillatory" if self.stable else "unstable"
 
     @property
     def settles(self) -> bool:

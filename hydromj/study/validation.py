@@ -70,12 +70,14 @@ def _row(label: str, spec: RunSpec, result) -> dict[str, Any]:
 
 
 def linear_state(row: dict[str, Any]) -> str:
-    """The verdict of the rule's linear loop alone at a metrics row (its kick set aside)."""
-    if row["full_loop_state"] in ("infeasible", ""):
-        return row["full_loop_state"]
-    if row["full_loop_smooth"]:
-        return "smooth"
-    return "oscillatory" if row["full_loop_stable"] else "unstable"
+    """The verdict of the rule's linear loop alone at a metrics row (its kick set aside);
+    empty where the rule did not judge the point."""
+    from hydromj.sim.full_loop import linear_state as loop_state
+
+    state = row["full_loop_state"]
+    if state == "":
+        return ""
+    return loop_state(state == "infeasible", row["full_loop_smooth"], row["full_loop_stable"])
 
 
 def wall_point(
