@@ -91,6 +91,13 @@ class FieldInfo(NamedTuple):
     is_flag: bool
 
 
+def param_range(cls: type, name: str) -> tuple[float, float]:
+    """The allowed range ``[low, high]`` of field ``name`` of a parameter dataclass."""
+    field = next(f for f in dataclasses.fields(cls) if f.name == name)
+    low, high = field.metadata["range"]
+    return float(low), float(high)
+
+
 def field_info(cls: type) -> dict[str, FieldInfo]:
     """The :class:`FieldInfo` of every validated field of a parameter dataclass."""
     info = {}

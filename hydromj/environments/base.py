@@ -20,6 +20,8 @@ FACE_GEOM = "face"
 """The environment's geom the tip meets, named so by every builder."""
 LINK_BODY_JOINT = "elbow"
 FACE_HALF_SIZE_M = 0.3
+STANDARD_GRAVITY_M_S2 = 9.81
+"""The gravity a scene's felt stiffness is stated for [m/s²] (MuJoCo's default, 9.81)."""
 """Half-size of a face's slab [m]: deep, wide and tall enough that a tip pushed 0.5 rad into
 it stays nearer the front face than any other (else the contact normal turns)."""
 
@@ -137,7 +139,7 @@ class Environment:
         """MJCF of the environment's bodies, for ``<worldbody>``."""
         raise NotImplementedError
 
-    def stiffness_felt_nm_rad(self, gravity_m_s2: float = 9.81) -> float:
+    def stiffness_felt_nm_rad(self, gravity_m_s2: float = STANDARD_GRAVITY_M_S2) -> float:
         """The static torsional stiffness the link feels in contact (for references)."""
         return self.face_stiffness_nm_rad()
 

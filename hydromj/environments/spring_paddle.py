@@ -6,8 +6,16 @@ from __future__ import annotations
 import dataclasses
 from typing import ClassVar
 
-from hydromj.environments.base import Environment, Tip, angle_param, face_geom, number, vector
-from hydromj.params import param, validate
+from hydromj.environments.base import (
+    STANDARD_GRAVITY_M_S2,
+    Environment,
+    Tip,
+    angle_param,
+    face_geom,
+    number,
+    vector,
+)
+from hydromj.params import param, param_range, validate
 
 
 @dataclasses.dataclass(frozen=True)
@@ -36,10 +44,14 @@ class SpringPaddle(Environment):
     def __post_init__(self) -> None:
         validate(self)
 
-    def stiffness_felt_nm_rad(self, gravity_m_s2: float = 9.81) -> float:
-        spring = self.stiffness_nm_rad + self.mass_kg * gravity_m_s2 * self.mass_offset_m
+    def stiffness_felt_nm_rad(self, gravity_m_s2: float = STANDARD_GRAVITY_M_S2) -> float:
+        spring = self.stiffness_nm_rad + self._gravity_stiffness(gravity_m_s2)
         contact = self.contact_stiffness_nm_rad
         return contact * spring / (contact + spring)
+
+    def _gravity_stiffness(self, gravity_m_s2: float) -> float:
+        """The hanging mass's restoring stiffness m g c about the hinge [N·m/rad]."""
+        return self.mass_kg * gravity_m_s2 * self.mass_offset_m
 
     def contact_changes(
         self, stiffness_nm_rad: float, angle_rad: float, damping_nm_s_rad: float
@@ -51,9 +63,9 @@ class SpringPaddle(Environment):
         contact = self.contact_stiffness_nm_rad
         if damping_nm_s_rad != self.face_damping_nm_s_rad() or not 0 < stiffness_nm_rad < contact:
             return None
-        gravity = self.mass_kg * 9.81 * self.mass_offset_m
+        gravity = self._gravity_stiffness(STANDARD_GRAVITY_M_S2)
         spring = contact * stiffness_nm_rad / (contact - stiffness_nm_rad) - gravity
-        low, high = 1e-3, 1e6  # the range of stiffness_nm_rad
+        low, high = param_range(SpringPaddle, "stiffness_nm_rad")
         if not low <= spring <= high:
             return None
         return {"stiffness_nm_rad": spring, "angle_rad": angle_rad}
