@@ -35,6 +35,7 @@ from scipy.integrate import solve_ivp
 
 import hydromj
 from hydromj.cli import model_file
+from hydromj.control.open_loop import OpenLoop
 from hydromj.environments.builder import write_scene
 from hydromj.hydraulics.integrator import GAMMA, advance
 from hydromj.hydraulics.layout import (
@@ -47,7 +48,7 @@ from hydromj.hydraulics.layout import (
 from hydromj.hydraulics.truth_model import rhs
 from hydromj.sim import RunConfig, Simulation, load_scene, run_loop
 from hydromj.sim.mechanics import link_mechanics
-from hydromj.sim.reference import PlantODE, ReferencePlant
+from hydromj.sim.reference import PlantODE, ReferencePlant, frictionless
 
 PERIOD_S = 1e-3
 DURATION_S = 1.0
@@ -60,30 +61,11 @@ def current_a(time_s: float) -> float:
     return 0.3 * math.sin(2 * math.pi * time_s)
 
 
-class SineCurrent:
-    """The open-loop current at the controller's ticks."""
-
-    signal_names = ()
-
-    def reset(self, period_s: float) -> None:
-        pass
-
-    def update(self, measurement):
-        from hydromj.control import ControlOutput
-
-        return ControlOutput(current_a(measurement.time_s), ())
-
-
 def rigid_free_space(folder: Path):
     """The rigid elbow in free space, its joint's Coulomb friction off."""
-    import copy
-    import dataclasses
-
     env = load_scene("free_space").environment
-    scene = load_scene(write_scene(env, folder / "rigid.xml", model=model_file("elbow_rigid")))
-    model = copy.copy(scene.model)
-    model.dof_frictionloss[:] = 0.0
-    return dataclasses.replace(scene, model=model)
+    rigid = write_scene(env, folder / "rigid.xml", model=model_file("elbow_rigid"))
+    return frictionless(load_scene(rigid))
 
 
 def reference_angles(scene) -> np.ndarray:
@@ -94,12 +76,12 @@ def reference_angles(scene) -> np.ndarray:
         return solve_ivp(f, span, x, method="BDF", args=args, rtol=1e-10, atol=atol)
 
     plant = ReferencePlant(ode, solve, PERIOD_S, scene.name)
-    return run_loop(plant, SineCurrent(), round(DURATION_S / PERIOD_S))["theta_rad"]
+    return run_loop(plant, OpenLoop(current_a), round(DURATION_S / PERIOD_S))["theta_rad"]
 
 
 def mujoco_angles(scene, step_s: float, substeps: int) -> np.ndarray:
     config = RunConfig(duration_s=DURATION_S, timestep_s=step_s, max_substep_s=step_s / substeps)
-    with Simulation(scene, SineCurrent(), config) as sim:
+    with Simulation(scene, OpenLoop(current_a), config) as sim:
         return sim.run()["theta_rad"]
 
 

@@ -7,23 +7,8 @@ import math
 
 import mujoco
 
-from hydromj.control import ControlOutput, Measurement
+from hydromj.control.open_loop import OpenLoop  # noqa: F401 (the tests' open loop)
 from hydromj.sim import Scene
-
-
-class OpenLoop:
-    """A controller that applies a prescribed current profile i(t) [A]."""
-
-    signal_names = ("theta_des_rad",)
-
-    def __init__(self, current) -> None:
-        self.current = current
-
-    def reset(self, period_s: float) -> None:
-        pass
-
-    def update(self, measurement: Measurement) -> ControlOutput:
-        return ControlOutput(float(self.current(measurement.time_s)), (0.0,))
 
 
 def sine_current(amplitude_a: float = 0.3, frequency_hz: float = 1.0):

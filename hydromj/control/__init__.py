@@ -6,6 +6,7 @@ from hydromj.control.design import ContactDesign, design_contact, settled_contac
 from hydromj.control.feedback import Feedback, FeedbackGains
 from hydromj.control.impedance_controller import ImpedanceController
 from hydromj.control.impedance_filter import ImpedanceFilter, ImpedanceParams
+from hydromj.control.open_loop import OpenLoop
 from hydromj.control.pd_servo import PDGains, PDServo
 from hydromj.control.reduced_model import ReducedModel
 from hydromj.control.trajectories import (
@@ -38,6 +39,7 @@ __all__ = [
     "ImpedanceParams",
     "InOut",
     "Measurement",
+    "OpenLoop",
     "PDGains",
     "PDServo",
     "Ramp",

@@ -31,6 +31,18 @@ VANE, VANE_SPEED, THETA, OMEGA = range(N_STATES, N_STATES + 4)
 """Indices of the mechanical states after the hydraulic block."""
 
 
+def frictionless(scene: Scene) -> Scene:
+    """``scene`` with its joints' Coulomb friction off, on a copy of its compiled model (the
+    file untouched): MuJoCo's soft dry friction has no exact ODE twin, so comparisons with
+    :class:`PlantODE` take it out of both."""
+    import copy
+    import dataclasses
+
+    model = copy.copy(scene.model)
+    model.dof_frictionloss[:] = 0.0
+    return dataclasses.replace(scene, model=model)
+
+
 class PlantODE:
     """``dx/dt = f(t, x, current)`` of hydraulics + mechanics (+ wall) for ``solve_ivp``."""
 
