@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import statistics
@@ -42,10 +43,11 @@ from scipy.integrate import solve_ivp  # noqa: E402
 
 import hydromj  # noqa: E402
 from hydromj import __version__  # noqa: E402
+from hydromj.control.open_loop import OpenLoop  # noqa: E402
 from hydromj.logging import RerunSink  # noqa: E402
 from hydromj.paper.experiments import SPECS_DIR, experiment  # noqa: E402
 from hydromj.sim import Result, RunConfig, Simulation, load_scene, run_loop  # noqa: E402
-from hydromj.sim.reference import PlantODE, ReferencePlant  # noqa: E402
+from hydromj.sim.reference import PlantODE, ReferencePlant, frictionless  # noqa: E402
 from hydromj.sim.scene import environment_numbers  # noqa: E402
 
 IMPORT_S = time.perf_counter() - START
@@ -72,18 +74,7 @@ def cpu_name() -> str:
 
 def frictionless_wall():
     """The contact scene with Coulomb friction off (compiled model edited, not the file)."""
-    return frictionless("torsional_wall")
-
-
-def frictionless(name: str):
-    """A scene (built-in name or path) with Coulomb friction off, its compiled model edited."""
-    import copy
-    import dataclasses
-
-    scene = load_scene(name)
-    model = copy.copy(scene.model)
-    model.dof_frictionloss[:] = 0.0
-    return dataclasses.replace(scene, model=model)
+    return frictionless(load_scene("torsional_wall"))
 
 
 def floor_us_per_step(steps: int) -> float:
@@ -325,6 +316,32 @@ def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
     return rows
 
 
+def substep_accuracy() -> list[dict]:
+    """The wall's default 3 s run at 0.5 and 1 ms steps, its hydraulics in sub-steps of
+    0.5 ms (the default) and of 0.25 ms, against the same spec at 1e-4 s: the sub-step's own
+    share of the error, and its cost."""
+    spec = hydromj.RunSpec(scene="torsional_wall")
+    with spec.with_changes({"run.timestep_s": FINE_STEP_S}).build() as sim:
+        reference = sim.run()
+    rows = []
+    for step in (5e-4, 1e-3):
+        for substep in (5e-4, 2.5e-4):
+            run = spec.with_changes({"run.timestep_s": step, "run.max_substep_s": substep})
+            with run.build() as sim:
+                start = time.perf_counter()
+                result = sim.run()
+                wall = time.perf_counter() - start
+            rows.append(
+                {
+                    "timestep_s": step,
+                    "max_substep_s": substep,
+                    **_compare(result, reference),
+                    "real_time_factor": run.run.duration_s / wall,
+                }
+            )
+    return rows
+
+
 def _compare(run: Result, reference: Result) -> dict:
     """Max |Δθ| [rad] and the settled contact torque's relative change (None off contact)."""
     settled = round(SETTLED_S * 1000)
@@ -338,18 +355,9 @@ def _compare(run: Result, reference: Result) -> dict:
     }
 
 
-class SineCurrent:
+def sine_current() -> OpenLoop:
     """Open loop: ``0.3 sin(2π t)`` A at the controller's ticks."""
-
-    signal_names = ()
-
-    def reset(self, period_s: float) -> None:
-        pass
-
-    def update(self, measurement):
-        from hydromj.control import ControlOutput
-
-        return ControlOutput(0.3 * np.sin(2 * np.pi * measurement.time_s), ())
+    return OpenLoop(lambda t: 0.3 * math.sin(2 * math.pi * t))
 
 
 def open_loop_against_bdf(folder: Path, duration_s: float = 1.0) -> list[dict]:
@@ -365,7 +373,7 @@ def open_loop_against_bdf(folder: Path, duration_s: float = 1.0) -> list[dict]:
     )
     rows = []
     for model, name in (("flexible", "free_space"), ("rigid", str(rigid))):
-        scene = frictionless(name)
+        scene = frictionless(load_scene(name))
         ode = PlantODE(scene)
         atol = ode.atol(1e-9)
 
@@ -373,10 +381,10 @@ def open_loop_against_bdf(folder: Path, duration_s: float = 1.0) -> list[dict]:
             return solve_ivp(f, span, x, method="BDF", args=args, rtol=1e-9, atol=atol)
 
         plant = ReferencePlant(ode, solve, PERIOD_S, scene.name)
-        reference = run_loop(plant, SineCurrent(), round(duration_s / PERIOD_S))
+        reference = run_loop(plant, sine_current(), round(duration_s / PERIOD_S))
         for step in (1e-3, 5e-4, 2.5e-4):
             config = RunConfig(duration_s=duration_s, timestep_s=step, max_substep_s=step)
-            with Simulation(scene, SineCurrent(), config) as sim:
+            with Simulation(scene, sine_current(), config) as sim:
                 result = sim.run()
             pressure = max(
                 float(np.max(np.abs(result[k] - reference[k]))) for k in ("p1_pa", "p2_pa")
@@ -766,6 +774,12 @@ def main() -> None:
             f"{a['max_angle_change_rad']:.2e} rad, settled torque "
             + ("—" if change is None else f"{100 * change:.2f} %")
             + f" off the 1e-4 s run, {a['real_time_factor']:.0f} × real time ({a['loop']})"
+        )
+    report["substeps"] = substep_accuracy()
+    for r in report["substeps"]:
+        print(
+            f"sub-steps the wall at {r['timestep_s']:g} s in sub-steps of {r['max_substep_s']:g} s:"
+            f" {r['max_angle_change_rad']:.3e} rad, {r['real_time_factor']:.0f} × real time"
         )
     with tempfile.TemporaryDirectory() as tmp:
         report["rigid_shaft"] = rigid_shaft(Path(tmp))
