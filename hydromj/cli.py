@@ -271,7 +271,7 @@ def _scene_new(args: argparse.Namespace) -> int:
 
 def model_file(model: str | None) -> Path:
     """The model a new scene is written around: a path to an MJCF file, or the name of a
-    shipped model (``elbow``, ``elbow_rigid``); None: the built-in elbow."""
+    shipped model (``elbow``, ``elbow_rigid``, ``elbow_tendon``); None: the built-in elbow."""
     from hydromj.environments.builder import DEFAULT_MODEL
     from hydromj.resources import MODELS_DIR
 
@@ -449,7 +449,8 @@ def build_parser() -> argparse.ArgumentParser:
     new.add_argument(
         "--model",
         help="the model to write it around: an MJCF file, or a shipped model's name "
-        "(elbow: the default; elbow_rigid: the rigid shaft, one 1 ms step a tick)",
+        "(elbow: the default, its rotor and shaft in the actuator; elbow_rigid: the shaft "
+        "rigid; elbow_tendon: the rotor a body, the shaft a tendon, 0.25 ms steps)",
     )
     new.set_defaults(func=_scene_new)
     params = sub.add_parser(

@@ -54,7 +54,8 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "benchmark_table": benchmark_table,
         "step_accuracy_table": step_accuracy_table,
         "speed_targets_table": speed_targets_table,
-        "rigid_shaft_table": rigid_shaft_table,
+        "other_elbows_table": other_elbows_table,
+        "contact_mode_table": contact_mode_table,
         "ablation_table": ablation_table,
         "full_loop_table": full_loop_table,
         "damping_table": damping_table,
@@ -283,22 +284,41 @@ def _change(change: dict[str, Any]) -> list[str]:
     ]
 
 
-def rigid_shaft_table(report: dict[str, Any]) -> str:
-    """The rigid-shaft elbow at its 1 ms step around every built-in environment, against
-    itself at 0.1 ms and against the flexible elbow (scripts/benchmark.py), Markdown."""
+def other_elbows_table(report: dict[str, Any]) -> str:
+    """The tendon and the rigid elbow at their own steps around every built-in environment,
+    against themselves at 0.1 ms and, at 0.1 ms, against the shipped folded elbow
+    (scripts/benchmark.py), Markdown."""
     rows = [
         [
             row["scene"],
+            row["model"],
+            f"{row['timestep_s'] * 1e3:g} ms",
             f"{row['real_time_factor']:.0f}",
-            "compiled" if row["loop"] == "compiled" else "Python",
             *_change(row["step"]),
-            *_change(row["shaft"]),
+            *_change(row["model_change"]),
         ]
-        for row in report["rigid_shaft"]["scenes"]
+        for row in report["other_elbows"]
     ]
-    header = ["environment", "× real time", "loop", "max abs(Δθ) [rad], 1 ms against 0.1 ms"]
-    header += ["settled torque off", "max abs(Δθ) [rad], rigid against flexible shaft"]
+    header = ["environment", "elbow", "step", "× real time", "max abs(Δθ) [rad], against 0.1 ms"]
+    header += ["settled torque off", "max abs(Δθ) [rad], against the folded elbow"]
     return markdown_table([*header, "settled torque off"], rows)
+
+
+def contact_mode_table(report: dict[str, Any]) -> str:
+    """The least damped contact mode near the stability boundary, linearised at each step,
+    for each elbow (scripts/benchmark.py), Markdown."""
+    rows = [
+        [
+            row["model"],
+            f"{row['timestep_s'] * 1e3:g} ms",
+            f"{row['frequency_hz']:.1f}",
+            _minus(f"{row['damping_ratio']:+.3f}"),
+            "stable" if row["stable"] else "unstable",
+        ]
+        for row in report["contact_mode"]
+    ]
+    header = ["elbow", "MuJoCo step", "contact mode [Hz]", "its damping ratio", "linear loop"]
+    return markdown_table(header, rows)
 
 
 def step_accuracy_table(report: dict[str, Any]) -> str:

@@ -244,3 +244,34 @@ class HydraulicParams:
             * self.displacement_m3_per_rad**2
             / (self.total_volume_m3 * inertia_kg_m2)
         )
+
+
+@dataclasses.dataclass(frozen=True)
+class RotorParams:
+    """The vane rotor and the shaft that joins it to the link, integrated inside the
+    actuator's implicit block with the hydraulics (a *folded* actuator): MuJoCo sees the link
+    alone and the shaft torque ``K_s (θ_v − θ) + c_s (ω_v − ω)``, so the shaft's stiff mode
+    (~3.5e3 rad/s on the elbow) no longer bounds MuJoCo's step. Declared in MJCF with
+    ``<numeric name="hydromj:ACTUATOR:rotor:FIELD" data="..."/>``, every field: there are no
+    defaults, so another actuator never borrows the elbow's. The SARCOS elbow's values are
+    estimates in ``models/sarcos_elbow/README.md``."""
+
+    inertia_kg_m2: float = param(
+        dataclasses.MISSING, "kg·m^2", 1e-9, 1e3, "J_v: the vane rotor about its axis"
+    )
+    damping_nm_s_rad: float = param(
+        dataclasses.MISSING, "N·m·s/rad", 0.0, 1e6, "viscous seal drag on the rotor"
+    )
+    shaft_stiffness_nm_rad: float = param(
+        dataclasses.MISSING, "N·m/rad", 1e-3, 1e12, "K_s: torsional stiffness G J_p / L"
+    )
+    shaft_damping_nm_s_rad: float = param(
+        dataclasses.MISSING, "N·m·s/rad", 0.0, 1e6, "c_s: structural damping of the shaft"
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    def shaft_mode_rad_s(self) -> float:
+        """sqrt(K_s / J_v): the rotor's mode against a link held still [rad/s]."""
+        return math.sqrt(self.shaft_stiffness_nm_rad / self.inertia_kg_m2)

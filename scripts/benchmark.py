@@ -360,19 +360,29 @@ def sine_current() -> OpenLoop:
     return OpenLoop(lambda t: 0.3 * math.sin(2 * math.pi * t))
 
 
-def open_loop_against_bdf(folder: Path, duration_s: float = 1.0) -> list[dict]:
-    """Free space, friction off, the open-loop 0.3 A sine for 1 s: the flexible and the rigid
-    elbow at 1, 0.5 and 0.25 ms against SciPy BDF (rtol 1e-9) on the same equations: max
-    angle [rad] and chamber pressure [Pa] errors (the step's splitting, measured alone)."""
+def _other_elbow(scene_name: str, folder: Path, model: str) -> Path:
+    """Built-in scene ``scene_name``'s environment written around the shipped model
+    ``model`` (``elbow_rigid``, ``elbow_tendon``) in ``folder``."""
     from hydromj.cli import model_file
     from hydromj.environments.builder import write_scene
 
-    free = load_scene("free_space")
-    rigid = write_scene(
-        free.environment, folder / "free_rigid.xml", model=model_file("elbow_rigid")
-    )
+    environment = load_scene(scene_name).environment
+    path = folder / f"{scene_name}_{model}.xml"
+    return write_scene(environment, path, model=model_file(model))
+
+
+ELBOWS = (("folded", None), ("tendon", "elbow_tendon"), ("rigid", "elbow_rigid"))
+"""The three elbows: the shipped one (rotor and shaft in the actuator's block), the rotor a
+MuJoCo body with the shaft a tendon, and the shaft rigid."""
+
+
+def open_loop_against_bdf(folder: Path, duration_s: float = 1.0) -> list[dict]:
+    """Free space, friction off, the open-loop 0.3 A sine for 1 s: each elbow (:data:`ELBOWS`)
+    at 1, 0.5 and 0.25 ms against SciPy BDF (rtol 1e-9) on the same equations: max angle
+    [rad] and chamber pressure [Pa] errors (the step's splitting, measured alone)."""
     rows = []
-    for model, name in (("flexible", "free_space"), ("rigid", str(rigid))):
+    for model, shipped in ELBOWS:
+        name = "free_space" if shipped is None else str(_other_elbow("free_space", folder, shipped))
         scene = frictionless(load_scene(name))
         ode = PlantODE(scene)
         atol = ode.atol(1e-9)
@@ -402,51 +412,83 @@ def open_loop_against_bdf(folder: Path, duration_s: float = 1.0) -> list[dict]:
     return rows
 
 
-def rigid_shaft(folder: Path) -> dict:
-    """The rigid-shaft elbow (``models/sarcos_elbow/elbow_rigid.xml``, one 1 ms MuJoCo step a
-    tick) around every built-in scene's environment, default 3 s runs: against itself at
-    1e-4 s (the step) and against the flexible elbow at 1e-4 s (the shaft), with its speed;
-    and the contact spec on the rigid wall with its ``.rrd`` (:func:`one_run`)."""
-    from hydromj.cli import model_file
-    from hydromj.environments.builder import write_scene
+MODE_POINT = {
+    "controller.variant": "robust",
+    "environment.stiffness_nm_rad": 400.0,
+    "environment.angle_rad": 0.15,
+    "impedance.torque_gain": 100.0,
+}
+"""A contact near the stability boundary (tests/test_robust.py: the plant rings there)."""
+
+
+def contact_mode_by_step(folder: Path) -> list[dict]:
+    """The contact spec at :data:`MODE_POINT`, its loop linearised as it runs in MuJoCo
+    (``full_loop_verdict``, no kick) at 1, 0.5, 0.25 and 0.1 ms, for each elbow: the least
+    damped mode's frequency and damping ratio, and stability. What the step does to a fast
+    contact mode's damping, beside what it does to a trajectory."""
+    from hydromj.sim.full_loop import full_loop_verdict
+
+    contact = hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
+    described = {k: v for k, v in contact.to_dict().items() if k != "run"}
+    rows = []
+    for model, shipped in ELBOWS:
+        scene = (
+            "torsional_wall"
+            if shipped is None
+            else str(_other_elbow("torsional_wall", folder, shipped))
+        )
+        spec = hydromj.RunSpec.from_dict({**described, "scene": scene}).with_changes(MODE_POINT)
+        for step in (1e-3, 5e-4, 2.5e-4, FINE_STEP_S):
+            verdict = full_loop_verdict(spec.with_changes({"run.timestep_s": step}), kick=False)
+            rows.append(
+                {
+                    "model": model,
+                    "timestep_s": step,
+                    "stable": verdict.stable,
+                    "frequency_hz": verdict.frequency_hz,
+                    "damping_ratio": verdict.damping_ratio,
+                    "rotor_frequency_hz": verdict.rotor_frequency_hz,
+                    "rotor_damping_ratio": verdict.rotor_damping_ratio,
+                }
+            )
+    return rows
+
+
+def other_elbows(folder: Path) -> list[dict]:
+    """The tendon and the rigid elbow around every built-in scene's environment, default 3 s
+    runs at each one's own step (0.25 and 1 ms): against itself at 1e-4 s (``step``), and
+    at 1e-4 s against the shipped folded elbow at 1e-4 s (``model``: the tendon is the same
+    physics, the rigid shaft is not), with each run's real-time factor."""
     from hydromj.resources import SCENES_DIR
+
+    def result(scene_name: str, step: float | None):
+        spec = hydromj.RunSpec(scene=scene_name)
+        if step is not None:
+            spec = spec.with_changes({"run.timestep_s": step})
+        with spec.build() as sim:
+            start = time.perf_counter()
+            out = sim.run()
+            return out, time.perf_counter() - start, sim.metadata()["loop"], spec
 
     rows = []
     for path in sorted(SCENES_DIR.glob("*.xml")):
-        scene = load_scene(path.stem)
-        rigid = write_scene(
-            scene.environment, folder / f"{path.stem}_rigid.xml", model=model_file("elbow_rigid")
-        )
-
-        def result(scene_name: str, step: float | None):
-            spec = hydromj.RunSpec(scene=scene_name)
-            if step is not None:
-                spec = spec.with_changes({"run.timestep_s": step})
-            with spec.build() as sim:
-                start = time.perf_counter()
-                out = sim.run()
-                return out, time.perf_counter() - start, sim.metadata()["loop"], spec
-
-        fast, wall, loop, spec = result(str(rigid), None)
-        fine = result(str(rigid), FINE_STEP_S)[0]
-        flexible = result(path.stem, FINE_STEP_S)[0]
-        rows.append(
-            {
-                "scene": path.stem,
-                "timestep_s": spec.run.timestep_s,
-                "max_substep_s": spec.run.max_substep_s,
-                "loop": loop,
-                "real_time_factor": spec.run.duration_s / wall,
-                "step": _compare(fast, fine),
-                "shaft": _compare(fine, flexible),
-            }
-        )
-    wall_scene = next(r for r in folder.glob("torsional_wall_rigid.xml"))
-    contact = hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
-    described = {k: v for k, v in contact.to_dict().items() if k != "run"}
-    spec = hydromj.RunSpec.from_dict({**described, "scene": str(wall_scene)})
-    spec = spec.with_changes({"run.duration_s": contact.run.duration_s})
-    return {"scenes": rows, "one_run": one_run(spec)}
+        folded = result(path.stem, FINE_STEP_S)[0]
+        for model, shipped in ELBOWS[1:]:
+            other = str(_other_elbow(path.stem, folder, shipped))
+            fast, wall, loop, spec = result(other, None)
+            fine = result(other, FINE_STEP_S)[0]
+            rows.append(
+                {
+                    "scene": path.stem,
+                    "model": model,
+                    "timestep_s": spec.run.timestep_s,
+                    "loop": loop,
+                    "real_time_factor": spec.run.duration_s / wall,
+                    "step": _compare(fast, fine),
+                    "model_change": _compare(fine, folded),
+                }
+            )
+    return rows
 
 
 BATCH_SIZES = (8, 16, BATCH_RUNS)
@@ -757,12 +799,15 @@ def main() -> None:
         )
     )
     report["one_run"] = one_run()
-    o = report["one_run"]
-    print(
-        f"one run   the shipped contact spec, {o['duration_s']:g} s with its .rrd: "
-        f"{o['wall_s']:.3f} s; a 0.1 s run {o['fixed_wall_s']:.3f} s; "
-        f"{o['marginal_real_time_factor']:.1f} × real time beyond the fixed cost"
-    )
+    contact = hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
+    report["one_run_1ms"] = one_run(contact.with_changes({"run.timestep_s": 1e-3}))
+    for key in ("one_run", "one_run_1ms"):
+        o = report[key]
+        print(
+            f"one run   the shipped contact spec ({key}), {o['duration_s']:g} s with its .rrd: "
+            f"{o['wall_s']:.3f} s; a 0.1 s run {o['fixed_wall_s']:.3f} s; "
+            f"{o['marginal_real_time_factor']:.1f} × real time beyond the fixed cost"
+        )
     report["accuracy_by_scene"] = accuracy_by_scene()
     for a in report["accuracy_by_scene"]:
         if not a["completed"]:
@@ -782,25 +827,26 @@ def main() -> None:
             f" {r['max_angle_change_rad']:.3e} rad, {r['real_time_factor']:.0f} × real time"
         )
     with tempfile.TemporaryDirectory() as tmp:
-        report["rigid_shaft"] = rigid_shaft(Path(tmp))
+        report["other_elbows"] = other_elbows(Path(tmp))
         report["open_loop_bdf"] = open_loop_against_bdf(Path(tmp))
+        report["contact_mode"] = contact_mode_by_step(Path(tmp))
+    for r in report["contact_mode"]:
+        print(
+            f"mode      {r['model']:7s} at {r['timestep_s']:g} s: {r['frequency_hz']:.1f} Hz, "
+            f"damping ratio {r['damping_ratio']:+.3f} ({'stable' if r['stable'] else 'unstable'})"
+        )
     for r in report["open_loop_bdf"]:
         print(
             f"open loop {r['model']:8s} elbow at {r['timestep_s']:g} s against BDF: "
             f"{r['max_angle_error_rad']:.2e} rad, {r['max_pressure_error_pa'] / 1e3:.1f} kPa"
         )
-    for r in report["rigid_shaft"]["scenes"]:
+    for r in report["other_elbows"]:
         print(
-            f"rigid     {r['scene']:15s} at {r['timestep_s']:g} s: "
+            f"{r['model']:9s} {r['scene']:15s} at {r['timestep_s']:g} s: "
             f"{r['real_time_factor']:.0f} × real time ({r['loop']}); against itself at 1e-4 s "
-            f"{r['step']['max_angle_change_rad']:.1e} rad, against the flexible shaft "
-            f"{r['shaft']['max_angle_change_rad']:.1e} rad"
+            f"{r['step']['max_angle_change_rad']:.1e} rad, at 1e-4 s against the folded elbow "
+            f"{r['model_change']['max_angle_change_rad']:.1e} rad"
         )
-    o = report["rigid_shaft"]["one_run"]
-    print(
-        f"rigid     the contact spec on the rigid wall with its .rrd: "
-        f"{o['marginal_real_time_factor']:.1f} × real time beyond the fixed cost"
-    )
     report["batch"], report["batch_fixed_cost_s"], report["batch_python_loop"] = batch_throughput()
     print(
         "batch     "

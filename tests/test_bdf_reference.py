@@ -2,7 +2,8 @@
 
 Open loop, free space, 0.3 A sine at 1 Hz, zero-order hold at 1 kHz, 1 s. The reference
 couples the hydraulics to the same mechanics written in plain Python (vane and link joined by
-the shaft spring, vane damping, gravity W sin(theta)). Coulomb friction is switched off in both,
+the shaft spring, vane damping, gravity W sin(theta)); the scene's folded actuator carries the
+rotor and shaft in its implicit block, MuJoCo the link. Coulomb friction is switched off in both,
 because MuJoCo's dry friction is a soft constraint with no exact ODE twin.
 """
 
@@ -67,19 +68,22 @@ def test_motion_is_large_enough_to_mean_something(reference):
 def test_default_step_agrees_with_bdf(scene, reference):
     angle, pressure = errors(scene, reference, scene.model.opt.timestep)
     # Issue bounds: 1e-3 rad and 1 % of the supply pressure (measured at the default 0.25 ms
-    # discrete step: 5.9e-4 rad, 3.0 kPa).
+    # step: 1.0e-4 rad, 1.1 kPa; the tendon elbow's held vane gave 5.9e-4 rad, 3.0 kPa).
     assert angle <= 1e-3, angle
     assert pressure <= 0.01 * scene.actuator.params.supply_pressure_pa, pressure
 
 
 def test_error_shrinks_with_the_step(scene, reference):
-    """First order, as the discrete integrator and the held vane motion are: halving the
-    step halves the error (measured ratios 2.00-2.04 from 1 ms to 0.125 ms)."""
+    """Second order: halving the step quarters the error (measured ratios 3.78-3.98 from
+    1 ms to 0.125 ms, angle and pressure). The rotor rides in the implicit block (SDIRK2),
+    and MuJoCo's semi-implicit Euler of the link, its torque taken at the step's start, is
+    Störmer-Verlet for positions. (The tendon elbow, its light vane held over each step by
+    the hydraulics, was first order: ratios 2.00-2.04.)"""
     steps = (1e-3, 5e-4, 2.5e-4, 1.25e-4)
     found = [errors(scene, reference, dt) for dt in steps]
     for errors_by_step in zip(*found, strict=True):
         ratios = np.array(errors_by_step[:-1]) / np.array(errors_by_step[1:])
-        assert np.all((ratios > 1.8) & (ratios < 2.2)), ratios
+        assert np.all((ratios > 3.5) & (ratios < 4.5)), ratios
 
 
 def test_contact_experiment_agrees_with_the_ode_of_the_same_plant():
@@ -103,9 +107,11 @@ def test_contact_experiment_agrees_with_the_ode_of_the_same_plant():
 
 
 def test_the_default_step_against_a_fine_step_of_the_same_spec():
-    """The paper's contact run (3 s) at the default step against the same spec at
-    ``run.timestep_s=1e-4``: max |Δθ| ≤ 1e-3 rad and the settled contact torque within 1 %
-    (the issue's bounds; measured 1.1e-4 rad and 0.03 %)."""
+    """The paper's contact run (3 s) at the default step, and at 1 ms (one MuJoCo step a
+    tick), against the same spec at ``run.timestep_s=1e-4``: max |Δθ| ≤ 1e-3 rad and the
+    settled contact torque within 1 % (the issue's bounds; measured 5.4e-6 rad and 2e-6 %
+    at 0.25 ms, 2.1e-4 rad and 2e-6 % at 1 ms; the tendon elbow at 0.25 ms: 1.1e-4 rad and
+    0.03 %)."""
     from hydromj import RunSpec
     from hydromj.batch import run_one
     from hydromj.paper.experiments import SPECS_DIR
@@ -113,20 +119,23 @@ def test_the_default_step_against_a_fine_step_of_the_same_spec():
     spec = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
     coarse = run_one(spec)  # the scene's default step, written into the shipped spec
     fine = run_one(spec.with_changes({"run.timestep_s": 1e-4}))
-    assert coarse.completed and fine.completed
+    one_step = run_one(spec.with_changes({"run.timestep_s": 1e-3}))
     assert coarse.metadata["spec"]["run"]["timestep_s"] == 2.5e-4
-    assert np.max(np.abs(coarse["theta_rad"] - fine["theta_rad"])) <= 1e-3
     settled = slice(-500, None)  # the last 0.5 s
-    tau_coarse = np.mean(coarse["contact_torque_nm"][settled])
     tau_fine = np.mean(fine["contact_torque_nm"][settled])
-    assert abs(tau_coarse - tau_fine) <= 0.01 * abs(tau_fine)
+    for run in (coarse, one_step):
+        assert run.completed and fine.completed
+        assert np.max(np.abs(run["theta_rad"] - fine["theta_rad"])) <= 1e-3
+        tau = np.mean(run["contact_torque_nm"][settled])
+        assert abs(tau - tau_fine) <= 0.01 * abs(tau_fine)
 
 
 def test_the_rigid_elbow_against_bdf_is_first_order_in_the_step(tmp_path):
-    """The one-hinge elbow (the reference then integrates one body): the same first-order
-    error as the flexible elbow, halving with the step (measured 2.4e-3 rad at its 1 ms
-    step, 5.95e-4 at 0.25 ms: the step's splitting, hydraulics integrated with the vane's
-    motion held, bounds the step, not the shaft); within the bounds at 0.25 ms."""
+    """The one-hinge elbow (the reference then integrates one body): first order, halving
+    with the step (measured 2.4e-3 rad at its 1 ms step, 5.95e-4 at 0.25 ms: the
+    hydraulics integrated with the vane's motion held over each step, as the tendon
+    elbow's; the folded elbow, its rotor inside the block, is second order); within the
+    bounds at 0.25 ms."""
     from hydromj.cli import model_file
     from hydromj.environments.builder import write_scene
 

@@ -266,7 +266,7 @@ def _written(path, text):
         (["design", "--env-damping", "-1"], "--env-damping -1: must be in [0, 1e+06]"),
         (
             ["scene", "new", "wall", "--out", "{file}.xml", "--model", "nosuch"],
-            "--model nosuch: no such file, nor a shipped model (elbow, elbow_rigid)",
+            "--model nosuch: no such file, nor a shipped model (elbow, elbow_rigid, elbow_tendon)",
         ),
         (["scene", "new", "wall", "--out", "{file}.xml", "--model", "{malformed}"], "well-formed"),
         (["spec", "--spec", "{nested}"], "nested too deeply"),
@@ -332,7 +332,8 @@ def flushed_ticks(rrd) -> int:
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupted_run_leaves_a_readable_recording(tmp_path, sig):
-    argv, rrd, npz = run_argv(tmp_path, "torsional_wall", "--duration", "60")
+    # 600 s: at over 100 × real time a shorter run may be closing when the signal comes
+    argv, rrd, npz = run_argv(tmp_path, "torsional_wall", "--duration", "600")
     proc = subprocess.Popen(
         [sys.executable, "-m", "hydromj.cli", *argv],
         stderr=subprocess.PIPE,

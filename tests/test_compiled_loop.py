@@ -324,16 +324,19 @@ def test_a_filling_arena_hands_the_rest_of_the_run_to_the_python_loop(share, mon
 
 def test_data_that_does_not_read_back_at_the_offsets_keeps_the_python_loop(monkeypatch):
     """The loop reads mjData at offsets found on probes; each run's own data is read back
-    first, and data that disagree (here: a layout one field off) take the Python loop."""
+    first, and data that disagree (here: a layout whose first constraint array is one
+    pointer off; the joint's dry friction keeps a constraint row in every state) take the
+    Python loop."""
     from hydromj.bridge import structs
     from hydromj.sim import compiled_loop
 
     good = loop_layout()
-    shifted = dataclasses.replace(good, nefc=good.nefc + 4)
+    first, *rest = good.efc_arrays
+    shifted = dataclasses.replace(good, efc_arrays=(first + 8, *rest))
     monkeypatch.setattr(structs, "loop_layout", lambda: shifted)
     spec = hydromj.RunSpec().with_changes({"run.duration_s": 0.05})
     with spec.build() as sim:
-        sim.run()  # in contact or not, nefc sits where it sits: the shifted read differs
+        sim.run()
         assert not shifted.matches(sim.data)
         assert "does not read back" in compiled_loop.refusal(sim.plant, sim.controller)
         result = sim.run()
@@ -359,5 +362,6 @@ def test_a_state_whose_sum_overflows_is_refused_in_one_line():
     pass the Python loop's check silently (the compiled loop then said 'please report')."""
     with hydromj.RunSpec().with_changes({"run.duration_s": 0.01}).build() as sim:
         sim.data.qpos[:] = 1e308
+        sim.data.qvel[:] = 1e308
         with pytest.raises(DivergenceError, match="overflows"):
             sim.plant.check(0.0)

@@ -271,6 +271,10 @@ def test_a_one_hinge_elbow_counts_its_inertia_once(tmp_path):
     from tests.utils import modified_scene
 
     assert PlantODE(rigid).rigid and not PlantODE(flexible).rigid
-    loose = modified_scene(flexible, lambda model: model.tendon_stiffness.fill(0.0))
+    tendon = load_scene(
+        write_scene(flexible.environment, tmp_path / "tendon.xml", model=model_file("elbow_tendon"))
+    )
+    assert not PlantODE(tendon).rigid
+    loose = modified_scene(tendon, lambda model: model.tendon_stiffness.fill(0.0))
     with pytest.raises(SceneError, match="shaft tendon"):
         PlantODE(loose)

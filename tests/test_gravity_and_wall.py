@@ -36,12 +36,14 @@ def test_wall_static_stiffness_is_ke_within_2_percent():
     sim = Simulation("torsional_wall", PDServo(Cycloid()), RunConfig(duration_s=0.01))
     scene, m, d = sim.scene, sim.model, sim.data
     for depth in (0.002, 0.005, 0.01, 0.02):
-        d.qpos[:] = THETA_E + depth  # vane and link together: no shaft twist
+        d.qpos[:] = THETA_E + depth
         d.qvel[:] = 0.0
+        sim.actuator.align_rotor(d)  # the rotor with the link: the shaft holds the null torque
         mujoco.mj_forward(m, d)
         tau = environment_torque(m, d, scene.elbow_dof_adr)
         assert abs(-tau / depth - K_E) <= 0.02 * K_E, (depth, -tau / depth)
     d.qpos[:] = THETA_E - 0.01
+    sim.actuator.align_rotor(d)
     mujoco.mj_forward(m, d)
     assert environment_torque(m, d, scene.elbow_dof_adr) == 0.0
     sim.close()
@@ -64,22 +66,21 @@ def test_contact_oscillation_frequency_is_sqrt_ke_over_j():
     """The link alone (shaft cut, gravity and friction off) pressed on the wall by a constant
     torque oscillates at sqrt(K_e / J): the contact does not inflate the link's inertia."""
 
-    def cut_shaft(model):
+    def no_gravity(model):
         no_friction(model)
-        model.tendon_stiffness[:] = 0.0
-        model.tendon_damping[:] = 0.0
         model.opt.gravity[:] = 0.0
 
-    scene = modified_scene(load_scene("torsional_wall"), cut_shaft)
+    scene = modified_scene(load_scene("torsional_wall"), no_gravity)
     sim = Simulation(scene, OpenLoop(lambda t: 0.0), RunConfig(duration_s=0.01))
     m, d = sim.model, sim.data
+    m.actuator_gear[:, 0] = 0.0  # the shaft cut: the folded actuator's rotor pulls on nothing
     push = 5.0
     rest = THETA_E + push / K_E
     d.qfrc_applied[scene.elbow_dof_adr] = push
     d.qpos[scene.elbow_qpos_adr] = rest + 0.01
     d.qvel[:] = 0.0
     angles = []
-    for _ in range(8000):  # 0.8 s: more than two periods
+    for _ in range(round(0.8 / m.opt.timestep)):  # 0.8 s: more than two periods
         mujoco.mj_step(m, d)
         angles.append(d.qpos[scene.elbow_qpos_adr] - rest)
     angles = np.array(angles)

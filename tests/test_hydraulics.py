@@ -13,7 +13,8 @@ from hydromj.hydraulics.steady_state import held_vane_state, no_load_speed
 from hydromj.hydraulics.truth_model import overlap_area
 from hydromj.params import HydraulicParams, replace_checked
 from hydromj.sim import RunConfig, Simulation, load_scene
-from tests.utils import OpenLoop, modified_scene
+from hydromj.sim.mechanics import link_mechanics
+from tests.utils import OpenLoop, modified_scene, random_hydraulic_state
 
 PARAMS = HydraulicParams()
 
@@ -86,7 +87,8 @@ def test_no_load_speed_matches_the_orifice_law_in_mujoco():
     current = 0.3
     result = Simulation(scene, OpenLoop(lambda t: current), RunConfig(duration_s=0.15)).run()
     measured = np.mean(result["omega_rad_s"][-20:])
-    damping = float(scene.model.dof_damping[scene.actuator.dof_adr])
+    mech = link_mechanics(scene)  # the rotor's seal drag and the link's
+    damping = mech.vane_damping_nm_s_rad + mech.link_damping_nm_s_rad
     effective = current - PARAMS.hysteresis_half_width_a
     predicted, _ = no_load_speed(PARAMS, effective, damping)
     # What is left is the first-order splitting of hydraulics and mechanics at dt = 1e-4 s
@@ -122,12 +124,7 @@ def test_the_analytic_jacobian_is_the_finite_difference_one():
     rng = np.random.default_rng(1)
     for _ in range(300):
         y = np.empty(9)
-        y[0] = rng.uniform(-1.0, 1.0)
-        y[1] = rng.uniform(-2.5, 2.5) * hp.jet_radius_m
-        y[2] = rng.normal() * 0.1 * scale[2]
-        y[3:5] = rng.uniform(0.3e6, 20e6, 2)
-        y[5:7] = rng.normal(size=2) * 0.3 * scale[5]
-        y[7:9] = rng.uniform(0.05e6, 20.5e6, 2)
+        random_hydraulic_state(rng, hp, scale, y)
         u = np.array([rng.uniform(-1.2, 1.2), rng.uniform(-1.0, 1.0), rng.normal() * 3.0])
         analytic = scaled_jacobian(y, u, p, scale)
         differences = finite_difference_jacobian(y, u, p, scale)

@@ -65,8 +65,10 @@ def test_geometry_is_logged_once_and_bodies_move_with_the_joint(wall_run):
     np.testing.assert_allclose(quat[:, 1], np.sin(theta / 2), atol=1e-6)  # float32 storage
     np.testing.assert_allclose(quat[:, 3], np.cos(theta / 2), atol=1e-6)
     assert np.ptp(theta) > 0.05  # it did swing
-    vane = recording["/world/vane"]["Transform3D:quaternion"]
-    np.testing.assert_allclose(vane[:, 1], np.sin(traces["vane_angle_rad"] / 2), atol=1e-6)
+    # The vane is drawn on the link (the rotor rides in the actuator; its twist, a few
+    # mrad at most, is a trace, not a pose).
+    assert "Boxes3D:half_sizes" in recording["/world/link/vane"]["static"]
+    assert np.max(np.abs(traces["vane_angle_rad"] - theta)) < 5e-3
 
 
 def test_blueprint_is_stored(wall_run):

@@ -26,18 +26,41 @@ def traces_digest(result) -> str:
 
 
 @pytest.mark.parametrize(
-    ("name", "digest"),
+    ("name", "scene", "folded", "tendon"),
     [
-        ("contact_cycloid", "766df7fe8b8c825188c05e956b6b05cf"),
-        ("step_zeta_0.6", "b8a12b00337e8e873635ab01f8c2c7a9"),
+        (
+            "contact_cycloid",
+            "torsional_wall",
+            "7e86f2b1eaa838e08ab049c3668917a6",
+            "766df7fe8b8c825188c05e956b6b05cf",
+        ),
+        (
+            "step_zeta_0.6",
+            "free_space",
+            "ace1538dcbeb88e66420ad6c8feba4a4",
+            "b8a12b00337e8e873635ab01f8c2c7a9",
+        ),
     ],
 )
-def test_the_paper_variant_runs_what_it_ran_before_bit_for_bit(name, digest):
-    """Digests of every trace of 0.8 s runs, taken before the variant existed (this build of
-    MuJoCo, numba and NumPy; another build may round differently and is to be re-taken)."""
+def test_the_paper_variant_runs_what_it_ran_before_bit_for_bit(
+    name, scene, folded, tendon, tmp_path
+):
+    """Digests of every trace of 0.8 s runs (this build of MuJoCo, numba and NumPy; another
+    build may round differently and is to be re-taken). On the tendon elbow (the rotor a
+    MuJoCo body, the shaft a tendon: the elbow before the actuator was folded), the digests
+    taken before the variant existed, unchanged by the fold's rework of the integrator; on
+    the shipped folded elbow, the digests taken when it was folded."""
+    from hydromj.cli import model_file
+    from hydromj.environments.builder import write_scene
+    from hydromj.sim import load_scene
+
     spec = RunSpec.from_toml(SPECS_DIR / f"{name}.toml").with_changes({"run.duration_s": 0.8})
     assert spec.variant == "paper"
-    assert traces_digest(run_one(spec)) == digest
+    assert traces_digest(run_one(spec)) == folded
+    environment = load_scene(scene).environment
+    path = write_scene(environment, tmp_path / "tendon.xml", model=model_file("elbow_tendon"))
+    on_tendon = RunSpec.from_dict({**spec.to_dict(), "scene": str(path)})
+    assert traces_digest(run_one(on_tendon)) == tendon
 
 
 @pytest.mark.parametrize("name", ["step_zeta_0.6", "step_zeta_1.0", "step_zeta_1.6"])

@@ -48,6 +48,21 @@ VALVE = (
 )
 
 
+ROTOR_NUMBER = '<numeric name="hydromj:valve:rotor:{}" data="{}"/>'
+ROTOR = (
+    ("inertia_kg_m2", 0.002),
+    ("damping_nm_s_rad", 1.0),
+    ("shaft_stiffness_nm_rad", 2.5e4),
+    ("shaft_damping_nm_s_rad", 0.3),
+)
+
+
+def rotor(fields: int) -> str:
+    """The preset and the first ``fields`` of a folded actuator's rotor numbers."""
+    numbers = "".join(ROTOR_NUMBER.format(name, value) for name, value in ROTOR[:fields])
+    return PRESET.replace("</custom>", f"{numbers}</custom>")
+
+
 def scene_xml(
     elbow=HINGE, vane=VANE, actuator=VALVE, custom=PRESET, option='<option timestep="1e-4"/>'
 ):
@@ -64,6 +79,12 @@ def test_the_small_scene_satisfies_the_contract(tmp_path):
     path = tmp_path / "ok.xml"
     path.write_text(scene_xml())
     assert load_scene(path).actuator.name == "valve"
+    assert load_scene(path).actuator.rotor is None
+    folded = tmp_path / "folded.xml"
+    folded.write_text(
+        scene_xml(actuator=VALVE.replace('actdim="9"', 'actdim="11"'), custom=rotor(4))
+    )
+    assert load_scene(folded).actuator.rotor.shaft_stiffness_nm_rad == 2.5e4
 
 
 @pytest.mark.parametrize(
@@ -85,6 +106,32 @@ def test_the_small_scene_satisfies_the_contract(tmp_path):
             'needs gaintype="user" and biastype="user"',
         ),
         (scene_xml(actuator=VALVE.replace('actdim="9"', 'actdim="3"')), "needs actdim=9"),
+        # A folded actuator (its rotor and shaft in the block): every field declared, valid.
+        (
+            scene_xml(actuator=VALVE.replace('actdim="9"', 'actdim="11"')),
+            'must declare its rotor by <numeric name="hydromj:valve:rotor:FIELD"',
+        ),
+        (
+            scene_xml(actuator=VALVE.replace('actdim="9"', 'actdim="11"'), custom=rotor(3)),
+            "missing shaft_damping_nm_s_rad",
+        ),
+        (
+            scene_xml(
+                actuator=VALVE.replace('actdim="9"', 'actdim="11"'),
+                custom=rotor(4).replace(
+                    "</custom>", f"{ROTOR_NUMBER.format('mass_kg', 1)}</custom>"
+                ),
+            ),
+            "unknown mass_kg",
+        ),
+        (
+            scene_xml(
+                actuator=VALVE.replace('actdim="9"', 'actdim="11"'),
+                custom=rotor(4).replace('inertia_kg_m2" data="0.002"', 'inertia_kg_m2" data="-1"'),
+            ),
+            "RotorParams.inertia_kg_m2 = -1.0 is outside the allowed range",
+        ),
+        (scene_xml(custom=rotor(4)), "declares a rotor"),
         (
             scene_xml(vane='<joint name="vane" type="slide" range="-0.1 0.1"/>'),
             "must drive a hinge joint",

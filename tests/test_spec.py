@@ -283,7 +283,10 @@ def test_the_key_follows_the_content_of_the_scene_and_its_includes(tmp_path):
     assert key(a)[0] != key(b)[0]  # the path is part of the description
     model = tmp_path / "b" / "models" / "sarcos_elbow" / "elbow.xml"
     before = key(b)[0]
-    model.write_text(model.read_text().replace('damping="0.3"', 'damping="0.31"'))
+    text = model.read_text()
+    edit = 'shaft_damping_nm_s_rad" data="0.3"', 'shaft_damping_nm_s_rad" data="0.31"'
+    model.write_text(text.replace(*edit))
+    assert model.read_text() != text
     assert key(b)[0] != before
     scene = tmp_path / "b" / "scenes" / "torsional_wall.xml"
     edited = key(b)[0]

@@ -10,9 +10,19 @@ import mujoco
 import numpy as np
 
 from hydromj.bridge import blocks
-from hydromj.hydraulics import N_STATES, actuator_torque, pack_parameters, state_scale
 from hydromj.hydraulics.integrator import MAX_SUBSTEPS_PER_TICK, step_activation
-from hydromj.params import HydraulicParams
+from hydromj.hydraulics.layout import (
+    CHAMBER1_PRESSURE,
+    CHAMBER2_PRESSURE,
+    N_BLOCK_STATES,
+    ROTOR_ANGLE,
+    ROTOR_SPEED,
+    activation_size,
+    block_scale,
+    pack_parameters,
+)
+from hydromj.hydraulics.rotor import joint_torque
+from hydromj.params import HydraulicParams, RotorParams
 
 
 @dataclasses.dataclass(frozen=True)
@@ -27,6 +37,12 @@ class ActuatorSpec:
     act_adr: int
     ctrl_adr: int  # its one control in d.ctrl (MuJoCo's actuator_ctrladr)
     params: HydraulicParams
+    rotor: RotorParams | None = None  # a folded actuator's rotor and shaft (None: on the vane)
+
+    @property
+    def activation_size(self) -> int:
+        """How many activation states it has in ``d.act``."""
+        return activation_size(pack_parameters(self.params, self.rotor))
 
 
 class HydraulicActuator:
@@ -42,18 +58,20 @@ class HydraulicActuator:
         self.dof_adr = spec.dof_adr
         self.ctrl_adr = spec.ctrl_adr
         self.params = params
+        self.rotor = spec.rotor
         self.max_substep_s = max_substep_s
-        self.vector = pack_parameters(params)
-        self.scale = state_scale(params)
+        self.vector = pack_parameters(params, spec.rotor)
+        self.scale = block_scale(params)
+        self.size = activation_size(self.vector)
         self._inputs = np.zeros(blocks.D_RATE - blocks.D_INPUTS)
-        self._next = np.zeros(N_STATES)
+        self._next = np.zeros(N_BLOCK_STATES)
 
     def hand_step(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         """The plain path, between ``mj_step1`` and ``mj_step2``: integrate this actuator's
         state over one step in Python and leave the rate in the data block, where the
         callback takes it from (a failure is recorded there as the compiled step does)."""
         block = blocks.data_block(m, d)
-        rate = np.zeros(self.act_adr + N_STATES)
+        rate = np.zeros(self.act_adr + self.size)
         ok = step_activation(
             d.act,
             rate,
@@ -71,11 +89,27 @@ class HydraulicActuator:
             self._inputs,
             self._next,
         )
-        block[blocks.D_RATE :] = rate[self.act_adr :]
+        block[blocks.D_RATE : blocks.D_RATE + self.size] = rate[self.act_adr :]
         block[blocks.D_HANDED] = 1.0
         if not ok and not block[blocks.D_FAILED]:
             block[blocks.D_FAILED] = 1.0
             block[blocks.D_INPUTS : blocks.D_RATE] = self._inputs
+
+    def align_rotor(self, d: mujoco.MjData) -> None:
+        """A folded actuator's rotor moved to where its joint is: turning with it, the shaft
+        twisted by the torque its pressures hold (nothing without a rotor). Call it after
+        setting ``d.qpos``/``d.qvel`` of the joint by hand: a rotor left behind would pull the
+        link through the stiff shaft."""
+        if self.rotor is None:
+            return
+        adr = self.act_adr
+        torque = self.params.displacement_m3_per_rad * (
+            d.act[adr + CHAMBER1_PRESSURE] - d.act[adr + CHAMBER2_PRESSURE]
+        )
+        d.act[adr + ROTOR_ANGLE] = (
+            d.qpos[self.qpos_adr] + torque / self.rotor.shaft_stiffness_nm_rad
+        )
+        d.act[adr + ROTOR_SPEED] = d.qvel[self.dof_adr]
 
     def failure(self, m: mujoco.MjModel, d: mujoco.MjData) -> str | None:
         """Why the implicit step failed in ``d`` (the first time it did), or None."""
@@ -83,8 +117,11 @@ class HydraulicActuator:
         return None if inputs is None else failure_message(inputs)
 
     def torque(self, d: mujoco.MjData) -> float:
-        """Vane torque ``D_v (P1 - P2)`` of the current state [N·m]."""
-        return actuator_torque(d.act[self.act_adr : self.act_adr + N_STATES], self.vector)
+        """The torque on the joint it drives [N·m]: the vane's ``D_v (P1 - P2)``, or a folded
+        actuator's shaft torque."""
+        return joint_torque(
+            d.act, self.act_adr, d.qpos[self.qpos_adr], d.qvel[self.dof_adr], self.vector
+        )
 
 
 def failure_message(inputs: np.ndarray) -> str:

@@ -4,13 +4,14 @@ MuJoCo hands them:
 
 - **the parameter block**, the last :data:`USER_WIDTH` columns of the actuator's
   ``actuator_user`` row: a tag and a checksum marking it as ours, the actuator's addresses,
-  the mode, the longest sub-step and the packed hydraulic parameters and state scale. Every
+  the mode, the longest sub-step and the packed hydraulic (and rotor) parameters and the
+  block's state scale. Every
   copy of the model carries it; a batch gives each simulation its own values through
   ``expand("actuator_user")``;
 - **the data block**, the last :data:`USERDATA_WIDTH` entries of ``userdata``: the first
   failed step's inputs, and the step the plain path computed in Python for the callback to
   hand MuJoCo (once: stepped again without a fresh one, the callback answers NaN);
-- **the state** in ``act`` (the nine hydraulic states), as before.
+- **the state** in ``act``: the nine hydraulic states, and a folded actuator's rotor.
 
 Nothing is looked up by an address outside the structs, so any ``MjData`` of our model works:
 copies, rollouts, batches. :func:`reserve` widens a model's ``nuser_actuator`` and
@@ -23,7 +24,7 @@ import mujoco
 import numpy as np
 
 from hydromj.hydraulics.jit import jitable
-from hydromj.hydraulics.layout import N_PARAMS, N_STATES
+from hydromj.hydraulics.layout import N_BLOCK_STATES, N_PARAMS, N_ROTOR_STATES
 
 # Columns of the parameter block (offsets from its start).
 (
@@ -39,7 +40,7 @@ from hydromj.hydraulics.layout import N_PARAMS, N_STATES
 ) = range(9)
 U_PARAMS = 9
 U_SCALE = U_PARAMS + N_PARAMS
-USER_WIDTH = U_SCALE + N_STATES
+USER_WIDTH = U_SCALE + N_BLOCK_STATES
 """Columns of ``actuator_user`` that a hydraulic actuator takes (after the scene's own)."""
 
 MODE_COMPILED = 0.0
@@ -59,7 +60,7 @@ D_HANDED = 1  # 1 while a plain-path step waits to be handed over (a stale one i
 D_INPUTS = 2  # the failed step's current [A], vane angle [rad], vane speed [rad/s]
 D_STEP = D_INPUTS + 3  # the failed step's MuJoCo step and longest sub-step [s]
 D_RATE = D_STEP + 2  # the plain path's act_dot for the callback to hand over
-USERDATA_WIDTH = D_RATE + N_STATES
+USERDATA_WIDTH = D_RATE + N_ROTOR_STATES
 
 
 @jitable

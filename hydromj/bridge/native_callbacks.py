@@ -50,8 +50,8 @@ from hydromj.bridge.pointers import f64 as _f64
 from hydromj.bridge.pointers import i32 as _i32
 from hydromj.bridge.pointers import i64 as _i64
 from hydromj.hydraulics.compiled import caching, compiled_step_activation, guard_cache
-from hydromj.hydraulics.layout import N_STATES
-from hydromj.hydraulics.truth_model import actuator_torque
+from hydromj.hydraulics.layout import N_BLOCK_STATES, activation_size
+from hydromj.hydraulics.rotor import joint_torque
 
 _LAYOUT = structs.struct_layout()
 if _LAYOUT is None:
@@ -116,7 +116,7 @@ def _block(m, actuator_id):
     ok = (
         check == block[U_CHECK]
         and 0 <= act_adr
-        and act_adr + N_STATES <= _word(model, NA)
+        and act_adr + activation_size(block[U_PARAMS:U_SCALE]) <= _word(model, NA)
         and 0 <= qpos_adr < _word(model, NQ)
         and 0 <= dof_adr < _word(model, NV)
         and 0 <= ctrl_adr < _word(model, NU)
@@ -154,14 +154,15 @@ def act_dyn(m, d, actuator_id):
     adr = np.int64(block[U_ACT_ADR])
     userdata = _array(data, USERDATA, _word(model, NUSERDATA))
     start = np.int64(block[U_USERDATA_ADR])
+    size = activation_size(block[U_PARAMS:U_SCALE])
     if block[U_MODE] == MODE_HANDED:  # the plain path computed the step: hand it over once
         fresh = userdata[start + D_HANDED] == 1.0
         userdata[start + D_HANDED] = 0.0
-        for i in range(N_STATES):
+        for i in range(size):
             act_dot[adr + i] = userdata[start + D_RATE + i] if fresh else math.nan
         return 0.0
     if block[U_MODE] != MODE_COMPILED:
-        for i in range(N_STATES):
+        for i in range(size):
             act_dot[adr + i] = math.nan
         return math.nan
     inputs = np.empty(D_RATE - D_INPUTS)
@@ -180,7 +181,7 @@ def act_dyn(m, d, actuator_id):
         numba.carray(_f64(model + TIMESTEP), (1,))[0],
         block[U_SUBSTEP],
         inputs,
-        np.empty(N_STATES),
+        np.empty(N_BLOCK_STATES),
     )
     if not ok and userdata[start + D_FAILED] == 0.0:  # keep the first failure's inputs
         userdata[start + D_FAILED] = 1.0
@@ -206,6 +207,12 @@ def act_bias(m, d, actuator_id):
         return call_callback(previous, m, d, actuator_id) if previous != 0 else 0.0
     if whose == SPOILED:
         return math.nan  # ours, but unserved or inconsistent: fail loudly
-    adr = np.int64(block[U_ACT_ADR])
-    act = _array(_address(d), ACT, _word(_address(m), NA))
-    return actuator_torque(act[adr : adr + N_STATES], block[U_PARAMS:U_SCALE])
+    model = _address(m)
+    data = _address(d)
+    return joint_torque(
+        _array(data, ACT, _word(model, NA)),
+        np.int64(block[U_ACT_ADR]),
+        _array(data, QPOS, _word(model, NQ))[np.int64(block[U_QPOS_ADR])],
+        _array(data, QVEL, _word(model, NV))[np.int64(block[U_DOF_ADR])],
+        block[U_PARAMS:U_SCALE],
+    )

@@ -29,6 +29,8 @@ from hydromj.hydraulics.layout import (
     CHAMBER1_PRESSURE,
     CHAMBER2_PRESSURE,
     N_STATES,
+    ROTOR_ANGLE,
+    ROTOR_SPEED,
     TIP_POSITION,
 )
 
@@ -45,7 +47,8 @@ CACHE = caching()
 I_ELBOW_QPOS, I_ELBOW_DOF, I_VANE_QPOS, I_VANE_DOF, I_ACT, I_CTRL = range(6)
 I_NV, I_SPARSE, I_STEPS, I_CONTROLLER, I_TRAJECTORY, I_TORQUE = range(6, 12)
 I_ARENA_LIMIT = 12  # the arena use [bytes] past which the loop hands the run to Python
-I_SIZE = 13
+I_ACT_SIZE = 13  # the actuator's activation size: N_STATES, or more with a rotor in it
+I_SIZE = 14
 IMPEDANCE, PD = 0, 1
 """Controller kinds of ``index[I_CONTROLLER]``."""
 OK, FAILED, ARENA = 0, 1, 2
@@ -115,6 +118,7 @@ def run_ticks(
     elbow_qpos, elbow_dof = index[I_ELBOW_QPOS], index[I_ELBOW_DOF]
     vane_qpos, vane_dof = index[I_VANE_QPOS], index[I_VANE_DOF]
     adr, ctrl_adr, nv = index[I_ACT], index[I_CTRL], index[I_NV]
+    act_size, folded = index[I_ACT_SIZE], index[I_ACT_SIZE] > N_STATES
     sparse, steps, kind = index[I_SPARSE] != 0, index[I_STEPS], index[I_CONTROLLER]
     trajectory, torque_kind = index[I_TRAJECTORY], index[I_TORQUE]
     measurement = np.empty(6)
@@ -141,7 +145,11 @@ def run_ticks(
         ctrl[ctrl_adr] = current
         row = rows[tick]
         row[0], row[1], row[2] = time, measurement[1], measurement[2]
-        row[3], row[4], row[5] = qpos[vane_qpos], qvel[vane_dof], current
+        if folded:  # the vane is the rotor inside the actuator's block
+            row[3], row[4] = act[adr + ROTOR_ANGLE], act[adr + ROTOR_SPEED]
+        else:
+            row[3], row[4] = qpos[vane_qpos], qvel[vane_dof]
+        row[5] = current
         row[6], row[7], row[8] = p1, p2, p1 - p2
         row[9], row[10] = measurement[5], act[adr + TIP_POSITION]
         for k in range(n_signals):
@@ -150,7 +158,7 @@ def run_ticks(
             row[11 + n_signals + k] = qpos[k]
         for _ in range(steps):
             _mj_step(model_address, data_address)
-        hydraulic = act[adr : adr + N_STATES]
+        hydraulic = act[adr : adr + act_size]
         if not state_ok(qpos, qvel, hydraulic, warnings, warnings_at_start, failed[0]):
             return tick + 1, FAILED
     return rows.shape[0], OK

@@ -16,10 +16,10 @@ from functools import cache
 from pathlib import Path
 
 from hydromj.errors import ParameterError
-from hydromj.hydraulics import integrator, layout, linalg, truth_model
+from hydromj.hydraulics import integrator, layout, linalg, rotor, truth_model
 from hydromj.hydraulics.jit import numba_available
 
-_SOURCES = (truth_model, integrator, linalg, layout)
+_SOURCES = (truth_model, rotor, integrator, linalg, layout)
 
 
 def _source_hash() -> str:

@@ -19,8 +19,14 @@ import math
 import numpy as np
 
 from hydromj.hydraulics.jit import jitable
-from hydromj.hydraulics.layout import N_STATES
+from hydromj.hydraulics.layout import (
+    LINK_ANGLE,
+    N_BLOCK_STATES,
+    N_STATES,
+    activation_size,
+)
 from hydromj.hydraulics.linalg import lu_factor, lu_solve
+from hydromj.hydraulics.rotor import block_jacobian, block_rhs
 from hydromj.hydraulics.truth_model import rhs, rhs_jacobian
 
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
@@ -36,11 +42,24 @@ _FD_STEP = 1e-7
 
 
 @jitable
+def derivative(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
+    """dy/dt of a block: the hydraulics alone (:data:`N_STATES` states) or a folded
+    actuator's (:data:`~hydromj.hydraulics.layout.N_BLOCK_STATES`, :mod:`.rotor`)."""
+    if len(y) == N_STATES:
+        rhs(y, u, p, out)
+    else:
+        block_rhs(y, u, p, out)
+
+
+@jitable
 def scaled_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """The analytic Jacobian of ``f(y)/scale`` with respect to ``y/scale``."""
-    n = N_STATES
+    n = len(y)
     jac = np.empty((n, n))
-    rhs_jacobian(y, u, p, jac)
+    if n == N_STATES:
+        rhs_jacobian(y, u, p, jac)
+    else:
+        block_jacobian(y, u, p, jac)
     for i in range(n):
         for j in range(n):
             jac[i, j] *= scale[j] / scale[i]
@@ -53,16 +72,16 @@ def finite_difference_jacobian(
 ) -> np.ndarray:
     """Forward-difference Jacobian of ``f(y)/scale`` with respect to ``y/scale`` (the check
     of the analytic one, and what the step used before it)."""
-    n = N_STATES
+    n = len(y)
     f0 = np.empty(n)
     f1 = np.empty(n)
-    rhs(y, u, p, f0)
+    derivative(y, u, p, f0)
     work = y.copy()
     jac = np.empty((n, n))
     for j in range(n):
         dz = _FD_STEP * max(1.0, abs(y[j] / scale[j]))
         work[j] = y[j] + dz * scale[j]
-        rhs(work, u, p, f1)
+        derivative(work, u, p, f1)
         for i in range(n):
             jac[i, j] = (f1[i] - f0[i]) / (scale[i] * dz)
         work[j] = y[j]
@@ -83,12 +102,12 @@ def _solve_stage(
 ) -> bool:
     """Solve ``Y = base + hg f(Y)`` by simplified Newton into ``out`` (``lu``, ``pivots``: the
     factored iteration matrix); True if converged."""
-    n = N_STATES
+    n = len(guess)
     out[:] = guess
     f = np.empty(n)
     delta = np.empty(n)
     for _ in range(NEWTON_MAX_ITERATIONS):
-        rhs(out, u, p, f)
+        derivative(out, u, p, f)
         for i in range(n):
             delta[i] = (base[i] + hg * f[i] - out[i]) / scale[i]
         lu_solve(lu, pivots, delta)
@@ -108,7 +127,7 @@ def sdirk2_step(
     y: np.ndarray, u: np.ndarray, p: np.ndarray, scale: np.ndarray, h: float, out: np.ndarray
 ) -> bool:
     """One SDIRK2 step of length ``h`` [s] from ``y`` into ``out``; False if Newton failed."""
-    n = N_STATES
+    n = len(y)
     hg = h * GAMMA
     lu = np.eye(n) - hg * scaled_jacobian(y, u, p, scale)
     pivots = np.empty(n, dtype=np.int64)
@@ -118,7 +137,7 @@ def sdirk2_step(
     if not _solve_stage(y, y, u, p, scale, hg, lu, pivots, stage1):
         return False
     f1 = np.empty(n)
-    rhs(stage1, u, p, f1)
+    derivative(stage1, u, p, f1)
     base = np.empty(n)
     for i in range(n):
         base[i] = y[i] + h * (1.0 - GAMMA) * f1[i]
@@ -201,28 +220,39 @@ def step_activation(
     inputs: np.ndarray,
     next_state: np.ndarray,
 ) -> bool:
-    """One MuJoCo step of an actuator's hydraulic block, on MuJoCo's own flat arrays: take
-    the current (``ctrl[ctrl_adr]``), vane angle and speed, integrate over ``dt`` and write
-    ``act_dot`` so that MuJoCo's Euler update lands on the implicit solution. NaN and False
-    if Newton failed, or the step ``dt`` [s] and sub-step are not positive or would take
-    more than :data:`MAX_SUBSTEPS_PER_TICK` sub-steps (never an exception: this runs inside
-    MuJoCo). ``inputs`` (5: current, angle, speed, ``dt``, ``max_substep_s``, kept for the
-    error message) and ``next_state`` are work arrays."""
+    """One MuJoCo step of an actuator's implicit block, on MuJoCo's own flat arrays: take
+    the current (``ctrl[ctrl_adr]``) and the driven joint's angle and speed, integrate over
+    ``dt`` and write ``act_dot`` so that MuJoCo's Euler update lands on the implicit
+    solution. The joint is the vane, held over the step; or, for a folded actuator (a rotor
+    in ``p``), the link, moving at its speed while the block carries the rotor
+    (:mod:`.rotor`). NaN and False if Newton failed, or the step ``dt`` [s] and sub-step
+    are not positive or would take more than :data:`MAX_SUBSTEPS_PER_TICK` sub-steps (never
+    an exception: this runs inside MuJoCo). ``inputs`` (5: current, angle, speed, ``dt``,
+    ``max_substep_s``, kept for the error message) and ``next_state``
+    (:data:`~hydromj.hydraulics.layout.N_BLOCK_STATES` long) are work arrays."""
     inputs[0] = ctrl[ctrl_adr]
     inputs[1] = qpos[qpos_adr]
     inputs[2] = qvel[dof_adr]
     inputs[3] = dt
     inputs[4] = max_substep_s
-    state = act[act_adr : act_adr + N_STATES]
+    n = activation_size(p)
+    if n == N_STATES:
+        state = act[act_adr : act_adr + N_STATES]
+        end = next_state[:N_STATES]
+    else:  # the rotor's block: the activation, then the link's angle
+        state = np.empty(N_BLOCK_STATES)
+        state[:n] = act[act_adr : act_adr + n]
+        state[LINK_ANGLE] = inputs[1]
+        end = next_state[:N_BLOCK_STATES]
     sane = dt > 0.0 and max_substep_s > 0.0 and dt < math.inf
     if (
         not sane
         or dt > MAX_SUBSTEPS_PER_TICK * max_substep_s
-        or not advance(state, inputs, p, scale, dt, max_substep_s, next_state)
+        or not advance(state, inputs, p, scale, dt, max_substep_s, end)
     ):
-        for i in range(N_STATES):
+        for i in range(n):
             act_dot[act_adr + i] = math.nan
         return False
-    for i in range(N_STATES):
-        act_dot[act_adr + i] = (next_state[i] - state[i]) / dt
+    for i in range(n):
+        act_dot[act_adr + i] = (end[i] - state[i]) / dt
     return True

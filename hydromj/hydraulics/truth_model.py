@@ -214,6 +214,26 @@ def _bulk_modulus_slope(pressure_pa: float, p: np.ndarray) -> float:
 
 
 @jitable
+def chamber_terms(
+    y: np.ndarray, vane_angle: float, vane_speed: float, p: np.ndarray
+) -> tuple[float, float, float, float, float, float]:
+    """The chambers' volumes [m^3], effective bulk moduli [Pa] and net inflows [m^3/s]
+    (lines in, less the vane's displacement and the cross-port leakage), side 1 then 2."""
+    swept = p[P_DV] * vane_angle
+    displaced = p[P_DV] * vane_speed
+    p1 = y[CHAMBER1_PRESSURE]
+    p2 = y[CHAMBER2_PRESSURE]
+    leak = p[P_LEAK] * (p1 - p2)
+    volume1 = p[P_VCHAMBER] + swept
+    volume2 = p[P_VCHAMBER] - swept
+    beta1 = effective_bulk_modulus(p1, p)
+    beta2 = effective_bulk_modulus(p2, p)
+    flow1 = y[LINE1_FLOW] - displaced - leak
+    flow2 = y[LINE2_FLOW] + displaced + leak
+    return volume1, volume2, beta1, beta2, flow1, flow2
+
+
+@jitable
 def rhs_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """Write d(rhs)/dy, the analytic Jacobian of :func:`rhs`, into ``out`` (n x n, row i the
     derivatives of dy_i/dt). Where :func:`rhs` has a kink (the play operator's edges, the
@@ -269,25 +289,15 @@ def rhs_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -
         out[line, chamber] = -1.0 / p[P_LINE_I]
         out[line, line] = -p[P_LINE_R] / p[P_LINE_I]
 
-    swept = p[P_DV] * u[VANE_ANGLE]
-    displaced = p[P_DV] * u[VANE_SPEED]
-    p1 = y[CHAMBER1_PRESSURE]
-    p2 = y[CHAMBER2_PRESSURE]
-    leak = p[P_LEAK] * (p1 - p2)
-    volume1 = p[P_VCHAMBER] + swept
-    volume2 = p[P_VCHAMBER] - swept
-    beta1 = effective_bulk_modulus(p1, p)
-    beta2 = effective_bulk_modulus(p2, p)
-    flow1 = y[LINE1_FLOW] - displaced - leak
-    flow2 = y[LINE2_FLOW] + displaced + leak
+    volume1, volume2, beta1, beta2, flow1, flow2 = chamber_terms(y, u[VANE_ANGLE], u[VANE_SPEED], p)
     out[CHAMBER1_PRESSURE, LINE1_FLOW] = beta1 / volume1
     out[CHAMBER1_PRESSURE, CHAMBER1_PRESSURE] = (
-        _bulk_modulus_slope(p1, p) * flow1 - beta1 * p[P_LEAK]
+        _bulk_modulus_slope(y[CHAMBER1_PRESSURE], p) * flow1 - beta1 * p[P_LEAK]
     ) / volume1
     out[CHAMBER1_PRESSURE, CHAMBER2_PRESSURE] = beta1 * p[P_LEAK] / volume1
     out[CHAMBER2_PRESSURE, LINE2_FLOW] = beta2 / volume2
     out[CHAMBER2_PRESSURE, CHAMBER2_PRESSURE] = (
-        _bulk_modulus_slope(p2, p) * flow2 - beta2 * p[P_LEAK]
+        _bulk_modulus_slope(y[CHAMBER2_PRESSURE], p) * flow2 - beta2 * p[P_LEAK]
     ) / volume2
     out[CHAMBER2_PRESSURE, CHAMBER1_PRESSURE] = beta2 * p[P_LEAK] / volume2
 

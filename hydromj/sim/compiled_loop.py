@@ -98,6 +98,7 @@ def compiled_ticks(
     index[kernel.I_VANE_DOF] = actuator.dof_adr
     index[kernel.I_ACT] = actuator.act_adr
     index[kernel.I_CTRL] = actuator.ctrl_adr
+    index[kernel.I_ACT_SIZE] = actuator.size
     index[kernel.I_NV] = model.nv
     index[kernel.I_SPARSE] = int(mujoco.mj_isSparse(model))
     index[kernel.I_STEPS] = plant.config.steps_per_tick

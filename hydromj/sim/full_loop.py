@@ -98,6 +98,13 @@ class LoopVerdict:
     ripple_current_a: float = math.nan  # the valve current's ripple there [A]
     ripple_frequency_hz: float = math.nan  # its strongest frequency (0: still) [Hz]
     kick_error: str = ""  # why a kicked run stopped (it then rings)
+    # A folded actuator's rotor on its shaft (hydromj.hydraulics.rotor): the mode in which
+    # the rotor swings against a link nearly still, as the tick sees it (the physical one is
+    # faster than the tick's Nyquist frequency and aliased); its damping is the rotor's own
+    # (seal drag, shaft, oil), so it is left out of the damping floor, not out of stability.
+    # nan: no such mode.
+    rotor_frequency_hz: float = math.nan
+    rotor_damping_ratio: float = math.nan
 
     @property
     def smooth(self) -> bool:
@@ -326,19 +333,43 @@ def closed_loop_matrix(
     return np.vstack([top, bottom]), float(x[THETA]), -torque
 
 
-def verdict(matrix: np.ndarray, period_s: float, angle_rad: float, torque_nm: float) -> LoopVerdict:
+ROTOR_SHARE = 0.9
+"""A mode is the rotor's when the shaft's twist rate carries at least this share of its
+motion, ``|ω_v − ω| / (|ω_v − ω| + |ω|)`` (the contact's modes turn rotor and link
+together: a share near 0; the rotor's swings it against a link 180 times heavier: near 1)."""
+
+
+def verdict(
+    matrix: np.ndarray,
+    period_s: float,
+    angle_rad: float,
+    torque_nm: float,
+    speeds: tuple[int, int] | None = None,
+) -> LoopVerdict:
     """Stability (spectral radius) and the least damped oscillatory mode of a closed-loop
-    tick matrix."""
-    poles = np.linalg.eigvals(matrix)
+    tick matrix; ``speeds``: where the link's and a folded actuator's rotor's speeds sit in
+    its state, to tell the rotor's own mode (:data:`ROTOR_SHARE`) from the loop's."""
+    poles, vectors = np.linalg.eig(matrix)
     radius = float(np.max(np.abs(poles)))
     frequency, damping = 0.0, 1.0
-    for z in poles:
+    rotor_frequency, rotor_damping = math.nan, math.nan
+    for k, z in enumerate(poles):
         if z.imag <= 1e-12 or abs(z) < 1e-9:  # one of each pair; modes faster than the tick
             continue
         s = cmath.log(z) / period_s
         zeta = -s.real / abs(s)
+        hz = abs(s.imag) / (2 * math.pi)
+        if speeds is not None:
+            link, twist = (
+                abs(vectors[speeds[0], k]),
+                abs(vectors[speeds[1], k] - vectors[speeds[0], k]),
+            )
+            if twist >= ROTOR_SHARE * (twist + link):
+                if not zeta >= rotor_damping:  # the least damped of them (nan: the first)
+                    rotor_frequency, rotor_damping = hz, float(zeta)
+                continue
         if zeta < damping:
-            frequency, damping = abs(s.imag) / (2 * math.pi), zeta
+            frequency, damping = hz, zeta
     settling = math.log(50.0) * period_s / -math.log(radius) if 0 < radius < 1 else math.inf
     return LoopVerdict(
         radius < 1.0,
@@ -348,6 +379,8 @@ def verdict(matrix: np.ndarray, period_s: float, angle_rad: float, torque_nm: fl
         angle_rad,
         torque_nm,
         settling_time_s=settling,
+        rotor_frequency_hz=rotor_frequency,
+        rotor_damping_ratio=rotor_damping,
     )
 
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from hydromj.control.trajectories import settled_time_s
 from hydromj.errors import HydromjError
+from hydromj.hydraulics.layout import ROTOR_SPEED
 from hydromj.sim.full_loop import LoopVerdict, infeasible_verdict, settled_torque, verdict
 from hydromj.sim.kick import STATE_SIGNATURE, Kick, kick_settled, place
 from hydromj.sim.settled import CONTACT_THRESHOLD_NM
@@ -57,8 +58,9 @@ class _Tick:
         self.base = np.empty(mujoco.mj_stateSize(m, STATE_SIGNATURE))
         mujoco.mj_getState(m, self.sim.data, self.base, STATE_SIGNATURE)
         act_scale = np.ones(m.na)
-        adr = self.plant.actuator.act_adr
-        act_scale[adr : adr + len(self.plant.actuator.scale)] = self.plant.actuator.scale
+        actuator = self.plant.actuator
+        adr, size = actuator.act_adr, actuator.size
+        act_scale[adr : adr + size] = actuator.scale[:size]
         controller_steps = np.array(self.controller.STATE_STEPS[: len(self.controller.state())])
         self.steps = np.concatenate(
             [np.full(m.nq, 1e-7), np.full(m.nv, 1e-5), act_scale * 1e-6, controller_steps]
@@ -104,6 +106,15 @@ class _Tick:
         self.controller.reset(1.0 / self.sim.config.control_rate_hz)
         self.controller.set_state(self.controller.steady_state(self.plant.measure()))
         return self.vector()
+
+    def speeds(self) -> tuple[int, int] | None:
+        """Where the link's and a folded actuator's rotor's speeds sit in :meth:`vector`
+        (None: no rotor in the actuator)."""
+        actuator, m = self.plant.actuator, self.sim.model
+        if actuator.rotor is None:
+            return None
+        link = m.nq + self.plant.scene.elbow_dof_adr
+        return link, m.nq + m.nv + actuator.act_adr + ROTOR_SPEED
 
     def vector(self) -> np.ndarray:
         d = self.sim.data
@@ -240,7 +251,9 @@ def mujoco_loop_point(
             return infeasible_verdict(reason), z
         period = 1.0 / spec.run.control_rate_hz
         matrix = jacobian[np.ix_(keep, keep)]
-        linear = verdict(matrix, period, meas.angle_rad, -meas.contact_torque_nm)
+        speeds = tick.speeds()
+        judged = (keep.index(speeds[0]), keep.index(speeds[1])) if speeds else None
+        linear = verdict(matrix, period, meas.angle_rad, -meas.contact_torque_nm, judged)
         if not kick:
             return linear, z
         settled = SettledState(z, tick.base.copy(), tick.time_s)

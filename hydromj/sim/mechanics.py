@@ -19,7 +19,8 @@ from hydromj.sim.scene import Scene
 
 @dataclasses.dataclass(frozen=True)
 class LinkMechanics:
-    """What the MJCF says about vane, shaft and link (for reduced models and references)."""
+    """What the MJCF says about vane, shaft and link (for reduced models and references):
+    a folded actuator's rotor and shaft from its :class:`~hydromj.params.RotorParams`."""
 
     link_inertia_kg_m2: float = param(0.0, "kg·m^2", 0, 1e6, "mass matrix, elbow diagonal")
     vane_inertia_kg_m2: float = param(0.0, "kg·m^2", 0, 1e6, "mass matrix, vane diagonal")
@@ -43,6 +44,18 @@ def link_mechanics(scene: Scene) -> LinkMechanics:
     d.qpos[scene.elbow_qpos_adr] = np.pi / 2
     mujoco.mj_forward(m, d)
     gravity = float(d.qfrc_bias[elbow])
+    rotor = scene.actuator.rotor
+    if rotor is not None:  # folded: the rotor and its shaft ride in the actuator's block
+        return LinkMechanics(
+            link_inertia_kg_m2=float(full[elbow, elbow]),
+            vane_inertia_kg_m2=rotor.inertia_kg_m2,
+            gravity_torque_nm=gravity,
+            vane_damping_nm_s_rad=rotor.damping_nm_s_rad,
+            link_damping_nm_s_rad=float(m.dof_damping[elbow]),
+            friction_nm=float(m.dof_frictionloss[elbow]),
+            shaft_stiffness_nm_rad=rotor.shaft_stiffness_nm_rad,
+            shaft_damping_nm_s_rad=rotor.shaft_damping_nm_s_rad,
+        )
     shaft = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "shaft")
     return LinkMechanics(
         link_inertia_kg_m2=float(full[elbow, elbow]),

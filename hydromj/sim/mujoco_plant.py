@@ -20,6 +20,9 @@ from hydromj.hydraulics.layout import (
     CHAMBER1_PRESSURE,
     CHAMBER2_PRESSURE,
     PRESSURE_STATES,
+    ROTOR_ANGLE,
+    ROTOR_SPEED,
+    ROTOR_STATE_NAMES,
     TIP_POSITION,
 )
 from hydromj.hydraulics.steady_state import held_vane_state
@@ -65,7 +68,7 @@ class MujocoPlant:
         self._warning_numbers = d.warning.number
         self._qpos, self._qvel = d.qpos, d.qvel
         adr = self.actuator.act_adr
-        self._hydraulic = d.act[adr : adr + N_STATES]
+        self._hydraulic = d.act[adr : adr + self.actuator.size]
         # the hydraulic step's failure flag (nonzero: it failed)
         self.failed_flag = blocks.data_block(self.model, d)[blocks.D_FAILED :]
         self.reset()
@@ -88,6 +91,7 @@ class MujocoPlant:
             mujoco.mj_resetData(m, d)
         a = self.actuator
         d.act[a.act_adr : a.act_adr + N_STATES] = self._null_state
+        a.align_rotor(d)  # a folded actuator's rotor with the link, the shaft holding the torque
         if self.driver is not None:
             self.driver.reset(m, d)
         self.require_served()
@@ -130,13 +134,13 @@ class MujocoPlant:
         self.data.ctrl[self.actuator.ctrl_adr] = current_a
 
     def actuator_state(self) -> tuple[float, float, float]:
+        """Vane angle [rad] and speed [rad/s] (a folded actuator's rotor), tip position [m]."""
         d = self.data
         a = self.actuator
-        return (
-            float(d.qpos[a.qpos_adr]),
-            float(d.qvel[a.dof_adr]),
-            float(d.act[a.act_adr + TIP_POSITION]),
-        )
+        tip = float(d.act[a.act_adr + TIP_POSITION])
+        if a.rotor is not None:
+            return float(d.act[a.act_adr + ROTOR_ANGLE]), float(d.act[a.act_adr + ROTOR_SPEED]), tip
+        return float(d.qpos[a.qpos_adr]), float(d.qvel[a.dof_adr]), tip
 
     def pose(self) -> tuple[float, ...]:
         return tuple(self._qpos.tolist())
@@ -201,12 +205,10 @@ class MujocoPlant:
             bad = np.flatnonzero(~np.isfinite(values))
             if bad.size:
                 raise DivergenceError(f"{at}: {label}[{bad[0]}] is not finite", time_s)
-        for k in range(N_STATES):
-            value = hydraulic[k]
+        names = STATE_NAMES + ROTOR_STATE_NAMES
+        for k, value in enumerate(hydraulic):
             if not math.isfinite(value) or (k in PRESSURE_STATES and value < 0):
-                raise DivergenceError(
-                    f"{at}: hydraulic state {STATE_NAMES[k]} = {value:.6g}", time_s
-                )
+                raise DivergenceError(f"{at}: hydraulic state {names[k]} = {value:.6g}", time_s)
         if tuple(self._warning_numbers.tolist()) != self.warnings_at_start:
             names = [
                 mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number

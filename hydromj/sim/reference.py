@@ -56,13 +56,14 @@ class PlantODE:
         self.mech = link_mechanics(scene)
         # One hinge (the rigid elbow): the vane is the link; else a vane and a link joined
         # by the shaft tendon.
-        self.rigid = scene.actuator.dof_adr == scene.elbow_dof_adr
+        self.rigid = scene.actuator.dof_adr == scene.elbow_dof_adr and scene.actuator.rotor is None
         if not self.rigid and not (
             self.mech.vane_inertia_kg_m2 > 0 and self.mech.shaft_stiffness_nm_rad > 0
         ):
             raise SceneError(
-                f"scene {scene.name}: the SciPy reference integrates one hinge, or a vane and a "
-                "link coupled by a shaft tendon named 'shaft'; this scene has neither"
+                f"scene {scene.name}: the SciPy reference integrates one hinge, a vane and a "
+                "link coupled by a shaft tendon named 'shaft', or a folded actuator's rotor on "
+                "the link; this scene has none of them"
             )
         self.vector = pack_parameters(self.params)
         self.scale = state_scale(self.params)

@@ -4,9 +4,12 @@ The scene contract (README, "Scenes"):
 - every MJCF file of the scene declares ``<compiler angle="radian"/>`` and none says degree;
 - a hinge joint named ``elbow``: the link angle theta;
 - exactly one hydraulic actuator: ``dyntype="user" gaintype="user" biastype="user"``,
-  ``actdim`` equal to the hydraulic state size, on a limited hinge (the vane) with gear 1,
-  whose parameter preset is named by ``<text name="hydromj:ACTUATOR" data="PRESET"/>`` and
-  optionally overridden by ``<numeric name="hydromj:ACTUATOR:FIELD" data="VALUE"/>``;
+  on a limited hinge with gear 1, whose parameter preset is named by ``<text
+  name="hydromj:ACTUATOR" data="PRESET"/>`` and optionally overridden by ``<numeric
+  name="hydromj:ACTUATOR:FIELD" data="VALUE"/>``; ``actdim`` 9 (the hydraulic states: the
+  hinge is the vane) or 11, a *folded* actuator whose vane rotor and shaft ride in its
+  implicit block, declared by ``<numeric name="hydromj:ACTUATOR:rotor:FIELD"/>`` for every
+  :class:`~hydromj.params.RotorParams` field (the hinge is then the link it drives);
 - the vane's range keeps both chamber volumes positive (for the scene's parameters and for
   any that a run sets instead: :func:`check_actuator_params`);
 - a run's MuJoCo step is the scene's ``<option timestep>`` unless the run sets its own; a
@@ -30,8 +33,8 @@ from hydromj.bridge.hub import python_callback_message, python_callbacks
 from hydromj.environments.base import Environment
 from hydromj.environments.registry import environment_from
 from hydromj.errors import ParameterError, SceneError
-from hydromj.hydraulics import N_STATES
-from hydromj.params import HydraulicParams, replace_checked
+from hydromj.hydraulics.layout import N_ROTOR_STATES, N_STATES
+from hydromj.params import HydraulicParams, RotorParams, field_names, replace_checked
 from hydromj.presets import preset
 from hydromj.resources import SCENES_DIR
 
@@ -233,9 +236,52 @@ def actuator_params(model: mujoco.MjModel, actuator_name: str) -> HydraulicParam
             f"actuator {actuator_name!r} names no parameter preset: add <custom><text "
             f'name="hydromj:{actuator_name}" data="sarcos_elbow"/></custom>'
         )
-    overrides = _custom_numbers(model, f"hydromj:{actuator_name}:")
+    overrides = {
+        key: value
+        for key, value in _custom_numbers(model, f"hydromj:{actuator_name}:").items()
+        if not key.startswith(ROTOR_KEY)
+    }
     try:
         return replace_checked(preset(preset_name), overrides)
+    except ParameterError as exc:
+        raise SceneError(f"actuator {actuator_name!r}: {exc}") from None
+
+
+ROTOR_KEY = "rotor:"
+"""``<numeric name="hydromj:ACTUATOR:rotor:FIELD">``: a folded actuator's rotor and shaft."""
+
+
+def actuator_rotor(model: mujoco.MjModel, actuator_name: str, actdim: int) -> RotorParams | None:
+    """The rotor and shaft a folded actuator declares (every :class:`RotorParams` field, with
+    ``actdim`` = :data:`N_ROTOR_STATES`), or None for an actuator on its vane (``actdim`` =
+    :data:`N_STATES`, no rotor numbers); anything between is refused by name."""
+    prefix = f"hydromj:{actuator_name}:{ROTOR_KEY}"
+    numbers = _custom_numbers(model, prefix)
+    fields = field_names(RotorParams)
+    where = f'<numeric name="{prefix}FIELD" data="..."/>'
+    if actdim == N_STATES:
+        if numbers:
+            raise SceneError(
+                f"actuator {actuator_name!r} declares a rotor ({where}) but has actdim={actdim}: "
+                f"a folded actuator carries its rotor in actdim={N_ROTOR_STATES}"
+            )
+        return None
+    if actdim != N_ROTOR_STATES:
+        raise SceneError(
+            f"actuator {actuator_name!r} has actdim={actdim}, the hydraulic model needs "
+            f"actdim={N_STATES} (on the vane) or {N_ROTOR_STATES} (folded: its rotor and "
+            f"shaft declared by {where})"
+        )
+    unknown = sorted(set(numbers) - set(fields))
+    missing = [f for f in fields if f not in numbers]
+    if unknown or missing:
+        problem = f"unknown {', '.join(unknown)}" if unknown else f"missing {', '.join(missing)}"
+        raise SceneError(
+            f"actuator {actuator_name!r} (actdim={actdim}, folded) must declare its rotor by "
+            f"{where} for each of {', '.join(fields)}: {problem}"
+        )
+    try:
+        return RotorParams(**numbers)
     except ParameterError as exc:
         raise SceneError(f"actuator {actuator_name!r}: {exc}") from None
 
@@ -254,11 +300,7 @@ def _hydraulic_actuator(model: mujoco.MjModel) -> ActuatorSpec:
         or model.actuator_biastype[i] != mujoco.mjtBias.mjBIAS_USER
     ):
         raise SceneError(f'actuator {name!r} needs gaintype="user" and biastype="user"')
-    if model.actuator_actnum[i] != N_STATES:
-        raise SceneError(
-            f"actuator {name!r} has actdim={model.actuator_actnum[i]}, the hydraulic model "
-            f"needs actdim={N_STATES}"
-        )
+    rotor = actuator_rotor(model, name, int(model.actuator_actnum[i]))
     if model.actuator_ctrlnum[i] != 1:
         raise SceneError(
             f"actuator {name!r} takes {model.actuator_ctrlnum[i]} controls; the valve takes "
@@ -285,6 +327,7 @@ def _hydraulic_actuator(model: mujoco.MjModel) -> ActuatorSpec:
         act_adr=int(model.actuator_actadr[i]),
         ctrl_adr=ctrl_adr,
         params=params,
+        rotor=rotor,
     )
 
 
