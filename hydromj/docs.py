@@ -361,9 +361,9 @@ def lookup(data: Any, path: str) -> Any:
     return data
 
 
-SCALES = {"%": 100.0, "m": 1e3}
+SCALES = {"%": 100.0, "m": 1e3, "k": 1e-3}
 """A format's first character may scale the value: ``%`` × 100 (a share in percent), ``m`` ×
-1000 (milli: rad to mrad)."""
+1000 (milli: rad to mrad), ``k`` × 1/1000 (kilo: Pa to kPa)."""
 
 
 def formatted(value: float, spec: str) -> str:

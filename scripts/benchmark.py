@@ -378,8 +378,8 @@ MuJoCo body with the shaft a tendon, and the shaft rigid."""
 
 def open_loop_against_bdf(folder: Path, duration_s: float = 1.0) -> list[dict]:
     """Free space, friction off, the open-loop 0.3 A sine for 1 s: each elbow (:data:`ELBOWS`)
-    at 1, 0.5 and 0.25 ms against SciPy BDF (rtol 1e-9) on the same equations: max angle
-    [rad] and chamber pressure [Pa] errors (the step's splitting, measured alone)."""
+    at 1, 0.5, 0.25 and 0.125 ms against SciPy BDF (rtol 1e-9) on the same equations: max
+    angle [rad] and chamber pressure [Pa] errors (the step's splitting, measured alone)."""
     rows = []
     for model, shipped in ELBOWS:
         name = "free_space" if shipped is None else str(_other_elbow("free_space", folder, shipped))
@@ -392,7 +392,7 @@ def open_loop_against_bdf(folder: Path, duration_s: float = 1.0) -> list[dict]:
 
         plant = ReferencePlant(ode, solve, PERIOD_S, scene.name)
         reference = run_loop(plant, sine_current(), round(duration_s / PERIOD_S))
-        for step in (1e-3, 5e-4, 2.5e-4):
+        for step in (1e-3, 5e-4, 2.5e-4, 1.25e-4):
             config = RunConfig(duration_s=duration_s, timestep_s=step, max_substep_s=step)
             with Simulation(scene, sine_current(), config) as sim:
                 result = sim.run()

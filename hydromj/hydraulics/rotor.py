@@ -22,7 +22,6 @@ from hydromj.hydraulics.layout import (
     CHAMBER2_PRESSURE,
     CURRENT,
     LINK_ANGLE,
-    N_STATES,
     P_DV,
     P_ROTOR_DAMPING,
     P_ROTOR_INERTIA,
@@ -30,10 +29,9 @@ from hydromj.hydraulics.layout import (
     P_SHAFT_STIFFNESS,
     ROTOR_ANGLE,
     ROTOR_SPEED,
-    VANE_ANGLE,
     VANE_SPEED,
 )
-from hydromj.hydraulics.truth_model import chamber_terms, rhs, rhs_jacobian
+from hydromj.hydraulics.truth_model import chamber_terms, hydraulic_jacobian, hydraulic_rhs
 
 
 @jitable
@@ -47,20 +45,10 @@ def shaft_torque(
 
 
 @jitable
-def _rotor_inputs(z: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """The hydraulics' inputs: the current, and the rotor's angle and speed (the vane's)."""
-    inputs = np.empty(3)
-    inputs[CURRENT] = u[CURRENT]
-    inputs[VANE_ANGLE] = z[ROTOR_ANGLE]
-    inputs[VANE_SPEED] = z[ROTOR_SPEED]
-    return inputs
-
-
-@jitable
 def block_rhs(z: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """dz/dt of a folded block (module docstring); ``u``: the current [A], and the link's
     angle (unused: the block carries it) and speed [rad/s] at the step's start."""
-    rhs(z[:N_STATES], _rotor_inputs(z, u), p, out[:N_STATES])
+    hydraulic_rhs(z, u[CURRENT], z[ROTOR_ANGLE], z[ROTOR_SPEED], p, out)
     twist = shaft_torque(z[ROTOR_ANGLE], z[ROTOR_SPEED], z[LINK_ANGLE], u[VANE_SPEED], p)
     drive = p[P_DV] * (z[CHAMBER1_PRESSURE] - z[CHAMBER2_PRESSURE])
     out[ROTOR_ANGLE] = z[ROTOR_SPEED]
@@ -74,7 +62,7 @@ def block_jacobian(z: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray)
     the rotor's angle (the volumes ``V_0 ± D_v θ_v``) and speed (the displaced flow), and the
     rotor's row."""
     out[:, :] = 0.0
-    rhs_jacobian(z[:N_STATES], _rotor_inputs(z, u), p, out[:N_STATES, :N_STATES])
+    hydraulic_jacobian(z, u[CURRENT], z[ROTOR_ANGLE], z[ROTOR_SPEED], p, out)
     dv = p[P_DV]
     volume1, volume2, beta1, beta2, flow1, flow2 = chamber_terms(
         z, z[ROTOR_ANGLE], z[ROTOR_SPEED], p

@@ -35,6 +35,7 @@ from hydromj.hydraulics.layout import (
     LINE1_FLOW,
     LINE2_FLOW,
     MOTOR_CURRENT,
+    N_STATES,
     P_AIR,
     P_BULK,
     P_CD,
@@ -140,7 +141,21 @@ def port_flows(y: np.ndarray, p: np.ndarray) -> tuple[float, float]:
 @jitable
 def rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """Write dy/dt of the hydraulic state into ``out`` (units of ``y`` per second)."""
-    current = min(max(u[CURRENT], -p[P_IRATED]), p[P_IRATED])  # amplifier limit
+    hydraulic_rhs(y, u[CURRENT], u[VANE_ANGLE], u[VANE_SPEED], p, out)
+
+
+@jitable
+def hydraulic_rhs(
+    y: np.ndarray,
+    current_a: float,
+    vane_angle: float,
+    vane_speed: float,
+    p: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """:func:`rhs` with its inputs as numbers: the current [A], the vane's angle [rad] and
+    speed [rad/s]."""
+    current = min(max(current_a, -p[P_IRATED]), p[P_IRATED])  # amplifier limit
     out[MOTOR_CURRENT] = deadzone(current - y[MOTOR_CURRENT], p[P_HYST]) / p[P_LAG]
 
     wn = p[P_WN]
@@ -163,8 +178,8 @@ def rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     out[LINE1_FLOW] = (pr1 - p1 - p[P_LINE_R] * line1) / p[P_LINE_I]
     out[LINE2_FLOW] = (pr2 - p2 - p[P_LINE_R] * line2) / p[P_LINE_I]
 
-    swept = p[P_DV] * u[VANE_ANGLE]
-    displaced = p[P_DV] * u[VANE_SPEED]
+    swept = p[P_DV] * vane_angle
+    displaced = p[P_DV] * vane_speed
     leak = p[P_LEAK] * (p1 - p2)
     out[CHAMBER1_PRESSURE] = (
         effective_bulk_modulus(p1, p) / (p[P_VCHAMBER] + swept) * (line1 - displaced - leak)
@@ -238,8 +253,22 @@ def rhs_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -
     """Write d(rhs)/dy, the analytic Jacobian of :func:`rhs`, into ``out`` (n x n, row i the
     derivatives of dy_i/dt). Where :func:`rhs` has a kink (the play operator's edges, the
     jet leaving a receiver), the slope of the side the state is on."""
-    out[:, :] = 0.0
-    current = min(max(u[CURRENT], -p[P_IRATED]), p[P_IRATED])
+    hydraulic_jacobian(y, u[CURRENT], u[VANE_ANGLE], u[VANE_SPEED], p, out)
+
+
+@jitable
+def hydraulic_jacobian(
+    y: np.ndarray,
+    current_a: float,
+    vane_angle: float,
+    vane_speed: float,
+    p: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """:func:`rhs_jacobian` with its inputs as numbers (as :func:`hydraulic_rhs`): writes the
+    first :data:`N_STATES` rows and columns of ``out``, zeroing them first."""
+    out[:N_STATES, :N_STATES] = 0.0
+    current = min(max(current_a, -p[P_IRATED]), p[P_IRATED])
     if abs(current - y[MOTOR_CURRENT]) > p[P_HYST]:
         out[MOTOR_CURRENT, MOTOR_CURRENT] = -1.0 / p[P_LAG]
 
@@ -289,7 +318,7 @@ def rhs_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -
         out[line, chamber] = -1.0 / p[P_LINE_I]
         out[line, line] = -p[P_LINE_R] / p[P_LINE_I]
 
-    volume1, volume2, beta1, beta2, flow1, flow2 = chamber_terms(y, u[VANE_ANGLE], u[VANE_SPEED], p)
+    volume1, volume2, beta1, beta2, flow1, flow2 = chamber_terms(y, vane_angle, vane_speed, p)
     out[CHAMBER1_PRESSURE, LINE1_FLOW] = beta1 / volume1
     out[CHAMBER1_PRESSURE, CHAMBER1_PRESSURE] = (
         _bulk_modulus_slope(y[CHAMBER1_PRESSURE], p) * flow1 - beta1 * p[P_LEAK]
