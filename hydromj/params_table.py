@@ -51,6 +51,11 @@ def parameter_table(spec: RunSpec) -> list[str]:
     if spec.environment is not None:
         env = spec.environment
         sections.append((f"environment: {env.kind} (--set environment.*)", env))
+    rotor = scene.actuator.rotor
+    if rotor is not None:
+        where = f"hydromj:{scene.actuator.name}:rotor:*"
+        title = f"rotor: the vane rotor and shaft in the actuator's block (the MJCF's {where})"
+        sections.insert(1, (title, rotor))
     for title, obj in sections:
         lines.append(f"# {title}")
         lines += [_line(*row) for row in _rows(obj) if row[1] is not None]

@@ -136,8 +136,10 @@ def test_scenes_and_params_commands(capsys):
     assert main(["params", "free_space", "--set", "impedance.torque_gain=20"]) == 0
     out = capsys.readouterr().out
     assert "bulk_modulus_pa" in out and "stall_torque_nm" in out
-    for group in ("impedance", "feedback", "pd", "trajectory", "run", "model"):
+    for group in ("impedance", "feedback", "pd", "trajectory", "run", "model", "rotor"):
         assert f"# {group}" in out, group
+    rotor = next(x for x in out.splitlines() if x.startswith("shaft_stiffness_nm_rad "))
+    assert rotor.split()[1:4] == ["25000", "N·m/rad", "[0.001,"]  # the folded elbow's shaft
     line = next(x for x in out.splitlines() if x.startswith("torque_gain "))
     assert line.split()[1:4] == ["20", "1", "[0,"]  # value, unit, allowed range
     assert "paper §5.2" in line  # the source

@@ -5,13 +5,15 @@ paper's set at K_e = 150 and 200 N·m/rad (θ_e = 0.15 rad); stability itself (s
 below 1) is not tuned at all. The points here vary K_f, K_e and B_d instead.
 """
 
+import math
+
 import numpy as np
 import pytest
 
 from hydromj import RunSpec
 from hydromj.batch import run_one
 from hydromj.paper.experiments import SPECS_DIR
-from hydromj.sim.full_loop import Contact, full_loop_verdict
+from hydromj.sim.full_loop import DAMPING_FLOOR, Contact, full_loop_verdict
 from hydromj.study.validation import wall_point
 
 BASE = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
@@ -126,3 +128,57 @@ def test_the_settling_time_is_the_slowest_pole_and_a_creeping_point_shows_it():
     creeping = full_loop_verdict(BASE.with_changes({"impedance.damping_nm_s_rad": 800.0}))
     assert quick.smooth and 0.05 < quick.settling_time_s < 0.5
     assert creeping.settling_time_s > 3 * quick.settling_time_s
+
+
+def test_the_rotors_own_mode_is_named_and_left_out_of_the_damping_floor(tmp_path):
+    """The folded elbow's rotor swings on its shaft at ~600 Hz (aliased by the 1 kHz tick),
+    damped about 0.09 by its seal drag and the shaft: the same at any gain, so not the
+    loop's to judge. The rule names it (the twist rate carries its motion) and judges the
+    contact's mode, far slower. At 1 ms steps it sits below the damping floor (measured
+    ζ 0.09; 0.13 at the default 0.25 ms), where judging it would call every contact rough;
+    on the tendon elbow MuJoCo's discrete integrator damps the shaft mode away and there is
+    none to name."""
+    from hydromj.cli import model_file
+    from hydromj.environments.builder import write_scene
+    from hydromj.sim import load_scene
+
+    spec = wall_point(BASE, 300.0, 20.0, None)
+    for step in (None, 1e-3):
+        judged = spec if step is None else spec.with_changes({"run.timestep_s": step})
+        verdict = full_loop_verdict(judged, kick=False)
+        assert verdict.smooth and verdict.frequency_hz < 100.0
+        assert 300.0 < verdict.rotor_frequency_hz < 500.0  # aliased below the tick's Nyquist
+        assert verdict.rotor_damping_ratio > 0.0
+    assert verdict.rotor_damping_ratio < DAMPING_FLOOR  # at 1 ms: it would fail the floor
+    path = write_scene(
+        load_scene("torsional_wall").environment,
+        tmp_path / "tendon.xml",
+        model=model_file("elbow_tendon"),
+    )
+    on_tendon = RunSpec.from_dict({**BASE.to_dict(), "scene": str(path)})
+    tendon = full_loop_verdict(wall_point(on_tendon, 300.0, 20.0, None), kick=False)
+    assert math.isnan(tendon.rotor_frequency_hz) and tendon.smooth
+
+
+def test_the_folded_and_the_tendon_elbow_are_one_plant(tmp_path):
+    """The contact spec's first 1.5 s (the impact and its settling) on both elbows at 0.1
+    ms: the same physics, the rotor and shaft in the actuator's block or in MuJoCo. Bound
+    1e-4 rad: the tendon elbow's own first-order error at 0.1 ms (0.44 of its 1.1e-4 rad at
+    0.25 ms); measured 4.2e-5 rad over 3 s (docs/benchmark.json, other_elbows)."""
+    from hydromj.cli import model_file
+    from hydromj.environments.builder import write_scene
+    from hydromj.sim import load_scene
+
+    contact = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
+    fine = {"run.timestep_s": 1e-4, "run.duration_s": 1.5}
+    path = write_scene(
+        load_scene("torsional_wall").environment,
+        tmp_path / "tendon.xml",
+        model=model_file("elbow_tendon"),
+    )
+    folded = run_one(contact.with_changes(fine))
+    tendon = run_one(
+        RunSpec.from_dict({**contact.to_dict(), "scene": str(path)}).with_changes(fine)
+    )
+    assert np.min(folded["contact_torque_nm"]) < -1.0  # well into the wall
+    assert np.max(np.abs(folded["theta_rad"] - tendon["theta_rad"])) <= 1e-4

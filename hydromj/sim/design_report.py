@@ -72,6 +72,11 @@ class DesignReport:
                 f"{w.damping_ratio:.3f} (smooth: >= {DAMPING_FLOOR:g}), spectral radius "
                 f"{w.spectral_radius:.4f}"
             )
+            if not math.isnan(w.rotor_frequency_hz):
+                detail += (
+                    f"; the rotor's own mode {w.rotor_frequency_hz:.0f} Hz as the tick sees it, "
+                    f"damping ratio {w.rotor_damping_ratio:.3f} (its own: left out of the floor)"
+                )
         low, high = full.damping_range_nm_s_rad
         minimum = self.eq18.min_damping_nm_s_rad
         edges = "" if full.edge_plant == full.plant else f"; plant {full.edge_plant}"
