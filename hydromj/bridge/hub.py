@@ -8,12 +8,14 @@ model, on every path and thread, from what the model and data carry themselves
 new simulation in one thread cannot disturb a step in another, and copies of a model and its
 data (rollouts, batches) step correctly.
 
-Per step, for each hydraulic actuator, ``act_dyn`` integrates the hydraulic state over the
-MuJoCo step with the implicit integrator (vane angle, speed and valve current held) and writes
+Per step, for each hydraulic actuator, ``act_dyn`` integrates its block over the MuJoCo step
+with the implicit integrator (the valve current held; the vane's angle and speed held, or a
+folded actuator's rotor integrated too, the link turning at its speed) and writes
 ``act_dot = (y_next - y) / dt``, so MuJoCo's explicit-Euler activation update lands exactly on
 the implicit solution (on the plain path, Python computes that step between ``mj_step1`` and
-``mj_step2`` and the callback hands it over). ``gain`` is 0 and ``bias`` is the vane torque
-``D_v (P1 - P2)``, so the actuator force is the hydraulic torque of the current state.
+``mj_step2`` and the callback hands it over). ``gain`` is 0 and ``bias`` is the torque of the
+current state on the driven joint: the vane's ``D_v (P1 - P2)``, or a folded actuator's shaft
+torque (:func:`~hydromj.hydraulics.rotor.joint_torque`).
 """
 
 from __future__ import annotations

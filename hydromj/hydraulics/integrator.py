@@ -3,11 +3,13 @@
 MuJoCo advances activations by explicit Euler, which is unstable for the pressure dynamics
 (receiver ports and the orifice law near zero drop have time constants of microseconds).
 The actuator callback therefore integrates the hydraulic state itself with Alexander's
-two-stage SDIRK method (order 2, L-stable, stiffly accurate), holding the vane's angle and
-speed and the valve current fixed over the step, and hands MuJoCo the increment.
+two-stage SDIRK method (order 2, L-stable, stiffly accurate), the valve current held over the
+step, and hands MuJoCo the increment. The vane's angle and speed are held too; or, for a
+folded actuator, the block carries the rotor and the link's angle (:mod:`.rotor`).
 
 Newton iterations run in scaled coordinates ``z = y / scale`` with the analytic Jacobian
-(:func:`~hydromj.hydraulics.truth_model.rhs_jacobian`) taken and LU-factored once per sub-step
+(:func:`~hydromj.hydraulics.truth_model.rhs_jacobian`, or
+:func:`~hydromj.hydraulics.rotor.block_jacobian`) taken and LU-factored once per sub-step
 (simplified Newton); a sub-step whose Newton iteration fails is halved. Every function here
 is :func:`jitable`: the fast path compiles these very functions.
 """
