@@ -123,3 +123,47 @@ def test_the_block_step_converges_to_bdf():
     assert error(0.01, 1e-3) < 1e-5
     for substep in (1e-3, 5e-4, 2e-4):
         assert error(0.1, substep) < 1e-12
+
+
+def stiffened_wall(folder, stiffness_nm_rad: float):
+    """The wall scene around the folded elbow with its shaft's stiffness changed."""
+    from hydromj.resources import MODELS_DIR, SCENES_DIR
+
+    model = (MODELS_DIR / "sarcos_elbow" / "elbow.xml").read_text()
+    shipped = 'shaft_stiffness_nm_rad" data="2.5e4"'
+    assert shipped in model
+    (folder / "models").mkdir()
+    (folder / "models" / "elbow.xml").write_text(
+        model.replace(shipped, f'shaft_stiffness_nm_rad" data="{stiffness_nm_rad}"')
+    )
+    (folder / "scenes").mkdir()
+    scene = (SCENES_DIR / "torsional_wall.xml").read_text()
+    path = folder / "scenes" / "wall.xml"
+    path.write_text(scene.replace("../models/sarcos_elbow/elbow.xml", "../models/elbow.xml"))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("stiffness", "step_s", "refused"),
+    [(3e6, 1e-3, True), (3e6, 2.5e-4, True), (1e6, 2.5e-4, False), (2.5e4, 1e-3, False)],
+)
+def test_a_shaft_too_stiff_for_the_step_is_refused_in_one_line(
+    tmp_path, stiffness, step_s, refused
+):
+    """MuJoCo steps the link with the shaft torque of each step's start: past
+    sqrt(K_s / J) · dt = 0.5 (scene.ROTOR_STEP_LIMIT) the contact run drifts from its fine
+    step (2.5e-3 rad at 0.83) and then diverges with a message about the pressures, not the
+    shaft. The run is refused before it starts, naming the step and the shaft: 2.88 and 0.72
+    here refused, 0.42 and the elbow's own 0.26 at 1 ms run."""
+    from hydromj.errors import ParameterError
+    from hydromj.sim import RunConfig, Simulation, load_scene
+    from tests.utils import OpenLoop
+
+    scene = load_scene(stiffened_wall(tmp_path, stiffness))
+    config = RunConfig(duration_s=0.01, timestep_s=step_s)
+    if refused:
+        with pytest.raises(ParameterError, match=r"run.timestep_s = .* too long for the shaft"):
+            Simulation(scene, OpenLoop(lambda t: 0.0), config)
+        return
+    with Simulation(scene, OpenLoop(lambda t: 0.0), config) as sim:
+        assert sim.run().completed

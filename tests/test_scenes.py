@@ -81,9 +81,10 @@ def test_the_small_scene_satisfies_the_contract(tmp_path):
     assert load_scene(path).actuator.name == "valve"
     assert load_scene(path).actuator.rotor is None
     folded = tmp_path / "folded.xml"
-    folded.write_text(
-        scene_xml(actuator=VALVE.replace('actdim="9"', 'actdim="11"'), custom=rotor(4))
-    )
+    # folded: the actuator on the link itself, the rotor in its block
+    valve = VALVE.replace('actdim="9"', 'actdim="11"').replace('joint="vane"', 'joint="elbow"')
+    link = HINGE.replace("/>", ' range="-1.5 1.5"/>')
+    folded.write_text(scene_xml(elbow=link, actuator=valve, custom=rotor(4)))
     assert load_scene(folded).actuator.rotor.shaft_stiffness_nm_rad == 2.5e4
 
 
@@ -132,6 +133,10 @@ def test_the_small_scene_satisfies_the_contract(tmp_path):
             "RotorParams.inertia_kg_m2 = -1.0 is outside the allowed range",
         ),
         (scene_xml(custom=rotor(4)), "declares a rotor"),
+        (
+            scene_xml(actuator=VALVE.replace('actdim="9"', 'actdim="11"'), custom=rotor(4)),
+            "is folded (its rotor declared) but drives joint 'vane'",
+        ),
         (
             scene_xml(vane='<joint name="vane" type="slide" range="-0.1 0.1"/>'),
             "must drive a hinge joint",

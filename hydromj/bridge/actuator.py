@@ -39,11 +39,6 @@ class ActuatorSpec:
     params: HydraulicParams
     rotor: RotorParams | None = None  # a folded actuator's rotor and shaft (None: on the vane)
 
-    @property
-    def activation_size(self) -> int:
-        """How many activation states it has in ``d.act``."""
-        return activation_size(pack_parameters(self.params, self.rotor))
-
 
 class HydraulicActuator:
     """One hydraulic actuator of one simulation: its place, packed parameters and sub-step.

@@ -35,7 +35,6 @@ from hydromj.hydraulics.layout import (
     LINE1_FLOW,
     LINE2_FLOW,
     MOTOR_CURRENT,
-    N_STATES,
     P_AIR,
     P_BULK,
     P_CD,
@@ -253,6 +252,7 @@ def rhs_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -
     """Write d(rhs)/dy, the analytic Jacobian of :func:`rhs`, into ``out`` (n x n, row i the
     derivatives of dy_i/dt). Where :func:`rhs` has a kink (the play operator's edges, the
     jet leaving a receiver), the slope of the side the state is on."""
+    out[:, :] = 0.0
     hydraulic_jacobian(y, u[CURRENT], u[VANE_ANGLE], u[VANE_SPEED], p, out)
 
 
@@ -266,8 +266,8 @@ def hydraulic_jacobian(
     out: np.ndarray,
 ) -> None:
     """:func:`rhs_jacobian` with its inputs as numbers (as :func:`hydraulic_rhs`): writes the
-    first :data:`N_STATES` rows and columns of ``out``, zeroing them first."""
-    out[:N_STATES, :N_STATES] = 0.0
+    nonzero entries of the first :data:`N_STATES` rows and columns of ``out``, which the caller
+    has zeroed."""
     current = min(max(current_a, -p[P_IRATED]), p[P_IRATED])
     if abs(current - y[MOTOR_CURRENT]) > p[P_HYST]:
         out[MOTOR_CURRENT, MOTOR_CURRENT] = -1.0 / p[P_LAG]

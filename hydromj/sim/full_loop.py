@@ -365,7 +365,7 @@ def verdict(
                 abs(vectors[speeds[1], k] - vectors[speeds[0], k]),
             )
             if twist >= ROTOR_SHARE * (twist + link):
-                if not zeta >= rotor_damping:  # the least damped of them (nan: the first)
+                if math.isnan(rotor_damping) or zeta < rotor_damping:  # the least damped
                     rotor_frequency, rotor_damping = hz, float(zeta)
                 continue
         if zeta < damping:

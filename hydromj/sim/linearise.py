@@ -251,8 +251,12 @@ def mujoco_loop_point(
             return infeasible_verdict(reason), z
         period = 1.0 / spec.run.control_rate_hz
         matrix = jacobian[np.ix_(keep, keep)]
-        speeds = tick.speeds()
-        judged = (keep.index(speeds[0]), keep.index(speeds[1])) if speeds else None
+        speeds = tick.speeds()  # both move wherever the link does; else no rotor mode is told
+        judged = (
+            (keep.index(speeds[0]), keep.index(speeds[1]))
+            if speeds and all(k in keep for k in speeds)
+            else None
+        )
         linear = verdict(matrix, period, meas.angle_rad, -meas.contact_torque_nm, judged)
         if not kick:
             return linear, z

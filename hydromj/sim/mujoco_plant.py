@@ -29,7 +29,7 @@ from hydromj.hydraulics.steady_state import held_vane_state
 from hydromj.params import HydraulicParams
 from hydromj.sim.measure import environment_torque
 from hydromj.sim.run_config import RunConfig
-from hydromj.sim.scene import Scene, check_actuator_params
+from hydromj.sim.scene import Scene, check_actuator_params, check_rotor_step
 
 
 class MujocoPlant:
@@ -40,6 +40,7 @@ class MujocoPlant:
 
     def __init__(self, scene: Scene, config: RunConfig, hydraulics: HydraulicParams) -> None:
         check_actuator_params(scene, hydraulics)
+        check_rotor_step(scene, config.timestep_s)
         self.scene = scene
         self.name = scene.name
         self.config = config

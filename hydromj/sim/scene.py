@@ -27,6 +27,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
 from hydromj.bridge import ActuatorSpec, blocks
 from hydromj.bridge.hub import python_callback_message, python_callbacks
@@ -378,6 +379,41 @@ def _check_vane_travel(
         )
 
 
+ROTOR_STEP_LIMIT = 0.5
+"""Largest ``sqrt(K_s / J) · dt`` a folded actuator's shaft may take against the link it
+turns (``J``: the link's inertia at its hinge): MuJoCo steps the link with the shaft torque
+of each step's start, an explicit coupling. Measured on the wall's contact spec with the
+shaft stiffened, the angle against a 0.1 ms run: 7e-5 rad at 0.21, 4.2e-4 at 0.42, 9.5e-4 at
+0.72, 2.5e-3 at 0.83 (past the 1 mrad bound), diverging at 1.3 and beyond. The elbow at its
+0.25 ms default: 0.07; at 1 ms: 0.26."""
+
+
+def check_rotor_step(scene: Scene, timestep_s: float) -> None:
+    """A folded actuator's shaft against the MuJoCo step ``timestep_s`` [s] of a run:
+    :class:`~hydromj.errors.ParameterError` naming both when ``sqrt(K_s / J) · dt`` reaches
+    :data:`ROTOR_STEP_LIMIT` (nothing for an actuator on its vane)."""
+    rotor = scene.actuator.rotor
+    if rotor is None:
+        return
+    model = scene.model
+    data = mujoco.MjData(model)
+    mujoco.mj_fwdPosition(model, data)  # the mass matrix at qpos0 (no callbacks)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    dof = scene.actuator.dof_adr
+    inertia = float(full[dof, dof])
+    number = math.sqrt(rotor.shaft_stiffness_nm_rad / inertia) * timestep_s
+    if number >= ROTOR_STEP_LIMIT:
+        longest = ROTOR_STEP_LIMIT / math.sqrt(rotor.shaft_stiffness_nm_rad / inertia)
+        raise ParameterError(
+            f"run.timestep_s = {timestep_s:g} s is too long for the shaft of actuator "
+            f"{scene.actuator.name!r}: sqrt(K_s / J) · dt = {number:.3g} with K_s = "
+            f"{rotor.shaft_stiffness_nm_rad:g} N·m/rad and the link's J = {inertia:.4g} kg·m^2 "
+            f"must stay below {ROTOR_STEP_LIMIT:g} (MuJoCo takes the shaft torque of each "
+            f"step's start): a step under {longest:.3g} s"
+        )
+
+
 def check_actuator_params(scene: Scene, params: HydraulicParams) -> None:
     """The contract checks that depend on the hydraulic parameters, for parameters a run
     sets instead of the scene's (``--set hydraulics.*``): :class:`SceneError` if they fail."""
@@ -432,6 +468,13 @@ def _checked(path: Path, model: mujoco.MjModel, declared: bool) -> Scene:
     if elbow < 0 or model.jnt_type[elbow] != mujoco.mjtJoint.mjJNT_HINGE:
         raise SceneError(f"scene {path.name} has no hinge joint named {ELBOW_JOINT!r}")
     actuator = _hydraulic_actuator(model)
+    if actuator.rotor is not None and actuator.joint_id != elbow:
+        joint = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, actuator.joint_id)
+        raise SceneError(
+            f"actuator {actuator.name!r} is folded (its rotor declared) but drives joint "
+            f"{joint!r}: a folded actuator's shaft turns the link, so it must drive the hinge "
+            f"{ELBOW_JOINT!r}"
+        )
     if not math.isfinite(model.opt.timestep) or model.opt.timestep <= 0:
         raise SceneError(f"scene {path.name}: timestep must be positive")
     return Scene(
