@@ -27,6 +27,12 @@ import math
 
 import numpy as np
 
+from hydromj.hydraulics.fluid import (
+    bulk_modulus,
+    bulk_modulus_slope,
+    orifice_root,
+    orifice_root_slope,
+)
 from hydromj.hydraulics.jit import jitable
 from hydromj.hydraulics.layout import (
     CHAMBER1_PRESSURE,
@@ -67,11 +73,6 @@ from hydromj.hydraulics.layout import (
     VANE_SPEED,
 )
 
-ATMOSPHERIC_PRESSURE_PA = 101325.0
-"""Reference pressure at which the entrained air fraction is given [Pa]."""
-_MIN_PRESSURE_PA = 1e-3
-"""Floor inside the bulk-modulus law only, to avoid dividing by zero [Pa]."""
-
 
 @jitable
 def overlap_area(distance_m: float, radius_m: float) -> float:
@@ -91,17 +92,13 @@ def orifice_flow(area_m2: float, drop_pa: float, p: np.ndarray) -> float:
     ``dp (dp^2 + p_lam^2)^(-1/4)`` equals ``sign(dp) sqrt(|dp|)`` for ``|dp| >> p_lam`` and is
     linear (laminar) below it, smooth everywhere.
     """
-    root = drop_pa * (drop_pa * drop_pa + p[P_PLAM] * p[P_PLAM]) ** -0.25
-    return p[P_CD] * area_m2 * math.sqrt(2.0 / p[P_RHO]) * root
+    return p[P_CD] * area_m2 * math.sqrt(2.0 / p[P_RHO]) * orifice_root(drop_pa, p[P_PLAM])
 
 
 @jitable
 def effective_bulk_modulus(pressure_pa: float, p: np.ndarray) -> float:
-    """Bulk modulus of oil with entrained air [Pa]: isothermal air,
-    ``1/beta_e = (1-x)/beta + x/P`` with ``x = x_0 P_atm / P``."""
-    pressure = max(pressure_pa, _MIN_PRESSURE_PA)
-    air = min(1.0, p[P_AIR] * ATMOSPHERIC_PRESSURE_PA / pressure)
-    return 1.0 / ((1.0 - air) / p[P_BULK] + air / pressure)
+    """Bulk modulus of oil with entrained air [Pa] (:func:`~.fluid.bulk_modulus`)."""
+    return bulk_modulus(pressure_pa, p[P_BULK], p[P_AIR])
 
 
 @jitable
@@ -200,31 +197,20 @@ def _overlap_slope(distance_m: float, radius_m: float) -> float:
 
 @jitable
 def _orifice_root(drop_pa: float, p: np.ndarray) -> float:
-    """``dp (dp^2 + p_lam^2)^(-1/4)``, the regularised square root of :func:`orifice_flow`."""
-    return drop_pa * (drop_pa * drop_pa + p[P_PLAM] * p[P_PLAM]) ** -0.25
+    """The regularised square root of :func:`orifice_flow` (:func:`~.fluid.orifice_root`)."""
+    return orifice_root(drop_pa, p[P_PLAM])
 
 
 @jitable
 def _orifice_root_slope(drop_pa: float, p: np.ndarray) -> float:
-    """d(_orifice_root)/d(dp) = ``(dp^2/2 + p_lam^2) (dp^2 + p_lam^2)^(-5/4)``."""
-    lam2 = p[P_PLAM] * p[P_PLAM]
-    sq = drop_pa * drop_pa
-    return (0.5 * sq + lam2) * (sq + lam2) ** -1.25
+    """d(_orifice_root)/d(dp) (:func:`~.fluid.orifice_root_slope`)."""
+    return orifice_root_slope(drop_pa, p[P_PLAM])
 
 
 @jitable
 def _bulk_modulus_slope(pressure_pa: float, p: np.ndarray) -> float:
     """d(effective_bulk_modulus)/dP [1]."""
-    if pressure_pa <= _MIN_PRESSURE_PA:
-        return 0.0
-    trapped = p[P_AIR] * ATMOSPHERIC_PRESSURE_PA
-    if trapped >= pressure_pa:  # all air: beta = P
-        return 1.0
-    beta = effective_bulk_modulus(pressure_pa, p)
-    inverse_slope = trapped / (pressure_pa * pressure_pa * p[P_BULK]) - 2.0 * trapped / (
-        pressure_pa * pressure_pa * pressure_pa
-    )
-    return -beta * beta * inverse_slope
+    return bulk_modulus_slope(pressure_pa, p[P_BULK], p[P_AIR])
 
 
 @jitable

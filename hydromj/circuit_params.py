@@ -1,0 +1,198 @@
+"""Parameter sets of a hydraulic *circuit*: one supply shared by spool valves and cylinders.
+
+Frozen dataclasses in SI units, validated on creation, each field with its unit, range and
+source (:func:`~hydromj.params.param`), as the elbow's :class:`~hydromj.params.HydraulicParams`.
+Datasheet units (bar, L/min) are converted in :mod:`hydromj.units`. Pressures are absolute.
+The defaults are a small-excavator class estimate, each with its reasoning; a preset names
+them (:mod:`hydromj.presets`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from hydromj.errors import ParameterError
+from hydromj.params import flag, param, validate
+from hydromj.units import bar_to_pa, lpm_to_m3_s
+
+
+@dataclasses.dataclass(frozen=True)
+class SupplyParams:
+    """The supply every valve of a model draws from, and the oil: an ideal constant pressure
+    (the paper's choice), or a pump with a relief valve, an accumulator and the supply line.
+
+    The pump delivers ``Q_p - C_p (P_s - P_R)``; a pressure-compensated pump (a compensator
+    setting given) destrokes linearly from full flow at the setting to none one band above.
+    The relief valve passes ``(P_s - P_crack) Q_rated / override`` above its cracking
+    pressure. The accumulator's gas, pre-charged to ``P_0`` at the shell volume, follows
+    ``P V^n = P_0 V_0^n``; below ``P_0`` it holds no oil. The return side is a tank at
+    ``return_pressure_pa``."""
+
+    ideal: bool = flag(True, "the paper's choice: a supply that never sags")
+    supply_pressure_pa: float = param(
+        bar_to_pa(210.0), "Pa", 1e5, 1e8, "ideal: held; pumped: where a run starts"
+    )
+    return_pressure_pa: float = param(
+        bar_to_pa(2.0), "Pa", 0.0, 1e7, "estimate: tank plus the return line's drop"
+    )
+    bulk_modulus_pa: float = param(
+        1.2e9, "Pa", 1e7, 1e11, "estimate: mineral oil 1.5 GPa softened by hoses"
+    )
+    entrained_air_fraction: float = param(
+        0.002, "1", 0.0, 0.2, "estimate: free air volume fraction at atmospheric pressure"
+    )
+    oil_density_kg_m3: float = param(860.0, "kg/m^3", 500.0, 2000.0, "ISO VG 32 mineral oil")
+    laminar_transition_pa: float = param(
+        bar_to_pa(0.1), "Pa", 1.0, 1e6, "regularisation: orifice law turns linear below this"
+    )
+    pump_flow_m3_s: float = param(
+        lpm_to_m3_s(40.0), "m^3/s", 0.0, 1.0, "estimate: 20 cm^3/rev at 2000 rpm (40 L/min)"
+    )
+    pump_leakage_m3_s_pa: float = param(
+        1.6e-12, "m^3/(s·Pa)", 0.0, 1e-8, "estimate: 95 % volumetric efficiency at 200 bar"
+    )
+    compensator_pressure_pa: float | None = param(
+        None, "Pa", 1e5, 1e8, "none: fixed displacement; else where the pump destrokes", True
+    )
+    compensator_band_pa: float = param(
+        bar_to_pa(10.0), "Pa", 1e3, 1e7, "estimate: full flow to none over 10 bar"
+    )
+    relief_cracking_pressure_pa: float = param(
+        bar_to_pa(230.0), "Pa", 1e5, 1e8, "estimate: 10 % above the working pressure"
+    )
+    relief_rated_flow_m3_s: float = param(
+        lpm_to_m3_s(40.0), "m^3/s", 1e-7, 1.0, "the pump's full flow (datasheet point)"
+    )
+    relief_override_pa: float = param(
+        bar_to_pa(10.0), "Pa", 1e3, 1e7, "estimate: pressure rise at the rated flow"
+    )
+    accumulator_volume_m3: float = param(
+        1e-3, "m^3", 0.0, 1.0, "estimate: a 1 L bladder accumulator; 0: none"
+    )
+    accumulator_precharge_pa: float = param(
+        bar_to_pa(140.0), "Pa", 1e5, 1e8, "estimate: 2/3 of the working pressure"
+    )
+    polytropic_exponent: float = param(
+        1.4, "1", 1.0, 1.67, "nitrogen: 1.4 adiabatic (fast), 1.0 isothermal (slow)"
+    )
+    line_volume_m3: float = param(
+        4e-4, "m^3", 1e-7, 1.0, "estimate: pump outlet and 2 m of 16 mm hose"
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+        if self.return_pressure_pa >= self.supply_pressure_pa:
+            raise ParameterError(
+                "SupplyParams.return_pressure_pa must be below supply_pressure_pa "
+                f"({self.return_pressure_pa:g} >= {self.supply_pressure_pa:g} Pa)"
+            )
+        if self.relief_cracking_pressure_pa <= self.return_pressure_pa:
+            raise ParameterError(
+                "SupplyParams.relief_cracking_pressure_pa must be above return_pressure_pa "
+                f"({self.relief_cracking_pressure_pa:g} <= {self.return_pressure_pa:g} Pa)"
+            )
+
+    @property
+    def relief_gain_m3_s_pa(self) -> float:
+        """The relief valve's flow per pressure above cracking [m^3/(s·Pa)]."""
+        return self.relief_rated_flow_m3_s / self.relief_override_pa
+
+
+@dataclasses.dataclass(frozen=True)
+class SpoolValveParams:
+    """A 4-way (P, T, A, B) spool valve from datasheet numbers, as industrial proportional
+    and servo valves are specified: the rated flow at a rated pressure drop per land with the
+    full command, the spool's second-order response (natural frequency and damping), the lap
+    as a share of the full stroke (positive overlap, negative underlap) and the internal
+    leakage at null. Each land passes ``K x sqrt(dp)`` with ``K`` chosen so the full command
+    meets the datasheet point whatever the lap, plus a laminar leakage through its clearance.
+    The command is a current; the full stroke at ``rated_current_a``."""
+
+    rated_flow_m3_s: float = param(
+        lpm_to_m3_s(60.0), "m^3/s", 1e-7, 1.0, "estimate: NG10-class valve, 60 L/min"
+    )
+    rated_drop_pa: float = param(
+        bar_to_pa(35.0), "Pa", 1e4, 1e7, "per land: 70 bar over P-A-B-T, as servo valves rate"
+    )
+    natural_frequency_rad_s: float = param(
+        2.0 * math.pi * 40.0, "rad/s", 1.0, 1e5, "estimate: 40 Hz (servo-proportional class)"
+    )
+    damping_ratio: float = param(0.8, "1", 0.05, 10.0, "estimate (datasheet Bode plots)")
+    lap_fraction: float = param(
+        0.0, "1", -0.2, 0.5, "critically lapped; > 0 overlap, < 0 underlap [share of stroke]"
+    )
+    leakage_flow_m3_s: float = param(
+        lpm_to_m3_s(0.3), "m^3/s", 0.0, 1e-2, "estimate: P to T at null, ports blocked"
+    )
+    leakage_test_pressure_pa: float = param(
+        bar_to_pa(100.0), "Pa", 1e5, 1e8, "the pressure the leakage is given at"
+    )
+    rated_current_a: float = param(
+        0.01, "A", 1e-4, 100.0, "±10 mA input: the full stroke (onboard electronics class)"
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    @property
+    def flow_gain(self) -> float:
+        """``K``: a land's flow per unit opening per sqrt(Pa) [m^3/(s·Pa^0.5)]."""
+        return self.rated_flow_m3_s / ((1.0 - self.lap_fraction) * math.sqrt(self.rated_drop_pa))
+
+    @property
+    def land_leakage_m3_s_pa(self) -> float:
+        """One land's laminar leakage conductance [m^3/(s·Pa)]: with the ports blocked at
+        null, P reaches T through two paths of two lands in series, ``G dp`` in all."""
+        return self.leakage_flow_m3_s / self.leakage_test_pressure_pa
+
+
+@dataclasses.dataclass(frozen=True)
+class CylinderParams:
+    """A double-acting, single-rod cylinder: cap side (1, bore area) and rod side (2,
+    annulus), each with its dead volume (hoses and end clearance), the piston seal's leakage
+    and friction, and stiff end stops (cushions) beyond the stroke. Extension ``x`` runs
+    from 0 (retracted) to the stroke; the force pushes it out."""
+
+    bore_m: float = param(0.07, "m", 1e-3, 2.0, "estimate: small excavator boom, 70 mm bore")
+    rod_m: float = param(0.04, "m", 1e-3, 2.0, "estimate: 40 mm rod")
+    stroke_m: float = param(0.5, "m", 1e-3, 20.0, "estimate: 500 mm stroke")
+    cap_dead_volume_m3: float = param(
+        2e-4, "m^3", 1e-8, 1.0, "estimate: 1.5 m of 12 mm hose and the end clearance"
+    )
+    rod_dead_volume_m3: float = param(
+        2e-4, "m^3", 1e-8, 1.0, "estimate: 1.5 m of 12 mm hose and the end clearance"
+    )
+    piston_leakage_m3_s_pa: float = param(
+        5e-14, "m^3/(s·Pa)", 0.0, 1e-9, "estimate: 0.06 L/min across the piston at 200 bar"
+    )
+    coulomb_friction_n: float = param(
+        400.0, "N", 0.0, 1e7, "estimate: about 0.5 % of the force at 200 bar"
+    )
+    viscous_friction_n_s_m: float = param(2000.0, "N·s/m", 0.0, 1e9, "estimate: 400 N at 0.2 m/s")
+    friction_velocity_m_s: float = param(
+        0.005, "m/s", 1e-6, 1.0, "regularisation: Coulomb friction as tanh(v / this)"
+    )
+    end_stop_stiffness_n_m: float = param(
+        1e7, "N/m", 1e3, 1e11, "estimate: cushion, 1 mm under 10 kN"
+    )
+    end_stop_damping_n_s_m: float = param(
+        1e5, "N·s/m", 0.0, 1e9, "estimate: cushion damping, while pressed in"
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+        if self.rod_m >= self.bore_m:
+            raise ParameterError(
+                f"CylinderParams.rod_m must be below bore_m ({self.rod_m:g} >= {self.bore_m:g} m)"
+            )
+
+    @property
+    def cap_area_m2(self) -> float:
+        """A1: the bore's area [m^2]."""
+        return math.pi * self.bore_m**2 / 4.0
+
+    @property
+    def rod_area_m2(self) -> float:
+        """A2: the annulus around the rod [m^2]."""
+        return math.pi * (self.bore_m**2 - self.rod_m**2) / 4.0

@@ -1,0 +1,227 @@
+"""A hydraulic circuit's right-hand side: one supply shared by branches of a spool valve and
+a cylinder (:mod:`.spool_valve`, :mod:`.cylinder`, :mod:`.supply`; layout in
+:mod:`.circuit_layout`). Every valve draws from the same supply pressure, so two cylinders
+moving at once see it sag. Each cylinder's extension and its rate are inputs (the mechanics
+belong to MuJoCo, or to a reference's masses); the chambers follow
+``(V / beta_e) dP/dt = net inflow - A dx/dt``, the supply ``C(P_s) dP_s/dt = Q_pump - Q_relief
+- sum of what the valves draw`` (held when ideal).
+
+:func:`circuit_powers` splits the power the supply delivers (pressures above tank) into what
+the valves, the piston seals and the relief valve turn into heat, the work on the rods and
+what the oil and gas store: they sum exactly, term by term, to the pump's power.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hydromj.hydraulics.circuit_layout import (
+    B_CAP_AREA,
+    B_CAP_DEAD,
+    B_COULOMB,
+    B_FLOW_GAIN,
+    B_FRICTION_VELOCITY,
+    B_LAND_LEAK,
+    B_LAP,
+    B_PISTON_LEAK,
+    B_RATED_CURRENT,
+    B_ROD_AREA,
+    B_ROD_DEAD,
+    B_STOP_DAMPING,
+    B_STOP_STIFFNESS,
+    B_STROKE,
+    B_VALVE_WN,
+    B_VALVE_ZETA,
+    B_VISCOUS,
+    CAP_PRESSURE,
+    EXTENSION,
+    EXTENSION_RATE,
+    ROD_PRESSURE,
+    S_AIR,
+    S_BULK,
+    S_IDEAL,
+    S_PLAM,
+    S_RETURN,
+    SPOOL_POSITION,
+    SPOOL_VELOCITY,
+    SUPPLY_PRESSURE,
+    VALVE_CURRENT,
+    branch_count,
+    input_base,
+    param_base,
+    state_base,
+)
+from hydromj.hydraulics.cylinder import (
+    chamber_volumes,
+    end_stop_force,
+    friction_force,
+    pressure_force,
+)
+from hydromj.hydraulics.fluid import bulk_modulus
+from hydromj.hydraulics.jit import jitable
+from hydromj.hydraulics.spool_valve import spool_acceleration, valve_flows
+from hydromj.hydraulics.supply import pump_flow, relief_flow, supply_capacitance
+
+# Terms of circuit_powers [W].
+POWER_PUMP = 0  # (P_s - P_R) Q_pump: what the supply delivers
+POWER_RELIEF = 1  # heat in the relief valve
+POWER_VALVES = 2  # heat in the valves' lands (orifices and leakage)
+POWER_PISTONS = 3  # heat in the piston seals' leakage
+POWER_WORK = 4  # the pressures' work on the rods, above tank pressure
+POWER_STORED = 5  # what the oil and the accumulator's gas store
+N_POWERS = 6
+POWER_NAMES = ("pump_w", "relief_w", "valves_w", "pistons_w", "work_w", "stored_w")
+
+
+@jitable
+def branch_flows(
+    y: np.ndarray, p: np.ndarray, branch: int
+) -> tuple[float, float, float, float, float]:
+    """Branch ``branch``'s flows [m^3/s]: its valve's P to A, A to T, P to B, B to T, and the
+    leakage across its piston from cap to rod side."""
+    sb = state_base(branch)
+    pb = param_base(branch)
+    cap = y[sb + CAP_PRESSURE]
+    rod = y[sb + ROD_PRESSURE]
+    p_to_a, a_to_t, p_to_b, b_to_t = valve_flows(
+        y[sb + SPOOL_POSITION],
+        y[SUPPLY_PRESSURE],
+        p[S_RETURN],
+        cap,
+        rod,
+        p[pb + B_FLOW_GAIN],
+        p[pb + B_LAP],
+        p[pb + B_LAND_LEAK],
+        p[S_PLAM],
+    )
+    return p_to_a, a_to_t, p_to_b, b_to_t, p[pb + B_PISTON_LEAK] * (cap - rod)
+
+
+@jitable
+def branch_volumes(u: np.ndarray, p: np.ndarray, branch: int) -> tuple[float, float]:
+    """Branch ``branch``'s chamber volumes, cap then rod side [m^3]."""
+    pb = param_base(branch)
+    return chamber_volumes(
+        u[input_base(branch) + EXTENSION],
+        p[pb + B_CAP_AREA],
+        p[pb + B_ROD_AREA],
+        p[pb + B_STROKE],
+        p[pb + B_CAP_DEAD],
+        p[pb + B_ROD_DEAD],
+    )
+
+
+@jitable
+def circuit_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
+    """Write dy/dt of the circuit's state into ``out`` (units of ``y`` per second)."""
+    drawn = 0.0
+    for k in range(branch_count(p)):
+        sb = state_base(k)
+        pb = param_base(k)
+        ib = input_base(k)
+        out[sb + SPOOL_POSITION] = y[sb + SPOOL_VELOCITY]
+        out[sb + SPOOL_VELOCITY] = spool_acceleration(
+            y[sb + SPOOL_POSITION],
+            y[sb + SPOOL_VELOCITY],
+            u[ib + VALVE_CURRENT],
+            p[pb + B_RATED_CURRENT],
+            p[pb + B_VALVE_WN],
+            p[pb + B_VALVE_ZETA],
+        )
+        p_to_a, a_to_t, p_to_b, b_to_t, leak = branch_flows(y, p, k)
+        cap_volume, rod_volume = branch_volumes(u, p, k)
+        rate = u[ib + EXTENSION_RATE]
+        cap = y[sb + CAP_PRESSURE]
+        rod = y[sb + ROD_PRESSURE]
+        out[sb + CAP_PRESSURE] = (
+            bulk_modulus(cap, p[S_BULK], p[S_AIR])
+            / cap_volume
+            * (p_to_a - a_to_t - leak - p[pb + B_CAP_AREA] * rate)
+        )
+        out[sb + ROD_PRESSURE] = (
+            bulk_modulus(rod, p[S_BULK], p[S_AIR])
+            / rod_volume
+            * (p_to_b - b_to_t + leak + p[pb + B_ROD_AREA] * rate)
+        )
+        drawn += p_to_a + p_to_b
+    supply = y[SUPPLY_PRESSURE]
+    if p[S_IDEAL] > 0.0:
+        out[SUPPLY_PRESSURE] = 0.0
+    else:
+        out[SUPPLY_PRESSURE] = (
+            pump_flow(supply, p) - relief_flow(supply, p) - drawn
+        ) / supply_capacitance(supply, p)
+
+
+@jitable
+def rod_force(y: np.ndarray, u: np.ndarray, p: np.ndarray, branch: int) -> float:
+    """The force on branch ``branch``'s rod, pushing it out [N]: the pressures', less the
+    seal's friction, plus the end stops' (:mod:`.cylinder`)."""
+    sb = state_base(branch)
+    pb = param_base(branch)
+    ib = input_base(branch)
+    rate = u[ib + EXTENSION_RATE]
+    return (
+        pressure_force(
+            y[sb + CAP_PRESSURE], y[sb + ROD_PRESSURE], p[pb + B_CAP_AREA], p[pb + B_ROD_AREA]
+        )
+        - friction_force(rate, p[pb + B_COULOMB], p[pb + B_VISCOUS], p[pb + B_FRICTION_VELOCITY])
+        + end_stop_force(
+            u[ib + EXTENSION],
+            rate,
+            p[pb + B_STROKE],
+            p[pb + B_STOP_STIFFNESS],
+            p[pb + B_STOP_DAMPING],
+        )
+    )
+
+
+@jitable
+def circuit_powers(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
+    """Write the power terms (``POWER_*``) [W] into ``out``, every pressure taken above the
+    tank's: ``pump = relief + valves + pistons + work + stored``."""
+    tank = p[S_RETURN]
+    supply = y[SUPPLY_PRESSURE] - tank
+    rates = np.empty(len(y))
+    circuit_rhs(y, u, p, rates)
+    drawn = 0.0
+    valves = 0.0
+    pistons = 0.0
+    work = 0.0
+    stored = 0.0
+    for k in range(branch_count(p)):
+        sb = state_base(k)
+        pb = param_base(k)
+        cap = y[sb + CAP_PRESSURE] - tank
+        rod = y[sb + ROD_PRESSURE] - tank
+        p_to_a, a_to_t, p_to_b, b_to_t, leak = branch_flows(y, p, k)
+        drawn += p_to_a + p_to_b
+        valves += (supply - cap) * p_to_a + cap * a_to_t + (supply - rod) * p_to_b + rod * b_to_t
+        pistons += (cap - rod) * leak
+        work += (cap * p[pb + B_CAP_AREA] - rod * p[pb + B_ROD_AREA]) * u[
+            input_base(k) + EXTENSION_RATE
+        ]
+        cap_volume, rod_volume = branch_volumes(u, p, k)
+        stored += (
+            cap
+            * cap_volume
+            / bulk_modulus(y[sb + CAP_PRESSURE], p[S_BULK], p[S_AIR])
+            * (rates[sb + CAP_PRESSURE])
+        )
+        stored += (
+            rod
+            * rod_volume
+            / bulk_modulus(y[sb + ROD_PRESSURE], p[S_BULK], p[S_AIR])
+            * (rates[sb + ROD_PRESSURE])
+        )
+    if p[S_IDEAL] > 0.0:
+        out[POWER_PUMP] = supply * drawn
+        out[POWER_RELIEF] = 0.0
+    else:
+        out[POWER_PUMP] = supply * pump_flow(y[SUPPLY_PRESSURE], p)
+        out[POWER_RELIEF] = supply * relief_flow(y[SUPPLY_PRESSURE], p)
+        stored += supply * supply_capacitance(y[SUPPLY_PRESSURE], p) * rates[SUPPLY_PRESSURE]
+    out[POWER_VALVES] = valves
+    out[POWER_PISTONS] = pistons
+    out[POWER_WORK] = work
+    out[POWER_STORED] = stored

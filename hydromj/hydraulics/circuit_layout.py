@@ -1,0 +1,164 @@
+"""Index layout of a hydraulic circuit's state, inputs and packed parameters.
+
+A circuit is one supply (:class:`~hydromj.circuit_params.SupplyParams`) and any number of
+*branches*, each a 4-way spool valve driving a double-acting cylinder. Flat float64 arrays,
+as the elbow's :mod:`~hydromj.hydraulics.layout`, so SciPy, the callbacks and numba all run
+the same right-hand side.
+
+- state: the supply pressure, then each branch's four states;
+- inputs: each branch's valve current [A], cylinder extension [m] and its rate [m/s];
+- parameters: the supply's block, then each branch's block.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams
+from hydromj.hydraulics.jit import jitable
+
+# State.
+SUPPLY_PRESSURE = 0  # P_s, the supply node (pump outlet, line, accumulator) [Pa]
+BRANCH_STATES = 4
+SPOOL_POSITION = 0  # per branch: spool position, share of its full stroke [1]
+SPOOL_VELOCITY = 1  # [1/s]
+CAP_PRESSURE = 2  # cylinder chamber 1, cap side [Pa]
+ROD_PRESSURE = 3  # chamber 2, rod side [Pa]
+BRANCH_STATE_NAMES = ("spool_position", "spool_velocity_1_s", "cap_pressure_pa", "rod_pressure_pa")
+
+# Inputs, per branch.
+BRANCH_INPUTS = 3
+VALVE_CURRENT = 0  # [A]
+EXTENSION = 1  # the cylinder's extension x, 0 retracted [m]
+EXTENSION_RATE = 2  # [m/s]
+
+# The supply's parameters.
+(
+    S_IDEAL,  # 1: the supply pressure is held
+    S_SUPPLY,  # [Pa]
+    S_RETURN,  # tank [Pa]
+    S_BULK,  # [Pa]
+    S_AIR,  # [1]
+    S_PLAM,  # [Pa]
+    S_PUMP_FLOW,  # [m^3/s]
+    S_PUMP_LEAK,  # [m^3/(s·Pa)]
+    S_COMPENSATOR,  # [Pa]; 0: fixed displacement
+    S_COMPENSATOR_BAND,  # [Pa]
+    S_RELIEF_CRACK,  # [Pa]
+    S_RELIEF_GAIN,  # [m^3/(s·Pa)]
+    S_ACC_VOLUME,  # [m^3]; 0: no accumulator
+    S_ACC_PRECHARGE,  # [Pa]
+    S_ACC_EXPONENT,  # [1]
+    S_LINE_VOLUME,  # [m^3]
+    S_BRANCHES,  # how many branches
+) = range(17)
+N_SUPPLY_PARAMS = 17
+
+# A branch's parameters (offsets from its block's start).
+(
+    B_FLOW_GAIN,  # K [m^3/(s·Pa^0.5)]
+    B_LAP,  # [1]
+    B_LAND_LEAK,  # G [m^3/(s·Pa)]
+    B_VALVE_WN,  # [rad/s]
+    B_VALVE_ZETA,  # [1]
+    B_RATED_CURRENT,  # [A]
+    B_CAP_AREA,  # A1 [m^2]
+    B_ROD_AREA,  # A2 [m^2]
+    B_STROKE,  # [m]
+    B_CAP_DEAD,  # [m^3]
+    B_ROD_DEAD,  # [m^3]
+    B_PISTON_LEAK,  # [m^3/(s·Pa)]
+    B_COULOMB,  # [N]
+    B_VISCOUS,  # [N·s/m]
+    B_FRICTION_VELOCITY,  # [m/s]
+    B_STOP_STIFFNESS,  # [N/m]
+    B_STOP_DAMPING,  # [N·s/m]
+) = range(17)
+N_BRANCH_PARAMS = 17
+
+
+@jitable
+def branch_count(p: np.ndarray) -> int:
+    """How many branches the packed circuit ``p`` has."""
+    return int(p[S_BRANCHES])
+
+
+@jitable
+def state_base(branch: int) -> int:
+    """Where branch ``branch``'s states start in the circuit's state."""
+    return 1 + BRANCH_STATES * branch
+
+
+@jitable
+def param_base(branch: int) -> int:
+    """Where branch ``branch``'s parameters start in the packed vector."""
+    return N_SUPPLY_PARAMS + N_BRANCH_PARAMS * branch
+
+
+@jitable
+def input_base(branch: int) -> int:
+    """Where branch ``branch``'s inputs start."""
+    return BRANCH_INPUTS * branch
+
+
+def circuit_size(branches: int) -> int:
+    """The number of states of a circuit of ``branches`` branches."""
+    return 1 + BRANCH_STATES * branches
+
+
+def pack_circuit(
+    supply: SupplyParams, branches: Sequence[tuple[SpoolValveParams, CylinderParams]]
+) -> np.ndarray:
+    """Flat float64 parameter vector of a circuit (see the ``S_*`` and ``B_*`` indices)."""
+    head = [0.0] * N_SUPPLY_PARAMS
+    head[S_IDEAL] = 1.0 if supply.ideal else 0.0
+    head[S_SUPPLY] = supply.supply_pressure_pa
+    head[S_RETURN] = supply.return_pressure_pa
+    head[S_BULK] = supply.bulk_modulus_pa
+    head[S_AIR] = supply.entrained_air_fraction
+    head[S_PLAM] = supply.laminar_transition_pa
+    head[S_PUMP_FLOW] = supply.pump_flow_m3_s
+    head[S_PUMP_LEAK] = supply.pump_leakage_m3_s_pa
+    head[S_COMPENSATOR] = supply.compensator_pressure_pa or 0.0
+    head[S_COMPENSATOR_BAND] = supply.compensator_band_pa
+    head[S_RELIEF_CRACK] = supply.relief_cracking_pressure_pa
+    head[S_RELIEF_GAIN] = supply.relief_gain_m3_s_pa
+    head[S_ACC_VOLUME] = supply.accumulator_volume_m3
+    head[S_ACC_PRECHARGE] = supply.accumulator_precharge_pa
+    head[S_ACC_EXPONENT] = supply.polytropic_exponent
+    head[S_LINE_VOLUME] = supply.line_volume_m3
+    head[S_BRANCHES] = float(len(branches))
+    values = head
+    for valve, cylinder in branches:
+        block = [0.0] * N_BRANCH_PARAMS
+        block[B_FLOW_GAIN] = valve.flow_gain
+        block[B_LAP] = valve.lap_fraction
+        block[B_LAND_LEAK] = valve.land_leakage_m3_s_pa
+        block[B_VALVE_WN] = valve.natural_frequency_rad_s
+        block[B_VALVE_ZETA] = valve.damping_ratio
+        block[B_RATED_CURRENT] = valve.rated_current_a
+        block[B_CAP_AREA] = cylinder.cap_area_m2
+        block[B_ROD_AREA] = cylinder.rod_area_m2
+        block[B_STROKE] = cylinder.stroke_m
+        block[B_CAP_DEAD] = cylinder.cap_dead_volume_m3
+        block[B_ROD_DEAD] = cylinder.rod_dead_volume_m3
+        block[B_PISTON_LEAK] = cylinder.piston_leakage_m3_s_pa
+        block[B_COULOMB] = cylinder.coulomb_friction_n
+        block[B_VISCOUS] = cylinder.viscous_friction_n_s_m
+        block[B_FRICTION_VELOCITY] = cylinder.friction_velocity_m_s
+        block[B_STOP_STIFFNESS] = cylinder.end_stop_stiffness_n_m
+        block[B_STOP_DAMPING] = cylinder.end_stop_damping_n_s_m
+        values += block
+    return np.array(values, dtype=np.float64)
+
+
+def circuit_scale(supply: SupplyParams, branches: int) -> np.ndarray:
+    """Typical magnitude of each state [its unit], for scaled Newton solves."""
+    scale = np.full(circuit_size(branches), supply.supply_pressure_pa)
+    for k in range(branches):
+        base = state_base(k)
+        scale[base + SPOOL_POSITION] = 1.0
+        scale[base + SPOOL_VELOCITY] = 100.0  # a full stroke in 10 ms
+    return scale

@@ -1,0 +1,154 @@
+"""A hydraulic circuit driving point masses, as one ODE for SciPy's stiff solvers: the very
+same circuit right-hand side (:mod:`hydromj.hydraulics.circuit`), each cylinder's rod a mass
+pushed back by a constant load (or held still), and running integrals of the power terms and
+of the flows, so that energy and volume balances can be checked against the states alone.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams
+from hydromj.errors import DivergenceError
+from hydromj.hydraulics.circuit import (
+    N_POWERS,
+    branch_flows,
+    circuit_powers,
+    circuit_rhs,
+    rod_force,
+)
+from hydromj.hydraulics.circuit_layout import (
+    BRANCH_INPUTS,
+    CAP_PRESSURE,
+    EXTENSION,
+    EXTENSION_RATE,
+    ROD_PRESSURE,
+    SUPPLY_PRESSURE,
+    VALVE_CURRENT,
+    circuit_size,
+    pack_circuit,
+    state_base,
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class RodLoad:
+    """What a cylinder's rod drives: a mass [kg] (None: the rod is held still at its
+    extension) pushed back by a constant force [N], from an extension [m] at rest."""
+
+    extension_m: float
+    mass_kg: float | None = None
+    force_n: float = 0.0
+
+
+@dataclasses.dataclass(frozen=True)
+class CircuitTrace:
+    """A reference run, sampled: times [s], the circuit's states, each rod's extension [m]
+    and rate [m/s], the running integrals of the power terms [J] (``POWER_*`` order), of
+    each valve's net flow into the cap side and into the rod side [m^3], of each piston's
+    leakage and of what each valve draws from the supply [m^3]."""
+
+    time_s: np.ndarray
+    states: np.ndarray  # (samples, circuit states)
+    extension_m: np.ndarray  # (samples, branches)
+    rate_m_s: np.ndarray
+    energy_j: np.ndarray  # (samples, N_POWERS)
+    cap_inflow_m3: np.ndarray  # (samples, branches)
+    rod_inflow_m3: np.ndarray
+    piston_leak_m3: np.ndarray
+    supply_draw_m3: np.ndarray
+
+
+def simulate_circuit(
+    supply: SupplyParams,
+    branches: Sequence[tuple[SpoolValveParams, CylinderParams]],
+    loads: Sequence[RodLoad],
+    currents: Callable[[float], Sequence[float]],
+    duration_s: float,
+    initial_state: np.ndarray,
+    samples: int = 2001,
+    rtol: float = 1e-9,
+) -> CircuitTrace:
+    """Integrate the circuit and its rods with SciPy's BDF from ``initial_state`` (the
+    circuit's states) over ``duration_s`` [s], the valve currents [A] from ``currents(t)``."""
+    p = pack_circuit(supply, branches)
+    n = len(branches)
+    size = circuit_size(n)
+    if len(loads) != n or len(initial_state) != size:
+        raise ValueError(f"{n} branches need {n} loads and {size} initial states")
+    mech = size  # each branch: extension, rate
+    quad = mech + 2 * n  # powers, then cap inflow, rod inflow, leakage and draw per branch
+    total = quad + N_POWERS + 4 * n
+    inputs = np.empty(BRANCH_INPUTS * n)
+    rates = np.empty(size)
+    powers = np.empty(N_POWERS)
+
+    def fill_inputs(t: float, x: np.ndarray) -> None:
+        command = currents(t)
+        for k in range(n):
+            inputs[BRANCH_INPUTS * k + VALVE_CURRENT] = command[k]
+            inputs[BRANCH_INPUTS * k + EXTENSION] = x[mech + 2 * k]
+            inputs[BRANCH_INPUTS * k + EXTENSION_RATE] = x[mech + 2 * k + 1]
+
+    def f(t: float, x: np.ndarray) -> np.ndarray:
+        y = x[:size]
+        fill_inputs(t, x)
+        circuit_rhs(y, inputs, p, rates)
+        circuit_powers(y, inputs, p, powers)
+        dx = np.zeros(total)
+        dx[:size] = rates
+        dx[quad : quad + N_POWERS] = powers
+        for k, load in enumerate(loads):
+            dx[mech + 2 * k] = x[mech + 2 * k + 1]
+            if load.mass_kg is not None:
+                dx[mech + 2 * k + 1] = (rod_force(y, inputs, p, k) - load.force_n) / load.mass_kg
+            p_to_a, a_to_t, p_to_b, b_to_t, leak = branch_flows(y, p, k)
+            base = quad + N_POWERS + 4 * k
+            dx[base] = p_to_a - a_to_t
+            dx[base + 1] = p_to_b - b_to_t
+            dx[base + 2] = leak
+            dx[base + 3] = p_to_a + p_to_b
+        return dx
+
+    x0 = np.zeros(total)
+    x0[:size] = initial_state
+    for k, load in enumerate(loads):
+        x0[mech + 2 * k] = load.extension_m
+    times = np.linspace(0.0, duration_s, samples)
+    solution = solve_ivp(
+        f, (0.0, duration_s), x0, method="BDF", t_eval=times, rtol=rtol, atol=_atol(x0, size, n)
+    )
+    if not solution.success:
+        raise DivergenceError(f"the circuit reference failed: {solution.message}", solution.t[-1])
+    x = solution.y.T
+    ext = x[:, mech : mech + 2 * n : 2]
+    flows = x[:, quad + N_POWERS :]
+    return CircuitTrace(
+        time_s=solution.t,
+        states=x[:, :size],
+        extension_m=ext,
+        rate_m_s=x[:, mech + 1 : mech + 2 * n : 2],
+        energy_j=x[:, quad : quad + N_POWERS],
+        cap_inflow_m3=flows[:, 0::4],
+        rod_inflow_m3=flows[:, 1::4],
+        piston_leak_m3=flows[:, 2::4],
+        supply_draw_m3=flows[:, 3::4],
+    )
+
+
+def _atol(x0: np.ndarray, size: int, n: int) -> np.ndarray:
+    """Absolute tolerances per state: 1 Pa on pressures, 1e-9 on spools, 1e-12 m and m/s on
+    the rods, 1e-6 J and 1e-15 m^3 on the integrals."""
+    atol = np.full(len(x0), 1e-6)
+    atol[SUPPLY_PRESSURE] = 1.0
+    for k in range(n):
+        base = state_base(k)
+        atol[base : base + 2] = 1e-9
+        atol[base + CAP_PRESSURE] = atol[base + ROD_PRESSURE] = 1.0
+    atol[size : size + 2 * n] = 1e-12
+    atol[size + 2 * n + N_POWERS :] = 1e-15
+    return atol
