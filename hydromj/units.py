@@ -32,6 +32,7 @@ def per_psi_to_per_pa(value_per_psi: float) -> float:
     """A gain per psi (e.g. A/psi) to the same gain per [Pa]."""
     return value_per_psi / PSI_PA
 
+
 BAR_PA = 1e5
 """One bar in [Pa] (datasheets of industrial valves, pumps and relief valves)."""
 LITRE_PER_MIN_M3_S = 1e-3 / 60.0
