@@ -152,7 +152,9 @@ class CylinderParams:
     """A double-acting, single-rod cylinder: cap side (1, bore area) and rod side (2,
     annulus), each with its dead volume (hoses and end clearance), the piston seal's leakage
     and friction, and stiff end stops (cushions) beyond the stroke. Extension ``x`` runs
-    from 0 (retracted) to the stroke; the force pushes it out."""
+    from 0 (retracted) to the stroke; the force pushes it out. In a model, ``x`` is MuJoCo's
+    actuator length less ``retracted_length_m`` (a slide joint's position, or the distance
+    between two sites along a spatial tendon)."""
 
     bore_m: float = param(0.07, "m", 1e-3, 2.0, "estimate: small excavator boom, 70 mm bore")
     rod_m: float = param(0.04, "m", 1e-3, 2.0, "estimate: 40 mm rod")
@@ -178,6 +180,9 @@ class CylinderParams:
     )
     end_stop_damping_n_s_m: float = param(
         1e5, "N·s/m", 0.0, 1e9, "estimate: cushion damping, while pressed in"
+    )
+    retracted_length_m: float = param(
+        0.0, "m", -100.0, 100.0, "the mounting: the transmission's length fully retracted"
     )
 
     def __post_init__(self) -> None:

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import mujoco
 
-from hydromj.bridge import blocks
+from hydromj.bridge import blocks, circuit_blocks
 from hydromj.bridge.structs import struct_layout
 from hydromj.errors import CallbackError
 from hydromj.signals import held_signals
@@ -52,6 +52,7 @@ def callbacks_cache_stamp() -> str:
     sources = (
         Path(blocks.__file__).read_bytes()
         + Path(blocks.__file__).with_name("chain.py").read_bytes()
+        + Path(blocks.__file__).with_name("circuit_blocks.py").read_bytes()
         + Path(blocks.__file__).with_name("pointers.py").read_bytes()
     )
     digest = hashlib.sha256(sources).hexdigest()[:16]
@@ -260,6 +261,29 @@ class CallbackHub:
     def register(self, model: mujoco.MjModel, data: mujoco.MjData, actuator, mode: float) -> None:
         """Serve ``actuator`` of ``model`` (a private copy: its parameter block is written
         here), checked with ``data``, on the compiled or the handed-over step (``mode``)."""
+        self._prepare(model, data)
+        blocks.write_block(model, actuator, mode)
+        with self._lock:
+            self._served.add(model._address)
+
+    def register_circuit(
+        self, model: mujoco.MjModel, data: mujoco.MjData, spec, substep_s: float
+    ) -> None:
+        """Serve the circuit ``spec`` (a :class:`~hydromj.bridge.circuit_blocks.CircuitSpec`)
+        of ``model`` (a private copy), checked with ``data``, on the compiled step."""
+        self._prepare(model, data)
+        circuit_blocks.write_circuit(model, spec, blocks.MODE_COMPILED, substep_s)
+        with self._lock:
+            self._served.add(model._address)
+
+    def unregister_circuit(self, model: mujoco.MjModel, spec) -> None:
+        """Stop serving ``model``'s circuit: stepping it anyway is a NaN."""
+        circuit_blocks.clear_circuit(model, spec)
+        with self._lock:
+            self._served.discard(model._address)
+
+    def _prepare(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Room for the blocks, the callbacks installed, the structs readable."""
         layout = struct_layout()
         if not blocks.reserved(model):
             raise CallbackError(
@@ -272,9 +296,6 @@ class CallbackHub:
                 f"this MuJoCo build ({mujoco.__version__}): the callbacks cannot read this "
                 "model's structs"
             )
-        blocks.write_block(model, actuator, mode)
-        with self._lock:
-            self._served.add(model._address)
 
     def unregister(self, model: mujoco.MjModel, actuator_id: int) -> None:
         """Stop serving ``model``: its block is unmarked, so stepping it anyway is a NaN."""

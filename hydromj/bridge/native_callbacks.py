@@ -24,6 +24,7 @@ from hydromj.bridge.blocks import (
     D_HANDED,
     D_INPUTS,
     D_RATE,
+    D_STEP,
     MODE_COMPILED,
     MODE_HANDED,
     TAG,
@@ -44,12 +45,46 @@ from hydromj.bridge.blocks import (
     block_check,
 )
 from hydromj.bridge.chain import BIAS, DYN, GAIN, call_callback, previous_callback
+from hydromj.bridge.circuit_blocks import (
+    C_ACT_ADR,
+    C_CHECK,
+    C_COUNT,
+    C_CTRL_ADR,
+    C_INDEX,
+    C_LEADER,
+    C_MEMBERS,
+    C_MODE,
+    C_PARAMS,
+    C_ROLE,
+    C_SUBSTEP,
+    C_USERDATA_ADR,
+    CIRCUIT_TAG,
+    MAX_BRANCHES,
+    ROLE_BRANCH,
+    ROLE_SUPPLY,
+    circuit_check,
+    member_size,
+)
 from hydromj.bridge.hub import callbacks_cache_stamp
 from hydromj.bridge.pointers import address as _address
 from hydromj.bridge.pointers import f64 as _f64
 from hydromj.bridge.pointers import i32 as _i32
 from hydromj.bridge.pointers import i64 as _i64
-from hydromj.hydraulics.compiled import caching, compiled_step_activation, guard_cache
+from hydromj.hydraulics.circuit import branch_force
+from hydromj.hydraulics.circuit_layout import (
+    B_RETRACTED_LENGTH,
+    CAP_PRESSURE,
+    N_BRANCH_PARAMS,
+    N_SUPPLY_PARAMS,
+    ROD_PRESSURE,
+    param_base,
+)
+from hydromj.hydraulics.compiled import (
+    caching,
+    compiled_step_activation,
+    compiled_step_circuit,
+    guard_cache,
+)
 from hydromj.hydraulics.layout import N_BLOCK_STATES, activation_size
 from hydromj.hydraulics.rotor import joint_torque
 
@@ -59,10 +94,11 @@ if _LAYOUT is None:
 NQ, NV, NU, NACTUATOR, NA, NUSERDATA, NUSER = _LAYOUT.model_sizes
 TIMESTEP = _LAYOUT.timestep
 ACTUATOR_USER, ACTUATOR_ACTNUM, ACTUATOR_ACTADR = _LAYOUT.model_arrays
-QPOS, QVEL, ACT, ACT_DOT, CTRL, USERDATA = _LAYOUT.data_arrays
+QPOS, QVEL, ACT, ACT_DOT, CTRL, USERDATA, ACTUATOR_LENGTH, ACTUATOR_VELOCITY = _LAYOUT.data_arrays
 # The offsets and the block layout are compiled in as constants: they key the cache too.
 guard_cache(__file__, callbacks_cache_stamp())
 _step = compiled_step_activation()
+_circuit_step = compiled_step_circuit()
 CACHE = caching()
 _SIGNATURE = types.float64(types.voidptr, types.voidptr, types.int32)
 
@@ -84,9 +120,10 @@ def _int(base, offset, index):
     return numba.carray(_i32(_word(base, offset)), (index + 1,))[index]
 
 
-OURS, SPOILED, FOREIGN = 0, 1, 2
+OURS, SPOILED, FOREIGN, CIRCUIT = 0, 1, 2, 3
 """What :func:`_block` finds: our served actuator, ours but unserved or inconsistent (NaN),
-or not ours at all (the previous callbacks answer)."""
+not ours at all (the previous callbacks answer), or a circuit member (checked by
+:func:`_member_ok`)."""
 
 
 @numba.njit(cache=CACHE)
@@ -105,6 +142,8 @@ def _block(m, actuator_id):
     block = user[start : start + USER_WIDTH]
     if block[U_TAG] == UNSERVED:
         return block, SPOILED
+    if block[U_TAG] == CIRCUIT_TAG:
+        return block, CIRCUIT
     if block[U_TAG] != TAG:
         return block, FOREIGN
     act_adr = np.int64(block[U_ACT_ADR])
@@ -140,9 +179,148 @@ def _foreign_dyn(m, d, actuator_id):
     return 0.0
 
 
+@numba.njit(cache=CACHE)
+def _user_row(model, actuator_id):
+    """Actuator ``actuator_id``'s block (in range: the caller checked)."""
+    nuser = _word(model, NUSER)
+    user = _array(model, ACTUATOR_USER, _word(model, NACTUATOR) * nuser)
+    start = actuator_id * nuser + nuser - USER_WIDTH
+    return user[start : start + USER_WIDTH]
+
+
+@numba.njit(cache=CACHE)
+def _member_ok(model, row, actuator_id, leader, count):
+    """A circuit member's block checks out: ours (tag, checksum), of this circuit (its
+    leader and size), every address in range, its activation where MuJoCo put it."""
+    if row[U_TAG] != CIRCUIT_TAG or circuit_check(row) != row[C_CHECK]:
+        return False
+    if row[C_LEADER] != leader or row[C_COUNT] != count or not 0 <= count <= MAX_BRANCHES:
+        return False
+    role = row[C_ROLE]
+    if role != ROLE_SUPPLY and role != ROLE_BRANCH:
+        return False
+    act_adr = np.int64(row[C_ACT_ADR])
+    size = member_size(role)
+    data_adr = np.int64(row[C_USERDATA_ADR])
+    return (
+        0 <= act_adr
+        and act_adr + size <= _word(model, NA)
+        and _int(model, ACTUATOR_ACTNUM, actuator_id) == size
+        and _int(model, ACTUATOR_ACTADR, actuator_id) == act_adr
+        and 0 <= np.int64(row[C_CTRL_ADR]) < _word(model, NU)
+        and 0 <= data_adr
+        and data_adr + USERDATA_WIDTH <= _word(model, NUSERDATA)
+    )
+
+
+@numba.njit(cache=CACHE)
+def _circuit_dyn(m, d, actuator_id, row):
+    """A circuit member's ``act_dyn``: the leader integrates the circuit and writes every
+    member's rate; the others leave theirs to it. NaN where anything fails to check out."""
+    model = _address(m)
+    data = _address(d)
+    na = _word(model, NA)
+    act_dot = _array(data, ACT_DOT, na)
+    own = np.int64(row[C_ACT_ADR])
+    leader = row[C_LEADER]
+    count = row[C_COUNT]
+    if not _member_ok(model, row, actuator_id, leader, count) or row[C_MODE] != MODE_COMPILED:
+        if 0 <= own < na:
+            act_dot[own] = math.nan
+        return math.nan
+    if actuator_id != np.int64(leader):
+        return 0.0
+    n = np.int64(count)
+    nactuator = _word(model, NACTUATOR)
+    p = np.empty(N_SUPPLY_PARAMS + n * N_BRANCH_PARAMS)
+    act_adrs = np.empty(n, dtype=np.int64)
+    ctrl_adrs = np.empty(n, dtype=np.int64)
+    ids = np.empty(n, dtype=np.int64)
+    supply_adr = -1
+    for k in range(n + 1):
+        member = np.int64(row[C_MEMBERS + k])
+        if not 0 <= member < nactuator:
+            act_dot[own] = math.nan
+            return math.nan
+        other = _user_row(model, member)
+        role = ROLE_SUPPLY if k == 0 else ROLE_BRANCH
+        if (
+            not _member_ok(model, other, member, leader, count)
+            or other[C_ROLE] != role
+            or other[C_INDEX] != k - 1.0
+        ):
+            act_dot[own] = math.nan
+            return math.nan
+        if k == 0:
+            supply_adr = np.int64(other[C_ACT_ADR])
+            p[:N_SUPPLY_PARAMS] = other[C_PARAMS : C_PARAMS + N_SUPPLY_PARAMS]
+        else:
+            base = param_base(k - 1)
+            p[base : base + N_BRANCH_PARAMS] = other[C_PARAMS : C_PARAMS + N_BRANCH_PARAMS]
+            act_adrs[k - 1] = np.int64(other[C_ACT_ADR])
+            ctrl_adrs[k - 1] = np.int64(other[C_CTRL_ADR])
+            ids[k - 1] = member
+    dt = numba.carray(_f64(model + TIMESTEP), (1,))[0]
+    ok = _circuit_step(
+        _array(data, ACT, na),
+        act_dot,
+        _array(data, CTRL, _word(model, NU)),
+        _array(data, ACTUATOR_LENGTH, nactuator),
+        _array(data, ACTUATOR_VELOCITY, nactuator),
+        supply_adr,
+        act_adrs,
+        ctrl_adrs,
+        ids,
+        p,
+        dt,
+        row[C_SUBSTEP],
+    )
+    userdata = _array(data, USERDATA, _word(model, NUSERDATA))
+    start = np.int64(row[C_USERDATA_ADR])
+    if not ok and userdata[start + D_FAILED] == 0.0:  # keep the first failure's inputs
+        userdata[start + D_FAILED] = 1.0
+        userdata[start + D_INPUTS] = count
+        userdata[start + D_STEP] = dt
+        userdata[start + D_STEP + 1] = row[C_SUBSTEP]
+    return act_dot[own] if row[C_ROLE] == ROLE_SUPPLY else 0.0
+
+
+@numba.njit(cache=CACHE)
+def _circuit_bias(m, d, actuator_id, row):
+    """A circuit member's force: a cylinder's along its transmission, the supply's none.
+    The pressures are the step's end, ``act + dt act_dot`` (every ``act_dyn`` has run: MuJoCo
+    computes all rates before any force), so the rod feels the pressures its own motion
+    over the step built: the oil column is then stepped symplectically, stable to
+    ``omega dt < 2`` where the step-start pressures are not (measured: they diverge at 0.5 ms
+    on a 200 kg rod)."""
+    model = _address(m)
+    if not _member_ok(model, row, actuator_id, row[C_LEADER], row[C_COUNT]):
+        return math.nan
+    if row[C_ROLE] == ROLE_SUPPLY:
+        return 0.0
+    data = _address(d)
+    na = _word(model, NA)
+    nactuator = _word(model, NACTUATOR)
+    act = _array(data, ACT, na)
+    act_dot = _array(data, ACT_DOT, na)
+    dt = numba.carray(_f64(model + TIMESTEP), (1,))[0]
+    adr = np.int64(row[C_ACT_ADR])
+    params = row[C_PARAMS:]
+    return branch_force(
+        act[adr + CAP_PRESSURE] + dt * act_dot[adr + CAP_PRESSURE],
+        act[adr + ROD_PRESSURE] + dt * act_dot[adr + ROD_PRESSURE],
+        _array(data, ACTUATOR_LENGTH, nactuator)[actuator_id] - params[B_RETRACTED_LENGTH],
+        _array(data, ACTUATOR_VELOCITY, nactuator)[actuator_id],
+        params,
+        0,
+    )
+
+
 @numba.cfunc(_SIGNATURE, cache=CACHE)
 def act_dyn(m, d, actuator_id):
     block, whose = _block(m, actuator_id)
+    if whose == CIRCUIT:
+        return _circuit_dyn(m, d, actuator_id, block)
     if whose == FOREIGN:
         return _foreign_dyn(m, d, actuator_id)
     if whose == SPOILED:
@@ -192,16 +370,21 @@ def act_dyn(m, d, actuator_id):
 
 @numba.cfunc(_SIGNATURE, cache=CACHE)
 def act_gain(m, d, actuator_id):
-    _, whose = _block(m, actuator_id)
+    block, whose = _block(m, actuator_id)
     if whose == FOREIGN:
         previous = previous_callback(GAIN)
         return call_callback(previous, m, d, actuator_id) if previous != 0 else 1.0
+    if whose == CIRCUIT:
+        ok = _member_ok(_address(m), block, actuator_id, block[C_LEADER], block[C_COUNT])
+        return 0.0 if ok else math.nan
     return 0.0 if whose == OURS else math.nan
 
 
 @numba.cfunc(_SIGNATURE, cache=CACHE)
 def act_bias(m, d, actuator_id):
     block, whose = _block(m, actuator_id)
+    if whose == CIRCUIT:
+        return _circuit_bias(m, d, actuator_id, block)
     if whose == FOREIGN:
         previous = previous_callback(BIAS)
         return call_callback(previous, m, d, actuator_id) if previous != 0 else 0.0

@@ -23,7 +23,18 @@ MODEL_SIZES = ("nq", "nv", "nu", "nactuator", "na", "nuserdata", "nuser_actuator
 """The int fields of ``mjModel`` the callbacks read (array bounds and the user row stride;
 ``nu`` counts controls, ``nactuator`` actuators: MuJoCo 4 actuators take 0 or several)."""
 MODEL_ARRAYS = ("actuator_user", "actuator_actnum", "actuator_actadr")
-DATA_ARRAYS = ("qpos", "qvel", "act", "act_dot", "ctrl", "userdata")
+DATA_ARRAYS = (
+    "qpos",
+    "qvel",
+    "act",
+    "act_dot",
+    "ctrl",
+    "userdata",
+    "actuator_length",
+    "actuator_velocity",
+)
+"""The ``mjData`` arrays the callbacks read: a cylinder's extension and rate are its
+actuator's length and velocity, whatever MuJoCo transmission it uses."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -68,7 +79,8 @@ def _pointer(array: np.ndarray) -> int:
 
 def _probe(seed: int) -> tuple[mujoco.MjModel, mujoco.MjData]:
     """A small model whose sizes and timestep differ from the other probes' (every array
-    the scan looks for non-empty, so no two share an address)."""
+    the scan looks for non-empty, and the ones before them too, a tendon's among them, so
+    no two share an address)."""
     links = 2 + seed
     chain = (
         "".join(
@@ -83,7 +95,8 @@ def _probe(seed: int) -> tuple[mujoco.MjModel, mujoco.MjData]:
         f'<mujoco><option timestep="{0.0012345 + 1e-4 * seed}"/>'
         f'<size nuserdata="{37 + 11 * seed}"/><worldbody>{chain}'
         '<body><freejoint/><geom size=".1"/></body>'
-        "</worldbody><actuator>"
+        "</worldbody>"
+        '<tendon><fixed><joint joint="h0" coef="1"/></fixed></tendon><actuator>'
         f'<general joint="h0" dyntype="user" actdim="{11 + 6 * seed}"/>'
         f"{motors}</actuator></mujoco>"
     )
@@ -150,10 +163,13 @@ def _model_offsets(probes) -> tuple[int | None, list[int | None]]:
 
 
 def _data_offsets(probes: list[tuple[mujoco.MjModel, mujoco.MjData]]) -> list[int | None]:
-    """Pointer offsets in ``mjData``: scanned in growing windows and stopped as soon as every
-    array is found in every probe (the pointers sit far into the struct, after its inline
-    arrays; the scan never reads much past them)."""
+    """Pointer offsets in ``mjData``: scanned in growing windows, and once every array is
+    found in every probe, one window further (an empty array just before a field shares its
+    address: the field is the later of the two, which a window ending between them would
+    miss); the pointers sit far into the struct, after its inline arrays, and the scan
+    never reads much past them."""
     window = DATA_STEP
+    found_at = None
     while window <= 1 << 20:
         offsets = [
             _last(
@@ -165,7 +181,9 @@ def _data_offsets(probes: list[tuple[mujoco.MjModel, mujoco.MjData]]) -> list[in
             for name in DATA_ARRAYS
         ]
         if all(o is not None for o in offsets):
-            return offsets
+            if found_at is not None:
+                return offsets
+            found_at = window
         window += DATA_STEP
     return [None] * len(DATA_ARRAYS)
 

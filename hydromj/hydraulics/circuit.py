@@ -155,20 +155,33 @@ def circuit_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) ->
 
 @jitable
 def rod_force(y: np.ndarray, u: np.ndarray, p: np.ndarray, branch: int) -> float:
-    """The force on branch ``branch``'s rod, pushing it out [N]: the pressures', less the
-    seal's friction, plus the end stops' (:mod:`.cylinder`)."""
+    """The force on branch ``branch``'s rod, pushing it out [N] (:func:`branch_force`)."""
     sb = state_base(branch)
-    pb = param_base(branch)
     ib = input_base(branch)
-    rate = u[ib + EXTENSION_RATE]
+    return branch_force(
+        y[sb + CAP_PRESSURE],
+        y[sb + ROD_PRESSURE],
+        u[ib + EXTENSION],
+        u[ib + EXTENSION_RATE],
+        p,
+        param_base(branch),
+    )
+
+
+@jitable
+def branch_force(
+    cap_pa: float, rod_pa: float, extension_m: float, rate_m_s: float, p: np.ndarray, pb: int
+) -> float:
+    """The force on a rod, pushing it out [N]: the pressures', less the seal's friction,
+    plus the end stops' (:mod:`.cylinder`); ``p[pb:]`` holds the branch's parameters."""
     return (
-        pressure_force(
-            y[sb + CAP_PRESSURE], y[sb + ROD_PRESSURE], p[pb + B_CAP_AREA], p[pb + B_ROD_AREA]
+        pressure_force(cap_pa, rod_pa, p[pb + B_CAP_AREA], p[pb + B_ROD_AREA])
+        - friction_force(
+            rate_m_s, p[pb + B_COULOMB], p[pb + B_VISCOUS], p[pb + B_FRICTION_VELOCITY]
         )
-        - friction_force(rate, p[pb + B_COULOMB], p[pb + B_VISCOUS], p[pb + B_FRICTION_VELOCITY])
         + end_stop_force(
-            u[ib + EXTENSION],
-            rate,
+            extension_m,
+            rate_m_s,
             p[pb + B_STROKE],
             p[pb + B_STOP_STIFFNESS],
             p[pb + B_STOP_DAMPING],

@@ -5,7 +5,8 @@ A circuit is one supply (:class:`~hydromj.circuit_params.SupplyParams`) and any 
 as the elbow's :mod:`~hydromj.hydraulics.layout`, so SciPy, the callbacks and numba all run
 the same right-hand side.
 
-- state: the supply pressure, then each branch's four states;
+- state: the supply pressure, then each branch's four states; inside the implicit block
+  (:mod:`.circuit_block`) each cylinder's extension follows, moving at its step-start rate;
 - inputs: each branch's valve current [A], cylinder extension [m] and its rate [m/s];
 - parameters: the supply's block, then each branch's block.
 """
@@ -35,7 +36,11 @@ EXTENSION = 1  # the cylinder's extension x, 0 retracted [m]
 EXTENSION_RATE = 2  # [m/s]
 
 # The supply's parameters.
+CIRCUIT_KIND = -1.0
+"""The first packed parameter of a circuit. The elbow's vector starts with its (positive)
+supply pressure (:mod:`.layout`), so the integrator tells the two apart by its sign."""
 (
+    S_KIND,  # CIRCUIT_KIND
     S_IDEAL,  # 1: the supply pressure is held
     S_SUPPLY,  # [Pa]
     S_RETURN,  # tank [Pa]
@@ -53,8 +58,8 @@ EXTENSION_RATE = 2  # [m/s]
     S_ACC_EXPONENT,  # [1]
     S_LINE_VOLUME,  # [m^3]
     S_BRANCHES,  # how many branches
-) = range(17)
-N_SUPPLY_PARAMS = 17
+) = range(18)
+N_SUPPLY_PARAMS = 18
 
 # A branch's parameters (offsets from its block's start).
 (
@@ -75,8 +80,9 @@ N_SUPPLY_PARAMS = 17
     B_FRICTION_VELOCITY,  # [m/s]
     B_STOP_STIFFNESS,  # [N/m]
     B_STOP_DAMPING,  # [N·s/m]
-) = range(17)
-N_BRANCH_PARAMS = 17
+    B_RETRACTED_LENGTH,  # the transmission's length at full retraction [m]
+) = range(18)
+N_BRANCH_PARAMS = 18
 
 
 @jitable
@@ -103,9 +109,16 @@ def input_base(branch: int) -> int:
     return BRANCH_INPUTS * branch
 
 
+@jitable
 def circuit_size(branches: int) -> int:
     """The number of states of a circuit of ``branches`` branches."""
     return 1 + BRANCH_STATES * branches
+
+
+@jitable
+def block_size(branches: int) -> int:
+    """The number of states of its implicit block: the circuit's and each extension."""
+    return circuit_size(branches) + branches
 
 
 def pack_circuit(
@@ -113,6 +126,7 @@ def pack_circuit(
 ) -> np.ndarray:
     """Flat float64 parameter vector of a circuit (see the ``S_*`` and ``B_*`` indices)."""
     head = [0.0] * N_SUPPLY_PARAMS
+    head[S_KIND] = CIRCUIT_KIND
     head[S_IDEAL] = 1.0 if supply.ideal else 0.0
     head[S_SUPPLY] = supply.supply_pressure_pa
     head[S_RETURN] = supply.return_pressure_pa
@@ -150,15 +164,21 @@ def pack_circuit(
         block[B_FRICTION_VELOCITY] = cylinder.friction_velocity_m_s
         block[B_STOP_STIFFNESS] = cylinder.end_stop_stiffness_n_m
         block[B_STOP_DAMPING] = cylinder.end_stop_damping_n_s_m
+        block[B_RETRACTED_LENGTH] = cylinder.retracted_length_m
         values += block
     return np.array(values, dtype=np.float64)
 
 
-def circuit_scale(supply: SupplyParams, branches: int) -> np.ndarray:
-    """Typical magnitude of each state [its unit], for scaled Newton solves."""
-    scale = np.full(circuit_size(branches), supply.supply_pressure_pa)
-    for k in range(branches):
+@jitable
+def block_scale(p: np.ndarray) -> np.ndarray:
+    """Typical magnitude of each state of the circuit's block [its unit], for scaled Newton
+    solves: the supply pressure for pressures, the full stroke and one in 10 ms for spools,
+    each cylinder's stroke for its extension."""
+    n = branch_count(p)
+    scale = np.full(block_size(n), p[S_SUPPLY])
+    for k in range(n):
         base = state_base(k)
         scale[base + SPOOL_POSITION] = 1.0
-        scale[base + SPOOL_VELOCITY] = 100.0  # a full stroke in 10 ms
+        scale[base + SPOOL_VELOCITY] = 100.0
+        scale[circuit_size(n) + k] = p[param_base(k) + B_STROKE]
     return scale

@@ -16,10 +16,40 @@ from functools import cache
 from pathlib import Path
 
 from hydromj.errors import ParameterError
-from hydromj.hydraulics import integrator, layout, linalg, rotor, truth_model
+from hydromj.hydraulics import (
+    circuit,
+    circuit_block,
+    circuit_layout,
+    circuit_step,
+    cylinder,
+    fluid,
+    integrator,
+    layout,
+    linalg,
+    rotor,
+    spool_valve,
+    supply,
+    truth_model,
+)
 from hydromj.hydraulics.jit import numba_available
 
-_SOURCES = (truth_model, rotor, integrator, linalg, layout)
+_SOURCES = (
+    truth_model,
+    rotor,
+    integrator,
+    linalg,
+    layout,
+    fluid,
+    circuit,
+    circuit_block,
+    circuit_layout,
+    circuit_step,
+    cylinder,
+    spool_valve,
+    supply,
+)
+"""Every module whose functions the compiled paths inline: an edit to any of them
+invalidates the cache (numba's own check sees only the compiled function's file)."""
 
 
 def _source_hash() -> str:
@@ -153,6 +183,12 @@ def _compile(function: Callable) -> Callable:
 def compiled_advance() -> Callable:
     """``integrator.advance`` compiled (seconds the first time, then from the disk cache)."""
     return _compile(integrator.advance)
+
+
+@cache
+def compiled_step_circuit() -> Callable:
+    """``circuit_step.step_circuit`` compiled: a whole circuit's step inside MuJoCo."""
+    return _compile(circuit_step.step_circuit)
 
 
 @cache

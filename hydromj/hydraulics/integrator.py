@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from hydromj.hydraulics.circuit_block import circuit_block_rhs
 from hydromj.hydraulics.jit import jitable
 from hydromj.hydraulics.layout import (
     LINK_ANGLE,
@@ -45,9 +46,12 @@ _FD_STEP = 1e-7
 
 @jitable
 def derivative(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
-    """dy/dt of a block: the hydraulics alone (:data:`N_STATES` states) or a folded
-    actuator's (:data:`~hydromj.hydraulics.layout.N_BLOCK_STATES`, :mod:`.rotor`)."""
-    if len(y) == N_STATES:
+    """dy/dt of a block: the hydraulics alone (:data:`N_STATES` states), a folded
+    actuator's (:data:`~hydromj.hydraulics.layout.N_BLOCK_STATES`, :mod:`.rotor`), or a
+    circuit's (packed parameters that start negative, :mod:`.circuit_block`)."""
+    if p[0] < 0.0:
+        circuit_block_rhs(y, u, p, out)
+    elif len(y) == N_STATES:
         rhs(y, u, p, out)
     else:
         block_rhs(y, u, p, out)
@@ -55,7 +59,10 @@ def derivative(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> 
 
 @jitable
 def scaled_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """The analytic Jacobian of ``f(y)/scale`` with respect to ``y/scale``."""
+    """The analytic Jacobian of ``f(y)/scale`` with respect to ``y/scale`` (a circuit's:
+    forward differences, :func:`finite_difference_jacobian`)."""
+    if p[0] < 0.0:
+        return finite_difference_jacobian(y, u, p, scale)
     n = len(y)
     jac = np.empty((n, n))
     if n == N_STATES:

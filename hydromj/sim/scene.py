@@ -317,7 +317,7 @@ def _hydraulic_actuator(model: mujoco.MjModel) -> ActuatorSpec:
         raise SceneError(f"actuator {name!r} must have gear 1 (torque is D_v (P1 - P2))")
     params = actuator_params(model, name)
     ctrl_adr = int(model.actuator_ctrladr[i])
-    _check_valve_settings(model, i, ctrl_adr, name, params)
+    check_valve_settings(model, i, ctrl_adr, name, params.rated_current_a)
     _check_vane_travel(model, joint, params, f"the preset of actuator {name!r}")
     return ActuatorSpec(
         actuator_id=i,
@@ -332,15 +332,15 @@ def _hydraulic_actuator(model: mujoco.MjModel) -> ActuatorSpec:
     )
 
 
-def _check_valve_settings(
-    model: mujoco.MjModel, i: int, ctrl_adr: int, name: str, params: HydraulicParams
+def check_valve_settings(
+    model: mujoco.MjModel, i: int, ctrl_adr: int, name: str, rated_current_a: float
 ) -> None:
     """MuJoCo actuator settings the hydraulic callbacks would not honour are refused, each
     by name: the callbacks read the current and write the state themselves."""
     ignored = []
     if model.actuator_ctrllimited[ctrl_adr]:  # per control, like ctrlrange
         low, high = model.actuator_ctrlrange[ctrl_adr]
-        rated = params.rated_current_a
+        rated = rated_current_a
         if low > -rated or high < rated:
             ignored.append(
                 f'ctrlrange="{low:g} {high:g}" is narrower than the valve\'s rated current '
@@ -349,11 +349,11 @@ def _check_valve_settings(
     if model.actuator_actlimited[i]:
         ignored.append("actlimited (MuJoCo would clamp the hydraulic state: drop actrange)")
     if model.actuator_actearly[i]:
-        ignored.append("actearly (the hydraulic torque is that of the present state)")
+        ignored.append("actearly (the callbacks choose the state the force is taken from)")
     if model.actuator_delay[i] > 0 or model.actuator_history[i, 0] > 0:
         ignored.append("delay/nsample (the valve's own dynamics carry its lag)")
     if model.actuator_forcelimited[i]:
-        ignored.append("forcelimited (the torque is D_v (P1 - P2), limited by the supply)")
+        ignored.append("forcelimited (the force comes from the pressures, limited by the supply)")
     if model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ACTUATION:
         ignored.append('<flag actuation="disable"/> (the valve would drive nothing)')
     if ignored:

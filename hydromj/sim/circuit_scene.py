@@ -1,0 +1,261 @@
+"""Models with a hydraulic circuit: find the supply and the cylinders an MJCF model declares,
+and check the contract the callbacks rely on (on what MuJoCo compiled).
+
+Declared through ``<custom>``, one ``<text>`` per hydraulic actuator:
+
+- ``<text name="hydromj:ACTUATOR" data="supply PRESET"/>``: the circuit's supply, declared
+  once (``actdim="1"``: its pressure; it drives nothing, give it ``gear="0"``); its fields
+  overridden by ``<numeric name="hydromj:ACTUATOR:FIELD" data="..."/>``
+  (:class:`~hydromj.circuit_params.SupplyParams`; ``ideal`` as 0 or 1);
+- ``<text name="hydromj:ACTUATOR" data="cylinder CYLINDER_PRESET VALVE_PRESET"/>``: a
+  cylinder and its spool valve (``actdim="4"``: spool position and speed, cap and rod
+  pressures; one control, the valve's current [A]) on a slide joint or along a spatial
+  tendon between two sites (the force along the line, MuJoCo's moment the lever arm);
+  fields by ``hydromj:ACTUATOR:cylinder:FIELD`` and ``hydromj:ACTUATOR:valve:FIELD``.
+
+Every hydraulic actuator is ``dyntype="user" gaintype="user" biastype="user"``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from hydromj.bridge.circuit_blocks import (
+    MAX_BRANCHES,
+    CircuitMember,
+    CircuitSpec,
+    CylinderBranch,
+)
+from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams
+from hydromj.errors import ParameterError, SceneError
+from hydromj.params import field_names, is_flag, replace_checked
+from hydromj.presets import circuit_preset
+from hydromj.sim.scene import (
+    _check_radians,
+    _custom_numbers,
+    _custom_text,
+    _include_tree,
+    check_valve_settings,
+    compile_model,
+    resolve_scene,
+)
+
+STEP_LIMIT = 0.5
+"""The largest ``omega dt`` a run may take for a rod's stiffest mode (its oil column, or its
+end stop, against the mass MuJoCo moves with it): MuJoCo steps the mechanics explicitly in
+the cylinder's force, which is stable below 2 and accurate well below; the folded elbow's
+shaft has the same bound (:data:`~hydromj.sim.scene.ROTOR_STEP_LIMIT`)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class CircuitScene:
+    """A compiled model with a circuit that satisfies the contract."""
+
+    name: str
+    path: Path
+    model: mujoco.MjModel
+    circuit: CircuitSpec
+    timestep_declared: bool
+
+
+def load_circuit_scene(name_or_path: str | Path) -> CircuitScene:
+    """Find, compile and check a model with a circuit; :class:`SceneError` names what is
+    wrong."""
+    path = resolve_scene(name_or_path)
+    files, declared = _include_tree(path)
+    _check_radians(files)
+    model = compile_model(path)
+    if not math.isfinite(model.opt.timestep) or model.opt.timestep <= 0:
+        raise SceneError(f"scene {path.name}: timestep must be positive")
+    return CircuitScene(path.stem, path, model, circuit_from_model(model), declared)
+
+
+def _member(model: mujoco.MjModel, i: int) -> CircuitMember:
+    name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, i) or f"#{i}"
+    return CircuitMember(i, name, int(model.actuator_actadr[i]), int(model.actuator_ctrladr[i]))
+
+
+def _overrides(model: mujoco.MjModel, prefix: str, cls: type) -> dict[str, float | bool]:
+    """The numeric overrides under ``prefix`` for the fields of ``cls`` (flags as 0 or 1)."""
+    changes: dict[str, float | bool] = {}
+    for key, value in _custom_numbers(model, prefix).items():
+        if ":" in key:
+            continue  # a nested group's (cylinder:, valve:)
+        if key in field_names(cls) and is_flag(cls, key):
+            if value not in (0.0, 1.0):
+                raise ParameterError(f"{cls.__name__}.{key} must be 0 or 1, got {value:g}")
+            changes[key] = value == 1.0
+        else:
+            changes[key] = value
+    return changes
+
+
+def _params(model, prefix: str, cls: type, preset_name: str, name: str):
+    try:
+        return replace_checked(circuit_preset(cls, preset_name), _overrides(model, prefix, cls))
+    except ParameterError as exc:
+        raise SceneError(f"actuator {name!r}: {exc}") from None
+
+
+def _check_user(model: mujoco.MjModel, i: int, name: str, actdim: int, what: str) -> None:
+    if (
+        model.actuator_gaintype[i] != mujoco.mjtGain.mjGAIN_USER
+        or model.actuator_biastype[i] != mujoco.mjtBias.mjBIAS_USER
+    ):
+        raise SceneError(f'actuator {name!r} needs gaintype="user" and biastype="user"')
+    if model.actuator_actnum[i] != actdim:
+        raise SceneError(
+            f'actuator {name!r} ({what}) needs actdim="{actdim}", has {model.actuator_actnum[i]}'
+        )
+    if model.actuator_ctrlnum[i] != 1:
+        raise SceneError(
+            f"actuator {name!r} takes {model.actuator_ctrlnum[i]} controls; a {what} takes one"
+        )
+
+
+def _check_transmission(model: mujoco.MjModel, i: int, name: str) -> None:
+    kind = model.actuator_trntype[i]
+    if kind == mujoco.mjtTrn.mjTRN_JOINT:
+        joint = int(model.actuator_trnid[i, 0])
+        if model.jnt_type[joint] != mujoco.mjtJoint.mjJNT_SLIDE:
+            raise SceneError(
+                f"cylinder {name!r} drives a joint that is not a slide: put it on a slide "
+                "joint, or along a spatial tendon between two sites (the lever arm then "
+                "comes from MuJoCo's moment)"
+            )
+    elif kind != mujoco.mjtTrn.mjTRN_TENDON:
+        raise SceneError(
+            f"cylinder {name!r}: its transmission must be a slide joint or a spatial tendon"
+        )
+    if model.actuator_gear[i, 0] == 0.0:
+        raise SceneError(f"cylinder {name!r} has gear 0: it would push nothing")
+
+
+def circuit_from_model(model: mujoco.MjModel) -> CircuitSpec:
+    """The circuit ``model`` declares, checked: one supply, one to
+    :data:`~hydromj.bridge.circuit_blocks.MAX_BRANCHES` cylinders, each as the module says."""
+    supplies: list[tuple[CircuitMember, SupplyParams]] = []
+    branches: list[CylinderBranch] = []
+    for i in range(model.nactuator):
+        if model.actuator_dyntype[i] != mujoco.mjtDyn.mjDYN_USER:
+            continue
+        member = _member(model, i)
+        name = member.name
+        words = (_custom_text(model, f"hydromj:{name}") or "").split()
+        if not words:
+            raise SceneError(
+                f"actuator {name!r} (dyntype user) names no hydraulic kind: add <custom><text "
+                f'name="hydromj:{name}" data="cylinder boom_70_40 proportional_60lpm"/> '
+                '(or data="supply ideal_210bar")'
+            )
+        if words[0] == "supply" and len(words) == 2:
+            _check_user(model, i, name, 1, "supply")
+            supplies.append(
+                (member, _params(model, f"hydromj:{name}:", SupplyParams, words[1], name))
+            )
+        elif words[0] == "cylinder" and len(words) == 3:
+            _check_user(model, i, name, 4, "cylinder")
+            _check_transmission(model, i, name)
+            cylinder = _params(model, f"hydromj:{name}:cylinder:", CylinderParams, words[1], name)
+            valve = _params(model, f"hydromj:{name}:valve:", SpoolValveParams, words[2], name)
+            check_valve_settings(model, i, member.ctrl_adr, name, valve.rated_current_a)
+            branches.append(CylinderBranch(member, valve, cylinder))
+        else:
+            raise SceneError(
+                f"actuator {name!r}: hydromj:{name} says {' '.join(words)!r}; expected "
+                "'supply PRESET' or 'cylinder CYLINDER_PRESET VALVE_PRESET'"
+            )
+    if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 and (supplies or branches):
+        raise SceneError(
+            'a hydraulic circuit needs MuJoCo to step activations by Euler (integrator "Euler", '
+            '"implicit" or "implicitfast"): under "RK4" its callbacks would run four times a '
+            "step"
+        )
+    if len(supplies) != 1:
+        raise SceneError(
+            f"a model with cylinders declares exactly one supply actuator, found {len(supplies)}"
+        )
+    if not 1 <= len(branches) <= MAX_BRANCHES:
+        raise SceneError(
+            f"a circuit feeds 1 to {MAX_BRANCHES} cylinders, the model has {len(branches)}"
+        )
+    ((supply_member, supply),) = supplies
+    spec = CircuitSpec(supply_member, supply, tuple(branches))
+    _check_travel(model, spec)
+    return spec
+
+
+def extensions(model: mujoco.MjModel, data: mujoco.MjData, spec: CircuitSpec) -> np.ndarray:
+    """Each cylinder's extension in ``data`` (its actuator length less the retracted) [m]."""
+    return np.array(
+        [
+            data.actuator_length[b.member.actuator_id] - b.cylinder.retracted_length_m
+            for b in spec.branches
+        ]
+    )
+
+
+def _check_travel(model: mujoco.MjModel, spec: CircuitSpec) -> None:
+    """Every rod starts within its stroke, and a slide joint's range keeps both chambers'
+    volumes positive."""
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    for b, x in zip(spec.branches, extensions(model, data, spec), strict=True):
+        c = b.cylinder
+        if not 0.0 <= x <= c.stroke_m:
+            raise SceneError(
+                f"cylinder {b.member.name!r} starts at extension {x:.4g} m, outside its stroke "
+                f"[0, {c.stroke_m:g}] m: set hydromj:{b.member.name}:cylinder:retracted_length_m "
+                "to the transmission's length when fully retracted"
+            )
+        i = b.member.actuator_id
+        if model.actuator_trntype[i] == mujoco.mjtTrn.mjTRN_JOINT:
+            joint = int(model.actuator_trnid[i, 0])
+            if model.jnt_limited[joint]:
+                gear = model.actuator_gear[i, 0]
+                ends = sorted(gear * model.jnt_range[joint] - c.retracted_length_m)
+                low = -c.cap_dead_volume_m3 / c.cap_area_m2
+                high = c.stroke_m + c.rod_dead_volume_m3 / c.rod_area_m2
+                if ends[0] <= low or ends[1] >= high:
+                    raise SceneError(
+                        f"cylinder {b.member.name!r}: its joint's range reaches extensions "
+                        f"[{ends[0]:.4g}, {ends[1]:.4g}] m, where a chamber's volume would not "
+                        f"stay positive (({low:.4g}, {high:.4g}) m)"
+                    )
+
+
+def check_circuit_step(model: mujoco.MjModel, spec: CircuitSpec, timestep_s: float) -> None:
+    """Refuse a step too long for a rod's stiffest mode at the model's initial pose: its oil
+    column ``beta (A1^2/V1 + A2^2/V2)`` or its end stop, against the mass MuJoCo moves with
+    it (``1 / (J M^-1 J^T)`` along the actuator), above :data:`STEP_LIMIT`."""
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    moment = np.zeros((model.nu, model.nv))
+    mujoco.mju_sparse2dense(
+        moment, data.actuator_moment, data.moment_rownnz, data.moment_rowadr, data.moment_colind
+    )
+    for b, x in zip(spec.branches, extensions(model, data, spec), strict=True):
+        row = moment[b.member.actuator_id]
+        solved = np.zeros((1, model.nv))
+        mujoco.mj_solveM(model, data, solved, row[None, :])
+        mass = 1.0 / float(row @ solved[0])
+        c = b.cylinder
+        beta = spec.supply.bulk_modulus_pa
+        v1 = c.cap_dead_volume_m3 + c.cap_area_m2 * x
+        v2 = c.rod_dead_volume_m3 + c.rod_area_m2 * (c.stroke_m - x)
+        for what, stiffness in (
+            ("oil column", beta * (c.cap_area_m2**2 / v1 + c.rod_area_m2**2 / v2)),
+            ("end stop", c.end_stop_stiffness_n_m),
+        ):
+            omega = math.sqrt(stiffness / mass)
+            if omega * timestep_s >= STEP_LIMIT:
+                raise SceneError(
+                    f"cylinder {b.member.name!r}: its {what} ({stiffness:.3g} N/m against "
+                    f"{mass:.3g} kg, {omega:.4g} rad/s) needs a step below "
+                    f"{STEP_LIMIT / omega:.3g} s; the run's is {timestep_s:.3g} s"
+                )
