@@ -62,10 +62,24 @@ def _spec(args: argparse.Namespace):
 
 
 # Commands -----------------------------------------------------------------------------------
+def _circuit_scene_path(args: argparse.Namespace) -> Path | None:
+    """The scene file when the run's scene is a model with a hydraulic circuit, else None."""
+    from hydromj.sim.circuit_scene import is_circuit_scene
+    from hydromj.sim.scene import resolve_scene
+
+    if args.scene is None:
+        return None
+    path = resolve_scene(args.scene)
+    return path if is_circuit_scene(path) else None
+
+
 def _run(args: argparse.Namespace) -> int:
     from hydromj.logging import NpzSink, RerunSink
     from hydromj.sim.summary import RunSummary
 
+    circuit = _circuit_scene_path(args)
+    if circuit is not None:
+        return _run_circuit(args, circuit)
     spec = _spec(args)
     if spec.controller == "impedance":
         limit, reference, label = spec.feedback.current_limit_a, "theta_imp_rad", "impedance"
@@ -102,6 +116,69 @@ def _run(args: argparse.Namespace) -> int:
         f"current    max |i| {s.max_current_a:.3f} A, saturated {100 * s.saturated_fraction:.1f} %"
     )
     print(f"contact    peak |tau_e| {s.peak_contact_torque_nm:.3f} N·m")
+    print(f"written    {written}")
+    return 0
+
+
+def _run_circuit(args: argparse.Namespace, path: Path) -> int:
+    """``hydromj run`` of a model with a hydraulic circuit: the cylinders' position servos
+    along their waypoints; every pressure, flow, force, the supply and the energy logged."""
+    import numpy as np
+
+    from hydromj.logging import NpzSink, RerunSink
+    from hydromj.logging.blueprint import CIRCUIT_PLOTS
+    from hydromj.machine_spec import MachineSpec
+
+    for flag, given in (
+        ("--spec", args.spec),
+        ("--controller", args.controller),
+        ("--trajectory", args.trajectory),
+        ("--plain", args.plain),
+    ):
+        if given:
+            raise ParameterError(
+                f"{flag}: scene {path.stem} is a hydraulic circuit (position servos on its "
+                "cylinders along their waypoints); it takes --duration and --set only"
+            )
+    spec = MachineSpec(scene=str(path))
+    if args.duration is not None:
+        spec = spec.with_changes({"run.duration_s": str(args.duration)})
+    spec = spec.with_changes(_set_items(args.set))
+    run = spec.build()
+    out = Path(args.out) if args.out else Path("runs") / f"{path.stem}.rrd"
+    sinks: list[Any] = [
+        RerunSink(
+            out, model=run.plant.model, spawn=args.spawn, connect=args.connect, plots=CIRCUIT_PLOTS
+        )
+    ]
+    if args.traces:
+        sinks.append(NpzSink(args.traces))
+    written = ", ".join(str(s.path) for s in sinks)
+    start = time.perf_counter()
+    try:
+        result = run.run(sinks)
+    except BaseException as exc:
+        exc.outputs = written  # type: ignore[attr-defined]  # for main's one-line report
+        raise
+    wall = time.perf_counter() - start
+    print(f"scene      {path.stem} ({path.name}), hydraulic circuit, position servos")
+    print(f"simulated  {result['time_s'][-1]:.3f} s in {wall:.2f} s")
+    for name in run.cylinders:
+        error = np.abs(
+            result[f"extension/{name}/actual_m"] - result[f"extension/{name}/reference_m"]
+        )
+        peak = max(result[f"pressure/{name}/cap_pa"].max(), result[f"pressure/{name}/rod_pa"].max())
+        force = np.abs(result[f"force/{name}/rod_n"]).max()
+        print(
+            f"{name:10s} max |x - x_ref| {error.max() * 1e3:.1f} mm, peak pressure "
+            f"{peak / 1e5:.1f} bar, max |force| {force / 1e3:.1f} kN"
+        )
+    supply = result["supply/pressure_pa"]
+    pump, work = result["energy/pump_j"][-1], result["energy/work_j"][-1]
+    print(
+        f"supply     {supply.min() / 1e5:.1f} to {supply.max() / 1e5:.1f} bar; pump "
+        f"{pump / 1e3:.2f} kJ, work on the rods {work / 1e3:.2f} kJ"
+    )
     print(f"written    {written}")
     return 0
 
@@ -273,11 +350,11 @@ def model_file(model: str | None) -> Path:
     """The model a new scene is written around: a path to an MJCF file, or the name of a
     shipped model (``elbow``, ``elbow_rigid``, ``elbow_tendon``); None: the built-in elbow."""
     from hydromj.environments.builder import DEFAULT_MODEL
-    from hydromj.resources import MODELS_DIR
 
     if model is None:
         return DEFAULT_MODEL
-    shipped = {path.stem: path for path in sorted(MODELS_DIR.glob("*/*.xml"))}
+    # the elbow models' folder: other models (cylinders, booms) take no elbow environment
+    shipped = {path.stem: path for path in sorted(DEFAULT_MODEL.parent.glob("*.xml"))}
     if model in shipped:
         return shipped[model]
     path = Path(model)

@@ -12,7 +12,7 @@ from hydromj.sim import RunConfig, Simulation, builtin_scenes, load_scene
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.parametrize("name", [s.name for s in builtin_scenes()])
+@pytest.mark.parametrize("name", [s.name for s in builtin_scenes("elbow")])
 def test_scene_runs_one_second_without_warning_or_nan(name):
     sim = Simulation(name, PDServo(Cycloid()), RunConfig(duration_s=1.0))
     result = sim.run()

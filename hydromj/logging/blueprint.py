@@ -18,8 +18,21 @@ PLOTS = (
 )
 """(title, entity below each run's prefix) of the time-series views."""
 
+CIRCUIT_PLOTS = (
+    ("Cylinder extensions: actual and reference [m]", "extension"),
+    ("Chamber pressures [Pa]", "pressure"),
+    ("Valves: current [A], spool [1]", "valve"),
+    ("Rod forces [N]", "force"),
+    ("Valve flows into the chambers [m^3/s]", "flow"),
+    ("Supply: pressure [Pa], pump, relief, drawn flows [m^3/s]", "supply"),
+    ("Energy: pump, relief, valves, seals, work, stored [J]", "energy"),
+)
+"""The views of a run of a circuit model (:mod:`hydromj.sim.machine_run`)."""
 
-def blueprint(prefixes: Sequence[str] = ("",)) -> rrb.Blueprint:
+
+def blueprint(
+    prefixes: Sequence[str] = ("",), plots: Sequence[tuple[str, str]] = PLOTS
+) -> rrb.Blueprint:
     """Time series for each quantity (every run overlaid) beside the 3D view of every run."""
     plots = [
         rrb.TimeSeriesView(
@@ -27,10 +40,10 @@ def blueprint(prefixes: Sequence[str] = ("",)) -> rrb.Blueprint:
             origin="/",
             contents=[f"+ /{join(p, entity)}/**" for p in prefixes],
         )
-        for title, entity in PLOTS
+        for title, entity in plots
     ]
     scene = rrb.Spatial3DView(
-        name="3D: link, vane, environment",
+        name="3D: the model and its environment",
         origin="/",
         contents=[f"+ /{join(p, WORLD)}/**" for p in prefixes],
     )

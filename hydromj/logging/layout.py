@@ -45,8 +45,13 @@ QPOS_PREFIX = "qpos_"
 
 
 def series_for(name: str) -> Series:
-    """The entity and label of a trace name."""
-    return SERIES.get(name, Series(f"controller/{name}", name))
+    """The entity and label of a trace name; a name that is a path (a circuit's:
+    ``pressure/boom/cap_pa``) is its own entity, labelled by what follows its group."""
+    if name in SERIES:
+        return SERIES[name]
+    if "/" in name:
+        return Series(name, name.split("/", 1)[1].replace("/", " "))
+    return Series(f"controller/{name}", name)
 
 
 def join(prefix: str, path: str) -> str:

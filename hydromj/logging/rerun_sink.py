@@ -28,7 +28,7 @@ import numpy as np
 import rerun as rr
 
 from hydromj.errors import OutputError
-from hydromj.logging.blueprint import blueprint
+from hydromj.logging.blueprint import PLOTS, blueprint
 from hydromj.logging.geometry import WORLD, PoseLogger, log_geometry
 from hydromj.logging.layout import QPOS_PREFIX, TRACKING_ERROR, join, series_for
 from hydromj.logging.paths import check_writable
@@ -96,6 +96,7 @@ class RerunRecording:
         prefixes: Sequence[str] = ("",),
         spawn: bool = False,
         connect: str | None = None,
+        plots: Sequence[tuple[str, str]] = PLOTS,
     ) -> None:
         self.path = check_writable(Path(path))
         self.prefixes = tuple(prefixes)
@@ -114,7 +115,7 @@ class RerunRecording:
         if connect is not None:
             sinks.append(rr.GrpcSink(connect))
         try:
-            self.stream.set_sinks(*sinks, default_blueprint=blueprint(self.prefixes))
+            self.stream.set_sinks(*sinks, default_blueprint=blueprint(self.prefixes, plots))
         except (RuntimeError, OSError, ValueError) as exc:
             raise OutputError(f"cannot write the Rerun recording {self.path}: {exc}") from None
         self._runs = 0
@@ -137,7 +138,9 @@ class RerunRecording:
 class RerunSink:
     """Writes one run into a recording: a path (a recording of its own, optionally also
     streamed to a viewer: ``spawn``, ``connect``) or a shared :class:`RerunRecording`
-    (several runs, one file). ``model`` adds the 3D view of the run's scene."""
+    (several runs, one file). ``model`` adds the 3D view of the run's scene; ``plots`` are
+    its own recording's views (:data:`~hydromj.logging.blueprint.CIRCUIT_PLOTS` for a
+    circuit model's run)."""
 
     def __init__(
         self,
@@ -146,6 +149,7 @@ class RerunSink:
         model: mujoco.MjModel | None = None,
         spawn: bool = False,
         connect: str | None = None,
+        plots: Sequence[tuple[str, str]] = PLOTS,
     ) -> None:
         self._own = not isinstance(target, RerunRecording)
         self._target = target
@@ -154,7 +158,7 @@ class RerunSink:
         )
         self.prefix = prefix
         self.model = model
-        self._viewer = {"spawn": spawn, "connect": connect}
+        self._viewer = {"spawn": spawn, "connect": connect, "plots": plots}
         self._recording: RerunRecording | None = None
 
     def open(self, names: Sequence[str], metadata: dict[str, Any]) -> None:

@@ -152,3 +152,90 @@ def _atol(x0: np.ndarray, size: int, n: int) -> np.ndarray:
     atol[size : size + 2 * n] = 1e-12
     atol[size + 2 * n + N_POWERS :] = 1e-15
     return atol
+
+
+@dataclasses.dataclass(frozen=True)
+class MachineTrace:
+    """A reference run of a whole circuit model, sampled: times [s], MuJoCo's ``qpos`` and
+    ``qvel``, and the circuit's states (supply, then each branch's four)."""
+
+    time_s: np.ndarray
+    qpos: np.ndarray
+    qvel: np.ndarray
+    states: np.ndarray
+
+
+def simulate_machine(
+    model,
+    spec,
+    currents: Callable[[float], Sequence[float]],
+    duration_s: float,
+    samples: int = 501,
+    rtol: float = 1e-8,
+) -> MachineTrace:
+    """A circuit model (``spec``: its :class:`~hydromj.bridge.circuit_blocks.CircuitSpec`)
+    as one ODE for SciPy's BDF, in continuous time: MuJoCo's rigid-body functions for the
+    mechanics (mass matrix, bias and passive forces, each cylinder's moment along its
+    transmission: no contacts), the circuit's right-hand side for the hydraulics, each rod's
+    force from the pressures of the moment (not a step's end, as inside MuJoCo's step). From
+    the model's initial pose at rest, the activation as the spec says."""
+    import mujoco
+
+    from hydromj.hydraulics.circuit_layout import BRANCH_STATES
+
+    data = mujoco.MjData(model)
+    mujoco.mj_resetData(model, data)
+    p = spec.packed()
+    n = len(spec.branches)
+    size = circuit_size(n)
+    nq, nv = model.nq, model.nv
+    y0 = np.zeros(size)
+    activation = spec.initial_activation()
+    y0[SUPPLY_PRESSURE] = activation[spec.supply_member.act_adr][0]
+    for k, b in enumerate(spec.branches):
+        y0[state_base(k) : state_base(k) + BRANCH_STATES] = activation[b.member.act_adr]
+    ids = [b.member.actuator_id for b in spec.branches]
+    retracted = np.array([b.cylinder.retracted_length_m for b in spec.branches])
+    inputs = np.empty(BRANCH_INPUTS * n)
+    rates = np.empty(size)
+    moment = np.zeros((model.nu, nv))
+    saved_flags = model.opt.disableflags
+    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ACTUATION
+
+    def f(t: float, x: np.ndarray) -> np.ndarray:
+        data.qpos[:] = x[:nq]
+        data.qvel[:] = x[nq : nq + nv]
+        mujoco.mj_forward(model, data)  # actuation off: bias, passive, M, moments
+        mujoco.mju_sparse2dense(
+            moment,
+            data.actuator_moment,
+            data.moment_rownnz,
+            data.moment_rowadr,
+            data.moment_colind,
+        )
+        y = x[nq + nv :]
+        command = currents(t)
+        force = np.zeros(nv)
+        for k, i in enumerate(ids):
+            inputs[BRANCH_INPUTS * k + VALVE_CURRENT] = command[k]
+            inputs[BRANCH_INPUTS * k + EXTENSION] = data.actuator_length[i] - retracted[k]
+            inputs[BRANCH_INPUTS * k + EXTENSION_RATE] = moment[i] @ data.qvel
+            force += moment[i] * rod_force(y, inputs, p, k)
+        circuit_rhs(y, inputs, p, rates)
+        acc = np.zeros((1, nv))
+        mujoco.mj_solveM(model, data, acc, (force + data.qfrc_passive - data.qfrc_bias)[None, :])
+        return np.concatenate([data.qvel.copy(), acc[0], rates])
+
+    x0 = np.concatenate([data.qpos.copy(), data.qvel.copy(), y0])
+    atol = np.concatenate([np.full(nq + nv, 1e-10), _atol(y0, size, n)[:size]])
+    times = np.linspace(0.0, duration_s, samples)
+    try:
+        solution = solve_ivp(
+            f, (0.0, duration_s), x0, method="BDF", t_eval=times, rtol=rtol, atol=atol
+        )
+    finally:
+        model.opt.disableflags = saved_flags
+    if not solution.success:
+        raise DivergenceError(f"the machine reference failed: {solution.message}", solution.t[-1])
+    x = solution.y.T
+    return MachineTrace(solution.t, x[:, :nq], x[:, nq : nq + nv], x[:, nq + nv :])

@@ -63,6 +63,18 @@ class CircuitScene:
     timestep_declared: bool
 
 
+def is_circuit_scene(path: Path) -> bool:
+    """Whether the scene file at ``path`` (or a file it includes) declares a circuit's supply
+    (``<text name="hydromj:..." data="supply PRESET"/>``)."""
+    files, _ = _include_tree(path)
+    return any(
+        (text.get("data") or "").split()[:1] == ["supply"]
+        and (text.get("name") or "").startswith("hydromj:")
+        for _, root in files
+        for text in root.iter("text")
+    )
+
+
 def load_circuit_scene(name_or_path: str | Path) -> CircuitScene:
     """Find, compile and check a model with a circuit; :class:`SceneError` names what is
     wrong."""
@@ -186,7 +198,7 @@ def circuit_from_model(model: mujoco.MjModel) -> CircuitSpec:
         )
     ((supply_member, supply),) = supplies
     spec = CircuitSpec(supply_member, supply, tuple(branches))
-    _check_travel(model, spec)
+    check_travel(model, spec)
     return spec
 
 
@@ -200,7 +212,7 @@ def extensions(model: mujoco.MjModel, data: mujoco.MjData, spec: CircuitSpec) ->
     )
 
 
-def _check_travel(model: mujoco.MjModel, spec: CircuitSpec) -> None:
+def check_travel(model: mujoco.MjModel, spec: CircuitSpec) -> None:
     """Every rod starts within its stroke, and a slide joint's range keeps both chambers'
     volumes positive."""
     data = mujoco.MjData(model)

@@ -45,11 +45,13 @@ DEFAULT_SCENE = "torsional_wall"
 
 @dataclasses.dataclass(frozen=True)
 class SceneInfo:
-    """A built-in scene: its name, file and one-line description."""
+    """A built-in scene: its name, file, one-line description and kind (``"elbow"``: the
+    impedance-controlled elbow; ``"circuit"``: a model with a hydraulic circuit)."""
 
     name: str
     path: Path
     description: str
+    kind: str = "elbow"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -77,9 +79,15 @@ def _description(path: Path) -> str:
     return ""
 
 
-def builtin_scenes() -> list[SceneInfo]:
-    """The scenes shipped in ``scenes/``, sorted by name."""
-    return [SceneInfo(p.stem, p, _description(p)) for p in sorted(SCENES_DIR.glob("*.xml"))]
+def builtin_scenes(kind: str | None = None) -> list[SceneInfo]:
+    """The scenes shipped in ``scenes/``, sorted by name (of one ``kind`` if given)."""
+    from hydromj.sim.circuit_scene import is_circuit_scene
+
+    found = [
+        SceneInfo(p.stem, p, _description(p), "circuit" if is_circuit_scene(p) else "elbow")
+        for p in sorted(SCENES_DIR.glob("*.xml"))
+    ]
+    return [s for s in found if kind is None or s.kind == kind]
 
 
 def resolve_scene(name_or_path: str | Path) -> Path:

@@ -1,0 +1,304 @@
+"""A run of a model with a hydraulic circuit (a boom, a sled, a lever): a position servo per
+cylinder tracking its waypoints, stepped in MuJoCo, one row of traces per controller tick
+(every pressure, valve, flow, force, the supply and the energy it delivered) handed to
+sinks (Rerun, ``.npz``) in chunks. A run that fails or is interrupted still closes its sinks
+with every tick computed, and the exception carries the :class:`~hydromj.sim.recorder.Result`.
+
+Waypoints are ``(time [s], extension [m])`` pairs per cylinder, joined by minimum-jerk
+segments and held after the last; a scene declares them as ``<numeric
+name="hydromj:waypoints:CYLINDER" data="t0 x0 t1 x1 ..."/>`` (none: hold where it starts).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from hydromj.errors import ParameterError
+from hydromj.hydraulics.circuit import (
+    N_POWERS,
+    POWER_NAMES,
+    branch_flows,
+    circuit_powers,
+)
+from hydromj.hydraulics.circuit_layout import (
+    BRANCH_INPUTS,
+    EXTENSION,
+    EXTENSION_RATE,
+    VALVE_CURRENT,
+    block_size,
+    circuit_size,
+)
+from hydromj.hydraulics.circuit_step import gather_block
+from hydromj.hydraulics.supply import pump_flow, relief_flow
+from hydromj.params import param, validate
+from hydromj.sim.circuit_plant import CircuitPlant
+from hydromj.sim.circuit_scene import CircuitScene
+from hydromj.sim.recorder import Recorder, Result, Sink
+
+
+@dataclasses.dataclass(frozen=True)
+class CylinderServoParams:
+    """A position servo on each cylinder's extension: ``i = K_p (x_ref - x) + K_v (v_ref -
+    v)``, clipped to the valve's rated current (a proportional valve makes the cylinder a
+    velocity source, so the position loop's crossover is ``K_p K_q / A``)."""
+
+    position_gain_a_per_m: float = param(
+        0.15, "A/m", 0.0, 1e3, "full current (10 mA) at 67 mm error; the boom settles"
+    )
+    velocity_gain_a_s_per_m: float = param(
+        0.0, "A·s/m", 0.0, 1e3, "none: 0.005 made the boom's stick and tool limit-cycle"
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+
+def waypoints_from_model(model: mujoco.MjModel, names: Sequence[str]) -> dict[str, np.ndarray]:
+    """The waypoints a model declares per cylinder, ``(n, 2)`` arrays of time and extension."""
+    found = {}
+    for name in names:
+        key = f"hydromj:waypoints:{name}"
+        index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, key)
+        if index < 0:
+            continue
+        start, size = model.numeric_adr[index], model.numeric_size[index]
+        found[name] = check_waypoints(name, model.numeric_data[start : start + size])
+    return found
+
+
+def check_waypoints(name: str, values: Sequence[float]) -> np.ndarray:
+    """``t0 x0 t1 x1 ...`` as an ``(n, 2)`` array: finite, times from 0 rising."""
+    array = np.asarray(values, dtype=float)
+    if array.size < 2 or array.size % 2 or not np.all(np.isfinite(array)):
+        raise ParameterError(
+            f"waypoints of {name!r}: expected finite pairs 't0 x0 t1 x1 ...', got {list(values)}"
+        )
+    points = array.reshape(-1, 2)
+    if points[0, 0] < 0.0 or np.any(np.diff(points[:, 0]) <= 0.0):
+        raise ParameterError(f"waypoints of {name!r}: times must start at 0 or later and rise")
+    return points
+
+
+def minimum_jerk(points: np.ndarray, t: float) -> tuple[float, float]:
+    """Extension [m] and its rate [m/s] at ``t`` along the waypoints (held before the first
+    and after the last)."""
+    times, values = points[:, 0], points[:, 1]
+    if t <= times[0] or len(points) == 1:
+        return float(values[0]), 0.0
+    if t >= times[-1]:
+        return float(values[-1]), 0.0
+    k = int(np.searchsorted(times, t, side="right")) - 1
+    span = times[k + 1] - times[k]
+    s = (t - times[k]) / span
+    shape = s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
+    slope = 30.0 * s * s * (1.0 - s) ** 2 / span
+    step = values[k + 1] - values[k]
+    return float(values[k] + step * shape), float(step * slope)
+
+
+def trace_names(model: mujoco.MjModel, cylinders: Sequence[str]) -> list[str]:
+    """The traces of a run, their entity paths in the recording: per cylinder under
+    ``extension/``, ``rate/``, ``pressure/``, ``valve/``, ``force/``, ``flow/``; the supply
+    under ``supply/``, the energies under ``energy/``; MuJoCo's ``qpos_k`` for the 3D view."""
+    names = ["time_s"] + [f"qpos_{k}" for k in range(model.nq)]
+    for c in cylinders:
+        names += [
+            f"extension/{c}/actual_m",
+            f"extension/{c}/reference_m",
+            f"rate/{c}/actual_m_s",
+            f"rate/{c}/reference_m_s",
+            f"pressure/{c}/cap_pa",
+            f"pressure/{c}/rod_pa",
+            f"valve/{c}/current_a",
+            f"valve/{c}/spool",
+            f"force/{c}/rod_n",
+            f"flow/{c}/cap_in_m3_s",
+            f"flow/{c}/rod_in_m3_s",
+        ]
+    names += [
+        "supply/pressure_pa",
+        "supply/pump_flow_m3_s",
+        "supply/relief_flow_m3_s",
+        "supply/drawn_flow_m3_s",
+    ]
+    names += [f"energy/{n.removesuffix('_w')}_j" for n in POWER_NAMES]
+    return names
+
+
+class MachineRun:
+    """One run of a circuit scene: ``duration_s`` of simulated time, the servo ticking at
+    ``control_rate_hz`` (MuJoCo's step divides its period), waypoints per cylinder (a
+    cylinder without any holds its start)."""
+
+    def __init__(
+        self,
+        scene: CircuitScene,
+        duration_s: float = 3.0,
+        servo: CylinderServoParams | None = None,
+        waypoints: Mapping[str, np.ndarray] | None = None,
+        timestep_s: float | None = None,
+        control_rate_hz: float = 1000.0,
+    ) -> None:
+        if not (math.isfinite(duration_s) and duration_s > 0):
+            raise ParameterError(f"run.duration_s = {duration_s!r} must be positive")
+        self.plant = CircuitPlant(scene, timestep_s=timestep_s)
+        dt = self.plant.model.opt.timestep
+        per_tick = (1.0 / control_rate_hz) / dt
+        if not (control_rate_hz > 0 and per_tick >= 1 and abs(per_tick - round(per_tick)) < 1e-9):
+            self.plant.close()
+            raise ParameterError(
+                f"run.control_rate_hz = {control_rate_hz:g}: its period must be a whole number "
+                f"of MuJoCo steps ({dt:g} s)"
+            )
+        self.scene = scene
+        self.steps_per_tick = round(per_tick)
+        self.period_s = self.steps_per_tick * dt
+        self.ticks = round(duration_s / self.period_s)
+        self.servo = servo or CylinderServoParams()
+        self.cylinders = self.plant.names
+        given = dict(waypoints_from_model(scene.model, self.cylinders))
+        given.update(waypoints or {})
+        unknown = sorted(set(given) - set(self.cylinders))
+        if unknown:
+            self.plant.close()
+            raise ParameterError(
+                f"waypoints for {', '.join(unknown)}: no such cylinder "
+                f"(the model's: {', '.join(self.cylinders)})"
+            )
+        start = self.plant.extensions_m()
+        self.waypoints = {
+            name: given.get(name, np.array([[0.0, start[k]]]))
+            for k, name in enumerate(self.cylinders)
+        }
+        self.names = trace_names(self.plant.model, self.cylinders)
+        self._packed = self.plant.spec.packed()
+
+    def metadata(self) -> dict[str, Any]:
+        """What the recording shows of the run."""
+        return {
+            "scene": self.scene.name,
+            "timestep_s": self.plant.model.opt.timestep,
+            "control_period_s": self.period_s,
+            "servo": dataclasses.asdict(self.servo),
+            "supply": dataclasses.asdict(self.plant.spec.supply),
+            "cylinders": {
+                b.member.name: {
+                    "cylinder": dataclasses.asdict(b.cylinder),
+                    "valve": dataclasses.asdict(b.valve),
+                    "waypoints": self.waypoints[b.member.name].tolist(),
+                }
+                for b in self.plant.spec.branches
+            },
+        }
+
+    def run(self, sinks: Sequence[Sink] = (), keep_traces: bool = True) -> Result:
+        """Simulate, handing the rows to ``sinks``; a failure or an interrupt closes them
+        with every tick so far and re-raises, carrying the result as ``exc.result``."""
+        recorder = Recorder(self.names, sinks, self.metadata(), keep=keep_traces)
+        energy = np.zeros(N_POWERS)
+        try:
+            for _ in range(self.ticks):
+                row = self._tick(energy)
+                recorder.append(row)
+        except BaseException as exc:  # a failure or an interrupt: keep what was computed
+            result = recorder.result(self.scene.name, error=str(exc) or type(exc).__name__)
+            recorder.close(result)
+            self.plant.close()
+            exc.result = result  # type: ignore[attr-defined]
+            raise
+        result = recorder.result(self.scene.name)
+        recorder.close(result)
+        self.plant.close()
+        return result
+
+    def _tick(self, energy: np.ndarray) -> list[float]:
+        plant = self.plant
+        t = plant.time_s
+        x = plant.extensions_m()
+        v = np.array(
+            [plant.data.actuator_velocity[b.member.actuator_id] for b in plant.spec.branches]
+        )
+        gains = self.servo
+        refs, currents = [], []
+        for k, b in enumerate(plant.spec.branches):
+            x_ref, v_ref = minimum_jerk(self.waypoints[b.member.name], t)
+            raw = gains.position_gain_a_per_m * (x_ref - x[k])
+            raw += gains.velocity_gain_a_s_per_m * (v_ref - v[k])
+            limit = b.valve.rated_current_a
+            refs.append((x_ref, v_ref))
+            currents.append(min(max(raw, -limit), limit))
+        plant.set_currents(currents)
+        powers = self._powers_now()
+        plant.step(self.steps_per_tick)
+        energy += powers * self.period_s
+        return self._row(refs, currents, energy)
+
+    def _state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The circuit's block state and inputs now (as the callback gathers them)."""
+        plant = self.plant
+        spec = plant.spec
+        n = len(spec.branches)
+        y = np.empty(block_size(n))
+        ids = np.array([b.member.actuator_id for b in spec.branches], dtype=np.int64)
+        adrs = np.array([b.member.act_adr for b in spec.branches], dtype=np.int64)
+        gather_block(
+            plant.data.act,
+            plant.data.actuator_length,
+            spec.supply_member.act_adr,
+            adrs,
+            ids,
+            self._packed,
+            y,
+        )
+        u = np.zeros(BRANCH_INPUTS * n)
+        for k, b in enumerate(spec.branches):
+            u[BRANCH_INPUTS * k + VALVE_CURRENT] = plant.data.ctrl[b.member.ctrl_adr]
+            u[BRANCH_INPUTS * k + EXTENSION] = y[circuit_size(n) + k]
+            u[BRANCH_INPUTS * k + EXTENSION_RATE] = plant.data.actuator_velocity[ids[k]]
+        return y, u
+
+    def _powers_now(self) -> np.ndarray:
+        y, u = self._state()
+        powers = np.empty(N_POWERS)
+        circuit_powers(y, u, self._packed, powers)
+        return powers
+
+    def _row(self, refs, currents, energy) -> list[float]:
+        plant = self.plant
+        y, u = self._state()
+        row = [plant.time_s, *plant.data.qpos]
+        states = plant.branch_states()
+        forces = plant.forces_n()
+        drawn = 0.0
+        for k in range(len(plant.spec.branches)):
+            p_to_a, a_to_t, p_to_b, b_to_t, _ = branch_flows(y, self._packed, k)
+            drawn += p_to_a + p_to_b
+            row += [
+                u[BRANCH_INPUTS * k + EXTENSION],
+                refs[k][0],
+                u[BRANCH_INPUTS * k + EXTENSION_RATE],
+                refs[k][1],
+                states[k, 2],
+                states[k, 3],
+                currents[k],
+                states[k, 0],
+                forces[k],
+                p_to_a - a_to_t,
+                p_to_b - b_to_t,
+            ]
+        supply = plant.supply_pressure_pa
+        ideal = plant.spec.supply.ideal
+        row += [
+            supply,
+            drawn if ideal else pump_flow(supply, self._packed),
+            0.0 if ideal else relief_flow(supply, self._packed),
+            drawn,
+        ]
+        row += list(energy)
+        return row

@@ -1,0 +1,246 @@
+"""The boom: three cylinders between bodies on one pump, in MuJoCo against a continuous-time
+BDF reference, its position servos, its scenes, its run from the CLI and its recording."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from hydromj.cli import main
+from hydromj.errors import ParameterError, SceneError
+from hydromj.logging.readback import read_rrd
+from hydromj.machine_spec import MachineSpec
+from hydromj.sim import builtin_scenes
+from hydromj.sim.circuit_plant import CircuitPlant
+from hydromj.sim.circuit_reference import simulate_machine
+from hydromj.sim.circuit_scene import load_circuit_scene
+from hydromj.sim.machine_run import MachineRun, minimum_jerk
+
+PRESSURES = [0, 3, 4, 7, 8, 11, 12]
+"""The circuit's pressure states: the supply, then each branch's cap and rod sides."""
+
+
+def _valves(t: float) -> list[float]:
+    """Smooth open-loop currents for the three valves [A] (a fifth of the rated 10 mA)."""
+    return [
+        0.002 * math.sin(2 * math.pi * t),
+        -0.002 * math.sin(2 * math.pi * 1.5 * t),
+        0.002 * math.sin(2 * math.pi * 2 * t),
+    ]
+
+
+def test_the_boom_in_mujoco_converges_to_the_bdf_reference():
+    """The boom driven open loop for 1 s (no contact): MuJoCo stepping the callbacks against
+    SciPy's BDF on MuJoCo's own rigid-body functions and the circuit's right-hand side in
+    continuous time. First order in the step (the rods move at their step-start rates in the
+    block, MuJoCo's step of the links is first order in the forces it is handed): the joint
+    angles' and the pressures' errors halve with the step (ratios 1.8-2.2; measured 2.03,
+    2.02) and stay under 1.5x what was measured at each step (0.85 mrad and 1.69 bar at
+    1 ms, 0.21 mrad and 0.45 bar at 0.25 ms)."""
+    scene = load_circuit_scene("boom_free_space")
+    reference = simulate_machine(scene.model, scene.circuit, _valves, 1.0, samples=201)
+    assert np.ptp(reference.qpos, axis=0).min() > 0.05  # every joint moved
+    measured = {1e-3: (8.46e-4, 1.69e5), 5e-4: (4.17e-4, 0.87e5), 2.5e-4: (2.07e-4, 0.45e5)}
+    errors = []
+    for dt, (angle_bound, pressure_bound) in measured.items():
+        plant = CircuitPlant(scene, timestep_s=dt)
+        angles, pressures = [], []
+        try:
+            per_sample = round(5e-3 / dt)
+            for _ in range(200):
+                for _ in range(per_sample):
+                    plant.set_currents(_valves(plant.time_s))
+                    plant.step()
+                angles.append(plant.data.qpos.copy())
+                pressures.append([plant.supply_pressure_pa, *plant.branch_states().ravel()])
+        finally:
+            plant.close()
+        angle_error = np.abs(np.array(angles) - reference.qpos[1:]).max()
+        pressure_error = np.abs(
+            np.array(pressures)[:, PRESSURES] - reference.states[1:][:, PRESSURES]
+        ).max()
+        assert angle_error < 1.5 * angle_bound, (dt, angle_error)
+        assert pressure_error < 1.5 * pressure_bound, (dt, pressure_error)
+        errors.append(angle_error)
+    for coarse, fine in itertools.pairwise(errors):
+        assert 1.8 < coarse / fine < 2.2
+
+
+def test_minimum_jerk_joins_the_waypoints_smoothly():
+    points = np.array([[0.0, 0.1], [1.0, 0.3], [2.0, 0.2]])
+    assert minimum_jerk(points, -1.0) == (0.1, 0.0)
+    assert minimum_jerk(points, 0.5) == pytest.approx((0.2, 0.2 * 1.875))
+    assert minimum_jerk(points, 1.0) == pytest.approx((0.3, 0.0))
+    assert minimum_jerk(points, 5.0) == (0.2, 0.0)
+
+
+@pytest.fixture(scope="module")
+def free_space_run():
+    run = MachineRun(load_circuit_scene("boom_free_space"), duration_s=3.0)
+    return run, run.run()
+
+
+def test_boom_servos_reach_their_waypoints_on_one_pump(free_space_run):
+    """The lift, reach and curl: every cylinder within 1 mm of its last waypoint by the end
+    (a position loop on a velocity source settles without a steady error), none beyond its
+    stroke, the pump's relief holding the supply below cracking plus override."""
+    run, result = free_space_run
+    assert result.completed and len(result) == 3000
+    for name in run.cylinders:
+        final = run.waypoints[name][-1, 1]
+        assert abs(result[f"extension/{name}/actual_m"][-1] - final) < 1e-3, name
+        assert np.all(np.isfinite(result[f"pressure/{name}/cap_pa"]))
+    supply = run.plant.spec.supply
+    cap = supply.relief_cracking_pressure_pa + supply.relief_override_pa
+    assert result["supply/pressure_pa"].max() < cap
+    assert result["supply/relief_flow_m3_s"].max() > 0.0  # the fixed pump spills when idle
+
+
+def test_boom_energy_terms_close_and_the_pump_pays_for_the_relief(free_space_run):
+    """The energies the run integrates, term by term (the circuit's identity on each tick,
+    to rounding), and what a fixed pump on an idle boom does: most of its energy is heat in
+    the relief valve and the valves, little is work on the rods."""
+    _, result = free_space_run
+    terms = ("relief", "valves", "pistons", "work", "stored")
+    pump = result["energy/pump_j"][-1]
+    assert sum(result[f"energy/{t}_j"][-1] for t in terms) == pytest.approx(pump, rel=1e-9)
+    assert result["energy/relief_j"][-1] > 0.3 * pump
+    assert abs(result["energy/work_j"][-1]) < 0.1 * pump
+
+
+def test_boom_presses_its_tool_onto_the_ground():
+    """The boom commanded 80 mm past the contact: the tool stops on the slab and the boom
+    cylinder pulls it down with the supply's pressure on its rod side (a retracting
+    cylinder at stall, near the relief's setting), the contact carrying the push."""
+    run = MachineRun(load_circuit_scene("boom_ground"), duration_s=2.5)
+    result = run.run()
+    data = run.plant.data
+    assert data.ncon > 0
+    boom = "boom"
+    stall = result[f"extension/{boom}/actual_m"][-1] - result[f"extension/{boom}/reference_m"][-1]
+    assert stall > 0.03  # held off its reference by the ground
+    rod = result[f"pressure/{boom}/rod_pa"][-1]
+    assert rod > 0.9 * run.plant.spec.supply.relief_cracking_pressure_pa
+    assert result[f"force/{boom}/rod_n"][-1] < -40e3
+
+
+def test_the_boom_scenes_are_listed_and_each_runs(tmp_path):
+    names = {s.name for s in builtin_scenes("circuit")}
+    assert {"boom_free_space", "boom_ground"} <= names
+    for name in names:
+        result = MachineRun(load_circuit_scene(name), duration_s=0.2).run()
+        assert result.completed and all(np.all(np.isfinite(v)) for v in result.traces.values())
+
+
+def test_hydromj_run_on_a_boom_scene_writes_every_pressure_flow_and_the_supply(tmp_path, capsys):
+    out = tmp_path / "boom.rrd"
+    code = main(["run", "boom_free_space", "--duration", "0.3", "--out", str(out)])
+    assert code == 0
+    text = capsys.readouterr().out
+    assert "hydraulic circuit" in text and "supply" in text
+    recording = read_rrd(out)
+    for c in ("boom", "stick", "tool"):
+        for entity in (
+            f"/extension/{c}/actual_m",
+            f"/pressure/{c}/cap_pa",
+            f"/pressure/{c}/rod_pa",
+            f"/valve/{c}/current_a",
+            f"/flow/{c}/cap_in_m3_s",
+            f"/force/{c}/rod_n",
+        ):
+            assert len(recording[entity]["time_s"]) == 300, entity
+        assert f"/world/{c}" in recording
+    for entity in ("/supply/pressure_pa", "/supply/pump_flow_m3_s", "/energy/pump_j"):
+        assert len(recording[entity]["time_s"]) == 300
+
+
+@pytest.mark.parametrize(
+    ("sets", "match"),
+    [
+        (["--set", "foo=1"], "--set foo: unknown"),
+        (["--set", "hydraulics.arm.valve.lap_fraction=0.1"], "hydraulics.arm: no such cylinder"),
+        (
+            ["--set", "hydraulics.boom.valve.lap_fraction=0.9"],
+            r"SpoolValveParams.lap_fraction = 0.9 is outside the allowed range \[-0.2, 0.5\]",
+        ),
+        (["--set", "servo.position_gain_a_per_m=-1"], "position_gain_a_per_m = -1.0 is outside"),
+        (["--set", "waypoints.boom=1 0.2 0.5 0.3"], "times must start at 0 or later and rise"),
+        (["--set", "waypoints.arm=0 0.2"], "waypoints for arm: no such cylinder"),
+        (["--set", "supply.ideal=maybe"], "expected true or false"),
+        (["--set", "run.control_rate_hz=3000"], "whole number of MuJoCo steps"),
+        (["--set", "run.timestep_s=0.01"], "needs a step below"),
+        (["--controller", "pd"], "is a hydraulic circuit"),
+    ],
+)
+def test_bad_circuit_runs_are_one_clear_line(tmp_path, capsys, sets, match):
+    import re
+
+    code = main(
+        ["run", "boom_ground", "--duration", "0.1", "--out", str(tmp_path / "x.rrd"), *sets]
+    )
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and err.startswith("hydromj: error:")
+    assert re.search(match, err), err
+
+
+def test_machine_spec_changes_land_where_they_say():
+    spec = MachineSpec("boom_ground").with_changes(
+        {
+            "supply.ideal": "true",
+            "supply.supply_pressure_pa": "1.5e7",
+            "hydraulics.tool.valve.lap_fraction": "0.05",
+            "hydraulics.boom.cylinder.coulomb_friction_n": "800",
+        }
+    )
+    circuit = spec.circuit_scene().circuit
+    assert circuit.supply.ideal is True and circuit.supply.supply_pressure_pa == 1.5e7
+    branches = {b.member.name: b for b in circuit.branches}
+    assert branches["tool"].valve.lap_fraction == 0.05
+    assert branches["boom"].cylinder.coulomb_friction_n == 800.0
+    assert branches["stick"].valve.lap_fraction == 0.0
+
+
+def test_a_change_that_breaks_the_travel_is_refused():
+    spec = MachineSpec("boom_ground").with_changes({"hydraulics.boom.cylinder.stroke_m": "0.1"})
+    with pytest.raises(SceneError, match="outside its stroke"):
+        spec.circuit_scene()
+
+
+class _Interrupting:
+    """A sink that interrupts the run at its second chunk, as Ctrl-C would."""
+
+    def __init__(self) -> None:
+        self.chunks = 0
+
+    def open(self, names, metadata) -> None:
+        pass
+
+    def write(self, chunk) -> None:
+        self.chunks += 1
+        if self.chunks == 2:
+            raise KeyboardInterrupt
+
+    def close(self, result) -> None:
+        self.result = result
+
+
+def test_an_interrupted_circuit_run_keeps_its_recording(tmp_path):
+    from hydromj.logging import RerunSink
+    from hydromj.logging.blueprint import CIRCUIT_PLOTS
+
+    run = MachineRun(load_circuit_scene("boom_free_space"), duration_s=1.0)
+    out = tmp_path / "cut.rrd"
+    sinks = [RerunSink(out, model=run.plant.model, plots=CIRCUIT_PLOTS), _Interrupting()]
+    with pytest.raises(KeyboardInterrupt) as caught:
+        run.run(sinks)
+    result = caught.value.result
+    assert not result.completed and len(result) >= 100
+    assert len(read_rrd(out)["/supply/pressure_pa"]["time_s"]) >= 100
+
+
+def test_a_bad_duration_is_refused():
+    with pytest.raises(ParameterError, match=r"run\.duration_s"):
+        MachineRun(load_circuit_scene("boom_ground"), duration_s=float("nan"))
