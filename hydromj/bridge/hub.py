@@ -170,6 +170,7 @@ def _uncached(exc: Exception):
     )
     os.environ[compiled.NO_CACHE] = "0"
     compiled.compiled_step_activation.cache_clear()
+    compiled.compiled_step_circuit.cache_clear()
     compiled.compiled_advance.cache_clear()
     sys.modules.pop("hydromj.bridge.native_callbacks", None)
     try:
