@@ -374,9 +374,17 @@ def _scenes(args: argparse.Namespace) -> int:
 
 
 def _params(args: argparse.Namespace) -> int:
-    from hydromj.params_table import parameter_table
+    from hydromj.params_table import circuit_parameter_table, parameter_table
 
-    for line in parameter_table(_spec(args)):
+    circuit = _circuit_scene_path(args)
+    if circuit is not None:
+        from hydromj.machine_spec import MachineSpec
+
+        spec = MachineSpec(scene=str(circuit)).with_changes(_set_items(args.set))
+        lines = circuit_parameter_table(spec)
+    else:
+        lines = parameter_table(_spec(args))
+    for line in lines:
         print(line)
     return 0
 

@@ -20,6 +20,8 @@ def _rows(obj: Any) -> list[tuple[str, Any, str, str, str]]:
 def _line(name: str, value: Any, unit: str, allowed: str, source: str) -> str:
     if isinstance(value, bool):
         text = str(value).lower()
+    elif value is None:
+        text = "none"
     else:
         text = value if isinstance(value, str) else f"{value:.6g}"
     return f"{name:32s} {text:<12s} {unit:12s} {allowed:20s} {source}"
@@ -89,4 +91,35 @@ def parameter_table(spec: RunSpec) -> list[str]:
         ),
     ]
     lines += [_line(*row) for row in derived]
+    return lines
+
+
+def circuit_parameter_table(spec) -> list[str]:
+    """The table of a circuit scene's run (a :class:`~hydromj.machine_spec.MachineSpec`):
+    the supply, each cylinder's cylinder and valve, the servo, with what ``--set`` names."""
+    scene = spec.circuit_scene()
+    circuit = scene.circuit
+    lines = [f"# {scene.name}: hydraulic circuit, {len(circuit.branches)} cylinders on one supply"]
+    lines.append(_line("name", "value", "unit", "allowed", "source").rstrip())
+    sections: list[tuple[str, Any]] = [
+        (f"supply: actuator {circuit.supply_member.name!r} (--set supply.*)", circuit.supply)
+    ]
+    for b in circuit.branches:
+        name = b.member.name
+        sections.append((f"{name}: cylinder (--set hydraulics.{name}.cylinder.*)", b.cylinder))
+        sections.append((f"{name}: valve (--set hydraulics.{name}.valve.*)", b.valve))
+    sections.append(("servo: each cylinder's position loop (--set servo.*)", spec.servo))
+    for title, obj in sections:
+        lines.append(f"# {title}")
+        lines += [_line(*row) for row in _rows(obj)]
+    lines.append("# derived")
+    for b in circuit.branches:
+        c, v = b.cylinder, b.valve
+        s = circuit.supply
+        stall = c.cap_area_m2 * (s.supply_pressure_pa - s.return_pressure_pa)
+        lines.append(_line(f"{b.member.name}.push_at_supply_n", stall, "N", "", "A1 (P_S - P_R)"))
+        speed = v.rated_flow_m3_s / c.cap_area_m2
+        lines.append(
+            _line(f"{b.member.name}.rated_speed_m_s", speed, "m/s", "", "Q_rated / A1 (extending)")
+        )
     return lines

@@ -22,8 +22,8 @@ from hydromj.hydraulics.circuit_layout import (
     pack_circuit,
     param_base,
 )
-from hydromj.hydraulics.circuit_step import step_circuit
-from hydromj.hydraulics.compiled import compiled_step_circuit
+from hydromj.hydraulics.circuit_step import circuit_readings, readings_size, step_circuit
+from hydromj.hydraulics.compiled import compiled_circuit_readings, compiled_step_circuit
 from hydromj.resources import MODELS_DIR
 from hydromj.sim.circuit_plant import CircuitPlant
 from hydromj.sim.circuit_reference import RodLoad, simulate_circuit
@@ -100,7 +100,8 @@ def test_slide_cylinder_in_mujoco_converges_to_the_bdf_reference(slide_reference
 
 def test_compiled_circuit_step_is_bit_identical_to_the_plain_one_on_mujocos_arrays():
     """The step the callback runs, compiled, and the same function in plain Python, on the
-    arrays of a running model: the same bits; and MuJoCo's Euler update lands on them."""
+    arrays of a running model: the same bits (and the same for what a run records each
+    tick); and MuJoCo's Euler update lands on them."""
     scene = load_circuit_scene(LEVER)
     plant = CircuitPlant(scene)
     try:
@@ -129,6 +130,12 @@ def test_compiled_circuit_step_is_bit_identical_to_the_plain_one_on_mujocos_arra
         assert plain.tobytes() == fast.tobytes()
         assert plain.tobytes() == d.act_dot.tobytes()  # what the callback handed MuJoCo
         expected = d.act + m.opt.timestep * plain
+        readings = (d.act, d.ctrl, d.actuator_length, d.actuator_velocity, supply, *args[:4])
+        plain_row = np.empty(readings_size(1))
+        fast_row = np.empty(readings_size(1))
+        circuit_readings(*readings, plain_row)
+        compiled_circuit_readings()(*readings, fast_row)
+        assert plain_row.tobytes() == fast_row.tobytes()
         mujoco.mj_step(m, d)
         assert d.act.tobytes() == expected.tobytes()
     finally:

@@ -10,12 +10,17 @@ import math
 
 import numpy as np
 
+from hydromj.hydraulics.circuit import N_POWERS, branch_flows, circuit_powers
 from hydromj.hydraulics.circuit_layout import (
     B_RETRACTED_LENGTH,
     BRANCH_INPUTS,
     BRANCH_STATES,
+    CAP_PRESSURE,
     EXTENSION,
     EXTENSION_RATE,
+    ROD_PRESSURE,
+    S_IDEAL,
+    SPOOL_POSITION,
     SUPPLY_PRESSURE,
     VALVE_CURRENT,
     block_scale,
@@ -27,6 +32,7 @@ from hydromj.hydraulics.circuit_layout import (
 )
 from hydromj.hydraulics.integrator import MAX_SUBSTEPS_PER_TICK, advance
 from hydromj.hydraulics.jit import jitable
+from hydromj.hydraulics.supply import pump_flow, relief_flow
 
 
 @jitable
@@ -94,3 +100,66 @@ def step_circuit(
         for i in range(BRANCH_STATES):
             act_dot[act_adrs[k] + i] = (end[base + i] - state[base + i]) / dt if ok else math.nan
     return ok
+
+
+READING_BRANCH = 7
+"""Per branch in :func:`circuit_readings`: extension [m], rate [m/s], cap and rod pressures
+[Pa], spool [1], the valve's net flows into the cap and the rod side [m^3/s]."""
+READING_SUPPLY = 4
+"""Then the supply: pressure [Pa], the pump's, the relief's and the valves' drawn flows
+[m^3/s]; then the ``POWER_*`` terms [W] of :func:`~.circuit.circuit_powers`."""
+
+
+@jitable
+def circuit_readings(
+    act: np.ndarray,
+    ctrl: np.ndarray,
+    length: np.ndarray,
+    velocity: np.ndarray,
+    supply_act_adr: int,
+    act_adrs: np.ndarray,
+    ctrl_adrs: np.ndarray,
+    actuator_ids: np.ndarray,
+    p: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """What a run records of a circuit now, from MuJoCo's arrays, into ``out`` (the layout
+    of :data:`READING_BRANCH` and :data:`READING_SUPPLY`, then the powers)."""
+    n = branch_count(p)
+    size = circuit_size(n)
+    state = np.empty(block_size(n))
+    gather_block(act, length, supply_act_adr, act_adrs, actuator_ids, p, state)
+    inputs = np.zeros(BRANCH_INPUTS * n)
+    drawn = 0.0
+    for k in range(n):
+        rate = velocity[actuator_ids[k]]
+        inputs[BRANCH_INPUTS * k + VALVE_CURRENT] = ctrl[ctrl_adrs[k]]
+        inputs[BRANCH_INPUTS * k + EXTENSION] = state[size + k]
+        inputs[BRANCH_INPUTS * k + EXTENSION_RATE] = rate
+        p_to_a, a_to_t, p_to_b, b_to_t, _ = branch_flows(state, p, k)
+        drawn += p_to_a + p_to_b
+        base = READING_BRANCH * k
+        sb = state_base(k)
+        out[base] = state[size + k]
+        out[base + 1] = rate
+        out[base + 2] = state[sb + CAP_PRESSURE]
+        out[base + 3] = state[sb + ROD_PRESSURE]
+        out[base + 4] = state[sb + SPOOL_POSITION]
+        out[base + 5] = p_to_a - a_to_t
+        out[base + 6] = p_to_b - b_to_t
+    base = READING_BRANCH * n
+    supply = state[SUPPLY_PRESSURE]
+    ideal = p[S_IDEAL] > 0.0
+    out[base] = supply
+    out[base + 1] = drawn if ideal else pump_flow(supply, p)
+    out[base + 2] = 0.0 if ideal else relief_flow(supply, p)
+    out[base + 3] = drawn
+    powers = np.empty(N_POWERS)
+    circuit_powers(state, inputs, p, powers)
+    for i in range(N_POWERS):
+        out[base + READING_SUPPLY + i] = powers[i]
+
+
+def readings_size(branches: int) -> int:
+    """How long :func:`circuit_readings`' row is for ``branches`` branches."""
+    return READING_BRANCH * branches + READING_SUPPLY + N_POWERS

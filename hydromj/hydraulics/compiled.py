@@ -192,6 +192,12 @@ def compiled_step_circuit() -> Callable:
 
 
 @cache
+def compiled_circuit_readings() -> Callable:
+    """``circuit_step.circuit_readings`` compiled: what a circuit run records each tick."""
+    return _compile(circuit_step.circuit_readings)
+
+
+@cache
 def compiled_step_activation() -> Callable:
     """``integrator.step_activation`` compiled: the whole per-step actuator update."""
     return _compile(integrator.step_activation)

@@ -20,22 +20,9 @@ import mujoco
 import numpy as np
 
 from hydromj.errors import ParameterError
-from hydromj.hydraulics.circuit import (
-    N_POWERS,
-    POWER_NAMES,
-    branch_flows,
-    circuit_powers,
-)
-from hydromj.hydraulics.circuit_layout import (
-    BRANCH_INPUTS,
-    EXTENSION,
-    EXTENSION_RATE,
-    VALVE_CURRENT,
-    block_size,
-    circuit_size,
-)
-from hydromj.hydraulics.circuit_step import gather_block
-from hydromj.hydraulics.supply import pump_flow, relief_flow
+from hydromj.hydraulics.circuit import N_POWERS, POWER_NAMES
+from hydromj.hydraulics.circuit_step import READING_BRANCH, READING_SUPPLY, readings_size
+from hydromj.hydraulics.compiled import compiled_circuit_readings
 from hydromj.params import param, validate
 from hydromj.sim.circuit_plant import CircuitPlant
 from hydromj.sim.circuit_scene import CircuitScene
@@ -177,7 +164,14 @@ class MachineRun:
             for k, name in enumerate(self.cylinders)
         }
         self.names = trace_names(self.plant.model, self.cylinders)
-        self._packed = self.plant.spec.packed()
+        spec = self.plant.spec
+        self._packed = spec.packed()
+        self._supply_adr = spec.supply_member.act_adr
+        self._act_adrs = np.array([b.member.act_adr for b in spec.branches], dtype=np.int64)
+        self._ctrl_adrs = np.array([b.member.ctrl_adr for b in spec.branches], dtype=np.int64)
+        self._ids = np.array([b.member.actuator_id for b in spec.branches], dtype=np.int64)
+        self._readings = np.empty(readings_size(len(spec.branches)))
+        self._readings_fn = compiled_circuit_readings()
 
     def metadata(self) -> dict[str, Any]:
         """What the recording shows of the run."""
@@ -220,85 +214,53 @@ class MachineRun:
     def _tick(self, energy: np.ndarray) -> list[float]:
         plant = self.plant
         t = plant.time_s
-        x = plant.extensions_m()
-        v = np.array(
-            [plant.data.actuator_velocity[b.member.actuator_id] for b in plant.spec.branches]
-        )
+        before = self._read()
         gains = self.servo
         refs, currents = [], []
         for k, b in enumerate(plant.spec.branches):
             x_ref, v_ref = minimum_jerk(self.waypoints[b.member.name], t)
-            raw = gains.position_gain_a_per_m * (x_ref - x[k])
-            raw += gains.velocity_gain_a_s_per_m * (v_ref - v[k])
+            x, v = before[READING_BRANCH * k], before[READING_BRANCH * k + 1]
+            raw = gains.position_gain_a_per_m * (x_ref - x)
+            raw += gains.velocity_gain_a_s_per_m * (v_ref - v)
             limit = b.valve.rated_current_a
             refs.append((x_ref, v_ref))
             currents.append(min(max(raw, -limit), limit))
         plant.set_currents(currents)
-        powers = self._powers_now()
+        powers = self._read()[-N_POWERS:]  # with this tick's currents, over its steps
         plant.step(self.steps_per_tick)
         energy += powers * self.period_s
         return self._row(refs, currents, energy)
 
-    def _state(self) -> tuple[np.ndarray, np.ndarray]:
-        """The circuit's block state and inputs now (as the callback gathers them)."""
-        plant = self.plant
-        spec = plant.spec
-        n = len(spec.branches)
-        y = np.empty(block_size(n))
-        ids = np.array([b.member.actuator_id for b in spec.branches], dtype=np.int64)
-        adrs = np.array([b.member.act_adr for b in spec.branches], dtype=np.int64)
-        gather_block(
-            plant.data.act,
-            plant.data.actuator_length,
-            spec.supply_member.act_adr,
-            adrs,
-            ids,
+    def _read(self) -> np.ndarray:
+        """The circuit's readings now (:func:`~hydromj.hydraulics.circuit_step.circuit_readings`,
+        compiled: one call a tick)."""
+        d = self.plant.data
+        self._readings_fn(
+            d.act,
+            d.ctrl,
+            d.actuator_length,
+            d.actuator_velocity,
+            self._supply_adr,
+            self._act_adrs,
+            self._ctrl_adrs,
+            self._ids,
             self._packed,
-            y,
+            self._readings,
         )
-        u = np.zeros(BRANCH_INPUTS * n)
-        for k, b in enumerate(spec.branches):
-            u[BRANCH_INPUTS * k + VALVE_CURRENT] = plant.data.ctrl[b.member.ctrl_adr]
-            u[BRANCH_INPUTS * k + EXTENSION] = y[circuit_size(n) + k]
-            u[BRANCH_INPUTS * k + EXTENSION_RATE] = plant.data.actuator_velocity[ids[k]]
-        return y, u
-
-    def _powers_now(self) -> np.ndarray:
-        y, u = self._state()
-        powers = np.empty(N_POWERS)
-        circuit_powers(y, u, self._packed, powers)
-        return powers
+        return self._readings
 
     def _row(self, refs, currents, energy) -> list[float]:
         plant = self.plant
-        y, u = self._state()
-        row = [plant.time_s, *plant.data.qpos]
-        states = plant.branch_states()
+        now = self._read()
         forces = plant.forces_n()
-        drawn = 0.0
+        row = [plant.time_s, *plant.data.qpos]
         for k in range(len(plant.spec.branches)):
-            p_to_a, a_to_t, p_to_b, b_to_t, _ = branch_flows(y, self._packed, k)
-            drawn += p_to_a + p_to_b
-            row += [
-                u[BRANCH_INPUTS * k + EXTENSION],
-                refs[k][0],
-                u[BRANCH_INPUTS * k + EXTENSION_RATE],
-                refs[k][1],
-                states[k, 2],
-                states[k, 3],
-                currents[k],
-                states[k, 0],
-                forces[k],
-                p_to_a - a_to_t,
-                p_to_b - b_to_t,
+            x, rate, cap, rod, spool, cap_in, rod_in = now[
+                READING_BRANCH * k : READING_BRANCH * (k + 1)
             ]
-        supply = plant.supply_pressure_pa
-        ideal = plant.spec.supply.ideal
-        row += [
-            supply,
-            drawn if ideal else pump_flow(supply, self._packed),
-            0.0 if ideal else relief_flow(supply, self._packed),
-            drawn,
-        ]
+            row += [x, refs[k][0], rate, refs[k][1], cap, rod, currents[k], spool, forces[k]]
+            row += [cap_in, rod_in]
+        base = READING_BRANCH * len(plant.spec.branches)
+        row += list(now[base : base + READING_SUPPLY])
         row += list(energy)
         return row

@@ -1,0 +1,232 @@
+"""The hydraulic circuits' numbers the README quotes: MuJoCo against SciPy's BDF for the sled
+(one cylinder on a slide joint) and the boom (three cylinders between bodies on one pump) at
+three steps, the energy balance of a two-cylinder run from the states alone, and the speed
+of the boom (a MuJoCo step with the circuit's callbacks, a whole `MachineRun`). Everything
+into docs/circuits.json.
+
+    python scripts/circuit_check.py [--json docs/circuits.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hydromj.hydraulics.circuit import (
+    POWER_PISTONS,
+    POWER_PUMP,
+    POWER_RELIEF,
+    POWER_VALVES,
+    POWER_WORK,
+)
+from hydromj.hydraulics.circuit_layout import (
+    CAP_PRESSURE,
+    ROD_PRESSURE,
+    SUPPLY_PRESSURE,
+    pack_circuit,
+    state_base,
+)
+from hydromj.hydraulics.fluid import bulk_modulus
+from hydromj.hydraulics.supply import supply_capacitance
+from hydromj.presets import CYLINDER_PRESETS, SUPPLY_PRESETS, VALVE_PRESETS
+from hydromj.resources import MODELS_DIR
+from hydromj.sim.circuit_plant import CircuitPlant
+from hydromj.sim.circuit_reference import RodLoad, simulate_circuit, simulate_machine
+from hydromj.sim.circuit_scene import load_circuit_scene
+from hydromj.sim.machine_run import MachineRun
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from benchmark import cpu_name
+
+STEPS = (1e-3, 5e-4, 2.5e-4)
+PRESSURES = [0, 3, 4, 7, 8, 11, 12]
+
+
+def sled() -> list[dict]:
+    """The sled (models/cylinder_examples/slide.xml), sine-modulated current, 0.5 s."""
+    scene = load_circuit_scene(MODELS_DIR / "cylinder_examples" / "slide.xml")
+    b = scene.circuit.branches[0]
+    s = scene.circuit.supply
+    level = 0.5 * (s.supply_pressure_pa + s.return_pressure_pa)
+
+    def currents(t):
+        return [0.004 * math.sin(2 * math.pi * 2 * t) + 0.002]
+
+    trace = simulate_circuit(
+        s,
+        [(b.valve, b.cylinder)],
+        [RodLoad(0.1, 200.0)],
+        currents,
+        0.5,
+        np.array([s.supply_pressure_pa, 0.0, 0.0, level, level]),
+        samples=501,
+        rtol=1e-10,
+    )
+    rows = []
+    for dt in STEPS:
+        plant = CircuitPlant(scene, timestep_s=dt)
+        xs, ps = [], []
+        for _ in range(500):
+            for _ in range(round(1e-3 / dt)):
+                plant.set_currents(currents(plant.time_s))
+                plant.step()
+            xs.append(plant.extensions_m()[0])
+            ps.append(plant.branch_states()[0, 2:])
+        plant.close()
+        rows.append(
+            {
+                "timestep_s": dt,
+                "extension_error_m": float(np.abs(np.array(xs) - trace.extension_m[1:, 0]).max()),
+                "pressure_error_pa": float(np.abs(np.array(ps) - trace.states[1:, 3:5]).max()),
+            }
+        )
+    return rows
+
+
+def _boom_valves(t):
+    return [
+        0.002 * math.sin(2 * math.pi * t),
+        -0.002 * math.sin(2 * math.pi * 1.5 * t),
+        0.002 * math.sin(2 * math.pi * 2 * t),
+    ]
+
+
+def boom() -> list[dict]:
+    """The boom open loop for 1 s against the continuous-time reference."""
+    scene = load_circuit_scene("boom_free_space")
+    reference = simulate_machine(scene.model, scene.circuit, _boom_valves, 1.0, samples=201)
+    rows = []
+    for dt in STEPS:
+        plant = CircuitPlant(scene, timestep_s=dt)
+        angles, pressures = [], []
+        for _ in range(200):
+            for _ in range(round(5e-3 / dt)):
+                plant.set_currents(_boom_valves(plant.time_s))
+                plant.step()
+            angles.append(plant.data.qpos.copy())
+            pressures.append([plant.supply_pressure_pa, *plant.branch_states().ravel()])
+        plant.close()
+        p = np.array(pressures)[:, PRESSURES]
+        rows.append(
+            {
+                "timestep_s": dt,
+                "angle_error_rad": float(np.abs(np.array(angles) - reference.qpos[1:]).max()),
+                "pressure_error_pa": float(np.abs(p - reference.states[1:][:, PRESSURES]).max()),
+            }
+        )
+    return rows
+
+
+def energy_balance() -> dict:
+    """Two cylinders on the pumped supply, relief cracking: the pump's energy against heat,
+    work and what the states say was stored (tests/test_circuit.py's run)."""
+    valve = VALVE_PRESETS["proportional_60lpm"]
+    supply = SUPPLY_PRESETS["excavator_pump"]
+    branches = [(valve, CYLINDER_PRESETS["boom_70_40"]), (valve, CYLINDER_PRESETS["stick_63_35"])]
+    y0 = np.zeros(9)
+    y0[SUPPLY_PRESSURE] = supply.supply_pressure_pa
+    y0[[3, 4, 7, 8]] = 5e6
+
+    def currents(t):
+        if t < 0.3:
+            return [0.0, 0.0]
+        t -= 0.3
+        return [0.006 if t < 0.5 else -0.004, 0.008 if 0.2 < t < 0.6 else -0.003]
+
+    loads = [RodLoad(0.1, 500.0, 5000.0), RodLoad(0.1, 300.0, 3000.0)]
+    trace = simulate_circuit(supply, branches, loads, currents, 1.2, y0, samples=6001)
+    p = pack_circuit(supply, branches)
+    tank = supply.return_pressure_pa
+    stored = 0.0
+    y = trace.states
+    for i in range(len(y) - 1):
+        mid = 0.5 * (y[i] + y[i + 1])
+        step = y[i + 1] - y[i]
+        s = mid[SUPPLY_PRESSURE]
+        stored += (s - tank) * supply_capacitance(s, p) * step[SUPPLY_PRESSURE]
+        for k, (_, c) in enumerate(branches):
+            x = 0.5 * (trace.extension_m[i, k] + trace.extension_m[i + 1, k])
+            for index, volume in (
+                (CAP_PRESSURE, c.cap_dead_volume_m3 + c.cap_area_m2 * x),
+                (ROD_PRESSURE, c.rod_dead_volume_m3 + c.rod_area_m2 * (c.stroke_m - x)),
+            ):
+                pressure = mid[state_base(k) + index]
+                beta = bulk_modulus(pressure, supply.bulk_modulus_pa, supply.entrained_air_fraction)
+                stored += (pressure - tank) * volume / beta * step[state_base(k) + index]
+    e = trace.energy_j[-1]
+    heat_and_work = e[[POWER_RELIEF, POWER_VALVES, POWER_PISTONS, POWER_WORK]].sum()
+    return {
+        "pump_j": float(e[POWER_PUMP]),
+        "relief_j": float(e[POWER_RELIEF]),
+        "valves_j": float(e[POWER_VALVES]),
+        "work_j": float(e[POWER_WORK]),
+        "stored_from_states_j": stored,
+        "relative_error": float(abs(heat_and_work + stored - e[POWER_PUMP]) / e[POWER_PUMP]),
+    }
+
+
+def speed() -> dict:
+    """The boom's cost: a MuJoCo step with the circuit's callbacks (open loop, the median of
+    five 2000-step runs) and a whole 3 s `MachineRun` (servo ticks in Python) at 0.5 and
+    1 ms."""
+    scene = load_circuit_scene("boom_free_space")
+    plant = CircuitPlant(scene)
+    plant.set_currents([0.001, -0.001, 0.001])
+    plant.step(200)
+    times = []
+    for _ in range(5):
+        start = time.perf_counter()
+        plant.step(2000)
+        times.append((time.perf_counter() - start) / 2000)
+    plant.close()
+    runs = {}
+    for dt in (5e-4, 1e-3):
+        walls = []
+        for _ in range(3):
+            run = MachineRun(scene, duration_s=3.0, timestep_s=dt)
+            start = time.perf_counter()
+            run.run(keep_traces=False)
+            walls.append(time.perf_counter() - start)
+        runs[f"{dt:g}"] = {
+            "wall_s": statistics.median(walls),
+            "real_time": 3.0 / statistics.median(walls),
+        }
+    return {"step_us": statistics.median(times) * 1e6, "machine_run": runs}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", default="docs/circuits.json", help="where to write")
+    args = parser.parse_args()
+    report = {
+        "machine": {
+            "cpu": cpu_name(),
+            "cores": os.cpu_count(),
+            "python": platform.python_version(),
+        },
+        "sled": sled(),
+        "boom": boom(),
+        "energy_balance": energy_balance(),
+        "speed": speed(),
+    }
+    for row in report["sled"]:
+        print(f"sled   {row}")
+    for row in report["boom"]:
+        print(f"boom   {row}")
+    print(f"energy {report['energy_balance']}")
+    print(f"speed  {report['speed']}")
+    Path(args.json).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
