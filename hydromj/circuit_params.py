@@ -110,7 +110,11 @@ class SpoolValveParams:
     The command is a current; the full stroke at ``rated_current_a``."""
 
     rated_flow_m3_s: float = param(
-        lpm_to_m3_s(60.0), "m^3/s", 1e-7, 1.0, "datasheet: the flow at full command and the rated drop"
+        lpm_to_m3_s(60.0),
+        "m^3/s",
+        1e-7,
+        1.0,
+        "datasheet: the flow at full command and the rated drop",
     )
     rated_drop_pa: float = param(
         bar_to_pa(35.0), "Pa", 1e4, 1e7, "per land: 70 bar over P-A-B-T, as servo valves rate"
@@ -156,7 +160,9 @@ class CylinderParams:
     actuator length less ``retracted_length_m`` (a slide joint's position, or the distance
     between two sites along a spatial tendon)."""
 
-    bore_m: float = param(0.07, "m", 1e-3, 2.0, "piston diameter: A1 = pi D^2 / 4 (presets: small excavators)")
+    bore_m: float = param(
+        0.07, "m", 1e-3, 2.0, "piston diameter: A1 = pi D^2 / 4 (presets: small excavators)"
+    )
     rod_m: float = param(0.04, "m", 1e-3, 2.0, "rod diameter: A2 = pi (D^2 - d^2) / 4")
     stroke_m: float = param(0.5, "m", 1e-3, 20.0, "full travel from retracted")
     cap_dead_volume_m3: float = param(
