@@ -61,6 +61,7 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "damping_table": damping_table,
         "cutoff_table": cutoff_table,
         "relay_table": relay_table,
+        "circuit_table": circuit_table,
     }
 
 
@@ -318,6 +319,32 @@ def contact_mode_table(report: dict[str, Any]) -> str:
         for row in report["contact_mode"]
     ]
     header = ["elbow", "MuJoCo step", "contact mode [Hz]", "its damping ratio", "linear loop"]
+    return markdown_table(header, rows)
+
+
+def circuit_table(report: dict[str, Any]) -> str:
+    """The sled's and the boom's MuJoCo runs against SciPy's BDF at each step
+    (scripts/circuit_check.py), Markdown."""
+    rows = []
+    for row in report["sled"]:
+        rows.append(
+            [
+                "sled (1 cylinder, slide joint)",
+                f"{row['timestep_s'] * 1e3:g} ms",
+                f"{row['extension_error_m'] * 1e3:.3f} mm",
+                f"{row['pressure_error_pa'] / 1e5:.2f} bar",
+            ]
+        )
+    for row in report["boom"]:
+        rows.append(
+            [
+                "boom (3 cylinders between bodies, one pump)",
+                f"{row['timestep_s'] * 1e3:g} ms",
+                f"{row['angle_error_rad'] * 1e3:.3f} mrad",
+                f"{row['pressure_error_pa'] / 1e5:.2f} bar",
+            ]
+        )
+    header = ["model", "MuJoCo step", "max position error", "max pressure error"]
     return markdown_table(header, rows)
 
 

@@ -385,3 +385,16 @@ def test_the_example_models_load_and_pack():
         scene = load_circuit_scene(path)
         spec = scene.circuit
         assert len(pack_circuit(spec.supply, [(b.valve, b.cylinder) for b in spec.branches])) > 0
+
+
+def test_the_readme_shows_the_example_file_as_it_is():
+    """The README's section on cylinders quotes models/cylinder_examples/slide.xml: each of
+    its quoted lines is in the file (the file a test runs)."""
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    section = readme[readme.index("### Cylinders on your own model") :]
+    snippet = section[section.index("```xml") + len("```xml") : section.index("```\n\n")]
+    text = SLIDE.read_text()
+    lines = [line for line in snippet.strip("\n").splitlines() if line.strip()]
+    assert len(lines) > 8
+    for line in lines:
+        assert line in text, line
