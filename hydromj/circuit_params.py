@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import ClassVar
 
 from hydromj.errors import ParameterError
 from hydromj.params import flag, param, validate
@@ -198,6 +199,26 @@ class CylinderParams:
                 f"CylinderParams.rod_m must be below bore_m ({self.rod_m:g} >= {self.bore_m:g} m)"
             )
 
+    kind: ClassVar[str] = "cylinder"
+
+    def branch_values(self) -> dict[str, float]:
+        """Its numbers in a circuit branch's terms (:func:`~hydromj.hydraulics.circuit_layout.
+        pack_circuit`)."""
+        return {
+            "cap_area": self.cap_area_m2,
+            "rod_area": self.rod_area_m2,
+            "stroke": self.stroke_m,
+            "cap_dead": self.cap_dead_volume_m3,
+            "rod_dead": self.rod_dead_volume_m3,
+            "piston_leak": self.piston_leakage_m3_s_pa,
+            "coulomb": self.coulomb_friction_n,
+            "viscous": self.viscous_friction_n_s_m,
+            "friction_velocity": self.friction_velocity_m_s,
+            "stop_stiffness": self.end_stop_stiffness_n_m,
+            "stop_damping": self.end_stop_damping_n_s_m,
+            "retracted_length": self.retracted_length_m,
+        }
+
     @property
     def cap_area_m2(self) -> float:
         """A1: the bore's area [m^2]."""
@@ -207,3 +228,72 @@ class CylinderParams:
     def rod_area_m2(self) -> float:
         """A2: the annulus around the rod [m^2]."""
         return math.pi * (self.bore_m**2 - self.rod_m**2) / 4.0
+
+
+@dataclasses.dataclass(frozen=True)
+class VaneParams:
+    """A rotary vane actuator on a hinge, fed by a circuit's spool valve: chambers of
+    ``V_0 ± D_v (θ - θ_mid)`` (the elbow's eqs. 2-3), cross-port leakage, seal friction and
+    stiff end stops beyond its travel. Its shaft torque ``D_v (P1 - P2)`` turns the hinge it
+    drives (positive: towards larger angles, chamber 1 growing). The SARCOS elbow's values
+    (``models/sarcos_elbow/README.md``) are the defaults."""
+
+    displacement_m3_per_rad: float = param(
+        5e-6, "m^3/rad", 1e-9, 1e-2, "D_v: about 100 N·m stall torque at 20.7 MPa"
+    )
+    travel_rad: float = param(2.4, "rad", 1e-3, 6.2, "the vane's full sweep between its end stops")
+    chamber_volume_m3: float = param(
+        1e-5, "m^3", 1e-8, 1.0, "V_0: each side with its passages at mid-travel"
+    )
+    leakage_m3_per_s_pa: float = param(
+        2e-13, "m^3/(s·Pa)", 0.0, 1e-9, "R_v: cross-port leakage (range 1e-13 to 5e-13)"
+    )
+    coulomb_friction_nm: float = param(
+        2.0, "N·m", 0.0, 1e6, "estimate: the vane's seals (1 to 5 N·m)"
+    )
+    viscous_friction_nm_s_rad: float = param(
+        1.0, "N·m·s/rad", 0.0, 1e6, "estimate: the vane's seals (0.5 to 5)"
+    )
+    friction_speed_rad_s: float = param(
+        0.01, "rad/s", 1e-6, 10.0, "regularisation: Coulomb friction as tanh(ω / this)"
+    )
+    end_stop_stiffness_nm_rad: float = param(
+        1e4, "N·m/rad", 1.0, 1e9, "estimate: the stop pressed 0.01 rad under 100 N·m"
+    )
+    end_stop_damping_nm_s_rad: float = param(
+        20.0, "N·m·s/rad", 0.0, 1e6, "estimate: cushion damping, while pressed in"
+    )
+    mid_angle_rad: float = param(
+        0.0, "rad", -10.0, 10.0, "the mounting: the hinge's angle at mid-travel"
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+        swept = self.displacement_m3_per_rad * self.travel_rad / 2.0
+        if swept >= self.chamber_volume_m3:
+            raise ParameterError(
+                "VaneParams.chamber_volume_m3 must exceed what half the travel sweeps "
+                f"({self.chamber_volume_m3:g} <= {swept:g} m^3): a chamber would empty"
+            )
+
+    kind: ClassVar[str] = "vane"
+
+    def branch_values(self) -> dict[str, float]:
+        """Its numbers in a circuit branch's terms (:func:`~hydromj.hydraulics.circuit_layout.
+        pack_circuit`): both areas the displacement, the stroke its travel, the dead volumes
+        what is left at either end, retracted at one end of the travel."""
+        swept = self.displacement_m3_per_rad * self.travel_rad / 2.0
+        return {
+            "cap_area": self.displacement_m3_per_rad,
+            "rod_area": self.displacement_m3_per_rad,
+            "stroke": self.travel_rad,
+            "cap_dead": self.chamber_volume_m3 - swept,
+            "rod_dead": self.chamber_volume_m3 - swept,
+            "piston_leak": self.leakage_m3_per_s_pa,
+            "coulomb": self.coulomb_friction_nm,
+            "viscous": self.viscous_friction_nm_s_rad,
+            "friction_velocity": self.friction_speed_rad_s,
+            "stop_stiffness": self.end_stop_stiffness_nm_rad,
+            "stop_damping": self.end_stop_damping_nm_s_rad,
+            "retracted_length": self.mid_angle_rad - self.travel_rad / 2.0,
+        }

@@ -128,6 +128,7 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
     from hydromj.logging import NpzSink, RerunSink
     from hydromj.logging.blueprint import CIRCUIT_PLOTS
     from hydromj.machine_spec import MachineSpec
+    from hydromj.sim.machine_run import force_trace, position_trace
 
     for flag, given in (
         ("--spec", args.spec),
@@ -163,21 +164,22 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
     wall = time.perf_counter() - start
     print(f"scene      {path.stem} ({path.name}), hydraulic circuit, position servos")
     print(f"simulated  {result['time_s'][-1]:.3f} s in {wall:.2f} s")
-    for name in run.cylinders:
-        error = np.abs(
-            result[f"extension/{name}/actual_m"] - result[f"extension/{name}/reference_m"]
-        )
+    for name, kind in zip(run.cylinders, run.kinds, strict=True):
+        actual, reference = position_trace(name, kind), position_trace(name, kind, "reference")
+        error = np.abs(result[actual] - result[reference])
         peak = max(result[f"pressure/{name}/cap_pa"].max(), result[f"pressure/{name}/rod_pa"].max())
-        force = np.abs(result[f"force/{name}/rod_n"]).max()
+        force = np.abs(result[force_trace(name, kind)]).max()
+        linear = kind == "cylinder"
         print(
-            f"{name:10s} max |x - x_ref| {error.max() * 1e3:.1f} mm, peak pressure "
-            f"{peak / 1e5:.1f} bar, max |force| {force / 1e3:.1f} kN"
+            f"{name:10s} max |error| {error.max() * 1e3:.1f} {'mm' if linear else 'mrad'}, "
+            f"peak pressure {peak / 1e5:.1f} bar, max |{'force' if linear else 'torque'}| "
+            f"{force / 1e3:.2f} {'kN' if linear else 'kN·m'}"
         )
     supply = result["supply/pressure_pa"]
     pump, work = result["energy/pump_j"][-1], result["energy/work_j"][-1]
     print(
         f"supply     {supply.min() / 1e5:.1f} to {supply.max() / 1e5:.1f} bar; pump "
-        f"{pump / 1e3:.2f} kJ, work on the rods {work / 1e3:.2f} kJ"
+        f"{pump / 1e3:.2f} kJ, work on the actuators {work / 1e3:.2f} kJ"
     )
     print(f"written    {written}")
     return 0

@@ -1,13 +1,13 @@
 """The run description of a model with a hydraulic circuit: the scene, the run's step and
-length, the servo, each cylinder's waypoints and every hydraulic parameter, edited by
+length, the servo, each actuator's waypoints and every hydraulic parameter, edited by
 ``--set NAME=VALUE`` as the elbow's :class:`~hydromj.spec.RunSpec` is:
 
 - ``run.duration_s``, ``run.timestep_s``, ``run.control_rate_hz``;
 - ``servo.FIELD`` (:class:`~hydromj.sim.machine_run.CylinderServoParams`);
 - ``waypoints.CYLINDER="t0 x0 t1 x1 ..."`` [s, m];
 - ``supply.FIELD`` (:class:`~hydromj.circuit_params.SupplyParams`);
-- ``hydraulics.CYLINDER.cylinder.FIELD`` and ``hydraulics.CYLINDER.valve.FIELD``
-  (:class:`~hydromj.circuit_params.CylinderParams`,
+- ``hydraulics.NAME.cylinder.FIELD`` (or ``.vane.FIELD``) and ``hydraulics.NAME.valve.FIELD``
+  (:class:`~hydromj.circuit_params.CylinderParams`, :class:`~hydromj.circuit_params.VaneParams`,
   :class:`~hydromj.circuit_params.SpoolValveParams`).
 
 Every value is checked where it lands, naming the field and its allowed range.
@@ -22,12 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
-from hydromj.bridge.circuit_blocks import CircuitSpec, CylinderBranch
-from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams
+from hydromj.bridge.circuit_blocks import Branch, CircuitSpec
+from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.errors import ParameterError
 from hydromj.params import check_value, field_names, is_flag, replace_checked
 from hydromj.sim.circuit_scene import CircuitScene, check_travel, load_circuit_scene
 from hydromj.sim.machine_run import CylinderServoParams, MachineRun, check_waypoints
+
+_GROUPS = {"cylinder": CylinderParams, "vane": VaneParams, "valve": SpoolValveParams}
+"""An actuator's parameter groups under ``hydraulics.NAME.``."""
 
 
 def _number(name: str, text: str) -> float:
@@ -65,7 +68,7 @@ class MachineSpec:
     servo: CylinderServoParams = dataclasses.field(default_factory=CylinderServoParams)
     waypoints: tuple[tuple[str, tuple[float, ...]], ...] = ()
     supply: tuple[tuple[str, float | bool], ...] = ()
-    hydraulics: tuple[tuple[str, str, str, float], ...] = ()  # cylinder, group, field, value
+    hydraulics: tuple[tuple[str, str, str, float], ...] = ()  # actuator, group, field, value
 
     def with_changes(self, changes: Mapping[str, str]) -> MachineSpec:
         """This spec with ``--set`` style changes applied in order."""
@@ -94,18 +97,18 @@ class MachineSpec:
             value = _typed(SupplyParams, rest, name, text)
             return dataclasses.replace(self, supply=(*self.supply, (rest, value)))
         if group == "hydraulics":
-            cylinder, _, tail = rest.partition(".")
+            actuator, _, tail = rest.partition(".")
             kind, _, field = tail.partition(".")
-            if cylinder and field and kind in ("cylinder", "valve"):
-                cls = CylinderParams if kind == "cylinder" else SpoolValveParams
-                value = _typed(cls, field, name, text)
+            if actuator and field and kind in _GROUPS:
+                value = _typed(_GROUPS[kind], field, name, text)
                 return dataclasses.replace(
-                    self, hydraulics=(*self.hydraulics, (cylinder, kind, field, value))
+                    self, hydraulics=(*self.hydraulics, (actuator, kind, field, value))
                 )
         raise ParameterError(
             f"--set {name}: unknown; a circuit scene takes run.duration_s, run.timestep_s, "
             "run.control_rate_hz, servo.FIELD, waypoints.CYLINDER, supply.FIELD, "
-            "hydraulics.CYLINDER.cylinder.FIELD, hydraulics.CYLINDER.valve.FIELD"
+            "hydraulics.NAME.cylinder.FIELD, hydraulics.NAME.vane.FIELD, "
+            "hydraulics.NAME.valve.FIELD"
         )
 
     def circuit_scene(self) -> CircuitScene:
@@ -115,21 +118,26 @@ class MachineSpec:
         return dataclasses.replace(scene, circuit=self.apply(scene))
 
     def apply(self, scene: CircuitScene) -> CircuitSpec:
-        """The scene's circuit with this spec's supply and cylinder changes."""
+        """The scene's circuit with this spec's supply and actuator changes."""
         circuit = scene.circuit
-        names = [b.member.name for b in circuit.branches]
-        for cylinder, *_ in self.hydraulics:
-            if cylinder not in names:
+        kinds = {b.member.name: b.actuator.kind for b in circuit.branches}
+        for actuator, group, *_ in self.hydraulics:
+            if actuator not in kinds:
                 raise ParameterError(
-                    f"hydraulics.{cylinder}: no such cylinder (the model's: {', '.join(names)})"
+                    f"hydraulics.{actuator}: no such actuator (the model's: {', '.join(kinds)})"
+                )
+            if group != "valve" and group != kinds[actuator]:
+                raise ParameterError(
+                    f"hydraulics.{actuator}.{group}: {actuator!r} is a {kinds[actuator]} "
+                    f"(hydraulics.{actuator}.{kinds[actuator]}.FIELD)"
                 )
         supply = replace_checked(circuit.supply, dict(self.supply))
         branches = []
         for b in circuit.branches:
             mine = [(k, f, v) for c, k, f, v in self.hydraulics if c == b.member.name]
-            cylinder = replace_checked(b.cylinder, {f: v for k, f, v in mine if k == "cylinder"})
+            actuator = replace_checked(b.actuator, {f: v for k, f, v in mine if k != "valve"})
             valve = replace_checked(b.valve, {f: v for k, f, v in mine if k == "valve"})
-            branches.append(CylinderBranch(b.member, valve, cylinder))
+            branches.append(Branch(b.member, valve, actuator))
         changed = CircuitSpec(circuit.supply_member, supply, tuple(branches))
         check_travel(scene.model, changed)
         return changed

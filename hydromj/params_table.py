@@ -96,30 +96,39 @@ def parameter_table(spec: RunSpec) -> list[str]:
 
 def circuit_parameter_table(spec) -> list[str]:
     """The table of a circuit scene's run (a :class:`~hydromj.machine_spec.MachineSpec`):
-    the supply, each cylinder's cylinder and valve, the servo, with what ``--set`` names."""
+    the supply, each actuator's cylinder or vane and its valve, the servo, with what
+    ``--set`` names."""
+    from hydromj.sim.circuit_scene import UNITS
+
     scene = spec.circuit_scene()
     circuit = scene.circuit
-    lines = [f"# {scene.name}: hydraulic circuit, {len(circuit.branches)} cylinders on one supply"]
+    count = len(circuit.branches)
+    lines = [f"# {scene.name}: hydraulic circuit, {count} actuators on one supply"]
     lines.append(_line("name", "value", "unit", "allowed", "source").rstrip())
     sections: list[tuple[str, Any]] = [
         (f"supply: actuator {circuit.supply_member.name!r} (--set supply.*)", circuit.supply)
     ]
     for b in circuit.branches:
-        name = b.member.name
-        sections.append((f"{name}: cylinder (--set hydraulics.{name}.cylinder.*)", b.cylinder))
+        name, kind = b.member.name, b.actuator.kind
+        sections.append((f"{name}: {kind} (--set hydraulics.{name}.{kind}.*)", b.actuator))
         sections.append((f"{name}: valve (--set hydraulics.{name}.valve.*)", b.valve))
-    sections.append(("servo: each cylinder's position loop (--set servo.*)", spec.servo))
+    sections.append(("servo: each actuator's position loop (--set servo.*)", spec.servo))
     for title, obj in sections:
         lines.append(f"# {title}")
         lines += [_line(*row) for row in _rows(obj)]
     lines.append("# derived")
+    s = circuit.supply
     for b in circuit.branches:
-        c, v = b.cylinder, b.valve
-        s = circuit.supply
-        stall = c.cap_area_m2 * (s.supply_pressure_pa - s.return_pressure_pa)
-        lines.append(_line(f"{b.member.name}.push_at_supply_n", stall, "N", "", "A1 (P_S - P_R)"))
-        speed = v.rated_flow_m3_s / c.cap_area_m2
+        v = b.actuator.branch_values()
+        units = UNITS[b.actuator.kind]
+        stall = v["cap_area"] * (s.supply_pressure_pa - s.return_pressure_pa)
         lines.append(
-            _line(f"{b.member.name}.rated_speed_m_s", speed, "m/s", "", "Q_rated / A1 (extending)")
+            _line(f"{b.member.name}.push_at_supply", stall, units["force"], "", "A1 (P_S - P_R)")
+        )
+        speed = b.valve.rated_flow_m3_s / v["cap_area"]
+        lines.append(
+            _line(
+                f"{b.member.name}.rated_speed", speed, f"{units['position']}/s", "", "Q_rated / A1"
+            )
         )
     return lines

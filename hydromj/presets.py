@@ -1,8 +1,8 @@
 """Named parameter sets that an MJCF actuator (or a circuit's supply) can refer to.
 
 - hydraulic (jet-pipe valve and vane): :data:`PRESETS`, :func:`preset`;
-- circuits: :data:`SUPPLY_PRESETS`, :data:`VALVE_PRESETS`, :data:`CYLINDER_PRESETS`, each
-  read through :func:`circuit_preset`.
+- circuits: :data:`SUPPLY_PRESETS`, :data:`VALVE_PRESETS`, :data:`CYLINDER_PRESETS`,
+  :data:`VANE_PRESETS`, each read through :func:`circuit_preset`.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import TypeVar
 
-from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams
+from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.errors import ParameterError
 from hydromj.params import HydraulicParams
 from hydromj.units import bar_to_pa, lpm_to_m3_s
@@ -49,7 +49,14 @@ CYLINDER_PRESETS: dict[str, CylinderParams] = {
 """Bore x rod in mm: a small excavator's boom, stick and bucket (tool) cylinders (class
 estimates: 2-3 t machines have 60-80 mm boom bores)."""
 
+VANE_PRESETS: dict[str, VaneParams] = {
+    "sarcos_vane": VaneParams(),
+}
+"""The SARCOS elbow's vane (displacement, chambers, leakage of ``sarcos_elbow``) for a spool
+valve's circuit, on any hinge."""
+
 _CIRCUIT_PRESETS: dict[type, tuple[str, dict]] = {
+    VaneParams: ("vane", VANE_PRESETS),
     SupplyParams: ("supply", SUPPLY_PRESETS),
     SpoolValveParams: ("valve", VALVE_PRESETS),
     CylinderParams: ("cylinder", CYLINDER_PRESETS),

@@ -63,7 +63,7 @@ def sled() -> list[dict]:
 
     trace = simulate_circuit(
         s,
-        [(b.valve, b.cylinder)],
+        [(b.valve, b.actuator)],
         [RodLoad(0.1, 200.0)],
         currents,
         0.5,

@@ -62,7 +62,7 @@ def slide_reference():
     )
     trace = simulate_circuit(
         scene.circuit.supply,
-        [(branch.valve, branch.cylinder)],
+        [(branch.valve, branch.actuator)],
         [RodLoad(0.1, 200.0)],
         _currents,
         0.5,
@@ -168,7 +168,7 @@ def test_cylinder_between_two_bodies_gives_the_torque_of_its_lever_arm(angle):
         end_cap = cap + dt * d.act_dot[adr + CAP_PRESSURE]
         end_rod = rod + dt * d.act_dot[adr + ROD_PRESSURE]
         packed = plant.spec.packed()
-        ext = np.linalg.norm(eye - base) - plant.spec.branches[0].cylinder.retracted_length_m
+        ext = np.linalg.norm(eye - base) - plant.spec.branches[0].actuator.retracted_length_m
         assert plant.extensions_m()[0] == pytest.approx(ext, rel=1e-12)
         expected = branch_force(end_cap, end_rod, ext, 0.0, packed, param_base(0))
         assert force == pytest.approx(expected, rel=1e-12)
@@ -227,7 +227,7 @@ def test_two_cylinders_share_the_pumped_supply_as_the_reference_does(tmp_path):
     y0 = np.array([s.supply_pressure_pa, 0, 0, level, level, 0, 0, level, level])
     trace = simulate_circuit(
         s,
-        [(b.valve, b.cylinder) for b in spec.branches],
+        [(b.valve, b.actuator) for b in spec.branches],
         [RodLoad(0.1, 300.0), RodLoad(0.1, 150.0)],
         _two_currents,
         0.4,
@@ -254,7 +254,7 @@ def test_rod_driven_home_rests_on_its_end_stop_in_mujoco():
     plant = CircuitPlant(scene)
     try:
         valve = plant.spec.branches[0].valve
-        cylinder = plant.spec.branches[0].cylinder
+        cylinder = plant.spec.branches[0].actuator
         plant.set_currents([valve.rated_current_a])
         plant.step(round(3.0 / plant.model.opt.timestep))
         depth = plant.extensions_m()[0] - cylinder.stroke_m
@@ -335,7 +335,7 @@ def _slide(
         ),
         ({"ram": "cylinder arm_70 proportional_60lpm"}, "unknown cylinder preset 'arm_70'"),
         ({"ram": "cylinder boom_70_40 valve_9"}, "unknown valve preset 'valve_9'"),
-        ({"ram": "piston boom_70_40"}, "expected 'supply PRESET' or 'cylinder"),
+        ({"ram": "piston boom_70_40"}, "expected .supply PRESET., .cylinder"),
         ({"ram_attrs": 'actdim="9"'}, r'\(cylinder\) needs actdim="4", has 9'),
         ({"joint": 'type="hinge"'}, "drives a joint that is not a slide"),
         ({"ram_attrs": 'actdim="4" gear="0"'}, "has gear 0"),
@@ -349,7 +349,7 @@ def _slide(
         ),
         (
             {"extra": '<numeric name="hydromj:ram:cylinder:retracted_length_m" data="0.2"/>'},
-            r"starts at extension -0.2 m, outside its stroke",
+            r"starts at extension -0.2 m, outside its travel",
         ),
         ({"ram_attrs": 'actdim="4" actearly="true"'}, "actearly"),
         (
@@ -384,7 +384,7 @@ def test_the_example_models_load_and_pack():
     for path in (SLIDE, LEVER):
         scene = load_circuit_scene(path)
         spec = scene.circuit
-        assert len(pack_circuit(spec.supply, [(b.valve, b.cylinder) for b in spec.branches])) > 0
+        assert len(pack_circuit(spec.supply, [(b.valve, b.actuator) for b in spec.branches])) > 0
 
 
 def test_the_readme_shows_the_example_file_as_it_is():

@@ -13,6 +13,7 @@ from hydromj.cli import main
 from hydromj.errors import ParameterError, SceneError
 from hydromj.logging.readback import read_rrd
 from hydromj.machine_spec import MachineSpec
+from hydromj.resources import MODELS_DIR
 from hydromj.sim import builtin_scenes
 from hydromj.sim.circuit_plant import CircuitPlant
 from hydromj.sim.circuit_reference import simulate_machine
@@ -91,7 +92,7 @@ def test_boom_servos_reach_their_waypoints_on_one_pump(free_space_run):
     assert result.completed and len(result) == 3000
     for name in run.cylinders:
         final = run.waypoints[name][-1, 1]
-        assert abs(result[f"extension/{name}/actual_m"][-1] - final) < 1e-3, name
+        assert abs(result[f"position/{name}/actual_m"][-1] - final) < 1e-3, name
         assert np.all(np.isfinite(result[f"pressure/{name}/cap_pa"]))
     supply = run.plant.spec.supply
     cap = supply.relief_cracking_pressure_pa + supply.relief_override_pa
@@ -120,7 +121,7 @@ def test_boom_presses_its_tool_onto_the_ground():
     data = run.plant.data
     assert data.ncon > 0
     boom = "boom"
-    stall = result[f"extension/{boom}/actual_m"][-1] - result[f"extension/{boom}/reference_m"][-1]
+    stall = result[f"position/{boom}/actual_m"][-1] - result[f"position/{boom}/reference_m"][-1]
     assert stall > 0.03  # held off its reference by the ground
     rod = result[f"pressure/{boom}/rod_pa"][-1]
     assert rod > 0.9 * run.plant.spec.supply.relief_cracking_pressure_pa
@@ -144,7 +145,7 @@ def test_hydromj_run_on_a_boom_scene_writes_every_pressure_flow_and_the_supply(t
     recording = read_rrd(out)
     for c in ("boom", "stick", "tool"):
         for entity in (
-            f"/extension/{c}/actual_m",
+            f"/position/{c}/actual_m",
             f"/pressure/{c}/cap_pa",
             f"/pressure/{c}/rod_pa",
             f"/valve/{c}/current_a",
@@ -161,14 +162,14 @@ def test_hydromj_run_on_a_boom_scene_writes_every_pressure_flow_and_the_supply(t
     ("sets", "match"),
     [
         (["--set", "foo=1"], "--set foo: unknown"),
-        (["--set", "hydraulics.arm.valve.lap_fraction=0.1"], "hydraulics.arm: no such cylinder"),
+        (["--set", "hydraulics.arm.valve.lap_fraction=0.1"], "hydraulics.arm: no such actuator"),
         (
             ["--set", "hydraulics.boom.valve.lap_fraction=0.9"],
             r"SpoolValveParams.lap_fraction = 0.9 is outside the allowed range \[-0.2, 0.5\]",
         ),
         (["--set", "servo.position_gain_a_per_m=-1"], "position_gain_a_per_m = -1.0 is outside"),
         (["--set", "waypoints.boom=1 0.2 0.5 0.3"], "times must start at 0 or later and rise"),
-        (["--set", "waypoints.arm=0 0.2"], "waypoints for arm: no such cylinder"),
+        (["--set", "waypoints.arm=0 0.2"], "waypoints for arm: no such actuator"),
         (["--set", "supply.ideal=maybe"], "expected true or false"),
         (["--set", "run.control_rate_hz=3000"], "whole number of MuJoCo steps"),
         (["--set", "run.timestep_s=0.01"], "needs a step below"),
@@ -199,13 +200,13 @@ def test_machine_spec_changes_land_where_they_say():
     assert circuit.supply.ideal is True and circuit.supply.supply_pressure_pa == 1.5e7
     branches = {b.member.name: b for b in circuit.branches}
     assert branches["tool"].valve.lap_fraction == 0.05
-    assert branches["boom"].cylinder.coulomb_friction_n == 800.0
+    assert branches["boom"].actuator.coulomb_friction_n == 800.0
     assert branches["stick"].valve.lap_fraction == 0.0
 
 
 def test_a_change_that_breaks_the_travel_is_refused():
     spec = MachineSpec("boom_ground").with_changes({"hydraulics.boom.cylinder.stroke_m": "0.1"})
-    with pytest.raises(SceneError, match="outside its stroke"):
+    with pytest.raises(SceneError, match="outside its travel"):
         spec.circuit_scene()
 
 
@@ -244,3 +245,128 @@ def test_an_interrupted_circuit_run_keeps_its_recording(tmp_path):
 def test_a_bad_duration_is_refused():
     with pytest.raises(ParameterError, match=r"run\.duration_s"):
         MachineRun(load_circuit_scene("boom_ground"), duration_s=float("nan"))
+
+
+# --- rotary vanes on any hinge, several on one supply ---------------------------------------
+
+TWO_VANES = MODELS_DIR / "cylinder_examples" / "two_vanes.xml"
+
+
+def _vane_currents(t: float) -> list[float]:
+    """2 % of the rated current: the arm swings about a radian, clear of the vanes' stops."""
+    return [2e-4 * math.sin(2 * math.pi * t), -2e-4 * math.sin(2 * math.pi * 1.5 * t)]
+
+
+def test_two_vanes_on_one_supply_converge_to_the_bdf_reference():
+    """The SARCOS vane on two hinges of an arm, one pressure-compensated pump, open loop for
+    1 s against SciPy's BDF on MuJoCo's rigid-body functions: first order in the step
+    (ratios 1.8-2.2; measured 2.01, 2.01) under 1.5x what was measured (1.23 mrad and
+    0.20 bar at 0.5 ms, 0.61 mrad and 0.092 bar at 0.25 ms)."""
+    scene = load_circuit_scene(TWO_VANES)
+    assert [b.actuator.kind for b in scene.circuit.branches] == ["vane", "vane"]
+    reference = simulate_machine(scene.model, scene.circuit, _vane_currents, 1.0, samples=201)
+    assert np.ptp(reference.qpos, axis=0).min() > 0.5
+    pressures = [0, 3, 4, 7, 8]
+    errors = []
+    for dt, (angle_bound, pressure_bound) in {
+        5e-4: (1.23e-3, 2.0e4),
+        2.5e-4: (6.1e-4, 9.2e3),
+    }.items():
+        plant = CircuitPlant(scene, timestep_s=dt)
+        angles, states = [], []
+        try:
+            for _ in range(200):
+                for _ in range(round(5e-3 / dt)):
+                    plant.set_currents(_vane_currents(plant.time_s))
+                    plant.step()
+                angles.append(plant.data.qpos.copy())
+                states.append([plant.supply_pressure_pa, *plant.branch_states().ravel()])
+        finally:
+            plant.close()
+        angle_error = np.abs(np.array(angles) - reference.qpos[1:]).max()
+        pressure_error = np.abs(
+            np.array(states)[:, pressures] - reference.states[1:][:, pressures]
+        ).max()
+        assert angle_error < 1.5 * angle_bound and pressure_error < 1.5 * pressure_bound
+        errors.append(angle_error)
+    assert 1.8 < errors[0] / errors[1] < 2.2
+
+
+def test_a_vane_turns_its_hinge_by_its_displacement_times_the_load_pressure():
+    """Held at an angle with set pressures: the hinge's torque is ``D_v (P1 - P2)`` at the
+    step's end pressures (bound 1e-12 relative), with chambers of ``V_0 ± D_v θ``."""
+    import mujoco
+
+    from hydromj.hydraulics.circuit_layout import CAP_PRESSURE, ROD_PRESSURE
+
+    scene = load_circuit_scene(TWO_VANES)
+    plant = CircuitPlant(scene)
+    try:
+        m, d = plant.model, plant.data
+        elbow = plant.spec.branches[1]
+        vane = elbow.actuator
+        joint = m.joint("elbow_joint")
+        d.qpos[joint.qposadr[0]] = 0.3
+        adr = elbow.member.act_adr
+        d.act[adr + CAP_PRESSURE], d.act[adr + ROD_PRESSURE] = 12e6, 5e6
+        mujoco.mj_forward(m, d)
+        dt = m.opt.timestep
+        load = (12e6 + dt * d.act_dot[adr + CAP_PRESSURE]) - (
+            5e6 + dt * d.act_dot[adr + ROD_PRESSURE]
+        )
+        torque = d.actuator_force[elbow.member.actuator_id]
+        assert torque == pytest.approx(vane.displacement_m3_per_rad * load, rel=1e-12)
+        assert d.qfrc_actuator[joint.dofadr[0]] == pytest.approx(torque, rel=1e-12)
+        angle = plant.extensions_m()[1]  # along the travel, from one end
+        values = vane.branch_values()
+        cap = values["cap_dead"] + values["cap_area"] * angle
+        assert cap == pytest.approx(vane.chamber_volume_m3 + vane.displacement_m3_per_rad * 0.3)
+    finally:
+        plant.close()
+
+
+def test_two_vanes_follow_their_waypoints():
+    """The servo on angles: both vanes end within 0.015 rad of their last waypoints (the
+    load pressure a proportional loop needs against gravity leaves 0.01 rad; measured 0.010
+    and 0.004)."""
+    run = MachineRun(load_circuit_scene(TWO_VANES), duration_s=3.0)
+    result = run.run()
+    for name in run.cylinders:
+        final = run.waypoints[name][-1, 1]
+        assert abs(result[f"position/{name}/actual_rad"][-1] - final) < 0.015, name
+    assert "force/elbow/shaft_nm" in result.traces
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "match"),
+    [
+        (
+            'class="vane" joint="elbow_joint"/>',
+            'class="vane" joint="elbow_joint" gear="2"/>',
+            "vane 'elbow' must have gear 1",
+        ),
+        (
+            '"hydromj:shoulder:vane:chamber_volume_m3" data="2e-5"',
+            '"hydromj:shoulder:vane:chamber_volume_m3" data="1e-5"',
+            "chamber_volume_m3 must exceed what half the travel sweeps",
+        ),
+        (
+            '"hydromj:elbow" data="vane sarcos_vane servo_40lpm"',
+            '"hydromj:elbow" data="vane sarcos_elbow servo_40lpm"',
+            "unknown vane preset 'sarcos_elbow'; known: sarcos_vane",
+        ),
+        (
+            'range="-1.3 1.3" limited="true"/>\n        <geom type="capsule" fromto="0 0 0 0.35',
+            'range="-2.5 2.5" limited="true"/>\n        <geom type="capsule" fromto="0 0 0 0.35',
+            "vane 'elbow': its joint's range reaches angles",
+        ),
+    ],
+)
+def test_vane_declarations_are_checked(tmp_path, old, new, match):
+    text = TWO_VANES.read_text()
+    old, new = old.replace("\\n", "\n"), new.replace("\\n", "\n")
+    assert old in text
+    path = tmp_path / "two_vanes.xml"
+    path.write_text(text.replace(old, new))
+    with pytest.raises(SceneError, match=match):
+        load_circuit_scene(path)

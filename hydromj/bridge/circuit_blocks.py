@@ -23,7 +23,7 @@ import mujoco
 import numpy as np
 
 from hydromj.bridge import blocks
-from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams
+from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.hydraulics.circuit_layout import (
     BRANCH_STATES,
     N_BRANCH_PARAMS,
@@ -84,12 +84,12 @@ class CircuitMember:
 
 
 @dataclasses.dataclass(frozen=True)
-class CylinderBranch:
-    """One cylinder actuator of a circuit: its place, valve and cylinder."""
+class Branch:
+    """One actuator of a circuit: its place, valve and cylinder or vane."""
 
     member: CircuitMember
     valve: SpoolValveParams
-    cylinder: CylinderParams
+    actuator: CylinderParams | VaneParams  # a cylinder (linear units) or a vane (angular)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -98,7 +98,7 @@ class CircuitSpec:
 
     supply_member: CircuitMember
     supply: SupplyParams
-    branches: tuple[CylinderBranch, ...]
+    branches: tuple[Branch, ...]
 
     @property
     def members(self) -> tuple[CircuitMember, ...]:
@@ -112,7 +112,7 @@ class CircuitSpec:
 
     def packed(self) -> np.ndarray:
         """The circuit's packed parameter vector (:func:`pack_circuit`)."""
-        return pack_circuit(self.supply, [(b.valve, b.cylinder) for b in self.branches])
+        return pack_circuit(self.supply, [(b.valve, b.actuator) for b in self.branches])
 
     def initial_activation(self, chamber_pa: float | None = None) -> dict[int, np.ndarray]:
         """Each member's activation at rest [act_adr -> states]: the supply at its pressure,

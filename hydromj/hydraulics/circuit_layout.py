@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams
+from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.hydraulics.jit import jitable
 
 # State.
@@ -121,10 +121,30 @@ def block_size(branches: int) -> int:
     return circuit_size(branches) + branches
 
 
+_BRANCH_KEYS = {
+    "cap_area": B_CAP_AREA,
+    "rod_area": B_ROD_AREA,
+    "stroke": B_STROKE,
+    "cap_dead": B_CAP_DEAD,
+    "rod_dead": B_ROD_DEAD,
+    "piston_leak": B_PISTON_LEAK,
+    "coulomb": B_COULOMB,
+    "viscous": B_VISCOUS,
+    "friction_velocity": B_FRICTION_VELOCITY,
+    "stop_stiffness": B_STOP_STIFFNESS,
+    "stop_damping": B_STOP_DAMPING,
+    "retracted_length": B_RETRACTED_LENGTH,
+}
+"""What each actuator kind's ``branch_values()`` fills in a branch's block."""
+
+
 def pack_circuit(
-    supply: SupplyParams, branches: Sequence[tuple[SpoolValveParams, CylinderParams]]
+    supply: SupplyParams,
+    branches: Sequence[tuple[SpoolValveParams, CylinderParams | VaneParams]],
 ) -> np.ndarray:
-    """Flat float64 parameter vector of a circuit (see the ``S_*`` and ``B_*`` indices)."""
+    """Flat float64 parameter vector of a circuit (see the ``S_*`` and ``B_*`` indices): the
+    supply, then each branch's valve and actuator (a cylinder, or a vane: the same block in
+    angular units)."""
     head = [0.0] * N_SUPPLY_PARAMS
     head[S_KIND] = CIRCUIT_KIND
     head[S_IDEAL] = 1.0 if supply.ideal else 0.0
@@ -145,7 +165,7 @@ def pack_circuit(
     head[S_LINE_VOLUME] = supply.line_volume_m3
     head[S_BRANCHES] = float(len(branches))
     values = head
-    for valve, cylinder in branches:
+    for valve, actuator in branches:
         block = [0.0] * N_BRANCH_PARAMS
         block[B_FLOW_GAIN] = valve.flow_gain
         block[B_LAP] = valve.lap_fraction
@@ -153,18 +173,9 @@ def pack_circuit(
         block[B_VALVE_WN] = valve.natural_frequency_rad_s
         block[B_VALVE_ZETA] = valve.damping_ratio
         block[B_RATED_CURRENT] = valve.rated_current_a
-        block[B_CAP_AREA] = cylinder.cap_area_m2
-        block[B_ROD_AREA] = cylinder.rod_area_m2
-        block[B_STROKE] = cylinder.stroke_m
-        block[B_CAP_DEAD] = cylinder.cap_dead_volume_m3
-        block[B_ROD_DEAD] = cylinder.rod_dead_volume_m3
-        block[B_PISTON_LEAK] = cylinder.piston_leakage_m3_s_pa
-        block[B_COULOMB] = cylinder.coulomb_friction_n
-        block[B_VISCOUS] = cylinder.viscous_friction_n_s_m
-        block[B_FRICTION_VELOCITY] = cylinder.friction_velocity_m_s
-        block[B_STOP_STIFFNESS] = cylinder.end_stop_stiffness_n_m
-        block[B_STOP_DAMPING] = cylinder.end_stop_damping_n_s_m
-        block[B_RETRACTED_LENGTH] = cylinder.retracted_length_m
+        own = actuator.branch_values()
+        for key, index in _BRANCH_KEYS.items():
+            block[index] = own[key]
         values += block
     return np.array(values, dtype=np.float64)
 

@@ -19,10 +19,10 @@ PLOTS = (
 """(title, entity below each run's prefix) of the time-series views."""
 
 CIRCUIT_PLOTS = (
-    ("Cylinder extensions: actual and reference [m]", "extension"),
+    ("Positions: actual and reference [m, rad]", "position"),
     ("Chamber pressures [Pa]", "pressure"),
     ("Valves: current [A], spool [1]", "valve"),
-    ("Rod forces [N]", "force"),
+    ("Forces [N] and torques [N·m]", "force"),
     ("Valve flows into the chambers [m^3/s]", "flow"),
     ("Supply: pressure [Pa], pump, relief, drawn flows [m^3/s]", "supply"),
     ("Energy: pump, relief, valves, seals, work, stored [J]", "energy"),

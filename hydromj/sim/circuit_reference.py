@@ -195,7 +195,7 @@ def simulate_machine(
     for k, b in enumerate(spec.branches):
         y0[state_base(k) : state_base(k) + BRANCH_STATES] = activation[b.member.act_adr]
     ids = [b.member.actuator_id for b in spec.branches]
-    retracted = np.array([b.cylinder.retracted_length_m for b in spec.branches])
+    retracted = np.array([b.actuator.branch_values()["retracted_length"] for b in spec.branches])
     inputs = np.empty(BRANCH_INPUTS * n)
     rates = np.empty(size)
     moment = np.zeros((model.nu, nv))

@@ -11,7 +11,10 @@ Declared through ``<custom>``, one ``<text>`` per hydraulic actuator:
   cylinder and its spool valve (``actdim="4"``: spool position and speed, cap and rod
   pressures; one control, the valve's current [A]) on a slide joint or along a spatial
   tendon between two sites (the force along the line, MuJoCo's moment the lever arm);
-  fields by ``hydromj:ACTUATOR:cylinder:FIELD`` and ``hydromj:ACTUATOR:valve:FIELD``.
+  fields by ``hydromj:ACTUATOR:cylinder:FIELD`` and ``hydromj:ACTUATOR:valve:FIELD``;
+- ``<text name="hydromj:ACTUATOR" data="vane VANE_PRESET VALVE_PRESET"/>``: a rotary vane
+  and its spool valve (``actdim="4"``) on any hinge (gear 1), as the cylinder in angular
+  units; fields by ``hydromj:ACTUATOR:vane:FIELD`` and ``hydromj:ACTUATOR:valve:FIELD``.
 
 Every hydraulic actuator is ``dyntype="user" gaintype="user" biastype="user"``.
 """
@@ -27,11 +30,11 @@ import numpy as np
 
 from hydromj.bridge.circuit_blocks import (
     MAX_BRANCHES,
+    Branch,
     CircuitMember,
     CircuitSpec,
-    CylinderBranch,
 )
-from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams
+from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.errors import ParameterError, SceneError
 from hydromj.params import field_names, is_flag, replace_checked
 from hydromj.presets import circuit_preset
@@ -130,6 +133,17 @@ def _check_user(model: mujoco.MjModel, i: int, name: str, actdim: int, what: str
         )
 
 
+def _check_vane_transmission(model: mujoco.MjModel, i: int, name: str) -> None:
+    joint = int(model.actuator_trnid[i, 0])
+    if (
+        model.actuator_trntype[i] != mujoco.mjtTrn.mjTRN_JOINT
+        or model.jnt_type[joint] != mujoco.mjtJoint.mjJNT_HINGE
+    ):
+        raise SceneError(f"vane {name!r} must drive a hinge joint (its shaft turns the hinge)")
+    if model.actuator_gear[i, 0] != 1.0:
+        raise SceneError(f"vane {name!r} must have gear 1 (its torque is D_v (P1 - P2))")
+
+
 def _check_transmission(model: mujoco.MjModel, i: int, name: str) -> None:
     kind = model.actuator_trntype[i]
     if kind == mujoco.mjtTrn.mjTRN_JOINT:
@@ -152,7 +166,7 @@ def circuit_from_model(model: mujoco.MjModel) -> CircuitSpec:
     """The circuit ``model`` declares, checked: one supply, one to
     :data:`~hydromj.bridge.circuit_blocks.MAX_BRANCHES` cylinders, each as the module says."""
     supplies: list[tuple[CircuitMember, SupplyParams]] = []
-    branches: list[CylinderBranch] = []
+    branches: list[Branch] = []
     for i in range(model.nactuator):
         if model.actuator_dyntype[i] != mujoco.mjtDyn.mjDYN_USER:
             continue
@@ -176,11 +190,19 @@ def circuit_from_model(model: mujoco.MjModel) -> CircuitSpec:
             cylinder = _params(model, f"hydromj:{name}:cylinder:", CylinderParams, words[1], name)
             valve = _params(model, f"hydromj:{name}:valve:", SpoolValveParams, words[2], name)
             check_valve_settings(model, i, member.ctrl_adr, name, valve.rated_current_a)
-            branches.append(CylinderBranch(member, valve, cylinder))
+            branches.append(Branch(member, valve, cylinder))
+        elif words[0] == "vane" and len(words) == 3:
+            _check_user(model, i, name, 4, "vane")
+            _check_vane_transmission(model, i, name)
+            vane = _params(model, f"hydromj:{name}:vane:", VaneParams, words[1], name)
+            valve = _params(model, f"hydromj:{name}:valve:", SpoolValveParams, words[2], name)
+            check_valve_settings(model, i, member.ctrl_adr, name, valve.rated_current_a)
+            branches.append(Branch(member, valve, vane))
         else:
             raise SceneError(
                 f"actuator {name!r}: hydromj:{name} says {' '.join(words)!r}; expected "
-                "'supply PRESET' or 'cylinder CYLINDER_PRESET VALVE_PRESET'"
+                "'supply PRESET', 'cylinder CYLINDER_PRESET VALVE_PRESET' or "
+                "'vane VANE_PRESET VALVE_PRESET'"
             )
     if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 and (supplies or branches):
         raise SceneError(
@@ -202,49 +224,75 @@ def circuit_from_model(model: mujoco.MjModel) -> CircuitSpec:
     return spec
 
 
+UNITS = {
+    "cylinder": {
+        "position": "m",
+        "force": "N",
+        "stiffness": "N/m",
+        "mass": "kg",
+        "word": "extension",
+        "mounting": "retracted_length_m",
+    },
+    "vane": {
+        "position": "rad",
+        "force": "N·m",
+        "stiffness": "N·m/rad",
+        "mass": "kg·m^2",
+        "word": "angle",
+        "mounting": "mid_angle_rad",
+    },
+}
+"""How each actuator kind speaks: its position's and force's units, and its mounting field."""
+
+
 def extensions(model: mujoco.MjModel, data: mujoco.MjData, spec: CircuitSpec) -> np.ndarray:
-    """Each cylinder's extension in ``data`` (its actuator length less the retracted) [m]."""
+    """Each actuator's position along its travel in ``data`` (its actuator length less the
+    retracted: a cylinder's extension [m], a vane's angle from one end [rad])."""
     return np.array(
         [
-            data.actuator_length[b.member.actuator_id] - b.cylinder.retracted_length_m
+            data.actuator_length[b.member.actuator_id]
+            - b.actuator.branch_values()["retracted_length"]
             for b in spec.branches
         ]
     )
 
 
 def check_travel(model: mujoco.MjModel, spec: CircuitSpec) -> None:
-    """Every rod starts within its stroke, and a slide joint's range keeps both chambers'
+    """Every actuator starts within its travel, and a joint's range keeps both chambers'
     volumes positive."""
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     for b, x in zip(spec.branches, extensions(model, data, spec), strict=True):
-        c = b.cylinder
-        if not 0.0 <= x <= c.stroke_m:
+        v = b.actuator.branch_values()
+        units = UNITS[b.actuator.kind]
+        name, unit, kind = b.member.name, units["position"], b.actuator.kind
+        if not 0.0 <= x <= v["stroke"]:
             raise SceneError(
-                f"cylinder {b.member.name!r} starts at extension {x:.4g} m, outside its stroke "
-                f"[0, {c.stroke_m:g}] m: set hydromj:{b.member.name}:cylinder:retracted_length_m "
-                "to the transmission's length when fully retracted"
+                f"{kind} {name!r} starts at {units['word']} {x:.4g} {unit}, outside its travel "
+                f"[0, {v['stroke']:g}] {unit}: set hydromj:{name}:{kind}:{units['mounting']} "
+                "to where it is mounted"
             )
         i = b.member.actuator_id
         if model.actuator_trntype[i] == mujoco.mjtTrn.mjTRN_JOINT:
             joint = int(model.actuator_trnid[i, 0])
             if model.jnt_limited[joint]:
                 gear = model.actuator_gear[i, 0]
-                ends = sorted(gear * model.jnt_range[joint] - c.retracted_length_m)
-                low = -c.cap_dead_volume_m3 / c.cap_area_m2
-                high = c.stroke_m + c.rod_dead_volume_m3 / c.rod_area_m2
+                ends = sorted(gear * model.jnt_range[joint] - v["retracted_length"])
+                low = -v["cap_dead"] / v["cap_area"]
+                high = v["stroke"] + v["rod_dead"] / v["rod_area"]
                 if ends[0] <= low or ends[1] >= high:
                     raise SceneError(
-                        f"cylinder {b.member.name!r}: its joint's range reaches extensions "
-                        f"[{ends[0]:.4g}, {ends[1]:.4g}] m, where a chamber's volume would not "
-                        f"stay positive (({low:.4g}, {high:.4g}) m)"
+                        f"{kind} {name!r}: its joint's range reaches {units['word']}s "
+                        f"[{ends[0]:.4g}, {ends[1]:.4g}] {unit}, where a chamber's volume would "
+                        f"not stay positive (({low:.4g}, {high:.4g}) {unit})"
                     )
 
 
 def check_circuit_step(model: mujoco.MjModel, spec: CircuitSpec, timestep_s: float) -> None:
-    """Refuse a step too long for a rod's stiffest mode at the model's initial pose: its oil
-    column ``beta (A1^2/V1 + A2^2/V2)`` or its end stop, against the mass MuJoCo moves with
-    it (``1 / (J M^-1 J^T)`` along the actuator), above :data:`STEP_LIMIT`."""
+    """Refuse a step too long for an actuator's stiffest mode at the model's initial pose: its
+    oil column ``beta (A1^2/V1 + A2^2/V2)`` or its end stop, against the mass (or inertia)
+    MuJoCo moves with it (``1 / (J M^-1 J^T)`` along the actuator), above
+    :data:`STEP_LIMIT`."""
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     moment = np.zeros((model.nu, model.nv))
@@ -256,18 +304,20 @@ def check_circuit_step(model: mujoco.MjModel, spec: CircuitSpec, timestep_s: flo
         solved = np.zeros((1, model.nv))
         mujoco.mj_solveM(model, data, solved, row[None, :])
         mass = 1.0 / float(row @ solved[0])
-        c = b.cylinder
+        v = b.actuator.branch_values()
+        units = UNITS[b.actuator.kind]
         beta = spec.supply.bulk_modulus_pa
-        v1 = c.cap_dead_volume_m3 + c.cap_area_m2 * x
-        v2 = c.rod_dead_volume_m3 + c.rod_area_m2 * (c.stroke_m - x)
+        v1 = v["cap_dead"] + v["cap_area"] * x
+        v2 = v["rod_dead"] + v["rod_area"] * (v["stroke"] - x)
         for what, stiffness in (
-            ("oil column", beta * (c.cap_area_m2**2 / v1 + c.rod_area_m2**2 / v2)),
-            ("end stop", c.end_stop_stiffness_n_m),
+            ("oil column", beta * (v["cap_area"] ** 2 / v1 + v["rod_area"] ** 2 / v2)),
+            ("end stop", v["stop_stiffness"]),
         ):
             omega = math.sqrt(stiffness / mass)
             if omega * timestep_s >= STEP_LIMIT:
                 raise SceneError(
-                    f"cylinder {b.member.name!r}: its {what} ({stiffness:.3g} N/m against "
-                    f"{mass:.3g} kg, {omega:.4g} rad/s) needs a step below "
-                    f"{STEP_LIMIT / omega:.3g} s; the run's is {timestep_s:.3g} s"
+                    f"{b.actuator.kind} {b.member.name!r}: its {what} ({stiffness:.3g} "
+                    f"{units['stiffness']} against {mass:.3g} {units['mass']}, {omega:.4g} "
+                    f"rad/s) needs a step below {STEP_LIMIT / omega:.3g} s; the run's is "
+                    f"{timestep_s:.3g} s"
                 )

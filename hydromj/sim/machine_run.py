@@ -4,7 +4,8 @@ cylinder tracking its waypoints, stepped in MuJoCo, one row of traces per contro
 sinks (Rerun, ``.npz``) in chunks. A run that fails or is interrupted still closes its sinks
 with every tick computed, and the exception carries the :class:`~hydromj.sim.recorder.Result`.
 
-Waypoints are ``(time [s], extension [m])`` pairs per cylinder, joined by minimum-jerk
+Waypoints are ``(time [s], position)`` pairs per actuator (a cylinder's extension [m], a
+vane's angle along its travel [rad]), joined by minimum-jerk
 segments and held after the last; a scene declares them as ``<numeric
 name="hydromj:waypoints:CYLINDER" data="t0 x0 t1 x1 ..."/>`` (none: hold where it starts).
 """
@@ -31,9 +32,10 @@ from hydromj.sim.recorder import Recorder, Result, Sink
 
 @dataclasses.dataclass(frozen=True)
 class CylinderServoParams:
-    """A position servo on each cylinder's extension: ``i = K_p (x_ref - x) + K_v (v_ref -
-    v)``, clipped to the valve's rated current (a proportional valve makes the cylinder a
-    velocity source, so the position loop's crossover is ``K_p K_q / A``)."""
+    """A position servo on each actuator: ``i = K_p (x_ref - x) + K_v (v_ref - v)``, clipped
+    to the valve's rated current (a proportional valve makes the actuator a velocity source,
+    so the position loop's crossover is ``K_p K_q / A``); a cylinder's gains per metre, a
+    vane's per radian."""
 
     position_gain_a_per_m: float = param(
         0.15, "A/m", 0.0, 1e3, "full current (10 mA) at 67 mm error; the boom settles"
@@ -41,6 +43,18 @@ class CylinderServoParams:
     velocity_gain_a_s_per_m: float = param(
         0.0, "A·s/m", 0.0, 1e3, "none: 0.005 made the boom's stick and tool limit-cycle"
     )
+    angle_gain_a_per_rad: float = param(
+        2e-3, "A/rad", 0.0, 1e3, "full current (10 mA) at 5 rad: ~20 rad/s on a 1e-5 m^3/rad vane"
+    )
+    angular_velocity_gain_a_s_per_rad: float = param(
+        0.0, "A·s/rad", 0.0, 1e3, "none, as for the cylinders"
+    )
+
+    def gains(self, kind: str) -> tuple[float, float]:
+        """The position and velocity gains for an actuator of ``kind``."""
+        if kind == "vane":
+            return self.angle_gain_a_per_rad, self.angular_velocity_gain_a_s_per_rad
+        return self.position_gain_a_per_m, self.velocity_gain_a_s_per_m
 
     def __post_init__(self) -> None:
         validate(self)
@@ -89,22 +103,39 @@ def minimum_jerk(points: np.ndarray, t: float) -> tuple[float, float]:
     return float(values[k] + step * shape), float(step * slope)
 
 
-def trace_names(model: mujoco.MjModel, cylinders: Sequence[str]) -> list[str]:
-    """The traces of a run, their entity paths in the recording: per cylinder under
-    ``extension/``, ``rate/``, ``pressure/``, ``valve/``, ``force/``, ``flow/``; the supply
-    under ``supply/``, the energies under ``energy/``; MuJoCo's ``qpos_k`` for the 3D view."""
+_SUFFIX = {"cylinder": ("m", "rod_n"), "vane": ("rad", "shaft_nm")}
+"""Each actuator kind's position unit and force trace: a cylinder's extension [m] and rod
+force [N], a vane's angle along its travel [rad] and shaft torque [N·m]."""
+
+
+def position_trace(name: str, kind: str, which: str = "actual") -> str:
+    """The trace of an actuator's position (``which``: actual or reference)."""
+    return f"position/{name}/{which}_{_SUFFIX[kind][0]}"
+
+
+def force_trace(name: str, kind: str) -> str:
+    """The trace of an actuator's force (a cylinder's) or torque (a vane's)."""
+    return f"force/{name}/{_SUFFIX[kind][1]}"
+
+
+def trace_names(model: mujoco.MjModel, actuators: Sequence[tuple[str, str]]) -> list[str]:
+    """The traces of a run, their entity paths in the recording: per actuator (its name and
+    kind) under ``position/``, ``velocity/``, ``pressure/``, ``valve/``, ``force/``,
+    ``flow/``; the supply under ``supply/``, the energies under ``energy/``; MuJoCo's
+    ``qpos_k`` for the 3D view."""
     names = ["time_s"] + [f"qpos_{k}" for k in range(model.nq)]
-    for c in cylinders:
+    for c, kind in actuators:
+        unit = _SUFFIX[kind][0]
         names += [
-            f"extension/{c}/actual_m",
-            f"extension/{c}/reference_m",
-            f"rate/{c}/actual_m_s",
-            f"rate/{c}/reference_m_s",
+            position_trace(c, kind),
+            position_trace(c, kind, "reference"),
+            f"velocity/{c}/actual_{unit}_s",
+            f"velocity/{c}/reference_{unit}_s",
             f"pressure/{c}/cap_pa",
             f"pressure/{c}/rod_pa",
             f"valve/{c}/current_a",
             f"valve/{c}/spool",
-            f"force/{c}/rod_n",
+            force_trace(c, kind),
             f"flow/{c}/cap_in_m3_s",
             f"flow/{c}/rod_in_m3_s",
         ]
@@ -155,7 +186,7 @@ class MachineRun:
         if unknown:
             self.plant.close()
             raise ParameterError(
-                f"waypoints for {', '.join(unknown)}: no such cylinder "
+                f"waypoints for {', '.join(unknown)}: no such actuator "
                 f"(the model's: {', '.join(self.cylinders)})"
             )
         start = self.plant.extensions_m()
@@ -163,7 +194,10 @@ class MachineRun:
             name: given.get(name, np.array([[0.0, start[k]]]))
             for k, name in enumerate(self.cylinders)
         }
-        self.names = trace_names(self.plant.model, self.cylinders)
+        self.kinds = tuple(b.actuator.kind for b in self.plant.spec.branches)
+        self.names = trace_names(
+            self.plant.model, list(zip(self.cylinders, self.kinds, strict=True))
+        )
         spec = self.plant.spec
         self._packed = spec.packed()
         self._supply_adr = spec.supply_member.act_adr
@@ -172,6 +206,7 @@ class MachineRun:
         self._ids = np.array([b.member.actuator_id for b in spec.branches], dtype=np.int64)
         self._readings = np.empty(readings_size(len(spec.branches)))
         self._readings_fn = compiled_circuit_readings()
+        self._gains = [self.servo.gains(kind) for kind in self.kinds]
 
     def metadata(self) -> dict[str, Any]:
         """What the recording shows of the run."""
@@ -183,7 +218,7 @@ class MachineRun:
             "supply": dataclasses.asdict(self.plant.spec.supply),
             "cylinders": {
                 b.member.name: {
-                    "cylinder": dataclasses.asdict(b.cylinder),
+                    b.actuator.kind: dataclasses.asdict(b.actuator),
                     "valve": dataclasses.asdict(b.valve),
                     "waypoints": self.waypoints[b.member.name].tolist(),
                 }
@@ -215,13 +250,12 @@ class MachineRun:
         plant = self.plant
         t = plant.time_s
         before = self._read()
-        gains = self.servo
         refs, currents = [], []
         for k, b in enumerate(plant.spec.branches):
             x_ref, v_ref = minimum_jerk(self.waypoints[b.member.name], t)
             x, v = before[READING_BRANCH * k], before[READING_BRANCH * k + 1]
-            raw = gains.position_gain_a_per_m * (x_ref - x)
-            raw += gains.velocity_gain_a_s_per_m * (v_ref - v)
+            kp, kv = self._gains[k]
+            raw = kp * (x_ref - x) + kv * (v_ref - v)
             limit = b.valve.rated_current_a
             refs.append((x_ref, v_ref))
             currents.append(min(max(raw, -limit), limit))
