@@ -173,7 +173,7 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
         print(
             f"{name:10s} max |error| {error.max() * 1e3:.1f} {'mm' if linear else 'mrad'}, "
             f"peak pressure {peak / 1e5:.1f} bar, max |{'force' if linear else 'torque'}| "
-            f"{force / 1e3:.2f} {'kN' if linear else 'kN·m'}"
+            + (f"{force / 1e3:.2f} kN" if linear else f"{force:.1f} N·m")
         )
     supply = result["supply/pressure_pa"]
     pump, work = result["energy/pump_j"][-1], result["energy/work_j"][-1]
