@@ -120,6 +120,28 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _circuit_spec(args: argparse.Namespace, path: Path):
+    """The circuit run the arguments describe (a circuit scene takes --duration and --set)."""
+    from hydromj.machine_spec import MachineSpec
+
+    for flag, given in (
+        ("--spec", args.spec),
+        ("--controller", getattr(args, "controller", None)),
+        ("--trajectory", getattr(args, "trajectory", None)),
+        ("--plain", getattr(args, "plain", False)),
+        ("--pin-model", getattr(args, "pin_model", False)),
+    ):
+        if given:
+            raise ParameterError(
+                f"{flag}: scene {path.stem} is a hydraulic circuit (position servos on its "
+                "actuators along their waypoints); it takes --duration and --set only"
+            )
+    spec = MachineSpec(scene=args.scene)
+    if getattr(args, "duration", None) is not None:
+        spec = spec.with_changes({"run.duration_s": str(args.duration)})
+    return spec.with_changes(_set_items(args.set))
+
+
 def _run_circuit(args: argparse.Namespace, path: Path) -> int:
     """``hydromj run`` of a model with a hydraulic circuit: the cylinders' position servos
     along their waypoints; every pressure, flow, force, the supply and the energy logged."""
@@ -127,24 +149,9 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
 
     from hydromj.logging import NpzSink, RerunSink
     from hydromj.logging.blueprint import CIRCUIT_PLOTS
-    from hydromj.machine_spec import MachineSpec
     from hydromj.sim.machine_run import force_trace, position_trace
 
-    for flag, given in (
-        ("--spec", args.spec),
-        ("--controller", args.controller),
-        ("--trajectory", args.trajectory),
-        ("--plain", args.plain),
-    ):
-        if given:
-            raise ParameterError(
-                f"{flag}: scene {path.stem} is a hydraulic circuit (position servos on its "
-                "cylinders along their waypoints); it takes --duration and --set only"
-            )
-    spec = MachineSpec(scene=str(path))
-    if args.duration is not None:
-        spec = spec.with_changes({"run.duration_s": str(args.duration)})
-    spec = spec.with_changes(_set_items(args.set))
+    spec = _circuit_spec(args, path)
     run = spec.build()
     out = Path(args.out) if args.out else Path("runs") / f"{path.stem}.rrd"
     sinks: list[Any] = [
@@ -281,8 +288,12 @@ def _sweep(args: argparse.Namespace) -> int:
         from hydromj.study.sweep import check_scheduler_address
 
         check_scheduler_address(args.scheduler)
-    base = _spec(args)
-    if args.pin_model:
+    circuit = _circuit_scene_path(args)
+    if circuit is not None:
+        base = _circuit_spec(args, circuit)
+    else:
+        base = _spec(args)
+    if args.pin_model and circuit is None:
         nominal = dataclasses.asdict(base.nominal_model())
         base = base.with_changes({f"model.{name}": value for name, value in nominal.items()})
     sweep = Sweep(
@@ -296,11 +307,14 @@ def _sweep(args: argparse.Namespace) -> int:
     report = run_sweep(sweep, out, args.workers, args.scheduler, args.record)
     rows = report["rows"]
     failed = sum(1 for r in rows if r["error"])
-    oscillating = sum(1 for r in rows if r["oscillating"])
+    if circuit is not None:
+        flagged = f"{sum(1 for r in rows if r['cavitating'])} cavitating"
+    else:
+        flagged = f"{sum(1 for r in rows if r['oscillating'])} oscillating"
     print(
         f"sweep      {report['points']} points, {report['computed']} computed now "
         f"({report['points'] - report['computed']} stored before), {failed} failed, "
-        f"{oscillating} oscillating"
+        f"{flagged}"
     )
     print(f"written    {report['table']}, {report['csv'].name}")
     if report["maps"]:
@@ -380,10 +394,7 @@ def _params(args: argparse.Namespace) -> int:
 
     circuit = _circuit_scene_path(args)
     if circuit is not None:
-        from hydromj.machine_spec import MachineSpec
-
-        spec = MachineSpec(scene=str(circuit)).with_changes(_set_items(args.set))
-        lines = circuit_parameter_table(spec)
+        lines = circuit_parameter_table(_circuit_spec(args, circuit))
     else:
         lines = parameter_table(_spec(args))
     for line in lines:

@@ -16,9 +16,12 @@ Every value is checked where it lands, naming the field and its allowed range.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -28,9 +31,22 @@ from hydromj.errors import ParameterError
 from hydromj.params import check_value, field_names, is_flag, replace_checked
 from hydromj.sim.circuit_scene import CircuitScene, check_travel, load_circuit_scene
 from hydromj.sim.machine_run import CylinderServoParams, MachineRun, check_waypoints
+from hydromj.sim.scene import resolve_scene, scene_digest
+
+KIND = "circuit"
+"""The ``kind`` of a circuit's run description (the elbow's carry none)."""
 
 _GROUPS = {"cylinder": CylinderParams, "vane": VaneParams, "valve": SpoolValveParams}
 """An actuator's parameter groups under ``hydraulics.NAME.``."""
+
+
+def is_circuit_json(text: str) -> bool:
+    """Whether a JSON run description is a circuit scene's (:meth:`MachineSpec.to_json`)."""
+    try:
+        data = json.loads(text)
+    except ValueError:
+        return False
+    return isinstance(data, dict) and data.get("kind") == KIND
 
 
 def _number(name: str, text: str) -> float:
@@ -53,7 +69,10 @@ def _typed(cls: type, field: str, name: str, text: str) -> float | bool:
     if field in field_names(cls) and is_flag(cls, field):
         return _flag(name, text)
     value = _number(name, text)
-    check_value(cls, field, value)
+    try:
+        check_value(cls, field, value)
+    except ParameterError as exc:
+        raise ParameterError(f"--set {name}: {exc}") from None
     return value
 
 
@@ -70,14 +89,90 @@ class MachineSpec:
     supply: tuple[tuple[str, float | bool], ...] = ()
     hydraulics: tuple[tuple[str, str, str, float], ...] = ()  # actuator, group, field, value
 
-    def with_changes(self, changes: Mapping[str, str]) -> MachineSpec:
-        """This spec with ``--set`` style changes applied in order."""
+    def with_changes(self, changes: Mapping[str, Any]) -> MachineSpec:
+        """This spec with ``--set`` style changes applied in order (text, or numbers as a
+        sweep's points give them)."""
         spec = self
         for name, text in changes.items():
             spec = spec._changed(name, text)
         return spec
 
-    def _changed(self, name: str, text: str) -> MachineSpec:
+    def to_dict(self) -> dict[str, Any]:
+        """The whole spec as plain data (JSON's), ``kind`` marking it a circuit's."""
+        return {
+            "kind": KIND,
+            "scene": self.scene,
+            "run": {
+                "duration_s": self.duration_s,
+                "timestep_s": self.timestep_s,
+                "control_rate_hz": self.control_rate_hz,
+            },
+            "servo": dataclasses.asdict(self.servo),
+            "waypoints": {name: list(values) for name, values in self.waypoints},
+            "supply": dict(self.supply),
+            "hydraulics": [list(item) for item in self.hydraulics],
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> MachineSpec:
+        """The spec :meth:`to_dict` wrote (every value checked again)."""
+        if data.get("kind") != KIND:
+            raise ParameterError(f"not a circuit run description (kind {data.get('kind')!r})")
+        changes: dict[str, str] = {}
+        run = data.get("run", {})
+        for name in ("duration_s", "control_rate_hz", "timestep_s"):
+            if run.get(name) is not None:
+                changes[f"run.{name}"] = repr(float(run[name]))
+        for name, value in data.get("servo", {}).items():
+            changes[f"servo.{name}"] = repr(float(value))
+        for name, values in data.get("waypoints", {}).items():
+            changes[f"waypoints.{name}"] = " ".join(repr(float(v)) for v in values)
+        for name, value in data.get("supply", {}).items():
+            changes[f"supply.{name}"] = (
+                str(value).lower() if isinstance(value, bool) else repr(float(value))
+            )
+        for actuator, group, name, value in data.get("hydraulics", []):
+            changes[f"hydraulics.{actuator}.{group}.{name}"] = repr(float(value))
+        return cls(scene=str(data["scene"])).with_changes(changes)
+
+    def to_json(self) -> str:
+        """:meth:`to_dict` as JSON."""
+        return json.dumps(self.to_dict(), sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> MachineSpec:
+        """The spec :meth:`to_json` wrote."""
+        return cls.from_dict(json.loads(text))
+
+    def key(self) -> str:
+        """A stable hash of the content and of the scene's files (hex, 20 digits), as
+        :meth:`hydromj.spec.RunSpec.key`."""
+        canonical = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        scene = scene_digest(resolve_scene(self.scene))
+        return hashlib.sha256(f"{canonical}\n{scene}".encode()).hexdigest()[:20]
+
+    def value(self, key: str) -> Any:
+        """The present value of a ``--set`` key (what a sweep's table shows)."""
+        group, _, rest = key.partition(".")
+        if group == "run" and rest in ("duration_s", "timestep_s", "control_rate_hz"):
+            return getattr(self, rest)
+        if group == "servo" and rest in field_names(CylinderServoParams):
+            return getattr(self.servo, rest)
+        circuit = self.circuit_scene().circuit
+        if group == "supply" and rest in field_names(SupplyParams):
+            return getattr(circuit.supply, rest)
+        if group == "hydraulics":
+            actuator, _, tail = rest.partition(".")
+            kind, _, field = tail.partition(".")
+            for b in circuit.branches:
+                if b.member.name == actuator:
+                    owner = b.valve if kind == "valve" else b.actuator
+                    if field in field_names(type(owner)):
+                        return getattr(owner, field)
+        raise ParameterError(f"{key}: not a parameter of this circuit run")
+
+    def _changed(self, name: str, text: Any) -> MachineSpec:
+        text = str(text).lower() if isinstance(text, bool) else str(text)
         group, _, rest = name.partition(".")
         if group == "run" and rest in ("duration_s", "timestep_s", "control_rate_hz"):
             value = _number(name, text)
@@ -95,15 +190,15 @@ class MachineSpec:
             return dataclasses.replace(self, waypoints=(*kept, (rest, values)))
         if group == "supply" and rest:
             value = _typed(SupplyParams, rest, name, text)
-            return dataclasses.replace(self, supply=(*self.supply, (rest, value)))
+            kept = tuple(item for item in self.supply if item[0] != rest)
+            return dataclasses.replace(self, supply=(*kept, (rest, value)))
         if group == "hydraulics":
             actuator, _, tail = rest.partition(".")
             kind, _, field = tail.partition(".")
             if actuator and field and kind in _GROUPS:
                 value = _typed(_GROUPS[kind], field, name, text)
-                return dataclasses.replace(
-                    self, hydraulics=(*self.hydraulics, (actuator, kind, field, value))
-                )
+                kept = tuple(h for h in self.hydraulics if h[:3] != (actuator, kind, field))
+                return dataclasses.replace(self, hydraulics=(*kept, (actuator, kind, field, value)))
         raise ParameterError(
             f"--set {name}: unknown; a circuit scene takes run.duration_s, run.timestep_s, "
             "run.control_rate_hz, servo.FIELD, waypoints.CYLINDER, supply.FIELD, "

@@ -15,6 +15,12 @@ MAPPED = (
     ("settled_torque_error", "settled torque error vs eq. 19 [1]"),
     ("saturated_fraction", "share of ticks saturated [1]"),
 )
+CIRCUIT_MAPPED = (
+    ("max_tracking_error", "largest tracking error [m or rad]"),
+    ("supply_sag_pa", "supply sag [Pa]"),
+    ("saturated_fraction", "share of ticks a valve saturated [1]"),
+)
+"""What a circuit scene's sweep maps (no design-rule boundaries: the rules are the elbow's)."""
 
 
 def _grid(rows: list[dict[str, Any]], x: str, y: str, name: str, xs, ys) -> np.ndarray:
@@ -54,10 +60,11 @@ def write_maps(sweep: Sweep, rows: list[dict[str, Any]], folder: Path) -> list[P
     if any(isinstance(v, str) for v in xs + ys):
         return []
     paths = []
+    circuit = bool(rows) and "supply_sag_pa" in rows[0]
     eq18 = _grid(rows, x, y, "eq18_holds", xs, ys)
     settles = _grid(rows, x, y, "full_loop_settles", xs, ys)
     stable = _grid(rows, x, y, "full_loop_stable", xs, ys)
-    for name, title in MAPPED:
+    for name, title in CIRCUIT_MAPPED if circuit else MAPPED:
         values = _grid(rows, x, y, name, xs, ys)
         fig, ax = plt.subplots(figsize=(6.4, 4.8))
         mesh = ax.pcolormesh(xs, ys, values, shading="nearest", cmap="viridis")

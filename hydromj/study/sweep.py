@@ -38,14 +38,47 @@ BLOCK_RUNS = 4
 
 
 def run_block(spec_texts: Sequence[str]) -> list[dict[str, Any]]:
-    """A task: the runs of a block (JSON run descriptions), each with its metrics; one run's
-    traces are held at a time (its metrics computed, they are dropped)."""
+    """A task: the runs of a block (JSON run descriptions: the elbow's, or a circuit
+    scene's), each with its metrics; one run's traces are held at a time (its metrics
+    computed, they are dropped)."""
     from hydromj.batch import run_batch
+    from hydromj.machine_spec import MachineSpec, is_circuit_json
 
+    if spec_texts and all(is_circuit_json(text) for text in spec_texts):
+        return [_circuit_row(MachineSpec.from_json(text)) for text in spec_texts]
     specs = [RunSpec.from_json(text) for text in spec_texts]
     return run_batch(
         specs, threads=1, each=lambda spec, result: {"key": spec.key(), **run_metrics(spec, result)}
     )
+
+
+def _circuit_row(spec) -> dict[str, Any]:
+    """One circuit run and its metrics; a run that fails is a row with its error."""
+    from hydromj.study.circuit_metrics import circuit_metrics
+
+    key = spec.key()
+    run = spec.build()
+    actuators = [
+        (b.member.name, b.actuator.kind, b.valve.rated_current_a) for b in run.plant.spec.branches
+    ]
+    try:
+        result = run.run()
+    except HydromjError as exc:
+        result = exc.result  # type: ignore[attr-defined]
+    return {"key": key, "kind": CIRCUIT_ROW, **circuit_metrics(actuators, result)}
+
+
+CIRCUIT_ROW = "circuit"
+"""The ``kind`` of a stored row of a circuit scene's run (the elbow's carry none)."""
+
+
+def _metrics_of(row: dict[str, Any]) -> dict[str, str]:
+    """The metrics a stored row must hold, by its kind."""
+    if row.get("kind") == CIRCUIT_ROW:
+        from hydromj.study.circuit_metrics import CIRCUIT_METRICS
+
+        return CIRCUIT_METRICS
+    return METRICS
 
 
 class Store:
@@ -82,7 +115,7 @@ class Store:
             found = row.get("key") if isinstance(row, dict) else type(row).__name__
             self._warn(f"sweep store: {path.name} holds {found!r}, not its key; computing it again")
             return None
-        lacking = [name for name in METRICS if name not in row]
+        lacking = [name for name in _metrics_of(row) if name not in row]
         if lacking:  # written before these metrics existed: its table row would be blank
             self._warn(
                 f"sweep store: {path.name} lacks {', '.join(lacking)} (an older hydromj wrote "
@@ -221,6 +254,17 @@ def _block_key(block: list[str]) -> str:
     return hashlib.sha256("\n".join(block).encode()).hexdigest()[:20]
 
 
+def metric_names(spec) -> dict[str, str]:
+    """The metrics of a spec's runs: the elbow's, or a circuit scene's."""
+    from hydromj.machine_spec import MachineSpec
+
+    if isinstance(spec, MachineSpec):
+        from hydromj.study.circuit_metrics import CIRCUIT_METRICS
+
+        return CIRCUIT_METRICS
+    return METRICS
+
+
 def table_rows(sweep: Sweep, specs: list[RunSpec], store: Store) -> list[dict[str, Any]]:
     """The table in point order: the swept fields, the key, every metric."""
     rows = []
@@ -229,7 +273,7 @@ def table_rows(sweep: Sweep, specs: list[RunSpec], store: Store) -> list[dict[st
         row: dict[str, Any] = {"point": index}
         row |= {key: spec.value(key) for key in sweep.swept}
         row["key"] = stored["key"]
-        row |= {name: stored.get(name) for name in METRICS}
+        row |= {name: stored.get(name) for name in metric_names(spec)}
         rows.append(row)
     return rows
 
@@ -278,12 +322,20 @@ def record(specs: list[RunSpec], count: int, folder: Path) -> list[Path]:
     out = folder / "rrd"
     out.mkdir(exist_ok=True)
     written = []
+    from hydromj.logging.blueprint import CIRCUIT_PLOTS
+    from hydromj.machine_spec import MachineSpec
+
     for index in picks:
         spec = specs[index]
         path = out / f"point_{index:04d}_{spec.key()}.rrd"
         try:
-            with spec.build() as sim:
-                sim.run([RerunSink(path, model=sim.scene.model)], keep_traces=False)
+            if isinstance(spec, MachineSpec):
+                run = spec.build()
+                sink = RerunSink(path, model=run.plant.model, plots=CIRCUIT_PLOTS)
+                run.run([sink], keep_traces=False)
+            else:
+                with spec.build() as sim:
+                    sim.run([RerunSink(path, model=sim.scene.model)], keep_traces=False)
         except HydromjError:
             pass  # a failing run still leaves its recording up to the failure
         written.append(path)

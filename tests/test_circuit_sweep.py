@@ -1,0 +1,98 @@
+"""Sweeps over circuit scenes: run descriptions that travel as JSON, keyed by content, the
+table of a circuit's metrics, in process and on a Dask LocalCluster."""
+
+from __future__ import annotations
+
+import json
+
+import pyarrow.parquet as pq
+import pytest
+
+from hydromj.cli import main
+from hydromj.errors import ParameterError
+from hydromj.machine_spec import MachineSpec, is_circuit_json
+from hydromj.study import Sweep, parse_grid, run_sweep
+from hydromj.study.circuit_metrics import CIRCUIT_METRICS
+from hydromj.study.sweep import run_block
+
+BASE = MachineSpec("boom_ground").with_changes({"run.duration_s": "1.0"})
+
+
+def test_a_circuit_spec_travels_as_json_and_keys_by_content():
+    spec = BASE.with_changes(
+        {
+            "supply.ideal": "true",
+            "hydraulics.tool.valve.lap_fraction": 0.05,
+            "waypoints.boom": "0 0.25 1 0.2",
+            "servo.position_gain_a_per_m": 0.1,
+        }
+    )
+    text = spec.to_json()
+    assert is_circuit_json(text) and not is_circuit_json('{"scene": "torsional_wall"}')
+    again = MachineSpec.from_json(text)
+    assert again == spec and again.key() == spec.key()
+    assert spec.with_changes({"supply.ideal": "false"}).key() != spec.key()
+    # setting a field twice keeps the last: the same run, the same key
+    twice = spec.with_changes({"hydraulics.tool.valve.lap_fraction": 0.0})
+    assert twice.with_changes({"hydraulics.tool.valve.lap_fraction": 0.05}).key() == spec.key()
+    assert spec.value("hydraulics.tool.valve.lap_fraction") == 0.05
+    assert spec.value("supply.relief_cracking_pressure_pa") == 2.3e7
+
+
+def test_a_circuit_block_runs_each_spec_with_its_metrics():
+    rows = run_block([BASE.to_json()])
+    (row,) = rows
+    assert row["key"] == BASE.key() and row["kind"] == "circuit"
+    assert set(CIRCUIT_METRICS) <= set(row)
+    assert row["error"] == "" and not row["diverged"]
+    assert row["peak_pressure_pa"] > 2e7  # pressed onto the ground, the boom cylinder stalls
+
+
+def test_a_grid_sweep_of_the_boom_is_tabled_and_not_run_twice(tmp_path):
+    """Relief setting x servo gain: the peak chamber pressure follows the relief valve's
+    setting (no chamber above cracking plus override plus what the accumulator's charge and
+    the stall add: 3 bar), a second sweep computes nothing."""
+    sweep = Sweep(
+        BASE,
+        (
+            parse_grid("supply.relief_cracking_pressure_pa=1.6e7:2.2e7:2"),
+            parse_grid("servo.position_gain_a_per_m=0.1:0.2:2"),
+        ),
+    )
+    report = run_sweep(sweep, tmp_path, progress=None)
+    assert report["points"] == 4 and report["computed"] == 4
+    rows = pq.read_table(report["table"]).to_pylist()
+    assert len({r["key"] for r in rows}) == 4
+    for row in rows:
+        crack = row["supply.relief_cracking_pressure_pa"]
+        assert row["error"] == ""
+        assert crack < row["peak_pressure_pa"] < crack + 1e6 + 3e5
+    again = run_sweep(sweep, tmp_path, progress=None)
+    assert again["computed"] == 0
+
+
+def test_hydromj_sweep_of_a_circuit_scene_on_a_local_dask_cluster(tmp_path, capsys):
+    out = tmp_path / "sweep"
+    args = ["sweep", "boom_free_space", "--duration", "0.5", "--out", str(out)]
+    args += ["--grid", "hydraulics.boom.valve.lap_fraction=-0.05:0.05:2", "--workers", "2"]
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert "2 points, 2 computed now" in text and "0 failed" in text
+    stored = sorted((out / "runs").glob("*.json"))
+    assert len(stored) == 2
+    assert all(json.loads(p.read_text())["kind"] == "circuit" for p in stored)
+
+
+def test_flags_a_circuit_sweep_cannot_take_are_one_line(capsys, tmp_path):
+    args = ["sweep", "boom_ground", "--out", str(tmp_path), "--pin-model"]
+    args += ["--grid", "servo.position_gain_a_per_m=0.1:0.2:2"]
+    assert main(args) == 2
+    assert "--pin-model: scene boom_ground is a hydraulic circuit" in capsys.readouterr().err
+
+
+def test_a_sweep_over_an_unknown_circuit_field_is_refused():
+    with pytest.raises(
+        ParameterError,
+        match=r"--set supply\.pump_size: unknown parameter .pump_size. for SupplyParams",
+    ):
+        Sweep(BASE, (parse_grid("supply.pump_size=1:2:2"),)).specs()
