@@ -128,17 +128,18 @@ def _circuit_spec(args: argparse.Namespace, path: Path):
         ("--spec", args.spec),
         ("--controller", getattr(args, "controller", None)),
         ("--trajectory", getattr(args, "trajectory", None)),
-        ("--plain", getattr(args, "plain", False)),
         ("--pin-model", getattr(args, "pin_model", False)),
     ):
         if given:
             raise ParameterError(
                 f"{flag}: scene {path.stem} is a hydraulic circuit (position servos on its "
-                "actuators along their waypoints); it takes --duration and --set only"
+                "actuators along their waypoints); it takes --duration, --plain and --set only"
             )
     spec = MachineSpec(scene=args.scene)
     if getattr(args, "duration", None) is not None:
         spec = spec.with_changes({"run.duration_s": str(args.duration)})
+    if getattr(args, "plain", False):
+        spec = spec.with_changes({"run.fast_path": "false"})
     return spec.with_changes(_set_items(args.set))
 
 
@@ -169,7 +170,8 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
         exc.outputs = written  # type: ignore[attr-defined]  # for main's one-line report
         raise
     wall = time.perf_counter() - start
-    print(f"scene      {path.stem} ({path.name}), hydraulic circuit, position servos")
+    loop = "compiled" if spec.fast_path else "Python"
+    print(f"scene      {path.stem} ({path.name}), hydraulic circuit, position servos, {loop} loop")
     print(f"simulated  {result['time_s'][-1]:.3f} s in {wall:.2f} s")
     for name, kind in zip(run.cylinders, run.kinds, strict=True):
         actual, reference = position_trace(name, kind), position_trace(name, kind, "reference")

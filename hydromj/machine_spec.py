@@ -2,7 +2,7 @@
 length, the servo, each actuator's waypoints and every hydraulic parameter, edited by
 ``--set NAME=VALUE`` as the elbow's :class:`~hydromj.spec.RunSpec` is:
 
-- ``run.duration_s``, ``run.timestep_s``, ``run.control_rate_hz``;
+- ``run.duration_s``, ``run.timestep_s``, ``run.control_rate_hz``, ``run.fast_path``;
 - ``servo.FIELD`` (:class:`~hydromj.sim.machine_run.CylinderServoParams`);
 - ``waypoints.CYLINDER="t0 x0 t1 x1 ..."`` [s, m];
 - ``supply.FIELD`` (:class:`~hydromj.circuit_params.SupplyParams`);
@@ -84,6 +84,7 @@ class MachineSpec:
     duration_s: float = 3.0
     timestep_s: float | None = None  # None: the scene's <option timestep>
     control_rate_hz: float = 1000.0
+    fast_path: bool = True  # the compiled tick loop (False: the Python loop, the same rows)
     servo: CylinderServoParams = dataclasses.field(default_factory=CylinderServoParams)
     waypoints: tuple[tuple[str, tuple[float, ...]], ...] = ()
     supply: tuple[tuple[str, float | bool], ...] = ()
@@ -106,6 +107,7 @@ class MachineSpec:
                 "duration_s": self.duration_s,
                 "timestep_s": self.timestep_s,
                 "control_rate_hz": self.control_rate_hz,
+                "fast_path": self.fast_path,
             },
             "servo": dataclasses.asdict(self.servo),
             "waypoints": {name: list(values) for name, values in self.waypoints},
@@ -123,6 +125,8 @@ class MachineSpec:
         for name in ("duration_s", "control_rate_hz", "timestep_s"):
             if run.get(name) is not None:
                 changes[f"run.{name}"] = repr(float(run[name]))
+        if "fast_path" in run:
+            changes["run.fast_path"] = str(bool(run["fast_path"])).lower()
         for name, value in data.get("servo", {}).items():
             changes[f"servo.{name}"] = repr(float(value))
         for name, values in data.get("waypoints", {}).items():
@@ -154,7 +158,7 @@ class MachineSpec:
     def value(self, key: str) -> Any:
         """The present value of a ``--set`` key (what a sweep's table shows)."""
         group, _, rest = key.partition(".")
-        if group == "run" and rest in ("duration_s", "timestep_s", "control_rate_hz"):
+        if group == "run" and rest in ("duration_s", "timestep_s", "control_rate_hz", "fast_path"):
             return getattr(self, rest)
         if group == "servo" and rest in field_names(CylinderServoParams):
             return getattr(self.servo, rest)
@@ -174,6 +178,8 @@ class MachineSpec:
     def _changed(self, name: str, text: Any) -> MachineSpec:
         text = str(text).lower() if isinstance(text, bool) else str(text)
         group, _, rest = name.partition(".")
+        if group == "run" and rest == "fast_path":
+            return dataclasses.replace(self, fast_path=_flag(name, text))
         if group == "run" and rest in ("duration_s", "timestep_s", "control_rate_hz"):
             value = _number(name, text)
             if not (math.isfinite(value) and value > 0):
@@ -247,6 +253,7 @@ class MachineSpec:
             waypoints=waypoints,
             timestep_s=self.timestep_s,
             control_rate_hz=self.control_rate_hz,
+            fast_path=self.fast_path,
         )
 
     @property

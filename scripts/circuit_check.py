@@ -176,8 +176,8 @@ def energy_balance() -> dict:
 
 def speed() -> dict:
     """The boom's cost: a MuJoCo step with the circuit's callbacks (open loop, the median of
-    five 2000-step runs) and a whole 3 s `MachineRun` (servo ticks in Python) at 0.5 and
-    1 ms."""
+    five 2000-step runs) and a whole 3 s `MachineRun` at 0.5 and 1 ms, its ticks in the
+    compiled loop and in the Python one (the median of three)."""
     scene = load_circuit_scene("boom_free_space")
     plant = CircuitPlant(scene)
     plant.set_currents([0.001, -0.001, 0.001])
@@ -189,17 +189,17 @@ def speed() -> dict:
         times.append((time.perf_counter() - start) / 2000)
     plant.close()
     runs = {}
-    for dt in (5e-4, 1e-3):
-        walls = []
-        for _ in range(3):
-            run = MachineRun(scene, duration_s=3.0, timestep_s=dt)
-            start = time.perf_counter()
-            run.run(keep_traces=False)
-            walls.append(time.perf_counter() - start)
-        runs[f"{dt:g}"] = {
-            "wall_s": statistics.median(walls),
-            "real_time": 3.0 / statistics.median(walls),
-        }
+    MachineRun(scene, duration_s=0.1).run(keep_traces=False)  # the compiled loop loaded
+    for loop, fast in (("compiled", True), ("python", False)):
+        for dt in (5e-4, 1e-3):
+            walls = []
+            for _ in range(3):
+                run = MachineRun(scene, duration_s=3.0, timestep_s=dt, fast_path=fast)
+                start = time.perf_counter()
+                run.run(keep_traces=False)
+                walls.append(time.perf_counter() - start)
+            wall = statistics.median(walls)
+            runs[f"{loop}_{dt:g}"] = {"wall_s": wall, "real_time": 3.0 / wall}
     return {"step_us": statistics.median(times) * 1e6, "machine_run": runs}
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from hydromj.cli import main
+from hydromj.control.waypoints import minimum_jerk
 from hydromj.errors import ParameterError, SceneError
 from hydromj.logging.readback import read_rrd
 from hydromj.machine_spec import MachineSpec
@@ -18,7 +19,7 @@ from hydromj.sim import builtin_scenes
 from hydromj.sim.circuit_plant import CircuitPlant
 from hydromj.sim.circuit_reference import simulate_machine
 from hydromj.sim.circuit_scene import load_circuit_scene
-from hydromj.sim.machine_run import MachineRun, minimum_jerk
+from hydromj.sim.machine_run import MachineRun
 
 PRESSURES = [0, 3, 4, 7, 8, 11, 12]
 """The circuit's pressure states: the supply, then each branch's cap and rod sides."""
@@ -370,3 +371,39 @@ def test_vane_declarations_are_checked(tmp_path, old, new, match):
     path.write_text(text.replace(old, new))
     with pytest.raises(SceneError, match=match):
         load_circuit_scene(path)
+
+
+@pytest.mark.parametrize("scene", ["boom_free_space", "boom_ground", "two_vanes"])
+def test_the_compiled_circuit_loop_writes_the_python_loops_rows_bit_for_bit(scene):
+    """The same run through the compiled tick loop and through the Python one: every trace
+    the same bits (the same functions, called in the same order)."""
+    name = TWO_VANES if scene == "two_vanes" else scene
+    loaded = load_circuit_scene(name)
+    fast = MachineRun(loaded, duration_s=1.0).run()
+    plain = MachineRun(loaded, duration_s=1.0, fast_path=False).run()
+    assert fast.traces.keys() == plain.traces.keys()
+    for trace, values in fast.traces.items():
+        assert values.tobytes() == plain[trace].tobytes(), trace
+
+
+def test_a_bad_control_is_refused_and_a_mujoco_warning_is_named_not_silent():
+    """A non-finite current is refused by name; one written past the plant into MuJoCo's
+    controls makes MuJoCo warn and reset its state, and the plant stops there, naming the
+    warning, instead of running on from the reset."""
+    from hydromj.errors import DivergenceError
+
+    plant = CircuitPlant(load_circuit_scene("boom_ground"))
+    try:
+        with pytest.raises(ParameterError, match="valve current of 'boom' is nan"):
+            plant.set_currents([math.nan, 0.0, 0.0])
+        plant.data.ctrl[plant.spec.branches[0].member.ctrl_adr] = math.nan
+        with pytest.raises(DivergenceError, match="MuJoCo warning mjWARN_BAD"):
+            plant.step()
+    finally:
+        plant.close()
+
+
+def test_hydromj_run_plain_on_a_circuit_scene(tmp_path, capsys):
+    out = tmp_path / "plain.rrd"
+    assert main(["run", "boom_ground", "--plain", "--duration", "0.2", "--out", str(out)]) == 0
+    assert "Python loop" in capsys.readouterr().out

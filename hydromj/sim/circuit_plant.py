@@ -6,6 +6,7 @@ after every step."""
 from __future__ import annotations
 
 import copy
+import math
 import weakref
 
 import mujoco
@@ -13,8 +14,9 @@ import numpy as np
 
 from hydromj.bridge import HUB, blocks
 from hydromj.bridge.circuit_blocks import CircuitSpec
-from hydromj.errors import DivergenceError
-from hydromj.hydraulics.circuit_layout import SPOOL_POSITION
+from hydromj.bridge.readings import circuit_state_ok
+from hydromj.errors import DivergenceError, ParameterError
+from hydromj.hydraulics.circuit_layout import CAP_PRESSURE, ROD_PRESSURE, SPOOL_POSITION
 from hydromj.sim.circuit_scene import CircuitScene, check_circuit_step, extensions
 
 
@@ -40,6 +42,11 @@ class CircuitPlant:
         HUB.register_circuit(self.model, self.data, self.spec, self.max_substep_s)
         self._unregister = weakref.finalize(self, HUB.unregister_circuit, self.model, self.spec)
         self.names = tuple(b.member.name for b in self.spec.branches)
+        pressures = [self.spec.supply_member.act_adr]
+        for b in self.spec.branches:
+            pressures += [b.member.act_adr + CAP_PRESSURE, b.member.act_adr + ROD_PRESSURE]
+        self.pressure_adrs = np.array(pressures, dtype=np.int64)
+        self._warnings = self.data.warning.number  # a live view of MuJoCo's counters
         self.reset()
 
     def reset(self, chamber_pa: float | None = None) -> None:
@@ -50,26 +57,63 @@ class CircuitPlant:
             self.data.act[adr : adr + len(states)] = states
         blocks.data_block(self.model, self.data)[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
+        self.warnings_at_start = self.data.warning.number.copy()
 
     def set_currents(self, currents) -> None:
-        """Each valve's current [A], in the order of :attr:`names`."""
+        """Each valve's current [A], in the order of :attr:`names`; a non-finite one is
+        refused by name (MuJoCo would zero it, or NaN the whole state)."""
         for b, current in zip(self.spec.branches, currents, strict=True):
+            if not math.isfinite(current):
+                raise ParameterError(
+                    f"the valve current of {b.member.name!r} is {current!r}: it must be finite"
+                )
             self.data.ctrl[b.member.ctrl_adr] = current
 
     def step(self, steps: int = 1) -> None:
-        """Advance ``steps`` MuJoCo steps; :class:`DivergenceError` names the first failure."""
+        """Advance ``steps`` MuJoCo steps, checking after each; :class:`DivergenceError`
+        names the first failure."""
         for _ in range(steps):
             mujoco.mj_step(self.model, self.data)
-            if blocks.data_block(self.model, self.data)[blocks.D_FAILED]:
-                raise DivergenceError(
-                    f"at t = {self.data.time:.6g} s the circuit's implicit step did not converge",
-                    self.data.time,
-                )
-            if not (np.all(np.isfinite(self.data.act)) and np.all(np.isfinite(self.data.qpos))):
-                raise DivergenceError(
-                    f"at t = {self.data.time:.6g} s the circuit's state is not finite",
-                    self.data.time,
-                )
+            self.check()
+
+    def check(self) -> None:
+        """Stop loudly on a failed implicit step, a non-finite state, a negative pressure or
+        a MuJoCo warning since the start (:func:`~hydromj.bridge.readings.circuit_state_ok`,
+        which the compiled loop runs too), naming the culprit."""
+        d = self.data
+        block = blocks.data_block(self.model, d)
+        failed = block[blocks.D_FAILED]
+        if circuit_state_ok(
+            d.qpos,
+            d.qvel,
+            d.act,
+            self.pressure_adrs,
+            self._warnings,
+            self.warnings_at_start,
+            failed,
+        ):
+            return
+        at = f"simulation diverged at t = {d.time:.6g} s"
+        if failed:
+            step, substep = block[blocks.D_STEP], block[blocks.D_STEP + 1]
+            raise DivergenceError(
+                f"{at}: the circuit's implicit step did not converge (MuJoCo step {step:.4g} s, "
+                f"sub-steps of {substep:.4g} s)",
+                d.time,
+            )
+        for label, values in (("qpos", d.qpos), ("qvel", d.qvel), ("act", d.act)):
+            bad = np.flatnonzero(~np.isfinite(values))
+            if bad.size:
+                raise DivergenceError(f"{at}: {label}[{bad[0]}] is not finite", d.time)
+        for k in self.pressure_adrs:
+            if d.act[k] < 0.0:
+                raise DivergenceError(f"{at}: a pressure went negative (act[{k}])", d.time)
+        if tuple(self._warnings.tolist()) != tuple(self.warnings_at_start.tolist()):
+            names = [
+                mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number
+            ]
+            raise DivergenceError(f"{at}: MuJoCo warning {', '.join(names)}", d.time)
+        raise DivergenceError(f"{at}: the state overflows (its sum is not finite)", d.time)
 
     @property
     def supply_pressure_pa(self) -> float:

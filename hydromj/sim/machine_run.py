@@ -15,12 +15,15 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Mapping, Sequence
+from functools import cache
 from typing import Any
 
 import mujoco
 import numpy as np
 
-from hydromj.errors import ParameterError
+from hydromj.bridge import blocks
+from hydromj.control.waypoints import minimum_jerk, servo_current
+from hydromj.errors import CallbackError, ParameterError
 from hydromj.hydraulics.circuit import N_POWERS, POWER_NAMES
 from hydromj.hydraulics.circuit_step import READING_BRANCH, READING_SUPPLY, readings_size
 from hydromj.hydraulics.compiled import compiled_circuit_readings
@@ -86,23 +89,6 @@ def check_waypoints(name: str, values: Sequence[float]) -> np.ndarray:
     return points
 
 
-def minimum_jerk(points: np.ndarray, t: float) -> tuple[float, float]:
-    """Extension [m] and its rate [m/s] at ``t`` along the waypoints (held before the first
-    and after the last)."""
-    times, values = points[:, 0], points[:, 1]
-    if t <= times[0] or len(points) == 1:
-        return float(values[0]), 0.0
-    if t >= times[-1]:
-        return float(values[-1]), 0.0
-    k = int(np.searchsorted(times, t, side="right")) - 1
-    span = times[k + 1] - times[k]
-    s = (t - times[k]) / span
-    shape = s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
-    slope = 30.0 * s * s * (1.0 - s) ** 2 / span
-    step = values[k + 1] - values[k]
-    return float(values[k] + step * shape), float(step * slope)
-
-
 _SUFFIX = {"cylinder": ("m", "rod_n"), "vane": ("rad", "shaft_nm")}
 """Each actuator kind's position unit and force trace: a cylinder's extension [m] and rod
 force [N], a vane's angle along its travel [rad] and shaft torque [N·m]."""
@@ -149,6 +135,17 @@ def trace_names(model: mujoco.MjModel, actuators: Sequence[tuple[str, str]]) -> 
     return names
 
 
+@cache
+def circuit_kernel():
+    """The compiled circuit loop's module (compiled the first time, then from numba's disk
+    cache; the stderr notice when it compiles, as the elbow's)."""
+    from hydromj.bridge.hub import compiling
+
+    with compiling(lambda: False):
+        from hydromj.bridge import circuit_loop
+    return circuit_loop
+
+
 class MachineRun:
     """One run of a circuit scene: ``duration_s`` of simulated time, the servo ticking at
     ``control_rate_hz`` (MuJoCo's step divides its period), waypoints per cylinder (a
@@ -162,7 +159,9 @@ class MachineRun:
         waypoints: Mapping[str, np.ndarray] | None = None,
         timestep_s: float | None = None,
         control_rate_hz: float = 1000.0,
+        fast_path: bool = True,
     ) -> None:
+        self.fast_path = fast_path
         if not (math.isfinite(duration_s) and duration_s > 0):
             raise ParameterError(f"run.duration_s = {duration_s!r} must be positive")
         self.plant = CircuitPlant(scene, timestep_s=timestep_s)
@@ -232,9 +231,9 @@ class MachineRun:
         recorder = Recorder(self.names, sinks, self.metadata(), keep=keep_traces)
         energy = np.zeros(N_POWERS)
         try:
-            for _ in range(self.ticks):
-                row = self._tick(energy)
-                recorder.append(row)
+            done = self._compiled_ticks(recorder, energy) if self.fast_path else 0
+            for _ in range(done, self.ticks):
+                recorder.append(self._tick(energy))
         except BaseException as exc:  # a failure or an interrupt: keep what was computed
             result = recorder.result(self.scene.name, error=str(exc) or type(exc).__name__)
             recorder.close(result)
@@ -246,6 +245,73 @@ class MachineRun:
         self.plant.close()
         return result
 
+    def _compiled_ticks(self, recorder: Recorder, energy: np.ndarray) -> int:
+        """Run the ticks in the compiled loop, a chunk at a time into the recorder; the ticks
+        it ran (fewer than all when MuJoCo's arena filled past
+        :data:`~hydromj.sim.compiled_loop.ARENA_SHARE`: the Python loop runs the rest, the
+        same rows). A failing state is named by the plant's own check."""
+        from hydromj.sim.compiled_loop import ARENA_SHARE
+
+        kernel = circuit_kernel()
+        plant = self.plant
+        m, d = plant.model, plant.data
+        spec = plant.spec
+        n = len(spec.branches)
+        index = np.zeros(kernel.I_SIZE, np.int64)
+        index[kernel.I_SUPPLY_ADR] = self._supply_adr
+        index[kernel.I_BRANCHES] = n
+        index[kernel.I_STEPS] = self.steps_per_tick
+        index[kernel.I_ARENA_LIMIT] = int(ARENA_SHARE * d.narena)
+        index[kernel.I_FAILED_ADR] = blocks.userdata_adr(m) + blocks.D_FAILED
+        gains = np.array(self._gains, dtype=np.float64).reshape(n, 2)
+        limits = np.array([b.valve.rated_current_a for b in spec.branches])
+        tables = [self.waypoints[b.member.name] for b in spec.branches]
+        starts = np.cumsum([0] + [len(t) for t in tables]).astype(np.int64)
+        points = np.ascontiguousarray(np.concatenate(tables), dtype=np.float64)
+        warnings_at_start = np.array(plant.warnings_at_start, dtype=np.int32)
+        block = np.empty((recorder.chunk_ticks, len(self.names)))
+        done = 0
+        while done < self.ticks:
+            rows = block[: min(len(block), self.ticks - done)]
+            ran, status = kernel.run_circuit_ticks(
+                m._address,
+                d._address,
+                d.qpos,
+                d.qvel,
+                d.act,
+                d.ctrl,
+                d.actuator_length,
+                d.actuator_velocity,
+                d.actuator_force,
+                d.userdata,
+                d.warning.number,
+                warnings_at_start,
+                plant.pressure_adrs,
+                index,
+                self._act_adrs,
+                self._ctrl_adrs,
+                self._ids,
+                gains,
+                limits,
+                points,
+                starts,
+                self._packed,
+                self.period_s,
+                energy,
+                rows,
+            )
+            recorder.extend(rows[:ran])
+            done += ran
+            if status == kernel.ARENA:
+                return done
+            if status != kernel.OK:
+                plant.check()
+                raise CallbackError(
+                    f"the compiled circuit loop stopped at t = {plant.time_s:.6g} s on a state "
+                    "the plant's check passes: please report it"
+                )
+        return done
+
     def _tick(self, energy: np.ndarray) -> list[float]:
         plant = self.plant
         t = plant.time_s
@@ -255,10 +321,8 @@ class MachineRun:
             x_ref, v_ref = minimum_jerk(self.waypoints[b.member.name], t)
             x, v = before[READING_BRANCH * k], before[READING_BRANCH * k + 1]
             kp, kv = self._gains[k]
-            raw = kp * (x_ref - x) + kv * (v_ref - v)
-            limit = b.valve.rated_current_a
             refs.append((x_ref, v_ref))
-            currents.append(min(max(raw, -limit), limit))
+            currents.append(servo_current(kp, kv, x_ref, x, v_ref, v, b.valve.rated_current_a))
         plant.set_currents(currents)
         powers = self._read()[-N_POWERS:]  # with this tick's currents, over its steps
         plant.step(self.steps_per_tick)
