@@ -19,6 +19,7 @@ import sys
 import time
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 from hydromj.hydraulics.circuit import (
@@ -175,9 +176,9 @@ def energy_balance() -> dict:
 
 
 def speed() -> dict:
-    """The boom's cost: a MuJoCo step with the circuit's callbacks (open loop, the median of
-    five 2000-step runs) and a whole 3 s `MachineRun` at 0.5 and 1 ms, its ticks in the
-    compiled loop and in the Python one (the median of three)."""
+    """The boom's cost: a MuJoCo step with the circuit's callbacks (``mj_step`` alone, open
+    loop, the median of five 2000-step runs) and a whole 3 s `MachineRun` at 0.5 and 1 ms,
+    its ticks in the compiled loop and in the Python one (the median of three)."""
     scene = load_circuit_scene("boom_free_space")
     plant = CircuitPlant(scene)
     plant.set_currents([0.001, -0.001, 0.001])
@@ -185,8 +186,10 @@ def speed() -> dict:
     times = []
     for _ in range(5):
         start = time.perf_counter()
-        plant.step(2000)
+        for _ in range(2000):
+            mujoco.mj_step(plant.model, plant.data)
         times.append((time.perf_counter() - start) / 2000)
+    plant.check()
     plant.close()
     runs = {}
     MachineRun(scene, duration_s=0.1).run(keep_traces=False)  # the compiled loop loaded

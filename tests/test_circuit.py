@@ -418,3 +418,45 @@ def test_bad_circuit_parameters_are_refused_by_name(cls, changes, match):
 def test_unknown_circuit_preset_lists_the_known_ones():
     with pytest.raises(ParameterError, match=r"unknown cylinder preset 'arm'.*boom_70_40"):
         circuit_preset(CylinderParams, "arm")
+
+
+def test_the_circuit_blocks_analytic_jacobian_is_its_finite_difference_one():
+    """At random states of a three-branch circuit (a cylinder on an underlapped valve, one on
+    a critically lapped one, a vane) on each supply: the analytic Jacobian against forward
+    differences (bound 2e-5 relative to its largest entry: the differences' truncation,
+    measured 2.4e-6)."""
+    from hydromj.hydraulics.circuit_block import circuit_block_jacobian
+    from hydromj.hydraulics.circuit_layout import block_scale, block_size, circuit_size
+    from hydromj.hydraulics.integrator import finite_difference_jacobian
+    from hydromj.presets import VANE_PRESETS
+
+    rng = np.random.default_rng(3)
+    underlapped = dataclasses.replace(VALVE_PRESETS["servo_40lpm"], lap_fraction=-0.05)
+    branches = [
+        (VALVE, BOOM),
+        (underlapped, STICK),
+        (VALVE_PRESETS["servo_40lpm"], VANE_PRESETS["sarcos_vane"]),
+    ]
+    for name, low, high in (
+        ("ideal_210bar", 1.5e7, 2.4e7),
+        ("excavator_pump", 1.5e7, 2.4e7),
+        ("compensated_pump", 2.12e7, 2.19e7),  # inside the compensator's band
+    ):
+        p = pack_circuit(SUPPLY_PRESETS[name], branches)
+        for _ in range(30):
+            y = np.zeros(block_size(3))
+            y[SUPPLY_PRESSURE] = rng.uniform(low, high)
+            for k in range(3):
+                base = state_base(k)
+                y[base] = rng.uniform(-0.9, 0.9)
+                y[base + 1] = rng.uniform(-50, 50)
+                y[base + 2 : base + 4] = rng.uniform(2e6, 1.8e7, 2)
+                y[circuit_size(3) + k] = rng.uniform(0.05, 0.3)
+            u = np.array([rng.uniform(-0.01, 0.01), 0.0, 0.1 * rng.normal()] * 3)
+            analytic = np.empty((len(y), len(y)))
+            circuit_block_jacobian(y, u, p, analytic)
+            scale = block_scale(p)
+            analytic *= scale[None, :] / scale[:, None]
+            differences = finite_difference_jacobian(y, u, p, scale)
+            largest = max(1.0, np.abs(differences).max())
+            assert np.abs(analytic - differences).max() < 2e-5 * largest, name

@@ -6,15 +6,57 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydromj.hydraulics.circuit import circuit_rhs
+from hydromj.hydraulics.circuit import branch_flows, circuit_rhs
 from hydromj.hydraulics.circuit_layout import (
+    B_CAP_AREA,
+    B_CAP_DEAD,
+    B_FLOW_GAIN,
+    B_LAND_LEAK,
+    B_LAP,
+    B_PISTON_LEAK,
+    B_ROD_AREA,
+    B_ROD_DEAD,
+    B_STROKE,
+    B_VALVE_WN,
+    B_VALVE_ZETA,
+    CAP_PRESSURE,
     EXTENSION,
     EXTENSION_RATE,
+    ROD_PRESSURE,
+    S_ACC_EXPONENT,
+    S_ACC_PRECHARGE,
+    S_ACC_VOLUME,
+    S_AIR,
+    S_BULK,
+    S_COMPENSATOR,
+    S_COMPENSATOR_BAND,
+    S_IDEAL,
+    S_LINE_VOLUME,
+    S_PLAM,
+    S_PUMP_FLOW,
+    S_PUMP_LEAK,
+    S_RELIEF_CRACK,
+    S_RELIEF_GAIN,
+    S_RETURN,
+    SPOOL_POSITION,
+    SPOOL_VELOCITY,
+    SUPPLY_PRESSURE,
     branch_count,
     circuit_size,
     input_base,
+    param_base,
+    state_base,
+)
+from hydromj.hydraulics.cylinder import chamber_volumes
+from hydromj.hydraulics.fluid import (
+    bulk_modulus,
+    bulk_modulus_slope,
+    orifice_root,
+    orifice_root_slope,
 )
 from hydromj.hydraulics.jit import jitable
+from hydromj.hydraulics.spool_valve import land_openings
+from hydromj.hydraulics.supply import gas_volume, pump_flow, relief_flow, supply_capacitance
 
 
 @jitable
@@ -28,3 +70,120 @@ def circuit_block_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarr
         inputs[input_base(k) + EXTENSION] = y[size + k]
         out[size + k] = u[input_base(k) + EXTENSION_RATE]
     circuit_rhs(y, inputs, p, out)
+
+
+@jitable
+def _opening_slopes(position: float, lap: float) -> tuple[float, float]:
+    """d(opening)/d(spool) of the forward (P-A, B-T) and reverse (P-B, A-T) lands: the side
+    the spool is on (:func:`~.spool_valve.land_openings`)."""
+    if position <= -1.0 or position >= 1.0:
+        return 0.0, 0.0
+    forward = 1.0 if position - lap > 0.0 else 0.0
+    reverse = -1.0 if -position - lap > 0.0 else 0.0
+    return forward, reverse
+
+
+@jitable
+def circuit_block_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
+    """Write d(:func:`circuit_block_rhs`)/dy, analytic, into ``out`` (zeroed here). Where
+    the right-hand side has a kink (a land opening, the relief cracking, the accumulator at
+    its pre-charge, the compensator's band), the slope of the side the state is on."""
+    out[:, :] = 0.0
+    n = branch_count(p)
+    size = circuit_size(n)
+    supply = y[SUPPLY_PRESSURE]
+    tank = p[S_RETURN]
+    lam = p[S_PLAM]
+    bulk, air = p[S_BULK], p[S_AIR]
+    ideal = p[S_IDEAL] > 0.0
+    capacitance = 1.0 if ideal else supply_capacitance(supply, p)
+    net_supply = 0.0 if ideal else pump_flow(supply, p) - relief_flow(supply, p)
+    d_net_supply = 0.0
+    for k in range(n):
+        sb = state_base(k)
+        pb = param_base(k)
+        ib = input_base(k)
+        wn = p[pb + B_VALVE_WN]
+        out[sb + SPOOL_POSITION, sb + SPOOL_VELOCITY] = 1.0
+        out[sb + SPOOL_VELOCITY, sb + SPOOL_POSITION] = -wn * wn
+        out[sb + SPOOL_VELOCITY, sb + SPOOL_VELOCITY] = -2.0 * p[pb + B_VALVE_ZETA] * wn
+        spool = y[sb + SPOOL_POSITION]
+        cap = y[sb + CAP_PRESSURE]
+        rod = y[sb + ROD_PRESSURE]
+        gain = p[pb + B_FLOW_GAIN]
+        leak = p[pb + B_LAND_LEAK]
+        forward, reverse = land_openings(spool, p[pb + B_LAP])
+        d_forward, d_reverse = _opening_slopes(spool, p[pb + B_LAP])
+        # each land's flow: its slopes in the spool and in its upstream pressure
+        pa_s = gain * d_forward * orifice_root(supply - cap, lam)
+        pa_p = gain * forward * orifice_root_slope(supply - cap, lam) + leak
+        at_s = gain * d_reverse * orifice_root(cap - tank, lam)
+        at_p = gain * reverse * orifice_root_slope(cap - tank, lam) + leak
+        pb_s = gain * d_reverse * orifice_root(supply - rod, lam)
+        pb_p = gain * reverse * orifice_root_slope(supply - rod, lam) + leak
+        bt_s = gain * d_forward * orifice_root(rod - tank, lam)
+        bt_p = gain * forward * orifice_root_slope(rod - tank, lam) + leak
+        p_to_a, a_to_t, p_to_b, b_to_t, piston = branch_flows(y, p, k)
+        seal = p[pb + B_PISTON_LEAK]
+        rate = u[ib + EXTENSION_RATE]
+        x = y[size + k]
+        cap_area, rod_area = p[pb + B_CAP_AREA], p[pb + B_ROD_AREA]
+        cap_volume, rod_volume = chamber_volumes(
+            x, cap_area, rod_area, p[pb + B_STROKE], p[pb + B_CAP_DEAD], p[pb + B_ROD_DEAD]
+        )
+        beta1 = bulk_modulus(cap, bulk, air)
+        beta2 = bulk_modulus(rod, bulk, air)
+        net1 = p_to_a - a_to_t - piston - cap_area * rate
+        net2 = p_to_b - b_to_t + piston + rod_area * rate
+        row1, row2 = sb + CAP_PRESSURE, sb + ROD_PRESSURE
+        out[row1, row1] = (
+            bulk_modulus_slope(cap, bulk, air) * net1 + beta1 * (-pa_p - at_p - seal)
+        ) / cap_volume
+        out[row1, row2] = beta1 * seal / cap_volume
+        out[row1, sb + SPOOL_POSITION] = beta1 * (pa_s - at_s) / cap_volume
+        out[row1, SUPPLY_PRESSURE] = beta1 * pa_p / cap_volume
+        out[row1, size + k] = -beta1 * net1 * cap_area / (cap_volume * cap_volume)
+        out[row2, row2] = (
+            bulk_modulus_slope(rod, bulk, air) * net2 + beta2 * (-pb_p - bt_p - seal)
+        ) / rod_volume
+        out[row2, row1] = beta2 * seal / rod_volume
+        out[row2, sb + SPOOL_POSITION] = beta2 * (pb_s - bt_s) / rod_volume
+        out[row2, SUPPLY_PRESSURE] = beta2 * pb_p / rod_volume
+        out[row2, size + k] = beta2 * net2 * rod_area / (rod_volume * rod_volume)
+        if not ideal:
+            net_supply -= p_to_a + p_to_b
+            d_net_supply -= pa_p + pb_p
+            out[SUPPLY_PRESSURE, sb + SPOOL_POSITION] = -(pa_s + pb_s) / capacitance
+            out[SUPPLY_PRESSURE, row1] = pa_p / capacitance
+            out[SUPPLY_PRESSURE, row2] = pb_p / capacitance
+    if not ideal:
+        d_net_supply += _supply_slope(supply, p)
+        out[SUPPLY_PRESSURE, SUPPLY_PRESSURE] = (
+            d_net_supply / capacitance
+            - net_supply * _capacitance_slope(supply, p) / (capacitance * capacitance)
+        )
+
+
+@jitable
+def _supply_slope(supply_pa: float, p: np.ndarray) -> float:
+    """d(pump flow - relief flow)/dP_s [m^3/(s·Pa)] (:mod:`.supply`)."""
+    slope = -p[S_PUMP_LEAK]
+    if p[S_COMPENSATOR] > 0.0:
+        share = (p[S_COMPENSATOR] + p[S_COMPENSATOR_BAND] - supply_pa) / p[S_COMPENSATOR_BAND]
+        if 0.0 < share < 1.0:
+            slope -= p[S_PUMP_FLOW] / p[S_COMPENSATOR_BAND]
+    if supply_pa > p[S_RELIEF_CRACK]:
+        slope -= p[S_RELIEF_GAIN]
+    return slope
+
+
+@jitable
+def _capacitance_slope(supply_pa: float, p: np.ndarray) -> float:
+    """d(supply_capacitance)/dP_s [m^3/Pa^2]: the line's ``-V_l beta'/beta^2`` and the
+    accumulator's ``-V_g (1 + n) / (n^2 P^2)`` above its pre-charge."""
+    beta = bulk_modulus(supply_pa, p[S_BULK], p[S_AIR])
+    slope = -p[S_LINE_VOLUME] * bulk_modulus_slope(supply_pa, p[S_BULK], p[S_AIR]) / (beta * beta)
+    if p[S_ACC_VOLUME] > 0.0 and supply_pa > p[S_ACC_PRECHARGE]:
+        n = p[S_ACC_EXPONENT]
+        slope -= gas_volume(supply_pa, p) * (1.0 + n) / (n * n * supply_pa * supply_pa)
+    return slope

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from hydromj.hydraulics.circuit_block import circuit_block_rhs
+from hydromj.hydraulics.circuit_block import circuit_block_jacobian, circuit_block_rhs
 from hydromj.hydraulics.jit import jitable
 from hydromj.hydraulics.layout import (
     LINK_ANGLE,
@@ -59,13 +59,12 @@ def derivative(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> 
 
 @jitable
 def scaled_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """The analytic Jacobian of ``f(y)/scale`` with respect to ``y/scale`` (a circuit's:
-    forward differences, :func:`finite_difference_jacobian`)."""
-    if p[0] < 0.0:
-        return finite_difference_jacobian(y, u, p, scale)
+    """The analytic Jacobian of ``f(y)/scale`` with respect to ``y/scale``."""
     n = len(y)
     jac = np.empty((n, n))
-    if n == N_STATES:
+    if p[0] < 0.0:
+        circuit_block_jacobian(y, u, p, jac)
+    elif n == N_STATES:
         rhs_jacobian(y, u, p, jac)
     else:
         block_jacobian(y, u, p, jac)

@@ -69,11 +69,15 @@ class CircuitPlant:
                 )
             self.data.ctrl[b.member.ctrl_adr] = current
 
-    def step(self, steps: int = 1) -> None:
-        """Advance ``steps`` MuJoCo steps, checking after each; :class:`DivergenceError`
-        names the first failure."""
+    def step(self, steps: int = 1, check_each: bool = True) -> None:
+        """Advance ``steps`` MuJoCo steps, checking after each (or, ``check_each`` false,
+        after the last: a controller tick's, as the compiled loop checks);
+        :class:`DivergenceError` names the failure."""
         for _ in range(steps):
             mujoco.mj_step(self.model, self.data)
+            if check_each:
+                self.check()
+        if not check_each:
             self.check()
 
     def check(self) -> None:

@@ -325,7 +325,7 @@ class MachineRun:
             currents.append(servo_current(kp, kv, x_ref, x, v_ref, v, b.valve.rated_current_a))
         plant.set_currents(currents)
         powers = self._read()[-N_POWERS:]  # with this tick's currents, over its steps
-        plant.step(self.steps_per_tick)
+        plant.step(self.steps_per_tick, check_each=False)
         energy += powers * self.period_s
         return self._row(refs, currents, energy)
 
