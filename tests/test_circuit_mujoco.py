@@ -398,3 +398,20 @@ def test_the_readme_shows_the_example_file_as_it_is():
     assert len(lines) > 8
     for line in lines:
         assert line in text, line
+
+
+def test_an_activation_reset_to_zeros_is_named_not_run_on():
+    """``mj_resetData`` by hand zeroes the activation: the ideal supply still feeds the valves
+    its setting, and the zero chamber pressures stop the run with a hint, not a silent
+    vacuum."""
+    scene = load_circuit_scene(SLIDE)
+    plant = CircuitPlant(scene)
+    try:
+        mujoco.mj_resetData(plant.model, plant.data)
+        assert plant.supply_pressure_pa == scene.circuit.supply.supply_pressure_pa
+        with pytest.raises(DivergenceError, match=r"is not positive .*CircuitPlant.reset\(\)"):
+            plant.step()
+        plant.reset()
+        plant.step(10)
+    finally:
+        plant.close()

@@ -65,8 +65,9 @@ def state_ok(qpos, qvel, hydraulic, warnings, warnings_at_start, failed) -> bool
 @jitable
 def circuit_state_ok(qpos, qvel, act, pressure_adrs, warnings, warnings_at_start, failed) -> bool:
     """A circuit's per-tick check, as :func:`state_ok`: every position, speed and activation
-    finite, no pressure (at ``pressure_adrs`` in ``act``) negative, no MuJoCo warning since
-    the start, no failed implicit step."""
+    finite, every pressure (at ``pressure_adrs`` in ``act``) positive (an absolute pressure
+    of zero is an activation never set: the oil law keeps them above it), no MuJoCo warning
+    since the start, no failed implicit step."""
     total = 0.0
     for value in qpos:
         total += value
@@ -77,7 +78,7 @@ def circuit_state_ok(qpos, qvel, act, pressure_adrs, warnings, warnings_at_start
     if not math.isfinite(total) or failed != 0.0:
         return False
     for k in pressure_adrs:
-        if act[k] < 0.0:
+        if act[k] <= 0.0:
             return False
     for k in range(len(warnings)):
         if warnings[k] != warnings_at_start[k]:

@@ -42,6 +42,7 @@ from hydromj.hydraulics.circuit_layout import (
     S_IDEAL,
     S_PLAM,
     S_RETURN,
+    S_SUPPLY,
     SPOOL_POSITION,
     SPOOL_VELOCITY,
     SUPPLY_PRESSURE,
@@ -74,6 +75,13 @@ POWER_NAMES = ("pump_w", "relief_w", "valves_w", "pistons_w", "work_w", "stored_
 
 
 @jitable
+def supply_pressure(y: np.ndarray, p: np.ndarray) -> float:
+    """The pressure every valve draws from [Pa]: an ideal supply's setting (whatever its
+    state holds: a reset activation of zeros cannot turn it off), else the state's."""
+    return p[S_SUPPLY] if p[S_IDEAL] > 0.0 else y[SUPPLY_PRESSURE]
+
+
+@jitable
 def branch_flows(
     y: np.ndarray, p: np.ndarray, branch: int
 ) -> tuple[float, float, float, float, float]:
@@ -85,7 +93,7 @@ def branch_flows(
     rod = y[sb + ROD_PRESSURE]
     p_to_a, a_to_t, p_to_b, b_to_t = valve_flows(
         y[sb + SPOOL_POSITION],
-        y[SUPPLY_PRESSURE],
+        supply_pressure(y, p),
         p[S_RETURN],
         cap,
         rod,
@@ -194,7 +202,7 @@ def circuit_powers(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray)
     """Write the power terms (``POWER_*``) [W] into ``out``, every pressure taken above the
     tank's: ``pump = relief + valves + pistons + work + stored``."""
     tank = p[S_RETURN]
-    supply = y[SUPPLY_PRESSURE] - tank
+    supply = supply_pressure(y, p) - tank
     rates = np.empty(len(y))
     circuit_rhs(y, u, p, rates)
     drawn = 0.0

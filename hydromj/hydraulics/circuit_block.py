@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydromj.hydraulics.circuit import branch_flows, circuit_rhs
+from hydromj.hydraulics.circuit import branch_flows, circuit_rhs, supply_pressure
 from hydromj.hydraulics.circuit_layout import (
     B_CAP_AREA,
     B_CAP_DEAD,
@@ -91,7 +91,7 @@ def circuit_block_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.
     out[:, :] = 0.0
     n = branch_count(p)
     size = circuit_size(n)
-    supply = y[SUPPLY_PRESSURE]
+    supply = supply_pressure(y, p)
     tank = p[S_RETURN]
     lam = p[S_PLAM]
     bulk, air = p[S_BULK], p[S_AIR]
@@ -141,16 +141,16 @@ def circuit_block_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.
         ) / cap_volume
         out[row1, row2] = beta1 * seal / cap_volume
         out[row1, sb + SPOOL_POSITION] = beta1 * (pa_s - at_s) / cap_volume
-        out[row1, SUPPLY_PRESSURE] = beta1 * pa_p / cap_volume
         out[row1, size + k] = -beta1 * net1 * cap_area / (cap_volume * cap_volume)
         out[row2, row2] = (
             bulk_modulus_slope(rod, bulk, air) * net2 + beta2 * (-pb_p - bt_p - seal)
         ) / rod_volume
         out[row2, row1] = beta2 * seal / rod_volume
         out[row2, sb + SPOOL_POSITION] = beta2 * (pb_s - bt_s) / rod_volume
-        out[row2, SUPPLY_PRESSURE] = beta2 * pb_p / rod_volume
         out[row2, size + k] = beta2 * net2 * rod_area / (rod_volume * rod_volume)
-        if not ideal:
+        if not ideal:  # an ideal supply's pressure is its setting, not a state
+            out[row1, SUPPLY_PRESSURE] = beta1 * pa_p / cap_volume
+            out[row2, SUPPLY_PRESSURE] = beta2 * pb_p / rod_volume
             net_supply -= p_to_a + p_to_b
             d_net_supply -= pa_p + pb_p
             out[SUPPLY_PRESSURE, sb + SPOOL_POSITION] = -(pa_s + pb_s) / capacitance

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from hydromj.hydraulics.circuit import N_POWERS, branch_flows, circuit_powers
+from hydromj.hydraulics.circuit import N_POWERS, branch_flows, circuit_powers, supply_pressure
 from hydromj.hydraulics.circuit_layout import (
     B_RETRACTED_LENGTH,
     BRANCH_INPUTS,
@@ -148,7 +148,7 @@ def circuit_readings(
         out[base + 5] = p_to_a - a_to_t
         out[base + 6] = p_to_b - b_to_t
     base = READING_BRANCH * n
-    supply = state[SUPPLY_PRESSURE]
+    supply = supply_pressure(state, p)
     ideal = p[S_IDEAL] > 0.0
     out[base] = supply
     out[base + 1] = drawn if ideal else pump_flow(supply, p)

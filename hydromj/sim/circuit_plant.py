@@ -110,8 +110,12 @@ class CircuitPlant:
             if bad.size:
                 raise DivergenceError(f"{at}: {label}[{bad[0]}] is not finite", d.time)
         for k in self.pressure_adrs:
-            if d.act[k] < 0.0:
-                raise DivergenceError(f"{at}: a pressure went negative (act[{k}])", d.time)
+            if d.act[k] <= 0.0:
+                raise DivergenceError(
+                    f"{at}: pressure act[{k}] = {d.act[k]:.4g} Pa is not positive (an "
+                    "activation reset to zeros? CircuitPlant.reset() sets the circuit's)",
+                    d.time,
+                )
         if tuple(self._warnings.tolist()) != tuple(self.warnings_at_start.tolist()):
             names = [
                 mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number
@@ -121,7 +125,9 @@ class CircuitPlant:
 
     @property
     def supply_pressure_pa(self) -> float:
-        """The supply pressure now [Pa]."""
+        """The supply pressure now [Pa] (an ideal supply's: its setting)."""
+        if self.spec.supply.ideal:
+            return self.spec.supply.supply_pressure_pa
         return float(self.data.act[self.spec.supply_member.act_adr])
 
     def branch_states(self) -> np.ndarray:
