@@ -171,6 +171,10 @@ def test_hydromj_run_on_a_boom_scene_writes_every_pressure_flow_and_the_supply(t
         (["--set", "servo.position_gain_a_per_m=-1"], "position_gain_a_per_m = -1.0 is outside"),
         (["--set", "waypoints.boom=1 0.2 0.5 0.3"], "times must start at 0 or later and rise"),
         (["--set", "waypoints.arm=0 0.2"], "waypoints for arm: no such actuator"),
+        (
+            ["--set", "waypoints.boom=0 0.25 1 0.6"],
+            r"waypoints of 'boom': 0.6 m is outside its travel \[0, 0.5\] m",
+        ),
         (["--set", "supply.ideal=maybe"], "expected true or false"),
         (["--set", "run.control_rate_hz=3000"], "whole number of MuJoCo steps"),
         (["--set", "run.timestep_s=0.01"], "needs a step below"),

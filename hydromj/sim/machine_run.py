@@ -193,6 +193,16 @@ class MachineRun:
             name: given.get(name, np.array([[0.0, start[k]]]))
             for k, name in enumerate(self.cylinders)
         }
+        for b in self.plant.spec.branches:
+            travel = b.actuator.branch_values()["stroke"]
+            unit = "m" if b.actuator.kind == "cylinder" else "rad"
+            outside = [x for x in self.waypoints[b.member.name][:, 1] if not 0.0 <= x <= travel]
+            if outside:
+                self.plant.close()
+                raise ParameterError(
+                    f"waypoints of {b.member.name!r}: {outside[0]:g} {unit} is outside its "
+                    f"travel [0, {travel:g}] {unit}"
+                )
         self.kinds = tuple(b.actuator.kind for b in self.plant.spec.branches)
         self.names = trace_names(
             self.plant.model, list(zip(self.cylinders, self.kinds, strict=True))
