@@ -58,6 +58,25 @@ def gather_block(
 
 
 @jitable
+def gather_inputs(
+    ctrl: np.ndarray,
+    velocity: np.ndarray,
+    ctrl_adrs: np.ndarray,
+    actuator_ids: np.ndarray,
+    state: np.ndarray,
+    n: int,
+    out: np.ndarray,
+) -> None:
+    """The block's inputs into ``out``: each valve's current, each actuator's position (the
+    block's) and rate (MuJoCo's actuator velocity)."""
+    size = circuit_size(n)
+    for k in range(n):
+        out[BRANCH_INPUTS * k + VALVE_CURRENT] = ctrl[ctrl_adrs[k]]
+        out[BRANCH_INPUTS * k + EXTENSION] = state[size + k]
+        out[BRANCH_INPUTS * k + EXTENSION_RATE] = velocity[actuator_ids[k]]
+
+
+@jitable
 def step_circuit(
     act: np.ndarray,
     act_dot: np.ndarray,
@@ -82,10 +101,7 @@ def step_circuit(
     state = np.empty(size)
     gather_block(act, length, supply_act_adr, act_adrs, actuator_ids, p, state)
     inputs = np.zeros(BRANCH_INPUTS * n)
-    for k in range(n):
-        inputs[BRANCH_INPUTS * k + VALVE_CURRENT] = ctrl[ctrl_adrs[k]]
-        inputs[BRANCH_INPUTS * k + EXTENSION] = state[circuit_size(n) + k]
-        inputs[BRANCH_INPUTS * k + EXTENSION_RATE] = velocity[actuator_ids[k]]
+    gather_inputs(ctrl, velocity, ctrl_adrs, actuator_ids, state, n, inputs)
     end = np.empty(size)
     sane = dt > 0.0 and max_substep_s > 0.0 and dt < math.inf
     ok = (
@@ -130,12 +146,10 @@ def circuit_readings(
     state = np.empty(block_size(n))
     gather_block(act, length, supply_act_adr, act_adrs, actuator_ids, p, state)
     inputs = np.zeros(BRANCH_INPUTS * n)
+    gather_inputs(ctrl, velocity, ctrl_adrs, actuator_ids, state, n, inputs)
     drawn = 0.0
     for k in range(n):
         rate = velocity[actuator_ids[k]]
-        inputs[BRANCH_INPUTS * k + VALVE_CURRENT] = ctrl[ctrl_adrs[k]]
-        inputs[BRANCH_INPUTS * k + EXTENSION] = state[size + k]
-        inputs[BRANCH_INPUTS * k + EXTENSION_RATE] = rate
         p_to_a, a_to_t, p_to_b, b_to_t, _ = branch_flows(state, p, k)
         drawn += p_to_a + p_to_b
         base = READING_BRANCH * k

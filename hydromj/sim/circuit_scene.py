@@ -162,6 +162,13 @@ def _check_transmission(model: mujoco.MjModel, i: int, name: str) -> None:
         raise SceneError(f"cylinder {name!r} has gear 0: it would push nothing")
 
 
+_ACTUATOR_KINDS = {
+    "cylinder": (CylinderParams, _check_transmission),
+    "vane": (VaneParams, _check_vane_transmission),
+}
+"""Each actuator kind's parameters and the transmission check it takes."""
+
+
 def circuit_from_model(model: mujoco.MjModel) -> CircuitSpec:
     """The circuit ``model`` declares, checked: one supply, one to
     :data:`~hydromj.bridge.circuit_blocks.MAX_BRANCHES` cylinders, each as the module says."""
@@ -184,20 +191,15 @@ def circuit_from_model(model: mujoco.MjModel) -> CircuitSpec:
             supplies.append(
                 (member, _params(model, f"hydromj:{name}:", SupplyParams, words[1], name))
             )
-        elif words[0] == "cylinder" and len(words) == 3:
-            _check_user(model, i, name, 4, "cylinder")
-            _check_transmission(model, i, name)
-            cylinder = _params(model, f"hydromj:{name}:cylinder:", CylinderParams, words[1], name)
+        elif words[0] in _ACTUATOR_KINDS and len(words) == 3:
+            kind = words[0]
+            cls, check_transmission = _ACTUATOR_KINDS[kind]
+            _check_user(model, i, name, 4, kind)
+            check_transmission(model, i, name)
+            actuator = _params(model, f"hydromj:{name}:{kind}:", cls, words[1], name)
             valve = _params(model, f"hydromj:{name}:valve:", SpoolValveParams, words[2], name)
             check_valve_settings(model, i, member.ctrl_adr, name, valve.rated_current_a)
-            branches.append(Branch(member, valve, cylinder))
-        elif words[0] == "vane" and len(words) == 3:
-            _check_user(model, i, name, 4, "vane")
-            _check_vane_transmission(model, i, name)
-            vane = _params(model, f"hydromj:{name}:vane:", VaneParams, words[1], name)
-            valve = _params(model, f"hydromj:{name}:valve:", SpoolValveParams, words[2], name)
-            check_valve_settings(model, i, member.ctrl_adr, name, valve.rated_current_a)
-            branches.append(Branch(member, valve, vane))
+            branches.append(Branch(member, valve, actuator))
         else:
             raise SceneError(
                 f"actuator {name!r}: hydromj:{name} says {' '.join(words)!r}; expected "
