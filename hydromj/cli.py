@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import math
 import os
 import signal
@@ -195,12 +196,22 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
 
 
 def _print_spec(args: argparse.Namespace) -> int:
+    circuit = _circuit_scene_path(args)
+    if circuit is not None:  # a circuit's run description: JSON, as sweeps carry it
+        print(json.dumps(_circuit_spec(args, circuit).to_dict(), indent=2, sort_keys=True))
+        return 0
     spec = _spec(args)
     print(spec.to_json() if args.json else spec.to_toml(), end="")
     return 0
 
 
 def _design(args: argparse.Namespace) -> int:
+    circuit = _circuit_scene_path(args)
+    if circuit is not None:
+        raise ParameterError(
+            f"scene {circuit.stem} is a hydraulic circuit: the design rule judges the elbow's "
+            "impedance-controlled contact (hydromj design torsional_wall)"
+        )
     from hydromj.sim.design_report import design_report
     from hydromj.sim.full_loop import Contact
     from hydromj.sim.scene import environment_numbers

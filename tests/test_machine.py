@@ -411,3 +411,17 @@ def test_hydromj_run_plain_on_a_circuit_scene(tmp_path, capsys):
     out = tmp_path / "plain.rrd"
     assert main(["run", "boom_ground", "--plain", "--duration", "0.2", "--out", str(out)]) == 0
     assert "Python loop" in capsys.readouterr().out
+
+
+def test_hydromj_spec_prints_a_circuit_run_and_design_refuses_one(capsys):
+    import json
+
+    assert main(["spec", "boom_ground", "--set", "supply.ideal=true"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["kind"] == "circuit" and data["supply"] == {"ideal": True}
+    assert (
+        MachineSpec.from_dict(data).key()
+        == MachineSpec("boom_ground").with_changes({"supply.ideal": "true"}).key()
+    )
+    assert main(["design", "boom_ground"]) == 2
+    assert "is a hydraulic circuit: the design rule" in capsys.readouterr().err
