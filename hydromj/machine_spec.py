@@ -18,7 +18,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -31,6 +30,7 @@ from hydromj.errors import ParameterError
 from hydromj.params import check_value, field_names, is_flag, replace_checked
 from hydromj.sim.circuit_scene import CircuitScene, check_travel, load_circuit_scene
 from hydromj.sim.machine_run import CylinderServoParams, MachineRun, check_waypoints
+from hydromj.sim.run_config import RunConfig
 from hydromj.sim.scene import resolve_scene, scene_digest
 
 KIND = "circuit"
@@ -181,9 +181,7 @@ class MachineSpec:
         if group == "run" and rest == "fast_path":
             return dataclasses.replace(self, fast_path=_flag(name, text))
         if group == "run" and rest in ("duration_s", "timestep_s", "control_rate_hz"):
-            value = _number(name, text)
-            if not (math.isfinite(value) and value > 0):
-                raise ParameterError(f"{name} = {value!r} must be positive")
+            value = _typed(RunConfig, rest, name, text)  # the elbow's run's ranges
             return dataclasses.replace(self, **{rest: value})
         if group == "servo":
             return dataclasses.replace(

@@ -25,6 +25,7 @@ import numpy as np
 from hydromj.hydraulics.circuit import (
     POWER_PISTONS,
     POWER_PUMP,
+    POWER_PUMP_LEAK,
     POWER_RELIEF,
     POWER_VALVES,
     POWER_WORK,
@@ -164,7 +165,9 @@ def energy_balance() -> dict:
                 beta = bulk_modulus(pressure, supply.bulk_modulus_pa, supply.entrained_air_fraction)
                 stored += (pressure - tank) * volume / beta * step[state_base(k) + index]
     e = trace.energy_j[-1]
-    heat_and_work = e[[POWER_RELIEF, POWER_VALVES, POWER_PISTONS, POWER_WORK]].sum()
+    heat_and_work = e[
+        [POWER_RELIEF, POWER_PUMP_LEAK, POWER_VALVES, POWER_PISTONS, POWER_WORK]
+    ].sum()
     return {
         "pump_j": float(e[POWER_PUMP]),
         "relief_j": float(e[POWER_RELIEF]),

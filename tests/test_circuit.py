@@ -18,6 +18,7 @@ from hydromj.hydraulics.circuit import (
     N_POWERS,
     POWER_PISTONS,
     POWER_PUMP,
+    POWER_PUMP_LEAK,
     POWER_RELIEF,
     POWER_STORED,
     POWER_VALVES,
@@ -355,9 +356,18 @@ def test_energy_balance_pump_equals_work_heat_and_storage():
 
     trace, branches = _two_cylinder_run(PUMP, currents, duration_s=1.2, samples=6001)
     energy = trace.energy_j[-1]
-    for term in (POWER_PUMP, POWER_RELIEF, POWER_VALVES, POWER_PISTONS, POWER_WORK):
+    for term in (
+        POWER_PUMP,
+        POWER_RELIEF,
+        POWER_PUMP_LEAK,
+        POWER_VALVES,
+        POWER_PISTONS,
+        POWER_WORK,
+    ):
         assert energy[term] != 0.0
-    heat_and_work = energy[[POWER_RELIEF, POWER_VALVES, POWER_PISTONS, POWER_WORK]].sum()
+    heat_and_work = energy[
+        [POWER_RELIEF, POWER_PUMP_LEAK, POWER_VALVES, POWER_PISTONS, POWER_WORK]
+    ].sum()
     stored = _stored_from_states(trace, PUMP, branches)
     assert energy[POWER_RELIEF] > 0.01 * energy[POWER_PUMP]  # the relief did crack
     assert heat_and_work + stored == pytest.approx(energy[POWER_PUMP], rel=1e-3)

@@ -106,7 +106,7 @@ def test_boom_energy_terms_close_and_the_pump_pays_for_the_relief(free_space_run
     to rounding), and what a fixed pump on an idle boom does: most of its energy is heat in
     the relief valve and the valves, little is work on the rods."""
     _, result = free_space_run
-    terms = ("relief", "valves", "pistons", "work", "stored")
+    terms = ("relief", "pump_leak", "valves", "pistons", "work", "stored")
     pump = result["energy/pump_j"][-1]
     assert sum(result[f"energy/{t}_j"][-1] for t in terms) == pytest.approx(pump, rel=1e-9)
     assert result["energy/relief_j"][-1] > 0.3 * pump
@@ -177,6 +177,14 @@ def test_hydromj_run_on_a_boom_scene_writes_every_pressure_flow_and_the_supply(t
         ),
         (["--set", "supply.ideal=maybe"], "expected true or false"),
         (["--set", "run.control_rate_hz=3000"], "whole number of MuJoCo steps"),
+        (
+            ["--set", "run.control_rate_hz=0.5"],
+            r"control_rate_hz = 0.5 is outside .* \[1, 1e\+06\]",
+        ),
+        (
+            ["--set", "run.duration_s=0.0025"],
+            "not a whole number .at least one. of controller ticks",
+        ),
         (["--set", "run.timestep_s=0.01"], "needs a step below"),
         (["--controller", "pd"], "is a hydraulic circuit"),
     ],

@@ -7,8 +7,9 @@ belong to MuJoCo, or to a reference's masses); the chambers follow
 - sum of what the valves draw`` (held when ideal).
 
 :func:`circuit_powers` splits the power the supply delivers (pressures above tank) into what
-the valves, the piston seals and the relief valve turn into heat, the work on the rods and
-what the oil and gas store: they sum exactly, term by term, to the pump's power.
+the valves, the piston seals, the relief valve and the pump's own leakage turn into heat, the
+work on the rods and what the oil and gas store: they sum exactly, term by term, to the
+pump's power.
 """
 
 from __future__ import annotations
@@ -61,17 +62,32 @@ from hydromj.hydraulics.cylinder import (
 from hydromj.hydraulics.fluid import bulk_modulus
 from hydromj.hydraulics.jit import jitable
 from hydromj.hydraulics.spool_valve import spool_acceleration, valve_flows
-from hydromj.hydraulics.supply import pump_flow, relief_flow, supply_capacitance
+from hydromj.hydraulics.supply import (
+    displacement_flow,
+    pump_flow,
+    pump_leakage,
+    relief_flow,
+    supply_capacitance,
+)
 
 # Terms of circuit_powers [W].
-POWER_PUMP = 0  # (P_s - P_R) Q_pump: what the supply delivers
+POWER_PUMP = 0  # (P_s - P_R) times the pump's displaced flow: what the supply delivers
 POWER_RELIEF = 1  # heat in the relief valve
 POWER_VALVES = 2  # heat in the valves' lands (orifices and leakage)
 POWER_PISTONS = 3  # heat in the piston seals' leakage
 POWER_WORK = 4  # the pressures' work on the rods, above tank pressure
 POWER_STORED = 5  # what the oil and the accumulator's gas store
-N_POWERS = 6
-POWER_NAMES = ("pump_w", "relief_w", "valves_w", "pistons_w", "work_w", "stored_w")
+POWER_PUMP_LEAK = 6  # heat in the pump's own leakage back to tank
+N_POWERS = 7
+POWER_NAMES = (
+    "pump_w",
+    "relief_w",
+    "valves_w",
+    "pistons_w",
+    "work_w",
+    "stored_w",
+    "pump_leak_w",
+)
 
 
 @jitable
@@ -200,7 +216,7 @@ def branch_force(
 @jitable
 def circuit_powers(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """Write the power terms (``POWER_*``) [W] into ``out``, every pressure taken above the
-    tank's: ``pump = relief + valves + pistons + work + stored``."""
+    tank's: ``pump = relief + pump_leak + valves + pistons + work + stored``."""
     tank = p[S_RETURN]
     supply = supply_pressure(y, p) - tank
     rates = np.empty(len(y))
@@ -238,9 +254,11 @@ def circuit_powers(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray)
     if p[S_IDEAL] > 0.0:
         out[POWER_PUMP] = supply * drawn
         out[POWER_RELIEF] = 0.0
+        out[POWER_PUMP_LEAK] = 0.0
     else:
-        out[POWER_PUMP] = supply * pump_flow(y[SUPPLY_PRESSURE], p)
+        out[POWER_PUMP] = supply * displacement_flow(y[SUPPLY_PRESSURE], p)
         out[POWER_RELIEF] = supply * relief_flow(y[SUPPLY_PRESSURE], p)
+        out[POWER_PUMP_LEAK] = supply * pump_leakage(y[SUPPLY_PRESSURE], p)
         stored += supply * supply_capacitance(y[SUPPLY_PRESSURE], p) * rates[SUPPLY_PRESSURE]
     out[POWER_VALVES] = valves
     out[POWER_PISTONS] = pistons

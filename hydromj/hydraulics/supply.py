@@ -27,14 +27,26 @@ from hydromj.hydraulics.jit import jitable
 
 
 @jitable
-def pump_flow(supply_pa: float, p: np.ndarray) -> float:
-    """What the pump delivers [m^3/s]: its displacement flow (destroked linearly over the
-    compensator's band above its setting, when it has one), less its leakage."""
+def displacement_flow(supply_pa: float, p: np.ndarray) -> float:
+    """What the pump's displacement sweeps [m^3/s]: its full flow, destroked linearly over
+    the compensator's band above its setting when it has one."""
     full = p[S_PUMP_FLOW]
     if p[S_COMPENSATOR] > 0.0:
         share = (p[S_COMPENSATOR] + p[S_COMPENSATOR_BAND] - supply_pa) / p[S_COMPENSATOR_BAND]
         full *= min(max(share, 0.0), 1.0)
-    return full - p[S_PUMP_LEAK] * (supply_pa - p[S_RETURN])
+    return full
+
+
+@jitable
+def pump_leakage(supply_pa: float, p: np.ndarray) -> float:
+    """What leaks back through the pump to tank [m^3/s]: ``C_p (P_s - P_R)``."""
+    return p[S_PUMP_LEAK] * (supply_pa - p[S_RETURN])
+
+
+@jitable
+def pump_flow(supply_pa: float, p: np.ndarray) -> float:
+    """What the pump delivers [m^3/s]: its displacement flow less its leakage."""
+    return displacement_flow(supply_pa, p) - pump_leakage(supply_pa, p)
 
 
 @jitable

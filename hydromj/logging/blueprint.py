@@ -25,7 +25,7 @@ CIRCUIT_PLOTS = (
     ("Forces [N] and torques [N·m]", "force"),
     ("Valve flows into the chambers [m^3/s]", "flow"),
     ("Supply: pressure [Pa], pump, relief, drawn flows [m^3/s]", "supply"),
-    ("Energy: pump, relief, valves, seals, work, stored [J]", "energy"),
+    ("Energy: pump, relief, its leakage, valves, seals, work, stored [J]", "energy"),
 )
 """The views of a run of a circuit model (:mod:`hydromj.sim.machine_run`)."""
 

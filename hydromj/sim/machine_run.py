@@ -177,6 +177,12 @@ class MachineRun:
         self.steps_per_tick = round(per_tick)
         self.period_s = self.steps_per_tick * dt
         self.ticks = round(duration_s / self.period_s)
+        if self.ticks < 1 or abs(self.ticks * self.period_s - duration_s) > 1e-9 * duration_s:
+            self.plant.close()
+            raise ParameterError(
+                f"run.duration_s = {duration_s:g} s is not a whole number (at least one) of "
+                f"controller ticks of {self.period_s:g} s"
+            )
         self.servo = servo or CylinderServoParams()
         self.cylinders = self.plant.names
         given = dict(waypoints_from_model(scene.model, self.cylinders))
