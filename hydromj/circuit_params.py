@@ -255,7 +255,11 @@ class VaneParams:
         1.0, "N·m·s/rad", 0.0, 1e6, "estimate: the vane's seals (0.5 to 5)"
     )
     friction_speed_rad_s: float = param(
-        0.01, "rad/s", 1e-6, 10.0, "regularisation: Coulomb friction as tanh(ω / this)"
+        0.05,
+        "rad/s",
+        1e-6,
+        10.0,
+        "regularisation: tanh(ω / this); 0.05 keeps it within MuJoCo's step on light links",
     )
     end_stop_stiffness_nm_rad: float = param(
         1e4, "N·m/rad", 1.0, 1e9, "estimate: the stop pressed 0.01 rad under 100 N·m"

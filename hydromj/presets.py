@@ -13,7 +13,7 @@ from typing import TypeVar
 from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.errors import ParameterError
 from hydromj.params import HydraulicParams
-from hydromj.units import bar_to_pa, lpm_to_m3_s
+from hydromj.units import bar_to_pa, lpm_to_m3_s, psi_to_pa
 
 T = TypeVar("T")
 
@@ -23,11 +23,13 @@ PRESETS: dict[str, HydraulicParams] = {
 
 SUPPLY_PRESETS: dict[str, SupplyParams] = {
     "ideal_210bar": SupplyParams(),
+    "sarcos_3000psi": SupplyParams(supply_pressure_pa=psi_to_pa(3000.0)),
     "excavator_pump": SupplyParams(ideal=False),
     "compensated_pump": SupplyParams(ideal=False, compensator_pressure_pa=bar_to_pa(210.0)),
 }
-"""An ideal 210 bar supply; a fixed pump (40 L/min) with relief at 230 bar and a 1 L
-accumulator; the same pump pressure-compensated at 210 bar."""
+"""An ideal 210 bar supply; the SARCOS arm's ideal 3000 psi (the elbow's); a fixed pump
+(40 L/min) with relief at 230 bar and a 1 L accumulator; the same pump pressure-compensated
+at 210 bar."""
 
 VALVE_PRESETS: dict[str, SpoolValveParams] = {
     "proportional_60lpm": SpoolValveParams(),
@@ -37,9 +39,17 @@ VALVE_PRESETS: dict[str, SpoolValveParams] = {
         damping_ratio=0.7,
         leakage_flow_m3_s=lpm_to_m3_s(0.6),
     ),
+    "servo_4lpm": SpoolValveParams(
+        rated_flow_m3_s=lpm_to_m3_s(4.0),
+        natural_frequency_rad_s=2.0 * math.pi * 200.0,
+        damping_ratio=0.7,
+        leakage_flow_m3_s=lpm_to_m3_s(0.1),
+    ),
 }
 """A 60 L/min servo-proportional valve (40 Hz, critically lapped); a 40 L/min servo valve
-(120 Hz, more pilot leakage). Class estimates, not one maker's datasheet."""
+(120 Hz, more pilot leakage); a 4 L/min miniature servo valve (200 Hz: an arm joint's, as the
+SARCOS elbow's jet-pipe valve passes a few L/min). Class estimates, not one maker's
+datasheet."""
 
 CYLINDER_PRESETS: dict[str, CylinderParams] = {
     "boom_70_40": CylinderParams(),

@@ -273,8 +273,8 @@ def _vane_currents(t: float) -> list[float]:
 def test_two_vanes_on_one_supply_converge_to_the_bdf_reference():
     """The SARCOS vane on two hinges of an arm, one pressure-compensated pump, open loop for
     1 s against SciPy's BDF on MuJoCo's rigid-body functions: first order in the step
-    (ratios 1.8-2.2; measured 2.01, 2.01) under 1.5x what was measured (1.23 mrad and
-    0.20 bar at 0.5 ms, 0.61 mrad and 0.092 bar at 0.25 ms)."""
+    (ratios 1.8-2.2; measured 2.01) under 1.5x what was measured (1.23 mrad and 0.17 bar at
+    0.5 ms, 0.61 mrad and 0.086 bar at 0.25 ms)."""
     scene = load_circuit_scene(TWO_VANES)
     assert [b.actuator.kind for b in scene.circuit.branches] == ["vane", "vane"]
     reference = simulate_machine(scene.model, scene.circuit, _vane_currents, 1.0, samples=201)
@@ -282,8 +282,8 @@ def test_two_vanes_on_one_supply_converge_to_the_bdf_reference():
     pressures = [0, 3, 4, 7, 8]
     errors = []
     for dt, (angle_bound, pressure_bound) in {
-        5e-4: (1.23e-3, 2.0e4),
-        2.5e-4: (6.1e-4, 9.2e3),
+        5e-4: (1.23e-3, 1.7e4),
+        2.5e-4: (6.1e-4, 8.6e3),
     }.items():
         plant = CircuitPlant(scene, timestep_s=dt)
         angles, states = [], []
@@ -433,3 +433,66 @@ def test_hydromj_spec_prints_a_circuit_run_and_design_refuses_one(capsys):
     )
     assert main(["design", "boom_ground"]) == 2
     assert "is a hydraulic circuit: the design rule" in capsys.readouterr().err
+
+
+# --- the SARCOS-like arm (issue 21's model) ------------------------------------------------
+
+ARM = MODELS_DIR / "sarcos_arm" / "arm.xml"
+
+
+def test_the_arms_vanes_are_sized_for_its_worst_gravity_torque():
+    """Each vane's stall torque at the supply, ``D_v (P_S - P_R)``, against MuJoCo's gravity
+    torque on its joint at the arm's worst pose (held horizontal): at least 3x (the elbow
+    card's valve-drop rule: about a third of the supply at the design point), and the
+    shoulder's the largest, the wrist's the smallest."""
+    import mujoco
+
+    scene = load_circuit_scene(ARM)
+    m = scene.model
+    d = mujoco.MjData(m)
+    d.qpos[:] = [0.7854, 0.0, 0.0]  # the upper arm horizontal, everything beyond it too
+    mujoco.mj_forward(m, d)
+    supply = scene.circuit.supply
+    span = supply.supply_pressure_pa - supply.return_pressure_pa
+    stall = {
+        b.member.name: b.actuator.displacement_m3_per_rad * span for b in scene.circuit.branches
+    }
+    for name in ("shoulder", "elbow", "wrist"):
+        gravity = abs(d.qfrc_bias[m.joint(name).dofadr[0]])
+        assert stall[name] > 3.0 * gravity, name
+    assert stall["shoulder"] > stall["elbow"] > stall["wrist"]
+
+
+def test_the_arms_wrist_sensor_reads_the_tools_weight_at_rest():
+    """Held still by the servos on the shared supply: the force/torque sensor between wrist and
+    tool reads the tool's weight (1 kg, MuJoCo's g) within 1e-3, the arm quiet (with the seal
+    friction's step check: at a 3.2 ratio the wrist chattered and the sensor read 57 % high)."""
+    import mujoco
+
+    run = MachineRun(load_circuit_scene(ARM), duration_s=3.0)
+    run.run()
+    m, d = run.plant.model, run.plant.data
+    force = d.sensordata[:3]
+    weight = m.body("tool").mass[0] * abs(m.opt.gravity[2])
+    assert np.linalg.norm(force) == pytest.approx(weight, rel=1e-3)
+    assert np.abs(d.qacc).max() < 0.1
+    assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, "wrist_torque") >= 0
+
+
+def test_a_seal_friction_too_stiff_for_the_step_is_refused(tmp_path):
+    text = ARM.read_text().replace(
+        '<numeric name="hydromj:wrist:vane:coulomb_friction_nm" data="0.7"/>',
+        '<numeric name="hydromj:wrist:vane:coulomb_friction_nm" data="0.7"/>'
+        '<numeric name="hydromj:wrist:vane:friction_speed_rad_s" data="0.01"/>',
+    )
+    path = tmp_path / "arm.xml"
+    path.write_text(text.replace('file="../', 'file="'))
+    with pytest.raises(SceneError, match=r"vane 'wrist': its seal friction .* needs a step below"):
+        CircuitPlant(load_circuit_scene(path))
+
+
+def test_the_arm_scene_runs_from_the_cli(tmp_path, capsys):
+    out = tmp_path / "arm.rrd"
+    assert main(["run", "arm_free_space", "--duration", "0.5", "--out", str(out)]) == 0
+    assert "shoulder" in capsys.readouterr().out
+    assert len(read_rrd(out)["/position/wrist/actual_rad"]["time_s"]) == 500

@@ -48,6 +48,12 @@ from hydromj.sim.scene import (
     resolve_scene,
 )
 
+FRICTION_STEP_LIMIT = 1.0
+"""The largest ``dt c / m`` a run may take for an actuator's seal friction, ``c`` its
+slope at rest (``F_c / v_s`` of the regularised Coulomb friction plus the viscous term):
+MuJoCo steps the actuator's force explicitly, and an explicit damper overshoots (the state
+chatters from step to step) above 1, diverges above 2. Measured: the arm's wrist at 3.2
+chattered, its force sensor reading 57 % over the tool's weight at rest."""
 STEP_LIMIT = 0.5
 """The largest ``omega dt`` a run may take for a rod's stiffest mode (its oil column, or its
 end stop, against the mass MuJoCo moves with it): MuJoCo steps the mechanics explicitly in
@@ -291,10 +297,10 @@ def check_travel(model: mujoco.MjModel, spec: CircuitSpec) -> None:
 
 
 def check_circuit_step(model: mujoco.MjModel, spec: CircuitSpec, timestep_s: float) -> None:
-    """Refuse a step too long for an actuator's stiffest mode at the model's initial pose: its
-    oil column ``beta (A1^2/V1 + A2^2/V2)`` or its end stop, against the mass (or inertia)
-    MuJoCo moves with it (``1 / (J M^-1 J^T)`` along the actuator), above
-    :data:`STEP_LIMIT`."""
+    """Refuse a step too long for an actuator at the model's initial pose: its stiffest mode
+    (its oil column ``beta (A1^2/V1 + A2^2/V2)`` or its end stop) above :data:`STEP_LIMIT`,
+    or its seal friction's damping above :data:`FRICTION_STEP_LIMIT`, against the mass (or
+    inertia) MuJoCo moves with it (``1 / (J M^-1 J^T)`` along the actuator)."""
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     moment = np.zeros((model.nu, model.nv))
@@ -311,6 +317,14 @@ def check_circuit_step(model: mujoco.MjModel, spec: CircuitSpec, timestep_s: flo
         beta = spec.supply.bulk_modulus_pa
         v1 = v["cap_dead"] + v["cap_area"] * x
         v2 = v["rod_dead"] + v["rod_area"] * (v["stroke"] - x)
+        damping = v["coulomb"] / v["friction_velocity"] + v["viscous"]
+        if damping * timestep_s / mass >= FRICTION_STEP_LIMIT:
+            raise SceneError(
+                f"{b.actuator.kind} {b.member.name!r}: its seal friction ({damping:.3g} "
+                f"{units['force']}·s/{units['position']} at rest, against {mass:.3g} "
+                f"{units['mass']}) needs a step below {FRICTION_STEP_LIMIT * mass / damping:.3g} "
+                f"s; the run's is {timestep_s:.3g} s (or raise its friction speed)"
+            )
         for what, stiffness in (
             ("oil column", beta * (v["cap_area"] ** 2 / v1 + v["rod_area"] ** 2 / v2)),
             ("end stop", v["stop_stiffness"]),
