@@ -385,7 +385,7 @@ def test_vane_declarations_are_checked(tmp_path, old, new, match):
         load_circuit_scene(path)
 
 
-@pytest.mark.parametrize("scene", ["boom_free_space", "boom_ground", "two_vanes"])
+@pytest.mark.parametrize("scene", ["boom_free_space", "boom_ground", "two_vanes", "arm_free_space"])
 def test_the_compiled_circuit_loop_writes_the_python_loops_rows_bit_for_bit(scene):
     """The same run through the compiled tick loop and through the Python one: every trace
     the same bits (the same functions, called in the same order)."""
@@ -495,4 +495,8 @@ def test_the_arm_scene_runs_from_the_cli(tmp_path, capsys):
     out = tmp_path / "arm.rrd"
     assert main(["run", "arm_free_space", "--duration", "0.5", "--out", str(out)]) == 0
     assert "shoulder" in capsys.readouterr().out
-    assert len(read_rrd(out)["/position/wrist/actual_rad"]["time_s"]) == 500
+    recording = read_rrd(out)
+    assert len(recording["/position/wrist/actual_rad"]["time_s"]) == 500
+    for k in range(3):  # the wrist's force/torque sensor, every component, beside the plots
+        assert len(recording[f"/sensor/wrist_force/{k}"]["time_s"]) == 500
+        assert len(recording[f"/sensor/wrist_torque/{k}"]["time_s"]) == 500

@@ -67,6 +67,7 @@ def run_circuit_ticks(
     length,
     velocity,
     actuator_force,
+    sensordata,
     userdata,
     warnings,
     warnings_at_start,
@@ -168,6 +169,9 @@ def run_circuit_ticks(
         at += READING_SUPPLY
         for i in range(N_POWERS):
             row[at + i] = energy[i]
+        at += N_POWERS
+        for i in range(sensordata.shape[0]):
+            row[at + i] = sensordata[i]
         if not circuit_state_ok(
             qpos, qvel, act, pressure_adrs, warnings, warnings_at_start, userdata[failed_adr]
         ):

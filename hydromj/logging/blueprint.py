@@ -26,6 +26,7 @@ CIRCUIT_PLOTS = (
     ("Valve flows into the chambers [m^3/s]", "flow"),
     ("Supply: pressure [Pa], pump, relief, drawn flows [m^3/s]", "supply"),
     ("Energy: pump, relief, its leakage, valves, seals, work, stored [J]", "energy"),
+    ("MuJoCo sensors (a force/torque sensor's [N], [N·m])", "sensor"),
 )
 """The views of a run of a circuit model (:mod:`hydromj.sim.machine_run`)."""
 

@@ -107,8 +107,9 @@ def force_trace(name: str, kind: str) -> str:
 def trace_names(model: mujoco.MjModel, actuators: Sequence[tuple[str, str]]) -> list[str]:
     """The traces of a run, their entity paths in the recording: per actuator (its name and
     kind) under ``position/``, ``velocity/``, ``pressure/``, ``valve/``, ``force/``,
-    ``flow/``; the supply under ``supply/``, the energies under ``energy/``; MuJoCo's
-    ``qpos_k`` for the 3D view."""
+    ``flow/``; the supply under ``supply/``, the energies under ``energy/``, each of the
+    model's MuJoCo sensors under ``sensor/`` (one trace per component, in its own units: a
+    force sensor's [N]); MuJoCo's ``qpos_k`` for the 3D view."""
     names = ["time_s"] + [f"qpos_{k}" for k in range(model.nq)]
     for c, kind in actuators:
         unit = _SUFFIX[kind][0]
@@ -132,6 +133,17 @@ def trace_names(model: mujoco.MjModel, actuators: Sequence[tuple[str, str]]) -> 
         "supply/drawn_flow_m3_s",
     ]
     names += [f"energy/{n.removesuffix('_w')}_j" for n in POWER_NAMES]
+    names += sensor_traces(model)
+    return names
+
+
+def sensor_traces(model: mujoco.MjModel) -> list[str]:
+    """``sensor/NAME/k`` for every component ``k`` of every MuJoCo sensor, in ``sensordata``
+    order (an unnamed sensor by its index)."""
+    names = []
+    for i in range(model.nsensor):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SENSOR, i) or f"sensor{i}"
+        names += [f"sensor/{name}/{k}" for k in range(int(model.sensor_dim[i]))]
     return names
 
 
@@ -299,6 +311,7 @@ class MachineRun:
                 d.actuator_length,
                 d.actuator_velocity,
                 d.actuator_force,
+                d.sensordata,
                 d.userdata,
                 d.warning.number,
                 warnings_at_start,
@@ -377,4 +390,5 @@ class MachineRun:
         base = READING_BRANCH * len(plant.spec.branches)
         row += list(now[base : base + READING_SUPPLY])
         row += list(energy)
+        row += list(plant.data.sensordata)
         return row
