@@ -19,7 +19,6 @@ from hydromj.hydraulics.circuit_layout import (
     B_CAP_AREA,
     CAP_PRESSURE,
     ROD_PRESSURE,
-    pack_circuit,
     param_base,
 )
 from hydromj.hydraulics.circuit_step import circuit_readings, readings_size, step_circuit
@@ -380,11 +379,30 @@ def test_a_supply_override_of_its_flag_must_be_0_or_1(tmp_path):
     assert scene.circuit.supply.ideal is False
 
 
-def test_the_example_models_load_and_pack():
-    for path in (SLIDE, LEVER):
-        scene = load_circuit_scene(path)
-        spec = scene.circuit
-        assert len(pack_circuit(spec.supply, [(b.valve, b.actuator) for b in spec.branches])) > 0
+def test_the_example_models_declare_what_their_cards_say():
+    """Each example's circuit as its README describes it: the kinds, the supply, the presets'
+    numbers packed where the callbacks read them."""
+    from hydromj.hydraulics.circuit_layout import (
+        B_CAP_AREA,
+        N_BRANCH_PARAMS,
+        N_SUPPLY_PARAMS,
+        S_IDEAL,
+    )
+
+    expected = {
+        SLIDE: (["cylinder"], True),
+        LEVER: (["cylinder"], False),
+        EXAMPLES / "two_vanes.xml": (["vane", "vane"], False),
+    }
+    for path, (kinds, ideal) in expected.items():
+        spec = load_circuit_scene(path).circuit
+        assert [b.actuator.kind for b in spec.branches] == kinds
+        packed = spec.packed()
+        assert len(packed) == N_SUPPLY_PARAMS + len(kinds) * N_BRANCH_PARAMS
+        assert bool(packed[S_IDEAL] == 1.0) is ideal
+        for k, b in enumerate(spec.branches):
+            area = b.actuator.branch_values()["cap_area"]
+            assert packed[param_base(k) + B_CAP_AREA] == area
 
 
 def test_the_readme_shows_the_example_file_as_it_is():

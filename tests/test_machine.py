@@ -441,24 +441,32 @@ ARM = MODELS_DIR / "sarcos_arm" / "arm.xml"
 
 
 def test_the_arms_vanes_are_sized_for_its_worst_gravity_torque():
-    """Each vane's stall torque at the supply, ``D_v (P_S - P_R)``, against MuJoCo's gravity
-    torque on its joint at the arm's worst pose (held horizontal): at least 3x (the elbow
-    card's valve-drop rule: about a third of the supply at the design point), and the
-    shoulder's the largest, the wrist's the smallest."""
+    """Each vane's stall torque at the supply, ``D_v (P_S - P_R)``, against the largest
+    gravity torque MuJoCo computes on its joint over the vanes' travel (a 13^3 grid of poses,
+    at rest): at least 3x (the elbow card's rule, about a third of the supply at the design
+    point), the shoulder's the largest, the wrist's the smallest. Measured 36.4, 11.4 and
+    1.10 N·m, as the model card says."""
+    import itertools
+
     import mujoco
 
     scene = load_circuit_scene(ARM)
     m = scene.model
     d = mujoco.MjData(m)
-    d.qpos[:] = [0.7854, 0.0, 0.0]  # the upper arm horizontal, everything beyond it too
-    mujoco.mj_forward(m, d)
+    worst = np.zeros(m.nv)
+    angles = np.linspace(-1.2, 1.2, 13)
+    for pose in itertools.product(angles, angles, angles):
+        d.qpos[:] = pose
+        mujoco.mj_forward(m, d)
+        worst = np.maximum(worst, np.abs(d.qfrc_bias))
     supply = scene.circuit.supply
     span = supply.supply_pressure_pa - supply.return_pressure_pa
     stall = {
         b.member.name: b.actuator.displacement_m3_per_rad * span for b in scene.circuit.branches
     }
-    for name in ("shoulder", "elbow", "wrist"):
-        gravity = abs(d.qfrc_bias[m.joint(name).dofadr[0]])
+    for name, card in (("shoulder", 36.4), ("elbow", 11.4), ("wrist", 1.10)):
+        gravity = worst[m.joint(name).dofadr[0]]
+        assert gravity == pytest.approx(card, rel=0.01), name
         assert stall[name] > 3.0 * gravity, name
     assert stall["shoulder"] > stall["elbow"] > stall["wrist"]
 

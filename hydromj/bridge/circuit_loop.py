@@ -96,23 +96,17 @@ def run_circuit_ticks(
     readings = np.empty(READING_BRANCH * n + READING_SUPPLY + N_POWERS)
     currents = np.empty(n)
     refs = np.empty((n, 2))
+    # The readings of the state the tick starts from: the last tick's end (the powers do not
+    # depend on the currents the servo is about to set; the positions and flows neither).
+    circuit_readings(
+        act, ctrl, length, velocity, supply_adr, act_adrs, ctrl_adrs, actuator_ids, packed, readings
+    )
+    base = READING_BRANCH * n + READING_SUPPLY
     for tick in range(rows.shape[0]):
         used = word(data_address, MAXUSE_STACK) + word(data_address, MAXUSE_ARENA)
         if used > index[I_ARENA_LIMIT]:
             return tick, ARENA
         t = float_at(data_address, TIME)
-        circuit_readings(
-            act,
-            ctrl,
-            length,
-            velocity,
-            supply_adr,
-            act_adrs,
-            ctrl_adrs,
-            actuator_ids,
-            packed,
-            readings,
-        )
         for k in range(n):
             table = points[point_starts[k] : point_starts[k + 1]]
             x_ref, v_ref = minimum_jerk(table, t)
@@ -120,24 +114,10 @@ def run_circuit_ticks(
             x, v = readings[READING_BRANCH * k], readings[READING_BRANCH * k + 1]
             currents[k] = servo_current(gains[k, 0], gains[k, 1], x_ref, x, v_ref, v, limits[k])
             ctrl[ctrl_adrs[k]] = currents[k]
-        circuit_readings(
-            act,
-            ctrl,
-            length,
-            velocity,
-            supply_adr,
-            act_adrs,
-            ctrl_adrs,
-            actuator_ids,
-            packed,
-            readings,
-        )
-        base = READING_BRANCH * n + READING_SUPPLY
-        powers = readings[base : base + N_POWERS].copy()
+        for i in range(N_POWERS):
+            energy[i] += readings[base + i] * period_s
         for _ in range(steps):
             _mj_step(model_address, data_address)
-        for i in range(N_POWERS):
-            energy[i] += powers[i] * period_s
         circuit_readings(
             act,
             ctrl,

@@ -40,22 +40,19 @@ def constraint_torque(
 
 
 @jitable
-def state_ok(qpos, qvel, hydraulic, warnings, warnings_at_start, failed) -> bool:
-    """The per-tick check: every position, speed and hydraulic state finite (their sum is,
-    short of an overflow only a runaway reaches), no pressure negative, no MuJoCo warning
-    since the start, no failed hydraulic step (``failed`` nonzero)."""
+def _finite_and_quiet(qpos, qvel, states, warnings, warnings_at_start, failed) -> bool:
+    """Every position, speed and actuator state finite (their sum is, short of an overflow
+    only a runaway reaches), no MuJoCo warning since the start, no failed implicit step
+    (``failed`` nonzero): the part of the per-tick check every loop shares."""
     total = 0.0
     for value in qpos:
         total += value
     for value in qvel:
         total += value
-    for value in hydraulic:
+    for value in states:
         total += value
     if not math.isfinite(total) or failed != 0.0:
         return False
-    for k in PRESSURE_STATES:
-        if hydraulic[k] < 0.0:
-            return False
     for k in range(len(warnings)):
         if warnings[k] != warnings_at_start[k]:
             return False
@@ -63,24 +60,24 @@ def state_ok(qpos, qvel, hydraulic, warnings, warnings_at_start, failed) -> bool
 
 
 @jitable
+def state_ok(qpos, qvel, hydraulic, warnings, warnings_at_start, failed) -> bool:
+    """The elbow's per-tick check: :func:`_finite_and_quiet`, and no pressure negative."""
+    if not _finite_and_quiet(qpos, qvel, hydraulic, warnings, warnings_at_start, failed):
+        return False
+    for k in PRESSURE_STATES:
+        if hydraulic[k] < 0.0:
+            return False
+    return True
+
+
+@jitable
 def circuit_state_ok(qpos, qvel, act, pressure_adrs, warnings, warnings_at_start, failed) -> bool:
-    """A circuit's per-tick check, as :func:`state_ok`: every position, speed and activation
-    finite, every pressure (at ``pressure_adrs`` in ``act``) positive (an absolute pressure
-    of zero is an activation never set: the oil law keeps them above it), no MuJoCo warning
-    since the start, no failed implicit step."""
-    total = 0.0
-    for value in qpos:
-        total += value
-    for value in qvel:
-        total += value
-    for value in act:
-        total += value
-    if not math.isfinite(total) or failed != 0.0:
+    """A circuit's per-tick check: :func:`_finite_and_quiet` over its whole activation, and
+    every pressure (at ``pressure_adrs`` in ``act``) positive (an absolute pressure of zero
+    is an activation never set: the oil law keeps them above it)."""
+    if not _finite_and_quiet(qpos, qvel, act, warnings, warnings_at_start, failed):
         return False
     for k in pressure_adrs:
         if act[k] <= 0.0:
-            return False
-    for k in range(len(warnings)):
-        if warnings[k] != warnings_at_start[k]:
             return False
     return True

@@ -179,10 +179,14 @@ def simulate_machine(
     transmission: no contacts), the circuit's right-hand side for the hydraulics, each rod's
     force from the pressures of the moment (not a step's end, as inside MuJoCo's step). From
     the model's initial pose at rest, the activation as the spec says."""
+    import copy
+
     import mujoco
 
     from hydromj.hydraulics.circuit_layout import BRANCH_STATES
 
+    model = copy.copy(model)  # its actuation is switched off below: never the caller's
+    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ACTUATION
     data = mujoco.MjData(model)
     mujoco.mj_resetData(model, data)
     p = spec.packed()
@@ -199,8 +203,6 @@ def simulate_machine(
     inputs = np.empty(BRANCH_INPUTS * n)
     rates = np.empty(size)
     moment = np.zeros((model.nu, nv))
-    saved_flags = model.opt.disableflags
-    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ACTUATION
 
     def f(t: float, x: np.ndarray) -> np.ndarray:
         data.qpos[:] = x[:nq]
@@ -229,12 +231,7 @@ def simulate_machine(
     x0 = np.concatenate([data.qpos.copy(), data.qvel.copy(), y0])
     atol = np.concatenate([np.full(nq + nv, 1e-10), _atol(y0, size, n)[:size]])
     times = np.linspace(0.0, duration_s, samples)
-    try:
-        solution = solve_ivp(
-            f, (0.0, duration_s), x0, method="BDF", t_eval=times, rtol=rtol, atol=atol
-        )
-    finally:
-        model.opt.disableflags = saved_flags
+    solution = solve_ivp(f, (0.0, duration_s), x0, method="BDF", t_eval=times, rtol=rtol, atol=atol)
     if not solution.success:
         raise DivergenceError(f"the machine reference failed: {solution.message}", solution.t[-1])
     x = solution.y.T

@@ -260,6 +260,7 @@ class MachineRun:
         energy = np.zeros(N_POWERS)
         try:
             done = self._compiled_ticks(recorder, energy) if self.fast_path else 0
+            self._read()  # where the Python ticks start (all of them, or the arena's rest)
             for _ in range(done, self.ticks):
                 recorder.append(self._tick(energy))
         except BaseException as exc:  # a failure or an interrupt: keep what was computed
@@ -342,9 +343,13 @@ class MachineRun:
         return done
 
     def _tick(self, energy: np.ndarray) -> list[float]:
+        """One servo tick from the readings of the state it starts at (:meth:`_read` after
+        the last tick): the currents, the energy over the tick (the powers do not depend on
+        the currents), the steps, the readings after them for the row and the next tick.
+        The compiled loop's order exactly."""
         plant = self.plant
         t = plant.time_s
-        before = self._read()
+        before = self._readings
         refs, currents = [], []
         for k, b in enumerate(plant.spec.branches):
             x_ref, v_ref = minimum_jerk(self.waypoints[b.member.name], t)
@@ -353,9 +358,8 @@ class MachineRun:
             refs.append((x_ref, v_ref))
             currents.append(servo_current(kp, kv, x_ref, x, v_ref, v, b.valve.rated_current_a))
         plant.set_currents(currents)
-        powers = self._read()[-N_POWERS:]  # with this tick's currents, over its steps
+        energy += before[-N_POWERS:] * self.period_s
         plant.step(self.steps_per_tick, check_each=False)
-        energy += powers * self.period_s
         return self._row(refs, currents, energy)
 
     def _read(self) -> np.ndarray:
@@ -378,7 +382,7 @@ class MachineRun:
 
     def _row(self, refs, currents, energy) -> list[float]:
         plant = self.plant
-        now = self._read()
+        now = self._read()  # the state after the tick: the row's, and the next tick's start
         forces = plant.forces_n()
         row = [plant.time_s, *plant.data.qpos]
         for k in range(len(plant.spec.branches)):
