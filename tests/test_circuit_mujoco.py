@@ -356,6 +356,7 @@ def _slide(
             "narrower than the valve's rated current",
         ),
         ({"option": 'integrator="RK4"'}, 'under "RK4"'),
+        ({"option": 'actuatorgroupdisable="0"'}, "actuatorgroupdisable covers its group 0"),
         (
             {"joint": 'type="slide" limited="true" range="-0.2 0.6"'},
             "a chamber's volume would not stay positive",

@@ -364,6 +364,12 @@ def check_valve_settings(
         ignored.append("forcelimited (the force comes from the pressures, limited by the supply)")
     if model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ACTUATION:
         ignored.append('<flag actuation="disable"/> (the valve would drive nothing)')
+    group = int(model.actuator_group[i])
+    if 0 <= group < 31 and model.opt.disableactuator & (1 << group):
+        ignored.append(
+            f"actuatorgroupdisable covers its group {group} (MuJoCo would skip its callbacks: "
+            "its hydraulics frozen, or a whole circuit's if it is the one that integrates it)"
+        )
     if ignored:
         raise SceneError(f"actuator {name!r}: {'; '.join(ignored)}")
 
