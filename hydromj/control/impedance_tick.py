@@ -92,17 +92,12 @@ def parameter_row(
 
 
 @jitable
-def impedance_tick(p, r, s, desired, torque_desired, measurement, out) -> float:
-    """One tick: the valve current [A] for ``measurement`` (time, θ, θ̇, P1, P2, τ_e in SI);
-    ``s`` advances in place and ``out`` receives the signals of :data:`SIGNAL_NAMES`.
-
-    ``p`` is :func:`parameter_row`, ``r`` the reduced model's row, ``desired`` the setpoint
-    (θ_d and three derivatives) and ``torque_desired`` τ_d with two rates, both at the
-    measurement's time. The first tick starts the filters at the joint's state.
-    """
-    theta, omega = measurement[1], measurement[2]
-    load_pressure = measurement[3] - measurement[4]
-    tau = measurement[5]
+def filter_tick(p, s, desired, torque_desired, theta, omega, tau):
+    """Eq. 19's part of a tick for one axis: the filters started (the first tick, at the
+    joint's state), advanced a tick in ``s``; returns θ_I, θ̇_I, θ̈_I now, the feed-forward's
+    motion half a tick on (θ_I there, and the θ̇, θ̈, jerk of θ_I or, robust, θ_I^free) and the
+    filtered torque rate. ``p`` is :func:`parameter_row`; the arm's controller runs it per
+    joint or task axis and takes the rigid-body terms from its own model."""
     robust = p[P_ROBUST] != 0.0
     if s[S_STARTED] == 0.0:  # a bumpless start
         s[S_X], s[S_V], s[S_Z], s[S_Z_RATE] = theta, omega, tau, 0.0
@@ -134,6 +129,24 @@ def impedance_tick(p, r, s, desired, torque_desired, measurement, out) -> float:
         a_mid, j_mid = accelerations(m, b, k, fx_mid, v_mid, u_free, u_free_rate)
         s[S_FREE_X], s[S_FREE_V] = held_step(p, P_STEP, fx, fv, u_free)
         # the gravity term stays at θ_I's midpoint (x_mid)
+    return x, v, a, x_mid, v_mid, a_mid, j_mid, rate
+
+
+@jitable
+def impedance_tick(p, r, s, desired, torque_desired, measurement, out) -> float:
+    """One tick: the valve current [A] for ``measurement`` (time, θ, θ̇, P1, P2, τ_e in SI);
+    ``s`` advances in place and ``out`` receives the signals of :data:`SIGNAL_NAMES`.
+
+    ``p`` is :func:`parameter_row`, ``r`` the reduced model's row, ``desired`` the setpoint
+    (θ_d and three derivatives) and ``torque_desired`` τ_d with two rates, both at the
+    measurement's time. The first tick starts the filters at the joint's state.
+    """
+    theta, omega = measurement[1], measurement[2]
+    load_pressure = measurement[3] - measurement[4]
+    tau = measurement[5]
+    x, v, a, x_mid, v_mid, a_mid, j_mid, rate = filter_tick(
+        p, s, desired, torque_desired, theta, omega, tau
+    )
     p_ref = pressure_for(r, x, v, a, tau)
     # Feed-forward at mid-tick (the held current's mean), τ_e extrapolated there.
     tau_mid = tau + 0.5 * p[P_PERIOD] * rate

@@ -47,3 +47,27 @@ def servo_current(
     """``K_p (x_ref - x) + K_v (v_ref - v)`` clipped to ``±limit_a`` [A]."""
     raw = position_gain * (reference - position) + velocity_gain * (reference_rate - rate)
     return min(max(raw, -limit_a), limit_a)
+
+
+def minimum_jerk_derivatives(points: np.ndarray, t: float) -> tuple[float, float, float, float]:
+    """Position and its first three rates [per s, s², s³] at ``t`` along ``points`` (the
+    impedance filters' setpoint: the jerk feeds the feed-forward's pressure rate)."""
+    n = points.shape[0]
+    if t <= points[0, 0] or n == 1:
+        return float(points[0, 1]), 0.0, 0.0, 0.0
+    if t >= points[n - 1, 0]:
+        return float(points[n - 1, 1]), 0.0, 0.0, 0.0
+    k = int(np.searchsorted(points[:, 0], t, side="right")) - 1
+    span = points[k + 1, 0] - points[k, 0]
+    s = (t - points[k, 0]) / span
+    step = points[k + 1, 1] - points[k, 1]
+    shape = s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
+    slope = 30.0 * s**2 * (1.0 - s) ** 2
+    curve = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s)
+    jerk = 60.0 * (1.0 - 6.0 * s + 6.0 * s**2)
+    return (
+        float(points[k, 1] + step * shape),
+        float(step * slope / span),
+        float(step * curve / span**2),
+        float(step * jerk / span**3),
+    )

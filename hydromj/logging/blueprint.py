@@ -30,6 +30,18 @@ CIRCUIT_PLOTS = (
 )
 """The views of a run of a circuit model (:mod:`hydromj.sim.machine_run`)."""
 
+ARM_PLOTS = (
+    ("Task point: desired, impedance, actual [m, rad]", "task/pose"),
+    ("Wrench on the tool from outside; the force asked [N, N·m]", "task/force"),
+    ("Joints: desired, impedance, actual [rad]", "joint"),
+    ("Load pressures: the feed-forward's reference and the vane's [Pa]", "load_pressure"),
+    ("Valve currents: feed-forward, feedback, applied [A]", "current"),
+    ("Chamber pressures [Pa]", "pressure"),
+    ("Supply: pressure [Pa], pump, relief, drawn flows [m^3/s]", "supply"),
+    ("Wrist force/torque sensor [N, N·m]", "sensor"),
+)
+"""The views of a run of an arm under its impedance controller (:mod:`hydromj.sim.arm_run`)."""
+
 
 def blueprint(
     prefixes: Sequence[str] = ("",), plots: Sequence[tuple[str, str]] = PLOTS

@@ -17,7 +17,7 @@ from hydromj.bridge.circuit_blocks import CircuitSpec
 from hydromj.bridge.readings import circuit_state_ok
 from hydromj.errors import DivergenceError, ParameterError
 from hydromj.hydraulics.circuit_layout import CAP_PRESSURE, ROD_PRESSURE, SPOOL_POSITION
-from hydromj.sim.circuit_scene import CircuitScene, check_circuit_step, extensions
+from hydromj.sim.circuit_scene import CircuitScene, check_circuit_step, extensions, start_pose
 
 
 class CircuitPlant:
@@ -50,9 +50,10 @@ class CircuitPlant:
         self.reset()
 
     def reset(self, chamber_pa: float | None = None) -> None:
-        """Back to the model's initial pose at rest, the circuit's activation as
+        """Back to the run's start pose at rest (:func:`~hydromj.sim.circuit_scene.start_pose`),
+        the circuit's activation as
         :meth:`~hydromj.bridge.circuit_blocks.CircuitSpec.initial_activation` says."""
-        mujoco.mj_resetData(self.model, self.data)
+        start_pose(self.model, self.data)
         for adr, states in self.spec.initial_activation(chamber_pa).items():
             self.data.act[adr : adr + len(states)] = states
         blocks.data_block(self.model, self.data)[:] = 0.0

@@ -178,7 +178,7 @@ def simulate_machine(
     mechanics (mass matrix, bias and passive forces, each cylinder's moment along its
     transmission: no contacts), the circuit's right-hand side for the hydraulics, each rod's
     force from the pressures of the moment (not a step's end, as inside MuJoCo's step). From
-    the model's initial pose at rest, the activation as the spec says."""
+    the run's start pose at rest (the ``home`` keyframe's, if any), the activation as the spec says."""
     import copy
 
     import mujoco
@@ -187,8 +187,10 @@ def simulate_machine(
 
     model = copy.copy(model)  # its actuation is switched off below: never the caller's
     model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ACTUATION
+    from hydromj.sim.circuit_scene import start_pose
+
     data = mujoco.MjData(model)
-    mujoco.mj_resetData(model, data)
+    start_pose(model, data)
     p = spec.packed()
     n = len(spec.branches)
     size = circuit_size(n)

@@ -253,6 +253,20 @@ UNITS = {
 """How each actuator kind speaks: its position's and force's units, and its mounting field."""
 
 
+START_KEY = "home"
+"""A keyframe of this name, if the model has one, gives the pose a run starts from (its
+``qpos``, at rest); else MuJoCo's ``qpos0``."""
+
+
+def start_pose(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """Reset ``data`` to where a run starts: at rest, in the ``home`` keyframe's pose if the
+    model has one (:data:`START_KEY`), else at ``qpos0``."""
+    mujoco.mj_resetData(model, data)
+    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, START_KEY)
+    if key >= 0:
+        data.qpos[:] = model.key_qpos[key]
+
+
 def extensions(model: mujoco.MjModel, data: mujoco.MjData, spec: CircuitSpec) -> np.ndarray:
     """Each actuator's position along its travel in ``data`` (its actuator length less the
     retracted: a cylinder's extension [m], a vane's angle from one end [rad])."""
@@ -269,6 +283,7 @@ def check_travel(model: mujoco.MjModel, spec: CircuitSpec) -> None:
     """Every actuator starts within its travel, and a joint's range keeps both chambers'
     volumes positive."""
     data = mujoco.MjData(model)
+    start_pose(model, data)
     mujoco.mj_forward(model, data)
     for b, x in zip(spec.branches, extensions(model, data, spec), strict=True):
         v = b.actuator.branch_values()
@@ -302,6 +317,7 @@ def check_circuit_step(model: mujoco.MjModel, spec: CircuitSpec, timestep_s: flo
     or its seal friction's damping above :data:`FRICTION_STEP_LIMIT`, against the mass (or
     inertia) MuJoCo moves with it (``1 / (J M^-1 J^T)`` along the actuator)."""
     data = mujoco.MjData(model)
+    start_pose(model, data)
     mujoco.mj_forward(model, data)
     moment = np.zeros((model.nu, model.nv))
     mujoco.mju_sparse2dense(

@@ -1,0 +1,247 @@
+"""A run of an arm under the paper's impedance controller for N joints
+(:class:`~hydromj.control.arm_controller.ArmImpedanceController`), in joint or task space:
+the circuit's plant stepped in MuJoCo, the controller fed each tick with the joints, the
+vanes' pressures and the wrist sensor's wrench, its nominal rigid-body model a copy of the
+scene's (perturbed if asked), a payload and the surface's contact applied to the plant only.
+
+The controller runs in Python (its inverse dynamics are MuJoCo's ``mj_inverse`` on the
+nominal model): a run records every trace of a circuit's run (:mod:`.machine_run`) and the
+controller's own, per joint (``joint/``, ``load_pressure/``, ``current/``) and per task axis
+(``task/pose/``, ``task/force/``).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from collections.abc import Mapping
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from hydromj.arm_params import NominalModelParams, PayloadParams, SurfaceParams
+from hydromj.control.arm_controller import (
+    SIGNALS_PER_JOINT,
+    TASK_AXES,
+    ArmImpedanceController,
+    ArmLoopGains,
+    ArmMeasurement,
+    TaskImpedanceParams,
+    check_space,
+)
+from hydromj.control.impedance_filter import ImpedanceParams
+from hydromj.control.task_space import KinematicsParams
+from hydromj.control.waypoints import minimum_jerk_derivatives
+from hydromj.environments.contact import contact_parameters
+from hydromj.errors import ParameterError
+from hydromj.hydraulics.circuit_step import READING_BRANCH
+from hydromj.sim.arm_model import NominalArm, joint_reduced_model
+from hydromj.sim.arm_scene import ArmScene
+from hydromj.sim.machine_run import MachineRun
+
+POSE_UNITS = {"x": "m", "z": "m", "pitch": "rad"}
+FORCE_UNITS = {"x": "n", "z": "n", "pitch": "nm"}
+
+
+def arm_trace_names(joints: tuple[str, ...]) -> list[str]:
+    """The controller's traces of an arm's run, per joint and per task axis."""
+    names = []
+    for j in joints:
+        names += [f"joint/{j}/desired_rad", f"joint/{j}/impedance_rad", f"joint/{j}/actual_rad"]
+        names += [f"load_pressure/{j}/reference_pa", f"load_pressure/{j}/actual_pa"]
+        names += [f"current/{j}/feedforward_a", f"current/{j}/feedback_a"]
+        names += [f"current/{j}/unsaturated_a", f"current/{j}/applied_a"]
+    for which in ("desired", "impedance", "actual"):
+        names += [f"task/pose/{which}_{a}_{POSE_UNITS[a]}" for a in TASK_AXES]
+    names += [f"task/force/wrench_{a}_{FORCE_UNITS[a]}" for a in TASK_AXES]
+    names += [f"task/force/asked_{a}_{FORCE_UNITS[a]}" for a in TASK_AXES]
+    return names
+
+
+def pose_trace(axis: str, which: str = "actual") -> str:
+    """The trace of the task point's pose along ``axis`` (desired, impedance or actual)."""
+    return f"task/pose/{which}_{axis}_{POSE_UNITS[axis]}"
+
+
+def wrench_trace(axis: str) -> str:
+    """The trace of the wrench from outside on the tool along ``axis``."""
+    return f"task/force/wrench_{axis}_{FORCE_UNITS[axis]}"
+
+
+def _series_setpoints(tables: list[np.ndarray]):
+    def setpoints(t: float) -> np.ndarray:
+        return np.array([minimum_jerk_derivatives(table, t) for table in tables])
+
+    return setpoints
+
+
+def apply_payload(model: mujoco.MjModel, body: int, payload: PayloadParams) -> None:
+    """Add a point mass at a body's centre of mass (its inertia about the centre unchanged)
+    and recompute MuJoCo's derived constants."""
+    if payload.mass_kg > 0.0:
+        model.body_mass[body] += payload.mass_kg
+        mujoco.mj_setConst(model, mujoco.MjData(model))
+
+
+def apply_surface(model: mujoco.MjModel, geom: int, tool: int, surface: SurfaceParams) -> None:
+    """Set the surface geom's contact with the tool to ``K pen + B pen_rate`` (its solref,
+    solimp and a priority above the tip's, so its own values are the contact's)."""
+    if geom < 0:
+        return
+    params = contact_parameters(
+        model, tool, int(model.geom_bodyid[geom]), surface.stiffness_n_m, surface.damping_n_s_m
+    )
+    model.geom_solref[geom] = params.solref
+    model.geom_solimp[geom] = params.solimp
+    model.geom_priority[geom] = max(int(model.geom_priority.max()), 0) + 1
+
+
+class ArmRun(MachineRun):
+    """One run of an arm's scene under its impedance controller (``space`` joint or task;
+    default the scene's); the rest as :class:`~hydromj.sim.machine_run.MachineRun`."""
+
+    def __init__(
+        self,
+        arm: ArmScene,
+        duration_s: float = 3.0,
+        space: str | None = None,
+        joint_impedance: ImpedanceParams | None = None,
+        task_impedance: TaskImpedanceParams | None = None,
+        loop_gains: ArmLoopGains | None = None,
+        kinematics: KinematicsParams | None = None,
+        nominal: NominalModelParams | None = None,
+        payload: PayloadParams | None = None,
+        surface: SurfaceParams | None = None,
+        task_waypoints: Mapping[str, np.ndarray] | None = None,
+        force_waypoints: Mapping[str, np.ndarray] | None = None,
+        joint_waypoints: Mapping[str, np.ndarray] | None = None,
+        timestep_s: float | None = None,
+        control_rate_hz: float = 1000.0,
+    ) -> None:
+        self.arm = arm
+        self.space = space or arm.space
+        check_space(self.space)
+        self.payload = payload or PayloadParams()
+        self.surface = surface or arm.surface
+        self.loop_gains = loop_gains or ArmLoopGains()
+        model = copy.copy(arm.model)
+        apply_payload(model, arm.tool_body, self.payload)
+        apply_surface(model, arm.surface_geom, arm.tool_body, self.surface)
+        plant_scene = dataclasses.replace(arm.circuit, model=model)
+        super().__init__(
+            plant_scene,
+            duration_s=duration_s,
+            timestep_s=timestep_s,
+            control_rate_hz=control_rate_hz,
+            fast_path=False,
+        )
+        self.nominal_params = nominal or NominalModelParams()
+        self.nominal = NominalArm(arm, self.nominal_params)
+        spec = self.plant.spec
+        q0 = self.plant.data.qpos[list(arm.qpos_adrs)].copy()
+        full = np.zeros((model.nv, model.nv))
+        probe = mujoco.MjData(self.nominal.model)
+        mujoco.mj_forward(self.nominal.model, probe)
+        mujoco.mj_fullM(self.nominal.model, probe, full)
+        friction = self.nominal_params.friction_scale
+        self.joint_models = [
+            joint_reduced_model(b, spec.supply, float(full[dof, dof]), friction)
+            for b, dof in zip(spec.branches, arm.dofs, strict=True)
+        ]
+        gains = [
+            self.loop_gains.for_joint(r, b.valve.rated_current_a)
+            for r, b in zip(self.joint_models, spec.branches, strict=True)
+        ]
+        self.task_waypoints = self._tables(
+            arm.task_waypoints, task_waypoints, TASK_AXES, self.nominal.task_pose(q0), "task"
+        )
+        self.force_waypoints = self._tables(
+            arm.force_waypoints, force_waypoints, TASK_AXES, np.zeros(3), "force"
+        )
+        self.joint_waypoints = self._tables(
+            arm.joint_waypoints, joint_waypoints, arm.joint_names, q0, "joint"
+        )
+        forces = _series_setpoints(list(self.force_waypoints.values()))
+        self.controller = ArmImpedanceController(
+            self.nominal,
+            self.joint_models,
+            gains,
+            space=self.space,
+            joint_impedance=joint_impedance,
+            task_impedance=task_impedance,
+            joint_setpoints=_series_setpoints(list(self.joint_waypoints.values())),
+            task_setpoints=_series_setpoints(list(self.task_waypoints.values())),
+            forces=lambda t: forces(t)[:, :3],
+            kinematics=kinematics,
+        )
+        self.controller.reset(self.period_s)
+        self.retracted = np.array([b.actuator.branch_values()["retracted_length"] for b in spec.branches])
+        self.names = self.names + arm_trace_names(arm.joint_names)
+
+    def _tables(self, declared, given, keys, start, what) -> dict[str, np.ndarray]:
+        tables = dict(declared)
+        tables.update(given or {})
+        unknown = sorted(set(tables) - set(keys))
+        if unknown:
+            self.plant.close()
+            raise ParameterError(
+                f"{what} waypoints for {', '.join(unknown)}: unknown (known: {', '.join(keys)})"
+            )
+        return {k: tables.get(k, np.array([[0.0, start[i]]])) for i, k in enumerate(keys)}
+
+    def metadata(self) -> dict[str, Any]:
+        data = super().metadata()
+        c = self.controller
+        data["controller"] = {
+            "space": self.space,
+            "joint_impedance": dataclasses.asdict(c.joint_impedance),
+            "task_impedance": dataclasses.asdict(c.task_impedance),
+            "loop_gains": dataclasses.asdict(self.loop_gains),
+            "kinematics": dataclasses.asdict(c.kinematics),
+            "nominal": dataclasses.asdict(self.nominal_params),
+            "payload": dataclasses.asdict(self.payload),
+            "surface": dataclasses.asdict(self.surface),
+            "task_waypoints": {k: v.tolist() for k, v in self.task_waypoints.items()},
+            "force_waypoints": {k: v.tolist() for k, v in self.force_waypoints.items()},
+            "joint_waypoints": {k: v.tolist() for k, v in self.joint_waypoints.items()},
+        }
+        return data
+
+    def measurement(self) -> ArmMeasurement:
+        """What the controller reads now (the readings after the last tick)."""
+        plant, arm = self.plant, self.arm
+        d = plant.data
+        n = len(arm.dofs)
+        readings = self._readings
+        cap = np.array([readings[READING_BRANCH * k + 2] for k in range(n)])
+        rod = np.array([readings[READING_BRANCH * k + 3] for k in range(n)])
+        q = d.qpos[list(arm.qpos_adrs)].copy()
+        force = d.sensordata[arm.force_adr : arm.force_adr + 3]
+        torque = d.sensordata[arm.torque_adr : arm.torque_adr + 3]
+        wrench = self.nominal.wrench_from_sensor(q, force, torque)
+        return ArmMeasurement(plant.time_s, q, d.qvel[list(arm.dofs)].copy(), cap, rod, wrench)
+
+    def _tick(self, energy: np.ndarray) -> list[float]:
+        """One controller tick: measure, the currents, the steps, the row."""
+        plant = self.plant
+        measured = self.measurement()
+        currents, signals = self.controller.update(measured)
+        plant.set_currents(currents)
+        energy += self._readings[-len(energy) :] * self.period_s
+        plant.step(self.steps_per_tick, check_each=False)
+        n = len(self.arm.dofs)
+        per_joint = signals[: n * len(SIGNALS_PER_JOINT)].reshape(n, -1)
+        refs = [
+            (per_joint[k, 1] - self.retracted[k], per_joint[k, 2]) for k in range(n)
+        ]
+        row = self._row(refs, list(currents), energy)
+        after = self.measurement()
+        task = signals[n * len(SIGNALS_PER_JOINT) :].reshape(-1, 3)
+        for k in range(n):
+            desired, impedance, _, p_ref, i_ff, i_fb, raw = per_joint[k]
+            row += [desired, impedance, after.q[k], p_ref, after.p1_pa[k] - after.p2_pa[k]]
+            row += [i_ff, i_fb, raw, currents[k]]
+        pose = self.nominal.task_pose(after.q)
+        row += [*task[0], *task[1], *pose, *after.wrench, *task[4]]
+        return row

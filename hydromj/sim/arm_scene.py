@@ -1,0 +1,168 @@
+"""Arms: circuit scenes whose vanes the arm's impedance controller drives, with a task
+point, a wrist force/torque sensor and, perhaps, a surface to press.
+
+Declared through ``<custom>`` beside the circuit's declarations
+(:mod:`hydromj.sim.circuit_scene`):
+
+- ``<text name="hydromj:arm" data="TASK_SITE FORCE_SENSOR TORQUE_SENSOR"/>``: the task point
+  (a site on the tool) and the MuJoCo ``force`` and ``torque`` sensors at the wrist (one
+  site, on the tool's body: they measure what the wrist exerts on the tool);
+- ``<text name="hydromj:arm:space" data="joint|task"/>``: where the impedance acts (default
+  ``joint``);
+- ``<numeric name="hydromj:task:AXIS" data="t0 x0 t1 x1 ..."/>``: the task point's path per
+  axis (``x``, ``z`` [m], ``pitch`` [rad]); ``hydromj:force:AXIS``: the force [N] (torque
+  [N·m]) the tool should apply to the environment; ``hydromj:joint:JOINT``: a joint's path
+  [rad]; each held at its start if not given;
+- ``<text name="hydromj:surface" data="GEOM"/>`` with ``hydromj:surface:stiffness_n_m`` and
+  ``hydromj:surface:damping_n_s_m``: the geom the tip meets, its contact set in physical
+  units when the run is built.
+
+The task space is the arm's pitch plane: every vane's hinge turns about ±y.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from hydromj.arm_params import SurfaceParams
+from hydromj.control.arm_controller import TASK_AXES, check_space
+from hydromj.errors import ParameterError, SceneError
+from hydromj.params import replace_checked
+from hydromj.sim.circuit_scene import CircuitScene, load_circuit_scene
+from hydromj.sim.machine_run import check_waypoints
+from hydromj.sim.scene import _custom_numbers, _custom_text, _include_tree, resolve_scene
+
+ARM_TEXT = "hydromj:arm"
+
+
+@dataclasses.dataclass(frozen=True)
+class ArmScene:
+    """A circuit scene with what the arm's controller needs, found and checked."""
+
+    circuit: CircuitScene
+    task_site: int
+    force_adr: int  # sensordata address of the wrist's force (3, in the site's frame)
+    torque_adr: int
+    sensor_site: int
+    tool_body: int
+    joint_names: tuple[str, ...]  # the vanes' hinges, in the circuit's branch order
+    dofs: tuple[int, ...]
+    qpos_adrs: tuple[int, ...]
+    space: str
+    task_waypoints: dict[str, np.ndarray]
+    force_waypoints: dict[str, np.ndarray]
+    joint_waypoints: dict[str, np.ndarray]
+    surface_geom: int  # -1: none
+    surface: SurfaceParams
+
+    @property
+    def name(self) -> str:
+        return self.circuit.name
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        return self.circuit.model
+
+
+def is_arm_scene(path: Path) -> bool:
+    """Whether the scene file at ``path`` (or a file it includes) declares an arm."""
+    files, _ = _include_tree(path)
+    return any(
+        (text.get("name") or "") == ARM_TEXT for _, root in files for text in root.iter("text")
+    )
+
+
+def _sensor(model: mujoco.MjModel, name: str, kind: int, what: str) -> int:
+    index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)
+    if index < 0 or model.sensor_type[index] != kind:
+        raise SceneError(f"{ARM_TEXT}: no {what} sensor named {name!r}")
+    if model.sensor_objtype[index] != mujoco.mjtObj.mjOBJ_SITE:
+        raise SceneError(f"{ARM_TEXT}: the {what} sensor {name!r} must sit at a site")
+    return index
+
+
+def _series(model: mujoco.MjModel, key: str) -> np.ndarray | None:
+    index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, key)
+    if index < 0:
+        return None
+    start, size = model.numeric_adr[index], model.numeric_size[index]
+    return check_waypoints(key, model.numeric_data[start : start + size])
+
+
+def arm_from_circuit(scene: CircuitScene) -> ArmScene:
+    """The arm a checked circuit scene declares; :class:`SceneError` names what is missing."""
+    model = scene.model
+    declared = (_custom_text(model, ARM_TEXT) or "").split()
+    if len(declared) != 3:
+        raise SceneError(
+            f'scene {scene.name}: <text name="{ARM_TEXT}"> must give "TASK_SITE FORCE_SENSOR '
+            f'TORQUE_SENSOR", got {" ".join(declared)!r}'
+        )
+    site_name, force_name, torque_name = declared
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site_name)
+    if site < 0:
+        raise SceneError(f"{ARM_TEXT}: no site named {site_name!r} for the task point")
+    force = _sensor(model, force_name, mujoco.mjtSensor.mjSENS_FORCE, "force")
+    torque = _sensor(model, torque_name, mujoco.mjtSensor.mjSENS_TORQUE, "torque")
+    sensor_site = int(model.sensor_objid[force])
+    if int(model.sensor_objid[torque]) != sensor_site:
+        raise SceneError(f"{ARM_TEXT}: {force_name!r} and {torque_name!r} must share a site")
+    tool = int(model.site_bodyid[sensor_site])
+    names, dofs, qadrs = [], [], []
+    for b in scene.circuit.branches:
+        if b.actuator.kind != "vane":
+            raise SceneError(
+                f"{ARM_TEXT}: the arm's controller drives vanes; {b.member.name!r} is a "
+                f"{b.actuator.kind}"
+            )
+        joint = int(model.actuator_trnid[b.member.actuator_id, 0])
+        axis = model.jnt_axis[joint]
+        if not np.allclose(np.abs(axis), (0.0, 1.0, 0.0)):
+            raise SceneError(
+                f"{ARM_TEXT}: the task space is the pitch plane; the hinge of "
+                f"{b.member.name!r} turns about {axis.tolist()}, not ±y"
+            )
+        names.append(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint))
+        dofs.append(int(model.jnt_dofadr[joint]))
+        qadrs.append(int(model.jnt_qposadr[joint]))
+    space = (_custom_text(model, f"{ARM_TEXT}:space") or "joint").strip()
+    check_space(space)
+    task = {a: w for a in TASK_AXES if (w := _series(model, f"hydromj:task:{a}")) is not None}
+    forces = {a: w for a in TASK_AXES if (w := _series(model, f"hydromj:force:{a}")) is not None}
+    joints = {j: w for j in names if (w := _series(model, f"hydromj:joint:{j}")) is not None}
+    surface_geom, surface = -1, SurfaceParams()
+    surface_name = (_custom_text(model, "hydromj:surface") or "").strip()
+    if surface_name:
+        surface_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, surface_name)
+        if surface_geom < 0:
+            raise SceneError(f"hydromj:surface: no geom named {surface_name!r}")
+        try:
+            surface = replace_checked(surface, _custom_numbers(model, "hydromj:surface:"))
+        except ParameterError as exc:
+            raise SceneError(f"scene {scene.name}: {exc}") from None
+    return ArmScene(
+        scene,
+        site,
+        int(model.sensor_adr[force]),
+        int(model.sensor_adr[torque]),
+        sensor_site,
+        tool,
+        tuple(names),
+        tuple(dofs),
+        tuple(qadrs),
+        space,
+        task,
+        forces,
+        joints,
+        surface_geom,
+        surface,
+    )
+
+
+def load_arm_scene(name_or_path: str | Path) -> ArmScene:
+    """Find, compile and check an arm's scene (its circuit, then the arm)."""
+    return arm_from_circuit(load_circuit_scene(resolve_scene(name_or_path)))

@@ -1,0 +1,30 @@
+<mujoco model="arm_wall_press">
+  <!-- The SARCOS-like arm presses a wall: its tool's tip (x, z, pitch in the arm's plane)
+       moves to a vertical wall under the task-space impedance, asks 20 N against it and lets
+       go. The wall's contact is 1e4 N/m (a padded wall), set in physical units when the run
+       is built; only the tool's tip meets it. -->
+  <compiler angle="radian"/>
+  <include file="../models/sarcos_arm/arm.xml"/>
+  <worldbody>
+    <geom name="floor" type="plane" size="2 2 0.1" rgba="0.6 0.65 0.6 1" contype="0"
+          conaffinity="0"/>
+    <!-- the wall's face at x = 0.60 m: the tip sphere (r = 0.01 m) meets it at 0.59 m -->
+    <geom name="wall" type="box" pos="0.70 0 0.8" size="0.1 0.3 0.3" condim="1"
+          contype="0" conaffinity="4" rgba="0.4 0.6 0.9 0.6"/>
+  </worldbody>
+  <keyframe>
+    <!-- the start: the tip at x = 0.50 m, z = 0.80 m, level (the controller's nominal IK) -->
+    <key name="home" qpos="-0.5678 0.8828 -0.3149"/>
+  </keyframe>
+  <custom>
+    <text name="hydromj:description" data="the SARCOS-like arm presses a wall with 20 N, in task space"/>
+    <text name="hydromj:arm" data="tool_tip wrist_force wrist_torque"/>
+    <text name="hydromj:arm:space" data="task"/>
+    <text name="hydromj:surface" data="wall"/>
+    <numeric name="hydromj:surface:stiffness_n_m" data="1e4"/>
+    <!-- the tip's path [s, m]: to 5 mm before the wall, 5 mm into it, back at the end -->
+    <numeric name="hydromj:task:x" data="0 0.50 0.3 0.50 0.8 0.585 1.1 0.595 2.5 0.595 2.9 0.55"/>
+    <!-- the force the tool asks against the wall [s, N] -->
+    <numeric name="hydromj:force:x" data="0 0 1.1 0 1.5 20 2.3 20 2.5 0"/>
+  </custom>
+</mujoco>
