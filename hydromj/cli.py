@@ -136,7 +136,10 @@ def _circuit_spec(args: argparse.Namespace, path: Path):
                 f"{flag}: scene {path.stem} is a hydraulic circuit (position servos on its "
                 "actuators along their waypoints); it takes --duration, --plain and --set only"
             )
-    spec = MachineSpec(scene=args.scene)
+    from hydromj.arm_spec import ArmSpec
+    from hydromj.sim.arm_scene import is_arm_scene
+
+    spec = ArmSpec(scene=args.scene) if is_arm_scene(path) else MachineSpec(scene=args.scene)
     if getattr(args, "duration", None) is not None:
         spec = spec.with_changes({"run.duration_s": str(args.duration)})
     if getattr(args, "plain", False):
@@ -150,16 +153,18 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
     import numpy as np
 
     from hydromj.logging import NpzSink, RerunSink
-    from hydromj.logging.blueprint import CIRCUIT_PLOTS
+    from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_PLOTS
     from hydromj.sim.machine_run import force_trace, position_trace
+
+    from hydromj.sim.arm_run import ArmRun
 
     spec = _circuit_spec(args, path)
     run = spec.build()
+    arm = isinstance(run, ArmRun)
     out = Path(args.out) if args.out else Path("runs") / f"{path.stem}.rrd"
+    plots = ARM_PLOTS if arm else CIRCUIT_PLOTS
     sinks: list[Any] = [
-        RerunSink(
-            out, model=run.plant.model, spawn=args.spawn, connect=args.connect, plots=CIRCUIT_PLOTS
-        )
+        RerunSink(out, model=run.plant.model, spawn=args.spawn, connect=args.connect, plots=plots)
     ]
     if args.traces:
         sinks.append(NpzSink(args.traces))
@@ -172,8 +177,11 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
         raise
     wall = time.perf_counter() - start
     loop = "compiled" if spec.fast_path else "Python"
-    print(f"scene      {path.stem} ({path.name}), hydraulic circuit, position servos, {loop} loop")
+    control = f"impedance control in {run.space} space" if arm else "position servos"
+    print(f"scene      {path.stem} ({path.name}), hydraulic circuit, {control}, {loop} loop")
     print(f"simulated  {result['time_s'][-1]:.3f} s in {wall:.2f} s")
+    if arm:
+        _print_arm(run, result)
     for name, kind in zip(run.cylinders, run.kinds, strict=True):
         actual, reference = position_trace(name, kind), position_trace(name, kind, "reference")
         error = np.abs(result[actual] - result[reference])
@@ -193,6 +201,22 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
     )
     print(f"written    {written}")
     return 0
+
+
+def _print_arm(run, result) -> None:
+    """The task point's tracking and the wrench it met, for ``hydromj run`` of an arm."""
+    import numpy as np
+
+    from hydromj.sim.arm_run import pose_trace, wrench_trace
+
+    errors = [
+        np.abs(result[pose_trace(a)] - result[pose_trace(a, "impedance")]).max() for a in "xz"
+    ]
+    wrench = [np.abs(result[wrench_trace(a)]).max() for a in "xz"]
+    print(
+        f"task point max |x - x_I| {errors[0] * 1e3:.2f} mm, |z - z_I| {errors[1] * 1e3:.2f} mm; "
+        f"peak |F_x| {wrench[0]:.1f} N, |F_z| {wrench[1]:.1f} N from outside"
+    )
 
 
 def _print_spec(args: argparse.Namespace) -> int:

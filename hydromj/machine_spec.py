@@ -120,6 +120,11 @@ class MachineSpec:
         """The spec :meth:`to_dict` wrote (every value checked again)."""
         if data.get("kind") != KIND:
             raise ParameterError(f"not a circuit run description (kind {data.get('kind')!r})")
+        return cls(scene=str(data["scene"])).with_changes(cls._changes_from(data))
+
+    @staticmethod
+    def _changes_from(data: Mapping[str, Any]) -> dict[str, str]:
+        """The ``--set`` changes that rebuild the circuit's part of :meth:`to_dict`."""
         changes: dict[str, str] = {}
         run = data.get("run", {})
         for name in ("duration_s", "control_rate_hz", "timestep_s"):
@@ -137,7 +142,7 @@ class MachineSpec:
             )
         for actuator, group, name, value in data.get("hydraulics", []):
             changes[f"hydraulics.{actuator}.{group}.{name}"] = repr(float(value))
-        return cls(scene=str(data["scene"])).with_changes(changes)
+        return changes
 
     def to_json(self) -> str:
         """:meth:`to_dict` as JSON."""

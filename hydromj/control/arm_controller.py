@@ -41,6 +41,7 @@ from hydromj.control.impedance_tick import (
     P_WASHOUT,
     S_LOWPASS,
     S_SIZE,
+    S_V,
     filter_tick,
     parameter_row,
 )
@@ -248,6 +249,7 @@ class ArmImpedanceController:
                     tau[k],
                 )
                 now[:, k], mid[:, k], torque_rates[k] = out[:3], out[3:7], out[7]
+                now[2, k] = self._mean_acceleration(self._joint_states[k], out[1])
             task_signals[0] = rigid.task_pose(desired[:, 0])
             task_signals[1] = rigid.task_pose(now[0])
         else:
@@ -266,6 +268,7 @@ class ArmImpedanceController:
                     m.wrench[k],
                 )
                 task_now[:, k], task_mid[:, k], wrench_rates[k] = out[:3], out[3:7], out[7]
+                task_now[2, k] = self._mean_acceleration(self._task_states[k], out[1])
             if self._q_ref is None:
                 self._q_ref = np.array(m.q, dtype=float)
             q_now = solve_pose(rigid, task_now[0], self._q_ref, self.kinematics)
@@ -285,6 +288,15 @@ class ArmImpedanceController:
             task_signals[0] = desired_task[:, 0]
             task_signals[1] = task_now[0]
         return self._joint_currents(m, desired[:, 0], now, mid, tau, torque_rates, task_signals)
+
+    def _mean_acceleration(self, state, velocity: float) -> float:
+        """The filter's mean acceleration over the tick just stepped, ``(v(t + T) - v(t)) /
+        T``: the pressure reference's. The tick-start sample of a filter whose fast pole
+        ``B_d / M_d`` (700 1/s for the paper's numbers) is near the tick rate is biased by
+        ``B_d / M_d`` times the held input's lag, a 1 kHz sawtooth no arm follows: on
+        ``arm_reach`` it put the pressure reference 4 N·m off the shoulder's and the
+        pressure feedback tripled the tracking error."""
+        return (state[S_V] - velocity) / self.period_s
 
     def _joint_currents(self, m, desired, now, mid, tau, torque_rates, task_signals):
         """The feed-forward from the nominal rigid body and each joint's reduced model, the

@@ -19,6 +19,11 @@ import numpy as np
 from hydromj.params import param, validate
 
 
+IK_ITERATIONS = 3
+"""Damped Newton steps of the inverse kinematics per call: from the last tick's answer the
+task pose moves a fraction of a millimetre, and three steps meet it to rounding."""
+
+
 class RigidBodyModel(Protocol):
     """The controller's nominal rigid-body arm (in :mod:`hydromj.sim`, from MuJoCo): joint
     torques by inverse dynamics and the task point's pose and Jacobian."""
@@ -49,7 +54,6 @@ class KinematicsParams:
     orientation_length_m: float = param(
         0.2, "m", 1e-3, 10.0, "the pitch row's length scale (about the tool's reach)"
     )
-    iterations: int = param(3, "1", 1, 50, "Newton steps of the inverse kinematics per tick")
     rate_step_s: float = param(
         1e-4, "s", 1e-7, 1e-2, "step of the central difference of J along q̇ (J̇ q̇)"
     )
@@ -77,7 +81,7 @@ def solve_pose(
     """The joint angles [rad] whose task pose is ``target``, by damped Newton steps from
     ``start`` (the last tick's answer: one or two steps converge)."""
     q = np.array(start, dtype=float)
-    for _ in range(int(params.iterations)):
+    for _ in range(IK_ITERATIONS):
         error = target - rigid.task_pose(q)
         q = q + damped_inverse(rigid.task_jacobian(q), params) @ error
     return q

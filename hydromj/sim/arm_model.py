@@ -47,6 +47,7 @@ class NominalArm:
         self.task_site = arm.task_site
         self.sensor_site = arm.sensor_site
         self.tool_body = arm.tool_body
+        self.accelerometer_site = arm.accelerometer_site
         self._jp = np.zeros((3, model.nv))
         self._jr = np.zeros((3, model.nv))
 
@@ -84,22 +85,36 @@ class NominalArm:
         return np.array([self._jp[0, cols], self._jp[2, cols], -self._jr[1, cols]])
 
     def wrench_from_sensor(
-        self, q: np.ndarray, force_site: np.ndarray, torque_site: np.ndarray
+        self,
+        q: np.ndarray,
+        force_site: np.ndarray,
+        torque_site: np.ndarray,
+        acceleration_site: np.ndarray | None = None,
     ) -> np.ndarray:
         """The wrench the environment applies to the tool, at the task point, in the world:
-        ``(F_x [N], F_z [N], M_pitch [N·m])``. The sensor reads what the wrist exerts on the
-        tool (its subtree) in the sensor site's frame; at rest that balances the tool's
-        weight and the environment, so ``F_env = -R f - m g`` and, about the sensor site,
-        ``M_env = -R t - r_c × m g`` with the nominal tool's mass and centre of mass
-        (quasi-static: the tool's own inertial force is left in, a share ``m a``)."""
+        ``(F_x [N], F_z [N], M_pitch [N·m])``.
+
+        The sensor reads what the wrist exerts on the tool (its subtree) in its site's frame,
+        ``f`` and ``t``; the tool's own balance (Newton-Euler, its spin's inertia left out)
+        gives ``F_env = m (a_c - g) - R f`` and, about the sensor site,
+        ``M_env = -R t + r_c × m (a_c - g)``, with the nominal tool's mass and centre of mass.
+        ``a_c - g`` is what an accelerometer at the tool's centre of mass reads
+        (``acceleration_site``, in its site's frame, :attr:`accelerometer_site`); without
+        one, the tool is taken at rest (``a_c = 0``: its inertial force then reads as a
+        force from outside)."""
         self._pose(q)
         mujoco.mj_comPos(self.model, self.data)
         m, d = self.model, self.data
         rotation = d.site_xmat[self.sensor_site].reshape(3, 3)
-        weight = m.body_subtreemass[self.tool_body] * m.opt.gravity
+        mass = m.body_subtreemass[self.tool_body]
+        if acceleration_site is None:
+            inertial = -mass * m.opt.gravity
+        else:
+            frame = d.site_xmat[self.accelerometer_site].reshape(3, 3)
+            inertial = mass * (frame @ acceleration_site)
         lever = d.subtree_com[self.tool_body] - d.site_xpos[self.sensor_site]
-        force = -rotation @ force_site - weight
-        moment = -rotation @ torque_site - np.cross(lever, weight)
+        force = inertial - rotation @ force_site
+        moment = -rotation @ torque_site + np.cross(lever, inertial)
         arm = d.site_xpos[self.task_site] - d.site_xpos[self.sensor_site]
         moment_task = moment - np.cross(arm, force)
         return np.array([force[0], force[2], -moment_task[1]])

@@ -35,6 +35,7 @@ from hydromj.control.task_space import KinematicsParams
 from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.environments.contact import contact_parameters
 from hydromj.errors import ParameterError
+from hydromj.hydraulics.circuit_layout import CAP_PRESSURE, ROD_PRESSURE
 from hydromj.hydraulics.circuit_step import READING_BRANCH
 from hydromj.sim.arm_model import NominalArm, joint_reduced_model
 from hydromj.sim.arm_scene import ArmScene
@@ -176,8 +177,25 @@ class ArmRun(MachineRun):
             kinematics=kinematics,
         )
         self.controller.reset(self.period_s)
+        self._hold_start(plant_scene)
         self.retracted = np.array([b.actuator.branch_values()["retracted_length"] for b in spec.branches])
         self.names = self.names + arm_trace_names(arm.joint_names)
+
+    def _hold_start(self, plant_scene) -> None:
+        """Start each vane's chambers at the load pressure that holds the plant still against
+        gravity at its start pose (``P_L = g(q) / D_v``, split about the mid pressure), as an
+        arm held by its valves would be: without it the arm drops from equal chambers."""
+        plant, arm = self.plant, self.arm
+        held = NominalArm(dataclasses.replace(arm, circuit=plant_scene))
+        q = plant.data.qpos[list(arm.qpos_adrs)].copy()
+        torque = held.inverse_dynamics(q, np.zeros_like(q), np.zeros_like(q))
+        supply = plant.spec.supply
+        middle = 0.5 * (supply.supply_pressure_pa + supply.return_pressure_pa)
+        for k, b in enumerate(plant.spec.branches):
+            load = torque[k] / b.actuator.displacement_m3_per_rad
+            plant.data.act[b.member.act_adr + CAP_PRESSURE] = middle + 0.5 * load
+            plant.data.act[b.member.act_adr + ROD_PRESSURE] = middle - 0.5 * load
+        mujoco.mj_forward(plant.model, plant.data)
 
     def _tables(self, declared, given, keys, start, what) -> dict[str, np.ndarray]:
         tables = dict(declared)
@@ -219,7 +237,10 @@ class ArmRun(MachineRun):
         q = d.qpos[list(arm.qpos_adrs)].copy()
         force = d.sensordata[arm.force_adr : arm.force_adr + 3]
         torque = d.sensordata[arm.torque_adr : arm.torque_adr + 3]
-        wrench = self.nominal.wrench_from_sensor(q, force, torque)
+        acceleration = None
+        if arm.accelerometer_adr >= 0:
+            acceleration = d.sensordata[arm.accelerometer_adr : arm.accelerometer_adr + 3]
+        wrench = self.nominal.wrench_from_sensor(q, force, torque, acceleration)
         return ArmMeasurement(plant.time_s, q, d.qvel[list(arm.dofs)].copy(), cap, rod, wrench)
 
     def _tick(self, energy: np.ndarray) -> list[float]:

@@ -34,6 +34,7 @@
             <geom name="tool" class="link" type="box" pos="0.05 0 0" size="0.05 0.03 0.02"
                   mass="1.0" rgba="0.9 0.4 0.1 1"/>
             <site name="tool_tip" pos="0.1 0 0" size="0.01"/>
+            <site name="tool_com" pos="0.05 0 0" size="0.005"/>
             <geom name="tip" type="sphere" pos="0.1 0 0" size="0.01" mass="0" contype="4"
                   conaffinity="0" rgba="0.9 0.1 0.1 1"/>
           </body>
@@ -51,6 +52,7 @@
   <sensor>
     <force name="wrist_force" site="flange"/>
     <torque name="wrist_torque" site="flange"/>
+    <accelerometer name="tool_acceleration" site="tool_com"/>
   </sensor>
   <custom>
     <text name="hydromj:supply" data="supply sarcos_3000psi"/>

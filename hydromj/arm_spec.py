@@ -1,0 +1,218 @@
+"""The run description of an arm under its impedance controller: a circuit's run
+description (:class:`~hydromj.machine_spec.MachineSpec`: the run, the supply, every vane
+and valve) and the controller's, edited by ``--set NAME=VALUE``:
+
+- ``controller.space=joint|task``;
+- ``controller.joint.FIELD`` (:class:`~hydromj.control.ImpedanceParams`, per joint),
+  ``controller.task.FIELD`` (:class:`~hydromj.control.arm_controller.TaskImpedanceParams`),
+  ``controller.feedback.FIELD`` (:class:`~hydromj.control.arm_controller.ArmLoopGains`),
+  ``controller.kinematics.FIELD`` (:class:`~hydromj.control.task_space.KinematicsParams`);
+- ``task.AXIS``, ``force.AXIS`` (x, z, pitch) and ``joint.JOINT`` = ``"t0 v0 t1 v1 ..."``;
+- ``nominal.FIELD``, ``payload.FIELD``, ``surface.FIELD``
+  (:mod:`hydromj.arm_params`).
+
+Every value is checked where it lands, naming the field and its allowed range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from hydromj.arm_params import NominalModelParams, PayloadParams, SurfaceParams
+from hydromj.control.arm_controller import (
+    TASK_AXES,
+    ArmLoopGains,
+    TaskImpedanceParams,
+    check_space,
+)
+from hydromj.control.impedance_filter import ImpedanceParams
+from hydromj.control.task_space import KinematicsParams
+from hydromj.errors import ParameterError
+from hydromj.machine_spec import MachineSpec, _number
+from hydromj.params import check_value, field_names, replace_checked
+from hydromj.sim.arm_run import ArmRun
+from hydromj.sim.arm_scene import ArmScene, arm_from_circuit
+from hydromj.sim.machine_run import check_waypoints
+
+KIND = "arm"
+"""The ``kind`` of an arm's run description."""
+
+_CONTROLLER_GROUPS = {
+    "joint": ("joint_impedance", ImpedanceParams),
+    "task": ("task_impedance", TaskImpedanceParams),
+    "feedback": ("loop_gains", ArmLoopGains),
+    "kinematics": ("kinematics", KinematicsParams),
+}
+_PLAIN_GROUPS = {
+    "nominal": ("nominal", NominalModelParams),
+    "payload": ("payload", PayloadParams),
+}
+_SERIES = {"task": "task_waypoints", "force": "force_waypoints", "joint": "joint_waypoints"}
+
+
+@dataclasses.dataclass(frozen=True)
+class ArmSpec(MachineSpec):
+    """One run of an arm's scene, completely (the circuit's part as :class:`MachineSpec`)."""
+
+    fast_path: bool = False  # the arm's controller runs in Python (mj_inverse per tick)
+    space: str | None = None  # None: the scene's
+    joint_impedance: ImpedanceParams = dataclasses.field(default_factory=ImpedanceParams)
+    task_impedance: TaskImpedanceParams = dataclasses.field(default_factory=TaskImpedanceParams)
+    loop_gains: ArmLoopGains = dataclasses.field(default_factory=ArmLoopGains)
+    kinematics: KinematicsParams = dataclasses.field(default_factory=KinematicsParams)
+    nominal: NominalModelParams = dataclasses.field(default_factory=NominalModelParams)
+    payload: PayloadParams = dataclasses.field(default_factory=PayloadParams)
+    surface: tuple[tuple[str, float], ...] = ()
+    task_waypoints: tuple[tuple[str, tuple[float, ...]], ...] = ()
+    force_waypoints: tuple[tuple[str, tuple[float, ...]], ...] = ()
+    joint_waypoints: tuple[tuple[str, tuple[float, ...]], ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        data = super().to_dict()
+        data["kind"] = KIND
+        del data["servo"], data["waypoints"]  # an arm's joints follow the controller
+        data["controller"] = {
+            "space": self.space,
+            **{
+                group: dataclasses.asdict(getattr(self, attr))
+                for group, (attr, _) in _CONTROLLER_GROUPS.items()
+            },
+        }
+        for group, (attr, _) in _PLAIN_GROUPS.items():
+            data[group] = dataclasses.asdict(getattr(self, attr))
+        data["surface"] = dict(self.surface)
+        for group, attr in _SERIES.items():
+            data[f"{group}_waypoints"] = {k: list(v) for k, v in getattr(self, attr)}
+        return data
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> ArmSpec:
+        if data.get("kind") != KIND:
+            raise ParameterError(f"not an arm's run description (kind {data.get('kind')!r})")
+        changes = MachineSpec._changes_from(data)
+        controller = dict(data.get("controller", {}))
+        if controller.get("space") is not None:
+            changes["controller.space"] = str(controller["space"])
+        for group in _CONTROLLER_GROUPS:
+            for name, value in controller.get(group, {}).items():
+                changes[f"controller.{group}.{name}"] = repr(float(value))
+        for group in _PLAIN_GROUPS:
+            for name, value in data.get(group, {}).items():
+                changes[f"{group}.{name}"] = repr(float(value))
+        for name, value in data.get("surface", {}).items():
+            changes[f"surface.{name}"] = repr(float(value))
+        for group in _SERIES:
+            for name, values in data.get(f"{group}_waypoints", {}).items():
+                changes[f"{group}.{name}"] = " ".join(repr(float(v)) for v in values)
+        return cls(scene=str(data["scene"])).with_changes(changes)
+
+    def value(self, key: str) -> Any:
+        group, _, rest = key.partition(".")
+        if group == "controller":
+            if rest == "space":
+                return self.space or self.arm_scene().space
+            sub, _, field = rest.partition(".")
+            if sub in _CONTROLLER_GROUPS:
+                attr, cls = _CONTROLLER_GROUPS[sub]
+                if field in field_names(cls):
+                    return getattr(getattr(self, attr), field)
+        if group in _PLAIN_GROUPS and rest in field_names(_PLAIN_GROUPS[group][1]):
+            return getattr(getattr(self, _PLAIN_GROUPS[group][0]), rest)
+        if group == "surface" and rest in field_names(SurfaceParams):
+            return getattr(self.surface_params(), rest)
+        return super().value(key)
+
+    def _changed(self, name: str, text: Any) -> ArmSpec:
+        text = str(text)
+        group, _, rest = name.partition(".")
+        if group == "controller":
+            if rest == "space":
+                check_space(text.strip())
+                return dataclasses.replace(self, space=text.strip())
+            sub, _, field = rest.partition(".")
+            if sub in _CONTROLLER_GROUPS and field:
+                attr, _ = _CONTROLLER_GROUPS[sub]
+                changed = _replaced(getattr(self, attr), field, name, text)
+                return dataclasses.replace(self, **{attr: changed})
+            raise ParameterError(
+                f"--set {name}: unknown; the controller takes controller.space, "
+                + ", ".join(f"controller.{g}.FIELD" for g in _CONTROLLER_GROUPS)
+            )
+        if group in _PLAIN_GROUPS and rest:
+            attr, _ = _PLAIN_GROUPS[group]
+            return dataclasses.replace(
+                self, **{attr: _replaced(getattr(self, attr), rest, name, text)}
+            )
+        if group == "surface" and rest:
+            value = _number(name, text)
+            try:
+                check_value(SurfaceParams, rest, value)
+            except ParameterError as exc:
+                raise ParameterError(f"--set {name}: {exc}") from None
+            kept = tuple(item for item in self.surface if item[0] != rest)
+            return dataclasses.replace(self, surface=(*kept, (rest, value)))
+        if group in _SERIES and rest:
+            if group != "joint" and rest not in TASK_AXES:
+                raise ParameterError(
+                    f"--set {name}: unknown axis {rest!r}; known: {', '.join(TASK_AXES)}"
+                )
+            values = tuple(_number(name, word) for word in text.replace(",", " ").split())
+            check_waypoints(name, values)
+            attr = _SERIES[group]
+            kept = tuple(w for w in getattr(self, attr) if w[0] != rest)
+            return dataclasses.replace(self, **{attr: (*kept, (rest, values))})
+        if group == "run" and rest == "fast_path" and text.strip().lower() in ("true", "1", "yes"):
+            raise ParameterError(
+                f"--set {name}: the arm's controller runs in Python only (its inverse "
+                "dynamics are MuJoCo's mj_inverse each tick); there is no compiled loop for it"
+            )
+        if group in ("servo", "waypoints"):
+            raise ParameterError(
+                f"--set {name}: an arm's joints follow its impedance controller, not position "
+                "servos (controller.*, task.AXIS, force.AXIS, joint.JOINT)"
+            )
+        return super()._changed(name, text)
+
+    def arm_scene(self) -> ArmScene:
+        """The arm's scene, compiled and checked, with this spec's hydraulic changes."""
+        return arm_from_circuit(self.circuit_scene())
+
+    def surface_params(self) -> SurfaceParams:
+        """The surface's contact: the scene's, with this spec's changes."""
+        return replace_checked(self.arm_scene().surface, dict(self.surface))
+
+    def build(self) -> ArmRun:
+        arm = self.arm_scene()
+
+        def tables(items):
+            return {name: np.reshape(values, (-1, 2)) for name, values in items}
+
+        return ArmRun(
+            arm,
+            duration_s=self.duration_s,
+            space=self.space,
+            joint_impedance=self.joint_impedance,
+            task_impedance=self.task_impedance,
+            loop_gains=self.loop_gains,
+            kinematics=self.kinematics,
+            nominal=self.nominal,
+            payload=self.payload,
+            surface=replace_checked(arm.surface, dict(self.surface)),
+            task_waypoints=tables(self.task_waypoints),
+            force_waypoints=tables(self.force_waypoints),
+            joint_waypoints=tables(self.joint_waypoints),
+            timestep_s=self.timestep_s,
+            control_rate_hz=self.control_rate_hz,
+        )
+
+
+def _replaced(params: Any, field: str, name: str, text: str) -> Any:
+    """``params`` with ``field`` set from ``text``, checked against its range."""
+    try:
+        return replace_checked(params, {field: _number(name, text)})
+    except ParameterError as exc:
+        raise ParameterError(f"--set {name}: {exc}") from None
