@@ -154,9 +154,8 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
 
     from hydromj.logging import NpzSink, RerunSink
     from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_PLOTS
-    from hydromj.sim.machine_run import force_trace, position_trace
-
     from hydromj.sim.arm_run import ArmRun
+    from hydromj.sim.machine_run import force_trace, position_trace
 
     spec = _circuit_spec(args, path)
     run = spec.build()

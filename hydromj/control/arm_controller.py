@@ -49,7 +49,6 @@ from hydromj.control.reduced_model import M_DISPLACEMENT, ReducedModel, current_
 from hydromj.control.task_space import (
     KinematicsParams,
     RigidBodyModel,
-    damped_inverse,
     joint_motion,
     solve_pose,
 )

@@ -18,7 +18,6 @@ import numpy as np
 
 from hydromj.params import param, validate
 
-
 IK_ITERATIONS = 3
 """Damped Newton steps of the inverse kinematics per call: from the last tick's answer the
 task pose moves a fraction of a millimetre, and three steps meet it to rounding."""

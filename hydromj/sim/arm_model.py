@@ -139,9 +139,7 @@ def joint_reduced_model(
         friction_torque_nm=vane.coulomb_friction_nm * friction_scale,
         displacement_m3_per_rad=vane.displacement_m3_per_rad,
         total_volume_m3=2.0 * vane.chamber_volume_m3,
-        bulk_modulus_pa=bulk_modulus(
-            middle, supply.bulk_modulus_pa, supply.entrained_air_fraction
-        ),
+        bulk_modulus_pa=bulk_modulus(middle, supply.bulk_modulus_pa, supply.entrained_air_fraction),
         leakage_m3_per_s_pa=vane.leakage_m3_per_s_pa + valve.land_leakage_m3_s_pa,
         pressure_drop_pa=drop,
         flow_gain_m3_s_a_sqrt_pa=valve.flow_gain / (valve.rated_current_a * math.sqrt(2.0)),

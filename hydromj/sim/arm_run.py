@@ -178,7 +178,9 @@ class ArmRun(MachineRun):
         )
         self.controller.reset(self.period_s)
         self._hold_start(plant_scene)
-        self.retracted = np.array([b.actuator.branch_values()["retracted_length"] for b in spec.branches])
+        self.retracted = np.array(
+            [b.actuator.branch_values()["retracted_length"] for b in spec.branches]
+        )
         self.names = self.names + arm_trace_names(arm.joint_names)
 
     def _hold_start(self, plant_scene) -> None:
@@ -253,9 +255,7 @@ class ArmRun(MachineRun):
         plant.step(self.steps_per_tick, check_each=False)
         n = len(self.arm.dofs)
         per_joint = signals[: n * len(SIGNALS_PER_JOINT)].reshape(n, -1)
-        refs = [
-            (per_joint[k, 1] - self.retracted[k], per_joint[k, 2]) for k in range(n)
-        ]
+        refs = [(per_joint[k, 1] - self.retracted[k], per_joint[k, 2]) for k in range(n)]
         row = self._row(refs, list(currents), energy)
         after = self.measurement()
         task = signals[n * len(SIGNALS_PER_JOINT) :].reshape(-1, 3)

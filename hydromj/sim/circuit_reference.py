@@ -178,7 +178,8 @@ def simulate_machine(
     mechanics (mass matrix, bias and passive forces, each cylinder's moment along its
     transmission: no contacts), the circuit's right-hand side for the hydraulics, each rod's
     force from the pressures of the moment (not a step's end, as inside MuJoCo's step). From
-    the run's start pose at rest (the ``home`` keyframe's, if any), the activation as the spec says."""
+    the run's start pose at rest (the ``home`` keyframe's, if any), the activation as the
+    spec says."""
     import copy
 
     import mujoco
