@@ -37,7 +37,7 @@ class NominalModelParams:
     """The controller's belief about the arm against the plant's: its rigid-body model's
     masses and inertias, and the vanes' seal friction, scaled."""
 
-    mass_scale: float = param(1.0, "1", 0.0, 10.0, "every body's mass and inertia; 1: exact")
+    mass_scale: float = param(1.0, "1", 0.01, 10.0, "every body's mass and inertia; 1: exact")
     friction_scale: float = param(1.0, "1", 0.0, 10.0, "every vane's Coulomb and viscous friction")
 
     def __post_init__(self) -> None:

@@ -112,10 +112,25 @@ def circuit_parameter_table(spec) -> list[str]:
         name, kind = b.member.name, b.actuator.kind
         sections.append((f"{name}: {kind} (--set hydraulics.{name}.{kind}.*)", b.actuator))
         sections.append((f"{name}: valve (--set hydraulics.{name}.valve.*)", b.valve))
-    sections.append(("servo: each actuator's position loop (--set servo.*)", spec.servo))
+    arm = getattr(spec, "loop_gains", None) is not None  # an ArmSpec: its controller's sets
+    if arm:
+        space = spec.value("controller.space")
+        sections += [
+            (f"controller: in {space} space (--set controller.space=joint|task)", None),
+            ("joint impedance, per joint (--set controller.joint.*)", spec.joint_impedance),
+            ("task impedance, per axis (--set controller.task.*)", spec.task_impedance),
+            ("feedback, loop gains per joint (--set controller.feedback.*)", spec.loop_gains),
+            ("inverse kinematics (--set controller.kinematics.*)", spec.kinematics),
+            ("nominal model against the plant (--set nominal.*)", spec.nominal),
+            ("payload, in the plant only (--set payload.*)", spec.payload),
+            ("surface's contact (--set surface.*)", spec.surface_params()),
+        ]
+    else:
+        sections.append(("servo: each actuator's position loop (--set servo.*)", spec.servo))
     for title, obj in sections:
         lines.append(f"# {title}")
-        lines += [_line(*row) for row in _rows(obj)]
+        if obj is not None:
+            lines += [_line(*row) for row in _rows(obj)]
     lines.append("# derived")
     s = circuit.supply
     for b in circuit.branches:

@@ -144,10 +144,15 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
         dofs.append(int(model.jnt_dofadr[joint]))
         qadrs.append(int(model.jnt_qposadr[joint]))
     space = (_custom_text(model, f"{ARM_TEXT}:space") or "joint").strip()
-    check_space(space)
-    task = {a: w for a in TASK_AXES if (w := _series(model, f"hydromj:task:{a}")) is not None}
-    forces = {a: w for a in TASK_AXES if (w := _series(model, f"hydromj:force:{a}")) is not None}
-    joints = {j: w for j in names if (w := _series(model, f"hydromj:joint:{j}")) is not None}
+    try:
+        check_space(space)
+        task = {a: w for a in TASK_AXES if (w := _series(model, f"hydromj:task:{a}")) is not None}
+        forces = {
+            a: w for a in TASK_AXES if (w := _series(model, f"hydromj:force:{a}")) is not None
+        }
+        joints = {j: w for j in names if (w := _series(model, f"hydromj:joint:{j}")) is not None}
+    except ParameterError as exc:
+        raise SceneError(f"scene {scene.name}: {exc}") from None
     surface_geom, surface = -1, SurfaceParams()
     surface_name = (_custom_text(model, "hydromj:surface") or "").strip()
     if surface_name:

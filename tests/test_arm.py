@@ -1,0 +1,467 @@
+"""The arm under the paper's impedance controller for N joints: the nominal rigid-body model
+and the wrist sensor against MuJoCo, the feed-forward holding the arm, the task-space
+contact against the impedance's static balance, Cartesian tracking against the impedance's
+own response, a payload the controller does not know of, the scenes, the run description,
+the CLI, and every refusal."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from hydromj.arm_spec import ArmSpec
+from hydromj.cli import main
+from hydromj.control.arm_controller import ArmLoopGains, loop_gains_for
+from hydromj.control.feedback import FeedbackGains
+from hydromj.control.reduced_model import valve_load_flow
+from hydromj.control.task_space import KinematicsParams, damped_inverse, solve_pose
+from hydromj.errors import ParameterError, SceneError
+from hydromj.hydraulics.spool_valve import valve_flows
+from hydromj.logging.readback import read_rrd
+from hydromj.resources import SCENES_DIR
+from hydromj.sim.arm_model import NominalArm, joint_reduced_model
+from hydromj.sim.arm_run import ArmRun, pose_trace, wrench_trace
+from hydromj.sim.arm_scene import load_arm_scene
+from hydromj.sim.mechanics import nominal_reduced_model
+from hydromj.sim.scene import load_scene
+
+JOINTS = ("shoulder", "elbow", "wrist")
+DISPLACEMENTS = np.array([1e-5, 5e-6, 1.7e-6])  # the arm's vanes [m^3/rad], its model card
+HOME = (-0.5678, 0.8828, -0.3149)  # the arm scenes' start: the tip at (0.50, 0.80), level
+
+
+def _run(scene: str, **changes) -> tuple[ArmRun, dict]:
+    spec = ArmSpec(scene).with_changes({k.replace("__", "."): str(v) for k, v in changes.items()})
+    run = spec.build()
+    return run, run.run().traces
+
+
+def _window(traces, name, start_s, end_s) -> np.ndarray:
+    t = traces["time_s"]
+    return traces[name][(t >= start_s) & (t < end_s)]
+
+
+# --- the controller's models against MuJoCo's and the circuit's ------------------------------
+
+
+def test_the_loop_gains_are_the_papers_elbow_gains_in_loop_terms():
+    """The paper's K_p = 7 A/rad, K_v = 0.2 A·s/rad, K_pl = 0.0003 A/psi on the SARCOS
+    elbow's jet-pipe valve and vane are the loop gains ArmLoopGains quotes (55 1/s, 1.572,
+    3.42e-7 rad/(s·Pa), to 1e-3), and those loop gains give the paper's currents back."""
+    elbow = nominal_reduced_model(load_scene("torsional_wall"))
+    paper = FeedbackGains()
+    per_amp = elbow.flow_gain_m3_s_a_sqrt_pa * math.sqrt(elbow.pressure_drop_pa)
+    scale = per_amp / elbow.displacement_m3_per_rad
+    assert paper.kp_a_per_rad * scale == pytest.approx(55.0, rel=1e-3)
+    assert paper.kv_a_s_per_rad * scale == pytest.approx(1.572, rel=1e-3)
+    assert paper.kpl_a_per_pa * scale == pytest.approx(3.42e-7, rel=1e-3)
+    back = loop_gains_for(elbow, 55.0, 1.572, 3.42e-7, 1.0)
+    assert back.kp_a_per_rad == pytest.approx(7.0, rel=1e-3)
+    assert back.kv_a_s_per_rad == pytest.approx(0.2, rel=1e-3)
+    assert back.kpl_a_per_pa == pytest.approx(paper.kpl_a_per_pa, rel=1e-3)
+    assert ArmLoopGains().pressure_gain_rad_s_pa == pytest.approx(3.42e-7)
+
+
+@pytest.mark.parametrize("load_bar", [-120.0, -40.0, 0.0, 60.0, 150.0])
+@pytest.mark.parametrize("share", [-0.8, 0.3, 1.0])
+def test_a_joints_reduced_valve_is_the_circuits_spool_valve(load_bar, share):
+    """The reduced model's ideal valve, ``K i/i_r sqrt((ΔP - P_L)/2)``, against the circuit's
+    4-way spool valve at the same current with the chambers at ``P_S + P_R`` together (a
+    vane's steady flow): the load flow to 2e-3 (the truth adds the lands' laminar leakage
+    and the orifice law's laminar root below 0.1 bar)."""
+    arm = load_arm_scene("arm_wall_press")
+    branch = arm.circuit.circuit.branches[0]
+    supply = arm.circuit.circuit.supply
+    model = joint_reduced_model(branch, supply, 1.0)
+    valve = branch.valve
+    load = load_bar * 1e5
+    ps, pr = supply.supply_pressure_pa, supply.return_pressure_pa
+    pa, pb = 0.5 * (ps + pr + load), 0.5 * (ps + pr - load)
+    p_to_a, a_to_t, p_to_b, b_to_t = valve_flows(
+        share,
+        ps,
+        pr,
+        pa,
+        pb,
+        valve.flow_gain,
+        valve.lap_fraction,
+        valve.land_leakage_m3_s_pa,
+        supply.laminar_transition_pa,
+    )
+    truth = 0.5 * ((p_to_a - a_to_t) + (b_to_t - p_to_b))
+    current = share * valve.rated_current_a
+    reduced = valve_load_flow(model, current, load) - model.leakage_m3_per_s_pa * load
+    reduced += branch.actuator.leakage_m3_per_s_pa * load  # R_v's valve share: the lands'
+    assert reduced == pytest.approx(truth, rel=2e-3, abs=1e-9)
+
+
+def test_the_nominal_models_inverse_dynamics_and_jacobian_are_mujocos():
+    """At five poses: ``mj_inverse`` on the nominal copy at rest is the plant's
+    ``qfrc_bias`` (1e-12 N·m); moving, M(q) a + c + g + damping against ``mj_fullM``,
+    ``qfrc_bias`` and the joints' damping (1e-9); the task Jacobian against central
+    differences of the task pose (1e-7)."""
+    arm = load_arm_scene("arm_wall_press")
+    nominal = NominalArm(arm)
+    model = arm.model
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q = rng.uniform(-1.0, 1.0, 3)
+        v = rng.uniform(-2.0, 2.0, 3)
+        a = rng.uniform(-5.0, 5.0, 3)
+        data.qpos[:], data.qvel[:] = q, v
+        mujoco.mj_forward(model, data)
+        full = np.zeros((3, 3))
+        mujoco.mj_fullM(model, data, full)
+        expected = full @ a + data.qfrc_bias + model.dof_damping * v
+        assert np.allclose(nominal.inverse_dynamics(q, v, a), expected, atol=1e-9)
+        data.qvel[:] = 0.0
+        mujoco.mj_forward(model, data)
+        held = nominal.inverse_dynamics(q, np.zeros(3), np.zeros(3))
+        assert np.allclose(held, data.qfrc_bias, atol=1e-12)
+        numeric = np.zeros((3, 3))
+        for k in range(3):
+            step = np.zeros(3)
+            step[k] = 1e-6
+            numeric[:, k] = (nominal.task_pose(q + step) - nominal.task_pose(q - step)) / 2e-6
+        assert np.allclose(nominal.task_jacobian(q), numeric, atol=1e-7)
+
+
+def test_the_inverse_kinematics_meets_the_pose_and_stays_finite_when_singular():
+    """From one tick's answer to the next (1 mm away) the damped Newton steps meet the task
+    pose to 1e-10 m; at the outstretched, singular arm the damped inverse stays bounded (its
+    largest gain under 1/λ_max) where the plain inverse does not exist."""
+    arm = load_arm_scene("arm_reach")
+    nominal = NominalArm(arm)
+    params = KinematicsParams()
+    q = np.array(HOME)
+    target = nominal.task_pose(q) + np.array([1e-3, -1e-3, 2e-3])
+    solved = solve_pose(nominal, target, q, params)
+    assert np.abs(nominal.task_pose(solved) - target).max() < 1e-10
+    stretched = np.array([0.7854, -0.7854, 0.0])  # the upper arm, forearm and hand in a line
+    jacobian = nominal.task_jacobian(stretched)
+    scaled = jacobian * np.array([1.0, 1.0, params.orientation_length_m])[:, None]
+    assert np.linalg.svd(scaled, compute_uv=False)[-1] < 1e-9  # singular
+    inverse = damped_inverse(jacobian, params)
+    assert np.all(np.isfinite(inverse))
+    scaled_inverse = inverse / np.array([1.0, 1.0, params.orientation_length_m])[None, :]
+    assert np.linalg.norm(scaled_inverse, 2) <= 1.0 / params.damping_m + 1e-9
+
+
+def test_the_wrench_read_from_the_wrist_sensor_is_the_contact_force():
+    """Pressed on the wall (20 N asked, settled): the wrench the controller reads from the
+    wrist's force/torque sensor and the tool's accelerometer against MuJoCo's own contact
+    force on the tip, to 0.1 % (the sensor's one-step lag at rest, and the tool's spin)."""
+    run = ArmSpec("arm_wall_press").with_changes({"run.duration_s": "2.0"}).build()
+    run.run()
+    model, data = run.plant.model, run.plant.data
+    assert data.ncon == 1
+    frame_force = np.zeros(6)
+    mujoco.mj_contactForce(model, data, 0, frame_force)
+    frame = data.contact[0].frame.reshape(3, 3)
+    world = frame.T @ frame_force[:3]
+    tool = run.arm.tool_body
+    on_tool = world if model.geom_bodyid[data.contact[0].geom2] == tool else -world
+    wrench = run.measurement().wrench
+    assert wrench[0] == pytest.approx(on_tool[0], rel=1e-3)
+    assert abs(wrench[1] - on_tool[2]) < 1e-3 * abs(on_tool[0])
+
+
+# --- the feed-forward holds; the task-space contact; tracking -------------------------------
+
+
+def _arm_at(tmp_path, pose) -> str:
+    """arm_reach started at ``pose`` (its home keyframe moved)."""
+    text = (SCENES_DIR / "arm_reach.xml").read_text()
+    text = text.replace('qpos="-0.5678 0.8828 -0.3149"', f'qpos="{" ".join(map(str, pose))}"')
+    text = text.replace('file="../models/', f'file="{SCENES_DIR.parent / "models"}/')
+    path = tmp_path / f"arm_{abs(hash(pose))}.xml"
+    path.write_text(text)
+    return str(path)
+
+
+POSES = [HOME, (0.0, 0.0, 0.0), (-1.0, 1.1, 0.9), (0.6, -0.9, 0.4), (-0.3, 0.2, -1.0)]
+
+
+@pytest.mark.parametrize("pose", POSES)
+def test_the_feed_forward_alone_holds_the_arm_still(tmp_path, pose):
+    """Held still in joint space with the feedback off and K_f = 0: the load pressure the
+    feed-forward asks at the first tick times D_v is MuJoCo's ``qfrc_bias`` at the pose
+    (0.05 N·m: the sensor's reading of the tool's spin in the first step), and in 1 s the arm
+    drifts less than 1 mrad (measured 0.1-0.3 at home): what the position feedback would
+    answer to that is under 0.1 % of the valves' rated current."""
+    scene = _arm_at(tmp_path, pose)
+    run, traces = _run(
+        scene,
+        controller__space="joint",
+        controller__joint__torque_gain=0,
+        controller__feedback__position_gain_1_s=0,
+        controller__feedback__pressure_gain_rad_s_pa=0,
+        run__duration_s=1.0,
+    )
+    model = run.plant.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = pose
+    mujoco.mj_forward(model, data)
+    asked = np.array([traces[f"load_pressure/{j}/reference_pa"][0] for j in JOINTS])
+    assert np.allclose(asked * DISPLACEMENTS, data.qfrc_bias, atol=0.05)
+    kp = ArmLoopGains().for_joint
+    for k, j in enumerate(JOINTS):
+        q = traces[f"joint/{j}/actual_rad"]
+        drift = np.abs(q - pose[k]).max()
+        assert drift < 1e-3, j
+        gain = kp(run.joint_models[k], 0.01).kp_a_per_rad
+        assert gain * drift < 1e-3 * 0.01, j
+
+
+def _settled_force(k_d, k_f, k_e, x_d, x_wall, f_d) -> float:
+    """Eq. 19's rest against a wall of stiffness ``K_e`` met at ``x_wall`` (the force the
+    wall applies to the tool along the axis): ``K_d (x - x_d) = K_f (F_e + F_d)`` with
+    ``F_e = K_e (x_wall - x)``."""
+    x = (k_d * x_d + k_f * k_e * x_wall + k_f * f_d) / (k_d + k_f * k_e)
+    return k_e * (x_wall - x)
+
+
+@pytest.mark.parametrize("force_gain, stiffness", [(1.0, 1e4), (2.0, 1e4), (1.0, 3e4)])
+def test_the_settled_wall_force_meets_the_task_impedances_static_balance(force_gain, stiffness):
+    """Pressing the wall with 20 N asked, 5 mm past it, settled (1.9-2.25 s): the force the
+    wrist sensor reads against eq. 19's static balance in Cartesian form with the wall's
+    stated stiffness, within 2 % (the issue's bound; measured 0.01 % at K_f = 1)."""
+    run, traces = _run(
+        "arm_wall_press",
+        controller__task__force_gain=force_gain,
+        surface__stiffness_n_m=stiffness,
+        run__duration_s=2.3,
+    )
+    task = run.controller.task_impedance
+    expected = _settled_force(task.stiffness_n_m, force_gain, stiffness, 0.595, 0.59, 20.0)
+    settled = _window(traces, wrench_trace("x"), 1.9, 2.25)
+    assert settled.mean() == pytest.approx(expected, rel=0.02)
+    assert settled.std() < 0.01 * abs(expected)
+
+
+def test_the_table_wipe_holds_its_normal_force_while_it_wipes():
+    """Wiping 18 cm along the table with 15 N asked down: the table's push on the tool stays
+    within 10 % of the static balance (26.5 N; measured within 4 %) from the first settled
+    moment to the end of the wipe, the tool on the table throughout, and the path along the
+    table followed to 1 mm of the impedance's."""
+    run, traces = _run("arm_table_wipe")
+    task = run.controller.task_impedance
+    expected = _settled_force(task.stiffness_n_m, 1.0, 1e4, 0.705, 0.71, -15.0)
+    assert expected == pytest.approx(26.5, abs=0.1)
+    normal = _window(traces, wrench_trace("z"), 1.0, 2.45)  # the table pushes up: F_z > 0
+    assert np.abs(normal - expected).max() < 0.1 * expected
+    along = _window(traces, pose_trace("x"), 1.0, 2.45)
+    reference = _window(traces, pose_trace("x", "impedance"), 1.0, 2.45)
+    assert np.ptp(along) > 0.17
+    assert np.abs(along - reference).max() < 1e-3
+
+
+def test_the_wall_taps_make_and_break_contact_four_times():
+    """Four taps: the contact made and lost four times (a force above 1 N, then none), each
+    press peaking between 20 and 80 N, nothing between the taps."""
+    _, traces = _run("arm_wall_taps")
+    pressing = -traces[wrench_trace("x")] > 1.0
+    onsets = np.flatnonzero(pressing[1:] & ~pressing[:-1])
+    releases = np.flatnonzero(~pressing[1:] & pressing[:-1])
+    assert len(onsets) == 4 and len(releases) == 4
+    for start, end in zip(onsets, releases, strict=True):
+        peak = -traces[wrench_trace("x")][start : end + 1].min()
+        assert 20.0 < peak < 80.0
+    assert np.abs(_window(traces, wrench_trace("x"), 2.4, 3.0)).max() < 1e-9
+
+
+def test_free_space_tracking_of_a_cartesian_square():
+    """The tip round a 10 cm square (0.5 s a side, 0.375 m/s at most): in free space eq. 19
+    driven by the desired path's own derivatives is the desired path, ``(M s² + B s + K) /
+    (M s² + B s + K) = 1``, so the impedance trajectory is the path but for the controller's
+    hold of its input over each 1 ms tick (at most half a tick's travel, 0.19 mm; bound
+    0.25 mm), and the tip follows that trajectory to 1 mm (measured 0.45 mm in x, 0.61 mm
+    in z), level to 2 mrad."""
+    run, traces = _run("arm_reach")
+    speeds = []
+    for axis in ("x", "z"):
+        desired = traces[pose_trace(axis, "desired")]
+        impedance = traces[pose_trace(axis, "impedance")]
+        speeds.append(np.abs(np.gradient(desired, traces["time_s"])).max())
+        assert np.abs(impedance - desired).max() < 0.25e-3, axis
+        error = traces[pose_trace(axis)] - impedance
+        assert np.abs(error).max() < 1e-3, axis
+    assert max(speeds) * 0.5 * run.period_s < 0.25e-3 < 0.375 * run.period_s
+    pitch = traces[pose_trace("pitch")] - traces[pose_trace("pitch", "impedance")]
+    assert np.abs(pitch).max() < 2e-3
+
+
+def test_a_payload_the_controller_does_not_know_of():
+    """A 2 kg payload at the tool's centre of mass, in the plant only. Without force
+    feedback (K_f = 0) the arm still holds its path and settles, and the wrist sensor reads
+    the payload's weight as a force from outside (19.6 N down, 1 %). With K_f = 1 the task
+    impedance yields to that weight as to any force: the tip sags ``m g / K_d`` = 4.0 mm
+    (10 %, averaged over the last second: the force loop, which sees the payload's inertia
+    too, limit-cycles there, ±13 N on the sensor measured; bounded under 30 N)."""
+    weight = 2.0 * 9.81
+    _, calm = _run("arm_reach", payload__mass_kg=2.0, controller__task__force_gain=0)
+    assert calm[wrench_trace("z")][-1] == pytest.approx(-weight, rel=0.01)
+    assert np.abs(_window(calm, wrench_trace("z"), 2.5, 3.0) + weight).max() < 0.01 * weight
+    run, yielding = _run("arm_reach", payload__mass_kg=2.0)
+    sag = _window(yielding, pose_trace("z"), 2.0, 3.0) - _window(
+        yielding, pose_trace("z", "desired"), 2.0, 3.0
+    )
+    assert sag.mean() == pytest.approx(
+        -weight / run.controller.task_impedance.stiffness_n_m, rel=0.1
+    )
+    assert np.abs(_window(yielding, wrench_trace("z"), 2.0, 3.0) + weight).max() < 30.0
+
+
+# --- the scenes, the run description, the CLI, the refusals --------------------------------
+
+
+def test_every_arm_scene_runs_from_the_cli_and_its_recording_holds_the_arm(tmp_path, capsys):
+    out = tmp_path / "press.rrd"
+    assert main(["run", "arm_wall_press", "--duration", "0.5", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "impedance control in task space" in printed and "task point" in printed
+    recording = read_rrd(out)
+    for entity in (
+        "/task/pose/actual_x_m",
+        "/task/pose/impedance_z_m",
+        "/task/force/wrench_x_n",
+        "/joint/elbow/impedance_rad",
+        "/load_pressure/shoulder/reference_pa",
+        "/current/wrist/applied_a",
+        "/sensor/wrist_force/0",
+    ):
+        assert len(recording[entity]["time_s"]) == 500, entity
+    assert main(["scenes"]) == 0
+    listed = capsys.readouterr().out
+    for scene in ("arm_wall_press", "arm_table_wipe", "arm_wall_taps", "arm_reach"):
+        assert scene in listed
+
+
+def test_the_arms_run_description_round_trips_and_its_table_names_the_controller(capsys):
+    import json
+
+    changes = {
+        "controller.space": "joint",
+        "controller.task.force_gain": "2",
+        "controller.feedback.position_gain_1_s": "20",
+        "force.x": "0 0 1 10",
+        "joint.elbow": "0 0.8 1 0.9",
+        "payload.mass_kg": "0.5",
+        "surface.stiffness_n_m": "2e4",
+        "nominal.mass_scale": "1.1",
+        "hydraulics.wrist.vane.coulomb_friction_nm": "0.5",
+    }
+    spec = ArmSpec("arm_wall_press").with_changes(changes)
+    again = ArmSpec.from_json(spec.to_json())
+    assert again == spec and again.key() == spec.key()
+    assert spec.value("surface.stiffness_n_m") == 2e4 and spec.value("controller.space") == "joint"
+    assert main(["spec", "arm_wall_press", "--set", "payload.mass_kg=0.5"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["kind"] == "arm" and data["payload"]["mass_kg"] == 0.5
+    assert main(["params", "arm_wall_press"]) == 0
+    table = capsys.readouterr().out
+    assert "--set controller.task.*" in table and "rotational_stiffness_nm_rad" in table
+
+
+@pytest.mark.parametrize(
+    "changes, match",
+    [
+        ({"controller.space": "cartesian"}, "controller.space 'cartesian' unknown"),
+        ({"controller.task.force_gain": "-1"}, "force_gain = -1.0 is outside"),
+        ({"controller.joint.stiffness_nm_rad": "nan"}, "stiffness_nm_rad = nan is outside"),
+        ({"force.y": "0 1"}, "unknown axis 'y'"),
+        ({"task.x": "0 0.5 0 0.6"}, "times must start at 0 or later and rise"),
+        ({"servo.angle_gain_a_per_rad": "1"}, "not position servos"),
+        ({"run.fast_path": "true"}, "runs in Python only"),
+        ({"surface.stiffness_n_m": "0"}, "stiffness_n_m = 0.0 is outside"),
+        ({"payload.mass_kg": "-1"}, "mass_kg = -1.0 is outside"),
+        ({"controller.bogus.x": "1"}, "controller.space, controller.joint.FIELD"),
+    ],
+)
+def test_an_arms_bad_settings_are_refused_by_name(changes, match):
+    with pytest.raises(ParameterError, match=match):
+        ArmSpec("arm_wall_press").with_changes(changes)
+
+
+def test_waypoints_for_an_unknown_joint_are_refused():
+    with pytest.raises(ParameterError, match="joint waypoints for knee: unknown"):
+        ArmSpec("arm_wall_press").with_changes({"joint.knee": "0 0.1"}).build()
+
+
+@pytest.mark.parametrize(
+    "old, new, match",
+    [
+        (
+            'data="tool_tip wrist_force wrist_torque tool_acceleration"',
+            'data="tool_tip wrist_force"',
+            "must give",
+        ),
+        (
+            'data="tool_tip wrist_force wrist_torque tool_acceleration"',
+            'data="nowhere wrist_force wrist_torque"',
+            "no site named 'nowhere'",
+        ),
+        (
+            'data="tool_tip wrist_force wrist_torque tool_acceleration"',
+            'data="tool_tip wrist_torque wrist_force"',
+            "no force sensor named 'wrist_torque'",
+        ),
+        (
+            'data="tool_tip wrist_force wrist_torque tool_acceleration"',
+            'data="tool_tip wrist_force wrist_torque wrist_force"',
+            "no accelerometer sensor named 'wrist_force'",
+        ),
+        (
+            '<text name="hydromj:arm:space" data="task"/>',
+            '<text name="hydromj:arm:space" data="cart"/>',
+            "'cart' unknown",
+        ),
+        (
+            '<text name="hydromj:surface" data="wall"/>',
+            '<text name="hydromj:surface" data="door"/>',
+            "no geom named 'door'",
+        ),
+        (
+            '<numeric name="hydromj:surface:stiffness_n_m" data="1e4"/>',
+            '<numeric name="hydromj:surface:stiffness_n_m" data="-5"/>',
+            "stiffness_n_m = -5.0 is outside",
+        ),
+        (
+            '<numeric name="hydromj:task:x" data="0 0.50 0.3',
+            '<numeric name="hydromj:task:x" data="0.5 0.50 0.3',
+            "times must start at 0 or later and rise",
+        ),
+    ],
+)
+def test_a_scene_that_lacks_what_the_arms_controller_needs_is_refused(tmp_path, old, new, match):
+    text = (SCENES_DIR / "arm_wall_press.xml").read_text()
+    assert old in text
+    text = text.replace(old, new).replace(
+        'file="../models/', f'file="{SCENES_DIR.parent / "models"}/'
+    )
+    path = tmp_path / "arm_wall_press.xml"
+    path.write_text(text)
+    with pytest.raises(SceneError, match=match):
+        load_arm_scene(path)
+
+
+def test_an_arm_with_a_hinge_off_the_pitch_plane_is_refused(tmp_path):
+    model = (SCENES_DIR.parent / "models" / "sarcos_arm" / "arm.xml").read_text()
+    old = '<joint name="wrist" type="hinge" axis="0 -1 0"'
+    assert old in model
+    (tmp_path / "arm.xml").write_text(
+        model.replace(old, '<joint name="wrist" type="hinge" axis="1 0 0"')
+    )
+    scene = (
+        (SCENES_DIR / "arm_wall_press.xml")
+        .read_text()
+        .replace('file="../models/sarcos_arm/', 'file="')
+    )
+    path = tmp_path / "scene.xml"
+    path.write_text(scene)
+    with pytest.raises(SceneError, match="the task space is the pitch plane; the hinge of 'wrist'"):
+        load_arm_scene(path)
