@@ -17,6 +17,7 @@ Every value is checked where it lands, naming the field and its allowed range.
 from __future__ import annotations
 
 import dataclasses
+import json
 from collections.abc import Mapping
 from typing import Any
 
@@ -40,6 +41,16 @@ from hydromj.sim.machine_run import check_waypoints
 
 KIND = "arm"
 """The ``kind`` of an arm's run description."""
+
+
+def is_arm_json(text: str) -> bool:
+    """Whether a JSON run description is an arm's (:meth:`ArmSpec.to_json`)."""
+    try:
+        data = json.loads(text)
+    except ValueError:
+        return False
+    return isinstance(data, dict) and data.get("kind") == KIND
+
 
 _CONTROLLER_GROUPS = {
     "joint": ("joint_impedance", ImpedanceParams),

@@ -343,7 +343,14 @@ def _sweep(args: argparse.Namespace) -> int:
     report = run_sweep(sweep, out, args.workers, args.scheduler, args.record)
     rows = report["rows"]
     failed = sum(1 for r in rows if r["error"])
-    if circuit is not None:
+    if rows and "rule" in rows[0]:  # an arm's: the plant and the rule side by side
+        oscillating = sum(1 for r in rows if r["oscillating"] is True)
+        agreed = sum(
+            1 for r in rows if r["rule"] and (r["rule"] == "smooth") == (r["oscillating"] is False)
+        )
+        judged = sum(1 for r in rows if r["rule"])
+        flagged = f"{oscillating} oscillating; the design rule agrees on {agreed} of {judged}"
+    elif circuit is not None:
         flagged = f"{sum(1 for r in rows if r['cavitating'])} cavitating"
     else:
         flagged = f"{sum(1 for r in rows if r['oscillating'])} oscillating"

@@ -221,6 +221,25 @@ class ArmImpedanceController:
         self._task_states = [[0.0] * S_SIZE for _ in range(3)]
         self._q_ref: np.ndarray | None = None
 
+    def state_vector(self) -> np.ndarray:
+        """Everything the controller carries between ticks, flat (the filters' rows, joint
+        then task axes, and the task space's last joint solution): for the full-loop rule,
+        which differences the tick map through :meth:`set_state_vector`."""
+        if not self._rows:
+            raise ParameterError("ArmImpedanceController used before reset(period_s)")
+        q_ref = self._q_ref if self._q_ref is not None else np.full(self.n, np.nan)
+        rows = [*self._joint_states, *self._task_states]
+        return np.concatenate([np.ravel(rows), q_ref])
+
+    def set_state_vector(self, values: np.ndarray) -> None:
+        """Continue from a :meth:`state_vector` (as if running)."""
+        k = S_SIZE * (self.n + 3)
+        rows = np.asarray(values[:k], dtype=float).reshape(self.n + 3, S_SIZE)
+        self._joint_states = [list(row) for row in rows[: self.n]]
+        self._task_states = [list(row) for row in rows[self.n :]]
+        q_ref = np.asarray(values[k:], dtype=float)
+        self._q_ref = None if np.isnan(q_ref).any() else q_ref.copy()
+
     def update(self, m: ArmMeasurement) -> tuple[np.ndarray, np.ndarray]:
         """The valve currents [A] per joint and the tick's signals (:attr:`signal_names`)."""
         if not self._rows:

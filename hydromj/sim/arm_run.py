@@ -35,6 +35,7 @@ from hydromj.control.task_space import KinematicsParams
 from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.environments.contact import contact_parameters
 from hydromj.errors import ParameterError
+from hydromj.hydraulics.circuit import N_POWERS
 from hydromj.hydraulics.circuit_layout import CAP_PRESSURE, ROD_PRESSURE
 from hydromj.hydraulics.circuit_step import READING_BRANCH
 from hydromj.sim.arm_model import NominalArm, joint_reduced_model
@@ -227,6 +228,14 @@ class ArmRun(MachineRun):
             "joint_waypoints": {k: v.tolist() for k, v in self.joint_waypoints.items()},
         }
         return data
+
+    def start(self) -> None:
+        """Ready to :meth:`tick` by hand (the readings of the state the ticks start from)."""
+        self._read()
+
+    def tick(self) -> list[float]:
+        """One controller tick by hand, unrecorded (after :meth:`start`): the row it makes."""
+        return self._tick(np.zeros(N_POWERS))
 
     def measurement(self) -> ArmMeasurement:
         """What the controller reads now (the readings after the last tick)."""

@@ -21,6 +21,12 @@ CIRCUIT_MAPPED = (
     ("saturated_fraction", "share of ticks a valve saturated [1]"),
 )
 """What a circuit scene's sweep maps (no design-rule boundaries: the rules are the elbow's)."""
+ARM_MAPPED = (
+    ("oscillating", "plant: pressing force oscillating (1) / settled (0)"),
+    ("pressing_ripple_n", "pressing force's ripple [N]"),
+    ("max_path_error_m", "largest path error of the task point [m]"),
+)
+"""What an arm's sweep maps, the arm's design rule's boundaries drawn over it."""
 
 
 def _grid(rows: list[dict[str, Any]], x: str, y: str, name: str, xs, ys) -> np.ndarray:
@@ -60,11 +66,13 @@ def write_maps(sweep: Sweep, rows: list[dict[str, Any]], folder: Path) -> list[P
     if any(isinstance(v, str) for v in xs + ys):
         return []
     paths = []
-    circuit = bool(rows) and "supply_sag_pa" in rows[0]
+    arm = bool(rows) and "pressing_force_n" in rows[0]
+    circuit = not arm and bool(rows) and "supply_sag_pa" in rows[0]
     eq18 = _grid(rows, x, y, "eq18_holds", xs, ys)
-    settles = _grid(rows, x, y, "full_loop_settles", xs, ys)
-    stable = _grid(rows, x, y, "full_loop_stable", xs, ys)
-    for name, title in CIRCUIT_MAPPED if circuit else MAPPED:
+    settles = _grid(rows, x, y, "rule_smooth" if arm else "full_loop_settles", xs, ys)
+    stable = _grid(rows, x, y, "rule_stable" if arm else "full_loop_stable", xs, ys)
+    mapped = ARM_MAPPED if arm else CIRCUIT_MAPPED if circuit else MAPPED
+    for name, title in mapped:
         values = _grid(rows, x, y, name, xs, ys)
         fig, ax = plt.subplots(figsize=(6.4, 4.8))
         mesh = ax.pcolormesh(xs, ys, values, shading="nearest", cmap="viridis")

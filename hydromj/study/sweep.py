@@ -41,9 +41,12 @@ def run_block(spec_texts: Sequence[str]) -> list[dict[str, Any]]:
     """A task: the runs of a block (JSON run descriptions: the elbow's, or a circuit
     scene's), each with its metrics; one run's traces are held at a time (its metrics
     computed, they are dropped)."""
+    from hydromj.arm_spec import ArmSpec, is_arm_json
     from hydromj.batch import run_batch
     from hydromj.machine_spec import MachineSpec, is_circuit_json
 
+    if spec_texts and all(is_arm_json(text) for text in spec_texts):
+        return [_arm_row(ArmSpec.from_json(text)) for text in spec_texts]
     if spec_texts and all(is_circuit_json(text) for text in spec_texts):
         return [_circuit_row(MachineSpec.from_json(text)) for text in spec_texts]
     specs = [RunSpec.from_json(text) for text in spec_texts]
@@ -70,10 +73,33 @@ def _circuit_row(spec) -> dict[str, Any]:
 
 CIRCUIT_ROW = "circuit"
 """The ``kind`` of a stored row of a circuit scene's run (the elbow's carry none)."""
+ARM_ROW = "arm"
+"""The ``kind`` of a stored row of an arm's run."""
+
+
+def _arm_row(spec) -> dict[str, Any]:
+    """One arm run, its metrics and the design rule's verdict at its pressing plateau; a run
+    that fails is a row with its error."""
+    from hydromj.study.arm_metrics import arm_metrics, rule_metrics
+
+    key = spec.key()
+    run = spec.build()
+    try:
+        result = run.run()
+    except HydromjError as exc:
+        result = exc.result  # type: ignore[attr-defined]
+    row = arm_metrics(run, result)
+    if not row["diverged"]:
+        row |= rule_metrics(spec.build)
+    return {"key": key, "kind": ARM_ROW, **row}
 
 
 def _metrics_of(row: dict[str, Any]) -> dict[str, str]:
     """The metrics a stored row must hold, by its kind."""
+    if row.get("kind") == ARM_ROW:
+        from hydromj.study.arm_metrics import ARM_METRICS
+
+        return ARM_METRICS
     if row.get("kind") == CIRCUIT_ROW:
         from hydromj.study.circuit_metrics import CIRCUIT_METRICS
 
@@ -255,9 +281,14 @@ def _block_key(block: list[str]) -> str:
 
 
 def metric_names(spec) -> dict[str, str]:
-    """The metrics of a spec's runs: the elbow's, or a circuit scene's."""
+    """The metrics of a spec's runs: the elbow's, a circuit scene's or an arm's."""
+    from hydromj.arm_spec import ArmSpec
     from hydromj.machine_spec import MachineSpec
 
+    if isinstance(spec, ArmSpec):
+        from hydromj.study.arm_metrics import ARM_METRICS
+
+        return ARM_METRICS
     if isinstance(spec, MachineSpec):
         from hydromj.study.circuit_metrics import CIRCUIT_METRICS
 
@@ -322,7 +353,8 @@ def record(specs: list[RunSpec], count: int, folder: Path) -> list[Path]:
     out = folder / "rrd"
     out.mkdir(exist_ok=True)
     written = []
-    from hydromj.logging.blueprint import CIRCUIT_PLOTS
+    from hydromj.arm_spec import ArmSpec
+    from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_PLOTS
     from hydromj.machine_spec import MachineSpec
 
     for index in picks:
@@ -331,7 +363,8 @@ def record(specs: list[RunSpec], count: int, folder: Path) -> list[Path]:
         try:
             if isinstance(spec, MachineSpec):
                 run = spec.build()
-                sink = RerunSink(path, model=run.plant.model, plots=CIRCUIT_PLOTS)
+                plots = ARM_PLOTS if isinstance(spec, ArmSpec) else CIRCUIT_PLOTS
+                sink = RerunSink(path, model=run.plant.model, plots=plots)
                 run.run([sink], keep_traces=False)
             else:
                 with spec.build() as sim:
