@@ -5,6 +5,7 @@ units; NaN where a run has nothing to say."""
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any
 
@@ -49,7 +50,7 @@ def pressing_plateau(run: ArmRun) -> tuple[float, float] | None:
         return None
     times = sorted({t for w in run.force_waypoints.values() for t in w[:, 0]})
     end_of_run = run.ticks * run.period_s
-    for start, end in zip(times, times[1:], strict=False):
+    for start, end in itertools.pairwise(times):
         mid = 0.5 * (start + end)
         values = [np.interp(mid, w[:, 0], w[:, 1]) for w in run.force_waypoints.values()]
         at_ends = [
