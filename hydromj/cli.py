@@ -154,7 +154,7 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
 
     from hydromj.logging import NpzSink, RerunSink
     from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_PLOTS
-    from hydromj.sim.arm_run import ArmRun
+    from hydromj.sim.arm_run import ArmRun, task_markers
     from hydromj.sim.machine_run import force_trace, position_trace
 
     spec = _circuit_spec(args, path)
@@ -162,8 +162,16 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
     arm = isinstance(run, ArmRun)
     out = Path(args.out) if args.out else Path("runs") / f"{path.stem}.rrd"
     plots = ARM_PLOTS if arm else CIRCUIT_PLOTS
+    markers = task_markers() if arm else {}
     sinks: list[Any] = [
-        RerunSink(out, model=run.plant.model, spawn=args.spawn, connect=args.connect, plots=plots)
+        RerunSink(
+            out,
+            model=run.plant.model,
+            spawn=args.spawn,
+            connect=args.connect,
+            plots=plots,
+            markers=markers,
+        )
     ]
     if args.traces:
         sinks.append(NpzSink(args.traces))
@@ -228,8 +236,43 @@ def _print_spec(args: argparse.Namespace) -> int:
     return 0
 
 
+def _design_arm(args: argparse.Namespace, path: Path) -> int:
+    """``hydromj design`` of an arm's scene: the arm's whole loop linearised at the end of its
+    pressing plateau (:func:`~hydromj.sim.arm_design.arm_loop_verdict`)."""
+    from hydromj.sim.arm_design import arm_loop_verdict
+    from hydromj.study.arm_metrics import pressing_plateau
+
+    spec = _circuit_spec(args, path)
+    run = spec.build()
+    plateau = pressing_plateau(run)
+    if plateau is None:
+        run.plant.close()
+        raise ParameterError(
+            f"scene {path.stem}: no pressing plateau (a held, nonzero force.AXIS) to judge the "
+            "contact at"
+        )
+    verdict = arm_loop_verdict(run, plateau[1] - run.period_s)
+    run.plant.close()
+    fx, fz, moment = verdict.wrench
+    print(f"scene      {path.stem}, impedance control in {run.space} space")
+    print(
+        f"contact    settled at {plateau[1]:g} s: F_x {fx:.2f} N, F_z {fz:.2f} N, "
+        f"M {moment:.3f} N·m from outside"
+    )
+    print(
+        f"full loop  {verdict.state}: spectral radius {verdict.spectral_radius:.5f} at the "
+        f"tick, least damped mode {verdict.frequency_hz:.1f} Hz, damping ratio "
+        f"{verdict.damping_ratio:.3f} ({verdict.states} states)"
+    )
+    return 0
+
+
 def _design(args: argparse.Namespace) -> int:
     circuit = _circuit_scene_path(args)
+    from hydromj.sim.arm_scene import is_arm_scene
+
+    if circuit is not None and is_arm_scene(circuit):
+        return _design_arm(args, circuit)
     if circuit is not None:
         raise ParameterError(
             f"scene {circuit.stem} is a hydraulic circuit: the design rule judges the elbow's "

@@ -62,6 +62,9 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "cutoff_table": cutoff_table,
         "relay_table": relay_table,
         "circuit_table": circuit_table,
+        "arm_scene_table": arm_scene_table,
+        "arm_balance_table": arm_balance_table,
+        "arm_design_table": arm_design_table,
     }
 
 
@@ -346,6 +349,71 @@ def circuit_table(report: dict[str, Any]) -> str:
         )
     header = ["model", "MuJoCo step", "max position error", "max pressure error"]
     return markdown_table(header, rows)
+
+
+def arm_scene_table(report: dict[str, Any]) -> str:
+    """Each arm scene's default run (scripts/arm_check.py), Markdown."""
+    rows = []
+    for row in report["scenes"]:
+        pressing = row["pressing_force_n"]
+        rows.append(
+            [
+                f"`{row['scene']}`",
+                f"{row['path_error_x_m'] * 1e3:.2f} / {row['path_error_z_m'] * 1e3:.2f} mm",
+                f"{row['pitch_error_rad'] * 1e3:.2f} mrad",
+                f"{row['peak_force_n']:.1f} N",
+                ""
+                if pressing != pressing
+                else f"{pressing:.2f} ± {row['pressing_ripple_n']:.2g} N",
+                str(row["contact_onsets"]),
+                f"{row['real_time']:.2f} ×",
+            ]
+        )
+    header = [
+        "scene",
+        "max path error x / z",
+        "pitch",
+        "peak force",
+        "pressing force",
+        "contacts",
+        "speed (real time)",
+    ]
+    return markdown_table(header, rows)
+
+
+def arm_balance_table(report: dict[str, Any]) -> str:
+    """The pressed wall's settled force against eq. 19's static balance, Markdown."""
+    rows = [
+        [
+            f"{row['force_gain']:g}",
+            f"{row['stiffness_n_m']:g} N/m",
+            f"{row['expected_n']:.3f} N",
+            f"{row['measured_n']:.3f} N",
+            f"{row['relative_error'] * 100:.3f} %",
+        ]
+        for row in report["static_balance"]
+    ]
+    header = ["K_f", "K_e", "static balance", "settled in the run", "difference"]
+    return markdown_table(header, rows)
+
+
+def arm_design_table(report: dict[str, Any]) -> str:
+    """The arm's design rule against the plant on the K_f x K_e grid of the pressed wall:
+    one cell per point, the plant's outcome and the rule's verdict, Markdown."""
+    design = report["design"]
+    gains = sorted({row["force_gain"] for row in design["rows"]})
+    stiffnesses = sorted({row["stiffness_n_m"] for row in design["rows"]})
+    cells = {(row["force_gain"], row["stiffness_n_m"]): row for row in design["rows"]}
+    rows = []
+    for k_e in stiffnesses:
+        line = [f"{k_e:g} N/m"]
+        for k_f in gains:
+            row = cells[(k_f, k_e)]
+            plant = "settles" if row["plant_settles"] else "rings"
+            mark = "" if row["agrees"] else " ✗"
+            line.append(f"{plant} / {row['rule'] or '-'}{mark}")
+        rows.append(line)
+    return markdown_table(["K_e \\ K_f", *[f"{g:g}" for g in gains]], rows)
 
 
 def step_accuracy_table(report: dict[str, Any]) -> str:

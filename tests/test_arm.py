@@ -245,7 +245,7 @@ def test_the_settled_wall_force_meets_the_task_impedances_static_balance(force_g
 
 def test_the_table_wipe_holds_its_normal_force_while_it_wipes():
     """Wiping 18 cm along the table with 15 N asked down: the table's push on the tool stays
-    within 10 % of the static balance (26.5 N; measured within 4 %) from the first settled
+    within 10 % of the static balance (26.5 N; measured within 5 %) from the first settled
     moment to the end of the wipe, the tool on the table throughout, and the path along the
     table followed to 1 mm of the impedance's."""
     run, traces = _run("arm_table_wipe")
@@ -333,8 +333,14 @@ def test_every_arm_scene_runs_from_the_cli_and_its_recording_holds_the_arm(tmp_p
         "/load_pressure/shoulder/reference_pa",
         "/current/wrist/applied_a",
         "/sensor/wrist_force/0",
+        "/world/markers/task_actual",  # the task point and its references in the 3D view
+        "/world/markers/task_impedance",
+        "/world/markers/task_desired",
     ):
         assert len(recording[entity]["time_s"]) == 500, entity
+    marker = recording["/world/markers/task_actual"]["Points3D:positions"]
+    plotted = np.ravel(recording["/task/pose/actual_x_m"]["Scalars:scalars"])
+    assert np.allclose(marker[:, 0], plotted, atol=1e-6)  # Rerun's points are float32
     assert main(["scenes"]) == 0
     listed = capsys.readouterr().out
     for scene in ("arm_wall_press", "arm_table_wipe", "arm_wall_taps", "arm_reach"):
@@ -465,3 +471,151 @@ def test_an_arm_with_a_hinge_off_the_pitch_plane_is_refused(tmp_path):
     path.write_text(scene)
     with pytest.raises(SceneError, match="the task space is the pitch plane; the hinge of 'wrist'"):
         load_arm_scene(path)
+
+
+def test_with_the_other_joints_locked_the_arms_controller_is_the_elbows(tmp_path):
+    """The shoulder and the wrist locked by equality constraints, the elbow moved along a
+    path in joint space (K_f = 0 and no pressure feedback, where the two controllers' only
+    designed difference, the pressure reference's acceleration, has no say): the elbow's own
+    :class:`~hydromj.control.ImpedanceController`, its reduced model the locked arm's (the
+    elbow's inertia from ``mj_fullM``, gravity ``W sin(q + c)`` fitted to MuJoCo's, the
+    bearing's and the seals' damping), fed every tick's measurement of the arm's run, asks
+    the very currents the arm's controller applied: 1e-12 A (measured 1e-15)."""
+    import dataclasses
+
+    from hydromj.control import ImpedanceController, Measurement
+    from hydromj.control.trajectories import Setpoint
+    from hydromj.control.waypoints import minimum_jerk_derivatives
+
+    text = (SCENES_DIR / "arm_reach.xml").read_text()
+    text = text.replace('file="../models/', f'file="{SCENES_DIR.parent / "models"}/')
+    locks = (
+        '  <equality>\n    <joint joint1="shoulder" polycoef="-0.5678 0 0 0 0"/>\n'
+        '    <joint joint1="wrist" polycoef="-0.3149 0 0 0 0"/>\n  </equality>\n'
+    )
+    path = tmp_path / "locked.xml"
+    path.write_text(text.replace("  <keyframe>", locks + "  <keyframe>"))
+    spec = ArmSpec(str(path)).with_changes(
+        {
+            "controller.space": "joint",
+            "joint.elbow": "0 0.8828 0.2 0.8828 0.7 0.4 1.2 0.8828",
+            "controller.joint.torque_gain": "0",
+            "controller.feedback.pressure_gain_rad_s_pa": "0",
+            "run.duration_s": "1.5",
+        }
+    )
+    run = spec.build()
+    traces = run.run().traces
+    assert np.ptp(traces["joint/elbow/actual_rad"]) > 0.45
+    assert np.ptp(traces["joint/shoulder/actual_rad"]) < 1e-3
+    nominal = run.nominal
+    locked = np.array(HOME)
+
+    def gravity(angle: float) -> float:
+        return nominal.inverse_dynamics([locked[0], angle, locked[2]], np.zeros(3), np.zeros(3))[1]
+
+    weight = math.hypot(gravity(0.0), gravity(math.pi / 2))
+    offset = math.atan2(gravity(0.0), gravity(math.pi / 2))
+    data = mujoco.MjData(nominal.model)
+    data.qpos[:] = locked
+    mujoco.mj_forward(nominal.model, data)
+    full = np.zeros((3, 3))
+    mujoco.mj_fullM(nominal.model, data, full)
+    vane = run.joint_models[1]
+    model = dataclasses.replace(
+        vane,
+        inertia_kg_m2=full[1, 1],
+        damping_nm_s_rad=vane.damping_nm_s_rad + nominal.model.dof_damping[1],
+        gravity_torque_nm=weight,
+    )
+    points = run.joint_waypoints["elbow"]
+
+    def path_of(t: float) -> Setpoint:
+        angle, rate, acceleration, jerk = minimum_jerk_derivatives(points, t)
+        return Setpoint(angle + offset, rate, acceleration, jerk)
+
+    elbow = ImpedanceController(
+        path_of, model, run.controller.joint_impedance, run.controller.gains[1]
+    )
+    elbow.reset(run.period_s)
+    start = spec.build()
+    start.start()
+    first = start.measurement()
+    start.plant.close()
+    names = [f"joint/{j}/actual_rad" for j in JOINTS]
+    wrenches = [wrench_trace(a) for a in ("x", "z", "pitch")]
+    differences = []
+    for k in range(len(traces["time_s"])):
+        if k == 0:
+            q, rate = first.q, first.v[1]
+            p1, p2, wrench = first.p1_pa[1], first.p2_pa[1], first.wrench
+        else:
+            q = np.array([traces[name][k - 1] for name in names])
+            rate = traces["velocity/elbow/actual_rad_s"][k - 1]
+            p1, p2 = traces["pressure/elbow/cap_pa"][k - 1], traces["pressure/elbow/rod_pa"][k - 1]
+            wrench = np.array([traces[name][k - 1] for name in wrenches])
+        torque = (nominal.task_jacobian(q).T @ wrench)[1]
+        time_s = traces["time_s"][k] - run.period_s  # the run's clock, the tick's start
+        out = elbow.update(Measurement(time_s, q[1] + offset, rate, p1, p2, torque))
+        differences.append(out.current_a - traces["current/elbow/applied_a"][k])
+    assert np.abs(differences).max() < 1e-12
+
+
+# --- the arm's design rule -------------------------------------------------------------------
+
+
+def _press(gain: float, stiffness: float) -> ArmSpec:
+    return ArmSpec("arm_wall_press").with_changes(
+        {
+            "controller.task.force_gain": str(gain),
+            "surface.stiffness_n_m": str(stiffness),
+            "run.duration_s": "2.3",
+        }
+    )
+
+
+def test_the_arms_design_rule_agrees_with_the_plant_either_side_of_its_edge():
+    """The whole loop linearised at the pressed wall's settled contact: at K_f = 1 on 1e4 N/m
+    smooth (its fixed point the plant's settled contact: the wrench to 1e-6), and the plant
+    settles (its ripple under 1e-3 N); at K_f = 8 on 3e4 N/m unstable (a pole outside the
+    unit circle, a growing mode near 50 Hz), and the plant limit-cycles, bouncing off the
+    wall (its ripple over 10 N, the force back to zero each cycle)."""
+    from hydromj.sim.arm_design import arm_loop_verdict
+
+    smooth = arm_loop_verdict(_press(1.0, 1e4).build(), 2.25)
+    assert smooth.state == "smooth" and smooth.spectral_radius < 1.0
+    _, settled = _run("arm_wall_press", run__duration_s=2.3)
+    force = _window(settled, wrench_trace("x"), 2.0, 2.25)
+    assert smooth.wrench[0] == pytest.approx(force.mean(), rel=1e-6)
+    assert force.std() < 1e-3
+    rough = arm_loop_verdict(_press(8.0, 3e4).build(), 2.25)
+    assert rough.state == "unstable" and rough.spectral_radius > 1.0
+    assert rough.damping_ratio < 0 and 40.0 < rough.frequency_hz < 60.0
+    traces = _press(8.0, 3e4).build().run().traces
+    force = _window(traces, wrench_trace("x"), 2.0, 2.25)
+    assert force.std() > 10.0 and force.max() > -1e-9
+
+
+def test_an_arm_sweep_stores_its_metrics_and_the_rules_verdict(tmp_path, capsys):
+    """``hydromj sweep`` over the pressed wall's K_f: a row per point with the plant's
+    pressing force and ripple, its contacts and the rule's verdict, the two agreeing."""
+    import pyarrow.parquet as pq
+
+    args = ["sweep", "arm_wall_press", "--duration", "2.3", "--out", str(tmp_path)]
+    assert main([*args, "--grid", "controller.task.force_gain=1,16"]) == 0
+    assert "the design rule agrees on 2 of 2" in capsys.readouterr().out
+    rows = pq.read_table(tmp_path / "results.parquet").to_pylist()
+    assert [r["controller.task.force_gain"] for r in rows] == [1.0, 16.0]
+    calm, rough = rows
+    assert calm["rule"] == "smooth" and calm["oscillating"] is False and calm["contact_onsets"] == 1
+    assert calm["pressing_force_n"] == pytest.approx(29.87, abs=0.01)
+    assert rough["rule"] == "unstable" and rough["oscillating"] is True
+    assert rough["contact_onsets"] > 10
+
+
+def test_hydromj_design_judges_an_arms_pressing_and_refuses_a_scene_without_one(capsys):
+    assert main(["design", "arm_wall_press"]) == 0
+    out = capsys.readouterr().out
+    assert "full loop  smooth" in out and "F_x -29.87 N" in out
+    assert main(["design", "arm_reach"]) == 2
+    assert "no pressing plateau" in capsys.readouterr().err

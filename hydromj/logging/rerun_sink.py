@@ -19,7 +19,7 @@ import sys
 import time
 import urllib.parse
 import uuid
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -140,7 +140,9 @@ class RerunSink:
     streamed to a viewer: ``spawn``, ``connect``) or a shared :class:`RerunRecording`
     (several runs, one file). ``model`` adds the 3D view of the run's scene; ``plots`` are
     its own recording's views (:data:`~hydromj.logging.blueprint.CIRCUIT_PLOTS` for a
-    circuit model's run)."""
+    circuit model's run). ``markers`` are points drawn in the 3D view beside the model, each
+    ``name: ((x, y, z) trace names, RGB)`` in world coordinates [m] (a ``None`` trace: 0),
+    e.g. an arm's task point and its references."""
 
     def __init__(
         self,
@@ -150,7 +152,9 @@ class RerunSink:
         spawn: bool = False,
         connect: str | None = None,
         plots: Sequence[tuple[str, str]] = PLOTS,
+        markers: Mapping[str, tuple[tuple[str | None, str | None, str | None], tuple]] = (),
     ) -> None:
+        self.markers = dict(markers)
         self._own = not isinstance(target, RerunRecording)
         self._target = target
         self.path = (
@@ -202,6 +206,12 @@ class RerunSink:
             if len(self._qpos) == self.model.nq:
                 self._poses = PoseLogger(self.model, p)
                 self._poses.send_fixed(stream)
+        missing = [t for axes, _ in self.markers.values() for t in axes if t and t not in names]
+        if missing:
+            raise ValueError(f"RerunSink: marker traces {missing} are not among the run's")
+        for name, (_, colour) in self.markers.items():
+            entity = join(p, f"{WORLD}/markers/{name}")
+            stream.log(entity, rr.Points3D.from_fields(radii=0.008, colors=[colour]), static=True)
         self._flushed_at = self._sent_at = time.monotonic()
         self._pending: list[dict[str, np.ndarray]] = []
         self._recording = recording
@@ -241,6 +251,14 @@ class RerunSink:
         if self._poses is not None:
             qpos = np.column_stack([chunk[n] for n in self._qpos])
             self._poses.send(stream, times, qpos)
+        count = len(chunk["time_s"])
+        for name, (axes, _) in self.markers.items():
+            positions = np.column_stack([chunk[a] if a else np.zeros(count) for a in axes])
+            stream.send_columns(
+                join(self.prefix, f"{WORLD}/markers/{name}"),
+                indexes=[times],
+                columns=rr.Points3D.columns(positions=positions),
+            )
 
     def close(self, result: Result) -> None:
         recording = self._recording

@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from hydromj.control.impedance_tick import S_SIZE, S_STARTED
-from hydromj.errors import InfeasibleError
+from hydromj.errors import HydromjError, InfeasibleError
 from hydromj.sim.arm_run import ArmRun
 from hydromj.sim.full_loop import DAMPING_FLOOR
 
@@ -142,7 +142,36 @@ def arm_loop_verdict(run: ArmRun, settle_s: float) -> ArmLoopVerdict:
     x = loop.state() if total is None else total / averaged
     steps = loop.steps()
     known = np.isfinite(x) & (steps > 0)  # the rest (flags, an unused solution) held as is
+    try:
+        x, jacobian, residual = _fixed_point(loop, x, steps, time_s, warmstart, known)
+    except HydromjError as exc:  # Newton stepped where the plant cannot be (a pressure < 0)
+        raise InfeasibleError(
+            f"the arm's loop finds no settled contact near its state at {settle_s:g} s "
+            f"(Newton left the plant's domain: {exc})"
+        ) from None
+    if residual >= NEWTON_TOLERANCE:
+        raise InfeasibleError(
+            f"the arm's loop finds no settled contact near its state at {settle_s:g} s "
+            f"(Newton's residual {residual:.3g})"
+        )
+    keep = ~_frozen(jacobian) & known
+    poles = np.linalg.eigvals(jacobian[np.ix_(keep, keep)])
+    loop.set_state(x)
+    run.start()
+    wrench = tuple(float(v) for v in run.measurement().wrench)
+    radius = float(np.abs(poles).max())
+    frequency, damping = _least_damped(poles, run.period_s)
+    return ArmLoopVerdict(
+        radius < 1.0, radius, frequency, damping, wrench, int(keep.sum()), residual
+    )
+
+
+def _fixed_point(loop, x, steps, time_s, warmstart, known):
+    """Newton on ``tick(x) = x`` from ``x``: the state, the tick's Jacobian there and the
+    scaled residual."""
+    x = x.copy()
     residual = math.inf
+    jacobian = np.eye(len(x))
     for _ in range(NEWTON_ITERATIONS):
         jacobian = _jacobian(loop, x, steps, time_s, warmstart, known)
         moved = np.zeros(len(x))
@@ -154,22 +183,7 @@ def arm_loop_verdict(run: ArmRun, settle_s: float) -> ArmLoopVerdict:
         scaled = jacobian[np.ix_(keep, keep)]
         correction = np.linalg.solve(scaled - np.eye(keep.sum()), -moved[keep] * steps[keep])
         x[keep] += correction
-    else:
-        raise InfeasibleError(
-            f"the arm's loop finds no settled contact near its state at {settle_s:g} s "
-            f"(Newton's residual {residual:.3g})"
-        )
-    jacobian = _jacobian(loop, x, steps, time_s, warmstart, known)
-    keep = ~_frozen(jacobian) & known
-    poles = np.linalg.eigvals(jacobian[np.ix_(keep, keep)])
-    loop.set_state(x)
-    run.start()
-    wrench = tuple(float(v) for v in run.measurement().wrench)
-    radius = float(np.abs(poles).max())
-    frequency, damping = _least_damped(poles, run.period_s)
-    return ArmLoopVerdict(
-        radius < 1.0, radius, frequency, damping, wrench, int(keep.sum()), residual
-    )
+    return x, jacobian, residual
 
 
 def _jacobian(loop, x, steps, time_s, warmstart, known) -> np.ndarray:

@@ -61,6 +61,16 @@ def arm_trace_names(joints: tuple[str, ...]) -> list[str]:
     return names
 
 
+def task_markers() -> dict[str, tuple[tuple[str | None, str | None, str | None], tuple]]:
+    """The task point and its references as points in a recording's 3D view (the pitch
+    plane's x and z; y is 0): actual white, impedance orange, desired green."""
+    colours = {"actual": (255, 255, 255), "impedance": (255, 140, 0), "desired": (0, 200, 80)}
+    return {
+        f"task_{which}": ((pose_trace("x", which), None, pose_trace("z", which)), colour)
+        for which, colour in colours.items()
+    }
+
+
 def pose_trace(axis: str, which: str = "actual") -> str:
     """The trace of the task point's pose along ``axis`` (desired, impedance or actual)."""
     return f"task/pose/{which}_{axis}_{POSE_UNITS[axis]}"

@@ -356,6 +356,7 @@ def record(specs: list[RunSpec], count: int, folder: Path) -> list[Path]:
     from hydromj.arm_spec import ArmSpec
     from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_PLOTS
     from hydromj.machine_spec import MachineSpec
+    from hydromj.sim.arm_run import task_markers
 
     for index in picks:
         spec = specs[index]
@@ -363,8 +364,10 @@ def record(specs: list[RunSpec], count: int, folder: Path) -> list[Path]:
         try:
             if isinstance(spec, MachineSpec):
                 run = spec.build()
-                plots = ARM_PLOTS if isinstance(spec, ArmSpec) else CIRCUIT_PLOTS
-                sink = RerunSink(path, model=run.plant.model, plots=plots)
+                arm = isinstance(spec, ArmSpec)
+                plots = ARM_PLOTS if arm else CIRCUIT_PLOTS
+                markers = task_markers() if arm else {}
+                sink = RerunSink(path, model=run.plant.model, plots=plots, markers=markers)
                 run.run([sink], keep_traces=False)
             else:
                 with spec.build() as sim:

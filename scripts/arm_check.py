@@ -1,0 +1,277 @@
+"""The arm's numbers the README quotes: each arm scene under its impedance controller (the
+task point's path error, the force it met, its speed), the pressed wall's settled force
+against the task impedance's static balance, the wipe's normal force, a payload the
+controller does not know of, the feed-forward holding the arm alone, and the arm's design
+rule against the plant on points it was not tuned on. Everything into docs/arm.json.
+
+    python scripts/arm_check.py [--json docs/arm.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from hydromj.arm_spec import ArmSpec
+from hydromj.sim.arm_run import pose_trace, wrench_trace
+from hydromj.study.arm_metrics import arm_metrics, rule_metrics
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from benchmark import cpu_name
+
+SCENES = ("arm_reach", "arm_wall_press", "arm_table_wipe", "arm_wall_taps")
+JOINTS = ("shoulder", "elbow", "wrist")
+DISPLACEMENTS = np.array([1e-5, 5e-6, 1.7e-6])
+GAINS = (0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
+STIFFNESSES = (3e3, 1e4, 3e4, 1e5)
+
+
+def _window(traces, name, start, end):
+    t = traces["time_s"]
+    return traces[name][(t >= start) & (t < end)]
+
+
+def settled_force(k_d, k_f, k_e, x_d, x_wall, f_d) -> float:
+    """Eq. 19's rest against a wall met at ``x_wall``: the force the wall applies [N]."""
+    x = (k_d * x_d + k_f * k_e * x_wall + k_f * f_d) / (k_d + k_f * k_e)
+    return k_e * (x_wall - x)
+
+
+def scenes() -> list[dict]:
+    """Each arm scene's default 3 s run: path error, forces, wall time (median of 3)."""
+    rows = []
+    for scene in SCENES:
+        walls = []
+        for _ in range(3):
+            run = ArmSpec(scene).build()
+            start = time.perf_counter()
+            result = run.run()
+            walls.append(time.perf_counter() - start)
+        metrics = arm_metrics(run, result)
+        traces = result.traces
+        errors = {
+            axis: float(
+                np.abs(traces[pose_trace(axis)] - traces[pose_trace(axis, "impedance")]).max()
+            )
+            for axis in ("x", "z", "pitch")
+        }
+        wall = statistics.median(walls)
+        rows.append(
+            {
+                "scene": scene,
+                "path_error_x_m": errors["x"],
+                "path_error_z_m": errors["z"],
+                "pitch_error_rad": errors["pitch"],
+                "peak_force_n": metrics["peak_force_n"],
+                "pressing_force_n": metrics["pressing_force_n"],
+                "pressing_ripple_n": metrics["pressing_ripple_n"],
+                "contact_onsets": metrics["contact_onsets"],
+                "wall_s": wall,
+                "real_time": 3.0 / wall,
+            }
+        )
+    return rows
+
+
+def static_balance() -> list[dict]:
+    """The pressed wall's settled force (1.9-2.25 s) against eq. 19's static balance."""
+    rows = []
+    for gain, stiffness in ((1.0, 1e4), (2.0, 1e4), (1.0, 3e4), (4.0, 3e3)):
+        spec = ArmSpec("arm_wall_press").with_changes(
+            {
+                "controller.task.force_gain": str(gain),
+                "surface.stiffness_n_m": str(stiffness),
+                "run.duration_s": "2.3",
+            }
+        )
+        run = spec.build()
+        traces = run.run().traces
+        k_d = run.controller.task_impedance.stiffness_n_m
+        expected = settled_force(k_d, gain, stiffness, 0.595, 0.59, 20.0)
+        measured = float(_window(traces, wrench_trace("x"), 1.9, 2.25).mean())
+        rows.append(
+            {
+                "force_gain": gain,
+                "stiffness_n_m": stiffness,
+                "expected_n": expected,
+                "measured_n": measured,
+                "relative_error": abs(measured - expected) / abs(expected),
+            }
+        )
+    return rows
+
+
+def wipe() -> dict:
+    """The table's push while wiping (1.0-2.45 s) against eq. 19's balance."""
+    run = ArmSpec("arm_table_wipe").build()
+    traces = run.run().traces
+    k_d = run.controller.task_impedance.stiffness_n_m
+    expected = settled_force(k_d, 1.0, 1e4, 0.705, 0.71, -15.0)
+    normal = _window(traces, wrench_trace("z"), 1.0, 2.45)
+    along = _window(traces, pose_trace("x"), 1.0, 2.45)
+    return {
+        "expected_n": expected,
+        "min_n": float(normal.min()),
+        "max_n": float(normal.max()),
+        "max_relative_deviation": float(np.abs(normal - expected).max() / expected),
+        "wiped_m": float(np.ptp(along)),
+    }
+
+
+def payload() -> dict:
+    """A 2 kg payload in the plant only, on the square: its sag, the sensor, the tracking."""
+    weight = 2.0 * 9.81
+    clean = ArmSpec("arm_reach").build().run().traces
+    calm = ArmSpec("arm_reach").with_changes(
+        {"payload.mass_kg": "2", "controller.task.force_gain": "0"}
+    )
+    calm_traces = calm.build().run().traces
+    run = ArmSpec("arm_reach").with_changes({"payload.mass_kg": "2"}).build()
+    loaded = run.run().traces
+    sag = _window(loaded, pose_trace("z"), 2.0, 3.0) - _window(
+        loaded, pose_trace("z", "desired"), 2.0, 3.0
+    )
+
+    def path_error(traces):
+        return float(
+            max(
+                np.abs(traces[pose_trace(a)] - traces[pose_trace(a, "impedance")]).max()
+                for a in "xz"
+            )
+        )
+
+    return {
+        "mass_kg": 2.0,
+        "weight_n": weight,
+        "sensor_reads_n": float(-calm_traces[wrench_trace("z")][-1]),
+        "expected_sag_m": weight / run.controller.task_impedance.stiffness_n_m,
+        "sag_m": float(-sag.mean()),
+        "ripple_n": float(_window(loaded, wrench_trace("z"), 2.0, 3.0).std()),
+        "path_error_without_m": path_error(clean),
+        "path_error_with_m": path_error(loaded),
+        "path_error_with_no_force_gain_m": path_error(calm_traces),
+    }
+
+
+def hold() -> dict:
+    """The feed-forward alone (feedback off, K_f = 0) holding the arm at home for 1 s."""
+    spec = ArmSpec("arm_reach").with_changes(
+        {
+            "controller.space": "joint",
+            "controller.joint.torque_gain": "0",
+            "controller.feedback.position_gain_1_s": "0",
+            "controller.feedback.pressure_gain_rad_s_pa": "0",
+            "run.duration_s": "1",
+        }
+    )
+    run = spec.build()
+    model = run.plant.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = run.plant.data.qpos
+    mujoco.mj_forward(model, data)
+    traces = run.run().traces
+    asked = np.array([traces[f"load_pressure/{j}/reference_pa"][0] for j in JOINTS])
+    drift = [
+        float(np.abs(traces[f"joint/{j}/actual_rad"] - traces[f"joint/{j}/actual_rad"][0]).max())
+        for j in JOINTS
+    ]
+    return {
+        "torque_error_nm": float(np.abs(asked * DISPLACEMENTS - data.qfrc_bias).max()),
+        "drift_rad": drift,
+    }
+
+
+def design_check() -> dict:
+    """The arm's design rule against the plant on a K_f x K_e grid of the pressed wall."""
+    rows = []
+    for gain, stiffness in itertools.product(GAINS, STIFFNESSES):
+        spec = ArmSpec("arm_wall_press").with_changes(
+            {
+                "controller.task.force_gain": str(gain),
+                "surface.stiffness_n_m": str(stiffness),
+                "run.duration_s": "2.3",
+            }
+        )
+        run = spec.build()
+        try:
+            result = run.run()
+        except Exception as exc:  # a run that fails is an unsettled point
+            result = exc.result  # type: ignore[attr-defined]
+        row = arm_metrics(run, result)
+        start = time.perf_counter()
+        row |= rule_metrics(spec.build)
+        rule_s = time.perf_counter() - start
+        settles = row["oscillating"] is False and not row["diverged"]
+        frequency = float("nan")
+        if not settles and result.traces:
+            force = _window(result.traces, wrench_trace("x"), 1.8, 2.3)
+            spectrum = np.abs(np.fft.rfft(force - force.mean()))
+            frequency = float(np.fft.rfftfreq(len(force), run.period_s)[spectrum.argmax()])
+        rows.append(
+            {
+                "force_gain": gain,
+                "stiffness_n_m": stiffness,
+                "plant_settles": bool(settles),
+                "pressing_force_n": row["pressing_force_n"],
+                "pressing_ripple_n": row["pressing_ripple_n"],
+                "rule": row["rule"],
+                "rule_frequency_hz": row["rule_frequency_hz"],
+                "rule_damping_ratio": row["rule_damping_ratio"],
+                "plant_frequency_hz": frequency,
+                "agrees": bool((row["rule"] == "smooth") == settles),
+                "rule_s": rule_s,
+            }
+        )
+        print(f"design {rows[-1]}")
+    ringing = [r for r in rows if not r["plant_settles"]]
+    linear = [r["rule_frequency_hz"] for r in ringing if r["rule"] in ("oscillatory", "unstable")]
+    plant = [r["plant_frequency_hz"] for r in ringing]
+    return {
+        "rule_frequency_range_hz": [min(linear), max(linear)] if linear else [],
+        "plant_frequency_range_hz": [min(plant), max(plant)] if plant else [],
+        "points": len(rows),
+        "agreed": sum(r["agrees"] for r in rows),
+        "plant_settled": sum(r["plant_settles"] for r in rows),
+        "rule_smooth": sum(r["rule"] == "smooth" for r in rows),
+        "no_fixed_point": sum(r["rule"] == "none" for r in rows),
+        "rule_s_median": statistics.median(r["rule_s"] for r in rows),
+        "rows": rows,
+    }
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", default="docs/arm.json", help="where to write")
+    args = parser.parse_args()
+    report = {
+        "machine": {
+            "cpu": cpu_name(),
+            "cores": os.cpu_count(),
+            "python": platform.python_version(),
+        },
+        "scenes": scenes(),
+        "static_balance": static_balance(),
+        "wipe": wipe(),
+        "payload": payload(),
+        "hold": hold(),
+        "design": design_check(),
+    }
+    for name in ("scenes", "static_balance", "wipe", "payload", "hold"):
+        print(f"{name:14s} {report[name]}")
+    print(f"design         {report['design']['agreed']} of {report['design']['points']} agree")
+    Path(args.json).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
