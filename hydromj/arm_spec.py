@@ -17,7 +17,6 @@ Every value is checked where it lands, naming the field and its allowed range.
 from __future__ import annotations
 
 import dataclasses
-import json
 from collections.abc import Mapping
 from typing import Any
 
@@ -33,7 +32,7 @@ from hydromj.control.arm_controller import (
 from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.task_space import KinematicsParams
 from hydromj.errors import ParameterError
-from hydromj.machine_spec import MachineSpec, _number
+from hydromj.machine_spec import MachineSpec, _number, json_kind
 from hydromj.params import check_value, field_names, replace_checked
 from hydromj.sim.arm_run import ArmRun
 from hydromj.sim.arm_scene import ArmScene, arm_from_circuit
@@ -45,11 +44,7 @@ KIND = "arm"
 
 def is_arm_json(text: str) -> bool:
     """Whether a JSON run description is an arm's (:meth:`ArmSpec.to_json`)."""
-    try:
-        data = json.loads(text)
-    except ValueError:
-        return False
-    return isinstance(data, dict) and data.get("kind") == KIND
+    return json_kind(text) == KIND
 
 
 _CONTROLLER_GROUPS = {

@@ -40,13 +40,19 @@ _GROUPS = {"cylinder": CylinderParams, "vane": VaneParams, "valve": SpoolValvePa
 """An actuator's parameter groups under ``hydraulics.NAME.``."""
 
 
-def is_circuit_json(text: str) -> bool:
-    """Whether a JSON run description is a circuit scene's (:meth:`MachineSpec.to_json`)."""
+def json_kind(text: str) -> str | None:
+    """The ``kind`` of a JSON run description (``circuit``, ``arm``; None: the elbow's, or
+    not one)."""
     try:
         data = json.loads(text)
     except ValueError:
-        return False
-    return isinstance(data, dict) and data.get("kind") == KIND
+        return None
+    return data.get("kind") if isinstance(data, dict) else None
+
+
+def is_circuit_json(text: str) -> bool:
+    """Whether a JSON run description is a circuit scene's (:meth:`MachineSpec.to_json`)."""
+    return json_kind(text) == KIND
 
 
 def _number(name: str, text: str) -> float:

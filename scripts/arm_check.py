@@ -12,8 +12,6 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
-import os
-import platform
 import statistics
 import sys
 import time
@@ -27,7 +25,7 @@ from hydromj.sim.arm_run import pose_trace, wrench_trace
 from hydromj.study.arm_metrics import arm_metrics, rule_metrics
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from benchmark import cpu_name
+from benchmark import machine
 
 SCENES = ("arm_reach", "arm_wall_press", "arm_table_wipe", "arm_wall_taps")
 JOINTS = ("shoulder", "elbow", "wrist")
@@ -254,11 +252,7 @@ def main() -> int:
     parser.add_argument("--json", default="docs/arm.json", help="where to write")
     args = parser.parse_args()
     report = {
-        "machine": {
-            "cpu": cpu_name(),
-            "cores": os.cpu_count(),
-            "python": platform.python_version(),
-        },
+        "machine": machine(),
         "scenes": scenes(),
         "static_balance": static_balance(),
         "wipe": wipe(),

@@ -72,6 +72,11 @@ def cpu_name() -> str:
     return platform.processor() or platform.machine()
 
 
+def machine() -> dict:
+    """The machine a script measured on: CPU, cores, Python."""
+    return {"cpu": cpu_name(), "cores": os.cpu_count(), "python": platform.python_version()}
+
+
 def frictionless_wall():
     """The contact scene with Coulomb friction off (compiled model edited, not the file)."""
     return frictionless(load_scene("torsional_wall"))

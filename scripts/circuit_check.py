@@ -12,8 +12,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import platform
 import statistics
 import sys
 import time
@@ -47,7 +45,7 @@ from hydromj.sim.circuit_scene import load_circuit_scene
 from hydromj.sim.machine_run import MachineRun
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from benchmark import cpu_name
+from benchmark import machine
 
 STEPS = (1e-3, 5e-4, 2.5e-4)
 PRESSURES = [0, 3, 4, 7, 8, 11, 12]
@@ -214,11 +212,7 @@ def main() -> int:
     parser.add_argument("--json", default="docs/circuits.json", help="where to write")
     args = parser.parse_args()
     report = {
-        "machine": {
-            "cpu": cpu_name(),
-            "cores": os.cpu_count(),
-            "python": platform.python_version(),
-        },
+        "machine": machine(),
         "sled": sled(),
         "boom": boom(),
         "energy_balance": energy_balance(),
