@@ -65,6 +65,7 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "arm_scene_table": arm_scene_table,
         "arm_balance_table": arm_balance_table,
         "arm_design_table": arm_design_table,
+        "arm_joint_table": arm_joint_table,
     }
 
 
@@ -414,6 +415,22 @@ def arm_design_table(report: dict[str, Any]) -> str:
             line.append(f"{plant} / {row['rule'] or '-'}{mark}")
         rows.append(line)
     return markdown_table(["K_e \\ K_f", *[f"{g:g}" for g in gains]], rows)
+
+
+def arm_joint_table(report: dict[str, Any]) -> str:
+    """The pressed wall in joint space at three K_f: the plant and the rule, Markdown."""
+    rows = [
+        [
+            f"{row['torque_gain']:g}",
+            f"{row['pressing_force_n']:.2f} ± {row['pressing_ripple_n']:.2g} N",
+            "settles" if row["plant_settles"] else "rings",
+            row["rule"] or "-",
+            f"{row['rule_damping_ratio']:.3f}",
+        ]
+        for row in report["joint_space"]
+    ]
+    header = ["K_f (per joint)", "pressing force", "plant", "rule", "rule's least damping"]
+    return markdown_table(header, rows)
 
 
 def step_accuracy_table(report: dict[str, Any]) -> str:

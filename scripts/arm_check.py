@@ -30,6 +30,7 @@ from benchmark import machine
 SCENES = ("arm_reach", "arm_wall_press", "arm_table_wipe", "arm_wall_taps")
 JOINTS = ("shoulder", "elbow", "wrist")
 DISPLACEMENTS = np.array([1e-5, 5e-6, 1.7e-6])
+HOME = (-0.5678, 0.8828, -0.3149)  # the arm scenes' home keyframe [rad]
 GAINS = (0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
 STIFFNESSES = (3e3, 1e4, 3e4, 1e5)
 
@@ -166,6 +167,7 @@ def hold() -> dict:
     spec = ArmSpec("arm_reach").with_changes(
         {
             "controller.space": "joint",
+            **{f"joint.{j}": f"0 {q}" for j, q in zip(JOINTS, HOME, strict=True)},
             "controller.joint.torque_gain": "0",
             "controller.feedback.position_gain_1_s": "0",
             "controller.feedback.pressure_gain_rad_s_pa": "0",
@@ -247,6 +249,72 @@ def design_check() -> dict:
     }
 
 
+def joint_space() -> list[dict]:
+    """The pressed wall in joint space (the task's path by inverse kinematics, the paper's
+    joint impedance) at K_f = 50 (the paper's), 10 and 1: the rule and the plant."""
+    rows = []
+    for gain in (50.0, 10.0, 1.0):
+        spec = ArmSpec("arm_wall_press").with_changes(
+            {
+                "controller.space": "joint",
+                "controller.joint.torque_gain": str(gain),
+                "run.duration_s": "2.3",
+            }
+        )
+        run = spec.build()
+        row = arm_metrics(run, run.run())
+        row |= rule_metrics(spec.build)
+        rows.append(
+            {
+                "torque_gain": gain,
+                "plant_settles": row["oscillating"] is False,
+                "pressing_force_n": row["pressing_force_n"],
+                "pressing_ripple_n": row["pressing_ripple_n"],
+                "rule": row["rule"],
+                "rule_damping_ratio": row["rule_damping_ratio"],
+            }
+        )
+    return rows
+
+
+def figure(path: Path) -> None:
+    """docs/arm.png: the pressed wall and the wipe, the task point against its references
+    and the force from outside against the force asked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), sharex="col")
+    cases = (
+        ("arm_wall_press", "x", "x", (0.595, 0.59, 20.0, 1.5, 2.3)),
+        ("arm_table_wipe", "x", "z", (0.705, 0.71, -15.0, 0.95, 2.45)),
+    )
+    for column, (scene, axis, normal, (x_d, x_wall, f_d, start, end)) in enumerate(cases):
+        run = ArmSpec(scene).build()
+        traces = run.run().traces
+        t = traces["time_s"]
+        top, bottom = axes[0, column], axes[1, column]
+        for which, style in (("desired", "--"), ("impedance", "-"), ("actual", ":")):
+            top.plot(t, traces[pose_trace(axis, which)] * 1e3, style, label=f"{axis} {which}")
+        if normal != axis:
+            top.plot(t, traces[pose_trace(normal)] * 1e3, label=f"{normal} actual")
+        top.set(ylabel="task point [mm]", title=scene)
+        top.legend(fontsize=8)
+        pushed = traces[wrench_trace(normal)]
+        asked = traces[f"task/force/asked_{normal}_n"]
+        bottom.plot(t, pushed, label=f"F_{normal} from outside (wrist sensor)")
+        bottom.plot(t, -asked, "--", label=f"-F_{normal} asked")
+        k_d = run.controller.task_impedance.stiffness_n_m
+        balance = settled_force(k_d, 1.0, 1e4, x_d, x_wall, f_d)
+        bottom.plot([start, end], [balance, balance], "k:", label="eq. 19's static balance")
+        bottom.set(xlabel="time [s]", ylabel="force [N]")
+        bottom.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", default="docs/arm.json", help="where to write")
@@ -258,12 +326,14 @@ def main() -> int:
         "wipe": wipe(),
         "payload": payload(),
         "hold": hold(),
+        "joint_space": joint_space(),
         "design": design_check(),
     }
-    for name in ("scenes", "static_balance", "wipe", "payload", "hold"):
+    for name in ("scenes", "static_balance", "wipe", "payload", "hold", "joint_space"):
         print(f"{name:14s} {report[name]}")
     print(f"design         {report['design']['agreed']} of {report['design']['points']} agree")
     Path(args.json).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    figure(Path(args.json).with_suffix(".png"))
     return 0
 
 

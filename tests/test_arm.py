@@ -188,7 +188,8 @@ POSES = [HOME, (0.0, 0.0, 0.0), (-1.0, 1.1, 0.9), (0.6, -0.9, 0.4), (-0.3, 0.2, 
 
 @pytest.mark.parametrize("pose", POSES)
 def test_the_feed_forward_alone_holds_the_arm_still(tmp_path, pose):
-    """Held still in joint space with the feedback off and K_f = 0: the load pressure the
+    """Held still in joint space (each joint's path its pose) with the feedback off and
+    K_f = 0: the load pressure the
     feed-forward asks at the first tick times D_v is MuJoCo's ``qfrc_bias`` at the pose
     (0.05 N·m: the sensor's reading of the tool's spin in the first step), and in 1 s the arm
     drifts less than 1 mrad (measured 0.1-0.3 at home): what the position feedback would
@@ -196,6 +197,9 @@ def test_the_feed_forward_alone_holds_the_arm_still(tmp_path, pose):
     scene = _arm_at(tmp_path, pose)
     run, traces = _run(
         scene,
+        joint__shoulder=f"0 {pose[0]}",  # held (else the joints would follow the square)
+        joint__elbow=f"0 {pose[1]}",
+        joint__wrist=f"0 {pose[2]}",
         controller__space="joint",
         controller__joint__torque_gain=0,
         controller__feedback__position_gain_1_s=0,
@@ -619,3 +623,28 @@ def test_hydromj_design_judges_an_arms_pressing_and_refuses_a_scene_without_one(
     assert "full loop  smooth" in out and "F_x -29.87 N" in out
     assert main(["design", "arm_reach"]) == 2
     assert "no pressing plateau" in capsys.readouterr().err
+
+
+def test_joint_space_follows_a_task_path_and_the_rule_judges_it():
+    """``controller.space=joint`` on a scene whose path is in task space: the joints follow
+    that path by inverse kinematics, as closely as the task-space run (the square to 1 mm);
+    pressing the wall with the paper's joint K_f = 50 the rule calls the contact unstable and
+    the plant rings, with K_f = 1 smooth and settled."""
+    from hydromj.sim.arm_design import arm_loop_verdict
+
+    run, traces = _run("arm_reach", controller__space="joint")
+    assert run.joints_follow_task
+    for axis in ("x", "z"):
+        error = traces[pose_trace(axis)] - traces[pose_trace(axis, "desired")]
+        assert np.abs(error).max() < 1e-3, axis
+    for gain, state in ((50.0, "unstable"), (1.0, "smooth")):
+        spec = ArmSpec("arm_wall_press").with_changes(
+            {
+                "controller.space": "joint",
+                "controller.joint.torque_gain": str(gain),
+                "run.duration_s": "2.3",
+            }
+        )
+        assert arm_loop_verdict(spec.build(), 2.25).state == state
+        force = _window(spec.build().run().traces, wrench_trace("x"), 2.0, 2.25)
+        assert (force.std() > 1.0) == (state == "unstable")

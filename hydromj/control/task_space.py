@@ -21,6 +21,8 @@ from hydromj.params import param, validate
 IK_ITERATIONS = 3
 """Damped Newton steps of the inverse kinematics per call: from the last tick's answer the
 task pose moves a fraction of a millimetre, and three steps meet it to rounding."""
+IK_TOLERANCE = 1e-13
+"""A pose this near its target [m, rad] is met: the steps stop."""
 
 
 class RigidBodyModel(Protocol):
@@ -82,6 +84,8 @@ def solve_pose(
     q = np.array(start, dtype=float)
     for _ in range(IK_ITERATIONS):
         error = target - rigid.task_pose(q)
+        if np.abs(error).max() < IK_TOLERANCE:
+            break
         q = q + damped_inverse(rigid.task_jacobian(q), params) @ error
     return q
 

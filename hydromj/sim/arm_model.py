@@ -19,6 +19,13 @@ from hydromj.hydraulics.fluid import bulk_modulus
 from hydromj.sim.arm_scene import ArmScene
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` of two 3-vectors (numpy's ``cross`` costs ten times as much on these)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
 def pitch_of(rotation: np.ndarray) -> float:
     """The pitch [rad] about -y of a rotation matrix (3 × 3, or MuJoCo's 9 row-major) that
     turns about y alone: positive turns +x towards +z."""
@@ -114,9 +121,9 @@ class NominalArm:
             inertial = mass * (frame @ acceleration_site)
         lever = d.subtree_com[self.tool_body] - d.site_xpos[self.sensor_site]
         force = inertial - rotation @ force_site
-        moment = -rotation @ torque_site + np.cross(lever, inertial)
+        moment = -rotation @ torque_site + _cross(lever, inertial)
         arm = d.site_xpos[self.task_site] - d.site_xpos[self.sensor_site]
-        moment_task = moment - np.cross(arm, force)
+        moment_task = moment - _cross(arm, force)
         return np.array([force[0], force[2], -moment_task[1]])
 
 

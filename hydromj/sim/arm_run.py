@@ -31,7 +31,7 @@ from hydromj.control.arm_controller import (
     check_space,
 )
 from hydromj.control.impedance_filter import ImpedanceParams
-from hydromj.control.task_space import KinematicsParams
+from hydromj.control.task_space import KinematicsParams, joint_motion, solve_pose
 from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.environments.contact import contact_parameters
 from hydromj.errors import ParameterError
@@ -86,6 +86,26 @@ def _series_setpoints(tables: list[np.ndarray]):
         return np.array([minimum_jerk_derivatives(table, t) for table in tables])
 
     return setpoints
+
+
+class JointPathFromTask:
+    """Joint setpoints ``(n, 4)`` that follow a task path: each call solves the inverse
+    kinematics of the desired task pose from the last answer, and maps its rates through the
+    damped inverse (:func:`~hydromj.control.task_space.joint_motion`). A joint-space run of
+    a scene whose path is given in task space follows that path."""
+
+    def __init__(self, rigid, task_setpoints, start: np.ndarray, params: KinematicsParams):
+        self.rigid, self.task_setpoints, self.params = rigid, task_setpoints, params
+        self._last = np.array(start, dtype=float)
+
+    def __call__(self, t: float) -> np.ndarray:
+        task = self.task_setpoints(t)
+        q = solve_pose(self.rigid, task[:, 0], self._last, self.params)
+        self._last = q
+        rate, acceleration, jerk = joint_motion(
+            self.rigid, q, task[:, 1], task[:, 2], task[:, 3], self.params
+        )
+        return np.column_stack([q, rate, acceleration, jerk])
 
 
 def apply_payload(model: mujoco.MjModel, body: int, payload: PayloadParams) -> None:
@@ -175,6 +195,16 @@ class ArmRun(MachineRun):
             arm.joint_waypoints, joint_waypoints, arm.joint_names, q0, "joint"
         )
         forces = _series_setpoints(list(self.force_waypoints.values()))
+        task_setpoints = _series_setpoints(list(self.task_waypoints.values()))
+        given_joints = set(arm.joint_waypoints) | set(joint_waypoints or {})
+        given_task = set(arm.task_waypoints) | set(task_waypoints or {})
+        self.joints_follow_task = self.space == "joint" and given_task and not given_joints
+        if self.joints_follow_task:  # the task's path in joint space, by inverse kinematics
+            joint_setpoints = JointPathFromTask(
+                self.nominal, task_setpoints, q0, kinematics or KinematicsParams()
+            )
+        else:
+            joint_setpoints = _series_setpoints(list(self.joint_waypoints.values()))
         self.controller = ArmImpedanceController(
             self.nominal,
             self.joint_models,
@@ -182,8 +212,8 @@ class ArmRun(MachineRun):
             space=self.space,
             joint_impedance=joint_impedance,
             task_impedance=task_impedance,
-            joint_setpoints=_series_setpoints(list(self.joint_waypoints.values())),
-            task_setpoints=_series_setpoints(list(self.task_waypoints.values())),
+            joint_setpoints=joint_setpoints,
+            task_setpoints=task_setpoints,
             forces=lambda t: forces(t)[:, :3],
             kinematics=kinematics,
         )
@@ -193,6 +223,7 @@ class ArmRun(MachineRun):
             [b.actuator.branch_values()["retracted_length"] for b in spec.branches]
         )
         self.names = self.names + arm_trace_names(arm.joint_names)
+        self._measured: ArmMeasurement | None = None  # the last tick's end, measured
 
     def _hold_start(self, plant_scene) -> None:
         """Start each vane's chambers at the load pressure that holds the plant still against
@@ -242,6 +273,11 @@ class ArmRun(MachineRun):
     def start(self) -> None:
         """Ready to :meth:`tick` by hand (the readings of the state the ticks start from)."""
         self._read()
+        self._measured = None
+
+    def _read(self) -> np.ndarray:
+        self._measured = None  # the state may have changed: measure it afresh
+        return super()._read()
 
     def tick(self) -> list[float]:
         """One controller tick by hand, unrecorded (after :meth:`start`): the row it makes."""
@@ -267,7 +303,7 @@ class ArmRun(MachineRun):
     def _tick(self, energy: np.ndarray) -> list[float]:
         """One controller tick: measure, the currents, the steps, the row."""
         plant = self.plant
-        measured = self.measurement()
+        measured = self._measured if self._measured is not None else self.measurement()
         currents, signals = self.controller.update(measured)
         plant.set_currents(currents)
         energy += self._readings[-len(energy) :] * self.period_s
@@ -276,7 +312,9 @@ class ArmRun(MachineRun):
         per_joint = signals[: n * len(SIGNALS_PER_JOINT)].reshape(n, -1)
         refs = [(per_joint[k, 1] - self.retracted[k], per_joint[k, 2]) for k in range(n)]
         row = self._row(refs, list(currents), energy)
-        after = self.measurement()
+        after = (
+            self.measurement()
+        )  # the row's, and the next tick's (a tick's end is the next's start)
         task = signals[n * len(SIGNALS_PER_JOINT) :].reshape(-1, 3)
         for k in range(n):
             desired, impedance, _, p_ref, i_ff, i_fb, raw = per_joint[k]
@@ -284,4 +322,5 @@ class ArmRun(MachineRun):
             row += [i_ff, i_fb, raw, currents[k]]
         pose = self.nominal.task_pose(after.q)
         row += [*task[0], *task[1], *pose, *after.wrench, *task[4]]
+        self._measured = after
         return row
