@@ -32,5 +32,10 @@ class DivergenceError(HydromjError, RuntimeError):
         self.time_s = time_s
 
 
+class ReachError(HydromjError, RuntimeError):
+    """An arm's reference left what its joints can do: beyond a vane's travel, or a task
+    pose the inverse kinematics cannot meet (the run stops, its recording kept)."""
+
+
 class OutputError(HydromjError, OSError):
     """An output file cannot be written."""

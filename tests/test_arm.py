@@ -648,3 +648,26 @@ def test_joint_space_follows_a_task_path_and_the_rule_judges_it():
         assert arm_loop_verdict(spec.build(), 2.25).state == state
         force = _window(spec.build().run().traces, wrench_trace("x"), 2.0, 2.25)
         assert (force.std() > 1.0) == (state == "unstable")
+
+
+def test_a_reference_beyond_the_arms_reach_is_refused_or_stops_the_run(tmp_path, capsys):
+    """Before any step: a task waypoint out of the arm's reach (x = 0.9 m, 18 cm beyond) and a
+    joint waypoint beyond a vane's travel are refused by name. During a run: asking 5000 N of
+    the wall drives the task impedance's trajectory out of the workspace, and the run stops
+    there, naming it, its recording kept (before, the joints' references wound round 44 turns
+    and the run ended with exit 0)."""
+    with pytest.raises(
+        ParameterError, match=r"task waypoints at t = 1 s .* out of the arm's reach"
+    ):
+        ArmSpec("arm_wall_press").with_changes({"task.x": "0 0.5 1 0.9"}).build()
+    with pytest.raises(ParameterError, match=r"joint waypoints of 'elbow': 1.5 rad is outside"):
+        ArmSpec("arm_reach").with_changes(
+            {"controller.space": "joint", "joint.elbow": "0 0.88 1 1.5"}
+        ).build()
+    out = tmp_path / "far.rrd"
+    args = ["run", "arm_wall_press", "--set", "force.x=0 0 0.5 5000", "--out", str(out)]
+    assert main([*args, "--duration", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "the task impedance's trajectory left the arm's reach" in err and "ticks kept" in err
+    kept = read_rrd(out)["/task/pose/actual_x_m"]["time_s"]
+    assert 100 < len(kept) < 1000

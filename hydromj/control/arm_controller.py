@@ -45,7 +45,15 @@ from hydromj.control.impedance_tick import (
     filter_tick,
     parameter_row,
 )
-from hydromj.control.reduced_model import M_DISPLACEMENT, ReducedModel, current_for, flow_for
+from hydromj.control.reduced_model import (
+    M_DAMPING,
+    M_DISPLACEMENT,
+    M_FRICTION,
+    M_SMOOTHING,
+    ReducedModel,
+    current_for,
+    flow_for,
+)
 from hydromj.control.task_space import (
     KinematicsParams,
     RigidBodyModel,
@@ -140,18 +148,19 @@ environment and its first two rates."""
 
 def _pressure(r, rigid_nm: float, velocity: float, torque_nm: float) -> float:
     """``P_L`` [Pa] for a rigid-body torque: ``(τ_rb + b v + F_c s(v) - τ_e) / D_v``."""
-    friction = r[3] * math.tanh(velocity / r[9])
-    return (rigid_nm + r[1] * velocity + friction - torque_nm) / r[M_DISPLACEMENT]
+    friction = r[M_FRICTION] * math.tanh(velocity / r[M_SMOOTHING])
+    return (rigid_nm + r[M_DAMPING] * velocity + friction - torque_nm) / r[M_DISPLACEMENT]
 
 
 def _pressure_rate(r, rigid_rate: float, velocity: float, acceleration: float, rate: float):
     """``dP_L/dt`` [Pa/s] of :func:`_pressure` along the motion."""
-    slip = velocity / r[9]
+    slip = velocity / r[M_SMOOTHING]
     friction_rate = 0.0
-    if abs(slip) < 300.0:
+    if abs(slip) < 300.0:  # cosh overflows past |slip| ~ 700
         cosh = math.cosh(slip)
-        friction_rate = (r[3] * acceleration / r[9]) / (cosh * cosh)
-    return (rigid_rate + r[1] * acceleration + friction_rate - rate) / r[M_DISPLACEMENT]
+        friction_rate = (r[M_FRICTION] * acceleration / r[M_SMOOTHING]) / (cosh * cosh)
+    damping = r[M_DAMPING] * acceleration
+    return (rigid_rate + damping + friction_rate - rate) / r[M_DISPLACEMENT]
 
 
 SIGNALS_PER_JOINT = ("desired_rad", "impedance_rad", "impedance_rad_s", "load_pressure_ref_pa")

@@ -34,7 +34,7 @@ from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.task_space import KinematicsParams, joint_motion, solve_pose
 from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.environments.contact import contact_parameters
-from hydromj.errors import ParameterError
+from hydromj.errors import ParameterError, ReachError
 from hydromj.hydraulics.circuit import N_POWERS
 from hydromj.hydraulics.circuit_layout import CAP_PRESSURE, ROD_PRESSURE
 from hydromj.hydraulics.circuit_step import READING_BRANCH
@@ -42,6 +42,9 @@ from hydromj.sim.arm_model import NominalArm, joint_reduced_model
 from hydromj.sim.arm_scene import ArmScene
 from hydromj.sim.machine_run import MachineRun
 
+REACH_TOLERANCE_M = 1e-3
+"""How far [m; the pitch scaled by the kinematics' length] the joints may miss a task pose
+before the reference counts as out of the arm's reach."""
 POSE_UNITS = {"x": "m", "z": "m", "pitch": "rad"}
 FORCE_UNITS = {"x": "n", "z": "n", "pitch": "nm"}
 
@@ -222,8 +225,14 @@ class ArmRun(MachineRun):
         self.retracted = np.array(
             [b.actuator.branch_values()["retracted_length"] for b in spec.branches]
         )
+        self.travel = np.array([b.actuator.branch_values()["stroke"] for b in spec.branches])
         self.names = self.names + arm_trace_names(arm.joint_names)
         self._measured: ArmMeasurement | None = None  # the last tick's end, measured
+        try:
+            self._check_waypoints_reach()
+        except ParameterError:
+            self.plant.close()
+            raise
 
     def _hold_start(self, plant_scene) -> None:
         """Start each vane's chambers at the load pressure that holds the plant still against
@@ -300,11 +309,90 @@ class ArmRun(MachineRun):
         wrench = self.nominal.wrench_from_sensor(q, force, torque, acceleration)
         return ArmMeasurement(plant.time_s, q, d.qvel[list(arm.dofs)].copy(), cap, rod, wrench)
 
+    def _check_reach(self, time_s: float, signals: np.ndarray) -> None:
+        """Stop, naming it, where the impedance trajectory asks what the arm cannot do: a
+        joint beyond its vane's travel, or (task space) a pose the joints meet only to more
+        than :data:`REACH_TOLERANCE_M`."""
+        n = len(self.arm.dofs)
+        per_joint = signals[: n * len(SIGNALS_PER_JOINT)].reshape(n, -1)
+        references = per_joint[:, 1]
+        for name, q, low, high in zip(
+            self.arm.joint_names,
+            references,
+            self.retracted,
+            self.retracted + self.travel,
+            strict=True,
+        ):
+            if not low <= q <= high:
+                raise ReachError(
+                    f"t = {time_s:.4g} s: the impedance trajectory asks {name} at {q:.4g} rad, "
+                    f"outside its vane's travel [{low:.4g}, {high:.4g}] rad (a force asked, or a "
+                    "path, beyond what the arm can do)"
+                )
+        if self.space == "task":
+            task = signals[n * len(SIGNALS_PER_JOINT) :].reshape(-1, 3)
+            miss = self.nominal.task_pose(references) - task[1]
+            miss[2] *= self.controller.kinematics.orientation_length_m
+            if np.abs(miss).max() > REACH_TOLERANCE_M:
+                raise ReachError(
+                    f"t = {time_s:.4g} s: the task impedance's trajectory left the arm's reach "
+                    f"(its joints meet it only to {np.abs(miss).max() * 1e3:.3g} mm: a force "
+                    "asked, or a path, beyond the workspace)"
+                )
+
+    def _check_waypoints_reach(self) -> None:
+        """Refuse a task path whose waypoints the arm cannot reach, or a joint path beyond a
+        vane's travel, before any step."""
+        for name, low, high in zip(
+            self.arm.joint_names, self.retracted, self.retracted + self.travel, strict=True
+        ):
+            for q in self.joint_waypoints[name][:, 1]:
+                if not low <= q <= high:
+                    raise ParameterError(
+                        f"joint waypoints of {name!r}: {q:.4g} rad is outside its vane's travel "
+                        f"[{low:.4g}, {high:.4g}] rad"
+                    )
+        if self.space != "task" and not self.joints_follow_task:
+            return
+        times = sorted({t for w in self.task_waypoints.values() for t in w[:, 0]})
+        q = self.plant.data.qpos[list(self.arm.qpos_adrs)].copy()
+        kinematics = self.controller.kinematics
+        for t in times:
+            target = np.array(
+                [np.interp(t, w[:, 0], w[:, 1]) for w in self.task_waypoints.values()]
+            )
+            for _ in range(20):
+                q = solve_pose(self.nominal, target, q, kinematics)
+            miss = self.nominal.task_pose(q) - target
+            miss[2] *= kinematics.orientation_length_m
+            outside = [
+                name
+                for name, value, low, high in zip(
+                    self.arm.joint_names,
+                    q,
+                    self.retracted,
+                    self.retracted + self.travel,
+                    strict=True,
+                )
+                if not low <= value <= high
+            ]
+            if np.abs(miss).max() > REACH_TOLERANCE_M or outside:
+                why = (
+                    f"the nearest pose is {np.abs(miss).max() * 1e3:.3g} mm away"
+                    if not outside
+                    else f"it needs {', '.join(outside)} beyond its vane's travel"
+                )
+                raise ParameterError(
+                    f"task waypoints at t = {t:g} s (x {target[0]:g} m, z {target[1]:g} m, "
+                    f"pitch {target[2]:g} rad): out of the arm's reach ({why})"
+                )
+
     def _tick(self, energy: np.ndarray) -> list[float]:
         """One controller tick: measure, the currents, the steps, the row."""
         plant = self.plant
         measured = self._measured if self._measured is not None else self.measurement()
         currents, signals = self.controller.update(measured)
+        self._check_reach(measured.time_s, signals)
         plant.set_currents(currents)
         energy += self._readings[-len(energy) :] * self.period_s
         plant.step(self.steps_per_tick, check_each=False)
@@ -312,9 +400,7 @@ class ArmRun(MachineRun):
         per_joint = signals[: n * len(SIGNALS_PER_JOINT)].reshape(n, -1)
         refs = [(per_joint[k, 1] - self.retracted[k], per_joint[k, 2]) for k in range(n)]
         row = self._row(refs, list(currents), energy)
-        after = (
-            self.measurement()
-        )  # the row's, and the next tick's (a tick's end is the next's start)
+        after = self.measurement()  # the row's, and the next tick's start
         task = signals[n * len(SIGNALS_PER_JOINT) :].reshape(-1, 3)
         for k in range(n):
             desired, impedance, _, p_ref, i_ff, i_fb, raw = per_joint[k]
