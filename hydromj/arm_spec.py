@@ -2,7 +2,7 @@
 description (:class:`~hydromj.machine_spec.MachineSpec`: the run, the supply, every vane
 and valve) and the controller's, edited by ``--set NAME=VALUE``:
 
-- ``controller.space=joint|task``;
+- ``controller.space=joint|task``, ``controller.variant=paper|robust``;
 - ``controller.joint.FIELD`` (:class:`~hydromj.control.ImpedanceParams`, per joint),
   ``controller.task.FIELD`` (:class:`~hydromj.control.arm_controller.TaskImpedanceParams`),
   ``controller.feedback.FIELD`` (:class:`~hydromj.control.arm_controller.ArmLoopGains`),
@@ -29,6 +29,7 @@ from hydromj.control.arm_controller import (
     TaskImpedanceParams,
     check_space,
 )
+from hydromj.control.impedance_controller import check_variant
 from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.task_space import KinematicsParams
 from hydromj.errors import ParameterError
@@ -66,6 +67,7 @@ class ArmSpec(MachineSpec):
 
     fast_path: bool = False  # the arm's controller runs in Python (mj_inverse per tick)
     space: str | None = None  # None: the scene's
+    variant: str = "paper"  # or "robust": the elbow's contact-robust feed-forward
     joint_impedance: ImpedanceParams = dataclasses.field(default_factory=ImpedanceParams)
     task_impedance: TaskImpedanceParams = dataclasses.field(default_factory=TaskImpedanceParams)
     loop_gains: ArmLoopGains = dataclasses.field(default_factory=ArmLoopGains)
@@ -83,6 +85,7 @@ class ArmSpec(MachineSpec):
         del data["servo"], data["waypoints"]  # an arm's joints follow the controller
         data["controller"] = {
             "space": self.space,
+            "variant": self.variant,
             **{
                 group: dataclasses.asdict(getattr(self, attr))
                 for group, (attr, _) in _CONTROLLER_GROUPS.items()
@@ -103,6 +106,8 @@ class ArmSpec(MachineSpec):
         controller = dict(data.get("controller", {}))
         if controller.get("space") is not None:
             changes["controller.space"] = str(controller["space"])
+        if controller.get("variant") is not None:
+            changes["controller.variant"] = str(controller["variant"])
         for group in _CONTROLLER_GROUPS:
             for name, value in controller.get(group, {}).items():
                 changes[f"controller.{group}.{name}"] = repr(float(value))
@@ -121,6 +126,8 @@ class ArmSpec(MachineSpec):
         if group == "controller":
             if rest == "space":
                 return self.space or self.arm_scene().space
+            if rest == "variant":
+                return self.variant
             sub, _, field = rest.partition(".")
             if sub in _CONTROLLER_GROUPS:
                 attr, cls = _CONTROLLER_GROUPS[sub]
@@ -139,6 +146,9 @@ class ArmSpec(MachineSpec):
             if rest == "space":
                 check_space(text.strip())
                 return dataclasses.replace(self, space=text.strip())
+            if rest == "variant":
+                check_variant(text.strip())
+                return dataclasses.replace(self, variant=text.strip())
             sub, _, field = rest.partition(".")
             if sub in _CONTROLLER_GROUPS and field:
                 attr, _ = _CONTROLLER_GROUPS[sub]
@@ -146,6 +156,7 @@ class ArmSpec(MachineSpec):
                 return dataclasses.replace(self, **{attr: changed})
             raise ParameterError(
                 f"--set {name}: unknown; the controller takes controller.space, "
+                "controller.variant, "
                 + ", ".join(f"controller.{g}.FIELD" for g in _CONTROLLER_GROUPS)
             )
         if group in _PLAIN_GROUPS and rest:
@@ -213,6 +224,7 @@ class ArmSpec(MachineSpec):
             joint_waypoints=tables(self.joint_waypoints),
             timestep_s=self.timestep_s,
             control_rate_hz=self.control_rate_hz,
+            variant=self.variant,
         )
 
 

@@ -184,7 +184,10 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
         raise
     wall = time.perf_counter() - start
     loop = "compiled" if spec.fast_path else "Python"
-    control = f"impedance control in {run.space} space" if arm else "position servos"
+    control = "position servos"
+    if arm:
+        robust = ", contact-robust" if run.controller.variant == "robust" else ""
+        control = f"impedance control in {run.space} space{robust}"
     print(f"scene      {path.stem} ({path.name}), hydraulic circuit, {control}, {loop} loop")
     print(f"simulated  {result['time_s'][-1]:.3f} s in {wall:.2f} s")
     if arm:
@@ -254,7 +257,8 @@ def _design_arm(args: argparse.Namespace, path: Path) -> int:
     verdict = arm_loop_verdict(run, plateau[1] - run.period_s)
     run.plant.close()
     fx, fz, moment = verdict.wrench
-    print(f"scene      {path.stem}, impedance control in {run.space} space")
+    robust = ", contact-robust" if run.controller.variant == "robust" else ""
+    print(f"scene      {path.stem}, impedance control in {run.space} space{robust}")
     print(
         f"contact    settled at {plateau[1]:g} s: F_x {fx:.2f} N, F_z {fz:.2f} N, "
         f"M {moment:.3f} N·m from outside"

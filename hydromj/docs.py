@@ -66,6 +66,7 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "arm_balance_table": arm_balance_table,
         "arm_design_table": arm_design_table,
         "arm_joint_table": arm_joint_table,
+        "arm_robust_design_table": lambda report: arm_design_table(report, "robust_design"),
     }
 
 
@@ -398,10 +399,10 @@ def arm_balance_table(report: dict[str, Any]) -> str:
     return markdown_table(header, rows)
 
 
-def arm_design_table(report: dict[str, Any]) -> str:
+def arm_design_table(report: dict[str, Any], key: str = "design") -> str:
     """The arm's design rule against the plant on the K_f x K_e grid of the pressed wall:
     one cell per point, the plant's outcome and the rule's verdict, Markdown."""
-    design = report["design"]
+    design = report[key]
     gains = sorted({row["force_gain"] for row in design["rows"]})
     stiffnesses = sorted({row["stiffness_n_m"] for row in design["rows"]})
     cells = {(row["force_gain"], row["stiffness_n_m"]): row for row in design["rows"]}

@@ -116,7 +116,11 @@ def circuit_parameter_table(spec) -> list[str]:
     if arm:
         space = spec.value("controller.space")
         sections += [
-            (f"controller: in {space} space (--set controller.space=joint|task)", None),
+            (
+                f"controller: the {spec.variant} variant in {space} space (--set "
+                "controller.space=joint|task, controller.variant=paper|robust)",
+                None,
+            ),
             ("joint impedance, per joint (--set controller.joint.*)", spec.joint_impedance),
             ("task impedance, per axis (--set controller.task.*)", spec.task_impedance),
             ("feedback, loop gains per joint (--set controller.feedback.*)", spec.loop_gains),

@@ -191,12 +191,13 @@ def hold() -> dict:
     }
 
 
-def design_check() -> dict:
+def design_check(variant: str = "paper") -> dict:
     """The arm's design rule against the plant on a K_f x K_e grid of the pressed wall."""
     rows = []
     for gain, stiffness in itertools.product(GAINS, STIFFNESSES):
         spec = ArmSpec("arm_wall_press").with_changes(
             {
+                "controller.variant": variant,
                 "controller.task.force_gain": str(gain),
                 "surface.stiffness_n_m": str(stiffness),
                 "run.duration_s": "2.3",
@@ -328,10 +329,12 @@ def main() -> int:
         "hold": hold(),
         "joint_space": joint_space(),
         "design": design_check(),
+        "robust_design": design_check("robust"),
     }
     for name in ("scenes", "static_balance", "wipe", "payload", "hold", "joint_space"):
         print(f"{name:14s} {report[name]}")
-    print(f"design         {report['design']['agreed']} of {report['design']['points']} agree")
+    for name in ("design", "robust_design"):
+        print(f"{name:14s} {report[name]['agreed']} of {report[name]['points']} agree")
     Path(args.json).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
     figure(Path(args.json).with_suffix(".png"))
     return 0

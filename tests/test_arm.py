@@ -389,7 +389,8 @@ def test_the_arms_run_description_round_trips_and_its_table_names_the_controller
         ({"run.fast_path": "true"}, "runs in Python only"),
         ({"surface.stiffness_n_m": "0"}, "stiffness_n_m = 0.0 is outside"),
         ({"payload.mass_kg": "-1"}, "mass_kg = -1.0 is outside"),
-        ({"controller.bogus.x": "1"}, "controller.space, controller.joint.FIELD"),
+        ({"controller.bogus.x": "1"}, "controller.space, controller.variant, controller.joint"),
+        ({"controller.variant": "fast"}, "controller.variant .fast. unknown"),
     ],
 )
 def test_an_arms_bad_settings_are_refused_by_name(changes, match):
@@ -671,3 +672,24 @@ def test_a_reference_beyond_the_arms_reach_is_refused_or_stops_the_run(tmp_path,
     assert "the task impedance's trajectory left the arm's reach" in err and "ticks kept" in err
     kept = read_rrd(out)["/task/pose/actual_x_m"]["time_s"]
     assert 100 < len(kept) < 1000
+
+
+def test_the_contact_robust_variant_widens_where_the_arms_contact_is_smooth():
+    """The elbow's contact-robust variant on every filter of the arm (the feed-forward's
+    motion driven by a slow low-pass of the force): K_f = 8 on 3e4 N/m, where the paper's
+    variant limit-cycles and the rule calls it unstable, settles (ripple under 0.01 N) and the
+    rule calls it smooth; its settled force is the same static balance, to 0.1 % (the
+    issue's bound is 2 %; measured 0.016 %, its contact mode settling slower than the
+    paper's variant's)."""
+    from hydromj.sim.arm_design import arm_loop_verdict
+
+    spec = _press(8.0, 3e4).with_changes({"controller.variant": "robust"})
+    assert spec.value("controller.variant") == "robust"
+    assert arm_loop_verdict(spec.build(), 2.25).state == "smooth"
+    run = spec.build()
+    force = _window(run.run().traces, wrench_trace("x"), 2.0, 2.25)
+    assert force.std() < 0.01
+    expected = _settled_force(
+        run.controller.task_impedance.stiffness_n_m, 8.0, 3e4, 0.595, 0.59, 20.0
+    )
+    assert force.mean() == pytest.approx(expected, rel=1e-3)

@@ -16,6 +16,12 @@ wrench on the tool (``W = (F_x, F_z, M_φ)`` at the task point, in the world):
    hydraulic model (eqs. 9, 22), half a tick on as the elbow's.
 3. **Feedback** (eq. 23) per joint, then saturation at each valve's current limit.
 
+``variant="robust"`` is the elbow's contact-robust variant on every filter: the
+feed-forward's motion (its rates, half a tick on) follows each filter driven by a slow
+low-pass of the measured force instead of the force itself, its pose term still at the
+impedance trajectory, the feedback still tracking it
+(:mod:`hydromj.control.impedance_controller`).
+
 With one joint, no coupling, and ``τ_rb = J θ̈ + b θ̇ + W sin θ`` this is the elbow's
 controller (:func:`~hydromj.control.impedance_tick.impedance_tick`); it shares its filter
 code (:func:`~hydromj.control.impedance_tick.filter_tick`).
@@ -32,6 +38,7 @@ import numpy as np
 
 from hydromj.control.base import saturate
 from hydromj.control.feedback import FeedbackGains, feedback_current
+from hydromj.control.impedance_controller import check_variant
 from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.impedance_tick import (
     P_KP,
@@ -103,6 +110,14 @@ class TaskImpedanceParams:
     force_rate_cutoff_hz: float = param(
         50.0, "Hz", 0.1, 1e4, "cut-off of the filtered force derivative (as the elbow's)"
     )
+    feedforward_force_cutoff_hz: float = param(
+        10.0,
+        "Hz",
+        0.0,
+        1e4,
+        "robust variant: low-pass of the force that drives the feed-forward's motion (as the "
+        "elbow's); unused by the paper's variant",
+    )
 
     def __post_init__(self) -> None:
         validate(self)
@@ -115,6 +130,7 @@ class TaskImpedanceParams:
             stiffness_nm_rad=self.stiffness_n_m,
             torque_gain=self.force_gain,
             torque_rate_cutoff_hz=self.force_rate_cutoff_hz,
+            feedforward_torque_cutoff_hz=self.feedforward_force_cutoff_hz,
         )
         pitch = ImpedanceParams(
             inertia_kg_m2=self.rotational_inertia_kg_m2,
@@ -122,6 +138,7 @@ class TaskImpedanceParams:
             stiffness_nm_rad=self.rotational_stiffness_nm_rad,
             torque_gain=self.torque_gain,
             torque_rate_cutoff_hz=self.force_rate_cutoff_hz,
+            feedforward_torque_cutoff_hz=self.feedforward_force_cutoff_hz,
         )
         return translation, translation, pitch
 
@@ -190,8 +207,11 @@ class ArmImpedanceController:
         forces: Forces | None = None,
         kinematics: KinematicsParams | None = None,
         pressure_step_s: float = 1e-4,
+        variant: str = "paper",
     ) -> None:
         check_space(space)
+        check_variant(variant)
+        self.variant = variant
         n = rigid.dof_count
         if len(joints) != n or len(gains) != n:
             raise ParameterError(
@@ -223,9 +243,10 @@ class ArmImpedanceController:
         if not period_s > 0:
             raise ParameterError(f"ArmImpedanceController: period_s = {period_s!r} must be > 0")
         self.period_s = period_s
-        self._rows = [parameter_row(self.joint_impedance, g, period_s, False) for g in self.gains]
+        robust = self.variant == "robust"
+        self._rows = [parameter_row(self.joint_impedance, g, period_s, robust) for g in self.gains]
         axes = self.task_impedance.axes()
-        self._task_rows = [parameter_row(a, self.gains[0], period_s, False) for a in axes]
+        self._task_rows = [parameter_row(a, self.gains[0], period_s, robust) for a in axes]
         self._joint_states = [[0.0] * S_SIZE for _ in range(self.n)]
         self._task_states = [[0.0] * S_SIZE for _ in range(3)]
         self._q_ref: np.ndarray | None = None

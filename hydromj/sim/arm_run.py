@@ -153,6 +153,7 @@ class ArmRun(MachineRun):
         joint_waypoints: Mapping[str, np.ndarray] | None = None,
         timestep_s: float | None = None,
         control_rate_hz: float = 1000.0,
+        variant: str = "paper",
     ) -> None:
         self.arm = arm
         self.space = space or arm.space
@@ -219,6 +220,7 @@ class ArmRun(MachineRun):
             task_setpoints=task_setpoints,
             forces=lambda t: forces(t)[:, :3],
             kinematics=kinematics,
+            variant=variant,
         )
         self.controller.reset(self.period_s)
         self._hold_start(plant_scene)
@@ -266,6 +268,7 @@ class ArmRun(MachineRun):
         c = self.controller
         data["controller"] = {
             "space": self.space,
+            "variant": c.variant,
             "joint_impedance": dataclasses.asdict(c.joint_impedance),
             "task_impedance": dataclasses.asdict(c.task_impedance),
             "loop_gains": dataclasses.asdict(self.loop_gains),
