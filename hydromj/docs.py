@@ -66,6 +66,7 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "arm_balance_table": arm_balance_table,
         "arm_design_table": arm_design_table,
         "arm_joint_table": arm_joint_table,
+        "arm_nominal_table": arm_nominal_table,
         "arm_robust_design_table": lambda report: arm_design_table(report, "robust_design"),
     }
 
@@ -431,6 +432,21 @@ def arm_joint_table(report: dict[str, Any]) -> str:
         for row in report["joint_space"]
     ]
     header = ["K_f (per joint)", "pressing force", "plant", "rule", "rule's least damping"]
+    return markdown_table(header, rows)
+
+
+def arm_nominal_table(report: dict[str, Any]) -> str:
+    """The square with the nominal arm's masses off the plant's, Markdown."""
+    rows = [
+        [
+            f"{row['mass_scale']:g}",
+            "static" if row["washout_hz"] == 0 else f"washout {row['washout_hz']:g} Hz",
+            f"{row['path_error_m'] * 1e3:.2f} mm",
+            f"{row['final_offset_z_m'] * 1e3:+.2f} mm",
+        ]
+        for row in report["nominal"]
+    ]
+    header = ["nominal mass ÷ plant's", "pressure feedback", "max path error", "z off z_I at 4 s"]
     return markdown_table(header, rows)
 
 

@@ -250,6 +250,34 @@ def design_check(variant: str = "paper") -> dict:
     }
 
 
+def nominal() -> list[dict]:
+    """The square with the controller's nominal arm 20 % lighter or heavier than the plant,
+    with the paper's static pressure feedback and with its washout at 2 Hz."""
+    rows = []
+    for scale, washout in itertools.product((1.0, 0.8, 1.2), (0.0, 2.0)):
+        spec = ArmSpec("arm_reach").with_changes(
+            {
+                "nominal.mass_scale": str(scale),
+                "controller.feedback.pressure_washout_hz": str(washout),
+                "run.duration_s": "4",
+            }
+        )
+        traces = spec.build().run().traces
+        path = max(
+            np.abs(traces[pose_trace(a)] - traces[pose_trace(a, "impedance")]).max() for a in "xz"
+        )
+        offset = traces[pose_trace("z")][-1] - traces[pose_trace("z", "impedance")][-1]
+        rows.append(
+            {
+                "mass_scale": scale,
+                "washout_hz": washout,
+                "path_error_m": float(path),
+                "final_offset_z_m": float(offset),
+            }
+        )
+    return rows
+
+
 def joint_space() -> list[dict]:
     """The pressed wall in joint space (the task's path by inverse kinematics, the paper's
     joint impedance) at K_f = 50 (the paper's), 10 and 1: the rule and the plant."""
@@ -328,10 +356,11 @@ def main() -> int:
         "payload": payload(),
         "hold": hold(),
         "joint_space": joint_space(),
+        "nominal": nominal(),
         "design": design_check(),
         "robust_design": design_check("robust"),
     }
-    for name in ("scenes", "static_balance", "wipe", "payload", "hold", "joint_space"):
+    for name in ("scenes", "static_balance", "wipe", "payload", "hold", "joint_space", "nominal"):
         print(f"{name:14s} {report[name]}")
     for name in ("design", "robust_design"):
         print(f"{name:14s} {report[name]['agreed']} of {report[name]['points']} agree")

@@ -693,3 +693,46 @@ def test_the_contact_robust_variant_widens_where_the_arms_contact_is_smooth():
         run.controller.task_impedance.stiffness_n_m, 8.0, 3e4, 0.595, 0.59, 20.0
     )
     assert force.mean() == pytest.approx(expected, rel=1e-3)
+
+
+def test_a_nominal_model_heavier_than_the_plant():
+    """The controller believes the arm 20 % heavier than it is (``nominal.mass_scale=1.2``),
+    held on the square's start after it: the pressure its feed-forward asks exceeds what the
+    vanes hold by the belief's error, ``(g_nom(q_I) - Jᵀ W - g(q)) / D_v`` (1e-3, the
+    rates left at the end; measured 1e-4;
+    the wrist sensor, compensated for a tool 20 % heavier, reads 0.2 kg of weight as a push
+    up, 1.962 N, which takes the tool's share back out), and the static pressure feedback
+    holds the joints off their references against it; the washout (2 Hz) lets the position
+    feedback take them back, to under a third of that offset in 4 s."""
+    from hydromj.sim.arm_model import NominalArm
+
+    offsets = {}
+    for washout in (0.0, 2.0):
+        run, traces = _run(
+            "arm_reach",
+            nominal__mass_scale=1.2,
+            controller__feedback__pressure_washout_hz=washout,
+            run__duration_s=4.0,
+        )
+        q = np.array([traces[f"joint/{j}/actual_rad"][-1] for j in JOINTS])
+        q_ref = np.array([traces[f"joint/{j}/impedance_rad"][-1] for j in JOINTS])
+        wrench = np.array([traces[wrench_trace(a)][-1] for a in ("x", "z", "pitch")])
+        offsets[washout] = abs(
+            traces[pose_trace("z")][-1] - traces[pose_trace("z", "impedance")][-1]
+        )
+        if washout:
+            continue
+        assert wrench[1] == pytest.approx(0.2 * 1.0 * 9.81, rel=1e-3)
+        exact = NominalArm(run.arm)
+        zero = np.zeros(3)
+        believed = run.nominal.inverse_dynamics(q_ref, zero, zero)
+        error = (
+            believed
+            - run.nominal.task_jacobian(q).T @ wrench
+            - exact.inverse_dynamics(q, zero, zero)
+        )
+        asked = np.array([traces[f"load_pressure/{j}/reference_pa"][-1] for j in JOINTS])
+        held = np.array([traces[f"load_pressure/{j}/actual_pa"][-1] for j in JOINTS])
+        assert np.allclose(asked - held, error / DISPLACEMENTS, rtol=1e-3)
+    assert offsets[0.0] > 2e-3
+    assert offsets[2.0] < offsets[0.0] / 3

@@ -424,16 +424,24 @@ class ArmLoopGains:
     pressure_gain_rad_s_pa: float = param(
         3.42e-7, "rad/(s·Pa)", 0.0, 1e-3, "K_pl K_q / D_v: the paper's 0.0003 A/psi"
     )
+    pressure_washout_hz: float = param(
+        0.0,
+        "Hz",
+        0.0,
+        1e3,
+        "corner of the pressure feedback's washout (as the elbow's); 0 = static, as the paper",
+    )
 
     def __post_init__(self) -> None:
         validate(self)
 
     def for_joint(self, model: ReducedModel, current_limit_a: float) -> FeedbackGains:
-        """One joint's gains of eq. 23 [A/rad, A·s/rad, A/Pa]."""
-        return loop_gains_for(
+        """One joint's gains of eq. 23 [A/rad, A·s/rad, A/Pa] and its washout."""
+        gains = loop_gains_for(
             model,
             self.position_gain_1_s,
             self.velocity_gain,
             self.pressure_gain_rad_s_pa,
             current_limit_a,
         )
+        return dataclasses.replace(gains, pressure_washout_hz=self.pressure_washout_hz)

@@ -47,6 +47,7 @@ class NominalArm:
         )
         model.body_mass[:] *= self.params.mass_scale
         model.body_inertia[:] *= self.params.mass_scale
+        model.body_subtreemass[:] *= self.params.mass_scale  # the tool's, in the wrench
         self.model, self.data = model, mujoco.MjData(model)
         self.dofs = np.array(arm.dofs, dtype=np.int64)
         self.qpos_adrs = np.array(arm.qpos_adrs, dtype=np.int64)
