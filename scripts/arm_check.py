@@ -10,6 +10,7 @@ rule against the plant on points it was not tuned on. Everything into docs/arm.j
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import json
 import statistics
@@ -21,6 +22,7 @@ import mujoco
 import numpy as np
 
 from hydromj.arm_spec import ArmSpec
+from hydromj.control.arm_controller import settled_contact_force
 from hydromj.sim.arm_run import pose_trace, wrench_trace
 from hydromj.study.arm_metrics import arm_metrics, rule_metrics
 
@@ -40,10 +42,11 @@ def _window(traces, name, start, end):
     return traces[name][(t >= start) & (t < end)]
 
 
-def settled_force(k_d, k_f, k_e, x_d, x_wall, f_d) -> float:
-    """Eq. 19's rest against a wall met at ``x_wall``: the force the wall applies [N]."""
-    x = (k_d * x_d + k_f * k_e * x_wall + k_f * f_d) / (k_d + k_f * k_e)
-    return k_e * (x_wall - x)
+def settled_force(run, k_f, k_e, x_d, x_wall, f_d, normal=1.0) -> float:
+    """Eq. 19's rest against a surface met at ``x_wall``: the force it applies [N]
+    (:func:`~hydromj.control.arm_controller.settled_contact_force`)."""
+    axis = dataclasses.replace(run.controller.task_impedance.axes()[0], torque_gain=k_f)
+    return settled_contact_force(axis, k_e, x_wall, x_d, f_d, normal)
 
 
 def scenes() -> list[dict]:
@@ -95,8 +98,7 @@ def static_balance() -> list[dict]:
         )
         run = spec.build()
         traces = run.run().traces
-        k_d = run.controller.task_impedance.stiffness_n_m
-        expected = settled_force(k_d, gain, stiffness, 0.595, 0.59, 20.0)
+        expected = settled_force(run, gain, stiffness, 0.595, 0.59, 20.0)
         measured = float(_window(traces, wrench_trace("x"), 1.9, 2.25).mean())
         rows.append(
             {
@@ -114,8 +116,7 @@ def wipe() -> dict:
     """The table's push while wiping (1.0-2.45 s) against eq. 19's balance."""
     run = ArmSpec("arm_table_wipe").build()
     traces = run.run().traces
-    k_d = run.controller.task_impedance.stiffness_n_m
-    expected = settled_force(k_d, 1.0, 1e4, 0.705, 0.71, -15.0)
+    expected = settled_force(run, 1.0, 1e4, 0.705, 0.71, -15.0, normal=-1.0)
     normal = _window(traces, wrench_trace("z"), 1.0, 2.45)
     along = _window(traces, pose_trace("x"), 1.0, 2.45)
     return {
@@ -334,8 +335,7 @@ def figure(path: Path) -> None:
         asked = traces[f"task/force/asked_{normal}_n"]
         bottom.plot(t, pushed, label=f"F_{normal} from outside (wrist sensor)")
         bottom.plot(t, -asked, "--", label=f"-F_{normal} asked")
-        k_d = run.controller.task_impedance.stiffness_n_m
-        balance = settled_force(k_d, 1.0, 1e4, x_d, x_wall, f_d)
+        balance = settled_force(run, 1.0, 1e4, x_d, x_wall, f_d, 1.0 if f_d > 0 else -1.0)
         bottom.plot([start, end], [balance, balance], "k:", label="eq. 19's static balance")
         bottom.set(xlabel="time [s]", ylabel="force [N]")
         bottom.legend(fontsize=8)

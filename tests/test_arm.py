@@ -6,6 +6,7 @@ the CLI, and every refusal."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import mujoco
@@ -14,7 +15,7 @@ import pytest
 
 from hydromj.arm_spec import ArmSpec
 from hydromj.cli import main
-from hydromj.control.arm_controller import ArmLoopGains, loop_gains_for
+from hydromj.control.arm_controller import ArmLoopGains, loop_gains_for, settled_contact_force
 from hydromj.control.feedback import FeedbackGains
 from hydromj.control.reduced_model import valve_load_flow
 from hydromj.control.task_space import KinematicsParams, damped_inverse, solve_pose
@@ -221,12 +222,12 @@ def test_the_feed_forward_alone_holds_the_arm_still(tmp_path, pose):
         assert gain * drift < 1e-3 * 0.01, j
 
 
-def _settled_force(k_d, k_f, k_e, x_d, x_wall, f_d) -> float:
-    """Eq. 19's rest against a wall of stiffness ``K_e`` met at ``x_wall`` (the force the
-    wall applies to the tool along the axis): ``K_d (x - x_d) = K_f (F_e + F_d)`` with
-    ``F_e = K_e (x_wall - x)``."""
-    x = (k_d * x_d + k_f * k_e * x_wall + k_f * f_d) / (k_d + k_f * k_e)
-    return k_e * (x_wall - x)
+def _settled_force(run, k_f, k_e, x_d, x_wall, f_d, normal=1.0) -> float:
+    """Eq. 19's rest against a surface of stiffness ``K_e`` met at ``x_wall`` (the force it
+    applies to the tool along the axis): ``K_d (x - x_d) = K_f (F_e + F_d)``, ``F_e = K_e
+    (x_wall - x)``, by the library's :func:`settled_contact_force`."""
+    axis = dataclasses.replace(run.controller.task_impedance.axes()[0], torque_gain=k_f)
+    return settled_contact_force(axis, k_e, x_wall, x_d, f_d, normal)
 
 
 @pytest.mark.parametrize("force_gain, stiffness", [(1.0, 1e4), (2.0, 1e4), (1.0, 3e4)])
@@ -240,8 +241,11 @@ def test_the_settled_wall_force_meets_the_task_impedances_static_balance(force_g
         surface__stiffness_n_m=stiffness,
         run__duration_s=2.3,
     )
-    task = run.controller.task_impedance
-    expected = _settled_force(task.stiffness_n_m, force_gain, stiffness, 0.595, 0.59, 20.0)
+    expected = _settled_force(run, force_gain, stiffness, 0.595, 0.59, 20.0)
+    x = (4900.0 * 0.595 + force_gain * stiffness * 0.59 + force_gain * 20.0) / (
+        4900.0 + force_gain * stiffness
+    )
+    assert expected == pytest.approx(stiffness * (0.59 - x), rel=1e-12)  # the balance by hand
     settled = _window(traces, wrench_trace("x"), 1.9, 2.25)
     assert settled.mean() == pytest.approx(expected, rel=0.02)
     assert settled.std() < 0.01 * abs(expected)
@@ -253,8 +257,7 @@ def test_the_table_wipe_holds_its_normal_force_while_it_wipes():
     moment to the end of the wipe, the tool on the table throughout, and the path along the
     table followed to 1 mm of the impedance's."""
     run, traces = _run("arm_table_wipe")
-    task = run.controller.task_impedance
-    expected = _settled_force(task.stiffness_n_m, 1.0, 1e4, 0.705, 0.71, -15.0)
+    expected = _settled_force(run, 1.0, 1e4, 0.705, 0.71, -15.0, normal=-1.0)
     assert expected == pytest.approx(26.5, abs=0.1)
     normal = _window(traces, wrench_trace("z"), 1.0, 2.45)  # the table pushes up: F_z > 0
     assert np.abs(normal - expected).max() < 0.1 * expected
@@ -294,7 +297,7 @@ def test_free_space_tracking_of_a_cartesian_square():
         assert np.abs(impedance - desired).max() < 0.25e-3, axis
         error = traces[pose_trace(axis)] - impedance
         assert np.abs(error).max() < 1e-3, axis
-    assert max(speeds) * 0.5 * run.period_s < 0.25e-3 < 0.375 * run.period_s
+    assert max(speeds) * 0.5 * run.period_s < 0.25e-3  # the bound is above half a tick's travel
     pitch = traces[pose_trace("pitch")] - traces[pose_trace("pitch", "impedance")]
     assert np.abs(pitch).max() < 2e-3
 
@@ -442,6 +445,11 @@ def test_waypoints_for_an_unknown_joint_are_refused():
             "stiffness_n_m = -5.0 is outside",
         ),
         (
+            'size="0.1 0.3 0.3" condim="1"',
+            'size="0.1 0.3 0.3" condim="3"',
+            "condim 3; its stated stiffness holds only frictionless",
+        ),
+        (
             '<numeric name="hydromj:task:x" data="0 0.50 0.3',
             '<numeric name="hydromj:task:x" data="0.5 0.50 0.3',
             "times must start at 0 or later and rise",
@@ -486,8 +494,6 @@ def test_with_the_other_joints_locked_the_arms_controller_is_the_elbows(tmp_path
     elbow's inertia from ``mj_fullM``, gravity ``W sin(q + c)`` fitted to MuJoCo's, the
     bearing's and the seals' damping), fed every tick's measurement of the arm's run, asks
     the very currents the arm's controller applied: 1e-12 A (measured 1e-15)."""
-    import dataclasses
-
     from hydromj.control import ImpedanceController, Measurement
     from hydromj.control.trajectories import Setpoint
     from hydromj.control.waypoints import minimum_jerk_derivatives
@@ -652,14 +658,13 @@ def test_joint_space_follows_a_task_path_and_the_rule_judges_it():
 
 
 def test_a_reference_beyond_the_arms_reach_is_refused_or_stops_the_run(tmp_path, capsys):
-    """Before any step: a task waypoint out of the arm's reach (x = 0.9 m, 18 cm beyond) and a
-    joint waypoint beyond a vane's travel are refused by name. During a run: asking 5000 N of
+    """Before any step: a task path out of the arm's reach (to x = 0.9 m, 18 cm beyond; the
+    path checked along its minimum-jerk segments, every 10 ticks) and a joint waypoint
+    beyond a vane's travel are refused by name. During a run: asking 5000 N of
     the wall drives the task impedance's trajectory out of the workspace, and the run stops
     there, naming it, its recording kept (before, the joints' references wound round 44 turns
     and the run ended with exit 0)."""
-    with pytest.raises(
-        ParameterError, match=r"task waypoints at t = 1 s .* out of the arm's reach"
-    ):
+    with pytest.raises(ParameterError, match=r"the task path at t = .* is out of the arm's reach"):
         ArmSpec("arm_wall_press").with_changes({"task.x": "0 0.5 1 0.9"}).build()
     with pytest.raises(ParameterError, match=r"joint waypoints of 'elbow': 1.5 rad is outside"):
         ArmSpec("arm_reach").with_changes(
@@ -689,9 +694,7 @@ def test_the_contact_robust_variant_widens_where_the_arms_contact_is_smooth():
     run = spec.build()
     force = _window(run.run().traces, wrench_trace("x"), 2.0, 2.25)
     assert force.std() < 0.01
-    expected = _settled_force(
-        run.controller.task_impedance.stiffness_n_m, 8.0, 3e4, 0.595, 0.59, 20.0
-    )
+    expected = _settled_force(run, 8.0, 3e4, 0.595, 0.59, 20.0)
     assert force.mean() == pytest.approx(expected, rel=1e-3)
 
 

@@ -37,6 +37,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hydromj.control.base import saturate
+from hydromj.control.design import settled_contact_torque
 from hydromj.control.feedback import FeedbackGains, feedback_current
 from hydromj.control.impedance_controller import check_variant
 from hydromj.control.impedance_filter import ImpedanceParams
@@ -53,13 +54,11 @@ from hydromj.control.impedance_tick import (
     parameter_row,
 )
 from hydromj.control.reduced_model import (
-    M_DAMPING,
-    M_DISPLACEMENT,
-    M_FRICTION,
-    M_SMOOTHING,
     ReducedModel,
     current_for,
     flow_for,
+    pressure_for_rigid,
+    pressure_rate_for_rigid,
 )
 from hydromj.control.task_space import (
     KinematicsParams,
@@ -143,6 +142,25 @@ class TaskImpedanceParams:
         return translation, translation, pitch
 
 
+def settled_contact_force(
+    axis: ImpedanceParams,
+    stiffness_n_m: float,
+    face_m: float,
+    desired_m: float,
+    force_desired_n: float,
+    normal: float = 1.0,
+) -> float:
+    """The force [N] a surface of stiffness ``K_e`` met at ``face_m`` along one task axis
+    applies to the tool when that axis's eq. 19 settles against it (tracked exactly, the
+    setpoints held): the elbow's :func:`~hydromj.control.design.settled_contact_torque` in
+    Cartesian form, ``normal`` +1 for a surface ahead along the axis (pressed towards +),
+    -1 for one behind (a table below, pressed towards -z)."""
+    push = settled_contact_torque(
+        axis, stiffness_n_m, normal * face_m, normal * desired_m, normal * force_desired_n
+    )
+    return -normal * push
+
+
 class ArmMeasurement(NamedTuple):
     """What the arm's controller reads each tick, SI: joint angles [rad] and rates
     [rad/s], each vane's chamber pressures [Pa], and the wrench the environment applies to
@@ -161,23 +179,6 @@ Setpoints = Callable[[float], np.ndarray]
 Forces = Callable[[float], np.ndarray]
 """``t -> (3, 3)``: per task axis the desired force (or torque) the tool applies to the
 environment and its first two rates."""
-
-
-def _pressure(r, rigid_nm: float, velocity: float, torque_nm: float) -> float:
-    """``P_L`` [Pa] for a rigid-body torque: ``(τ_rb + b v + F_c s(v) - τ_e) / D_v``."""
-    friction = r[M_FRICTION] * math.tanh(velocity / r[M_SMOOTHING])
-    return (rigid_nm + r[M_DAMPING] * velocity + friction - torque_nm) / r[M_DISPLACEMENT]
-
-
-def _pressure_rate(r, rigid_rate: float, velocity: float, acceleration: float, rate: float):
-    """``dP_L/dt`` [Pa/s] of :func:`_pressure` along the motion."""
-    slip = velocity / r[M_SMOOTHING]
-    friction_rate = 0.0
-    if abs(slip) < 300.0:  # cosh overflows past |slip| ~ 700
-        cosh = math.cosh(slip)
-        friction_rate = (r[M_FRICTION] * acceleration / r[M_SMOOTHING]) / (cosh * cosh)
-    damping = r[M_DAMPING] * acceleration
-    return (rigid_rate + damping + friction_rate - rate) / r[M_DISPLACEMENT]
 
 
 SIGNALS_PER_JOINT = ("desired_rad", "impedance_rad", "impedance_rad_s", "load_pressure_ref_pa")
@@ -250,6 +251,7 @@ class ArmImpedanceController:
         self._joint_states = [[0.0] * S_SIZE for _ in range(self.n)]
         self._task_states = [[0.0] * S_SIZE for _ in range(3)]
         self._q_ref: np.ndarray | None = None
+        self._q_desired: np.ndarray | None = None
 
     def state_vector(self) -> np.ndarray:
         """Everything the controller carries between ticks, flat (the filters' rows, joint
@@ -331,8 +333,10 @@ class ArmImpedanceController:
             now = np.array([q_now, v_now, a_now])
             mid = np.array([q_mid, v_mid, a_mid, j_mid])
             torque_rates = jacobian.T @ wrench_rates
-            desired = np.zeros((n, 4))
-            desired[:, 0] = solve_pose(rigid, desired_task[:, 0], q_now, self.kinematics)
+            desired = np.zeros((n, 4))  # for the traces: the desired pose's joints
+            start = q_now if self._q_desired is None else self._q_desired
+            self._q_desired = solve_pose(rigid, desired_task[:, 0], start, self.kinematics)
+            desired[:, 0] = self._q_desired
             task_signals[0] = desired_task[:, 0]
             task_signals[1] = task_now[0]
         return self._joint_currents(m, desired[:, 0], now, mid, tau, torque_rates, task_signals)
@@ -363,9 +367,9 @@ class ArmImpedanceController:
         for k in range(n):
             r, p = self.joints[k].vector, self._rows[k]
             tau_mid = tau[k] + 0.5 * self.period_s * torque_rates[k]
-            p_ref = _pressure(r, rigid_now[k], v[k], tau[k])
-            p_mid = _pressure(r, rigid_mid[k], v_mid[k], tau_mid)
-            p_rate = _pressure_rate(r, rigid_rate[k], v_mid[k], a_mid[k], torque_rates[k])
+            p_ref = pressure_for_rigid(r, rigid_now[k], v[k], tau[k])
+            p_mid = pressure_for_rigid(r, rigid_mid[k], v_mid[k], tau_mid)
+            p_rate = pressure_rate_for_rigid(r, rigid_rate[k], v_mid[k], a_mid[k], torque_rates[k])
             i_ff = current_for(r, flow_for(r, v_mid[k], p_mid, p_rate), p_mid)
             state = self._joint_states[k]
             i_fb, state[S_LOWPASS] = feedback_current(
@@ -413,7 +417,8 @@ class ArmLoopGains:
     m³/(s·A) at no load, D_v = 5e-6 m³/rad) are 55 1/s, 1.57 and 3.42e-7 rad/(s·Pa) (a test
     recomputes them); on the arm's 200 Hz spool valves they ring at 135 Hz, measured on
     ``arm_wall_press`` (its wrist sensor ±100 N in free space): the defaults keep the
-    paper's pressure gain and drop the velocity gain and half the position gain, quiet there."""
+    paper's pressure gain, drop the velocity gain and lower the position gain to 30 1/s,
+    quiet there."""
 
     position_gain_1_s: float = param(
         30.0, "1/s", 0.0, 1e5, "ω_p = K_p K_q / D_v; the paper's elbow 55 rang on the arm"

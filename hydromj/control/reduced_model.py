@@ -90,13 +90,30 @@ M_SIZE = 11
 # The array functions: ``r`` is ReducedModel.vector (a tuple) on the plain path and a slice
 # of the controller's parameter array on the compiled one; the same code runs both ways.
 @jitable
+def friction_torque(r, velocity_rad_s):
+    """``F_c s(v)`` [N·m]: the smooth Coulomb term of eq. 10 (``s(v) = tanh(v / v_s)``)."""
+    return r[M_FRICTION] * math.tanh(velocity_rad_s / r[M_SMOOTHING])
+
+
+@jitable
+def friction_torque_rate(r, velocity_rad_s, acceleration_rad_s2):
+    """d/dt of :func:`friction_torque` [N·m/s]: ``F_c a / (v_s cosh²(v / v_s))``, 0 where
+    cosh would overflow (past |v / v_s| ~ 700; it is 0 to rounding well before)."""
+    slip = velocity_rad_s / r[M_SMOOTHING]
+    if abs(slip) >= 300.0:
+        return 0.0
+    cosh = math.cosh(slip)  # squared as a product: numba and Python then agree bitwise
+    return (r[M_FRICTION] * acceleration_rad_s2 / r[M_SMOOTHING]) / (cosh * cosh)
+
+
+@jitable
 def pressure_for(r, angle_rad, velocity_rad_s, acceleration_rad_s2, torque_nm):
     """P_L [Pa] of eq. 21 (see :func:`load_pressure_for`)."""
     return (
         r[M_INERTIA] * acceleration_rad_s2
         + r[M_DAMPING] * velocity_rad_s
         + r[M_GRAVITY] * math.sin(angle_rad)
-        + r[M_FRICTION] * math.tanh(velocity_rad_s / r[M_SMOOTHING])
+        + friction_torque(r, velocity_rad_s)
         - torque_nm
     ) / r[M_DISPLACEMENT]
 
@@ -104,17 +121,33 @@ def pressure_for(r, angle_rad, velocity_rad_s, acceleration_rad_s2, torque_nm):
 @jitable
 def pressure_rate_for(r, angle_rad, velocity_rad_s, acceleration_rad_s2, jerk_rad_s3, rate_nm_s):
     """dP_L/dt [Pa/s] (see :func:`load_pressure_rate_for`)."""
-    slip = velocity_rad_s / r[M_SMOOTHING]
-    # d/dt F_c tanh(v / v_s) = F_c a / (v_s cosh²(v / v_s)); cosh overflows past |slip| ~ 700.
-    friction_rate = 0.0
-    if abs(slip) < 300.0:
-        cosh = math.cosh(slip)  # squared as a product: numba and Python then agree bitwise
-        friction_rate = (r[M_FRICTION] * acceleration_rad_s2 / r[M_SMOOTHING]) / (cosh * cosh)
     return (
         r[M_INERTIA] * jerk_rad_s3
         + r[M_DAMPING] * acceleration_rad_s2
         + r[M_GRAVITY] * math.cos(angle_rad) * velocity_rad_s
-        + friction_rate
+        + friction_torque_rate(r, velocity_rad_s, acceleration_rad_s2)
+        - rate_nm_s
+    ) / r[M_DISPLACEMENT]
+
+
+@jitable
+def pressure_for_rigid(r, rigid_nm, velocity_rad_s, torque_nm):
+    """P_L [Pa] of eq. 21 with the link's terms given whole, ``τ_rb = M(q) q̈ + c + g`` (an
+    arm's, from its rigid-body model): ``(τ_rb + b v + F_c s(v) − τ_e) / D_v``; the inertia
+    and gravity fields of ``r`` are not read."""
+    return (
+        rigid_nm + r[M_DAMPING] * velocity_rad_s + friction_torque(r, velocity_rad_s) - torque_nm
+    ) / r[M_DISPLACEMENT]
+
+
+@jitable
+def pressure_rate_for_rigid(r, rigid_rate_nm_s, velocity_rad_s, acceleration_rad_s2, rate_nm_s):
+    """dP_L/dt [Pa/s] of :func:`pressure_for_rigid` along the motion (``rigid_rate_nm_s``
+    the rigid-body torque's own rate)."""
+    return (
+        rigid_rate_nm_s
+        + r[M_DAMPING] * acceleration_rad_s2
+        + friction_torque_rate(r, velocity_rad_s, acceleration_rad_s2)
         - rate_nm_s
     ) / r[M_DISPLACEMENT]
 

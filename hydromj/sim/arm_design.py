@@ -199,7 +199,9 @@ def _jacobian(loop, x, steps, time_s, warmstart, known) -> np.ndarray:
             (loop.tick(up, time_s, warmstart) - loop.tick(down, time_s, warmstart)) / (2 * h)
         )
     a = np.column_stack(columns)
-    a = np.where(np.isfinite(a), a, 0.0)
+    a[~known] = 0.0  # an unused state (a joint solution the joint space never makes)
+    if not np.all(np.isfinite(a)):
+        raise InfeasibleError("the arm's tick map has a non-finite derivative at its state")
     return a
 
 

@@ -56,18 +56,39 @@ class NominalArm:
         self.sensor_site = arm.sensor_site
         self.tool_body = arm.tool_body
         self.accelerometer_site = arm.accelerometer_site
+        self._posed: np.ndarray | None = None  # the q the data's kinematics are at
+        self._com = False
         self._jp = np.zeros((3, model.nv))
         self._jr = np.zeros((3, model.nv))
 
-    def _pose(self, q: np.ndarray) -> None:
+    def _pose(self, q: np.ndarray, com: bool = False) -> None:
+        """The data's kinematics (and, ``com``, its centres of mass) at ``q``: kept while
+        ``q`` stays, so the several asks of a tick at the measured pose pay for one."""
+        if self._posed is not None and (self._com or not com) and np.array_equal(q, self._posed):
+            return
         d = self.data
         d.qpos[:] = self.model.qpos0
         d.qpos[self.qpos_adrs] = q
         mujoco.mj_kinematics(self.model, d)
+        if com:
+            mujoco.mj_comPos(self.model, d)
+        self._posed, self._com = np.array(q, dtype=float), com
+
+    def joint_inertias(self, q: np.ndarray) -> np.ndarray:
+        """The diagonal of ``M(q)`` at the arm's joints [kg·m²]."""
+        self._posed = None
+        d = self.data
+        d.qpos[:] = self.model.qpos0
+        d.qpos[self.qpos_adrs] = q
+        mujoco.mj_forward(self.model, d)
+        full = np.zeros((self.model.nv, self.model.nv))
+        mujoco.mj_fullM(self.model, d, full)
+        return np.array([full[k, k] for k in self.dofs])
 
     def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """``M(q) a + c(q, v) + g(q) - τ_passive`` [N·m] at the arm's joints (MuJoCo's
         ``mj_inverse`` with constraints off)."""
+        self._posed = None  # mj_inverse moves the data's kinematics
         d = self.data
         d.qpos[:] = self.model.qpos0
         d.qpos[self.qpos_adrs] = q
@@ -86,8 +107,7 @@ class NominalArm:
 
     def task_jacobian(self, q: np.ndarray) -> np.ndarray:
         """``∂(x, z, pitch)/∂q`` (3 × n) of the task site at ``q``."""
-        self._pose(q)
-        mujoco.mj_comPos(self.model, self.data)
+        self._pose(q, com=True)
         mujoco.mj_jacSite(self.model, self.data, self._jp, self._jr, self.task_site)
         cols = self.dofs
         return np.array([self._jp[0, cols], self._jp[2, cols], -self._jr[1, cols]])
@@ -110,8 +130,7 @@ class NominalArm:
         (``acceleration_site``, in its site's frame, :attr:`accelerometer_site`); without
         one, the tool is taken at rest (``a_c = 0``: its inertial force then reads as a
         force from outside)."""
-        self._pose(q)
-        mujoco.mj_comPos(self.model, self.data)
+        self._pose(q, com=True)
         m, d = self.model, self.data
         rotation = d.site_xmat[self.sensor_site].reshape(3, 3)
         mass = m.body_subtreemass[self.tool_body]

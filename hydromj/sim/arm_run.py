@@ -176,14 +176,11 @@ class ArmRun(MachineRun):
         self.nominal = NominalArm(arm, self.nominal_params)
         spec = self.plant.spec
         q0 = self.plant.data.qpos[list(arm.qpos_adrs)].copy()
-        full = np.zeros((model.nv, model.nv))
-        probe = mujoco.MjData(self.nominal.model)
-        mujoco.mj_forward(self.nominal.model, probe)
-        mujoco.mj_fullM(self.nominal.model, probe, full)
+        inertias = self.nominal.joint_inertias(q0)
         friction = self.nominal_params.friction_scale
         self.joint_models = [
-            joint_reduced_model(b, spec.supply, float(full[dof, dof]), friction)
-            for b, dof in zip(spec.branches, arm.dofs, strict=True)
+            joint_reduced_model(b, spec.supply, inertia, friction)
+            for b, inertia in zip(spec.branches, inertias, strict=True)
         ]
         gains = [
             self.loop_gains.for_joint(r, b.valve.rated_current_a)
@@ -312,12 +309,10 @@ class ArmRun(MachineRun):
         wrench = self.nominal.wrench_from_sensor(q, force, torque, acceleration)
         return ArmMeasurement(plant.time_s, q, d.qvel[list(arm.dofs)].copy(), cap, rod, wrench)
 
-    def _check_reach(self, time_s: float, signals: np.ndarray) -> None:
+    def _check_reach(self, time_s: float, per_joint: np.ndarray, task: np.ndarray) -> None:
         """Stop, naming it, where the impedance trajectory asks what the arm cannot do: a
         joint beyond its vane's travel, or (task space) a pose the joints meet only to more
         than :data:`REACH_TOLERANCE_M`."""
-        n = len(self.arm.dofs)
-        per_joint = signals[: n * len(SIGNALS_PER_JOINT)].reshape(n, -1)
         references = per_joint[:, 1]
         for name, q, low, high in zip(
             self.arm.joint_names,
@@ -333,7 +328,6 @@ class ArmRun(MachineRun):
                     "path, beyond what the arm can do)"
                 )
         if self.space == "task":
-            task = signals[n * len(SIGNALS_PER_JOINT) :].reshape(-1, 3)
             miss = self.nominal.task_pose(references) - task[1]
             miss[2] *= self.controller.kinematics.orientation_length_m
             if np.abs(miss).max() > REACH_TOLERANCE_M:
@@ -357,14 +351,17 @@ class ArmRun(MachineRun):
                     )
         if self.space != "task" and not self.joints_follow_task:
             return
-        times = sorted({t for w in self.task_waypoints.values() for t in w[:, 0]})
+        # the path itself, every 10 ticks and at every waypoint (minimum-jerk between them)
+        times = sorted(
+            {t for w in self.task_waypoints.values() for t in w[:, 0]}
+            | set(np.arange(0.0, self.ticks * self.period_s, 10 * self.period_s))
+        )
         q = self.plant.data.qpos[list(self.arm.qpos_adrs)].copy()
         kinematics = self.controller.kinematics
+        setpoints = self.controller.task_setpoints
         for t in times:
-            target = np.array(
-                [np.interp(t, w[:, 0], w[:, 1]) for w in self.task_waypoints.values()]
-            )
-            for _ in range(20):
+            target = setpoints(t)[:, 0]
+            for _ in range(20):  # from the last time's answer: one or two steps when reachable
                 q = solve_pose(self.nominal, target, q, kinematics)
             miss = self.nominal.task_pose(q) - target
             miss[2] *= kinematics.orientation_length_m
@@ -386,8 +383,8 @@ class ArmRun(MachineRun):
                     else f"it needs {', '.join(outside)} beyond its vane's travel"
                 )
                 raise ParameterError(
-                    f"task waypoints at t = {t:g} s (x {target[0]:g} m, z {target[1]:g} m, "
-                    f"pitch {target[2]:g} rad): out of the arm's reach ({why})"
+                    f"the task path at t = {t:.4g} s (x {target[0]:.4g} m, z {target[1]:.4g} m, "
+                    f"pitch {target[2]:.4g} rad) is out of the arm's reach ({why})"
                 )
 
     def _tick(self, energy: np.ndarray) -> list[float]:
@@ -395,16 +392,16 @@ class ArmRun(MachineRun):
         plant = self.plant
         measured = self._measured if self._measured is not None else self.measurement()
         currents, signals = self.controller.update(measured)
-        self._check_reach(measured.time_s, signals)
+        n = len(self.arm.dofs)
+        per_joint = signals[: n * len(SIGNALS_PER_JOINT)].reshape(n, -1)
+        task = signals[n * len(SIGNALS_PER_JOINT) :].reshape(-1, 3)
+        self._check_reach(measured.time_s, per_joint, task)
         plant.set_currents(currents)
         energy += self._readings[-len(energy) :] * self.period_s
         plant.step(self.steps_per_tick, check_each=False)
-        n = len(self.arm.dofs)
-        per_joint = signals[: n * len(SIGNALS_PER_JOINT)].reshape(n, -1)
         refs = [(per_joint[k, 1] - self.retracted[k], per_joint[k, 2]) for k in range(n)]
         row = self._row(refs, list(currents), energy)
         after = self.measurement()  # the row's, and the next tick's start
-        task = signals[n * len(SIGNALS_PER_JOINT) :].reshape(-1, 3)
         for k in range(n):
             desired, impedance, _, p_ref, i_ff, i_fb, raw = per_joint[k]
             row += [desired, impedance, after.q[k], p_ref, after.p1_pa[k] - after.p2_pa[k]]

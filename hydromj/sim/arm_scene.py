@@ -159,6 +159,12 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
         surface_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, surface_name)
         if surface_geom < 0:
             raise SceneError(f"hydromj:surface: no geom named {surface_name!r}")
+        if int(model.geom_condim[surface_geom]) != 1:
+            raise SceneError(
+                f"hydromj:surface {surface_name!r}: condim {int(model.geom_condim[surface_geom])}"
+                '; its stated stiffness holds only frictionless (condim="1"): with MuJoCo\'s '
+                "friction rows the normal force is no longer K pen"
+            )
         try:
             surface = replace_checked(surface, _custom_numbers(model, "hydromj:surface:"))
         except ParameterError as exc:
