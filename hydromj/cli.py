@@ -254,8 +254,10 @@ def _design_arm(args: argparse.Namespace, path: Path) -> int:
             f"scene {path.stem}: no pressing plateau (a held, nonzero force.AXIS) to judge the "
             "contact at"
         )
-    verdict = arm_loop_verdict(run, plateau[1] - run.period_s)
-    run.plant.close()
+    try:
+        verdict = arm_loop_verdict(run, plateau[1] - run.period_s)
+    finally:
+        run.plant.close()
     fx, fz, moment = verdict.wrench
     robust = ", contact-robust" if run.controller.variant == "robust" else ""
     print(f"scene      {path.stem}, impedance control in {run.space} space{robust}")

@@ -350,6 +350,15 @@ def circuit_table(report: dict[str, Any]) -> str:
                 f"{row['pressure_error_pa'] / 1e5:.2f} bar",
             ]
         )
+    for row in report.get("folded_arm", []):
+        rows.append(
+            [
+                "arm (3 folded vanes: rotors and shafts in the block)",
+                f"{row['timestep_s'] * 1e3:g} ms",
+                f"{row['angle_error_rad'] * 1e3:.3f} mrad",
+                f"{row['pressure_error_pa'] / 1e5:.2f} bar",
+            ]
+        )
     header = ["model", "MuJoCo step", "max position error", "max pressure error"]
     return markdown_table(header, rows)
 
@@ -490,13 +499,15 @@ def lookup(data: Any, path: str) -> Any:
     return data
 
 
-SCALES = {"%": 100.0, "m": 1e3, "k": 1e-3}
+SCALES = {"%": 100.0, "m": 1e3, "u": 1e6, "k": 1e-3}
 """A format's first character may scale the value: ``%`` × 100 (a share in percent), ``m`` ×
-1000 (milli: rad to mrad), ``k`` × 1/1000 (kilo: Pa to kPa)."""
+1000 (milli: rad to mrad), ``u`` × 1e6 (micro: rad to µrad), ``k`` × 1/1000 (kilo: Pa to
+kPa)."""
 
 
 def formatted(value: float, spec: str) -> str:
-    """``value`` in the format ``spec`` (a first ``%`` or ``m``: scaled, :data:`SCALES`)."""
+    """``value`` in the format ``spec`` (a first ``%``, ``m``, ``u`` or ``k``: scaled,
+    :data:`SCALES`)."""
     if spec[:1] in SCALES:
         return format(SCALES[spec[0]] * value, spec[1:])
     return format(value, spec)

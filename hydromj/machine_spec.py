@@ -8,7 +8,8 @@ length, the servo, each actuator's waypoints and every hydraulic parameter, edit
 - ``supply.FIELD`` (:class:`~hydromj.circuit_params.SupplyParams`);
 - ``hydraulics.NAME.cylinder.FIELD`` (or ``.vane.FIELD``) and ``hydraulics.NAME.valve.FIELD``
   (:class:`~hydromj.circuit_params.CylinderParams`, :class:`~hydromj.circuit_params.VaneParams`,
-  :class:`~hydromj.circuit_params.SpoolValveParams`).
+  :class:`~hydromj.circuit_params.SpoolValveParams`); a folded vane's
+  ``hydraulics.NAME.rotor.FIELD`` (:class:`~hydromj.params.RotorParams`).
 
 Every value is checked where it lands, naming the field and its allowed range.
 """
@@ -27,7 +28,7 @@ import numpy as np
 from hydromj.bridge.circuit_blocks import Branch, CircuitSpec
 from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.errors import ParameterError
-from hydromj.params import check_value, field_names, is_flag, replace_checked
+from hydromj.params import RotorParams, check_value, field_names, is_flag, replace_checked
 from hydromj.sim.circuit_scene import CircuitScene, check_travel, load_circuit_scene
 from hydromj.sim.machine_run import CylinderServoParams, MachineRun, check_waypoints
 from hydromj.sim.run_config import RunConfig
@@ -36,7 +37,12 @@ from hydromj.sim.scene import resolve_scene, scene_digest
 KIND = "circuit"
 """The ``kind`` of a circuit's run description (the elbow's carry none)."""
 
-_GROUPS = {"cylinder": CylinderParams, "vane": VaneParams, "valve": SpoolValveParams}
+_GROUPS = {
+    "cylinder": CylinderParams,
+    "vane": VaneParams,
+    "valve": SpoolValveParams,
+    "rotor": RotorParams,
+}
 """An actuator's parameter groups under ``hydraulics.NAME.``."""
 
 
@@ -218,7 +224,7 @@ class MachineSpec:
             f"--set {name}: unknown; a circuit scene takes run.duration_s, run.timestep_s, "
             "run.control_rate_hz, servo.FIELD, waypoints.CYLINDER, supply.FIELD, "
             "hydraulics.NAME.cylinder.FIELD, hydraulics.NAME.vane.FIELD, "
-            "hydraulics.NAME.valve.FIELD"
+            "hydraulics.NAME.valve.FIELD, hydraulics.NAME.rotor.FIELD"
         )
 
     def circuit_scene(self) -> CircuitScene:
@@ -231,12 +237,18 @@ class MachineSpec:
         """The scene's circuit with this spec's supply and actuator changes."""
         circuit = scene.circuit
         kinds = {b.member.name: b.actuator.kind for b in circuit.branches}
+        folded = {b.member.name for b in circuit.branches if b.rotor is not None}
         for actuator, group, *_ in self.hydraulics:
             if actuator not in kinds:
                 raise ParameterError(
                     f"hydraulics.{actuator}: no such actuator (the model's: {', '.join(kinds)})"
                 )
-            if group != "valve" and group != kinds[actuator]:
+            if group == "rotor" and actuator not in folded:
+                raise ParameterError(
+                    f"hydraulics.{actuator}.rotor: {actuator!r} is not a folded vane (it "
+                    "declares no rotor in its scene)"
+                )
+            if group not in ("valve", "rotor") and group != kinds[actuator]:
                 raise ParameterError(
                     f"hydraulics.{actuator}.{group}: {actuator!r} is a {kinds[actuator]} "
                     f"(hydraulics.{actuator}.{kinds[actuator]}.FIELD)"
@@ -245,9 +257,13 @@ class MachineSpec:
         branches = []
         for b in circuit.branches:
             mine = [(k, f, v) for c, k, f, v in self.hydraulics if c == b.member.name]
-            actuator = replace_checked(b.actuator, {f: v for k, f, v in mine if k != "valve"})
+            own = {f: v for k, f, v in mine if k == b.actuator.kind}
+            actuator = replace_checked(b.actuator, own)
             valve = replace_checked(b.valve, {f: v for k, f, v in mine if k == "valve"})
-            branches.append(Branch(b.member, valve, actuator))
+            rotor = b.rotor
+            if rotor is not None:
+                rotor = replace_checked(rotor, {f: v for k, f, v in mine if k == "rotor"})
+            branches.append(Branch(b.member, valve, actuator, rotor))
         changed = CircuitSpec(circuit.supply_member, supply, tuple(branches))
         check_travel(scene.model, changed)
         return changed

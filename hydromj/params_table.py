@@ -112,6 +112,10 @@ def circuit_parameter_table(spec) -> list[str]:
         name, kind = b.member.name, b.actuator.kind
         sections.append((f"{name}: {kind} (--set hydraulics.{name}.{kind}.*)", b.actuator))
         sections.append((f"{name}: valve (--set hydraulics.{name}.valve.*)", b.valve))
+        if b.rotor is not None:
+            sections.append(
+                (f"{name}: folded rotor and shaft (--set hydraulics.{name}.rotor.*)", b.rotor)
+            )
     arm = getattr(spec, "loop_gains", None) is not None  # an ArmSpec: its controller's sets
     if arm:
         space = spec.value("controller.space")

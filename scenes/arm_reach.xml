@@ -13,7 +13,7 @@
   </keyframe>
   <custom>
     <text name="hydromj:description" data="the SARCOS-like arm's tool goes round a 10 cm square, in task space"/>
-    <text name="hydromj:arm" data="tool_tip wrist_force wrist_torque tool_acceleration"/>
+    <text name="hydromj:arm" data="tool_tip wrist_force wrist_torque tool_acceleration tool_angular_acceleration"/>
     <text name="hydromj:arm:space" data="task"/>
     <!-- the square's corners [s, m], 0.5 s a side, each side a minimum-jerk segment -->
     <numeric name="hydromj:task:x" data="0 0.50 0.2 0.50 0.7 0.60 1.2 0.60 1.7 0.50 2.2 0.50"/>

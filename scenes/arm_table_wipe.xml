@@ -20,7 +20,7 @@
   </keyframe>
   <custom>
     <text name="hydromj:description" data="the SARCOS-like arm wipes a table holding 15 N down, in task space"/>
-    <text name="hydromj:arm" data="tool_tip wrist_force wrist_torque tool_acceleration"/>
+    <text name="hydromj:arm" data="tool_tip wrist_force wrist_torque tool_acceleration tool_angular_acceleration"/>
     <text name="hydromj:arm:space" data="task"/>
     <text name="hydromj:surface" data="table"/>
     <numeric name="hydromj:surface:stiffness_n_m" data="1e4"/>

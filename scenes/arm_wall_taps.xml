@@ -17,7 +17,7 @@
   </keyframe>
   <custom>
     <text name="hydromj:description" data="the SARCOS-like arm taps a wall four times, in task space"/>
-    <text name="hydromj:arm" data="tool_tip wrist_force wrist_torque tool_acceleration"/>
+    <text name="hydromj:arm" data="tool_tip wrist_force wrist_torque tool_acceleration tool_angular_acceleration"/>
     <text name="hydromj:arm:space" data="task"/>
     <text name="hydromj:surface" data="wall"/>
     <numeric name="hydromj:surface:stiffness_n_m" data="1e4"/>

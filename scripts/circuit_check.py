@@ -1,6 +1,7 @@
 """The hydraulic circuits' numbers the README quotes: MuJoCo against SciPy's BDF for the sled
-(one cylinder on a slide joint) and the boom (three cylinders between bodies on one pump) at
-three steps, the energy balance of a two-cylinder run from the states alone, and the speed
+(one cylinder on a slide joint), the boom (three cylinders between bodies on one pump) and the
+arm (three folded vanes, their rotors and shafts in the block) at three steps, the energy
+balance of a two-cylinder run from the states alone, and the speed
 of the boom (a MuJoCo step with the circuit's callbacks, a whole `MachineRun`). Everything
 into docs/circuits.json.
 
@@ -126,6 +127,64 @@ def boom() -> list[dict]:
     return rows
 
 
+ARM_STEPS = (2.5e-4, 1.25e-4, 6.25e-5)
+"""The arm's own step and two finer: its wrist's shaft refuses 0.5 ms."""
+
+
+def _arm_valves(t):
+    return [
+        1e-3 * math.sin(2 * math.pi * t),
+        -1e-3 * math.sin(2 * math.pi * 1.5 * t),
+        1e-3 * math.sin(2 * math.pi * 2 * t),
+    ]
+
+
+def folded_arm() -> list[dict]:
+    """The arm's three folded vanes open loop for 1 s, gravity off (it would drop from equal
+    chambers), against the continuous-time reference: joints, chambers and each shaft's
+    twist (tests/test_circuit_rotor.py's run)."""
+    import copy
+    import dataclasses
+
+    from hydromj.hydraulics.circuit_layout import ROTOR_POSITION
+
+    scene = load_circuit_scene("arm_free_space")
+    model = copy.copy(scene.model)
+    model.opt.gravity[:] = 0.0
+    scene = dataclasses.replace(scene, model=model)
+    reference = simulate_machine(scene.model, scene.circuit, _arm_valves, 1.0, samples=201)
+    retracted = np.array(
+        [b.actuator.branch_values()["retracted_length"] for b in scene.circuit.branches]
+    )
+    twist_reference = reference.rotors[1:, 0::2] - (reference.qpos[1:] - retracted)
+    chambers = [1 + 4 * k + i for k in range(3) for i in (CAP_PRESSURE, ROD_PRESSURE)]
+    rotors = [b.member.act_adr + ROTOR_POSITION for b in scene.circuit.branches]
+    rows = []
+    for dt in ARM_STEPS:
+        plant = CircuitPlant(scene, timestep_s=dt)
+        angles, pressures, twists = [], [], []
+        for _ in range(200):
+            for _ in range(round(5e-3 / dt)):
+                plant.set_currents(_arm_valves(plant.time_s))
+                plant.step()
+            d = plant.data
+            angles.append(d.qpos.copy())
+            pressures.append([plant.supply_pressure_pa, *plant.branch_states().ravel()])
+            twists.append(d.act[rotors] - (d.qpos - retracted))
+        plant.close()
+        p = np.array(pressures)[:, chambers]
+        rows.append(
+            {
+                "timestep_s": dt,
+                "angle_error_rad": float(np.abs(np.array(angles) - reference.qpos[1:]).max()),
+                "pressure_error_pa": float(np.abs(p - reference.states[1:][:, chambers]).max()),
+                "twist_error_rad": float(np.abs(np.array(twists) - twist_reference).max()),
+                "largest_twist_rad": float(np.abs(twist_reference).max()),
+            }
+        )
+    return rows
+
+
 def energy_balance() -> dict:
     """Two cylinders on the pumped supply, relief cracking: the pump's energy against heat,
     work and what the states say was stored (tests/test_circuit.py's run)."""
@@ -215,6 +274,7 @@ def main() -> int:
         "machine": machine(),
         "sled": sled(),
         "boom": boom(),
+        "folded_arm": folded_arm(),
         "energy_balance": energy_balance(),
         "speed": speed(),
     }
@@ -222,6 +282,8 @@ def main() -> int:
         print(f"sled   {row}")
     for row in report["boom"]:
         print(f"boom   {row}")
+    for row in report["folded_arm"]:
+        print(f"arm    {row}")
     print(f"energy {report['energy_balance']}")
     print(f"speed  {report['speed']}")
     Path(args.json).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")

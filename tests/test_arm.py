@@ -171,6 +171,37 @@ def test_the_wrench_read_from_the_wrist_sensor_is_the_contact_force():
     assert abs(wrench[1] - on_tool[2]) < 1e-3 * abs(on_tool[0])
 
 
+def test_the_tools_spin_is_taken_out_of_the_wrench_it_reads(tmp_path):
+    """The square in joint space, free space: with the tool's ``frameangacc`` the wrench the
+    controller reads is rounding (under 1e-9 N and N·m); declared without it, the spin of the
+    tool (1e-3 kg·m², its wrist ringing on its flexible shaft) reads as a moment from outside
+    (over 0.03 N·m; measured 0.074), which the joint filters turn into path error (measured:
+    the tip 1.03 mm off in z against 0.44 mm with the sensor)."""
+    text = (SCENES_DIR / "arm_reach.xml").read_text()
+    full = "tool_tip wrist_force wrist_torque tool_acceleration tool_angular_acceleration"
+    assert full in text
+    without = tmp_path / "arm_reach.xml"
+    without.write_text(
+        text.replace(full, full.rsplit(" ", 1)[0]).replace(
+            'file="../models/', f'file="{SCENES_DIR.parent / "models"}/'
+        )
+    )
+    errors = {}
+    for name, path in (("with", "arm_reach"), ("without", str(without))):
+        run, traces = _run(path, controller__space="joint", run__duration_s=0.4)
+        moment = np.abs(traces[wrench_trace("pitch")]).max()
+        force = max(np.abs(traces[wrench_trace(axis)]).max() for axis in ("x", "z"))
+        error = traces[pose_trace("z")] - traces[pose_trace("z", "desired")]
+        errors[name] = np.abs(error).max()
+        if name == "with":
+            assert run.arm.angular_acceleration_adr >= 0
+            assert moment < 1e-9 and force < 1e-9
+        else:
+            assert run.arm.angular_acceleration_adr == -1
+            assert moment > 0.03
+    assert errors["without"] > 1.5 * errors["with"]
+
+
 # --- the feed-forward holds; the task-space contact; tracking -------------------------------
 
 
@@ -192,9 +223,10 @@ def test_the_feed_forward_alone_holds_the_arm_still(tmp_path, pose):
     """Held still in joint space (each joint's path its pose) with the feedback off and
     K_f = 0: the load pressure the
     feed-forward asks at the first tick times D_v is MuJoCo's ``qfrc_bias`` at the pose
-    (0.05 N·m: the sensor's reading of the tool's spin in the first step), and in 1 s the arm
-    drifts less than 1 mrad (measured 0.1-0.3 at home): what the position feedback would
-    answer to that is under 0.1 % of the valves' rated current."""
+    (to 1e-9 N·m; measured 1e-12, rounding: before the tool's ``frameangacc``, the sensor's
+    reading of the tool's spin put 0.05 N·m in the first step), and in 1 s the arm drifts
+    less than 1 mrad (measured 0.12-0.13 on its flexible shafts): what the position feedback
+    would answer to that is under 0.1 % of the valves' rated current."""
     scene = _arm_at(tmp_path, pose)
     run, traces = _run(
         scene,
@@ -212,7 +244,7 @@ def test_the_feed_forward_alone_holds_the_arm_still(tmp_path, pose):
     data.qpos[:] = pose
     mujoco.mj_forward(model, data)
     asked = np.array([traces[f"load_pressure/{j}/reference_pa"][0] for j in JOINTS])
-    assert np.allclose(asked * DISPLACEMENTS, data.qfrc_bias, atol=0.05)
+    assert np.allclose(asked * DISPLACEMENTS, data.qfrc_bias, rtol=0.0, atol=1e-9)
     kp = ArmLoopGains().for_joint
     for k, j in enumerate(JOINTS):
         q = traces[f"joint/{j}/actual_rad"]
@@ -410,24 +442,29 @@ def test_waypoints_for_an_unknown_joint_are_refused():
     "old, new, match",
     [
         (
-            'data="tool_tip wrist_force wrist_torque tool_acceleration"',
+            'data="tool_tip wrist_force wrist_torque tool_acceleration tool_angular_acceleration"',
             'data="tool_tip wrist_force"',
             "must give",
         ),
         (
-            'data="tool_tip wrist_force wrist_torque tool_acceleration"',
+            'data="tool_tip wrist_force wrist_torque tool_acceleration tool_angular_acceleration"',
             'data="nowhere wrist_force wrist_torque"',
             "no site named 'nowhere'",
         ),
         (
-            'data="tool_tip wrist_force wrist_torque tool_acceleration"',
+            'data="tool_tip wrist_force wrist_torque tool_acceleration tool_angular_acceleration"',
             'data="tool_tip wrist_torque wrist_force"',
             "no force sensor named 'wrist_torque'",
         ),
         (
-            'data="tool_tip wrist_force wrist_torque tool_acceleration"',
+            'data="tool_tip wrist_force wrist_torque tool_acceleration tool_angular_acceleration"',
             'data="tool_tip wrist_force wrist_torque wrist_force"',
             "no accelerometer sensor named 'wrist_force'",
+        ),
+        (
+            'data="tool_tip wrist_force wrist_torque tool_acceleration tool_angular_acceleration"',
+            'data="tool_tip wrist_force wrist_torque tool_acceleration tool_acceleration"',
+            "no frameangacc sensor named 'tool_acceleration'",
         ),
         (
             '<text name="hydromj:arm:space" data="task"/>',
@@ -681,20 +718,23 @@ def test_a_reference_beyond_the_arms_reach_is_refused_or_stops_the_run(tmp_path,
 
 def test_the_contact_robust_variant_widens_where_the_arms_contact_is_smooth():
     """The elbow's contact-robust variant on every filter of the arm (the feed-forward's
-    motion driven by a slow low-pass of the force): K_f = 8 on 3e4 N/m, where the paper's
-    variant limit-cycles and the rule calls it unstable, settles (ripple under 0.01 N) and the
-    rule calls it smooth; its settled force is the same static balance, to 0.1 % (the
-    issue's bound is 2 %; measured 0.016 %, its contact mode settling slower than the
-    paper's variant's)."""
+    motion driven by a slow low-pass of the force): K_f = 8 on 2e4 N/m, where the paper's
+    variant limit-cycles (ripple 24 N) and the rule calls it unstable, settles (ripple under
+    0.01 N; measured 1.7e-3) and the rule calls it smooth; its settled force is the same
+    static balance, to 0.1 % (the issue's bound is 2 %; measured 0.016 %, its contact mode
+    settling slower than the paper's variant's). On 3e4 N/m, with the flexible shafts, both
+    variants ring (the robust one by 2.5 N)."""
     from hydromj.sim.arm_design import arm_loop_verdict
 
-    spec = _press(8.0, 3e4).with_changes({"controller.variant": "robust"})
+    paper = arm_loop_verdict(_press(8.0, 2e4).build(), 2.25)
+    assert paper.state == "unstable"
+    spec = _press(8.0, 2e4).with_changes({"controller.variant": "robust"})
     assert spec.value("controller.variant") == "robust"
     assert arm_loop_verdict(spec.build(), 2.25).state == "smooth"
     run = spec.build()
     force = _window(run.run().traces, wrench_trace("x"), 2.0, 2.25)
     assert force.std() < 0.01
-    expected = _settled_force(run, 8.0, 3e4, 0.595, 0.59, 20.0)
+    expected = _settled_force(run, 8.0, 2e4, 0.595, 0.59, 20.0)
     assert force.mean() == pytest.approx(expected, rel=1e-3)
 
 

@@ -432,12 +432,19 @@ def test_unknown_circuit_preset_lists_the_known_ones():
 
 def test_the_circuit_blocks_analytic_jacobian_is_its_finite_difference_one():
     """At random states of a three-branch circuit (a cylinder on an underlapped valve, one on
-    a critically lapped one, a vane) on each supply: the analytic Jacobian against forward
-    differences (bound 2e-5 relative to its largest entry: the differences' truncation,
-    measured 2.4e-6)."""
+    a critically lapped one, a vane, on its hinge or folded with its rotor: some rotors
+    beyond an end stop) on each supply: the analytic Jacobian against forward differences
+    (bound 2e-5 relative to its largest entry: the differences' truncation, measured
+    2.4e-6)."""
     from hydromj.hydraulics.circuit_block import circuit_block_jacobian
-    from hydromj.hydraulics.circuit_layout import block_scale, block_size, circuit_size
+    from hydromj.hydraulics.circuit_layout import (
+        block_scale,
+        block_size,
+        circuit_size,
+        rotor_slot,
+    )
     from hydromj.hydraulics.integrator import finite_difference_jacobian
+    from hydromj.params import RotorParams
     from hydromj.presets import VANE_PRESETS
 
     rng = np.random.default_rng(3)
@@ -447,26 +454,34 @@ def test_the_circuit_blocks_analytic_jacobian_is_its_finite_difference_one():
         (underlapped, STICK),
         (VALVE_PRESETS["servo_40lpm"], VANE_PRESETS["sarcos_vane"]),
     ]
+    rotor = RotorParams(2e-3, 0.5, 2.5e4, 0.3)
     for name, low, high in (
         ("ideal_210bar", 1.5e7, 2.4e7),
         ("excavator_pump", 1.5e7, 2.4e7),
         ("compensated_pump", 2.12e7, 2.19e7),  # inside the compensator's band
     ):
-        p = pack_circuit(SUPPLY_PRESETS[name], branches)
-        for _ in range(30):
-            y = np.zeros(block_size(3))
-            y[SUPPLY_PRESSURE] = rng.uniform(low, high)
-            for k in range(3):
-                base = state_base(k)
-                y[base] = rng.uniform(-0.9, 0.9)
-                y[base + 1] = rng.uniform(-50, 50)
-                y[base + 2 : base + 4] = rng.uniform(2e6, 1.8e7, 2)
-                y[circuit_size(3) + k] = rng.uniform(0.05, 0.3)
-            u = np.array([rng.uniform(-0.01, 0.01), 0.0, 0.1 * rng.normal()] * 3)
-            analytic = np.empty((len(y), len(y)))
-            circuit_block_jacobian(y, u, p, analytic)
-            scale = block_scale(p)
-            analytic *= scale[None, :] / scale[:, None]
-            differences = finite_difference_jacobian(y, u, p, scale)
-            largest = max(1.0, np.abs(differences).max())
-            assert np.abs(analytic - differences).max() < 2e-5 * largest, name
+        for rotors in (None, [None, None, rotor]):
+            p = pack_circuit(SUPPLY_PRESETS[name], branches, rotors)
+            for trial in range(30):
+                y = np.zeros(block_size(p))
+                y[SUPPLY_PRESSURE] = rng.uniform(low, high)
+                for k in range(3):
+                    base = state_base(k)
+                    y[base] = rng.uniform(-0.9, 0.9)
+                    y[base + 1] = rng.uniform(-50, 50)
+                    y[base + 2 : base + 4] = rng.uniform(2e6, 1.8e7, 2)
+                    y[circuit_size(3) + k] = rng.uniform(0.05, 0.3)
+                if rotors:
+                    slot = rotor_slot(p, 2)
+                    beyond = trial % 3 == 0  # a third of them pressed into the far stop
+                    y[circuit_size(3) + 2] = 2.41 if beyond else rng.uniform(0.1, 2.3)
+                    y[slot] = rng.uniform(-3.0, 3.0)
+                    y[slot + 1] = y[circuit_size(3) + 2] + rng.uniform(-1e-3, 1e-3)
+                u = np.array([rng.uniform(-0.01, 0.01), 0.0, 0.1 * rng.normal()] * 3)
+                analytic = np.empty((len(y), len(y)))
+                circuit_block_jacobian(y, u, p, analytic)
+                scale = block_scale(p)
+                analytic *= scale[None, :] / scale[:, None]
+                differences = finite_difference_jacobian(y, u, p, scale)
+                largest = max(1.0, np.abs(differences).max())
+                assert np.abs(analytic - differences).max() < 2e-5 * largest, name

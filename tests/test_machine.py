@@ -487,16 +487,29 @@ def test_the_arms_wrist_sensor_reads_the_tools_weight_at_rest():
     assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, "wrist_torque") >= 0
 
 
-def test_a_seal_friction_too_stiff_for_the_step_is_refused(tmp_path):
-    text = ARM.read_text().replace(
+def test_a_seal_friction_too_stiff_for_the_step_is_refused_unless_the_vane_is_folded(tmp_path):
+    """A wrist on its hinge (actdim 4, no rotor): MuJoCo would step its seals' stiff friction
+    explicitly, refused. Folded (the arm as it ships), the seals act on the rotor inside the
+    implicit block, and the same friction runs."""
+    stiff = ARM.read_text().replace(
         '<numeric name="hydromj:wrist:vane:coulomb_friction_nm" data="0.7"/>',
         '<numeric name="hydromj:wrist:vane:coulomb_friction_nm" data="0.7"/>'
         '<numeric name="hydromj:wrist:vane:friction_speed_rad_s" data="0.01"/>',
     )
-    path = tmp_path / "arm.xml"
-    path.write_text(text.replace('file="../', 'file="'))
+    rigid = stiff.replace(
+        '<general name="wrist" class="vane" joint="wrist"/>',
+        '<general name="wrist" class="vane" joint="wrist" actdim="4"/>',
+    )
+    rigid = "\n".join(line for line in rigid.splitlines() if "hydromj:wrist:rotor:" not in line)
+    for name, text in (("rigid", rigid), ("folded", stiff)):
+        (tmp_path / f"{name}.xml").write_text(text.replace('file="../', 'file="'))
     with pytest.raises(SceneError, match=r"vane 'wrist': its seal friction .* needs a step below"):
-        CircuitPlant(load_circuit_scene(path))
+        CircuitPlant(load_circuit_scene(tmp_path / "rigid.xml"))
+    plant = CircuitPlant(load_circuit_scene(tmp_path / "folded.xml"))
+    try:
+        plant.step(400)
+    finally:
+        plant.close()
 
 
 def test_the_arm_scene_runs_from_the_cli(tmp_path, capsys):

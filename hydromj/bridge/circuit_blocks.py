@@ -25,13 +25,16 @@ import numpy as np
 from hydromj.bridge import blocks
 from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.hydraulics.circuit_layout import (
+    B_ROTOR_INERTIA,
     BRANCH_STATES,
+    FOLDED_BRANCH_STATES,
     N_BRANCH_PARAMS,
     N_SUPPLY_PARAMS,
     pack_circuit,
     param_base,
 )
 from hydromj.hydraulics.jit import jitable
+from hydromj.params import RotorParams
 
 (
     C_TAG,
@@ -85,11 +88,19 @@ class CircuitMember:
 
 @dataclasses.dataclass(frozen=True)
 class Branch:
-    """One actuator of a circuit: its place, valve and cylinder or vane."""
+    """One actuator of a circuit: its place, valve and cylinder or vane, and a folded vane's
+    rotor and shaft (:mod:`hydromj.hydraulics.circuit_rotor`; None: the vane turns its hinge
+    directly)."""
 
     member: CircuitMember
     valve: SpoolValveParams
     actuator: CylinderParams | VaneParams  # a cylinder (linear units) or a vane (angular)
+    rotor: RotorParams | None = None
+
+    @property
+    def states(self) -> int:
+        """Its activation's size in MuJoCo."""
+        return BRANCH_STATES if self.rotor is None else FOLDED_BRANCH_STATES
 
 
 @dataclasses.dataclass(frozen=True)
@@ -112,18 +123,26 @@ class CircuitSpec:
 
     def packed(self) -> np.ndarray:
         """The circuit's packed parameter vector (:func:`pack_circuit`)."""
-        return pack_circuit(self.supply, [(b.valve, b.actuator) for b in self.branches])
+        return pack_circuit(
+            self.supply,
+            [(b.valve, b.actuator) for b in self.branches],
+            [b.rotor for b in self.branches],
+        )
 
-    def initial_activation(self, chamber_pa: float | None = None) -> dict[int, np.ndarray]:
+    def initial_activation(
+        self, positions: np.ndarray, chamber_pa: float | None = None
+    ) -> dict[int, np.ndarray]:
         """Each member's activation at rest [act_adr -> states]: the supply at its pressure,
         every spool centred, both chambers at ``chamber_pa`` (default: mid-way between
-        supply and tank, what a centred valve's leakage holds)."""
+        supply and tank, what a centred valve's leakage holds); a folded vane's rotor at
+        rest where its link is, ``positions`` (each branch's, along its travel [m or rad])."""
         s = self.supply
         level = 0.5 * (s.supply_pressure_pa + s.return_pressure_pa)
         level = level if chamber_pa is None else chamber_pa
         states = {self.supply_member.act_adr: np.array([s.supply_pressure_pa])}
-        for b in self.branches:
-            states[b.member.act_adr] = np.array([0.0, 0.0, level, level])
+        for b, x in zip(self.branches, positions, strict=True):
+            rotor = [] if b.rotor is None else [float(x), 0.0]
+            states[b.member.act_adr] = np.array([0.0, 0.0, level, level, *rotor])
         return states
 
 
@@ -164,6 +183,8 @@ def clear_circuit(model: mujoco.MjModel, spec: CircuitSpec) -> None:
 
 
 @jitable
-def member_size(role: float) -> int:
-    """A member's activation size by its role."""
-    return SUPPLY_STATES if role == ROLE_SUPPLY else BRANCH_STATES
+def member_size(row: np.ndarray) -> int:
+    """A member's activation size by its role, and a branch's by whether it is folded."""
+    if row[C_ROLE] == ROLE_SUPPLY:
+        return SUPPLY_STATES
+    return FOLDED_BRANCH_STATES if row[C_PARAMS + B_ROTOR_INERTIA] > 0.0 else BRANCH_STATES

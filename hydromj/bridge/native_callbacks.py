@@ -73,12 +73,16 @@ from hydromj.bridge.pointers import i64 as _i64
 from hydromj.hydraulics.circuit import branch_force
 from hydromj.hydraulics.circuit_layout import (
     B_RETRACTED_LENGTH,
+    B_ROTOR_INERTIA,
     CAP_PRESSURE,
     N_BRANCH_PARAMS,
     N_SUPPLY_PARAMS,
     ROD_PRESSURE,
+    ROTOR_POSITION,
+    ROTOR_RATE,
     param_base,
 )
+from hydromj.hydraulics.circuit_rotor import circuit_shaft_torque
 from hydromj.hydraulics.compiled import (
     caching,
     compiled_step_activation,
@@ -200,7 +204,7 @@ def _member_ok(model, row, actuator_id, leader, count):
     if role != ROLE_SUPPLY and role != ROLE_BRANCH:
         return False
     act_adr = np.int64(row[C_ACT_ADR])
-    size = member_size(role)
+    size = member_size(row)
     data_adr = np.int64(row[C_USERDATA_ADR])
     return (
         0 <= act_adr
@@ -292,7 +296,9 @@ def _circuit_bias(m, d, actuator_id, row):
     computes all rates before any force), so the rod feels the pressures its own motion
     over the step built: the oil column is then stepped symplectically, stable to
     ``omega dt < 2`` where the step-start pressures are not (measured: they diverge at 0.5 ms
-    on a 200 kg rod)."""
+    on a 200 kg rod). A folded vane's is its shaft's torque at the step's start, as the folded
+    elbow's (:func:`~hydromj.hydraulics.rotor.joint_torque`): the rotor's state is MuJoCo's
+    activation, the link's its actuator length and velocity."""
     model = _address(m)
     if not _member_ok(model, row, actuator_id, row[C_LEADER], row[C_COUNT]):
         return math.nan
@@ -306,6 +312,15 @@ def _circuit_bias(m, d, actuator_id, row):
     dt = numba.carray(_f64(model + TIMESTEP), (1,))[0]
     adr = np.int64(row[C_ACT_ADR])
     params = row[C_PARAMS:]
+    if params[B_ROTOR_INERTIA] > 0.0:  # folded: the shaft at the step's start, as the elbow's
+        return circuit_shaft_torque(
+            act[adr + ROTOR_POSITION],
+            act[adr + ROTOR_RATE],
+            _array(data, ACTUATOR_LENGTH, nactuator)[actuator_id] - params[B_RETRACTED_LENGTH],
+            _array(data, ACTUATOR_VELOCITY, nactuator)[actuator_id],
+            params,
+            0,
+        )
     return branch_force(
         act[adr + CAP_PRESSURE] + dt * act_dot[adr + CAP_PRESSURE],
         act[adr + ROD_PRESSURE] + dt * act_dot[adr + ROD_PRESSURE],

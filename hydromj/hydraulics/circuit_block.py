@@ -1,6 +1,8 @@
 """A circuit's implicit block: its states (:mod:`.circuit_layout`) and each cylinder's
 extension, moving over the step at its step-start rate (as the folded elbow's link angle,
-:mod:`.rotor`), so that the chambers' volumes follow the rods within the step."""
+:mod:`.rotor`), so that the chambers' volumes follow the rods within the step; a folded
+vane's rotor instead, driven by its chambers and pulled by its shaft, and its link's position
+moving at the link's step-start rate (:mod:`.circuit_rotor`)."""
 
 from __future__ import annotations
 
@@ -44,9 +46,12 @@ from hydromj.hydraulics.circuit_layout import (
     branch_count,
     circuit_size,
     input_base,
+    is_folded,
     param_base,
+    rotor_slot,
     state_base,
 )
+from hydromj.hydraulics.circuit_rotor import rotor_acceleration, rotor_slopes
 from hydromj.hydraulics.cylinder import chamber_volumes
 from hydromj.hydraulics.fluid import (
     bulk_modulus,
@@ -60,15 +65,43 @@ from hydromj.hydraulics.supply import gas_volume, pump_flow, relief_flow, supply
 
 
 @jitable
+def chamber_inputs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
+    """The inputs the chambers see, into ``out``: ``u`` with each extension the block's and,
+    for a folded vane, its rotor's rate (``u``'s is its link's)."""
+    out[:] = u
+    size = circuit_size(branch_count(p))
+    for k in range(branch_count(p)):
+        out[input_base(k) + EXTENSION] = y[size + k]
+        if is_folded(p, k):
+            out[input_base(k) + EXTENSION_RATE] = y[rotor_slot(p, k)]
+
+
+@jitable
 def circuit_block_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """dy/dt of the block: the circuit's right-hand side at the block's extensions (``u``'s
-    are ignored), and each extension's rate, ``u``'s."""
+    are ignored) and each extension's rate, ``u``'s; a folded vane's rotor
+    (:func:`~.circuit_rotor.rotor_acceleration`) and its link, moving at ``u``'s rate."""
     n = branch_count(p)
     size = circuit_size(n)
-    inputs = u.copy()
+    inputs = np.empty(len(u))
+    chamber_inputs(y, u, p, inputs)
     for k in range(n):
-        inputs[input_base(k) + EXTENSION] = y[size + k]
-        out[size + k] = u[input_base(k) + EXTENSION_RATE]
+        ib = input_base(k)
+        out[size + k] = inputs[ib + EXTENSION_RATE]
+        if is_folded(p, k):
+            slot = rotor_slot(p, k)
+            sb = state_base(k)
+            out[slot] = rotor_acceleration(
+                y[sb + CAP_PRESSURE],
+                y[sb + ROD_PRESSURE],
+                y[size + k],
+                y[slot],
+                y[slot + 1],
+                u[ib + EXTENSION_RATE],
+                p,
+                param_base(k),
+            )
+            out[slot + 1] = u[ib + EXTENSION_RATE]
     circuit_rhs(y, inputs, p, out)
 
 
@@ -125,7 +158,9 @@ def circuit_block_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.
         bt_p = gain * forward * orifice_root_slope(rod - tank, lam) + leak
         p_to_a, a_to_t, p_to_b, b_to_t, piston = branch_flows(y, p, k)
         seal = p[pb + B_PISTON_LEAK]
-        rate = u[ib + EXTENSION_RATE]
+        folded = is_folded(p, k)
+        slot = rotor_slot(p, k) if folded else -1
+        rate = y[slot] if folded else u[ib + EXTENSION_RATE]
         x = y[size + k]
         cap_area, rod_area = p[pb + B_CAP_AREA], p[pb + B_ROD_AREA]
         cap_volume, rod_volume = chamber_volumes(
@@ -148,6 +183,16 @@ def circuit_block_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.
         out[row2, row1] = beta2 * seal / rod_volume
         out[row2, sb + SPOOL_POSITION] = beta2 * (pb_s - bt_s) / rod_volume
         out[row2, size + k] = beta2 * net2 * rod_area / (rod_volume * rod_volume)
+        if folded:  # the displaced flows follow the rotor, the rotor the chambers and shaft
+            out[row1, slot] = -beta1 * cap_area / cap_volume
+            out[row2, slot] = beta2 * rod_area / rod_volume
+            out[size + k, slot] = 1.0
+            d_cap, d_rod, d_x, d_v, d_link = rotor_slopes(x, rate, p, pb)
+            out[slot, row1] = d_cap
+            out[slot, row2] = d_rod
+            out[slot, size + k] = d_x
+            out[slot, slot] = d_v
+            out[slot, slot + 1] = d_link
         if not ideal:  # an ideal supply's pressure is its setting, not a state
             out[row1, SUPPLY_PRESSURE] = beta1 * pa_p / cap_volume
             out[row2, SUPPLY_PRESSURE] = beta2 * pb_p / rod_volume

@@ -7,8 +7,14 @@ the same right-hand side.
 
 - state: the supply pressure, then each branch's four states; inside the implicit block
   (:mod:`.circuit_block`) each cylinder's extension follows, moving at its step-start rate;
-- inputs: each branch's valve current [A], cylinder extension [m] and its rate [m/s];
+  then, for each *folded* vane (its rotor and shaft in the block, :mod:`.circuit_rotor`), the
+  rotor's rate and the link's position: a folded branch's extension slot is its rotor's;
+- inputs: each branch's valve current [A], cylinder extension [m] and its rate [m/s] (a
+  folded vane's: its link's);
 - parameters: the supply's block, then each branch's block.
+
+A folded vane's MuJoCo activation is its four states and then its rotor's position and rate
+(:data:`FOLDED_BRANCH_STATES`).
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ import numpy as np
 
 from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.hydraulics.jit import jitable
+from hydromj.params import RotorParams
 
 # State.
 SUPPLY_PRESSURE = 0  # P_s, the supply node (pump outlet, line, accumulator) [Pa]
@@ -28,6 +35,9 @@ SPOOL_VELOCITY = 1  # [1/s]
 CAP_PRESSURE = 2  # cylinder chamber 1, cap side [Pa]
 ROD_PRESSURE = 3  # chamber 2, rod side [Pa]
 BRANCH_STATE_NAMES = ("spool_position", "spool_velocity_1_s", "cap_pressure_pa", "rod_pressure_pa")
+ROTOR_POSITION = 4  # a folded vane's activation: its rotor's angle from the travel's end [rad]
+ROTOR_RATE = 5  # [rad/s]
+FOLDED_BRANCH_STATES = 6
 
 # Inputs, per branch.
 BRANCH_INPUTS = 3
@@ -81,8 +91,12 @@ N_SUPPLY_PARAMS = 18
     B_STOP_STIFFNESS,  # [N/m]
     B_STOP_DAMPING,  # [N·s/m]
     B_RETRACTED_LENGTH,  # the transmission's length at full retraction [m]
-) = range(18)
-N_BRANCH_PARAMS = 18
+    B_ROTOR_INERTIA,  # a folded vane's rotor [kg·m^2]; 0: not folded
+    B_ROTOR_DAMPING,  # the rotor's own drag [N·m·s/rad]
+    B_SHAFT_STIFFNESS,  # K_s [N·m/rad]
+    B_SHAFT_DAMPING,  # c_s [N·m·s/rad]
+) = range(22)
+N_BRANCH_PARAMS = 22
 
 
 @jitable
@@ -116,9 +130,44 @@ def circuit_size(branches: int) -> int:
 
 
 @jitable
-def block_size(branches: int) -> int:
-    """The number of states of its implicit block: the circuit's and each extension."""
-    return circuit_size(branches) + branches
+def is_folded(p: np.ndarray, branch: int) -> bool:
+    """Whether branch ``branch`` carries its rotor and shaft in the block."""
+    return p[param_base(branch) + B_ROTOR_INERTIA] > 0.0
+
+
+@jitable
+def folded_count(p: np.ndarray) -> int:
+    """How many of the packed circuit's branches are folded."""
+    count = 0
+    for k in range(branch_count(p)):
+        if is_folded(p, k):
+            count += 1
+    return count
+
+
+@jitable
+def rotor_slot(p: np.ndarray, branch: int) -> int:
+    """Where a folded branch's rotor rate sits in the block (its link's position next)."""
+    n = branch_count(p)
+    before = 0
+    for k in range(branch):
+        if is_folded(p, k):
+            before += 1
+    return circuit_size(n) + n + 2 * before
+
+
+@jitable
+def block_size(p: np.ndarray) -> int:
+    """The number of states of its implicit block: the circuit's, each extension, and each
+    folded branch's rotor rate and link position."""
+    n = branch_count(p)
+    return circuit_size(n) + n + 2 * folded_count(p)
+
+
+@jitable
+def member_states(p: np.ndarray, branch: int) -> int:
+    """How many activations branch ``branch``'s actuator has in MuJoCo."""
+    return FOLDED_BRANCH_STATES if is_folded(p, branch) else BRANCH_STATES
 
 
 _BRANCH_KEYS = {
@@ -141,10 +190,15 @@ _BRANCH_KEYS = {
 def pack_circuit(
     supply: SupplyParams,
     branches: Sequence[tuple[SpoolValveParams, CylinderParams | VaneParams]],
+    rotors: Sequence[RotorParams | None] | None = None,
 ) -> np.ndarray:
     """Flat float64 parameter vector of a circuit (see the ``S_*`` and ``B_*`` indices): the
     supply, then each branch's valve and actuator (a cylinder, or a vane: the same block in
-    angular units)."""
+    angular units) and, for a folded vane, its rotor and shaft (``rotors``, one per branch,
+    None where not folded)."""
+    rotors = list(rotors) if rotors is not None else [None] * len(branches)
+    if len(rotors) != len(branches):
+        raise ValueError(f"{len(branches)} branches need {len(branches)} rotors (or None)")
     head = [0.0] * N_SUPPLY_PARAMS
     head[S_KIND] = CIRCUIT_KIND
     head[S_IDEAL] = 1.0 if supply.ideal else 0.0
@@ -165,7 +219,7 @@ def pack_circuit(
     head[S_LINE_VOLUME] = supply.line_volume_m3
     head[S_BRANCHES] = float(len(branches))
     values = head
-    for valve, actuator in branches:
+    for (valve, actuator), rotor in zip(branches, rotors, strict=True):
         block = [0.0] * N_BRANCH_PARAMS
         block[B_FLOW_GAIN] = valve.flow_gain
         block[B_LAP] = valve.lap_fraction
@@ -176,6 +230,13 @@ def pack_circuit(
         own = actuator.branch_values()
         for key, index in _BRANCH_KEYS.items():
             block[index] = own[key]
+        if rotor is not None:
+            if actuator.kind != "vane":
+                raise ValueError("only a vane folds a rotor into the block")
+            block[B_ROTOR_INERTIA] = rotor.inertia_kg_m2
+            block[B_ROTOR_DAMPING] = rotor.damping_nm_s_rad
+            block[B_SHAFT_STIFFNESS] = rotor.shaft_stiffness_nm_rad
+            block[B_SHAFT_DAMPING] = rotor.shaft_damping_nm_s_rad
         values += block
     return np.array(values, dtype=np.float64)
 
@@ -184,12 +245,18 @@ def pack_circuit(
 def block_scale(p: np.ndarray) -> np.ndarray:
     """Typical magnitude of each state of the circuit's block [its unit], for scaled Newton
     solves: the supply pressure for pressures, the full stroke and one in 10 ms for spools,
-    each cylinder's stroke for its extension."""
+    each cylinder's stroke for its extension, a folded rotor's travel in one second for its
+    rate (a vane turns its travel in seconds) and its travel for its link's position."""
     n = branch_count(p)
-    scale = np.full(block_size(n), p[S_SUPPLY])
+    scale = np.full(block_size(p), p[S_SUPPLY])
     for k in range(n):
         base = state_base(k)
+        stroke = p[param_base(k) + B_STROKE]
         scale[base + SPOOL_POSITION] = 1.0
         scale[base + SPOOL_VELOCITY] = 100.0
-        scale[circuit_size(n) + k] = p[param_base(k) + B_STROKE]
+        scale[circuit_size(n) + k] = stroke
+        if is_folded(p, k):
+            slot = rotor_slot(p, k)
+            scale[slot] = stroke
+            scale[slot + 1] = stroke
     return scale

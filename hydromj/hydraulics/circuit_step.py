@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from hydromj.hydraulics.circuit import N_POWERS, branch_flows, circuit_powers, supply_pressure
+from hydromj.hydraulics.circuit_block import chamber_inputs
 from hydromj.hydraulics.circuit_layout import (
     B_RETRACTED_LENGTH,
     BRANCH_INPUTS,
@@ -19,6 +20,8 @@ from hydromj.hydraulics.circuit_layout import (
     EXTENSION,
     EXTENSION_RATE,
     ROD_PRESSURE,
+    ROTOR_POSITION,
+    ROTOR_RATE,
     S_IDEAL,
     SPOOL_POSITION,
     SUPPLY_PRESSURE,
@@ -27,7 +30,9 @@ from hydromj.hydraulics.circuit_layout import (
     block_size,
     branch_count,
     circuit_size,
+    is_folded,
     param_base,
+    rotor_slot,
     state_base,
 )
 from hydromj.hydraulics.integrator import MAX_SUBSTEPS_PER_TICK, advance
@@ -46,7 +51,8 @@ def gather_block(
     out: np.ndarray,
 ) -> None:
     """The block's state from MuJoCo's arrays into ``out``: the supply's activation, each
-    branch's, and each extension (the actuator's length less the retracted length)."""
+    branch's, and each extension (the actuator's length less the retracted length); a folded
+    vane's rotor position and rate from its activation, its link's position its length's."""
     n = branch_count(p)
     size = circuit_size(n)
     out[SUPPLY_PRESSURE] = act[supply_act_adr]
@@ -54,7 +60,14 @@ def gather_block(
         base = state_base(k)
         for i in range(BRANCH_STATES):
             out[base + i] = act[act_adrs[k] + i]
-        out[size + k] = length[actuator_ids[k]] - p[param_base(k) + B_RETRACTED_LENGTH]
+        position = length[actuator_ids[k]] - p[param_base(k) + B_RETRACTED_LENGTH]
+        if is_folded(p, k):
+            slot = rotor_slot(p, k)
+            out[size + k] = act[act_adrs[k] + ROTOR_POSITION]
+            out[slot] = act[act_adrs[k] + ROTOR_RATE]
+            out[slot + 1] = position
+        else:
+            out[size + k] = position
 
 
 @jitable
@@ -68,7 +81,7 @@ def gather_inputs(
     out: np.ndarray,
 ) -> None:
     """The block's inputs into ``out``: each valve's current, each actuator's position (the
-    block's) and rate (MuJoCo's actuator velocity)."""
+    block's) and rate (MuJoCo's actuator velocity: a folded vane's link's)."""
     size = circuit_size(n)
     for k in range(n):
         out[BRANCH_INPUTS * k + VALVE_CURRENT] = ctrl[ctrl_adrs[k]]
@@ -97,7 +110,7 @@ def step_circuit(
     False if Newton failed or the steps are not sane (never an exception: this runs inside
     MuJoCo)."""
     n = branch_count(p)
-    size = block_size(n)
+    size = block_size(p)
     state = np.empty(size)
     gather_block(act, length, supply_act_adr, act_adrs, actuator_ids, p, state)
     inputs = np.zeros(BRANCH_INPUTS * n)
@@ -111,16 +124,24 @@ def step_circuit(
     )
     rate = (end[SUPPLY_PRESSURE] - state[SUPPLY_PRESSURE]) / dt if ok else math.nan
     act_dot[supply_act_adr] = rate
+    circuit = circuit_size(n)
     for k in range(n):
         base = state_base(k)
         for i in range(BRANCH_STATES):
             act_dot[act_adrs[k] + i] = (end[base + i] - state[base + i]) / dt if ok else math.nan
+        if is_folded(p, k):
+            slot = rotor_slot(p, k)
+            adr = act_adrs[k]
+            moved = (end[circuit + k] - state[circuit + k]) / dt
+            act_dot[adr + ROTOR_POSITION] = moved if ok else math.nan
+            act_dot[adr + ROTOR_RATE] = (end[slot] - state[slot]) / dt if ok else math.nan
     return ok
 
 
 READING_BRANCH = 7
-"""Per branch in :func:`circuit_readings`: extension [m], rate [m/s], cap and rod pressures
-[Pa], spool [1], the valve's net flows into the cap and the rod side [m^3/s]."""
+"""Per branch in :func:`circuit_readings`: extension [m], rate [m/s] (a folded vane's link's),
+cap and rod pressures [Pa], spool [1], the valve's net flows into the cap and the rod side
+[m^3/s]."""
 READING_SUPPLY = 4
 """Then the supply: pressure [Pa], the pump's, the relief's and the valves' drawn flows
 [m^3/s]; then the ``POWER_*`` terms [W] of :func:`~.circuit.circuit_powers`."""
@@ -143,10 +164,12 @@ def circuit_readings(
     of :data:`READING_BRANCH` and :data:`READING_SUPPLY`, then the powers)."""
     n = branch_count(p)
     size = circuit_size(n)
-    state = np.empty(block_size(n))
+    state = np.empty(block_size(p))
     gather_block(act, length, supply_act_adr, act_adrs, actuator_ids, p, state)
     inputs = np.zeros(BRANCH_INPUTS * n)
     gather_inputs(ctrl, velocity, ctrl_adrs, actuator_ids, state, n, inputs)
+    seen = np.empty(BRANCH_INPUTS * n)  # the powers' work is on the rotor, where folded
+    chamber_inputs(state, inputs, p, seen)
     drawn = 0.0
     for k in range(n):
         rate = velocity[actuator_ids[k]]
@@ -154,7 +177,7 @@ def circuit_readings(
         drawn += p_to_a + p_to_b
         base = READING_BRANCH * k
         sb = state_base(k)
-        out[base] = state[size + k]
+        out[base] = state[rotor_slot(p, k) + 1] if is_folded(p, k) else state[size + k]
         out[base + 1] = rate
         out[base + 2] = state[sb + CAP_PRESSURE]
         out[base + 3] = state[sb + ROD_PRESSURE]
@@ -169,7 +192,7 @@ def circuit_readings(
     out[base + 2] = 0.0 if ideal else relief_flow(supply, p)
     out[base + 3] = drawn
     powers = np.empty(N_POWERS)
-    circuit_powers(state, inputs, p, powers)
+    circuit_powers(state, seen, p, powers)
     for i in range(N_POWERS):
         out[base + READING_SUPPLY + i] = powers[i]
 

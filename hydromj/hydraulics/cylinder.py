@@ -52,3 +52,22 @@ def end_stop_force(
     if extension_m > stroke:
         return min(-stiffness * (extension_m - stroke) - damping * rate_m_s, 0.0)
     return 0.0
+
+
+@jitable
+def friction_slope(rate_m_s: float, coulomb_n: float, viscous: float, velocity_m_s: float) -> float:
+    """d(:func:`friction_force`)/dv [N·s/m]."""
+    t = math.tanh(rate_m_s / velocity_m_s)
+    return coulomb_n * (1.0 - t * t) / velocity_m_s + viscous
+
+
+@jitable
+def end_stop_slopes(
+    extension_m: float, rate_m_s: float, stroke: float, stiffness: float, damping: float
+) -> tuple[float, float]:
+    """d(:func:`end_stop_force`)/dx [N/m] and /dv [N·s/m]: the side the state is on."""
+    if extension_m < 0.0 and -stiffness * extension_m - damping * rate_m_s > 0.0:
+        return -stiffness, -damping
+    if extension_m > stroke and -stiffness * (extension_m - stroke) - damping * rate_m_s < 0.0:
+        return -stiffness, -damping
+    return 0.0, 0.0

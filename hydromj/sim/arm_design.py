@@ -25,15 +25,21 @@ import numpy as np
 
 from hydromj.control.impedance_tick import S_SIZE, S_STARTED
 from hydromj.errors import HydromjError, InfeasibleError
+from hydromj.hydraulics.circuit_layout import ROTOR_POSITION, ROTOR_RATE
 from hydromj.sim.arm_run import ArmRun
 from hydromj.sim.full_loop import DAMPING_FLOOR
 
 AVERAGED_S = 0.1
 """Newton starts from the loop's state averaged over the last this of the run (the same
 state where the contact has settled; near the fixed point where it rings about it)."""
-NEWTON_ITERATIONS = 8
+NEWTON_ITERATIONS = 12
 NEWTON_TOLERANCE = 1e-9
 """The fixed point is taken when a tick moves the scaled state by less than this."""
+NEWTON_HALVINGS = 6
+"""A Newton step that does not shrink the residual is halved up to this many times (from a
+limit cycle's average the loop's contact is far from linear: with the arm's flexible shafts,
+full steps on the pressed wall's unstable point at K_f = 8 on 3e4 N/m swung the residual
+between 4 and 11 without end)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -78,6 +84,9 @@ class ArmLoop:
         for b in run.plant.spec.branches:
             act_steps[b.member.act_adr] = 1e-6  # the spool [1]
             act_steps[b.member.act_adr + 1] = 1e-3  # its rate [1/s]
+            if b.rotor is not None:  # a folded vane's rotor [rad], [rad/s]
+                act_steps[b.member.act_adr + ROTOR_POSITION] = 1e-7
+                act_steps[b.member.act_adr + ROTOR_RATE] = 1e-5
         self._act_steps = act_steps
 
     def state(self) -> np.ndarray:
@@ -170,19 +179,32 @@ def _fixed_point(loop, x, steps, time_s, warmstart, known):
     """Newton on ``tick(x) = x`` from ``x``: the state, the tick's Jacobian there and the
     scaled residual."""
     x = x.copy()
-    residual = math.inf
+
+    def scaled_move(state: np.ndarray) -> np.ndarray:
+        moved = np.zeros(len(state))
+        moved[known] = (loop.tick(state, time_s, warmstart) - state)[known] / steps[known]
+        return moved
+
+    moved = scaled_move(x)
+    residual = float(np.abs(moved).max()) * 1e-6
     jacobian = np.eye(len(x))
     for _ in range(NEWTON_ITERATIONS):
         jacobian = _jacobian(loop, x, steps, time_s, warmstart, known)
-        moved = np.zeros(len(x))
-        moved[known] = (loop.tick(x, time_s, warmstart) - x)[known] / steps[known]
-        residual = float(np.abs(moved).max()) * 1e-6
         if residual < NEWTON_TOLERANCE:
             break
         keep = ~_frozen(jacobian) & known
         scaled = jacobian[np.ix_(keep, keep)]
-        correction = np.linalg.solve(scaled - np.eye(keep.sum()), -moved[keep] * steps[keep])
-        x[keep] += correction
+        correction = np.zeros(len(x))
+        correction[keep] = np.linalg.solve(scaled - np.eye(keep.sum()), -moved[keep] * steps[keep])
+        share = 1.0
+        for _ in range(NEWTON_HALVINGS + 1):  # the first share that shrinks the residual
+            trial = x + share * correction
+            trial_moved = scaled_move(trial)
+            trial_residual = float(np.abs(trial_moved).max()) * 1e-6
+            if trial_residual < residual:
+                break
+            share *= 0.5
+        x, moved, residual = trial, trial_moved, trial_residual
     return x, jacobian, residual
 
 

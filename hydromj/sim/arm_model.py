@@ -112,24 +112,48 @@ class NominalArm:
         cols = self.dofs
         return np.array([self._jp[0, cols], self._jp[2, cols], -self._jr[1, cols]])
 
+    def _tool_inertia(self) -> np.ndarray:
+        """The tool's (its subtree's, taken rigid) inertia about its centre of mass, in the
+        world, at the data's pose [kg·m^2]."""
+        m, d = self.model, self.data
+        centre = d.subtree_com[self.tool_body]
+        total = np.zeros((3, 3))
+        for body in range(self.tool_body, m.nbody):
+            if body != self.tool_body and not self._in_tool(body):
+                continue
+            frame = d.ximat[body].reshape(3, 3)
+            r = d.xipos[body] - centre
+            total += frame @ np.diag(m.body_inertia[body]) @ frame.T
+            total += m.body_mass[body] * (r @ r * np.eye(3) - np.outer(r, r))
+        return total
+
+    def _in_tool(self, body: int) -> bool:
+        while body > self.tool_body:
+            body = int(self.model.body_parentid[body])
+        return body == self.tool_body
+
     def wrench_from_sensor(
         self,
         q: np.ndarray,
         force_site: np.ndarray,
         torque_site: np.ndarray,
         acceleration_site: np.ndarray | None = None,
+        angular_acceleration: np.ndarray | None = None,
     ) -> np.ndarray:
         """The wrench the environment applies to the tool, at the task point, in the world:
         ``(F_x [N], F_z [N], M_pitch [N·m])``.
 
         The sensor reads what the wrist exerts on the tool (its subtree) in its site's frame,
-        ``f`` and ``t``; the tool's own balance (Newton-Euler, its spin's inertia left out)
-        gives ``F_env = m (a_c - g) - R f`` and, about the sensor site,
-        ``M_env = -R t + r_c × m (a_c - g)``, with the nominal tool's mass and centre of mass.
-        ``a_c - g`` is what an accelerometer at the tool's centre of mass reads
-        (``acceleration_site``, in its site's frame, :attr:`accelerometer_site`); without
-        one, the tool is taken at rest (``a_c = 0``: its inertial force then reads as a
-        force from outside)."""
+        ``f`` and ``t``; the tool's own balance (Newton-Euler) gives
+        ``F_env = m (a_c - g) - R f`` and, about the sensor site,
+        ``M_env = -R t + r_c × m (a_c - g) + I_c α``, with the nominal tool's mass, centre of
+        mass and inertia about it (the gyroscopic ``ω × I_c ω`` is zero for a spin about a
+        principal axis, as in the pitch plane). ``a_c - g`` is what an accelerometer at the
+        tool's centre of mass reads (``acceleration_site``, in its site's frame,
+        :attr:`accelerometer_site`; without one the tool is taken at rest, its inertial force
+        then read as a force from outside); ``α`` [rad/s^2] what a ``frameangacc`` on the
+        tool reads, in the world (``angular_acceleration``; without one the spin's moment
+        is read as a moment from outside)."""
         self._pose(q, com=True)
         m, d = self.model, self.data
         rotation = d.site_xmat[self.sensor_site].reshape(3, 3)
@@ -142,6 +166,8 @@ class NominalArm:
         lever = d.subtree_com[self.tool_body] - d.site_xpos[self.sensor_site]
         force = inertial - rotation @ force_site
         moment = -rotation @ torque_site + _cross(lever, inertial)
+        if angular_acceleration is not None:
+            moment = moment + self._tool_inertia() @ angular_acceleration
         arm = d.site_xpos[self.task_site] - d.site_xpos[self.sensor_site]
         moment_task = moment - _cross(arm, force)
         return np.array([force[0], force[2], -moment_task[1]])

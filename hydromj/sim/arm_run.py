@@ -36,7 +36,12 @@ from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.environments.contact import contact_parameters
 from hydromj.errors import ParameterError, ReachError
 from hydromj.hydraulics.circuit import N_POWERS
-from hydromj.hydraulics.circuit_layout import CAP_PRESSURE, ROD_PRESSURE
+from hydromj.hydraulics.circuit_layout import (
+    CAP_PRESSURE,
+    ROD_PRESSURE,
+    ROTOR_POSITION,
+    ROTOR_RATE,
+)
 from hydromj.hydraulics.circuit_step import READING_BRANCH
 from hydromj.sim.arm_model import NominalArm, joint_reduced_model
 from hydromj.sim.arm_scene import ArmScene
@@ -236,17 +241,23 @@ class ArmRun(MachineRun):
     def _hold_start(self, plant_scene) -> None:
         """Start each vane's chambers at the load pressure that holds the plant still against
         gravity at its start pose (``P_L = g(q) / D_v``, split about the mid pressure), as an
-        arm held by its valves would be: without it the arm drops from equal chambers."""
+        arm held by its valves would be: without it the arm drops from equal chambers. A
+        folded vane's shaft starts wound by what it carries, ``g(q) / K_s``."""
         plant, arm = self.plant, self.arm
         held = NominalArm(dataclasses.replace(arm, circuit=plant_scene))
         q = plant.data.qpos[list(arm.qpos_adrs)].copy()
         torque = held.inverse_dynamics(q, np.zeros_like(q), np.zeros_like(q))
         supply = plant.spec.supply
         middle = 0.5 * (supply.supply_pressure_pa + supply.return_pressure_pa)
+        links = plant.extensions_m()
         for k, b in enumerate(plant.spec.branches):
             load = torque[k] / b.actuator.displacement_m3_per_rad
             plant.data.act[b.member.act_adr + CAP_PRESSURE] = middle + 0.5 * load
             plant.data.act[b.member.act_adr + ROD_PRESSURE] = middle - 0.5 * load
+            if b.rotor is not None:
+                twist = torque[k] / b.rotor.shaft_stiffness_nm_rad
+                plant.data.act[b.member.act_adr + ROTOR_POSITION] = links[k] + twist
+                plant.data.act[b.member.act_adr + ROTOR_RATE] = 0.0
         mujoco.mj_forward(plant.model, plant.data)
 
     def _tables(self, declared, given, keys, start, what) -> dict[str, np.ndarray]:
@@ -306,7 +317,10 @@ class ArmRun(MachineRun):
         acceleration = None
         if arm.accelerometer_adr >= 0:
             acceleration = d.sensordata[arm.accelerometer_adr : arm.accelerometer_adr + 3]
-        wrench = self.nominal.wrench_from_sensor(q, force, torque, acceleration)
+        spin = None
+        if arm.angular_acceleration_adr >= 0:
+            spin = d.sensordata[arm.angular_acceleration_adr : arm.angular_acceleration_adr + 3]
+        wrench = self.nominal.wrench_from_sensor(q, force, torque, acceleration, spin)
         return ArmMeasurement(plant.time_s, q, d.qvel[list(arm.dofs)].copy(), cap, rod, wrench)
 
     def _check_reach(self, time_s: float, per_joint: np.ndarray, task: np.ndarray) -> None:

@@ -4,11 +4,12 @@ point, a wrist force/torque sensor and, perhaps, a surface to press.
 Declared through ``<custom>`` beside the circuit's declarations
 (:mod:`hydromj.sim.circuit_scene`):
 
-- ``<text name="hydromj:arm" data="TASK_SITE FORCE_SENSOR TORQUE_SENSOR [ACCELEROMETER]"/>``:
-  the task point (a site on the tool), the MuJoCo ``force`` and ``torque`` sensors at the
-  wrist (one site, on the tool's body: they measure what the wrist exerts on the tool) and,
-  if given, an ``accelerometer`` at the tool's centre of mass, which lets the controller
-  take the tool's own inertial force out of the sensor's reading;
+- ``<text name="hydromj:arm" data="TASK_SITE FORCE_SENSOR TORQUE_SENSOR [ACCELEROMETER
+  [ANGULAR_ACCELERATION]]"/>``: the task point (a site on the tool), the MuJoCo ``force`` and
+  ``torque`` sensors at the wrist (one site, on the tool's body: they measure what the wrist
+  exerts on the tool) and, if given, an ``accelerometer`` at the tool's centre of mass, which
+  lets the controller take the tool's own inertial force out of the sensor's reading, and a
+  ``frameangacc`` on the tool, which takes its spin's inertial moment out too;
 - ``<text name="hydromj:arm:space" data="joint|task"/>``: where the impedance acts (default
   ``joint``);
 - ``<numeric name="hydromj:task:AXIS" data="t0 x0 t1 x1 ..."/>``: the task point's path per
@@ -53,6 +54,7 @@ class ArmScene:
     tool_body: int
     accelerometer_adr: int  # -1: none (the tool taken at rest when reading the wrench)
     accelerometer_site: int
+    angular_acceleration_adr: int  # -1: none (the tool's spin left in the moment read)
     joint_names: tuple[str, ...]  # the vanes' hinges, in the circuit's branch order
     dofs: tuple[int, ...]
     qpos_adrs: tuple[int, ...]
@@ -101,10 +103,10 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
     """The arm a checked circuit scene declares; :class:`SceneError` names what is missing."""
     model = scene.model
     declared = (_custom_text(model, ARM_TEXT) or "").split()
-    if len(declared) not in (3, 4):
+    if len(declared) not in (3, 4, 5):
         raise SceneError(
             f'scene {scene.name}: <text name="{ARM_TEXT}"> must give "TASK_SITE FORCE_SENSOR '
-            f'TORQUE_SENSOR [ACCELEROMETER]", got {" ".join(declared)!r}'
+            f'TORQUE_SENSOR [ACCELEROMETER [ANGULAR_ACCELERATION]]", got {" ".join(declared)!r}'
         )
     site_name, force_name, torque_name = declared[:3]
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site_name)
@@ -117,13 +119,23 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
         raise SceneError(f"{ARM_TEXT}: {force_name!r} and {torque_name!r} must share a site")
     tool = int(model.site_bodyid[sensor_site])
     accelerometer_adr, accelerometer_site = -1, -1
-    if len(declared) == 4:
+    if len(declared) >= 4:
         index = _sensor(model, declared[3], mujoco.mjtSensor.mjSENS_ACCELEROMETER, "accelerometer")
         accelerometer_adr = int(model.sensor_adr[index])
         accelerometer_site = int(model.sensor_objid[index])
         if int(model.site_bodyid[accelerometer_site]) != tool:
             raise SceneError(
                 f"{ARM_TEXT}: the accelerometer {declared[3]!r} must sit on the tool's body, "
+                "the force sensor's"
+            )
+    angular_acceleration_adr = -1
+    if len(declared) == 5:
+        kind = mujoco.mjtSensor.mjSENS_FRAMEANGACC
+        index = _sensor(model, declared[4], kind, "frameangacc")
+        angular_acceleration_adr = int(model.sensor_adr[index])
+        if int(model.site_bodyid[int(model.sensor_objid[index])]) != tool:
+            raise SceneError(
+                f"{ARM_TEXT}: the frameangacc {declared[4]!r} must sit on the tool's body, "
                 "the force sensor's"
             )
     names, dofs, qadrs = [], [], []
@@ -178,6 +190,7 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
         tool,
         accelerometer_adr,
         accelerometer_site,
+        angular_acceleration_adr,
         tuple(names),
         tuple(dofs),
         tuple(qadrs),

@@ -54,7 +54,11 @@ class CircuitPlant:
         the circuit's activation as
         :meth:`~hydromj.bridge.circuit_blocks.CircuitSpec.initial_activation` says."""
         start_pose(self.model, self.data)
-        for adr, states in self.spec.initial_activation(chamber_pa).items():
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)
+        mujoco.mj_transmission(self.model, self.data)  # the actuator lengths, for the rotors
+        positions = extensions(self.model, self.data, self.spec)
+        for adr, states in self.spec.initial_activation(positions, chamber_pa).items():
             self.data.act[adr : adr + len(states)] = states
         blocks.data_block(self.model, self.data)[:] = 0.0
         mujoco.mj_forward(self.model, self.data)

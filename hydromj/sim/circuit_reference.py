@@ -157,12 +157,14 @@ def _atol(x0: np.ndarray, size: int, n: int) -> np.ndarray:
 @dataclasses.dataclass(frozen=True)
 class MachineTrace:
     """A reference run of a whole circuit model, sampled: times [s], MuJoCo's ``qpos`` and
-    ``qvel``, and the circuit's states (supply, then each branch's four)."""
+    ``qvel``, the circuit's states (supply, then each branch's four) and each folded vane's
+    rotor position and rate (columns in branch order; none without a folded vane)."""
 
     time_s: np.ndarray
     qpos: np.ndarray
     qvel: np.ndarray
     states: np.ndarray
+    rotors: np.ndarray  # (samples, 2 per folded branch)
 
 
 def simulate_machine(
@@ -176,36 +178,55 @@ def simulate_machine(
     """A circuit model (``spec``: its :class:`~hydromj.bridge.circuit_blocks.CircuitSpec`)
     as one ODE for SciPy's BDF, in continuous time: MuJoCo's rigid-body functions for the
     mechanics (mass matrix, bias and passive forces, each cylinder's moment along its
-    transmission: no contacts), the circuit's right-hand side for the hydraulics, each rod's
-    force from the pressures of the moment (not a step's end, as inside MuJoCo's step). From
-    the run's start pose at rest (the ``home`` keyframe's, if any), the activation as the
-    spec says."""
+    transmission: no contacts), the circuit block's right-hand side for the hydraulics and a
+    folded vane's rotor (:func:`~hydromj.hydraulics.circuit_block.circuit_block_rhs`), each
+    rod's force from the pressures of the moment (not a step's end, as inside MuJoCo's step),
+    a folded vane's its shaft's. From the run's start pose at rest (the ``home`` keyframe's,
+    if any), the activation as the spec says."""
     import copy
 
     import mujoco
 
-    from hydromj.hydraulics.circuit_layout import BRANCH_STATES
+    from hydromj.hydraulics.circuit_block import circuit_block_rhs
+    from hydromj.hydraulics.circuit_layout import (
+        BRANCH_STATES,
+        ROTOR_POSITION,
+        ROTOR_RATE,
+        block_size,
+        param_base,
+        rotor_slot,
+    )
+    from hydromj.hydraulics.circuit_rotor import circuit_shaft_torque
+    from hydromj.sim.circuit_scene import extensions, start_pose
 
     model = copy.copy(model)  # its actuation is switched off below: never the caller's
     model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ACTUATION
-    from hydromj.sim.circuit_scene import start_pose
-
     data = mujoco.MjData(model)
     start_pose(model, data)
+    mujoco.mj_forward(model, data)
     p = spec.packed()
     n = len(spec.branches)
     size = circuit_size(n)
+    folded = [k for k, b in enumerate(spec.branches) if b.rotor is not None]
+    slots = {k: rotor_slot(p, k) for k in folded}
     nq, nv = model.nq, model.nv
     y0 = np.zeros(size)
-    activation = spec.initial_activation()
+    rotors0 = np.zeros(2 * len(folded))
+    activation = spec.initial_activation(extensions(model, data, spec))
     y0[SUPPLY_PRESSURE] = activation[spec.supply_member.act_adr][0]
     for k, b in enumerate(spec.branches):
-        y0[state_base(k) : state_base(k) + BRANCH_STATES] = activation[b.member.act_adr]
+        states = activation[b.member.act_adr]
+        y0[state_base(k) : state_base(k) + BRANCH_STATES] = states[:BRANCH_STATES]
+        if k in slots:
+            j = folded.index(k)
+            rotors0[2 * j : 2 * j + 2] = states[[ROTOR_POSITION, ROTOR_RATE]]
     ids = [b.member.actuator_id for b in spec.branches]
     retracted = np.array([b.actuator.branch_values()["retracted_length"] for b in spec.branches])
     inputs = np.empty(BRANCH_INPUTS * n)
-    rates = np.empty(size)
+    block = np.empty(block_size(p))
+    rates = np.empty(block_size(p))
     moment = np.zeros((model.nu, nv))
+    top = nq + nv + size
 
     def f(t: float, x: np.ndarray) -> np.ndarray:
         data.qpos[:] = x[:nq]
@@ -218,24 +239,51 @@ def simulate_machine(
             data.moment_rowadr,
             data.moment_colind,
         )
-        y = x[nq + nv :]
+        block[:size] = x[nq + nv : top]
         command = currents(t)
-        force = np.zeros(nv)
         for k, i in enumerate(ids):
+            position = data.actuator_length[i] - retracted[k]
             inputs[BRANCH_INPUTS * k + VALVE_CURRENT] = command[k]
-            inputs[BRANCH_INPUTS * k + EXTENSION] = data.actuator_length[i] - retracted[k]
+            inputs[BRANCH_INPUTS * k + EXTENSION] = position
             inputs[BRANCH_INPUTS * k + EXTENSION_RATE] = moment[i] @ data.qvel
-            force += moment[i] * rod_force(y, inputs, p, k)
-        circuit_rhs(y, inputs, p, rates)
+            block[size + k] = position
+            if k in slots:
+                j = folded.index(k)
+                block[size + k] = x[top + 2 * j]
+                block[slots[k]] = x[top + 2 * j + 1]
+                block[slots[k] + 1] = position
+        circuit_block_rhs(block, inputs, p, rates)
+        force = np.zeros(nv)
+        d_rotors = np.empty(2 * len(folded))
+        for k, i in enumerate(ids):
+            rate = inputs[BRANCH_INPUTS * k + EXTENSION_RATE]
+            if k in slots:
+                j = folded.index(k)
+                torque = circuit_shaft_torque(
+                    block[size + k], block[slots[k]], block[slots[k] + 1], rate, p, param_base(k)
+                )
+                d_rotors[2 * j], d_rotors[2 * j + 1] = rates[size + k], rates[slots[k]]
+            else:
+                torque = rod_force(block, inputs, p, k)
+            force += moment[i] * torque
         acc = np.zeros((1, nv))
         mujoco.mj_solveM(model, data, acc, (force + data.qfrc_passive - data.qfrc_bias)[None, :])
-        return np.concatenate([data.qvel.copy(), acc[0], rates])
+        return np.concatenate([data.qvel.copy(), acc[0], rates[:size], d_rotors])
 
-    x0 = np.concatenate([data.qpos.copy(), data.qvel.copy(), y0])
-    atol = np.concatenate([np.full(nq + nv, 1e-10), _atol(y0, size, n)[:size]])
+    start_pose(model, data)
+    x0 = np.concatenate([data.qpos.copy(), data.qvel.copy(), y0, rotors0])
+    atol = np.concatenate(
+        [np.full(nq + nv, 1e-10), _atol(y0, size, n)[:size], np.full(len(rotors0), 1e-10)]
+    )
     times = np.linspace(0.0, duration_s, samples)
-    solution = solve_ivp(f, (0.0, duration_s), x0, method="BDF", t_eval=times, rtol=rtol, atol=atol)
+    # A folded rotor's stiff row dwarfs what some columns change: SciPy's finite-difference
+    # Jacobian then grows those columns' step factors until they overflow (a warning from
+    # its step adaptation, not the solution, which converges as the step shrinks).
+    with np.errstate(over="ignore"):
+        solution = solve_ivp(
+            f, (0.0, duration_s), x0, method="BDF", t_eval=times, rtol=rtol, atol=atol
+        )
     if not solution.success:
         raise DivergenceError(f"the machine reference failed: {solution.message}", solution.t[-1])
     x = solution.y.T
-    return MachineTrace(solution.t, x[:, :nq], x[:, nq : nq + nv], x[:, nq + nv :])
+    return MachineTrace(solution.t, x[:, :nq], x[:, nq : nq + nv], x[:, nq + nv : top], x[:, top:])

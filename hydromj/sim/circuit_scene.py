@@ -15,6 +15,11 @@ Declared through ``<custom>``, one ``<text>`` per hydraulic actuator:
 - ``<text name="hydromj:ACTUATOR" data="vane VANE_PRESET VALVE_PRESET"/>``: a rotary vane
   and its spool valve (``actdim="4"``) on any hinge (gear 1), as the cylinder in angular
   units; fields by ``hydromj:ACTUATOR:vane:FIELD`` and ``hydromj:ACTUATOR:valve:FIELD``.
+  With ``actdim="6"`` and every ``hydromj:ACTUATOR:rotor:FIELD``
+  (:class:`~hydromj.params.RotorParams`) the vane is *folded*: its rotor and the shaft to the
+  hinge ride in the circuit's implicit block (:mod:`hydromj.hydraulics.circuit_rotor`; its
+  activation then ends with the rotor's angle and rate), MuJoCo turns the hinge by the
+  shaft's torque.
 
 Every hydraulic actuator is ``dyntype="user" gaintype="user" biastype="user"``.
 """
@@ -36,13 +41,17 @@ from hydromj.bridge.circuit_blocks import (
 )
 from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.errors import ParameterError, SceneError
-from hydromj.params import field_names, is_flag, replace_checked
+from hydromj.hydraulics.circuit_layout import BRANCH_STATES, FOLDED_BRANCH_STATES
+from hydromj.params import RotorParams, field_names, is_flag, replace_checked
 from hydromj.presets import circuit_preset
 from hydromj.sim.scene import (
+    ROTOR_KEY,
+    ROTOR_STEP_LIMIT,
     _check_radians,
     _custom_numbers,
     _custom_text,
     _include_tree,
+    actuator_rotor,
     check_valve_settings,
     compile_model,
     resolve_scene,
@@ -168,6 +177,27 @@ def _check_transmission(model: mujoco.MjModel, i: int, name: str) -> None:
         raise SceneError(f"cylinder {name!r} has gear 0: it would push nothing")
 
 
+def _branch_rotor(model: mujoco.MjModel, i: int, name: str, kind: str) -> RotorParams | None:
+    """A vane's rotor and shaft if it is folded (``actdim="6"`` and every
+    ``hydromj:ACTUATOR:rotor:FIELD``, :class:`~hydromj.params.RotorParams`), else None; a
+    cylinder declaring one is refused."""
+    if kind != "vane":
+        if _custom_numbers(model, f"hydromj:{name}:{ROTOR_KEY}"):
+            raise SceneError(
+                f"cylinder {name!r} declares a rotor (hydromj:{name}:rotor:...): only a vane "
+                "folds its rotor and shaft into the circuit's block"
+            )
+        return None
+    actdim = int(model.actuator_actnum[i])
+    if actdim not in (BRANCH_STATES, FOLDED_BRANCH_STATES):
+        raise SceneError(
+            f'actuator {name!r} (vane) needs actdim="{BRANCH_STATES}" (on its hinge) or '
+            f'"{FOLDED_BRANCH_STATES}" (folded: its rotor and shaft declared by '
+            f'<numeric name="hydromj:{name}:rotor:FIELD"/>), has {actdim}'
+        )
+    return actuator_rotor(model, name, actdim, BRANCH_STATES, FOLDED_BRANCH_STATES)
+
+
 _ACTUATOR_KINDS = {
     "cylinder": (CylinderParams, _check_transmission),
     "vane": (VaneParams, _check_vane_transmission),
@@ -200,12 +230,15 @@ def circuit_from_model(model: mujoco.MjModel) -> CircuitSpec:
         elif words[0] in _ACTUATOR_KINDS and len(words) == 3:
             kind = words[0]
             cls, check_transmission = _ACTUATOR_KINDS[kind]
-            _check_user(model, i, name, 4, kind)
+            rotor = _branch_rotor(model, i, name, kind)
+            _check_user(
+                model, i, name, BRANCH_STATES if rotor is None else FOLDED_BRANCH_STATES, kind
+            )
             check_transmission(model, i, name)
             actuator = _params(model, f"hydromj:{name}:{kind}:", cls, words[1], name)
             valve = _params(model, f"hydromj:{name}:valve:", SpoolValveParams, words[2], name)
             check_valve_settings(model, i, member.ctrl_adr, name, valve.rated_current_a)
-            branches.append(Branch(member, valve, actuator))
+            branches.append(Branch(member, valve, actuator, rotor))
         else:
             raise SceneError(
                 f"actuator {name!r}: hydromj:{name} says {' '.join(words)!r}; expected "
@@ -315,7 +348,9 @@ def check_circuit_step(model: mujoco.MjModel, spec: CircuitSpec, timestep_s: flo
     """Refuse a step too long for an actuator at the model's initial pose: its stiffest mode
     (its oil column ``beta (A1^2/V1 + A2^2/V2)`` or its end stop) above :data:`STEP_LIMIT`,
     or its seal friction's damping above :data:`FRICTION_STEP_LIMIT`, against the mass (or
-    inertia) MuJoCo moves with it (``1 / (J M^-1 J^T)`` along the actuator)."""
+    inertia) MuJoCo moves with it (``1 / (J M^-1 J^T)`` along the actuator). A folded vane's
+    oil column, stops and seals act on its rotor inside the block: MuJoCo steps its shaft
+    alone (:func:`_check_shaft_step`)."""
     data = mujoco.MjData(model)
     start_pose(model, data)
     mujoco.mj_forward(model, data)
@@ -328,8 +363,11 @@ def check_circuit_step(model: mujoco.MjModel, spec: CircuitSpec, timestep_s: flo
         solved = np.zeros((1, model.nv))
         mujoco.mj_solveM(model, data, solved, row[None, :])
         mass = 1.0 / float(row @ solved[0])
-        v = b.actuator.branch_values()
         units = UNITS[b.actuator.kind]
+        if b.rotor is not None:
+            _check_shaft_step(b, mass, timestep_s)
+            continue
+        v = b.actuator.branch_values()
         beta = spec.supply.bulk_modulus_pa
         v1 = v["cap_dead"] + v["cap_area"] * x
         v2 = v["rod_dead"] + v["rod_area"] * (v["stroke"] - x)
@@ -353,3 +391,26 @@ def check_circuit_step(model: mujoco.MjModel, spec: CircuitSpec, timestep_s: flo
                     f"rad/s) needs a step below {STEP_LIMIT / omega:.3g} s; the run's is "
                     f"{timestep_s:.3g} s"
                 )
+
+
+def _check_shaft_step(branch, inertia: float, timestep_s: float) -> None:
+    """A folded vane's shaft against the link MuJoCo turns with it (``inertia`` [kg·m^2]):
+    ``sqrt(K_s / J) dt`` below :data:`~hydromj.sim.scene.ROTOR_STEP_LIMIT` (MuJoCo takes the
+    shaft torque of each step's start, as the folded elbow's) and ``c_s dt / J`` below
+    :data:`FRICTION_STEP_LIMIT` (an explicit damper)."""
+    rotor, name = branch.rotor, branch.member.name
+    omega = math.sqrt(rotor.shaft_stiffness_nm_rad / inertia)
+    if omega * timestep_s >= ROTOR_STEP_LIMIT:
+        raise SceneError(
+            f"vane {name!r}: its shaft ({rotor.shaft_stiffness_nm_rad:.3g} N·m/rad against "
+            f"{inertia:.3g} kg·m^2, {omega:.4g} rad/s) needs a step below "
+            f"{ROTOR_STEP_LIMIT / omega:.3g} s; the run's is {timestep_s:.3g} s"
+        )
+    damping = rotor.shaft_damping_nm_s_rad
+    if damping * timestep_s / inertia >= FRICTION_STEP_LIMIT:
+        longest = FRICTION_STEP_LIMIT * inertia / damping
+        raise SceneError(
+            f"vane {name!r}: its shaft's damping ({damping:.3g} N·m·s/rad against "
+            f"{inertia:.3g} kg·m^2) needs a step below {longest:.3g} s; the run's is "
+            f"{timestep_s:.3g} s"
+        )

@@ -260,25 +260,33 @@ ROTOR_KEY = "rotor:"
 """``<numeric name="hydromj:ACTUATOR:rotor:FIELD">``: a folded actuator's rotor and shaft."""
 
 
-def actuator_rotor(model: mujoco.MjModel, actuator_name: str, actdim: int) -> RotorParams | None:
+def actuator_rotor(
+    model: mujoco.MjModel,
+    actuator_name: str,
+    actdim: int,
+    plain_states: int = N_STATES,
+    folded_states: int = N_ROTOR_STATES,
+) -> RotorParams | None:
     """The rotor and shaft a folded actuator declares (every :class:`RotorParams` field, with
-    ``actdim`` = :data:`N_ROTOR_STATES`), or None for an actuator on its vane (``actdim`` =
-    :data:`N_STATES`, no rotor numbers); anything between is refused by name."""
+    ``actdim`` = ``folded_states``), or None for an actuator on its vane (``actdim`` =
+    ``plain_states``, no rotor numbers); anything between is refused by name. The defaults
+    are the elbow's (:data:`N_STATES`, :data:`N_ROTOR_STATES`); a circuit's vane passes its
+    own."""
     prefix = f"hydromj:{actuator_name}:{ROTOR_KEY}"
     numbers = _custom_numbers(model, prefix)
     fields = field_names(RotorParams)
     where = f'<numeric name="{prefix}FIELD" data="..."/>'
-    if actdim == N_STATES:
+    if actdim == plain_states:
         if numbers:
             raise SceneError(
                 f"actuator {actuator_name!r} declares a rotor ({where}) but has actdim={actdim}: "
-                f"a folded actuator carries its rotor in actdim={N_ROTOR_STATES}"
+                f"a folded actuator carries its rotor in actdim={folded_states}"
             )
         return None
-    if actdim != N_ROTOR_STATES:
+    if actdim != folded_states:
         raise SceneError(
             f"actuator {actuator_name!r} has actdim={actdim}, the hydraulic model needs "
-            f"actdim={N_STATES} (on the vane) or {N_ROTOR_STATES} (folded: its rotor and "
+            f"actdim={plain_states} (on the vane) or {folded_states} (folded: its rotor and "
             f"shaft declared by {where})"
         )
     unknown = sorted(set(numbers) - set(fields))

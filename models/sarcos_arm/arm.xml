@@ -2,13 +2,15 @@
      -y, each turned by a rotary vane fed by its own miniature servo valve, one ideal 3000 psi
      supply (the elbow's); a force/torque sensor at the wrist flange, a tool beyond it. The
      elbow's vane is the SARCOS elbow's; the shoulder's is twice it, the wrist's a third: each
-     number and its reasoning in README.md. -->
+     number and its reasoning in README.md. Every vane is folded (actdim 6): its rotor and the
+     flexible shaft to its link ride in the circuit's implicit block
+     (hydromj.hydraulics.circuit_rotor), MuJoCo turns each hinge by its shaft's torque. -->
 <mujoco model="sarcos_arm">
   <compiler angle="radian"/>
   <option timestep="0.00025"/>
   <default>
     <default class="vane">
-      <general dyntype="user" gaintype="user" biastype="user" actdim="4"/>
+      <general dyntype="user" gaintype="user" biastype="user" actdim="6"/>
     </default>
     <default class="link">
       <geom type="capsule" rgba="0.75 0.75 0.8 1" contype="2" conaffinity="1"/>
@@ -53,6 +55,7 @@
     <force name="wrist_force" site="flange"/>
     <torque name="wrist_torque" site="flange"/>
     <accelerometer name="tool_acceleration" site="tool_com"/>
+    <frameangacc name="tool_angular_acceleration" objtype="site" objname="tool_com"/>
   </sensor>
   <custom>
     <text name="hydromj:supply" data="supply sarcos_3000psi"/>
@@ -66,5 +69,18 @@
     <numeric name="hydromj:wrist:vane:chamber_volume_m3" data="3.4e-6"/>
     <numeric name="hydromj:wrist:vane:coulomb_friction_nm" data="0.7"/>
     <numeric name="hydromj:wrist:vane:end_stop_stiffness_nm_rad" data="3000"/>
+    <!-- Rotors and shafts (README.md): the elbow's, the shoulder's and the wrist's scaled. -->
+    <numeric name="hydromj:shoulder:rotor:inertia_kg_m2" data="6.3e-3"/>
+    <numeric name="hydromj:shoulder:rotor:damping_nm_s_rad" data="0"/>
+    <numeric name="hydromj:shoulder:rotor:shaft_stiffness_nm_rad" data="5e4"/>
+    <numeric name="hydromj:shoulder:rotor:shaft_damping_nm_s_rad" data="0.71"/>
+    <numeric name="hydromj:elbow:rotor:inertia_kg_m2" data="2e-3"/>
+    <numeric name="hydromj:elbow:rotor:damping_nm_s_rad" data="0"/>
+    <numeric name="hydromj:elbow:rotor:shaft_stiffness_nm_rad" data="2.5e4"/>
+    <numeric name="hydromj:elbow:rotor:shaft_damping_nm_s_rad" data="0.3"/>
+    <numeric name="hydromj:wrist:rotor:inertia_kg_m2" data="3.2e-4"/>
+    <numeric name="hydromj:wrist:rotor:damping_nm_s_rad" data="0"/>
+    <numeric name="hydromj:wrist:rotor:shaft_stiffness_nm_rad" data="8.5e3"/>
+    <numeric name="hydromj:wrist:rotor:shaft_damping_nm_s_rad" data="0.066"/>
   </custom>
 </mujoco>
