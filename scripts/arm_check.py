@@ -243,6 +243,10 @@ def design_check(variant: str = "paper") -> dict:
         "plant_frequency_range_hz": [min(plant), max(plant)] if plant else [],
         "points": len(rows),
         "agreed": sum(r["agrees"] for r in rows),
+        "stability_agreed": sum(
+            (r["rule"] in ("smooth", "oscillatory")) == r["plant_settles"] for r in rows
+        ),
+        "oscillatory_settled": sum(r["rule"] == "oscillatory" and r["plant_settles"] for r in rows),
         "plant_settled": sum(r["plant_settles"] for r in rows),
         "rule_smooth": sum(r["rule"] == "smooth" for r in rows),
         "no_fixed_point": sum(r["rule"] == "none" for r in rows),
