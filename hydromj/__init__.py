@@ -12,7 +12,14 @@ The user's nouns are here (imported on first use, so ``import hydromj`` stays li
 from __future__ import annotations
 
 import importlib
+import os
+import sys
 from typing import TYPE_CHECKING, Any
+
+if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+    # MuJoCo reads its GL backend once, at its first import: without a display, offscreen
+    # rendering (a run's video) needs EGL unless the user asked for another backend.
+    os.environ.setdefault("MUJOCO_GL", "egl")
 
 __version__ = "0.1.0"
 

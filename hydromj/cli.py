@@ -89,9 +89,13 @@ def _run(args: argparse.Namespace) -> int:
     summary = RunSummary(reference, limit)
     with spec.build() as sim:
         out = Path(args.out) if args.out else Path("runs") / f"{sim.scene.name}.rrd"
-        sinks: list[Any] = [RerunSink(out, model=sim.model, spawn=args.spawn, connect=args.connect)]
+        video, mp4 = _video(args, sim.model)
+        sinks: list[Any] = [
+            RerunSink(out, model=sim.model, spawn=args.spawn, connect=args.connect, video=video)
+        ]
         if args.traces:
             sinks.append(NpzSink(args.traces))
+        sinks += mp4
         written = ", ".join(str(s.path) for s in sinks)
         start = time.perf_counter()
         try:
@@ -119,6 +123,29 @@ def _run(args: argparse.Namespace) -> int:
     print(f"contact    peak |tau_e| {s.peak_contact_torque_nm:.3f} N·m")
     print(f"written    {written}")
     return 0
+
+
+def _video(args: argparse.Namespace, model) -> tuple[Any, list[Any]]:
+    """``--video``: the recording's video settings (None: no video in it) and the sinks of
+    an ``.mp4``, checked before the run starts (a camera the scene lacks, no GL backend)."""
+    if getattr(args, "video", None) is None:
+        return None, []
+    from hydromj.logging.video import FrameRenderer, Mp4Sink, VideoSettings
+
+    width, _, height = str(args.video_size).lower().partition("x")
+    try:
+        size = (int(width), int(height))
+    except ValueError:
+        raise ParameterError(
+            f"--video-size {args.video_size!r}: give WIDTHxHEIGHT in pixels, e.g. 640x480"
+        ) from None
+    settings = VideoSettings(fps=args.fps, width_px=size[0], height_px=size[1], camera=args.camera)
+    FrameRenderer(model, settings).close()  # fail here, before the run, if it cannot render
+    if args.video:
+        if not str(args.video).endswith(".mp4"):
+            raise ParameterError(f"--video {args.video!r}: the file must end in .mp4")
+        return None, [Mp4Sink(args.video, model, settings)]
+    return settings, []
 
 
 def _circuit_spec(args: argparse.Namespace, path: Path):
@@ -163,18 +190,25 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
     out = Path(args.out) if args.out else Path("runs") / f"{path.stem}.rrd"
     plots = ARM_PLOTS if arm else CIRCUIT_PLOTS
     markers = task_markers() if arm else {}
-    sinks: list[Any] = [
-        RerunSink(
-            out,
-            model=run.plant.model,
-            spawn=args.spawn,
-            connect=args.connect,
-            plots=plots,
-            markers=markers,
-        )
-    ]
+    try:
+        video, mp4 = _video(args, run.plant.model)
+        sinks: list[Any] = [
+            RerunSink(
+                out,
+                model=run.plant.model,
+                spawn=args.spawn,
+                connect=args.connect,
+                plots=plots,
+                markers=markers,
+                video=video,
+            )
+        ]
+    except BaseException:
+        run.plant.close()
+        raise
     if args.traces:
         sinks.append(NpzSink(args.traces))
+    sinks += mp4
     written = ", ".join(str(s.path) for s in sinks)
     start = time.perf_counter()
     try:
@@ -540,6 +574,16 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", help="Rerun recording (default runs/SCENE.rrd)")
     run.add_argument("--traces", help="also write the traces to this .npz")
     run.add_argument("--spawn", action="store_true", help="also stream to a new Rerun viewer, live")
+    run.add_argument(
+        "--video",
+        nargs="?",
+        const="",
+        metavar="FILE.mp4",
+        help="render the run offscreen into the recording (or, given a file, into an .mp4)",
+    )
+    run.add_argument("--fps", type=float, default=30.0, help="video frames per simulated second")
+    run.add_argument("--video-size", default="640x480", metavar="WxH", help="video size [px]")
+    run.add_argument("--camera", default="", help="the scene's camera for the video")
     run.add_argument(
         "--plain",
         action="store_true",

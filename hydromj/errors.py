@@ -39,3 +39,8 @@ class ReachError(HydromjError, RuntimeError):
 
 class OutputError(HydromjError, OSError):
     """An output file cannot be written."""
+
+
+class RenderError(HydromjError, RuntimeError):
+    """Offscreen rendering cannot start here (no GL backend): the message says what to
+    install."""

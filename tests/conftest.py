@@ -4,6 +4,9 @@ a test that replaced them would break every later simulation)."""
 
 import gc
 
+import hydromj  # noqa: F401  (first: it picks MuJoCo's GL backend, read once at mujoco's import)
+
+# isort: split
 import mujoco
 import pytest
 

@@ -43,10 +43,17 @@ ARM_PLOTS = (
 """The views of a run of an arm under its impedance controller (:mod:`hydromj.sim.arm_run`)."""
 
 
+VIDEO = "video"
+"""The entity of a run's rendered video (:mod:`hydromj.logging.video`)."""
+
+
 def blueprint(
-    prefixes: Sequence[str] = ("",), plots: Sequence[tuple[str, str]] = PLOTS
+    prefixes: Sequence[str] = ("",),
+    plots: Sequence[tuple[str, str]] = PLOTS,
+    video: bool = False,
 ) -> rrb.Blueprint:
-    """Time series for each quantity (every run overlaid) beside the 3D view of every run."""
+    """Time series for each quantity (every run overlaid) beside the 3D view of every run
+    (and, ``video``, the rendered video above it)."""
     plots = [
         rrb.TimeSeriesView(
             name=title,
@@ -60,10 +67,16 @@ def blueprint(
         origin="/",
         contents=[f"+ /{join(p, WORLD)}/**" for p in prefixes],
     )
+    videos = [
+        rrb.Spatial2DView(name=f"Video {p or 'of the run'}", origin=f"/{join(p, VIDEO)}")
+        for p in prefixes
+        if video
+    ]
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Grid(*plots),
             rrb.Vertical(
+                *videos,
                 scene,
                 rrb.TextDocumentView(
                     name="Run", origin="/", contents=[f"+ /{join(p, 'run')}/**" for p in prefixes]

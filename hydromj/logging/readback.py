@@ -36,7 +36,12 @@ def read_rrd(path: Path | str) -> dict[str, Any]:
         entry["time_s"] = np.concatenate(entry["time_s"])[order]
         for name in [n for n in entry if ":" in n]:
             rows = [row for part in entry[name] for row in part]
-            entry[name] = np.array([np.asarray(rows[i]).ravel() for i in order])
+            flat = [np.asarray(rows[i]).ravel() for i in order]
+            if len({len(r) for r in flat}) > 1:  # blobs of differing sizes: video samples
+                entry[name] = np.empty(len(flat), dtype=object)
+                entry[name][:] = flat
+            else:
+                entry[name] = np.array(flat)
     out["__blueprint__"] = {
         str(c.entity_path)
         for store in reader.blueprints()

@@ -28,10 +28,11 @@ import numpy as np
 import rerun as rr
 
 from hydromj.errors import OutputError
-from hydromj.logging.blueprint import PLOTS, blueprint
+from hydromj.logging.blueprint import PLOTS, VIDEO, blueprint
 from hydromj.logging.geometry import WORLD, PoseLogger, log_geometry
 from hydromj.logging.layout import QPOS_PREFIX, TRACKING_ERROR, join, series_for
 from hydromj.logging.paths import check_writable
+from hydromj.logging.video import FrameClock, FrameRenderer, H264Encoder, VideoSettings
 from hydromj.sim.recorder import Result
 
 TIMELINE = "sim_time"
@@ -97,6 +98,7 @@ class RerunRecording:
         spawn: bool = False,
         connect: str | None = None,
         plots: Sequence[tuple[str, str]] = PLOTS,
+        video: bool = False,
     ) -> None:
         self.path = check_writable(Path(path))
         self.prefixes = tuple(prefixes)
@@ -115,7 +117,7 @@ class RerunRecording:
         if connect is not None:
             sinks.append(rr.GrpcSink(connect))
         try:
-            self.stream.set_sinks(*sinks, default_blueprint=blueprint(self.prefixes, plots))
+            self.stream.set_sinks(*sinks, default_blueprint=blueprint(self.prefixes, plots, video))
         except (RuntimeError, OSError, ValueError) as exc:
             raise OutputError(f"cannot write the Rerun recording {self.path}: {exc}") from None
         self._runs = 0
@@ -142,7 +144,9 @@ class RerunSink:
     its own recording's views (:data:`~hydromj.logging.blueprint.CIRCUIT_PLOTS` for a
     circuit model's run). ``markers`` are points drawn in the 3D view beside the model, each
     ``name: ((x, y, z) trace names, RGB)`` in world coordinates [m] (a ``None`` trace: 0),
-    e.g. an arm's task point and its references."""
+    e.g. an arm's task point and its references. ``video`` renders the run offscreen from
+    its recorded poses into an H.264 stream beside the plots (:mod:`.video`; it needs
+    ``model``)."""
 
     def __init__(
         self,
@@ -153,7 +157,12 @@ class RerunSink:
         connect: str | None = None,
         plots: Sequence[tuple[str, str]] = PLOTS,
         markers: Mapping[str, tuple[tuple[str | None, str | None, str | None], tuple]] = (),
+        video: VideoSettings | None = None,
     ) -> None:
+        if video is not None and model is None:
+            raise ValueError("RerunSink: a video needs the run's model")
+        self.video = video
+        self._frames: _VideoStream | None = None
         self.markers = dict(markers)
         self._own = not isinstance(target, RerunRecording)
         self._target = target
@@ -162,7 +171,7 @@ class RerunSink:
         )
         self.prefix = prefix
         self.model = model
-        self._viewer = {"spawn": spawn, "connect": connect, "plots": plots}
+        self._viewer = {"spawn": spawn, "connect": connect, "plots": plots, "video": bool(video)}
         self._recording: RerunRecording | None = None
 
     def open(self, names: Sequence[str], metadata: dict[str, Any]) -> None:
@@ -212,6 +221,10 @@ class RerunSink:
         for name, (_, colour) in self.markers.items():
             entity = join(p, f"{WORLD}/markers/{name}")
             stream.log(entity, rr.Points3D.from_fields(radii=0.008, colors=[colour]), static=True)
+        if self.video is not None:
+            if len(self._qpos) != self.model.nq:
+                raise ValueError("RerunSink: a video needs every qpos_k among the run's traces")
+            self._frames = _VideoStream(stream, join(p, VIDEO), self.model, self.video)
         self._flushed_at = self._sent_at = time.monotonic()
         self._pending: list[dict[str, np.ndarray]] = []
         self._recording = recording
@@ -248,9 +261,12 @@ class RerunSink:
                 indexes=[times],
                 columns=rr.Scalars.columns(scalars=chunk["theta_rad"] - chunk[self._reference]),
             )
-        if self._poses is not None:
+        if self._poses is not None or self._frames is not None:
             qpos = np.column_stack([chunk[n] for n in self._qpos])
-            self._poses.send(stream, times, qpos)
+            if self._poses is not None:
+                self._poses.send(stream, times, qpos)
+            if self._frames is not None:
+                self._frames.send(chunk["time_s"], qpos)
         count = len(chunk["time_s"])
         for name, (axes, _) in self.markers.items():
             positions = np.column_stack([chunk[a] if a else np.zeros(count) for a in axes])
@@ -265,6 +281,9 @@ class RerunSink:
         if recording is None:
             return
         self._send()
+        if self._frames is not None:
+            self._frames.close()
+            self._frames = None
         status = "completed" if result.completed else f"stopped: {result.error}"
         recording.stream.log(join(self.prefix, "run/status"), rr.TextLog(status), static=True)
         recording.stream.flush()
@@ -280,3 +299,38 @@ def log_result(recording: RerunRecording, prefix: str, result: Result, model=Non
     sink.open(names, result.metadata)
     sink.write(result.traces)
     sink.close(result)
+
+
+class _VideoStream:
+    """A run's frames, rendered from its poses as the rows arrive and logged as H.264
+    samples on the run's timeline (:mod:`.video`)."""
+
+    def __init__(self, stream, entity: str, model, settings: VideoSettings) -> None:
+        self._renderer = FrameRenderer(model, settings)
+        self._encoder = H264Encoder(settings)
+        self._clock = FrameClock(settings.fps)
+        self._stream, self._entity = stream, entity
+        stream.log(entity, rr.VideoStream(codec=rr.VideoCodec.H264), static=True)
+        self.frames = 0
+
+    def send(self, times_s: np.ndarray, qpos: np.ndarray) -> None:
+        for row in self._clock.rows(times_s):
+            self._log(self._encoder.encode(self._renderer.render(qpos[row])))
+            self.frames += 1
+
+    def _log(self, samples) -> None:
+        if not samples:
+            return
+        self._stream.send_columns(
+            self._entity,
+            indexes=[rr.TimeColumn(TIMELINE, duration=[t for t, _, _ in samples])],
+            columns=rr.VideoStream.columns(
+                sample=[s for _, s, _ in samples], is_keyframe=[k for _, _, k in samples]
+            ),
+        )
+
+    def close(self) -> None:
+        try:
+            self._log(self._encoder.encode(None))
+        finally:
+            self._renderer.close()

@@ -17,6 +17,9 @@
     </default>
   </default>
   <worldbody>
+    <!-- The pitch plane seen from the side (-y), for renders and videos. -->
+    <camera name="side" pos="0.45 -2.4 0.75" xyaxes="1 0 0 0 0 1" fovy="35"/>
+    <light name="key" pos="0.5 -1.5 2.5" dir="0 0.5 -1" diffuse="0.8 0.8 0.8"/>
     <geom name="pedestal" type="cylinder" pos="0 0 0.45" size="0.08 0.45" rgba="0.3 0.3 0.3 1"
           contype="0" conaffinity="0"/>
     <body name="upper_arm" pos="0 0 1.0" euler="0 0.7854 0">

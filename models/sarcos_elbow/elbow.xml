@@ -39,6 +39,8 @@
   </default>
 
   <worldbody>
+    <!-- The joint's plane seen from the side (-y), for renders and videos. -->
+    <camera name="side" pos="0 -1.9 -0.3" xyaxes="1 0 0 0 0 1" fovy="40"/>
     <body name="housing">
       <geom class="visual" type="cylinder" size="0.06 0.03" euler="1.5707963 0 0" rgba="0.3 0.3 0.35 1"/>
     </body>
