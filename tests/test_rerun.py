@@ -183,3 +183,31 @@ def test_the_compiled_poses_are_mujocos_row_by_row():
         mujoco.mj_kinematics(model, check)
         np.testing.assert_array_equal(positions[r], check.xpos)
         np.testing.assert_array_equal(quats[r], check.xquat)
+
+
+def test_the_run_panel_is_tables_not_a_json_dump(wall_run):
+    """The Run panel reads as tables, one per section, numbers to 6 digits; only the run
+    description stays JSON (to copy into ``--spec``)."""
+    recording, _ = wall_run
+    text = recording["/run/metadata"]["static"]["TextDocument:text"][0]
+    text = text[0] if isinstance(text, list) else text
+    assert text.startswith("## Run")
+    assert "| parameter | value |" in text and "### hydraulics" in text
+    assert "| supply_pressure_pa | 2.06843e+07 |" in text
+    assert text.count("```json") == 1 and "The run description" in text
+
+
+def test_the_run_panel_writes_every_kind_of_value():
+    from hydromj.logging.run_panel import run_panel
+
+    text = run_panel(
+        {
+            "scene": "a|b",
+            "flag": True,
+            "missing": None,
+            "group": {"nan": float("nan"), "table": list(range(20)), "inner": {"x_m": 0.1234567}},
+        }
+    )
+    assert "| scene | a\\|b |" in text and "| flag | true |" in text and "| missing | — |" in text
+    assert "### group" in text and "| nan | nan |" in text and "| inner.x_m | 0.123457 |" in text
+    assert "[0, 1, 2, … 20 values …, 18, 19]" in text

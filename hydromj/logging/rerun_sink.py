@@ -12,7 +12,6 @@ Layout (below an optional per-run prefix):
 
 from __future__ import annotations
 
-import json
 import os
 import socket
 import sys
@@ -32,6 +31,7 @@ from hydromj.logging.blueprint import PLOTS, VIDEO, blueprint
 from hydromj.logging.geometry import WORLD, PoseLogger, log_geometry
 from hydromj.logging.layout import QPOS_PREFIX, TRACKING_ERROR, join, series_for
 from hydromj.logging.paths import check_writable
+from hydromj.logging.run_panel import run_panel
 from hydromj.logging.video import FrameClock, FrameRenderer, H264Encoder, VideoSettings
 from hydromj.sim.recorder import Result
 
@@ -185,10 +185,7 @@ class RerunSink:
         p = self.prefix
         stream.log(
             join(p, "run/metadata"),
-            rr.TextDocument(
-                "```json\n" + json.dumps(metadata, indent=2, default=str) + "\n```",
-                media_type=rr.MediaType.MARKDOWN,
-            ),
+            rr.TextDocument(run_panel(metadata), media_type=rr.MediaType.MARKDOWN),
             static=True,
         )
         self._series = {}
