@@ -40,7 +40,7 @@ from hydromj.hydraulics.fluid import bulk_modulus
 from hydromj.hydraulics.supply import supply_capacitance
 from hydromj.presets import CYLINDER_PRESETS, SUPPLY_PRESETS, VALVE_PRESETS
 from hydromj.resources import MODELS_DIR
-from hydromj.sim.circuit_plant import CircuitPlant
+from hydromj.sim.circuit_plant import CircuitPlant, sample_open_loop
 from hydromj.sim.circuit_reference import RodLoad, simulate_circuit, simulate_machine
 from hydromj.sim.circuit_scene import load_circuit_scene
 from hydromj.sim.machine_run import MachineRun
@@ -107,21 +107,14 @@ def boom() -> list[dict]:
     reference = simulate_machine(scene.model, scene.circuit, _boom_valves, 1.0, samples=201)
     rows = []
     for dt in STEPS:
-        plant = CircuitPlant(scene, timestep_s=dt)
-        angles, pressures = [], []
-        for _ in range(200):
-            for _ in range(round(5e-3 / dt)):
-                plant.set_currents(_boom_valves(plant.time_s))
-                plant.step()
-            angles.append(plant.data.qpos.copy())
-            pressures.append([plant.supply_pressure_pa, *plant.branch_states().ravel()])
-        plant.close()
-        p = np.array(pressures)[:, PRESSURES]
+        run = sample_open_loop(scene, _boom_valves, dt, 1.0, 200)
         rows.append(
             {
                 "timestep_s": dt,
-                "angle_error_rad": float(np.abs(np.array(angles) - reference.qpos[1:]).max()),
-                "pressure_error_pa": float(np.abs(p - reference.states[1:][:, PRESSURES]).max()),
+                "angle_error_rad": float(np.abs(run.qpos - reference.qpos[1:]).max()),
+                "pressure_error_pa": float(
+                    np.abs(run.states - reference.states[1:])[:, PRESSURES].max()
+                ),
             }
         )
     return rows
@@ -161,24 +154,16 @@ def folded_arm() -> list[dict]:
     rotors = [b.member.act_adr + ROTOR_POSITION for b in scene.circuit.branches]
     rows = []
     for dt in ARM_STEPS:
-        plant = CircuitPlant(scene, timestep_s=dt)
-        angles, pressures, twists = [], [], []
-        for _ in range(200):
-            for _ in range(round(5e-3 / dt)):
-                plant.set_currents(_arm_valves(plant.time_s))
-                plant.step()
-            d = plant.data
-            angles.append(d.qpos.copy())
-            pressures.append([plant.supply_pressure_pa, *plant.branch_states().ravel()])
-            twists.append(d.act[rotors] - (d.qpos - retracted))
-        plant.close()
-        p = np.array(pressures)[:, chambers]
+        run = sample_open_loop(scene, _arm_valves, dt, 1.0, 200)
+        twists = run.act[:, rotors] - (run.qpos - retracted)
         rows.append(
             {
                 "timestep_s": dt,
-                "angle_error_rad": float(np.abs(np.array(angles) - reference.qpos[1:]).max()),
-                "pressure_error_pa": float(np.abs(p - reference.states[1:][:, chambers]).max()),
-                "twist_error_rad": float(np.abs(np.array(twists) - twist_reference).max()),
+                "angle_error_rad": float(np.abs(run.qpos - reference.qpos[1:]).max()),
+                "pressure_error_pa": float(
+                    np.abs(run.states - reference.states[1:])[:, chambers].max()
+                ),
+                "twist_error_rad": float(np.abs(twists - twist_reference).max()),
                 "largest_twist_rad": float(np.abs(twist_reference).max()),
             }
         )

@@ -32,7 +32,7 @@ from hydromj.hydraulics.integrator import advance
 from hydromj.params import RotorParams
 from hydromj.presets import SUPPLY_PRESETS, VALVE_PRESETS, VANE_PRESETS
 from hydromj.resources import MODELS_DIR
-from hydromj.sim.circuit_plant import CircuitPlant
+from hydromj.sim.circuit_plant import CircuitPlant, sample_open_loop
 from hydromj.sim.circuit_reference import simulate_machine
 from hydromj.sim.circuit_scene import load_circuit_scene
 
@@ -130,24 +130,12 @@ def test_the_folded_arm_converges_to_the_bdf_reference():
         2.5e-4: (8.9e-4, 1.47e4, 3.2e-6),
         1.25e-4: (3.95e-4, 7.4e3, 1.55e-6),
     }.items():
-        plant = CircuitPlant(scene, timestep_s=dt)
-        angles, states, twists = [], [], []
-        try:
-            for _ in range(200):
-                for _ in range(round(5e-3 / dt)):
-                    plant.set_currents(_arm_currents(plant.time_s))
-                    plant.step()
-                d = plant.data
-                angles.append(d.qpos.copy())
-                states.append([plant.supply_pressure_pa, *plant.branch_states().ravel()])
-                twists.append(d.act[rotor_adrs] - (d.qpos - retracted))
-        finally:
-            plant.close()
-        angle_error = np.abs(np.array(angles) - reference.qpos[1:]).max()
-        pressure_error = np.abs(
-            np.array(states)[:, chambers] - reference.states[1:][:, chambers]
-        ).max()
-        twist_error = np.abs(np.array(twists) - twist_reference).max()
+        run = sample_open_loop(scene, _arm_currents, dt, 1.0, 200)
+        assert np.allclose(run.time_s, reference.time_s[1:], rtol=0.0, atol=1e-9)
+        angle_error = np.abs(run.qpos - reference.qpos[1:]).max()
+        pressure_error = np.abs(run.states - reference.states[1:])[:, chambers].max()
+        twists = run.act[:, rotor_adrs] - (run.qpos - retracted)
+        twist_error = np.abs(twists - twist_reference).max()
         assert angle_error < 1.5 * angle_bound
         assert pressure_error < 1.5 * pressure_bound
         assert twist_error < 1.5 * twist_bound
@@ -243,7 +231,8 @@ WRIST_ACTUATOR = '<general name="wrist" class="vane" joint="wrist"/>'
         (
             WRIST_ACTUATOR,
             '<general name="wrist" class="vane" joint="wrist" actdim="5"/>',
-            r"actuator 'wrist' \(vane\) needs actdim=\"4\" \(on its hinge\) or \"6\"",
+            r"actuator 'wrist' has actdim=5, the hydraulic model needs actdim=4 \(on the vane\) "
+            r"or 6 \(folded",
         ),
         (
             '<numeric name="hydromj:wrist:rotor:shaft_damping_nm_s_rad" data="0.066"/>',

@@ -16,7 +16,7 @@ from hydromj.logging.readback import read_rrd
 from hydromj.machine_spec import MachineSpec
 from hydromj.resources import MODELS_DIR
 from hydromj.sim import builtin_scenes
-from hydromj.sim.circuit_plant import CircuitPlant
+from hydromj.sim.circuit_plant import CircuitPlant, sample_open_loop
 from hydromj.sim.circuit_reference import simulate_machine
 from hydromj.sim.circuit_scene import load_circuit_scene
 from hydromj.sim.machine_run import MachineRun
@@ -48,22 +48,9 @@ def test_the_boom_in_mujoco_converges_to_the_bdf_reference():
     measured = {1e-3: (8.46e-4, 1.69e5), 5e-4: (4.17e-4, 0.87e5), 2.5e-4: (2.07e-4, 0.45e5)}
     errors = []
     for dt, (angle_bound, pressure_bound) in measured.items():
-        plant = CircuitPlant(scene, timestep_s=dt)
-        angles, pressures = [], []
-        try:
-            per_sample = round(5e-3 / dt)
-            for _ in range(200):
-                for _ in range(per_sample):
-                    plant.set_currents(_valves(plant.time_s))
-                    plant.step()
-                angles.append(plant.data.qpos.copy())
-                pressures.append([plant.supply_pressure_pa, *plant.branch_states().ravel()])
-        finally:
-            plant.close()
-        angle_error = np.abs(np.array(angles) - reference.qpos[1:]).max()
-        pressure_error = np.abs(
-            np.array(pressures)[:, PRESSURES] - reference.states[1:][:, PRESSURES]
-        ).max()
+        run = sample_open_loop(scene, _valves, dt, 1.0, 200)
+        angle_error = np.abs(run.qpos - reference.qpos[1:]).max()
+        pressure_error = np.abs(run.states - reference.states[1:])[:, PRESSURES].max()
         assert angle_error < 1.5 * angle_bound, (dt, angle_error)
         assert pressure_error < 1.5 * pressure_bound, (dt, pressure_error)
         errors.append(angle_error)
@@ -285,21 +272,9 @@ def test_two_vanes_on_one_supply_converge_to_the_bdf_reference():
         5e-4: (1.23e-3, 1.7e4),
         2.5e-4: (6.1e-4, 8.6e3),
     }.items():
-        plant = CircuitPlant(scene, timestep_s=dt)
-        angles, states = [], []
-        try:
-            for _ in range(200):
-                for _ in range(round(5e-3 / dt)):
-                    plant.set_currents(_vane_currents(plant.time_s))
-                    plant.step()
-                angles.append(plant.data.qpos.copy())
-                states.append([plant.supply_pressure_pa, *plant.branch_states().ravel()])
-        finally:
-            plant.close()
-        angle_error = np.abs(np.array(angles) - reference.qpos[1:]).max()
-        pressure_error = np.abs(
-            np.array(states)[:, pressures] - reference.states[1:][:, pressures]
-        ).max()
+        run = sample_open_loop(scene, _vane_currents, dt, 1.0, 200)
+        angle_error = np.abs(run.qpos - reference.qpos[1:]).max()
+        pressure_error = np.abs(run.states - reference.states[1:])[:, pressures].max()
         assert angle_error < 1.5 * angle_bound and pressure_error < 1.5 * pressure_bound
         errors.append(angle_error)
     assert 1.8 < errors[0] / errors[1] < 2.2

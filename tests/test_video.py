@@ -16,7 +16,7 @@ import pytest
 
 from hydromj.cli import main
 from hydromj.logging.readback import read_rrd
-from hydromj.logging.video import FrameClock, FrameRenderer, VideoSettings, frame_times
+from hydromj.logging.video import FrameClock, FrameRenderer, VideoSettings
 from hydromj.sim.scene import load_scene
 
 
@@ -56,7 +56,6 @@ def test_the_frame_clock_takes_the_last_row_at_or_before_each_frame():
     clock = FrameClock(10.0)
     assert list(clock.rows(np.array([0.001, 0.05, 0.099, 0.1, 0.15]))) == [0, 3]
     assert list(clock.rows(np.array([0.2, 0.25]))) == [0]  # 0.2 s, from the next chunk
-    assert np.allclose(frame_times(0.0, 0.3, 10.0), [0.0, 0.1, 0.2, 0.3])
 
 
 def _decode(samples) -> list[np.ndarray]:
@@ -102,6 +101,25 @@ def test_a_video_into_an_mp4_file(tmp_path, capsys):
         count = sum(1 for _ in container.decode(video=0))
     assert abs(count - 10) <= 1
     assert "/video" not in read_rrd(out)
+
+
+def test_a_run_that_stops_keeps_its_video_up_to_there(tmp_path, capsys):
+    """5000 N asked of the wall drives the arm's impedance trajectory out of reach and the
+    run stops (exit 2): the recording still verifies and holds a frame for every 1/20 s
+    of simulated time up to its last tick, each decoding."""
+    out = tmp_path / "far.rrd"
+    args = ["run", "arm_wall_press", "--set", "force.x=0 0 0.5 5000", "--out", str(out)]
+    video = ["--video", "--fps", "20", "--video-size", "160x120"]
+    assert main([*args, "--duration", "1", *video]) == 2
+    assert "left the arm's reach" in capsys.readouterr().err
+    verified = subprocess.run([shutil.which("rerun"), "rrd", "verify", str(out)], check=False)
+    assert verified.returncode == 0
+    recording = read_rrd(out)
+    last_tick = recording["/task/pose/actual_x_m"]["time_s"][-1]
+    times = recording["/video"]["time_s"]
+    assert last_tick > 0.1 and times[-1] <= last_tick + 1e-9
+    assert len(times) == math.floor(last_tick * 20 + 1e-9) + 1
+    assert len(_decode(recording["/video"]["VideoStream:sample"])) == len(times)
 
 
 @pytest.mark.parametrize(

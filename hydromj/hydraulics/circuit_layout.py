@@ -164,12 +164,6 @@ def block_size(p: np.ndarray) -> int:
     return circuit_size(n) + n + 2 * folded_count(p)
 
 
-@jitable
-def member_states(p: np.ndarray, branch: int) -> int:
-    """How many activations branch ``branch``'s actuator has in MuJoCo."""
-    return FOLDED_BRANCH_STATES if is_folded(p, branch) else BRANCH_STATES
-
-
 _BRANCH_KEYS = {
     "cap_area": B_CAP_AREA,
     "rod_area": B_ROD_AREA,

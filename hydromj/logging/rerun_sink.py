@@ -32,7 +32,7 @@ from hydromj.logging.geometry import WORLD, PoseLogger, log_geometry
 from hydromj.logging.layout import QPOS_PREFIX, TRACKING_ERROR, join, series_for
 from hydromj.logging.paths import check_writable
 from hydromj.logging.run_panel import run_panel
-from hydromj.logging.video import FrameClock, FrameRenderer, H264Encoder, VideoSettings
+from hydromj.logging.video import H264Encoder, RunFrames, VideoSettings
 from hydromj.sim.recorder import Result
 
 TIMELINE = "sim_time"
@@ -219,9 +219,7 @@ class RerunSink:
             entity = join(p, f"{WORLD}/markers/{name}")
             stream.log(entity, rr.Points3D.from_fields(radii=0.008, colors=[colour]), static=True)
         if self.video is not None:
-            if len(self._qpos) != self.model.nq:
-                raise ValueError("RerunSink: a video needs every qpos_k among the run's traces")
-            self._frames = _VideoStream(stream, join(p, VIDEO), self.model, self.video)
+            self._frames = _VideoStream(stream, join(p, VIDEO), self.model, self.video, names)
         self._flushed_at = self._sent_at = time.monotonic()
         self._pending: list[dict[str, np.ndarray]] = []
         self._recording = recording
@@ -258,12 +256,11 @@ class RerunSink:
                 indexes=[times],
                 columns=rr.Scalars.columns(scalars=chunk["theta_rad"] - chunk[self._reference]),
             )
-        if self._poses is not None or self._frames is not None:
+        if self._poses is not None:
             qpos = np.column_stack([chunk[n] for n in self._qpos])
-            if self._poses is not None:
-                self._poses.send(stream, times, qpos)
-            if self._frames is not None:
-                self._frames.send(chunk["time_s"], qpos)
+            self._poses.send(stream, times, qpos)
+        if self._frames is not None:
+            self._frames.send(chunk)
         count = len(chunk["time_s"])
         for name, (axes, _) in self.markers.items():
             positions = np.column_stack([chunk[a] if a else np.zeros(count) for a in axes])
@@ -299,21 +296,18 @@ def log_result(recording: RerunRecording, prefix: str, result: Result, model=Non
 
 
 class _VideoStream:
-    """A run's frames, rendered from its poses as the rows arrive and logged as H.264
-    samples on the run's timeline (:mod:`.video`)."""
+    """A run's frames (:class:`~hydromj.logging.video.RunFrames`) encoded as they come and
+    logged as H.264 samples on the run's timeline."""
 
-    def __init__(self, stream, entity: str, model, settings: VideoSettings) -> None:
-        self._renderer = FrameRenderer(model, settings)
+    def __init__(self, stream, entity: str, model, settings: VideoSettings, names) -> None:
+        self._frames = RunFrames(model, settings, names)
         self._encoder = H264Encoder(settings)
-        self._clock = FrameClock(settings.fps)
         self._stream, self._entity = stream, entity
         stream.log(entity, rr.VideoStream(codec=rr.VideoCodec.H264), static=True)
-        self.frames = 0
 
-    def send(self, times_s: np.ndarray, qpos: np.ndarray) -> None:
-        for row in self._clock.rows(times_s):
-            self._log(self._encoder.encode(self._renderer.render(qpos[row])))
-            self.frames += 1
+    def send(self, chunk: dict[str, np.ndarray]) -> None:
+        for image in self._frames.frames(chunk):
+            self._log(self._encoder.encode(image))
 
     def _log(self, samples) -> None:
         if not samples:
@@ -330,4 +324,4 @@ class _VideoStream:
         try:
             self._log(self._encoder.encode(None))
         finally:
-            self._renderer.close()
+            self._frames.close()

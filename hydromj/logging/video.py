@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import math
 import os
 import warnings
 from collections.abc import Iterator
@@ -24,6 +23,7 @@ import mujoco
 import numpy as np
 
 from hydromj.errors import ParameterError, RenderError
+from hydromj.logging.layout import QPOS_PREFIX
 from hydromj.params import param, validate
 
 PACKAGES = "Debian's libegl1 and libgl1-mesa-dri (MUJOCO_GL=egl), or libosmesa6 (MUJOCO_GL=osmesa)"
@@ -141,14 +141,6 @@ def _camera(model: mujoco.MjModel, name: str) -> int | mujoco.MjvCamera:
     return free
 
 
-def frame_times(start_s: float, end_s: float, fps: float) -> np.ndarray:
-    """The frames' times [s] from ``start_s`` to ``end_s`` at ``fps``: ``k / fps`` on the
-    run's clock."""
-    first = math.ceil(start_s * fps - 1e-9)
-    last = math.floor(end_s * fps + 1e-9)
-    return np.arange(first, last + 1) / fps
-
-
 class FrameClock:
     """Picks, chunk by chunk of recorded rows, the rows whose poses make the frames: for
     each frame time the last row at or before it (the first row for any before it)."""
@@ -177,7 +169,7 @@ class H264Encoder:
         codec = av.CodecContext.create("libx264", "w")
         codec.width, codec.height = int(settings.width_px), int(settings.height_px)
         codec.pix_fmt = "yuv420p"
-        rate = Fraction(settings.fps).limit_denominator(1000)
+        rate = _rate(settings)
         codec.framerate = rate
         codec.time_base = 1 / rate
         codec.options = {"tune": "zerolatency", "preset": "veryfast", "bf": "0"}
@@ -207,26 +199,49 @@ class Mp4Writer:
 
         self.path = path
         self._container = av.open(str(path), "w")
-        stream = self._container.add_stream(
-            "libx264", rate=Fraction(settings.fps).limit_denominator(1000)
-        )
+        stream = self._container.add_stream("libx264", rate=_rate(settings))
         stream.width, stream.height = int(settings.width_px), int(settings.height_px)
         stream.pix_fmt = "yuv420p"
         self._stream = stream
-        self.frames = 0
 
     def write(self, image: np.ndarray) -> None:
         import av
 
         frame = av.VideoFrame.from_ndarray(image, format="rgb24")
         self._container.mux(self._stream.encode(frame))
-        self.frames += 1
 
     def close(self) -> None:
         container, self._container = getattr(self, "_container", None), None
         if container is not None:
             container.mux(self._stream.encode(None))
             container.close()
+
+
+class RunFrames:
+    """A run's frames from its rows as they arrive: the poses of the rows
+    :class:`FrameClock` picks, rendered (:class:`FrameRenderer`); ``names`` are the run's
+    trace names, which must hold every ``qpos_k``."""
+
+    def __init__(self, model: mujoco.MjModel, settings: VideoSettings, names) -> None:
+        self.qpos_names = [f"{QPOS_PREFIX}{k}" for k in range(model.nq)]
+        missing = sorted(set(self.qpos_names) - set(names))
+        if missing:
+            raise ValueError(f"a video needs every qpos_k among the run's traces: no {missing}")
+        self._renderer = FrameRenderer(model, settings)
+        self._clock = FrameClock(settings.fps)
+
+    def frames(self, chunk: dict[str, np.ndarray]) -> Iterator[np.ndarray]:
+        """The frames due in this chunk of rows, in order."""
+        qpos = np.column_stack([chunk[n] for n in self.qpos_names])
+        for row in self._clock.rows(chunk["time_s"]):
+            yield self._renderer.render(qpos[row])
+
+    def close(self) -> None:
+        self._renderer.close()
+
+
+def _rate(settings: VideoSettings) -> Fraction:
+    return Fraction(settings.fps).limit_denominator(1000)
 
 
 class Mp4Sink:
@@ -239,30 +254,22 @@ class Mp4Sink:
         self.path = check_writable(Path(path))
         self.model = model
         self.settings = settings
-        self.frames = 0
-        self._renderer: FrameRenderer | None = None
+        self._frames: RunFrames | None = None
         self._writer: Mp4Writer | None = None
 
     def open(self, names, metadata) -> None:
-        qpos = [n for n in names if n.startswith("qpos_")]
-        if len(qpos) != self.model.nq:
-            raise ValueError("Mp4Sink: a video needs every qpos_k among the run's traces")
-        self._qpos = [f"qpos_{k}" for k in range(self.model.nq)]
-        self._renderer = FrameRenderer(self.model, self.settings)
+        self._frames = RunFrames(self.model, self.settings, names)
         self._writer = Mp4Writer(self.path, self.settings)
-        self._clock = FrameClock(self.settings.fps)
 
     def write(self, chunk) -> None:
-        if self._renderer is None or self._writer is None:
+        if self._frames is None or self._writer is None:
             return
-        qpos = np.column_stack([chunk[n] for n in self._qpos])
-        for row in self._clock.rows(chunk["time_s"]):
-            self._writer.write(self._renderer.render(qpos[row]))
-            self.frames += 1
+        for image in self._frames.frames(chunk):
+            self._writer.write(image)
 
     def close(self, result) -> None:
         if self._writer is not None:
             self._writer.close()
-        if self._renderer is not None:
-            self._renderer.close()
-        self._renderer = self._writer = None
+        if self._frames is not None:
+            self._frames.close()
+        self._frames = self._writer = None

@@ -176,8 +176,8 @@ def arm_loop_verdict(run: ArmRun, settle_s: float) -> ArmLoopVerdict:
 
 
 def _fixed_point(loop, x, steps, time_s, warmstart, known):
-    """Newton on ``tick(x) = x`` from ``x``: the state, the tick's Jacobian there and the
-    scaled residual."""
+    """Newton on ``tick(x) = x`` from ``x``: the state it ends at, the tick's Jacobian at
+    that state (None where Newton did not converge) and the scaled residual there."""
     x = x.copy()
 
     def scaled_move(state: np.ndarray) -> np.ndarray:
@@ -187,11 +187,10 @@ def _fixed_point(loop, x, steps, time_s, warmstart, known):
 
     moved = scaled_move(x)
     residual = float(np.abs(moved).max()) * 1e-6
-    jacobian = np.eye(len(x))
     for _ in range(NEWTON_ITERATIONS):
-        jacobian = _jacobian(loop, x, steps, time_s, warmstart, known)
         if residual < NEWTON_TOLERANCE:
             break
+        jacobian = _jacobian(loop, x, steps, time_s, warmstart, known)
         keep = ~_frozen(jacobian) & known
         scaled = jacobian[np.ix_(keep, keep)]
         correction = np.zeros(len(x))
@@ -205,7 +204,9 @@ def _fixed_point(loop, x, steps, time_s, warmstart, known):
                 break
             share *= 0.5
         x, moved, residual = trial, trial_moved, trial_residual
-    return x, jacobian, residual
+    if residual >= NEWTON_TOLERANCE:
+        return x, None, residual  # no fixed point: the caller refuses it
+    return x, _jacobian(loop, x, steps, time_s, warmstart, known), residual
 
 
 def _jacobian(loop, x, steps, time_s, warmstart, known) -> np.ndarray:

@@ -56,6 +56,7 @@ class NominalArm:
         self.sensor_site = arm.sensor_site
         self.tool_body = arm.tool_body
         self.accelerometer_site = arm.accelerometer_site
+        self._tool_bodies = _subtree(model, arm.tool_body)
         self._posed: np.ndarray | None = None  # the q the data's kinematics are at
         self._com = False
         self._jp = np.zeros((3, model.nv))
@@ -118,19 +119,12 @@ class NominalArm:
         m, d = self.model, self.data
         centre = d.subtree_com[self.tool_body]
         total = np.zeros((3, 3))
-        for body in range(self.tool_body, m.nbody):
-            if body != self.tool_body and not self._in_tool(body):
-                continue
+        for body in self._tool_bodies:
             frame = d.ximat[body].reshape(3, 3)
             r = d.xipos[body] - centre
             total += frame @ np.diag(m.body_inertia[body]) @ frame.T
             total += m.body_mass[body] * (r @ r * np.eye(3) - np.outer(r, r))
         return total
-
-    def _in_tool(self, body: int) -> bool:
-        while body > self.tool_body:
-            body = int(self.model.body_parentid[body])
-        return body == self.tool_body
 
     def wrench_from_sensor(
         self,
@@ -171,6 +165,15 @@ class NominalArm:
         arm = d.site_xpos[self.task_site] - d.site_xpos[self.sensor_site]
         moment_task = moment - _cross(arm, force)
         return np.array([force[0], force[2], -moment_task[1]])
+
+
+def _subtree(model: mujoco.MjModel, root: int) -> list[int]:
+    """``root`` and every body below it (MuJoCo numbers a body after its parent)."""
+    bodies = [root]
+    for body in range(root + 1, model.nbody):
+        if int(model.body_parentid[body]) in bodies:
+            bodies.append(body)
+    return bodies
 
 
 def joint_reduced_model(

@@ -6,8 +6,10 @@ after every step."""
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import weakref
+from collections.abc import Callable, Sequence
 
 import mujoco
 import numpy as np
@@ -165,3 +167,43 @@ class CircuitPlant:
     def time_s(self) -> float:
         """Simulated time [s]."""
         return float(self.data.time)
+
+
+@dataclasses.dataclass(frozen=True)
+class OpenLoopSamples:
+    """A plant driven open loop, sampled: times [s], MuJoCo's ``qpos``, the circuit's states
+    (the supply pressure, then each branch's four: :class:`~hydromj.sim.circuit_reference.
+    MachineTrace`'s layout) and MuJoCo's whole activation (a folded vane's rotor in it)."""
+
+    time_s: np.ndarray
+    qpos: np.ndarray
+    states: np.ndarray
+    act: np.ndarray
+
+
+def sample_open_loop(
+    scene: CircuitScene,
+    currents: Callable[[float], Sequence[float]],
+    timestep_s: float,
+    duration_s: float,
+    samples: int,
+) -> OpenLoopSamples:
+    """Step ``scene``'s plant at ``timestep_s`` [s] with the valve currents ``currents(t)``
+    [A] set before every step, and sample it ``samples`` times, every ``duration_s /
+    samples`` (the first a period in: the samples of a BDF reference on ``samples + 1``
+    points, less its start)."""
+    plant = CircuitPlant(scene, timestep_s=timestep_s)
+    per_sample = round(duration_s / samples / timestep_s)
+    times, qpos, states, act = [], [], [], []
+    try:
+        for _ in range(samples):
+            for _ in range(per_sample):
+                plant.set_currents(currents(plant.time_s))
+                plant.step()
+            times.append(plant.time_s)
+            qpos.append(plant.data.qpos.copy())
+            states.append([plant.supply_pressure_pa, *plant.branch_states().ravel()])
+            act.append(plant.data.act.copy())
+    finally:
+        plant.close()
+    return OpenLoopSamples(np.array(times), np.array(qpos), np.array(states), np.array(act))

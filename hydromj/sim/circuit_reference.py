@@ -208,7 +208,7 @@ def simulate_machine(
     n = len(spec.branches)
     size = circuit_size(n)
     folded = [k for k, b in enumerate(spec.branches) if b.rotor is not None]
-    slots = {k: rotor_slot(p, k) for k in folded}
+    slots = {k: (j, rotor_slot(p, k)) for j, k in enumerate(folded)}  # its rotor's, the block's
     nq, nv = model.nq, model.nv
     y0 = np.zeros(size)
     rotors0 = np.zeros(2 * len(folded))
@@ -218,7 +218,7 @@ def simulate_machine(
         states = activation[b.member.act_adr]
         y0[state_base(k) : state_base(k) + BRANCH_STATES] = states[:BRANCH_STATES]
         if k in slots:
-            j = folded.index(k)
+            j = slots[k][0]
             rotors0[2 * j : 2 * j + 2] = states[[ROTOR_POSITION, ROTOR_RATE]]
     ids = [b.member.actuator_id for b in spec.branches]
     retracted = np.array([b.actuator.branch_values()["retracted_length"] for b in spec.branches])
@@ -248,21 +248,21 @@ def simulate_machine(
             inputs[BRANCH_INPUTS * k + EXTENSION_RATE] = moment[i] @ data.qvel
             block[size + k] = position
             if k in slots:
-                j = folded.index(k)
+                j, slot = slots[k]
                 block[size + k] = x[top + 2 * j]
-                block[slots[k]] = x[top + 2 * j + 1]
-                block[slots[k] + 1] = position
+                block[slot] = x[top + 2 * j + 1]
+                block[slot + 1] = position
         circuit_block_rhs(block, inputs, p, rates)
         force = np.zeros(nv)
         d_rotors = np.empty(2 * len(folded))
         for k, i in enumerate(ids):
             rate = inputs[BRANCH_INPUTS * k + EXTENSION_RATE]
             if k in slots:
-                j = folded.index(k)
+                j, slot = slots[k]
                 torque = circuit_shaft_torque(
-                    block[size + k], block[slots[k]], block[slots[k] + 1], rate, p, param_base(k)
+                    block[size + k], block[slot], block[slot + 1], rate, p, param_base(k)
                 )
-                d_rotors[2 * j], d_rotors[2 * j + 1] = rates[size + k], rates[slots[k]]
+                d_rotors[2 * j], d_rotors[2 * j + 1] = rates[size + k], rates[slot]
             else:
                 torque = rod_force(block, inputs, p, k)
             force += moment[i] * torque
@@ -270,7 +270,6 @@ def simulate_machine(
         mujoco.mj_solveM(model, data, acc, (force + data.qfrc_passive - data.qfrc_bias)[None, :])
         return np.concatenate([data.qvel.copy(), acc[0], rates[:size], d_rotors])
 
-    start_pose(model, data)
     x0 = np.concatenate([data.qpos.copy(), data.qvel.copy(), y0, rotors0])
     atol = np.concatenate(
         [np.full(nq + nv, 1e-10), _atol(y0, size, n)[:size], np.full(len(rotors0), 1e-10)]

@@ -189,12 +189,6 @@ def _branch_rotor(model: mujoco.MjModel, i: int, name: str, kind: str) -> RotorP
             )
         return None
     actdim = int(model.actuator_actnum[i])
-    if actdim not in (BRANCH_STATES, FOLDED_BRANCH_STATES):
-        raise SceneError(
-            f'actuator {name!r} (vane) needs actdim="{BRANCH_STATES}" (on its hinge) or '
-            f'"{FOLDED_BRANCH_STATES}" (folded: its rotor and shaft declared by '
-            f'<numeric name="hydromj:{name}:rotor:FIELD"/>), has {actdim}'
-        )
     return actuator_rotor(model, name, actdim, BRANCH_STATES, FOLDED_BRANCH_STATES)
 
 
