@@ -1,4 +1,5 @@
-"""Command line: ``hydromj run | spec | params | design | sweep | reproduce | scenes | scene``.
+"""Command line: ``hydromj run | view | spec | params | design | sweep | reproduce | scenes |
+scene``.
 Parses the
 arguments into a :class:`~hydromj.RunSpec`, calls the API, reports errors as one line with a
 non-zero exit code."""
@@ -146,6 +147,54 @@ def _video(args: argparse.Namespace, model) -> tuple[Any, list[Any]]:
             raise ParameterError(f"--video {args.video!r}: the file must end in .mp4")
         return None, [Mp4Sink(args.video, model, settings)]
     return settings, []
+
+
+def _view(args: argparse.Namespace) -> int:
+    """``hydromj view``: the scene live in MuJoCo's viewer, the mouse pushing the link."""
+    from hydromj.logging import RerunSink, check_writable
+    from hydromj.view import LiveSession, ViewSettings
+    from hydromj.view.window import ViewerWindow, check_display
+
+    circuit = _circuit_scene_path(args)
+    if circuit is not None:
+        raise ParameterError(
+            f"scene {circuit.stem} is a hydraulic circuit: hydromj view shows the elbow's "
+            "scenes; record a circuit's run with hydromj run --video"
+        )
+    settings = ViewSettings(rate=args.rate, duration_s=args.duration)
+    spec = _spec(argparse.Namespace(**{**vars(args), "duration": None}))
+    check_display()  # before the scene is built: one line, no window
+    out = check_writable(Path(args.record)) if args.record else None
+    with spec.build() as sim:
+        sinks = [RerunSink(out, model=sim.model)] if out is not None else []
+        session: LiveSession | None = None
+
+        def on_key(key: int) -> None:
+            if session is not None:
+                session.press(key)
+
+        window = ViewerWindow(sim.model, sim.data, on_key)
+        session = LiveSession(sim, window, settings, sinks)
+        try:
+            report = session.run()
+        except BaseException as exc:
+            if out is not None:
+                exc.outputs = str(out)  # type: ignore[attr-defined]
+            raise
+    label = "impedance" if spec.controller == "impedance" else "PD servo"
+    ended = "its duration" if report.timed_out else "the window closed"
+    print(f"scene      {sim.scene.name} ({sim.scene.path.name}), {label} control, live")
+    print(
+        f"viewed     {report.simulated_s:.3f} s simulated in {report.wall_s:.2f} s "
+        f"(asked {settings.rate:g} × real time), {report.ticks} ticks, {report.resets} resets; "
+        f"ended by {ended}"
+    )
+    print(f"push       peak {report.peak_push_nm:.2f} N·m on the joint")
+    if out is not None:
+        stopped = report.recording_stopped_at_s
+        upto = "" if stopped is None else f" (up to the first reset, at {stopped:.3f} s)"
+        print(f"written    {out}{upto}")
+    return 0
 
 
 def _circuit_spec(args: argparse.Namespace, path: Path):
@@ -598,6 +647,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="also stream to a running Rerun viewer (default URL: the local one)",
     )
     run.set_defaults(func=_run)
+    view = sub.add_parser(
+        "view",
+        help="watch a scene live in MuJoCo's viewer and push the link with the mouse "
+        "(double-click it, ctrl+right-drag); space pauses, → steps, backspace resets",
+    )
+    _add_spec_arguments(view)
+    view.add_argument("--rate", type=float, default=1.0, help="simulated s per wall-clock s")
+    view.add_argument("--record", metavar="FILE.rrd", help="also record the session")
+    view.set_defaults(func=_view)
     spec = sub.add_parser("spec", help="print the whole run description as TOML (or JSON)")
     _add_spec_arguments(spec)
     spec.add_argument("--json", action="store_true", help="JSON instead of TOML")

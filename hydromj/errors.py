@@ -44,3 +44,7 @@ class OutputError(HydromjError, OSError):
 class RenderError(HydromjError, RuntimeError):
     """Offscreen rendering cannot start here (no GL backend): the message says what to
     install."""
+
+
+class ViewerError(HydromjError, RuntimeError):
+    """MuJoCo's viewer cannot open here (no display): the message says what to do."""

@@ -41,6 +41,8 @@ def refusal(plant: MujocoPlant, controller: object) -> str | None:
         return "the plain path (run.fast_path = false) steps the hydraulics in Python"
     if plant.driver is not None:
         return f"the environment's driver ({type(plant.driver).__name__}) runs in Python"
+    if plant.data.xfrc_applied.any():
+        return "forces applied from outside (xfrc_applied) are read by the Python loop"
     if type(controller) not in (ImpedanceController, PDServo):
         return f"a controller of its own ({type(controller).__name__}) runs in Python"
     if type(controller.trajectory) not in TRAJECTORY_CODES:

@@ -88,37 +88,16 @@ def run_loop(
     if reset:
         plant.reset()
         controller.reset(plant.period_s)
-    names = (
-        PLANT_TRACES
-        + tuple(controller.signal_names)
-        + tuple(plant.signal_names)
-        + tuple(plant.pose_names)
+    recorder = Recorder(
+        trace_names(plant, controller), sinks, dict(metadata or {}), chunk_ticks, keep_traces
     )
-    recorder = Recorder(names, sinks, dict(metadata or {}), chunk_ticks, keep_traces)
     error: BaseException | None = None
     try:
         if compiled is not None:
             ticks -= compiled(recorder, ticks)
         for _ in range(ticks):
-            meas = plant.measure()
-            out = controller.update(meas)
-            plant.apply(out.current_a)
-            vane, vane_speed, tip = plant.actuator_state()
-            row = (
-                meas.time_s,
-                meas.angle_rad,
-                meas.velocity_rad_s,
-                vane,
-                vane_speed,
-                out.current_a,
-                meas.p1_pa,
-                meas.p2_pa,
-                meas.p1_pa - meas.p2_pa,
-                meas.contact_torque_nm,
-                tip,
-            )  # PLANT_TRACES
-            recorder.append(row + tuple(out.signals) + plant.signals() + plant.pose())
-            plant.advance()
+            recorder.append(control_tick(plant, controller))
+            plant.advance()  # after the row is kept: a failing step loses no tick
     except BaseException as exc:
         error = exc
         raise
@@ -129,3 +108,37 @@ def run_loop(
         if error is not None:
             error.result = result  # type: ignore[attr-defined]
     return result
+
+
+def trace_names(plant: Plant, controller: Controller) -> tuple[str, ...]:
+    """The names of a row of :func:`control_tick`: the plant's traces, the controller's
+    signals, the environment's signals, the poses."""
+    return (
+        PLANT_TRACES
+        + tuple(controller.signal_names)
+        + tuple(plant.signal_names)
+        + tuple(plant.pose_names)
+    )
+
+
+def control_tick(plant: Plant, controller: Controller) -> tuple[float, ...]:
+    """A tick's control in Python: measure, control, set the current to hold; the row of
+    the tick's start (:func:`trace_names`). The caller then advances the plant."""
+    meas = plant.measure()
+    out = controller.update(meas)
+    plant.apply(out.current_a)
+    vane, vane_speed, tip = plant.actuator_state()
+    row = (
+        meas.time_s,
+        meas.angle_rad,
+        meas.velocity_rad_s,
+        vane,
+        vane_speed,
+        out.current_a,
+        meas.p1_pa,
+        meas.p2_pa,
+        meas.p1_pa - meas.p2_pa,
+        meas.contact_torque_nm,
+        tip,
+    )  # PLANT_TRACES
+    return row + tuple(out.signals) + plant.signals() + plant.pose()

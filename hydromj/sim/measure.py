@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import mujoco
+import numpy as np
 
 from hydromj.bridge.readings import constraint_torque
 
@@ -30,3 +31,20 @@ def environment_torque(model: mujoco.MjModel, data: mujoco.MjData, dof: int) -> 
             mujoco.mj_isSparse(model),
         )
     )
+
+
+def applied_torque(model: mujoco.MjModel, data: mujoco.MjData, dof: int) -> float:
+    """The torque on ``dof`` of the forces and torques applied to bodies from outside
+    (``xfrc_applied``: a hand in the viewer pushing a link, say) [N·m]: each body's
+    ``J(com)ᵀ [f; t]`` on the joint, from the current kinematics. 0 where none is applied."""
+    bodies = [b for b in range(1, model.nbody) if data.xfrc_applied[b].any()]
+    if not bodies:
+        return 0.0
+    jacp = np.empty((3, model.nv))
+    jacr = np.empty((3, model.nv))
+    torque = 0.0
+    for b in bodies:
+        mujoco.mj_jacBodyCom(model, data, jacp, jacr, b)
+        wrench = data.xfrc_applied[b]
+        torque += float(jacp[:, dof] @ wrench[:3] + jacr[:, dof] @ wrench[3:])
+    return torque

@@ -27,7 +27,7 @@ from hydromj.hydraulics.layout import (
 )
 from hydromj.hydraulics.steady_state import held_vane_state
 from hydromj.params import HydraulicParams
-from hydromj.sim.measure import environment_torque
+from hydromj.sim.measure import applied_torque, environment_torque
 from hydromj.sim.run_config import RunConfig
 from hydromj.sim.scene import Scene, check_actuator_params, check_rotor_step
 
@@ -116,16 +116,22 @@ class MujocoPlant:
 
     def measure(self) -> Measurement:
         """The sensor readings of the current state (the environment's driver, if any, sees
-        them: a roof decides here whether it breaks)."""
+        them: a roof decides here whether it breaks). The contact torque is the constraints'
+        and the forces applied from outside (``xfrc_applied``: the viewer's push) together, as
+        a torque sensor in the joint would read them."""
         d = self.data
+        dof = self.scene.elbow_dof_adr
         adr = self.actuator.act_adr
+        torque = environment_torque(self.model, d, dof)
+        if d.xfrc_applied.any():  # only then: the plain sum stays the compiled loop's bits
+            torque += applied_torque(self.model, d, dof)
         meas = Measurement(
             time_s=d.time,
             angle_rad=float(d.qpos[self.scene.elbow_qpos_adr]),
             velocity_rad_s=float(d.qvel[self.scene.elbow_dof_adr]),
             p1_pa=float(d.act[adr + CHAMBER1_PRESSURE]),
             p2_pa=float(d.act[adr + CHAMBER2_PRESSURE]),
-            contact_torque_nm=environment_torque(self.model, d, self.scene.elbow_dof_adr),
+            contact_torque_nm=torque,
         )
         if self.driver is not None:
             self.driver.tick(self.model, d, meas)

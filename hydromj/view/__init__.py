@@ -1,0 +1,11 @@
+"""Watching a scene live: MuJoCo's viewer on the running controller and hydraulics.
+
+:mod:`~hydromj.view.session` paces the ticks to the wall clock and reads the keys,
+:mod:`~hydromj.view.overlay` writes the numbers shown over the scene, and
+:mod:`~hydromj.view.window` is MuJoCo's passive viewer behind the small :class:`Screen`
+interface the session draws on (a test draws on its own).
+"""
+
+from hydromj.view.session import LiveSession, Screen, ViewSettings
+
+__all__ = ["LiveSession", "Screen", "ViewSettings"]

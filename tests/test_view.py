@@ -1,0 +1,397 @@
+"""Watching a scene live (hydromj.view): the mouse's push read as a torque on the joint and
+yielded to as the impedance asks, the pace, pause, one tick and reset, a failing session's
+recording kept, the refusals in one line, and MuJoCo's real viewer on a virtual display."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import time
+
+import mujoco
+import numpy as np
+import pytest
+
+from hydromj.cli import main
+from hydromj.errors import ParameterError
+from hydromj.hydraulics.layout import CHAMBER1_PRESSURE
+from hydromj.logging import NpzSink
+from hydromj.sim.measure import applied_torque
+from hydromj.spec import RunSpec
+from hydromj.view import LiveSession, ViewSettings
+from hydromj.view.overlay import overlay_text
+from hydromj.view.session import KEY_BACKSPACE, KEY_RIGHT, KEY_SPACE
+
+FRAME_S = 1.0 / 60.0
+
+
+class FakeClock:
+    """Wall-clock time that passes only when the session sleeps: the pace is then exact."""
+
+    def __init__(self) -> None:
+        self.now = 100.0
+
+    def __call__(self) -> float:
+        return self.now
+
+    def sleep(self, seconds: float) -> None:
+        self.now += seconds
+
+
+class FakeScreen:
+    """A screen of ``frames`` frames; ``actions[k]`` runs at the k-th sync (a push, a key, the
+    viewer's own reset), ``every`` at each sync."""
+
+    def __init__(self, frames: int, actions=None, every=None) -> None:
+        self.frames, self.actions, self.every = frames, dict(actions or {}), every
+        self.synced = 0
+        self.shown: list[tuple[str, str]] = []
+        self.closed = False
+        self.times: list[float] = []
+
+    def is_running(self) -> bool:
+        return self.synced < self.frames
+
+    def sync(self) -> None:
+        if self.every is not None:
+            self.every()
+        if self.synced in self.actions:
+            self.actions[self.synced]()
+        self.synced += 1
+
+    def show(self, labels: str, values: str) -> None:
+        self.shown.append((labels, values))
+
+    def close(self) -> None:
+        self.closed = True
+
+
+def _session(scene: str, screen, settings=None, sinks=()):
+    clock = FakeClock()
+    sim = RunSpec(scene=scene).build()
+    session = LiveSession(sim, screen, settings, sinks, clock=clock, sleep=clock.sleep)
+    return sim, session
+
+
+def _horizontal_push(sim, force_n: float):
+    link = sim.model.body("link").id
+
+    def push() -> None:
+        sim.data.xfrc_applied[link] = [force_n, 0.0, 0.0, 0.0, 0.0, 0.0]
+
+    return push
+
+
+def test_a_push_is_read_as_its_torque_about_the_hinge():
+    """A force on the link's centre of mass reads as ``axis · (r × F)`` about the hinge, to
+    rounding; a torque applied to the link, as its component on the axis."""
+    sim = RunSpec(scene="free_space").build()
+    with sim:
+        m, d = sim.model, sim.data
+        d.qpos[sim.scene.elbow_qpos_adr] = 0.4
+        mujoco.mj_forward(m, d)
+        link = m.body("link").id
+        joint = m.dof_jntid[sim.scene.elbow_dof_adr]
+        axis, anchor = d.xaxis[joint], d.xanchor[joint]
+        force, torque = np.array([3.0, -1.0, 2.0]), np.array([0.5, 0.7, -0.2])
+        d.xfrc_applied[link] = [*force, 0, 0, 0]
+        expected = axis @ np.cross(d.xipos[link] - anchor, force)
+        assert abs(expected) > 0.1
+        assert applied_torque(m, d, sim.scene.elbow_dof_adr) == pytest.approx(expected, 1e-12)
+        assert sim.measure().contact_torque_nm == pytest.approx(expected, 1e-12)
+        d.xfrc_applied[link] = [0, 0, 0, *torque]
+        assert applied_torque(m, d, sim.scene.elbow_dof_adr) == pytest.approx(axis @ torque, 1e-12)
+        d.xfrc_applied[:] = 0.0
+        assert applied_torque(m, d, sim.scene.elbow_dof_adr) == 0.0
+        assert sim.loop_refusal() is None
+
+
+def test_the_link_yields_to_a_push_as_its_impedance_asks(tmp_path):
+    """A steady 20 N push across the link from 1 s on, as the viewer's drag applies it: the
+    controller reads it as τ_e and the impedance filter settles at ``θ_I − θ_d = K_f τ_e /
+    K_d`` (eq. 19 at rest; its slow pole is 7 1/s, so 3 s later it is settled to e⁻²¹).
+    Bound 1e-4 relative: what is left is the link still creeping as the push's lever turns."""
+    frames = round(4.0 / FRAME_S) + 10  # more than the duration needs: it ends the session
+    out = tmp_path / "push.npz"
+    screen = FakeScreen(frames)
+    sim, session = _session("free_space", screen, ViewSettings(duration_s=4.0), [NpzSink(out)])
+    push = _horizontal_push(sim, 20.0)
+    screen.every = lambda: push() if sim.data.time >= 1.0 else None
+    with sim:
+        report = session.run()
+    assert report.timed_out and report.ticks == 4000 and report.resets == 0
+    traces = np.load(out)
+    impedance = sim.controller.impedance
+    tau = traces["contact_torque_nm"][-1]
+    deflection = traces["theta_imp_rad"][-1] - traces["theta_des_rad"][-1]
+    assert abs(tau) > 1.0
+    assert deflection == pytest.approx(
+        impedance.torque_gain * tau / impedance.stiffness_nm_rad, 1e-4
+    )
+    # The link holds within the valve's hysteresis dead band, i_h / K_p = 1.43 mrad, as it
+    # does unpushed (measured 1.36 mrad pushed, 1.43 unpushed); bound 10 % over the band.
+    band = sim.params.hysteresis_half_width_a / sim.controller.gains.kp_a_per_rad
+    assert abs(traces["theta_rad"][-1] - traces["theta_imp_rad"][-1]) < 1.1 * band
+    # the session's peak push, read at its frames, is the traces' (the push is all of τ_e)
+    assert report.peak_push_nm == pytest.approx(np.abs(traces["contact_torque_nm"]).max(), 1e-3)
+    before = traces["time_s"] < 1.0 - 1e-9
+    assert np.abs(traces["contact_torque_nm"][before]).max() == 0.0
+
+
+@pytest.mark.parametrize("rate", [1.0, 2.5])
+def test_the_session_keeps_the_asked_pace(rate):
+    """On a clock that passes only while the session sleeps, simulated time is ``rate`` times
+    the wall clock's to one tick."""
+    screen = FakeScreen(120)
+    sim, session = _session("free_space", screen, ViewSettings(rate=rate))
+    with sim:
+        report = session.run()
+    wall = report.wall_s
+    assert wall == pytest.approx(120 * FRAME_S, 1e-9)
+    assert abs(report.simulated_s - rate * (wall - FRAME_S)) <= 1.5e-3
+    labels, values = screen.shown[-1]
+    assert dict(zip(labels.split("\n"), values.split("\n"), strict=True))["speed"] == (
+        f"{rate:.2f} x real time"
+    )
+
+
+def test_pause_one_tick_and_reset(tmp_path):
+    """Space stops the time, → then runs exactly one tick, space runs again; backspace puts
+    plant and controller back at the start, and the recording ends there."""
+    out = tmp_path / "keys.npz"
+    screen = FakeScreen(60)
+    sim, session = _session("torsional_wall", screen, sinks=[NpzSink(out)])
+    screen.actions = {
+        10: lambda: session.press(KEY_SPACE),
+        20: lambda: session.press(KEY_RIGHT),
+        30: lambda: session.press(KEY_SPACE),
+        40: lambda: session.press(KEY_BACKSPACE),
+    }
+    screen.every = lambda: screen.times.append(sim.data.time)
+    with sim:
+        start_pressure = sim.data.act.copy()
+        report = session.run()
+        times = screen.times
+        period = sim.plant.period_s
+        assert times[12] == times[20] and times[21] == pytest.approx(times[20] + period)
+        assert times[21] == times[30] and times[32] > times[31] > times[30]
+        assert times[42] < 3 * FRAME_S  # after the reset: a couple of frames of time again
+        assert report.resets == 1 and report.recording_stopped_at_s == pytest.approx(times[40])
+    traces = np.load(out)
+    assert traces["time_s"][-1] == pytest.approx(times[40] - period)
+    assert report.ticks == len(traces["time_s"]) + round(times[-1] / period)
+    assert len(start_pressure) == len(sim.data.act)
+
+
+def test_the_viewers_own_reset_resets_the_whole_plant():
+    """MuJoCo's viewer resets the data itself (its Reset button): its activations then read
+    zero pressure. The session notices and resets plant and controller properly."""
+    screen = FakeScreen(40)
+    sim, session = _session("free_space", screen)
+    screen.actions = {20: lambda: mujoco.mj_resetData(sim.model, sim.data)}
+    with sim:
+        sim.reset()
+        start = sim.data.act.copy()
+        report = session.run()
+        assert report.resets == 1
+        assert sim.data.time < 20 * FRAME_S
+        assert sim.data.act[sim.actuator.act_adr + CHAMBER1_PRESSURE] > 1e6  # not zero
+    assert start.any()
+
+
+def test_an_interrupted_session_keeps_its_recording(tmp_path):
+    """Ctrl-C in the middle: the recording holds every tick so far, the error carries it."""
+    out = tmp_path / "stopped.npz"
+    screen = FakeScreen(100)
+    sim, session = _session("free_space", screen, sinks=[NpzSink(out)])
+
+    def interrupt() -> None:
+        raise KeyboardInterrupt
+
+    screen.actions = {30: interrupt}
+    with sim, pytest.raises(KeyboardInterrupt) as info:
+        session.run()
+    traces = np.load(out)
+    assert len(traces["time_s"]) == len(info.value.result) > 400
+    assert screen.closed
+
+
+def test_the_overlay_shows_the_numbers_in_its_units():
+    row = {
+        "time_s": 1.25,
+        "theta_rad": 0.1,
+        "theta_imp_rad": 0.12,
+        "current_a": -0.25,
+        "p1_pa": 12.5e6,
+        "p2_pa": 8e6,
+        "load_pressure_pa": 4.5e6,
+        "contact_torque_nm": -3.0,
+    }
+    labels, values = overlay_text(row, "paused", 0.0, 1.5)
+    shown = dict(zip(labels.split("\n"), values.split("\n"), strict=True))
+    assert shown["P1 / P2"] == "12.50 / 8.00 MPa"
+    assert shown["load pressure"] == "+4.50 MPa"
+    assert shown["theta_I"] == "+0.1200 rad"
+    assert shown["of it, the push"] == "+1.50 N m"
+    assert shown["time"] == "1.250 s, paused"
+    assert (labels + values).isascii()  # the viewer's font draws ASCII only
+
+
+def test_bad_view_settings_are_named():
+    with pytest.raises(ParameterError, match="rate"):
+        ViewSettings(rate=0.0)
+    with pytest.raises(ParameterError, match="duration_s"):
+        ViewSettings(duration_s=-1.0)
+
+
+def test_view_without_a_display_is_one_line(monkeypatch, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["view", "free_space", "--duration", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "DISPLAY is unset" in err and "xvfb-run" in err
+
+
+def test_view_refuses_a_circuit_and_a_bad_rate_in_one_line(monkeypatch, capsys):
+    monkeypatch.setenv("DISPLAY", ":12345")
+    assert main(["view", "boom_ground"]) == 2
+    assert "hydraulic circuit" in capsys.readouterr().err
+    assert main(["view", "free_space", "--rate", "1000"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "ViewSettings.rate" in err
+
+
+# MuJoCo's own viewer on a virtual display ---------------------------------------------------
+def _tool(name: str) -> str | None:
+    """The path of a program the viewer test needs; in CI (HYDROMJ_CI set by .ci/run) a
+    missing one fails the test instead of skipping it."""
+    path = shutil.which(name)
+    if path is None:
+        why = f"{name} is not installed (Debian: apt-get install xvfb x11-apps xdotool)"
+        if os.environ.get("HYDROMJ_CI"):
+            pytest.fail(f"CI must run the viewer test: {why}")
+        pytest.skip(why)
+    return path
+
+
+def read_xwd(data: bytes) -> np.ndarray:
+    """An ``xwd`` screen dump (ZPixmap, 24 or 32 bits a pixel) as RGB, height × width × 3."""
+    header = struct.unpack(">25I", data[:100])
+    header_size, width, height = header[0], header[4], header[5]
+    byte_order, bits_per_pixel, bytes_per_line, colours = (
+        header[7],
+        header[11],
+        header[12],
+        header[19],
+    )
+    start = header_size + 12 * colours
+    pixels = np.frombuffer(data[start : start + bytes_per_line * height], np.uint8)
+    size = bits_per_pixel // 8
+    pixels = pixels.reshape(height, bytes_per_line)[:, : width * size].reshape(height, width, size)
+    return (
+        pixels[..., [2, 1, 0]] if byte_order == 0 else pixels[..., [size - 3, size - 2, size - 1]]
+    )
+
+
+@pytest.fixture
+def virtual_display():
+    """An Xvfb display with GLX (Mesa's llvmpipe renders the viewer); its name."""
+    xvfb = _tool("Xvfb")
+    _tool("xwd")
+    for number in range(97, 120):
+        if not os.path.exists(f"/tmp/.X11-unix/X{number}"):
+            break
+    name = f":{number}"
+    server = subprocess.Popen(
+        [xvfb, name, "-screen", "0", "1280x800x24", "+extension", "GLX", "-nolisten", "tcp"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        deadline = time.monotonic() + 10.0
+        while not os.path.exists(f"/tmp/.X11-unix/X{number}"):
+            if server.poll() is not None or time.monotonic() > deadline:
+                pytest.fail(f"Xvfb {name} did not start")
+            time.sleep(0.05)
+        yield name
+    finally:
+        server.terminate()
+        server.wait(10)
+
+
+def _screenshot(display: str) -> np.ndarray | None:
+    dump = subprocess.run(["xwd", "-root", "-silent", "-display", display], capture_output=True)
+    return read_xwd(dump.stdout) if dump.returncode == 0 and dump.stdout else None
+
+
+def _forearm(shot: np.ndarray) -> np.ndarray:
+    """Where the forearm's blue-grey (rgba 0.7 0.7 0.75) is lit: red and green alike, blue
+    5-25 above them. The viewer's panels and text are neutral greys and reds (measured: about
+    1700 such pixels at 1280x800, all on the link in the 3D view)."""
+    rgb = shot.astype(int)
+    red, green, blue = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    return (abs(red - green) <= 3) & (blue - red >= 5) & (blue - red <= 25) & (red > 60)
+
+
+def _view(display: str, seconds: float) -> subprocess.Popen:
+    env = {**os.environ, "DISPLAY": display}
+    env.pop("MUJOCO_GL", None)
+    command = [sys.executable, "-m", "hydromj", "view", "free_space", "--duration", str(seconds)]
+    return subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+
+
+def test_view_in_mujocos_viewer_under_xvfb(virtual_display):
+    """``hydromj view --duration 2`` on a virtual display: it exits 0 on its own, and a
+    screenshot taken while it runs shows the link (not a blank screen)."""
+    view = _view(virtual_display, 2.0)
+    shots = []
+    while view.poll() is None and len(shots) < 80:
+        time.sleep(0.25)
+        shot = _screenshot(virtual_display)
+        if shot is not None:
+            shots.append(shot)
+    out, err = view.communicate(timeout=60)
+    assert view.returncode == 0, err.decode()
+    assert "ended by its duration" in out.decode()
+    lit = [s for s in shots if (s.max(axis=2) > 60).mean() > 0.05]
+    assert lit, f"{len(shots)} screenshots, all blank"
+    assert _forearm(lit[-1]).sum() > 500
+
+
+def test_a_mouse_drag_in_the_viewer_pushes_the_link(virtual_display):
+    """The user's gesture, by xdotool: double-click the link where a screenshot shows it,
+    then ctrl + right-drag 60 px. MuJoCo's viewer turns the drag into a force on the link,
+    the session reads it as a torque on the joint: the report's peak push is not zero
+    (measured about 100 N·m: MuJoCo's drag spring is stiff against a 100 N·m stall)."""
+    xdotool = _tool("xdotool")
+    view = _view(virtual_display, 8.0)
+    deadline = time.monotonic() + 30.0
+    where = None
+    time.sleep(2.5)  # the link's first second moves it 0.3 rad: aim at it settled
+    while view.poll() is None and where is None and time.monotonic() < deadline:
+        shot = _screenshot(virtual_display)
+        if shot is not None and _forearm(shot).sum() > 500:
+            ys, xs = np.nonzero(_forearm(shot))
+            where = int(np.median(xs)), int(np.median(ys))
+        time.sleep(0.2)
+    assert where is not None, "the link never showed"
+    x, y = where
+    env = {**os.environ, "DISPLAY": virtual_display}
+    gestures = [
+        ["mousemove", str(x), str(y), "click", "1"],
+        ["click", "--repeat", "2", "--delay", "80", "1"],
+        ["keydown", "ctrl", "mousedown", "3"],
+        ["mousemove", str(x + 30), str(y)],
+        ["mousemove", str(x + 60), str(y)],
+        ["mouseup", "3", "keyup", "ctrl"],
+    ]
+    for gesture in gestures:
+        subprocess.run([xdotool, *gesture], env=env, check=True)
+        time.sleep(0.4)
+    out, err = view.communicate(timeout=60)
+    assert view.returncode == 0, err.decode()
+    peak = float(out.decode().split("push       peak ")[1].split()[0])
+    assert peak > 1.0, out.decode()
