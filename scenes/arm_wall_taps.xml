@@ -5,8 +5,19 @@
        1e4 N/m; only the tool's tip meets it. -->
   <compiler angle="radian"/>
   <include file="../models/sarcos_arm/arm.xml"/>
+  <visual>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.4 0.4 0.4" specular="0.1 0.1 0.1"/>
+    <rgba haze="0.15 0.2 0.25 1"/>
+  </visual>
+  <asset>
+    <texture name="hydromj_sky" type="skybox" builtin="gradient" rgb1="0.42 0.55 0.68" rgb2="0.06 0.08 0.11" width="256" height="1536"/>
+    <texture name="hydromj_floor" type="2d" builtin="checker" rgb1="0.27 0.29 0.31" rgb2="0.2 0.22 0.24" width="256" height="256" mark="edge" markrgb="0.34 0.36 0.38"/>
+    <material name="hydromj_floor" texture="hydromj_floor" texrepeat="4 4" texuniform="true" reflectance="0.08"/>
+  </asset>
   <worldbody>
-    <geom name="floor" type="plane" size="2 2 0.1" rgba="0.6 0.65 0.6 1" contype="0"
+    <light name="hydromj_key" pos="-0.465 -1.375 2.2" dir="0.825 1.375 -1.65" diffuse="0.6 0.6 0.6" castshadow="true"/>
+    <camera name="scene" pos="-0.89278 -1.78916 1.13524" xyaxes="0.819152 -0.573576 0 0.148453 0.212012 0.965926" fovy="45"/>
+    <geom name="floor" type="plane" size="2 2 0.1" material="hydromj_floor" contype="0"
           conaffinity="0"/>
     <!-- the wall's face at x = 0.60 m: the tip sphere (r = 0.01 m) meets it at 0.59 m -->
     <geom name="wall" type="box" pos="0.70 0 0.8" size="0.1 0.3 0.3" condim="1"

@@ -5,6 +5,15 @@
 <mujoco model="swaying_pole">
   <compiler angle="radian"/>
   <include file="../models/sarcos_elbow/elbow.xml"/>
+  <visual>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.4 0.4 0.4" specular="0.1 0.1 0.1"/>
+    <rgba haze="0.15 0.2 0.25 1"/>
+  </visual>
+  <asset>
+    <texture name="hydromj_sky" type="skybox" builtin="gradient" rgb1="0.42 0.55 0.68" rgb2="0.06 0.08 0.11" width="256" height="1536"/>
+    <texture name="hydromj_floor" type="2d" builtin="checker" rgb1="0.27 0.29 0.31" rgb2="0.2 0.22 0.24" width="256" height="256" mark="edge" markrgb="0.34 0.36 0.38"/>
+    <material name="hydromj_floor" texture="hydromj_floor" texrepeat="4 4" texuniform="true" reflectance="0.08"/>
+  </asset>
   <custom>
     <text name="hydromj:description" data="a swaying pole: K_e = 112.985 N·m/rad at theta_e = 0.1 rad, swaying ±0.01 rad at 1 Hz"/>
     <text name="hydromj:environment" data="swaying_pole"/>
@@ -15,7 +24,9 @@
     <numeric name="hydromj:environment:sway_frequency_hz" data="1.0"/>
   </custom>
   <worldbody>
-    <light pos="0 -2 1" dir="0 1 -0.5"/>
+    <light name="hydromj_key" pos="-0.95889 -1.00751 0.914007" dir="0.640505 1.06751 -1.28101" diffuse="0.6 0.6 0.6" castshadow="true"/>
+    <geom name="hydromj_floor" type="plane" pos="-0.318385 0.06 -0.844007" size="1.89192 1.89192 0.05" material="hydromj_floor" contype="0" conaffinity="0"/>
+    <camera name="scene" pos="0.705111 -1.4017 0.111128" xyaxes="0.819152 0.573576 -0 -0.148453 0.212012 0.965926" fovy="45"/>
     <body name="pole" mocap="true" pos="0.0 0.06 0.0"><geom name="face" type="box" priority="1" size="0.3 0.3 0.3" pos="-0.3683180412123823 0.0 -0.4655553893120279" euler="0.0 0.1 0.0" condim="1" solref="-25.973523914394644 -0.0" solimp="0.0001 0.0001 0.001 0.5 2.0" rgba="0.6 0.5 0.3 0.8"/></body>
   </worldbody>
 </mujoco>

@@ -32,7 +32,8 @@ def test_every_trace_is_in_its_entity_with_the_same_values(wall_run):
         if name not in traces:
             continue  # the PD servo's desired velocity
         entry = recording[f"/{series.entity}"]
-        np.testing.assert_array_equal(entry["Scalars:scalars"][:, 0], traces[name], err_msg=name)
+        plotted = traces[name] * series.scale  # pressures in MPa, the rest as traced
+        np.testing.assert_array_equal(entry["Scalars:scalars"][:, 0], plotted, err_msg=name)
         assert entry["static"]["SeriesLines:names"] == [[series.label]]
         assert "[" in series.label  # the unit
         np.testing.assert_allclose(entry["time_s"], traces["time_s"], rtol=0, atol=2e-9)

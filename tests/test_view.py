@@ -329,17 +329,19 @@ def _screenshot(display: str) -> np.ndarray | None:
 
 def _forearm(shot: np.ndarray) -> np.ndarray:
     """Where the forearm's blue-grey (rgba 0.7 0.7 0.75) is lit: red and green alike, blue
-    5-25 above them. The viewer's panels and text are neutral greys and reds (measured: about
-    1700 such pixels at 1280x800, all on the link in the 3D view)."""
+    5-25 above them, red over 110 (the floor's darker checker is alike in hue). The viewer's
+    panels and text are neutral greys and reds (measured: about 1200 such pixels at
+    1280x800, all on the link)."""
     rgb = shot.astype(int)
     red, green, blue = rgb[..., 0], rgb[..., 1], rgb[..., 2]
-    return (abs(red - green) <= 3) & (blue - red >= 5) & (blue - red <= 25) & (red > 60)
+    return (abs(red - green) <= 3) & (blue - red >= 5) & (blue - red <= 25) & (red > 110)
 
 
-def _view(display: str, seconds: float) -> subprocess.Popen:
+def _view(display: str, seconds: float, *more: str) -> subprocess.Popen:
     env = {**os.environ, "DISPLAY": display}
     env.pop("MUJOCO_GL", None)
     command = [sys.executable, "-m", "hydromj", "view", "free_space", "--duration", str(seconds)]
+    command += more
     return subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
 
 
@@ -365,19 +367,22 @@ def test_a_mouse_drag_in_the_viewer_pushes_the_link(virtual_display):
     """The user's gesture, by xdotool: double-click the link where a screenshot shows it,
     then ctrl + right-drag 60 px. MuJoCo's viewer turns the drag into a force on the link,
     the session reads it as a torque on the joint: the report's peak push is not zero
-    (measured about 100 N·m: MuJoCo's drag spring is stiff against a 100 N·m stall)."""
+    (measured 370-420 N·m for xdotool's sudden 30 px jumps: MuJoCo's drag is a stiff spring,
+    and the link, 0.09 rad per N·m compliant under the paper's impedance, lags the mouse)."""
     xdotool = _tool("xdotool")
-    view = _view(virtual_display, 8.0)
-    deadline = time.monotonic() + 30.0
-    where = None
-    time.sleep(2.5)  # the link's first second moves it 0.3 rad: aim at it settled
+    view = _view(virtual_display, 8.0, "--set", "trajectory.amplitude_rad=0")  # held still
+    deadline = time.monotonic() + 40.0
+    where = last = None
     while view.poll() is None and where is None and time.monotonic() < deadline:
         shot = _screenshot(virtual_display)
         if shot is not None and _forearm(shot).sum() > 500:
             ys, xs = np.nonzero(_forearm(shot))
-            where = int(np.median(xs)), int(np.median(ys))
-        time.sleep(0.2)
-    assert where is not None, "the link never showed"
+            now = int(np.median(xs)), int(np.median(ys))
+            if last is not None and max(abs(now[0] - last[0]), abs(now[1] - last[1])) <= 2:
+                where = now  # two screenshots agree: the viewer's camera is set, the link still
+            last = now
+        time.sleep(0.3)
+    assert where is not None, "the link never showed still"
     x, y = where
     env = {**os.environ, "DISPLAY": virtual_display}
     gestures = [

@@ -21,6 +21,7 @@ import numpy as np
 from hydromj.environments.base import FACE_GEOM, TIP_GEOM, Environment, Tip, find_tip, number
 from hydromj.environments.brittle_roof import BrittleRoof
 from hydromj.environments.contact import SOLIMP, torsional_contact_parameters
+from hydromj.environments.dressing import dressing
 from hydromj.environments.free_space import FreeSpace
 from hydromj.environments.spring_paddle import SpringPaddle
 from hydromj.environments.swaying_pole import SwayingPole
@@ -53,7 +54,12 @@ BUILTIN: dict[str, Environment] = {
 
 
 def _document(
-    env: Environment, name: str, model_part: str, tip: Tip, solref: tuple[float, float]
+    env: Environment,
+    name: str,
+    model_part: str,
+    tip: Tip,
+    solref: tuple[float, float],
+    dress: tuple[str, str] = ("", ""),
 ) -> str:
     numbers = "".join(
         f'\n    <numeric name="hydromj:environment:{field}" data="{number(value)}"/>'
@@ -68,13 +74,12 @@ def _document(
         "     compiled model for the pair of bodies in contact (both inverse weights). -->\n"
         f'<mujoco model="{name}">\n'
         '  <compiler angle="radian"/>\n'
-        f"  {model_part}\n"
-        "  <custom>\n"
+        f"  {model_part}\n" + dress[0] + "  <custom>\n"
         f'    <text name="hydromj:description" data="{env.describe()}"/>\n'
         f'    <text name="hydromj:environment" data="{env.kind}"/>{numbers}\n'
         "  </custom>\n"
         "  <worldbody>\n"
-        '    <light pos="0 -2 1" dir="0 1 -0.5"/>\n'
+        + dress[1]
         + (f"    {bodies}\n" if bodies else "")
         + "  </worldbody>\n"
         + "</mujoco>\n"
@@ -206,7 +211,7 @@ def _scene_text(env: Environment, name: str, written: str, absolute: str) -> str
     # gives the contact parameters and is probed as the scene itself.
     draft = _compile(_document(env, name, absolute, tip, (-1.0, 0.0)), name)
     _probe(draft, env)
-    return _document(env, name, written, tip, _solref(env, draft))
+    return _document(env, name, written, tip, _solref(env, draft), dressing(draft))
 
 
 def write_scene(

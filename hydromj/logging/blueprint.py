@@ -20,11 +20,11 @@ PLOTS = (
 
 CIRCUIT_PLOTS = (
     ("Positions: actual and reference [m, rad]", "position"),
-    ("Chamber pressures [Pa]", "pressure"),
+    ("Chamber pressures [MPa]", "pressure"),
     ("Valves: current [A], spool [1]", "valve"),
     ("Forces [N] and torques [N·m]", "force"),
     ("Valve flows into the chambers [m^3/s]", "flow"),
-    ("Supply: pressure [Pa], pump, relief, drawn flows [m^3/s]", "supply"),
+    ("Supply: pressure [MPa], pump, relief, drawn flows [m^3/s]", "supply"),
     ("Energy: pump, relief, its leakage, valves, seals, work, stored [J]", "energy"),
     ("MuJoCo sensors (a force/torque sensor's [N], [N·m])", "sensor"),
 )
@@ -34,10 +34,10 @@ ARM_PLOTS = (
     ("Task point: desired, impedance, actual [m, rad]", "task/pose"),
     ("Wrench on the tool from outside; the force asked [N, N·m]", "task/force"),
     ("Joints: desired, impedance, actual [rad]", "joint"),
-    ("Load pressures: the feed-forward's reference and the vane's [Pa]", "load_pressure"),
+    ("Load pressures: the feed-forward's reference and the vane's [MPa]", "load_pressure"),
     ("Valve currents: feed-forward, feedback, applied [A]", "current"),
-    ("Chamber pressures [Pa]", "pressure"),
-    ("Supply: pressure [Pa], pump, relief, drawn flows [m^3/s]", "supply"),
+    ("Chamber pressures [MPa]", "pressure"),
+    ("Supply: pressure [MPa], pump, relief, drawn flows [m^3/s]", "supply"),
     ("Wrist force/torque sensor [N, N·m]", "sensor"),
 )
 """The views of a run of an arm under its impedance controller (:mod:`hydromj.sim.arm_run`)."""
@@ -51,9 +51,12 @@ def blueprint(
     prefixes: Sequence[str] = ("",),
     plots: Sequence[tuple[str, str]] = PLOTS,
     video: bool = False,
+    eye: tuple[Sequence[float], Sequence[float], Sequence[float]] | None = None,
 ) -> rrb.Blueprint:
     """Time series for each quantity (every run overlaid) beside the 3D view of every run
-    (and, ``video``, the rendered video above it)."""
+    (and, ``video``, the rendered video above it). ``eye``: the 3D view's camera, its
+    position, the point it looks at and its up direction [m] (the scene camera's:
+    :func:`~hydromj.logging.geometry.camera_eye`); None: Rerun's own."""
     plots = [
         rrb.TimeSeriesView(
             name=title,
@@ -62,10 +65,17 @@ def blueprint(
         )
         for title, entity in plots
     ]
+    controls = None
+    if eye is not None:
+        position, target, up = eye
+        controls = rrb.EyeControls3D(
+            position=list(position), look_target=list(target), eye_up=list(up)
+        )
     scene = rrb.Spatial3DView(
         name="3D: the model and its environment",
         origin="/",
         contents=[f"+ /{join(p, WORLD)}/**" for p in prefixes],
+        eye_controls=controls,
     )
     videos = [
         rrb.Spatial2DView(name=f"Video {p or 'of the run'}", origin=f"/{join(p, VIDEO)}")

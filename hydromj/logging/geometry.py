@@ -10,8 +10,26 @@ import numpy as np
 import rerun as rr
 
 from hydromj.logging.layout import join
+from hydromj.sim.scene import default_camera
 
 WORLD = "world"
+
+
+def camera_eye(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Where the scene's default camera (:func:`~hydromj.sim.scene.default_camera`) stands at
+    the model's rest pose: its position, the point it looks at (on its line of sight, nearest
+    the model's centre) and its up direction [m, world frame]; None: the scene has none."""
+    camera = default_camera(model)
+    if camera < 0:
+        return None
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_camlight(model, data)
+    eye = data.cam_xpos[camera].copy()
+    axes = data.cam_xmat[camera].reshape(3, 3)
+    forward = -axes[:, 2]  # a camera looks along its -z
+    distance = max(float(forward @ (model.stat.center - eye)), 0.1)
+    return eye, eye + distance * forward, axes[:, 1].copy()
 
 
 def body_entity(model: mujoco.MjModel, body: int, prefix: str = "") -> str:
@@ -80,15 +98,19 @@ def _shape(model: mujoco.MjModel, g: int):
 
 
 def log_geometry(stream: rr.RecordingStream, model: mujoco.MjModel, prefix: str = "") -> int:
-    """Log every geom once, statically, under its body's entity; returns how many."""
+    """Log every geom once, statically, under its body's entity (an unnamed one as
+    ``geom_<k>``, its place among its body's geoms, so a geom added elsewhere renames none);
+    returns how many."""
     count = 0
     stream.log(join(prefix, WORLD), rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     for g in range(model.ngeom):
         shape = _shape(model, g)
         if shape is None:
             continue
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom_{g}"
-        stream.log(f"{body_entity(model, model.geom_bodyid[g], prefix)}/{name}", shape, static=True)
+        body = model.geom_bodyid[g]
+        own = f"geom_{g - model.body_geomadr[body]}"
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or own
+        stream.log(f"{body_entity(model, body, prefix)}/{name}", shape, static=True)
         count += 1
     return count
 

@@ -7,10 +7,17 @@ from typing import NamedTuple
 
 
 class Series(NamedTuple):
-    """One trace's entity path (below the run's prefix) and its label with unit."""
+    """One trace's entity path (below the run's prefix), its label with the unit it is
+    plotted in, and the factor from the trace's SI unit to that one (pressures are plotted
+    in MPa: the traces and the ``.npz`` keep Pa)."""
 
     entity: str
     label: str
+    scale: float = 1.0
+
+
+MPA = 1e-6
+"""Pa to MPa, for the plots."""
 
 
 SERIES: dict[str, Series] = {
@@ -25,10 +32,10 @@ SERIES: dict[str, Series] = {
     "current_fb_a": Series("valve/current/feedback", "i_fb feedback [A]"),
     "current_unsaturated_a": Series("valve/current/unsaturated", "i before saturation [A]"),
     "valve_tip_m": Series("valve/tip_position", "jet-pipe tip x_v [m]"),
-    "p1_pa": Series("actuator/pressure/p1", "P1 chamber 1 [Pa]"),
-    "p2_pa": Series("actuator/pressure/p2", "P2 chamber 2 [Pa]"),
-    "load_pressure_pa": Series("actuator/pressure/load", "P_L = P1 − P2 [Pa]"),
-    "load_pressure_ref_pa": Series("actuator/pressure/load_ref", "P_LI reference [Pa]"),
+    "p1_pa": Series("actuator/pressure/p1", "P1 chamber 1 [MPa]", MPA),
+    "p2_pa": Series("actuator/pressure/p2", "P2 chamber 2 [MPa]", MPA),
+    "load_pressure_pa": Series("actuator/pressure/load", "P_L = P1 − P2 [MPa]", MPA),
+    "load_pressure_ref_pa": Series("actuator/pressure/load_ref", "P_LI reference [MPa]", MPA),
     "vane_angle_rad": Series("actuator/vane/angle", "vane angle [rad]"),
     "vane_speed_rad_s": Series("actuator/vane/speed", "vane speed [rad/s]"),
     "contact_torque_nm": Series("environment/contact_torque", "τ_e on the link [N·m]"),
@@ -45,12 +52,16 @@ QPOS_PREFIX = "qpos_"
 
 
 def series_for(name: str) -> Series:
-    """The entity and label of a trace name; a name that is a path (a circuit's:
-    ``pressure/boom/cap_pa``) is its own entity, labelled by what follows its group."""
+    """The entity, label and plotting scale of a trace name; a name that is a path (a
+    circuit's: ``pressure/boom/cap_pa``) is its own entity, labelled by what follows its
+    group (a pressure in MPa)."""
     if name in SERIES:
         return SERIES[name]
     if "/" in name:
-        return Series(name, name.split("/", 1)[1].replace("/", " "))
+        label = name.split("/", 1)[1].replace("/", " ")
+        if name.endswith("_pa"):  # a circuit's pressure: plotted in MPa
+            return Series(name, f"{label.removesuffix('_pa')} [MPa]", MPA)
+        return Series(name, label)
     return Series(f"controller/{name}", name)
 
 

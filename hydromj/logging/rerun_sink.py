@@ -28,7 +28,7 @@ import rerun as rr
 
 from hydromj.errors import OutputError
 from hydromj.logging.blueprint import PLOTS, VIDEO, blueprint
-from hydromj.logging.geometry import WORLD, PoseLogger, log_geometry
+from hydromj.logging.geometry import WORLD, PoseLogger, camera_eye, log_geometry
 from hydromj.logging.layout import QPOS_PREFIX, TRACKING_ERROR, join, series_for
 from hydromj.logging.paths import check_writable
 from hydromj.logging.run_panel import run_panel
@@ -89,7 +89,8 @@ def _require_display() -> None:
 class RerunRecording:
     """One recording stream: an ``.rrd`` file, optionally a viewer too (``spawn`` starts
     one, ``connect`` is the gRPC URL of a running one). ``prefixes`` name the runs it will
-    hold, for the stored blueprint; each run logs through :meth:`sink`."""
+    hold, for the stored blueprint; ``eye`` places its 3D view's camera (see
+    :func:`~hydromj.logging.blueprint.blueprint`); each run logs through :meth:`sink`."""
 
     def __init__(
         self,
@@ -99,6 +100,7 @@ class RerunRecording:
         connect: str | None = None,
         plots: Sequence[tuple[str, str]] = PLOTS,
         video: bool = False,
+        eye: tuple[Sequence[float], Sequence[float], Sequence[float]] | None = None,
     ) -> None:
         self.path = check_writable(Path(path))
         self.prefixes = tuple(prefixes)
@@ -117,7 +119,8 @@ class RerunRecording:
         if connect is not None:
             sinks.append(rr.GrpcSink(connect))
         try:
-            self.stream.set_sinks(*sinks, default_blueprint=blueprint(self.prefixes, plots, video))
+            views = blueprint(self.prefixes, plots, video, eye)
+            self.stream.set_sinks(*sinks, default_blueprint=views)
         except (RuntimeError, OSError, ValueError) as exc:
             raise OutputError(f"cannot write the Rerun recording {self.path}: {exc}") from None
         self._runs = 0
@@ -177,7 +180,8 @@ class RerunSink:
     def open(self, names: Sequence[str], metadata: dict[str, Any]) -> None:
         target = self._target
         if self._own:
-            recording = RerunRecording(self.path, (self.prefix,), **self._viewer)
+            eye = camera_eye(self.model) if self.model is not None else None
+            recording = RerunRecording(self.path, (self.prefix,), **self._viewer, eye=eye)
         else:
             recording = target
         assert isinstance(recording, RerunRecording)
@@ -193,8 +197,8 @@ class RerunSink:
             if name == "time_s" or name.startswith(QPOS_PREFIX):
                 continue
             series = series_for(name)
-            self._series[name] = join(p, series.entity)
-            stream.log(self._series[name], rr.SeriesLines(names=series.label), static=True)
+            self._series[name] = (join(p, series.entity), series.scale)
+            stream.log(join(p, series.entity), rr.SeriesLines(names=series.label), static=True)
         self._reference = next((n for n in ("theta_imp_rad", "theta_des_rad") if n in names), None)
         if self._reference is not None:
             stream.log(
@@ -246,10 +250,9 @@ class RerunSink:
         self._pending = []
         stream = self._recording.stream
         times = rr.TimeColumn(TIMELINE, duration=chunk["time_s"])
-        for name, entity in self._series.items():
-            stream.send_columns(
-                entity, indexes=[times], columns=rr.Scalars.columns(scalars=chunk[name])
-            )
+        for name, (entity, scale) in self._series.items():
+            values = chunk[name] if scale == 1.0 else chunk[name] * scale
+            stream.send_columns(entity, indexes=[times], columns=rr.Scalars.columns(scalars=values))
         if self._reference is not None:
             stream.send_columns(
                 join(self.prefix, TRACKING_ERROR.entity),

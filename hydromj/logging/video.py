@@ -25,6 +25,7 @@ import numpy as np
 from hydromj.errors import ParameterError, RenderError
 from hydromj.logging.layout import QPOS_PREFIX
 from hydromj.params import param, validate
+from hydromj.sim.scene import default_camera
 
 PACKAGES = "Debian's libegl1 and libgl1-mesa-dri (MUJOCO_GL=egl), or libosmesa6 (MUJOCO_GL=osmesa)"
 
@@ -32,8 +33,8 @@ PACKAGES = "Debian's libegl1 and libgl1-mesa-dri (MUJOCO_GL=egl), or libosmesa6 
 @dataclasses.dataclass(frozen=True)
 class VideoSettings:
     """What a run's video is: its frame rate of simulated time, its size, its camera (a
-    named camera of the scene; empty: the scene's first camera, or a free camera framing the
-    whole model)."""
+    named camera of the scene; empty: its ``scene`` camera, else its first, else a free camera
+    framing the whole model)."""
 
     fps: float = param(30.0, "1/s", 1.0, 240.0, "frames per second of simulated time")
     width_px: int = param(640, "px", 16, 3840, "even: H.264 samples colour in 2x2 blocks")
@@ -122,7 +123,8 @@ def _backend() -> str:
 
 
 def _camera(model: mujoco.MjModel, name: str) -> int | mujoco.MjvCamera:
-    """A named camera's id, the first camera's, or a free camera framing the model."""
+    """A named camera's id, the scene's default one (:func:`~hydromj.sim.scene.default_camera`),
+    or a free camera framing the model."""
     if name:
         index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
         if index < 0:
@@ -134,8 +136,8 @@ def _camera(model: mujoco.MjModel, name: str) -> int | mujoco.MjvCamera:
                 f"(its cameras: {', '.join(n or '?' for n in known) or 'none'})"
             )
         return index
-    if model.ncam > 0:
-        return 0
+    if default_camera(model) >= 0:
+        return default_camera(model)
     free = mujoco.MjvCamera()
     mujoco.mjv_defaultFreeCamera(model, free)
     return free

@@ -41,6 +41,9 @@ from hydromj.resources import SCENES_DIR
 
 ELBOW_JOINT = "elbow"
 DEFAULT_SCENE = "torsional_wall"
+SCENE_CAMERA = "scene"
+"""The camera a written scene frames its joint and environment with: renders, the viewer and
+the recording's 3D view look through it by default."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -211,6 +214,15 @@ def compile_model(path: Path, text: str | None = None) -> mujoco.MjModel:
                 f"scene {path.name} does not compile: {python_callback_message(python_callbacks())}"
             ) from None
         raise SceneError(f"scene {path.name} does not compile: {' '.join(message[:2])}") from None
+
+
+def default_camera(model: mujoco.MjModel) -> int:
+    """The camera a scene is seen through unless another is asked: :data:`SCENE_CAMERA`, else
+    the first camera, else -1 (none: a free camera framing the model)."""
+    index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, SCENE_CAMERA)
+    if index >= 0:
+        return index
+    return 0 if model.ncam else -1
 
 
 def _custom_text(model: mujoco.MjModel, name: str) -> str | None:

@@ -49,10 +49,20 @@ def _boundary(ax, xs, ys, values: np.ndarray, colour: str, style: str, label: st
 
 
 def write_maps(sweep: Sweep, rows: list[dict[str, Any]], folder: Path) -> list[Path]:
-    """One PNG per mapped metric for a sweep of exactly two grids (no Monte Carlo); none
-    otherwise, or without matplotlib."""
+    """One PNG per mapped metric for a sweep of exactly two grids (no Monte Carlo):
+    ``folder/map_<metric>.png``; none otherwise, or without matplotlib."""
     if len(sweep.grids) != 2 or sweep.samples:
         return []
+    (x, _), (y, _) = sweep.grids
+    return draw_maps(rows, x, y, folder)
+
+
+def draw_maps(
+    rows: list[dict[str, Any]], x: str, y: str, folder: Path, stem: str = "map"
+) -> list[Path]:
+    """The maps of a two-field grid's table ``rows`` (swept fields ``x`` and ``y``):
+    ``folder/<stem>_<metric>.png`` each (none without matplotlib, or for fields that are
+    not numbers)."""
     try:
         import matplotlib
 
@@ -60,7 +70,6 @@ def write_maps(sweep: Sweep, rows: list[dict[str, Any]], folder: Path) -> list[P
         import matplotlib.pyplot as plt
     except ImportError:
         return []
-    (x, _), (y, _) = sweep.grids
     xs = sorted({row[x] for row in rows})
     ys = sorted({row[y] for row in rows})
     if any(isinstance(v, str) for v in xs + ys):
@@ -88,7 +97,7 @@ def write_maps(sweep: Sweep, rows: list[dict[str, Any]], folder: Path) -> list[P
         if ax.get_legend_handles_labels()[0]:
             ax.legend(loc="lower left", fontsize=8, framealpha=0.7)
         fig.tight_layout()
-        path = folder / f"map_{name}.png"
+        path = folder / f"{stem}_{name}.png"
         fig.savefig(path, dpi=110)
         plt.close(fig)
         paths.append(path)

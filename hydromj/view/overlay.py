@@ -10,6 +10,7 @@ KEYS_HELP = (
     ("right arrow", "one tick, paused"),
     ("backspace", "reset"),
     ("push", "double-click the link, ctrl + right-drag"),
+    ("tab, shift + tab", "MuJoCo's panels"),
 )
 
 
@@ -30,7 +31,14 @@ def overlay_text(
         ("load pressure", f"{row['load_pressure_pa'] / 1e6:+.2f} MPa"),
         ("tau_e on the link", f"{row['contact_torque_nm']:+.2f} N m"),
         ("of it, the push", f"{push_nm:+.2f} N m"),
-        ("", ""),
-        *KEYS_HELP,
     ]
+    return _columns(lines)
+
+
+def keys_text() -> tuple[str, str]:
+    """The keys' help, as the overlay's two columns."""
+    return _columns(KEYS_HELP)
+
+
+def _columns(lines) -> tuple[str, str]:
     return "\n".join(k for k, _ in lines), "\n".join(v for _, v in lines)

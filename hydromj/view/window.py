@@ -11,9 +11,16 @@ from collections.abc import Callable
 import mujoco
 
 from hydromj.errors import ViewerError
+from hydromj.sim.scene import default_camera
+from hydromj.view.overlay import keys_text
+
+KEYS = keys_text()
 
 CLOSE_WAIT_S = 5.0
 """How long closing waits for the viewer's thread to let go of the window [s]."""
+ZOOM_OUT = 1.3
+"""The viewer's camera stands this much farther than the scene camera's framing: the overlay
+takes the 3D view's corners."""
 
 
 def check_display() -> None:
@@ -40,21 +47,21 @@ def aim_like(
     free: mujoco.MjvCamera, model: mujoco.MjModel, data: mujoco.MjData, camera: int
 ) -> None:
     """Point the viewer's free camera as the scene's ``camera`` looks (the mouse still turns
-    it): the same eye and direction, turning about the point of that line of sight nearest
-    the model's centre."""
+    it): the same direction, turning about the point of its line of sight nearest the
+    model's centre, from :data:`ZOOM_OUT` times as far."""
     eye = data.cam_xpos[camera]
     forward = -data.cam_xmat[camera].reshape(3, 3)[:, 2]  # a camera looks along its -z
     distance = max(float(forward @ (model.stat.center - eye)), 1e-3)
     free.type = mujoco.mjtCamera.mjCAMERA_FREE
     free.lookat[:] = eye + distance * forward
-    free.distance = distance
+    free.distance = ZOOM_OUT * distance
     free.azimuth = math.degrees(math.atan2(forward[1], forward[0]))
     free.elevation = math.degrees(math.asin(max(-1.0, min(1.0, float(forward[2])))))
 
 
 class ViewerWindow:
     """MuJoCo's passive viewer on ``model`` and ``data``, its camera aimed as the scene's
-    first camera looks; keys go to ``on_key`` (GLFW codes, from the viewer's thread).
+    default camera looks; keys go to ``on_key`` (GLFW codes, from the viewer's thread).
     :meth:`close` waits until the viewer's thread has let go of the window."""
 
     def __init__(
@@ -64,21 +71,31 @@ class ViewerWindow:
         import mujoco.viewer
 
         before = set(threading.enumerate())
-        self.handle = mujoco.viewer.launch_passive(model, data, key_callback=on_key)
+        # MuJoCo's panels start hidden, the scene and the overlay then have the window (Tab
+        # and Shift+Tab show them).
+        self.handle = mujoco.viewer.launch_passive(
+            model, data, key_callback=on_key, show_left_ui=False, show_right_ui=False
+        )
         self._threads = [t for t in threading.enumerate() if t not in before]
-        if model.ncam:
-            with self.handle.lock():
-                aim_like(self.handle.cam, model, data, 0)
+        self._aim = default_camera(model)  # once the viewer has set up its own camera
+        self._model, self._data = model, data
 
     def is_running(self) -> bool:
         return self.handle.is_running()
 
     def sync(self) -> None:
         self.handle.sync()
+        if self._aim >= 0 and self.handle.is_running():
+            with self.handle.lock():
+                aim_like(self.handle.cam, self._model, self._data, self._aim)
+            self._aim = -1
 
     def show(self, labels: str, values: str) -> None:
-        where = mujoco.mjtGridPos.mjGRID_BOTTOMLEFT  # the link stays in sight above it
-        self.handle.set_texts((mujoco.mjtFontScale.mjFONTSCALE_150, where, labels, values))
+        font = mujoco.mjtFontScale.mjFONTSCALE_100
+        grid = mujoco.mjtGridPos
+        self.handle.set_texts(
+            [(font, grid.mjGRID_BOTTOMLEFT, labels, values), (font, grid.mjGRID_TOPLEFT, *KEYS)]
+        )
 
     def close(self) -> None:
         self.handle.close()
