@@ -290,5 +290,5 @@ def test_the_key_follows_the_content_of_the_scene_and_its_includes(tmp_path):
     assert key(b)[0] != before
     scene = tmp_path / "b" / "scenes" / "torsional_wall.xml"
     edited = key(b)[0]
-    scene.write_text(scene.read_text().replace("<light", "<light diffuse='0.5 0.5 0.5'"))
+    scene.write_text(scene.read_text().replace('castshadow="true"', 'castshadow="false"'))
     assert key(b)[0] != edited

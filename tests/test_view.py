@@ -23,18 +23,21 @@ from hydromj.sim.measure import applied_torque
 from hydromj.spec import RunSpec
 from hydromj.view import LiveSession, ViewSettings
 from hydromj.view.overlay import overlay_text
-from hydromj.view.session import KEY_BACKSPACE, KEY_RIGHT, KEY_SPACE
+from hydromj.view.session import KEY_BACKSPACE, KEY_RIGHT, KEY_SPACE, TICKING_WALL_S
 
 FRAME_S = 1.0 / 60.0
 
 
 class FakeClock:
-    """Wall-clock time that passes only when the session sleeps: the pace is then exact."""
+    """Wall-clock time that passes only when the session sleeps (the pace is then exact), and
+    by ``per_read`` [s] at each reading (a slow machine: the session reads it once a tick)."""
 
-    def __init__(self) -> None:
+    def __init__(self, per_read: float = 0.0) -> None:
         self.now = 100.0
+        self.per_read = per_read
 
     def __call__(self) -> float:
+        self.now += self.per_read
         return self.now
 
     def sleep(self, seconds: float) -> None:
@@ -42,11 +45,12 @@ class FakeClock:
 
 
 class FakeScreen:
-    """A screen of ``frames`` frames; ``actions[k]`` runs at the k-th sync (a push, a key, the
-    viewer's own reset), ``every`` at each sync."""
+    """A screen of ``frames`` frames; ``actions[k]`` runs at the k-th sync (a key, the
+    viewer's own reset), ``every`` at each sync, ``pusher`` at each tick (a push)."""
 
     def __init__(self, frames: int, actions=None, every=None) -> None:
         self.frames, self.actions, self.every = frames, dict(actions or {}), every
+        self.pusher = None
         self.synced = 0
         self.shown: list[tuple[str, str]] = []
         self.closed = False
@@ -62,6 +66,10 @@ class FakeScreen:
             self.actions[self.synced]()
         self.synced += 1
 
+    def push(self) -> None:
+        if self.pusher is not None:
+            self.pusher()
+
     def show(self, labels: str, values: str) -> None:
         self.shown.append((labels, values))
 
@@ -69,8 +77,8 @@ class FakeScreen:
         self.closed = True
 
 
-def _session(scene: str, screen, settings=None, sinks=()):
-    clock = FakeClock()
+def _session(scene: str, screen, settings=None, sinks=(), clock=None):
+    clock = clock or FakeClock()
     sim = RunSpec(scene=scene).build()
     session = LiveSession(sim, screen, settings, sinks, clock=clock, sleep=clock.sleep)
     return sim, session
@@ -119,7 +127,7 @@ def test_the_link_yields_to_a_push_as_its_impedance_asks(tmp_path):
     screen = FakeScreen(frames)
     sim, session = _session("free_space", screen, ViewSettings(duration_s=4.0), [NpzSink(out)])
     push = _horizontal_push(sim, 20.0)
-    screen.every = lambda: push() if sim.data.time >= 1.0 else None
+    screen.pusher = lambda: push() if sim.data.time >= 1.0 - 1e-9 else None
     with sim:
         report = session.run()
     assert report.timed_out and report.ticks == 4000 and report.resets == 0
@@ -156,6 +164,23 @@ def test_the_session_keeps_the_asked_pace(rate):
     assert dict(zip(labels.split("\n"), values.split("\n"), strict=True))["speed"] == (
         f"{rate:.2f} x real time"
     )
+
+
+def test_a_scene_too_slow_for_the_pace_runs_as_fast_as_it_can():
+    """Ticks that cost 2 ms of wall time each (half real time at 1 kHz): the session runs at
+    what it can, a frame's ticking held to TICKING_WALL_S, and does not race to catch up."""
+    screen = FakeScreen(100)
+    clock = FakeClock(per_read=2e-3)
+    sim, session = _session("free_space", screen, clock=clock)
+    screen.every = lambda: screen.times.append(sim.data.time)
+    with sim:
+        report = session.run()
+    assert 0.4 < report.simulated_s / report.wall_s < 0.5
+    most = (TICKING_WALL_S / 2e-3 + 1) * sim.plant.period_s  # a frame's ticks at most [s]
+    assert np.diff(screen.times).max() <= most + 1e-9
+    labels, values = screen.shown[-1]
+    speed = dict(zip(labels.split("\n"), values.split("\n"), strict=True))["speed"]
+    assert 0.4 < float(speed.split()[0]) < 0.5
 
 
 def test_pause_one_tick_and_reset(tmp_path):
@@ -367,8 +392,8 @@ def test_a_mouse_drag_in_the_viewer_pushes_the_link(virtual_display):
     """The user's gesture, by xdotool: double-click the link where a screenshot shows it,
     then ctrl + right-drag 60 px. MuJoCo's viewer turns the drag into a force on the link,
     the session reads it as a torque on the joint: the report's peak push is not zero
-    (measured 370-420 N·m for xdotool's sudden 30 px jumps: MuJoCo's drag is a stiff spring,
-    and the link, 0.09 rad per N·m compliant under the paper's impedance, lags the mouse)."""
+    (measured 15-18 N·m). The run stays whole: with the drag's spring held over a frame, as
+    MuJoCo's viewer applies it, the same gesture flung the link until the plant diverged."""
     xdotool = _tool("xdotool")
     view = _view(virtual_display, 8.0, "--set", "trajectory.amplitude_rad=0")  # held still
     deadline = time.monotonic() + 40.0

@@ -1,10 +1,11 @@
 """A live session: the scene's controller and hydraulics ticking at the wall clock's pace
 (or a chosen multiple of it) while a :class:`Screen` shows them and the mouse pushes.
 
-The push is MuJoCo's own perturbation: the viewer writes it into ``xfrc_applied`` at each
-:meth:`Screen.sync`, MuJoCo applies it to the link as a real external force, and the plant's
-torque reading (:func:`~hydromj.sim.measure.applied_torque`) hands it to the controller as
-the torque sensor would: the impedance filter yields to it as to a contact.
+The push is MuJoCo's own perturbation: its spring between the mouse and the link is evaluated
+every tick (:meth:`Screen.push`; a spring held over a slow frame flings the link), written
+into ``xfrc_applied``, and MuJoCo applies it to the link as a real external force. The
+plant's torque reading (:func:`~hydromj.sim.measure.applied_torque`) hands it to the
+controller as the torque sensor would: the impedance filter yields to it as to a contact.
 """
 
 from __future__ import annotations
@@ -29,10 +30,11 @@ KEY_SPACE = 32
 KEY_RIGHT = 262
 KEY_BACKSPACE = 259
 
-CATCH_UP_FRAMES = 2
-"""At most this many frames' worth of ticks run between two frames: a scene slower than the
-asked rate runs as fast as it can (the overlay says how fast) instead of falling ever
-further behind."""
+TICKING_WALL_S = 0.1
+"""At most this much wall-clock time goes to ticking between two frames [s]: a frame that
+drew slowly (software rendering) is caught up in the next ticks, but a scene that cannot
+tick at the asked rate runs as fast as it can (the overlay says how fast) instead of
+falling ever further behind and then racing."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -56,8 +58,13 @@ class Screen(Protocol):
         """False once the user closed it."""
 
     def sync(self) -> None:
-        """Show the data's state now; write the mouse's push into the data's ``xfrc_applied``
-        (and a reset asked in the viewer's own panel, as MuJoCo's viewer does)."""
+        """Show the data's state now (and apply a reset asked in the viewer's own panel, as
+        MuJoCo's viewer does)."""
+
+    def push(self) -> None:
+        """Write the mouse's push for the data's state now into its ``xfrc_applied`` (zero
+        where none): called every tick, so the drag's spring is evaluated at the plant's
+        rate, not held over a frame."""
 
     def show(self, labels: str, values: str) -> None:
         """The overlay's two columns, a line per quantity."""
@@ -120,7 +127,10 @@ class LiveSession:
             self._keys.append(key)
 
     def tick(self) -> None:
-        """One controller tick: recorded, then the plant advanced over it."""
+        """One controller tick: the push for the state now, the control, the row recorded,
+        then the plant advanced over it."""
+        if self._pending is None:
+            self.screen.push()
         values = self._pending if self._pending is not None else self._control()
         self._pending = None
         self.ticks += 1
@@ -151,7 +161,6 @@ class LiveSession:
         d = sim.data
         period = sim.plant.period_s
         frame = 1.0 / settings.frame_rate_hz
-        budget = max(1, round(CATCH_UP_FRAMES * frame * settings.rate / period))
         sim.reset()
         self._pending = self._control()
         peak_push = 0.0
@@ -184,10 +193,12 @@ class LiveSession:
                     if settings.duration_s is not None:  # end on its last tick exactly
                         left = round((settings.duration_s - d.time) / period)
                         due = min(due, max(0, left))
-                    for _ in range(min(due, budget)):
+                    ran = 0
+                    while ran < due and self.clock() - started < TICKING_WALL_S:
                         self.tick()
-                    if due > budget:  # behind the asked pace: run on from here
-                        wall0, sim0 = started, d.time
+                        ran += 1
+                    if ran < due:  # behind the asked pace: run on from here
+                        wall0, sim0 = self.clock(), d.time
                 paces.append((started, d.time))
                 duration = settings.duration_s
                 if duration is not None and d.time >= duration - 0.5 * period:

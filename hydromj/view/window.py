@@ -90,6 +90,16 @@ class ViewerWindow:
                 aim_like(self.handle.cam, self._model, self._data, self._aim)
             self._aim = -1
 
+    def push(self) -> None:
+        """MuJoCo's drag spring for the state now (``mjv_applyPerturbForce``, as the viewer's
+        own sync does once a frame), every other body's applied force cleared."""
+        d = self._data
+        with self.handle.lock():
+            d.xfrc_applied[:] = 0.0
+            perturb = self.handle.perturb
+            if perturb.active and perturb.select > 0:
+                mujoco.mjv_applyPerturbForce(self._model, d, perturb)
+
     def show(self, labels: str, values: str) -> None:
         font = mujoco.mjtFontScale.mjFONTSCALE_100
         grid = mujoco.mjtGridPos
