@@ -150,46 +150,63 @@ def _video(args: argparse.Namespace, model) -> tuple[Any, list[Any]]:
 
 
 def _view(args: argparse.Namespace) -> int:
-    """``hydromj view``: the scene live in MuJoCo's viewer, the mouse pushing the link."""
+    """``hydromj view``: the scene live in MuJoCo's viewer, the mouse pushing its bodies."""
     from hydromj.logging import RerunSink, check_writable
-    from hydromj.view import LiveSession, ViewSettings
+    from hydromj.view import ElbowLive, LiveSession, MachineLive, ViewSettings
     from hydromj.view.window import ViewerWindow, check_display
 
-    circuit = _circuit_scene_path(args)
-    if circuit is not None:
-        raise ParameterError(
-            f"scene {circuit.stem} is a hydraulic circuit: hydromj view shows the elbow's "
-            "scenes; record a circuit's run with hydromj run --video"
-        )
     settings = ViewSettings(rate=args.rate, duration_s=args.duration)
-    spec = _spec(argparse.Namespace(**{**vars(args), "duration": None}))
+    bare = argparse.Namespace(**{**vars(args), "duration": None})  # the session's, not the run's
+    circuit = _circuit_scene_path(args)
+    circuit_spec = _circuit_spec(bare, circuit) if circuit is not None else None
+    spec = _spec(bare) if circuit is None else None
     check_display()  # before the scene is built: one line, no window
     out = check_writable(Path(args.record)) if args.record else None
-    with spec.build() as sim:
-        sinks = [RerunSink(out, model=sim.model)] if out is not None else []
+    sink_options: dict[str, Any] = {}
+    if circuit_spec is not None:
+        from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_PLOTS
+        from hydromj.sim.arm_run import ArmRun, task_markers
+
+        run = circuit_spec.build()
+        live: Any = MachineLive(run)
+        close = run.plant.close
+        arm = isinstance(run, ArmRun)
+        sink_options = {"plots": ARM_PLOTS if arm else CIRCUIT_PLOTS}
+        sink_options["markers"] = task_markers() if arm else {}
+        label = "impedance control" if arm else "position servos"
+        where = f"{circuit.stem} ({circuit.name}), hydraulic circuit, {label}"
+    else:
+        sim = spec.build()
+        live, close = ElbowLive(sim), sim.close
+        label = "impedance" if spec.controller == "impedance" else "PD servo"
+        where = f"{sim.scene.name} ({sim.scene.path.name}), {label} control"
+    try:
+        sinks = [RerunSink(out, model=live.model, **sink_options)] if out is not None else []
         session: LiveSession | None = None
 
         def on_key(key: int) -> None:
             if session is not None:
                 session.press(key)
 
-        window = ViewerWindow(sim.model, sim.data, on_key)
-        session = LiveSession(sim, window, settings, sinks)
+        window = ViewerWindow(live.model, live.data, on_key)
+        session = LiveSession(live, window, settings, sinks)
         try:
             report = session.run()
         except BaseException as exc:
             if out is not None:
                 exc.outputs = str(out)  # type: ignore[attr-defined]
             raise
-    label = "impedance" if spec.controller == "impedance" else "PD servo"
+    finally:
+        close()
     ended = "its duration" if report.timed_out else "the window closed"
-    print(f"scene      {sim.scene.name} ({sim.scene.path.name}), {label} control, live")
+    print(f"scene      {where}, live")
     print(
         f"viewed     {report.simulated_s:.3f} s simulated in {report.wall_s:.2f} s "
         f"(asked {settings.rate:g} × real time), {report.ticks} ticks, {report.resets} resets; "
         f"ended by {ended}"
     )
-    print(f"push       peak {report.peak_push_nm:.2f} N·m on the joint")
+    on = "on the joint" if report.push_unit == "N·m" else "from outside"
+    print(f"push       peak {report.peak_push:.2f} {report.push_unit} {on}")
     if out is not None:
         stopped = report.recording_stopped_at_s
         upto = "" if stopped is None else f" (up to the first reset, at {stopped:.3f} s)"
@@ -649,8 +666,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=_run)
     view = sub.add_parser(
         "view",
-        help="watch a scene live in MuJoCo's viewer and push the link with the mouse "
-        "(double-click it, ctrl+right-drag); space pauses, → steps, backspace resets",
+        help="watch a scene live in MuJoCo's viewer and push it with the mouse (double-click "
+        "a body, ctrl+right-drag); space pauses, → steps, backspace resets",
     )
     _add_spec_arguments(view)
     view.add_argument("--rate", type=float, default=1.0, help="simulated s per wall-clock s")

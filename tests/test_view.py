@@ -15,14 +15,17 @@ import mujoco
 import numpy as np
 import pytest
 
+from hydromj.arm_spec import ArmSpec
 from hydromj.cli import main
 from hydromj.errors import ParameterError
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE
 from hydromj.logging import NpzSink
+from hydromj.machine_spec import MachineSpec
+from hydromj.sim.arm_run import pose_trace, wrench_trace
 from hydromj.sim.measure import applied_torque
 from hydromj.spec import RunSpec
-from hydromj.view import LiveSession, ViewSettings
-from hydromj.view.overlay import overlay_text
+from hydromj.view import ElbowLive, LiveSession, MachineLive, ViewSettings
+from hydromj.view.overlay import columns, elbow_lines, machine_lines, session_lines
 from hydromj.view.session import KEY_BACKSPACE, KEY_RIGHT, KEY_SPACE, TICKING_WALL_S
 
 FRAME_S = 1.0 / 60.0
@@ -80,7 +83,7 @@ class FakeScreen:
 def _session(scene: str, screen, settings=None, sinks=(), clock=None):
     clock = clock or FakeClock()
     sim = RunSpec(scene=scene).build()
-    session = LiveSession(sim, screen, settings, sinks, clock=clock, sleep=clock.sleep)
+    session = LiveSession(ElbowLive(sim), screen, settings, sinks, clock=clock, sleep=clock.sleep)
     return sim, session
 
 
@@ -144,7 +147,7 @@ def test_the_link_yields_to_a_push_as_its_impedance_asks(tmp_path):
     band = sim.params.hysteresis_half_width_a / sim.controller.gains.kp_a_per_rad
     assert abs(traces["theta_rad"][-1] - traces["theta_imp_rad"][-1]) < 1.1 * band
     # the session's peak push, read at its frames, is the traces' (the push is all of τ_e)
-    assert report.peak_push_nm == pytest.approx(np.abs(traces["contact_torque_nm"]).max(), 1e-3)
+    assert report.peak_push == pytest.approx(np.abs(traces["contact_torque_nm"]).max(), 1e-3)
     before = traces["time_s"] < 1.0 - 1e-9
     assert np.abs(traces["contact_torque_nm"][before]).max() == 0.0
 
@@ -181,6 +184,68 @@ def test_a_scene_too_slow_for_the_pace_runs_as_fast_as_it_can():
     labels, values = screen.shown[-1]
     speed = dict(zip(labels.split("\n"), values.split("\n"), strict=True))["speed"]
     assert 0.4 < float(speed.split()[0]) < 0.5
+
+
+@pytest.mark.parametrize("scene", ["boom_free_space", "arm_reach"])
+def test_a_machines_reset_repeats_its_start(scene):
+    """A circuit's servo run and an arm's impedance run, reset: the same rows to the bit as
+    when built and started, then again after a second reset (plant, hold against gravity,
+    filters, warm start)."""
+    spec = ArmSpec(scene=scene) if scene.startswith("arm") else MachineSpec(scene=scene)
+    run = spec.build()
+    live = MachineLive(run)
+    try:
+        rows = []
+        for reset in (False, True, True):
+            live.reset() if reset else run.start()
+            kept: list = []
+            for _ in range(300):
+                live.tick(kept.append)
+            rows.append(np.array(kept))
+    finally:
+        run.plant.close()
+    np.testing.assert_array_equal(rows[0], rows[1])
+    np.testing.assert_array_equal(rows[1], rows[2])
+    assert np.ptp(rows[0][:, 0]) > 0.29  # 0.3 s of ticks
+
+
+def test_the_arm_reads_a_push_on_its_tool_and_yields_as_its_impedance_asks(tmp_path):
+    """The arm going round its square in task space, its tool pushed by (-10, 0, 5) N from 1 s
+    on, as the viewer's drag would: the wrist sensor's wrench from outside is the push (to
+    1e-3 N; measured 2e-5: what is left of the tool's own inertia), and the impedance path
+    settles at ``x_I − x_d = K_f F / K_d`` on both axes (to 1e-4 relative; measured 1e-6)."""
+    out = tmp_path / "arm.npz"
+    run = ArmSpec(scene="arm_reach").build()
+    live = MachineLive(run)
+    screen, clock = FakeScreen(round(3.0 / FRAME_S) + 10), FakeClock()
+    tool, force = run.arm.tool_body, np.array([-10.0, 0.0, 5.0])
+
+    def push() -> None:
+        live.data.xfrc_applied[:] = 0.0
+        if live.data.time >= 1.0 - 1e-9:
+            live.data.xfrc_applied[tool, :3] = force
+
+    screen.pusher = push
+    settings = ViewSettings(duration_s=3.0)
+    session = LiveSession(live, screen, settings, [NpzSink(out)], clock=clock, sleep=clock.sleep)
+    try:
+        report = session.run()
+    finally:
+        run.plant.close()
+    assert report.timed_out and report.push_unit == "N"
+    assert report.peak_push == pytest.approx(np.linalg.norm(force), 1e-12)
+    traces = np.load(out)
+    pushed = traces["time_s"] > 1.05
+    impedance = run.controller.task_impedance
+    for axis, applied in (("x", force[0]), ("z", force[2])):
+        wrench = traces[wrench_trace(axis)]
+        assert np.abs(wrench[pushed] - applied).max() < 1e-3
+        assert np.abs(wrench[traces["time_s"] < 1.0 - 1e-9]).max() < 1e-3
+        settled = (
+            traces[pose_trace(axis, "impedance")][-1] - traces[pose_trace(axis, "desired")][-1]
+        )
+        expected = impedance.force_gain * applied / impedance.stiffness_n_m
+        assert settled == pytest.approx(expected, 1e-4)
 
 
 def test_pause_one_tick_and_reset(tmp_path):
@@ -244,6 +309,12 @@ def test_an_interrupted_session_keeps_its_recording(tmp_path):
     assert screen.closed
 
 
+def _shown(lines) -> dict[str, str]:
+    labels, values = columns(lines)
+    assert (labels + values).isascii()  # the viewer's font draws ASCII only
+    return dict(zip(labels.split("\n"), values.split("\n"), strict=True))
+
+
 def test_the_overlay_shows_the_numbers_in_its_units():
     row = {
         "time_s": 1.25,
@@ -255,14 +326,21 @@ def test_the_overlay_shows_the_numbers_in_its_units():
         "load_pressure_pa": 4.5e6,
         "contact_torque_nm": -3.0,
     }
-    labels, values = overlay_text(row, "paused", 0.0, 1.5)
-    shown = dict(zip(labels.split("\n"), values.split("\n"), strict=True))
+    shown = _shown(session_lines(1.25, "paused", 0.0) + elbow_lines(row, 1.5))
     assert shown["P1 / P2"] == "12.50 / 8.00 MPa"
     assert shown["load pressure"] == "+4.50 MPa"
     assert shown["theta_I"] == "+0.1200 rad"
     assert shown["of it, the push"] == "+1.50 N m"
     assert shown["time"] == "1.250 s, paused"
-    assert (labels + values).isascii()  # the viewer's font draws ASCII only
+    machine = [
+        ("boom", "cylinder", 0.25, 0.2625, 12e6, 3.5e6, 0.4, -1.5e3),
+        ("wrist", "vane", 0.5, 0.25, 10e6, 9e6, -0.1, 12.5),
+    ]
+    shown = _shown(machine_lines(machine, 20e6, (0.6, 0.8, -10.0, 2.5), 10.0))
+    assert shown["boom"] == "250.0 mm (ref 262.5), -1.50 kN, +0.400 A"
+    assert shown["wrist"] == "500.0 mrad (ref 250.0), +12.5 N m, -0.100 A"
+    assert shown["supply"] == "20.00 MPa"
+    assert shown["wrench from outside"] == "F_x -10.00 N, F_z +2.50 N"
 
 
 def test_bad_view_settings_are_named():
@@ -280,9 +358,9 @@ def test_view_without_a_display_is_one_line(monkeypatch, capsys):
     assert err.count("\n") == 1 and "DISPLAY is unset" in err and "xvfb-run" in err
 
 
-def test_view_refuses_a_circuit_and_a_bad_rate_in_one_line(monkeypatch, capsys):
+def test_view_refuses_a_bad_rate_and_a_circuits_controller_in_one_line(monkeypatch, capsys):
     monkeypatch.setenv("DISPLAY", ":12345")
-    assert main(["view", "boom_ground"]) == 2
+    assert main(["view", "boom_ground", "--controller", "pd"]) == 2
     assert "hydraulic circuit" in capsys.readouterr().err
     assert main(["view", "free_space", "--rate", "1000"]) == 2
     err = capsys.readouterr().err

@@ -35,7 +35,6 @@ from hydromj.control.task_space import KinematicsParams, joint_motion, solve_pos
 from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.environments.contact import contact_parameters
 from hydromj.errors import ParameterError, ReachError
-from hydromj.hydraulics.circuit import N_POWERS
 from hydromj.hydraulics.circuit_layout import (
     CAP_PRESSURE,
     ROD_PRESSURE,
@@ -104,7 +103,12 @@ class JointPathFromTask:
 
     def __init__(self, rigid, task_setpoints, start: np.ndarray, params: KinematicsParams):
         self.rigid, self.task_setpoints, self.params = rigid, task_setpoints, params
-        self._last = np.array(start, dtype=float)
+        self.start = np.array(start, dtype=float)
+        self._last = self.start.copy()
+
+    def restart(self) -> None:
+        """Solve from the start pose again, as at the run's beginning."""
+        self._last = self.start.copy()
 
     def __call__(self, t: float) -> np.ndarray:
         task = self.task_setpoints(t)
@@ -225,6 +229,7 @@ class ArmRun(MachineRun):
             variant=variant,
         )
         self.controller.reset(self.period_s)
+        self._plant_scene = plant_scene
         self._hold_start(plant_scene)
         self.retracted = np.array(
             [b.actuator.branch_values()["retracted_length"] for b in spec.branches]
@@ -295,13 +300,20 @@ class ArmRun(MachineRun):
         self._read()
         self._measured = None
 
+    def reset(self) -> None:
+        """Back to the run's start as built: the plant held against gravity at its start pose,
+        the controller's filters and the inverse kinematics' warm start at their beginning;
+        ready to :meth:`tick` by hand."""
+        self.plant.reset()
+        self._hold_start(self._plant_scene)
+        self.controller.reset(self.period_s)
+        if isinstance(self.controller.joint_setpoints, JointPathFromTask):
+            self.controller.joint_setpoints.restart()
+        self.start()
+
     def _read(self) -> np.ndarray:
         self._measured = None  # the state may have changed: measure it afresh
         return super()._read()
-
-    def tick(self) -> list[float]:
-        """One controller tick by hand, unrecorded (after :meth:`start`): the row it makes."""
-        return self._tick(np.zeros(N_POWERS))
 
     def measurement(self) -> ArmMeasurement:
         """What the controller reads now (the readings after the last tick)."""

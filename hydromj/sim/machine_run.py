@@ -274,6 +274,22 @@ class MachineRun:
         self.plant.close()
         return result
 
+    def start(self) -> None:
+        """Ready to :meth:`tick` by hand from the state as it is (the readings it starts
+        from)."""
+        self._read()
+
+    def reset(self) -> None:
+        """Back to the run's start, ready to :meth:`tick` by hand (the servo has no state:
+        its references follow the time)."""
+        self.plant.reset()
+        self.start()
+
+    def tick(self, energy: np.ndarray | None = None) -> list[float]:
+        """One servo tick by hand (after :meth:`reset`): the row it makes, ``energy`` (the
+        pump's, the relief's... [J], :data:`N_POWERS` of them) summing the tick's in place."""
+        return self._tick(np.zeros(N_POWERS) if energy is None else energy)
+
     def _compiled_ticks(self, recorder: Recorder, energy: np.ndarray) -> int:
         """Run the ticks in the compiled loop, a chunk at a time into the recorder; the ticks
         it ran (fewer than all when MuJoCo's arena filled past

@@ -3,27 +3,30 @@ Greek), pressures in MPa, SI otherwise."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 KEYS_HELP = (
     ("space", "pause / resume"),
     ("right arrow", "one tick, paused"),
     ("backspace", "reset"),
-    ("push", "double-click the link, ctrl + right-drag"),
+    ("push", "double-click a body, ctrl + right-drag"),
     ("tab, shift + tab", "MuJoCo's panels"),
 )
 
+Lines = list[tuple[str, str]]
 
-def overlay_text(
-    row: Mapping[str, float], status: str, rate: float, push_nm: float
-) -> tuple[str, str]:
-    """The two columns (labels, values) of the overlay for the tick ``row`` (its traces by
-    name, SI units), the session's ``status`` (running, paused...), its achieved ``rate``
-    [simulated s per wall s] and the mouse's push on the joint now ``push_nm`` [N·m]."""
+
+def session_lines(time_s: float, status: str, rate: float) -> Lines:
+    """The session's own lines: its time [s], its ``status`` (running, paused...) and its
+    achieved ``rate`` [simulated s per wall s]."""
+    return [("time", f"{time_s:.3f} s, {status}"), ("speed", f"{rate:.2f} x real time")]
+
+
+def elbow_lines(row: Mapping[str, float], push_nm: float) -> Lines:
+    """The elbow's lines for the tick ``row`` (its traces by name, SI units) and the mouse's
+    push on the joint now ``push_nm`` [N·m]."""
     reference = "theta_imp_rad" if "theta_imp_rad" in row else "theta_des_rad"
-    lines = [
-        ("time", f"{row['time_s']:.3f} s, {status}"),
-        ("speed", f"{rate:.2f} x real time"),
+    return [
         ("link angle theta", f"{row['theta_rad']:+.4f} rad"),
         ("theta_I" if reference == "theta_imp_rad" else "theta_d", f"{row[reference]:+.4f} rad"),
         ("valve current", f"{row['current_a']:+.3f} A"),
@@ -32,13 +35,42 @@ def overlay_text(
         ("tau_e on the link", f"{row['contact_torque_nm']:+.2f} N m"),
         ("of it, the push", f"{push_nm:+.2f} N m"),
     ]
-    return _columns(lines)
+
+
+def machine_lines(
+    actuators: Sequence[tuple[str, str, float, float, float, float, float, float]],
+    supply_pa: float,
+    task: tuple[float, float, float, float] | None,
+    push_n: float,
+) -> Lines:
+    """A circuit's lines: per actuator ``(name, kind, position, reference, cap and rod
+    pressures [Pa], current [A], force)`` (a cylinder's in m and N, a vane's in rad and N·m),
+    the supply's pressure [Pa], an arm's task point and wrench from outside ``(x, z [m],
+    F_x, F_z [N])``, and the size of the forces pushed on from outside [N]."""
+    lines: Lines = []
+    for name, kind, x, reference, cap, rod, current, force in actuators:
+        unit, load = (
+            ("mm", f"{force / 1e3:+.2f} kN")
+            if kind == "cylinder"
+            else ("mrad", f"{force:+.1f} N m")
+        )
+        where = f"{x * 1e3:.1f} {unit} (ref {reference * 1e3:.1f})"
+        lines.append((name, f"{where}, {load}, {current:+.3f} A"))
+        lines.append(("  cap / rod", f"{cap / 1e6:.2f} / {rod / 1e6:.2f} MPa"))
+    lines.append(("supply", f"{supply_pa / 1e6:.2f} MPa"))
+    if task is not None:
+        x, z, fx, fz = task
+        lines.append(("task point x, z", f"{x:.4f}, {z:.4f} m"))
+        lines.append(("wrench from outside", f"F_x {fx:+.2f} N, F_z {fz:+.2f} N"))
+    lines.append(("pushed from outside", f"{push_n:.1f} N"))
+    return lines
+
+
+def columns(lines: Lines) -> tuple[str, str]:
+    """The overlay's two columns (labels, values), a line each."""
+    return "\n".join(k for k, _ in lines), "\n".join(v for _, v in lines)
 
 
 def keys_text() -> tuple[str, str]:
     """The keys' help, as the overlay's two columns."""
-    return _columns(KEYS_HELP)
-
-
-def _columns(lines) -> tuple[str, str]:
-    return "\n".join(k for k, _ in lines), "\n".join(v for _, v in lines)
+    return columns(list(KEYS_HELP))

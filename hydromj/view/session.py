@@ -19,11 +19,9 @@ from collections.abc import Callable, Sequence
 from typing import Protocol
 
 from hydromj.params import param, validate
-from hydromj.sim.loop import control_tick, trace_names
-from hydromj.sim.measure import applied_torque
 from hydromj.sim.recorder import Recorder, Result, Sink
-from hydromj.sim.simulation import Simulation
-from hydromj.view.overlay import overlay_text
+from hydromj.view.live_runs import LiveRun
+from hydromj.view.overlay import columns, session_lines
 
 # GLFW's key codes, as MuJoCo's viewer hands them to the key callback.
 KEY_SPACE = 32
@@ -75,14 +73,16 @@ class Screen(Protocol):
 @dataclasses.dataclass(frozen=True)
 class SessionReport:
     """What a session did: its recording's result, its ticks in all, the resets asked, its
-    peak push on the joint [N·m], the simulated time at its end [s] (from the last reset),
-    its wall-clock time [s], whether ``duration_s`` ended it, and where the recording
-    stopped at a reset [s] (None: it holds the whole session)."""
+    peak push (in ``push_unit``: N·m on the elbow's joint, N on a machine), the simulated
+    time at its end [s] (from the last reset), its wall-clock time [s], whether
+    ``duration_s`` ended it, and where the recording stopped at a reset [s] (None: it holds
+    the whole session)."""
 
     result: Result
     ticks: int
     resets: int
-    peak_push_nm: float
+    peak_push: float
+    push_unit: str
     simulated_s: float
     wall_s: float
     timed_out: bool
@@ -90,21 +90,21 @@ class SessionReport:
 
 
 class LiveSession:
-    """Runs ``sim`` live on ``screen``. Keys (:meth:`press`, from any thread): space pauses
-    and resumes, → runs one tick while paused, backspace resets plant and controller (so
-    does the viewer's own reset, seen as its change of the data). ``sinks`` record the
-    ticks up to the first reset (a reset starts the time again at 0)."""
+    """Runs ``live`` (:mod:`hydromj.view.live_runs`) on ``screen``. Keys (:meth:`press`, from
+    any thread): space pauses and resumes, → runs one tick while paused, backspace resets
+    plant and controller (so does the viewer's own reset, seen as its change of the data).
+    ``sinks`` record the ticks up to the first reset (a reset starts the time again at 0)."""
 
     def __init__(
         self,
-        sim: Simulation,
+        live: LiveRun,
         screen: Screen,
         settings: ViewSettings | None = None,
         sinks: Sequence[Sink] = (),
         clock: Callable[[], float] = time.monotonic,
         sleep: Callable[[float], None] = time.sleep,
     ) -> None:
-        self.sim = sim
+        self.live = live
         self.screen = screen
         self.settings = settings or ViewSettings()
         self.clock = clock
@@ -112,10 +112,7 @@ class LiveSession:
         self.paused = False
         self._keys: deque[int] = deque()
         self._lock = threading.Lock()
-        plant = sim.plant
-        self.names = trace_names(plant, sim.controller)
-        self._recorder: Recorder | None = Recorder(self.names, sinks, sim.metadata(), keep=False)
-        self._pending: tuple[float, ...] | None = None  # controlled, not yet advanced
+        self._recorder: Recorder | None = Recorder(live.names, sinks, live.metadata(), keep=False)
         self.row: dict[str, float] = {}
         self.ticks = 0
         self.resets = 0
@@ -126,43 +123,46 @@ class LiveSession:
         with self._lock:
             self._keys.append(key)
 
-    def tick(self) -> None:
-        """One controller tick: the push for the state now, the control, the row recorded,
-        then the plant advanced over it."""
-        if self._pending is None:
-            self.screen.push()
-        values = self._pending if self._pending is not None else self._control()
-        self._pending = None
-        self.ticks += 1
+    def _record(self, values: Sequence[float]) -> None:
         if self._recorder is not None:
             self._recorder.append(values)
-        self.sim.plant.advance()
+
+    def tick(self) -> None:
+        """One controller tick: the push for the state now, then the run's tick (its row
+        recorded)."""
+        self.screen.push()
+        self.row = self.live.tick(self._record)
+        self.ticks += 1
 
     def reset(self) -> None:
         """Plant and controller back to the start; the recording, if any, ends here."""
         if self._recorder is not None:
-            self.recording_stopped_at_s = self.sim.data.time
-            self._recorder.close(self._recorder.result(self.sim.plant.name))
+            self.recording_stopped_at_s = self.live.data.time
+            self._recorder.close(self._recorder.result(self.live.name))
             self._recorder = None
-        self.sim.reset()
+        self.live.reset()
         self.resets += 1
-        self._pending = self._control()
+        self.row = {}
 
-    def _control(self) -> tuple[float, ...]:
-        values = control_tick(self.sim.plant, self.sim.controller)
-        self.row = dict(zip(self.names, values, strict=True))
-        return values
+    def _show(self, rate: float) -> float:
+        """The overlay for the last tick; the push now (its size, SI)."""
+        _, push = self.live.push()
+        status = "paused" if self.paused else "running"
+        lines = session_lines(self.live.data.time, status, rate)
+        if self.row:
+            lines += self.live.lines(self.row, push)
+        self.screen.show(*columns(lines))
+        return push
 
     def run(self) -> SessionReport:
         """Until the screen closes or ``duration_s`` of simulated time has run; a failure
         (a diverging plant) closes the recording with every tick so far and re-raises,
         carrying it as ``exc.result``."""
-        sim, screen, settings = self.sim, self.screen, self.settings
-        d = sim.data
-        period = sim.plant.period_s
+        live, screen, settings = self.live, self.screen, self.settings
+        d = live.data
+        period = live.period_s
         frame = 1.0 / settings.frame_rate_hz
-        sim.reset()
-        self._pending = self._control()
+        live.reset()
         peak_push = 0.0
         timed_out = False
         error: BaseException | None = None
@@ -206,10 +206,7 @@ class LiveSession:
                     break
                 (w0, t0), (w1, t1) = paces[0], paces[-1]
                 rate = (t1 - t0) / (w1 - w0) if w1 > w0 and not self.paused else 0.0
-                push = applied_torque(sim.model, d, sim.scene.elbow_dof_adr)
-                peak_push = max(peak_push, abs(push))
-                status = "paused" if self.paused else "running"
-                screen.show(*overlay_text(self.row, status, rate, push))
+                peak_push = max(peak_push, abs(self._show(rate)))
                 before_time, before_act = d.time, d.act.copy()
                 screen.sync()
                 if d.time != before_time or not (d.act == before_act).all():
@@ -221,20 +218,22 @@ class LiveSession:
             error = exc
             raise
         finally:
-            result = Result(sim.plant.name, {}, sim.metadata(), ticks=self.ticks)
+            result = Result(live.name, {}, live.metadata(), ticks=self.ticks)
             if self._recorder is not None:
                 message = None if error is None else (str(error) or type(error).__name__)
-                result = self._recorder.result(sim.plant.name, message)
+                result = self._recorder.result(live.name, message)
                 self._recorder.close(result)
                 self._recorder = None
             if error is not None:
                 error.result = result  # type: ignore[attr-defined]
             screen.close()
+        label, _ = live.push()
         return SessionReport(
             result=result,
             ticks=self.ticks,
             resets=self.resets,
-            peak_push_nm=peak_push,
+            peak_push=peak_push,
+            push_unit=label,
             simulated_s=d.time,
             wall_s=self.clock() - first_wall,
             timed_out=timed_out,

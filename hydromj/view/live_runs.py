@@ -1,0 +1,128 @@
+"""What a live session runs: the elbow's :class:`~hydromj.sim.Simulation`, or a circuit's or
+an arm's run (:class:`~hydromj.sim.machine_run.MachineRun`,
+:class:`~hydromj.sim.arm_run.ArmRun`), behind one small interface: reset, tick, the row's
+names, the overlay's lines and what the mouse's push amounts to."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol
+
+import mujoco
+import numpy as np
+
+from hydromj.hydraulics.circuit import N_POWERS
+from hydromj.sim.arm_run import ArmRun, pose_trace, wrench_trace
+from hydromj.sim.loop import control_tick, trace_names
+from hydromj.sim.machine_run import MachineRun, force_trace, position_trace
+from hydromj.sim.measure import applied_torque
+from hydromj.sim.simulation import Simulation
+from hydromj.view.overlay import elbow_lines, machine_lines
+
+Record = Callable[[Sequence[float]], None]
+
+
+class LiveRun(Protocol):
+    """A run a live session can tick by hand."""
+
+    name: str
+    names: tuple[str, ...]  # the row's traces
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    period_s: float  # the controller's tick [s]
+
+    def reset(self) -> None:
+        """Back to the start, ready to tick."""
+
+    def tick(self, record: Record) -> dict[str, float]:
+        """One tick: its row handed to ``record`` (before a step that may fail), then the
+        plant advanced; the row by name."""
+
+    def push(self) -> tuple[str, float]:
+        """What the mouse's push amounts to now: its label and size (SI)."""
+
+    def lines(self, row: dict[str, float], push: float) -> list[tuple[str, str]]:
+        """The overlay's lines for ``row``."""
+
+    def metadata(self) -> dict[str, Any]: ...
+
+
+class ElbowLive:
+    """The elbow's simulation: the push is its torque about the joint [N·m]."""
+
+    def __init__(self, sim: Simulation) -> None:
+        self.sim = sim
+        self.name = sim.plant.name
+        self.names = trace_names(sim.plant, sim.controller)
+        self.model, self.data = sim.model, sim.data
+        self.period_s = sim.plant.period_s
+
+    def reset(self) -> None:
+        self.sim.reset()
+
+    def tick(self, record: Record) -> dict[str, float]:
+        values = control_tick(self.sim.plant, self.sim.controller)
+        record(values)
+        self.sim.plant.advance()
+        return dict(zip(self.names, values, strict=True))
+
+    def push(self) -> tuple[str, float]:
+        torque = applied_torque(self.model, self.data, self.sim.scene.elbow_dof_adr)
+        return "N·m", torque
+
+    def lines(self, row: dict[str, float], push: float) -> list[tuple[str, str]]:
+        return elbow_lines(row, push)
+
+    def metadata(self) -> dict[str, Any]:
+        return self.sim.metadata()
+
+
+class MachineLive:
+    """A circuit's run (position servos) or an arm's (impedance control): the push is the
+    size of the forces applied from outside [N] (an arm's wrist sensor reads one on its tool
+    as a wrench from outside, and its controller yields to it)."""
+
+    def __init__(self, run: MachineRun) -> None:
+        self.run = run
+        self.name = run.scene.name
+        self.names = tuple(run.names)
+        self.model, self.data = run.plant.model, run.plant.data
+        self.period_s = run.period_s
+        self._energy = np.zeros(N_POWERS)
+
+    def reset(self) -> None:
+        self.run.reset()
+        self._energy[:] = 0.0
+
+    def tick(self, record: Record) -> dict[str, float]:
+        values = self.run.tick(self._energy)  # a failing step raises before a row exists
+        record(values)
+        return dict(zip(self.names, values, strict=True))
+
+    def push(self) -> tuple[str, float]:
+        return "N", float(np.linalg.norm(self.data.xfrc_applied[:, :3].sum(axis=0)))
+
+    def lines(self, row: dict[str, float], push: float) -> list[tuple[str, str]]:
+        run = self.run
+        actuators = [
+            (
+                name,
+                kind,
+                row[position_trace(name, kind)],
+                row[position_trace(name, kind, "reference")],
+                row[f"pressure/{name}/cap_pa"],
+                row[f"pressure/{name}/rod_pa"],
+                row[f"valve/{name}/current_a"],
+                row[force_trace(name, kind)],
+            )
+            for name, kind in zip(run.cylinders, run.kinds, strict=True)
+        ]
+        task = None
+        if isinstance(run, ArmRun):
+            task = tuple(row[pose_trace(a)] for a in "xz") + tuple(
+                row[wrench_trace(a)] for a in "xz"
+            )
+        return machine_lines(actuators, row["supply/pressure_pa"], task, push)
+
+    def metadata(self) -> dict[str, Any]:
+        return self.run.metadata()
