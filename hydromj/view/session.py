@@ -1,11 +1,12 @@
-"""A live session: the scene's controller and hydraulics ticking at the wall clock's pace
-(or a chosen multiple of it) while a :class:`Screen` shows them and the mouse pushes.
+"""A live session: a scene's controller and hydraulics ticking at the wall clock's pace (or a
+chosen multiple of it) while a :class:`Screen` shows them and the mouse pushes.
 
-The push is MuJoCo's own perturbation: its spring between the mouse and the link is evaluated
-every tick (:meth:`Screen.push`; a spring held over a slow frame flings the link), written
-into ``xfrc_applied``, and MuJoCo applies it to the link as a real external force. The
-plant's torque reading (:func:`~hydromj.sim.measure.applied_torque`) hands it to the
-controller as the torque sensor would: the impedance filter yields to it as to a contact.
+The push is MuJoCo's own perturbation: its spring between the mouse and the body dragged is
+evaluated every tick (:meth:`Screen.push`; a spring held over a slow frame flings the body),
+written into ``xfrc_applied``, and MuJoCo applies it as a real external force. The plant's
+sensors read it as they would a hand: the elbow's torque reading
+(:func:`~hydromj.sim.measure.applied_torque`) as a torque on the joint, an arm's wrist
+sensor as a wrench on its tool, and the impedance controller yields to it as to a contact.
 """
 
 from __future__ import annotations
