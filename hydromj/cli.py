@@ -205,8 +205,8 @@ def _view(args: argparse.Namespace) -> int:
         f"(asked {settings.rate:g} × real time), {report.ticks} ticks, {report.resets} resets; "
         f"ended by {ended}"
     )
-    on = "on the joint" if report.push_unit == "N·m" else "from outside"
-    print(f"push       peak {report.peak_push:.2f} {report.push_unit} {on}")
+    peaks = " and ".join(f"{value:.2f} {unit}" for unit, value in report.peak_push.items())
+    print(f"push       peak {peaks}")
     if out is not None:
         stopped = report.recording_stopped_at_s
         upto = "" if stopped is None else f" (up to the first reset, at {stopped:.3f} s)"
@@ -595,7 +595,9 @@ def _params(args: argparse.Namespace) -> int:
 
 
 # The parser ---------------------------------------------------------------------------------
-def _add_spec_arguments(parser: argparse.ArgumentParser) -> None:
+def _add_spec_arguments(
+    parser: argparse.ArgumentParser, duration: str = "simulated time [s] (run.duration_s)"
+) -> None:
     parser.add_argument(
         "scene",
         nargs="?",
@@ -614,7 +616,7 @@ def _add_spec_arguments(parser: argparse.ArgumentParser) -> None:
     from hydromj.control import TRAJECTORIES
     from hydromj.spec import CONTROLLERS
 
-    parser.add_argument("--duration", type=float, help="simulated time [s] (run.duration_s)")
+    parser.add_argument("--duration", type=float, help=duration)
     parser.add_argument("--trajectory", choices=sorted(TRAJECTORIES), help="trajectory.kind")
     parser.add_argument(
         "--controller",
@@ -669,7 +671,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="watch a scene live in MuJoCo's viewer and push it with the mouse (double-click "
         "a body, ctrl+right-drag); space pauses, → steps, backspace resets",
     )
-    _add_spec_arguments(view)
+    _add_spec_arguments(view, duration="end the session after this simulated time [s]")
     view.add_argument("--rate", type=float, default=1.0, help="simulated s per wall-clock s")
     view.add_argument("--record", metavar="FILE.rrd", help="also record the session")
     view.set_defaults(func=_view)

@@ -15,7 +15,6 @@ import hydromj  # noqa: F401  (first, before mujoco: it picks the GL backend)
 # isort: split
 
 import argparse
-import math
 import socket
 import sys
 import tempfile
@@ -30,7 +29,7 @@ import mujoco
 import numpy as np
 
 from hydromj.logging import RerunSink
-from hydromj.logging.video import FrameRenderer, VideoSettings
+from hydromj.logging.video import FrameRenderer, VideoSettings, pixel_of
 from hydromj.sim.circuit_plant import CircuitPlant
 from hydromj.sim.circuit_scene import load_circuit_scene
 from hydromj.sim.scene import default_camera, load_scene
@@ -71,16 +70,6 @@ def _grid(images, titles, columns: int, path: Path, scale: float) -> Path:
     return path
 
 
-def _pixel(model, data, camera: int, point, size: tuple[int, int]) -> np.ndarray:
-    """Where ``point`` [m, world] falls in a ``size`` picture of ``camera`` [px]."""
-    relative = data.cam_xmat[camera].reshape(3, 3).T @ (point - data.cam_xpos[camera])
-    focal = (size[1] / 2) / math.tan(math.radians(model.cam_fovy[camera]) / 2)
-    depth = -relative[2]
-    return np.array(
-        [size[0] / 2 + focal * relative[0] / depth, size[1] / 2 - focal * relative[1] / depth]
-    )
-
-
 def strip(out: Path, size: tuple[int, int], duration_s: float) -> tuple[Path, Path]:
     """The default run (the paper's §5.2 contact) recorded, and its frames at
     :data:`STRIP_TIMES_S` through the scene's camera, each cropped around the link (the last
@@ -102,8 +91,8 @@ def strip(out: Path, size: tuple[int, int], duration_s: float) -> tuple[Path, Pa
                 k = min(int(np.searchsorted(times, t + 1e-9)) - 1, len(times) - 1)
                 k = max(k, 0)
                 image = r.render(qpos[k])
-                hinge = _pixel(model, r.data, camera, r.data.xanchor[0], wide)
-                tip = _pixel(model, r.data, camera, r.data.geom("tip").xpos, wide)
+                hinge = pixel_of(model, r.data, camera, r.data.xanchor[0], wide)
+                tip = pixel_of(model, r.data, camera, r.data.geom("tip").xpos, wide)
                 left, top = (0.5 * (hinge + tip) - 0.5 * np.array(size)).astype(int)
                 left = min(max(left, 0), wide[0] - size[0])
                 top = min(max(top, 0), wide[1] - size[1])

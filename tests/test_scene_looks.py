@@ -14,7 +14,7 @@ from hydromj.environments import builder
 from hydromj.environments.builder import BUILTIN, scene_text, write_scene
 from hydromj.environments.dressing import geometry_box
 from hydromj.logging.geometry import camera_eye
-from hydromj.logging.video import FrameRenderer, VideoSettings
+from hydromj.logging.video import FrameRenderer, VideoSettings, pixel_of
 from hydromj.sim.circuit_scene import load_circuit_scene
 from hydromj.sim.scene import SCENE_CAMERA, default_camera, load_scene, load_scene_text
 from hydromj.sim.simulation import Simulation
@@ -62,14 +62,6 @@ def test_the_dressing_leaves_the_physics_alone(monkeypatch, tmp_path):
         np.testing.assert_array_equal(results[0][key], results[1][key], err_msg=key)
 
 
-def _projection(model, data, camera, point, width, height):
-    relative = data.cam_xmat[camera].reshape(3, 3).T @ (point - data.cam_xpos[camera])
-    focal = (height / 2) / math.tan(math.radians(model.cam_fovy[camera]) / 2)
-    return width / 2 + focal * relative[0] / -relative[2], height / 2 - focal * relative[
-        1
-    ] / -relative[2]
-
-
 @pytest.mark.parametrize("name", sorted(BUILTIN))
 def test_the_scene_camera_frames_the_joint_and_shows_the_tip(name):
     """Seen through the scene camera at 320x240: every corner of the geometry's box projects
@@ -83,7 +75,7 @@ def test_the_scene_camera_frames_the_joint_and_shows_the_tip(name):
         camera = default_camera(model)
         low, high = geometry_box(model)
         for corner in np.array(np.meshgrid(*zip(low, high, strict=True))).T.reshape(-1, 3):
-            u, v = _projection(model, r.data, camera, corner, width, height)
+            u, v = pixel_of(model, r.data, camera, corner, (width, height))
             assert 0 <= u <= width and 0 <= v <= height, (corner, u, v)
     # The tip's red (rgba 0.9 0.2 0.2): red over three times green, green and blue alike;
     # the roof's (0.7 0.4 0.3) and the pole's are not. Measured 20-49 pixels; bound 10.
@@ -120,3 +112,28 @@ def test_a_model_with_its_own_floor_and_sky_keeps_them(tmp_path):
     assert "hydromj_floor" not in written and "hydromj_sky" not in written
     model = load_scene(path).model
     assert model.geom("my_floor").id >= 0 and model.camera(SCENE_CAMERA).id >= 0
+
+
+@pytest.mark.parametrize(("axis", "along"), [("0 1 0", 1), ("0 -1 0", 1), ("1 0 0", 0)])
+def test_the_scene_camera_looks_along_the_hinge(axis, along):
+    """A link on a hinge about y (either way) or about x: the camera looks across the plane
+    the link turns in, along the hinge's axis turned by the yaw (its level part 35° off the
+    axis), and down by the tilt."""
+    from hydromj.environments.dressing import CAMERA_TILT_DEG, CAMERA_YAW_DEG, dressing
+
+    body = (
+        f'<body name="link"><joint name="hinge" type="hinge" axis="{axis}"/>'
+        '<geom type="capsule" fromto="0 0 0 0 0 -0.5" size="0.03"/></body>'
+    )
+    bare = f"<mujoco><worldbody>{body}</worldbody></mujoco>"
+    head, inside = dressing(mujoco.MjModel.from_xml_string(bare))
+    model = mujoco.MjModel.from_xml_string(
+        f"<mujoco>{head}<worldbody>{inside}{body}</worldbody></mujoco>"
+    )
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    forward = -data.cam_xmat[model.camera(SCENE_CAMERA).id].reshape(3, 3)[:, 2]
+    tilt, yaw = math.radians(CAMERA_TILT_DEG), math.radians(CAMERA_YAW_DEG)
+    assert forward[2] == pytest.approx(-math.sin(tilt), abs=1e-6)
+    assert abs(forward[along]) == pytest.approx(math.cos(tilt) * math.cos(yaw), abs=1e-6)
+    assert abs(forward[1 - along]) == pytest.approx(math.cos(tilt) * math.sin(yaw), abs=1e-6)

@@ -16,7 +16,7 @@ import pytest
 
 from hydromj.cli import main
 from hydromj.logging.readback import read_rrd
-from hydromj.logging.video import FrameClock, FrameRenderer, VideoSettings
+from hydromj.logging.video import FrameClock, FrameRenderer, VideoSettings, pixel_of
 from hydromj.sim.scene import load_scene
 
 
@@ -41,12 +41,8 @@ def test_a_frame_shows_the_tip_where_qpos_puts_it(angle):
         qpos = model.qpos0.copy()
         qpos[scene.actuator.qpos_adr] = angle
         image = r.render(qpos)
-        d = r.data
         camera = model.camera("side").id
-        relative = d.cam_xmat[camera].reshape(3, 3).T @ (d.geom("tip").xpos - d.cam_xpos[camera])
-    focal = (height / 2) / math.tan(math.radians(model.cam_fovy[camera]) / 2)
-    u = width / 2 + focal * relative[0] / -relative[2]
-    v = height / 2 - focal * relative[1] / -relative[2]
+        u, v = pixel_of(model, r.data, camera, r.data.geom("tip").xpos, (width, height))
     x, y, count = _red_centroid(image)
     assert count > 10
     assert math.hypot(x - u, y - v) < 2.0
@@ -72,7 +68,7 @@ def _decode(samples) -> list[np.ndarray]:
 
 def test_a_video_run_records_its_frames_beside_the_plots(tmp_path, capsys):
     """``hydromj run --video``: the recording verifies (``rerun rrd verify``), its video has
-    duration × fps samples (±1) on the run's timeline, each decodes to a frame of the size
+    duration × fps samples on the run's timeline, each decodes to a frame of the size
     asked, and the first and last frames differ where the link moved into the wall."""
     out = tmp_path / "wall.rrd"
     args = ["run", "--duration", "1.0", "--out", str(out), "--video", "--fps", "20"]
@@ -83,7 +79,7 @@ def test_a_video_run_records_its_frames_beside_the_plots(tmp_path, capsys):
     assert verified.returncode == 0, verified.stderr
     video = read_rrd(out)["/video"]
     times = video["time_s"]
-    assert abs(len(times) - 20) <= 1
+    assert len(times) == 20  # frames at 0, 0.05, ... 0.95 s: the last tick is at 0.999 s
     assert np.allclose(np.diff(times), 1 / 20)
     frames = _decode(video["VideoStream:sample"])
     assert len(frames) == len(times) and frames[0].shape == (120, 160, 3)
@@ -91,15 +87,16 @@ def test_a_video_run_records_its_frames_beside_the_plots(tmp_path, capsys):
 
 
 def test_a_video_into_an_mp4_file(tmp_path, capsys):
-    """``--video FILE.mp4`` on an arm's scene: duration × fps frames (±1) in the file, none
-    in the recording."""
+    """``--video FILE.mp4`` on an arm's scene: duration × fps + 1 frames in the file (a
+    circuit's rows are at its ticks' ends, so the last falls on 0.5 s), none in the
+    recording."""
     out, clip = tmp_path / "arm.rrd", tmp_path / "arm.mp4"
     args = ["run", "arm_reach", "--duration", "0.5", "--out", str(out)]
     assert main([*args, "--video", str(clip), "--fps", "20", "--video-size", "160x120"]) == 0
     assert str(clip) in capsys.readouterr().out
     with av.open(str(clip)) as container:
         count = sum(1 for _ in container.decode(video=0))
-    assert abs(count - 10) <= 1
+    assert count == 11  # frames at 0, 0.05, ... 0.5 s
     assert "/video" not in read_rrd(out)
 
 

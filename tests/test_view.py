@@ -147,7 +147,8 @@ def test_the_link_yields_to_a_push_as_its_impedance_asks(tmp_path):
     band = sim.params.hysteresis_half_width_a / sim.controller.gains.kp_a_per_rad
     assert abs(traces["theta_rad"][-1] - traces["theta_imp_rad"][-1]) < 1.1 * band
     # the session's peak push, read at its frames, is the traces' (the push is all of τ_e)
-    assert report.peak_push == pytest.approx(np.abs(traces["contact_torque_nm"]).max(), 1e-3)
+    peak = report.peak_push["N·m on the joint"]
+    assert peak == pytest.approx(np.abs(traces["contact_torque_nm"]).max(), 1e-3)
     before = traces["time_s"] < 1.0 - 1e-9
     assert np.abs(traces["contact_torque_nm"][before]).max() == 0.0
 
@@ -232,8 +233,8 @@ def test_the_arm_reads_a_push_on_its_tool_and_yields_as_its_impedance_asks(tmp_p
         report = session.run()
     finally:
         run.plant.close()
-    assert report.timed_out and report.push_unit == "N"
-    assert report.peak_push == pytest.approx(np.linalg.norm(force), 1e-12)
+    assert report.timed_out
+    assert report.peak_push == {"N": pytest.approx(np.linalg.norm(force), 1e-12), "N·m": 0.0}
     traces = np.load(out)
     pushed = traces["time_s"] > 1.05
     impedance = run.controller.task_impedance
@@ -262,7 +263,6 @@ def test_pause_one_tick_and_reset(tmp_path):
     }
     screen.every = lambda: screen.times.append(sim.data.time)
     with sim:
-        start_pressure = sim.data.act.copy()
         report = session.run()
         times = screen.times
         period = sim.plant.period_s
@@ -273,23 +273,29 @@ def test_pause_one_tick_and_reset(tmp_path):
     traces = np.load(out)
     assert traces["time_s"][-1] == pytest.approx(times[40] - period)
     assert report.ticks == len(traces["time_s"]) + round(times[-1] / period)
-    assert len(start_pressure) == len(sim.data.act)
 
 
 def test_the_viewers_own_reset_resets_the_whole_plant():
     """MuJoCo's viewer resets the data itself (its Reset button): its activations then read
-    zero pressure. The session notices and resets plant and controller properly."""
+    zero pressure. The session notices and resets plant and controller properly: the
+    activation right after is the start's, to the bit."""
     screen = FakeScreen(40)
     sim, session = _session("free_space", screen)
     screen.actions = {20: lambda: mujoco.mj_resetData(sim.model, sim.data)}
+    after: list[np.ndarray] = []
+    reset = session.live.reset
+
+    def watched_reset() -> None:
+        reset()
+        after.append(sim.data.act.copy())
+
+    session.live.reset = watched_reset
     with sim:
-        sim.reset()
-        start = sim.data.act.copy()
         report = session.run()
-        assert report.resets == 1
+        assert report.resets == 1 and len(after) == 2  # the start's, and the one noticed
         assert sim.data.time < 20 * FRAME_S
-        assert sim.data.act[sim.actuator.act_adr + CHAMBER1_PRESSURE] > 1e6  # not zero
-    assert start.any()
+    np.testing.assert_array_equal(after[1], after[0])
+    assert after[0][sim.actuator.act_adr + CHAMBER1_PRESSURE] > 1e6  # not MuJoCo's zeros
 
 
 def test_an_interrupted_session_keeps_its_recording(tmp_path):
@@ -336,7 +342,8 @@ def test_the_overlay_shows_the_numbers_in_its_units():
         ("boom", "cylinder", 0.25, 0.2625, 12e6, 3.5e6, 0.4, -1.5e3),
         ("wrist", "vane", 0.5, 0.25, 10e6, 9e6, -0.1, 12.5),
     ]
-    shown = _shown(machine_lines(machine, 20e6, (0.6, 0.8, -10.0, 2.5), 10.0))
+    shown = _shown(machine_lines(machine, 20e6, (0.6, 0.8, -10.0, 2.5), 10.0, 0.5))
+    assert shown["pushed from outside"] == "10.0 N, 0.50 N m"
     assert shown["boom"] == "250.0 mm (ref 262.5), -1.50 kN, +0.400 A"
     assert shown["wrist"] == "500.0 mrad (ref 250.0), +12.5 N m, -0.100 A"
     assert shown["supply"] == "20.00 MPa"

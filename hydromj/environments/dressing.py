@@ -9,6 +9,7 @@ import math
 import mujoco
 import numpy as np
 
+from hydromj.sim.circuit_scene import start_pose
 from hydromj.sim.scene import SCENE_CAMERA
 
 CAMERA_FOVY_DEG = 45.0
@@ -16,7 +17,7 @@ CAMERA_FOVY_DEG = 45.0
 CAMERA_TILT_DEG = 15.0
 """How far the scene camera looks down [deg]."""
 CAMERA_YAW_DEG = 35.0
-"""How far the scene camera turns from looking along the hinge's axis (+y), towards the
+"""How far the scene camera turns from looking along the first hinge's axis, towards the
 hinge's side of the scene: the link then stands in front of its environment [deg]."""
 FRAME_MARGIN = 1.25
 """The framed box's size over the geometry's (room around the joint and its environment)."""
@@ -27,18 +28,21 @@ FLOOR_GAP_M = 0.05
 
 
 def _home(model: mujoco.MjModel) -> mujoco.MjData:
+    """The model at the pose its runs start from (:func:`~hydromj.sim.circuit_scene.start_pose`),
+    its kinematics computed."""
     data = mujoco.MjData(model)
-    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
-    if key >= 0:
-        mujoco.mj_resetDataKeyframe(model, data, key)
+    start_pose(model, data)
     mujoco.mj_kinematics(model, data)
     return data
 
 
-def geometry_box(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
-    """The world box [m] holding every geom but planes at the home pose: its lower and upper
-    corners (from each geom's own bounding box, turned into the world)."""
-    data = _home(model)
+def geometry_box(
+    model: mujoco.MjModel, data: mujoco.MjData | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The world box [m] holding every geom but planes at ``data``'s pose (default: the home
+    pose): its lower and upper corners (from each geom's own bounding box, turned into the
+    world)."""
+    data = data if data is not None else _home(model)
     lows, highs = [], []
     for g in range(model.ngeom):
         if int(model.geom_type[g]) in (
@@ -56,6 +60,22 @@ def geometry_box(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
     return np.min(lows, axis=0), np.max(highs, axis=0)
 
 
+def _sideways(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """The level direction the camera looks along before its yaw: the first hinge's axis
+    (the joint then turns across the picture), pointed the +y or +x way; +y where the model
+    has no hinge or it stands upright (a yaw joint seen from its side is no better)."""
+    hinges = np.flatnonzero(model.jnt_type == int(mujoco.mjtJoint.mjJNT_HINGE))
+    if len(hinges):
+        axis = data.xaxis[hinges[0]].copy()
+        axis[2] = 0.0
+        length = float(np.linalg.norm(axis))
+        if length > 0.5:
+            axis /= length
+            flip = axis[1] < -1e-9 or (abs(axis[1]) <= 1e-9 and axis[0] < 0.0)
+            return -axis if flip else axis
+    return np.array([0.0, 1.0, 0.0])
+
+
 def has_floor(model: mujoco.MjModel) -> bool:
     return bool((model.geom_type == int(mujoco.mjtGeom.mjGEOM_PLANE)).any())
 
@@ -68,15 +88,17 @@ def dressing(model: mujoco.MjModel) -> tuple[str, str]:
     """The MJCF a scene gains around ``model`` (compiled with its environment): the part
     before ``<worldbody>`` (visual settings, textures) and the part inside it (light, floor,
     camera). A model with a floor or a sky of its own keeps it."""
-    low, high = geometry_box(model)
-    centre, size = 0.5 * (low + high), FRAME_MARGIN * (high - low)
     data = _home(model)
-    hinge = data.xanchor[0] if model.njnt else centre
-    side = 1.0 if hinge[0] >= centre[0] - 1e-9 else -1.0
+    low, high = geometry_box(model, data)
+    centre, size = 0.5 * (low + high), FRAME_MARGIN * (high - low)
+    along = _sideways(model, data)
+    across_axis = np.cross(along, (0.0, 0.0, 1.0))  # the picture's right before the yaw
+    hinges = np.flatnonzero(model.jnt_type == int(mujoco.mjtJoint.mjJNT_HINGE))
+    hinge = data.xanchor[hinges[0]] if len(hinges) else centre
+    side = 1.0 if (hinge - centre) @ across_axis >= -1e-9 else -1.0
     yaw, tilt = side * math.radians(CAMERA_YAW_DEG), math.radians(CAMERA_TILT_DEG)
-    forward = np.array(
-        [-math.sin(yaw) * math.cos(tilt), math.cos(yaw) * math.cos(tilt), -math.sin(tilt)]
-    )
+    level = math.cos(yaw) * along - math.sin(yaw) * across_axis  # along, turned by the yaw
+    forward = np.array([*(math.cos(tilt) * level[:2]), -math.sin(tilt)])
     right = np.cross(forward, (0.0, 0.0, 1.0))
     right /= np.linalg.norm(right)
     up = np.cross(right, forward)

@@ -10,26 +10,21 @@ import numpy as np
 import rerun as rr
 
 from hydromj.logging.layout import join
-from hydromj.sim.scene import default_camera
+from hydromj.sim.scene import camera_view, default_camera
 
 WORLD = "world"
 
 
 def camera_eye(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """Where the scene's default camera (:func:`~hydromj.sim.scene.default_camera`) stands at
-    the model's rest pose: its position, the point it looks at (on its line of sight, nearest
-    the model's centre) and its up direction [m, world frame]; None: the scene has none."""
+    """How the scene's default camera (:func:`~hydromj.sim.scene.default_camera`) looks at
+    the model's rest pose (:func:`~hydromj.sim.scene.camera_view`); None: it has none."""
     camera = default_camera(model)
     if camera < 0:
         return None
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     mujoco.mj_camlight(model, data)
-    eye = data.cam_xpos[camera].copy()
-    axes = data.cam_xmat[camera].reshape(3, 3)
-    forward = -axes[:, 2]  # a camera looks along its -z
-    distance = max(float(forward @ (model.stat.center - eye)), 0.1)
-    return eye, eye + distance * forward, axes[:, 1].copy()
+    return camera_view(model, data, camera)
 
 
 def body_entity(model: mujoco.MjModel, body: int, prefix: str = "") -> str:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import math
 import os
 import warnings
 from collections.abc import Iterator
@@ -102,6 +103,25 @@ class FrameRenderer:
         self.close()
 
 
+def pixel_of(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    camera: int,
+    point: np.ndarray,
+    size: tuple[int, int],
+) -> np.ndarray:
+    """Where the world ``point`` [m] falls in a ``size`` (width, height) [px] picture through
+    ``camera`` at the data's pose: a pinhole of the camera's vertical field of view, x to the
+    right and y down from the top-left corner [px]."""
+    width, height = size
+    relative = data.cam_xmat[camera].reshape(3, 3).T @ (point - data.cam_xpos[camera])
+    focal = (height / 2) / math.tan(math.radians(model.cam_fovy[camera]) / 2)
+    depth = -relative[2]  # a camera looks along its -z
+    return np.array(
+        [width / 2 + focal * relative[0] / depth, height / 2 - focal * relative[1] / depth]
+    )
+
+
 def _backend() -> str:
     """The GL backend MuJoCo chose when it was imported, and whether ``MUJOCO_GL`` changed
     since (MuJoCo reads it once)."""
@@ -136,8 +156,9 @@ def _camera(model: mujoco.MjModel, name: str) -> int | mujoco.MjvCamera:
                 f"(its cameras: {', '.join(n or '?' for n in known) or 'none'})"
             )
         return index
-    if default_camera(model) >= 0:
-        return default_camera(model)
+    camera = default_camera(model)
+    if camera >= 0:
+        return camera
     free = mujoco.MjvCamera()
     mujoco.mjv_defaultFreeCamera(model, free)
     return free

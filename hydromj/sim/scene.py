@@ -225,6 +225,19 @@ def default_camera(model: mujoco.MjModel) -> int:
     return 0 if model.ncam else -1
 
 
+def camera_view(
+    model: mujoco.MjModel, data: mujoco.MjData, camera: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """How ``camera`` looks at the data's pose (its kinematics and cameras computed): its
+    position, the point of its line of sight nearest the model's centre, and its up
+    direction [m, world frame]."""
+    eye = data.cam_xpos[camera].copy()
+    axes = data.cam_xmat[camera].reshape(3, 3)
+    forward = -axes[:, 2]  # a camera looks along its -z
+    distance = max(float(forward @ (model.stat.center - eye)), 0.1)
+    return eye, eye + distance * forward, axes[:, 1].copy()
+
+
 def _custom_text(model: mujoco.MjModel, name: str) -> str | None:
     index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, name)
     if index < 0:

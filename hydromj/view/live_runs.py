@@ -20,6 +20,8 @@ from hydromj.sim.simulation import Simulation
 from hydromj.view.overlay import elbow_lines, machine_lines
 
 Record = Callable[[Sequence[float]], None]
+Push = tuple[tuple[str, float], ...]
+"""What the mouse's push amounts to: quantities, each its unit and value (SI)."""
 
 
 class LiveRun(Protocol):
@@ -34,15 +36,15 @@ class LiveRun(Protocol):
     def reset(self) -> None:
         """Back to the start, ready to tick."""
 
-    def tick(self, record: Record) -> dict[str, float]:
-        """One tick: its row handed to ``record`` (before a step that may fail), then the
-        plant advanced; the row by name."""
+    def tick(self, record: Record) -> Sequence[float]:
+        """One tick: its row (:attr:`names`) handed to ``record`` before a step that may
+        fail, then the plant advanced; the row."""
 
-    def push(self) -> tuple[str, float]:
-        """What the mouse's push amounts to now: its label and size (SI)."""
+    def push(self) -> Push:
+        """What the mouse's push amounts to now."""
 
-    def lines(self, row: dict[str, float], push: float) -> list[tuple[str, str]]:
-        """The overlay's lines for ``row``."""
+    def lines(self, row: dict[str, float], push: Push) -> list[tuple[str, str]]:
+        """The overlay's lines for ``row`` and the push."""
 
     def metadata(self) -> dict[str, Any]: ...
 
@@ -60,18 +62,18 @@ class ElbowLive:
     def reset(self) -> None:
         self.sim.reset()
 
-    def tick(self, record: Record) -> dict[str, float]:
+    def tick(self, record: Record) -> Sequence[float]:
         values = control_tick(self.sim.plant, self.sim.controller)
         record(values)
         self.sim.plant.advance()
-        return dict(zip(self.names, values, strict=True))
+        return values
 
-    def push(self) -> tuple[str, float]:
+    def push(self) -> Push:
         torque = applied_torque(self.model, self.data, self.sim.scene.elbow_dof_adr)
-        return "N·m", torque
+        return (("N·m on the joint", torque),)
 
-    def lines(self, row: dict[str, float], push: float) -> list[tuple[str, str]]:
-        return elbow_lines(row, push)
+    def lines(self, row: dict[str, float], push: Push) -> list[tuple[str, str]]:
+        return elbow_lines(row, push[0][1])
 
     def metadata(self) -> dict[str, Any]:
         return self.sim.metadata()
@@ -79,8 +81,9 @@ class ElbowLive:
 
 class MachineLive:
     """A circuit's run (position servos) or an arm's (impedance control): the push is the
-    size of the forces applied from outside [N] (an arm's wrist sensor reads one on its tool
-    as a wrench from outside, and its controller yields to it)."""
+    size of the forces [N] and torques [N·m] applied from outside, each body's summed (an
+    arm's wrist sensor reads one on its tool as a wrench from outside, and its controller
+    yields to it)."""
 
     def __init__(self, run: MachineRun) -> None:
         self.run = run
@@ -94,15 +97,18 @@ class MachineLive:
         self.run.reset()
         self._energy[:] = 0.0
 
-    def tick(self, record: Record) -> dict[str, float]:
+    def tick(self, record: Record) -> Sequence[float]:
         values = self.run.tick(self._energy)  # a failing step raises before a row exists
         record(values)
-        return dict(zip(self.names, values, strict=True))
+        return values
 
-    def push(self) -> tuple[str, float]:
-        return "N", float(np.linalg.norm(self.data.xfrc_applied[:, :3].sum(axis=0)))
+    def push(self) -> Push:
+        applied = self.data.xfrc_applied
+        force = float(np.linalg.norm(applied[:, :3], axis=1).sum())
+        torque = float(np.linalg.norm(applied[:, 3:], axis=1).sum())
+        return (("N", force), ("N·m", torque))
 
-    def lines(self, row: dict[str, float], push: float) -> list[tuple[str, str]]:
+    def lines(self, row: dict[str, float], push: Push) -> list[tuple[str, str]]:
         run = self.run
         actuators = [
             (
@@ -122,7 +128,7 @@ class MachineLive:
             task = tuple(row[pose_trace(a)] for a in "xz") + tuple(
                 row[wrench_trace(a)] for a in "xz"
             )
-        return machine_lines(actuators, row["supply/pressure_pa"], task, push)
+        return machine_lines(actuators, row["supply/pressure_pa"], task, push[0][1], push[1][1])
 
     def metadata(self) -> dict[str, Any]:
         return self.run.metadata()

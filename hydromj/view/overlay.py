@@ -42,11 +42,13 @@ def machine_lines(
     supply_pa: float,
     task: tuple[float, float, float, float] | None,
     push_n: float,
+    push_nm: float,
 ) -> Lines:
     """A circuit's lines: per actuator ``(name, kind, position, reference, cap and rod
     pressures [Pa], current [A], force)`` (a cylinder's in m and N, a vane's in rad and N·m),
     the supply's pressure [Pa], an arm's task point and wrench from outside ``(x, z [m],
-    F_x, F_z [N])``, and the size of the forces pushed on from outside [N]."""
+    F_x, F_z [N])``, and the size of the forces [N] and torques [N·m] pushed on from
+    outside."""
     lines: Lines = []
     for name, kind, x, reference, cap, rod, current, force in actuators:
         unit, load = (
@@ -62,7 +64,7 @@ def machine_lines(
         x, z, fx, fz = task
         lines.append(("task point x, z", f"{x:.4f}, {z:.4f} m"))
         lines.append(("wrench from outside", f"F_x {fx:+.2f} N, F_z {fz:+.2f} N"))
-    lines.append(("pushed from outside", f"{push_n:.1f} N"))
+    lines.append(("pushed from outside", f"{push_n:.1f} N, {push_nm:.2f} N m"))
     return lines
 
 

@@ -21,7 +21,7 @@ from typing import Protocol
 
 from hydromj.params import param, validate
 from hydromj.sim.recorder import Recorder, Result, Sink
-from hydromj.view.live_runs import LiveRun
+from hydromj.view.live_runs import LiveRun, Push
 from hydromj.view.overlay import columns, session_lines
 
 # GLFW's key codes, as MuJoCo's viewer hands them to the key callback.
@@ -74,16 +74,15 @@ class Screen(Protocol):
 @dataclasses.dataclass(frozen=True)
 class SessionReport:
     """What a session did: its recording's result, its ticks in all, the resets asked, its
-    peak push (in ``push_unit``: N·m on the elbow's joint, N on a machine), the simulated
-    time at its end [s] (from the last reset), its wall-clock time [s], whether
-    ``duration_s`` ended it, and where the recording stopped at a reset [s] (None: it holds
-    the whole session)."""
+    peak push by unit (``{"N·m on the joint": ...}`` on the elbow, ``{"N": ..., "N·m": ...}``
+    on a machine), the simulated time at its end [s] (from the last reset), its wall-clock
+    time [s], whether ``duration_s`` ended it, and where the recording stopped at a reset
+    [s] (None: it holds the whole session)."""
 
     result: Result
     ticks: int
     resets: int
-    peak_push: float
-    push_unit: str
+    peak_push: dict[str, float]
     simulated_s: float
     wall_s: float
     timed_out: bool
@@ -114,7 +113,7 @@ class LiveSession:
         self._keys: deque[int] = deque()
         self._lock = threading.Lock()
         self._recorder: Recorder | None = Recorder(live.names, sinks, live.metadata(), keep=False)
-        self.row: dict[str, float] = {}
+        self.row: Sequence[float] = ()  # the last tick's
         self.ticks = 0
         self.resets = 0
         self.recording_stopped_at_s: float | None = None
@@ -143,15 +142,15 @@ class LiveSession:
             self._recorder = None
         self.live.reset()
         self.resets += 1
-        self.row = {}
+        self.row = ()
 
-    def _show(self, rate: float) -> float:
-        """The overlay for the last tick; the push now (its size, SI)."""
-        _, push = self.live.push()
+    def _show(self, rate: float) -> Push:
+        """The overlay for the last tick; the push now."""
+        push = self.live.push()
         status = "paused" if self.paused else "running"
         lines = session_lines(self.live.data.time, status, rate)
         if self.row:
-            lines += self.live.lines(self.row, push)
+            lines += self.live.lines(dict(zip(self.live.names, self.row, strict=True)), push)
         self.screen.show(*columns(lines))
         return push
 
@@ -164,7 +163,7 @@ class LiveSession:
         period = live.period_s
         frame = 1.0 / settings.frame_rate_hz
         live.reset()
-        peak_push = 0.0
+        peak_push = {unit: 0.0 for unit, _ in live.push()}
         timed_out = False
         error: BaseException | None = None
         first_wall = wall0 = self.clock()
@@ -207,7 +206,8 @@ class LiveSession:
                     break
                 (w0, t0), (w1, t1) = paces[0], paces[-1]
                 rate = (t1 - t0) / (w1 - w0) if w1 > w0 and not self.paused else 0.0
-                peak_push = max(peak_push, abs(self._show(rate)))
+                for unit, value in self._show(rate):
+                    peak_push[unit] = max(peak_push[unit], abs(value))
                 before_time, before_act = d.time, d.act.copy()
                 screen.sync()
                 if d.time != before_time or not (d.act == before_act).all():
@@ -228,13 +228,11 @@ class LiveSession:
             if error is not None:
                 error.result = result  # type: ignore[attr-defined]
             screen.close()
-        label, _ = live.push()
         return SessionReport(
             result=result,
             ticks=self.ticks,
             resets=self.resets,
             peak_push=peak_push,
-            push_unit=label,
             simulated_s=d.time,
             wall_s=self.clock() - first_wall,
             timed_out=timed_out,

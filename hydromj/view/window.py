@@ -9,9 +9,10 @@ import warnings
 from collections.abc import Callable
 
 import mujoco
+import numpy as np
 
 from hydromj.errors import ViewerError
-from hydromj.sim.scene import default_camera
+from hydromj.sim.scene import camera_view, default_camera
 from hydromj.view.overlay import keys_text
 
 KEYS = keys_text()
@@ -48,12 +49,14 @@ def aim_like(
 ) -> None:
     """Point the viewer's free camera as the scene's ``camera`` looks (the mouse still turns
     it): the same direction, turning about the point of its line of sight nearest the
-    model's centre, from :data:`ZOOM_OUT` times as far."""
-    eye = data.cam_xpos[camera]
-    forward = -data.cam_xmat[camera].reshape(3, 3)[:, 2]  # a camera looks along its -z
-    distance = max(float(forward @ (model.stat.center - eye)), 1e-3)
+    model's centre (:func:`~hydromj.sim.scene.camera_view`), from :data:`ZOOM_OUT` times as
+    far."""
+    eye, target, _ = camera_view(model, data, camera)
+    sight = target - eye
+    distance = float(np.linalg.norm(sight))
+    forward = sight / distance
     free.type = mujoco.mjtCamera.mjCAMERA_FREE
-    free.lookat[:] = eye + distance * forward
+    free.lookat[:] = target
     free.distance = ZOOM_OUT * distance
     free.azimuth = math.degrees(math.atan2(forward[1], forward[0]))
     free.elevation = math.degrees(math.asin(max(-1.0, min(1.0, float(forward[2])))))
