@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from hydromj.errors import HydromjError, ParameterError
+from hydromj.versions import versions_line
 
 EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130
@@ -625,9 +626,19 @@ def _add_spec_arguments(
     )
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: the versions in one unwrapped line (argparse's own wraps it)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: Any) -> None:
+        print(versions_line())
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for tests and docs)."""
-    from hydromj import __version__
     from hydromj.environments import ENVIRONMENTS
     from hydromj.logging.rerun_sink import DEFAULT_VIEWER_URL
 
@@ -635,7 +646,11 @@ def build_parser() -> argparse.ArgumentParser:
         prog="hydromj",
         description="Hydraulic actuators and model-based impedance control in MuJoCo.",
     )
-    parser.add_argument("--version", action="version", version=f"hydromj {__version__}")
+    parser.add_argument(
+        "--version",
+        action=_VersionAction,
+        help="hydromj's version and those of the dependencies that move its numbers",
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     run = sub.add_parser("run", help="simulate a scene, write an .rrd (and .npz)")
     _add_spec_arguments(run)

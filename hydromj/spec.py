@@ -29,7 +29,7 @@ import difflib
 import hashlib
 import json
 import math
-import sys
+import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -58,11 +58,6 @@ from hydromj.params import (
 )
 from hydromj.sim.run_config import RunConfig
 from hydromj.sim.scene import DEFAULT_SCENE, Scene, load_scene, resolve_scene, scene_digest
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 CONTROLLERS = ("impedance", "pd")
 """The controller kinds: the paper's impedance controller, or the plain PD servo."""

@@ -9,7 +9,6 @@ rule against the plant on points it was not tuned on. Everything into docs/arm.j
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import itertools
 import json
@@ -20,6 +19,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from script_help import script_parser
 
 from hydromj.arm_spec import ArmSpec
 from hydromj.control.arm_controller import settled_contact_force
@@ -349,7 +349,7 @@ def figure(path: Path) -> None:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     parser.add_argument("--json", default="docs/arm.json", help="where to write")
     args = parser.parse_args()
     report = {

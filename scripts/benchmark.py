@@ -2,7 +2,10 @@
 stiff solvers (BDF, LSODA, Radau) on the same truth model, with and without logging; errors
 against a tight reference; scaling with duration and with parallel processes.
 
-    python scripts/benchmark.py [--duration S] [--repeats N] [--json FILE] [--plot PNG]
+    python scripts/benchmark.py [--duration S] [--repeats N] [--json FILE] [--plot PNG] [--small]
+
+``--small`` (the test's) runs every part at a size that proves it runs, not what it costs:
+short runs, one repeat, one scene, one step, small batches, no memory runs.
 
 The workload is the paper's contact experiment (impedance control, cycloid into the wall)
 with Coulomb friction off on every side, because MuJoCo's dry friction has no exact ODE twin
@@ -20,7 +23,7 @@ first ticks in Python, the second in compiled code (the default).
 
 from __future__ import annotations
 
-import argparse
+import dataclasses
 import json
 import math
 import os
@@ -33,22 +36,22 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+from script_help import script_parser
+
 START = time.perf_counter()
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
-import rerun  # noqa: E402
-import scipy  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 import hydromj  # noqa: E402
-from hydromj import __version__  # noqa: E402
 from hydromj.control.open_loop import OpenLoop  # noqa: E402
 from hydromj.logging import RerunSink  # noqa: E402
 from hydromj.paper.experiments import SPECS_DIR, experiment  # noqa: E402
 from hydromj.sim import Result, RunConfig, Simulation, load_scene, run_loop  # noqa: E402
 from hydromj.sim.reference import PlantODE, ReferencePlant, frictionless  # noqa: E402
 from hydromj.sim.scene import environment_numbers  # noqa: E402
+from hydromj.versions import versions  # noqa: E402
 
 IMPORT_S = time.perf_counter() - START
 PERIOD_S = 1e-3
@@ -58,8 +61,60 @@ BATCH_RUNS = 64
 BATCH_RUN_S = 3.0
 SOLVERS = ("BDF", "LSODA", "Radau")
 RTOLS = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
-POOL_JOB_S = 2.0
-"""Simulated seconds of each job in the process-pool measurement."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Size:
+    """How much each part of the benchmark runs."""
+
+    run_s: float | None  # each scene's run [s] (None: the scene's default, 3 s)
+    scenes: tuple[str, ...] | None  # the elbow scenes measured (None: every built-in one)
+    steps_s: tuple[float, ...]  # MuJoCo steps [s] against 1e-4 s, besides the scene's own
+    open_loop_s: float  # the open-loop sine against BDF [s]
+    open_loop_steps_s: tuple[float, ...]  # its MuJoCo steps [s]
+    mode_steps_s: tuple[float, ...]  # the contact mode's steps [s]
+    batch_sizes: tuple[int, ...]  # runs per batch
+    batch_run_s: float  # each batch run [s]
+    pole_runs: int  # Python-loop runs of the swaying pole, and their length [s]
+    pole_run_s: float
+    scaling_s: tuple[float, ...]  # one run's durations [s]
+    pool_job_s: float  # simulated seconds of each job in the process-pool measurement
+    one_run_s: float | None  # the shipped contact spec's run [s] (None: its own, 3 s)
+    startup_repeats: int  # whole-process start-ups timed
+
+
+FULL = Size(
+    run_s=None,
+    scenes=None,
+    steps_s=(5e-4, 1e-3),
+    open_loop_s=1.0,
+    open_loop_steps_s=(1e-3, 5e-4, 2.5e-4, 1.25e-4),
+    mode_steps_s=(1e-3, 5e-4, 2.5e-4, FINE_STEP_S),
+    batch_sizes=(8, 16, BATCH_RUNS),
+    batch_run_s=BATCH_RUN_S,
+    pole_runs=12,
+    pole_run_s=2.0,
+    scaling_s=(0.25, 0.5, 1.0, 2.0),
+    pool_job_s=2.0,
+    one_run_s=None,
+    startup_repeats=3,
+)
+SMALL = Size(
+    run_s=0.3,
+    scenes=("torsional_wall",),
+    steps_s=(1e-3,),
+    open_loop_s=0.05,
+    open_loop_steps_s=(1e-3,),
+    mode_steps_s=(1e-3,),
+    batch_sizes=(2,),
+    batch_run_s=0.05,
+    pole_runs=2,
+    pole_run_s=0.05,
+    scaling_s=(0.05,),
+    pool_job_s=0.05,
+    one_run_s=0.3,
+    startup_repeats=1,
+)
 
 
 def cpu_name() -> str:
@@ -73,7 +128,8 @@ def cpu_name() -> str:
 
 
 def machine() -> dict:
-    """The machine a script measured on: CPU, cores, Python."""
+    """The machine a script measured on: CPU, cores, Python (the versions:
+    :func:`hydromj.versions.versions`)."""
     return {"cpu": cpu_name(), "cores": os.cpu_count(), "python": platform.python_version()}
 
 
@@ -211,6 +267,7 @@ def process_startup(repeats: int = 3) -> dict:
 
 
 def _pool_job(duration_s: float) -> float:
+    """One compiled-loop contact run of ``duration_s`` in a worker: its wall time [s]."""
     with tempfile.TemporaryDirectory() as tmp:
         return mujoco_run("compiled loop", duration_s, False, Path(tmp))[0]
 
@@ -252,16 +309,28 @@ SETTLED_S = 0.1
 """The closing span [s] whose mean contact torque is a run's settled torque."""
 
 
-def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
+def elbow_scenes(size: Size) -> list[str]:
+    """The built-in scenes of one elbow (the circuit scenes' arm and boom are measured by
+    ``scripts/circuit_check.py``), or ``size.scenes``."""
+    from hydromj.sim.scene import builtin_scenes
+
+    return list(size.scenes or (s.name for s in builtin_scenes("elbow")))
+
+
+def scene_spec(name: str, size: Size) -> hydromj.RunSpec:
+    """Built-in scene ``name``'s default run, ``size.run_s`` long where that is set."""
+    spec = hydromj.RunSpec(scene=name)
+    return spec if size.run_s is None else spec.with_changes({"run.duration_s": size.run_s})
+
+
+def accuracy_by_scene(size: Size) -> list[dict]:
     """Every built-in scene's default 3 s run at its own step (and coarser ones) against
     the same spec at 1e-4 s: max |Δθ| and the settled contact torque's relative change,
     with each run's wall time (compiled loop, no sinks); and the reference against a run at
     half its step, with its speed at the end (a run still moving has nothing to settle to)."""
-    from hydromj.resources import SCENES_DIR
-
     rows = []
-    for path in sorted(SCENES_DIR.glob("*.xml")):
-        spec = hydromj.RunSpec(scene=path.stem)
+    for name in elbow_scenes(size):
+        spec = scene_spec(name, size)
         fine = spec.with_changes({"run.timestep_s": FINE_STEP_S})
         with fine.build() as sim:
             reference = sim.run()
@@ -273,7 +342,7 @@ def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
         torque_ref = float(np.mean(reference["contact_torque_nm"][-settled:]))
         # A run still moving at its end (a limit cycle) has no settled value to converge to.
         final_speed = float(np.max(np.abs(reference["omega_rad_s"][-2 * settled :])))
-        for step in timesteps_s:
+        for step in (None, *size.steps_s):
             run = spec if step is None else spec.with_changes({"run.timestep_s": step})
             with run.build() as sim:
                 start = time.perf_counter()
@@ -282,7 +351,7 @@ def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
                 except hydromj.HydromjError as exc:
                     rows.append(
                         {
-                            "scene": path.stem,
+                            "scene": name,
                             "timestep_s": run.run.timestep_s,
                             "completed": False,
                             "error": str(exc),
@@ -299,7 +368,7 @@ def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
                     breaks[name] = float(run_result["time_s"][broken[0]]) if broken.size else None
             rows.append(
                 {
-                    "scene": path.stem,
+                    "scene": name,
                     "timestep_s": run.run.timestep_s,
                     "loop": loop,
                     "completed": result.completed,
@@ -321,15 +390,15 @@ def accuracy_by_scene(timesteps_s=(None, 5e-4, 1e-3)) -> list[dict]:
     return rows
 
 
-def substep_accuracy() -> list[dict]:
+def substep_accuracy(size: Size) -> list[dict]:
     """The wall's default 3 s run at 0.5 and 1 ms steps, its hydraulics in sub-steps of
     0.5 ms (the default) and of 0.25 ms, against the same spec at 1e-4 s: the sub-step's own
     share of the error, and its cost."""
-    spec = hydromj.RunSpec(scene="torsional_wall")
+    spec = scene_spec("torsional_wall", size)
     with spec.with_changes({"run.timestep_s": FINE_STEP_S}).build() as sim:
         reference = sim.run()
     rows = []
-    for step in (5e-4, 1e-3):
+    for step in size.steps_s:
         for substep in (5e-4, 2.5e-4):
             run = spec.with_changes({"run.timestep_s": step, "run.max_substep_s": substep})
             with run.build() as sim:
@@ -381,10 +450,11 @@ ELBOWS = (("folded", None), ("tendon", "elbow_tendon"), ("rigid", "elbow_rigid")
 MuJoCo body with the shaft a tendon, and the shaft rigid."""
 
 
-def open_loop_against_bdf(folder: Path, duration_s: float = 1.0) -> list[dict]:
+def open_loop_against_bdf(folder: Path, size: Size) -> list[dict]:
     """Free space, friction off, the open-loop 0.3 A sine for 1 s: each elbow (:data:`ELBOWS`)
     at 1, 0.5, 0.25 and 0.125 ms against SciPy BDF (rtol 1e-9) on the same equations: max
     angle [rad] and chamber pressure [Pa] errors (the step's splitting, measured alone)."""
+    duration_s = size.open_loop_s
     rows = []
     for model, shipped in ELBOWS:
         name = "free_space" if shipped is None else str(_other_elbow("free_space", folder, shipped))
@@ -397,7 +467,7 @@ def open_loop_against_bdf(folder: Path, duration_s: float = 1.0) -> list[dict]:
 
         plant = ReferencePlant(ode, solve, PERIOD_S, scene.name)
         reference = run_loop(plant, sine_current(), round(duration_s / PERIOD_S))
-        for step in (1e-3, 5e-4, 2.5e-4, 1.25e-4):
+        for step in size.open_loop_steps_s:
             config = RunConfig(duration_s=duration_s, timestep_s=step, max_substep_s=step)
             with Simulation(scene, sine_current(), config) as sim:
                 result = sim.run()
@@ -426,7 +496,7 @@ MODE_POINT = {
 """A contact near the stability boundary (tests/test_robust.py: the plant rings there)."""
 
 
-def contact_mode_by_step(folder: Path) -> list[dict]:
+def contact_mode_by_step(folder: Path, size: Size) -> list[dict]:
     """The contact spec at :data:`MODE_POINT`, its loop linearised as it runs in MuJoCo
     (``full_loop_verdict``, no kick) at 1, 0.5, 0.25 and 0.1 ms, for each elbow: the least
     damped mode's frequency and damping ratio, and stability. What the step does to a fast
@@ -443,7 +513,7 @@ def contact_mode_by_step(folder: Path) -> list[dict]:
             else str(_other_elbow("torsional_wall", folder, shipped))
         )
         spec = hydromj.RunSpec.from_dict({**described, "scene": scene}).with_changes(MODE_POINT)
-        for step in (1e-3, 5e-4, 2.5e-4, FINE_STEP_S):
+        for step in size.mode_steps_s:
             verdict = full_loop_verdict(spec.with_changes({"run.timestep_s": step}), kick=False)
             rows.append(
                 {
@@ -459,15 +529,14 @@ def contact_mode_by_step(folder: Path) -> list[dict]:
     return rows
 
 
-def other_elbows(folder: Path) -> list[dict]:
+def other_elbows(folder: Path, size: Size) -> list[dict]:
     """The tendon and the rigid elbow around every built-in scene's environment, default 3 s
     runs at each one's own step (0.25 and 1 ms): against itself at 1e-4 s (``step``), and
     at 1e-4 s against the shipped folded elbow at 1e-4 s (``model``: the tendon is the same
     physics, the rigid shaft is not), with each run's real-time factor."""
-    from hydromj.resources import SCENES_DIR
 
     def result(scene_name: str, step: float | None):
-        spec = hydromj.RunSpec(scene=scene_name)
+        spec = scene_spec(scene_name, size)
         if step is not None:
             spec = spec.with_changes({"run.timestep_s": step})
         with spec.build() as sim:
@@ -476,15 +545,15 @@ def other_elbows(folder: Path) -> list[dict]:
             return out, time.perf_counter() - start, sim.metadata()["loop"], spec
 
     rows = []
-    for path in sorted(SCENES_DIR.glob("*.xml")):
-        folded = result(path.stem, FINE_STEP_S)[0]
+    for name in elbow_scenes(size):
+        folded = result(name, FINE_STEP_S)[0]
         for model, shipped in ELBOWS[1:]:
-            other = str(_other_elbow(path.stem, folder, shipped))
+            other = str(_other_elbow(name, folder, shipped))
             fast, wall, loop, spec = result(other, None)
             fine = result(other, FINE_STEP_S)[0]
             rows.append(
                 {
-                    "scene": path.stem,
+                    "scene": name,
                     "model": model,
                     "timestep_s": spec.run.timestep_s,
                     "loop": loop,
@@ -496,18 +565,16 @@ def other_elbows(folder: Path) -> list[dict]:
     return rows
 
 
-BATCH_SIZES = (8, 16, BATCH_RUNS)
-
-
-def batch_throughput() -> tuple[list[dict], float, list[dict]]:
+def batch_throughput(size: Size) -> tuple[list[dict], float, list[dict]]:
     """``hydromj.run_batch`` over 8, 16 and :data:`BATCH_RUNS` contact runs (impedance gains
     varied) of :data:`BATCH_RUN_S`, on 1 and 2 threads; the per-run fixed cost [s] (a
     batch of runs of ten ticks on one thread); and 12 runs of 2 s of the swaying pole, whose
     driver keeps the Python loop, on 1 and 2 threads."""
     base = hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
+    run_s = size.batch_run_s
     specs = [
-        base.with_changes({"run.duration_s": BATCH_RUN_S, "impedance.torque_gain": 5.0 + k % 8})
-        for k in range(BATCH_RUNS)
+        base.with_changes({"run.duration_s": run_s, "impedance.torque_gain": 5.0 + k % 8})
+        for k in range(max(size.batch_sizes))
     ]
     rows = []
     short = [s.with_changes({"run.duration_s": 0.01}) for s in specs]
@@ -516,8 +583,10 @@ def batch_throughput() -> tuple[list[dict], float, list[dict]]:
     hydromj.run_batch(short, threads=1, keep_traces=False)
     fixed = (time.perf_counter() - start) / len(short)
     print(f"batch     per-run fixed cost (runs of 10 ticks, one thread): {fixed * 1e3:.1f} ms")
-    pole = hydromj.RunSpec(scene="swaying_pole").with_changes({"run.duration_s": 2.0})
-    poles = [pole.with_changes({"impedance.torque_gain": 5.0 + k % 8}) for k in range(12)]
+    pole = hydromj.RunSpec(scene="swaying_pole").with_changes({"run.duration_s": size.pole_run_s})
+    poles = [
+        pole.with_changes({"impedance.torque_gain": 5.0 + k % 8}) for k in range(size.pole_runs)
+    ]
     python_loop = []
     for threads in (1, 2):  # runs on the Python loop (the pole's driver) hold the GIL
         start = time.perf_counter()
@@ -527,25 +596,25 @@ def batch_throughput() -> tuple[list[dict], float, list[dict]]:
             {
                 "threads": threads,
                 "runs": len(poles),
-                "run_s": 2.0,
+                "run_s": size.pole_run_s,
                 "scene": "swaying_pole",
                 "wall_s": wall,
-                "sim_s_per_wall_s": len(poles) * 2.0 / wall,
+                "sim_s_per_wall_s": len(poles) * size.pole_run_s / wall,
             }
         )
     for threads in (1, 2):
-        for size in BATCH_SIZES:
+        for runs in size.batch_sizes:
             start = time.perf_counter()
-            results = hydromj.run_batch(specs[:size], threads=threads, keep_traces=False)
+            results = hydromj.run_batch(specs[:runs], threads=threads, keep_traces=False)
             wall = time.perf_counter() - start
             rows.append(
                 {
                     "threads": threads,
-                    "runs": size,
-                    "run_s": BATCH_RUN_S,
+                    "runs": runs,
+                    "run_s": run_s,
                     "failed": sum(not r.completed for r in results),
                     "wall_s": wall,
-                    "sim_s_per_wall_s": size * BATCH_RUN_S / wall,
+                    "sim_s_per_wall_s": runs * run_s / wall,
                 }
             )
     return rows, fixed, python_loop
@@ -580,7 +649,7 @@ def plot(report: dict, path: Path) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     parser.add_argument(
         "--duration", type=float, default=0.6, help="simulated s (contact at 0.415)"
     )
@@ -595,20 +664,17 @@ def main() -> None:
     parser.add_argument(
         "--only-memory", action="store_true", help="measure only the peak memory, then stop"
     )
+    parser.add_argument(
+        "--small", action="store_true", help="every part at a size that proves it runs"
+    )
     args = parser.parse_args()
+    size = SMALL if args.small else FULL
+    if args.small:
+        args.duration, args.repeats, args.memory = 0.05, 1, ""
     duration = args.duration
     steps = round(duration / TIMESTEP_S)
     report: dict = {
-        "machine": {
-            "cpu": cpu_name(),
-            "cores": os.cpu_count(),
-            "python": platform.python_version(),
-            "mujoco": mujoco.__version__,
-            "numpy": np.__version__,
-            "scipy": scipy.__version__,
-            "rerun": rerun.__version__,
-            "hydromj": __version__,
-        },
+        "machine": {**machine(), **versions()},
         "duration_s": duration,
         "repeats": args.repeats,
     }
@@ -636,7 +702,7 @@ def main() -> None:
         mujoco_run("compiled loop", 0.001, False, Path(tmp))
     jit_s = time.perf_counter() - start
     report["startup_s"] = {"imports": IMPORT_S, "scene_compile": compile_s, "jit_or_cache": jit_s}
-    report["startup_process_s"] = process_startup()
+    report["startup_process_s"] = process_startup(size.startup_repeats)
     print(f"machine   {report['machine']}")
     print(
         f"start-up  imports {IMPORT_S:.2f} s, scene {compile_s:.3f} s, "
@@ -770,7 +836,7 @@ def main() -> None:
     # Scaling: duration (compiled loop), and parallel processes.
     scaling = []
     with tempfile.TemporaryDirectory() as tmp:
-        for sim_s in (0.25, 0.5, 1.0, 2.0):
+        for sim_s in size.scaling_s:
             wall = statistics.median(
                 mujoco_run("compiled loop", sim_s, False, Path(tmp))[0] for _ in range(3)
             )
@@ -783,15 +849,15 @@ def main() -> None:
         with ProcessPoolExecutor(workers, initializer=_warm_worker) as executor:
             list(executor.map(_pool_job, [0.01] * workers))  # all workers started
             start = time.perf_counter()
-            list(executor.map(_pool_job, [POOL_JOB_S] * jobs))
+            list(executor.map(_pool_job, [size.pool_job_s] * jobs))
             wall = time.perf_counter() - start
         pool.append(
             {
                 "workers": workers,
                 "jobs": jobs,
                 "wall_s": wall,
-                "job_sim_s": POOL_JOB_S,
-                "sim_s_per_wall_s": jobs * POOL_JOB_S / wall,
+                "job_sim_s": size.pool_job_s,
+                "sim_s_per_wall_s": jobs * size.pool_job_s / wall,
             }
         )
     report["scaling_processes"] = pool
@@ -803,8 +869,10 @@ def main() -> None:
             for p in pool
         )
     )
-    report["one_run"] = one_run()
     contact = hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
+    if size.one_run_s is not None:
+        contact = contact.with_changes({"run.duration_s": size.one_run_s})
+    report["one_run"] = one_run(contact)
     report["one_run_1ms"] = one_run(contact.with_changes({"run.timestep_s": 1e-3}))
     for key in ("one_run", "one_run_1ms"):
         o = report[key]
@@ -813,7 +881,7 @@ def main() -> None:
             f"{o['wall_s']:.3f} s; a 0.1 s run {o['fixed_wall_s']:.3f} s; "
             f"{o['marginal_real_time_factor']:.1f} × real time beyond the fixed cost"
         )
-    report["accuracy_by_scene"] = accuracy_by_scene()
+    report["accuracy_by_scene"] = accuracy_by_scene(size)
     for a in report["accuracy_by_scene"]:
         if not a["completed"]:
             print(f"accuracy  {a['scene']} at {a['timestep_s']:g} s: {a['error']}")
@@ -825,16 +893,16 @@ def main() -> None:
             + ("—" if change is None else f"{100 * change:.2f} %")
             + f" off the 1e-4 s run, {a['real_time_factor']:.0f} × real time ({a['loop']})"
         )
-    report["substeps"] = substep_accuracy()
+    report["substeps"] = substep_accuracy(size)
     for r in report["substeps"]:
         print(
             f"sub-steps the wall at {r['timestep_s']:g} s in sub-steps of {r['max_substep_s']:g} s:"
             f" {r['max_angle_change_rad']:.3e} rad, {r['real_time_factor']:.0f} × real time"
         )
     with tempfile.TemporaryDirectory() as tmp:
-        report["other_elbows"] = other_elbows(Path(tmp))
-        report["open_loop_bdf"] = open_loop_against_bdf(Path(tmp))
-        report["contact_mode"] = contact_mode_by_step(Path(tmp))
+        report["other_elbows"] = other_elbows(Path(tmp), size)
+        report["open_loop_bdf"] = open_loop_against_bdf(Path(tmp), size)
+        report["contact_mode"] = contact_mode_by_step(Path(tmp), size)
     for r in report["contact_mode"]:
         print(
             f"mode      {r['model']:7s} at {r['timestep_s']:g} s: {r['frequency_hz']:.1f} Hz, "
@@ -852,14 +920,16 @@ def main() -> None:
             f"{r['step']['max_angle_change_rad']:.1e} rad, at 1e-4 s against the folded elbow "
             f"{r['model_change']['max_angle_change_rad']:.1e} rad"
         )
-    report["batch"], report["batch_fixed_cost_s"], report["batch_python_loop"] = batch_throughput()
+    report["batch"], report["batch_fixed_cost_s"], report["batch_python_loop"] = batch_throughput(
+        size
+    )
     print(
         "batch     "
         + ", ".join(
             f"{b['threads']} thread(s): {b['runs']} runs of {b['run_s']:g} s in "
             f"{b['wall_s']:.1f} s ({b['sim_s_per_wall_s']:.1f} sim s per s)"
             for b in report["batch"]
-            if b["runs"] == BATCH_RUNS
+            if b["runs"] == max(size.batch_sizes)
         )
     )
     if args.plot:

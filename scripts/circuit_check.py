@@ -10,7 +10,6 @@ into docs/circuits.json.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import statistics
@@ -20,6 +19,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from script_help import script_parser
 
 from hydromj.hydraulics.circuit import (
     POWER_PISTONS,
@@ -252,7 +252,7 @@ def speed() -> dict:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     parser.add_argument("--json", default="docs/circuits.json", help="where to write")
     args = parser.parse_args()
     report = {

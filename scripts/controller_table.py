@@ -6,15 +6,16 @@ every number into docs/controller.json.
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
+
+from script_help import script_parser
 
 from hydromj.paper.controller_checks import damping_table, robust_checks
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     default = Path(__file__).resolve().parents[1] / "docs" / "controller.json"
     parser.add_argument("--json", default=str(default), help="where to write the numbers")
     args = parser.parse_args()

@@ -9,9 +9,10 @@ Every number into docs/design_check.json.
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
+
+from script_help import script_parser
 
 from hydromj.paper.experiments import SPECS_DIR
 from hydromj.spec import RunSpec
@@ -156,7 +157,7 @@ def specs() -> dict[str, RunSpec]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     default = Path(__file__).resolve().parents[1] / "docs" / "design_check.json"
     parser.add_argument("--json", default=str(default), help="where to write the numbers")
     args = parser.parse_args()

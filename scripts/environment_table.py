@@ -6,15 +6,16 @@ README's table, measured. Prints it as Markdown; ``--json FILE`` keeps every num
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
+
+from script_help import script_parser
 
 from hydromj.paper.environments import environment_table, table_markdown
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     parser.add_argument("--json", help="also write every number here")
     args = parser.parse_args()
     rows = environment_table(progress=lambda line: print(f"ran {line}", flush=True))

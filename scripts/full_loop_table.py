@@ -6,9 +6,10 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
+
+from script_help import script_parser
 
 from hydromj.paper.experiments import SPECS_DIR
 from hydromj.spec import RunSpec
@@ -51,7 +52,7 @@ def paper_set() -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     default = Path(__file__).resolve().parents[1] / "docs" / "full_loop.json"
     parser.add_argument("--json", default=str(default), help="where to write the numbers")
     args = parser.parse_args()

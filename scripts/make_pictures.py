@@ -10,11 +10,12 @@ tables.
 
 from __future__ import annotations
 
+from script_help import script_parser
+
 import hydromj  # noqa: F401  (first, before mujoco: it picks the GL backend)
 
 # isort: split
 
-import argparse
 import socket
 import sys
 import tempfile
@@ -174,7 +175,7 @@ def maps(folder: Path) -> list[Path]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     parser.add_argument("--out", default=str(ROOT / "docs" / "pictures"))
     parser.add_argument("--maps", default=str(STUDY))
     parser.add_argument("--small", action="store_true", help="small and quick (the test's)")

@@ -7,8 +7,9 @@ with the paper's eqs. 9-10 as printed (cross-port leakage R_v only, no friction)
 
 from __future__ import annotations
 
-import argparse
 import json
+
+from script_help import script_parser
 
 from hydromj.paper.experiments import EXPERIMENTS, run_experiment
 from hydromj.paper.metrics import contact, tracking
@@ -16,7 +17,7 @@ from hydromj.sim import load_scene
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     parser.add_argument("--json", help="also write the numbers here")
     args = parser.parse_args()
     leakage_rv = load_scene("free_space").actuator.params.leakage_m3_per_s_pa

@@ -9,11 +9,11 @@ verdict, the rule's and the plant's own 3 s run. Every number into docs/relays.j
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 import numpy as np
+from script_help import script_parser
 
 from hydromj.sim.full_loop import SETTLING
 from hydromj.sim.kick import kick_settled
@@ -78,7 +78,7 @@ def kicked_ripples(spec: RunSpec) -> dict[str, dict]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     default = Path(__file__).resolve().parents[1] / "docs" / "relays.json"
     parser.add_argument("--json", default=str(default), help="where to write the numbers")
     args = parser.parse_args()

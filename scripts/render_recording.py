@@ -7,9 +7,8 @@ side (−y) at a few instants, from the recorded shapes and body poses.
 
 from __future__ import annotations
 
-import argparse
-
 import matplotlib
+from script_help import script_parser
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -82,7 +81,7 @@ def side_view(ax, recording: dict, time_s: float, alpha: float) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     parser.add_argument("rrd")
     parser.add_argument("png")
     parser.add_argument("--times", default="0.3,0.6,2.5", help="instants of the side view [s]")

@@ -24,7 +24,6 @@ or two.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import tempfile
@@ -32,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
+from script_help import script_parser
 
 import hydromj
 from hydromj.cli import model_file
@@ -162,7 +162,7 @@ def split_angles(scene, scheme: str, step_s: float, substeps: int) -> np.ndarray
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     default = Path(__file__).resolve().parents[1] / "docs" / "splitting.json"
     parser.add_argument("--json", default=str(default), help="where to write the numbers")
     args = parser.parse_args()

@@ -6,11 +6,11 @@ every number into docs/study.json.
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 import pyarrow.csv as pa_csv
+from script_help import script_parser
 
 from hydromj.control.design import settled_contact_torque
 from hydromj.spec import RunSpec
@@ -33,7 +33,7 @@ def rows(name: str) -> list[dict]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     parser.add_argument("--json", default=str(STUDY.parent / "study.json"))
     args = parser.parse_args()
     report: dict = {}

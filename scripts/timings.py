@@ -9,7 +9,6 @@ re-checked by tests).
 
 from __future__ import annotations
 
-import argparse
 import json
 import re
 import resource
@@ -19,6 +18,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from script_help import script_parser
 
 from hydromj.sim.full_loop import Contact, judge
 from hydromj.spec import RunSpec
@@ -143,7 +144,7 @@ def profiling_timer(timer: int | None) -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     default = Path(__file__).resolve().parents[1] / "docs" / "timings.json"
     parser.add_argument("--json", default=str(default), help="where to write the numbers")
     args = parser.parse_args()

@@ -6,9 +6,10 @@ python scripts/update_readme.py --check   # list stale numbers, exit 1 if any
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
+
+from script_help import script_parser
 
 from hydromj.docs import refresh, stale
 
@@ -16,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = script_parser(__doc__)
     parser.add_argument("--check", action="store_true", help="only list what is stale")
     args = parser.parse_args()
     readme = ROOT / "README.md"

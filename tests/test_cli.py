@@ -7,6 +7,7 @@ import sys
 import time
 import warnings
 
+import mujoco
 import numpy as np
 import pytest
 from rerun.chunk import RrdReader
@@ -379,7 +380,9 @@ def test_every_command_named_in_help_and_a_version(capsys):
         assert command in text
     with pytest.raises(SystemExit) as info:
         main(["--version"])
-    assert info.value.code == 0 and capsys.readouterr().out.startswith("hydromj ")
+    line = capsys.readouterr().out
+    assert info.value.code == 0 and line.startswith("hydromj ")
+    assert line.count("\n") == 1 and f"mujoco {mujoco.__version__}" in line
 
 
 @pytest.mark.parametrize("command", ["spec", "params", "design"])

@@ -149,8 +149,9 @@ def test_cleared_callbacks_are_installed_again():
 
 
 def test_a_hydraulic_actuator_no_simulation_serves_fails_loudly():
-    """A scene's compiled model stepped by hand, with no simulation serving it, gets NaN
-    (MuJoCo warns), never the default of a foreign actuator (a torque of act[8])."""
+    """A scene's compiled model stepped by hand, with no simulation serving it, gets NaN and
+    a warning (the callback's own: MuJoCo 4.2 freezes a NaN in silence behind a friction
+    row), never the default of a foreign actuator (a torque of act[8])."""
     assert "warned True" in _run(UNSERVED)
 
 

@@ -128,7 +128,7 @@ def free_port() -> int:
 
 def test_connect_streams_to_a_running_viewer_and_still_writes_the_file(tmp_path):
     server = rr.RecordingStream("viewer_stand_in")
-    url = server.serve_grpc(grpc_port=free_port())
+    url = server.serve_relay(grpc_port=free_port())
     rrd = tmp_path / "live.rrd"
     assert (
         main(["run", "free_space", "--duration", "0.05", "--out", str(rrd), "--connect", url]) == 0

@@ -2,65 +2,58 @@
 bit, free-space tracking identical, the §5.2 result within 1 %, and three times the
 paper set's smooth range, each measured on the plant."""
 
-import hashlib
+import json
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from hydromj import RunSpec
 from hydromj.batch import run_batch, run_one
+from hydromj.paper.digests import paper_digests, versions_key
 from hydromj.paper.experiments import SPECS_DIR
 from hydromj.sim.full_loop import full_loop_verdict
 from hydromj.study.metrics import run_metrics
 
 CONTACT = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
 ROBUST = {"controller.variant": "robust"}
+SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
 
 
-def traces_digest(result) -> str:
-    digest = hashlib.sha256()
-    for name in sorted(result.traces):
-        digest.update(name.encode())
-        digest.update(np.ascontiguousarray(result.traces[name]).tobytes())
-    return digest.hexdigest()[:32]
+DIGESTS = Path(__file__).resolve().parents[1] / "docs" / "digests.json"
 
 
-@pytest.mark.parametrize(
-    ("name", "scene", "folded", "tendon"),
-    [
-        (
-            "contact_cycloid",
-            "torsional_wall",
-            "7e86f2b1eaa838e08ab049c3668917a6",
-            "766df7fe8b8c825188c05e956b6b05cf",
-        ),
-        (
-            "step_zeta_0.6",
-            "free_space",
-            "ace1538dcbeb88e66420ad6c8feba4a4",
-            "b8a12b00337e8e873635ab01f8c2c7a9",
-        ),
-    ],
-)
-def test_the_paper_variant_runs_what_it_ran_before_bit_for_bit(
-    name, scene, folded, tendon, tmp_path
-):
-    """Digests of every trace of 0.8 s runs (this build of MuJoCo, numba and NumPy; another
-    build may round differently and is to be re-taken). On the tendon elbow (the rotor a
-    MuJoCo body, the shaft a tendon: the elbow before the actuator was folded), the digests
-    taken before the variant existed, unchanged by the fold's rework of the integrator; on
-    the shipped folded elbow, the digests taken when it was folded."""
-    from hydromj.cli import model_file
-    from hydromj.environments.builder import write_scene
-    from hydromj.sim import load_scene
+def test_the_paper_variant_runs_what_it_ran_before_bit_for_bit():
+    """Digests of every trace of 0.8 s runs of the paper's §5.2 contact and §5.1 step, on the
+    shipped folded elbow and on the tendon elbow (the rotor a MuJoCo body, the shaft a
+    tendon: the elbow before the actuator was folded), against those kept for these very
+    versions of MuJoCo, NumPy, SciPy and numba in docs/digests.json. The bits hold for the
+    same versions on any thread count; another version rounds differently, and its digests
+    are taken by ``python scripts/write_digests.py`` (then held from that commit on)."""
+    key = versions_key()
+    stored = json.loads(DIGESTS.read_text())
+    if key not in stored:
+        pytest.skip(f"no digests kept for {key}: python scripts/write_digests.py takes them")
+    assert paper_digests() == stored[key]
+    assert CONTACT.variant == "paper"
 
-    spec = RunSpec.from_toml(SPECS_DIR / f"{name}.toml").with_changes({"run.duration_s": 0.8})
-    assert spec.variant == "paper"
-    assert traces_digest(run_one(spec)) == folded
-    environment = load_scene(scene).environment
-    path = write_scene(environment, tmp_path / "tendon.xml", model=model_file("elbow_tendon"))
-    on_tendon = RunSpec.from_dict({**spec.to_dict(), "scene": str(path)})
-    assert traces_digest(run_one(on_tendon)) == tendon
+
+def test_the_digests_script_checks_without_writing(tmp_path):
+    """``write_digests.py --check`` compares and writes nothing; a file without this
+    machine's versions fails it, and writing then adds them beside the others."""
+    other = {"mujoco 0.0.0, numpy 0.0, scipy 0.0, numba 0.0": {"x/folded": "0" * 32}}
+    path = tmp_path / "digests.json"
+    path.write_text(json.dumps(other))
+    script = [sys.executable, str(SCRIPTS / "write_digests.py"), "--json", str(path)]
+    checked = subprocess.run([*script, "--check"], capture_output=True, text=True)
+    assert checked.returncode == 1 and "differ or are missing" in checked.stdout
+    assert json.loads(path.read_text()) == other
+    subprocess.run(script, check=True, capture_output=True)
+    written = json.loads(path.read_text())
+    assert set(written) == {*other, versions_key()}
+    assert subprocess.run([*script, "--check"], capture_output=True).returncode == 0
 
 
 @pytest.mark.parametrize("name", ["step_zeta_0.6", "step_zeta_1.0", "step_zeta_1.6"])

@@ -187,7 +187,9 @@ def test_the_simulation_data_cannot_be_swapped_behind_its_back():
 
 def test_a_model_stepped_after_its_simulation_fails_loudly():
     """Stepped without its simulation, a model of ours ran with no callbacks and no warning
-    (the link fell through 21 516 rad in 50 ms); now MuJoCo warns of a NaN acceleration."""
+    (the link fell through 21 516 rad in 50 ms). Its NaN force alone is not loud on MuJoCo
+    4.2: with a constraint row (the elbow's friction loss) the solver answers ``qacc = 0``,
+    the link frozen, no warning. The callback counts the NaN as ``mjWARN_BADQACC`` itself."""
     sim = Simulation("free_space", OpenLoop(lambda t: 0.2), SHORT)
     model = sim.model
     sim.close()

@@ -20,6 +20,8 @@ copies, rollouts, batches. :func:`reserve` widens a model's ``nuser_actuator`` a
 
 from __future__ import annotations
 
+import copy
+
 import mujoco
 import numpy as np
 
@@ -95,6 +97,16 @@ def reserve(spec: mujoco.MjSpec) -> None:
             row[: len(actuator.userdata)] = actuator.userdata
             row[own + U_TAG] = UNSERVED
             actuator.userdata = row
+
+
+def unactuated(model: mujoco.MjModel) -> mujoco.MjModel:
+    """A copy of ``model`` with MuJoCo's actuation switched off: its mechanics (poses,
+    contacts, mass matrix, bias forces, actuator moments) computed without calling an
+    actuator callback, so a model no simulation serves answers them without a NaN force
+    (and without the warning every NaN force of ours is counted as). Never the caller's."""
+    copied = copy.copy(model)
+    copied.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ACTUATION
+    return copied
 
 
 def reserved(model: mujoco.MjModel) -> bool:

@@ -15,3 +15,8 @@ mj_step = types.ExternalFunction("mj_step", types.void(types.int64, types.int64)
 """``mj_step(m, d)`` on the addresses of an ``MjModel`` and an ``MjData``."""
 mj_kinematics = types.ExternalFunction("mj_kinematics", types.void(types.int64, types.int64))
 """``mj_kinematics(m, d)``: the bodies' poses from ``d.qpos``."""
+mj_warning = types.ExternalFunction(
+    "mj_warning", types.void(types.voidptr, types.int32, types.int32)
+)
+"""``mj_warning(d, warning, info)``: count a warning in ``d.warning`` and say it (MuJoCo's
+own text, printed the first time it is counted)."""

@@ -6,14 +6,19 @@ the timestep and the array pointers at the offsets of :mod:`~hydromj.bridge.stru
 the actuator's parameter block (:mod:`~hydromj.bridge.blocks`) from ``actuator_user``. It
 follows nothing until the block's tag and checksum prove the actuator is ours and every
 address it will touch lies inside the arrays. A hydraulic actuator of ours that no simulation
-serves (tagged ``UNSERVED``), or whose block does not check out, gets a NaN (loud) answer;
-any other user actuator goes to the callbacks installed before ours (:mod:`.chain`).
+serves (tagged ``UNSERVED``), or whose block does not check out, gets a NaN answer, and
+every force of ours that is not finite is also counted and said as MuJoCo's
+``mjWARN_BADQACC``: MuJoCo 4.2's constraint solver turns a NaN smooth acceleration into
+``qacc = 0`` without a word wherever the model has a constraint row (a joint's friction loss
+is one), so a NaN left to MuJoCo's own checks froze the model silently. Any other user
+actuator goes to the callbacks installed before ours (:mod:`.chain`).
 """
 
 from __future__ import annotations
 
 import math
 
+import mujoco
 import numba
 import numpy as np
 from numba import types
@@ -66,6 +71,7 @@ from hydromj.bridge.circuit_blocks import (
     member_size,
 )
 from hydromj.bridge.hub import callbacks_cache_stamp
+from hydromj.bridge.mujoco_c import mj_warning
 from hydromj.bridge.pointers import address as _address
 from hydromj.bridge.pointers import f64 as _f64
 from hydromj.bridge.pointers import i32 as _i32
@@ -105,6 +111,7 @@ _step = compiled_step_activation()
 _circuit_step = compiled_step_circuit()
 CACHE = caching()
 _SIGNATURE = types.float64(types.voidptr, types.voidptr, types.int32)
+BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
 
 
 @numba.njit(cache=CACHE)
@@ -395,22 +402,34 @@ def act_gain(m, d, actuator_id):
     return 0.0 if whose == OURS else math.nan
 
 
+@numba.njit(cache=CACHE)
+def _loud(d, force):
+    """``force`` as it is; counted and said as MuJoCo's ``mjWARN_BADQACC`` when it is not
+    finite, so that no MuJoCo version can step on from it in silence."""
+    if not math.isfinite(force):
+        mj_warning(d, BADQACC, 0)
+    return force
+
+
 @numba.cfunc(_SIGNATURE, cache=CACHE)
 def act_bias(m, d, actuator_id):
     block, whose = _block(m, actuator_id)
     if whose == CIRCUIT:
-        return _circuit_bias(m, d, actuator_id, block)
+        return _loud(d, _circuit_bias(m, d, actuator_id, block))
     if whose == FOREIGN:
         previous = previous_callback(BIAS)
         return call_callback(previous, m, d, actuator_id) if previous != 0 else 0.0
     if whose == SPOILED:
-        return math.nan  # ours, but unserved or inconsistent: fail loudly
+        return _loud(d, math.nan)  # ours, but unserved or inconsistent: fail loudly
     model = _address(m)
     data = _address(d)
-    return joint_torque(
-        _array(data, ACT, _word(model, NA)),
-        np.int64(block[U_ACT_ADR]),
-        _array(data, QPOS, _word(model, NQ))[np.int64(block[U_QPOS_ADR])],
-        _array(data, QVEL, _word(model, NV))[np.int64(block[U_DOF_ADR])],
-        block[U_PARAMS:U_SCALE],
+    return _loud(
+        d,
+        joint_torque(
+            _array(data, ACT, _word(model, NA)),
+            np.int64(block[U_ACT_ADR]),
+            _array(data, QPOS, _word(model, NQ))[np.int64(block[U_QPOS_ADR])],
+            _array(data, QVEL, _word(model, NV))[np.int64(block[U_DOF_ADR])],
+            block[U_PARAMS:U_SCALE],
+        ),
     )

@@ -18,6 +18,7 @@ from xml.sax.saxutils import escape
 import mujoco
 import numpy as np
 
+from hydromj.bridge.blocks import unactuated
 from hydromj.environments.base import FACE_GEOM, TIP_GEOM, Environment, Tip, find_tip, number
 from hydromj.environments.brittle_roof import BrittleRoof
 from hydromj.environments.contact import SOLIMP, torsional_contact_parameters
@@ -157,6 +158,7 @@ def _solref(env: Environment, model: mujoco.MjModel) -> tuple[float, float]:
 def _penetration(model: mujoco.MjModel, env: Environment, angle_rad: float) -> float | None:
     """The tip's penetration into the face [m] with the link at ``angle_rad``, the rest at
     the home keyframe (None: no contact)."""
+    model = unactuated(model)
     data = mujoco.MjData(model)
     key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
     if key >= 0:
@@ -248,6 +250,16 @@ def rebuilt_scene(scene: Scene, env: Environment) -> Scene:
         )
     part = model_part_of(scene.path)
     return load_scene_text(_scene_text(env, scene.name, part, part), scene.path)
+
+
+def builtin_scene_texts(folder: Path = SCENES_DIR) -> dict[str, str]:
+    """``{file name: MJCF text}`` of every built-in scene as written into ``folder`` (the
+    model included by its path relative to that folder)."""
+    include = Path(os.path.relpath(DEFAULT_MODEL.resolve(), folder.resolve())).as_posix()
+    return {
+        f"{name}.xml": scene_text(env, name, include, folder.resolve())
+        for name, env in BUILTIN.items()
+    }
 
 
 def write_builtin_scenes(folder: Path = SCENES_DIR) -> list[Path]:

@@ -10,9 +10,6 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import mujoco
-
-from hydromj import __version__
 from hydromj.control.design import design_contact, settled_contact_torque
 from hydromj.errors import OutputError
 from hydromj.logging import NpzSink, RerunRecording, RerunSink, log_result
@@ -21,6 +18,7 @@ from hydromj.paper.experiments import EXPERIMENTS, PAPER_REPORTS, Experiment
 from hydromj.paper.metrics import contact, tracking
 from hydromj.sim import Result, Scene
 from hydromj.sim.scene import environment_numbers
+from hydromj.versions import versions
 
 
 def _measure(exp: Experiment, result: Result) -> dict[str, Any]:
@@ -65,11 +63,7 @@ def reproduce(
         "paper_reports": PAPER_REPORTS,
         "duration_scale": duration_scale,
         "machine": f"{platform.processor() or platform.machine()}, {platform.system()}",
-        "versions": {
-            "hydromj": __version__,
-            "mujoco": mujoco.__version__,
-            "python": platform.python_version(),
-        },
+        "versions": versions(),
         "experiments": {},
     }
     wall_angle = None

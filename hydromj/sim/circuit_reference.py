@@ -183,10 +183,9 @@ def simulate_machine(
     rod's force from the pressures of the moment (not a step's end, as inside MuJoCo's step),
     a folded vane's its shaft's. From the run's start pose at rest (the ``home`` keyframe's,
     if any), the activation as the spec says."""
-    import copy
-
     import mujoco
 
+    from hydromj.bridge.blocks import unactuated
     from hydromj.hydraulics.circuit_block import circuit_block_rhs
     from hydromj.hydraulics.circuit_layout import (
         BRANCH_STATES,
@@ -199,8 +198,7 @@ def simulate_machine(
     from hydromj.hydraulics.circuit_rotor import circuit_shaft_torque
     from hydromj.sim.circuit_scene import extensions, start_pose
 
-    model = copy.copy(model)  # its actuation is switched off below: never the caller's
-    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ACTUATION
+    model = unactuated(model)
     data = mujoco.MjData(model)
     start_pose(model, data)
     mujoco.mj_forward(model, data)

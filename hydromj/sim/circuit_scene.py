@@ -33,6 +33,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from hydromj.bridge.blocks import unactuated
 from hydromj.bridge.circuit_blocks import (
     MAX_BRANCHES,
     Branch,
@@ -309,6 +310,7 @@ def extensions(model: mujoco.MjModel, data: mujoco.MjData, spec: CircuitSpec) ->
 def check_travel(model: mujoco.MjModel, spec: CircuitSpec) -> None:
     """Every actuator starts within its travel, and a joint's range keeps both chambers'
     volumes positive."""
+    model = unactuated(model)
     data = mujoco.MjData(model)
     start_pose(model, data)
     mujoco.mj_forward(model, data)
@@ -345,6 +347,7 @@ def check_circuit_step(model: mujoco.MjModel, spec: CircuitSpec, timestep_s: flo
     inertia) MuJoCo moves with it (``1 / (J M^-1 J^T)`` along the actuator). A folded vane's
     oil column, stops and seals act on its rotor inside the block: MuJoCo steps its shaft
     alone (:func:`_check_shaft_step`)."""
+    model = unactuated(model)
     data = mujoco.MjData(model)
     start_pose(model, data)
     mujoco.mj_forward(model, data)

@@ -7,6 +7,7 @@ import dataclasses
 import mujoco
 import numpy as np
 
+from hydromj.bridge.blocks import unactuated
 from hydromj.control.reduced_model import ReducedModel
 from hydromj.hydraulics.steady_state import (
     load_leakage_m3_s_pa,
@@ -34,7 +35,7 @@ class LinkMechanics:
 
 def link_mechanics(scene: Scene) -> LinkMechanics:
     """Inertias, gravity torque amplitude, damping, friction and shaft of the scene."""
-    m = scene.model
+    m = unactuated(scene.model)
     d = mujoco.MjData(m)
     vane = scene.actuator.dof_adr
     elbow = scene.elbow_dof_adr

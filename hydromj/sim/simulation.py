@@ -9,7 +9,6 @@ from typing import Any
 
 import mujoco
 
-from hydromj import __version__
 from hydromj.control.base import Controller, Measurement
 from hydromj.errors import SceneError
 from hydromj.params import HydraulicParams
@@ -19,6 +18,7 @@ from hydromj.sim.mujoco_plant import MujocoPlant
 from hydromj.sim.recorder import Result, Sink
 from hydromj.sim.run_config import RunConfig
 from hydromj.sim.scene import Scene, load_scene
+from hydromj.versions import versions
 
 
 class Simulation:
@@ -138,7 +138,7 @@ class Simulation:
             "run": dataclasses.asdict(self.config),
             "hydraulics": dataclasses.asdict(self.params),
             "spec": self.description,
-            "versions": {"hydromj": __version__, "mujoco": mujoco.__version__},
+            "versions": versions(),
         }
 
 
