@@ -4,7 +4,10 @@ against the task impedance's static balance, the wipe's normal force, a payload 
 controller does not know of, the feed-forward holding the arm alone, and the arm's design
 rule against the plant on points it was not tuned on. Everything into docs/arm.json.
 
-    python scripts/arm_check.py [--json docs/arm.json]
+    python scripts/arm_check.py [--json docs/arm.json] [--small]
+
+It takes about three minutes on two cores, saying on stderr which part it runs. ``--small``
+(the test's) runs every part on its first point only, each timed run once.
 """
 
 from __future__ import annotations
@@ -19,15 +22,12 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-from script_help import script_parser
+from script_help import machine, said, script_parser
 
 from hydromj.arm_spec import ArmSpec
 from hydromj.control.arm_controller import settled_contact_force
 from hydromj.sim.arm_run import pose_trace, wrench_trace
 from hydromj.study.arm_metrics import arm_metrics, rule_metrics
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from benchmark import machine
 
 SCENES = ("arm_reach", "arm_wall_press", "arm_table_wipe", "arm_wall_taps")
 JOINTS = ("shoulder", "elbow", "wrist")
@@ -49,12 +49,12 @@ def settled_force(run, k_f, k_e, x_d, x_wall, f_d, normal=1.0) -> float:
     return settled_contact_force(axis, k_e, x_wall, x_d, f_d, normal)
 
 
-def scenes() -> list[dict]:
+def scenes(names=SCENES, repeats: int = 3) -> list[dict]:
     """Each arm scene's default 3 s run: path error, forces, wall time (median of 3)."""
     rows = []
-    for scene in SCENES:
+    for scene in names:
         walls = []
-        for _ in range(3):
+        for _ in range(repeats):
             run = ArmSpec(scene).build()
             start = time.perf_counter()
             result = run.run()
@@ -85,10 +85,14 @@ def scenes() -> list[dict]:
     return rows
 
 
-def static_balance() -> list[dict]:
+BALANCE_POINTS = ((1.0, 1e4), (2.0, 1e4), (1.0, 3e4), (4.0, 3e3))
+"""The pressed wall's (K_f, K_e [N/m]) whose settled force is checked."""
+
+
+def static_balance(points=BALANCE_POINTS) -> list[dict]:
     """The pressed wall's settled force (1.9-2.25 s) against eq. 19's static balance."""
     rows = []
-    for gain, stiffness in ((1.0, 1e4), (2.0, 1e4), (1.0, 3e4), (4.0, 3e3)):
+    for gain, stiffness in points:
         spec = ArmSpec("arm_wall_press").with_changes(
             {
                 "controller.task.force_gain": str(gain),
@@ -192,10 +196,11 @@ def hold() -> dict:
     }
 
 
-def design_check(variant: str = "paper") -> dict:
-    """The arm's design rule against the plant on a K_f x K_e grid of the pressed wall."""
+def design_check(variant: str = "paper", points=None) -> dict:
+    """The arm's design rule against the plant on a K_f x K_e grid of the pressed wall (or
+    on ``points``, (K_f, K_e [N/m]) pairs)."""
     rows = []
-    for gain, stiffness in itertools.product(GAINS, STIFFNESSES):
+    for gain, stiffness in points or itertools.product(GAINS, STIFFNESSES):
         spec = ArmSpec("arm_wall_press").with_changes(
             {
                 "controller.variant": variant,
@@ -234,7 +239,7 @@ def design_check(variant: str = "paper") -> dict:
                 "rule_s": rule_s,
             }
         )
-        print(f"design {rows[-1]}")
+        print(f"design {rows[-1]}", file=sys.stderr, flush=True)
     ringing = [r for r in rows if not r["plant_settles"]]
     linear = [r["rule_frequency_hz"] for r in ringing if r["rule"] in ("oscillatory", "unstable")]
     plant = [r["plant_frequency_hz"] for r in ringing]
@@ -255,11 +260,15 @@ def design_check(variant: str = "paper") -> dict:
     }
 
 
-def nominal() -> list[dict]:
+NOMINAL_POINTS = tuple(itertools.product((1.0, 0.8, 1.2), (0.0, 2.0)))
+"""The nominal arm's mass scales and the pressure feedback's washouts [Hz]."""
+
+
+def nominal(points=NOMINAL_POINTS) -> list[dict]:
     """The square with the controller's nominal arm 20 % lighter or heavier than the plant,
     with the paper's static pressure feedback and with its washout at 2 Hz."""
     rows = []
-    for scale, washout in itertools.product((1.0, 0.8, 1.2), (0.0, 2.0)):
+    for scale, washout in points:
         spec = ArmSpec("arm_reach").with_changes(
             {
                 "nominal.mass_scale": str(scale),
@@ -283,11 +292,11 @@ def nominal() -> list[dict]:
     return rows
 
 
-def joint_space() -> list[dict]:
+def joint_space(gains=(50.0, 10.0, 1.0)) -> list[dict]:
     """The pressed wall in joint space (the task's path by inverse kinematics, the paper's
     joint impedance) at K_f = 50 (the paper's), 10 and 1: the rule and the plant."""
     rows = []
-    for gain in (50.0, 10.0, 1.0):
+    for gain in gains:
         spec = ArmSpec("arm_wall_press").with_changes(
             {
                 "controller.space": "joint",
@@ -351,25 +360,31 @@ def figure(path: Path) -> None:
 def main() -> int:
     parser = script_parser(__doc__)
     parser.add_argument("--json", default="docs/arm.json", help="where to write")
+    parser.add_argument("--small", action="store_true", help="every part on its first point")
     args = parser.parse_args()
-    report = {
-        "machine": machine(),
-        "scenes": scenes(),
-        "static_balance": static_balance(),
-        "wipe": wipe(),
-        "payload": payload(),
-        "hold": hold(),
-        "joint_space": joint_space(),
-        "nominal": nominal(),
-        "design": design_check(),
-        "robust_design": design_check("robust"),
+    first = (GAINS[0], STIFFNESSES[0])
+    parts = {
+        "scenes": lambda: scenes(SCENES[:1], 1) if args.small else scenes(),
+        "static_balance": lambda: (
+            static_balance(BALANCE_POINTS[:1]) if args.small else static_balance()
+        ),
+        "wipe": wipe,
+        "payload": payload,
+        "hold": hold,
+        "joint_space": lambda: joint_space((1.0,)) if args.small else joint_space(),
+        "nominal": lambda: nominal(NOMINAL_POINTS[:1]) if args.small else nominal(),
+        "design": lambda: design_check("paper", [first] if args.small else None),
+        "robust_design": lambda: design_check("robust", [first] if args.small else None),
     }
+    report = {"machine": machine()}
+    for name, part in parts.items():
+        report[name] = said(name, part)
     for name in ("scenes", "static_balance", "wipe", "payload", "hold", "joint_space", "nominal"):
         print(f"{name:14s} {report[name]}")
     for name in ("design", "robust_design"):
         print(f"{name:14s} {report[name]['agreed']} of {report[name]['points']} agree")
     Path(args.json).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
-    figure(Path(args.json).with_suffix(".png"))
+    said("figure", lambda: figure(Path(args.json).with_suffix(".png")))
     return 0
 
 

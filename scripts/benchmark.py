@@ -26,8 +26,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -36,7 +34,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from script_help import script_parser
+from script_help import machine, script_parser
 
 START = time.perf_counter()
 
@@ -51,7 +49,6 @@ from hydromj.paper.experiments import SPECS_DIR, experiment  # noqa: E402
 from hydromj.sim import Result, RunConfig, Simulation, load_scene, run_loop  # noqa: E402
 from hydromj.sim.reference import PlantODE, ReferencePlant, frictionless  # noqa: E402
 from hydromj.sim.scene import environment_numbers  # noqa: E402
-from hydromj.versions import versions  # noqa: E402
 
 IMPORT_S = time.perf_counter() - START
 PERIOD_S = 1e-3
@@ -115,22 +112,6 @@ SMALL = Size(
     one_run_s=0.3,
     startup_repeats=1,
 )
-
-
-def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-def machine() -> dict:
-    """The machine a script measured on: CPU, cores, Python (the versions:
-    :func:`hydromj.versions.versions`)."""
-    return {"cpu": cpu_name(), "cores": os.cpu_count(), "python": platform.python_version()}
 
 
 def frictionless_wall():
@@ -674,7 +655,7 @@ def main() -> None:
     duration = args.duration
     steps = round(duration / TIMESTEP_S)
     report: dict = {
-        "machine": {**machine(), **versions()},
+        "machine": machine(),
         "duration_s": duration,
         "repeats": args.repeats,
     }

@@ -5,7 +5,10 @@ balance of a two-cylinder run from the states alone, and the speed
 of the boom (a MuJoCo step with the circuit's callbacks, a whole `MachineRun`). Everything
 into docs/circuits.json.
 
-    python scripts/circuit_check.py [--json docs/circuits.json]
+    python scripts/circuit_check.py [--json docs/circuits.json] [--small]
+
+``--small`` (the test's) runs every part at a size that proves it runs: one step each,
+0.1 s references, one short timed run.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-from script_help import script_parser
+from script_help import machine, said, script_parser
 
 from hydromj.hydraulics.circuit import (
     POWER_PISTONS,
@@ -45,14 +48,11 @@ from hydromj.sim.circuit_reference import RodLoad, simulate_circuit, simulate_ma
 from hydromj.sim.circuit_scene import load_circuit_scene
 from hydromj.sim.machine_run import MachineRun
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from benchmark import machine
-
 STEPS = (1e-3, 5e-4, 2.5e-4)
 PRESSURES = [0, 3, 4, 7, 8, 11, 12]
 
 
-def sled() -> list[dict]:
+def sled(steps=STEPS, duration_s: float = 0.5) -> list[dict]:
     """The sled (models/cylinder_examples/slide.xml), sine-modulated current, 0.5 s."""
     scene = load_circuit_scene(MODELS_DIR / "cylinder_examples" / "slide.xml")
     b = scene.circuit.branches[0]
@@ -67,16 +67,16 @@ def sled() -> list[dict]:
         [(b.valve, b.actuator)],
         [RodLoad(0.1, 200.0)],
         currents,
-        0.5,
+        duration_s,
         np.array([s.supply_pressure_pa, 0.0, 0.0, level, level]),
-        samples=501,
+        samples=round(duration_s * 1000) + 1,
         rtol=1e-10,
     )
     rows = []
-    for dt in STEPS:
+    for dt in steps:
         plant = CircuitPlant(scene, timestep_s=dt)
         xs, ps = [], []
-        for _ in range(500):
+        for _ in range(round(duration_s * 1000)):
             for _ in range(round(1e-3 / dt)):
                 plant.set_currents(currents(plant.time_s))
                 plant.step()
@@ -101,13 +101,16 @@ def _boom_valves(t):
     ]
 
 
-def boom() -> list[dict]:
+def boom(steps=STEPS, duration_s: float = 1.0) -> list[dict]:
     """The boom open loop for 1 s against the continuous-time reference."""
     scene = load_circuit_scene("boom_free_space")
-    reference = simulate_machine(scene.model, scene.circuit, _boom_valves, 1.0, samples=201)
+    samples = round(duration_s * 200)
+    reference = simulate_machine(
+        scene.model, scene.circuit, _boom_valves, duration_s, samples=samples + 1
+    )
     rows = []
-    for dt in STEPS:
-        run = sample_open_loop(scene, _boom_valves, dt, 1.0, 200)
+    for dt in steps:
+        run = sample_open_loop(scene, _boom_valves, dt, duration_s, samples)
         rows.append(
             {
                 "timestep_s": dt,
@@ -132,7 +135,7 @@ def _arm_valves(t):
     ]
 
 
-def folded_arm() -> list[dict]:
+def folded_arm(steps=ARM_STEPS, duration_s: float = 1.0) -> list[dict]:
     """The arm's three folded vanes open loop for 1 s, gravity off (it would drop from equal
     chambers), against the continuous-time reference: joints, chambers and each shaft's
     twist (tests/test_circuit_rotor.py's run)."""
@@ -145,7 +148,10 @@ def folded_arm() -> list[dict]:
     model = copy.copy(scene.model)
     model.opt.gravity[:] = 0.0
     scene = dataclasses.replace(scene, model=model)
-    reference = simulate_machine(scene.model, scene.circuit, _arm_valves, 1.0, samples=201)
+    samples = round(duration_s * 200)
+    reference = simulate_machine(
+        scene.model, scene.circuit, _arm_valves, duration_s, samples=samples + 1
+    )
     retracted = np.array(
         [b.actuator.branch_values()["retracted_length"] for b in scene.circuit.branches]
     )
@@ -153,8 +159,8 @@ def folded_arm() -> list[dict]:
     chambers = [1 + 4 * k + i for k in range(3) for i in (CAP_PRESSURE, ROD_PRESSURE)]
     rotors = [b.member.act_adr + ROTOR_POSITION for b in scene.circuit.branches]
     rows = []
-    for dt in ARM_STEPS:
-        run = sample_open_loop(scene, _arm_valves, dt, 1.0, 200)
+    for dt in steps:
+        run = sample_open_loop(scene, _arm_valves, dt, duration_s, samples)
         twists = run.act[:, rotors] - (run.qpos - retracted)
         rows.append(
             {
@@ -220,7 +226,7 @@ def energy_balance() -> dict:
     }
 
 
-def speed() -> dict:
+def speed(repeats: int = 3, run_s: float = 3.0) -> dict:
     """The boom's cost: a MuJoCo step with the circuit's callbacks (``mj_step`` alone, open
     loop, the median of five 2000-step runs) and a whole 3 s `MachineRun` at 0.5 and 1 ms,
     its ticks in the compiled loop and in the Python one (the median of three)."""
@@ -229,7 +235,7 @@ def speed() -> dict:
     plant.set_currents([0.001, -0.001, 0.001])
     plant.step(200)
     times = []
-    for _ in range(5):
+    for _ in range(repeats + 2):
         start = time.perf_counter()
         for _ in range(2000):
             mujoco.mj_step(plant.model, plant.data)
@@ -241,28 +247,33 @@ def speed() -> dict:
     for loop, fast in (("compiled", True), ("python", False)):
         for dt in (5e-4, 1e-3):
             walls = []
-            for _ in range(3):
-                run = MachineRun(scene, duration_s=3.0, timestep_s=dt, fast_path=fast)
+            for _ in range(repeats):
+                run = MachineRun(scene, duration_s=run_s, timestep_s=dt, fast_path=fast)
                 start = time.perf_counter()
                 run.run(keep_traces=False)
                 walls.append(time.perf_counter() - start)
             wall = statistics.median(walls)
-            runs[f"{loop}_{dt:g}"] = {"wall_s": wall, "real_time": 3.0 / wall}
+            runs[f"{loop}_{dt:g}"] = {"wall_s": wall, "real_time": run_s / wall}
     return {"step_us": statistics.median(times) * 1e6, "machine_run": runs}
 
 
 def main() -> int:
     parser = script_parser(__doc__)
     parser.add_argument("--json", default="docs/circuits.json", help="where to write")
+    parser.add_argument("--small", action="store_true", help="every part, small")
     args = parser.parse_args()
-    report = {
-        "machine": machine(),
-        "sled": sled(),
-        "boom": boom(),
-        "folded_arm": folded_arm(),
-        "energy_balance": energy_balance(),
-        "speed": speed(),
+    small = args.small
+    reference_s = 0.1 if small else None
+    parts = {
+        "sled": lambda: sled(STEPS[:1], reference_s or 0.5) if small else sled(),
+        "boom": lambda: boom(STEPS[:1], reference_s) if small else boom(),
+        "folded_arm": lambda: folded_arm(ARM_STEPS[:1], reference_s) if small else folded_arm(),
+        "energy_balance": energy_balance,
+        "speed": lambda: speed(1, 0.3) if small else speed(),
     }
+    report = {"machine": machine()}
+    for name, part in parts.items():
+        report[name] = said(name, part)
     for row in report["sled"]:
         print(f"sled   {row}")
     for row in report["boom"]:

@@ -4,7 +4,9 @@ spring paddles, the swaying pole, both controller variants, and eight walls the 
 alone finds lightly damped (3 s runs of the §5.2 cycloid).
 Every number into docs/design_check.json.
 
-    python scripts/design_check.py [--json docs/design_check.json]
+    python scripts/design_check.py [--json docs/design_check.json] [--small]
+
+``--small`` (the test's) checks two points only: the first and the first lightly damped one.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from script_help import script_parser
+from script_help import said, script_parser
 
 from hydromj.paper.experiments import SPECS_DIR
 from hydromj.spec import RunSpec
@@ -147,10 +149,13 @@ POINTS |= {
 }
 
 
-def specs() -> dict[str, RunSpec]:
+def specs(labels=None) -> dict[str, RunSpec]:
+    """The held-out points' run descriptions (those of ``labels``, or all), by label."""
     base = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml").to_dict()
     points = {}
     for label, (scene, changes) in POINTS.items():
+        if labels is not None and label not in labels:
+            continue
         data = {**base, "scene": scene, "environment": {}}
         points[label] = RunSpec.from_dict(data).with_changes(changes)
     return points
@@ -160,8 +165,10 @@ def main() -> None:
     parser = script_parser(__doc__)
     default = Path(__file__).resolve().parents[1] / "docs" / "design_check.json"
     parser.add_argument("--json", default=str(default), help="where to write the numbers")
+    parser.add_argument("--small", action="store_true", help="two points only")
     args = parser.parse_args()
-    rows = validate(specs())
+    labels = (next(iter(POINTS)), next(iter(LIGHTLY_DAMPED))) if args.small else None
+    rows = said("the held-out points", lambda: validate(specs(labels)))
     for row in rows:
         print(
             f"{row['point']:44s} plant {row['plant']:11s} rule {row['full_loop']:11s}"
@@ -175,7 +182,7 @@ def main() -> None:
     ]
     report["smooth_points"] = len(smooth)
     errors = sorted(abs(r["peak_torque_error"]) for r in smooth)
-    report["max_abs_peak_torque_error"] = errors[-1]
+    report["max_abs_peak_torque_error"] = errors[-1] if errors else None
     report["peaks_within_1_percent"] = sum(e <= 0.01 for e in errors)
     light = [r for r in rows if r["point"] in LIGHTLY_DAMPED]
     report["lightly_damped_points"] = len(light)

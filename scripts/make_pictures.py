@@ -10,6 +10,8 @@ tables.
 
 from __future__ import annotations
 
+import os
+
 from script_help import script_parser
 
 import hydromj  # noqa: F401  (first, before mujoco: it picks the GL backend)
@@ -174,12 +176,36 @@ def maps(folder: Path) -> list[Path]:
     return drawn
 
 
+ICD_FOLDERS = ("/etc/vulkan/icd.d", "/usr/local/share/vulkan/icd.d", "/usr/share/vulkan/icd.d")
+"""Where the Vulkan loader looks for drivers' manifests (besides the XDG folders)."""
+
+
+def vulkan_drivers() -> list[Path]:
+    """The Vulkan drivers' manifests the loader would find: those ``VK_DRIVER_FILES`` (or
+    the older ``VK_ICD_FILENAMES``) names where set, as the loader itself honours them, else
+    every ``*.json`` in its folders."""
+    named = os.environ.get("VK_DRIVER_FILES") or os.environ.get("VK_ICD_FILENAMES")
+    if named:
+        return [Path(p) for p in named.split(os.pathsep) if Path(p).is_file()]
+    folders = [Path(f) for f in ICD_FOLDERS]
+    for variable in ("XDG_CONFIG_DIRS", "XDG_DATA_DIRS"):
+        folders += [
+            Path(f) / "vulkan" / "icd.d" for f in os.environ.get(variable, "").split(":") if f
+        ]
+    return [path for folder in folders if folder.is_dir() for path in sorted(folder.glob("*.json"))]
+
+
 def main() -> None:
     parser = script_parser(__doc__)
     parser.add_argument("--out", default=str(ROOT / "docs" / "pictures"))
     parser.add_argument("--maps", default=str(STUDY))
     parser.add_argument("--small", action="store_true", help="small and quick (the test's)")
     args = parser.parse_args()
+    if not vulkan_drivers():  # the viewer's screenshot needs one: refuse before any picture
+        raise SystemExit(
+            "make_pictures: no Vulkan driver for the Rerun viewer's headless screenshot "
+            "(Debian: apt-get install mesa-vulkan-drivers libvulkan1); nothing written"
+        )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     size = (160, 120) if args.small else (480, 360)

@@ -3,6 +3,8 @@ blueprint's time-series views from the ``.rrd``'s own data, and its 3D content s
 side (−y) at a few instants, from the recorded shapes and body poses.
 
     python scripts/render_recording.py RUN.rrd OUT.png [--times 0.3,0.6,2.5]
+
+It draws an elbow's recording; one of a circuit or an arm (no elbow plots) is refused.
 """
 
 from __future__ import annotations
@@ -87,6 +89,13 @@ def main() -> None:
     parser.add_argument("--times", default="0.3,0.6,2.5", help="instants of the side view [s]")
     args = parser.parse_args()
     recording = read_rrd(args.rrd)
+    drawn = [e for _, e in PLOTS if any(path.startswith(f"/{e}") for path in recording)]
+    if not drawn:  # a circuit's or an arm's recording: its entities are per actuator
+        raise SystemExit(
+            f"render_recording: {args.rrd} holds none of the elbow's plots "
+            f"({', '.join(e for _, e in PLOTS)}): a circuit or arm run; open it with "
+            f"`rerun {args.rrd}`"
+        )
     fig = plt.figure(figsize=(13, 7))
     grid = fig.add_gridspec(3, 3)
     for n, (title, entity) in enumerate(PLOTS):

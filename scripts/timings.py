@@ -4,7 +4,9 @@ verdict, `hydromj design`, the README's 64-point map and 100-run Monte Carlo, in
 and the start-up of `hydromj run`. Every number into docs/timings.json (measured, so not
 re-checked by tests).
 
-    python scripts/timings.py [--json docs/timings.json]
+    python scripts/timings.py [--json docs/timings.json] [--small]
+
+``--small`` (the test's) times each once, on a 2 x 2 map and a Monte Carlo of 4 runs.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from script_help import script_parser
+from script_help import said, script_parser
 
 from hydromj.sim.full_loop import Contact, judge
 from hydromj.spec import RunSpec
@@ -38,45 +40,53 @@ def median_s(action, repeats: int = REPEATS) -> float:
     return statistics.median(times)
 
 
-def rule() -> dict:
+def rule(repeats: int = REPEATS) -> dict:
     spec = RunSpec(scene="torsional_wall").with_changes(WALL)
     judge(spec)  # the callbacks, the scene and the caches warm
     _, state, _ = judge(spec, kick=False)
     near = Contact(305.0, 0.15)
     design = ["hydromj", "design", "torsional_wall"]
     return {
-        "verdict_linear_s": median_s(lambda: judge(spec, kick=False)),
-        "verdict_linear_from_neighbour_s": median_s(lambda: judge(spec, near, state, kick=False)),
-        "verdict_s": median_s(lambda: judge(spec)),
-        "design_s": median_s(lambda: subprocess.run(design, capture_output=True, check=False)),
+        "verdict_linear_s": median_s(lambda: judge(spec, kick=False), repeats),
+        "verdict_linear_from_neighbour_s": median_s(
+            lambda: judge(spec, near, state, kick=False), repeats
+        ),
+        "verdict_s": median_s(lambda: judge(spec), repeats),
+        "design_s": median_s(
+            lambda: subprocess.run(design, capture_output=True, check=False), repeats
+        ),
     }
 
 
-def sweeps() -> dict:
-    """The README's (K_e, K_f) map and Monte Carlo, as commands, in process [s]."""
+def sweeps(side: int = 8, samples: int = 100) -> dict:
+    """The README's (K_e, K_f) map (``side`` x ``side`` points) and Monte Carlo (``samples``
+    runs), as commands, in process [s]."""
     grid = ["--set", "environment.angle_rad=0.15"]
-    grid += ["--grid", "environment.stiffness_nm_rad=100:1000:8log"]
-    grid += ["--grid", "impedance.torque_gain=5:50:8log"]
-    vary = ["--samples", "100", "--seed", "1", "--pin-model"]
+    grid += ["--grid", f"environment.stiffness_nm_rad=100:1000:{side}log"]
+    grid += ["--grid", f"impedance.torque_gain=5:50:{side}log"]
+    vary = ["--samples", str(samples), "--seed", "1", "--pin-model"]
     for name in ("bulk_modulus_pa", "tip_gain_m_per_a", "leakage_m3_per_s_pa"):
         vary += ["--vary", f"hydraulics.{name}=±20%"]
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for key, extra in (("map_64_points_s", grid), ("monte_carlo_100_runs_s", vary)):
+        for key, extra in (
+            (f"map_{side * side}_points_s", grid),
+            (f"monte_carlo_{samples}_runs_s", vary),
+        ):
             command = ["hydromj", "sweep", "torsional_wall", "--out", str(Path(tmp) / key)]
             start = time.perf_counter()
             subprocess.run(command + extra, capture_output=True, check=True)
             out[key] = time.perf_counter() - start
-    out["monte_carlo_runs_per_s"] = 100 / out["monte_carlo_100_runs_s"]
+    out["monte_carlo_runs_per_s"] = samples / out[f"monte_carlo_{samples}_runs_s"]
     return out
 
 
-def startup() -> dict:
+def startup(repeats: int = REPEATS) -> dict:
     """`hydromj run` as a whole process against importing NumPy and MuJoCo alone, and what
     its biggest imports cost (``-X importtime``, cumulative)."""
     with tempfile.TemporaryDirectory() as tmp:
         run = ["hydromj", "run", "--duration", "0.1", "--out", str(Path(tmp) / "x.rrd")]
-        process = median_s(lambda: subprocess.run(run, capture_output=True, check=True))
+        process = median_s(lambda: subprocess.run(run, capture_output=True, check=True), repeats)
     bare = [sys.executable, "-c", "import numpy, mujoco"]
     imports = {}
     for module in ("rerun", "numba", "scipy.optimize", "scipy.linalg"):
@@ -90,7 +100,7 @@ def startup() -> dict:
         imports[module] = int(re.split(r"\s*\|\s*", last)[1]) * 1e-6
     return {
         "run_process_s": process,
-        "numpy_mujoco_process_s": median_s(lambda: subprocess.run(bare, check=True)),
+        "numpy_mujoco_process_s": median_s(lambda: subprocess.run(bare, check=True), repeats),
         "imports_s": imports,
     }
 
@@ -147,7 +157,9 @@ def main() -> None:
     parser = script_parser(__doc__)
     default = Path(__file__).resolve().parents[1] / "docs" / "timings.json"
     parser.add_argument("--json", default=str(default), help="where to write the numbers")
+    parser.add_argument("--small", action="store_true", help="each once, small sweeps")
     args = parser.parse_args()
+    repeats = 1 if args.small else REPEATS
     import ctypes
 
     from hydromj.bridge.hub import _library
@@ -156,9 +168,9 @@ def main() -> None:
     report = {
         "profiling_timer_us_per_step": profiling_timer(timer),
         "filter_construction": filter_construction(),
-        "rule": rule(),
-        "sweeps": sweeps(),
-        "startup": startup(),
+        "rule": said("rule", lambda: rule(repeats)),
+        "sweeps": said("sweeps", lambda: sweeps(2, 4) if args.small else sweeps()),
+        "startup": said("startup", lambda: startup(repeats)),
     }
     Path(args.json).write_text(json.dumps(report, indent=2) + "\n")
     print(json.dumps(report, indent=2))

@@ -7,6 +7,7 @@ numbers (§5.1: tracking error 'on the order of 0.012 rad', 0.006 rad settled) o
 import dataclasses
 import json
 
+import mujoco
 import numpy as np
 import pytest
 from rerun.chunk import RrdReader
@@ -47,7 +48,10 @@ def test_reproduction_writes_every_file(reproduction):
     assert numbers == list(range(4, 11))  # the paper's Figures 4-10
     for figure in report["figures"]:
         assert (out / figure).read_bytes()[:4] == b"\x89PNG"
-    assert "| 0.6 |" in (out / "results.md").read_text()
+    results = (out / "results.md").read_text()
+    assert "| 0.6 |" in results
+    versions = ", ".join(f"{name} {version}" for name, version in report["versions"].items())
+    assert versions in results and f"mujoco {mujoco.__version__}" in versions
     # The comparison recordings: several runs side by side, each under runs/<name>.
     assert report["comparisons"] == ["steps_compared.rrd", "contact_compared.rrd"]
     both = read_rrd(out / "contact_compared.rrd")

@@ -190,8 +190,8 @@ def results_markdown(report: dict[str, Any]) -> str:
     lines = [
         "# Reproduction of the paper's §5 on the truth plant",
         "",
-        f"hydromj {report['versions']['hydromj']}, MuJoCo {report['versions']['mujoco']}, "
-        f"Python {report['versions']['python']}; {report['machine']}.",
+        ", ".join(f"{name} {version}" for name, version in report["versions"].items())
+        + f"; {report['machine']}.",
         "",
         "## §5.1 step 0.4 rad, ω_n = 10 rad/s (free space)",
         "",
