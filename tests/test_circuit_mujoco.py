@@ -368,6 +368,19 @@ def test_the_circuit_contract_refuses_by_name(tmp_path, changes, match):
         load_circuit_scene(_write(tmp_path, _slide(**changes)))
 
 
+def test_a_supply_in_a_disabled_actuator_group_is_refused(tmp_path):
+    """A pumped supply whose actuator sat in a disabled group froze at its start and acted
+    as an ideal one ("210.0 to 210.0 bar" instead of 37.4 to 226.3) with exit 0."""
+    text = _slide(option='actuatorgroupdisable="3"').replace(
+        '<general name="supply" joint="sled" gear="0"',
+        '<general name="supply" joint="sled" gear="0" group="3"',
+    )
+    with pytest.raises(
+        SceneError, match="actuator 'supply': actuatorgroupdisable covers its group 3"
+    ):
+        load_circuit_scene(_write(tmp_path, text))
+
+
 def test_a_supply_override_of_its_flag_must_be_0_or_1(tmp_path):
     supply = (
         '<text name="hydromj:supply" data="supply ideal_210bar"/>'

@@ -340,3 +340,80 @@ def test_an_edited_environment_number_is_refused(tmp_path):
     path.write_text(moved)
     with pytest.raises(SceneError, match="not what those numbers build"):
         load_scene(path)
+
+
+FACE = 'name="face" type="box"'
+
+
+@pytest.mark.parametrize(
+    ("edit", "named"),
+    [
+        (('priority="1"', 'priority="0"'), "geom_priority"),  # settled at 8.29 N·m, not 2.0
+        ((FACE, f'{FACE} margin="0.01"'), "geom_margin|does not meet"),  # touched at 0.080 rad
+        ((FACE, f'{FACE} gap="0.001"'), "geom_gap"),
+        ((FACE, f'{FACE} friction="0.5 0.005 0.0001"'), "geom_friction"),
+        ((FACE, f'{FACE} contype="2"'), "geom_contype"),
+        ((FACE, f'{FACE} conaffinity="2"'), "geom_conaffinity"),
+        (
+            ("</worldbody>", '</worldbody><contact><exclude body1="wall" body2="link"/></contact>'),
+            "exclude",
+        ),
+        (
+            (
+                '<compiler angle="radian"/>',
+                '<compiler angle="radian"/><option><flag contact="disable"/></option>',
+            ),
+            "switches contacts off",
+        ),
+        (
+            (
+                '<compiler angle="radian"/>',
+                '<compiler angle="radian"/><option o_margin="0.01">'
+                '<flag override="enable"/></option>',
+            ),
+            "overrides the contacts",
+        ),
+    ],
+)
+def test_an_edited_contact_attribute_of_a_written_scene_is_refused(edit, named, tmp_path):
+    """Only the numbers of the environment's bodies were compared: an edit of how the face
+    touches (priority, margin, gap, friction, contype, conaffinity), an exclusion or a
+    model-wide override passed and changed the physics with exit 0."""
+    from hydromj.environments.builder import write_scene
+    from hydromj.environments.wall import Wall
+    from hydromj.errors import SceneError
+
+    path = write_scene(Wall(), tmp_path / "wall.xml")
+    text = path.read_text()
+    assert text.count(edit[0]) >= 1
+    head, _, tail = text.rpartition(edit[0])  # the last: the wall's, after the model's
+    path.write_text(head + edit[1] + tail)
+    with pytest.raises(SceneError, match=named):
+        load_scene(path)
+
+
+def test_a_sub_model_loaded_for_an_attach_is_part_of_the_scenes_digest(tmp_path):
+    """The study key missed a sub-model (``<asset><model file=...>`` with ``<attach>``): the
+    attached sled's mass 200 -> 400 kg and a resumed sweep answered from its store."""
+    import mujoco
+
+    from hydromj.sim.scene import scene_digest, scene_files
+
+    sled = tmp_path / "parts" / "sled.xml"
+    sled.parent.mkdir()
+    sled.write_text(
+        '<mujoco model="sled"><compiler angle="radian"/><worldbody><body name="sled" '
+        'pos="0 0 1"><freejoint/><geom type="box" size=".1 .1 .1" mass="200"/></body>'
+        "</worldbody></mujoco>"
+    )
+    main = tmp_path / "main.xml"
+    main.write_text(
+        '<mujoco model="main"><compiler angle="radian"/><asset><model name="sled" '
+        'file="parts/sled.xml"/></asset><worldbody><attach model="sled" body="sled" '
+        'prefix="a_"/></worldbody></mujoco>'
+    )
+    assert mujoco.MjModel.from_xml_path(str(main)).body_mass[1] == 200.0  # MuJoCo loads it
+    assert sled.resolve() in scene_files(main)
+    before = scene_digest(main)
+    sled.write_text(sled.read_text().replace('mass="200"', 'mass="400"'))
+    assert scene_digest(main) != before

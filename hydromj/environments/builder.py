@@ -268,7 +268,26 @@ def write_builtin_scenes(folder: Path = SCENES_DIR) -> list[Path]:
 
 
 _BODY_FIELDS = ("body_pos", "body_quat", "body_ipos", "body_iquat", "body_mass", "body_inertia")
-_GEOM_FIELDS = ("geom_type", "geom_size", "geom_pos", "geom_quat", "geom_solref", "geom_solimp")
+_GEOM_FIELDS = (
+    "geom_type",
+    "geom_size",
+    "geom_pos",
+    "geom_quat",
+    "geom_solref",
+    "geom_solimp",
+    # Every attribute that decides whether, where and how hard the face touches: an edit of
+    # one (priority 0 settled at 8.29 N·m instead of 2.0; margin 0.01 touched at 0.080 rad
+    # instead of 0.1) is as much an edit of the environment as of its stiffness.
+    "geom_contype",
+    "geom_conaffinity",
+    "geom_condim",
+    "geom_priority",
+    "geom_margin",
+    "geom_gap",
+    "geom_friction",
+)
+_CONTACT_SIZES = ("npair", "nexclude")
+"""Explicit contact pairs and exclusions: the written scene has none but what it builds."""
 _JOINT_FIELDS = ("jnt_type", "jnt_axis", "jnt_stiffness", "jnt_range", "qpos_spring")
 _DOF_FIELDS = ("dof_damping", "dof_armature", "dof_frictionloss")
 CONSISTENCY_RTOL = 1e-9
@@ -289,6 +308,9 @@ def _consistency(digest: str, path: Path) -> str | None:
         return None
     part = model_part_of(path)
     rebuilt = load_scene_text(_scene_text(env, path.stem, part, part), path).model
+    problem = _contact_settings(scene_model, rebuilt)
+    if problem is not None:
+        return problem
     bare = _compile(_bare(part), path.stem)
     own = {mujoco.mj_id2name(bare, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(bare.nbody)}
     for b in range(rebuilt.nbody):
@@ -320,6 +342,27 @@ def _consistency(digest: str, path: Path) -> str | None:
     return None
 
 
+def _contact_settings(scene_model: mujoco.MjModel, rebuilt: mujoco.MjModel) -> str | None:
+    """What of the model-wide contact settings (explicit pairs and exclusions, the contact
+    override and its margin, solref and solimp, contacts switched off) disagrees between a
+    written scene and the rebuild of its environment; None when nothing does."""
+    for size in _CONTACT_SIZES:
+        if getattr(scene_model, size) != getattr(rebuilt, size):
+            return f"the scene has {getattr(scene_model, size)} {size[1:]}s, its numbers none"
+    override = mujoco.mjtEnableBit.mjENBL_OVERRIDE
+    contact_off = mujoco.mjtDisableBit.mjDSBL_CONTACT
+    mine, theirs = scene_model.opt, rebuilt.opt
+    if (mine.enableflags & override) != (theirs.enableflags & override):
+        return "the scene overrides the contacts' parameters (<flag override>)"
+    if (mine.disableflags & contact_off) != (theirs.disableflags & contact_off):
+        return "the scene switches contacts off (<flag contact>)"
+    if mine.enableflags & override:
+        for field in ("o_margin", "o_solref", "o_solimp"):
+            if not np.allclose(getattr(mine, field), getattr(theirs, field)):
+                return f"the scene's contact override {field} differs from its numbers'"
+    return None
+
+
 def check_environment(scene: Scene) -> None:
     """A scene written from an environment must be what its ``hydromj:environment`` numbers
     build: an edit of a number alone (the contact's solref, a spring, the face's place not
@@ -329,7 +372,7 @@ def check_environment(scene: Scene) -> None:
         fields = ", ".join(f"{k}={v:g}" for k, v in scene.environment.fields().items())
         raise SceneError(
             f"scene {scene.path.name} says it was written from a {scene.environment.kind} "
-            f"({fields}), but its bodies are not what those numbers build: {problem}. Write "
+            f"({fields}), but it is not what those numbers build: {problem}. Write "
             f"it again (hydromj scene new {scene.environment.kind} --set ...), or remove its "
             '<text name="hydromj:environment"> to make it a hand-made scene'
         )

@@ -53,6 +53,7 @@ from hydromj.sim.scene import (
     _custom_text,
     _include_tree,
     actuator_rotor,
+    check_callback_settings,
     check_valve_settings,
     compile_model,
     resolve_scene,
@@ -219,6 +220,7 @@ def circuit_from_model(model: mujoco.MjModel) -> CircuitSpec:
             )
         if words[0] == "supply" and len(words) == 2:
             _check_user(model, i, name, 1, "supply")
+            check_callback_settings(model, i, name)  # its group disabled froze the supply
             supplies.append(
                 (member, _params(model, f"hydromj:{name}:", SupplyParams, words[1], name))
             )

@@ -146,9 +146,10 @@ def _check_radians(files: list[tuple[Path, ET.Element]]) -> None:
             )
 
 
-def scene_files(path: Path) -> list[Path]:
-    """The scene file, every file it includes and every asset file they name (meshes,
-    height fields, textures, skins), as MuJoCo finds them (main file first)."""
+def scene_files(path: Path, _seen: frozenset[Path] = frozenset()) -> list[Path]:
+    """The scene file, every file it includes, every asset file they name (meshes, height
+    fields, textures, skins) and every sub-model ``<asset><model file=...>`` loads for an
+    ``<attach>``, with that model's own files, as MuJoCo finds them (main file first)."""
     tree = _include_tree(path)[0]
     folders = {"meshdir": "", "texturedir": ""}
     for _, root in tree:
@@ -163,7 +164,14 @@ def scene_files(path: Path) -> list[Path]:
             if element.tag in ASSET_TAGS and file:
                 kind = "texturedir" if element.tag == "texture" else "meshdir"
                 assets.append((path.parent / folders[kind] / file).resolve())
-    return [p for p, _ in tree] + assets
+    models = []
+    for _, root in tree:
+        for asset in root.iter("asset"):
+            for model in asset.iter("model"):
+                file = (path.parent / model.get("file", "")).resolve()
+                if model.get("file") and file not in _seen and file.is_file():
+                    models += scene_files(file, _seen | {path.resolve(), file})
+    return [p for p, _ in tree] + assets + models
 
 
 ASSET_TAGS = ("mesh", "hfield", "texture", "skin")
@@ -387,6 +395,16 @@ def check_valve_settings(
                 f'ctrlrange="{low:g} {high:g}" is narrower than the valve\'s rated current '
                 f"±{rated:g} A (the callbacks read the current unclamped); widen it or drop it"
             )
+    check_callback_settings(model, i, name, ignored)
+
+
+def check_callback_settings(
+    model: mujoco.MjModel, i: int, name: str, ignored: list[str] | None = None
+) -> None:
+    """The settings of any hydraulic actuator, a valve's or a supply's, that MuJoCo would
+    apply over its callbacks (or that would skip them) are refused, each by name, with
+    ``ignored``'s (what the caller found already)."""
+    ignored = list(ignored or ())
     if model.actuator_actlimited[i]:
         ignored.append("actlimited (MuJoCo would clamp the hydraulic state: drop actrange)")
     if model.actuator_actearly[i]:
