@@ -441,7 +441,7 @@ def test_an_activation_reset_to_zeros_is_named_not_run_on():
     try:
         mujoco.mj_resetData(plant.model, plant.data)
         assert plant.supply_pressure_pa == scene.circuit.supply.supply_pressure_pa
-        with pytest.raises(DivergenceError, match=r"is not positive .*CircuitPlant.reset\(\)"):
+        with pytest.raises(DivergenceError, match=r"is exactly 0 Pa: .*mj_resetData.*reset\(\)"):
             plant.step()
         plant.reset()
         plant.step(10)

@@ -197,3 +197,16 @@ def test_a_model_stepped_after_its_simulation_fails_loudly():
     for _ in range(10):
         mujoco.mj_step(model, data)
     assert data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+
+
+def test_a_state_cleared_by_mj_reset_data_is_named_not_resumed():
+    """``mj_resetData`` on the elbow's data, then ``run(resume=True)``: it completed with no
+    error at P1 = P2 = 0 Pa and the valve saturated, where the circuit plant refused the
+    same state. A pressure of exactly 0 Pa (the oil law never reaches it) is now refused."""
+    sim = Simulation("torsional_wall", PDServo(Cycloid(rise_time_s=0.2)), SHORT)
+    sim.run()
+    mujoco.mj_resetData(sim.model, sim.data)
+    with pytest.raises(DivergenceError, match=r"cannot resume at t = 0 s: .*exactly 0 Pa: "):
+        sim.run(resume=True)
+    assert sim.run().completed  # a run from the reset state sets it again
+    sim.close()

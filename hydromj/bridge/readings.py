@@ -61,13 +61,31 @@ def _finite_and_quiet(qpos, qvel, states, warnings, warnings_at_start, failed) -
 
 @jitable
 def state_ok(qpos, qvel, hydraulic, warnings, warnings_at_start, failed) -> bool:
-    """The elbow's per-tick check: :func:`_finite_and_quiet`, and no pressure negative."""
+    """The elbow's per-tick check: :func:`_finite_and_quiet`, and every pressure positive
+    (an absolute pressure of zero is a state never set, or cleared by ``mj_resetData``: the
+    oil law keeps them above it)."""
     if not _finite_and_quiet(qpos, qvel, hydraulic, warnings, warnings_at_start, failed):
         return False
     for k in PRESSURE_STATES:
-        if hydraulic[k] < 0.0:
+        if hydraulic[k] <= 0.0:
             return False
     return True
+
+
+def pressure_problem(pressures_pa: list[float], names: list[str]) -> str:
+    """Why the absolute pressures ``pressures_pa`` [Pa] (named ``names``) fail the check, for
+    its message: exactly zero is a state cleared (the oil law never reaches it), below zero
+    an oil column torn."""
+    k = next(k for k, p in enumerate(pressures_pa) if not p > 0.0)
+    if pressures_pa[k] == 0.0:
+        return (
+            f"pressure {names[k]} is exactly 0 Pa: the hydraulic state was cleared (MuJoCo's "
+            "mj_resetData, or a keyframe without act); reset() or a run without resume sets it"
+        )
+    return (
+        f"pressure {names[k]} = {pressures_pa[k]:.4g} Pa is not positive: the oil column tore "
+        "(a load beyond what the actuator holds at its supply, or a step too long for it)"
+    )
 
 
 @jitable

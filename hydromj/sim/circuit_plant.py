@@ -16,7 +16,7 @@ import numpy as np
 
 from hydromj.bridge import HUB, blocks
 from hydromj.bridge.circuit_blocks import CircuitSpec
-from hydromj.bridge.readings import circuit_state_ok
+from hydromj.bridge.readings import circuit_state_ok, pressure_problem
 from hydromj.errors import DivergenceError, ParameterError
 from hydromj.hydraulics.circuit_layout import CAP_PRESSURE, ROD_PRESSURE, SPOOL_POSITION
 from hydromj.sim.circuit_scene import CircuitScene, check_circuit_step, extensions, start_pose
@@ -116,13 +116,10 @@ class CircuitPlant:
             bad = np.flatnonzero(~np.isfinite(values))
             if bad.size:
                 raise DivergenceError(f"{at}: {label}[{bad[0]}] is not finite", d.time)
-        for k in self.pressure_adrs:
-            if d.act[k] <= 0.0:
-                raise DivergenceError(
-                    f"{at}: pressure act[{k}] = {d.act[k]:.4g} Pa is not positive (an "
-                    "activation reset to zeros? CircuitPlant.reset() sets the circuit's)",
-                    d.time,
-                )
+        pressures = [float(d.act[k]) for k in self.pressure_adrs]
+        if not all(p > 0.0 for p in pressures):
+            problem = pressure_problem(pressures, [f"act[{k}]" for k in self.pressure_adrs])
+            raise DivergenceError(f"{at}: {problem}", d.time)
         if tuple(self._warnings.tolist()) != tuple(self.warnings_at_start.tolist()):
             names = [
                 mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number

@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 
 from hydromj.bridge import HUB, HydraulicActuator, blocks
-from hydromj.bridge.readings import state_ok
+from hydromj.bridge.readings import pressure_problem, state_ok
 from hydromj.control.base import Measurement
 from hydromj.errors import CallbackError, DivergenceError
 from hydromj.hydraulics import N_STATES, STATE_NAMES
@@ -183,8 +183,9 @@ class MujocoPlant:
         # the data, time too (the failure is then placed within a tick).
         self.check(start + self._steps * self.config.timestep_s)
 
-    def check(self, time_s: float) -> None:
-        """Stop loudly on a non-finite or non-physical state or a MuJoCo warning.
+    def check(self, time_s: float, what: str = "simulation diverged") -> None:
+        """Stop loudly on a non-finite or non-physical state or a MuJoCo warning (the
+        message starts with ``what``, then the time).
 
         Once a tick: a sum over the state (finite exactly when every entry is, short of an
         overflow that only a runaway state reaches) and the warning counters first; only a
@@ -204,7 +205,7 @@ class MujocoPlant:
         ):
             return
         d = self.data
-        at = f"simulation diverged at t = {time_s:.6g} s"
+        at = f"{what} at t = {time_s:.6g} s"
         failure = a.failure(self.model, d)
         if failure is not None:
             raise DivergenceError(f"{at}: {failure}", time_s)
@@ -214,8 +215,12 @@ class MujocoPlant:
                 raise DivergenceError(f"{at}: {label}[{bad[0]}] is not finite", time_s)
         names = STATE_NAMES + ROTOR_STATE_NAMES
         for k, value in enumerate(hydraulic):
-            if not math.isfinite(value) or (k in PRESSURE_STATES and value < 0):
+            if not math.isfinite(value):
                 raise DivergenceError(f"{at}: hydraulic state {names[k]} = {value:.6g}", time_s)
+        pressures = [hydraulic[k] for k in PRESSURE_STATES]
+        if not all(p > 0.0 for p in pressures):
+            problem = pressure_problem(pressures, [names[k] for k in PRESSURE_STATES])
+            raise DivergenceError(f"{at}: {problem}", time_s)
         if tuple(self._warning_numbers.tolist()) != self.warnings_at_start:
             names = [
                 mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number

@@ -108,6 +108,8 @@ class Simulation:
         why_not = self.loop_refusal()
         if not resume:  # the compiled loop reads the controller's rows, made by reset
             self.reset()
+        else:  # a state the plant never reaches (mj_resetData's zeros) is not run on
+            self.plant.check(self.data.time, "cannot resume")
         compiled = compiled_ticks(self.plant, self.controller) if why_not is None else None
         return run_loop(
             self.plant,
