@@ -346,6 +346,13 @@ def _design_arm(args: argparse.Namespace, path: Path) -> int:
     from hydromj.sim.arm_design import arm_loop_verdict
     from hydromj.study.arm_metrics import pressing_plateau
 
+    given = [flag for flag, dest in ELBOW_DESIGN_FLAGS if getattr(args, dest) not in (None, False)]
+    if given:  # asked for K_f 16 on 1e5 N/m, it judged the scene's own and said smooth
+        raise ParameterError(
+            f"{', '.join(given)}: the elbow's design flags; an arm's impedance and surface are "
+            "set with --set (controller.task.force_gain, controller.task.stiffness_n_m, "
+            "surface.stiffness_n_m, ...: hydromj params " + path.stem + ")"
+        )
     spec = _circuit_spec(args, path)
     run = spec.build()
     plateau = pressing_plateau(run)
@@ -360,6 +367,16 @@ def _design_arm(args: argparse.Namespace, path: Path) -> int:
     finally:
         run.plant.close()
     fx, fz, moment = verdict.wrench
+    if args.json:
+        report = {
+            "scene": path.stem,
+            "space": run.space,
+            "variant": run.controller.variant,
+            "settled_s": plateau[1],
+            "full_loop": {**dataclasses.asdict(verdict), "state": verdict.state},
+        }
+        print(json.dumps(report, indent=2))
+        return 0 if verdict.smooth else 1
     robust = ", contact-robust" if run.controller.variant == "robust" else ""
     print(f"scene      {path.stem}, impedance control in {run.space} space{robust}")
     print(
@@ -371,7 +388,22 @@ def _design_arm(args: argparse.Namespace, path: Path) -> int:
         f"tick, least damped mode {verdict.frequency_hz:.1f} Hz, damping ratio "
         f"{verdict.damping_ratio:.3f} ({verdict.states} states)"
     )
-    return 0
+    return 0 if verdict.smooth else 1  # as the elbow's: exit 1 unless the contact is smooth
+
+
+ELBOW_DESIGN_FLAGS = (
+    ("--inertia", "inertia"),
+    ("--damping", "damping"),
+    ("--stiffness", "stiffness"),
+    ("--torque-gain", "torque_gain"),
+    ("--torque-rate-gain", "torque_rate_gain"),
+    ("--env-stiffness", "env_stiffness"),
+    ("--env-stiffness-max", "env_stiffness_max"),
+    ("--env-damping", "env_damping"),
+    ("--env-angle", "env_angle"),
+    ("--lb-in", "lb_in"),
+)
+"""``hydromj design``'s flags that set the elbow's impedance and wall (flag, its dest)."""
 
 
 def _design(args: argparse.Namespace) -> int:
@@ -453,8 +485,6 @@ def _design(args: argparse.Namespace) -> int:
     contact = Contact(k_lo, angle, damping)
     report = design_report(spec, k_lo, k_hi, contact, where, progress, lb_in=args.lb_in)
     if args.json:
-        import json
-
         print(json.dumps(report.to_dict(), indent=2))
     else:
         print("\n".join(report.lines()))

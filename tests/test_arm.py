@@ -7,6 +7,7 @@ the CLI, and every refusal."""
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 
 import mujoco
@@ -667,6 +668,33 @@ def test_hydromj_design_judges_an_arms_pressing_and_refuses_a_scene_without_one(
     assert "full loop  smooth" in out and "F_x -29.87 N" in out
     assert main(["design", "arm_reach"]) == 2
     assert "no pressing plateau" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "flags",
+    [
+        ["--torque-gain", "16", "--env-stiffness", "1e5"],
+        ["--inertia", "1"],
+        ["--damping", "3"],
+        ["--lb-in"],
+    ],
+)
+def test_an_arms_design_refuses_the_elbows_flags(flags, capsys):
+    """Asked for K_f 16 on 1e5 N/m, it judged the scene's own point and said "full loop
+    smooth" with exit 0, where the same point through --set has no settled contact."""
+    assert main(["design", "arm_wall_press", *flags]) == 2
+    err = capsys.readouterr().err
+    assert flags[0] in err and "--set" in err and err.count("\n") == 1
+
+
+def test_an_arms_design_gives_json_and_exits_by_its_verdict(capsys):
+    assert main(["design", "arm_wall_press", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["full_loop"]["state"] == "smooth" and report["scene"] == "arm_wall_press"
+    assert len(report["full_loop"]["wrench"]) == 3
+    ringing = ["--set", "controller.space=joint", "--set", "controller.joint.torque_gain=50"]
+    assert main(["design", "arm_wall_press", *ringing]) == 1  # unstable (the test above)
+    assert "full loop  unstable" in capsys.readouterr().out
 
 
 def test_joint_space_follows_a_task_path_and_the_rule_judges_it():
