@@ -23,7 +23,7 @@ from hydromj.control.task_space import KinematicsParams, damped_inverse, solve_p
 from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics.spool_valve import valve_flows
 from hydromj.logging.readback import read_rrd
-from hydromj.resources import SCENES_DIR
+from hydromj.resources import MODELS_DIR, SCENES_DIR
 from hydromj.sim.arm_model import NominalArm, joint_reduced_model
 from hydromj.sim.arm_run import ArmRun, pose_trace, wrench_trace
 from hydromj.sim.arm_scene import load_arm_scene
@@ -807,3 +807,39 @@ def test_a_nominal_model_heavier_than_the_plant():
         assert np.allclose(asked - held, error / DISPLACEMENTS, rtol=1e-3)
     assert offsets[0.0] > 2e-3
     assert offsets[2.0] < offsets[0.0] / 3
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "match"),
+    [
+        (  # read -10.03 N where the tip was 4.77 mm into a 1e4 N/m wall (47.7 N)
+            '<force name="wrist_force" site="flange"/>',
+            '<force name="wrist_force" site="flange" cutoff="10"/>',
+            "'wrist_force' has cutoff=10: MuJoCo clips its reading",
+        ),
+        (  # moved z by 7.6 mm
+            '<accelerometer name="tool_acceleration" site="tool_com"/>',
+            '<accelerometer name="tool_acceleration" site="tool_com" cutoff="5"/>',
+            "'tool_acceleration' has cutoff=5",
+        ),
+        (  # read 22.05 N where the wall pushed 45.8 N: the wrist vane's torque with it
+            '<site name="flange" pos="0 0 0" size="0.01"/>',
+            "",
+            "sits on body 'hand', which its own joint 'wrist' turns",
+        ),
+    ],
+)
+def test_a_wrist_sensor_that_would_misread_the_wrench_is_refused(tmp_path, old, new, match):
+    model = (MODELS_DIR / "sarcos_arm" / "arm.xml").read_text()
+    assert old in model
+    model = model.replace(old, new)
+    if not new:  # the flange moved onto the hand, which the wrist turns
+        hand = '<body name="hand" pos="0.3 0 0">'
+        model = model.replace(hand, f'{hand}<site name="flange" pos="0.05 0 0" size="0.01"/>')
+    (tmp_path / "arm.xml").write_text(model)
+    scene = (SCENES_DIR / "arm_wall_press.xml").read_text()
+    scene = scene.replace('file="../models/sarcos_arm/arm.xml"', 'file="arm.xml"')
+    path = tmp_path / "arm_wall_press.xml"
+    path.write_text(scene)
+    with pytest.raises(SceneError, match=match):
+        load_arm_scene(path)

@@ -88,7 +88,43 @@ def _sensor(model: mujoco.MjModel, name: str, kind: int, what: str) -> int:
         raise SceneError(f"{ARM_TEXT}: no {what} sensor named {name!r}")
     if model.sensor_objtype[index] != mujoco.mjtObj.mjOBJ_SITE:
         raise SceneError(f"{ARM_TEXT}: the {what} sensor {name!r} must sit at a site")
+    if model.sensor_cutoff[index] > 0:  # the controller would read the clipped wrench
+        raise SceneError(
+            f"{ARM_TEXT}: the {what} sensor {name!r} has cutoff="
+            f"{model.sensor_cutoff[index]:g}: MuJoCo clips its reading there, and the "
+            "controller would take the clipped value for the whole (drop cutoff)"
+        )
     return index
+
+
+def _check_tool_body(model: mujoco.MjModel, tool: int, site_name: str) -> None:
+    """The wrist sensor's body must have no joint of its own: on a body a joint turns (the
+    hand), the sensor reads that joint's torque with the tool's push."""
+    if model.body_jntnum[tool] > 0:
+        body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, tool)
+        joint = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, model.body_jntadr[tool])
+        raise SceneError(
+            f"{ARM_TEXT}: the wrist sensor's site {site_name!r} sits on body {body!r}, which "
+            f"its own joint {joint!r} turns: the sensor would read that joint's torque with the "
+            "push from outside; put the site on a body welded below the last joint (the tool)"
+        )
+
+
+def _check_tool_below(model: mujoco.MjModel, tool: int, joints: list[int]) -> None:
+    """The wrist sensor's body hangs below every arm joint, so it feels what the tool meets."""
+    ancestors = set()
+    b = tool
+    while b > 0:
+        ancestors.add(b)
+        b = int(model.body_parentid[b])
+    for joint in joints:
+        if int(model.jnt_bodyid[joint]) not in ancestors:
+            body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, tool)
+            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
+            raise SceneError(
+                f"{ARM_TEXT}: the wrist sensor's body {body!r} does not hang below the arm's "
+                f"joint {name!r}: it would not feel what the tool meets"
+            )
 
 
 def _series(model: mujoco.MjModel, key: str) -> np.ndarray | None:
@@ -118,6 +154,7 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
     if int(model.sensor_objid[torque]) != sensor_site:
         raise SceneError(f"{ARM_TEXT}: {force_name!r} and {torque_name!r} must share a site")
     tool = int(model.site_bodyid[sensor_site])
+    _check_tool_body(model, tool, mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SITE, sensor_site))
     accelerometer_adr, accelerometer_site = -1, -1
     if len(declared) >= 4:
         index = _sensor(model, declared[3], mujoco.mjtSensor.mjSENS_ACCELEROMETER, "accelerometer")
@@ -138,7 +175,7 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
                 f"{ARM_TEXT}: the frameangacc {declared[4]!r} must sit on the tool's body, "
                 "the force sensor's"
             )
-    names, dofs, qadrs = [], [], []
+    names, joints, dofs, qadrs = [], [], [], []
     for b in scene.circuit.branches:
         if b.actuator.kind != "vane":
             raise SceneError(
@@ -153,8 +190,10 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
                 f"{b.member.name!r} turns about {axis.tolist()}, not ±y"
             )
         names.append(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint))
+        joints.append(joint)
         dofs.append(int(model.jnt_dofadr[joint]))
         qadrs.append(int(model.jnt_qposadr[joint]))
+    _check_tool_below(model, tool, joints)
     space = (_custom_text(model, f"{ARM_TEXT}:space") or "joint").strip()
     try:
         check_space(space)
