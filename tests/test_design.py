@@ -101,3 +101,24 @@ def test_the_predicted_impact_is_eq19_followed_exactly():
     settled = settled_contact_torque(spec.impedance, env.stiffness_nm_rad, env.angle_rad, 0.3)
     assert found["final_torque_nm"] == pytest.approx(settled, rel=1e-6)
     assert 0.4 < found["peak_time_s"] < 1.0
+
+
+def test_the_predicted_impact_starts_where_the_run_starts(capsys):
+    """A step 0.3 rad past the wall at t = 0: started at θ_d(0), eq. 19 was already deep in
+    the wall and ``hydromj design`` predicted 33.89 N·m at 0.0001 s, where the run peaks at
+    3.228 N·m at 0.071 s. Started at rest where the run starts (the controller's filter
+    starts at the first measurement), it predicts the filter's own push, 3.03 N·m: within
+    10 % of the plant's peak, whose current saturates at the impact (what perfect tracking
+    leaves out)."""
+    import json
+
+    from hydromj import RunSpec
+    from hydromj.cli import main
+
+    spec = RunSpec(scene="torsional_wall").with_changes({"trajectory.kind": "step"})
+    measured = float(np.max(-spec.build().run()["contact_torque_nm"]))
+    assert measured == pytest.approx(3.228, abs=1e-3)
+    main(["design", "--trajectory", "step", "--json"])
+    impact = json.loads(capsys.readouterr().out)["impact"]
+    assert impact["peak_torque_nm"] == pytest.approx(measured, rel=0.1)
+    assert impact["peak_time_s"] > 0.03

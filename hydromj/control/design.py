@@ -135,12 +135,16 @@ def predicted_contact(
     trajectory,
     desired_torque,
     duration_s: float,
+    start_angle_rad: float | None = None,
 ) -> dict[str, float]:
     """The contact when the joint follows eq. 19's θ_I exactly into a linear wall ``K_e`` at
-    ``θ_e`` (``trajectory(t)``: a setpoint, ``desired_torque(t)``: τ_d), over ``duration_s``:
-    the peak torque on the wall [N·m] and when [s], the torque at the end [N·m]. The
-    impact's overshoot is this filter's own response to the approach (its B_d θ̇_d and
-    M_d θ̈_d terms), whatever the actuator does."""
+    ``θ_e`` (``trajectory(t)``: a setpoint, ``desired_torque(t)``: τ_d), over ``duration_s``,
+    θ_I starting at rest at ``start_angle_rad`` [rad] (where the run starts: the controller
+    starts its filter at the first measurement; None: at ``θ_d(0)``): the peak torque on the
+    wall [N·m] and when [s], the torque at the end [N·m]. The impact's overshoot is this
+    filter's own response to the approach (its B_d θ̇_d and M_d θ̈_d terms), whatever the
+    actuator does. (Started at θ_d(0), a step 0.3 rad past the wall was predicted to peak at
+    33.89 N·m at once where the run peaks at 3.23 N·m; from the run's start, 3.03 N·m.)"""
     m, b, k = p.inertia_kg_m2, p.damping_nm_s_rad, p.stiffness_nm_rad
     kf, bf, ke, te = p.torque_gain, p.torque_rate_gain_s, env_stiffness_nm_rad, env_angle_rad
 
@@ -156,7 +160,8 @@ def predicted_contact(
 
     steps = max(1, round(duration_s / IMPACT_STEP_S))
     h = duration_s / steps
-    x, v, peak, peak_t = trajectory(0.0).angle_rad, 0.0, 0.0, 0.0
+    start = trajectory(0.0).angle_rad if start_angle_rad is None else start_angle_rad
+    x, v, peak, peak_t = start, 0.0, 0.0, 0.0
     for n in range(steps):
         t = n * h
         k1 = rate(t, x, v)

@@ -27,6 +27,7 @@ from hydromj.sim.full_loop import (
     full_loop_design,
     range_wording,
 )
+from hydromj.sim.scene import start_angle
 from hydromj.units import LB_IN_NM
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
@@ -238,6 +239,7 @@ def design_report(
             spec.trajectory,
             spec.desired_torque,
             spec.run.duration_s,
+            start_angle(spec.load_scene()),
         ),
         lb_in=lb_in,
     )

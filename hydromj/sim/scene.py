@@ -82,6 +82,14 @@ def _description(path: Path) -> str:
     return ""
 
 
+def start_angle(scene: Scene) -> float:
+    """The elbow's angle where its runs start [rad]: the ``home`` keyframe's, else qpos0's
+    (:meth:`~hydromj.sim.mujoco_plant.MujocoPlant.reset`)."""
+    key = mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_KEY, "home")
+    qpos = scene.model.key_qpos[key] if key >= 0 else scene.model.qpos0
+    return float(qpos[scene.elbow_qpos_adr])
+
+
 def builtin_scenes(kind: str | None = None) -> list[SceneInfo]:
     """The scenes shipped in ``scenes/``, sorted by name (of one ``kind`` if given)."""
     from hydromj.sim.circuit_scene import is_circuit_scene
