@@ -472,6 +472,12 @@ def test_waypoints_for_an_unknown_joint_are_refused():
             '<text name="hydromj:arm:space" data="cart"/>',
             "'cart' unknown",
         ),
+        (  # an axis the arm has not: dropped in silence
+            '<text name="hydromj:arm:space" data="task"/>',
+            '<text name="hydromj:arm:space" data="task"/><numeric name="hydromj:force:X" '
+            'data="0 1"/>',
+            'name="hydromj:force:X"> names nothing hydromj reads here',
+        ),
         (
             '<text name="hydromj:surface" data="wall"/>',
             '<text name="hydromj:surface" data="door"/>',

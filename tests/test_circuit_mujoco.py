@@ -356,6 +356,18 @@ def _slide(
             "narrower than the valve's rated current",
         ),
         ({"option": 'integrator="RK4"'}, 'under "RK4"'),
+        (  # dropped in silence, where a misspelled field is refused
+            {"extra": '<numeric name="hydromj:waypoints:Ram" data="0 0 1 0.1"/>'},
+            'name="hydromj:waypoints:Ram"> names nothing hydromj reads here',
+        ),
+        (
+            {"extra": '<numeric name="hydromj:ram:cylnder:bore_m" data="0.1"/>'},
+            'name="hydromj:ram:cylnder:bore_m"> names nothing hydromj reads here',
+        ),
+        (  # the first was kept, the second dropped
+            {"extra": '<numeric name="hydromj:ram:cylinder:bore_m" data="0.1 0.2"/>'},
+            'name="hydromj:ram:cylinder:bore_m"> holds 2 values where one number is meant',
+        ),
         ({"option": 'actuatorgroupdisable="0"'}, "actuatorgroupdisable covers its group 0"),
         (
             {"joint": 'type="slide" limited="true" range="-0.2 0.6"'},

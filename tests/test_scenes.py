@@ -417,3 +417,25 @@ def test_a_sub_model_loaded_for_an_attach_is_part_of_the_scenes_digest(tmp_path)
     before = scene_digest(main)
     sled.write_text(sled.read_text().replace('mass="200"', 'mass="400"'))
     assert scene_digest(main) != before
+
+
+@pytest.mark.parametrize(
+    ("entry", "match"),
+    [
+        ('<numeric name="hydromj:valv:leakage_m3_per_s_pa" data="1e-13"/>', "names nothing"),
+        ('<text name="hydromj:enviroment" data="wall"/>', "names nothing"),
+        ('<numeric name="hydromj:valve:leakage_m3_per_s_pa" data="1e-13 2e-13"/>', "holds 2"),
+    ],
+)
+def test_a_custom_entry_the_elbows_loader_does_not_read_is_refused(entry, match, tmp_path):
+    """A misspelled field was refused, a misspelled name dropped in silence."""
+    from hydromj.environments.builder import write_scene
+    from hydromj.environments.wall import Wall
+    from hydromj.errors import SceneError
+
+    path = write_scene(Wall(), tmp_path / "wall.xml")
+    text = path.read_text()
+    head, _, tail = text.rpartition("</custom>")
+    path.write_text(head + entry + "</custom>" + tail)
+    with pytest.raises(SceneError, match=match):
+        load_scene(path)

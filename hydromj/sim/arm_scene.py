@@ -26,6 +26,7 @@ The task space is the arm's pitch plane: every vane's hinge turns about ±y.
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 
 import mujoco
@@ -133,6 +134,31 @@ def _series(model: mujoco.MjModel, key: str) -> np.ndarray | None:
         return None
     start, size = model.numeric_adr[index], model.numeric_size[index]
     return check_waypoints(key, model.numeric_data[start : start + size])
+
+
+def declares_arm(model: mujoco.MjModel) -> bool:
+    """Whether ``model`` declares an arm (``<text name="hydromj:arm">``)."""
+    return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, ARM_TEXT) >= 0
+
+
+def arm_claims(model: mujoco.MjModel, circuit) -> list[str]:
+    """The ``<custom>`` names an arm's loader reads beyond its circuit's
+    (:func:`~hydromj.sim.scene.check_custom_names`): the arm's sensors and space, the task
+    path and forces per axis, the joints' paths, the surface and its fields."""
+    axes = "|".join(TASK_AXES)
+    joints = []
+    for b in circuit.branches:
+        joint = int(model.actuator_trnid[b.member.actuator_id, 0])
+        joints.append(re.escape(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint) or ""))
+    return [
+        ARM_TEXT,
+        f"{ARM_TEXT}:space",
+        f"hydromj:task:({axes})",
+        f"hydromj:force:({axes})",
+        f"hydromj:joint:({'|'.join(joints)})",
+        "hydromj:surface",
+        "hydromj:surface:[^:]+",
+    ]
 
 
 def arm_from_circuit(scene: CircuitScene) -> ArmScene:

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from pathlib import Path
 
 import mujoco
@@ -54,6 +55,7 @@ from hydromj.sim.scene import (
     _include_tree,
     actuator_rotor,
     check_callback_settings,
+    check_custom_names,
     check_valve_settings,
     compile_model,
     resolve_scene,
@@ -104,7 +106,30 @@ def load_circuit_scene(name_or_path: str | Path) -> CircuitScene:
     model = compile_model(path)
     if not math.isfinite(model.opt.timestep) or model.opt.timestep <= 0:
         raise SceneError(f"scene {path.name}: timestep must be positive")
-    return CircuitScene(path.stem, path, model, circuit_from_model(model), declared)
+    circuit = circuit_from_model(model)
+    from hydromj.sim.arm_scene import arm_claims, declares_arm
+
+    claims = circuit_claims(circuit) + (arm_claims(model, circuit) if declares_arm(model) else [])
+    check_custom_names(model, claims, path.name)
+    return CircuitScene(path.stem, path, model, circuit, declared)
+
+
+def circuit_claims(circuit: CircuitSpec) -> list[str]:
+    """The ``<custom>`` names a circuit scene's loader reads
+    (:func:`~hydromj.sim.scene.check_custom_names`): the supply's kind and fields, each
+    branch's kind, its actuator's, valve's and rotor's fields and its waypoints."""
+    supply = re.escape(circuit.supply_member.name)
+    claims = ["hydromj:description", f"hydromj:{supply}", f"hydromj:{supply}:[^:]+"]
+    for b in circuit.branches:
+        name = re.escape(b.member.name)
+        claims += [
+            f"hydromj:{name}",
+            f"hydromj:{name}:{b.actuator.kind}:[^:]+",
+            f"hydromj:{name}:valve:[^:]+",
+            f"hydromj:{name}:rotor:[^:]+",
+            f"hydromj:waypoints:{name}",
+        ]
+    return claims
 
 
 def _member(model: mujoco.MjModel, i: int) -> CircuitMember:

@@ -23,7 +23,9 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import math
+import re
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from pathlib import Path
 
 import mujoco
@@ -263,12 +265,55 @@ def _custom_text(model: mujoco.MjModel, name: str) -> str | None:
 
 
 def _custom_numbers(model: mujoco.MjModel, prefix: str) -> dict[str, float]:
+    """The one-valued ``<numeric>`` entries named ``prefix``KEY, by KEY; one holding another
+    number of values is refused (its first was taken, the rest dropped)."""
     numbers = {}
     for i in range(model.nnumeric):
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_NUMERIC, i) or ""
         if name.startswith(prefix):
+            if model.numeric_size[i] != 1:
+                raise SceneError(
+                    f'<numeric name="{name}"> holds {model.numeric_size[i]} values where one '
+                    "number is meant"
+                )
             numbers[name[len(prefix) :]] = float(model.numeric_data[model.numeric_adr[i]])
     return numbers
+
+
+CUSTOM_PREFIX = "hydromj:"
+"""What every ``<custom>`` entry hydromj reads is named after."""
+
+
+def check_custom_names(model: mujoco.MjModel, claims: Sequence[str], scene: str) -> None:
+    """Every ``<numeric>`` and ``<text>`` named ``hydromj:...`` is one the scene's loader
+    reads (``claims``: regular expressions a whole name must match); one that matches none
+    is refused, with what the scene takes (a misspelled name was dropped in silence, where a
+    misspelled field is refused)."""
+    patterns = [re.compile(claim) for claim in claims]
+    for kind in (mujoco.mjtObj.mjOBJ_NUMERIC, mujoco.mjtObj.mjOBJ_TEXT):
+        count = model.nnumeric if kind == mujoco.mjtObj.mjOBJ_NUMERIC else model.ntext
+        for i in range(count):
+            name = mujoco.mj_id2name(model, kind, i) or ""
+            if name.startswith(CUSTOM_PREFIX) and not any(p.fullmatch(name) for p in patterns):
+                tag = "numeric" if kind == mujoco.mjtObj.mjOBJ_NUMERIC else "text"
+                readable = ", ".join(claim.replace("[^:]+", "FIELD") for claim in claims)
+                raise SceneError(
+                    f'scene {scene}: <{tag} name="{name}"> names nothing hydromj reads here '
+                    f"(this scene takes {readable})"
+                )
+
+
+def elbow_claims(actuator_name: str) -> list[str]:
+    """The ``<custom>`` names an elbow scene's loader reads (:func:`check_custom_names`)."""
+    name = re.escape(actuator_name)
+    return [
+        "hydromj:description",
+        "hydromj:environment",
+        "hydromj:environment:[^:]+",
+        f"hydromj:{name}",
+        f"hydromj:{name}:[^:]+",
+        f"hydromj:{name}:rotor:[^:]+",
+    ]
 
 
 def environment_numbers(scene: Scene) -> dict[str, float]:
@@ -550,6 +595,7 @@ def _checked(path: Path, model: mujoco.MjModel, declared: bool) -> Scene:
         )
     if not math.isfinite(model.opt.timestep) or model.opt.timestep <= 0:
         raise SceneError(f"scene {path.name}: timestep must be positive")
+    check_custom_names(model, elbow_claims(actuator.name), path.name)
     return Scene(
         name=path.stem,
         path=path,
