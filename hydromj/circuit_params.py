@@ -15,7 +15,7 @@ from typing import ClassVar
 
 from hydromj.errors import ParameterError
 from hydromj.params import flag, param, validate
-from hydromj.units import bar_to_pa, lpm_to_m3_s
+from hydromj.units import bar_to_pa, lpm_to_m3_s, psi_to_pa
 
 
 @dataclasses.dataclass(frozen=True)
@@ -81,12 +81,25 @@ class SupplyParams:
         4e-4, "m^3", 1e-7, 1.0, "estimate: pump outlet and 2 m of 16 mm hose"
     )
 
+    proof_pressure_pa: float = param(
+        bar_to_pa(345.0),
+        "Pa",
+        1e5,
+        1e9,
+        "estimate: 1.5 x the 230 bar relief setting (proof-test margin)",
+    )
+
     def __post_init__(self) -> None:
         validate(self)
         if self.return_pressure_pa >= self.supply_pressure_pa:
             raise ParameterError(
                 "SupplyParams.return_pressure_pa must be below supply_pressure_pa "
                 f"({self.return_pressure_pa:g} >= {self.supply_pressure_pa:g} Pa)"
+            )
+        if self.proof_pressure_pa <= self.supply_pressure_pa:
+            raise ParameterError(
+                "SupplyParams.proof_pressure_pa must be above supply_pressure_pa "
+                f"({self.proof_pressure_pa:g} <= {self.supply_pressure_pa:g} Pa)"
             )
         if self.relief_cracking_pressure_pa <= self.return_pressure_pa:
             raise ParameterError(
@@ -135,6 +148,14 @@ class SpoolValveParams:
     )
     rated_current_a: float = param(
         0.01, "A", 1e-4, 100.0, "±10 mA input: the full stroke (onboard electronics class)"
+    )
+
+    proof_pressure_pa: float = param(
+        bar_to_pa(472.5),
+        "Pa",
+        1e5,
+        1e9,
+        "estimate: 1.5 x a 315 bar class valve's port rating (proof-test margin)",
     )
 
     def __post_init__(self) -> None:
@@ -190,6 +211,14 @@ class CylinderParams:
     )
     retracted_length_m: float = param(
         0.0, "m", -100.0, 100.0, "the mounting: the transmission's length fully retracted"
+    )
+
+    proof_pressure_pa: float = param(
+        bar_to_pa(375.0),
+        "Pa",
+        1e5,
+        1e9,
+        "estimate: 1.5 x a 250 bar class mill-type cylinder (proof-test margin)",
     )
 
     def __post_init__(self) -> None:
@@ -269,6 +298,14 @@ class VaneParams:
     )
     mid_angle_rad: float = param(
         0.0, "rad", -10.0, 10.0, "the mounting: the hinge's angle at mid-travel"
+    )
+
+    proof_pressure_pa: float = param(
+        psi_to_pa(4500.0),
+        "Pa",
+        1e5,
+        1e9,
+        "estimate: 1.5 x a 3000 psi vane's rating, as the elbow's",
     )
 
     def __post_init__(self) -> None:

@@ -204,6 +204,13 @@ class HydraulicParams:
     leakage_m3_per_s_pa: float = param(
         2e-13, "m^3/(s·Pa)", 0.0, 1e-9, "R_v: cross-port leakage (range 1e-13 to 5e-13)"
     )
+    proof_pressure_pa: float = param(
+        psi_to_pa(4500.0),
+        "Pa",
+        1e5,
+        1e9,
+        "estimate: 1.5 x the 3000 psi supply (a usual proof-test margin)",
+    )
 
     def __post_init__(self) -> None:
         validate(self)
@@ -211,6 +218,11 @@ class HydraulicParams:
             raise ParameterError(
                 "HydraulicParams.return_pressure_pa must be below supply_pressure_pa "
                 f"({self.return_pressure_pa:g} >= {self.supply_pressure_pa:g} Pa)"
+            )
+        if self.proof_pressure_pa <= self.supply_pressure_pa:
+            raise ParameterError(
+                "HydraulicParams.proof_pressure_pa must be above supply_pressure_pa "
+                f"({self.proof_pressure_pa:g} <= {self.supply_pressure_pa:g} Pa)"
             )
 
     # Derived quantities [SI].

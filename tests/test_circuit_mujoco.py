@@ -459,3 +459,59 @@ def test_an_activation_reset_to_zeros_is_named_not_run_on():
         plant.step(10)
     finally:
         plant.close()
+
+
+def test_a_pressure_past_a_parts_proof_pressure_stops_the_run_naming_the_part():
+    """``supply.pump_flow_m3_s = 1`` (inside its range) drove the supply to 15 193 bar and
+    the boom's cylinder to 19 103 bar and 4.8 MN with exit 0. Each part has a proof
+    pressure now (1.5 x its rating: an estimate, stated in its parameter's source); past
+    the lowest one a pressure loads, the run stops and names that part. At 0.01 m^3/s the
+    supply passes the pump's 345 bar after 37 ticks: both tick loops keep those 37 and say
+    the same."""
+    from hydromj.machine_spec import MachineSpec
+
+    found = []
+    for fast in ("true", "false"):
+        spec = MachineSpec("boom_ground").with_changes(
+            {"supply.pump_flow_m3_s": "0.01", "run.fast_path": fast}
+        )
+        with pytest.raises(DivergenceError) as info:
+            spec.build().run()
+        found.append((str(info.value), len(info.value.result)))
+    assert found[0] == found[1]
+    message, kept = found[0]
+    assert kept == 37 and "simulation stopped at t = 0.038 s" in message
+    assert "passes the 345.0 bar proof pressure of the supply 'supply'" in message
+
+
+def test_a_divergence_after_mujocos_reset_is_timed_by_the_run_not_the_reset():
+    """MuJoCo answers a bad acceleration by resetting the data, its time too: the message
+    said "diverged at t = 0.002 s" for a run that had reached 0.288 s."""
+    plant = CircuitPlant(load_circuit_scene(SLIDE))
+    try:
+        plant.step(100)
+        reached = plant.time_s
+        plant.data.qfrc_applied[:] = 1e30  # an acceleration past MuJoCo's limit
+        with pytest.raises(
+            DivergenceError, match=f"at t = {reached + plant.model.opt.timestep:.6g} s"
+        ):
+            plant.step()
+        assert plant.data.time < reached  # MuJoCo did reset it
+    finally:
+        plant.close()
+
+
+def test_each_pressure_is_held_to_the_lowest_proof_pressure_it_loads():
+    from hydromj.sim.circuit_plant import proof_pressures
+
+    scene = load_circuit_scene("boom_ground")
+    proofs = proof_pressures(scene.circuit)
+    spec = scene.circuit
+    lowest = min(
+        [spec.supply.proof_pressure_pa] + [b.valve.proof_pressure_pa for b in spec.branches]
+    )
+    assert proofs[0][0] == lowest and "supply.proof_pressure_pa" in proofs[0][1]
+    for k, b in enumerate(spec.branches):
+        lowest = min(b.valve.proof_pressure_pa, b.actuator.proof_pressure_pa)
+        assert proofs[1 + 2 * k][0] == proofs[2 + 2 * k][0] == lowest
+    assert len(proofs) == 1 + 2 * len(spec.branches)

@@ -31,9 +31,10 @@ TOLERANCES = (  # (entries whose path ends so, rtol, atol): the reasons beside e
     # last bits (8.4e-11 on 4.0.1, 7.4e-11 on 4.2.0): 1e-6 is 100 x below that threshold.
     (r"ripple_fraction$", 1e-6, 1e-6),
     # A pole of a finite-differenced tick map through LAPACK's eigensolver, whose blocking
-    # follows the BLAS thread count: 0.10896310 on two threads, 0.10896332 on one (2e-6
-    # relative, measured); 1e-5 is 5 x that and 100 x below the 3 digits the README shows.
-    (r"damping_ratio$", 1e-5, 0.0),
+    # follows the BLAS threads: it moves by up to 5e-7 whatever its size (0.10896310 on two
+    # threads, 0.10896332 on one; 0.0212476 against 0.0212480 between two runs, measured).
+    # A damping ratio's scale is 1: 1e-5 is 20 x that and 100 x below the 0.001 shown.
+    (r"damping_ratio$", 0.0, 1e-5),
 )
 
 
@@ -46,7 +47,7 @@ def tolerance(path: str) -> tuple[float, float]:
 
 
 def test_the_tolerances_are_the_stated_ones():
-    assert tolerance("rows/3/hand_built_damping_ratio") == (1e-5, 0.0)
+    assert tolerance("rows/3/hand_built_damping_ratio") == (0.0, 1e-5)
     assert tolerance("rows/3/kicked/neither/ripple_fraction") == (1e-6, 1e-6)
     assert tolerance("rows/3/linear_frequency_hz") == DEFAULT_TOLERANCE
 

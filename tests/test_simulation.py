@@ -114,7 +114,8 @@ def test_divergence_stops_with_time_and_state_and_keeps_the_ticks(tmp_path):
     # Explicit Euler at 1 ms makes the stiff vane-shaft mode (3.5 krad/s) unstable.
     config = RunConfig(duration_s=1.0)
     sim = Simulation(explicit_scene(tmp_path), PDServo(Cycloid()), config)
-    with pytest.raises(DivergenceError, match=r"diverged at t = [0-9.e+-]+ s: ") as info:
+    # Its pressures pass the actuator's proof pressure on the way (518 bar at 0.084 s).
+    with pytest.raises(DivergenceError, match=r"(diverged|stopped) at t = [0-9.e+-]+ s: ") as info:
         sim.run()
     partial = info.value.result
     assert 0 < len(partial) < config.ticks
@@ -209,4 +210,39 @@ def test_a_state_cleared_by_mj_reset_data_is_named_not_resumed():
     with pytest.raises(DivergenceError, match=r"cannot resume at t = 0 s: .*exactly 0 Pa: "):
         sim.run(resume=True)
     assert sim.run().completed  # a run from the reset state sets it again
+    sim.close()
+
+
+def test_the_elbows_check_holds_every_pressure_to_its_proof_pressure():
+    """The jitable check (plain and compiled, one source) fails a pressure past the
+    actuator's proof pressure as it fails a negative one; the plant names the actuator."""
+    import numba
+
+    from hydromj.bridge.readings import state_ok
+    from hydromj.hydraulics.layout import CHAMBER2_PRESSURE, PRESSURE_STATES
+
+    sim = Simulation("torsional_wall", PDServo(Cycloid(rise_time_s=0.2)), SHORT)
+    sim.run()
+    proof = sim.params.proof_pressure_pa
+    act = sim.actuator.act_adr
+    hydraulic = sim.data.act[act : act + sim.actuator.size].copy()
+    args = ([0.0], [0.0], hydraulic, [0], (0,), 0.0, proof)
+    compiled = numba.njit(state_ok)
+    assert state_ok(*args) and max(hydraulic[k] for k in PRESSURE_STATES) < proof
+    hydraulic[CHAMBER2_PRESSURE] = 1.01 * proof
+    assert not state_ok(*args)
+    assert not compiled(
+        np.zeros(1),
+        np.zeros(1),
+        hydraulic,
+        np.zeros(1, np.int32),
+        np.zeros(1, np.int32),
+        0.0,
+        proof,
+    )
+    sim.data.act[act + CHAMBER2_PRESSURE] = 1.01 * proof
+    with pytest.raises(
+        DivergenceError, match=r"stopped at t = .*proof pressure of actuator 'valve'"
+    ):
+        sim.plant.check(sim.data.time)
     sim.close()

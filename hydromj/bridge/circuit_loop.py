@@ -72,6 +72,7 @@ def run_circuit_ticks(
     warnings,
     warnings_at_start,
     pressure_adrs,
+    proof_pa,
     index,
     act_adrs,
     ctrl_adrs,
@@ -153,7 +154,14 @@ def run_circuit_ticks(
         for i in range(sensordata.shape[0]):
             row[at + i] = sensordata[i]
         if not circuit_state_ok(
-            qpos, qvel, act, pressure_adrs, warnings, warnings_at_start, userdata[failed_adr]
+            qpos,
+            qvel,
+            act,
+            pressure_adrs,
+            proof_pa,
+            warnings,
+            warnings_at_start,
+            userdata[failed_adr],
         ):
             return tick + 1, FAILED
     return rows.shape[0], OK

@@ -60,16 +60,33 @@ def _finite_and_quiet(qpos, qvel, states, warnings, warnings_at_start, failed) -
 
 
 @jitable
-def state_ok(qpos, qvel, hydraulic, warnings, warnings_at_start, failed) -> bool:
+def state_ok(qpos, qvel, hydraulic, warnings, warnings_at_start, failed, proof_pa) -> bool:
     """The elbow's per-tick check: :func:`_finite_and_quiet`, and every pressure positive
     (an absolute pressure of zero is a state never set, or cleared by ``mj_resetData``: the
-    oil law keeps them above it)."""
+    oil law keeps them above it) and within the actuator's proof pressure ``proof_pa`` [Pa]
+    (past it the part is taken as failed)."""
     if not _finite_and_quiet(qpos, qvel, hydraulic, warnings, warnings_at_start, failed):
         return False
     for k in PRESSURE_STATES:
-        if hydraulic[k] <= 0.0:
+        if hydraulic[k] <= 0.0 or hydraulic[k] > proof_pa:
             return False
     return True
+
+
+def proof_problem(
+    pressures_pa: list[float], names: list[str], proofs: list[tuple[float, str]]
+) -> str | None:
+    """The first pressure of ``pressures_pa`` [Pa] (named ``names``) past its part's proof
+    pressure (``proofs``: the lowest proof pressure each one loads [Pa] and whose it is), for
+    the check's message; None when none is."""
+    for value, name, (proof, part) in zip(pressures_pa, names, proofs, strict=True):
+        if value > proof:
+            return (
+                f"pressure {name} = {value / 1e5:.1f} bar passes the {proof / 1e5:.1f} bar "
+                f"proof pressure of {part}: the part would fail (the flow into it or the load "
+                "on it is beyond what it holds, or the step too long for a stable run)"
+            )
+    return None
 
 
 def pressure_problem(pressures_pa: list[float], names: list[str]) -> str:
@@ -89,13 +106,17 @@ def pressure_problem(pressures_pa: list[float], names: list[str]) -> str:
 
 
 @jitable
-def circuit_state_ok(qpos, qvel, act, pressure_adrs, warnings, warnings_at_start, failed) -> bool:
+def circuit_state_ok(
+    qpos, qvel, act, pressure_adrs, proof_pa, warnings, warnings_at_start, failed
+) -> bool:
     """A circuit's per-tick check: :func:`_finite_and_quiet` over its whole activation, and
     every pressure (at ``pressure_adrs`` in ``act``) positive (an absolute pressure of zero
-    is an activation never set: the oil law keeps them above it)."""
+    is an activation never set: the oil law keeps them above it) and within the proof
+    pressure of the parts it loads (``proof_pa``, one per pressure [Pa])."""
     if not _finite_and_quiet(qpos, qvel, act, warnings, warnings_at_start, failed):
         return False
-    for k in pressure_adrs:
-        if act[k] <= 0.0:
+    for i in range(pressure_adrs.shape[0]):
+        value = act[pressure_adrs[i]]
+        if value <= 0.0 or value > proof_pa[i]:
             return False
     return True

@@ -103,6 +103,7 @@ def run_ticks(
     warnings,
     warnings_at_start,
     failed,
+    proof_pa,
     index,
     parameters,
     model_row,
@@ -159,6 +160,6 @@ def run_ticks(
         for _ in range(steps):
             _mj_step(model_address, data_address)
         hydraulic = act[adr : adr + act_size]
-        if not state_ok(qpos, qvel, hydraulic, warnings, warnings_at_start, failed[0]):
+        if not state_ok(qpos, qvel, hydraulic, warnings, warnings_at_start, failed[0], proof_pa):
             return tick + 1, FAILED
     return rows.shape[0], OK

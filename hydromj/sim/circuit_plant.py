@@ -16,7 +16,7 @@ import numpy as np
 
 from hydromj.bridge import HUB, blocks
 from hydromj.bridge.circuit_blocks import CircuitSpec
-from hydromj.bridge.readings import circuit_state_ok, pressure_problem
+from hydromj.bridge.readings import circuit_state_ok, pressure_problem, proof_problem
 from hydromj.errors import DivergenceError, ParameterError
 from hydromj.hydraulics.circuit_layout import CAP_PRESSURE, ROD_PRESSURE, SPOOL_POSITION
 from hydromj.sim.circuit_scene import CircuitScene, check_circuit_step, extensions, start_pose
@@ -48,6 +48,9 @@ class CircuitPlant:
         for b in self.spec.branches:
             pressures += [b.member.act_adr + CAP_PRESSURE, b.member.act_adr + ROD_PRESSURE]
         self.pressure_adrs = np.array(pressures, dtype=np.int64)
+        # The lowest proof pressure each of the pressures loads [Pa], and whose.
+        self.proofs = proof_pressures(self.spec)
+        self.proof_pa = np.array([proof for proof, _ in self.proofs])
         self._warnings = self.data.warning.number  # a live view of MuJoCo's counters
         self.reset()
 
@@ -80,18 +83,22 @@ class CircuitPlant:
         """Advance ``steps`` MuJoCo steps, checking after each (or, ``check_each`` false,
         after the last: a controller tick's, as the compiled loop checks);
         :class:`DivergenceError` names the failure."""
-        for _ in range(steps):
+        start, dt = self.data.time, self.model.opt.timestep
+        for k in range(steps):
             mujoco.mj_step(self.model, self.data)
             if check_each:
-                self.check()
+                self.check(start + (k + 1) * dt)
         if not check_each:
-            self.check()
+            self.check(start + steps * dt)
 
-    def check(self) -> None:
-        """Stop loudly on a failed implicit step, a non-finite state, a negative pressure or
-        a MuJoCo warning since the start (:func:`~hydromj.bridge.readings.circuit_state_ok`,
-        which the compiled loop runs too), naming the culprit."""
+    def check(self, time_s: float | None = None) -> None:
+        """Stop loudly on a failed implicit step, a non-finite state, a negative pressure, one
+        past a part's proof pressure or a MuJoCo warning since the start
+        (:func:`~hydromj.bridge.readings.circuit_state_ok`, which the compiled loop runs too),
+        naming the culprit, at ``time_s`` [s] (the step's end; default the data's time, which
+        MuJoCo's answer to a bad acceleration resets to 0)."""
         d = self.data
+        time_s = d.time if time_s is None else time_s
         block = blocks.data_block(self.model, d)
         failed = block[blocks.D_FAILED]
         if circuit_state_ok(
@@ -99,33 +106,44 @@ class CircuitPlant:
             d.qvel,
             d.act,
             self.pressure_adrs,
+            self.proof_pa,
             self._warnings,
             self.warnings_at_start,
             failed,
         ):
             return
-        at = f"simulation diverged at t = {d.time:.6g} s"
+        at = f"simulation diverged at t = {time_s:.6g} s"
         if failed:
             step, substep = block[blocks.D_STEP], block[blocks.D_STEP + 1]
             raise DivergenceError(
                 f"{at}: the circuit's implicit step did not converge (MuJoCo step {step:.4g} s, "
                 f"sub-steps of {substep:.4g} s)",
-                d.time,
+                time_s,
             )
         for label, values in (("qpos", d.qpos), ("qvel", d.qvel), ("act", d.act)):
             bad = np.flatnonzero(~np.isfinite(values))
             if bad.size:
-                raise DivergenceError(f"{at}: {label}[{bad[0]}] is not finite", d.time)
+                raise DivergenceError(f"{at}: {label}[{bad[0]}] is not finite", time_s)
         pressures = [float(d.act[k]) for k in self.pressure_adrs]
+        named = self.pressure_names()
         if not all(p > 0.0 for p in pressures):
-            problem = pressure_problem(pressures, [f"act[{k}]" for k in self.pressure_adrs])
-            raise DivergenceError(f"{at}: {problem}", d.time)
+            raise DivergenceError(f"{at}: {pressure_problem(pressures, named)}", time_s)
+        problem = proof_problem(pressures, named, self.proofs)
+        if problem is not None:  # not a divergence: a part the run's pressures would break
+            raise DivergenceError(f"simulation stopped at t = {time_s:.6g} s: {problem}", time_s)
         if tuple(self._warnings.tolist()) != tuple(self.warnings_at_start.tolist()):
             names = [
                 mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number
             ]
-            raise DivergenceError(f"{at}: MuJoCo warning {', '.join(names)}", d.time)
-        raise DivergenceError(f"{at}: the state overflows (its sum is not finite)", d.time)
+            raise DivergenceError(f"{at}: MuJoCo warning {', '.join(names)}", time_s)
+        raise DivergenceError(f"{at}: the state overflows (its sum is not finite)", time_s)
+
+    def pressure_names(self) -> list[str]:
+        """What each of :attr:`pressure_adrs` is: ``supply``, ``boom cap``, ``boom rod``..."""
+        names = ["supply"]
+        for b in self.spec.branches:
+            names += [f"{b.member.name} cap", f"{b.member.name} rod"]
+        return names
 
     @property
     def supply_pressure_pa(self) -> float:
@@ -204,3 +222,29 @@ def sample_open_loop(
     finally:
         plant.close()
     return OpenLoopSamples(np.array(times), np.array(qpos), np.array(states), np.array(act))
+
+
+def proof_pressures(spec) -> list[tuple[float, str]]:
+    """The lowest proof pressure [Pa] of the parts each of a circuit's pressures loads, and
+    whose (for the check's message): the supply's line feeds every valve's pressure port, a
+    chamber its valve's work port and its actuator."""
+    valves = [
+        (
+            b.valve.proof_pressure_pa,
+            f"{b.member.name}'s valve (hydraulics.{b.member.name}.valve.proof_pressure_pa)",
+        )
+        for b in spec.branches
+    ]
+    supply = (
+        spec.supply.proof_pressure_pa,
+        f"the supply {spec.supply_member.name!r} (supply.proof_pressure_pa)",
+    )
+    proofs = [min([supply, *valves], key=lambda proof: proof[0])]
+    for b, valve in zip(spec.branches, valves, strict=True):
+        name, kind = b.member.name, b.actuator.kind
+        actuator = (
+            b.actuator.proof_pressure_pa,
+            f"{name}'s {kind} (hydraulics.{name}.{kind}.proof_pressure_pa)",
+        )
+        proofs += [min(valve, actuator, key=lambda proof: proof[0])] * 2
+    return proofs

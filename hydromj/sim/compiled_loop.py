@@ -144,6 +144,7 @@ def compiled_ticks(
                     data.warning.number,
                     warnings_at_start,
                     plant.failed_flag,
+                    plant.params.proof_pressure_pa,
                     index,
                     parameters,
                     model_row,

@@ -315,7 +315,7 @@ class MachineRun:
         points = np.ascontiguousarray(np.concatenate(tables), dtype=np.float64)
         warnings_at_start = np.array(plant.warnings_at_start, dtype=np.int32)
         block = np.empty((recorder.chunk_ticks, len(self.names)))
-        done = 0
+        done, start_s = 0, plant.time_s
         while done < self.ticks:
             rows = block[: min(len(block), self.ticks - done)]
             ran, status = kernel.run_circuit_ticks(
@@ -333,6 +333,7 @@ class MachineRun:
                 d.warning.number,
                 warnings_at_start,
                 plant.pressure_adrs,
+                plant.proof_pa,
                 index,
                 self._act_adrs,
                 self._ctrl_adrs,
@@ -346,16 +347,19 @@ class MachineRun:
                 energy,
                 rows,
             )
-            recorder.extend(rows[:ran])
-            done += ran
-            if status == kernel.ARENA:
-                return done
-            if status != kernel.OK:
-                plant.check()
+            if status not in (kernel.OK, kernel.ARENA):
+                # The failing tick's row is the state after its steps: the diverged state,
+                # or MuJoCo's reset of it (t back at 0); the Python loop keeps no row of it.
+                recorder.extend(rows[: ran - 1])
+                plant.check(start_s + (done + ran) * self.period_s)
                 raise CallbackError(
                     f"the compiled circuit loop stopped at t = {plant.time_s:.6g} s on a state "
                     "the plant's check passes: please report it"
                 )
+            recorder.extend(rows[:ran])
+            done += ran
+            if status == kernel.ARENA:
+                return done
         return done
 
     def _tick(self, energy: np.ndarray) -> list[float]:

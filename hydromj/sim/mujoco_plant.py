@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 
 from hydromj.bridge import HUB, HydraulicActuator, blocks
-from hydromj.bridge.readings import pressure_problem, state_ok
+from hydromj.bridge.readings import pressure_problem, proof_problem, state_ok
 from hydromj.control.base import Measurement
 from hydromj.errors import CallbackError, DivergenceError
 from hydromj.hydraulics import N_STATES, STATE_NAMES
@@ -202,6 +202,7 @@ class MujocoPlant:
             self._warning_numbers.tolist(),
             self.warnings_at_start,
             self.failed_flag[0],
+            self.params.proof_pressure_pa,
         ):
             return
         d = self.data
@@ -218,9 +219,16 @@ class MujocoPlant:
             if not math.isfinite(value):
                 raise DivergenceError(f"{at}: hydraulic state {names[k]} = {value:.6g}", time_s)
         pressures = [hydraulic[k] for k in PRESSURE_STATES]
+        named = [names[k] for k in PRESSURE_STATES]
         if not all(p > 0.0 for p in pressures):
-            problem = pressure_problem(pressures, [names[k] for k in PRESSURE_STATES])
-            raise DivergenceError(f"{at}: {problem}", time_s)
+            raise DivergenceError(f"{at}: {pressure_problem(pressures, named)}", time_s)
+        proof = self.params.proof_pressure_pa
+        part = f"actuator {self.scene.actuator.name!r} (hydraulics.proof_pressure_pa)"
+        problem = proof_problem(pressures, named, [(proof, part)] * len(pressures))
+        if problem is not None:  # not a divergence: a part the run's pressures would break
+            raise DivergenceError(
+                f"{what.replace('diverged', 'stopped')} at t = {time_s:.6g} s: {problem}", time_s
+            )
         if tuple(self._warning_numbers.tolist()) != self.warnings_at_start:
             names = [
                 mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number
