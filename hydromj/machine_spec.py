@@ -179,6 +179,12 @@ class MachineSpec:
             return getattr(self, rest)
         if group == "servo" and rest in field_names(CylinderServoParams):
             return getattr(self.servo, rest)
+        # A value this spec sets is its own: read without building the circuit, so that a
+        # point whose fields clash (a bore below its rod) still shows what it was.
+        own = {f"supply.{k}": v for k, v in self.supply}
+        own |= {f"hydraulics.{a}.{g}.{f}": v for a, g, f, v in self.hydraulics}
+        if key in own:
+            return own[key]
         circuit = self.circuit_scene().circuit
         if group == "supply" and rest in field_names(SupplyParams):
             return getattr(circuit.supply, rest)
@@ -187,9 +193,14 @@ class MachineSpec:
             kind, _, field = tail.partition(".")
             for b in circuit.branches:
                 if b.member.name == actuator:
-                    owner = b.valve if kind == "valve" else b.actuator
-                    if field in field_names(type(owner)):
+                    owners = {"valve": b.valve, "rotor": b.rotor}
+                    owner = owners.get(kind, b.actuator)
+                    if owner is not None and field in field_names(type(owner)):
                         return getattr(owner, field)
+        if group == "waypoints":
+            for name, values in self.waypoints:
+                if name == rest:
+                    return " ".join(f"{v:g}" for v in values)
         raise ParameterError(f"{key}: not a parameter of this circuit run")
 
     def _changed(self, name: str, text: Any) -> MachineSpec:

@@ -480,7 +480,7 @@ def test_a_pressure_past_a_parts_proof_pressure_stops_the_run_naming_the_part():
         found.append((str(info.value), len(info.value.result)))
     assert found[0] == found[1]
     message, kept = found[0]
-    assert kept == 37 and "simulation stopped at t = 0.038 s" in message
+    assert kept == 37 and "simulation diverged at t = 0.038 s" in message
     assert "passes the 345.0 bar proof pressure of the supply 'supply'" in message
 
 

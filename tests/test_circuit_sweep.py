@@ -96,3 +96,28 @@ def test_a_sweep_over_an_unknown_circuit_field_is_refused():
         match=r"--set supply\.pump_size: unknown parameter .pump_size. for SupplyParams",
     ):
         Sweep(BASE, (parse_grid("supply.pump_size=1:2:2"),)).specs()
+
+
+def test_a_point_whose_fields_clash_is_a_row_with_its_error_and_the_table_is_written(tmp_path):
+    """A bore below its rod passes the up-front check (each field is in its range) and fails
+    when the run is built: the sweep exited 2 with no table and the block's computed points
+    unstored. Now that point is a row with its error, as the elbow's are."""
+    short = BASE.with_changes({"run.duration_s": "0.05"})
+    sweep = Sweep(short, (parse_grid("hydraulics.boom.cylinder.bore_m=0.03,0.07"),))
+    report = run_sweep(sweep, tmp_path, progress=None)
+    rows = pq.read_table(report["table"]).to_pylist()
+    assert [r["hydraulics.boom.cylinder.bore_m"] for r in rows] == [0.03, 0.07]
+    assert "rod" in rows[0]["error"] and rows[1]["error"] == ""
+    assert rows[1]["peak_pressure_pa"] > 0
+
+
+def test_a_sweep_over_a_folded_vanes_rotor_field_writes_its_table(tmp_path):
+    """Every run was computed, then writing the table failed: "not a parameter of this
+    circuit run"."""
+    spec = MachineSpec("arm_free_space").with_changes({"run.duration_s": "0.05"})
+    key = "hydraulics.elbow.rotor.shaft_stiffness_nm_rad"
+    stiffness = spec.value(key)
+    sweep = Sweep(spec, (parse_grid(f"{key}={stiffness:g},{2 * stiffness:g}"),))
+    rows = pq.read_table(run_sweep(sweep, tmp_path, progress=None)["table"]).to_pylist()
+    assert [r[key] for r in rows] == pytest.approx([stiffness, 2 * stiffness])
+    assert all(r["error"] == "" for r in rows)

@@ -115,7 +115,7 @@ def test_divergence_stops_with_time_and_state_and_keeps_the_ticks(tmp_path):
     config = RunConfig(duration_s=1.0)
     sim = Simulation(explicit_scene(tmp_path), PDServo(Cycloid()), config)
     # Its pressures pass the actuator's proof pressure on the way (518 bar at 0.084 s).
-    with pytest.raises(DivergenceError, match=r"(diverged|stopped) at t = [0-9.e+-]+ s: ") as info:
+    with pytest.raises(DivergenceError, match=r"diverged at t = [0-9.e+-]+ s: ") as info:
         sim.run()
     partial = info.value.result
     assert 0 < len(partial) < config.ticks
@@ -242,7 +242,7 @@ def test_the_elbows_check_holds_every_pressure_to_its_proof_pressure():
     )
     sim.data.act[act + CHAMBER2_PRESSURE] = 1.01 * proof
     with pytest.raises(
-        DivergenceError, match=r"stopped at t = .*proof pressure of actuator 'valve'"
+        DivergenceError, match=r"diverged at t = .*proof pressure of actuator 'valve'"
     ):
         sim.plant.check(sim.data.time)
     sim.close()

@@ -129,8 +129,8 @@ class CircuitPlant:
         if not all(p > 0.0 for p in pressures):
             raise DivergenceError(f"{at}: {pressure_problem(pressures, named)}", time_s)
         problem = proof_problem(pressures, named, self.proofs)
-        if problem is not None:  # not a divergence: a part the run's pressures would break
-            raise DivergenceError(f"simulation stopped at t = {time_s:.6g} s: {problem}", time_s)
+        if problem is not None:
+            raise DivergenceError(f"{at}: {problem}", time_s)
         if tuple(self._warnings.tolist()) != tuple(self.warnings_at_start.tolist()):
             names = [
                 mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number

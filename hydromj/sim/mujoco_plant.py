@@ -225,10 +225,8 @@ class MujocoPlant:
         proof = self.params.proof_pressure_pa
         part = f"actuator {self.scene.actuator.name!r} (hydraulics.proof_pressure_pa)"
         problem = proof_problem(pressures, named, [(proof, part)] * len(pressures))
-        if problem is not None:  # not a divergence: a part the run's pressures would break
-            raise DivergenceError(
-                f"{what.replace('diverged', 'stopped')} at t = {time_s:.6g} s: {problem}", time_s
-            )
+        if problem is not None:
+            raise DivergenceError(f"{at}: {problem}", time_s)
         if tuple(self._warning_numbers.tolist()) != self.warnings_at_start:
             names = [
                 mujoco.mjtWarning(i).name for i in range(len(d.warning)) if d.warning[i].number

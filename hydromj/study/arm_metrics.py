@@ -35,7 +35,7 @@ ARM_METRICS = {
     "rule_stable": "the rule calls the contact stable (1) or not (0)",
     "rule_frequency_hz": "the rule's least damped mode [Hz]",
     "rule_damping_ratio": "its damping ratio [1]",
-    "diverged": "the run stopped on a non-finite state or a failed implicit step",
+    "diverged": "the run stopped: a non-finite state, a failed step, a pressure past proof",
     "error": "why the run stopped early (empty when it completed)",
 }
 """Each metric's name and meaning (the columns of an arm sweep's table)."""

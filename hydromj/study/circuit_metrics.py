@@ -29,7 +29,7 @@ CIRCUIT_METRICS = {
     "pump_energy_j": "what the supply delivered above tank pressure [J]",
     "relief_energy_j": "heat in the relief valve [J]",
     "work_j": "the pressures' work on the actuators [J]",
-    "diverged": "the run stopped on a non-finite state or a failed implicit step",
+    "diverged": "the run stopped: a non-finite state, a failed step, a pressure past proof",
     "error": "why the run stopped early (empty when it completed)",
 }
 """Each metric's name and meaning (the columns of a circuit sweep's table)."""

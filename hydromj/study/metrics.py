@@ -33,7 +33,7 @@ METRICS = {
     "settled_torque_error": "(settled - eq. 19's analytic settled torque) / analytic [1]",
     "max_tracking_error_rad": "largest |θ − θ_I| (θ_d for the PD servo) [rad]",
     "settled_tracking_error_rad": "mean |θ − θ_I| over the settled part [rad]",
-    "diverged": "the run stopped on a non-finite or non-physical state",
+    "diverged": "the run stopped on a non-finite or non-physical state (or past proof pressure)",
     "error": "why the run stopped early (empty when it completed)",
     "eq18_holds": "eq. 18: the desired impedance meets the contact without overshoot",
     "full_loop_state": "the full-loop rule's verdict: smooth, quiet (held still by the play "

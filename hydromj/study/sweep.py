@@ -57,10 +57,13 @@ def run_block(spec_texts: Sequence[str]) -> list[dict[str, Any]]:
 
 def _circuit_row(spec) -> dict[str, Any]:
     """One circuit run and its metrics; a run that fails is a row with its error."""
-    from hydromj.study.circuit_metrics import circuit_metrics
+    from hydromj.study.circuit_metrics import CIRCUIT_METRICS, circuit_metrics
 
     key = spec.key()
-    run = spec.build()
+    try:
+        run = spec.build()
+    except HydromjError as exc:  # fields that clash (a bore below its rod): a row, not a loss
+        return {"key": key, "kind": CIRCUIT_ROW, **unbuilt_metrics(CIRCUIT_METRICS, exc)}
     actuators = [
         (b.member.name, b.actuator.kind, b.valve.rated_current_a) for b in run.plant.spec.branches
     ]
@@ -69,6 +72,13 @@ def _circuit_row(spec) -> dict[str, Any]:
     except HydromjError as exc:
         result = exc.result  # type: ignore[attr-defined]
     return {"key": key, "kind": CIRCUIT_ROW, **circuit_metrics(actuators, result)}
+
+
+def unbuilt_metrics(metrics: dict[str, str], exc: Exception) -> dict[str, Any]:
+    """The metrics of a run that could not be built: none measured, its error kept (as the
+    elbow's :func:`~hydromj.batch.run_batch` keeps a spec that cannot be built)."""
+    row: dict[str, Any] = dict.fromkeys(metrics, math.nan)
+    return row | {"error": str(exc), "diverged": False}
 
 
 CIRCUIT_ROW = "circuit"
@@ -80,10 +90,13 @@ ARM_ROW = "arm"
 def _arm_row(spec) -> dict[str, Any]:
     """One arm run, its metrics and the design rule's verdict at its pressing plateau; a run
     that fails is a row with its error."""
-    from hydromj.study.arm_metrics import arm_metrics, rule_metrics
+    from hydromj.study.arm_metrics import ARM_METRICS, arm_metrics, rule_metrics
 
     key = spec.key()
-    run = spec.build()
+    try:
+        run = spec.build()
+    except HydromjError as exc:
+        return {"key": key, "kind": ARM_ROW, **unbuilt_metrics(ARM_METRICS, exc), "rule": ""}
     try:
         result = run.run()
     except HydromjError as exc:
@@ -389,6 +402,8 @@ def run_sweep(
     """The whole sweep into ``folder``: compute what is missing, write the table, the maps
     (two grids) and ``record_runs`` recordings. Returns what was written."""
     specs = sweep.specs()  # every point checked before any run
+    for key in sweep.swept:
+        sweep.base.value(key)  # the table can show it (a rotor's field failed after every run)
     store = Store(folder)
     computed = compute(specs, store, workers, scheduler, progress)
     rows = table_rows(sweep, specs, store)
