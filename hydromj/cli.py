@@ -65,14 +65,34 @@ def _spec(args: argparse.Namespace):
 
 
 # Commands -----------------------------------------------------------------------------------
+def _machine_spec_text(args: argparse.Namespace) -> str | None:
+    """The text of ``--spec FILE`` when it is a circuit's or an arm's run description (the
+    JSON ``hydromj spec`` prints for those scenes), else None."""
+    from hydromj.arm_spec import is_arm_json
+    from hydromj.machine_spec import is_circuit_json
+
+    if not getattr(args, "spec", None) or not str(args.spec).endswith(".json"):
+        return None
+    try:
+        text = Path(args.spec).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return None  # the elbow's loader names what is wrong with the file
+    return text if is_circuit_json(text) or is_arm_json(text) else None
+
+
 def _circuit_scene_path(args: argparse.Namespace) -> Path | None:
-    """The scene file when the run's scene is a model with a hydraulic circuit, else None."""
+    """The scene file when the run's scene is a model with a hydraulic circuit (named, or
+    that of a circuit's ``--spec`` file), else None."""
     from hydromj.sim.circuit_scene import is_circuit_scene
     from hydromj.sim.scene import resolve_scene
 
-    if args.scene is None:
+    scene = args.scene
+    text = _machine_spec_text(args)
+    if scene is None and text is not None:
+        scene = json.loads(text)["scene"]
+    if scene is None:
         return None
-    path = resolve_scene(args.scene)
+    path = resolve_scene(scene)
     return path if is_circuit_scene(path) else None
 
 
@@ -219,26 +239,48 @@ def _circuit_spec(args: argparse.Namespace, path: Path):
     """The circuit run the arguments describe (a circuit scene takes --duration and --set)."""
     from hydromj.machine_spec import MachineSpec
 
+    text = _machine_spec_text(args)
     for flag, given in (
-        ("--spec", args.spec),
+        ("--spec", args.spec if text is None else None),
         ("--controller", getattr(args, "controller", None)),
         ("--trajectory", getattr(args, "trajectory", None)),
         ("--pin-model", getattr(args, "pin_model", False)),
     ):
         if given:
-            raise ParameterError(
-                f"{flag}: scene {path.stem} is a hydraulic circuit (position servos on its "
-                "actuators along their waypoints); it takes --duration, --plain and --set only"
-            )
+            raise ParameterError(f"{flag}: {_takes(path)}")
     from hydromj.arm_spec import ArmSpec
     from hydromj.sim.arm_scene import is_arm_scene
 
-    spec = ArmSpec(scene=args.scene) if is_arm_scene(path) else MachineSpec(scene=args.scene)
+    kind = ArmSpec if is_arm_scene(path) else MachineSpec
+    if text is not None:  # the JSON hydromj spec printed: the same run back
+        spec = kind.from_json(text)
+        if args.scene is not None:
+            spec = dataclasses.replace(spec, scene=args.scene)
+    else:
+        spec = kind(scene=args.scene)
     if getattr(args, "duration", None) is not None:
         spec = spec.with_changes({"run.duration_s": str(args.duration)})
     if getattr(args, "plain", False):
         spec = spec.with_changes({"run.fast_path": "false"})
     return spec.with_changes(_set_items(args.set))
+
+
+def _takes(path: Path) -> str:
+    """What a circuit's or an arm's scene takes on the command line, for a refusal."""
+    from hydromj.sim.arm_scene import is_arm_scene
+
+    if is_arm_scene(path):
+        return (
+            f"scene {path.stem} is an arm (impedance control of its vanes in joint or task "
+            "space); it takes --duration, --plain, --spec (the JSON hydromj spec prints) and "
+            "--set (run.*, controller.*, surface.*, nominal.*, payload.*, task.*, force.*, "
+            "joint.*, supply.*, hydraulics.*: hydromj params " + path.stem + ")"
+        )
+    return (
+        f"scene {path.stem} is a hydraulic circuit (position servos on its actuators along "
+        "their waypoints); it takes --duration, --plain, --spec (the JSON hydromj spec "
+        "prints) and --set (run.*, servo.*, waypoints.*, supply.*, hydraulics.*)"
+    )
 
 
 def _run_circuit(args: argparse.Namespace, path: Path) -> int:
@@ -720,9 +762,13 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--rate", type=float, default=1.0, help="simulated s per wall-clock s")
     view.add_argument("--record", metavar="FILE.rrd", help="also record the session")
     view.set_defaults(func=_view)
-    spec = sub.add_parser("spec", help="print the whole run description as TOML (or JSON)")
+    spec = sub.add_parser(
+        "spec",
+        help="print the whole run description: TOML (or --json) for an elbow scene, JSON for "
+        "a circuit's or an arm's; --spec FILE runs it again",
+    )
     _add_spec_arguments(spec)
-    spec.add_argument("--json", action="store_true", help="JSON instead of TOML")
+    spec.add_argument("--json", action="store_true", help="JSON instead of TOML (elbow scenes)")
     spec.set_defaults(func=_print_spec)
     design = sub.add_parser(
         "design",

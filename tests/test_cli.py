@@ -462,3 +462,34 @@ def test_design_json_holds_every_verdict_and_number(capsys):
     assert report["full_loop"]["worst"]["state"] == "unstable"
     assert 150 < report["full_loop"]["smooth_up_to_nm_rad"] < 200
     assert report["contact"]["damping_nm_s_rad"] == 0.0
+
+
+@pytest.mark.parametrize(
+    ("scene", "changes"),
+    [
+        ("boom_ground", ["--set", "servo.position_gain_a_per_m=0.15"]),
+        ("arm_wall_press", ["--set", "controller.task.force_gain=2"]),
+    ],
+)
+def test_every_scenes_spec_runs_again_with_spec(scene, changes, tmp_path, capsys):
+    """The JSON ``hydromj spec`` printed for a circuit or arm scene could not be run with
+    ``--spec`` ("unknown key(s) kind, servo, supply, waypoints")."""
+    assert main(["spec", scene, *changes]) == 0
+    printed = capsys.readouterr().out
+    path = tmp_path / "run.json"
+    path.write_text(printed)
+    assert main(["spec", "--spec", str(path)]) == 0
+    assert capsys.readouterr().out == printed  # the same run back, scene and changes
+    out = tmp_path / "run.rrd"
+    assert main(["run", "--spec", str(path), "--duration", "0.05", "--out", str(out)]) == 0
+    assert out.stat().st_size > 0
+
+
+def test_an_arm_scene_is_named_an_arm_and_what_it_takes_is_listed(capsys):
+    """It was called "a hydraulic circuit (position servos ...)" and the list of what it
+    takes omitted controller.*, surface.*, nominal.*."""
+    assert main(["run", "arm_wall_press", "--controller", "pd"]) == EXIT_ERROR
+    err = capsys.readouterr().err
+    assert "is an arm (impedance control" in err and "position servos" not in err
+    for group in ("controller.*", "surface.*", "nominal.*", "payload.*"):
+        assert group in err
