@@ -151,8 +151,23 @@ def _video(args: argparse.Namespace, model) -> tuple[Any, list[Any]]:
     """``--video``: the recording's video settings (None: no video in it) and the sinks of
     an ``.mp4``, checked before the run starts (a camera the scene lacks, no GL backend)."""
     if getattr(args, "video", None) is None:
+        given = [
+            flag
+            for flag, value in (
+                ("--fps", args.fps),
+                ("--video-size", args.video_size),
+                ("--camera", args.camera),
+            )
+            if value is not None
+        ]
+        if given:  # they were accepted and ignored
+            raise ParameterError(f"{', '.join(given)}: set the video, which needs --video")
         return None, []
     from hydromj.logging.video import FrameRenderer, Mp4Sink, VideoSettings
+
+    args.fps = 30.0 if args.fps is None else args.fps
+    args.video_size = "640x480" if args.video_size is None else args.video_size
+    args.camera = "" if args.camera is None else args.camera
 
     width, _, height = str(args.video_size).lower().partition("x")
     try:
@@ -736,9 +751,11 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE.mp4",
         help="render the run offscreen into the recording (or, given a file, into an .mp4)",
     )
-    run.add_argument("--fps", type=float, default=30.0, help="video frames per simulated second")
-    run.add_argument("--video-size", default="640x480", metavar="WxH", help="video size [px]")
-    run.add_argument("--camera", default="", help="the scene's camera for the video")
+    run.add_argument(
+        "--fps", type=float, help="video frames per simulated second (with --video; 30)"
+    )
+    run.add_argument("--video-size", metavar="WxH", help="video size [px] (with --video; 640x480)")
+    run.add_argument("--camera", help="the scene's camera for the video (with --video; 'scene')")
     run.add_argument(
         "--plain",
         action="store_true",

@@ -493,3 +493,20 @@ def test_an_arm_scene_is_named_an_arm_and_what_it_takes_is_listed(capsys):
     assert "is an arm (impedance control" in err and "position servos" not in err
     for group in ("controller.*", "surface.*", "nominal.*", "payload.*"):
         assert group in err
+
+
+@pytest.mark.parametrize("flags", [["--fps", "20"], ["--camera", "side"], ["--video-size", "9x9"]])
+def test_video_settings_without_a_video_are_refused(flags, tmp_path, capsys):
+    """They were accepted and ignored."""
+    out = tmp_path / "run.rrd"
+    assert main(["run", "--duration", "0.05", "--out", str(out), *flags]) == EXIT_ERROR
+    err = capsys.readouterr().err
+    assert flags[0] in err and "needs --video" in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_one_key_swept_twice_is_refused(tmp_path, capsys):
+    """Two --grid flags of one key kept the second in silence (6 rows, 2 distinct points)."""
+    grid = ["--grid", "impedance.torque_gain=5,10", "--grid", "impedance.torque_gain=20,30,40"]
+    assert main(["sweep", "--out", str(tmp_path / "s"), *grid]) == EXIT_ERROR
+    assert "impedance.torque_gain: swept twice" in capsys.readouterr().err

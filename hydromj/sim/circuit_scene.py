@@ -359,11 +359,18 @@ def check_travel(model: mujoco.MjModel, spec: CircuitSpec) -> None:
                 ends = sorted(gear * model.jnt_range[joint] - v["retracted_length"])
                 low = -v["cap_dead"] / v["cap_area"]
                 high = v["stroke"] + v["rod_dead"] / v["rod_area"]
-                if ends[0] <= low or ends[1] >= high:
+                sides = []
+                if ends[0] <= low:
+                    sides.append(
+                        f"down to {ends[0]:.4g} {unit} (the cap side empties at {low:.4g})"
+                    )
+                if ends[1] >= high:
+                    sides.append(f"up to {ends[1]:.4g} {unit} (the rod side empties at {high:.4g})")
+                if sides:
                     raise SceneError(
                         f"{kind} {name!r}: its joint's range reaches {units['word']}s "
-                        f"[{ends[0]:.4g}, {ends[1]:.4g}] {unit}, where a chamber's volume would "
-                        f"not stay positive (({low:.4g}, {high:.4g}) {unit})"
+                        f"{' and '.join(sides)}, so a chamber's volume would not stay positive: "
+                        "narrow the range or set the mounting"
                     )
 
 

@@ -81,7 +81,8 @@ def check_waypoints(name: str, values: Sequence[float]) -> np.ndarray:
     array = np.asarray(values, dtype=float)
     if array.size < 2 or array.size % 2 or not np.all(np.isfinite(array)):
         raise ParameterError(
-            f"waypoints of {name!r}: expected finite pairs 't0 x0 t1 x1 ...', got {list(values)}"
+            f"waypoints of {name!r}: expected finite pairs 't0 x0 t1 x1 ...', got "
+            f"{' '.join(f'{float(v):g}' for v in values) or 'none'}"
         )
     points = array.reshape(-1, 2)
     if points[0, 0] < 0.0 or np.any(np.diff(points[:, 0]) <= 0.0):

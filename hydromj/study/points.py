@@ -87,6 +87,11 @@ class Sweep:
             raise ParameterError("--samples needs at least one --vary GROUP.NAME=±P%")
         if not self.grids and not self.samples:
             raise ParameterError("a sweep needs --grid or --samples with --vary")
+        seen: set[str] = set()
+        for key in self.swept:  # one key in two flags kept the second in silence
+            if key in seen:
+                raise ParameterError(f"{key}: swept twice (in two --grid or --vary flags)")
+            seen.add(key)
 
     @property
     def swept(self) -> tuple[str, ...]:

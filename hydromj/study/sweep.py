@@ -282,11 +282,27 @@ def compute(
                     progress(done, len(missing), started)
     finally:
         if client is not None:
-            cluster = client.cluster if scheduler is None else None
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            _close(client, client.cluster if scheduler is None else None)
     return len(missing)
+
+
+def _close(client, cluster) -> None:
+    """Close the client and our own LocalCluster. Every row is stored before this, so a
+    worker the nanny kills because its process outlives Dask's 4 s (seen on a loaded
+    machine) loses nothing: its warning, "Worker process still alive after 4.0 seconds,
+    killing", would only alarm, and is kept out of the sweep's output."""
+    import logging
+
+    client.close()
+    if cluster is None:
+        return
+    nanny = logging.getLogger("distributed.nanny")
+    level = nanny.level
+    nanny.setLevel(logging.ERROR)
+    try:
+        cluster.close()
+    finally:
+        nanny.setLevel(level)
 
 
 def _block_key(block: list[str]) -> str:
