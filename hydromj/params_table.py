@@ -4,17 +4,45 @@ from the compiled scene, the controller's nominal model and a few derived quanti
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
 from hydromj.hydraulics.steady_state import no_load_flow_m3_s
 from hydromj.params import describe
+from hydromj.presets import circuit_preset
 from hydromj.sim.mechanics import link_mechanics
 from hydromj.spec import RunSpec
 
 
-def _rows(obj: Any) -> list[tuple[str, Any, str, str, str]]:
-    return [(name, value, i.unit, i.allowed, i.source) for name, value, i in describe(obj)]
+def _rows(
+    obj: Any, preset: Any = None, preset_name: str = ""
+) -> list[tuple[str, Any, str, str, str]]:
+    """The table's rows of a parameter set. A value the field's default holds shows that
+    default's source; one a preset (``preset``, called ``preset_name``) sets shows the
+    preset; any other, that the scene or ``--set`` set it. (The arm's valve showed 1256.6
+    rad/s beside "estimate: 40 Hz", the default's source, where its preset says 200 Hz.)"""
+    defaults = {f.name: f.default for f in dataclasses.fields(obj)}
+    rows = []
+    for name, value, info in describe(obj):
+        default = defaults.get(name, dataclasses.MISSING)
+        if default is dataclasses.MISSING or _same(value, default):
+            source = info.source
+        elif preset is not None and _same(value, getattr(preset, name)):
+            source = f"preset {preset_name!r} (hydromj.presets); default {_text(default)}: "
+            source += info.source
+        else:
+            source = f"set by the scene or --set; default {_text(default)}: {info.source}"
+        rows.append((name, value, info.unit, info.allowed, source))
+    return rows
+
+
+def _same(a: Any, b: Any) -> bool:
+    return a == b or (isinstance(a, float) and isinstance(b, float) and a != a and b != b)
+
+
+def _text(value: Any) -> str:
+    return f"{value:.6g}" if isinstance(value, float) else str(value)
 
 
 def _line(name: str, value: Any, unit: str, allowed: str, source: str) -> str:
@@ -105,6 +133,7 @@ def circuit_parameter_table(spec) -> list[str]:
     count = len(circuit.branches)
     lines = [f"# {scene.name}: hydraulic circuit, {count} actuators on one supply"]
     lines.append(_line("name", "value", "unit", "allowed", "source").rstrip())
+    presets = _preset_names(scene.model, circuit)
     sections: list[tuple[str, Any]] = [
         (f"supply: actuator {circuit.supply_member.name!r} (--set supply.*)", circuit.supply)
     ]
@@ -138,7 +167,9 @@ def circuit_parameter_table(spec) -> list[str]:
     for title, obj in sections:
         lines.append(f"# {title}")
         if obj is not None:
-            lines += [_line(*row) for row in _rows(obj)]
+            preset_name = presets.get(id(obj), "")
+            preset = circuit_preset(type(obj), preset_name) if preset_name else None
+            lines += [_line(*row) for row in _rows(obj, preset, preset_name)]
     lines.append("# derived")
     s = circuit.supply
     for b in circuit.branches:
@@ -155,3 +186,22 @@ def circuit_parameter_table(spec) -> list[str]:
             )
         )
     return lines
+
+
+def _preset_names(model, circuit) -> dict[int, str]:
+    """The preset each of a circuit's parameter sets starts from, by the set's ``id``: what
+    the scene's ``<text name="hydromj:NAME" data="KIND PRESET [VALVE_PRESET]">`` names."""
+    from hydromj.sim.scene import _custom_text
+
+    def words(name: str) -> list[str]:
+        return (_custom_text(model, f"hydromj:{name}") or "").split()
+
+    found = {}
+    supply = words(circuit.supply_member.name)
+    if len(supply) == 2:
+        found[id(circuit.supply)] = supply[1]
+    for b in circuit.branches:
+        declared = words(b.member.name)
+        if len(declared) == 3:
+            found[id(b.actuator)], found[id(b.valve)] = declared[1], declared[2]
+    return found

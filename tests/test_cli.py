@@ -143,7 +143,7 @@ def test_scenes_and_params_commands(capsys):
     assert rotor.split()[1:4] == ["25000", "N·m/rad", "[0.001,"]  # the folded elbow's shaft
     line = next(x for x in out.splitlines() if x.startswith("torque_gain "))
     assert line.split()[1:4] == ["20", "1", "[0,"]  # value, unit, allowed range
-    assert "paper §5.2" in line  # the source
+    assert "set by the scene or --set; default 50: K_f: paper §5.2" in line  # where 20 is from
 
 
 def test_a_completed_run_has_an_empty_error_entry(tmp_path):
@@ -510,3 +510,20 @@ def test_one_key_swept_twice_is_refused(tmp_path, capsys):
     grid = ["--grid", "impedance.torque_gain=5,10", "--grid", "impedance.torque_gain=20,30,40"]
     assert main(["sweep", "--out", str(tmp_path / "s"), *grid]) == EXIT_ERROR
     assert "impedance.torque_gain: swept twice" in capsys.readouterr().err
+
+
+def test_a_params_source_is_where_the_value_came_from(capsys):
+    """The arm's valve showed 1256.6 rad/s (its preset's 200 Hz) beside "estimate: 40 Hz",
+    the field default's source. A value off the default now names its preset, or the scene
+    and --set."""
+    assert main(["params", "arm_wall_press"]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines() if "natural_frequency" in line]
+    assert rows and all("1256.64" in row and "preset 'servo_4lpm'" in row for row in rows)
+    assert all("default 251.327: estimate: 40 Hz" in row for row in rows)  # the default's
+    assert main(["params", "--set", "hydraulics.leakage_m3_per_s_pa=3e-13"]) == 0
+    (row,) = [
+        line
+        for line in capsys.readouterr().out.splitlines()
+        if line.startswith("leakage_m3_per_s_pa ") and "3e-13" in line
+    ]
+    assert "set by the scene or --set; default 2e-13: R_v" in row
