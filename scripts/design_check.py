@@ -71,6 +71,24 @@ POINTS = {  # label: (scene, changes)
             "impedance.torque_gain": 0.0,
         },
     ),
+    # The two held-out walls whose settled torque is furthest from eq. 19's (issue 32).
+    "wall 0.20 rad, K_e 130, K_f 70, tau_d -0.5": (
+        "torsional_wall",
+        {
+            "environment.angle_rad": 0.2,
+            "environment.stiffness_nm_rad": 130.0,
+            "impedance.torque_gain": 70.0,
+            "desired_torque.torque_nm": -0.5,
+        },
+    ),
+    "wall 0.13 rad, K_e 1500, K_f 3": (
+        "torsional_wall",
+        {
+            "environment.angle_rad": 0.13,
+            "environment.stiffness_nm_rad": 1500.0,
+            "impedance.torque_gain": 3.0,
+        },
+    ),
     "damped wall B_e 3": ("damped_wall", {"environment.damping_nm_s_rad": 3.0}),
     "damped wall B_e 5": ("damped_wall", {}),
     "damped wall B_e 5, K_f 10": ("damped_wall", {"impedance.torque_gain": 10.0}),
@@ -161,6 +179,27 @@ def specs(labels=None) -> dict[str, RunSpec]:
     return points
 
 
+def settled_torque_error(rows: list[dict]) -> dict | None:
+    """The settled torque against eq. 19's over the points that settle smoothly: the lowest
+    and highest relative error, where, and the steady tracking error θ − θ_I there (the
+    cause: the valve's hysteresis and leakage hold the joint a little off θ_I)."""
+    settled = [r for r in rows if r["settled_torque_error"] == r["settled_torque_error"]]
+    if not settled:
+        return None
+    low = min(settled, key=lambda r: r["settled_torque_error"])
+    high = max(settled, key=lambda r: r["settled_torque_error"])
+    return {
+        "points": len(settled),
+        "min": low["settled_torque_error"],
+        "min_point": low["point"],
+        "min_tracking_rad": low["settled_tracking_error_rad"],
+        "max": high["settled_torque_error"],
+        "max_point": high["point"],
+        "max_tracking_rad": high["settled_tracking_error_rad"],
+        "max_abs_tracking_rad": max(abs(r["settled_tracking_error_rad"]) for r in settled),
+    }
+
+
 def main() -> None:
     parser = script_parser(__doc__)
     default = Path(__file__).resolve().parents[1] / "docs" / "design_check.json"
@@ -181,6 +220,7 @@ def main() -> None:
         r for r in rows if r["plant"] == "smooth" and r["environment"]["kind"] != "swaying_pole"
     ]
     report["smooth_points"] = len(smooth)
+    report["settled_torque_error"] = settled_torque_error(smooth)
     errors = sorted(abs(r["peak_torque_error"]) for r in smooth)
     report["max_abs_peak_torque_error"] = errors[-1] if errors else None
     report["peaks_within_1_percent"] = sum(e <= 0.01 for e in errors)
