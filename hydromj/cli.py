@@ -301,12 +301,12 @@ def _takes(path: Path) -> str:
 def _run_circuit(args: argparse.Namespace, path: Path) -> int:
     """``hydromj run`` of a model with a hydraulic circuit: the cylinders' position servos
     along their waypoints; every pressure, flow, force, the supply and the energy logged."""
-    import numpy as np
 
     from hydromj.logging import NpzSink, RerunSink
     from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_PLOTS
-    from hydromj.sim.arm_run import ArmRun, task_markers
+    from hydromj.sim.arm_run import ArmRun, pose_trace, task_markers, wrench_trace
     from hydromj.sim.machine_run import force_trace, position_trace
+    from hydromj.sim.summary import TraceStats
 
     spec = _circuit_spec(args, path)
     run = spec.build()
@@ -334,9 +334,16 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
         sinks.append(NpzSink(args.traces))
     sinks += mp4
     written = ", ".join(str(s.path) for s in sinks)
+    pairs = {
+        name: (position_trace(name, kind), position_trace(name, kind, "reference"))
+        for name, kind in zip(run.cylinders, run.kinds, strict=True)
+    }
+    if arm:
+        pairs |= {f"task {a}": (pose_trace(a), pose_trace(a, "impedance")) for a in "xz"}
+    stats = TraceStats(pairs)
     start = time.perf_counter()
     try:
-        result = run.run(sinks)
+        run.run([*sinks, stats], keep_traces=False)  # the sinks hold the traces, not memory
     except BaseException as exc:
         exc.outputs = written  # type: ignore[attr-defined]  # for main's one-line report
         raise
@@ -347,44 +354,33 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
         robust = ", contact-robust" if run.controller.variant == "robust" else ""
         control = f"impedance control in {run.space} space{robust}"
     print(f"scene      {path.stem} ({path.name}), hydraulic circuit, {control}, {loop} loop")
-    print(f"simulated  {result['time_s'][-1]:.3f} s in {wall:.2f} s")
+    print(f"simulated  {stats.last['time_s']:.3f} s in {wall:.2f} s")
     if arm:
-        _print_arm(run, result)
+        errors = [stats.largest_difference[f"task {a}"] for a in "xz"]
+        wrench = [stats.largest[wrench_trace(a)] for a in "xz"]
+        print(
+            f"task point max |x - x_I| {errors[0] * 1e3:.2f} mm, |z - z_I| "
+            f"{errors[1] * 1e3:.2f} mm; peak |F_x| {wrench[0]:.1f} N, |F_z| {wrench[1]:.1f} N "
+            "from outside"
+        )
     for name, kind in zip(run.cylinders, run.kinds, strict=True):
-        actual, reference = position_trace(name, kind), position_trace(name, kind, "reference")
-        error = np.abs(result[actual] - result[reference])
-        peak = max(result[f"pressure/{name}/cap_pa"].max(), result[f"pressure/{name}/rod_pa"].max())
-        force = np.abs(result[force_trace(name, kind)]).max()
+        error = stats.largest_difference[name]
+        peak = max(stats.high[f"pressure/{name}/cap_pa"], stats.high[f"pressure/{name}/rod_pa"])
+        force = stats.largest[force_trace(name, kind)]
         linear = kind == "cylinder"
         print(
-            f"{name:10s} max |error| {error.max() * 1e3:.1f} {'mm' if linear else 'mrad'}, "
+            f"{name:10s} max |error| {error * 1e3:.1f} {'mm' if linear else 'mrad'}, "
             f"peak pressure {peak / 1e5:.1f} bar, max |{'force' if linear else 'torque'}| "
             + (f"{force / 1e3:.2f} kN" if linear else f"{force:.1f} N·m")
         )
-    supply = result["supply/pressure_pa"]
-    pump, work = result["energy/pump_j"][-1], result["energy/work_j"][-1]
+    low, high = stats.low["supply/pressure_pa"], stats.high["supply/pressure_pa"]
+    pump, work = stats.last["energy/pump_j"], stats.last["energy/work_j"]
     print(
-        f"supply     {supply.min() / 1e5:.1f} to {supply.max() / 1e5:.1f} bar; pump "
+        f"supply     {low / 1e5:.1f} to {high / 1e5:.1f} bar; pump "
         f"{pump / 1e3:.2f} kJ, work on the actuators {work / 1e3:.2f} kJ"
     )
     print(f"written    {written}")
     return 0
-
-
-def _print_arm(run, result) -> None:
-    """The task point's tracking and the wrench it met, for ``hydromj run`` of an arm."""
-    import numpy as np
-
-    from hydromj.sim.arm_run import pose_trace, wrench_trace
-
-    errors = [
-        np.abs(result[pose_trace(a)] - result[pose_trace(a, "impedance")]).max() for a in "xz"
-    ]
-    wrench = [np.abs(result[wrench_trace(a)]).max() for a in "xz"]
-    print(
-        f"task point max |x - x_I| {errors[0] * 1e3:.2f} mm, |z - z_I| {errors[1] * 1e3:.2f} mm; "
-        f"peak |F_x| {wrench[0]:.1f} N, |F_z| {wrench[1]:.1f} N from outside"
-    )
 
 
 def _print_spec(args: argparse.Namespace) -> int:

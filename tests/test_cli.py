@@ -527,3 +527,34 @@ def test_a_params_source_is_where_the_value_came_from(capsys):
         if line.startswith("leakage_m3_per_s_pa ") and "3e-13" in line
     ]
     assert "set by the scene or --set; default 2e-13: R_v" in row
+
+
+def test_a_circuits_run_keeps_no_traces_in_memory(tmp_path, monkeypatch, capsys):
+    """A boom's run held every trace in memory (320 MB at 5 s, 631 MB at 400 s; the elbow's
+    stays flat): hydromj run now hands them to its sinks only, its summary kept by a sink of
+    running extremes, the same numbers as from the whole traces."""
+    from hydromj.sim.machine_run import MachineRun
+
+    kept = []
+    original = MachineRun.run
+
+    def run(self, sinks=(), keep_traces=True):
+        kept.append(keep_traces)
+        return original(self, sinks, keep_traces)
+
+    monkeypatch.setattr(MachineRun, "run", run)
+    out = tmp_path / "boom.rrd"
+    assert main(["run", "boom_ground", "--duration", "0.3", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert kept == [False]
+    whole = original(circuit_run("boom_ground", 0.3))
+    supply = whole["supply/pressure_pa"]
+    assert f"supply     {supply.min() / 1e5:.1f} to {supply.max() / 1e5:.1f} bar" in printed
+    error = np.abs(whole["position/boom/actual_m"] - whole["position/boom/reference_m"]).max()
+    assert f"boom       max |error| {error * 1e3:.1f} mm" in printed
+
+
+def circuit_run(scene: str, duration_s: float):
+    from hydromj.machine_spec import MachineSpec
+
+    return MachineSpec(scene).with_changes({"run.duration_s": str(duration_s)}).build()

@@ -48,3 +48,38 @@ class RunSummary:
 
     def close(self, result: Result) -> None:
         """Nothing to release."""
+
+
+class TraceStats:
+    """Every trace's lowest and highest value, largest magnitude and last value, and the
+    largest ``|a − b|`` of named pairs of traces, as the chunks pass, in constant memory: a
+    circuit's or an arm's headline numbers without holding its traces (a boom's run held
+    320 MB at 5 s and 631 MB at 400 s)."""
+
+    def __init__(self, pairs: dict[str, tuple[str, str]] | None = None) -> None:
+        self.pairs = dict(pairs or {})
+        self.low: dict[str, float] = {}
+        self.high: dict[str, float] = {}
+        self.largest: dict[str, float] = {}
+        self.last: dict[str, float] = {}
+        self.largest_difference = dict.fromkeys(self.pairs, 0.0)
+
+    def open(self, names: Sequence[str], metadata: dict[str, Any]) -> None:
+        """Nothing to prepare."""
+
+    def write(self, chunk: dict[str, np.ndarray]) -> None:
+        for name, values in chunk.items():
+            if len(values) == 0:
+                continue
+            low, high = float(values.min()), float(values.max())
+            self.low[name] = min(self.low.get(name, low), low)
+            self.high[name] = max(self.high.get(name, high), high)
+            self.largest[name] = max(self.largest.get(name, 0.0), abs(low), abs(high))
+            self.last[name] = float(values[-1])
+        for pair, (a, b) in self.pairs.items():
+            if len(chunk[a]):
+                difference = float(np.abs(chunk[a] - chunk[b]).max())
+                self.largest_difference[pair] = max(self.largest_difference[pair], difference)
+
+    def close(self, result: Result) -> None:
+        """Nothing to release."""
