@@ -50,6 +50,22 @@ def test_a_lightly_damped_loop_that_the_friction_holds_still_is_quiet():
     assert not plant_settled(QUIET)["oscillating"]  # the plant settles too (0.01 %)
 
 
+def test_a_quiet_verdict_reports_the_friction_it_leans_on():
+    """A quiet verdict leans on the joints' Coulomb friction: it reports the least share of
+    it that still holds the kicked contact still, found by bisection, and the kicks agree
+    either side of it (still at the margin, ringing below it by a bisection step)."""
+    from hydromj.sim.kick import FRICTION_MARGIN_STEPS
+
+    verdict = full_loop_verdict(QUIET)
+    margin = verdict.friction_margin
+    assert verdict.state == "quiet" and 0.0 < margin <= 1.0
+    settled = settled_state(QUIET)
+    step = 2.0**-FRICTION_MARGIN_STEPS
+    assert not any(k.rings for k in kick_settled(QUIET, settled, friction_scale=margin))
+    assert any(k.rings for k in kick_settled(QUIET, settled, friction_scale=margin - step))
+    assert math.isnan(full_loop_verdict(WALL).friction_margin)  # smooth: no margin asked
+
+
 def test_the_play_makes_the_loop_ring_and_the_friction_holds_it():
     """Measured, each relay alone: without Coulomb friction (the joints' and the
     feed-forward's term) the play keeps a cycle of about 3 % going; without the play the

@@ -175,6 +175,11 @@ def kick_wording(v: LoopVerdict, stiffness_nm_rad: float) -> str:
         share = v.ripple_nm / abs(v.contact_torque_nm)
         ripple = "under 0.01 %" if share < 1e-4 else f"{100 * share:.2g} %"
         held = "" if v.smooth else f", though its linear loop is {v.linear_state}"
+        if not math.isnan(v.friction_margin):
+            held += (
+                f"; it needs {100 * v.friction_margin:.3g} % of the joints' Coulomb friction "
+                "to hold still (a machine with less rings)"
+            )
         return f"{where}: holds still (ripple {ripple} of its torque){held}"
     return (
         f"{where}: rings after a kick of {v.rings_from_rad_s:.3g} rad/s, ±{v.ripple_nm:.3g} N·m "

@@ -98,6 +98,9 @@ class LoopVerdict:
     ripple_current_a: float = math.nan  # the valve current's ripple there [A]
     ripple_frequency_hz: float = math.nan  # its strongest frequency (0: still) [Hz]
     kick_error: str = ""  # why a kicked run stopped (it then rings)
+    # A quiet contact's margin (hydromj.sim.kick.friction_margin): the least share of the
+    # joints' Coulomb friction with which it still holds still (nan: not quiet).
+    friction_margin: float = math.nan
     # A folded actuator's rotor on its shaft (hydromj.hydraulics.rotor): the mode in which
     # the rotor swings against a link nearly still, as the tick sees it (the physical one is
     # faster than the tick's Nyquist frequency and aliased); its damping is the rotor's own

@@ -133,16 +133,39 @@ def _kicked(sim, start: np.ndarray, z: np.ndarray, time_s: float, speed: float) 
 
 
 def kick_settled(
-    spec: RunSpec, settled: SettledState, joint_friction: bool = True
+    spec: RunSpec, settled: SettledState, joint_friction: bool = True, friction_scale: float = 1.0
 ) -> tuple[Kick, ...]:
     """``spec``'s scene, every relay in place, kicked at each of :func:`kick_speeds` from
     its ``settled`` state (:func:`hydromj.sim.linearise.settled_state`), the setpoints held
     where it settled. ``joint_friction=False`` takes the joints' Coulomb friction out of the
-    scene (the feed-forward keeps its term): to measure what that relay does."""
+    scene, ``friction_scale`` scales it (the feed-forward keeps its term either way): to
+    measure what that relay does."""
     with spec.build() as sim:
-        if not joint_friction:
-            sim.model.dof_frictionloss[:] = 0.0
+        sim.model.dof_frictionloss[:] *= friction_scale if joint_friction else 0.0
         return tuple(
             _kicked(sim, settled.integration_state, settled.vector, settled.time_s, speed)
             for speed in kick_speeds(spec)
         )
+
+
+FRICTION_MARGIN_STEPS = 6
+"""Bisections of :func:`friction_margin`: the share to within 1/64."""
+
+
+def friction_margin(spec: RunSpec, settled: SettledState) -> float:
+    """The least share of the scene's joint Coulomb friction (every joint's ``frictionloss``
+    scaled together; the feed-forward keeps its term, as a machine's friction is not its
+    model's) with which every kick still leaves the settled contact still, to within
+    1/2^:data:`FRICTION_MARGIN_STEPS`; 0 where it holds with none. A *quiet* verdict leans
+    on that friction: a machine with less than this share rings where the rule said still."""
+
+    def still(scale: float) -> bool:
+        return not any(k.rings for k in kick_settled(spec, settled, friction_scale=scale))
+
+    if still(0.0):
+        return 0.0
+    low, high = 0.0, 1.0  # rings with none, still with all of it (the verdict was quiet)
+    for _ in range(FRICTION_MARGIN_STEPS):
+        middle = 0.5 * (low + high)
+        low, high = (low, middle) if still(middle) else (middle, high)
+    return high

@@ -24,7 +24,7 @@ from hydromj.control.trajectories import settled_time_s
 from hydromj.errors import HydromjError
 from hydromj.hydraulics.layout import ROTOR_SPEED
 from hydromj.sim.full_loop import LoopVerdict, infeasible_verdict, settled_torque, verdict
-from hydromj.sim.kick import STATE_SIGNATURE, Kick, kick_settled, place
+from hydromj.sim.kick import STATE_SIGNATURE, Kick, friction_margin, kick_settled, place
 from hydromj.sim.settled import CONTACT_THRESHOLD_NM
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
@@ -261,7 +261,10 @@ def mujoco_loop_point(
         if not kick:
             return linear, z
         settled = SettledState(z, tick.base.copy(), tick.time_s)
-        return with_kicks(linear, kick_settled(spec, settled)), z
+        kicked = with_kicks(linear, kick_settled(spec, settled))
+        if kicked.state == "quiet":  # held still by the relays: how much friction it needs
+            kicked = dataclasses.replace(kicked, friction_margin=friction_margin(spec, settled))
+        return kicked, z
     finally:
         tick.close()
 

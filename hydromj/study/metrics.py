@@ -52,6 +52,7 @@ METRICS = {
     "full_loop_ripple_nm": "the kicked contact's torque ripple, its last second [N·m]",
     "full_loop_ripple_current_a": "the valve current's ripple there [A]",
     "full_loop_ripple_frequency_hz": "the kicked contact's strongest frequency [Hz]",
+    "full_loop_friction_margin": "a quiet contact's least share of the joints' friction [1]",
 }
 """Each metric's name and meaning (the columns of ``results.parquet`` after the swept
 fields and the run's key)."""
@@ -127,6 +128,7 @@ def run_metrics(spec: RunSpec, result: Result) -> dict[str, Any]:
         "full_loop_ripple_nm": math.nan,
         "full_loop_ripple_current_a": math.nan,
         "full_loop_ripple_frequency_hz": math.nan,
+        "full_loop_friction_margin": math.nan,
     }
     env = spec.environment
     if not impedance or env is None or env.face_body is None:
@@ -164,4 +166,5 @@ def run_metrics(spec: RunSpec, result: Result) -> dict[str, Any]:
         "full_loop_ripple_nm": verdict.ripple_nm,
         "full_loop_ripple_current_a": verdict.ripple_current_a,
         "full_loop_ripple_frequency_hz": verdict.ripple_frequency_hz,
+        "full_loop_friction_margin": verdict.friction_margin,
     }
