@@ -52,6 +52,8 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "contact_table": contact_table,
         "environment_table": table_markdown,
         "benchmark_table": benchmark_table,
+        "versions_line": versions_line,
+        "machine_line": machine_line,
         "step_accuracy_table": step_accuracy_table,
         "speed_targets_table": speed_targets_table,
         "other_elbows_table": other_elbows_table,
@@ -212,6 +214,19 @@ BENCHMARK_LABELS = {
     "python loop": "python loop (compiled hydraulics, Python ticks)",
     "compiled loop": "compiled loop (the default)",
 }
+
+
+def versions_line(report: dict[str, Any]) -> str:
+    """The versions a report was made on (its ``versions``, or its ``machine``'s), a line."""
+    found = report.get("versions") or report.get("machine") or {}
+    names = ("hydromj", "python", "mujoco", "numpy", "scipy", "numba", "rerun-sdk")
+    return ", ".join(f"{n} {found[n]}" for n in names if n in found) + "\n"
+
+
+def machine_line(report: dict[str, Any]) -> str:
+    """The machine a report was measured on and its versions, a line."""
+    machine = report["machine"]
+    return f"{machine['cpu']}, {machine['cores']} cores; {versions_line(report)}"
 
 
 def benchmark_table(report: dict[str, Any]) -> str:
