@@ -93,6 +93,7 @@ def main() -> None:
             "rule": row["full_loop"],
             "plant": row["plant"],
             "plant_ripple_fraction": row["ripple_fraction"],
+            "friction_margin": row["full_loop_friction_margin"],
             "kicked": kicked_ripples(specs[row["point"]]),
         }
         for row in validate(specs)
@@ -105,6 +106,10 @@ def main() -> None:
         "rule_agreed": sum((r["rule"] in SETTLING) == (r["plant"] == "smooth") for r in rows),
         "linear_agreed": sum((r["linear"] == "smooth") == (r["plant"] == "smooth") for r in rows),
         "quiet": len(quiet),
+        "quiet_friction_margin_range": [
+            min((r["friction_margin"] for r in quiet), default=None),
+            max((r["friction_margin"] for r in quiet), default=None),
+        ],
         **{
             f"quiet_ringing_{name}": sum(r["kicked"][name]["rings"] for r in quiet)
             for name in VARIANTS[1:]
