@@ -97,8 +97,8 @@ FULL = Size(
     startup_repeats=3,
 )
 SMALL = Size(
-    run_s=0.3,
-    scenes=("torsional_wall",),
+    run_s=0.7,
+    scenes=("brittle_roof",),  # its break times too
     steps_s=(1e-3,),
     open_loop_s=0.05,
     open_loop_steps_s=(1e-3,),
@@ -344,9 +344,9 @@ def accuracy_by_scene(size: Size) -> list[dict]:
             torque = float(np.mean(result["contact_torque_nm"][-settled:]))
             breaks = {}
             if "environment_broken" in result.traces:  # when a breaking environment broke
-                for name, run_result in (("break_s", result), ("reference_break_s", reference)):
+                for key, run_result in (("break_s", result), ("reference_break_s", reference)):
                     broken = np.flatnonzero(run_result["environment_broken"] > 0.5)
-                    breaks[name] = float(run_result["time_s"][broken[0]]) if broken.size else None
+                    breaks[key] = float(run_result["time_s"][broken[0]]) if broken.size else None
             rows.append(
                 {
                     "scene": name,

@@ -58,7 +58,10 @@ def test_the_benchmark_runs_every_part_small(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     report = json.loads((tmp_path / "b.json").read_text())
     assert report["machine"]["mujoco"] and report["variants"]
-    assert all(row["completed"] for row in report["accuracy_by_scene"])
+    rows = report["accuracy_by_scene"]
+    assert all(row["completed"] for row in rows)
+    assert {row["scene"] for row in rows} == {"brittle_roof"}  # a break's key named a scene
+    assert all(row["break_s"] is not None for row in rows)  # the roof breaks at 0.538 s
     for part in ("substeps", "other_elbows", "open_loop_bdf", "contact_mode", "batch"):
         assert report[part], part
 
