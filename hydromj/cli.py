@@ -150,14 +150,11 @@ def _run(args: argparse.Namespace) -> int:
 def _video(args: argparse.Namespace, model) -> tuple[Any, list[Any]]:
     """``--video``: the recording's video settings (None: no video in it) and the sinks of
     an ``.mp4``, checked before the run starts (a camera the scene lacks, no GL backend)."""
+    fps, video_size, camera = args.fps, args.video_size, args.camera
     if getattr(args, "video", None) is None:
         given = [
             flag
-            for flag, value in (
-                ("--fps", args.fps),
-                ("--video-size", args.video_size),
-                ("--camera", args.camera),
-            )
+            for flag, value in (("--fps", fps), ("--video-size", video_size), ("--camera", camera))
             if value is not None
         ]
         if given:  # they were accepted and ignored
@@ -165,18 +162,20 @@ def _video(args: argparse.Namespace, model) -> tuple[Any, list[Any]]:
         return None, []
     from hydromj.logging.video import FrameRenderer, Mp4Sink, VideoSettings
 
-    args.fps = 30.0 if args.fps is None else args.fps
-    args.video_size = "640x480" if args.video_size is None else args.video_size
-    args.camera = "" if args.camera is None else args.camera
-
-    width, _, height = str(args.video_size).lower().partition("x")
+    video_size = "640x480" if video_size is None else video_size
+    width, _, height = str(video_size).lower().partition("x")
     try:
         size = (int(width), int(height))
     except ValueError:
         raise ParameterError(
-            f"--video-size {args.video_size!r}: give WIDTHxHEIGHT in pixels, e.g. 640x480"
+            f"--video-size {video_size!r}: give WIDTHxHEIGHT in pixels, e.g. 640x480"
         ) from None
-    settings = VideoSettings(fps=args.fps, width_px=size[0], height_px=size[1], camera=args.camera)
+    settings = VideoSettings(
+        fps=30.0 if fps is None else fps,
+        width_px=size[0],
+        height_px=size[1],
+        camera="" if camera is None else camera,
+    )
     FrameRenderer(model, settings).close()  # fail here, before the run, if it cannot render
     if args.video:
         if not str(args.video).endswith(".mp4"):

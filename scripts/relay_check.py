@@ -67,7 +67,7 @@ def kicked_ripples(spec: RunSpec) -> dict[str, dict]:
     }
     out = {}
     for name, (variant, friction) in cases.items():
-        largest = kick_settled(variant, settled, joint_friction=friction)[-1]
+        largest = kick_settled(variant, settled, 1.0 if friction else 0.0)[-1]
         out[name] = {
             "rings": largest.rings,
             "ripple_fraction": largest.ripple_nm / abs(largest.torque_nm),

@@ -73,13 +73,13 @@ def test_the_play_makes_the_loop_ring_and_the_friction_holds_it():
     settled = settled_state(QUIET)
     no_play = QUIET.with_changes({"hydraulics.hysteresis_half_width_a": 0.0})
 
-    def rings(spec, joint_friction):
-        return kick_settled(spec, settled, joint_friction)[-1].rings
+    def rings(spec, friction_scale):
+        return kick_settled(spec, settled, friction_scale)[-1].rings
 
-    assert rings(QUIET.with_changes(FRICTIONLESS), joint_friction=False)
-    assert not rings(no_play, joint_friction=True)
-    assert not rings(no_play.with_changes(FRICTIONLESS), joint_friction=False)
-    assert not rings(QUIET, joint_friction=True)
+    assert rings(QUIET.with_changes(FRICTIONLESS), friction_scale=0.0)
+    assert not rings(no_play, friction_scale=1.0)
+    assert not rings(no_play.with_changes(FRICTIONLESS), friction_scale=0.0)
+    assert not rings(QUIET, friction_scale=1.0)
 
 
 def test_a_cycle_the_linear_loop_misses_is_oscillatory_with_the_plants_amplitude():

@@ -133,15 +133,14 @@ def _kicked(sim, start: np.ndarray, z: np.ndarray, time_s: float, speed: float) 
 
 
 def kick_settled(
-    spec: RunSpec, settled: SettledState, joint_friction: bool = True, friction_scale: float = 1.0
+    spec: RunSpec, settled: SettledState, friction_scale: float = 1.0
 ) -> tuple[Kick, ...]:
     """``spec``'s scene, every relay in place, kicked at each of :func:`kick_speeds` from
     its ``settled`` state (:func:`hydromj.sim.linearise.settled_state`), the setpoints held
-    where it settled. ``joint_friction=False`` takes the joints' Coulomb friction out of the
-    scene, ``friction_scale`` scales it (the feed-forward keeps its term either way): to
-    measure what that relay does."""
+    where it settled. ``friction_scale`` scales the joints' Coulomb friction (0: none; the
+    feed-forward keeps its term either way): to measure what that relay does."""
     with spec.build() as sim:
-        sim.model.dof_frictionloss[:] *= friction_scale if joint_friction else 0.0
+        sim.model.dof_frictionloss[:] *= friction_scale
         return tuple(
             _kicked(sim, settled.integration_state, settled.vector, settled.time_s, speed)
             for speed in kick_speeds(spec)
