@@ -21,7 +21,7 @@ if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
     # rendering (a run's video) needs EGL unless the user asked for another backend.
     os.environ.setdefault("MUJOCO_GL", "egl")
 
-__version__ = "0.1.0"
+from hydromj.versions import __version__
 
 _EXPORTS = {
     "RunSpec": "hydromj.spec",

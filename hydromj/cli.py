@@ -83,8 +83,8 @@ def _machine_spec_text(args: argparse.Namespace) -> str | None:
 def _circuit_scene_path(args: argparse.Namespace) -> Path | None:
     """The scene file when the run's scene is a model with a hydraulic circuit (named, or
     that of a circuit's ``--spec`` file), else None."""
-    from hydromj.sim.circuit_scene import is_circuit_scene
-    from hydromj.sim.scene import resolve_scene
+    from hydromj.model.catalog import resolve_scene
+    from hydromj.model.mjcf import is_circuit_scene
 
     scene = args.scene
     text = _machine_spec_text(args)
@@ -394,8 +394,8 @@ def _print_spec(args: argparse.Namespace) -> int:
 
 def _design_arm(args: argparse.Namespace, path: Path) -> int:
     """``hydromj design`` of an arm's scene: the arm's whole loop linearised at the end of its
-    pressing plateau (:func:`~hydromj.sim.arm_design.arm_loop_verdict`)."""
-    from hydromj.sim.arm_design import arm_loop_verdict
+    pressing plateau (:func:`~hydromj.design.arm.arm_loop_verdict`)."""
+    from hydromj.design.arm import arm_loop_verdict
     from hydromj.study.arm_metrics import pressing_plateau
 
     given = [flag for flag, dest in ELBOW_DESIGN_FLAGS if getattr(args, dest) not in (None, False)]
@@ -469,8 +469,8 @@ def _design(args: argparse.Namespace) -> int:
             f"scene {circuit.stem} is a hydraulic circuit: the design rule judges the elbow's "
             "impedance-controlled contact (hydromj design torsional_wall)"
         )
-    from hydromj.sim.design_report import design_report
-    from hydromj.sim.full_loop import Contact
+    from hydromj.design.full_loop import Contact
+    from hydromj.design.report import design_report
     from hydromj.sim.scene import environment_numbers
     from hydromj.units import LB_IN_NM
 

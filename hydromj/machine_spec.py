@@ -28,11 +28,12 @@ import numpy as np
 from hydromj.bridge.circuit_blocks import Branch, CircuitSpec
 from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.errors import ParameterError
+from hydromj.model.catalog import resolve_scene
+from hydromj.model.mjcf import scene_digest
 from hydromj.params import RotorParams, check_value, field_names, is_flag, replace_checked
 from hydromj.sim.circuit_scene import CircuitScene, check_travel, load_circuit_scene
 from hydromj.sim.machine_run import CylinderServoParams, MachineRun, check_waypoints
 from hydromj.sim.run_config import RunConfig
-from hydromj.sim.scene import resolve_scene, scene_digest
 
 KIND = "circuit"
 """The ``kind`` of a circuit's run description (the elbow's carry none)."""

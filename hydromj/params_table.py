@@ -191,10 +191,10 @@ def circuit_parameter_table(spec) -> list[str]:
 def _preset_names(model, circuit) -> dict[int, str]:
     """The preset each of a circuit's parameter sets starts from, by the set's ``id``: what
     the scene's ``<text name="hydromj:NAME" data="KIND PRESET [VALVE_PRESET]">`` names."""
-    from hydromj.sim.scene import _custom_text
+    from hydromj.model.mjcf import custom_text
 
     def words(name: str) -> list[str]:
-        return (_custom_text(model, f"hydromj:{name}") or "").split()
+        return (custom_text(model, f"hydromj:{name}") or "").split()
 
     found = {}
     supply = words(circuit.supply_member.name)

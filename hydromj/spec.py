@@ -48,6 +48,8 @@ from hydromj.control.base import Controller
 from hydromj.control.impedance_controller import VARIANTS, check_variant
 from hydromj.environments.base import Environment
 from hydromj.errors import HydromjError, ParameterError
+from hydromj.model.catalog import resolve_scene
+from hydromj.model.mjcf import scene_digest
 from hydromj.params import (
     HydraulicParams,
     check_value,
@@ -57,7 +59,7 @@ from hydromj.params import (
     replace_checked,
 )
 from hydromj.sim.run_config import RunConfig
-from hydromj.sim.scene import DEFAULT_SCENE, Scene, load_scene, resolve_scene, scene_digest
+from hydromj.sim.scene import DEFAULT_SCENE, Scene, load_scene
 
 CONTROLLERS = ("impedance", "pd")
 """The controller kinds: the paper's impedance controller, or the plain PD servo."""
@@ -322,7 +324,7 @@ class RunSpec:
 
         scene = self.load_scene()
         if self.environment is not None and self.environment != scene.environment:
-            from hydromj.environments.builder import rebuilt_scene
+            from hydromj.sim.scene import rebuilt_scene
 
             scene = rebuilt_scene(scene, self.environment)
         controller = self.make_controller(scene)
@@ -477,7 +479,7 @@ class RunSpec:
     def key(self) -> str:
         """A stable hash of the content (hex, 20 digits): equal specs of equal scenes give
         equal keys in every process and on every machine. It covers the spec and the content
-        of the scene file and of everything it includes (:func:`~hydromj.sim.scene.
+        of the scene file and of everything it includes (:func:`~hydromj.model.mjcf.
         scene_digest`): edit the model or the scene, and the key changes."""
         canonical = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
         scene = scene_digest(resolve_scene(self.scene))

@@ -7,6 +7,10 @@ from __future__ import annotations
 import platform
 from importlib import metadata
 
+__version__ = "0.1.0"
+"""hydromj's version, the package's ``hydromj.__version__`` (pyproject.toml says the same: a
+test reads both)."""
+
 DEPENDENCIES = ("mujoco", "numpy", "scipy", "numba", "rerun-sdk")
 """The distributions whose versions are reported (the numerics and the recording format)."""
 
@@ -14,8 +18,6 @@ DEPENDENCIES = ("mujoco", "numpy", "scipy", "numba", "rerun-sdk")
 def versions() -> dict[str, str]:
     """``{name: version}`` for hydromj, Python and :data:`DEPENDENCIES` (``"missing"`` for a
     distribution that is not installed)."""
-    from hydromj import __version__
-
     found = {"hydromj": __version__, "python": platform.python_version()}
     for name in DEPENDENCIES:
         try:

@@ -293,7 +293,7 @@ SETTLED_S = 0.1
 def elbow_scenes(size: Size) -> list[str]:
     """The built-in scenes of one elbow (the circuit scenes' arm and boom are measured by
     ``scripts/circuit_check.py``), or ``size.scenes``."""
-    from hydromj.sim.scene import builtin_scenes
+    from hydromj.model.catalog import builtin_scenes
 
     return list(size.scenes or (s.name for s in builtin_scenes("elbow")))
 
@@ -482,7 +482,7 @@ def contact_mode_by_step(folder: Path, size: Size) -> list[dict]:
     (``full_loop_verdict``, no kick) at 1, 0.5, 0.25 and 0.1 ms, for each elbow: the least
     damped mode's frequency and damping ratio, and stability. What the step does to a fast
     contact mode's damping, beside what it does to a trajectory."""
-    from hydromj.sim.full_loop import full_loop_verdict
+    from hydromj.design.judge import full_loop_verdict
 
     contact = hydromj.RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
     described = {k: v for k, v in contact.to_dict().items() if k != "run"}

@@ -41,8 +41,8 @@ def specs() -> dict[str, RunSpec]:
 
 def paper_set() -> dict:
     """`hydromj design` of the paper's set against 300 N·m/rad at 0.15 rad (its edges)."""
-    from hydromj.sim.design_report import design_report
-    from hydromj.sim.full_loop import Contact
+    from hydromj.design.full_loop import Contact
+    from hydromj.design.report import design_report
 
     spec = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml").with_changes(
         {"environment.stiffness_nm_rad": 300.0, "environment.angle_rad": 0.15}

@@ -33,9 +33,10 @@ import numpy as np
 
 from hydromj.logging import RerunSink
 from hydromj.logging.video import FrameRenderer, VideoSettings, pixel_of
+from hydromj.model.camera import default_camera
 from hydromj.sim.circuit_plant import CircuitPlant
 from hydromj.sim.circuit_scene import load_circuit_scene
-from hydromj.sim.scene import default_camera, load_scene
+from hydromj.sim.scene import load_scene
 from hydromj.spec import RunSpec
 from hydromj.study.maps import draw_maps
 

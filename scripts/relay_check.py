@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 from script_help import script_parser
 
-from hydromj.sim.full_loop import SETTLING
-from hydromj.sim.kick import kick_settled
-from hydromj.sim.linearise import settled_state
-from hydromj.sim.settled import OSCILLATION_FRACTION
+from hydromj.design.full_loop import SETTLING
+from hydromj.design.kick import kick_settled
+from hydromj.design.linearise import settled_state
+from hydromj.design.settled import OSCILLATION_FRACTION
 from hydromj.spec import RunSpec
 from hydromj.study.validation import validate, wall_point
 

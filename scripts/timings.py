@@ -23,7 +23,8 @@ from pathlib import Path
 
 from script_help import said, script_parser
 
-from hydromj.sim.full_loop import Contact, judge
+from hydromj.design.full_loop import Contact
+from hydromj.design.judge import judge
 from hydromj.spec import RunSpec
 
 REPEATS = 3

@@ -1,4 +1,4 @@
-"""Write every number the README ties to ``docs/*.json`` from those files (hydromj.docs).
+"""Write every number the README ties to ``docs/*.json`` from those files (readme_numbers.py).
 
 python scripts/update_readme.py           # rewrite README.md
 python scripts/update_readme.py --check   # list stale numbers, exit 1 if any
@@ -9,9 +9,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from readme_numbers import refresh, stale
 from script_help import script_parser
-
-from hydromj.docs import refresh, stale
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -635,7 +635,7 @@ def test_the_arms_design_rule_agrees_with_the_plant_either_side_of_its_edge():
     settles (its ripple under 1e-3 N); at K_f = 8 on 3e4 N/m unstable (a pole outside the
     unit circle, a growing mode near 50 Hz), and the plant limit-cycles, bouncing off the
     wall (its ripple over 10 N, the force back to zero each cycle)."""
-    from hydromj.sim.arm_design import arm_loop_verdict
+    from hydromj.design.arm import arm_loop_verdict
 
     smooth = arm_loop_verdict(_press(1.0, 1e4).build(), 2.25)
     assert smooth.state == "smooth" and smooth.spectral_radius < 1.0
@@ -708,7 +708,7 @@ def test_joint_space_follows_a_task_path_and_the_rule_judges_it():
     that path by inverse kinematics, as closely as the task-space run (the square to 1 mm);
     pressing the wall with the paper's joint K_f = 50 the rule calls the contact unstable and
     the plant rings, with K_f = 1 smooth and settled."""
-    from hydromj.sim.arm_design import arm_loop_verdict
+    from hydromj.design.arm import arm_loop_verdict
 
     run, traces = _run("arm_reach", controller__space="joint")
     assert run.joints_follow_task
@@ -758,7 +758,7 @@ def test_the_contact_robust_variant_widens_where_the_arms_contact_is_smooth():
     static balance, to 0.1 % (the issue's bound is 2 %; measured 0.016 %, its contact mode
     settling slower than the paper's variant's). On 3e4 N/m, with the flexible shafts, both
     variants ring (the robust one by 2.5 N)."""
-    from hydromj.sim.arm_design import arm_loop_verdict
+    from hydromj.design.arm import arm_loop_verdict
 
     paper = arm_loop_verdict(_press(8.0, 2e4).build(), 2.25)
     assert paper.state == "unstable"

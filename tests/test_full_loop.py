@@ -12,8 +12,9 @@ import pytest
 
 from hydromj import RunSpec
 from hydromj.batch import run_one
+from hydromj.design.full_loop import DAMPING_FLOOR, Contact
+from hydromj.design.judge import full_loop_verdict
 from hydromj.paper.experiments import SPECS_DIR
-from hydromj.sim.full_loop import DAMPING_FLOOR, Contact, full_loop_verdict
 from hydromj.study.validation import wall_point
 
 BASE = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")
@@ -63,7 +64,7 @@ def test_the_paper_set_stops_being_smooth_where_the_plant_starts_to_ring():
 def test_the_rule_linearises_the_scene_and_the_hand_built_plant_agrees_on_a_wall():
     """On a rigid wall both plants (MuJoCo's scene and the hand-built spring and damper)
     give the same contact mode within a few per cent; on a paddle only the scene sees it."""
-    from hydromj.sim.full_loop import hand_built_verdict
+    from hydromj.design.full_loop import hand_built_verdict
 
     wall = wall_point(BASE, 300.0, BASE.impedance.torque_gain)
     scene, hand = full_loop_verdict(wall), hand_built_verdict(wall)
@@ -89,7 +90,7 @@ def test_a_point_the_plant_cannot_hold_is_a_verdict_with_its_reason():
 
 
 def test_range_wording_names_the_sub_ranges():
-    from hydromj.sim.full_loop import range_wording
+    from hydromj.design.judge import range_wording
 
     assert range_wording([(50.0, "smooth"), (100.0, "smooth")]) == "smooth over the whole range"
     points = [(50.0, "smooth"), (100.0, "smooth"), (171.0, "oscillatory"), (222.0, "unstable")]

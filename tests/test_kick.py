@@ -1,4 +1,4 @@
-"""The design rule's kicked settled contact (hydromj.sim.kick) against the plant's own runs,
+"""The design rule's kicked settled contact (hydromj.design.kick) against the plant's own runs,
 and what each relay the linear loop leaves out does to it.
 
 Points from the stored maps (θ_e = 0.15 rad, 3 s runs of the §5.2 cycloid), measured by
@@ -15,12 +15,13 @@ import pytest
 
 from hydromj import RunSpec
 from hydromj.batch import run_one
+from hydromj.design.full_loop import Contact, LoopVerdict
+from hydromj.design.judge import full_loop_verdict
+from hydromj.design.kick import KICK_FLOOR_RAD_S, KICK_FRACTIONS, kick_settled, kick_speeds
+from hydromj.design.linearise import settled_state, with_kicks
+from hydromj.design.settled import OSCILLATION_FRACTION, judge_settled
 from hydromj.errors import DivergenceError
-from hydromj.sim.full_loop import Contact, LoopVerdict, full_loop_verdict
-from hydromj.sim.kick import KICK_FLOOR_RAD_S, KICK_FRACTIONS, kick_settled, kick_speeds
-from hydromj.sim.linearise import settled_state, with_kicks
 from hydromj.sim.mujoco_plant import MujocoPlant
-from hydromj.sim.settled import OSCILLATION_FRACTION, judge_settled
 from hydromj.study.metrics import trace_metrics
 from hydromj.study.validation import wall_point
 
@@ -54,7 +55,7 @@ def test_a_quiet_verdict_reports_the_friction_it_leans_on():
     """A quiet verdict leans on the joints' Coulomb friction: it reports the least share of
     it that still holds the kicked contact still, found by bisection, and the kicks agree
     either side of it (still at the margin, ringing below it by a bisection step)."""
-    from hydromj.sim.kick import FRICTION_MARGIN_STEPS
+    from hydromj.design.kick import FRICTION_MARGIN_STEPS
 
     verdict = full_loop_verdict(QUIET)
     margin = verdict.friction_margin
@@ -180,7 +181,7 @@ def test_a_paddles_range_is_judged_in_its_scene_through_its_spring():
     """A felt K_e below the face's comes from the paddle's spring (K in series with the
     face): the scene judges it, kicked; at or above the face's no spring gives it, and the
     hand-built plant (linear only) stands in."""
-    from hydromj.sim.full_loop import HAND_BUILT_PLANT, MUJOCO_PLANT, in_scene, judge
+    from hydromj.design.judge import HAND_BUILT_PLANT, MUJOCO_PLANT, in_scene, judge
 
     paddle = RunSpec(scene="spring_paddle")
     env = paddle.environment
@@ -208,8 +209,8 @@ def test_a_tick_starts_from_the_reset_state_until_a_start_replaces_it():
     memory."""
     import mujoco
 
-    from hydromj.sim.kick import STATE_SIGNATURE
-    from hydromj.sim.linearise import _Tick
+    from hydromj.design.kick import STATE_SIGNATURE
+    from hydromj.design.linearise import _Tick
 
     tick = _Tick(QUIET)
     try:
@@ -222,7 +223,7 @@ def test_a_tick_starts_from_the_reset_state_until_a_start_replaces_it():
 
 
 def test_a_small_kicks_cycle_is_reported_even_where_the_large_kick_dies():
-    from hydromj.sim.kick import Kick
+    from hydromj.design.kick import Kick
 
     linear = LoopVerdict(True, 0.99, 30.0, 0.05, 0.2, 5.0)
     small = Kick(0.03, True, 5.0, 0.2, 0.05, 31.0)

@@ -31,10 +31,10 @@ def test_import_hydromj_gives_the_user_nouns():
 
 
 def test_every_number_the_readme_ties_to_docs_is_current():
-    """Every table and number tied to docs/*.json (hydromj.docs) says what the file says
+    """Every table and number tied to docs/*.json (readme_numbers.py) says what the file says
     now: after a script rewrote a file, `python scripts/update_readme.py` brings the README
     along, or this fails naming each stale line."""
-    from hydromj.docs import stale, ties
+    from readme_numbers import stale, ties
 
     text = README.read_text(encoding="utf-8")
     assert ties(text) >= 40
@@ -44,7 +44,7 @@ def test_every_number_the_readme_ties_to_docs_is_current():
 def test_a_stale_number_is_caught(tmp_path):
     import json
 
-    from hydromj.docs import refresh, stale
+    from readme_numbers import refresh, stale
 
     (tmp_path / "x.json").write_text(json.dumps({"a": [1.23456, {"b": 0.5}]}))
     text = "peak 1.23<!-- docs:x.json a/0 .3g --> N·m, 50<!-- docs:x.json a/1/b %.0f --> %\n"
@@ -77,7 +77,7 @@ def test_the_readme_shows_what_design_prints(command, shown, capsys):
 
 def test_the_speed_targets_are_marked_from_the_numbers():
     """The targets table says met or missed from the benchmark's numbers, never by hand."""
-    from hydromj.docs import speed_targets_table
+    from readme_numbers import speed_targets_table
 
     report = {
         "variants": [{"variant": "compiled loop", "ratio_to_floor": 2.9}],

@@ -12,9 +12,9 @@ import pytest
 
 from hydromj import RunSpec
 from hydromj.batch import run_batch, run_one
+from hydromj.design.judge import full_loop_verdict
 from hydromj.paper.digests import paper_digests, versions_key
 from hydromj.paper.experiments import SPECS_DIR
-from hydromj.sim.full_loop import full_loop_verdict
 from hydromj.study.metrics import run_metrics
 
 CONTACT = RunSpec.from_toml(SPECS_DIR / "contact_cycloid.toml")

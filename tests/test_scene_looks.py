@@ -15,8 +15,9 @@ from hydromj.environments.builder import BUILTIN, scene_text, write_scene
 from hydromj.environments.dressing import geometry_box
 from hydromj.logging.geometry import camera_eye
 from hydromj.logging.video import FrameRenderer, VideoSettings, pixel_of
+from hydromj.model.camera import SCENE_CAMERA, default_camera
 from hydromj.sim.circuit_scene import load_circuit_scene
-from hydromj.sim.scene import SCENE_CAMERA, default_camera, load_scene, load_scene_text
+from hydromj.sim.scene import load_scene, load_scene_text
 from hydromj.sim.simulation import Simulation
 from hydromj.spec import RunSpec
 

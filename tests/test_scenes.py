@@ -310,7 +310,7 @@ def test_what_mujoco_compiled_in_degrees_is_refused(tmp_path):
     """The compiler's setting is global: whichever file says degrees last, MuJoCo compiles
     the whole model in degrees; the check asks MuJoCo's own spec."""
     from hydromj.errors import SceneError
-    from hydromj.sim.scene import compile_model
+    from hydromj.model.mjcf import compile_model
 
     path = tmp_path / "deg.xml"
     path.write_text(scene_xml().replace('<compiler angle="radian"/>', ""))
@@ -397,7 +397,7 @@ def test_a_sub_model_loaded_for_an_attach_is_part_of_the_scenes_digest(tmp_path)
     attached sled's mass 200 -> 400 kg and a resumed sweep answered from its store."""
     import mujoco
 
-    from hydromj.sim.scene import scene_digest, scene_files
+    from hydromj.model.mjcf import scene_digest, scene_files
 
     sled = tmp_path / "parts" / "sled.xml"
     sled.parent.mkdir()

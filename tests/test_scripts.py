@@ -15,6 +15,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / "scripts"
+HELPERS = ("script_help.py", "readme_numbers.py")
+"""The scripts' shared helpers and the README's number checker: imported, not run."""
 TRACKED = ("docs", "scenes", "hydromj/paper/specs", "README.md")
 """What a script may write when asked to: ``--help`` must touch none of it."""
 
@@ -38,10 +40,10 @@ def _stamps() -> dict[Path, int]:
     return {path: path.stat().st_mtime_ns for path in files}
 
 
-@pytest.mark.parametrize("script", sorted(p.name for p in SCRIPTS.glob("*.py")))
+@pytest.mark.parametrize(
+    "script", sorted(p.name for p in SCRIPTS.glob("*.py") if p.name not in HELPERS)
+)
 def test_every_scripts_help_is_its_whole_docstring_and_writes_nothing(script, tmp_path):
-    if script == "script_help.py":  # the shared helpers: imported, not run
-        return
     before = _stamps()
     done = run(script, "--help", cwd=tmp_path)
     assert done.returncode == 0, done.stderr[-2000:]

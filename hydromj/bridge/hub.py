@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
-import hashlib
 import os
 import sys
 import threading
@@ -33,6 +32,7 @@ from pathlib import Path
 import mujoco
 
 from hydromj.bridge import blocks, circuit_blocks
+from hydromj.bridge.compile_cache import callbacks_cache_stamp, library_path
 from hydromj.bridge.structs import struct_layout
 from hydromj.errors import CallbackError
 from hydromj.signals import held_signals
@@ -43,62 +43,6 @@ about 0.3 s), and says so on stderr."""
 QUIET_COMPILE = "HYDROMJ_COMPILE_NOTICE"
 """Set to ``0`` in the environment of processes that should not say it (a sweep's local
 workers: the sweep compiles once in its own process first and says it there)."""
-
-
-def callbacks_cache_stamp() -> str:
-    """What the native callbacks' numba cache is keyed on beyond their sources: this MuJoCo
-    build's struct offsets and the block layout, compiled in as constants."""
-    layout = struct_layout()
-    sources = (
-        Path(blocks.__file__).read_bytes()
-        + Path(blocks.__file__).with_name("chain.py").read_bytes()
-        + Path(blocks.__file__).with_name("circuit_blocks.py").read_bytes()
-        + Path(blocks.__file__).with_name("pointers.py").read_bytes()
-    )
-    digest = hashlib.sha256(sources).hexdigest()[:16]
-    return f"layout {layout.describe() if layout else None} blocks {digest}"
-
-
-def loop_cache_stamp() -> str:
-    """What the compiled tick loop's numba cache is keyed on beyond the hydraulics' sources:
-    the control functions it inlines, the pointer readers and this build's offsets."""
-    from hydromj.bridge.structs import loop_layout
-    from hydromj.control import (
-        base,
-        feedback,
-        impedance_filter,
-        impedance_tick,
-        pd_servo,
-        reduced_model,
-        second_order,
-        trajectories,
-    )
-
-    layout = loop_layout()
-    digest = hashlib.sha256()
-    for module in (base, feedback, impedance_filter, impedance_tick, pd_servo, reduced_model):
-        digest.update(Path(module.__file__).read_bytes())
-    for module in (second_order, trajectories):
-        digest.update(Path(module.__file__).read_bytes())
-    for name in ("pointers.py", "mujoco_c.py", "readings.py"):
-        digest.update(Path(__file__).with_name(name).read_bytes())
-    return f"loop {layout.describe() if layout else None} {digest.hexdigest()[:16]}"
-
-
-def kinematics_cache_stamp() -> str:
-    """What the compiled pose kernel's cache is keyed on beyond its source: the C
-    declarations it calls and the MuJoCo build."""
-    declarations = Path(__file__).with_name("mujoco_c.py").read_bytes()
-    return f"kinematics {mujoco.__version__} {hashlib.sha256(declarations).hexdigest()[:16]}"
-
-
-def cache_is_fresh(module: str, functions: tuple[str, ...], stamp: str) -> bool:
-    """Whether ``functions`` of the compiled module ``module`` of this package (a file name
-    in ``bridge/``) will load from numba's cache under ``stamp``."""
-    from hydromj.hydraulics import compiled
-
-    path = str(Path(__file__).with_name(module))
-    return compiled.cache_is_fresh(path, functions, stamp)
 
 
 def _cache_is_fresh() -> bool:
@@ -289,7 +233,7 @@ class CallbackHub:
         if not blocks.reserved(model):
             raise CallbackError(
                 "the model was not compiled with room for the hydraulic actuator's blocks "
-                "(compile scenes with hydromj.sim.scene.compile_model)"
+                "(compile scenes with hydromj.model.mjcf.compile_model)"
             )
         self.install()
         if layout is None or not layout.matches(model, data):
@@ -348,11 +292,6 @@ def _is_native(callback) -> bool:
     """A C function the callbacks can call: a ctypes function pointer (numba's cfunc
     ``.ctypes`` is one)."""
     return isinstance(callback, ctypes._CFuncPtr)
-
-
-def library_path() -> str:
-    """The wheel's MuJoCo library, the one the bindings loaded."""
-    return os.path.join(os.path.dirname(mujoco.__file__), f"libmujoco.so.{mujoco.__version__}")
 
 
 @cache

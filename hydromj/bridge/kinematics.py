@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numba
 
-from hydromj.bridge.hub import kinematics_cache_stamp
+from hydromj.bridge.compile_cache import kinematics_cache_stamp
 from hydromj.bridge.mujoco_c import mj_kinematics
 from hydromj.hydraulics.compiled import caching, guard_cache
 

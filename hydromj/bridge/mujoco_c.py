@@ -7,7 +7,7 @@ from __future__ import annotations
 from llvmlite import binding
 from numba import types
 
-from hydromj.bridge.hub import library_path
+from hydromj.bridge.compile_cache import library_path
 
 binding.load_library_permanently(library_path())
 

@@ -70,7 +70,7 @@ from hydromj.bridge.circuit_blocks import (
     circuit_check,
     member_size,
 )
-from hydromj.bridge.hub import callbacks_cache_stamp
+from hydromj.bridge.compile_cache import callbacks_cache_stamp
 from hydromj.bridge.mujoco_c import mj_warning
 from hydromj.bridge.pointers import address as _address
 from hydromj.bridge.pointers import f64 as _f64

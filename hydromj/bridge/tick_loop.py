@@ -16,7 +16,7 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
-from hydromj.bridge.hub import loop_cache_stamp
+from hydromj.bridge.compile_cache import loop_cache_stamp
 from hydromj.bridge.mujoco_c import mj_step as _mj_step
 from hydromj.bridge.pointers import f64, float_at, i32, int32_at, word
 from hydromj.bridge.readings import constraint_torque, state_ok

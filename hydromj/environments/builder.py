@@ -24,19 +24,13 @@ from hydromj.environments.brittle_roof import BrittleRoof
 from hydromj.environments.contact import SOLIMP, torsional_contact_parameters
 from hydromj.environments.dressing import dressing
 from hydromj.environments.free_space import FreeSpace
+from hydromj.environments.registry import declared_environment
 from hydromj.environments.spring_paddle import SpringPaddle
 from hydromj.environments.swaying_pole import SwayingPole
 from hydromj.environments.wall import Wall
 from hydromj.errors import SceneError
+from hydromj.model.mjcf import compile_model, included_files, scene_digest, scene_files
 from hydromj.resources import MODELS_DIR, SCENES_DIR
-from hydromj.sim.scene import (
-    Scene,
-    compile_model,
-    included_files,
-    load_scene_text,
-    scene_digest,
-    scene_files,
-)
 
 DEFAULT_MODEL = MODELS_DIR / "sarcos_elbow" / "elbow.xml"
 """The model the built-in scenes include."""
@@ -240,16 +234,11 @@ def write_scene(
     return path
 
 
-def rebuilt_scene(scene: Scene, env: Environment) -> Scene:
-    """``scene`` with ``env`` in place of the environment it was written from, around the
-    same model (compiled from text, never written; named as the scene)."""
-    if scene.environment is None or type(env) is not type(scene.environment):
-        raise SceneError(
-            f"scene {scene.name} was not written from a {env.kind} environment, so its "
-            "environment cannot be rebuilt"
-        )
-    part = model_part_of(scene.path)
-    return load_scene_text(_scene_text(env, scene.name, part, part), scene.path)
+def rebuilt_text(env: Environment, name: str, path: Path) -> str:
+    """The MJCF of the scene file ``path`` (named ``name``) with ``env`` in place of its
+    environment, around the same model part (never written)."""
+    part = model_part_of(path)
+    return _scene_text(env, name, part, part)
 
 
 def builtin_scene_texts(folder: Path = SCENES_DIR) -> dict[str, str]:
@@ -300,14 +289,12 @@ floats exactly; 1e-9 leaves room for the quaternion of an ``euler``)."""
 def _consistency(digest: str, path: Path) -> str | None:
     """What disagrees between the scene at ``path`` (content ``digest``) and the rebuild of
     its environment from its own numbers; None when nothing does."""
-    from hydromj.sim.scene import declared_environment
-
     scene_model = compile_model(path)
     env = declared_environment(scene_model, path.name)
     if env is None:
         return None
     part = model_part_of(path)
-    rebuilt = load_scene_text(_scene_text(env, path.stem, part, part), path).model
+    rebuilt = compile_model(path, _scene_text(env, path.stem, part, part))
     problem = _contact_settings(scene_model, rebuilt)
     if problem is not None:
         return problem
@@ -363,16 +350,16 @@ def _contact_settings(scene_model: mujoco.MjModel, rebuilt: mujoco.MjModel) -> s
     return None
 
 
-def check_environment(scene: Scene) -> None:
+def check_environment(path: Path, environment: Environment) -> None:
     """A scene written from an environment must be what its ``hydromj:environment`` numbers
     build: an edit of a number alone (the contact's solref, a spring, the face's place not
     following) is refused, naming what disagrees."""
-    problem = _consistency(scene_digest(scene.path), scene.path)
+    problem = _consistency(scene_digest(path), path)
     if problem is not None:
-        fields = ", ".join(f"{k}={v:g}" for k, v in scene.environment.fields().items())
+        fields = ", ".join(f"{k}={v:g}" for k, v in environment.fields().items())
         raise SceneError(
-            f"scene {scene.path.name} says it was written from a {scene.environment.kind} "
+            f"scene {path.name} says it was written from a {environment.kind} "
             f"({fields}), but it is not what those numbers build: {problem}. Write "
-            f"it again (hydromj scene new {scene.environment.kind} --set ...), or remove its "
+            f"it again (hydromj scene new {environment.kind} --set ...), or remove its "
             '<text name="hydromj:environment"> to make it a hand-made scene'
         )

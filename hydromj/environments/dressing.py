@@ -9,8 +9,8 @@ import math
 import mujoco
 import numpy as np
 
-from hydromj.sim.circuit_scene import start_pose
-from hydromj.sim.scene import SCENE_CAMERA
+from hydromj.model.camera import SCENE_CAMERA
+from hydromj.model.mjcf import start_pose
 
 CAMERA_FOVY_DEG = 45.0
 """The scene camera's vertical field of view [deg]."""
@@ -28,7 +28,7 @@ FLOOR_GAP_M = 0.05
 
 
 def _home(model: mujoco.MjModel) -> mujoco.MjData:
-    """The model at the pose its runs start from (:func:`~hydromj.sim.circuit_scene.start_pose`),
+    """The model at the pose its runs start from (:func:`~hydromj.model.mjcf.start_pose`),
     its kinematics computed."""
     data = mujoco.MjData(model)
     start_pose(model, data)

@@ -10,14 +10,14 @@ import numpy as np
 import rerun as rr
 
 from hydromj.logging.layout import join
-from hydromj.sim.scene import camera_view, default_camera
+from hydromj.model.camera import camera_view, default_camera
 
 WORLD = "world"
 
 
 def camera_eye(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """How the scene's default camera (:func:`~hydromj.sim.scene.default_camera`) looks at
-    the model's rest pose (:func:`~hydromj.sim.scene.camera_view`); None: it has none."""
+    """How the scene's default camera (:func:`~hydromj.model.camera.default_camera`) looks at
+    the model's rest pose (:func:`~hydromj.model.camera.camera_view`); None: it has none."""
     camera = default_camera(model)
     if camera < 0:
         return None
@@ -122,9 +122,10 @@ def _has_joint_chain(model: mujoco.MjModel, body: int) -> bool:
 def pose_kernel():
     """The compiled pose kernel (compiled the first time, then from numba's disk cache)."""
     from hydromj.bridge import hub
+    from hydromj.bridge.compile_cache import cache_is_fresh, kinematics_cache_stamp
 
     def fresh() -> bool:
-        return hub.cache_is_fresh("kinematics.py", ("body_poses",), hub.kinematics_cache_stamp())
+        return cache_is_fresh("kinematics.py", ("body_poses",), kinematics_cache_stamp())
 
     with hub.compiling(fresh):
         from hydromj.bridge import kinematics

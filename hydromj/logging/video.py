@@ -25,8 +25,8 @@ import numpy as np
 
 from hydromj.errors import ParameterError, RenderError
 from hydromj.logging.layout import QPOS_PREFIX
+from hydromj.model.camera import default_camera
 from hydromj.params import param, validate
-from hydromj.sim.scene import default_camera
 
 PACKAGES = "Debian's libegl1 and libgl1-mesa-dri (MUJOCO_GL=egl), or libosmesa6 (MUJOCO_GL=osmesa)"
 
@@ -143,7 +143,7 @@ def _backend() -> str:
 
 
 def _camera(model: mujoco.MjModel, name: str) -> int | mujoco.MjvCamera:
-    """A named camera's id, the scene's default one (:func:`~hydromj.sim.scene.default_camera`),
+    """A named camera's id, the scene's default one (:func:`~hydromj.model.camera.default_camera`),
     or a free camera framing the model."""
     if name:
         index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from hydromj.design.settled import CONTACT_THRESHOLD_NM
 from hydromj.sim import Result
-from hydromj.sim.settled import CONTACT_THRESHOLD_NM
 
 SETTLED_WINDOW_S = 0.5
 """The last this-many seconds of a run are its settled part [s]."""

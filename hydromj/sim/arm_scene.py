@@ -26,7 +26,6 @@ The task space is the arm's pitch plane: every vane's hinge turns about ±y.
 from __future__ import annotations
 
 import dataclasses
-import re
 from pathlib import Path
 
 import mujoco
@@ -35,12 +34,12 @@ import numpy as np
 from hydromj.arm_params import SurfaceParams
 from hydromj.control.arm_controller import TASK_AXES, check_space
 from hydromj.errors import ParameterError, SceneError
+from hydromj.model.catalog import resolve_scene
+from hydromj.model.mjcf import custom_numbers, custom_text, include_tree
+from hydromj.model.vocabulary import ARM_TEXT
 from hydromj.params import replace_checked
 from hydromj.sim.circuit_scene import CircuitScene, load_circuit_scene
 from hydromj.sim.machine_run import check_waypoints
-from hydromj.sim.scene import _custom_numbers, _custom_text, _include_tree, resolve_scene
-
-ARM_TEXT = "hydromj:arm"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -77,7 +76,7 @@ class ArmScene:
 
 def is_arm_scene(path: Path) -> bool:
     """Whether the scene file at ``path`` (or a file it includes) declares an arm."""
-    files, _ = _include_tree(path)
+    files, _ = include_tree(path)
     return any(
         (text.get("name") or "") == ARM_TEXT for _, root in files for text in root.iter("text")
     )
@@ -136,35 +135,10 @@ def _series(model: mujoco.MjModel, key: str) -> np.ndarray | None:
     return check_waypoints(key, model.numeric_data[start : start + size])
 
 
-def declares_arm(model: mujoco.MjModel) -> bool:
-    """Whether ``model`` declares an arm (``<text name="hydromj:arm">``)."""
-    return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, ARM_TEXT) >= 0
-
-
-def arm_claims(model: mujoco.MjModel, circuit) -> list[str]:
-    """The ``<custom>`` names an arm's loader reads beyond its circuit's
-    (:func:`~hydromj.sim.scene.check_custom_names`): the arm's sensors and space, the task
-    path and forces per axis, the joints' paths, the surface and its fields."""
-    axes = "|".join(TASK_AXES)
-    joints = []
-    for b in circuit.branches:
-        joint = int(model.actuator_trnid[b.member.actuator_id, 0])
-        joints.append(re.escape(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint) or ""))
-    return [
-        ARM_TEXT,
-        f"{ARM_TEXT}:space",
-        f"hydromj:task:({axes})",
-        f"hydromj:force:({axes})",
-        f"hydromj:joint:({'|'.join(joints)})",
-        "hydromj:surface",
-        "hydromj:surface:[^:]+",
-    ]
-
-
 def arm_from_circuit(scene: CircuitScene) -> ArmScene:
     """The arm a checked circuit scene declares; :class:`SceneError` names what is missing."""
     model = scene.model
-    declared = (_custom_text(model, ARM_TEXT) or "").split()
+    declared = (custom_text(model, ARM_TEXT) or "").split()
     if len(declared) not in (3, 4, 5):
         raise SceneError(
             f'scene {scene.name}: <text name="{ARM_TEXT}"> must give "TASK_SITE FORCE_SENSOR '
@@ -220,7 +194,7 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
         dofs.append(int(model.jnt_dofadr[joint]))
         qadrs.append(int(model.jnt_qposadr[joint]))
     _check_tool_below(model, tool, joints)
-    space = (_custom_text(model, f"{ARM_TEXT}:space") or "joint").strip()
+    space = (custom_text(model, f"{ARM_TEXT}:space") or "joint").strip()
     try:
         check_space(space)
         task = {a: w for a in TASK_AXES if (w := _series(model, f"hydromj:task:{a}")) is not None}
@@ -231,7 +205,7 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
     except ParameterError as exc:
         raise SceneError(f"scene {scene.name}: {exc}") from None
     surface_geom, surface = -1, SurfaceParams()
-    surface_name = (_custom_text(model, "hydromj:surface") or "").strip()
+    surface_name = (custom_text(model, "hydromj:surface") or "").strip()
     if surface_name:
         surface_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, surface_name)
         if surface_geom < 0:
@@ -243,7 +217,7 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
                 "friction rows the normal force is no longer K pen"
             )
         try:
-            surface = replace_checked(surface, _custom_numbers(model, "hydromj:surface:"))
+            surface = replace_checked(surface, custom_numbers(model, "hydromj:surface:"))
         except ParameterError as exc:
             raise SceneError(f"scene {scene.name}: {exc}") from None
     return ArmScene(

@@ -19,7 +19,8 @@ from hydromj.bridge.circuit_blocks import CircuitSpec
 from hydromj.bridge.readings import circuit_state_ok, pressure_problem, proof_problem
 from hydromj.errors import DivergenceError, ParameterError
 from hydromj.hydraulics.circuit_layout import CAP_PRESSURE, ROD_PRESSURE, SPOOL_POSITION
-from hydromj.sim.circuit_scene import CircuitScene, check_circuit_step, extensions, start_pose
+from hydromj.model.mjcf import start_pose
+from hydromj.sim.circuit_scene import CircuitScene, check_circuit_step, extensions
 
 
 class CircuitPlant:
@@ -55,7 +56,7 @@ class CircuitPlant:
         self.reset()
 
     def reset(self, chamber_pa: float | None = None) -> None:
-        """Back to the run's start pose at rest (:func:`~hydromj.sim.circuit_scene.start_pose`),
+        """Back to the run's start pose at rest (:func:`~hydromj.model.mjcf.start_pose`),
         the circuit's activation as
         :meth:`~hydromj.bridge.circuit_blocks.CircuitSpec.initial_activation` says."""
         start_pose(self.model, self.data)

@@ -196,7 +196,8 @@ def simulate_machine(
         rotor_slot,
     )
     from hydromj.hydraulics.circuit_rotor import circuit_shaft_torque
-    from hydromj.sim.circuit_scene import extensions, start_pose
+    from hydromj.model.mjcf import start_pose
+    from hydromj.sim.circuit_scene import extensions
 
     model = unactuated(model)
     data = mujoco.MjData(model)

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import re
 from pathlib import Path
 
 import mujoco
@@ -44,21 +43,24 @@ from hydromj.bridge.circuit_blocks import (
 from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics.circuit_layout import BRANCH_STATES, FOLDED_BRANCH_STATES
+from hydromj.model.catalog import resolve_scene
+from hydromj.model.mjcf import (
+    check_radians,
+    compile_model,
+    custom_numbers,
+    custom_text,
+    include_tree,
+    start_pose,
+)
+from hydromj.model.vocabulary import check_custom_names, circuit_claims
 from hydromj.params import RotorParams, field_names, is_flag, replace_checked
 from hydromj.presets import circuit_preset
 from hydromj.sim.scene import (
     ROTOR_KEY,
     ROTOR_STEP_LIMIT,
-    _check_radians,
-    _custom_numbers,
-    _custom_text,
-    _include_tree,
     actuator_rotor,
     check_callback_settings,
-    check_custom_names,
     check_valve_settings,
-    compile_model,
-    resolve_scene,
 )
 
 FRICTION_STEP_LIMIT = 1.0
@@ -85,51 +87,21 @@ class CircuitScene:
     timestep_declared: bool
 
 
-def is_circuit_scene(path: Path) -> bool:
-    """Whether the scene file at ``path`` (or a file it includes) declares a circuit's supply
-    (``<text name="hydromj:..." data="supply PRESET"/>``)."""
-    files, _ = _include_tree(path)
-    return any(
-        (text.get("data") or "").split()[:1] == ["supply"]
-        and (text.get("name") or "").startswith("hydromj:")
-        for _, root in files
-        for text in root.iter("text")
-    )
-
-
 def load_circuit_scene(name_or_path: str | Path) -> CircuitScene:
     """Find, compile and check a model with a circuit; :class:`SceneError` names what is
     wrong."""
     path = resolve_scene(name_or_path)
-    files, declared = _include_tree(path)
-    _check_radians(files)
+    files, declared = include_tree(path)
+    check_radians(files)
     model = compile_model(path)
     if not math.isfinite(model.opt.timestep) or model.opt.timestep <= 0:
         raise SceneError(f"scene {path.name}: timestep must be positive")
     circuit = circuit_from_model(model)
-    from hydromj.sim.arm_scene import arm_claims, declares_arm
+    from hydromj.model.vocabulary import arm_claims, declares_arm
 
     claims = circuit_claims(circuit) + (arm_claims(model, circuit) if declares_arm(model) else [])
     check_custom_names(model, claims, path.name)
     return CircuitScene(path.stem, path, model, circuit, declared)
-
-
-def circuit_claims(circuit: CircuitSpec) -> list[str]:
-    """The ``<custom>`` names a circuit scene's loader reads
-    (:func:`~hydromj.sim.scene.check_custom_names`): the supply's kind and fields, each
-    branch's kind, its actuator's, valve's and rotor's fields and its waypoints."""
-    supply = re.escape(circuit.supply_member.name)
-    claims = ["hydromj:description", f"hydromj:{supply}", f"hydromj:{supply}:[^:]+"]
-    for b in circuit.branches:
-        name = re.escape(b.member.name)
-        claims += [
-            f"hydromj:{name}",
-            f"hydromj:{name}:{b.actuator.kind}:[^:]+",
-            f"hydromj:{name}:valve:[^:]+",
-            f"hydromj:{name}:rotor:[^:]+",
-            f"hydromj:waypoints:{name}",
-        ]
-    return claims
 
 
 def _member(model: mujoco.MjModel, i: int) -> CircuitMember:
@@ -140,7 +112,7 @@ def _member(model: mujoco.MjModel, i: int) -> CircuitMember:
 def _overrides(model: mujoco.MjModel, prefix: str, cls: type) -> dict[str, float | bool]:
     """The numeric overrides under ``prefix`` for the fields of ``cls`` (flags as 0 or 1)."""
     changes: dict[str, float | bool] = {}
-    for key, value in _custom_numbers(model, prefix).items():
+    for key, value in custom_numbers(model, prefix).items():
         if ":" in key:
             continue  # a nested group's (cylinder:, valve:)
         if key in field_names(cls) and is_flag(cls, key):
@@ -209,7 +181,7 @@ def _branch_rotor(model: mujoco.MjModel, i: int, name: str, kind: str) -> RotorP
     ``hydromj:ACTUATOR:rotor:FIELD``, :class:`~hydromj.params.RotorParams`), else None; a
     cylinder declaring one is refused."""
     if kind != "vane":
-        if _custom_numbers(model, f"hydromj:{name}:{ROTOR_KEY}"):
+        if custom_numbers(model, f"hydromj:{name}:{ROTOR_KEY}"):
             raise SceneError(
                 f"cylinder {name!r} declares a rotor (hydromj:{name}:rotor:...): only a vane "
                 "folds its rotor and shaft into the circuit's block"
@@ -236,7 +208,7 @@ def circuit_from_model(model: mujoco.MjModel) -> CircuitSpec:
             continue
         member = _member(model, i)
         name = member.name
-        words = (_custom_text(model, f"hydromj:{name}") or "").split()
+        words = (custom_text(model, f"hydromj:{name}") or "").split()
         if not words:
             raise SceneError(
                 f"actuator {name!r} (dyntype user) names no hydraulic kind: add <custom><text "
@@ -306,20 +278,6 @@ UNITS = {
     },
 }
 """How each actuator kind speaks: its position's and force's units, and its mounting field."""
-
-
-START_KEY = "home"
-"""A keyframe of this name, if the model has one, gives the pose a run starts from (its
-``qpos``, at rest); else MuJoCo's ``qpos0``."""
-
-
-def start_pose(model: mujoco.MjModel, data: mujoco.MjData) -> None:
-    """Reset ``data`` to where a run starts: at rest, in the ``home`` keyframe's pose if the
-    model has one (:data:`START_KEY`), else at ``qpos0``."""
-    mujoco.mj_resetData(model, data)
-    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, START_KEY)
-    if key >= 0:
-        data.qpos[:] = model.key_qpos[key]
 
 
 def extensions(model: mujoco.MjModel, data: mujoco.MjData, spec: CircuitSpec) -> np.ndarray:

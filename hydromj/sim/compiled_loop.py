@@ -66,9 +66,9 @@ def refusal(plant: MujocoPlant, controller: object) -> str | None:
 
 def _cache_is_fresh() -> bool:
     """Whether the compiled loop will load from numba's cache (no compile)."""
-    from hydromj.bridge import hub
+    from hydromj.bridge.compile_cache import cache_is_fresh, loop_cache_stamp
 
-    return hub.cache_is_fresh("tick_loop.py", ("run_ticks",), hub.loop_cache_stamp())
+    return cache_is_fresh("tick_loop.py", ("run_ticks",), loop_cache_stamp())
 
 
 @cache

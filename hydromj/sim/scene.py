@@ -21,42 +21,33 @@ on the elbow, so an environment made of plain bodies and geoms needs no extra na
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import math
-import re
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from hydromj.bridge import ActuatorSpec, blocks
-from hydromj.bridge.hub import python_callback_message, python_callbacks
+from hydromj.bridge import ActuatorSpec
 from hydromj.environments.base import Environment
-from hydromj.environments.registry import environment_from
+from hydromj.environments.builder import check_environment, rebuilt_text
+from hydromj.environments.registry import declared_environment
 from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics.layout import N_ROTOR_STATES, N_STATES
+from hydromj.model.catalog import resolve_scene
+from hydromj.model.mjcf import (
+    check_radians,
+    compile_model,
+    custom_numbers,
+    custom_text,
+    include_tree,
+)
+from hydromj.model.vocabulary import check_custom_names, elbow_claims
 from hydromj.params import HydraulicParams, RotorParams, field_names, replace_checked
 from hydromj.presets import preset
-from hydromj.resources import SCENES_DIR
 
 ELBOW_JOINT = "elbow"
 DEFAULT_SCENE = "torsional_wall"
-SCENE_CAMERA = "scene"
-"""The camera a written scene frames its joint and environment with: renders, the viewer and
-the recording's 3D view look through it by default."""
-
-
-@dataclasses.dataclass(frozen=True)
-class SceneInfo:
-    """A built-in scene: its name, file, one-line description and kind (``"elbow"``: the
-    impedance-controlled elbow; ``"circuit"``: a model with a hydraulic circuit)."""
-
-    name: str
-    path: Path
-    description: str
-    kind: str = "elbow"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -73,17 +64,6 @@ class Scene:
     environment: Environment | None = None  # what it was built from (None: hand-made)
 
 
-def _description(path: Path) -> str:
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError:
-        return "(malformed XML)"
-    for text in root.iter("text"):
-        if text.get("name") == "hydromj:description":
-            return text.get("data", "")
-    return ""
-
-
 def start_angle(scene: Scene) -> float:
     """The elbow's angle where its runs start [rad]: the ``home`` keyframe's, else qpos0's
     (:meth:`~hydromj.sim.mujoco_plant.MujocoPlant.reset`)."""
@@ -92,240 +72,16 @@ def start_angle(scene: Scene) -> float:
     return float(qpos[scene.elbow_qpos_adr])
 
 
-def builtin_scenes(kind: str | None = None) -> list[SceneInfo]:
-    """The scenes shipped in ``scenes/``, sorted by name (of one ``kind`` if given)."""
-    from hydromj.sim.circuit_scene import is_circuit_scene
-
-    found = [
-        SceneInfo(p.stem, p, _description(p), "circuit" if is_circuit_scene(p) else "elbow")
-        for p in sorted(SCENES_DIR.glob("*.xml"))
-    ]
-    return [s for s in found if kind is None or s.kind == kind]
-
-
-def resolve_scene(name_or_path: str | Path) -> Path:
-    """A built-in scene name or a path to an MJCF file -> an existing file path."""
-    candidate = Path(name_or_path)
-    if candidate.suffix == "" and (SCENES_DIR / f"{candidate}.xml").is_file():
-        return SCENES_DIR / f"{candidate}.xml"
-    if candidate.is_file():
-        return candidate.resolve()
-    names = ", ".join(s.name for s in builtin_scenes())
-    raise SceneError(f"scene {str(name_or_path)!r} not found: not a built-in ({names}) nor a file")
-
-
-def _include_tree(path: Path) -> tuple[list[tuple[Path, ET.Element]], bool]:
-    """Every file of the scene and its parsed root, the main one first, with includes
-    resolved as MuJoCo resolves them (relative to the main file's folder, however deeply
-    nested), and whether any of them sets ``<option timestep>``."""
-    folder = path.parent
-    files: list[tuple[Path, ET.Element]] = []
-    seen: set[Path] = set()
-    pending = [path]
-    while pending:
-        current = pending.pop(0)
-        if current in seen:
-            continue
-        seen.add(current)
-        try:
-            root = ET.parse(current).getroot()
-        except ET.ParseError as exc:
-            raise SceneError(f"scene file {current.name} is not well-formed XML: {exc}") from None
-        except OSError as exc:
-            raise SceneError(f"scene file {current} cannot be read: {exc.strerror}") from None
-        files.append((current, root))
-        pending += [(folder / i.get("file", "")).resolve() for i in root.iter("include")]
-    declared = any(o.get("timestep") is not None for _, root in files for o in root.iter("option"))
-    return files, declared
-
-
-def _check_radians(files: list[tuple[Path, ET.Element]]) -> None:
-    """Every file declares radians and none degrees: a file written for degrees and included
-    into a radian scene would be read wrongly (MuJoCo's compiler setting is global)."""
-    for path, root in files:
-        for compiler in root.iter("compiler"):
-            angle = compiler.get("angle", "degree")
-            if angle != "radian":
-                raise SceneError(
-                    f'{path.name}: <compiler angle="{angle}"> found; hydromj scenes use '
-                    '<compiler angle="radian"/> in every file'
-                )
-        if not any(c.get("angle") == "radian" for c in root.iter("compiler")):
-            raise SceneError(
-                f'{path.name}: missing <compiler angle="radian"/> (MJCF defaults to degrees)'
-            )
-
-
-def scene_files(path: Path, _seen: frozenset[Path] = frozenset()) -> list[Path]:
-    """The scene file, every file it includes, every asset file they name (meshes, height
-    fields, textures, skins) and every sub-model ``<asset><model file=...>`` loads for an
-    ``<attach>``, with that model's own files, as MuJoCo finds them (main file first)."""
-    tree = _include_tree(path)[0]
-    folders = {"meshdir": "", "texturedir": ""}
-    for _, root in tree:
-        for compiler in root.iter("compiler"):
-            asset = compiler.get("assetdir")
-            for name in folders:
-                folders[name] = compiler.get(name, asset if asset is not None else folders[name])
-    assets = []
-    for _, root in tree:
-        for element in root.iter():
-            file = element.get("file")
-            if element.tag in ASSET_TAGS and file:
-                kind = "texturedir" if element.tag == "texture" else "meshdir"
-                assets.append((path.parent / folders[kind] / file).resolve())
-    models = []
-    for _, root in tree:
-        for asset in root.iter("asset"):
-            for model in asset.iter("model"):
-                file = (path.parent / model.get("file", "")).resolve()
-                if model.get("file") and file not in _seen and file.is_file():
-                    models += scene_files(file, _seen | {path.resolve(), file})
-    return [p for p, _ in tree] + assets + models
-
-
-ASSET_TAGS = ("mesh", "hfield", "texture", "skin")
-"""MJCF elements whose ``file`` names an asset the compiled model is made of."""
-
-
-def scene_digest(path: Path) -> str:
-    """A hash of the content of a scene file and of everything it includes or loads (hex):
-    an edit to any of them changes it; moving the files does not."""
-    digest = hashlib.sha256()
-    for file in scene_files(path):
-        try:
-            content = file.read_bytes()
-        except OSError:
-            content = b"<missing>"
-        digest.update(len(content).to_bytes(8, "little") + content)
-    return digest.hexdigest()
-
-
-def included_files(path: Path) -> list[Path]:
-    """The files a scene file includes directly, as absolute paths (as MuJoCo finds them)."""
-    root = ET.parse(path).getroot()
-    return [(path.parent / i.get("file", "")).resolve() for i in root.iter("include")]
-
-
-def compile_model(path: Path, text: str | None = None) -> mujoco.MjModel:
-    """Compile an MJCF file, or ``text`` standing for it, with room for the hydraulic
-    actuator's blocks (:func:`hydromj.bridge.blocks.reserve`); SceneError on failure, or
-    when MuJoCo compiled it in degrees (its compiler setting is what counts, whichever file
-    said it)."""
-    try:
-        if text is not None:
-            spec = mujoco.MjSpec.from_string(text)
-        else:
-            spec = mujoco.MjSpec.from_file(str(path))
-        if spec.compiler.degree:
-            raise SceneError(
-                f"scene {path.name}: MuJoCo compiles it in degrees (a file it includes says "
-                '<compiler angle="degree">, or none says radian); hydromj scenes use '
-                '<compiler angle="radian"/>'
-            )
-        blocks.reserve(spec)
-        return spec.compile()
-    except ValueError as exc:
-        message = str(exc).strip().splitlines()
-        if "Python exception" in str(exc) and python_callbacks():
-            raise SceneError(
-                f"scene {path.name} does not compile: {python_callback_message(python_callbacks())}"
-            ) from None
-        raise SceneError(f"scene {path.name} does not compile: {' '.join(message[:2])}") from None
-
-
-def default_camera(model: mujoco.MjModel) -> int:
-    """The camera a scene is seen through unless another is asked: :data:`SCENE_CAMERA`, else
-    the first camera, else -1 (none: a free camera framing the model)."""
-    index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, SCENE_CAMERA)
-    if index >= 0:
-        return index
-    return 0 if model.ncam else -1
-
-
-def camera_view(
-    model: mujoco.MjModel, data: mujoco.MjData, camera: int
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """How ``camera`` looks at the data's pose (its kinematics and cameras computed): its
-    position, the point of its line of sight nearest the model's centre, and its up
-    direction [m, world frame]."""
-    eye = data.cam_xpos[camera].copy()
-    axes = data.cam_xmat[camera].reshape(3, 3)
-    forward = -axes[:, 2]  # a camera looks along its -z
-    distance = max(float(forward @ (model.stat.center - eye)), 0.1)
-    return eye, eye + distance * forward, axes[:, 1].copy()
-
-
-def _custom_text(model: mujoco.MjModel, name: str) -> str | None:
-    index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, name)
-    if index < 0:
-        return None
-    start = model.text_adr[index]
-    return bytes(model.text_data[start : start + model.text_size[index]]).rstrip(b"\0").decode()
-
-
-def _custom_numbers(model: mujoco.MjModel, prefix: str) -> dict[str, float]:
-    """The one-valued ``<numeric>`` entries named ``prefix``KEY, by KEY; one holding another
-    number of values is refused (its first was taken, the rest dropped)."""
-    numbers = {}
-    for i in range(model.nnumeric):
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_NUMERIC, i) or ""
-        if name.startswith(prefix):
-            if model.numeric_size[i] != 1:
-                raise SceneError(
-                    f'<numeric name="{name}"> holds {model.numeric_size[i]} values where one '
-                    "number is meant"
-                )
-            numbers[name[len(prefix) :]] = float(model.numeric_data[model.numeric_adr[i]])
-    return numbers
-
-
-CUSTOM_PREFIX = "hydromj:"
-"""What every ``<custom>`` entry hydromj reads is named after."""
-
-
-def check_custom_names(model: mujoco.MjModel, claims: Sequence[str], scene: str) -> None:
-    """Every ``<numeric>`` and ``<text>`` named ``hydromj:...`` is one the scene's loader
-    reads (``claims``: regular expressions a whole name must match); one that matches none
-    is refused, with what the scene takes (a misspelled name was dropped in silence, where a
-    misspelled field is refused)."""
-    patterns = [re.compile(claim) for claim in claims]
-    for kind in (mujoco.mjtObj.mjOBJ_NUMERIC, mujoco.mjtObj.mjOBJ_TEXT):
-        count = model.nnumeric if kind == mujoco.mjtObj.mjOBJ_NUMERIC else model.ntext
-        for i in range(count):
-            name = mujoco.mj_id2name(model, kind, i) or ""
-            if name.startswith(CUSTOM_PREFIX) and not any(p.fullmatch(name) for p in patterns):
-                tag = "numeric" if kind == mujoco.mjtObj.mjOBJ_NUMERIC else "text"
-                readable = ", ".join(claim.replace("[^:]+", "FIELD") for claim in claims)
-                raise SceneError(
-                    f'scene {scene}: <{tag} name="{name}"> names nothing hydromj reads here '
-                    f"(this scene takes {readable})"
-                )
-
-
-def elbow_claims(actuator_name: str) -> list[str]:
-    """The ``<custom>`` names an elbow scene's loader reads (:func:`check_custom_names`)."""
-    name = re.escape(actuator_name)
-    return [
-        "hydromj:description",
-        "hydromj:environment",
-        "hydromj:environment:[^:]+",
-        f"hydromj:{name}",
-        f"hydromj:{name}:[^:]+",
-        f"hydromj:{name}:rotor:[^:]+",
-    ]
-
-
 def environment_numbers(scene: Scene) -> dict[str, float]:
     """What a scene declares about its environment in ``<numeric
     name="hydromj:environment:KEY">`` (e.g. ``angle_rad``, ``stiffness_nm_rad``); empty if
     nothing. These feed analytic references, not the physics."""
-    return _custom_numbers(scene.model, "hydromj:environment:")
+    return custom_numbers(scene.model, "hydromj:environment:")
 
 
 def actuator_params(model: mujoco.MjModel, actuator_name: str) -> HydraulicParams:
     """The preset named by the model for this actuator, with the model's numeric overrides."""
-    preset_name = _custom_text(model, f"hydromj:{actuator_name}")
+    preset_name = custom_text(model, f"hydromj:{actuator_name}")
     if preset_name is None:
         raise SceneError(
             f"actuator {actuator_name!r} names no parameter preset: add <custom><text "
@@ -333,7 +89,7 @@ def actuator_params(model: mujoco.MjModel, actuator_name: str) -> HydraulicParam
         )
     overrides = {
         key: value
-        for key, value in _custom_numbers(model, f"hydromj:{actuator_name}:").items()
+        for key, value in custom_numbers(model, f"hydromj:{actuator_name}:").items()
         if not key.startswith(ROTOR_KEY)
     }
     try:
@@ -359,7 +115,7 @@ def actuator_rotor(
     are the elbow's (:data:`N_STATES`, :data:`N_ROTOR_STATES`); a circuit's vane passes its
     own."""
     prefix = f"hydromj:{actuator_name}:{ROTOR_KEY}"
-    numbers = _custom_numbers(model, prefix)
+    numbers = custom_numbers(model, prefix)
     fields = field_names(RotorParams)
     where = f'<numeric name="{prefix}FIELD" data="..."/>'
     if actdim == plain_states:
@@ -538,29 +294,26 @@ def check_actuator_params(scene: Scene, params: HydraulicParams) -> None:
     _check_vane_travel(scene.model, scene.actuator.joint_id, params, "these hydraulics")
 
 
-def declared_environment(model: mujoco.MjModel, name: str) -> Environment | None:
-    """The environment a scene says it was built from (``hydromj:environment``), or None
-    for a hand-made one."""
-    kind = _custom_text(model, "hydromj:environment")
-    if kind is None:
-        return None
-    try:
-        return environment_from(kind, _custom_numbers(model, "hydromj:environment:"))
-    except ParameterError as exc:
-        raise SceneError(f"scene {name}: environment: {exc}") from None
-
-
 def load_scene(name_or_path: str | Path) -> Scene:
     """Find, compile and check a scene; :class:`SceneError` names what is wrong."""
     path = resolve_scene(name_or_path)
-    files, declared = _include_tree(path)
-    _check_radians(files)
+    files, declared = include_tree(path)
+    check_radians(files)
     scene = _checked(path, compile_model(path), declared)
     if scene.environment is not None:
-        from hydromj.environments.builder import check_environment
-
-        check_environment(scene)
+        check_environment(scene.path, scene.environment)
     return scene
+
+
+def rebuilt_scene(scene: Scene, env: Environment) -> Scene:
+    """``scene`` with ``env`` in place of the environment it was written from, around the
+    same model (compiled from text, never written; named as the scene)."""
+    if scene.environment is None or type(env) is not type(scene.environment):
+        raise SceneError(
+            f"scene {scene.name} was not written from a {env.kind} environment, so its "
+            "environment cannot be rebuilt"
+        )
+    return load_scene_text(rebuilt_text(env, scene.name, scene.path), scene.path)
 
 
 def load_scene_text(text: str, path: Path) -> Scene:
@@ -573,11 +326,11 @@ def load_scene_text(text: str, path: Path) -> Scene:
     files = [(path, root)]
     declared = False
     for include in root.iter("include"):
-        tree, found = _include_tree((path.parent / include.get("file", "")).resolve())
+        tree, found = include_tree((path.parent / include.get("file", "")).resolve())
         files += tree
         declared |= found
     declared |= any(o.get("timestep") is not None for o in root.iter("option"))
-    _check_radians(files)
+    check_radians(files)
     return _checked(path, compile_model(path, text), declared)
 
 

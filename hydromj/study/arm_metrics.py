@@ -99,9 +99,9 @@ def arm_metrics(run: ArmRun, result: Result) -> dict[str, Any]:
 
 
 def rule_metrics(build) -> dict[str, Any]:
-    """The design rule's verdict (:func:`~hydromj.sim.arm_design.arm_loop_verdict`) at the
+    """The design rule's verdict (:func:`~hydromj.design.arm.arm_loop_verdict`) at the
     end of the pressing plateau of a fresh run from ``build()``; empty fields without one."""
-    from hydromj.sim.arm_design import arm_loop_verdict
+    from hydromj.design.arm import arm_loop_verdict
 
     run = build()
     plateau = pressing_plateau(run)

@@ -10,10 +10,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from hydromj.control.design import design_contact, settled_contact_torque
+from hydromj.design.settled import judge_settled
 from hydromj.errors import HydromjError
 from hydromj.paper.metrics import contact
 from hydromj.sim.recorder import Result
-from hydromj.sim.settled import judge_settled
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
     from hydromj.spec import RunSpec
@@ -145,7 +145,7 @@ def run_metrics(spec: RunSpec, result: Result) -> dict[str, Any]:
     if analytic > 0 and math.isfinite(row["settled_torque_nm"]):
         row["settled_torque_error"] = (row["settled_torque_nm"] - analytic) / analytic
     row["eq18_holds"] = bool(design_contact(spec.impedance, stiffness, stiffness).non_oscillatory)
-    from hydromj.sim.full_loop import full_loop_verdict
+    from hydromj.design.judge import full_loop_verdict
 
     try:  # a point with no contact is a verdict too (infeasible, its reason)
         verdict = full_loop_verdict(spec)

@@ -21,7 +21,7 @@ if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
 
 
 def _row(label: str, spec: RunSpec, result) -> dict[str, Any]:
-    from hydromj.sim.full_loop import hand_built_verdict
+    from hydromj.design.full_loop import hand_built_verdict
 
     row = {"point": label, **run_metrics(spec, result)}  # the rule's verdict among them
     settled = row["settled_torque_nm"]
@@ -72,7 +72,7 @@ def _row(label: str, spec: RunSpec, result) -> dict[str, Any]:
 def linear_state(row: dict[str, Any]) -> str:
     """The verdict of the rule's linear loop alone at a metrics row (its kick set aside);
     empty where the rule did not judge the point."""
-    from hydromj.sim.full_loop import linear_state as loop_state
+    from hydromj.design.full_loop import linear_state as loop_state
 
     state = row["full_loop_state"]
     if state == "":

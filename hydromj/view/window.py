@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 
 from hydromj.errors import ViewerError
-from hydromj.sim.scene import camera_view, default_camera
+from hydromj.model.camera import camera_view, default_camera
 from hydromj.view.overlay import keys_text
 
 KEYS = keys_text()
@@ -49,7 +49,7 @@ def aim_like(
 ) -> None:
     """Point the viewer's free camera as the scene's ``camera`` looks (the mouse still turns
     it): the same direction, turning about the point of its line of sight nearest the
-    model's centre (:func:`~hydromj.sim.scene.camera_view`), from :data:`ZOOM_OUT` times as
+    model's centre (:func:`~hydromj.model.camera.camera_view`), from :data:`ZOOM_OUT` times as
     far."""
     eye, target, _ = camera_view(model, data, camera)
     sight = target - eye

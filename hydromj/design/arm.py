@@ -9,7 +9,7 @@ the contact as MuJoCo's solver makes it. The rule differences that map centrally
 code a run runs, in joint or task space, for N joints), finds the settled contact as its
 fixed point (Newton from the run's state at the settling time), and judges the Jacobian's
 eigenvalues there: stable when all lie inside the unit circle, *smooth* when every
-oscillatory mode is also damped by :data:`~hydromj.sim.full_loop.DAMPING_FLOOR`.
+oscillatory mode is also damped by :data:`~hydromj.design.full_loop.DAMPING_FLOOR`.
 
 It speaks for small motions about a held contact: contact loss, the valves' current limit
 and the spools' stroke are where a large motion leaves it.
@@ -24,10 +24,10 @@ import math
 import numpy as np
 
 from hydromj.control.impedance_tick import S_SIZE, S_STARTED
+from hydromj.design.full_loop import DAMPING_FLOOR
 from hydromj.errors import HydromjError, InfeasibleError
 from hydromj.hydraulics.circuit_layout import ROTOR_POSITION, ROTOR_RATE
 from hydromj.sim.arm_run import ArmRun
-from hydromj.sim.full_loop import DAMPING_FLOOR
 
 AVERAGED_S = 0.1
 """Newton starts from the loop's state averaged over the last this of the run (the same

@@ -21,11 +21,11 @@ import mujoco
 import numpy as np
 
 from hydromj.control.trajectories import settled_time_s
+from hydromj.design.full_loop import LoopVerdict, infeasible_verdict, settled_torque, verdict
+from hydromj.design.kick import STATE_SIGNATURE, Kick, friction_margin, kick_settled, place
+from hydromj.design.settled import CONTACT_THRESHOLD_NM
 from hydromj.errors import HydromjError
 from hydromj.hydraulics.layout import ROTOR_SPEED
-from hydromj.sim.full_loop import LoopVerdict, infeasible_verdict, settled_torque, verdict
-from hydromj.sim.kick import STATE_SIGNATURE, Kick, friction_margin, kick_settled, place
-from hydromj.sim.settled import CONTACT_THRESHOLD_NM
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
     from hydromj.spec import RunSpec
@@ -209,7 +209,7 @@ class SettledState:
 def settled_state(spec: RunSpec, start: np.ndarray | None = None) -> SettledState | None:
     """The fixed point of ``spec``'s tick map, as :func:`mujoco_loop_point` finds it (None
     if Newton converges from no start): for kicking the settled contact in variants of the
-    scene (:func:`hydromj.sim.kick.kick_settled`)."""
+    scene (:func:`hydromj.design.kick.kick_settled`)."""
     tick = _Tick(spec)
     try:
         z = _settled_state(tick, spec, start)
@@ -224,7 +224,7 @@ def mujoco_loop_point(
     """The linearised loop of ``spec`` as it runs in MuJoCo, about its settled state, and
     that state (``start``: a neighbouring point's, to begin Newton from: a search's next
     point then costs a few differenced Jacobians). ``kick``: the settled contact is also
-    kicked in the scene with every relay in place (:mod:`hydromj.sim.kick`), which decides
+    kicked in the scene with every relay in place (:mod:`hydromj.design.kick`), which decides
     whether it rings (about 0.3 s more: docs/timings.json)."""
     tick = _Tick(spec)
     try:

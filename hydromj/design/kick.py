@@ -1,12 +1,12 @@
 """The settled contact kicked: the design rule's check of what its linear loop leaves out.
 
-The linearised loop (:mod:`hydromj.sim.linearise`) says whether small motions about the
+The linearised loop (:mod:`hydromj.design.linearise`) says whether small motions about the
 settled contact grow. It leaves out three relays with no linear twin: the torque motor's play
 (±0.01 A), the joints' Coulomb friction (with the feed-forward's term for it) and the
 valve current's limit; and the valve's flow law beyond its tangent. Here the scene itself
 (every one of them in place) starts at the loop's settled state, the link's speed is kicked,
 and the contact is judged over its last second as a run's settled contact is judged
-(:func:`hydromj.sim.settled.judge_settled`):
+(:func:`hydromj.design.settled.judge_settled`):
 
 - a lightly damped or unstable linear mode that dies in the play and the friction is
   *quiet*: the contact holds still;
@@ -29,11 +29,11 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
+from hydromj.design.settled import judge_settled
 from hydromj.errors import HydromjError
-from hydromj.sim.settled import judge_settled
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
-    from hydromj.sim.linearise import SettledState
+    from hydromj.design.linearise import SettledState
     from hydromj.spec import RunSpec
 
 KICK_FRACTIONS = (0.05, 1.0)
@@ -136,7 +136,7 @@ def kick_settled(
     spec: RunSpec, settled: SettledState, friction_scale: float = 1.0
 ) -> tuple[Kick, ...]:
     """``spec``'s scene, every relay in place, kicked at each of :func:`kick_speeds` from
-    its ``settled`` state (:func:`hydromj.sim.linearise.settled_state`), the setpoints held
+    its ``settled`` state (:func:`hydromj.design.linearise.settled_state`), the setpoints held
     where it settled. ``friction_scale`` scales the joints' Coulomb friction (0: none; the
     feed-forward keeps its term either way): to measure what that relay does."""
     with spec.build() as sim:

@@ -18,15 +18,8 @@ from hydromj.control.design import (
     predicted_contact,
 )
 from hydromj.control.impedance_filter import ImpedanceParams
-from hydromj.sim.full_loop import (
-    DAMPING_FLOOR,
-    RANGE_POINTS,
-    Contact,
-    FullLoopDesign,
-    LoopVerdict,
-    full_loop_design,
-    range_wording,
-)
+from hydromj.design.full_loop import DAMPING_FLOOR, Contact, LoopVerdict
+from hydromj.design.judge import RANGE_POINTS, FullLoopDesign, full_loop_design, range_wording
 from hydromj.sim.scene import start_angle
 from hydromj.units import LB_IN_NM
 

@@ -1,0 +1,97 @@
+"""The ``<custom>`` vocabulary: the ``hydromj:...`` names each loader reads, and the check that
+a scene names nothing else (a misspelled name is refused, never dropped in silence)."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import mujoco
+
+from hydromj.control.arm_controller import TASK_AXES
+from hydromj.errors import SceneError
+
+if TYPE_CHECKING:
+    from hydromj.bridge.circuit_blocks import CircuitSpec
+
+ARM_TEXT = "hydromj:arm"
+"""The ``<text>`` that declares an arm: its task site and wrist sensors."""
+
+CUSTOM_PREFIX = "hydromj:"
+"""What every ``<custom>`` entry hydromj reads is named after."""
+
+
+def check_custom_names(model: mujoco.MjModel, claims: Sequence[str], scene: str) -> None:
+    """Every ``<numeric>`` and ``<text>`` named ``hydromj:...`` is one the scene's loader
+    reads (``claims``: regular expressions a whole name must match); one that matches none
+    is refused, with what the scene takes (a misspelled name was dropped in silence, where a
+    misspelled field is refused)."""
+    patterns = [re.compile(claim) for claim in claims]
+    for kind in (mujoco.mjtObj.mjOBJ_NUMERIC, mujoco.mjtObj.mjOBJ_TEXT):
+        count = model.nnumeric if kind == mujoco.mjtObj.mjOBJ_NUMERIC else model.ntext
+        for i in range(count):
+            name = mujoco.mj_id2name(model, kind, i) or ""
+            if name.startswith(CUSTOM_PREFIX) and not any(p.fullmatch(name) for p in patterns):
+                tag = "numeric" if kind == mujoco.mjtObj.mjOBJ_NUMERIC else "text"
+                readable = ", ".join(claim.replace("[^:]+", "FIELD") for claim in claims)
+                raise SceneError(
+                    f'scene {scene}: <{tag} name="{name}"> names nothing hydromj reads here '
+                    f"(this scene takes {readable})"
+                )
+
+
+def elbow_claims(actuator_name: str) -> list[str]:
+    """The ``<custom>`` names an elbow scene's loader reads (:func:`check_custom_names`)."""
+    name = re.escape(actuator_name)
+    return [
+        "hydromj:description",
+        "hydromj:environment",
+        "hydromj:environment:[^:]+",
+        f"hydromj:{name}",
+        f"hydromj:{name}:[^:]+",
+        f"hydromj:{name}:rotor:[^:]+",
+    ]
+
+
+def circuit_claims(circuit: CircuitSpec) -> list[str]:
+    """The ``<custom>`` names a circuit scene's loader reads
+    (:func:`~hydromj.model.vocabulary.check_custom_names`): the supply's kind and fields, each
+    branch's kind, its actuator's, valve's and rotor's fields and its waypoints."""
+    supply = re.escape(circuit.supply_member.name)
+    claims = ["hydromj:description", f"hydromj:{supply}", f"hydromj:{supply}:[^:]+"]
+    for b in circuit.branches:
+        name = re.escape(b.member.name)
+        claims += [
+            f"hydromj:{name}",
+            f"hydromj:{name}:{b.actuator.kind}:[^:]+",
+            f"hydromj:{name}:valve:[^:]+",
+            f"hydromj:{name}:rotor:[^:]+",
+            f"hydromj:waypoints:{name}",
+        ]
+    return claims
+
+
+def declares_arm(model: mujoco.MjModel) -> bool:
+    """Whether ``model`` declares an arm (``<text name="hydromj:arm">``)."""
+    return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, ARM_TEXT) >= 0
+
+
+def arm_claims(model: mujoco.MjModel, circuit) -> list[str]:
+    """The ``<custom>`` names an arm's loader reads beyond its circuit's
+    (:func:`~hydromj.model.vocabulary.check_custom_names`): the arm's sensors and space, the task
+    path and forces per axis, the joints' paths, the surface and its fields."""
+    axes = "|".join(TASK_AXES)
+    joints = []
+    for b in circuit.branches:
+        joint = int(model.actuator_trnid[b.member.actuator_id, 0])
+        joints.append(re.escape(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint) or ""))
+    return [
+        ARM_TEXT,
+        f"{ARM_TEXT}:space",
+        f"hydromj:task:({axes})",
+        f"hydromj:force:({axes})",
+        f"hydromj:joint:({'|'.join(joints)})",
+        "hydromj:surface",
+        "hydromj:surface:[^:]+",
+    ]
