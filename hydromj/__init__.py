@@ -7,6 +7,9 @@ The user's nouns are here (imported on first use, so ``import hydromj`` stays li
     spec = hydromj.RunSpec(scene="torsional_wall").with_changes({"impedance.torque_gain": 20})
     with spec.build() as sim:
         result = sim.run()
+
+    boom = hydromj.MachineSpec("boom_ground")  # a circuit's servos; hydromj.ArmSpec: an arm
+    results = hydromj.run_batch([spec, boom])
 """
 
 from __future__ import annotations
@@ -25,6 +28,8 @@ from hydromj.versions import __version__
 
 _EXPORTS = {
     "RunSpec": "hydromj.spec",
+    "MachineSpec": "hydromj.machine_spec",
+    "ArmSpec": "hydromj.arm_spec",
     "run_batch": "hydromj.batch",
     "load_scene": "hydromj.sim",
     "Simulation": "hydromj.sim",
@@ -46,11 +51,13 @@ _EXPORTS = {
 }
 
 __all__ = [
+    "ArmSpec",
     "FeedbackGains",
     "HydraulicParams",
     "HydromjError",
     "ImpedanceController",
     "ImpedanceParams",
+    "MachineSpec",
     "NpzSink",
     "PDGains",
     "PDServo",
@@ -69,6 +76,7 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:  # for type checkers and editors; at run time __getattr__ imports lazily
+    from hydromj.arm_spec import ArmSpec
     from hydromj.batch import run_batch
     from hydromj.control import (
         FeedbackGains,
@@ -81,6 +89,7 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time __getattr__ impo
     )
     from hydromj.errors import HydromjError
     from hydromj.logging import NpzSink, RerunRecording, RerunSink
+    from hydromj.machine_spec import MachineSpec
     from hydromj.params import HydraulicParams
     from hydromj.sim import Result, RunConfig, Simulation, load_scene
     from hydromj.sim.mechanics import nominal_reduced_model

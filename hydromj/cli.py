@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from hydromj.errors import HydromjError, ParameterError
+from hydromj.errors import HydromjError, InfeasibleError, ParameterError
 from hydromj.versions import versions_line
 
 EXIT_ERROR = 2
@@ -443,6 +443,54 @@ def _design_arm(args: argparse.Namespace, path: Path) -> int:
     return 0 if verdict.smooth else 1  # as the elbow's: exit 1 unless the contact is smooth
 
 
+def _design_machine(args: argparse.Namespace, path: Path) -> int:
+    """``hydromj design`` of a circuit's scene: its servo loop linearised where the run holds
+    still, at its end (:func:`~hydromj.design.machine_loop.machine_loop_verdict`)."""
+    from hydromj.design.machine_loop import machine_loop_verdict
+
+    given = [flag for flag, dest in ELBOW_DESIGN_FLAGS if getattr(args, dest) not in (None, False)]
+    if given:
+        raise ParameterError(
+            f"{', '.join(given)}: the elbow's design flags; a circuit's servos and hydraulics are "
+            "set with --set (servo.position_gain_a_per_m, supply.*, hydraulics.*: hydromj "
+            "params " + path.stem + ")"
+        )
+    spec = _circuit_spec(args, path)
+    with spec.build() as run:
+        held_s = run.ticks * run.period_s
+        units = {b.member.name: b.actuator.kind for b in run.plant.spec.branches}
+        try:
+            verdict = machine_loop_verdict(run)
+        except InfeasibleError as exc:  # a verdict too: no held state to judge (a limit cycle)
+            if args.json:
+                report = {"state": "infeasible", "reason": str(exc)}
+                print(json.dumps({"scene": path.stem, "settled_s": held_s, "full_loop": report}))
+            else:
+                print(f"scene      {path.stem}, position servos on {len(units)} actuators")
+                print(f"full loop  infeasible: {exc}")
+            return 1
+    if args.json:
+        report = {
+            "scene": path.stem,
+            "settled_s": held_s,
+            "full_loop": {**dataclasses.asdict(verdict), "state": verdict.state},
+        }
+        print(json.dumps(report, indent=2))
+        return 0 if verdict.smooth else 1
+    forces = ", ".join(
+        f"{name} {force / 1e3:.2f} kN" if units[name] == "cylinder" else f"{name} {force:.1f} N·m"
+        for name, force in verdict.forces.items()
+    )
+    print(f"scene      {path.stem}, position servos on {len(units)} actuators")
+    print(f"held       at {held_s:g} s: {forces} (each actuator's force)")
+    print(
+        f"full loop  {verdict.state}: spectral radius {verdict.spectral_radius:.5f} at the "
+        f"tick, least damped mode {verdict.frequency_hz:.1f} Hz, damping ratio "
+        f"{verdict.damping_ratio:.3f} ({verdict.states} states)"
+    )
+    return 0 if verdict.smooth else 1  # as the elbow's: exit 1 unless the loop is smooth
+
+
 ELBOW_DESIGN_FLAGS = (
     ("--inertia", "inertia"),
     ("--damping", "damping"),
@@ -465,10 +513,7 @@ def _design(args: argparse.Namespace) -> int:
     if circuit is not None and is_arm_scene(circuit):
         return _design_arm(args, circuit)
     if circuit is not None:
-        raise ParameterError(
-            f"scene {circuit.stem} is a hydraulic circuit: the design rule judges the elbow's "
-            "impedance-controlled contact (hydromj design torsional_wall)"
-        )
+        return _design_machine(args, circuit)
     from hydromj.design.full_loop import Contact
     from hydromj.design.report import design_report
     from hydromj.sim.scene import environment_numbers

@@ -280,6 +280,14 @@ class MachineSpec:
         check_travel(scene.model, changed)
         return changed
 
+    def ticks_compiled(self) -> bool:
+        """Whether this run takes the compiled circuit loop, read without building it: the
+        fast path on (an arm's is off: its controller runs in Python) and no Python MuJoCo
+        callback."""
+        from hydromj.bridge.hub import python_callbacks
+
+        return self.fast_path and not python_callbacks()
+
     def build(self) -> MachineRun:
         """The run this spec describes."""
         waypoints = {name: np.reshape(values, (-1, 2)) for name, values in self.waypoints}

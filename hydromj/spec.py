@@ -318,6 +318,20 @@ class RunSpec:
             self.variant,
         )
 
+    def ticks_compiled(self) -> bool:
+        """Whether this run takes the compiled tick loop, read without building it: the fast
+        path and the compiled loop on, no environment with a Python driver, no Python MuJoCo
+        callback (:func:`hydromj.sim.compiled_loop.refusal` decides for a built simulation;
+        this agrees with it for every built-in kind)."""
+        from hydromj.bridge.hub import python_callbacks
+        from hydromj.environments.base import Environment
+
+        env = self.environment
+        driven = env is not None and type(env).driver is not Environment.driver
+        return (
+            self.run.fast_path and self.run.compiled_loop and not driven and not python_callbacks()
+        )
+
     def build(self):
         """A ready :class:`~hydromj.sim.Simulation` of this run (its scene compiled once)."""
         from hydromj.sim.simulation import Simulation

@@ -126,3 +126,64 @@ def test_the_default_thread_count_follows_the_loop_the_runs_take():
     for spec in (wall, pole, roof, python, plain):
         with spec.build() as sim:
             assert ticks_compiled(spec) == (sim.loop_refusal() is None)
+
+
+@pytest.fixture(scope="module")
+def machines():
+    """One run of each machine: the elbow, the boom (servos on three cylinders, compiled),
+    the arm (the impedance controller for three joints, Python), and a boom whose pump
+    overloads its supply past the proof pressure after 37 ticks."""
+    from hydromj.arm_spec import ArmSpec
+    from hydromj.machine_spec import MachineSpec
+
+    short = {"run.duration_s": "0.2"}
+    return [
+        hydromj.RunSpec().with_changes({"run.duration_s": 0.2}),
+        MachineSpec("boom_ground").with_changes(short),
+        ArmSpec("arm_wall_press").with_changes(short),
+        MachineSpec("boom_ground").with_changes({**short, "supply.pump_flow_m3_s": "0.01"}),
+        MachineSpec("boom_free_space").with_changes(short),
+    ]
+
+
+@pytest.fixture(scope="module")
+def machines_alone(machines):
+    return [run_one(spec) for spec in machines]
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_a_batch_of_every_machine_is_each_run_alone_bit_for_bit(machines, machines_alone, threads):
+    """run_batch refused anything but the elbow's RunSpec; the boom's and the arm's runs now
+    go through it too, each the very rows it gives alone, whatever the thread count."""
+    results = hydromj.run_batch(machines, threads=threads)
+    for expected, got in zip(machines_alone, results, strict=True):
+        assert got.scene == expected.scene and got.error == expected.error
+        assert got.ticks == expected.ticks and got.traces.keys() == expected.traces.keys()
+        for name, values in expected.traces.items():
+            np.testing.assert_array_equal(got[name], values, err_msg=name)
+
+
+def test_a_failing_machine_run_is_its_own_result(machines_alone):
+    ticks = [r.ticks for r in machines_alone]
+    assert ticks == [200, 200, 200, 37, 200]
+    failed = machines_alone[3]
+    assert "passes the 345.0 bar proof pressure of the supply 'supply'" in failed.error
+    assert all(r.error is None for k, r in enumerate(machines_alone) if k != 3)
+    assert "position/boom/actual_m" in machines_alone[1].traces  # each machine's traces
+    assert "joint/shoulder/actual_rad" in machines_alone[2].traces
+
+
+def test_the_thread_count_follows_each_machines_loop(machines):
+    """The boom's compiled circuit loop frees the GIL (a thread per core); the arm's
+    controller runs in Python every tick (one thread)."""
+    from hydromj.batch import DEFAULT_THREADS, default_threads
+
+    elbow, boom, arm = machines[:3]
+    assert default_threads([elbow, boom]) == DEFAULT_THREADS
+    assert default_threads([boom, arm]) == 1
+    assert default_threads([boom.with_changes({"run.fast_path": "false"})]) == 1
+
+
+def test_something_that_is_not_a_run_description_is_refused_by_name():
+    with pytest.raises(ParameterError, match="item 1 is a str"):
+        hydromj.run_batch([hydromj.RunSpec(), "torsional_wall"])

@@ -396,7 +396,7 @@ def test_hydromj_run_plain_on_a_circuit_scene(tmp_path, capsys):
     assert "Python loop" in capsys.readouterr().out
 
 
-def test_hydromj_spec_prints_a_circuit_run_and_design_refuses_one(capsys):
+def test_hydromj_spec_prints_a_circuit_run_and_design_judges_its_servos(capsys):
     import json
 
     assert main(["spec", "boom_ground", "--set", "supply.ideal=true"]) == 0
@@ -406,8 +406,18 @@ def test_hydromj_spec_prints_a_circuit_run_and_design_refuses_one(capsys):
         MachineSpec.from_dict(data).key()
         == MachineSpec("boom_ground").with_changes({"supply.ideal": "true"}).key()
     )
-    assert main(["design", "boom_ground"]) == 2
-    assert "is a hydraulic circuit: the design rule" in capsys.readouterr().err
+    assert main(["design", "boom_ground"]) == 0  # it refused a circuit; its servos are smooth
+    out = capsys.readouterr().out
+    assert "held       at 3 s: boom -61.17 kN" in out and "full loop  smooth" in out
+    assert main(["design", "boom_ground", "--stiffness", "4900"]) == 2  # the elbow's flags
+    assert "the elbow's design flags" in capsys.readouterr().err
+    # a held state the rule cannot find (the servos limit-cycle): a verdict, exit 1
+    assert main(["design", "boom_free_space", "--set", "servo.position_gain_a_per_m=2"]) == 1
+    assert "full loop  infeasible: the machine's loop finds no settled state" in (
+        capsys.readouterr().out
+    )
+    assert main(["design", "boom_ground", "--set", "waypoints.boom=0 0.25 3 0.17"]) == 2
+    assert "waypoints of 'boom' move until 3 s, the run's end" in capsys.readouterr().err
 
 
 # --- the SARCOS-like arm (issue 21's model) ------------------------------------------------

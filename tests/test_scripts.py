@@ -75,6 +75,8 @@ def test_the_benchmark_runs_every_part_small(tmp_path):
         ("circuit_check.py", ("sled", "boom", "folded_arm", "energy_balance", "speed")),
         ("design_check.py", ("rows", "full_loop_agreed", "hand_built_agreed")),
         ("timings.py", ("rule", "sweeps", "startup")),
+        ("machine_batch.py", ("batches",)),
+        ("servo_design_check.py", ("points", "kick_error")),
     ],
 )
 def test_each_long_script_runs_whole_when_small_and_says_what_it_runs(script, parts, tmp_path):
@@ -86,6 +88,11 @@ def test_each_long_script_runs_whole_when_small_and_says_what_it_runs(script, pa
         assert report[part] not in (None, [], {}), part
     if script != "design_check.py":
         assert f"{parts[0]} done in" in done.stderr  # minutes are never silent
+    if script == "machine_batch.py":  # every machine, each the same bits on 1 and 2 threads
+        rows = report["batches"]
+        assert [r["machine"] for r in rows] == ["elbow", "boom", "arm"]
+        assert all(r["bit_identical"] for r in rows)
+        assert [r["compiled"] for r in rows] == [True, True, False]
 
 
 def test_the_arm_checks_machine_names_the_versions(tmp_path):

@@ -275,6 +275,44 @@ class MachineRun:
         self.plant.close()
         return result
 
+    def loop_fields(self) -> list[tuple[str, float | None]]:
+        """The MuJoCo data a tick reads (:mod:`hydromj.design.machine_loop`), each with the
+        central difference's step in its units (None: per activation): the joints, the
+        activations, and what lags the state by a step (the sensors; the actuators' lengths
+        and rates, which the servos read)."""
+        return [
+            ("qpos", 1e-7),
+            ("qvel", 1e-5),
+            ("act", None),
+            ("sensordata", 1e-4),
+            ("actuator_length", 1e-7),
+            ("actuator_velocity", 1e-5),
+        ]
+
+    def controller_state(self) -> np.ndarray:
+        """What the controller carries between ticks, flat (the servos: nothing; their
+        references follow the time)."""
+        return np.zeros(0)
+
+    def set_controller_state(self, values: np.ndarray) -> None:
+        """Continue from a :meth:`controller_state` (as if running)."""
+
+    def controller_steps(self) -> np.ndarray:
+        """The central differences' step for each of :meth:`controller_state` (0: a
+        constant)."""
+        return np.zeros(0)
+
+    def close(self) -> None:
+        """Stop serving the model (a run closes it when it ends; closing again does
+        nothing)."""
+        self.plant.close()
+
+    def __enter__(self) -> MachineRun:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
     def start(self) -> None:
         """Ready to :meth:`tick` by hand from the state as it is (the readings it starts
         from)."""

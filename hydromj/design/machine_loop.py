@@ -1,0 +1,303 @@
+"""The full-loop rule over any machine's tick: the loop linearised as it runs, at its fixed point.
+
+The state of the loop at a tick is MuJoCo's (what the run reads: joint angles and rates,
+every actuator's activation, i.e. the supply, each spool and its rate, each chamber's
+pressure, a folded vane's rotor; the readings that lag the state by a step: the sensors, the
+actuators' lengths and rates) and the controller's (:meth:`~hydromj.sim.machine_run.
+MachineRun.controller_state`: none for the position servos, every filter for the impedance
+controller). One tick maps it to the next: the controller's update, then MuJoCo's steps
+through the hydraulic callbacks, contacts as MuJoCo's solver makes them. The rule
+differences that map centrally (the very code a run runs), finds its fixed point by Newton
+from the run's state where it has settled, and judges the Jacobian's eigenvalues there:
+stable when all lie inside the unit circle, *smooth* when every oscillatory mode is also
+damped by :data:`~hydromj.design.full_loop.DAMPING_FLOOR`.
+
+It speaks for small motions about a held state: contact loss, a valve's current limit and a
+spool's stroke are where a large motion leaves it.
+"""
+
+from __future__ import annotations
+
+import cmath
+import dataclasses
+import math
+
+import numpy as np
+
+from hydromj.design.full_loop import DAMPING_FLOOR
+from hydromj.errors import HydromjError, InfeasibleError
+from hydromj.hydraulics.circuit_layout import ROTOR_POSITION, ROTOR_RATE
+from hydromj.sim.machine_run import MachineRun
+
+AVERAGED_S = 0.1
+"""Newton starts from the loop's state averaged over the last this of the run (the same
+state where it has settled; near the fixed point where it rings about it)."""
+NEWTON_ITERATIONS = 12
+NEWTON_TOLERANCE = 1e-9
+"""The fixed point is taken when a tick moves the scaled state by less than this."""
+NEWTON_HALVINGS = 6
+"""A Newton step that does not shrink the residual is halved up to this many times (from a
+limit cycle's average the loop's contact is far from linear: with the arm's flexible shafts,
+full steps on the pressed wall's unstable point at K_f = 8 on 3e4 N/m swung the residual
+between 4 and 11 without end)."""
+
+
+class MachineLoop:
+    """The tick map of a :class:`~hydromj.sim.machine_run.MachineRun` (an arm's too) on a
+    flat state: the MuJoCo fields the run names (:meth:`~hydromj.sim.machine_run.MachineRun.
+    loop_fields`), then its controller's state."""
+
+    def __init__(self, run: MachineRun) -> None:
+        self.run = run
+        m = run.plant.model
+        self._parts = [
+            (name, getattr(run.plant.data, name).size, step) for name, step in run.loop_fields()
+        ]
+        act_steps = np.full(m.na, 100.0)  # pressures [Pa]
+        for b in run.plant.spec.branches:
+            act_steps[b.member.act_adr] = 1e-6  # the spool [1]
+            act_steps[b.member.act_adr + 1] = 1e-3  # its rate [1/s]
+            if b.rotor is not None:  # a folded vane's rotor [rad], [rad/s]
+                act_steps[b.member.act_adr + ROTOR_POSITION] = 1e-7
+                act_steps[b.member.act_adr + ROTOR_RATE] = 1e-5
+        self._act_steps = act_steps
+
+    def state(self) -> np.ndarray:
+        d = self.run.plant.data
+        plant = np.concatenate([getattr(d, name).copy() for name, *_ in self._parts])
+        return np.concatenate([plant, self.run.controller_state()])
+
+    def steps(self) -> np.ndarray:
+        """The central differences' steps, one per state, in the states' units; 0 for a
+        controller's constants (a filter's started flag)."""
+        out = []
+        for name, size, step in self._parts:
+            out.append(self._act_steps if name == "act" else np.full(size, step))
+        return np.concatenate([*out, self.run.controller_steps()])
+
+    def set_state(self, x: np.ndarray) -> None:
+        d = self.run.plant.data
+        k = 0
+        for name, size, _ in self._parts:
+            getattr(d, name)[:] = x[k : k + size]
+            k += size
+        self.run.set_controller_state(x[k:])
+
+    def tick(self, x: np.ndarray, time_s: float, warmstart: np.ndarray) -> np.ndarray:
+        """The state one tick after ``x`` (at ``time_s``, the solver's warm start fixed)."""
+        d = self.run.plant.data
+        self.set_state(x)
+        d.time = time_s
+        d.qacc_warmstart[:] = warmstart
+        self.run.start()
+        self.run.tick()
+        return self.state()
+
+
+@dataclasses.dataclass(frozen=True)
+class LinearisedLoop:
+    """A loop linearised at its fixed point: the state there, the tick's Jacobian, the
+    states it moves (``keep``), Newton's scaled residual, the tick's period [s], and the time
+    [s] and solver warm start the tick map was taken at."""
+
+    state: np.ndarray
+    jacobian: np.ndarray
+    keep: np.ndarray
+    residual: float
+    period_s: float
+    time_s: float
+    warmstart: np.ndarray
+
+    def poles(self) -> np.ndarray:
+        """The eigenvalues of the Jacobian over the states the tick moves."""
+        return np.linalg.eigvals(self.jacobian[np.ix_(self.keep, self.keep)])
+
+    def modes(self) -> tuple[float, float, float]:
+        """The spectral radius, and the frequency [Hz] and damping ratio of the least damped
+        oscillatory pole."""
+        poles = self.poles()
+        return (float(np.abs(poles).max()), *least_damped(poles, self.period_s))
+
+
+def linearised(
+    run: MachineRun, settle_s: float, what: str, held: str = "settled state"
+) -> LinearisedLoop:
+    """Run ``run`` to ``settle_s`` (its setpoints held from there on), find the loop's fixed
+    point by Newton from the state averaged over the run's last :data:`AVERAGED_S`, and
+    linearise it there; :class:`InfeasibleError` when no fixed point is found ("``what``
+    finds no ``held`` near its state at ...")."""
+    ticks = round(settle_s / run.period_s)
+    averaged = min(ticks // 2, round(AVERAGED_S / run.period_s))
+    run.start()
+    loop = MachineLoop(run)
+    total = None
+    for k in range(ticks):
+        run.tick()
+        if k >= ticks - averaged:
+            state = loop.state()
+            total = state if total is None else total + state
+    time_s = run.plant.time_s
+    warmstart = run.plant.data.qacc_warmstart.copy()
+    x = loop.state() if total is None else total / averaged
+    steps = loop.steps()
+    known = np.isfinite(x) & (steps > 0)  # the rest (flags, an unused solution) held as is
+    try:
+        x, jacobian, residual = _fixed_point(loop, x, steps, time_s, warmstart, known)
+    except HydromjError as exc:  # Newton stepped where the plant cannot be (a pressure < 0)
+        raise InfeasibleError(
+            f"{what} finds no {held} near its state at {settle_s:g} s "
+            f"(Newton left the plant's domain: {exc})"
+        ) from None
+    if residual >= NEWTON_TOLERANCE:
+        raise InfeasibleError(
+            f"{what} finds no {held} near its state at {settle_s:g} s "
+            f"(Newton's residual {residual:.3g})"
+        )
+    loop.set_state(x)
+    run.start()
+    keep = ~frozen(jacobian) & known
+    return LinearisedLoop(x, jacobian, keep, residual, run.period_s, time_s, warmstart)
+
+
+def frozen(a: np.ndarray) -> np.ndarray:
+    """States the tick never moves and nothing reads into (a row of the identity): a pole
+    at exactly 1 that nothing excites (the ideal supply, the unused filters)."""
+    n = len(a)
+    eye = np.eye(n)
+    return np.array([np.array_equal(a[j], eye[j]) for j in range(n)])
+
+
+def _fixed_point(loop, x, steps, time_s, warmstart, known):
+    """Newton on ``tick(x) = x`` from ``x``: the state it ends at, the tick's Jacobian at
+    that state (None where Newton did not converge) and the scaled residual there."""
+    x = x.copy()
+
+    def scaled_move(state: np.ndarray) -> np.ndarray:
+        moved = np.zeros(len(state))
+        moved[known] = (loop.tick(state, time_s, warmstart) - state)[known] / steps[known]
+        return moved
+
+    moved = scaled_move(x)
+    residual = float(np.abs(moved).max()) * 1e-6
+    for _ in range(NEWTON_ITERATIONS):
+        if residual < NEWTON_TOLERANCE:
+            break
+        jacobian = tick_jacobian(loop, x, steps, time_s, warmstart, known)
+        keep = ~frozen(jacobian) & known
+        scaled = jacobian[np.ix_(keep, keep)]
+        correction = np.zeros(len(x))
+        correction[keep] = np.linalg.solve(scaled - np.eye(keep.sum()), -moved[keep] * steps[keep])
+        share = 1.0
+        for _ in range(NEWTON_HALVINGS + 1):  # the first share that shrinks the residual
+            trial = x + share * correction
+            trial_moved = scaled_move(trial)
+            trial_residual = float(np.abs(trial_moved).max()) * 1e-6
+            if trial_residual < residual:
+                break
+            share *= 0.5
+        x, moved, residual = trial, trial_moved, trial_residual
+    if residual >= NEWTON_TOLERANCE:
+        return x, None, residual  # no fixed point: the caller refuses it
+    return x, tick_jacobian(loop, x, steps, time_s, warmstart, known), residual
+
+
+def tick_jacobian(loop, x, steps, time_s, warmstart, known) -> np.ndarray:
+    """The tick map's Jacobian at ``x`` by central differences of ``steps`` (the columns
+    and rows of states not ``known`` zero)."""
+    columns = []
+    for j, h in enumerate(steps):
+        if not known[j]:
+            columns.append(np.zeros(len(x)))
+            continue
+        up, down = x.copy(), x.copy()
+        up[j] += h
+        down[j] -= h
+        columns.append(
+            (loop.tick(up, time_s, warmstart) - loop.tick(down, time_s, warmstart)) / (2 * h)
+        )
+    a = np.column_stack(columns)
+    a[~known] = 0.0  # an unused state (a joint solution the joint space never makes)
+    if not np.all(np.isfinite(a)):
+        raise InfeasibleError("the loop's tick map has a non-finite derivative at its state")
+    return a
+
+
+def least_damped(poles: np.ndarray, period_s: float) -> tuple[float, float]:
+    """Frequency [Hz] and damping ratio of the least damped oscillatory pole (its
+    continuous equivalent ``s = ln z / T``); ``(0, 1)`` if none oscillates."""
+    best = (0.0, 1.0)
+    for z in poles:
+        if abs(z.imag) < 1e-9 or abs(z) == 0.0:
+            continue
+        s = cmath.log(z) / period_s
+        zeta = -s.real / abs(s)
+        if zeta < best[1]:
+            best = (abs(s.imag) / (2 * math.pi), zeta)
+    return best
+
+
+class Judged:
+    """What a verdict on a tick map's modes says of them, from its ``stable`` and the least
+    damped mode's ``damping_ratio`` (shared by the machine's and the arm's verdicts)."""
+
+    stable: bool
+    damping_ratio: float
+
+    @property
+    def smooth(self) -> bool:
+        """Stable, every oscillatory mode damped at least :data:`DAMPING_FLOOR`."""
+        return self.stable and self.damping_ratio >= DAMPING_FLOOR
+
+    @property
+    def state(self) -> str:
+        """``smooth``, ``oscillatory`` (stable, a mode damped under the floor) or
+        ``unstable``."""
+        if self.smooth:
+            return "smooth"
+        return "oscillatory" if self.stable else "unstable"
+
+
+@dataclasses.dataclass(frozen=True)
+class MachineLoopVerdict(Judged):
+    """A machine's linearised loop at its held state (its servos' or its controller's)."""
+
+    stable: bool
+    spectral_radius: float
+    frequency_hz: float  # of the least damped oscillatory mode
+    damping_ratio: float  # of that mode (continuous equivalent; < 0: growing)
+    forces: dict[str, float]  # each actuator's force (a vane's torque) held [N or N·m]
+    states: int  # the loop's moving states
+    residual: float  # the fixed point's scaled residual
+
+
+def held_time_s(run: MachineRun) -> float:
+    """Where a servo run holds still: its end, every waypoint behind it; ParameterError
+    naming the actuator whose waypoints still move there."""
+    from hydromj.errors import ParameterError
+
+    end = run.ticks * run.period_s
+    for name, table in run.waypoints.items():
+        last = float(table[-1, 0])
+        if last >= end - run.period_s:
+            raise ParameterError(
+                f"waypoints of {name!r} move until {last:g} s, the run's end: the rule judges "
+                "a held state (give run.duration_s past the last waypoint)"
+            )
+    return end
+
+
+def machine_loop_verdict(run: MachineRun, settle_s: float | None = None) -> MachineLoopVerdict:
+    """The rule's verdict on ``run``'s loop held at ``settle_s`` (None: the run's end,
+    :func:`held_time_s`); :class:`InfeasibleError` when it has no fixed point there."""
+    settle_s = held_time_s(run) if settle_s is None else settle_s
+    linear = linearised(run, settle_s, "the machine's loop")
+    radius, frequency, damping = linear.modes()
+    loop = MachineLoop(run)
+    loop.tick(linear.state, linear.time_s, linear.warmstart)  # the forces of the held state
+    names = [b.member.name for b in run.plant.spec.branches]
+    forces = {name: float(f) for name, f in zip(names, run.plant.forces_n(), strict=True)}
+    loop.set_state(linear.state)
+    run.start()
+    return MachineLoopVerdict(
+        radius < 1.0, radius, frequency, damping, forces, int(linear.keep.sum()), linear.residual
+    )
