@@ -305,3 +305,20 @@ def test_the_compile_notice_is_said_once_for_a_sweep_on_workers(tmp_path):
     proc = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=900)
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.count("compiling the fast path") == 1, proc.stderr
+
+
+def test_the_progress_line_goes_to_stderr_as_it_is_now():
+    """The progress line's stream defaulted to ``sys.stderr`` as it was when the module was
+    imported: a sweep after that stream was redirected and closed (a test's capture, a
+    notebook's) stopped with "I/O operation on closed file"."""
+    import contextlib
+    import io
+    import time
+
+    from hydromj.study.sweep import _progress
+
+    for _ in range(2):
+        with contextlib.redirect_stderr(io.StringIO()) as stream:
+            _progress(1, 2, time.perf_counter())
+        assert "1/2 runs" in stream.getvalue()
+        stream.close()

@@ -177,7 +177,10 @@ class Store:
         return row
 
 
-def _progress(done: int, total: int, started: float, stream=sys.stderr) -> None:
+def _progress(done: int, total: int, started: float, stream=None) -> None:
+    """The progress line on ``stream`` (None: ``sys.stderr`` as it is now, never as it was
+    when this module was imported: a stream redirected since, then closed, failed here)."""
+    stream = sys.stderr if stream is None else stream
     elapsed = time.perf_counter() - started
     rate = done / elapsed if elapsed > 0 else 0.0
     eta = (total - done) / rate if rate > 0 else math.inf

@@ -1,0 +1,133 @@
+"""Every command on one scene of each machine: the elbow (one jet-pipe vane on an ideal
+supply, the paper's impedance controller), the boom (three cylinders on one pump, position
+servos) and the arm (three folded vanes on a pump, the impedance controller per joint):
+``run`` with its recording and video, ``spec`` and back, ``run_batch``, ``sweep`` with a
+failing point, ``view`` and ``design``."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import hydromj
+from hydromj.cli import main
+from hydromj.logging.readback import read_rrd
+from tests.test_view import _screenshot, virtual_display  # noqa: F401 (a fixture)
+from tests.utils import explicit_scene
+
+MACHINES = {
+    "elbow": ("torsional_wall", "/joint/angle/actual"),
+    "boom": ("boom_ground", "/position/boom/actual_m"),
+    "arm": ("arm_wall_press", "/joint/shoulder/actual_rad"),
+}
+"""Each machine's scene and one trace its recording must hold."""
+
+
+@pytest.mark.parametrize("machine", sorted(MACHINES))
+def test_run_records_and_films_each_machine(machine, tmp_path, capsys):
+    scene, trace = MACHINES[machine]
+    rrd, video = tmp_path / "run.rrd", tmp_path / "run.mp4"
+    args = ["run", scene, "--duration", "0.2", "--out", str(rrd), "--video", str(video)]
+    assert main(args) == 0
+    assert f"written    {rrd}, {video}" in capsys.readouterr().out
+    recording = read_rrd(rrd)
+    assert trace in recording
+    assert video.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("machine", sorted(MACHINES))
+def test_spec_round_trips_for_each_machine(machine, tmp_path, capsys):
+    """``hydromj spec`` prints the run (TOML for the elbow, JSON for a circuit's or an arm's
+    run); ``--spec`` of that file prints it again, the same text, and runs it."""
+    scene = MACHINES[machine][0]
+    change = {
+        "elbow": "impedance.torque_gain=20",
+        "boom": "servo.position_gain_a_per_m=0.1",
+        "arm": "controller.task.force_gain=2",
+    }[machine]
+    assert main(["spec", scene, "--set", change, "--set", "run.duration_s=0.1"]) == 0
+    text = capsys.readouterr().out
+    path = tmp_path / ("run.toml" if machine == "elbow" else "run.json")
+    path.write_text(text)
+    assert main(["spec", "--spec", str(path)]) == 0
+    assert capsys.readouterr().out == text
+    assert main(["run", "--spec", str(path), "--out", str(tmp_path / "run.rrd")]) == 0
+
+
+def test_run_batch_takes_every_machine_at_once():
+    specs = [
+        hydromj.RunSpec().with_changes({"run.duration_s": 0.1}),
+        hydromj.MachineSpec("boom_ground").with_changes({"run.duration_s": "0.1"}),
+        hydromj.ArmSpec("arm_wall_press").with_changes({"run.duration_s": "0.1"}),
+    ]
+    results = hydromj.run_batch(specs, threads=2)
+    assert [r.ticks for r in results] == [100, 100, 100]
+    assert all(r.error is None for r in results)
+
+
+def _failing_grid(machine: str, tmp_path) -> tuple[str, list[str]]:
+    """A scene and a two-point grid whose second point fails: the elbow stepped by explicit
+    Euler past its shaft's limit, the boom's and the arm's pumps overfilling their supplies
+    past the proof pressure."""
+    if machine == "elbow":
+        return str(explicit_scene(tmp_path)), ["--grid", "run.timestep_s=2.5e-4,1e-3"]
+    grid = ["--grid", "supply.pump_flow_m3_s=1e-4,0.01"]
+    if machine == "arm":
+        grid = ["--set", "supply.ideal=false", *grid]
+    return MACHINES[machine][0], grid
+
+
+@pytest.mark.parametrize("machine", sorted(MACHINES))
+def test_sweep_keeps_a_failing_point_as_a_row_on_each_machine(machine, tmp_path, capsys):
+    import pyarrow.parquet as pq
+
+    scene, grid = _failing_grid(machine, tmp_path)
+    out = tmp_path / "sweep"
+    assert main(["sweep", scene, "--duration", "0.3", "--out", str(out), *grid]) == 0
+    assert "2 points, 2 computed now" in capsys.readouterr().out
+    rows = pq.read_table(out / "results.parquet").to_pylist()
+    assert len(rows) == 2
+    assert rows[0]["error"] == ""
+    assert "diverged at t =" in rows[1]["error"]
+
+
+@pytest.mark.parametrize("machine", sorted(MACHINES))
+def test_view_shows_each_machine_under_xvfb(machine, virtual_display):  # noqa: F811
+    """``hydromj view SCENE --duration 1.5`` on a virtual display: it exits 0 by itself and
+    what it draws is not a blank screen."""
+    env = {**os.environ, "DISPLAY": virtual_display}
+    env.pop("MUJOCO_GL", None)
+    scene = MACHINES[machine][0]
+    command = [sys.executable, "-m", "hydromj", "view", scene, "--duration", "1.5"]
+    view = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    shots = []
+    while view.poll() is None and len(shots) < 60:
+        time.sleep(0.25)
+        shot = _screenshot(virtual_display)
+        if shot is not None:
+            shots.append(shot)
+    out, err = view.communicate(timeout=120)
+    assert view.returncode == 0, err.decode()
+    assert "ended by its duration" in out.decode()
+    assert any((s.max(axis=2) > 60).mean() > 0.05 for s in shots), "every screenshot blank"
+
+
+@pytest.mark.parametrize("machine", sorted(MACHINES))
+def test_design_judges_each_machine(machine, capsys):
+    """``hydromj design --json``: each machine's shipped scene is smooth (exit 0), the
+    verdict from the tick that runs (the elbow's MuJoCo loop, the boom's servos, the arm's
+    impedance controller)."""
+    scene = MACHINES[machine][0]
+    assert main(["design", scene, "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    # The elbow's report also holds the searches' ranges; its verdict at the scene's contact
+    # is the worst point's (one point here: the scene's own stiffness).
+    verdict = report["full_loop"].get("worst", report["full_loop"])
+    assert verdict["state"] in ("smooth", "quiet")
+    assert np.isfinite(verdict["spectral_radius"]) and verdict["spectral_radius"] < 1.0
