@@ -151,7 +151,7 @@ def test_a_shaft_too_stiff_for_the_step_is_refused_in_one_line(
     tmp_path, stiffness, step_s, refused
 ):
     """MuJoCo steps the link with the shaft torque of each step's start: past
-    sqrt(K_s / J) · dt = 0.5 (scene.ROTOR_STEP_LIMIT) the contact run drifts from its fine
+    sqrt(K_s / J) · dt = 0.5 (step_limits.ROTOR_STEP_LIMIT) the contact run drifts from its fine
     step (2.5e-3 rad at 0.83) and then diverges with a message about the pressures, not the
     shaft. The run is refused before it starts, naming the step and the shaft: 2.88 and 0.72
     here refused, 0.42 and the elbow's own 0.26 at 1 ms run."""
@@ -167,3 +167,24 @@ def test_a_shaft_too_stiff_for_the_step_is_refused_in_one_line(
         return
     with Simulation(scene, OpenLoop(lambda t: 0.0), config) as sim:
         assert sim.run().completed
+
+
+def test_a_shaft_damper_too_steep_for_the_step_is_refused_as_on_an_arm(tmp_path):
+    """The arm's folded vanes were held to ``c_s dt / J`` below 1 (an explicit damper chatters
+    above it), the elbow's were not: one check serves both now. The elbow's link is
+    0.3625 kg·m² at its hinge (measured, qpos0): a shaft damping of 1e3 N·m·s/rad asks a step
+    under 0.36 ms, so 1 ms is refused naming the damper and 0.1 ms is not, and the shipped
+    0.3 N·m·s/rad takes 1 ms."""
+    import dataclasses
+
+    from hydromj.errors import ParameterError
+    from hydromj.sim import load_scene
+    from hydromj.sim.scene import check_rotor_step
+
+    scene = load_scene("torsional_wall")
+    check_rotor_step(scene, 1e-3)
+    rotor = dataclasses.replace(scene.actuator.rotor, shaft_damping_nm_s_rad=1e3)
+    steep = dataclasses.replace(scene, actuator=dataclasses.replace(scene.actuator, rotor=rotor))
+    with pytest.raises(ParameterError, match=r"too long for the shaft .* its shaft's damping"):
+        check_rotor_step(steep, 1e-3)
+    check_rotor_step(steep, 1e-4)

@@ -43,6 +43,7 @@ from hydromj.bridge.circuit_blocks import (
 from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
 from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics.circuit_layout import BRANCH_STATES, FOLDED_BRANCH_STATES
+from hydromj.hydraulics.step_limits import FRICTION_STEP_LIMIT, shaft_step_problem
 from hydromj.model.catalog import resolve_scene
 from hydromj.model.mjcf import (
     check_radians,
@@ -57,23 +58,16 @@ from hydromj.params import RotorParams, field_names, is_flag, replace_checked
 from hydromj.presets import circuit_preset
 from hydromj.sim.scene import (
     ROTOR_KEY,
-    ROTOR_STEP_LIMIT,
     actuator_rotor,
     check_callback_settings,
     check_valve_settings,
 )
 
-FRICTION_STEP_LIMIT = 1.0
-"""The largest ``dt c / m`` a run may take for an actuator's seal friction, ``c`` its
-slope at rest (``F_c / v_s`` of the regularised Coulomb friction plus the viscous term):
-MuJoCo steps the actuator's force explicitly, and an explicit damper overshoots (the state
-chatters from step to step) above 1, diverges above 2. Measured: the arm's wrist at 3.2
-chattered, its force sensor reading 57 % over the tool's weight at rest."""
 STEP_LIMIT = 0.5
 """The largest ``omega dt`` a run may take for a rod's stiffest mode (its oil column, or its
 end stop, against the mass MuJoCo moves with it): MuJoCo steps the mechanics explicitly in
 the cylinder's force, which is stable below 2 and accurate well below; the folded elbow's
-shaft has the same bound (:data:`~hydromj.sim.scene.ROTOR_STEP_LIMIT`)."""
+shaft has the same bound (:data:`~hydromj.hydraulics.step_limits.ROTOR_STEP_LIMIT`)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -383,23 +377,11 @@ def check_circuit_step(model: mujoco.MjModel, spec: CircuitSpec, timestep_s: flo
 
 
 def _check_shaft_step(branch, inertia: float, timestep_s: float) -> None:
-    """A folded vane's shaft against the link MuJoCo turns with it (``inertia`` [kg·m^2]):
-    ``sqrt(K_s / J) dt`` below :data:`~hydromj.sim.scene.ROTOR_STEP_LIMIT` (MuJoCo takes the
-    shaft torque of each step's start, as the folded elbow's) and ``c_s dt / J`` below
-    :data:`FRICTION_STEP_LIMIT` (an explicit damper)."""
-    rotor, name = branch.rotor, branch.member.name
-    omega = math.sqrt(rotor.shaft_stiffness_nm_rad / inertia)
-    if omega * timestep_s >= ROTOR_STEP_LIMIT:
-        raise SceneError(
-            f"vane {name!r}: its shaft ({rotor.shaft_stiffness_nm_rad:.3g} N·m/rad against "
-            f"{inertia:.3g} kg·m^2, {omega:.4g} rad/s) needs a step below "
-            f"{ROTOR_STEP_LIMIT / omega:.3g} s; the run's is {timestep_s:.3g} s"
-        )
-    damping = rotor.shaft_damping_nm_s_rad
-    if damping * timestep_s / inertia >= FRICTION_STEP_LIMIT:
-        longest = FRICTION_STEP_LIMIT * inertia / damping
-        raise SceneError(
-            f"vane {name!r}: its shaft's damping ({damping:.3g} N·m·s/rad against "
-            f"{inertia:.3g} kg·m^2) needs a step below {longest:.3g} s; the run's is "
-            f"{timestep_s:.3g} s"
-        )
+    """A folded vane's shaft against the link MuJoCo turns with it (``inertia`` [kg·m^2]),
+    as the folded elbow's (:func:`~hydromj.hydraulics.step_limits.shaft_step_problem`)."""
+    rotor = branch.rotor
+    problem = shaft_step_problem(
+        rotor.shaft_stiffness_nm_rad, rotor.shaft_damping_nm_s_rad, inertia, timestep_s
+    )
+    if problem is not None:
+        raise SceneError(f"vane {branch.member.name!r}: {problem}")

@@ -34,6 +34,7 @@ from hydromj.environments.builder import check_environment, rebuilt_text
 from hydromj.environments.registry import declared_environment
 from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics.layout import N_ROTOR_STATES, N_STATES
+from hydromj.hydraulics.step_limits import shaft_step_problem
 from hydromj.model.catalog import resolve_scene
 from hydromj.model.mjcf import (
     check_radians,
@@ -253,19 +254,11 @@ def _check_vane_travel(
         )
 
 
-ROTOR_STEP_LIMIT = 0.5
-"""Largest ``sqrt(K_s / J) · dt`` a folded actuator's shaft may take against the link it
-turns (``J``: the link's inertia at its hinge): MuJoCo steps the link with the shaft torque
-of each step's start, an explicit coupling. Measured on the wall's contact spec with the
-shaft stiffened, the angle against a 0.1 ms run: 7e-5 rad at 0.21, 4.2e-4 at 0.42, 9.5e-4 at
-0.72, 2.5e-3 at 0.83 (past the 1 mrad bound), diverging at 1.3 and beyond. The elbow at its
-0.25 ms default: 0.07; at 1 ms: 0.26."""
-
-
 def check_rotor_step(scene: Scene, timestep_s: float) -> None:
     """A folded actuator's shaft against the MuJoCo step ``timestep_s`` [s] of a run:
-    :class:`~hydromj.errors.ParameterError` naming both when ``sqrt(K_s / J) · dt`` reaches
-    :data:`ROTOR_STEP_LIMIT` (nothing for an actuator on its vane)."""
+    :class:`~hydromj.errors.ParameterError` naming both where the shaft cannot take it
+    (:func:`~hydromj.hydraulics.step_limits.shaft_step_problem`; nothing for an actuator on
+    its vane)."""
     rotor = scene.actuator.rotor
     if rotor is None:
         return
@@ -276,15 +269,13 @@ def check_rotor_step(scene: Scene, timestep_s: float) -> None:
     mujoco.mj_fullM(model, data, full)
     dof = scene.actuator.dof_adr
     inertia = float(full[dof, dof])
-    number = math.sqrt(rotor.shaft_stiffness_nm_rad / inertia) * timestep_s
-    if number >= ROTOR_STEP_LIMIT:
-        longest = ROTOR_STEP_LIMIT / math.sqrt(rotor.shaft_stiffness_nm_rad / inertia)
+    problem = shaft_step_problem(
+        rotor.shaft_stiffness_nm_rad, rotor.shaft_damping_nm_s_rad, inertia, timestep_s
+    )
+    if problem is not None:
         raise ParameterError(
             f"run.timestep_s = {timestep_s:g} s is too long for the shaft of actuator "
-            f"{scene.actuator.name!r}: sqrt(K_s / J) · dt = {number:.3g} with K_s = "
-            f"{rotor.shaft_stiffness_nm_rad:g} N·m/rad and the link's J = {inertia:.4g} kg·m^2 "
-            f"must stay below {ROTOR_STEP_LIMIT:g} (MuJoCo takes the shaft torque of each "
-            f"step's start): a step under {longest:.3g} s"
+            f"{scene.actuator.name!r}: {problem}"
         )
 
 
