@@ -37,6 +37,7 @@ from hydromj.control.design import settled_contact_torque
 from hydromj.control.impedance_controller import ImpedanceController
 from hydromj.control.reduced_model import ReducedModel
 from hydromj.control.trajectories import settled_time_s
+from hydromj.design.differences import central_differences
 from hydromj.errors import InfeasibleError, ParameterError
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE
 from hydromj.hydraulics.steady_state import held_vane_state
@@ -226,17 +227,6 @@ MEASURED = ("theta", "omega", "p1", "p2", "tau")
 _MEASURE_STEPS = np.array([1e-7, 1e-5, 1.0, 1.0, 1e-6])
 
 
-def _central_differences(f, x: np.ndarray, steps) -> np.ndarray:
-    """The columns ``df/dx_j`` of a vector function, by central differences of ``steps[j]``."""
-    columns = []
-    for j, h in enumerate(steps):
-        up, down = x.copy(), x.copy()
-        up[j] += h
-        down[j] -= h
-        columns.append((f(up) - f(down)) / (2 * h))
-    return np.column_stack(columns)
-
-
 def _controller_jacobians(
     controller: ImpedanceController,
     state: np.ndarray,
@@ -252,8 +242,8 @@ def _controller_jacobians(
         out = controller.update(Measurement(time_s, *(float(v) for v in meas)))
         return np.array([*controller.state(), out.current_a])
 
-    a = _central_differences(lambda s: tick(s, y), state, state_steps)
-    b = _central_differences(lambda meas: tick(state, meas), y, _MEASURE_STEPS)
+    a = central_differences(lambda s: tick(s, y), state, state_steps)
+    b = central_differences(lambda meas: tick(state, meas), y, _MEASURE_STEPS)
     n = len(state)
     return a[:n], b[:n], a[n:], b[n:]
 
@@ -261,8 +251,8 @@ def _controller_jacobians(
 def _plant_jacobians(ode: PlantODE, x: np.ndarray, current_a: float, contact: Contact):
     """``A, B`` of ``dx/dt = A x + B i`` about ``(x, current_a)``, the contact's spring and
     damper on the link."""
-    a = _central_differences(lambda v: ode.f(0.0, v, current_a), x, ode.atol(1e-6))
-    b = _central_differences(lambda i: ode.f(0.0, x, i[0]), np.array([current_a]), [1e-6])[:, 0]
+    a = central_differences(lambda v: ode.f(0.0, v, current_a), x, ode.atol(1e-6))
+    b = central_differences(lambda i: ode.f(0.0, x, i[0]), np.array([current_a]), [1e-6])[:, 0]
     inertia = ode.mech.link_inertia_kg_m2
     a[OMEGA, THETA] -= contact.stiffness_nm_rad / inertia
     a[OMEGA, OMEGA] -= contact.damping_nm_s_rad / inertia

@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 from hydromj.control.trajectories import settled_time_s
+from hydromj.design.differences import central_differences
 from hydromj.design.full_loop import LoopVerdict, infeasible_verdict, settled_torque, verdict
 from hydromj.design.kick import STATE_SIGNATURE, Kick, friction_margin, kick_settled, place
 from hydromj.design.settled import CONTACT_THRESHOLD_NM
@@ -129,13 +130,7 @@ class _Tick:
 
 
 def _jacobian(tick: _Tick, z: np.ndarray) -> np.ndarray:
-    columns = []
-    for j, h in enumerate(tick.steps):
-        up, down = z.copy(), z.copy()
-        up[j] += h
-        down[j] -= h
-        columns.append((tick(up) - tick(down)) / (2 * h))
-    return np.column_stack(columns)
+    return central_differences(tick, z, tick.steps)
 
 
 def _moving(jacobian: np.ndarray) -> list[int]:

@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from hydromj.design.differences import central_differences
 from hydromj.design.full_loop import DAMPING_FLOOR
 from hydromj.errors import HydromjError, InfeasibleError
 from hydromj.hydraulics.circuit_layout import ROTOR_POSITION, ROTOR_RATE
@@ -204,18 +205,7 @@ def _fixed_point(loop, x, steps, time_s, warmstart, known):
 def tick_jacobian(loop, x, steps, time_s, warmstart, known) -> np.ndarray:
     """The tick map's Jacobian at ``x`` by central differences of ``steps`` (the columns
     and rows of states not ``known`` zero)."""
-    columns = []
-    for j, h in enumerate(steps):
-        if not known[j]:
-            columns.append(np.zeros(len(x)))
-            continue
-        up, down = x.copy(), x.copy()
-        up[j] += h
-        down[j] -= h
-        columns.append(
-            (loop.tick(up, time_s, warmstart) - loop.tick(down, time_s, warmstart)) / (2 * h)
-        )
-    a = np.column_stack(columns)
+    a = central_differences(lambda state: loop.tick(state, time_s, warmstart), x, steps, known)
     a[~known] = 0.0  # an unused state (a joint solution the joint space never makes)
     if not np.all(np.isfinite(a)):
         raise InfeasibleError("the loop's tick map has a non-finite derivative at its state")
