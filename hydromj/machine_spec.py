@@ -47,6 +47,14 @@ _GROUPS = {
 """An actuator's parameter groups under ``hydraulics.NAME.``."""
 
 
+def canonical_key(key: str) -> str:
+    """A ``--set`` key in the grammar every machine shares, as a circuit's spec stores it:
+    ``controller.servo.FIELD`` is ``servo.FIELD``; any other key as given."""
+    if key.startswith("controller.servo."):
+        return "servo." + key[len("controller.servo.") :]
+    return key
+
+
 def json_kind(text: str) -> str | None:
     """The ``kind`` of a JSON run description (``circuit``, ``arm``; None: the elbow's, or
     not one)."""
@@ -175,6 +183,7 @@ class MachineSpec:
 
     def value(self, key: str) -> Any:
         """The present value of a ``--set`` key (what a sweep's table shows)."""
+        key = canonical_key(key)
         group, _, rest = key.partition(".")
         if group == "run" and rest in ("duration_s", "timestep_s", "control_rate_hz", "fast_path"):
             return getattr(self, rest)
@@ -206,6 +215,7 @@ class MachineSpec:
 
     def _changed(self, name: str, text: Any) -> MachineSpec:
         text = str(text).lower() if isinstance(text, bool) else str(text)
+        name = canonical_key(name)
         group, _, rest = name.partition(".")
         if group == "run" and rest == "fast_path":
             return dataclasses.replace(self, fast_path=_flag(name, text))

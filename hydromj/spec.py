@@ -89,6 +89,10 @@ KINDED: dict[str, dict[str, type]] = {
 """The groups that are one of several kinds, each with its own fields."""
 DEFAULT_KINDS = {"trajectory": "cycloid", "desired_torque": "constant"}
 ENVIRONMENT = "environment"
+CONTROLLER_GROUPS = ("impedance", "feedback", "pd", "model")
+"""The controller's groups, also spelled ``controller.GROUP.FIELD`` (every machine's form)."""
+SUPPLY_FIELDS = ("supply_pressure_pa", "return_pressure_pa")
+"""The elbow's ideal supply, also spelled ``supply.FIELD`` (a circuit's form)."""
 TOP_LEVEL = ("scene", "controller", "variant")
 FORMAT_VERSION = 1
 """Written into every TOML/JSON file; a file of another version is refused."""
@@ -181,7 +185,8 @@ class RunSpec:
         the key."""
         spec = self
         grouped: dict[str, dict[str, Any]] = {}
-        for key, value in changes.items():
+        for given, value in changes.items():
+            key = self.canonical_key(given)
             if key == "controller":
                 spec = dataclasses.replace(spec, controller=str(value))
             elif key in ("controller.variant", "variant"):
@@ -201,6 +206,34 @@ class RunSpec:
             spec = spec._apply(group, items)
         return spec
 
+    def canonical_key(self, key: str) -> str:
+        """A ``--set`` key in the grammar every machine shares, as this spec stores it:
+        ``controller.GROUP.FIELD`` is ``GROUP.FIELD`` (the controller's groups: impedance,
+        feedback, pd, model); ``hydraulics.NAME.FIELD``, ``NAME`` the scene's one hydraulic
+        actuator, is ``hydraulics.FIELD``; ``supply.supply_pressure_pa`` and
+        ``supply.return_pressure_pa`` are the jet-pipe valve's (``hydraulics.``), its supply
+        ideal. Any other key is returned as given."""
+        parts = key.split(".")
+        if parts[0] == "controller" and len(parts) == 3 and parts[1] in CONTROLLER_GROUPS:
+            return f"{parts[1]}.{parts[2]}"
+        if parts[0] == "supply" and len(parts) == 2:
+            if parts[1] in SUPPLY_FIELDS:
+                return f"hydraulics.{parts[1]}"
+            raise ParameterError(
+                f"{key}: the elbow's jet-pipe valve draws from an ideal supply, set by "
+                f"supply.{' and supply.'.join(SUPPLY_FIELDS)} (a pumped supply for it is a "
+                "circuit scene's: hydromj scenes)"
+            )
+        if parts[0] == "hydraulics" and len(parts) == 3:
+            name = self.load_scene().actuator.name
+            if parts[1] != name:
+                raise ParameterError(
+                    f"{key}: scene {self.scene!r} has one hydraulic actuator, {name!r} "
+                    f"(hydraulics.{name}.FIELD, or hydraulics.FIELD)"
+                )
+            return f"hydraulics.{parts[2]}"
+        return key
+
     def kind_of(self, group: str) -> str:
         """The kind of a kinded group (``trajectory``, ``desired_torque``)."""
         return _kind(group, getattr(self, group))
@@ -209,6 +242,7 @@ class RunSpec:
         """The present value of a ``--set`` key (``GROUP.NAME`` or a unique ``NAME``,
         ``controller``, ``controller.variant``, ``GROUP.kind``); a ``model`` field is the
         nominal model's (after this spec's changes)."""
+        key = self.canonical_key(key)
         if key == "controller":
             return self.controller
         if key in ("controller.variant", "variant"):

@@ -292,3 +292,43 @@ def test_the_key_follows_the_content_of_the_scene_and_its_includes(tmp_path):
     edited = key(b)[0]
     scene.write_text(scene.read_text().replace('castshadow="true"', 'castshadow="false"'))
     assert key(b)[0] != edited
+
+
+def test_one_set_grammar_spells_the_elbows_keys_as_every_machines():
+    """The circuit's and the arm's spellings work on the elbow: ``controller.GROUP.FIELD``,
+    ``hydraulics.NAME.FIELD`` (NAME the scene's one actuator, ``valve``), ``supply.FIELD``
+    for its ideal supply; each gives the very spec (and key) of the short form, and reads
+    back the same value."""
+    base = RunSpec()
+    pairs = [
+        ("controller.impedance.torque_gain", "impedance.torque_gain", 20.0),
+        ("controller.feedback.kp_a_per_rad", "feedback.kp_a_per_rad", 2.0),
+        ("hydraulics.valve.bulk_modulus_pa", "hydraulics.bulk_modulus_pa", 1.1e9),
+        ("supply.supply_pressure_pa", "hydraulics.supply_pressure_pa", 2.0e7),
+    ]
+    for long, short, value in pairs:
+        spelled = base.with_changes({long: value})
+        assert spelled == base.with_changes({short: value}) and spelled.key() != base.key()
+        assert spelled.value(long) == spelled.value(short) == value
+
+
+@pytest.mark.parametrize(
+    ("key", "message"),
+    [
+        ("supply.pump_flow_m3_s", "draws from an ideal supply"),
+        ("supply.ideal", "draws from an ideal supply"),
+        ("hydraulics.ram.bulk_modulus_pa", "has one hydraulic actuator, 'valve'"),
+    ],
+)
+def test_the_elbow_refuses_what_its_machine_has_not_by_name(key, message):
+    with pytest.raises(ParameterError, match=message):
+        RunSpec().with_changes({key: 1.0})
+
+
+def test_a_circuits_servo_is_spelled_as_a_controller_too():
+    from hydromj.machine_spec import MachineSpec
+
+    base = MachineSpec("boom_ground")
+    long = base.with_changes({"controller.servo.position_gain_a_per_m": "0.1"})
+    assert long == base.with_changes({"servo.position_gain_a_per_m": "0.1"})
+    assert long.value("controller.servo.position_gain_a_per_m") == 0.1
