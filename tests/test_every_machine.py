@@ -17,6 +17,7 @@ import pytest
 
 import hydromj
 from hydromj.cli import main
+from hydromj.design.report import SHARED_VERDICT_KEYS
 from hydromj.logging.readback import read_rrd
 from tests.test_view import _screenshot, virtual_display  # noqa: F401 (a fixture)
 from tests.utils import explicit_scene
@@ -125,9 +126,7 @@ def test_design_judges_each_machine(machine, capsys):
     impedance controller)."""
     scene = MACHINES[machine][0]
     assert main(["design", scene, "--json"]) == 0
-    report = json.loads(capsys.readouterr().out)
-    # The elbow's report also holds the searches' ranges; its verdict at the scene's contact
-    # is the worst point's (one point here: the scene's own stiffness).
-    verdict = report["full_loop"].get("worst", report["full_loop"])
-    assert verdict["state"] in ("smooth", "quiet")
+    verdict = json.loads(capsys.readouterr().out)["full_loop"]
+    assert set(SHARED_VERDICT_KEYS) <= set(verdict)  # one shape for every machine
+    assert verdict["state"] in ("smooth", "quiet") and verdict["stable"] is True
     assert np.isfinite(verdict["spectral_radius"]) and verdict["spectral_radius"] < 1.0

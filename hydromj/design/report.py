@@ -27,6 +27,11 @@ if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
     from hydromj.spec import RunSpec
 
 
+SHARED_VERDICT_KEYS = ("state", "stable", "spectral_radius", "frequency_hz", "damping_ratio")
+"""The verdict's entries every machine's ``hydromj design --json`` gives under
+``full_loop``."""
+
+
 @dataclasses.dataclass(frozen=True)
 class DesignReport:
     """Eq. 18 and the full-loop rule on one impedance over ``[k_lo, k_hi]`` [N·m/rad]."""
@@ -114,6 +119,7 @@ class DesignReport:
     def to_dict(self) -> dict[str, Any]:
         """Every verdict and number, JSON-ready (NaN and infinities as null and strings)."""
         full = self.full
+        worst = verdict_dict(full.worst)
         return _plain(
             {
                 "passes": self.passes,
@@ -134,13 +140,16 @@ class DesignReport:
                 },
                 "impact": self.impact,
                 "full_loop": {
+                    # The worst point's verdict at the top, where every machine's report has
+                    # its verdict (hydromj design --json of a circuit or an arm).
+                    **{key: worst[key] for key in SHARED_VERDICT_KEYS},
                     "plant": full.plant,
                     "edge_plant": full.edge_plant,
                     "gain_plant": full.gain_plant,
                     "smooth": full.smooth,
                     "settles": full.settles,
                     "worst_stiffness_nm_rad": full.worst_stiffness_nm_rad,
-                    "worst": verdict_dict(full.worst),
+                    "worst": worst,
                     "points": [{"stiffness_nm_rad": k, **verdict_dict(v)} for k, v in full.judged],
                     "smooth_up_to_nm_rad": full.smooth_up_to_nm_rad,
                     "stable_up_to_nm_rad": full.stable_up_to_nm_rad,
