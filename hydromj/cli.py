@@ -620,15 +620,13 @@ def _sweep(args: argparse.Namespace) -> int:
     report = run_sweep(sweep, out, args.workers, args.scheduler, args.record)
     rows = report["rows"]
     failed = sum(1 for r in rows if r["error"])
-    if rows and "rule" in rows[0]:  # an arm's: the plant and the rule side by side
+    if rows and "rule" in rows[0]:  # an arm's or a circuit's: the plant and the rule
         oscillating = sum(1 for r in rows if r["oscillating"] is True)
-        agreed = sum(
-            1 for r in rows if r["rule"] and (r["rule"] == "smooth") == (r["oscillating"] is False)
-        )
-        judged = sum(1 for r in rows if r["rule"])
-        flagged = f"{oscillating} oscillating; the design rule agrees on {agreed} of {judged}"
-    elif circuit is not None:
-        flagged = f"{sum(1 for r in rows if r['cavitating'])} cavitating"
+        judged = [r for r in rows if r["rule"] and r["oscillating"] is not None]
+        agreed = sum(1 for r in judged if (r["rule"] == "smooth") == (r["oscillating"] is False))
+        flagged = f"{oscillating} oscillating; the design rule agrees on {agreed} of {len(judged)}"
+        if "cavitating" in rows[0]:
+            flagged += f"; {sum(1 for r in rows if r['cavitating'])} cavitating"
     else:
         flagged = f"{sum(1 for r in rows if r['oscillating'])} oscillating"
     print(

@@ -14,6 +14,7 @@ import numpy as np
 from hydromj.errors import InfeasibleError
 from hydromj.sim.arm_run import ArmRun, pose_trace, wrench_trace
 from hydromj.sim.recorder import Result
+from hydromj.study.rule_columns import judged, unjudged
 
 CONTACT_N = 1.0
 """A force from outside above this [N] counts as contact."""
@@ -105,10 +106,7 @@ def rule_metrics(build) -> dict[str, Any]:
 
     run = build()
     plateau = pressing_plateau(run)
-    row: dict[str, Any] = {"rule": ""} | {
-        k: math.nan for k in ("rule_smooth", "rule_stable", "rule_frequency_hz")
-    }
-    row["rule_damping_ratio"] = math.nan
+    row = unjudged()
     if plateau is None:
         run.plant.close()
         return row
@@ -118,10 +116,4 @@ def rule_metrics(build) -> dict[str, Any]:
         return row | {"rule": "none"}
     finally:
         run.plant.close()
-    return row | {
-        "rule": verdict.state,
-        "rule_smooth": float(verdict.smooth),
-        "rule_stable": float(verdict.stable),
-        "rule_frequency_hz": verdict.frequency_hz,
-        "rule_damping_ratio": verdict.damping_ratio,
-    }
+    return judged(verdict)

@@ -1,6 +1,7 @@
 """What a sweep measures of each run of a circuit scene (one row of its table): tracking,
-pressures, saturation and the supply's sag and energy, named with their units; NaN where a
-failed run has nothing to say."""
+pressures, saturation, the supply's sag and energy, whether the actuators still swing at the
+end, and the design rule's verdict beside it, named with their units; NaN where a failed run
+has nothing to say."""
 
 from __future__ import annotations
 
@@ -9,8 +10,10 @@ from typing import Any
 
 import numpy as np
 
+from hydromj.errors import InfeasibleError, ParameterError
 from hydromj.sim.machine_run import force_trace, position_trace
 from hydromj.sim.recorder import Result
+from hydromj.study.rule_columns import judged, unjudged
 
 CAVITATION_PA = 1e5
 """A chamber below this absolute pressure [Pa] counts as cavitating (the oil's air comes out
@@ -29,16 +32,38 @@ CIRCUIT_METRICS = {
     "pump_energy_j": "what the supply delivered above tank pressure [J]",
     "relief_energy_j": "heat in the relief valve [J]",
     "work_j": "the pressures' work on the actuators [J]",
+    "final_swing": "largest peak-to-peak position of any actuator over the run's last second "
+    "[m or rad]",
+    "oscillating": "still swinging over the last second, every waypoint behind it (more than "
+    "SWING_LIMIT peak to peak); None where a waypoint moves then or the run is shorter",
+    "rule": "the design rule's verdict where the run holds still, at its end (smooth, "
+    "oscillatory, unstable; none: no held state; empty: not judged)",
+    "rule_smooth": "the rule's verdict is smooth (1) or not (0)",
+    "rule_stable": "the rule's loop is stable (1) or not (0)",
+    "rule_frequency_hz": "the rule's least damped mode [Hz]",
+    "rule_damping_ratio": "that mode's damping ratio [1]",
     "diverged": "the run stopped: a non-finite state, a failed step, a pressure past proof",
     "error": "why the run stopped early (empty when it completed)",
 }
 """Each metric's name and meaning (the columns of a circuit sweep's table)."""
+SWING_LIMIT = 1e-4
+"""The peak-to-peak swing over a run's last second [m or rad] above which its actuators are
+still moving: the boom's servos held still to under 1e-6 m where the design rule said
+smooth, and swung 5-13 mm where it said oscillatory, unstable or found no held state
+(docs/servo_design.json)."""
+SWING_WINDOW_S = 1.0
+"""The final stretch of a run the swing is measured over [s]."""
 
 
-def circuit_metrics(actuators: list[tuple[str, str, float]], result: Result) -> dict[str, Any]:
-    """The metrics of one run: ``actuators`` are each one's name, kind and rated current
-    [A]."""
+def circuit_metrics(
+    actuators: list[tuple[str, str, float]], result: Result, last_waypoint_s: float = 0.0
+) -> dict[str, Any]:
+    """The metrics of one run (the rule's columns empty: :func:`rule_metrics` fills them):
+    ``actuators`` are each one's name, kind and rated current [A]; ``last_waypoint_s`` [s]
+    the latest waypoint of any (the swing judges the run after it)."""
     row: dict[str, Any] = dict.fromkeys(CIRCUIT_METRICS, math.nan)
+    row["rule"] = ""
+    row["oscillating"] = None
     row["error"] = result.error or ""
     row["diverged"] = bool(result.error)
     row["cavitating"] = False
@@ -70,4 +95,29 @@ def circuit_metrics(actuators: list[tuple[str, str, float]], result: Result) -> 
         "relief_energy_j": float(result["energy/relief_j"][-1]),
         "work_j": float(result["energy/work_j"][-1]),
     }
+    time_s = result["time_s"]
+    window = time_s >= time_s[-1] - SWING_WINDOW_S
+    swing = max(
+        float(np.ptp(result[position_trace(name, kind)][window])) for name, kind, _ in actuators
+    )
+    row["final_swing"] = swing
+    if not result.error and time_s[-1] - SWING_WINDOW_S >= last_waypoint_s:
+        row["oscillating"] = bool(swing > SWING_LIMIT)
     return row
+
+
+def rule_metrics(build) -> dict[str, Any]:
+    """The design rule's verdict (:func:`~hydromj.design.machine_loop.machine_loop_verdict`)
+    where a fresh run from ``build()`` holds still, at its end; ``rule`` "none" where the loop
+    has no held state there, empty where its waypoints still move then."""
+    from hydromj.design.machine_loop import machine_loop_verdict
+
+    row = unjudged()
+    with build() as run:
+        try:
+            verdict = machine_loop_verdict(run)
+        except InfeasibleError:
+            return row | {"rule": "none"}
+        except ParameterError:  # its waypoints move until its end: no held state to judge
+            return row
+    return judged(verdict)

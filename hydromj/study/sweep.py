@@ -57,21 +57,26 @@ def run_block(spec_texts: Sequence[str]) -> list[dict[str, Any]]:
 
 def _circuit_row(spec) -> dict[str, Any]:
     """One circuit run and its metrics; a run that fails is a row with its error."""
-    from hydromj.study.circuit_metrics import CIRCUIT_METRICS, circuit_metrics
+    from hydromj.study.circuit_metrics import CIRCUIT_METRICS, circuit_metrics, rule_metrics
 
     key = spec.key()
     try:
         run = spec.build()
     except HydromjError as exc:  # fields that clash (a bore below its rod): a row, not a loss
-        return {"key": key, "kind": CIRCUIT_ROW, **unbuilt_metrics(CIRCUIT_METRICS, exc)}
+        unbuilt = unbuilt_metrics(CIRCUIT_METRICS, exc)
+        return {"key": key, "kind": CIRCUIT_ROW, **unbuilt, "rule": "", "oscillating": None}
     actuators = [
         (b.member.name, b.actuator.kind, b.valve.rated_current_a) for b in run.plant.spec.branches
     ]
+    last_waypoint_s = max(float(table[-1, 0]) for table in run.waypoints.values())
     try:
         result = run.run()
     except HydromjError as exc:
         result = exc.result  # type: ignore[attr-defined]
-    return {"key": key, "kind": CIRCUIT_ROW, **circuit_metrics(actuators, result)}
+    row = circuit_metrics(actuators, result, last_waypoint_s)
+    if not row["diverged"]:
+        row |= rule_metrics(spec.build)
+    return {"key": key, "kind": CIRCUIT_ROW, **row}
 
 
 def unbuilt_metrics(metrics: dict[str, str], exc: Exception) -> dict[str, Any]:

@@ -1,0 +1,26 @@
+"""The design rule's columns in a sweep's row, the same for every machine judged by its tick
+(:mod:`hydromj.design.machine_loop`): the verdict, and its numbers."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+RULE_NUMBERS = ("rule_smooth", "rule_stable", "rule_frequency_hz", "rule_damping_ratio")
+
+
+def unjudged() -> dict[str, Any]:
+    """The columns of a point the rule did not judge: an empty verdict, no numbers."""
+    return {"rule": ""} | dict.fromkeys(RULE_NUMBERS, math.nan)
+
+
+def judged(verdict: Any) -> dict[str, Any]:
+    """The columns of a verdict (a machine's or an arm's: its state, whether smooth and
+    stable, its least damped mode [Hz] and that mode's damping ratio)."""
+    return {
+        "rule": verdict.state,
+        "rule_smooth": float(verdict.smooth),
+        "rule_stable": float(verdict.stable),
+        "rule_frequency_hz": verdict.frequency_hz,
+        "rule_damping_ratio": verdict.damping_ratio,
+    }
