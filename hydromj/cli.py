@@ -466,7 +466,7 @@ def _design_machine(args: argparse.Namespace, path: Path) -> int:
                 report = {"state": "infeasible", "reason": str(exc)}
                 print(json.dumps({"scene": path.stem, "settled_s": held_s, "full_loop": report}))
             else:
-                print(f"scene      {path.stem}, position servos on {len(units)} actuators")
+                print(f"scene      {path.stem}, {_servos(len(units))}")
                 print(f"full loop  infeasible: {exc}")
             return 1
     if args.json:
@@ -481,14 +481,18 @@ def _design_machine(args: argparse.Namespace, path: Path) -> int:
         f"{name} {force / 1e3:.2f} kN" if units[name] == "cylinder" else f"{name} {force:.1f} N·m"
         for name, force in verdict.forces.items()
     )
-    print(f"scene      {path.stem}, position servos on {len(units)} actuators")
-    print(f"held       at {held_s:g} s: {forces} (each actuator's force)")
+    print(f"scene      {path.stem}, {_servos(len(units))}")
+    print(f"held       at {held_s:g} s: {forces} (each actuator's force or torque)")
     print(
         f"full loop  {verdict.state}: spectral radius {verdict.spectral_radius:.5f} at the "
         f"tick, least damped mode {verdict.frequency_hz:.1f} Hz, damping ratio "
         f"{verdict.damping_ratio:.3f} ({verdict.states} states)"
     )
     return 0 if verdict.smooth else 1  # as the elbow's: exit 1 unless the loop is smooth
+
+
+def _servos(count: int) -> str:
+    return f"position servos on {count} actuator{'' if count == 1 else 's'}"
 
 
 ELBOW_DESIGN_FLAGS = (
