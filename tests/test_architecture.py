@@ -1,5 +1,6 @@
 """The package's shape, read from its sources: imports point down only (no cycle, counting the
-imports inside functions, which run as surely as the others), the layers' rules (no MuJoCo in
+imports inside functions, which run as surely as the others, and those for type checkers),
+the layers' rules (no MuJoCo in
 ``hydraulics/`` or ``control/``, Rerun and PyAV only in ``logging/``, ``model/`` below what
 runs), and one version."""
 
@@ -34,21 +35,23 @@ def _type_checking_only(node: ast.AST) -> bool:
     )
 
 
-def _run_time_imports(tree: ast.AST):
-    """Every import statement that can run (at module level or inside a function)."""
+def _run_time_imports(tree: ast.AST, type_only: bool = False):
+    """Every import statement that can run (at module level or inside a function); with
+    ``type_only``, those for type checkers too (``if TYPE_CHECKING:``)."""
     for node in ast.iter_child_nodes(tree):
-        if _type_checking_only(node):
+        if _type_checking_only(node) and not type_only:
             continue
         if isinstance(node, ast.Import | ast.ImportFrom):
             yield node
-        yield from _run_time_imports(node)
+        yield from _run_time_imports(node, type_only)
 
 
-def _imported(module: str, path: Path) -> set[str]:
+def _imported(module: str, path: Path, type_only: bool = False) -> set[str]:
     """What ``module`` imports: every module (of this package or outside it) it names."""
     package = module if path.name == "__init__.py" else module.rpartition(".")[0]
     found = set()
-    for node in _run_time_imports(ast.parse(path.read_text(encoding="utf-8"))):
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    for node in _run_time_imports(tree, type_only):
         if isinstance(node, ast.Import):
             found |= {alias.name for alias in node.names}
             continue
@@ -65,6 +68,9 @@ def _imported(module: str, path: Path) -> set[str]:
 
 
 IMPORTS = {module: _imported(module, path) for module, path in MODULES.items()}
+"""What each module imports when it runs."""
+ANY_IMPORTS = {module: _imported(module, path, True) for module, path in MODULES.items()}
+"""The same, with the imports for type checkers."""
 
 
 def _cycles(edges: dict[str, set[str]]) -> list[list[str]]:
@@ -124,8 +130,11 @@ def test_function_level_and_type_only_imports_are_told_apart():
         "if TYPE_CHECKING:\n    import hidden\n"
         "def f():\n    import lazy\n"
     )
-    names = {a.name for node in _run_time_imports(ast.parse(source)) for a in node.names}
+    tree = ast.parse(source)
+    names = {a.name for node in _run_time_imports(tree) for a in node.names}
     assert names == {"TYPE_CHECKING", "lazy"}
+    every = {a.name for node in _run_time_imports(tree, True) for a in node.names}
+    assert every == {"TYPE_CHECKING", "lazy", "hidden"}
 
 
 def _under(folder: str) -> list[str]:

@@ -33,7 +33,6 @@ from hydromj.design.settled import judge_settled
 from hydromj.errors import HydromjError
 
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
-    from hydromj.design.linearise import SettledState
     from hydromj.spec import RunSpec
 
 KICK_FRACTIONS = (0.05, 1.0)
@@ -68,6 +67,15 @@ class Kick:
 SPEED_SAMPLES = 20001
 """At most this many samples of the trajectory find its peak speed (a long run's are spread
 over it; a 1 s rise in a 600 s run still gets 33)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class SettledState:
+    """Where the loop settles: the tick map's fixed point."""
+
+    vector: np.ndarray  # qpos, qvel, act and the controller's state
+    integration_state: np.ndarray  # MuJoCo's integration state it was found in
+    time_s: float  # the setpoints' time there [s]
 
 
 def kick_speeds(spec: RunSpec) -> tuple[float, ...]:

@@ -23,7 +23,14 @@ import numpy as np
 from hydromj.control.trajectories import settled_time_s
 from hydromj.design.differences import central_differences
 from hydromj.design.full_loop import LoopVerdict, infeasible_verdict, settled_torque, verdict
-from hydromj.design.kick import STATE_SIGNATURE, Kick, friction_margin, kick_settled, place
+from hydromj.design.kick import (
+    STATE_SIGNATURE,
+    Kick,
+    SettledState,
+    friction_margin,
+    kick_settled,
+    place,
+)
 from hydromj.design.settled import CONTACT_THRESHOLD_NM
 from hydromj.errors import HydromjError
 from hydromj.hydraulics.layout import ROTOR_SPEED
@@ -190,15 +197,6 @@ def _settled_state(tick: _Tick, spec: RunSpec, start: np.ndarray | None) -> np.n
         if _residual(tick, z, scale) < SETTLED_RESIDUAL:
             return z
     return None
-
-
-@dataclasses.dataclass(frozen=True)
-class SettledState:
-    """Where the loop settles: the tick map's fixed point."""
-
-    vector: np.ndarray  # qpos, qvel, act and the controller's state
-    integration_state: np.ndarray  # MuJoCo's integration state it was found in
-    time_s: float  # the setpoints' time there [s]
 
 
 def settled_state(spec: RunSpec, start: np.ndarray | None = None) -> SettledState | None:
