@@ -8,7 +8,7 @@ The user's nouns are here (imported on first use, so ``import hydromj`` stays li
     with spec.build() as sim:
         result = sim.run()
 
-    boom = hydromj.MachineSpec("boom_ground")  # a circuit's servos; hydromj.ArmSpec: an arm
+    boom = hydromj.describe("boom_ground")  # any scene's description: a circuit's here
     results = hydromj.run_batch([spec, boom])
 """
 
@@ -30,6 +30,7 @@ _EXPORTS = {
     "RunSpec": "hydromj.spec",
     "MachineSpec": "hydromj.machine_spec",
     "ArmSpec": "hydromj.arm_spec",
+    "describe": "hydromj.descriptions",
     "run_batch": "hydromj.batch",
     "load_scene": "hydromj.sim",
     "Simulation": "hydromj.sim",
@@ -69,6 +70,7 @@ __all__ = [
     "RunSpec",
     "Simulation",
     "__version__",
+    "describe",
     "design_contact",
     "load_scene",
     "nominal_reduced_model",
@@ -87,6 +89,7 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time __getattr__ impo
         ReducedModel,
         design_contact,
     )
+    from hydromj.descriptions import describe
     from hydromj.errors import HydromjError
     from hydromj.logging import NpzSink, RerunRecording, RerunSink
     from hydromj.machine_spec import MachineSpec

@@ -18,14 +18,11 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from typing import Any
 
+from hydromj.descriptions import RunDescription
 from hydromj.errors import HydromjError, ParameterError
 from hydromj.machine_spec import MachineSpec
 from hydromj.sim.recorder import Result
 from hydromj.spec import RunSpec
-
-RunDescription = RunSpec | MachineSpec
-"""What :func:`run_batch` runs: a run of any machine, described completely (an
-:class:`~hydromj.arm_spec.ArmSpec` is a :class:`~hydromj.machine_spec.MachineSpec`)."""
 
 DEFAULT_THREADS = os.cpu_count() or 1
 """Threads when none are asked for and every run takes the compiled loop: one per core

@@ -251,8 +251,6 @@ def _view(args: argparse.Namespace) -> int:
 
 def _circuit_spec(args: argparse.Namespace, path: Path):
     """The circuit run the arguments describe (a circuit scene takes --duration and --set)."""
-    from hydromj.machine_spec import MachineSpec
-
     text = _machine_spec_text(args)
     for flag, given in (
         ("--spec", args.spec if text is None else None),
@@ -262,10 +260,9 @@ def _circuit_spec(args: argparse.Namespace, path: Path):
     ):
         if given:
             raise ParameterError(f"{flag}: {_takes(path)}")
-    from hydromj.arm_spec import ArmSpec
-    from hydromj.sim.arm_scene import is_arm_scene
+    from hydromj.descriptions import description_class
 
-    kind = ArmSpec if is_arm_scene(path) else MachineSpec
+    kind = description_class(path)
     if text is not None:  # the JSON hydromj spec printed: the same run back
         spec = kind.from_json(text)
         if args.scene is not None:
@@ -281,7 +278,7 @@ def _circuit_spec(args: argparse.Namespace, path: Path):
 
 def _takes(path: Path) -> str:
     """What a circuit's or an arm's scene takes on the command line, for a refusal."""
-    from hydromj.sim.arm_scene import is_arm_scene
+    from hydromj.model.mjcf import is_arm_scene
 
     if is_arm_scene(path):
         return (
@@ -512,7 +509,7 @@ ELBOW_DESIGN_FLAGS = (
 
 def _design(args: argparse.Namespace) -> int:
     circuit = _circuit_scene_path(args)
-    from hydromj.sim.arm_scene import is_arm_scene
+    from hydromj.model.mjcf import is_arm_scene
 
     if circuit is not None and is_arm_scene(circuit):
         return _design_arm(args, circuit)

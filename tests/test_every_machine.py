@@ -61,12 +61,37 @@ def test_spec_round_trips_for_each_machine(machine, tmp_path, capsys):
     assert main(["run", "--spec", str(path), "--out", str(tmp_path / "run.rrd")]) == 0
 
 
+@pytest.mark.parametrize("machine", sorted(MACHINES))
+def test_describe_gives_each_scene_its_description_and_files_give_it_back(machine, tmp_path):
+    """``hydromj.describe(scene, changes)`` picks the description the scene's MJCF declares;
+    its JSON (and the elbow's TOML) read back by :func:`description_from_file` is the same
+    description, with the same key."""
+    from hydromj.descriptions import description_from_file, description_from_json
+
+    scene = MACHINES[machine][0]
+    spec = hydromj.describe(scene, {"run.duration_s": 0.1})
+    expected = {"elbow": hydromj.RunSpec, "boom": hydromj.MachineSpec, "arm": hydromj.ArmSpec}
+    assert type(spec) is expected[machine]
+    assert description_from_json(spec.to_json()) == spec
+    path = tmp_path / "run.json"
+    path.write_text(spec.to_json())
+    assert description_from_file(path).key() == spec.key()
+    if machine == "elbow":
+        path = tmp_path / "run.toml"
+        path.write_text(spec.to_toml())
+        assert description_from_file(path) == spec
+
+
+def test_a_description_of_an_unknown_kind_is_refused_by_name():
+    from hydromj.descriptions import description_from_json
+    from hydromj.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="kind 'crane' unknown; known: circuit, arm"):
+        description_from_json('{"kind": "crane", "scene": "boom_ground"}')
+
+
 def test_run_batch_takes_every_machine_at_once():
-    specs = [
-        hydromj.RunSpec().with_changes({"run.duration_s": 0.1}),
-        hydromj.MachineSpec("boom_ground").with_changes({"run.duration_s": "0.1"}),
-        hydromj.ArmSpec("arm_wall_press").with_changes({"run.duration_s": "0.1"}),
-    ]
+    specs = [hydromj.describe(scene, {"run.duration_s": 0.1}) for scene, _ in MACHINES.values()]
     results = hydromj.run_batch(specs, threads=2)
     assert [r.ticks for r in results] == [100, 100, 100]
     assert all(r.error is None for r in results)

@@ -14,6 +14,9 @@ from hydromj.bridge import blocks
 from hydromj.bridge.hub import python_callback_message, python_callbacks
 from hydromj.errors import SceneError
 
+ARM_TEXT = "hydromj:arm"
+"""The ``<text>`` that declares an arm: its task site and wrist sensors."""
+
 
 def include_tree(path: Path) -> tuple[list[tuple[Path, ET.Element]], bool]:
     """Every file of the scene and its parsed root, the main one first, with includes
@@ -182,4 +185,12 @@ def is_circuit_scene(path: Path) -> bool:
         and (text.get("name") or "").startswith("hydromj:")
         for _, root in files
         for text in root.iter("text")
+    )
+
+
+def is_arm_scene(path: Path) -> bool:
+    """Whether the scene file at ``path`` (or a file it includes) declares an arm."""
+    files, _ = include_tree(path)
+    return any(
+        (text.get("name") or "") == ARM_TEXT for _, root in files for text in root.iter("text")
     )

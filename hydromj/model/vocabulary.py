@@ -11,12 +11,11 @@ import mujoco
 
 from hydromj.control.arm_controller import TASK_AXES
 from hydromj.errors import SceneError
+from hydromj.model.mjcf import ARM_TEXT
 
 if TYPE_CHECKING:
     from hydromj.bridge.circuit_blocks import CircuitSpec
 
-ARM_TEXT = "hydromj:arm"
-"""The ``<text>`` that declares an arm: its task site and wrist sensors."""
 
 CUSTOM_PREFIX = "hydromj:"
 """What every ``<custom>`` entry hydromj reads is named after."""

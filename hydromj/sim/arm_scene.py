@@ -35,7 +35,7 @@ from hydromj.arm_params import SurfaceParams
 from hydromj.control.arm_controller import TASK_AXES, check_space
 from hydromj.errors import ParameterError, SceneError
 from hydromj.model.catalog import resolve_scene
-from hydromj.model.mjcf import custom_numbers, custom_text, include_tree
+from hydromj.model.mjcf import custom_numbers, custom_text
 from hydromj.model.vocabulary import ARM_TEXT
 from hydromj.params import replace_checked
 from hydromj.sim.circuit_scene import CircuitScene, load_circuit_scene
@@ -72,14 +72,6 @@ class ArmScene:
     @property
     def model(self) -> mujoco.MjModel:
         return self.circuit.model
-
-
-def is_arm_scene(path: Path) -> bool:
-    """Whether the scene file at ``path`` (or a file it includes) declares an arm."""
-    files, _ = include_tree(path)
-    return any(
-        (text.get("name") or "") == ARM_TEXT for _, root in files for text in root.iter("text")
-    )
 
 
 def _sensor(model: mujoco.MjModel, name: str, kind: int, what: str) -> int:

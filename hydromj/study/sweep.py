@@ -38,21 +38,31 @@ BLOCK_RUNS = 4
 
 
 def run_block(spec_texts: Sequence[str]) -> list[dict[str, Any]]:
-    """A task: the runs of a block (JSON run descriptions: the elbow's, or a circuit
-    scene's), each with its metrics; one run's traces are held at a time (its metrics
-    computed, they are dropped)."""
-    from hydromj.arm_spec import ArmSpec, is_arm_json
-    from hydromj.batch import run_batch
-    from hydromj.machine_spec import MachineSpec, is_circuit_json
+    """A task: the runs of a block (JSON run descriptions of any machine, mixed), each with
+    its metrics; one run's traces are held at a time (its metrics computed, they are
+    dropped)."""
+    from hydromj.arm_spec import ArmSpec
+    from hydromj.descriptions import description_from_json
+    from hydromj.machine_spec import MachineSpec
 
-    if spec_texts and all(is_arm_json(text) for text in spec_texts):
-        return [_arm_row(ArmSpec.from_json(text)) for text in spec_texts]
-    if spec_texts and all(is_circuit_json(text) for text in spec_texts):
-        return [_circuit_row(MachineSpec.from_json(text)) for text in spec_texts]
-    specs = [RunSpec.from_json(text) for text in spec_texts]
-    return run_batch(
-        specs, threads=1, each=lambda spec, result: {"key": spec.key(), **run_metrics(spec, result)}
-    )
+    rows = []
+    for text in spec_texts:
+        spec = description_from_json(text)
+        if isinstance(spec, ArmSpec):
+            rows.append(_arm_row(spec))
+        elif isinstance(spec, MachineSpec):
+            rows.append(_circuit_row(spec))
+        else:
+            rows.append(_elbow_row(spec))
+    return rows
+
+
+def _elbow_row(spec: RunSpec) -> dict[str, Any]:
+    """One elbow run and its metrics (:func:`~hydromj.batch.run_one`: a failure is its
+    Result's error)."""
+    from hydromj.batch import run_one
+
+    return {"key": spec.key(), **run_metrics(spec, run_one(spec))}
 
 
 def _circuit_row(spec) -> dict[str, Any]:
