@@ -66,11 +66,15 @@ def parameter_table(spec: RunSpec) -> list[str]:
     lines.append(header.rstrip())
     kind = spec.kind_of("trajectory")
     torque = type(spec.desired_torque).__name__
+    name = scene.actuator.name
     sections: list[tuple[str, Any]] = [
-        ("hydraulics: the plant (--set hydraulics.*)", hp),
-        ("impedance: eq. 19 (--set impedance.*)", spec.impedance),
-        ("feedback: eq. 23 and the current limit (--set feedback.*)", spec.feedback),
-        ("pd: the plain PD servo (--set pd.*)", spec.pd),
+        (f"hydraulics: the plant (--set hydraulics.* or hydraulics.{name}.*)", hp),
+        ("impedance: eq. 19 (--set impedance.* or controller.impedance.*)", spec.impedance),
+        (
+            "feedback: eq. 23 and the current limit (--set feedback.* or controller.feedback.*)",
+            spec.feedback,
+        ),
+        ("pd: the plain PD servo (--set pd.* or controller.pd.*)", spec.pd),
         (f"trajectory: {kind} (--set trajectory.*)", spec.trajectory),
         (
             f"desired_torque: {torque}, tau_d of eq. 19 (--set desired_torque.*)",
@@ -163,7 +167,12 @@ def circuit_parameter_table(spec) -> list[str]:
             ("surface's contact (--set surface.*)", spec.surface_params()),
         ]
     else:
-        sections.append(("servo: each actuator's position loop (--set servo.*)", spec.servo))
+        sections.append(
+            (
+                "servo: each actuator's position loop (--set servo.* or controller.servo.*)",
+                spec.servo,
+            )
+        )
     for title, obj in sections:
         lines.append(f"# {title}")
         if obj is not None:
