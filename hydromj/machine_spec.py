@@ -3,7 +3,7 @@ length, the servo, each actuator's waypoints and every hydraulic parameter, edit
 ``--set NAME=VALUE`` as the elbow's :class:`~hydromj.spec.RunSpec` is:
 
 - ``run.duration_s``, ``run.timestep_s``, ``run.control_rate_hz``, ``run.fast_path``;
-- ``servo.FIELD`` (:class:`~hydromj.sim.machine_run.CylinderServoParams`);
+- ``servo.FIELD`` (:class:`~hydromj.control.servo.CylinderServoParams`);
 - ``waypoints.CYLINDER="t0 x0 t1 x1 ..."`` [s, m];
 - ``supply.FIELD`` (:class:`~hydromj.circuit_params.SupplyParams`);
 - ``hydraulics.NAME.cylinder.FIELD`` (or ``.vane.FIELD``) and ``hydraulics.NAME.valve.FIELD``
@@ -27,12 +27,13 @@ import numpy as np
 
 from hydromj.bridge.circuit_blocks import Branch, CircuitSpec
 from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
+from hydromj.control.servo import CylinderServoParams
 from hydromj.errors import ParameterError
 from hydromj.model.catalog import resolve_scene
 from hydromj.model.mjcf import scene_digest
 from hydromj.params import RotorParams, check_value, field_names, is_flag, replace_checked
 from hydromj.sim.circuit_scene import CircuitScene, check_travel, load_circuit_scene
-from hydromj.sim.machine_run import CylinderServoParams, MachineRun, check_waypoints
+from hydromj.sim.machine_run import MachineRun, check_waypoints
 from hydromj.sim.run_config import RunConfig
 
 KIND = "circuit"

@@ -49,6 +49,7 @@ from hydromj.control.impedance_tick import (
     P_WASHOUT,
     S_LOWPASS,
     S_SIZE,
+    S_STARTED,
     S_V,
     filter_tick,
     parameter_row,
@@ -271,6 +272,13 @@ class ArmImpedanceController:
         self._task_states = [list(row) for row in rows[self.n :]]
         q_ref = np.asarray(values[k:], dtype=float)
         self._q_ref = None if np.isnan(q_ref).any() else q_ref.copy()
+
+    def state_steps(self) -> np.ndarray:
+        """The central differences' step for each of :meth:`state_vector` (the full-loop
+        rule's): 1e-6 for every filter state, 0 for the filters' started flags (constants)."""
+        steps = np.full(len(self.state_vector()), 1e-6)
+        steps[S_STARTED : (self.n + 3) * S_SIZE : S_SIZE] = 0.0
+        return steps
 
     def update(self, m: ArmMeasurement) -> tuple[np.ndarray, np.ndarray]:
         """The valve currents [A] per joint and the tick's signals (:attr:`signal_names`)."""

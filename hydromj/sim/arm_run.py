@@ -31,7 +31,6 @@ from hydromj.control.arm_controller import (
     check_space,
 )
 from hydromj.control.impedance_filter import ImpedanceParams
-from hydromj.control.impedance_tick import S_SIZE, S_STARTED
 from hydromj.control.task_space import KinematicsParams, joint_motion, solve_pose
 from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.environments.contact import contact_parameters
@@ -316,21 +315,6 @@ class ArmRun(MachineRun):
         """As a servo run's, less the actuators' lengths and rates: the arm's controller
         reads the joints and the wrist sensor."""
         return [("qpos", 1e-7), ("qvel", 1e-5), ("act", None), ("sensordata", 1e-4)]
-
-    def controller_state(self) -> np.ndarray:
-        """The impedance controller's filters and the task space's last joint solution
-        (:meth:`~hydromj.control.arm_controller.ArmImpedanceController.state_vector`)."""
-        return self.controller.state_vector()
-
-    def set_controller_state(self, values: np.ndarray) -> None:
-        self.controller.set_state_vector(values)
-
-    def controller_steps(self) -> np.ndarray:
-        """1e-6 for every filter state, 0 for the filters' started flags (constants)."""
-        steps = np.full(len(self.controller.state_vector()), 1e-6)
-        rows = self.controller.n + 3
-        steps[S_STARTED : rows * S_SIZE : S_SIZE] = 0.0
-        return steps
 
     def _read(self) -> np.ndarray:
         self._measured = None  # the state may have changed: measure it afresh

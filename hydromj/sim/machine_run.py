@@ -22,45 +22,14 @@ import mujoco
 import numpy as np
 
 from hydromj.bridge import blocks
-from hydromj.control.waypoints import minimum_jerk, servo_current
+from hydromj.control.servo import CylinderServoParams, PositionServos
 from hydromj.errors import CallbackError, ParameterError
 from hydromj.hydraulics.circuit import N_POWERS, POWER_NAMES
 from hydromj.hydraulics.circuit_step import READING_BRANCH, READING_SUPPLY, readings_size
 from hydromj.hydraulics.compiled import compiled_circuit_readings
-from hydromj.params import param, validate
 from hydromj.sim.circuit_plant import CircuitPlant
 from hydromj.sim.circuit_scene import CircuitScene
 from hydromj.sim.recorder import Recorder, Result, Sink
-
-
-@dataclasses.dataclass(frozen=True)
-class CylinderServoParams:
-    """A position servo on each actuator: ``i = K_p (x_ref - x) + K_v (v_ref - v)``, clipped
-    to the valve's rated current (a proportional valve makes the actuator a velocity source,
-    so the position loop's crossover is ``K_p K_q / A``); a cylinder's gains per metre, a
-    vane's per radian."""
-
-    position_gain_a_per_m: float = param(
-        0.15, "A/m", 0.0, 1e3, "full current (10 mA) at 67 mm error; the boom settles"
-    )
-    velocity_gain_a_s_per_m: float = param(
-        0.0, "A·s/m", 0.0, 1e3, "none: 0.005 made the boom's stick and tool limit-cycle"
-    )
-    angle_gain_a_per_rad: float = param(
-        2e-3, "A/rad", 0.0, 1e3, "full current (10 mA) at 5 rad: ~20 rad/s on a 1e-5 m^3/rad vane"
-    )
-    angular_velocity_gain_a_s_per_rad: float = param(
-        0.0, "A·s/rad", 0.0, 1e3, "none, as for the cylinders"
-    )
-
-    def gains(self, kind: str) -> tuple[float, float]:
-        """The position and velocity gains for an actuator of ``kind``."""
-        if kind == "vane":
-            return self.angle_gain_a_per_rad, self.angular_velocity_gain_a_s_per_rad
-        return self.position_gain_a_per_m, self.velocity_gain_a_s_per_m
-
-    def __post_init__(self) -> None:
-        validate(self)
 
 
 def waypoints_from_model(model: mujoco.MjModel, names: Sequence[str]) -> dict[str, np.ndarray]:
@@ -234,7 +203,12 @@ class MachineRun:
         self._ids = np.array([b.member.actuator_id for b in spec.branches], dtype=np.int64)
         self._readings = np.empty(readings_size(len(spec.branches)))
         self._readings_fn = compiled_circuit_readings()
-        self._gains = [self.servo.gains(kind) for kind in self.kinds]
+        self.controller = PositionServos(
+            [self.waypoints[b.member.name] for b in spec.branches],
+            [self.servo.gains(kind) for kind in self.kinds],
+            [b.valve.rated_current_a for b in spec.branches],
+        )
+        self.controller.reset(self.period_s)
 
     def metadata(self) -> dict[str, Any]:
         """What the recording shows of the run."""
@@ -290,17 +264,17 @@ class MachineRun:
         ]
 
     def controller_state(self) -> np.ndarray:
-        """What the controller carries between ticks, flat (the servos: nothing; their
-        references follow the time)."""
-        return np.zeros(0)
+        """What the controller carries between ticks, flat (its ``state_vector``)."""
+        return self.controller.state_vector()
 
     def set_controller_state(self, values: np.ndarray) -> None:
         """Continue from a :meth:`controller_state` (as if running)."""
+        self.controller.set_state_vector(values)
 
     def controller_steps(self) -> np.ndarray:
         """The central differences' step for each of :meth:`controller_state` (0: a
-        constant)."""
-        return np.zeros(0)
+        constant), the controller's own (``state_steps``)."""
+        return self.controller.state_steps()
 
     def close(self) -> None:
         """Stop serving the model (a run closes it when it ends; closing again does
@@ -347,11 +321,10 @@ class MachineRun:
         index[kernel.I_STEPS] = self.steps_per_tick
         index[kernel.I_ARENA_LIMIT] = int(ARENA_SHARE * d.narena)
         index[kernel.I_FAILED_ADR] = blocks.userdata_adr(m) + blocks.D_FAILED
-        gains = np.array(self._gains, dtype=np.float64).reshape(n, 2)
-        limits = np.array([b.valve.rated_current_a for b in spec.branches])
-        tables = [self.waypoints[b.member.name] for b in spec.branches]
-        starts = np.cumsum([0] + [len(t) for t in tables]).astype(np.int64)
-        points = np.ascontiguousarray(np.concatenate(tables), dtype=np.float64)
+        servos = self.controller
+        gains, limits = servos.gains, servos.limits
+        starts = np.cumsum([0] + [len(t) for t in servos.tables]).astype(np.int64)
+        points = np.ascontiguousarray(np.concatenate(servos.tables), dtype=np.float64)
         warnings_at_start = np.array(plant.warnings_at_start, dtype=np.int32)
         block = np.empty((recorder.chunk_ticks, len(self.names)))
         done, start_s = 0, plant.time_s
@@ -407,15 +380,11 @@ class MachineRun:
         the currents), the steps, the readings after them for the row and the next tick.
         The compiled loop's order exactly."""
         plant = self.plant
-        t = plant.time_s
         before = self._readings
-        refs, currents = [], []
-        for k, b in enumerate(plant.spec.branches):
-            x_ref, v_ref = minimum_jerk(self.waypoints[b.member.name], t)
-            x, v = before[READING_BRANCH * k], before[READING_BRANCH * k + 1]
-            kp, kv = self._gains[k]
-            refs.append((x_ref, v_ref))
-            currents.append(servo_current(kp, kv, x_ref, x, v_ref, v, b.valve.rated_current_a))
+        n = len(plant.spec.branches)
+        positions = [before[READING_BRANCH * k] for k in range(n)]
+        rates = [before[READING_BRANCH * k + 1] for k in range(n)]
+        currents, refs = self.controller.update(plant.time_s, positions, rates)
         plant.set_currents(currents)
         energy += before[-N_POWERS:] * self.period_s
         plant.step(self.steps_per_tick, check_each=False)
