@@ -7,10 +7,6 @@ failing point, ``view`` and ``design``."""
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
@@ -19,7 +15,7 @@ import hydromj
 from hydromj.cli import main
 from hydromj.design.report import SHARED_VERDICT_KEYS
 from hydromj.logging.readback import read_rrd
-from tests.test_view import _screenshot, virtual_display  # noqa: F401 (a fixture)
+from tests.test_view import virtual_display, watched_view  # noqa: F401 (a fixture)
 from tests.utils import explicit_scene
 
 MACHINES = {
@@ -127,21 +123,7 @@ def test_sweep_keeps_a_failing_point_as_a_row_on_each_machine(machine, tmp_path,
 def test_view_shows_each_machine_under_xvfb(machine, virtual_display):  # noqa: F811
     """``hydromj view SCENE --duration 1.5`` on a virtual display: it exits 0 by itself and
     what it draws is not a blank screen."""
-    env = {**os.environ, "DISPLAY": virtual_display}
-    env.pop("MUJOCO_GL", None)
-    scene = MACHINES[machine][0]
-    command = [sys.executable, "-m", "hydromj", "view", scene, "--duration", "1.5"]
-    view = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    shots = []
-    while view.poll() is None and len(shots) < 60:
-        time.sleep(0.25)
-        shot = _screenshot(virtual_display)
-        if shot is not None:
-            shots.append(shot)
-    out, err = view.communicate(timeout=120)
-    assert view.returncode == 0, err.decode()
-    assert "ended by its duration" in out.decode()
-    assert any((s.max(axis=2) > 60).mean() > 0.05 for s in shots), "every screenshot blank"
+    assert watched_view(virtual_display, 1.5, scene=MACHINES[machine][0])
 
 
 @pytest.mark.parametrize("machine", sorted(MACHINES))

@@ -447,29 +447,37 @@ def _forearm(shot: np.ndarray) -> np.ndarray:
     return (abs(red - green) <= 3) & (blue - red >= 5) & (blue - red <= 25) & (red > 110)
 
 
-def _view(display: str, seconds: float, *more: str) -> subprocess.Popen:
+def _view(display: str, seconds: float, *more: str, scene: str = "free_space") -> subprocess.Popen:
     env = {**os.environ, "DISPLAY": display}
     env.pop("MUJOCO_GL", None)
-    command = [sys.executable, "-m", "hydromj", "view", "free_space", "--duration", str(seconds)]
+    command = [sys.executable, "-m", "hydromj", "view", scene, "--duration", str(seconds)]
     command += more
     return subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+
+
+def watched_view(display: str, seconds: float, scene: str = "free_space") -> list[np.ndarray]:
+    """``hydromj view SCENE --duration SECONDS`` on ``display``, screenshots taken while it
+    runs (every 0.25 s, at most 80); it must exit 0 by its duration. The lit screenshots
+    (more than 5 % of the pixels brighter than 60)."""
+    view = _view(display, seconds, scene=scene)
+    shots = []
+    while view.poll() is None and len(shots) < 80:
+        time.sleep(0.25)
+        shot = _screenshot(display)
+        if shot is not None:
+            shots.append(shot)
+    out, err = view.communicate(timeout=120)
+    assert view.returncode == 0, err.decode()
+    assert "ended by its duration" in out.decode()
+    lit = [s for s in shots if (s.max(axis=2) > 60).mean() > 0.05]
+    assert lit, f"{len(shots)} screenshots, all blank"
+    return lit
 
 
 def test_view_in_mujocos_viewer_under_xvfb(virtual_display):
     """``hydromj view --duration 2`` on a virtual display: it exits 0 on its own, and a
     screenshot taken while it runs shows the link (not a blank screen)."""
-    view = _view(virtual_display, 2.0)
-    shots = []
-    while view.poll() is None and len(shots) < 80:
-        time.sleep(0.25)
-        shot = _screenshot(virtual_display)
-        if shot is not None:
-            shots.append(shot)
-    out, err = view.communicate(timeout=60)
-    assert view.returncode == 0, err.decode()
-    assert "ended by its duration" in out.decode()
-    lit = [s for s in shots if (s.max(axis=2) > 60).mean() > 0.05]
-    assert lit, f"{len(shots)} screenshots, all blank"
+    lit = watched_view(virtual_display, 2.0)
     assert _forearm(lit[-1]).sum() > 500
 
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from hydromj.design.differences import central_differences
 from hydromj.design.full_loop import DAMPING_FLOOR
-from hydromj.errors import HydromjError, InfeasibleError
+from hydromj.errors import HydromjError, InfeasibleError, ParameterError
 from hydromj.hydraulics.circuit_layout import ROTOR_POSITION, ROTOR_RATE
 from hydromj.sim.machine_run import MachineRun
 
@@ -263,8 +263,6 @@ class MachineLoopVerdict(Judged):
 def held_time_s(run: MachineRun) -> float:
     """Where a servo run holds still: its end, every waypoint behind it; ParameterError
     naming the actuator whose waypoints still move there."""
-    from hydromj.errors import ParameterError
-
     end = run.ticks * run.period_s
     for name, table in run.waypoints.items():
         last = float(table[-1, 0])
