@@ -393,6 +393,7 @@ def _design_arm(args: argparse.Namespace, path: Path) -> int:
     """``hydromj design`` of an arm's scene: the arm's whole loop linearised at the end of its
     pressing plateau (:func:`~hydromj.design.arm.arm_loop_verdict`)."""
     from hydromj.design.arm import arm_loop_verdict
+    from hydromj.design.machine_loop import held_time_s
     from hydromj.study.arm_metrics import pressing_plateau
 
     given = [flag for flag, dest in ELBOW_DESIGN_FLAGS if getattr(args, dest) not in (None, False)]
@@ -403,33 +404,32 @@ def _design_arm(args: argparse.Namespace, path: Path) -> int:
             "surface.stiffness_n_m, ...: hydromj params " + path.stem + ")"
         )
     spec = _circuit_spec(args, path)
-    run = spec.build()
-    plateau = pressing_plateau(run)
-    if plateau is None:
-        run.plant.close()
-        raise ParameterError(
-            f"scene {path.stem}: no pressing plateau (a held, nonzero force.AXIS) to judge the "
-            "contact at"
-        )
-    try:
-        verdict = arm_loop_verdict(run, plateau[1] - run.period_s)
-    finally:
-        run.plant.close()
+    with spec.build() as run:
+        plateau = pressing_plateau(run)
+        # A pressing plateau's end, else where the run holds still (every path behind it).
+        settled_s = plateau[1] if plateau is not None else held_time_s(run)
+        robust = ", contact-robust" if run.controller.variant == "robust" else ""
+        title = f"scene      {path.stem}, impedance control in {run.space} space{robust}"
+        try:
+            verdict = arm_loop_verdict(run, settled_s - run.period_s)
+        except InfeasibleError as exc:  # a verdict too: no settled state (a sliding contact)
+            _print_infeasible(args, path, settled_s, title, exc)
+            return 1
     fx, fz, moment = verdict.wrench
     if args.json:
         report = {
             "scene": path.stem,
             "space": run.space,
             "variant": run.controller.variant,
-            "settled_s": plateau[1],
+            "settled_s": settled_s,
             "full_loop": {**dataclasses.asdict(verdict), "state": verdict.state},
         }
         print(json.dumps(report, indent=2))
         return 0 if verdict.smooth else 1
-    robust = ", contact-robust" if run.controller.variant == "robust" else ""
-    print(f"scene      {path.stem}, impedance control in {run.space} space{robust}")
+    print(title)
     print(
-        f"contact    settled at {plateau[1]:g} s: F_x {fx:.2f} N, F_z {fz:.2f} N, "
+        f"{'contact' if plateau else 'held':10s} settled at {settled_s:g} s: F_x {fx:.2f} N, "
+        f"F_z {fz:.2f} N, "
         f"M {moment:.3f} N·m from outside"
     )
     print(
@@ -459,12 +459,9 @@ def _design_machine(args: argparse.Namespace, path: Path) -> int:
         try:
             verdict = machine_loop_verdict(run)
         except InfeasibleError as exc:  # a verdict too: no held state to judge (a limit cycle)
-            if args.json:
-                report = {"state": "infeasible", "reason": str(exc)}
-                print(json.dumps({"scene": path.stem, "settled_s": held_s, "full_loop": report}))
-            else:
-                print(f"scene      {path.stem}, {_servos(len(units))}")
-                print(f"full loop  infeasible: {exc}")
+            _print_infeasible(
+                args, path, held_s, f"scene      {path.stem}, {_servos(len(units))}", exc
+            )
             return 1
     if args.json:
         report = {
@@ -486,6 +483,19 @@ def _design_machine(args: argparse.Namespace, path: Path) -> int:
         f"{verdict.damping_ratio:.3f} ({verdict.states} states)"
     )
     return 0 if verdict.smooth else 1  # as the elbow's: exit 1 unless the loop is smooth
+
+
+def _print_infeasible(
+    args: argparse.Namespace, path: Path, settled_s: float, title: str, exc: Exception
+) -> None:
+    """A machine's or an arm's design verdict where the loop has no settled state: its
+    reason, in text or JSON."""
+    if args.json:
+        report = {"state": "infeasible", "reason": str(exc)}
+        print(json.dumps({"scene": path.stem, "settled_s": settled_s, "full_loop": report}))
+    else:
+        print(title)
+        print(f"full loop  infeasible: {exc}")
 
 
 def _servos(count: int) -> str:

@@ -668,12 +668,22 @@ def test_an_arm_sweep_stores_its_metrics_and_the_rules_verdict(tmp_path, capsys)
     assert rough["contact_onsets"] > 10
 
 
-def test_hydromj_design_judges_an_arms_pressing_and_refuses_a_scene_without_one(capsys):
+def test_hydromj_design_judges_an_arms_pressing_or_where_it_holds_still(capsys):
+    """At a pressing plateau's end where the arm presses; else, as a circuit's servos, where
+    the run holds still, every path behind it (it refused the reach: "no pressing
+    plateau"); a path that still moves at the run's end is refused by name."""
     assert main(["design", "arm_wall_press"]) == 0
     out = capsys.readouterr().out
     assert "full loop  smooth" in out and "F_x -29.87 N" in out
-    assert main(["design", "arm_reach"]) == 2
-    assert "no pressing plateau" in capsys.readouterr().err
+    assert main(["design", "arm_reach"]) == 0
+    out = capsys.readouterr().out
+    assert "held       settled at 3 s" in out and "full loop  smooth" in out
+    assert main(["design", "arm_reach", "--set", "run.duration_s=2"]) == 2
+    assert "waypoints move until" in capsys.readouterr().err
+    # the wipe slides along the table under its held force: no fixed point, a verdict (exit 1)
+    assert main(["design", "arm_table_wipe", "--json"]) == 1
+    report = json.loads(capsys.readouterr().out)["full_loop"]
+    assert report["state"] == "infeasible" and "finds no settled contact" in report["reason"]
 
 
 @pytest.mark.parametrize(

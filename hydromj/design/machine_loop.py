@@ -261,16 +261,16 @@ class MachineLoopVerdict(Judged):
 
 
 def held_time_s(run: MachineRun) -> float:
-    """Where a servo run holds still: its end, every waypoint behind it; ParameterError
-    naming the actuator whose waypoints still move there."""
+    """Where a run holds still: its end, every setpoint behind it
+    (:meth:`~hydromj.sim.machine_run.MachineRun.last_setpoint`); ParameterError naming the
+    setpoints that still move there."""
     end = run.ticks * run.period_s
-    for name, table in run.waypoints.items():
-        last = float(table[-1, 0])
-        if last >= end - run.period_s:
-            raise ParameterError(
-                f"waypoints of {name!r} move until {last:g} s, the run's end: the rule judges "
-                "a held state (give run.duration_s past the last waypoint)"
-            )
+    what, last = run.last_setpoint()
+    if last >= end - run.period_s:
+        raise ParameterError(
+            f"{what} move until {last:g} s, the run's end: the rule judges a held state (give "
+            "run.duration_s past the last waypoint)"
+        )
     return end
 
 

@@ -311,6 +311,20 @@ class ArmRun(MachineRun):
             self.controller.joint_setpoints.restart()
         self.start()
 
+    def last_setpoint(self) -> tuple[str, float]:
+        """The path that moves last and when it stops [s]: a task axis's, a force's or a
+        joint's waypoints (``("task.x waypoints", t)``)."""
+        paths = [
+            (f"{group}.{name} waypoints", float(table[-1, 0]))
+            for group, tables in (
+                ("task", self.task_waypoints),
+                ("force", self.force_waypoints),
+                ("joint", self.joint_waypoints),
+            )
+            for name, table in tables.items()
+        ]
+        return max(paths, key=lambda path: path[1])
+
     def loop_fields(self) -> list[tuple[str, float | None]]:
         """As a servo run's, less the actuators' lengths and rates: the arm's controller
         reads the joints and the wrist sensor."""

@@ -249,6 +249,12 @@ class MachineRun:
         self.plant.close()
         return result
 
+    def last_setpoint(self) -> tuple[str, float]:
+        """The setpoints that move last and when they stop [s]: ``("waypoints of 'NAME'",
+        t)`` of the actuator whose last waypoint is latest."""
+        name, table = max(self.waypoints.items(), key=lambda item: item[1][-1, 0])
+        return f"waypoints of {name!r}", float(table[-1, 0])
+
     def loop_fields(self) -> list[tuple[str, float | None]]:
         """The MuJoCo data a tick reads (:mod:`hydromj.design.machine_loop`), each with the
         central difference's step in its units (None: per activation): the joints, the
