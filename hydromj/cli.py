@@ -393,109 +393,105 @@ def _design_arm(args: argparse.Namespace, path: Path) -> int:
     """``hydromj design`` of an arm's scene: the arm's whole loop linearised at the end of its
     pressing plateau (:func:`~hydromj.design.arm.arm_loop_verdict`)."""
     from hydromj.design.arm import arm_loop_verdict
-    from hydromj.design.machine_loop import held_time_s
-    from hydromj.study.arm_metrics import pressing_plateau
+    from hydromj.study.arm_metrics import settled_time_s
 
-    given = [flag for flag, dest in ELBOW_DESIGN_FLAGS if getattr(args, dest) not in (None, False)]
-    if given:  # asked for K_f 16 on 1e5 N/m, it judged the scene's own and said smooth
-        raise ParameterError(
-            f"{', '.join(given)}: the elbow's design flags; an arm's impedance and surface are "
-            "set with --set (controller.task.force_gain, controller.task.stiffness_n_m, "
-            "surface.stiffness_n_m, ...: hydromj params " + path.stem + ")"
-        )
+    # asked for K_f 16 on 1e5 N/m, it judged the scene's own and said smooth
+    _refuse_elbow_flags(
+        args,
+        "an arm's impedance and surface are set with --set (controller.task.force_gain, "
+        "controller.task.stiffness_n_m, surface.stiffness_n_m, ...: hydromj params "
+        + path.stem
+        + ")",
+    )
     spec = _circuit_spec(args, path)
     with spec.build() as run:
-        plateau = pressing_plateau(run)
-        # A pressing plateau's end, else where the run holds still (every path behind it).
-        settled_s = plateau[1] if plateau is not None else held_time_s(run)
+        settled_s, pressing = settled_time_s(run)
         robust = ", contact-robust" if run.controller.variant == "robust" else ""
         title = f"scene      {path.stem}, impedance control in {run.space} space{robust}"
         try:
             verdict = arm_loop_verdict(run, settled_s - run.period_s)
         except InfeasibleError as exc:  # a verdict too: no settled state (a sliding contact)
-            _print_infeasible(args, path, settled_s, title, exc)
-            return 1
+            return _infeasible(args, path, settled_s, title, exc)
     fx, fz, moment = verdict.wrench
-    if args.json:
-        report = {
-            "scene": path.stem,
-            "space": run.space,
-            "variant": run.controller.variant,
-            "settled_s": settled_s,
-            "full_loop": {**dataclasses.asdict(verdict), "state": verdict.state},
-        }
-        print(json.dumps(report, indent=2))
-        return 0 if verdict.smooth else 1
-    print(title)
-    print(
-        f"{'contact' if plateau else 'held':10s} settled at {settled_s:g} s: F_x {fx:.2f} N, "
-        f"F_z {fz:.2f} N, "
-        f"M {moment:.3f} N·m from outside"
+    where = (
+        f"{'contact' if pressing else 'held':10s} settled at {settled_s:g} s: F_x {fx:.2f} N, "
+        f"F_z {fz:.2f} N, M {moment:.3f} N·m from outside"
     )
-    print(
-        f"full loop  {verdict.state}: spectral radius {verdict.spectral_radius:.5f} at the "
-        f"tick, least damped mode {verdict.frequency_hz:.1f} Hz, damping ratio "
-        f"{verdict.damping_ratio:.3f} ({verdict.states} states)"
-    )
-    return 0 if verdict.smooth else 1  # as the elbow's: exit 1 unless the contact is smooth
+    extra = {"space": run.space, "variant": run.controller.variant}
+    return _loop_verdict(args, path, settled_s, verdict, [title, where], extra)
 
 
 def _design_machine(args: argparse.Namespace, path: Path) -> int:
     """``hydromj design`` of a circuit's scene: its servo loop linearised where the run holds
     still, at its end (:func:`~hydromj.design.machine_loop.machine_loop_verdict`)."""
-    from hydromj.design.machine_loop import machine_loop_verdict
+    from hydromj.design.machine_loop import held_time_s, machine_loop_verdict
 
-    given = [flag for flag, dest in ELBOW_DESIGN_FLAGS if getattr(args, dest) not in (None, False)]
-    if given:
-        raise ParameterError(
-            f"{', '.join(given)}: the elbow's design flags; a circuit's servos and hydraulics are "
-            "set with --set (servo.position_gain_a_per_m, supply.*, hydraulics.*: hydromj "
-            "params " + path.stem + ")"
-        )
+    _refuse_elbow_flags(
+        args,
+        "a circuit's servos and hydraulics are set with --set (servo.position_gain_a_per_m, "
+        "supply.*, hydraulics.*: hydromj params " + path.stem + ")",
+    )
     spec = _circuit_spec(args, path)
     with spec.build() as run:
-        held_s = run.ticks * run.period_s
+        held_s = held_time_s(run)
         units = {b.member.name: b.actuator.kind for b in run.plant.spec.branches}
+        title = f"scene      {path.stem}, {_servos(len(units))}"
         try:
-            verdict = machine_loop_verdict(run)
+            verdict = machine_loop_verdict(run, held_s)
         except InfeasibleError as exc:  # a verdict too: no held state to judge (a limit cycle)
-            _print_infeasible(
-                args, path, held_s, f"scene      {path.stem}, {_servos(len(units))}", exc
-            )
-            return 1
-    if args.json:
-        report = {
-            "scene": path.stem,
-            "settled_s": held_s,
-            "full_loop": {**dataclasses.asdict(verdict), "state": verdict.state},
-        }
-        print(json.dumps(report, indent=2))
-        return 0 if verdict.smooth else 1
+            return _infeasible(args, path, held_s, title, exc)
     forces = ", ".join(
         f"{name} {force / 1e3:.2f} kN" if units[name] == "cylinder" else f"{name} {force:.1f} N·m"
         for name, force in verdict.forces.items()
     )
-    print(f"scene      {path.stem}, {_servos(len(units))}")
-    print(f"held       at {held_s:g} s: {forces} (each actuator's force or torque)")
-    print(
-        f"full loop  {verdict.state}: spectral radius {verdict.spectral_radius:.5f} at the "
-        f"tick, least damped mode {verdict.frequency_hz:.1f} Hz, damping ratio "
-        f"{verdict.damping_ratio:.3f} ({verdict.states} states)"
-    )
-    return 0 if verdict.smooth else 1  # as the elbow's: exit 1 unless the loop is smooth
+    where = f"held       at {held_s:g} s: {forces} (each actuator's force or torque)"
+    return _loop_verdict(args, path, held_s, verdict, [title, where])
 
 
-def _print_infeasible(
+def _refuse_elbow_flags(args: argparse.Namespace, instead: str) -> None:
+    """A circuit's or an arm's design refuses the flags that set the elbow's impedance and
+    wall (they were accepted and ignored), saying what it takes ``instead``."""
+    given = [flag for flag, dest in ELBOW_DESIGN_FLAGS if getattr(args, dest) not in (None, False)]
+    if given:
+        raise ParameterError(f"{', '.join(given)}: the elbow's design flags; {instead}")
+
+
+def _loop_verdict(
+    args: argparse.Namespace,
+    path: Path,
+    settled_s: float,
+    verdict: Any,
+    lines: list[str],
+    extra: dict[str, Any] | None = None,
+) -> int:
+    """A circuit's or an arm's design verdict (``lines`` before it), in text or JSON; exit 0
+    only when the loop is smooth, as the elbow's."""
+    if args.json:
+        report = {"scene": path.stem, **(extra or {}), "settled_s": settled_s}
+        report["full_loop"] = {**dataclasses.asdict(verdict), "state": verdict.state}
+        print(json.dumps(report, indent=2))
+    else:
+        print("\n".join(lines))
+        print(
+            f"full loop  {verdict.state}: spectral radius {verdict.spectral_radius:.5f} at the "
+            f"tick, least damped mode {verdict.frequency_hz:.1f} Hz, damping ratio "
+            f"{verdict.damping_ratio:.3f} ({verdict.states} states)"
+        )
+    return 0 if verdict.smooth else 1
+
+
+def _infeasible(
     args: argparse.Namespace, path: Path, settled_s: float, title: str, exc: Exception
-) -> None:
-    """A machine's or an arm's design verdict where the loop has no settled state: its
-    reason, in text or JSON."""
+) -> int:
+    """A circuit's or an arm's design verdict where the loop has no settled state: its
+    reason, in text or JSON; exit 1."""
     if args.json:
         report = {"state": "infeasible", "reason": str(exc)}
         print(json.dumps({"scene": path.stem, "settled_s": settled_s, "full_loop": report}))
     else:
         print(title)
         print(f"full loop  infeasible: {exc}")
+    return 1
 
 
 def _servos(count: int) -> str:

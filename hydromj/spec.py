@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import hashlib
 import json
 import math
@@ -225,7 +226,8 @@ class RunSpec:
                 "circuit scene's: hydromj scenes)"
             )
         if parts[0] == "hydraulics" and len(parts) == 3:
-            name = self.load_scene().actuator.name
+            path = resolve_scene(self.scene)
+            name = _actuator_name(str(path), scene_digest(path))
             if parts[1] != name:
                 raise ParameterError(
                     f"{key}: scene {self.scene!r} has one hydraulic actuator, {name!r} "
@@ -532,6 +534,13 @@ class RunSpec:
         canonical = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
         scene = scene_digest(resolve_scene(self.scene))
         return hashlib.sha256(f"{canonical}\n{scene}".encode()).hexdigest()[:20]
+
+
+@functools.lru_cache(maxsize=64)
+def _actuator_name(path: str, digest: str) -> str:
+    """The hydraulic actuator's name of the scene at ``path`` (content ``digest``: an edit
+    of any of its files is another entry), compiled once."""
+    return load_scene(path).actuator.name
 
 
 def parse_value(cls: type, name: str, key: str, value: Any) -> Any:

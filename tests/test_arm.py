@@ -859,3 +859,14 @@ def test_a_wrist_sensor_that_would_misread_the_wrench_is_refused(tmp_path, old, 
     path.write_text(scene)
     with pytest.raises(SceneError, match=match):
         load_arm_scene(path)
+
+
+def test_a_sweeps_rule_judges_an_arm_where_hydromj_design_does():
+    """The sweep's rule columns judged an arm at a pressing plateau only (the reach: empty,
+    where ``hydromj design arm_reach`` gives smooth); both now take the plateau's end, else
+    where the run holds still, and leave a run whose path still moves at its end unjudged."""
+    from hydromj.study.arm_metrics import rule_metrics
+
+    assert rule_metrics(ArmSpec("arm_reach").build)["rule"] == "smooth"
+    moving = ArmSpec("arm_reach").with_changes({"run.duration_s": "2"})
+    assert rule_metrics(moving.build)["rule"] == ""

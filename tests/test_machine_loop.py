@@ -35,7 +35,7 @@ def _kick_errors(kick_rad_s: float) -> list[float]:
 def test_the_linearised_tick_predicts_the_plants_response_to_a_small_kick():
     """After a kick of 1e-3 rad/s the linear prediction holds to 1 % over 300 ticks
     (measured 0.05-0.2 %). Ten times smaller, the disagreement
-    falls by more than ten (measured 45-200 times): it is the plant's curvature, second
+    falls by more than ten (measured 21-205 times): it is the plant's curvature, second
     order in the kick, not an error of the Jacobian."""
     large, small = _kick_errors(1e-3), _kick_errors(1e-4)
     assert max(large) < 0.01, large
@@ -56,7 +56,7 @@ def test_the_servo_rule_says_what_the_plant_does(scene, changes, state):
     """The verdict at the held state against the plant run 6 s: where the rule says smooth,
     every cylinder is still over the last second (peak to peak under 0.01 mm; measured at most
     0.0006 mm); where it says oscillatory (damping ratio 0.043) or unstable, the servos
-    limit-cycle (measured 5-11 mm peak to peak; over 1 mm asked)."""
+    limit-cycle (measured 9.1 and 10.8 mm peak to peak; over 1 mm asked)."""
     with MachineSpec(scene).with_changes(changes).build() as run:
         verdict = machine_loop_verdict(run)
     assert verdict.state == state and verdict.residual < 1e-9

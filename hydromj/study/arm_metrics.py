@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from hydromj.errors import InfeasibleError
+from hydromj.errors import InfeasibleError, ParameterError
 from hydromj.sim.arm_run import ArmRun, pose_trace, wrench_trace
 from hydromj.sim.recorder import Result
 from hydromj.study.rule_columns import judged, unjudged
@@ -99,21 +99,30 @@ def arm_metrics(run: ArmRun, result: Result) -> dict[str, Any]:
     return row
 
 
+def settled_time_s(run: ArmRun) -> tuple[float, bool]:
+    """Where the rule judges an arm's run [s], and whether it presses there: the end of its
+    pressing plateau (:func:`pressing_plateau`), else where the run holds still, every path
+    behind it (:func:`~hydromj.design.machine_loop.held_time_s`, which refuses a path still
+    moving at the run's end with ParameterError)."""
+    from hydromj.design.machine_loop import held_time_s
+
+    plateau = pressing_plateau(run)
+    return (plateau[1], True) if plateau is not None else (held_time_s(run), False)
+
+
 def rule_metrics(build) -> dict[str, Any]:
-    """The design rule's verdict (:func:`~hydromj.design.arm.arm_loop_verdict`) at the
-    end of the pressing plateau of a fresh run from ``build()``; empty fields without one."""
+    """The design rule's verdict (:func:`~hydromj.design.arm.arm_loop_verdict`) where a fresh
+    run from ``build()`` settles (:func:`settled_time_s`); empty fields where its paths still
+    move at its end, ``rule`` "none" where the loop has no settled state there."""
     from hydromj.design.arm import arm_loop_verdict
 
-    run = build()
-    plateau = pressing_plateau(run)
-    row = unjudged()
-    if plateau is None:
-        run.plant.close()
-        return row
-    try:
-        verdict = arm_loop_verdict(run, plateau[1] - run.period_s)
-    except InfeasibleError:
-        return row | {"rule": "none"}
-    finally:
-        run.plant.close()
+    with build() as run:
+        try:
+            settled_s, _ = settled_time_s(run)
+        except ParameterError:  # a path still moving at the run's end: nothing held to judge
+            return unjudged()
+        try:
+            verdict = arm_loop_verdict(run, settled_s - run.period_s)
+        except InfeasibleError:
+            return unjudged() | {"rule": "none"}
     return judged(verdict)

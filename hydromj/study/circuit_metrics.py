@@ -35,7 +35,7 @@ CIRCUIT_METRICS = {
     "final_swing": "largest peak-to-peak position of any actuator over the run's last second "
     "[m or rad]",
     "oscillating": "still swinging over the last second, every waypoint behind it (more than "
-    "SWING_LIMIT peak to peak); None where a waypoint moves then or the run is shorter",
+    "0.1 mm or 0.1 mrad peak to peak); None where a waypoint moves then",
     "rule": "the design rule's verdict where the run holds still, at its end (smooth, "
     "oscillatory, unstable; none: no held state; empty: not judged)",
     "rule_smooth": "the rule's verdict is smooth (1) or not (0)",
@@ -49,7 +49,7 @@ CIRCUIT_METRICS = {
 SWING_LIMIT = 1e-4
 """The peak-to-peak swing over a run's last second [m or rad] above which its actuators are
 still moving: the boom's servos held still to under 1e-6 m where the design rule said
-smooth, and swung 5-13 mm where it said oscillatory, unstable or found no held state
+smooth, and swung 9-13 mm where it said oscillatory, unstable or found no held state
 (docs/servo_design.json)."""
 SWING_WINDOW_S = 1.0
 """The final stretch of a run the swing is measured over [s]."""
@@ -110,14 +110,15 @@ def rule_metrics(build) -> dict[str, Any]:
     """The design rule's verdict (:func:`~hydromj.design.machine_loop.machine_loop_verdict`)
     where a fresh run from ``build()`` holds still, at its end; ``rule`` "none" where the loop
     has no held state there, empty where its waypoints still move then."""
-    from hydromj.design.machine_loop import machine_loop_verdict
+    from hydromj.design.machine_loop import held_time_s, machine_loop_verdict
 
-    row = unjudged()
     with build() as run:
         try:
-            verdict = machine_loop_verdict(run)
-        except InfeasibleError:
-            return row | {"rule": "none"}
+            held_s = held_time_s(run)
         except ParameterError:  # its waypoints move until its end: no held state to judge
-            return row
+            return unjudged()
+        try:
+            verdict = machine_loop_verdict(run, held_s)
+        except InfeasibleError:
+            return unjudged() | {"rule": "none"}
     return judged(verdict)
