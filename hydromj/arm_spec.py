@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -33,7 +33,7 @@ from hydromj.control.impedance_controller import check_variant
 from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.task_space import KinematicsParams
 from hydromj.errors import ParameterError
-from hydromj.machine_spec import MachineSpec, _number, json_kind
+from hydromj.machine_spec import MachineSpec, _number, as_text, json_kind, table_items
 from hydromj.params import check_value, field_names, replace_checked
 from hydromj.sim.arm_run import ArmRun
 from hydromj.sim.arm_scene import ArmScene, arm_from_circuit
@@ -98,28 +98,47 @@ class ArmSpec(MachineSpec):
             data[f"{group}_waypoints"] = {k: list(v) for k, v in getattr(self, attr)}
         return data
 
+    TABLES: ClassVar[tuple[str, ...]] = (
+        "run",
+        "controller",
+        "supply",
+        "hydraulics",
+        *_PLAIN_GROUPS,
+        "surface",
+        *(f"{group}_waypoints" for group in _SERIES),
+    )
+
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> ArmSpec:
-        if data.get("kind") != KIND:
-            raise ParameterError(f"not an arm's run description (kind {data.get('kind')!r})")
+    def kind_name(cls) -> str:
+        return KIND
+
+    def field_classes(self) -> dict[tuple[str, ...], type]:
+        classes = super().field_classes()
+        del classes[("servo",)]
+        classes |= {("controller", g): cls for g, (_, cls) in _CONTROLLER_GROUPS.items()}
+        classes |= {(g,): cls for g, (_, cls) in _PLAIN_GROUPS.items()}
+        return classes | {("surface",): SurfaceParams}
+
+    @staticmethod
+    def _changes_from(data: Mapping[str, Any]) -> dict[str, str]:
         changes = MachineSpec._changes_from(data)
-        controller = dict(data.get("controller", {}))
-        if controller.get("space") is not None:
-            changes["controller.space"] = str(controller["space"])
-        if controller.get("variant") is not None:
-            changes["controller.variant"] = str(controller["variant"])
-        for group in _CONTROLLER_GROUPS:
-            for name, value in controller.get(group, {}).items():
-                changes[f"controller.{group}.{name}"] = repr(float(value))
-        for group in _PLAIN_GROUPS:
-            for name, value in data.get(group, {}).items():
-                changes[f"{group}.{name}"] = repr(float(value))
-        for name, value in data.get("surface", {}).items():
-            changes[f"surface.{name}"] = repr(float(value))
+        controller = data.get("controller", {})
+        if not isinstance(controller, Mapping):
+            raise ParameterError("[controller] must be a table (space, variant and its groups)")
+        for name, value in controller.items():
+            if isinstance(value, Mapping):
+                for field, number in table_items(controller, name):
+                    key = f"controller.{name}.{field}"
+                    changes[key] = as_text(key, number)
+            elif value is not None:
+                changes[f"controller.{name}"] = as_text(f"controller.{name}", value)
+        for group in (*_PLAIN_GROUPS, "surface"):
+            for name, value in table_items(data, group):
+                changes[f"{group}.{name}"] = as_text(f"{group}.{name}", value)
         for group in _SERIES:
-            for name, values in data.get(f"{group}_waypoints", {}).items():
-                changes[f"{group}.{name}"] = " ".join(repr(float(v)) for v in values)
-        return cls(scene=str(data["scene"])).with_changes(changes)
+            for name, values in table_items(data, f"{group}_waypoints"):
+                changes[f"{group}.{name}"] = as_text(f"{group}.{name}", values)
+        return changes
 
     def value(self, key: str) -> Any:
         group, _, rest = key.partition(".")

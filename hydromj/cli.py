@@ -41,69 +41,79 @@ def _set_items(items: Sequence[str]) -> dict[str, str]:
     return changes
 
 
-def _spec(args: argparse.Namespace):
-    """The RunSpec the arguments describe: ``--spec`` (or the scene's defaults), then SCENE,
-    then the flags, then ``--set`` in order."""
+def _description(args: argparse.Namespace):
+    """The run the arguments describe, any machine's: ``--spec FILE`` (TOML or JSON, any
+    machine's) or the scene's defaults (SCENE given with a file replaces its scene, for a
+    scene of the same machine), then the flags, then ``--set`` in order. The elbow's flags
+    given for a circuit or an arm are refused, naming what that scene takes."""
+    from hydromj.descriptions import describe, description_class, description_from_file
     from hydromj.spec import RunSpec
 
     if args.spec:
-        spec = RunSpec.from_toml(args.spec)
+        spec = description_from_file(args.spec)
         if args.scene is not None:
+            wanted = description_class(args.scene)
+            if wanted is not type(spec):
+                raise ParameterError(
+                    f"--spec {Path(args.spec).name} describes {_machine_words(type(spec))}; "
+                    f"scene {Path(args.scene).stem} takes {_machine_words(wanted)}"
+                )
             spec = dataclasses.replace(spec, scene=args.scene)
     else:
-        spec = RunSpec(scene=args.scene) if args.scene is not None else RunSpec()
+        spec = describe(args.scene) if args.scene is not None else RunSpec()
     flags: dict[str, Any] = {}
-    if getattr(args, "controller", None):
-        flags["controller"] = args.controller
-    if getattr(args, "trajectory", None):
-        flags["trajectory.kind"] = args.trajectory
+    if isinstance(spec, RunSpec):
+        if getattr(args, "controller", None):
+            flags["controller"] = args.controller
+        if getattr(args, "trajectory", None):
+            flags["trajectory.kind"] = args.trajectory
+    else:
+        for flag, given in (
+            ("--controller", getattr(args, "controller", None)),
+            ("--trajectory", getattr(args, "trajectory", None)),
+            ("--pin-model", getattr(args, "pin_model", False)),
+        ):
+            if given:
+                raise ParameterError(f"{flag}: {_takes(_scene_path(spec))}")
     if getattr(args, "duration", None) is not None:
-        flags["run.duration_s"] = args.duration
+        flags["run.duration_s"] = str(args.duration)
     if getattr(args, "plain", False):
-        flags["run.fast_path"] = False
+        flags["run.fast_path"] = "false"
     return spec.with_changes(flags).with_changes(_set_items(args.set))
 
 
-# Commands -----------------------------------------------------------------------------------
-def _machine_spec_text(args: argparse.Namespace) -> str | None:
-    """The text of ``--spec FILE`` when it is a circuit's or an arm's run description (the
-    JSON ``hydromj spec`` prints for those scenes), else None."""
-    from hydromj.arm_spec import is_arm_json
-    from hydromj.machine_spec import is_circuit_json
+def _machine_words(kind: type) -> str:
+    """What a description class runs, for a refusal: ``an elbow's run``, ..."""
+    from hydromj.arm_spec import ArmSpec
+    from hydromj.machine_spec import MachineSpec
 
-    if not getattr(args, "spec", None) or not str(args.spec).endswith(".json"):
-        return None
-    try:
-        text = Path(args.spec).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError):
-        return None  # the elbow's loader names what is wrong with the file
-    return text if is_circuit_json(text) or is_arm_json(text) else None
+    if issubclass(kind, ArmSpec):
+        return "an arm's run"
+    return "a circuit's run" if issubclass(kind, MachineSpec) else "an elbow's run"
 
 
-def _circuit_scene_path(args: argparse.Namespace) -> Path | None:
-    """The scene file when the run's scene is a model with a hydraulic circuit (named, or
-    that of a circuit's ``--spec`` file), else None."""
+def _scene_path(spec) -> Path:
+    """The scene file of a run description."""
     from hydromj.model.catalog import resolve_scene
-    from hydromj.model.mjcf import is_circuit_scene
 
-    scene = args.scene
-    text = _machine_spec_text(args)
-    if scene is None and text is not None:
-        scene = json.loads(text)["scene"]
-    if scene is None:
-        return None
-    path = resolve_scene(scene)
-    return path if is_circuit_scene(path) else None
+    return resolve_scene(spec.scene)
 
 
+def _is_machine(spec) -> bool:
+    """Whether a description is a circuit's or an arm's (a model with a hydraulic circuit)."""
+    from hydromj.machine_spec import MachineSpec
+
+    return isinstance(spec, MachineSpec)
+
+
+# Commands -----------------------------------------------------------------------------------
 def _run(args: argparse.Namespace) -> int:
     from hydromj.logging import NpzSink, RerunSink
     from hydromj.sim.summary import RunSummary
 
-    circuit = _circuit_scene_path(args)
-    if circuit is not None:
-        return _run_circuit(args, circuit)
-    spec = _spec(args)
+    spec = _description(args)
+    if _is_machine(spec):
+        return _run_circuit(args, spec)
     if spec.controller == "impedance":
         limit, reference, label = spec.feedback.current_limit_a, "theta_imp_rad", "impedance"
     else:
@@ -192,9 +202,8 @@ def _view(args: argparse.Namespace) -> int:
 
     settings = ViewSettings(rate=args.rate, duration_s=args.duration)
     bare = argparse.Namespace(**{**vars(args), "duration": None})  # the session's, not the run's
-    circuit = _circuit_scene_path(args)
-    circuit_spec = _circuit_spec(bare, circuit) if circuit is not None else None
-    spec = _spec(bare) if circuit is None else None
+    spec = _description(bare)
+    circuit_spec = spec if _is_machine(spec) else None
     check_display()  # before the scene is built: one line, no window
     out = check_writable(Path(args.record)) if args.record else None
     sink_options: dict[str, Any] = {}
@@ -209,6 +218,7 @@ def _view(args: argparse.Namespace) -> int:
         sink_options = {"plots": ARM_PLOTS if arm else CIRCUIT_PLOTS}
         sink_options["markers"] = task_markers() if arm else {}
         label = "impedance control" if arm else "position servos"
+        circuit = _scene_path(spec)
         where = f"{circuit.stem} ({circuit.name}), hydraulic circuit, {label}"
     else:
         sim = spec.build()
@@ -249,33 +259,6 @@ def _view(args: argparse.Namespace) -> int:
     return 0
 
 
-def _circuit_spec(args: argparse.Namespace, path: Path):
-    """The circuit run the arguments describe (a circuit scene takes --duration and --set)."""
-    text = _machine_spec_text(args)
-    for flag, given in (
-        ("--spec", args.spec if text is None else None),
-        ("--controller", getattr(args, "controller", None)),
-        ("--trajectory", getattr(args, "trajectory", None)),
-        ("--pin-model", getattr(args, "pin_model", False)),
-    ):
-        if given:
-            raise ParameterError(f"{flag}: {_takes(path)}")
-    from hydromj.descriptions import description_class
-
-    kind = description_class(path)
-    if text is not None:  # the JSON hydromj spec printed: the same run back
-        spec = kind.from_json(text)
-        if args.scene is not None:
-            spec = dataclasses.replace(spec, scene=args.scene)
-    else:
-        spec = kind(scene=args.scene)
-    if getattr(args, "duration", None) is not None:
-        spec = spec.with_changes({"run.duration_s": str(args.duration)})
-    if getattr(args, "plain", False):
-        spec = spec.with_changes({"run.fast_path": "false"})
-    return spec.with_changes(_set_items(args.set))
-
-
 def _takes(path: Path) -> str:
     """What a circuit's or an arm's scene takes on the command line, for a refusal."""
     from hydromj.model.mjcf import is_arm_scene
@@ -283,18 +266,18 @@ def _takes(path: Path) -> str:
     if is_arm_scene(path):
         return (
             f"scene {path.stem} is an arm (impedance control of its vanes in joint or task "
-            "space); it takes --duration, --plain, --spec (the JSON hydromj spec prints) and "
+            "space); it takes --duration, --plain, --spec (the file hydromj spec prints) and "
             "--set (run.*, controller.*, surface.*, nominal.*, payload.*, task.*, force.*, "
             "joint.*, supply.*, hydraulics.*: hydromj params " + path.stem + ")"
         )
     return (
         f"scene {path.stem} is a hydraulic circuit (position servos on its actuators along "
-        "their waypoints); it takes --duration, --plain, --spec (the JSON hydromj spec "
+        "their waypoints); it takes --duration, --plain, --spec (the file hydromj spec "
         "prints) and --set (run.*, servo.*, waypoints.*, supply.*, hydraulics.*)"
     )
 
 
-def _run_circuit(args: argparse.Namespace, path: Path) -> int:
+def _run_circuit(args: argparse.Namespace, spec) -> int:
     """``hydromj run`` of a model with a hydraulic circuit: the cylinders' position servos
     along their waypoints; every pressure, flow, force, the supply and the energy logged."""
 
@@ -304,7 +287,7 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
     from hydromj.sim.machine_run import force_trace, position_trace
     from hydromj.sim.summary import TraceStats
 
-    spec = _circuit_spec(args, path)
+    path = _scene_path(spec)
     run = spec.build()
     arm = isinstance(run, ArmRun)
     out = Path(args.out) if args.out else Path("runs") / f"{path.stem}.rrd"
@@ -380,21 +363,19 @@ def _run_circuit(args: argparse.Namespace, path: Path) -> int:
 
 
 def _print_spec(args: argparse.Namespace) -> int:
-    circuit = _circuit_scene_path(args)
-    if circuit is not None:  # a circuit's run description: JSON, as sweeps carry it
-        print(json.dumps(_circuit_spec(args, circuit).to_dict(), indent=2, sort_keys=True))
-        return 0
-    spec = _spec(args)
-    print(spec.to_json() if args.json else spec.to_toml(), end="")
+    from hydromj.descriptions import description_text
+
+    print(description_text(_description(args), as_json=args.json), end="")
     return 0
 
 
-def _design_arm(args: argparse.Namespace, path: Path) -> int:
+def _design_arm(args: argparse.Namespace, spec) -> int:
     """``hydromj design`` of an arm's scene: the arm's whole loop linearised at the end of its
     pressing plateau (:func:`~hydromj.design.arm.arm_loop_verdict`)."""
     from hydromj.design.arm import arm_loop_verdict
     from hydromj.study.arm_metrics import settled_time_s
 
+    path = _scene_path(spec)
     # asked for K_f 16 on 1e5 N/m, it judged the scene's own and said smooth
     _refuse_elbow_flags(
         args,
@@ -403,7 +384,6 @@ def _design_arm(args: argparse.Namespace, path: Path) -> int:
         + path.stem
         + ")",
     )
-    spec = _circuit_spec(args, path)
     with spec.build() as run:
         settled_s, pressing = settled_time_s(run)
         robust = ", contact-robust" if run.controller.variant == "robust" else ""
@@ -421,17 +401,17 @@ def _design_arm(args: argparse.Namespace, path: Path) -> int:
     return _loop_verdict(args, path, settled_s, verdict, [title, where], extra)
 
 
-def _design_machine(args: argparse.Namespace, path: Path) -> int:
+def _design_machine(args: argparse.Namespace, spec) -> int:
     """``hydromj design`` of a circuit's scene: its servo loop linearised where the run holds
     still, at its end (:func:`~hydromj.design.machine_loop.machine_loop_verdict`)."""
     from hydromj.design.machine_loop import held_time_s, machine_loop_verdict
 
+    path = _scene_path(spec)
     _refuse_elbow_flags(
         args,
         "a circuit's servos and hydraulics are set with --set (servo.position_gain_a_per_m, "
         "supply.*, hydraulics.*: hydromj params " + path.stem + ")",
     )
-    spec = _circuit_spec(args, path)
     with spec.build() as run:
         held_s = held_time_s(run)
         units = {b.member.name: b.actuator.kind for b in run.plant.spec.branches}
@@ -514,19 +494,18 @@ ELBOW_DESIGN_FLAGS = (
 
 
 def _design(args: argparse.Namespace) -> int:
-    circuit = _circuit_scene_path(args)
-    from hydromj.model.mjcf import is_arm_scene
+    from hydromj.arm_spec import ArmSpec
 
-    if circuit is not None and is_arm_scene(circuit):
-        return _design_arm(args, circuit)
-    if circuit is not None:
-        return _design_machine(args, circuit)
+    spec = _description(args)
+    if isinstance(spec, ArmSpec):
+        return _design_arm(args, spec)
+    if _is_machine(spec):
+        return _design_machine(args, spec)
     from hydromj.design.full_loop import Contact
     from hydromj.design.report import design_report
     from hydromj.sim.scene import environment_numbers
     from hydromj.units import LB_IN_NM
 
-    spec = _spec(args)
     if spec.controller != "impedance":
         raise ParameterError(
             f"design judges the impedance controller; this spec runs {spec.controller!r} "
@@ -608,12 +587,8 @@ def _sweep(args: argparse.Namespace) -> int:
         from hydromj.study.sweep import check_scheduler_address
 
         check_scheduler_address(args.scheduler)
-    circuit = _circuit_scene_path(args)
-    if circuit is not None:
-        base = _circuit_spec(args, circuit)
-    else:
-        base = _spec(args)
-    if args.pin_model and circuit is None:
+    base = _description(args)
+    if args.pin_model and not _is_machine(base):
         nominal = dataclasses.asdict(base.nominal_model())
         base = base.with_changes({f"model.{name}": value for name, value in nominal.items()})
     sweep = Sweep(
@@ -717,11 +692,8 @@ def _scenes(args: argparse.Namespace) -> int:
 def _params(args: argparse.Namespace) -> int:
     from hydromj.params_table import circuit_parameter_table, parameter_table
 
-    circuit = _circuit_scene_path(args)
-    if circuit is not None:
-        lines = circuit_parameter_table(_circuit_spec(args, circuit))
-    else:
-        lines = parameter_table(_spec(args))
+    spec = _description(args)
+    lines = circuit_parameter_table(spec) if _is_machine(spec) else parameter_table(spec)
     for line in lines:
         print(line)
     return 0
@@ -826,11 +798,11 @@ def build_parser() -> argparse.ArgumentParser:
     view.set_defaults(func=_view)
     spec = sub.add_parser(
         "spec",
-        help="print the whole run description: TOML (or --json) for an elbow scene, JSON for "
-        "a circuit's or an arm's; --spec FILE runs it again",
+        help="print the whole run description (TOML, commented; or --json), any scene's; "
+        "--spec FILE runs it again",
     )
     _add_spec_arguments(spec)
-    spec.add_argument("--json", action="store_true", help="JSON instead of TOML (elbow scenes)")
+    spec.add_argument("--json", action="store_true", help="JSON instead of TOML")
     spec.set_defaults(func=_print_spec)
     design = sub.add_parser(
         "design",

@@ -17,11 +17,12 @@ from hydromj.arm_spec import KIND as ARM_KIND
 from hydromj.arm_spec import ArmSpec
 from hydromj.errors import ParameterError
 from hydromj.machine_spec import KIND as CIRCUIT_KIND
-from hydromj.machine_spec import MachineSpec, json_kind
+from hydromj.machine_spec import MachineSpec
 from hydromj.model.catalog import resolve_scene
 from hydromj.model.mjcf import is_arm_scene, is_circuit_scene
 from hydromj.sim.scene import DEFAULT_SCENE
 from hydromj.spec import RunSpec
+from hydromj.text_formats import parse_json, parse_toml
 
 RunDescription = RunSpec | MachineSpec
 """A run of any machine, described completely (an :class:`~hydromj.arm_spec.ArmSpec` is a
@@ -50,27 +51,47 @@ def describe(
 
 def description_from_json(text: str, base_dir: Path | None = None) -> RunDescription:
     """The description a JSON text holds, by its ``kind`` (``base_dir``: the folder a
-    relative scene path of the elbow's is relative to)."""
-    kind = json_kind(text)
+    relative scene path is relative to)."""
+    return description_from_dict(parse_json(text), base_dir)
+
+
+def description_from_dict(data: Any, base_dir: Path | None = None) -> RunDescription:
+    """The description of JSON's or TOML's data, by its ``kind`` (none: the elbow's)."""
+    if not isinstance(data, Mapping):
+        raise ParameterError("a run description is a table of groups")
+    kind = data.get("kind")
     if kind not in KINDS:
         known = ", ".join(k for k in KINDS if k)
         raise ParameterError(f"run description: kind {kind!r} unknown; known: {known} or none")
-    if kind is None:
-        return RunSpec.from_json(text, base_dir)
-    return KINDS[kind].from_json(text)
+    return KINDS[kind].from_dict(data, base_dir)
 
 
 def description_from_file(path: str | Path) -> RunDescription:
-    """The description in a ``.toml`` (the elbow's) or ``.json`` file (any machine's)."""
+    """The description in a ``.toml`` or ``.json`` file, any machine's (its ``kind``)."""
     path = Path(path)
-    if path.suffix == ".toml":
-        return RunSpec.from_toml(path)
     try:
         text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ParameterError(f"run description {path}: cannot be read ({exc})") from None
+    except OSError as exc:
+        raise ParameterError(f"cannot read run description {path}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise ParameterError(f"run description {path} is not UTF-8 text") from None
     try:
-        json.loads(text)
-    except ValueError as exc:
-        raise ParameterError(f"run description {path}: not JSON ({exc})") from None
-    return description_from_json(text, path.parent)
+        if path.suffix == ".json":
+            spec = description_from_json(text, path.parent)
+        else:
+            spec = description_from_dict(parse_toml(text), path.parent)
+        if isinstance(spec, MachineSpec):  # its changes against the scene's actuators, now
+            spec.circuit_scene()
+        return spec
+    except ParameterError as exc:
+        raise ParameterError(f"{path.name}: {exc}") from None
+
+
+def description_text(spec: RunDescription, as_json: bool = False) -> str:
+    """The whole description as a file's text: TOML, commented (or JSON), any machine's;
+    :func:`description_from_file` reads either back to the same run."""
+    if not as_json:
+        return spec.to_toml()
+    if isinstance(spec, RunSpec):
+        return spec.to_json()
+    return json.dumps(spec.to_dict(), indent=2, sort_keys=True) + "\n"

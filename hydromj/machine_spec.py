@@ -21,7 +21,7 @@ import hashlib
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -35,6 +35,7 @@ from hydromj.params import RotorParams, check_value, field_names, is_flag, repla
 from hydromj.sim.circuit_scene import CircuitScene, check_travel, load_circuit_scene
 from hydromj.sim.machine_run import MachineRun, check_waypoints
 from hydromj.sim.run_config import RunConfig
+from hydromj.text_formats import field_comment, parse_json, toml_tables
 
 KIND = "circuit"
 """The ``kind`` of a circuit's run description (the elbow's carry none)."""
@@ -69,6 +70,76 @@ def json_kind(text: str) -> str | None:
 def is_circuit_json(text: str) -> bool:
     """Whether a JSON run description is a circuit scene's (:meth:`MachineSpec.to_json`)."""
     return json_kind(text) == KIND
+
+
+def kind_article(kind: str) -> str:
+    """``a circuit``, ``an arm``."""
+    return ("an " if kind[:1] in "aeiou" else "a ") + kind
+
+
+def relative_scene(scene: str, base_dir: Path) -> str:
+    """A relative scene path read from the description file's folder when the file is there
+    (a built-in name and an absolute path stay as they are)."""
+    path = Path(scene)
+    if path.suffix == "" or path.is_absolute() or not (base_dir / path).is_file():
+        return scene
+    return str(base_dir / path)
+
+
+def table_items(data: Mapping[str, Any], group: str) -> list[tuple[str, Any]]:
+    """The ``NAME = VALUE`` pairs of one group of a description, refused unless a table."""
+    table = data.get(group, {})
+    if not isinstance(table, Mapping):
+        raise ParameterError(f"[{group}] must be a table of NAME = VALUE")
+    return [(str(name), value) for name, value in table.items()]
+
+
+def as_text(key: str, value: Any) -> str:
+    """A description's value as ``--set`` text: a flag, a number, a series of numbers (a
+    waypoint table), a word; anything else refused by its key."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, int | float):
+        return repr(float(value))
+    if isinstance(value, list | tuple) and all(
+        isinstance(v, int | float) and not isinstance(v, bool) for v in value
+    ):
+        return " ".join(repr(float(v)) for v in value)
+    if isinstance(value, str):
+        return value
+    raise ParameterError(f"{key} = {value!r}: expected a number, true/false or a list of numbers")
+
+
+def nested_hydraulics(items: list) -> dict[str, dict[str, dict[str, Any]]]:
+    """``[[NAME, GROUP, FIELD, VALUE], ...]`` as tables ``{NAME: {GROUP: {FIELD: VALUE}}}``."""
+    tables: dict[str, dict[str, dict[str, Any]]] = {}
+    for actuator, group, name, value in items:
+        tables.setdefault(actuator, {}).setdefault(group, {})[name] = value
+    return tables
+
+
+def hydraulics_items(hydraulics: Any) -> list[tuple[str, str, str, Any]]:
+    """A description's actuator changes as ``(NAME, GROUP, FIELD, VALUE)``: JSON's list of
+    four or TOML's tables ``[hydraulics.NAME.GROUP]``; any other shape refused."""
+    shape = ParameterError(
+        "hydraulics must be tables [hydraulics.NAME.GROUP] of FIELD = VALUE (GROUP: "
+        f"{', '.join(_GROUPS)}), or a list of [NAME, GROUP, FIELD, VALUE]"
+    )
+    if isinstance(hydraulics, Mapping):
+        items = []
+        for actuator, groups in hydraulics.items():
+            if not isinstance(groups, Mapping):
+                raise shape
+            for group, fields in groups.items():
+                if not isinstance(fields, Mapping):
+                    raise shape
+                items += [(str(actuator), str(group), str(f), v) for f, v in fields.items()]
+        return items
+    if not isinstance(hydraulics, list | tuple) or not all(
+        isinstance(item, list | tuple) and len(item) == 4 for item in hydraulics
+    ):
+        raise shape
+    return [(str(a), str(g), str(f), v) for a, g, f, v in hydraulics]
 
 
 def _number(name: str, text: str) -> float:
@@ -137,33 +208,52 @@ class MachineSpec:
             "hydraulics": [list(item) for item in self.hydraulics],
         }
 
+    TABLES: ClassVar[tuple[str, ...]] = ("run", "servo", "waypoints", "supply", "hydraulics")
+    """The groups of :meth:`to_dict` beside ``kind`` and ``scene``."""
+
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> MachineSpec:
-        """The spec :meth:`to_dict` wrote (every value checked again)."""
-        if data.get("kind") != KIND:
-            raise ParameterError(f"not a circuit run description (kind {data.get('kind')!r})")
-        return cls(scene=str(data["scene"])).with_changes(cls._changes_from(data))
+    def from_dict(cls, data: Mapping[str, Any], base_dir: Path | None = None) -> MachineSpec:
+        """The spec :meth:`to_dict` wrote, or a partial one (a group may list only some
+        fields; the rest: the scene's and the defaults), every value checked again. A
+        relative scene path is taken from ``base_dir`` (the description file's folder)
+        when the file is there."""
+        if not isinstance(data, Mapping):
+            raise ParameterError("a run description is a table of groups")
+        kind = cls.kind_name()
+        if data.get("kind") != kind:
+            raise ParameterError(
+                f"not {kind_article(kind)} run description (kind {data.get('kind')!r})"
+            )
+        unknown = sorted(set(data) - {"kind", "scene", *cls.TABLES})
+        if unknown:
+            raise ParameterError(
+                f"{kind} run description: unknown key(s) {', '.join(unknown)}; known: kind, "
+                f"scene, {', '.join(cls.TABLES)}"
+            )
+        if not isinstance(data.get("scene"), str):
+            raise ParameterError(f"{kind} run description: scene must be a name or a path")
+        scene = data["scene"]
+        if base_dir is not None:
+            scene = relative_scene(scene, base_dir)
+        return cls(scene=scene).with_changes(cls._changes_from(data))
+
+    @classmethod
+    def kind_name(cls) -> str:
+        """The ``kind`` its descriptions carry."""
+        return KIND
 
     @staticmethod
     def _changes_from(data: Mapping[str, Any]) -> dict[str, str]:
-        """The ``--set`` changes that rebuild the circuit's part of :meth:`to_dict`."""
+        """The ``--set`` changes that rebuild the circuit's part of :meth:`to_dict`: every
+        name it holds, so an unknown one is refused by name."""
         changes: dict[str, str] = {}
-        run = data.get("run", {})
-        for name in ("duration_s", "control_rate_hz", "timestep_s"):
-            if run.get(name) is not None:
-                changes[f"run.{name}"] = repr(float(run[name]))
-        if "fast_path" in run:
-            changes["run.fast_path"] = str(bool(run["fast_path"])).lower()
-        for name, value in data.get("servo", {}).items():
-            changes[f"servo.{name}"] = repr(float(value))
-        for name, values in data.get("waypoints", {}).items():
-            changes[f"waypoints.{name}"] = " ".join(repr(float(v)) for v in values)
-        for name, value in data.get("supply", {}).items():
-            changes[f"supply.{name}"] = (
-                str(value).lower() if isinstance(value, bool) else repr(float(value))
-            )
-        for actuator, group, name, value in data.get("hydraulics", []):
-            changes[f"hydraulics.{actuator}.{group}.{name}"] = repr(float(value))
+        for group in ("run", "servo", "waypoints", "supply"):
+            for name, value in table_items(data, group):
+                if value is not None:
+                    changes[f"{group}.{name}"] = as_text(f"{group}.{name}", value)
+        for actuator, group, name, value in hydraulics_items(data.get("hydraulics", [])):
+            key = f"hydraulics.{actuator}.{group}.{name}"
+            changes[key] = as_text(key, value)
         return changes
 
     def to_json(self) -> str:
@@ -171,9 +261,36 @@ class MachineSpec:
         return json.dumps(self.to_dict(), sort_keys=True)
 
     @classmethod
-    def from_json(cls, text: str) -> MachineSpec:
+    def from_json(cls, text: str, base_dir: Path | None = None) -> MachineSpec:
         """The spec :meth:`to_json` wrote."""
-        return cls.from_dict(json.loads(text))
+        return cls.from_dict(parse_json(text), base_dir)
+
+    def to_toml(self) -> str:
+        """TOML of :meth:`to_dict` (every value reads back exactly), each field commented
+        with its unit, allowed range and source; the actuators' changes as tables
+        ``[hydraulics.NAME.GROUP]``."""
+        data = self.to_dict()
+        data["hydraulics"] = nested_hydraulics(data["hydraulics"])
+        classes = self.field_classes()
+
+        def comment(path: tuple[str, ...], name: str) -> str:
+            if len(path) == 3 and path[0] == "hydraulics":
+                return field_comment(_GROUPS.get(path[2]), name)
+            if path and path[-1].endswith("waypoints"):
+                return "  # t0 v0 t1 v1 ... [s, and m, rad, N or N·m]"
+            return field_comment(classes.get(path), name, source=path != ("run",))
+
+        lines = [
+            f"# hydromj run description ({self.kind_name()}): `hydromj run --spec THIS_FILE` "
+            "runs it. SI units.",
+            "# [supply] and [hydraulics] list what this run changes from the scene's",
+            "# (`hydromj params SCENE` lists every field); a group may list only some fields.",
+        ]
+        return "\n".join(lines + toml_tables(data, comment)) + "\n"
+
+    def field_classes(self) -> dict[tuple[str, ...], type]:
+        """The parameter class behind each table of :meth:`to_dict` (its comments' source)."""
+        return {("run",): RunConfig, ("servo",): CylinderServoParams, ("supply",): SupplyParams}
 
     def key(self) -> str:
         """A stable hash of the content and of the scene's files (hex, 20 digits), as

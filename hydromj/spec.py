@@ -29,8 +29,6 @@ import difflib
 import functools
 import hashlib
 import json
-import math
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -54,13 +52,13 @@ from hydromj.model.mjcf import scene_digest
 from hydromj.params import (
     HydraulicParams,
     check_value,
-    field_info,
     field_names,
     is_flag,
     replace_checked,
 )
 from hydromj.sim.run_config import RunConfig
 from hydromj.sim.scene import DEFAULT_SCENE, Scene, load_scene
+from hydromj.text_formats import field_comment, parse_json, parse_toml, toml_value
 
 CONTROLLERS = ("impedance", "pd")
 """The controller kinds: the paper's impedance controller, or the plain PD servo."""
@@ -458,15 +456,8 @@ class RunSpec:
 
     @classmethod
     def from_json(cls, text: str, base_dir: Path | None = None) -> RunSpec:
-        try:
-            data = json.loads(text)
-        except ValueError as exc:  # malformed, or a 5000-digit integer
-            raise ParameterError(f"not a JSON run description: {exc}") from None
-        except RecursionError:
-            raise ParameterError("not a JSON run description: nested too deeply") from None
-        if not isinstance(data, Mapping):
-            raise ParameterError("a JSON run description is an object of groups")
-        return cls.from_dict(data, base_dir)
+        """The spec :meth:`to_json` wrote."""
+        return cls.from_dict(parse_json(text), base_dir)
 
     def to_toml(self) -> str:
         """TOML of :meth:`to_dict`: one table per group, each value commented with its unit,
@@ -476,9 +467,9 @@ class RunSpec:
             "# hydromj run description: `hydromj run --spec THIS_FILE` runs it. SI units.",
             "# Any group may list only some of its fields; the rest take their defaults.",
             f"format = {FORMAT_VERSION}",
-            f"scene = {_toml_value(data['scene'])}",
-            f"controller = {_toml_value(data['controller'])}  # {' | '.join(CONTROLLERS)}",
-            f"variant = {_toml_value(data['variant'])}  # {' | '.join(VARIANTS)}: the impedance "
+            f"scene = {toml_value(data['scene'])}",
+            f"controller = {toml_value(data['controller'])}  # {' | '.join(CONTROLLERS)}",
+            f"variant = {toml_value(data['variant'])}  # {' | '.join(VARIANTS)}: the impedance "
             "controller's feed-forward along θ_I (the paper) or θ_I^free (contact-robust)",
         ]
         groups = self._groups()
@@ -497,10 +488,10 @@ class RunSpec:
                     else "# this scene's environment is its own MJCF: nothing settable here"
                 )
             for name, value in data[group].items():
-                comment = _comment(groups[group], name)
+                comment = field_comment(groups[group], name)
                 if name == "kind" and group in KINDED:
                     comment = f"  # {' | '.join(KINDED[group])}"
-                lines.append(f"{name} = {_toml_value(value)}{comment}")
+                lines.append(f"{name} = {toml_value(value)}{comment}")
         return "\n".join(lines) + "\n"
 
     @classmethod
@@ -516,13 +507,7 @@ class RunSpec:
         try:
             if path.suffix == ".json":
                 return cls.from_json(text, path.parent)
-            try:
-                data = tomllib.loads(text)
-            except (tomllib.TOMLDecodeError, ValueError) as exc:  # a 5000-digit integer too
-                raise ParameterError(f"not valid TOML: {exc}") from None
-            except RecursionError:
-                raise ParameterError("not a run description: nested too deeply") from None
-            return cls.from_dict(data, path.parent)
+            return cls.from_dict(parse_toml(text), path.parent)
         except ParameterError as exc:
             raise ParameterError(f"{path.name}: {exc}") from None
 
@@ -592,22 +577,3 @@ def _relative_scene(scene: str, base_dir: Path) -> str:
     if path.suffix == "" or path.is_absolute() or not (base_dir / path).is_file():
         return scene
     return str(base_dir / path)
-
-
-def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int | float):
-        if not math.isfinite(value):
-            raise ParameterError(f"cannot write the non-finite value {value!r}")
-        return repr(float(value))
-    return json.dumps(str(value))  # a TOML basic string: JSON's escapes are TOML's
-
-
-def _comment(cls: type | None, name: str) -> str:
-    info = field_info(cls).get(name) if cls is not None else None
-    if info is None:
-        return ""
-    if info.is_flag:
-        return f"  # {info.source}"
-    return f"  # [{info.unit}] in {info.allowed}: {info.source}"

@@ -405,7 +405,7 @@ def test_the_arms_run_description_round_trips_and_its_table_names_the_controller
     again = ArmSpec.from_json(spec.to_json())
     assert again == spec and again.key() == spec.key()
     assert spec.value("surface.stiffness_n_m") == 2e4 and spec.value("controller.space") == "joint"
-    assert main(["spec", "arm_wall_press", "--set", "payload.mass_kg=0.5"]) == 0
+    assert main(["spec", "arm_wall_press", "--set", "payload.mass_kg=0.5", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["kind"] == "arm" and data["payload"]["mass_kg"] == 0.5
     assert main(["params", "arm_wall_press"]) == 0

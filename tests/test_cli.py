@@ -473,10 +473,11 @@ def test_design_json_holds_every_verdict_and_number(capsys):
 )
 def test_every_scenes_spec_runs_again_with_spec(scene, changes, tmp_path, capsys):
     """The JSON ``hydromj spec`` printed for a circuit or arm scene could not be run with
-    ``--spec`` ("unknown key(s) kind, servo, supply, waypoints")."""
+    ``--spec`` ("unknown key(s) kind, servo, supply, waypoints"); now it prints TOML for
+    every scene, and that runs again too."""
     assert main(["spec", scene, *changes]) == 0
     printed = capsys.readouterr().out
-    path = tmp_path / "run.json"
+    path = tmp_path / "run.toml"
     path.write_text(printed)
     assert main(["spec", "--spec", str(path)]) == 0
     assert capsys.readouterr().out == printed  # the same run back, scene and changes

@@ -38,21 +38,24 @@ def test_run_records_and_films_each_machine(machine, tmp_path, capsys):
     assert video.stat().st_size > 1000
 
 
+@pytest.mark.parametrize("suffix", [".toml", ".json"])
 @pytest.mark.parametrize("machine", sorted(MACHINES))
-def test_spec_round_trips_for_each_machine(machine, tmp_path, capsys):
-    """``hydromj spec`` prints the run (TOML for the elbow, JSON for a circuit's or an arm's
-    run); ``--spec`` of that file prints it again, the same text, and runs it."""
+def test_spec_round_trips_for_each_machine(machine, suffix, tmp_path, capsys):
+    """``hydromj spec`` prints any machine's run as TOML (or, ``--json``, JSON; a circuit's
+    and an arm's were JSON only); ``--spec`` of that file prints it again, the same text,
+    and runs it."""
     scene = MACHINES[machine][0]
     change = {
         "elbow": "impedance.torque_gain=20",
         "boom": "servo.position_gain_a_per_m=0.1",
         "arm": "controller.task.force_gain=2",
     }[machine]
-    assert main(["spec", scene, "--set", change, "--set", "run.duration_s=0.1"]) == 0
+    as_json = ["--json"] if suffix == ".json" else []
+    assert main(["spec", scene, "--set", change, "--set", "run.duration_s=0.1", *as_json]) == 0
     text = capsys.readouterr().out
-    path = tmp_path / ("run.toml" if machine == "elbow" else "run.json")
+    path = tmp_path / f"run{suffix}"
     path.write_text(text)
-    assert main(["spec", "--spec", str(path)]) == 0
+    assert main(["spec", "--spec", str(path), *as_json]) == 0
     assert capsys.readouterr().out == text
     assert main(["run", "--spec", str(path), "--out", str(tmp_path / "run.rrd")]) == 0
 
@@ -60,7 +63,7 @@ def test_spec_round_trips_for_each_machine(machine, tmp_path, capsys):
 @pytest.mark.parametrize("machine", sorted(MACHINES))
 def test_describe_gives_each_scene_its_description_and_files_give_it_back(machine, tmp_path):
     """``hydromj.describe(scene, changes)`` picks the description the scene's MJCF declares;
-    its JSON (and the elbow's TOML) read back by :func:`description_from_file` is the same
+    its JSON and its TOML read back by :func:`description_from_file` are the same
     description, with the same key."""
     from hydromj.descriptions import description_from_file, description_from_json
 
@@ -72,10 +75,9 @@ def test_describe_gives_each_scene_its_description_and_files_give_it_back(machin
     path = tmp_path / "run.json"
     path.write_text(spec.to_json())
     assert description_from_file(path).key() == spec.key()
-    if machine == "elbow":
-        path = tmp_path / "run.toml"
-        path.write_text(spec.to_toml())
-        assert description_from_file(path) == spec
+    path = tmp_path / "run.toml"
+    path.write_text(spec.to_toml())
+    assert description_from_file(path) == spec
 
 
 def test_a_description_of_an_unknown_kind_is_refused_by_name():

@@ -399,7 +399,7 @@ def test_hydromj_run_plain_on_a_circuit_scene(tmp_path, capsys):
 def test_hydromj_spec_prints_a_circuit_run_and_design_judges_its_servos(capsys):
     import json
 
-    assert main(["spec", "boom_ground", "--set", "supply.ideal=true"]) == 0
+    assert main(["spec", "boom_ground", "--set", "supply.ideal=true", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["kind"] == "circuit" and data["supply"] == {"ideal": True}
     assert (
