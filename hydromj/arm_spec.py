@@ -65,7 +65,7 @@ _SERIES = {"task": "task_waypoints", "force": "force_waypoints", "joint": "joint
 class ArmSpec(MachineSpec):
     """One run of an arm's scene, completely (the circuit's part as :class:`MachineSpec`)."""
 
-    fast_path: bool = False  # the arm's controller runs in Python (mj_inverse per tick)
+    fast_path: bool = True  # the compiled tick loop (False: the Python loop, the same rows)
     space: str | None = None  # None: the scene's
     variant: str = "paper"  # or "robust": the elbow's contact-robust feed-forward
     joint_impedance: ImpedanceParams = dataclasses.field(default_factory=ImpedanceParams)
@@ -201,11 +201,6 @@ class ArmSpec(MachineSpec):
             attr = _SERIES[group]
             kept = tuple(w for w in getattr(self, attr) if w[0] != rest)
             return dataclasses.replace(self, **{attr: (*kept, (rest, values))})
-        if group == "run" and rest == "fast_path" and text.strip().lower() in ("true", "1", "yes"):
-            raise ParameterError(
-                f"--set {name}: the arm's controller runs in Python only (its inverse "
-                "dynamics are MuJoCo's mj_inverse each tick); there is no compiled loop for it"
-            )
         if group in ("servo", "waypoints"):
             raise ParameterError(
                 f"--set {name}: an arm's joints follow its impedance controller, not position "
@@ -244,6 +239,7 @@ class ArmSpec(MachineSpec):
             timestep_s=self.timestep_s,
             control_rate_hz=self.control_rate_hz,
             variant=self.variant,
+            fast_path=self.fast_path,
         )
 
 

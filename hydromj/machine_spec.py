@@ -410,7 +410,7 @@ class MachineSpec:
 
     def ticks_compiled(self) -> bool:
         """Whether this run takes the compiled circuit loop, read without building it: the
-        fast path on (an arm's is off: its controller runs in Python) and no Python MuJoCo
+        fast path on (an arm's too: its controller's tick is compiled with it) and no Python MuJoCo
         callback."""
         from hydromj.bridge.hub import python_callbacks
 

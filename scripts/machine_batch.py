@@ -7,8 +7,8 @@ between the thread counts (the same bits, or the script fails).
 The runs of one machine differ by a gain (the elbow's torque gain K_f, the boom's position
 gain, the arm's task force gain K_f), so no two are the same run. A batch's wall time is the
 median over the repeats; "x real time" is the simulated time of all its runs over that wall
-time. The elbow and the boom tick in compiled loops that free the GIL; the arm's controller
-runs in Python every tick (its inverse dynamics and kinematics), so its threads take turns.
+time. Every machine ticks in a compiled loop that frees the GIL, the arm's with its
+controller (its inverse dynamics and kinematics MuJoCo's C functions called from the loop).
 Start-up (imports, numba's compile or cache load) happens before the timing.
 ``--small`` (the test's) runs 4 runs of 0.05 s once: it proves the script runs, not what a
 batch costs.
@@ -91,9 +91,33 @@ def measure(runs: int, run_s: float, repeats: int) -> list[dict]:
                 "real_time_1_thread": len(batch) * run_s / one,
                 "real_time_2_threads": len(batch) * run_s / two,
                 "bit_identical": identical,
+                **plant_step_bound(batch[0], 200 if run_s < 0.1 else 4000),
             }
         )
     return rows
+
+
+def plant_step_bound(spec, steps: int) -> dict:
+    """What MuJoCo's step of the machine costs alone (the hydraulics integrated inside it by
+    the native callbacks, no controller, no rows, the valves at null), from the run's start
+    state, and the real-time factor that bounds a tick loop at the scene's timestep: the
+    median of three consecutive timings of ``steps`` steps."""
+    import mujoco
+
+    times = []
+    with spec.build() as run:
+        m, d = run.plant.model, run.plant.data
+        for _ in range(3):
+            start = time.perf_counter()
+            for _ in range(steps):
+                mujoco.mj_step(m, d)
+            times.append((time.perf_counter() - start) / steps)
+    step_s = statistics.median(times)
+    return {
+        "timestep_s": m.opt.timestep,
+        "plant_step_us": step_s * 1e6,
+        "plant_step_bound_real_time": m.opt.timestep / step_s,
+    }
 
 
 def main() -> None:
@@ -113,7 +137,8 @@ def main() -> None:
             f"{row['machine']:6s} {row['runs']} runs of {row['run_s']:g} s: "
             f"{row['wall_1_thread_s']:.2f} s on 1 thread, {row['wall_2_threads_s']:.2f} s on 2 "
             f"({row['speedup_2_threads']:.2f} x; {row['real_time_1_thread']:.1f} x real time "
-            f"on 1), bit-identical: {row['bit_identical']}",
+            f"on 1; MuJoCo's step alone bounds it at {row['plant_step_bound_real_time']:.0f} x), "
+            f"bit-identical: {row['bit_identical']}",
             file=sys.stderr,
         )
 

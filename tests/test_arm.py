@@ -19,7 +19,7 @@ from hydromj.cli import main
 from hydromj.control.arm_controller import ArmLoopGains, loop_gains_for, settled_contact_force
 from hydromj.control.feedback import FeedbackGains
 from hydromj.control.reduced_model import valve_load_flow
-from hydromj.control.task_space import KinematicsParams, damped_inverse, solve_pose
+from hydromj.control.task_space import KinematicsParams, damped_inverse
 from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics.spool_valve import valve_flows
 from hydromj.logging.readback import read_rrd
@@ -141,7 +141,7 @@ def test_the_inverse_kinematics_meets_the_pose_and_stays_finite_when_singular():
     params = KinematicsParams()
     q = np.array(HOME)
     target = nominal.task_pose(q) + np.array([1e-3, -1e-3, 2e-3])
-    solved = solve_pose(nominal, target, q, params)
+    solved = nominal.solve_pose(target, q, params)
     assert np.abs(nominal.task_pose(solved) - target).max() < 1e-10
     stretched = np.array([0.7854, -0.7854, 0.0])  # the upper arm, forearm and hand in a line
     jacobian = nominal.task_jacobian(stretched)
@@ -422,7 +422,6 @@ def test_the_arms_run_description_round_trips_and_its_table_names_the_controller
         ({"force.y": "0 1"}, "unknown axis 'y'"),
         ({"task.x": "0 0.5 0 0.6"}, "times must start at 0 or later and rise"),
         ({"servo.angle_gain_a_per_rad": "1"}, "not position servos"),
-        ({"run.fast_path": "true"}, "runs in Python only"),
         ({"surface.stiffness_n_m": "0"}, "stiffness_n_m = 0.0 is outside"),
         ({"payload.mass_kg": "-1"}, "mass_kg = -1.0 is outside"),
         ({"controller.bogus.x": "1"}, "controller.space, controller.variant, controller.joint"),

@@ -174,13 +174,13 @@ def test_a_failing_machine_run_is_its_own_result(machines_alone):
 
 
 def test_the_thread_count_follows_each_machines_loop(machines):
-    """The boom's compiled circuit loop frees the GIL (a thread per core); the arm's
-    controller runs in Python every tick (one thread)."""
+    """Every machine's compiled loop frees the GIL (a thread per core; the arm's with its
+    controller, which held it while it ran in Python); any run on a Python loop takes one."""
     from hydromj.batch import DEFAULT_THREADS, default_threads
 
     elbow, boom, arm = machines[:3]
-    assert default_threads([elbow, boom]) == DEFAULT_THREADS
-    assert default_threads([boom, arm]) == 1
+    assert default_threads([elbow, boom, arm]) == DEFAULT_THREADS
+    assert default_threads([boom, arm.with_changes({"run.fast_path": "false"})]) == 1
     assert default_threads([boom.with_changes({"run.fast_path": "false"})]) == 1
 
 

@@ -92,7 +92,8 @@ def test_each_long_script_runs_whole_when_small_and_says_what_it_runs(script, pa
         rows = report["batches"]
         assert [r["machine"] for r in rows] == ["elbow", "boom", "arm"]
         assert all(r["bit_identical"] for r in rows)
-        assert [r["compiled"] for r in rows] == [True, True, False]
+        assert [r["compiled"] for r in rows] == [True, True, True]
+        assert all(r["plant_step_bound_real_time"] > 0 for r in rows)
 
 
 def test_the_arm_checks_machine_names_the_versions(tmp_path):

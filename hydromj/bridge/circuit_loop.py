@@ -20,6 +20,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
+from hydromj.bridge.machine_rows import circuit_row
 from hydromj.bridge.mujoco_c import mj_step as _mj_step
 from hydromj.bridge.pointers import float_at, word
 from hydromj.bridge.readings import circuit_state_ok
@@ -37,7 +38,7 @@ def _stamp() -> str:
     layout = loop_layout()
     digest = hashlib.sha256()
     digest.update(Path(waypoints.__file__).read_bytes())
-    for name in ("pointers.py", "mujoco_c.py", "readings.py"):
+    for name in ("pointers.py", "mujoco_c.py", "readings.py", "machine_rows.py"):
         digest.update(Path(__file__).with_name(name).read_bytes())
     return f"circuit loop {layout.describe() if layout else None} {digest.hexdigest()[:16]}"
 
@@ -93,7 +94,6 @@ def run_circuit_ticks(
     steps = index[I_STEPS]
     supply_adr = index[I_SUPPLY_ADR]
     failed_adr = index[I_FAILED_ADR]
-    nq = qpos.shape[0]
     readings = np.empty(READING_BRANCH * n + READING_SUPPLY + N_POWERS)
     currents = np.empty(n)
     refs = np.empty((n, 2))
@@ -131,28 +131,18 @@ def run_circuit_ticks(
             packed,
             readings,
         )
-        row = rows[tick]
-        row[0] = float_at(data_address, TIME)
-        for i in range(nq):
-            row[1 + i] = qpos[i]
-        at = 1 + nq
-        for k in range(n):
-            r = READING_BRANCH * k
-            row[at], row[at + 1] = readings[r], refs[k, 0]
-            row[at + 2], row[at + 3] = readings[r + 1], refs[k, 1]
-            row[at + 4], row[at + 5] = readings[r + 2], readings[r + 3]
-            row[at + 6], row[at + 7] = currents[k], readings[r + 4]
-            row[at + 8] = actuator_force[actuator_ids[k]]
-            row[at + 9], row[at + 10] = readings[r + 5], readings[r + 6]
-            at += 11
-        for i in range(READING_SUPPLY):
-            row[at + i] = readings[READING_BRANCH * n + i]
-        at += READING_SUPPLY
-        for i in range(N_POWERS):
-            row[at + i] = energy[i]
-        at += N_POWERS
-        for i in range(sensordata.shape[0]):
-            row[at + i] = sensordata[i]
+        circuit_row(
+            rows[tick],
+            float_at(data_address, TIME),
+            qpos,
+            readings,
+            refs,
+            currents,
+            actuator_force,
+            actuator_ids,
+            energy,
+            sensordata,
+        )
         if not circuit_state_ok(
             qpos,
             qvel,

@@ -20,3 +20,13 @@ mj_warning = types.ExternalFunction(
 )
 """``mj_warning(d, warning, info)``: count a warning in ``d.warning`` and say it (MuJoCo's
 own text, printed the first time it is counted)."""
+mj_com_pos = types.ExternalFunction("mj_comPos", types.void(types.int64, types.int64))
+"""``mj_comPos(m, d)``: the centres of mass and the com-based frames (after kinematics)."""
+mj_jac_site = types.ExternalFunction(
+    "mj_jacSite",
+    types.void(types.int64, types.int64, types.int64, types.int64, types.int32),
+)
+"""``mj_jacSite(m, d, jacp, jacr, site)``: a site's 3 × nv Jacobians into two arrays (their
+addresses)."""
+mj_inverse = types.ExternalFunction("mj_inverse", types.void(types.int64, types.int64))
+"""``mj_inverse(m, d)``: ``d.qfrc_inverse`` from ``qpos``, ``qvel``, ``qacc``."""

@@ -1,20 +1,11 @@
-"""The paper's controller for an arm of N hydraulic joints, in joint or in task space.
-
-Each tick, for the measured joint angles, rates, chamber pressures and the environment's
-wrench on the tool (``W = (F_x, F_z, M_φ)`` at the task point, in the world):
-
-1. **Impedance filters** (eq. 19). In joint space one per joint, driven by
-   ``τ_e = Jᵀ W`` and ``τ_d = Jᵀ F_d``. In task space one per task axis (x, z, pitch),
-   driven by ``W`` and ``F_d`` themselves; their trajectory becomes joint references by
-   damped least-squares inverse kinematics (:mod:`hydromj.control.task_space`).
-2. **Feed-forward** (eqs. 21-22 for N joints): the load pressure each vane must give for
-   the impedance trajectory is ``P_LI = (τ_rb + b_v q̇ + F_c s(q̇) - τ_e) / D_v`` with
-   ``τ_rb = M(q) q̈ + c(q, q̇) + g(q)`` from the controller's *nominal* rigid-body model (its
-   own MuJoCo model, :class:`~hydromj.control.task_space.RigidBodyModel`), the vane's seal
-   friction from its reduced model; its rate is the derivative along the trajectory (a
-   central difference of the inverse dynamics); each joint's current from its reduced
-   hydraulic model (eqs. 9, 22), half a tick on as the elbow's.
-3. **Feedback** (eq. 23) per joint, then saturation at each valve's current limit.
+"""The paper's controller for an arm of N hydraulic joints, in joint or in task space: its
+parameter sets, its loop gains per joint, the settled contact force of a task axis, and what
+it reads each tick (:class:`ArmMeasurement`). The tick itself
+(:func:`~hydromj.bridge.arm_tick.arm_update`: eq. 19's filters per joint or task axis, the
+feed-forward of eqs. 21-22 from the nominal rigid-body model and each joint's reduced model,
+eq. 23's feedback and the saturation) calls MuJoCo's inverse dynamics and kinematics, so it
+sits in :mod:`hydromj.bridge`, run by :class:`~hydromj.sim.arm_control.
+ArmImpedanceController` and by the compiled loop alike.
 
 ``variant="robust"`` is the elbow's contact-robust variant on every filter: the
 feed-forward's motion (its rates, half a tick on) follows each filter driven by a slow
@@ -31,41 +22,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import numpy as np
 
-from hydromj.control.base import saturate
 from hydromj.control.design import settled_contact_torque
-from hydromj.control.feedback import FeedbackGains, feedback_current
-from hydromj.control.impedance_controller import check_variant
+from hydromj.control.feedback import FeedbackGains
 from hydromj.control.impedance_filter import ImpedanceParams
-from hydromj.control.impedance_tick import (
-    P_KP,
-    P_KPL,
-    P_KV,
-    P_LIMIT,
-    P_WASHOUT,
-    S_LOWPASS,
-    S_SIZE,
-    S_STARTED,
-    S_V,
-    filter_tick,
-    parameter_row,
-)
 from hydromj.control.reduced_model import (
     ReducedModel,
-    current_for,
-    flow_for,
-    pressure_for_rigid,
-    pressure_rate_for_rigid,
-)
-from hydromj.control.task_space import (
-    KinematicsParams,
-    RigidBodyModel,
-    joint_motion,
-    solve_pose,
 )
 from hydromj.errors import ParameterError
 from hydromj.params import param, validate
@@ -175,225 +140,9 @@ class ArmMeasurement(NamedTuple):
     wrench: np.ndarray
 
 
-Setpoints = Callable[[float], np.ndarray]
-"""``t -> (k, 4)``: per axis the desired value and its first three rates."""
-Forces = Callable[[float], np.ndarray]
-"""``t -> (3, 3)``: per task axis the desired force (or torque) the tool applies to the
-environment and its first two rates."""
-
-
 SIGNALS_PER_JOINT = ("desired_rad", "impedance_rad", "impedance_rad_s", "load_pressure_ref_pa")
 SIGNALS_PER_JOINT += ("current_ff_a", "current_fb_a", "current_unsaturated_a")
 SIGNALS_PER_AXIS = ("desired", "impedance", "actual", "wrench", "force_desired")
-
-
-class ArmImpedanceController:
-    """``i_j = sat(i_ff,j + i_fb,j)`` for every joint of an arm (see the module's text).
-
-    ``joints`` are the reduced models (eqs. 9-10) of the joints' vanes and valves, in the
-    rigid-body model's joint order: their displacement, compliance, leakage, supply drop,
-    flow gain, and their seals' viscous (``damping``) and Coulomb friction; their inertia
-    and gravity fields are not used (``M(q)`` and ``g(q)`` come from ``rigid``).
-    """
-
-    def __init__(
-        self,
-        rigid: RigidBodyModel,
-        joints: Sequence[ReducedModel],
-        gains: Sequence[FeedbackGains],
-        space: str = "joint",
-        joint_impedance: ImpedanceParams | None = None,
-        task_impedance: TaskImpedanceParams | None = None,
-        joint_setpoints: Setpoints | None = None,
-        task_setpoints: Setpoints | None = None,
-        forces: Forces | None = None,
-        kinematics: KinematicsParams | None = None,
-        pressure_step_s: float = 1e-4,
-        variant: str = "paper",
-    ) -> None:
-        check_space(space)
-        check_variant(variant)
-        self.variant = variant
-        n = rigid.dof_count
-        if len(joints) != n or len(gains) != n:
-            raise ParameterError(
-                f"the arm's controller needs a reduced model and gains per joint ({n}), "
-                f"got {len(joints)} and {len(gains)}"
-            )
-        if space == "joint" and joint_setpoints is None:
-            raise ParameterError("a joint-space controller needs joint setpoints")
-        if space == "task" and task_setpoints is None:
-            raise ParameterError("a task-space controller needs task setpoints")
-        self.rigid, self.space, self.n = rigid, space, n
-        self.joints = tuple(joints)
-        self.gains = tuple(gains)
-        self.joint_impedance = joint_impedance or ImpedanceParams()
-        self.task_impedance = task_impedance or TaskImpedanceParams()
-        self.joint_setpoints = joint_setpoints
-        self.task_setpoints = task_setpoints
-        self.forces = forces or (lambda t: np.zeros((3, 3)))
-        self.kinematics = kinematics or KinematicsParams()
-        self.pressure_step_s = pressure_step_s
-        self.signal_names = tuple(
-            f"{name}/{k}" for k in range(n) for name in SIGNALS_PER_JOINT
-        ) + tuple(f"task/{name}/{axis}" for name in SIGNALS_PER_AXIS for axis in TASK_AXES)
-        self._rows: list[tuple[float, ...]] = []
-        self.period_s = 0.0
-
-    def reset(self, period_s: float) -> None:
-        """Prepare to run every ``period_s`` [s]; the filters start at the first reading."""
-        if not period_s > 0:
-            raise ParameterError(f"ArmImpedanceController: period_s = {period_s!r} must be > 0")
-        self.period_s = period_s
-        robust = self.variant == "robust"
-        self._rows = [parameter_row(self.joint_impedance, g, period_s, robust) for g in self.gains]
-        axes = self.task_impedance.axes()
-        self._task_rows = [parameter_row(a, self.gains[0], period_s, robust) for a in axes]
-        self._joint_states = [[0.0] * S_SIZE for _ in range(self.n)]
-        self._task_states = [[0.0] * S_SIZE for _ in range(3)]
-        self._q_ref: np.ndarray | None = None
-        self._q_desired: np.ndarray | None = None
-
-    def state_vector(self) -> np.ndarray:
-        """Everything the controller carries between ticks, flat (the filters' rows, joint
-        then task axes, and the task space's last joint solution): for the full-loop rule,
-        which differences the tick map through :meth:`set_state_vector`."""
-        if not self._rows:
-            raise ParameterError("ArmImpedanceController used before reset(period_s)")
-        q_ref = self._q_ref if self._q_ref is not None else np.full(self.n, np.nan)
-        rows = [*self._joint_states, *self._task_states]
-        return np.concatenate([np.ravel(rows), q_ref])
-
-    def set_state_vector(self, values: np.ndarray) -> None:
-        """Continue from a :meth:`state_vector` (as if running)."""
-        k = S_SIZE * (self.n + 3)
-        rows = np.asarray(values[:k], dtype=float).reshape(self.n + 3, S_SIZE)
-        self._joint_states = [list(row) for row in rows[: self.n]]
-        self._task_states = [list(row) for row in rows[self.n :]]
-        q_ref = np.asarray(values[k:], dtype=float)
-        self._q_ref = None if np.isnan(q_ref).any() else q_ref.copy()
-
-    def state_steps(self) -> np.ndarray:
-        """The central differences' step for each of :meth:`state_vector` (the full-loop
-        rule's): 1e-6 for every filter state, 0 for the filters' started flags (constants)."""
-        steps = np.full(len(self.state_vector()), 1e-6)
-        steps[S_STARTED : (self.n + 3) * S_SIZE : S_SIZE] = 0.0
-        return steps
-
-    def update(self, m: ArmMeasurement) -> tuple[np.ndarray, np.ndarray]:
-        """The valve currents [A] per joint and the tick's signals (:attr:`signal_names`)."""
-        if not self._rows:
-            raise ParameterError("ArmImpedanceController used before reset(period_s)")
-        rigid, n, t = self.rigid, self.n, m.time_s
-        jacobian = rigid.task_jacobian(m.q)
-        force_desired = self.forces(t)
-        tau = jacobian.T @ m.wrench
-        torque_rates = np.zeros(n)
-        pose = rigid.task_pose(m.q)
-        task_signals = np.zeros((len(SIGNALS_PER_AXIS), 3))
-        task_signals[2], task_signals[3], task_signals[4] = pose, m.wrench, force_desired[:, 0]
-        if self.space == "joint":
-            desired = self.joint_setpoints(t)
-            tau_desired = (jacobian.T @ force_desired).reshape(n, 3)  # τ_d and two rates
-            now, mid = np.zeros((3, n)), np.zeros((4, n))
-            for k in range(n):
-                out = filter_tick(
-                    self._rows[k],
-                    self._joint_states[k],
-                    desired[k],
-                    tau_desired[k],
-                    m.q[k],
-                    m.v[k],
-                    tau[k],
-                )
-                now[:, k], mid[:, k], torque_rates[k] = out[:3], out[3:7], out[7]
-                now[2, k] = self._mean_acceleration(self._joint_states[k], out[1])
-            task_signals[0] = rigid.task_pose(desired[:, 0])
-            task_signals[1] = rigid.task_pose(now[0])
-        else:
-            desired_task = self.task_setpoints(t)
-            task_rate = jacobian @ m.v
-            task_now, task_mid = np.zeros((3, 3)), np.zeros((4, 3))
-            wrench_rates = np.zeros(3)
-            for k in range(3):
-                out = filter_tick(
-                    self._task_rows[k],
-                    self._task_states[k],
-                    desired_task[k],
-                    force_desired[k],
-                    pose[k],
-                    task_rate[k],
-                    m.wrench[k],
-                )
-                task_now[:, k], task_mid[:, k], wrench_rates[k] = out[:3], out[3:7], out[7]
-                task_now[2, k] = self._mean_acceleration(self._task_states[k], out[1])
-            if self._q_ref is None:
-                self._q_ref = np.array(m.q, dtype=float)
-            q_now = solve_pose(rigid, task_now[0], self._q_ref, self.kinematics)
-            q_mid = solve_pose(rigid, task_mid[0], q_now, self.kinematics)
-            self._q_ref = q_now
-            v_now, a_now, _ = joint_motion(
-                rigid, q_now, task_now[1], task_now[2], np.zeros(3), self.kinematics
-            )
-            v_mid, a_mid, j_mid = joint_motion(
-                rigid, q_mid, task_mid[1], task_mid[2], task_mid[3], self.kinematics
-            )
-            now = np.array([q_now, v_now, a_now])
-            mid = np.array([q_mid, v_mid, a_mid, j_mid])
-            torque_rates = jacobian.T @ wrench_rates
-            desired = np.zeros((n, 4))  # for the traces: the desired pose's joints
-            start = q_now if self._q_desired is None else self._q_desired
-            self._q_desired = solve_pose(rigid, desired_task[:, 0], start, self.kinematics)
-            desired[:, 0] = self._q_desired
-            task_signals[0] = desired_task[:, 0]
-            task_signals[1] = task_now[0]
-        return self._joint_currents(m, desired[:, 0], now, mid, tau, torque_rates, task_signals)
-
-    def _mean_acceleration(self, state, velocity: float) -> float:
-        """The filter's mean acceleration over the tick just stepped, ``(v(t + T) - v(t)) /
-        T``: the pressure reference's. The tick-start sample of a filter whose fast pole
-        ``B_d / M_d`` (700 1/s for the paper's numbers) is near the tick rate is biased by
-        ``B_d / M_d`` times the held input's lag, a 1 kHz sawtooth no arm follows: on
-        ``arm_reach`` it put the pressure reference 4 N·m off the shoulder's and the
-        pressure feedback tripled the tracking error."""
-        return (state[S_V] - velocity) / self.period_s
-
-    def _joint_currents(self, m, desired, now, mid, tau, torque_rates, task_signals):
-        """The feed-forward from the nominal rigid body and each joint's reduced model, the
-        feedback of eq. 23, the saturation; the signals of the tick."""
-        rigid, n = self.rigid, self.n
-        x, v, a = now
-        x_mid, v_mid, a_mid, j_mid = mid
-        rigid_now = rigid.inverse_dynamics(x, v, a)
-        rigid_mid = rigid.inverse_dynamics(x_mid, v_mid, a_mid)
-        h = self.pressure_step_s  # the derivative along the trajectory, centrally
-        ahead = rigid.inverse_dynamics(x_mid + h * v_mid, v_mid + h * a_mid, a_mid + h * j_mid)
-        behind = rigid.inverse_dynamics(x_mid - h * v_mid, v_mid - h * a_mid, a_mid - h * j_mid)
-        rigid_rate = (ahead - behind) / (2.0 * h)
-        currents = np.zeros(n)
-        signals = np.zeros((n, len(SIGNALS_PER_JOINT)))
-        for k in range(n):
-            r, p = self.joints[k].vector, self._rows[k]
-            tau_mid = tau[k] + 0.5 * self.period_s * torque_rates[k]
-            p_ref = pressure_for_rigid(r, rigid_now[k], v[k], tau[k])
-            p_mid = pressure_for_rigid(r, rigid_mid[k], v_mid[k], tau_mid)
-            p_rate = pressure_rate_for_rigid(r, rigid_rate[k], v_mid[k], a_mid[k], torque_rates[k])
-            i_ff = current_for(r, flow_for(r, v_mid[k], p_mid, p_rate), p_mid)
-            state = self._joint_states[k]
-            i_fb, state[S_LOWPASS] = feedback_current(
-                p[P_KP],
-                p[P_KV],
-                p[P_KPL],
-                p[P_WASHOUT],
-                state[S_LOWPASS],
-                x[k] - m.q[k],
-                v[k] - m.v[k],
-                p_ref - (m.p1_pa[k] - m.p2_pa[k]),
-            )
-            raw = i_ff + i_fb
-            currents[k] = saturate(raw, p[P_LIMIT])
-            signals[k] = (desired[k], x[k], v[k], p_ref, i_ff, i_fb, raw)
-        return currents, np.concatenate([signals.ravel(), task_signals.ravel()])
 
 
 def loop_gains_for(

@@ -49,25 +49,30 @@ def servo_current(
     return min(max(raw, -limit_a), limit_a)
 
 
+@jitable
 def minimum_jerk_derivatives(points: np.ndarray, t: float) -> tuple[float, float, float, float]:
     """Position and its first three rates [per s, s², s³] at ``t`` along ``points`` (the
     impedance filters' setpoint: the jerk feeds the feed-forward's pressure rate)."""
     n = points.shape[0]
     if t <= points[0, 0] or n == 1:
-        return float(points[0, 1]), 0.0, 0.0, 0.0
+        return points[0, 1], 0.0, 0.0, 0.0
     if t >= points[n - 1, 0]:
-        return float(points[n - 1, 1]), 0.0, 0.0, 0.0
-    k = int(np.searchsorted(points[:, 0], t, side="right")) - 1
+        return points[n - 1, 1], 0.0, 0.0, 0.0
+    k = 0
+    while points[k + 1, 0] <= t:
+        k += 1
     span = points[k + 1, 0] - points[k, 0]
     s = (t - points[k, 0]) / span
+    s2 = s * s
+    rest = 1.0 - s
     step = points[k + 1, 1] - points[k, 1]
-    shape = s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
-    slope = 30.0 * s**2 * (1.0 - s) ** 2
-    curve = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s)
-    jerk = 60.0 * (1.0 - 6.0 * s + 6.0 * s**2)
+    shape = s2 * s * (10.0 - 15.0 * s + 6.0 * s2)
+    slope = 30.0 * s2 * (rest * rest)
+    curve = 60.0 * s * rest * (1.0 - 2.0 * s)
+    jerk = 60.0 * (1.0 - 6.0 * s + 6.0 * s2)
     return (
-        float(points[k, 1] + step * shape),
-        float(step * slope / span),
-        float(step * curve / span**2),
-        float(step * jerk / span**3),
+        points[k, 1] + step * shape,
+        step * slope / span,
+        step * curve / (span * span),
+        step * jerk / (span * span * span),
     )

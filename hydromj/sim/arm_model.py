@@ -12,32 +12,21 @@ import mujoco
 import numpy as np
 
 from hydromj.arm_params import NominalModelParams
+from hydromj.bridge import nominal
 from hydromj.bridge.circuit_blocks import Branch
 from hydromj.circuit_params import SupplyParams
 from hydromj.control.reduced_model import ReducedModel
+from hydromj.control.task_space import KinematicsParams
 from hydromj.hydraulics.fluid import bulk_modulus
 from hydromj.sim.arm_scene import ArmScene
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a × b`` of two 3-vectors (numpy's ``cross`` costs ten times as much on these)."""
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
-
-
-def pitch_of(rotation: np.ndarray) -> float:
-    """The pitch [rad] about -y of a rotation matrix (3 × 3, or MuJoCo's 9 row-major) that
-    turns about y alone: positive turns +x towards +z."""
-    r = np.asarray(rotation).reshape(3, 3)
-    return math.atan2(r[2, 0], r[0, 0])
 
 
 class NominalArm:
     """The arm as its controller believes it: a private copy of the scene's compiled model
     with constraints, contacts and actuation off (rigid bodies, gravity, joint damping), its
     masses and inertias scaled by ``params.mass_scale``. Other bodies' joints (the
-    environment's) stay at ``qpos0``."""
+    environment's) stay at ``qpos0``. Its methods run the jitable functions of
+    :mod:`hydromj.bridge.nominal` on :attr:`arrays`, as the compiled loop does."""
 
     def __init__(self, arm: ArmScene, params: NominalModelParams | None = None) -> None:
         self.params = params or NominalModelParams()
@@ -56,28 +45,13 @@ class NominalArm:
         self.sensor_site = arm.sensor_site
         self.tool_body = arm.tool_body
         self.accelerometer_site = arm.accelerometer_site
-        self._tool_bodies = _subtree(model, arm.tool_body)
-        self._posed: np.ndarray | None = None  # the q the data's kinematics are at
-        self._com = False
-        self._jp = np.zeros((3, model.nv))
-        self._jr = np.zeros((3, model.nv))
-
-    def _pose(self, q: np.ndarray, com: bool = False) -> None:
-        """The data's kinematics (and, ``com``, its centres of mass) at ``q``: kept while
-        ``q`` stays, so the several asks of a tick at the measured pose pay for one."""
-        if self._posed is not None and (self._com or not com) and np.array_equal(q, self._posed):
-            return
-        d = self.data
-        d.qpos[:] = self.model.qpos0
-        d.qpos[self.qpos_adrs] = q
-        mujoco.mj_kinematics(self.model, d)
-        if com:
-            mujoco.mj_comPos(self.model, d)
-        self._posed, self._com = np.array(q, dtype=float), com
+        sites = (arm.task_site, arm.sensor_site, arm.tool_body, arm.accelerometer_site)
+        self.arrays = nominal.nominal_arrays(
+            model, self.data, self.dofs, self.qpos_adrs, sites, _subtree(model, arm.tool_body)
+        )
 
     def joint_inertias(self, q: np.ndarray) -> np.ndarray:
         """The diagonal of ``M(q)`` at the arm's joints [kg·m²]."""
-        self._posed = None
         d = self.data
         d.qpos[:] = self.model.qpos0
         d.qpos[self.qpos_adrs] = q
@@ -89,42 +63,53 @@ class NominalArm:
     def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """``M(q) a + c(q, v) + g(q) - τ_passive`` [N·m] at the arm's joints (MuJoCo's
         ``mj_inverse`` with constraints off)."""
-        self._posed = None  # mj_inverse moves the data's kinematics
-        d = self.data
-        d.qpos[:] = self.model.qpos0
-        d.qpos[self.qpos_adrs] = q
-        d.qvel[:] = 0.0
-        d.qacc[:] = 0.0
-        d.qvel[self.dofs] = v
-        d.qacc[self.dofs] = a
-        mujoco.mj_inverse(self.model, d)
-        return d.qfrc_inverse[self.dofs].copy()
+        out = np.empty(self.dof_count)
+        nominal.inverse_dynamics_into(self.arrays, _floats(q), _floats(v), _floats(a), out)
+        return out
 
     def task_pose(self, q: np.ndarray) -> np.ndarray:
         """``(x [m], z [m], pitch [rad])`` of the task site at ``q``."""
-        self._pose(q)
-        position = self.data.site_xpos[self.task_site]
-        return np.array([position[0], position[2], pitch_of(self.data.site_xmat[self.task_site])])
+        out = np.empty(3)
+        nominal.task_pose_into(self.arrays, _floats(q), out)
+        return out
 
     def task_jacobian(self, q: np.ndarray) -> np.ndarray:
         """``∂(x, z, pitch)/∂q`` (3 × n) of the task site at ``q``."""
-        self._pose(q, com=True)
-        mujoco.mj_jacSite(self.model, self.data, self._jp, self._jr, self.task_site)
-        cols = self.dofs
-        return np.array([self._jp[0, cols], self._jp[2, cols], -self._jr[1, cols]])
+        out = np.empty((3, self.dof_count))
+        nominal.task_jacobian_into(self.arrays, _floats(q), out)
+        return out
 
-    def _tool_inertia(self) -> np.ndarray:
-        """The tool's (its subtree's, taken rigid) inertia about its centre of mass, in the
-        world, at the data's pose [kg·m^2]."""
-        m, d = self.model, self.data
-        centre = d.subtree_com[self.tool_body]
-        total = np.zeros((3, 3))
-        for body in self._tool_bodies:
-            frame = d.ximat[body].reshape(3, 3)
-            r = d.xipos[body] - centre
-            total += frame @ np.diag(m.body_inertia[body]) @ frame.T
-            total += m.body_mass[body] * (r @ r * np.eye(3) - np.outer(r, r))
-        return total
+    def solve_pose(
+        self, target: np.ndarray, start: np.ndarray, params: KinematicsParams
+    ) -> np.ndarray:
+        """The joint angles [rad] whose task pose is ``target``, by damped Newton steps from
+        ``start``."""
+        out = np.empty(self.dof_count)
+        nominal.solve_pose_into(
+            self.arrays,
+            _floats(target),
+            _floats(start),
+            params.damping_m,
+            params.singular_threshold_m,
+            params.orientation_length_m,
+            out,
+        )
+        return out
+
+    def joint_motion(
+        self,
+        q: np.ndarray,
+        task_rate: np.ndarray,
+        task_acceleration: np.ndarray,
+        task_jerk: np.ndarray,
+        params: KinematicsParams,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``q̇, q̈, q⃛`` at ``q`` for the task motion (:func:`~hydromj.bridge.nominal.
+        joint_motion_into`)."""
+        out = np.empty((3, self.dof_count))
+        motion = np.array([task_rate, task_acceleration, task_jerk], dtype=float)
+        nominal.joint_motion_into(self.arrays, _floats(q), motion, kinematics_numbers(params), out)
+        return out[0], out[1], out[2]
 
     def wrench_from_sensor(
         self,
@@ -135,36 +120,40 @@ class NominalArm:
         angular_acceleration: np.ndarray | None = None,
     ) -> np.ndarray:
         """The wrench the environment applies to the tool, at the task point, in the world:
-        ``(F_x [N], F_z [N], M_pitch [N·m])``.
+        ``(F_x [N], F_z [N], M_pitch [N·m])`` (:func:`~hydromj.bridge.nominal.wrench_into`:
+        without an accelerometer the tool is taken at rest, without an angular acceleration
+        its spin's moment is read as a moment from outside)."""
+        out = np.empty(3)
+        zero = np.zeros(3)
+        nominal.wrench_into(
+            self.arrays,
+            _floats(q),
+            _floats(force_site),
+            _floats(torque_site),
+            zero if acceleration_site is None else _floats(acceleration_site),
+            zero if angular_acceleration is None else _floats(angular_acceleration),
+            acceleration_site is not None,
+            angular_acceleration is not None,
+            out,
+        )
+        return out
 
-        The sensor reads what the wrist exerts on the tool (its subtree) in its site's frame,
-        ``f`` and ``t``; the tool's own balance (Newton-Euler) gives
-        ``F_env = m (a_c - g) - R f`` and, about the sensor site,
-        ``M_env = -R t + r_c × m (a_c - g) + I_c α``, with the nominal tool's mass, centre of
-        mass and inertia about it (the gyroscopic ``ω × I_c ω`` is zero for a spin about a
-        principal axis, as in the pitch plane). ``a_c - g`` is what an accelerometer at the
-        tool's centre of mass reads (``acceleration_site``, in its site's frame,
-        :attr:`accelerometer_site`; without one the tool is taken at rest, its inertial force
-        then read as a force from outside); ``α`` [rad/s^2] what a ``frameangacc`` on the
-        tool reads, in the world (``angular_acceleration``; without one the spin's moment
-        is read as a moment from outside)."""
-        self._pose(q, com=True)
-        m, d = self.model, self.data
-        rotation = d.site_xmat[self.sensor_site].reshape(3, 3)
-        mass = m.body_subtreemass[self.tool_body]
-        if acceleration_site is None:
-            inertial = -mass * m.opt.gravity
-        else:
-            frame = d.site_xmat[self.accelerometer_site].reshape(3, 3)
-            inertial = mass * (frame @ acceleration_site)
-        lever = d.subtree_com[self.tool_body] - d.site_xpos[self.sensor_site]
-        force = inertial - rotation @ force_site
-        moment = -rotation @ torque_site + _cross(lever, inertial)
-        if angular_acceleration is not None:
-            moment = moment + self._tool_inertia() @ angular_acceleration
-        arm = d.site_xpos[self.task_site] - d.site_xpos[self.sensor_site]
-        moment_task = moment - _cross(arm, force)
-        return np.array([force[0], force[2], -moment_task[1]])
+
+def kinematics_numbers(params: KinematicsParams) -> np.ndarray:
+    """The inverse kinematics' numbers as the jitable functions take them: the damping, the
+    singular threshold, the pitch's length [m] and the rate step [s]."""
+    return np.array(
+        [
+            params.damping_m,
+            params.singular_threshold_m,
+            params.orientation_length_m,
+            params.rate_step_s,
+        ]
+    )
+
+
+def _floats(values) -> np.ndarray:
+    return np.ascontiguousarray(values, dtype=float)
 
 
 def _subtree(model: mujoco.MjModel, root: int) -> list[int]:

@@ -4,10 +4,12 @@ the circuit's plant stepped in MuJoCo, the controller fed each tick with the joi
 vanes' pressures and the wrist sensor's wrench, its nominal rigid-body model a copy of the
 scene's (perturbed if asked), a payload and the surface's contact applied to the plant only.
 
-The controller runs in Python (its inverse dynamics are MuJoCo's ``mj_inverse`` on the
-nominal model): a run records every trace of a circuit's run (:mod:`.machine_run`) and the
-controller's own, per joint (``joint/``, ``load_pressure/``, ``current/``) and per task axis
-(``task/pose/``, ``task/force/``).
+The ticks run in a compiled loop that frees the GIL (:mod:`hydromj.bridge.arm_loop`: the
+controller's inverse dynamics and kinematics are MuJoCo's C functions on the nominal model),
+or in Python (``fast_path=False``), the very functions in the very order, the same rows: a
+run records every trace of a circuit's run (:mod:`.machine_run`) and the controller's own,
+per joint (``joint/``, ``load_pressure/``, ``current/``) and per task axis (``task/pose/``,
+``task/force/``).
 """
 
 from __future__ import annotations
@@ -15,23 +17,31 @@ from __future__ import annotations
 import copy
 import dataclasses
 from collections.abc import Mapping
+from functools import cache
 from typing import Any
 
 import mujoco
 import numpy as np
 
 from hydromj.arm_params import NominalModelParams, PayloadParams, SurfaceParams
-from hydromj.control.arm_controller import (
+from hydromj.bridge.arm_tick import (
+    REACH_JOINT,
+    REACH_OK,
     SIGNALS_PER_JOINT,
+    arm_measure,
+    arm_reach,
+    arm_row_tail,
+    first_unreachable,
+)
+from hydromj.control.arm_controller import (
     TASK_AXES,
-    ArmImpedanceController,
     ArmLoopGains,
     ArmMeasurement,
     TaskImpedanceParams,
     check_space,
 )
 from hydromj.control.impedance_filter import ImpedanceParams
-from hydromj.control.task_space import KinematicsParams, joint_motion, solve_pose
+from hydromj.control.task_space import KinematicsParams
 from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.environments.contact import contact_parameters
 from hydromj.errors import ParameterError, ReachError
@@ -41,14 +51,11 @@ from hydromj.hydraulics.circuit_layout import (
     ROTOR_POSITION,
     ROTOR_RATE,
 )
-from hydromj.hydraulics.circuit_step import READING_BRANCH
-from hydromj.sim.arm_model import NominalArm, joint_reduced_model
+from hydromj.sim.arm_control import REACH_TOLERANCE_M, ArmImpedanceController
+from hydromj.sim.arm_model import NominalArm, joint_reduced_model, kinematics_numbers
 from hydromj.sim.arm_scene import ArmScene
 from hydromj.sim.machine_run import MachineRun
 
-REACH_TOLERANCE_M = 1e-3
-"""How far [m; the pitch scaled by the kinematics' length] the joints may miss a task pose
-before the reference counts as out of the arm's reach."""
 POSE_UNITS = {"x": "m", "z": "m", "pitch": "rad"}
 FORCE_UNITS = {"x": "n", "z": "n", "pitch": "nm"}
 
@@ -88,36 +95,15 @@ def wrench_trace(axis: str) -> str:
     return f"task/force/wrench_{axis}_{FORCE_UNITS[axis]}"
 
 
-def _series_setpoints(tables: list[np.ndarray]):
-    def setpoints(t: float) -> np.ndarray:
-        return np.array([minimum_jerk_derivatives(table, t) for table in tables])
+@cache
+def arm_kernel():
+    """The compiled arm loop's module (compiled the first time, then from numba's disk
+    cache; the stderr notice when it compiles, as the elbow's)."""
+    from hydromj.bridge.hub import compiling
 
-    return setpoints
-
-
-class JointPathFromTask:
-    """Joint setpoints ``(n, 4)`` that follow a task path: each call solves the inverse
-    kinematics of the desired task pose from the last answer, and maps its rates through the
-    damped inverse (:func:`~hydromj.control.task_space.joint_motion`). A joint-space run of
-    a scene whose path is given in task space follows that path."""
-
-    def __init__(self, rigid, task_setpoints, start: np.ndarray, params: KinematicsParams):
-        self.rigid, self.task_setpoints, self.params = rigid, task_setpoints, params
-        self.start = np.array(start, dtype=float)
-        self._last = self.start.copy()
-
-    def restart(self) -> None:
-        """Solve from the start pose again, as at the run's beginning."""
-        self._last = self.start.copy()
-
-    def __call__(self, t: float) -> np.ndarray:
-        task = self.task_setpoints(t)
-        q = solve_pose(self.rigid, task[:, 0], self._last, self.params)
-        self._last = q
-        rate, acceleration, jerk = joint_motion(
-            self.rigid, q, task[:, 1], task[:, 2], task[:, 3], self.params
-        )
-        return np.column_stack([q, rate, acceleration, jerk])
+    with compiling(lambda: False):
+        from hydromj.bridge import arm_loop
+    return arm_loop
 
 
 def apply_payload(model: mujoco.MjModel, body: int, payload: PayloadParams) -> None:
@@ -163,6 +149,7 @@ class ArmRun(MachineRun):
         timestep_s: float | None = None,
         control_rate_hz: float = 1000.0,
         variant: str = "paper",
+        fast_path: bool = True,
     ) -> None:
         self.arm = arm
         self.space = space or arm.space
@@ -179,7 +166,7 @@ class ArmRun(MachineRun):
             duration_s=duration_s,
             timestep_s=timestep_s,
             control_rate_hz=control_rate_hz,
-            fast_path=False,
+            fast_path=fast_path,
         )
         self.nominal_params = nominal or NominalModelParams()
         self.nominal = NominalArm(arm, self.nominal_params)
@@ -204,27 +191,22 @@ class ArmRun(MachineRun):
         self.joint_waypoints = self._tables(
             arm.joint_waypoints, joint_waypoints, arm.joint_names, q0, "joint"
         )
-        forces = _series_setpoints(list(self.force_waypoints.values()))
-        task_setpoints = _series_setpoints(list(self.task_waypoints.values()))
         given_joints = set(arm.joint_waypoints) | set(joint_waypoints or {})
         given_task = set(arm.task_waypoints) | set(task_waypoints or {})
-        self.joints_follow_task = self.space == "joint" and given_task and not given_joints
-        if self.joints_follow_task:  # the task's path in joint space, by inverse kinematics
-            joint_setpoints = JointPathFromTask(
-                self.nominal, task_setpoints, q0, kinematics or KinematicsParams()
-            )
-        else:
-            joint_setpoints = _series_setpoints(list(self.joint_waypoints.values()))
+        # a joint-space run of a path given in task space follows it by inverse kinematics
+        self.joints_follow_task = self.space == "joint" and bool(given_task) and not given_joints
         self.controller = ArmImpedanceController(
             self.nominal,
             self.joint_models,
             gains,
+            list(self.joint_waypoints.values()),
+            list(self.task_waypoints.values()),
+            list(self.force_waypoints.values()),
+            q0,
             space=self.space,
             joint_impedance=joint_impedance,
             task_impedance=task_impedance,
-            joint_setpoints=joint_setpoints,
-            task_setpoints=task_setpoints,
-            forces=lambda t: forces(t)[:, :3],
+            follows_task=self.joints_follow_task,
             kinematics=kinematics,
             variant=variant,
         )
@@ -237,6 +219,9 @@ class ArmRun(MachineRun):
         self.travel = np.array([b.actuator.branch_values()["stroke"] for b in spec.branches])
         self.names = self.names + arm_trace_names(arm.joint_names)
         self._measured: ArmMeasurement | None = None  # the last tick's end, measured
+        sensors = [arm.force_adr, arm.torque_adr, arm.accelerometer_adr]
+        sensors.append(arm.angular_acceleration_adr)
+        self._sensors = np.array([*arm.qpos_adrs, *arm.dofs, *sensors], dtype=np.int64)
         try:
             self._check_waypoints_reach()
         except ParameterError:
@@ -307,8 +292,6 @@ class ArmRun(MachineRun):
         self.plant.reset()
         self._hold_start(self._plant_scene)
         self.controller.reset(self.period_s)
-        if isinstance(self.controller.joint_setpoints, JointPathFromTask):
-            self.controller.joint_setpoints.restart()
         self.start()
 
     def last_setpoint(self) -> tuple[str, float]:
@@ -336,51 +319,45 @@ class ArmRun(MachineRun):
 
     def measurement(self) -> ArmMeasurement:
         """What the controller reads now (the readings after the last tick)."""
-        plant, arm = self.plant, self.arm
-        d = plant.data
-        n = len(arm.dofs)
-        readings = self._readings
-        cap = np.array([readings[READING_BRANCH * k + 2] for k in range(n)])
-        rod = np.array([readings[READING_BRANCH * k + 3] for k in range(n)])
-        q = d.qpos[list(arm.qpos_adrs)].copy()
-        force = d.sensordata[arm.force_adr : arm.force_adr + 3]
-        torque = d.sensordata[arm.torque_adr : arm.torque_adr + 3]
-        acceleration = None
-        if arm.accelerometer_adr >= 0:
-            acceleration = d.sensordata[arm.accelerometer_adr : arm.accelerometer_adr + 3]
-        spin = None
-        if arm.angular_acceleration_adr >= 0:
-            spin = d.sensordata[arm.angular_acceleration_adr : arm.angular_acceleration_adr + 3]
-        wrench = self.nominal.wrench_from_sensor(q, force, torque, acceleration, spin)
-        return ArmMeasurement(plant.time_s, q, d.qvel[list(arm.dofs)].copy(), cap, rod, wrench)
+        d = self.plant.data
+        n = len(self.arm.dofs)
+        q, qd, p1, p2, wrench = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(3)
+        arm_measure(
+            self.nominal.arrays,
+            d.qpos,
+            d.qvel,
+            d.sensordata,
+            self._readings,
+            self._sensors,
+            q,
+            qd,
+            p1,
+            p2,
+            wrench,
+        )
+        return ArmMeasurement(self.plant.time_s, q, qd, p1, p2, wrench)
 
-    def _check_reach(self, time_s: float, per_joint: np.ndarray, task: np.ndarray) -> None:
-        """Stop, naming it, where the impedance trajectory asks what the arm cannot do: a
-        joint beyond its vane's travel, or (task space) a pose the joints meet only to more
-        than :data:`REACH_TOLERANCE_M`."""
-        references = per_joint[:, 1]
-        for name, q, low, high in zip(
-            self.arm.joint_names,
-            references,
-            self.retracted,
-            self.retracted + self.travel,
-            strict=True,
-        ):
-            if not low <= q <= high:
-                raise ReachError(
-                    f"t = {time_s:.4g} s: the impedance trajectory asks {name} at {q:.4g} rad, "
-                    f"outside its vane's travel [{low:.4g}, {high:.4g}] rad (a force asked, or a "
-                    "path, beyond what the arm can do)"
-                )
-        if self.space == "task":
-            miss = self.nominal.task_pose(references) - task[1]
-            miss[2] *= self.controller.kinematics.orientation_length_m
-            if np.abs(miss).max() > REACH_TOLERANCE_M:
-                raise ReachError(
-                    f"t = {time_s:.4g} s: the task impedance's trajectory left the arm's reach "
-                    f"(its joints meet it only to {np.abs(miss).max() * 1e3:.3g} mm: a force "
-                    "asked, or a path, beyond the workspace)"
-                )
+    def _reach_error(self, code: int, found: np.ndarray, time_s: float) -> ReachError:
+        """The error of :func:`~hydromj.bridge.arm_tick.arm_reach`'s finding ``code``."""
+        if code == REACH_JOINT:
+            k, q = int(found[0]), found[1]
+            low, high = self.retracted[k], self.retracted[k] + self.travel[k]
+            return ReachError(
+                f"t = {time_s:.4g} s: the impedance trajectory asks {self.arm.joint_names[k]} "
+                f"at {q:.4g} rad, outside its vane's travel [{low:.4g}, {high:.4g}] rad (a "
+                "force asked, or a path, beyond what the arm can do)"
+            )
+        return ReachError(
+            f"t = {time_s:.4g} s: the task impedance's trajectory left the arm's reach (its "
+            f"joints meet it only to {found[1] * 1e3:.3g} mm: a force asked, or a path, beyond "
+            "the workspace)"
+        )
+
+    def _task_target(self, t: float) -> np.ndarray:
+        """The desired task pose at ``t`` (the task waypoints')."""
+        return np.array(
+            [minimum_jerk_derivatives(table, t)[0] for table in self.task_waypoints.values()]
+        )
 
     def _check_waypoints_reach(self) -> None:
         """Refuse a task path whose waypoints the arm cannot reach, or a joint path beyond a
@@ -401,57 +378,109 @@ class ArmRun(MachineRun):
             {t for w in self.task_waypoints.values() for t in w[:, 0]}
             | set(np.arange(0.0, self.ticks * self.period_s, 10 * self.period_s))
         )
+        targets = np.array([self._task_target(t) for t in times])
         q = self.plant.data.qpos[list(self.arm.qpos_adrs)].copy()
-        kinematics = self.controller.kinematics
-        setpoints = self.controller.task_setpoints
-        for t in times:
-            target = setpoints(t)[:, 0]
-            for _ in range(20):  # from the last time's answer: one or two steps when reachable
-                q = solve_pose(self.nominal, target, q, kinematics)
-            miss = self.nominal.task_pose(q) - target
-            miss[2] *= kinematics.orientation_length_m
-            outside = [
-                name
-                for name, value, low, high in zip(
-                    self.arm.joint_names,
-                    q,
-                    self.retracted,
-                    self.retracted + self.travel,
-                    strict=True,
-                )
-                if not low <= value <= high
-            ]
-            if np.abs(miss).max() > REACH_TOLERANCE_M or outside:
-                why = (
-                    f"the nearest pose is {np.abs(miss).max() * 1e3:.3g} mm away"
-                    if not outside
-                    else f"it needs {', '.join(outside)} beyond its vane's travel"
-                )
-                raise ParameterError(
-                    f"the task path at t = {t:.4g} s (x {target[0]:.4g} m, z {target[1]:.4g} m, "
-                    f"pitch {target[2]:.4g} rad) is out of the arm's reach ({why})"
-                )
+        found = np.zeros(1 + len(q))
+        check = arm_kernel().first_unreachable_compiled if self.fast_path else first_unreachable
+        row = check(
+            self.nominal.arrays,
+            targets,
+            q,
+            kinematics_numbers(self.controller.kinematics),
+            np.ascontiguousarray(self.retracted, dtype=float),
+            np.ascontiguousarray(self.retracted + self.travel, dtype=float),
+            REACH_TOLERANCE_M,
+            found,
+        )
+        if row < 0:
+            return
+        t, target, miss, q = times[row], targets[row], found[0], found[1:]
+        outside = [
+            name
+            for name, value, low, high in zip(
+                self.arm.joint_names, q, self.retracted, self.retracted + self.travel, strict=True
+            )
+            if not low <= value <= high
+        ]
+        why = (
+            f"the nearest pose is {miss * 1e3:.3g} mm away"
+            if not outside
+            else f"it needs {', '.join(outside)} beyond its vane's travel"
+        )
+        raise ParameterError(
+            f"the task path at t = {t:.4g} s (x {target[0]:.4g} m, z {target[1]:.4g} m, "
+            f"pitch {target[2]:.4g} rad) is out of the arm's reach ({why})"
+        )
 
     def _tick(self, energy: np.ndarray) -> list[float]:
-        """One controller tick: measure, the currents, the steps, the row."""
+        """One controller tick: measure, the currents, the reach check, the steps, the row;
+        the compiled loop's order exactly."""
         plant = self.plant
         measured = self._measured if self._measured is not None else self.measurement()
         currents, signals = self.controller.update(measured)
-        n = len(self.arm.dofs)
-        per_joint = signals[: n * len(SIGNALS_PER_JOINT)].reshape(n, -1)
-        task = signals[n * len(SIGNALS_PER_JOINT) :].reshape(-1, 3)
-        self._check_reach(measured.time_s, per_joint, task)
+        found = np.zeros(3)
+        code = arm_reach(
+            self.nominal.arrays,
+            self.controller.arrays,
+            signals,
+            self.retracted,
+            self.retracted + self.travel,
+            found,
+        )
+        if code != REACH_OK:
+            raise self._reach_error(code, found, measured.time_s)
         plant.set_currents(currents)
         energy += self._readings[-len(energy) :] * self.period_s
         plant.step(self.steps_per_tick, check_each=False)
-        refs = [(per_joint[k, 1] - self.retracted[k], per_joint[k, 2]) for k in range(n)]
+        n = len(self.arm.dofs)
+        per = SIGNALS_PER_JOINT
+        refs = [(signals[per * k + 1] - self.retracted[k], signals[per * k + 2]) for k in range(n)]
         row = self._row(refs, list(currents), energy)
         after = self.measurement()  # the row's, and the next tick's start
-        for k in range(n):
-            desired, impedance, _, p_ref, i_ff, i_fb, raw = per_joint[k]
-            row += [desired, impedance, after.q[k], p_ref, after.p1_pa[k] - after.p2_pa[k]]
-            row += [i_ff, i_fb, raw, currents[k]]
-        pose = self.nominal.task_pose(after.q)
-        row += [*task[0], *task[1], *pose, *after.wrench, *task[4]]
+        tail = np.empty(9 * n + 15)
+        arm_row_tail(
+            self.nominal.arrays,
+            signals,
+            currents,
+            after.q,
+            after.p1_pa,
+            after.p2_pa,
+            after.wrench,
+            tail,
+            0,
+        )
         self._measured = after
-        return row
+        return row + list(tail)
+
+    def _loop(self, energy: np.ndarray):
+        """The compiled arm loop (:mod:`hydromj.bridge.arm_loop`) on this run's arrays."""
+        kernel = arm_kernel()
+        first = self._loop_arguments(kernel)
+        low = np.ascontiguousarray(self.retracted, dtype=float)
+        high = np.ascontiguousarray(self.retracted + self.travel, dtype=float)
+        self._found = np.zeros(4)  # arm_reach's finding, the time, its code
+
+        def run_chunk(rows: np.ndarray) -> tuple[int, int]:
+            return kernel.run_arm_ticks(
+                *first,
+                self._packed,
+                self.period_s,
+                energy,
+                self.nominal.arrays,
+                self.controller.arrays,
+                self._sensors,
+                low,
+                high,
+                self._found,
+                rows,
+            )
+
+        return kernel, run_chunk
+
+    def _loop_stopped(self, status: int) -> None:
+        """The compiled loop stopped before a tick whose trajectory leaves the arm's reach:
+        the error the Python loop raises there."""
+        kernel = arm_kernel()
+        if status != kernel.REACH:
+            super()._loop_stopped(status)
+        raise self._reach_error(int(self._found[3]), self._found, self._found[2])

@@ -305,67 +305,43 @@ class MachineRun:
         self.start()
 
     def tick(self, energy: np.ndarray | None = None) -> list[float]:
-        """One servo tick by hand (after :meth:`reset`): the row it makes, ``energy`` (the
-        pump's, the relief's... [J], :data:`N_POWERS` of them) summing the tick's in place."""
-        return self._tick(np.zeros(N_POWERS) if energy is None else energy)
+        """One tick by hand (after :meth:`reset`): the row it makes, ``energy`` (the pump's,
+        the relief's... [J], :data:`N_POWERS` of them) summing the tick's in place. On the
+        fast path the compiled loop runs it (the same row as the Python tick's)."""
+        energy = np.zeros(N_POWERS) if energy is None else energy
+        if not self.fast_path:
+            return self._tick(energy)
+        kernel, run_chunk = self._loop(energy)
+        rows = np.empty((1, len(self.names)))
+        start_s = self.plant.time_s
+        _, status = run_chunk(rows)
+        if status == kernel.ARENA:  # MuJoCo's arena past its share: the Python tick
+            return self._tick(energy)
+        self._read()  # the readings the next tick starts from
+        if status == kernel.FAILED:
+            self.plant.check(start_s + self.period_s)
+            raise CallbackError(
+                f"the compiled loop stopped at t = {self.plant.time_s:.6g} s on a state the "
+                "plant's check passes: please report it"
+            )
+        if status != kernel.OK:
+            self._loop_stopped(status)
+        return list(rows[0])
 
     def _compiled_ticks(self, recorder: Recorder, energy: np.ndarray) -> int:
         """Run the ticks in the compiled loop, a chunk at a time into the recorder; the ticks
         it ran (fewer than all when MuJoCo's arena filled past
         :data:`~hydromj.sim.compiled_loop.ARENA_SHARE`: the Python loop runs the rest, the
-        same rows). A failing state is named by the plant's own check."""
-        from hydromj.sim.compiled_loop import ARENA_SHARE
-
-        kernel = circuit_kernel()
+        same rows). A failing state is named by the plant's own check, any other stop by
+        :meth:`_loop_stopped`."""
+        kernel, run_chunk = self._loop(energy)
         plant = self.plant
-        m, d = plant.model, plant.data
-        spec = plant.spec
-        n = len(spec.branches)
-        index = np.zeros(kernel.I_SIZE, np.int64)
-        index[kernel.I_SUPPLY_ADR] = self._supply_adr
-        index[kernel.I_BRANCHES] = n
-        index[kernel.I_STEPS] = self.steps_per_tick
-        index[kernel.I_ARENA_LIMIT] = int(ARENA_SHARE * d.narena)
-        index[kernel.I_FAILED_ADR] = blocks.userdata_adr(m) + blocks.D_FAILED
-        servos = self.controller
-        gains, limits = servos.gains, servos.limits
-        starts = np.cumsum([0] + [len(t) for t in servos.tables]).astype(np.int64)
-        points = np.ascontiguousarray(np.concatenate(servos.tables), dtype=np.float64)
-        warnings_at_start = np.array(plant.warnings_at_start, dtype=np.int32)
         block = np.empty((recorder.chunk_ticks, len(self.names)))
         done, start_s = 0, plant.time_s
         while done < self.ticks:
             rows = block[: min(len(block), self.ticks - done)]
-            ran, status = kernel.run_circuit_ticks(
-                m._address,
-                d._address,
-                d.qpos,
-                d.qvel,
-                d.act,
-                d.ctrl,
-                d.actuator_length,
-                d.actuator_velocity,
-                d.actuator_force,
-                d.sensordata,
-                d.userdata,
-                d.warning.number,
-                warnings_at_start,
-                plant.pressure_adrs,
-                plant.proof_pa,
-                index,
-                self._act_adrs,
-                self._ctrl_adrs,
-                self._ids,
-                gains,
-                limits,
-                points,
-                starts,
-                self._packed,
-                self.period_s,
-                energy,
-                rows,
-            )
-            if status not in (kernel.OK, kernel.ARENA):
+            ran, status = run_chunk(rows)
+            if status == kernel.FAILED:
                 # The failing tick's row is the state after its steps: the diverged state,
                 # or MuJoCo's reset of it (t back at 0); the Python loop keeps no row of it.
                 recorder.extend(rows[: ran - 1])
@@ -378,7 +354,72 @@ class MachineRun:
             done += ran
             if status == kernel.ARENA:
                 return done
+            if status != kernel.OK:
+                self._loop_stopped(status)
         return done
+
+    def _loop_arguments(self, kernel) -> tuple:
+        """What every compiled machine loop takes first: the model and data, their arrays,
+        the state check's, the index row and the branches' addresses."""
+        from hydromj.sim.compiled_loop import ARENA_SHARE
+
+        plant = self.plant
+        m, d = plant.model, plant.data
+        index = np.zeros(kernel.I_SIZE, np.int64)
+        index[kernel.I_SUPPLY_ADR] = self._supply_adr
+        index[kernel.I_BRANCHES] = len(plant.spec.branches)
+        index[kernel.I_STEPS] = self.steps_per_tick
+        index[kernel.I_ARENA_LIMIT] = int(ARENA_SHARE * d.narena)
+        index[kernel.I_FAILED_ADR] = blocks.userdata_adr(m) + blocks.D_FAILED
+        return (
+            m._address,
+            d._address,
+            d.qpos,
+            d.qvel,
+            d.act,
+            d.ctrl,
+            d.actuator_length,
+            d.actuator_velocity,
+            d.actuator_force,
+            d.sensordata,
+            d.userdata,
+            d.warning.number,
+            np.array(plant.warnings_at_start, dtype=np.int32),
+            plant.pressure_adrs,
+            plant.proof_pa,
+            index,
+            self._act_adrs,
+            self._ctrl_adrs,
+            self._ids,
+        )
+
+    def _loop(self, energy: np.ndarray):
+        """The compiled loop's module and a function of a chunk's rows that runs them
+        (the ticks run and the loop's status)."""
+        kernel = circuit_kernel()
+        first = self._loop_arguments(kernel)
+        servos = self.controller
+        starts = np.cumsum([0] + [len(t) for t in servos.tables]).astype(np.int64)
+        points = np.ascontiguousarray(np.concatenate(servos.tables), dtype=np.float64)
+
+        def run_chunk(rows: np.ndarray) -> tuple[int, int]:
+            return kernel.run_circuit_ticks(
+                *first,
+                servos.gains,
+                servos.limits,
+                points,
+                starts,
+                self._packed,
+                self.period_s,
+                energy,
+                rows,
+            )
+
+        return kernel, run_chunk
+
+    def _loop_stopped(self, status: int) -> None:
+        """A compiled loop's stop other than a failing state or a full arena (none here)."""
+        raise CallbackError(f"the compiled circuit loop stopped with status {status}")
 
     def _tick(self, energy: np.ndarray) -> list[float]:
         """One servo tick from the readings of the state it starts at (:meth:`_read` after
