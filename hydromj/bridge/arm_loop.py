@@ -22,6 +22,7 @@ import numba
 import numpy as np
 
 from hydromj.bridge import arm_tick, nominal
+from hydromj.bridge import machine_tick as tick
 from hydromj.bridge.arm_tick import (
     REACH_OK,
     arm_measure,
@@ -30,10 +31,6 @@ from hydromj.bridge.arm_tick import (
     arm_update,
     first_unreachable,
 )
-from hydromj.bridge.machine_rows import circuit_row
-from hydromj.bridge.mujoco_c import mj_step as _mj_step
-from hydromj.bridge.pointers import float_at, word
-from hydromj.bridge.readings import circuit_state_ok
 from hydromj.bridge.structs import loop_layout
 from hydromj.control import (
     base,
@@ -46,7 +43,7 @@ from hydromj.control import (
     waypoints,
 )
 from hydromj.hydraulics.circuit import N_POWERS
-from hydromj.hydraulics.circuit_step import READING_BRANCH, READING_SUPPLY, circuit_readings
+from hydromj.hydraulics.circuit_step import READING_BRANCH, READING_SUPPLY
 from hydromj.hydraulics.compiled import caching, guard_cache
 
 
@@ -61,132 +58,59 @@ def _stamp() -> str:
         digest.update(Path(module.__file__).read_bytes())
     for name in ("pointers.py", "mujoco_c.py", "mujoco_calls.py", "readings.py"):
         digest.update(Path(__file__).with_name(name).read_bytes())
-    digest.update(Path(__file__).with_name("machine_rows.py").read_bytes())
+    digest.update(Path(__file__).with_name("machine_tick.py").read_bytes())
     return f"arm loop {layout.describe() if layout else None} {digest.hexdigest()[:16]}"
 
 
-_LAYOUT = loop_layout()
-if _LAYOUT is None:
-    raise ImportError("this MuJoCo build's mjData layout is not recognised for the loop")
-TIME = _LAYOUT.time
-NARENA, MAXUSE_STACK, MAXUSE_ARENA = _LAYOUT.arena_sizes
 guard_cache(__file__, _stamp(), stale="arm_loop.*.nb[ic]")
 CACHE = caching()
 
-# The index row.
-I_SUPPLY_ADR, I_BRANCHES, I_STEPS, I_ARENA_LIMIT, I_FAILED_ADR, I_SIZE = 0, 1, 2, 3, 4, 5
-OK, FAILED, ARENA, REACH = 0, 1, 2, 3
-"""What :func:`run_arm_ticks` returns beside the ticks it ran: as the servo's loop, and
-:data:`REACH` (the tick's trajectory out of reach: no step taken; ``found``: what
-arm_reach found, the tick's time and its code)."""
+OK, FAILED, ARENA, REACH = tick.OK, tick.FAILED, tick.ARENA, 3
+"""What :func:`run_arm_ticks` returns beside the ticks it ran: :mod:`.machine_tick`'s
+``OK``, ``FAILED``, ``ARENA``, or this: the tick's trajectory out of reach, no step taken;
+``found``: what arm_reach found, the tick's time and its code."""
 
 
 @numba.njit(nogil=True, cache=CACHE)
-def run_arm_ticks(
-    model_address,
-    data_address,
-    qpos,
-    qvel,
-    act,
-    ctrl,
-    length,
-    velocity,
-    actuator_force,
-    sensordata,
-    userdata,
-    warnings,
-    warnings_at_start,
-    pressure_adrs,
-    proof_pa,
-    index,
-    act_adrs,
-    ctrl_adrs,
-    actuator_ids,
-    packed,
-    period_s,
-    energy,
-    nom,
-    ctl,
-    sensors,
-    low,
-    high,
-    found,
-    rows,
-):
-    """Run ``len(rows)`` ticks, each row as :meth:`ArmRun._tick` writes it; return the ticks
-    run and :data:`OK`, :data:`FAILED` (the failing tick's row written, its state left for
-    Python), :data:`ARENA` or :data:`REACH`."""
-    n = index[I_BRANCHES]
-    steps = index[I_STEPS]
-    supply_adr = index[I_SUPPLY_ADR]
-    failed_adr = index[I_FAILED_ADR]
+def run_arm_ticks(plant, packed, period_s, energy, nom, ctl, sensors, low, high, found, rows):
+    """Run ``len(rows)`` ticks of the arm's controller on ``plant`` (:mod:`.machine_tick`'s
+    tuple), each row as :meth:`ArmRun._tick` writes it; return the ticks run and ``OK``,
+    ``FAILED`` (the failing tick's row written, its state left for Python), ``ARENA`` or
+    :data:`REACH`."""
+    ctrl, ctrl_adrs = plant[tick.P_CTRL], plant[tick.P_CTRL_ADRS]
+    qpos, qvel, sensordata = plant[tick.P_QPOS], plant[tick.P_QVEL], plant[tick.P_SENSORS]
+    n = ctrl_adrs.shape[0]
     readings = np.empty(READING_BRANCH * n + READING_SUPPLY + N_POWERS)
     currents = np.empty(n)
     refs = np.empty((n, 2))
     signals = np.empty(arm_tick.SIGNALS_PER_JOINT * n + arm_tick.TASK_SIGNALS)
     q, qd, p1, p2, wrench = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(3)
-    circuit_readings(
-        act, ctrl, length, velocity, supply_adr, act_adrs, ctrl_adrs, actuator_ids, packed, readings
-    )
+    tick.read_circuit(plant, packed, readings)
     arm_measure(nom, qpos, qvel, sensordata, readings, sensors, q, qd, p1, p2, wrench)
     base = READING_BRANCH * n + READING_SUPPLY
-    for tick in range(rows.shape[0]):
-        used = word(data_address, MAXUSE_STACK) + word(data_address, MAXUSE_ARENA)
-        if used > index[I_ARENA_LIMIT]:
-            return tick, ARENA
-        t = float_at(data_address, TIME)
+    for step in range(rows.shape[0]):
+        if tick.arena_full(plant):
+            return step, tick.ARENA
+        t = tick.time_now(plant)
         arm_update(nom, ctl, t, q, qd, p1, p2, wrench, currents, signals)
         reach = arm_reach(nom, ctl, signals, low, high, found)
         if reach != REACH_OK:
             found[2], found[3] = t, reach
-            return tick, REACH
+            return step, REACH
         for k in range(n):
             ctrl[ctrl_adrs[k]] = currents[k]
             refs[k, 0] = signals[arm_tick.SIGNALS_PER_JOINT * k + 1] - low[k]
             refs[k, 1] = signals[arm_tick.SIGNALS_PER_JOINT * k + 2]
         for i in range(N_POWERS):
             energy[i] += readings[base + i] * period_s
-        for _ in range(steps):
-            _mj_step(model_address, data_address)
-        circuit_readings(
-            act,
-            ctrl,
-            length,
-            velocity,
-            supply_adr,
-            act_adrs,
-            ctrl_adrs,
-            actuator_ids,
-            packed,
-            readings,
-        )
-        row = rows[tick]
-        at = circuit_row(
-            row,
-            float_at(data_address, TIME),
-            qpos,
-            readings,
-            refs,
-            currents,
-            actuator_force,
-            actuator_ids,
-            energy,
-            sensordata,
-        )
+        tick.step_plant(plant)
+        tick.read_circuit(plant, packed, readings)
+        at = tick.circuit_row(rows[step], plant, readings, refs, currents, energy)
         arm_measure(nom, qpos, qvel, sensordata, readings, sensors, q, qd, p1, p2, wrench)
-        arm_row_tail(nom, signals, currents, q, p1, p2, wrench, row, at)
-        if not circuit_state_ok(
-            qpos,
-            qvel,
-            act,
-            pressure_adrs,
-            proof_pa,
-            warnings,
-            warnings_at_start,
-            userdata[failed_adr],
-        ):
-            return tick + 1, FAILED
-    return rows.shape[0], OK
+        arm_row_tail(nom, signals, currents, q, p1, p2, wrench, rows[step], at)
+        if not tick.plant_ok(plant):
+            return step + 1, tick.FAILED
+    return rows.shape[0], tick.OK
 
 
 @numba.njit(nogil=True, cache=CACHE)

@@ -20,15 +20,24 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from hydromj.bridge.machine_rows import circuit_row
-from hydromj.bridge.mujoco_c import mj_step as _mj_step
-from hydromj.bridge.pointers import float_at, word
-from hydromj.bridge.readings import circuit_state_ok
+from hydromj.bridge.machine_tick import (
+    ARENA,
+    FAILED,
+    OK,
+    P_CTRL,
+    P_CTRL_ADRS,
+    arena_full,
+    circuit_row,
+    plant_ok,
+    read_circuit,
+    step_plant,
+    time_now,
+)
 from hydromj.bridge.structs import loop_layout
 from hydromj.control import waypoints
 from hydromj.control.waypoints import minimum_jerk, servo_current
 from hydromj.hydraulics.circuit import N_POWERS
-from hydromj.hydraulics.circuit_step import READING_BRANCH, READING_SUPPLY, circuit_readings
+from hydromj.hydraulics.circuit_step import READING_BRANCH, READING_SUPPLY
 from hydromj.hydraulics.compiled import caching, guard_cache
 
 
@@ -38,76 +47,34 @@ def _stamp() -> str:
     layout = loop_layout()
     digest = hashlib.sha256()
     digest.update(Path(waypoints.__file__).read_bytes())
-    for name in ("pointers.py", "mujoco_c.py", "readings.py", "machine_rows.py"):
+    for name in ("pointers.py", "mujoco_c.py", "readings.py", "machine_tick.py"):
         digest.update(Path(__file__).with_name(name).read_bytes())
     return f"circuit loop {layout.describe() if layout else None} {digest.hexdigest()[:16]}"
 
 
-_LAYOUT = loop_layout()
-if _LAYOUT is None:
-    raise ImportError("this MuJoCo build's mjData layout is not recognised for the loop")
-TIME = _LAYOUT.time
-NARENA, MAXUSE_STACK, MAXUSE_ARENA = _LAYOUT.arena_sizes
 guard_cache(__file__, _stamp(), stale="circuit_loop.*.nb[ic]")
 CACHE = caching()
 
-# The index row.
-I_SUPPLY_ADR, I_BRANCHES, I_STEPS, I_ARENA_LIMIT, I_FAILED_ADR, I_SIZE = 0, 1, 2, 3, 4, 5
-OK, FAILED, ARENA = 0, 1, 2
-"""What :func:`run_circuit_ticks` returns beside the ticks it ran (as the elbow's loop)."""
-
 
 @numba.njit(nogil=True, cache=CACHE)
-def run_circuit_ticks(
-    model_address,
-    data_address,
-    qpos,
-    qvel,
-    act,
-    ctrl,
-    length,
-    velocity,
-    actuator_force,
-    sensordata,
-    userdata,
-    warnings,
-    warnings_at_start,
-    pressure_adrs,
-    proof_pa,
-    index,
-    act_adrs,
-    ctrl_adrs,
-    actuator_ids,
-    gains,
-    limits,
-    points,
-    point_starts,
-    packed,
-    period_s,
-    energy,
-    rows,
-):
-    """Run ``len(rows)`` ticks, each row as :meth:`MachineRun._row` writes it; return the
-    ticks run and :data:`OK`, :data:`FAILED` (the failing tick's row written, its state left
-    for Python) or :data:`ARENA`."""
-    n = index[I_BRANCHES]
-    steps = index[I_STEPS]
-    supply_adr = index[I_SUPPLY_ADR]
-    failed_adr = index[I_FAILED_ADR]
+def run_circuit_ticks(plant, gains, limits, points, point_starts, packed, period_s, energy, rows):
+    """Run ``len(rows)`` ticks of the servos on ``plant`` (:mod:`.machine_tick`'s tuple),
+    each row as :meth:`MachineRun._row` writes it; return the ticks run and
+    :data:`~.machine_tick.OK`, :data:`~.machine_tick.FAILED` (the failing tick's row written,
+    its state left for Python) or :data:`~.machine_tick.ARENA`."""
+    ctrl, ctrl_adrs = plant[P_CTRL], plant[P_CTRL_ADRS]
+    n = ctrl_adrs.shape[0]
     readings = np.empty(READING_BRANCH * n + READING_SUPPLY + N_POWERS)
     currents = np.empty(n)
     refs = np.empty((n, 2))
     # The readings of the state the tick starts from: the last tick's end (the powers do not
     # depend on the currents the servo is about to set; the positions and flows neither).
-    circuit_readings(
-        act, ctrl, length, velocity, supply_adr, act_adrs, ctrl_adrs, actuator_ids, packed, readings
-    )
+    read_circuit(plant, packed, readings)
     base = READING_BRANCH * n + READING_SUPPLY
     for tick in range(rows.shape[0]):
-        used = word(data_address, MAXUSE_STACK) + word(data_address, MAXUSE_ARENA)
-        if used > index[I_ARENA_LIMIT]:
+        if arena_full(plant):
             return tick, ARENA
-        t = float_at(data_address, TIME)
+        t = time_now(plant)
         for k in range(n):
             table = points[point_starts[k] : point_starts[k + 1]]
             x_ref, v_ref = minimum_jerk(table, t)
@@ -117,41 +84,9 @@ def run_circuit_ticks(
             ctrl[ctrl_adrs[k]] = currents[k]
         for i in range(N_POWERS):
             energy[i] += readings[base + i] * period_s
-        for _ in range(steps):
-            _mj_step(model_address, data_address)
-        circuit_readings(
-            act,
-            ctrl,
-            length,
-            velocity,
-            supply_adr,
-            act_adrs,
-            ctrl_adrs,
-            actuator_ids,
-            packed,
-            readings,
-        )
-        circuit_row(
-            rows[tick],
-            float_at(data_address, TIME),
-            qpos,
-            readings,
-            refs,
-            currents,
-            actuator_force,
-            actuator_ids,
-            energy,
-            sensordata,
-        )
-        if not circuit_state_ok(
-            qpos,
-            qvel,
-            act,
-            pressure_adrs,
-            proof_pa,
-            warnings,
-            warnings_at_start,
-            userdata[failed_adr],
-        ):
+        step_plant(plant)
+        read_circuit(plant, packed, readings)
+        circuit_row(rows[tick], plant, readings, refs, currents, energy)
+        if not plant_ok(plant):
             return tick + 1, FAILED
     return rows.shape[0], OK

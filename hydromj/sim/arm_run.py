@@ -455,14 +455,14 @@ class ArmRun(MachineRun):
     def _loop(self, energy: np.ndarray):
         """The compiled arm loop (:mod:`hydromj.bridge.arm_loop`) on this run's arrays."""
         kernel = arm_kernel()
-        first = self._loop_arguments(kernel)
+        plant = self._loop_arguments()
         low = np.ascontiguousarray(self.retracted, dtype=float)
         high = np.ascontiguousarray(self.retracted + self.travel, dtype=float)
         self._found = np.zeros(4)  # arm_reach's finding, the time, its code
 
         def run_chunk(rows: np.ndarray) -> tuple[int, int]:
             return kernel.run_arm_ticks(
-                *first,
+                plant,
                 self._packed,
                 self.period_s,
                 energy,

@@ -358,19 +358,21 @@ class MachineRun:
                 self._loop_stopped(status)
         return done
 
-    def _loop_arguments(self, kernel) -> tuple:
-        """What every compiled machine loop takes first: the model and data, their arrays,
-        the state check's, the index row and the branches' addresses."""
+    def _loop_arguments(self) -> tuple:
+        """The plant as every compiled machine loop takes it (:mod:`hydromj.bridge.
+        machine_tick`'s tuple): the model and data, their arrays, the state check's, the
+        index row and the branches' addresses."""
+        from hydromj.bridge import machine_tick as tick
         from hydromj.sim.compiled_loop import ARENA_SHARE
 
         plant = self.plant
         m, d = plant.model, plant.data
-        index = np.zeros(kernel.I_SIZE, np.int64)
-        index[kernel.I_SUPPLY_ADR] = self._supply_adr
-        index[kernel.I_BRANCHES] = len(plant.spec.branches)
-        index[kernel.I_STEPS] = self.steps_per_tick
-        index[kernel.I_ARENA_LIMIT] = int(ARENA_SHARE * d.narena)
-        index[kernel.I_FAILED_ADR] = blocks.userdata_adr(m) + blocks.D_FAILED
+        index = np.zeros(tick.I_SIZE, np.int64)
+        index[tick.I_SUPPLY_ADR] = self._supply_adr
+        index[tick.I_BRANCHES] = len(plant.spec.branches)
+        index[tick.I_STEPS] = self.steps_per_tick
+        index[tick.I_ARENA_LIMIT] = int(ARENA_SHARE * d.narena)
+        index[tick.I_FAILED_ADR] = blocks.userdata_adr(m) + blocks.D_FAILED
         return (
             m._address,
             d._address,
@@ -397,14 +399,14 @@ class MachineRun:
         """The compiled loop's module and a function of a chunk's rows that runs them
         (the ticks run and the loop's status)."""
         kernel = circuit_kernel()
-        first = self._loop_arguments(kernel)
+        plant = self._loop_arguments()
         servos = self.controller
         starts = np.cumsum([0] + [len(t) for t in servos.tables]).astype(np.int64)
         points = np.ascontiguousarray(np.concatenate(servos.tables), dtype=np.float64)
 
         def run_chunk(rows: np.ndarray) -> tuple[int, int]:
             return kernel.run_circuit_ticks(
-                *first,
+                plant,
                 servos.gains,
                 servos.limits,
                 points,
