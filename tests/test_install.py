@@ -56,6 +56,15 @@ def test_the_wheel_runs_from_an_empty_folder(tmp_path):
     ]
     second = run([tool, "run", "--duration", "0.2", "--set", "feedback.kp_a_per_rad=6"], empty)
     assert second.returncode == 0 and second.stderr == "", second.stderr
+    # The arm's compiled loop and path check compile on its first run: said once, then cached.
+    arm = [tool, "run", "arm_reach", "--duration", "0.1"]
+    first_arm = run(arm, empty, env=env)
+    assert first_arm.returncode == 0 and "compiled loop" in first_arm.stdout, first_arm.stderr
+    assert first_arm.stderr.strip().splitlines() == [
+        "hydromj: compiling the fast path with numba (once, about 10 s; then cached)"
+    ]
+    second_arm = run(arm, empty, env=env)
+    assert second_arm.returncode == 0 and second_arm.stderr == "", second_arm.stderr
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])

@@ -31,6 +31,7 @@ from hydromj.bridge.arm_tick import (
     arm_update,
     first_unreachable,
 )
+from hydromj.bridge.compile_cache import cache_is_fresh
 from hydromj.bridge.structs import loop_layout
 from hydromj.control import (
     base,
@@ -62,7 +63,8 @@ def _stamp() -> str:
     return f"arm loop {layout.describe() if layout else None} {digest.hexdigest()[:16]}"
 
 
-guard_cache(__file__, _stamp(), stale="arm_loop.*.nb[ic]")
+STAMP = _stamp()
+guard_cache(__file__, STAMP, stale="arm_loop.*.nb[ic]")
 CACHE = caching()
 
 OK, FAILED, ARENA, REACH = tick.OK, tick.FAILED, tick.ARENA, 3
@@ -113,8 +115,17 @@ def run_arm_ticks(plant, packed, period_s, energy, nom, ctl, sensors, low, high,
     return rows.shape[0], tick.OK
 
 
+LOOP = run_arm_ticks
+"""The loop's numba dispatcher (what :func:`hydromj.sim.machine_run.noticed` asks)."""
+
+
 @numba.njit(nogil=True, cache=CACHE)
 def first_unreachable_compiled(nom, targets, start, kinematics, low, high, tolerance, found):
     """:func:`~hydromj.bridge.arm_tick.first_unreachable`, compiled (a run's path check
     before its first step)."""
     return first_unreachable(nom, targets, start, kinematics, low, high, tolerance, found)
+
+
+def cache_fresh(function: str = "run_arm_ticks") -> bool:
+    """Whether ``function``'s compiled code will load from numba's disk cache (no compile)."""
+    return cache_is_fresh(Path(__file__).name, (function,), STAMP)

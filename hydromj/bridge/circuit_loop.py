@@ -20,6 +20,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
+from hydromj.bridge.compile_cache import cache_is_fresh
 from hydromj.bridge.machine_tick import (
     ARENA,
     FAILED,
@@ -52,7 +53,8 @@ def _stamp() -> str:
     return f"circuit loop {layout.describe() if layout else None} {digest.hexdigest()[:16]}"
 
 
-guard_cache(__file__, _stamp(), stale="circuit_loop.*.nb[ic]")
+STAMP = _stamp()
+guard_cache(__file__, STAMP, stale="circuit_loop.*.nb[ic]")
 CACHE = caching()
 
 
@@ -90,3 +92,12 @@ def run_circuit_ticks(plant, gains, limits, points, point_starts, packed, period
         if not plant_ok(plant):
             return tick + 1, FAILED
     return rows.shape[0], OK
+
+
+LOOP = run_circuit_ticks
+"""The loop's numba dispatcher (what :func:`hydromj.sim.machine_run.noticed` asks)."""
+
+
+def cache_fresh(function: str = "run_circuit_ticks") -> bool:
+    """Whether ``function``'s compiled code will load from numba's disk cache (no compile)."""
+    return cache_is_fresh(Path(__file__).name, (function,), STAMP)

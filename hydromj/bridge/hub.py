@@ -58,6 +58,11 @@ def _cache_is_fresh() -> bool:
     )
 
 
+_NOTICE_SAID = threading.Event()
+"""Set once the compile notice is said: the process's one flag of its own, so a first run
+that compiles the callbacks, then a loop, says it once."""
+
+
 @contextlib.contextmanager
 def compiling(fresh: Callable[[], bool] = _cache_is_fresh) -> Iterator[None]:
     """Around numba's compile of the fast path (``fresh``: whether its cache will load):
@@ -65,14 +70,16 @@ def compiling(fresh: Callable[[], bool] = _cache_is_fresh) -> Iterator[None]:
     a fresh cache: that is said nowhere), and
     SIGINT/SIGTERM held until it ends, then delivered (an interrupt inside numba's compiler
     was swallowed in some tries, or turned into a RuntimeError)."""
-    notice = threading.Timer(
-        COMPILE_NOTICE_AFTER_S,
-        lambda: print(
-            "hydromj: compiling the fast path with numba (once, about 10 s; then cached)",
-            file=sys.stderr,
-            flush=True,
-        ),
-    )
+    def say() -> None:
+        if not _NOTICE_SAID.is_set():  # once a process: a first run compiles several pieces
+            _NOTICE_SAID.set()
+            print(
+                "hydromj: compiling the fast path with numba (once, about 10 s; then cached)",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    notice = threading.Timer(COMPILE_NOTICE_AFTER_S, say)
     notice.daemon = True
     with held_signals():
         if os.environ.get(QUIET_COMPILE, "1") != "0" and not fresh():

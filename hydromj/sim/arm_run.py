@@ -54,7 +54,7 @@ from hydromj.hydraulics.circuit_layout import (
 from hydromj.sim.arm_control import REACH_TOLERANCE_M, ArmImpedanceController
 from hydromj.sim.arm_model import NominalArm, joint_reduced_model, kinematics_numbers
 from hydromj.sim.arm_scene import ArmScene
-from hydromj.sim.machine_run import MachineRun
+from hydromj.sim.machine_run import MachineRun, noticed
 
 POSE_UNITS = {"x": "m", "z": "m", "pitch": "rad"}
 FORCE_UNITS = {"x": "n", "z": "n", "pitch": "nm"}
@@ -381,7 +381,13 @@ class ArmRun(MachineRun):
         targets = np.array([self._task_target(t) for t in times])
         q = self.plant.data.qpos[list(self.arm.qpos_adrs)].copy()
         found = np.zeros(1 + len(q))
-        check = arm_kernel().first_unreachable_compiled if self.fast_path else first_unreachable
+        check = first_unreachable
+        if self.fast_path:
+            kernel = arm_kernel()
+            compiled = kernel.first_unreachable_compiled
+            check = noticed(
+                compiled, compiled, lambda: kernel.cache_fresh("first_unreachable_compiled")
+            )
         row = check(
             self.nominal.arrays,
             targets,

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from functools import cache
 from typing import Any
 
@@ -126,6 +126,22 @@ def circuit_kernel():
     with compiling(lambda: False):
         from hydromj.bridge import circuit_loop
     return circuit_loop
+
+
+def noticed(loop: Any, call: Callable[..., Any], fresh: Callable[[], bool]) -> Callable[..., Any]:
+    """``call`` (which runs the compiled ``loop``, a numba dispatcher) inside
+    :func:`~hydromj.bridge.hub.compiling` until numba has compiled or loaded the loop's code
+    in this process (``fresh``: whether its disk cache will load): the stderr notice when
+    the first call is a long compile, and an interrupt held until it ends."""
+    from hydromj.bridge.hub import compiling
+
+    def first(*args: Any) -> Any:
+        if loop.signatures:
+            return call(*args)
+        with compiling(fresh):
+            return call(*args)
+
+    return first
 
 
 class MachineRun:
@@ -312,6 +328,7 @@ class MachineRun:
         if not self.fast_path:
             return self._tick(energy)
         kernel, run_chunk = self._loop(energy)
+        run_chunk = noticed(kernel.LOOP, run_chunk, kernel.cache_fresh)
         rows = np.empty((1, len(self.names)))
         start_s = self.plant.time_s
         _, status = run_chunk(rows)
@@ -335,6 +352,7 @@ class MachineRun:
         same rows). A failing state is named by the plant's own check, any other stop by
         :meth:`_loop_stopped`."""
         kernel, run_chunk = self._loop(energy)
+        run_chunk = noticed(kernel.LOOP, run_chunk, kernel.cache_fresh)
         plant = self.plant
         block = np.empty((recorder.chunk_ticks, len(self.names)))
         done, start_s = 0, plant.time_s
