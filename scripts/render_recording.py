@@ -4,7 +4,11 @@ side (−y) at a few instants, from the recorded shapes and body poses.
 
     python scripts/render_recording.py RUN.rrd OUT.png [--times 0.3,0.6,2.5]
 
-It draws an elbow's recording; one of a circuit or an arm (no elbow plots) is refused.
+Any machine's recording: the elbow's views (angle, tracking error, current, pressures,
+contact torque), a circuit's (positions, pressures, valves, forces, flows, supply, energy,
+sensors) or an arm's (task pose and wrench, joints, load pressures, currents, pressures,
+supply, sensor), whichever the recording holds, in its display units. A recording that
+holds none of them is refused in one line.
 """
 
 from __future__ import annotations
@@ -18,7 +22,7 @@ import numpy as np
 from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
-from hydromj.logging.blueprint import PLOTS
+from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_PLOTS, PLOTS
 from hydromj.logging.readback import read_rrd
 
 
@@ -63,8 +67,10 @@ def _pose_at(entry: dict, time_s: float) -> tuple[np.ndarray, np.ndarray]:
     return entry["Transform3D:translation"][k], entry["Transform3D:quaternion"][k]
 
 
-def side_view(ax, recording: dict, time_s: float, alpha: float) -> None:
-    """Every shape of the recording, posed at ``time_s``, projected on the x-z plane."""
+def side_view(ax, recording: dict, time_s: float, alpha: float) -> np.ndarray:
+    """Every shape of the recording, posed at ``time_s``, projected on the x-z plane; the
+    projected points (for the axes' limits)."""
+    drawn = [np.empty((0, 2))]
     for entity, entry in recording.items():
         if "/world/" not in entity or not entry.get("static"):
             continue
@@ -80,6 +86,52 @@ def side_view(ax, recording: dict, time_s: float, alpha: float) -> None:
             xz = points[:, [0, 2]]
             hull = ConvexHull(xz)
             ax.fill(*xz[hull.vertices].T, color=rgba[:3], alpha=alpha * rgba[3], lw=0)
+            drawn.append(xz)
+    return np.vstack(drawn)
+
+
+MACHINES = (
+    ("an arm's", ARM_PLOTS, "/task/pose"),
+    ("a circuit's", CIRCUIT_PLOTS, "/position/"),
+    ("an elbow's", PLOTS, "/joint/angle"),
+)
+"""Each machine's views and an entity only its recordings hold (the arm's first: an arm's
+recording holds a circuit's entities too)."""
+MAX_LEGEND = 8
+"""Series in a view beyond which its legend is left out (a model's sensors, say)."""
+
+
+def views_of(recording: dict) -> tuple[str, tuple]:
+    """Which machine's recording it is and the views to draw."""
+    for name, plots, marker in MACHINES:
+        if any(path.startswith(marker) for path in recording):
+            return name, plots
+    raise SystemExit(
+        "render_recording: the recording holds none of an elbow's, a circuit's or an arm's "
+        "views (joint/angle, position/, task/pose)"
+    )
+
+
+def _series(recording: dict, entity: str):
+    """The scalar series under ``/entity``, by path."""
+    for path, entry in sorted(recording.items()):
+        if path.startswith(f"/{entity}") and "Scalars:scalars" in entry:
+            yield path, entry
+
+
+def draw_view(ax, recording: dict, title: str, entity: str) -> None:
+    """One time-series view: every scalar series under ``/entity`` as the recording holds it
+    (its sink's display units: pressures in MPa)."""
+    count = 0
+    for path, entry in _series(recording, entity):
+        label = entry["static"].get("SeriesLines:names", [[path]])[0][0]
+        ax.plot(entry["time_s"], entry["Scalars:scalars"][:, 0], label=label, lw=1)
+        count += 1
+    ax.set_title(title, fontsize=9)
+    if 0 < count <= MAX_LEGEND:
+        ax.legend(fontsize=6)
+    ax.grid(alpha=0.3)
+    ax.set_xlabel("simulated time [s]", fontsize=8)
 
 
 def main() -> None:
@@ -88,37 +140,38 @@ def main() -> None:
     parser.add_argument("png")
     parser.add_argument("--times", default="0.3,0.6,2.5", help="instants of the side view [s]")
     args = parser.parse_args()
-    recording = read_rrd(args.rrd)
-    drawn = [e for _, e in PLOTS if any(path.startswith(f"/{e}") for path in recording)]
-    if not drawn:  # a circuit's or an arm's recording: its entities are per actuator
+    try:
+        recording = read_rrd(args.rrd)
+    except Exception as exc:  # rerun's reader: a missing, truncated or foreign file
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise SystemExit(
-            f"render_recording: {args.rrd} holds none of the elbow's plots "
-            f"({', '.join(e for _, e in PLOTS)}): a circuit or arm run; open it with "
-            f"`rerun {args.rrd}`"
-        )
-    fig = plt.figure(figsize=(13, 7))
-    grid = fig.add_gridspec(3, 3)
-    for n, (title, entity) in enumerate(PLOTS):
-        ax = fig.add_subplot(grid[n // 2, n % 2])
-        for path, entry in sorted(recording.items()):
-            if path.startswith(f"/{entity}") and "Scalars:scalars" in entry:
-                label = entry["static"].get("SeriesLines:names", [[path]])[0][0]
-                ax.plot(entry["time_s"], entry["Scalars:scalars"][:, 0], label=label, lw=1)
-        ax.set_title(title, fontsize=9)
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-        ax.set_xlabel("sim_time [s]", fontsize=8)
+            f"render_recording: {args.rrd} is not a readable recording ({first})"
+        ) from None
+    machine, plots = views_of(recording)
+    plots = [(title, e) for title, e in plots if any(_series(recording, e))]  # none empty
+    rows = (len(plots) + 1) // 2
+    fig = plt.figure(figsize=(13, 2.4 * rows + 1))
+    grid = fig.add_gridspec(rows, 3)
+    for n, (title, entity) in enumerate(plots):
+        draw_view(fig.add_subplot(grid[n // 2, n % 2]), recording, title, entity)
     ax = fig.add_subplot(grid[:, 2])
     times = [float(t) for t in args.times.split(",")]
-    for i, t in enumerate(times):
+    points = [
         side_view(ax, recording, t, alpha=0.25 + 0.75 * (i + 1) / len(times))
+        for i, t in enumerate(times)
+    ]
+    shown = np.vstack(points)
     ax.set_aspect("equal")
     ax.set_title(f"3D seen from −y at t = {', '.join(f'{t:g}' for t in times)} s", fontsize=9)
-    ax.set_xlim(-0.6, 0.25)
-    ax.set_ylim(-0.65, 0.15)
+    if len(shown):
+        low, high = shown.min(axis=0), shown.max(axis=0)
+        margin = 0.05 * max(high - low)
+        ax.set_xlim(low[0] - margin, high[0] + margin)
+        ax.set_ylim(low[1] - margin, high[1] + margin)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
-    fig.suptitle(f"{args.rrd.rsplit('/', 1)[-1]}, drawn from the recording's own data", fontsize=10)
+    name = args.rrd.rsplit("/", 1)[-1]
+    fig.suptitle(f"{name}: {machine} run, drawn from the recording's own data", fontsize=10)
     fig.tight_layout()
     fig.savefig(args.png, dpi=100)
 

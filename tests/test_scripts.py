@@ -113,19 +113,27 @@ def test_the_writers_check_the_committed_files_without_writing(script):
     assert _stamps() == before
 
 
-def test_render_recording_draws_an_elbows_and_refuses_a_circuits(tmp_path):
-    """A boom's recording used to come out as empty axes with exit 0."""
+def test_render_recording_draws_every_machines_recording(tmp_path):
+    """A boom's recording used to come out as empty axes with exit 0, then was refused; now
+    the elbow's, the boom's and the arm's are each drawn with their own views, and a file
+    that is no recording is refused in one line."""
     from hydromj.cli import main
 
-    elbow, boom = tmp_path / "elbow.rrd", tmp_path / "boom.rrd"
-    assert main(["run", "--duration", "0.7", "--out", str(elbow)]) == 0
-    assert main(["run", "boom_free_space", "--duration", "0.05", "--out", str(boom)]) == 0
-    drawn = run("render_recording.py", str(elbow), str(tmp_path / "e.png"), "--times", "0.3,0.6")
-    assert drawn.returncode == 0, drawn.stderr[-2000:]
-    assert (tmp_path / "e.png").read_bytes()[:4] == b"\x89PNG"
-    refused = run("render_recording.py", str(boom), str(tmp_path / "b.png"))
-    assert refused.returncode != 0 and not (tmp_path / "b.png").exists()
-    assert refused.stderr.count("\n") == 1 and "holds none of the elbow's plots" in refused.stderr
+    for scene, name in (
+        ("torsional_wall", "elbow"),
+        ("boom_free_space", "boom"),
+        ("arm_reach", "arm"),
+    ):
+        rrd, png = tmp_path / f"{name}.rrd", tmp_path / f"{name}.png"
+        assert main(["run", scene, "--duration", "0.7", "--out", str(rrd)]) == 0
+        drawn = run("render_recording.py", str(rrd), str(png), "--times", "0.3,0.6")
+        assert drawn.returncode == 0, drawn.stderr[-2000:]
+        assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 50_000
+    other = tmp_path / "other.rrd"
+    other.write_bytes(b"not a recording")
+    refused = run("render_recording.py", str(other), str(tmp_path / "o.png"))
+    assert refused.returncode != 0 and not (tmp_path / "o.png").exists()
+    assert refused.stderr.count("\n") == 1, refused.stderr
 
 
 def test_make_pictures_without_a_vulkan_driver_says_so_before_any_picture(tmp_path):
