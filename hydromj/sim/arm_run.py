@@ -97,8 +97,8 @@ def wrench_trace(axis: str) -> str:
 
 @cache
 def arm_kernel():
-    """The compiled arm loop's module (compiled the first time, then from numba's disk
-    cache; the stderr notice when it compiles, as the elbow's)."""
+    """The compiled arm loop's module (its functions compile, or load from numba's disk
+    cache, on their first call, inside the hub's notice: :func:`~.machine_run.noticed`)."""
     from hydromj.bridge.hub import compiling
 
     with compiling(lambda: False):

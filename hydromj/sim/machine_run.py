@@ -119,8 +119,8 @@ def sensor_traces(model: mujoco.MjModel) -> list[str]:
 
 @cache
 def circuit_kernel():
-    """The compiled circuit loop's module (compiled the first time, then from numba's disk
-    cache; the stderr notice when it compiles, as the elbow's)."""
+    """The compiled circuit loop's module (its loop compiles, or loads from numba's disk
+    cache, on its first call, inside the hub's notice: :func:`noticed`)."""
     from hydromj.bridge.hub import compiling
 
     with compiling(lambda: False):
