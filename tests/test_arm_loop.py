@@ -136,3 +136,21 @@ def test_task_space_control_of_an_arm_of_two_joints_is_refused_by_name():
                 space=space,
                 follows_task=follows,
             )
+
+
+def test_an_interrupted_compiled_arm_run_keeps_its_recording(tmp_path):
+    """Ctrl-C between the compiled loop's chunks (a sink raising it, as the signal does once
+    the chunk hands back the GIL): the run stops, its recording readable up to there."""
+    from hydromj.logging import RerunSink
+    from hydromj.logging.blueprint import ARM_PLOTS
+    from hydromj.logging.readback import read_rrd
+    from tests.test_machine import _Interrupting
+
+    run = hydromj.describe("arm_wall_press", {"run.duration_s": "2"}).build()
+    out = tmp_path / "cut.rrd"
+    sinks = [RerunSink(out, model=run.plant.model, plots=ARM_PLOTS), _Interrupting()]
+    with pytest.raises(KeyboardInterrupt) as caught:
+        run.run(sinks)
+    result = caught.value.result
+    assert not result.completed and 100 <= len(result) < 2000
+    assert len(read_rrd(out)["/task/pose/actual_x_m"]["time_s"]) == len(result)
