@@ -9,7 +9,7 @@ import math
 from typing import Any
 
 from hydromj.hydraulics.steady_state import no_load_flow_m3_s
-from hydromj.params import describe
+from hydromj.params import describe, field_info
 from hydromj.presets import circuit_preset
 from hydromj.sim.mechanics import link_mechanics
 from hydromj.spec import RunSpec
@@ -53,6 +53,29 @@ def _line(name: str, value: Any, unit: str, allowed: str, source: str) -> str:
     else:
         text = value if isinstance(value, str) else f"{value:.6g}"
     return f"{name:32s} {text:<12s} {unit:12s} {allowed:20s} {source}"
+
+
+def _machine_run_rows(spec, scene_timestep_s: float) -> list[str]:
+    """A circuit's or an arm's run settings (the ones its description takes: ``run.*``),
+    each with its unit, range and meaning (:class:`~hydromj.sim.run_config.RunConfig`'s)."""
+    from hydromj.sim.run_config import RunConfig
+
+    info = field_info(RunConfig)
+    fast = "the compiled tick loop; false: the Python loop, the same rows"
+    rows = [
+        ("duration_s", spec.duration_s, "simulated time of the run"),
+        ("control_rate_hz", spec.control_rate_hz, "the controller's fixed rate, ZOH"),
+        (
+            "timestep_s",
+            spec.timestep_s if spec.timestep_s is not None else scene_timestep_s,
+            "MuJoCo step" + ("" if spec.timestep_s is not None else ": the scene's own"),
+        ),
+        ("fast_path", spec.fast_path, fast),
+    ]
+    lines = ["# run (--set run.*)"]
+    for name, value, meaning in rows:
+        lines.append(_line(name, value, info[name].unit, info[name].allowed, meaning))
+    return lines
 
 
 def parameter_table(spec: RunSpec) -> list[str]:
@@ -179,6 +202,7 @@ def circuit_parameter_table(spec) -> list[str]:
             preset_name = presets.get(id(obj), "")
             preset = circuit_preset(type(obj), preset_name) if preset_name else None
             lines += [_line(*row) for row in _rows(obj, preset, preset_name)]
+    lines += _machine_run_rows(spec, scene.model.opt.timestep)
     lines.append("# derived")
     s = circuit.supply
     for b in circuit.branches:

@@ -139,3 +139,21 @@ def test_design_judges_each_machine(machine, capsys):
     assert set(SHARED_VERDICT_KEYS) <= set(verdict)  # one shape for every machine
     assert verdict["state"] in ("smooth", "quiet") and verdict["stable"] is True
     assert np.isfinite(verdict["spectral_radius"]) and verdict["spectral_radius"] < 1.0
+
+
+@pytest.mark.parametrize("machine", ["boom", "arm"])
+def test_params_lists_a_circuits_and_an_arms_run_settings(machine, capsys):
+    """``hydromj params`` of a circuit or an arm listed no ``run.*`` group, though the run
+    takes four: each now with its unit, range and value (the scene's step where none is set)."""
+    scene = MACHINES[machine][0]
+    assert main(["params", scene, "--set", "run.duration_s=0.5"]) == 0
+    table = capsys.readouterr().out.splitlines()
+    at = table.index("# run (--set run.*)")
+    rows = {line.split()[0]: line.split()[1] for line in table[at + 1 : at + 5]}
+    step = {"boom": "0.0005", "arm": "0.00025"}[machine]
+    assert rows == {
+        "duration_s": "0.5",
+        "control_rate_hz": "1000",
+        "timestep_s": step,
+        "fast_path": "true",
+    }
