@@ -1,5 +1,5 @@
 """A run of an arm under the paper's impedance controller for N joints
-(:class:`~hydromj.control.arm_controller.ArmImpedanceController`), in joint or task space:
+(:class:`~hydromj.sim.arm_control.ArmImpedanceController`), in joint or task space:
 the circuit's plant stepped in MuJoCo, the controller fed each tick with the joints, the
 vanes' pressures and the wrist sensor's wrench, its nominal rigid-body model a copy of the
 scene's (perturbed if asked), a payload and the surface's contact applied to the plant only.
