@@ -22,7 +22,7 @@ from hydromj.model.catalog import resolve_scene
 from hydromj.model.mjcf import is_arm_scene, is_circuit_scene
 from hydromj.sim.scene import DEFAULT_SCENE
 from hydromj.spec import RunSpec
-from hydromj.text_formats import parse_json, parse_toml
+from hydromj.text_formats import parse_json, parse_toml, read_description
 
 RunDescription = RunSpec | MachineSpec
 """A run of any machine, described completely (an :class:`~hydromj.arm_spec.ArmSpec` is a
@@ -69,12 +69,7 @@ def description_from_dict(data: Any, base_dir: Path | None = None) -> RunDescrip
 def description_from_file(path: str | Path) -> RunDescription:
     """The description in a ``.toml`` or ``.json`` file, any machine's (its ``kind``)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ParameterError(f"cannot read run description {path}: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise ParameterError(f"run description {path} is not UTF-8 text") from None
+    text = read_description(path)
     try:
         if path.suffix == ".json":
             spec = description_from_json(text, path.parent)

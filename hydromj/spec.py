@@ -58,7 +58,13 @@ from hydromj.params import (
 )
 from hydromj.sim.run_config import RunConfig
 from hydromj.sim.scene import DEFAULT_SCENE, Scene, load_scene
-from hydromj.text_formats import field_comment, parse_json, parse_toml, toml_value
+from hydromj.text_formats import (
+    field_comment,
+    parse_json,
+    parse_toml,
+    read_description,
+    toml_value,
+)
 
 CONTROLLERS = ("impedance", "pd")
 """The controller kinds: the paper's impedance controller, or the plain PD servo."""
@@ -498,12 +504,7 @@ class RunSpec:
     def from_toml(cls, path: Path | str) -> RunSpec:
         """The spec in a TOML (or, by its ``.json`` suffix, JSON) file."""
         path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ParameterError(f"cannot read run description {path}: {exc.strerror}") from None
-        except UnicodeDecodeError:
-            raise ParameterError(f"run description {path} is not UTF-8 text") from None
+        text = read_description(path)
         try:
             if path.suffix == ".json":
                 return cls.from_json(text, path.parent)

@@ -9,6 +9,7 @@ import json
 import math
 import tomllib
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any
 
 from hydromj.errors import ParameterError
@@ -89,3 +90,13 @@ def parse_json(text: str) -> Any:
     if not isinstance(data, Mapping):
         raise ParameterError("a JSON run description is an object of groups")
     return data
+
+
+def read_description(path: Path) -> str:
+    """A run description file's text; an unreadable or non-UTF-8 file named as one."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ParameterError(f"cannot read run description {path}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise ParameterError(f"run description {path} is not UTF-8 text") from None

@@ -70,6 +70,7 @@ def compiling(fresh: Callable[[], bool] = _cache_is_fresh) -> Iterator[None]:
     a fresh cache: that is said nowhere), and
     SIGINT/SIGTERM held until it ends, then delivered (an interrupt inside numba's compiler
     was swallowed in some tries, or turned into a RuntimeError)."""
+
     def say() -> None:
         if not _NOTICE_SAID.is_set():  # once a process: a first run compiles several pieces
             _NOTICE_SAID.set()
