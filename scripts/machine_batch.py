@@ -23,9 +23,11 @@ import sys
 import time
 from pathlib import Path
 
+import numba
 from script_help import machine, said, script_parser
 
 import hydromj
+from hydromj.bridge.mujoco_c import mj_step
 
 ROOT = Path(__file__).resolve().parents[1]
 MACHINES = {
@@ -97,20 +99,27 @@ def measure(runs: int, run_s: float, repeats: int) -> list[dict]:
     return rows
 
 
+def _steps(model_address: int, data_address: int, steps: int) -> None:
+    """``steps`` of MuJoCo's C ``mj_step``, called as the compiled loops call it (no Python
+    binding's cost per step)."""
+    for _ in range(steps):
+        mj_step(model_address, data_address)
+
+
 def plant_step_bound(spec, steps: int) -> dict:
     """What MuJoCo's step of the machine costs alone (the hydraulics integrated inside it by
     the native callbacks, no controller, no rows, the valves at null), from the run's start
-    state, and the real-time factor that bounds a tick loop at the scene's timestep: the
-    median of three consecutive timings of ``steps`` steps."""
-    import mujoco
-
+    state, called from compiled code as the loops call it, and the real-time factor that
+    bounds a tick loop at the scene's timestep: the median of three consecutive timings of
+    ``steps`` steps."""
+    stepper = numba.njit(_steps)
     times = []
     with spec.build() as run:
         m, d = run.plant.model, run.plant.data
+        stepper(m._address, d._address, 1)  # compiled before the clock starts
         for _ in range(3):
             start = time.perf_counter()
-            for _ in range(steps):
-                mujoco.mj_step(m, d)
+            stepper(m._address, d._address, steps)
             times.append((time.perf_counter() - start) / steps)
     step_s = statistics.median(times)
     return {

@@ -154,3 +154,25 @@ def test_an_interrupted_compiled_arm_run_keeps_its_recording(tmp_path):
     result = caught.value.result
     assert not result.completed and 100 <= len(result) < 2000
     assert len(read_rrd(out)["/task/pose/actual_x_m"]["time_s"]) == len(result)
+
+
+def test_a_current_that_is_not_finite_is_refused_on_both_paths():
+    """A reduced model with a NaN displacement makes every feed-forward current NaN while
+    the impedance references stay finite: the Python loop's valve refuses it by name, and
+    the compiled loop, which wrote controls straight into MuJoCo, now refuses it the same
+    way, before any step of that tick."""
+    from hydromj.bridge import arm_tick
+    from hydromj.control.reduced_model import M_DISPLACEMENT
+    from hydromj.errors import ParameterError
+
+    spec = hydromj.describe("arm_wall_press", {"run.duration_s": "0.1"})
+    errors = []
+    for fast in ("true", "false"):
+        run = spec.with_changes({"run.fast_path": fast}).build()
+        run.controller.arrays[arm_tick.C_REDUCED][0, M_DISPLACEMENT] = np.nan
+        with pytest.raises(ParameterError) as caught:
+            run.run()
+        errors.append((str(caught.value), caught.value.result.ticks))
+    assert (
+        errors[0] == errors[1] == ("the valve current of 'shoulder' is nan: it must be finite", 0)
+    )

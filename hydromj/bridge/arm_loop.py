@@ -67,10 +67,11 @@ STAMP = _stamp()
 guard_cache(__file__, STAMP, stale="arm_loop.*.nb[ic]")
 CACHE = caching()
 
-OK, FAILED, ARENA, REACH = tick.OK, tick.FAILED, tick.ARENA, 3
+OK, FAILED, ARENA, REACH, NONFINITE = tick.OK, tick.FAILED, tick.ARENA, 3, 4
 """What :func:`run_arm_ticks` returns beside the ticks it ran: :mod:`.machine_tick`'s
-``OK``, ``FAILED``, ``ARENA``, or this: the tick's trajectory out of reach, no step taken;
-``found``: what arm_reach found, the tick's time and its code."""
+``OK``, ``FAILED``, ``ARENA``, or, no step taken: ``REACH``, the tick's trajectory out of
+reach (``found``: what arm_reach found, the tick's time and its code); ``NONFINITE``, a
+valve current not finite (``found``: the joint, the current, the time)."""
 
 
 @numba.njit(nogil=True, cache=CACHE)
@@ -99,6 +100,10 @@ def run_arm_ticks(plant, packed, period_s, energy, nom, ctl, sensors, low, high,
         if reach != REACH_OK:
             found[2], found[3] = t, reach
             return step, REACH
+        for k in range(n):
+            if not np.isfinite(currents[k]):  # the Python loop's set_currents refuses it
+                found[0], found[1], found[2] = k, currents[k], t
+                return step, NONFINITE
         for k in range(n):
             ctrl[ctrl_adrs[k]] = currents[k]
             refs[k, 0] = signals[arm_tick.SIGNALS_PER_JOINT * k + 1] - low[k]

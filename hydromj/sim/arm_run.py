@@ -54,6 +54,7 @@ from hydromj.hydraulics.circuit_layout import (
 from hydromj.sim.arm_control import REACH_TOLERANCE_M, ArmImpedanceController
 from hydromj.sim.arm_model import NominalArm, joint_reduced_model, kinematics_numbers
 from hydromj.sim.arm_scene import ArmScene
+from hydromj.sim.circuit_plant import valve_current_refusal
 from hydromj.sim.machine_run import MachineRun, noticed
 
 POSE_UNITS = {"x": "m", "z": "m", "pitch": "rad"}
@@ -484,9 +485,12 @@ class ArmRun(MachineRun):
         return kernel, run_chunk
 
     def _loop_stopped(self, status: int) -> None:
-        """The compiled loop stopped before a tick whose trajectory leaves the arm's reach:
-        the error the Python loop raises there."""
+        """The compiled loop stopped before a tick whose trajectory leaves the arm's reach or
+        whose valve current is not finite: the error the Python loop raises there."""
         kernel = arm_kernel()
+        if status == kernel.NONFINITE:
+            k = int(self._found[0])
+            raise ParameterError(valve_current_refusal(self.plant.names[k], self._found[1]))
         if status != kernel.REACH:
             super()._loop_stopped(status)
         raise self._reach_error(int(self._found[3]), self._found, self._found[2])

@@ -75,9 +75,7 @@ class CircuitPlant:
         refused by name (MuJoCo would zero it, or NaN the whole state)."""
         for b, current in zip(self.spec.branches, currents, strict=True):
             if not math.isfinite(current):
-                raise ParameterError(
-                    f"the valve current of {b.member.name!r} is {current!r}: it must be finite"
-                )
+                raise ParameterError(valve_current_refusal(b.member.name, current))
             self.data.ctrl[b.member.ctrl_adr] = current
 
     def step(self, steps: int = 1, check_each: bool = True) -> None:
@@ -249,3 +247,9 @@ def proof_pressures(spec) -> list[tuple[float, str]]:
         )
         proofs += [min(valve, actuator, key=lambda proof: proof[0])] * 2
     return proofs
+
+
+def valve_current_refusal(name: str, current: float) -> str:
+    """The refusal of a valve current that is not finite (MuJoCo would zero it, or NaN the
+    whole state)."""
+    return f"the valve current of {name!r} is {float(current)!r}: it must be finite"
