@@ -11,10 +11,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from hydromj.errors import ParameterError
-from hydromj.params import flag, param, validate
+from hydromj.params import (
+    HydraulicParams,
+    LineNumbers,
+    flag,
+    param,
+    validate,
+)
 from hydromj.units import bar_to_pa, lpm_to_m3_s, psi_to_pa
 
 
@@ -158,6 +164,8 @@ class SpoolValveParams:
         "estimate: 1.5 x a 315 bar class valve's port rating (proof-test margin)",
     )
 
+    kind: ClassVar[str] = "spool"
+
     def __post_init__(self) -> None:
         validate(self)
 
@@ -171,6 +179,51 @@ class SpoolValveParams:
         """One land's laminar leakage conductance [m^3/(s·Pa)]: with the ports blocked at
         null, P reaches T through two paths of two lands in series, ``G dp`` in all."""
         return self.leakage_flow_m3_s / self.leakage_test_pressure_pa
+
+
+def _elbow_field(name: str) -> Any:
+    """The elbow's :class:`~hydromj.params.HydraulicParams` field ``name``: its default,
+    unit, range and source, declared once there."""
+    elbow = {f.name: f for f in dataclasses.fields(HydraulicParams)}[name]
+    return dataclasses.field(default=elbow.default, metadata=elbow.metadata)
+
+
+@dataclasses.dataclass(frozen=True)
+class JetPipeValveParams(LineNumbers):
+    """The elbow's jet-pipe servovalve as a circuit's valve: its torque motor, jet pipe,
+    receivers and the lines to the actuator (:func:`~hydromj.hydraulics.truth_model.
+    valve_line_rhs`), drawing from the circuit's supply. Every field, default and source is
+    the elbow's (:class:`~hydromj.params.HydraulicParams`); the oil's bulk modulus and air,
+    the tank and the laminar transition are the supply's."""
+
+    oil_density_kg_m3: float = _elbow_field("oil_density_kg_m3")
+    oil_viscosity_pa_s: float = _elbow_field("oil_viscosity_pa_s")
+    discharge_coefficient: float = _elbow_field("discharge_coefficient")
+    rated_current_a: float = _elbow_field("rated_current_a")
+    hysteresis_half_width_a: float = _elbow_field("hysteresis_half_width_a")
+    torque_motor_lag_s: float = _elbow_field("torque_motor_lag_s")
+    valve_natural_frequency_rad_s: float = _elbow_field("valve_natural_frequency_rad_s")
+    valve_damping_ratio: float = _elbow_field("valve_damping_ratio")
+    tip_gain_m_per_a: float = _elbow_field("tip_gain_m_per_a")
+    flow_force_m_per_pa: float = _elbow_field("flow_force_m_per_pa")
+    jet_radius_m: float = _elbow_field("jet_radius_m")
+    receiver_offset_m: float = _elbow_field("receiver_offset_m")
+    spill_ratio: float = _elbow_field("spill_ratio")
+    clearance_area_m2: float = _elbow_field("clearance_area_m2")
+    port_volume_m3: float = _elbow_field("port_volume_m3")
+    line_length_m: float = _elbow_field("line_length_m")
+    line_diameter_m: float = _elbow_field("line_diameter_m")
+    proof_pressure_pa: float = _elbow_field("proof_pressure_pa")
+
+    kind: ClassVar[str] = "jet_pipe"
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    @classmethod
+    def from_hydraulic(cls, params: HydraulicParams) -> JetPipeValveParams:
+        """The valve of the elbow's ``params`` (its supply and chambers left out)."""
+        return cls(**{f.name: getattr(params, f.name) for f in dataclasses.fields(cls)})
 
 
 @dataclasses.dataclass(frozen=True)

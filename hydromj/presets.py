@@ -10,7 +10,13 @@ from __future__ import annotations
 import math
 from typing import TypeVar
 
-from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
+from hydromj.circuit_params import (
+    CylinderParams,
+    JetPipeValveParams,
+    SpoolValveParams,
+    SupplyParams,
+    VaneParams,
+)
 from hydromj.errors import ParameterError
 from hydromj.params import HydraulicParams
 from hydromj.units import bar_to_pa, lpm_to_m3_s, psi_to_pa
@@ -51,6 +57,12 @@ VALVE_PRESETS: dict[str, SpoolValveParams] = {
 SARCOS elbow's jet-pipe valve passes a few L/min). Class estimates, not one maker's
 datasheet."""
 
+JET_PIPE_PRESETS: dict[str, JetPipeValveParams] = {
+    "sarcos_jet_pipe": JetPipeValveParams(),
+}
+"""The SARCOS elbow's jet-pipe servovalve with its torque motor and lines (every value the
+elbow's, :class:`~hydromj.params.HydraulicParams`) as a circuit's valve."""
+
 CYLINDER_PRESETS: dict[str, CylinderParams] = {
     "boom_70_40": CylinderParams(),
     "stick_63_35": CylinderParams(bore_m=0.063, rod_m=0.035, stroke_m=0.45),
@@ -69,8 +81,15 @@ _CIRCUIT_PRESETS: dict[type, tuple[str, dict]] = {
     VaneParams: ("vane", VANE_PRESETS),
     SupplyParams: ("supply", SUPPLY_PRESETS),
     SpoolValveParams: ("valve", VALVE_PRESETS),
+    JetPipeValveParams: ("jet-pipe valve", JET_PIPE_PRESETS),
     CylinderParams: ("cylinder", CYLINDER_PRESETS),
 }
+
+
+def valve_class(name: str) -> type[SpoolValveParams] | type[JetPipeValveParams]:
+    """The valve kind whose preset is called ``name``: a jet pipe's, else a spool valve's
+    (whose table then names what it lacks)."""
+    return JetPipeValveParams if name in JET_PIPE_PRESETS else SpoolValveParams
 
 
 def preset(name: str) -> HydraulicParams:

@@ -33,8 +33,8 @@ from hydromj.hydraulics.circuit import (
     POWER_WORK,
 )
 from hydromj.hydraulics.circuit_layout import (
-    CAP_PRESSURE,
-    ROD_PRESSURE,
+    SPOOL_CAP_PRESSURE,
+    SPOOL_ROD_PRESSURE,
     SUPPLY_PRESSURE,
     pack_circuit,
     state_base,
@@ -142,7 +142,7 @@ def folded_arm(steps=ARM_STEPS, duration_s: float = 1.0) -> list[dict]:
     import copy
     import dataclasses
 
-    from hydromj.hydraulics.circuit_layout import ROTOR_POSITION
+    from hydromj.hydraulics.circuit_layout import SPOOL_ROTOR_POSITION
 
     scene = load_circuit_scene("arm_free_space")
     model = copy.copy(scene.model)
@@ -156,8 +156,8 @@ def folded_arm(steps=ARM_STEPS, duration_s: float = 1.0) -> list[dict]:
         [b.actuator.branch_values()["retracted_length"] for b in scene.circuit.branches]
     )
     twist_reference = reference.rotors[1:, 0::2] - (reference.qpos[1:] - retracted)
-    chambers = [1 + 4 * k + i for k in range(3) for i in (CAP_PRESSURE, ROD_PRESSURE)]
-    rotors = [b.member.act_adr + ROTOR_POSITION for b in scene.circuit.branches]
+    chambers = [1 + 4 * k + i for k in range(3) for i in (SPOOL_CAP_PRESSURE, SPOOL_ROD_PRESSURE)]
+    rotors = [b.member.act_adr + SPOOL_ROTOR_POSITION for b in scene.circuit.branches]
     rows = []
     for dt in steps:
         run = sample_open_loop(scene, _arm_valves, dt, duration_s, samples)
@@ -206,12 +206,12 @@ def energy_balance() -> dict:
         for k, (_, c) in enumerate(branches):
             x = 0.5 * (trace.extension_m[i, k] + trace.extension_m[i + 1, k])
             for index, volume in (
-                (CAP_PRESSURE, c.cap_dead_volume_m3 + c.cap_area_m2 * x),
-                (ROD_PRESSURE, c.rod_dead_volume_m3 + c.rod_area_m2 * (c.stroke_m - x)),
+                (SPOOL_CAP_PRESSURE, c.cap_dead_volume_m3 + c.cap_area_m2 * x),
+                (SPOOL_ROD_PRESSURE, c.rod_dead_volume_m3 + c.rod_area_m2 * (c.stroke_m - x)),
             ):
-                pressure = mid[state_base(k) + index]
+                pressure = mid[state_base(p, k) + index]
                 beta = bulk_modulus(pressure, supply.bulk_modulus_pa, supply.entrained_air_fraction)
-                stored += (pressure - tank) * volume / beta * step[state_base(k) + index]
+                stored += (pressure - tank) * volume / beta * step[state_base(p, k) + index]
     e = trace.energy_j[-1]
     heat_and_work = e[
         [POWER_RELIEF, POWER_PUMP_LEAK, POWER_VALVES, POWER_PISTONS, POWER_WORK]

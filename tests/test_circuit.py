@@ -28,8 +28,8 @@ from hydromj.hydraulics.circuit import (
     rod_force,
 )
 from hydromj.hydraulics.circuit_layout import (
-    CAP_PRESSURE,
-    ROD_PRESSURE,
+    SPOOL_CAP_PRESSURE,
+    SPOOL_ROD_PRESSURE,
     SUPPLY_PRESSURE,
     circuit_size,
     pack_circuit,
@@ -50,10 +50,14 @@ PUMP = SUPPLY_PRESETS["excavator_pump"]
 
 
 def _initial(supply: SupplyParams, n: int, chamber_pa: float) -> np.ndarray:
-    y = np.zeros(circuit_size(n))
+    """``n`` spool branches' state at rest, both chambers at ``chamber_pa``."""
+    p = pack_circuit(supply, [(VALVE, BOOM)] * n)
+    y = np.zeros(circuit_size(p))
     y[SUPPLY_PRESSURE] = supply.supply_pressure_pa
     for k in range(n):
-        y[state_base(k) + CAP_PRESSURE] = y[state_base(k) + ROD_PRESSURE] = chamber_pa
+        y[state_base(p, k) + SPOOL_CAP_PRESSURE] = y[state_base(p, k) + SPOOL_ROD_PRESSURE] = (
+            chamber_pa
+        )
     return y
 
 
@@ -77,10 +81,12 @@ def _stored_from_states(trace, supply, branches) -> float:
                 cylinder.cap_dead_volume_m3 + cylinder.cap_area_m2 * x,
                 cylinder.rod_dead_volume_m3 + cylinder.rod_area_m2 * (cylinder.stroke_m - x),
             )
-            for index, volume in zip((CAP_PRESSURE, ROD_PRESSURE), volumes, strict=True):
-                pressure = mid[state_base(k) + index]
+            for index, volume in zip(
+                (SPOOL_CAP_PRESSURE, SPOOL_ROD_PRESSURE), volumes, strict=True
+            ):
+                pressure = mid[state_base(p, k) + index]
                 beta = bulk_modulus(pressure, supply.bulk_modulus_pa, supply.entrained_air_fraction)
-                stored += (pressure - tank) * volume / beta * step[state_base(k) + index]
+                stored += (pressure - tank) * volume / beta * step[state_base(p, k) + index]
     return stored
 
 
@@ -158,19 +164,19 @@ def _held_pressures(valve, spool, supply=IDEAL):
     p = pack_circuit(supply, branches)
     u = np.array([0.0, 0.25, 0.0])
     y = _initial(supply, 1, 0.0)
-    y[state_base(0)] = spool
+    y[state_base(p, 0)] = spool
     out = np.empty(len(y))
     pressures = []
-    for index in (CAP_PRESSURE, ROD_PRESSURE):
+    for index in (SPOOL_CAP_PRESSURE, SPOOL_ROD_PRESSURE):
 
         def residual(pressure, index=index):
-            y[state_base(0) + index] = pressure
+            y[state_base(p, 0) + index] = pressure
             circuit_rhs(y, u, p, out)
-            return out[state_base(0) + index]
+            return out[state_base(p, 0) + index]
 
         lo, hi = supply.return_pressure_pa, supply.supply_pressure_pa
         pressures.append(brentq(residual, lo, hi, xtol=1e-6, rtol=1e-15))
-        y[state_base(0) + index] = pressures[-1]
+        y[state_base(p, 0) + index] = pressures[-1]
     return pressures, y, u, p
 
 
@@ -215,16 +221,17 @@ def test_cylinder_driven_into_its_end_stop_rests_on_the_cushion():
         IDEAL, branches, [load], lambda t: [VALVE.rated_current_a], 0.4, _initial(IDEAL, 1, 5e6)
     )
     end = trace.states[-1]
+    p = pack_circuit(IDEAL, branches)
     depth = trace.extension_m[-1, 0] - BOOM.stroke_m
     push = pressure_force(
-        end[state_base(0) + CAP_PRESSURE],
-        end[state_base(0) + ROD_PRESSURE],
+        end[state_base(p, 0) + SPOOL_CAP_PRESSURE],
+        end[state_base(p, 0) + SPOOL_ROD_PRESSURE],
         BOOM.cap_area_m2,
         BOOM.rod_area_m2,
     )
     assert abs(trace.rate_m_s[-1, 0]) < 1e-6
     assert BOOM.end_stop_stiffness_n_m * depth == pytest.approx(push, rel=1e-6)
-    assert end[state_base(0) + CAP_PRESSURE] > 0.99 * IDEAL.supply_pressure_pa
+    assert end[state_base(p, 0) + SPOOL_CAP_PRESSURE] > 0.99 * IDEAL.supply_pressure_pa
     assert 0.0 < depth < 0.01
     assert np.all(np.diff(trace.extension_m[:, 0]) > -1e-4)  # no jump back out of the stop
 
@@ -250,12 +257,13 @@ def test_flow_continuity_over_a_stroke():
     oil's compression (from the pressures) and the piston's leakage (bound 1e-4 of the swept
     volume: the trapezoid over 4001 samples)."""
     trace, branches = _two_cylinder_run(IDEAL, _strokes)
+    p = pack_circuit(IDEAL, branches)
     for k, (_, cylinder) in enumerate(branches):
         x = trace.extension_m[:, k]
         swept = cylinder.cap_area_m2 * (x[-1] - x[0])
         assert abs(x).max() > 0.05  # it moved
-        cap = trace.states[:, state_base(k) + CAP_PRESSURE]
-        rod = trace.states[:, state_base(k) + ROD_PRESSURE]
+        cap = trace.states[:, state_base(p, k) + SPOOL_CAP_PRESSURE]
+        rod = trace.states[:, state_base(p, k) + SPOOL_ROD_PRESSURE]
         beta = np.vectorize(bulk_modulus)
         xm = 0.5 * (x[1:] + x[:-1])
         mid_cap = 0.5 * (cap[1:] + cap[:-1])
@@ -393,9 +401,9 @@ def test_compiled_circuit_is_bit_identical_to_the_plain_one():
             y = _initial(supply, 2, 0.0)
             y[SUPPLY_PRESSURE] = rng.uniform(5e6, 2.5e7)
             for k in range(2):
-                y[state_base(k)] = rng.uniform(-1.2, 1.2)
-                y[state_base(k) + 1] = rng.uniform(-50, 50)
-                y[state_base(k) + 2 : state_base(k) + 4] = rng.uniform(1e5, 2.5e7, 2)
+                y[state_base(p, k)] = rng.uniform(-1.2, 1.2)
+                y[state_base(p, k) + 1] = rng.uniform(-50, 50)
+                y[state_base(p, k) + 2 : state_base(p, k) + 4] = rng.uniform(1e5, 2.5e7, 2)
             u = np.array([rng.uniform(-0.02, 0.02), rng.uniform(-0.01, 0.51), rng.normal()] * 2)
             plain, fast = np.empty(len(y)), np.empty(len(y))
             plain_w, fast_w = np.empty(N_POWERS), np.empty(N_POWERS)
@@ -466,17 +474,17 @@ def test_the_circuit_blocks_analytic_jacobian_is_its_finite_difference_one():
                 y = np.zeros(block_size(p))
                 y[SUPPLY_PRESSURE] = rng.uniform(low, high)
                 for k in range(3):
-                    base = state_base(k)
+                    base = state_base(p, k)
                     y[base] = rng.uniform(-0.9, 0.9)
                     y[base + 1] = rng.uniform(-50, 50)
                     y[base + 2 : base + 4] = rng.uniform(2e6, 1.8e7, 2)
-                    y[circuit_size(3) + k] = rng.uniform(0.05, 0.3)
+                    y[circuit_size(p) + k] = rng.uniform(0.05, 0.3)
                 if rotors:
                     slot = rotor_slot(p, 2)
                     beyond = trial % 3 == 0  # a third of them pressed into the far stop
-                    y[circuit_size(3) + 2] = 2.41 if beyond else rng.uniform(0.1, 2.3)
+                    y[circuit_size(p) + 2] = 2.41 if beyond else rng.uniform(0.1, 2.3)
                     y[slot] = rng.uniform(-3.0, 3.0)
-                    y[slot + 1] = y[circuit_size(3) + 2] + rng.uniform(-1e-3, 1e-3)
+                    y[slot + 1] = y[circuit_size(p) + 2] + rng.uniform(-1e-3, 1e-3)
                 u = np.array([rng.uniform(-0.01, 0.01), 0.0, 0.1 * rng.normal()] * 3)
                 analytic = np.empty((len(y), len(y)))
                 circuit_block_jacobian(y, u, p, analytic)

@@ -17,8 +17,8 @@ from hydromj.errors import DivergenceError, SceneError
 from hydromj.hydraulics.circuit import branch_force
 from hydromj.hydraulics.circuit_layout import (
     B_CAP_AREA,
-    CAP_PRESSURE,
-    ROD_PRESSURE,
+    SPOOL_CAP_PRESSURE,
+    SPOOL_ROD_PRESSURE,
     param_base,
 )
 from hydromj.hydraulics.circuit_step import circuit_readings, readings_size, step_circuit
@@ -153,8 +153,8 @@ def test_cylinder_between_two_bodies_gives_the_torque_of_its_lever_arm(angle):
         d.qpos[0] = angle
         cap, rod = 15e6, 4e6
         adr = plant.spec.branches[0].member.act_adr
-        d.act[adr + CAP_PRESSURE] = cap
-        d.act[adr + ROD_PRESSURE] = rod
+        d.act[adr + SPOOL_CAP_PRESSURE] = cap
+        d.act[adr + SPOOL_ROD_PRESSURE] = rod
         mujoco.mj_forward(m, d)
         base = d.site("base").xpos.copy()
         eye = d.site("eye").xpos.copy()
@@ -164,8 +164,8 @@ def test_cylinder_between_two_bodies_gives_the_torque_of_its_lever_arm(angle):
         torque = np.dot(np.cross(eye - d.xanchor[0], force * line), axis)
         assert d.qfrc_actuator[0] == pytest.approx(torque, rel=1e-9)
         dt = m.opt.timestep
-        end_cap = cap + dt * d.act_dot[adr + CAP_PRESSURE]
-        end_rod = rod + dt * d.act_dot[adr + ROD_PRESSURE]
+        end_cap = cap + dt * d.act_dot[adr + SPOOL_CAP_PRESSURE]
+        end_rod = rod + dt * d.act_dot[adr + SPOOL_ROD_PRESSURE]
         packed = plant.spec.packed()
         ext = np.linalg.norm(eye - base) - plant.spec.branches[0].actuator.retracted_length_m
         assert plant.extensions_m()[0] == pytest.approx(ext, rel=1e-12)

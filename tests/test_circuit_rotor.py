@@ -16,10 +16,10 @@ import pytest
 from hydromj.circuit_params import VaneParams
 from hydromj.errors import SceneError
 from hydromj.hydraulics.circuit_layout import (
-    CAP_PRESSURE,
-    ROD_PRESSURE,
-    ROTOR_POSITION,
-    ROTOR_RATE,
+    SPOOL_CAP_PRESSURE,
+    SPOOL_ROD_PRESSURE,
+    SPOOL_ROTOR_POSITION,
+    SPOOL_ROTOR_RATE,
     block_scale,
     block_size,
     pack_circuit,
@@ -65,7 +65,7 @@ def test_a_folded_rotor_against_a_held_link_rings_at_its_shaft_and_oil_columns_m
     level = 0.5 * (supply.supply_pressure_pa + supply.return_pressure_pa)
     y = np.zeros(block_size(p))
     y[0] = supply.supply_pressure_pa
-    y[1 + CAP_PRESSURE] = y[1 + ROD_PRESSURE] = level
+    y[1 + SPOOL_CAP_PRESSURE] = y[1 + SPOOL_ROD_PRESSURE] = level
     slot = rotor_slot(p, 0)
     y[5], y[slot], y[slot + 1] = mid, 0.01, mid  # rotor, its rate [rad/s], the link
     u = np.array([0.0, mid, 0.0])
@@ -123,8 +123,8 @@ def test_the_folded_arm_converges_to_the_bdf_reference():
     retracted = _retracted(scene.circuit)
     twist_reference = reference.rotors[1:, 0::2] - (reference.qpos[1:] - retracted)
     assert np.abs(twist_reference).max() > 5e-4  # the shafts carry the motion
-    chambers = [1 + 4 * k + i for k in range(3) for i in (CAP_PRESSURE, ROD_PRESSURE)]
-    rotor_adrs = [b.member.act_adr + ROTOR_POSITION for b in scene.circuit.branches]
+    chambers = [1 + 4 * k + i for k in range(3) for i in (SPOOL_CAP_PRESSURE, SPOOL_ROD_PRESSURE)]
+    rotor_adrs = [b.member.act_adr + SPOOL_ROTOR_POSITION for b in scene.circuit.branches]
     errors = []
     for dt, (angle_bound, pressure_bound, twist_bound) in {
         2.5e-4: (8.9e-4, 1.47e4, 3.2e-6),
@@ -157,10 +157,12 @@ def test_a_folded_arm_held_by_its_chambers_rests_on_its_wound_shafts():
         for k, b in enumerate(plant.spec.branches):
             adr = b.member.act_adr
             load = gravity[k] / b.actuator.displacement_m3_per_rad
-            level = d.act[adr + CAP_PRESSURE]
-            d.act[adr + CAP_PRESSURE] = level + 0.5 * load
-            d.act[adr + ROD_PRESSURE] = level - 0.5 * load
-            d.act[adr + ROTOR_POSITION] = links[k] + gravity[k] / b.rotor.shaft_stiffness_nm_rad
+            level = d.act[adr + SPOOL_CAP_PRESSURE]
+            d.act[adr + SPOOL_CAP_PRESSURE] = level + 0.5 * load
+            d.act[adr + SPOOL_ROD_PRESSURE] = level - 0.5 * load
+            d.act[adr + SPOOL_ROTOR_POSITION] = (
+                links[k] + gravity[k] / b.rotor.shaft_stiffness_nm_rad
+            )
         mujoco.mj_forward(m, d)
         forces = d.actuator_force[[b.member.actuator_id for b in plant.spec.branches]]
         assert np.abs(gravity).min() > 1.0
@@ -197,7 +199,7 @@ def test_the_compiled_folded_circuit_step_is_bit_identical_to_the_plain_one():
         assert compiled_step_circuit()(d.act, fast, *arrays[1:], supply, *args)
         assert plain.tobytes() == fast.tobytes()
         assert plain.tobytes() == d.act_dot.tobytes()
-        assert np.abs(plain[args[0] + ROTOR_RATE]).max() > 0.0  # the rotors move
+        assert np.abs(plain[args[0] + SPOOL_ROTOR_RATE]).max() > 0.0  # the rotors move
         plain_row, fast_row = np.empty(readings_size(3)), np.empty(readings_size(3))
         circuit_readings(*arrays, supply, *args[:4], plain_row)
         compiled_circuit_readings()(*arrays, supply, *args[:4], fast_row)

@@ -285,7 +285,7 @@ def test_a_vane_turns_its_hinge_by_its_displacement_times_the_load_pressure():
     step's end pressures (bound 1e-12 relative), with chambers of ``V_0 ± D_v θ``."""
     import mujoco
 
-    from hydromj.hydraulics.circuit_layout import CAP_PRESSURE, ROD_PRESSURE
+    from hydromj.hydraulics.circuit_layout import SPOOL_CAP_PRESSURE, SPOOL_ROD_PRESSURE
 
     scene = load_circuit_scene(TWO_VANES)
     plant = CircuitPlant(scene)
@@ -296,11 +296,11 @@ def test_a_vane_turns_its_hinge_by_its_displacement_times_the_load_pressure():
         joint = m.joint("elbow_joint")
         d.qpos[joint.qposadr[0]] = 0.3
         adr = elbow.member.act_adr
-        d.act[adr + CAP_PRESSURE], d.act[adr + ROD_PRESSURE] = 12e6, 5e6
+        d.act[adr + SPOOL_CAP_PRESSURE], d.act[adr + SPOOL_ROD_PRESSURE] = 12e6, 5e6
         mujoco.mj_forward(m, d)
         dt = m.opt.timestep
-        load = (12e6 + dt * d.act_dot[adr + CAP_PRESSURE]) - (
-            5e6 + dt * d.act_dot[adr + ROD_PRESSURE]
+        load = (12e6 + dt * d.act_dot[adr + SPOOL_CAP_PRESSURE]) - (
+            5e6 + dt * d.act_dot[adr + SPOOL_ROD_PRESSURE]
         )
         torque = d.actuator_force[elbow.member.actuator_id]
         assert torque == pytest.approx(vane.displacement_m3_per_rad * load, rel=1e-12)

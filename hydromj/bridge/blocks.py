@@ -42,8 +42,12 @@ from hydromj.hydraulics.layout import N_BLOCK_STATES, N_PARAMS, N_ROTOR_STATES
 ) = range(9)
 U_PARAMS = 9
 U_SCALE = U_PARAMS + N_PARAMS
-USER_WIDTH = U_SCALE + N_BLOCK_STATES
-"""Columns of ``actuator_user`` that a hydraulic actuator takes (after the scene's own)."""
+U_END = U_SCALE + N_BLOCK_STATES
+USER_WIDTH = 72
+"""Columns of ``actuator_user`` that a hydraulic actuator takes (after the scene's own): the
+elbow's block (:data:`U_END`) or a circuit member's, whichever is wider (a jet-pipe branch
+carries the elbow's packed valve: :mod:`.circuit_blocks` checks that it fits)."""
+assert U_END <= USER_WIDTH
 
 MODE_COMPILED = 0.0
 """The callback integrates the step itself (the fast path)."""
@@ -137,7 +141,7 @@ def write_block(model: mujoco.MjModel, actuator, mode: float) -> None:
     block[U_MODE] = mode
     block[U_SUBSTEP] = actuator.max_substep_s
     block[U_PARAMS:U_SCALE] = actuator.vector
-    block[U_SCALE:USER_WIDTH] = actuator.scale
+    block[U_SCALE:U_END] = actuator.scale
     block[U_CHECK] = block_check(
         actuator.act_adr, actuator.qpos_adr, actuator.dof_adr, adr, actuator.ctrl_adr, int(mode)
     )

@@ -23,17 +23,31 @@ import mujoco
 import numpy as np
 
 from hydromj.bridge import blocks
-from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
+from hydromj.circuit_params import (
+    CylinderParams,
+    JetPipeValveParams,
+    SpoolValveParams,
+    SupplyParams,
+    VaneParams,
+)
 from hydromj.hydraulics.circuit_layout import (
     B_ROTOR_INERTIA,
+    B_VALVE_KIND,
     BRANCH_STATES,
-    FOLDED_BRANCH_STATES,
+    JET_BRANCH_STATES,
+    JET_CAP,
     N_BRANCH_PARAMS,
     N_SUPPLY_PARAMS,
+    ROTOR_STATES,
+    SPOOL_CAP_PRESSURE,
+    VALVE_JET_PIPE,
     pack_circuit,
     param_base,
+    valve_cap_offset,
+    valve_states,
 )
 from hydromj.hydraulics.jit import jitable
+from hydromj.hydraulics.layout import PORT1_PRESSURE, PORT2_PRESSURE
 from hydromj.params import RotorParams
 
 (
@@ -51,7 +65,7 @@ from hydromj.params import RotorParams
 ) = range(11)
 C_MEMBERS = 11
 MAX_BRANCHES = 8
-"""The most cylinders one circuit (one supply) may feed."""
+"""The most actuators one circuit (one supply) may feed."""
 C_PARAMS = C_MEMBERS + 1 + MAX_BRANCHES
 C_END = C_PARAMS + max(N_SUPPLY_PARAMS, N_BRANCH_PARAMS)
 assert C_END <= blocks.USER_WIDTH
@@ -93,14 +107,29 @@ class Branch:
     directly)."""
 
     member: CircuitMember
-    valve: SpoolValveParams
+    valve: SpoolValveParams | JetPipeValveParams
     actuator: CylinderParams | VaneParams  # a cylinder (linear units) or a vane (angular)
     rotor: RotorParams | None = None
 
     @property
+    def hydraulic_states(self) -> int:
+        """Its valve's and chambers' states: a spool valve's four, a jet pipe's nine."""
+        return valve_states(self.valve.kind)
+
+    @property
+    def cap_offset(self) -> int:
+        """Where its cap-side pressure sits in its activation (its rod side's next)."""
+        return valve_cap_offset(self.valve.kind)
+
+    @property
+    def rotor_offset(self) -> int:
+        """Where a folded vane's rotor position sits in its activation (its rate next)."""
+        return self.hydraulic_states
+
+    @property
     def states(self) -> int:
         """Its activation's size in MuJoCo."""
-        return BRANCH_STATES if self.rotor is None else FOLDED_BRANCH_STATES
+        return self.hydraulic_states + (0 if self.rotor is None else ROTOR_STATES)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -133,16 +162,22 @@ class CircuitSpec:
         self, positions: np.ndarray, chamber_pa: float | None = None
     ) -> dict[int, np.ndarray]:
         """Each member's activation at rest [act_adr -> states]: the supply at its pressure,
-        every spool centred, both chambers at ``chamber_pa`` (default: mid-way between
-        supply and tank, what a centred valve's leakage holds); a folded vane's rotor at
-        rest where its link is, ``positions`` (each branch's, along its travel [m or rad])."""
+        every spool (or jet) centred, both chambers (and a jet pipe's ports) at
+        ``chamber_pa`` (default: mid-way between supply and tank, what a centred valve's
+        leakage holds); a folded vane's rotor at rest where its link is, ``positions`` (each
+        branch's, along its travel [m or rad])."""
         s = self.supply
         level = 0.5 * (s.supply_pressure_pa + s.return_pressure_pa)
         level = level if chamber_pa is None else chamber_pa
         states = {self.supply_member.act_adr: np.array([s.supply_pressure_pa])}
         for b, x in zip(self.branches, positions, strict=True):
-            rotor = [] if b.rotor is None else [float(x), 0.0]
-            states[b.member.act_adr] = np.array([0.0, 0.0, level, level, *rotor])
+            own = np.zeros(b.states)
+            own[b.cap_offset : b.cap_offset + 2] = level
+            if b.valve.kind == "jet_pipe":  # its ports too
+                own[PORT1_PRESSURE] = own[PORT2_PRESSURE] = level
+            if b.rotor is not None:
+                own[b.rotor_offset] = float(x)
+            states[b.member.act_adr] = own
         return states
 
 
@@ -183,8 +218,27 @@ def clear_circuit(model: mujoco.MjModel, spec: CircuitSpec) -> None:
 
 
 @jitable
+def member_is_jet_pipe(row: np.ndarray) -> bool:
+    """Whether a branch member's valve is a jet pipe."""
+    return row[C_PARAMS + B_VALVE_KIND] == VALVE_JET_PIPE
+
+
+@jitable
+def member_states(row: np.ndarray) -> int:
+    """A branch member's valve and chamber states (its folded rotor's follow)."""
+    return JET_BRANCH_STATES if member_is_jet_pipe(row) else BRANCH_STATES
+
+
+@jitable
+def member_cap_offset(row: np.ndarray) -> int:
+    """Where a branch member's cap-side pressure sits in its activation (its rod's next)."""
+    return JET_CAP if member_is_jet_pipe(row) else SPOOL_CAP_PRESSURE
+
+
+@jitable
 def member_size(row: np.ndarray) -> int:
-    """A member's activation size by its role, and a branch's by whether it is folded."""
+    """A member's activation size by its role, and a branch's by its valve and whether it is
+    folded."""
     if row[C_ROLE] == ROLE_SUPPLY:
         return SUPPLY_STATES
-    return FOLDED_BRANCH_STATES if row[C_PARAMS + B_ROTOR_INERTIA] > 0.0 else BRANCH_STATES
+    return member_states(row) + (ROTOR_STATES if row[C_PARAMS + B_ROTOR_INERTIA] > 0.0 else 0)

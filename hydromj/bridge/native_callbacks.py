@@ -37,6 +37,7 @@ from hydromj.bridge.blocks import (
     U_CHECK,
     U_CTRL_ADR,
     U_DOF_ADR,
+    U_END,
     U_MODE,
     U_PARAMS,
     U_QPOS_ADR,
@@ -68,7 +69,9 @@ from hydromj.bridge.circuit_blocks import (
     ROLE_BRANCH,
     ROLE_SUPPLY,
     circuit_check,
+    member_cap_offset,
     member_size,
+    member_states,
 )
 from hydromj.bridge.compile_cache import callbacks_cache_stamp
 from hydromj.bridge.mujoco_c import mj_warning
@@ -80,12 +83,8 @@ from hydromj.hydraulics.circuit import branch_force
 from hydromj.hydraulics.circuit_layout import (
     B_RETRACTED_LENGTH,
     B_ROTOR_INERTIA,
-    CAP_PRESSURE,
     N_BRANCH_PARAMS,
     N_SUPPLY_PARAMS,
-    ROD_PRESSURE,
-    ROTOR_POSITION,
-    ROTOR_RATE,
     param_base,
 )
 from hydromj.hydraulics.circuit_rotor import circuit_shaft_torque
@@ -320,17 +319,19 @@ def _circuit_bias(m, d, actuator_id, row):
     adr = np.int64(row[C_ACT_ADR])
     params = row[C_PARAMS:]
     if params[B_ROTOR_INERTIA] > 0.0:  # folded: the shaft at the step's start, as the elbow's
+        rotor = adr + member_states(row)
         return circuit_shaft_torque(
-            act[adr + ROTOR_POSITION],
-            act[adr + ROTOR_RATE],
+            act[rotor],
+            act[rotor + 1],
             _array(data, ACTUATOR_LENGTH, nactuator)[actuator_id] - params[B_RETRACTED_LENGTH],
             _array(data, ACTUATOR_VELOCITY, nactuator)[actuator_id],
             params,
             0,
         )
+    cap = adr + member_cap_offset(row)
     return branch_force(
-        act[adr + CAP_PRESSURE] + dt * act_dot[adr + CAP_PRESSURE],
-        act[adr + ROD_PRESSURE] + dt * act_dot[adr + ROD_PRESSURE],
+        act[cap] + dt * act_dot[cap],
+        act[cap + 1] + dt * act_dot[cap + 1],
         _array(data, ACTUATOR_LENGTH, nactuator)[actuator_id] - params[B_RETRACTED_LENGTH],
         _array(data, ACTUATOR_VELOCITY, nactuator)[actuator_id],
         params,
@@ -377,7 +378,7 @@ def act_dyn(m, d, actuator_id):
         np.int64(block[U_QPOS_ADR]),
         np.int64(block[U_DOF_ADR]),
         block[U_PARAMS:U_SCALE],
-        block[U_SCALE:USER_WIDTH],
+        block[U_SCALE:U_END],
         numba.carray(_f64(model + TIMESTEP), (1,))[0],
         block[U_SUBSTEP],
         inputs,

@@ -27,7 +27,8 @@ import numpy as np
 from hydromj.design.differences import central_differences
 from hydromj.design.full_loop import DAMPING_FLOOR
 from hydromj.errors import HydromjError, InfeasibleError, ParameterError
-from hydromj.hydraulics.circuit_layout import ROTOR_POSITION, ROTOR_RATE
+from hydromj.hydraulics.circuit_layout import block_scale, state_base
+from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, LINE1_FLOW, PORT1_PRESSURE
 from hydromj.sim.machine_run import MachineRun
 
 AVERAGED_S = 0.1
@@ -55,12 +56,22 @@ class MachineLoop:
             (name, getattr(run.plant.data, name).size, step) for name, step in run.loop_fields()
         ]
         act_steps = np.full(m.na, 100.0)  # pressures [Pa]
-        for b in run.plant.spec.branches:
-            act_steps[b.member.act_adr] = 1e-6  # the spool [1]
-            act_steps[b.member.act_adr + 1] = 1e-3  # its rate [1/s]
+        packed = run.plant.spec.packed()
+        scale = block_scale(packed)
+        for k, b in enumerate(run.plant.spec.branches):
+            adr = b.member.act_adr
+            if b.valve.kind == "jet_pipe":  # 1e-6 of each state's scale, as the elbow's
+                base = state_base(packed, k)
+                act_steps[adr : adr + PORT1_PRESSURE] = 1e-6 * scale[base : base + PORT1_PRESSURE]
+                act_steps[adr + LINE1_FLOW : adr + CHAMBER1_PRESSURE] = (
+                    1e-6 * scale[base + LINE1_FLOW : base + CHAMBER1_PRESSURE]
+                )
+            else:
+                act_steps[adr] = 1e-6  # the spool [1]
+                act_steps[adr + 1] = 1e-3  # its rate [1/s]
             if b.rotor is not None:  # a folded vane's rotor [rad], [rad/s]
-                act_steps[b.member.act_adr + ROTOR_POSITION] = 1e-7
-                act_steps[b.member.act_adr + ROTOR_RATE] = 1e-5
+                act_steps[adr + b.rotor_offset] = 1e-7
+                act_steps[adr + b.rotor_offset + 1] = 1e-5
         self._act_steps = act_steps
 
     def state(self) -> np.ndarray:

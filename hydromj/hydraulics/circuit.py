@@ -1,14 +1,16 @@
-"""A hydraulic circuit's right-hand side: one supply shared by branches of a spool valve and
-a cylinder (:mod:`.spool_valve`, :mod:`.cylinder`, :mod:`.supply`; layout in
-:mod:`.circuit_layout`). Every valve draws from the same supply pressure, so two cylinders
-moving at once see it sag. Each cylinder's extension and its rate are inputs (the mechanics
-belong to MuJoCo, or to a reference's masses); the chambers follow
+"""A hydraulic circuit's right-hand side: one supply shared by branches of a valve (a spool
+valve, :mod:`.spool_valve`, or the elbow's jet pipe with its lines, :mod:`.truth_model`) and
+a cylinder or vane (:mod:`.cylinder`, :mod:`.supply`; layout in :mod:`.circuit_layout`).
+Every valve draws from the same supply pressure, so two cylinders moving at once see it sag.
+Each cylinder's extension and its rate are inputs (the mechanics belong to MuJoCo, or to a
+reference's masses); the chambers follow
 ``(V / beta_e) dP/dt = net inflow - A dx/dt``, the supply ``C(P_s) dP_s/dt = Q_pump - Q_relief
 - sum of what the valves draw`` (held when ideal).
 
 :func:`circuit_powers` splits the power the supply delivers (pressures above tank) into what
-the valves, the piston seals, the relief valve and the pump's own leakage turn into heat, the
-work on the rods and what the oil and gas store: they sum exactly, term by term, to the
+the valves (a jet pipe's lines' drag included), the piston seals, the relief valve and the
+pump's own leakage turn into heat, the work on the rods and what the oil, the gas and a jet
+pipe's lines store: they sum exactly, term by term, to the
 pump's power.
 """
 
@@ -34,10 +36,8 @@ from hydromj.hydraulics.circuit_layout import (
     B_VALVE_WN,
     B_VALVE_ZETA,
     B_VISCOUS,
-    CAP_PRESSURE,
     EXTENSION,
     EXTENSION_RATE,
-    ROD_PRESSURE,
     S_AIR,
     S_BULK,
     S_IDEAL,
@@ -49,7 +49,11 @@ from hydromj.hydraulics.circuit_layout import (
     SUPPLY_PRESSURE,
     VALVE_CURRENT,
     branch_count,
+    branch_states,
+    cap_index,
     input_base,
+    is_jet_pipe,
+    jet_params,
     param_base,
     state_base,
 )
@@ -61,6 +65,15 @@ from hydromj.hydraulics.cylinder import (
 )
 from hydromj.hydraulics.fluid import bulk_modulus
 from hydromj.hydraulics.jit import jitable
+from hydromj.hydraulics.layout import (
+    LINE1_FLOW,
+    LINE2_FLOW,
+    P_LINE_I,
+    P_LINE_R,
+    P_VPORT,
+    PORT1_PRESSURE,
+    PORT2_PRESSURE,
+)
 from hydromj.hydraulics.spool_valve import spool_acceleration, valve_flows
 from hydromj.hydraulics.supply import (
     displacement_flow,
@@ -69,6 +82,7 @@ from hydromj.hydraulics.supply import (
     relief_flow,
     supply_capacitance,
 )
+from hydromj.hydraulics.truth_model import orifice_flows, valve_line_rhs
 
 # Terms of circuit_powers [W].
 POWER_PUMP = 0  # (P_s - P_R) times the pump's displaced flow: what the supply delivers
@@ -101,14 +115,14 @@ def supply_pressure(y: np.ndarray, p: np.ndarray) -> float:
 def branch_flows(
     y: np.ndarray, p: np.ndarray, branch: int
 ) -> tuple[float, float, float, float, float]:
-    """Branch ``branch``'s flows [m^3/s]: its valve's P to A, A to T, P to B, B to T, and the
-    leakage across its piston from cap to rod side."""
-    sb = state_base(branch)
+    """Spool branch ``branch``'s flows [m^3/s]: its valve's P to A, A to T, P to B, B to T,
+    and the leakage across its piston from cap to rod side."""
+    cap_i = cap_index(p, branch)
     pb = param_base(branch)
-    cap = y[sb + CAP_PRESSURE]
-    rod = y[sb + ROD_PRESSURE]
+    cap = y[cap_i]
+    rod = y[cap_i + 1]
     p_to_a, a_to_t, p_to_b, b_to_t = valve_flows(
-        y[sb + SPOOL_POSITION],
+        y[state_base(p, branch) + SPOOL_POSITION],
         supply_pressure(y, p),
         p[S_RETURN],
         cap,
@@ -118,7 +132,39 @@ def branch_flows(
         p[pb + B_LAND_LEAK],
         p[S_PLAM],
     )
-    return p_to_a, a_to_t, p_to_b, b_to_t, p[pb + B_PISTON_LEAK] * (cap - rod)
+    return p_to_a, a_to_t, p_to_b, b_to_t, piston_leak(y, p, branch)
+
+
+@jitable
+def piston_leak(y: np.ndarray, p: np.ndarray, branch: int) -> float:
+    """The leakage across branch ``branch``'s piston (or vane), cap to rod side [m^3/s]."""
+    cap_i = cap_index(p, branch)
+    return p[param_base(branch) + B_PISTON_LEAK] * (y[cap_i] - y[cap_i + 1])
+
+
+@jitable
+def jet_orifice_flows(
+    y: np.ndarray, p: np.ndarray, branch: int
+) -> tuple[float, float, float, float]:
+    """Jet-pipe branch ``branch``'s four orifice flows [m^3/s] at the circuit's supply
+    pressure (:func:`~.truth_model.orifice_flows`: supply to port 1, port 1 to return,
+    supply to port 2, port 2 to return)."""
+    sb = state_base(p, branch)
+    return orifice_flows(
+        y[sb : sb + branch_states(p, branch)], supply_pressure(y, p), jet_params(p, branch)
+    )
+
+
+@jitable
+def branch_inflows(y: np.ndarray, p: np.ndarray, branch: int) -> tuple[float, float, float]:
+    """What branch ``branch``'s valve sends into the cap and the rod side [m^3/s] (a jet
+    pipe's: its lines'), and what it draws from supply [m^3/s]."""
+    if is_jet_pipe(p, branch):
+        sb = state_base(p, branch)
+        g1, _, g2, _ = jet_orifice_flows(y, p, branch)
+        return y[sb + LINE1_FLOW], y[sb + LINE2_FLOW], g1 + g2
+    p_to_a, a_to_t, p_to_b, b_to_t, _ = branch_flows(y, p, branch)
+    return p_to_a - a_to_t, p_to_b - b_to_t, p_to_a + p_to_b
 
 
 @jitable
@@ -139,35 +185,48 @@ def branch_volumes(u: np.ndarray, p: np.ndarray, branch: int) -> tuple[float, fl
 def circuit_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """Write dy/dt of the circuit's state into ``out`` (units of ``y`` per second)."""
     drawn = 0.0
+    supply = supply_pressure(y, p)
     for k in range(branch_count(p)):
-        sb = state_base(k)
+        sb = state_base(p, k)
         pb = param_base(k)
         ib = input_base(k)
-        out[sb + SPOOL_POSITION] = y[sb + SPOOL_VELOCITY]
-        out[sb + SPOOL_VELOCITY] = spool_acceleration(
-            y[sb + SPOOL_POSITION],
-            y[sb + SPOOL_VELOCITY],
-            u[ib + VALVE_CURRENT],
-            p[pb + B_RATED_CURRENT],
-            p[pb + B_VALVE_WN],
-            p[pb + B_VALVE_ZETA],
-        )
-        p_to_a, a_to_t, p_to_b, b_to_t, leak = branch_flows(y, p, k)
+        if is_jet_pipe(p, k):
+            size = branch_states(p, k)
+            valve_line_rhs(
+                y[sb : sb + size],
+                u[ib + VALVE_CURRENT],
+                supply,
+                jet_params(p, k),
+                out[sb : sb + size],
+            )
+        else:
+            out[sb + SPOOL_POSITION] = y[sb + SPOOL_VELOCITY]
+            out[sb + SPOOL_VELOCITY] = spool_acceleration(
+                y[sb + SPOOL_POSITION],
+                y[sb + SPOOL_VELOCITY],
+                u[ib + VALVE_CURRENT],
+                p[pb + B_RATED_CURRENT],
+                p[pb + B_VALVE_WN],
+                p[pb + B_VALVE_ZETA],
+            )
+        into_cap, into_rod, draw = branch_inflows(y, p, k)
+        leak = piston_leak(y, p, k)
         cap_volume, rod_volume = branch_volumes(u, p, k)
         rate = u[ib + EXTENSION_RATE]
-        cap = y[sb + CAP_PRESSURE]
-        rod = y[sb + ROD_PRESSURE]
-        out[sb + CAP_PRESSURE] = (
+        cap_i = cap_index(p, k)
+        cap = y[cap_i]
+        rod = y[cap_i + 1]
+        out[cap_i] = (
             bulk_modulus(cap, p[S_BULK], p[S_AIR])
             / cap_volume
-            * (p_to_a - a_to_t - leak - p[pb + B_CAP_AREA] * rate)
+            * (into_cap - leak - p[pb + B_CAP_AREA] * rate)
         )
-        out[sb + ROD_PRESSURE] = (
+        out[cap_i + 1] = (
             bulk_modulus(rod, p[S_BULK], p[S_AIR])
             / rod_volume
-            * (p_to_b - b_to_t + leak + p[pb + B_ROD_AREA] * rate)
+            * (into_rod + leak + p[pb + B_ROD_AREA] * rate)
         )
-        drawn += p_to_a + p_to_b
+        drawn += draw
     supply = y[SUPPLY_PRESSURE]
     if p[S_IDEAL] > 0.0:
         out[SUPPLY_PRESSURE] = 0.0
@@ -180,11 +239,11 @@ def circuit_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) ->
 @jitable
 def rod_force(y: np.ndarray, u: np.ndarray, p: np.ndarray, branch: int) -> float:
     """The force on branch ``branch``'s rod, pushing it out [N] (:func:`branch_force`)."""
-    sb = state_base(branch)
+    cap_i = cap_index(p, branch)
     ib = input_base(branch)
     return branch_force(
-        y[sb + CAP_PRESSURE],
-        y[sb + ROD_PRESSURE],
+        y[cap_i],
+        y[cap_i + 1],
         u[ib + EXTENSION],
         u[ib + EXTENSION_RATE],
         p,
@@ -227,29 +286,41 @@ def circuit_powers(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray)
     work = 0.0
     stored = 0.0
     for k in range(branch_count(p)):
-        sb = state_base(k)
+        sb = state_base(p, k)
         pb = param_base(k)
-        cap = y[sb + CAP_PRESSURE] - tank
-        rod = y[sb + ROD_PRESSURE] - tank
-        p_to_a, a_to_t, p_to_b, b_to_t, leak = branch_flows(y, p, k)
-        drawn += p_to_a + p_to_b
-        valves += (supply - cap) * p_to_a + cap * a_to_t + (supply - rod) * p_to_b + rod * b_to_t
+        cap_i = cap_index(p, k)
+        cap = y[cap_i] - tank
+        rod = y[cap_i + 1] - tank
+        leak = piston_leak(y, p, k)
+        if is_jet_pipe(p, k):  # the orifices, then the lines' drag and what ports and lines hold
+            jet = jet_params(p, k)
+            g1, g4, g2, g3 = jet_orifice_flows(y, p, k)
+            port1 = y[sb + PORT1_PRESSURE] - tank
+            port2 = y[sb + PORT2_PRESSURE] - tank
+            line1 = y[sb + LINE1_FLOW]
+            line2 = y[sb + LINE2_FLOW]
+            drawn += g1 + g2
+            valves += (supply - port1) * g1 + port1 * g4 + (supply - port2) * g2 + port2 * g3
+            valves += jet[P_LINE_R] * (line1 * line1 + line2 * line2)
+            for port, at in ((port1, sb + PORT1_PRESSURE), (port2, sb + PORT2_PRESSURE)):
+                stored += port * jet[P_VPORT] / bulk_modulus(y[at], p[S_BULK], p[S_AIR]) * rates[at]
+            stored += jet[P_LINE_I] * (
+                line1 * rates[sb + LINE1_FLOW] + line2 * rates[sb + LINE2_FLOW]
+            )
+        else:
+            p_to_a, a_to_t, p_to_b, b_to_t, _ = branch_flows(y, p, k)
+            drawn += p_to_a + p_to_b
+            valves += (
+                (supply - cap) * p_to_a + cap * a_to_t + (supply - rod) * p_to_b + rod * b_to_t
+            )
         pistons += (cap - rod) * leak
         work += (cap * p[pb + B_CAP_AREA] - rod * p[pb + B_ROD_AREA]) * u[
             input_base(k) + EXTENSION_RATE
         ]
         cap_volume, rod_volume = branch_volumes(u, p, k)
+        stored += cap * cap_volume / bulk_modulus(y[cap_i], p[S_BULK], p[S_AIR]) * rates[cap_i]
         stored += (
-            cap
-            * cap_volume
-            / bulk_modulus(y[sb + CAP_PRESSURE], p[S_BULK], p[S_AIR])
-            * (rates[sb + CAP_PRESSURE])
-        )
-        stored += (
-            rod
-            * rod_volume
-            / bulk_modulus(y[sb + ROD_PRESSURE], p[S_BULK], p[S_AIR])
-            * (rates[sb + ROD_PRESSURE])
+            rod * rod_volume / bulk_modulus(y[cap_i + 1], p[S_BULK], p[S_AIR]) * rates[cap_i + 1]
         )
     if p[S_IDEAL] > 0.0:
         out[POWER_PUMP] = supply * drawn

@@ -8,7 +8,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydromj.hydraulics.circuit import branch_flows, circuit_rhs, supply_pressure
+from hydromj.hydraulics.circuit import (
+    branch_flows,
+    branch_inflows,
+    circuit_rhs,
+    piston_leak,
+    supply_pressure,
+)
 from hydromj.hydraulics.circuit_layout import (
     B_CAP_AREA,
     B_CAP_DEAD,
@@ -21,10 +27,8 @@ from hydromj.hydraulics.circuit_layout import (
     B_STROKE,
     B_VALVE_WN,
     B_VALVE_ZETA,
-    CAP_PRESSURE,
     EXTENSION,
     EXTENSION_RATE,
-    ROD_PRESSURE,
     S_ACC_EXPONENT,
     S_ACC_PRECHARGE,
     S_ACC_VOLUME,
@@ -43,10 +47,15 @@ from hydromj.hydraulics.circuit_layout import (
     SPOOL_POSITION,
     SPOOL_VELOCITY,
     SUPPLY_PRESSURE,
+    VALVE_CURRENT,
     branch_count,
+    branch_states,
+    cap_index,
     circuit_size,
     input_base,
     is_folded,
+    is_jet_pipe,
+    jet_params,
     param_base,
     rotor_slot,
     state_base,
@@ -60,8 +69,17 @@ from hydromj.hydraulics.fluid import (
     orifice_root_slope,
 )
 from hydromj.hydraulics.jit import jitable
+from hydromj.hydraulics.layout import (
+    LINE1_FLOW,
+    LINE2_FLOW,
+    P_VPORT,
+    PORT1_PRESSURE,
+    PORT2_PRESSURE,
+    TIP_POSITION,
+)
 from hydromj.hydraulics.spool_valve import land_openings
 from hydromj.hydraulics.supply import gas_volume, pump_flow, relief_flow, supply_capacitance
+from hydromj.hydraulics.truth_model import orifice_flows, supply_draw_slopes, valve_line_jacobian
 
 
 @jitable
@@ -69,7 +87,7 @@ def chamber_inputs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray)
     """The inputs the chambers see, into ``out``: ``u`` with each extension the block's and,
     for a folded vane, its rotor's rate (``u``'s is its link's)."""
     out[:] = u
-    size = circuit_size(branch_count(p))
+    size = circuit_size(p)
     for k in range(branch_count(p)):
         out[input_base(k) + EXTENSION] = y[size + k]
         if is_folded(p, k):
@@ -82,7 +100,7 @@ def circuit_block_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarr
     are ignored) and each extension's rate, ``u``'s; a folded vane's rotor
     (:func:`~.circuit_rotor.rotor_acceleration`) and its link, moving at ``u``'s rate."""
     n = branch_count(p)
-    size = circuit_size(n)
+    size = circuit_size(p)
     inputs = np.empty(len(u))
     chamber_inputs(y, u, p, inputs)
     for k in range(n):
@@ -90,10 +108,10 @@ def circuit_block_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarr
         out[size + k] = inputs[ib + EXTENSION_RATE]
         if is_folded(p, k):
             slot = rotor_slot(p, k)
-            sb = state_base(k)
+            cap_i = cap_index(p, k)
             out[slot] = rotor_acceleration(
-                y[sb + CAP_PRESSURE],
-                y[sb + ROD_PRESSURE],
+                y[cap_i],
+                y[cap_i + 1],
                 y[size + k],
                 y[slot],
                 y[slot + 1],
@@ -123,40 +141,26 @@ def circuit_block_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.
     its pre-charge, the compensator's band), the slope of the side the state is on."""
     out[:, :] = 0.0
     n = branch_count(p)
-    size = circuit_size(n)
+    size = circuit_size(p)
     supply = supply_pressure(y, p)
-    tank = p[S_RETURN]
-    lam = p[S_PLAM]
     bulk, air = p[S_BULK], p[S_AIR]
     ideal = p[S_IDEAL] > 0.0
     capacitance = 1.0 if ideal else supply_capacitance(supply, p)
     net_supply = 0.0 if ideal else pump_flow(supply, p) - relief_flow(supply, p)
     d_net_supply = 0.0
     for k in range(n):
-        sb = state_base(k)
         pb = param_base(k)
         ib = input_base(k)
-        wn = p[pb + B_VALVE_WN]
-        out[sb + SPOOL_POSITION, sb + SPOOL_VELOCITY] = 1.0
-        out[sb + SPOOL_VELOCITY, sb + SPOOL_POSITION] = -wn * wn
-        out[sb + SPOOL_VELOCITY, sb + SPOOL_VELOCITY] = -2.0 * p[pb + B_VALVE_ZETA] * wn
-        spool = y[sb + SPOOL_POSITION]
-        cap = y[sb + CAP_PRESSURE]
-        rod = y[sb + ROD_PRESSURE]
-        gain = p[pb + B_FLOW_GAIN]
-        leak = p[pb + B_LAND_LEAK]
-        forward, reverse = land_openings(spool, p[pb + B_LAP])
-        d_forward, d_reverse = _opening_slopes(spool, p[pb + B_LAP])
-        # each land's flow: its slopes in the spool and in its upstream pressure
-        pa_s = gain * d_forward * orifice_root(supply - cap, lam)
-        pa_p = gain * forward * orifice_root_slope(supply - cap, lam) + leak
-        at_s = gain * d_reverse * orifice_root(cap - tank, lam)
-        at_p = gain * reverse * orifice_root_slope(cap - tank, lam) + leak
-        pb_s = gain * d_reverse * orifice_root(supply - rod, lam)
-        pb_p = gain * reverse * orifice_root_slope(supply - rod, lam) + leak
-        bt_s = gain * d_forward * orifice_root(rod - tank, lam)
-        bt_p = gain * forward * orifice_root_slope(rod - tank, lam) + leak
-        p_to_a, a_to_t, p_to_b, b_to_t, piston = branch_flows(y, p, k)
+        row1 = cap_index(p, k)
+        row2 = row1 + 1
+        cap = y[row1]
+        rod = y[row2]
+        if is_jet_pipe(p, k):
+            d_in1, d_in2, draw = _jet_slopes(y, u, p, k, supply, capacitance, ideal, out)
+        else:
+            d_in1, d_in2, draw = _spool_slopes(y, p, k, supply, capacitance, ideal, out)
+        into_cap, into_rod, _ = branch_inflows(y, p, k)
+        piston = piston_leak(y, p, k)
         seal = p[pb + B_PISTON_LEAK]
         folded = is_folded(p, k)
         slot = rotor_slot(p, k) if folded else -1
@@ -168,20 +172,23 @@ def circuit_block_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.
         )
         beta1 = bulk_modulus(cap, bulk, air)
         beta2 = bulk_modulus(rod, bulk, air)
-        net1 = p_to_a - a_to_t - piston - cap_area * rate
-        net2 = p_to_b - b_to_t + piston + rod_area * rate
-        row1, row2 = sb + CAP_PRESSURE, sb + ROD_PRESSURE
+        net1 = into_cap - piston - cap_area * rate
+        net2 = into_rod + piston + rod_area * rate
+        # the chambers' rows: d_in1 and d_in2 hold d(inflow)/dy of the valve's side
+        for j in range(len(y)):
+            if d_in1[j] != 0.0:
+                out[row1, j] = beta1 * d_in1[j] / cap_volume
+            if d_in2[j] != 0.0:
+                out[row2, j] = beta2 * d_in2[j] / rod_volume
         out[row1, row1] = (
-            bulk_modulus_slope(cap, bulk, air) * net1 + beta1 * (-pa_p - at_p - seal)
+            bulk_modulus_slope(cap, bulk, air) * net1 + beta1 * (d_in1[row1] - seal)
         ) / cap_volume
-        out[row1, row2] = beta1 * seal / cap_volume
-        out[row1, sb + SPOOL_POSITION] = beta1 * (pa_s - at_s) / cap_volume
+        out[row1, row2] = beta1 * (d_in1[row2] + seal) / cap_volume
         out[row1, size + k] = -beta1 * net1 * cap_area / (cap_volume * cap_volume)
         out[row2, row2] = (
-            bulk_modulus_slope(rod, bulk, air) * net2 + beta2 * (-pb_p - bt_p - seal)
+            bulk_modulus_slope(rod, bulk, air) * net2 + beta2 * (d_in2[row2] - seal)
         ) / rod_volume
-        out[row2, row1] = beta2 * seal / rod_volume
-        out[row2, sb + SPOOL_POSITION] = beta2 * (pb_s - bt_s) / rod_volume
+        out[row2, row1] = beta2 * (d_in2[row1] + seal) / rod_volume
         out[row2, size + k] = beta2 * net2 * rod_area / (rod_volume * rod_volume)
         if folded:  # the displaced flows follow the rotor, the rotor the chambers and shaft
             out[row1, slot] = -beta1 * cap_area / cap_volume
@@ -193,20 +200,111 @@ def circuit_block_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.
             out[slot, size + k] = d_x
             out[slot, slot] = d_v
             out[slot, slot + 1] = d_link
-        if not ideal:  # an ideal supply's pressure is its setting, not a state
-            out[row1, SUPPLY_PRESSURE] = beta1 * pa_p / cap_volume
-            out[row2, SUPPLY_PRESSURE] = beta2 * pb_p / rod_volume
-            net_supply -= p_to_a + p_to_b
-            d_net_supply -= pa_p + pb_p
-            out[SUPPLY_PRESSURE, sb + SPOOL_POSITION] = -(pa_s + pb_s) / capacitance
-            out[SUPPLY_PRESSURE, row1] = pa_p / capacitance
-            out[SUPPLY_PRESSURE, row2] = pb_p / capacitance
+        if not ideal:
+            net_supply -= draw
+            d_net_supply -= out[SUPPLY_PRESSURE, SUPPLY_PRESSURE]
+            out[SUPPLY_PRESSURE, SUPPLY_PRESSURE] = 0.0
     if not ideal:
         d_net_supply += _supply_slope(supply, p)
         out[SUPPLY_PRESSURE, SUPPLY_PRESSURE] = (
             d_net_supply / capacitance
             - net_supply * _capacitance_slope(supply, p) / (capacitance * capacitance)
         )
+
+
+@jitable
+def _spool_slopes(
+    y: np.ndarray,
+    p: np.ndarray,
+    k: int,
+    supply: float,
+    capacitance: float,
+    ideal: bool,
+    out: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """A spool branch's part of the Jacobian: its spool's rows into ``out``, the supply
+    row's entries in its states (the supply's own slope in ``out[0, 0]``, for the caller to
+    collect), and d(inflow)/dy of its cap and rod sides, and the flow it draws [m^3/s]."""
+    sb = state_base(p, k)
+    pb = param_base(k)
+    row1 = cap_index(p, k)
+    row2 = row1 + 1
+    tank = p[S_RETURN]
+    lam = p[S_PLAM]
+    wn = p[pb + B_VALVE_WN]
+    out[sb + SPOOL_POSITION, sb + SPOOL_VELOCITY] = 1.0
+    out[sb + SPOOL_VELOCITY, sb + SPOOL_POSITION] = -wn * wn
+    out[sb + SPOOL_VELOCITY, sb + SPOOL_VELOCITY] = -2.0 * p[pb + B_VALVE_ZETA] * wn
+    spool = y[sb + SPOOL_POSITION]
+    cap = y[row1]
+    rod = y[row2]
+    gain = p[pb + B_FLOW_GAIN]
+    leak = p[pb + B_LAND_LEAK]
+    forward, reverse = land_openings(spool, p[pb + B_LAP])
+    d_forward, d_reverse = _opening_slopes(spool, p[pb + B_LAP])
+    # each land's flow: its slopes in the spool and in its upstream pressure
+    pa_s = gain * d_forward * orifice_root(supply - cap, lam)
+    pa_p = gain * forward * orifice_root_slope(supply - cap, lam) + leak
+    at_s = gain * d_reverse * orifice_root(cap - tank, lam)
+    at_p = gain * reverse * orifice_root_slope(cap - tank, lam) + leak
+    pb_s = gain * d_reverse * orifice_root(supply - rod, lam)
+    pb_p = gain * reverse * orifice_root_slope(supply - rod, lam) + leak
+    bt_s = gain * d_forward * orifice_root(rod - tank, lam)
+    bt_p = gain * forward * orifice_root_slope(rod - tank, lam) + leak
+    p_to_a, _, p_to_b, _, _ = branch_flows(y, p, k)
+    d_in1 = np.zeros(len(y))
+    d_in2 = np.zeros(len(y))
+    d_in1[row1] = -pa_p - at_p
+    d_in1[sb + SPOOL_POSITION] = pa_s - at_s
+    d_in2[row2] = -pb_p - bt_p
+    d_in2[sb + SPOOL_POSITION] = pb_s - bt_s
+    if not ideal:  # an ideal supply's pressure is its setting, not a state
+        d_in1[SUPPLY_PRESSURE] = pa_p
+        d_in2[SUPPLY_PRESSURE] = pb_p
+        out[SUPPLY_PRESSURE, SUPPLY_PRESSURE] = pa_p + pb_p
+        out[SUPPLY_PRESSURE, sb + SPOOL_POSITION] = -(pa_s + pb_s) / capacitance
+        out[SUPPLY_PRESSURE, row1] = pa_p / capacitance
+        out[SUPPLY_PRESSURE, row2] = pb_p / capacitance
+    return d_in1, d_in2, p_to_a + p_to_b
+
+
+@jitable
+def _jet_slopes(
+    y: np.ndarray,
+    u: np.ndarray,
+    p: np.ndarray,
+    k: int,
+    supply: float,
+    capacitance: float,
+    ideal: bool,
+    out: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """A jet-pipe branch's part of the Jacobian, as :func:`_spool_slopes`: its torque
+    motor's, tip's, ports' and lines' rows (:func:`~.truth_model.valve_line_jacobian`), the
+    ports' slopes in the supply pressure; its lines feed the chambers."""
+    sb = state_base(p, k)
+    size = branch_states(p, k)
+    jet = jet_params(p, k)
+    states = y[sb : sb + size]
+    valve_line_jacobian(
+        states, u[input_base(k) + VALVE_CURRENT], supply, jet, out[sb : sb + size, sb : sb + size]
+    )
+    g1, _, g2, _ = orifice_flows(states, supply, jet)
+    d_in1 = np.zeros(len(y))
+    d_in2 = np.zeros(len(y))
+    d_in1[sb + LINE1_FLOW] = 1.0
+    d_in2[sb + LINE2_FLOW] = 1.0
+    if not ideal:
+        d_tip, d_port1, d_port2, d_supply1, d_supply2 = supply_draw_slopes(states, supply, jet)
+        for port, d_supply in ((PORT1_PRESSURE, d_supply1), (PORT2_PRESSURE, d_supply2)):
+            out[sb + port, SUPPLY_PRESSURE] = (
+                bulk_modulus(y[sb + port], p[S_BULK], p[S_AIR]) * d_supply / jet[P_VPORT]
+            )
+        out[SUPPLY_PRESSURE, SUPPLY_PRESSURE] = d_supply1 + d_supply2
+        out[SUPPLY_PRESSURE, sb + TIP_POSITION] = -d_tip / capacitance
+        out[SUPPLY_PRESSURE, sb + PORT1_PRESSURE] = -d_port1 / capacitance
+        out[SUPPLY_PRESSURE, sb + PORT2_PRESSURE] = -d_port2 / capacitance
+    return d_in1, d_in2, g1 + g2
 
 
 @jitable

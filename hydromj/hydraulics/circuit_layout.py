@@ -1,11 +1,15 @@
 """Index layout of a hydraulic circuit's state, inputs and packed parameters.
 
 A circuit is one supply (:class:`~hydromj.circuit_params.SupplyParams`) and any number of
-*branches*, each a 4-way spool valve driving a double-acting cylinder. Flat float64 arrays,
+*branches*, each a valve (a 4-way spool valve, or the elbow's jet-pipe servovalve with its
+torque motor, ports and lines) driving a double-acting cylinder or a vane. Flat float64 arrays,
 as the elbow's :mod:`~hydromj.hydraulics.layout`, so SciPy, the callbacks and numba all run
 the same right-hand side.
 
-- state: the supply pressure, then each branch's four states; inside the implicit block
+- state: the supply pressure, then each branch's states: a spool branch's four (spool
+  position and rate, cap and rod pressures), a jet-pipe branch's nine (the elbow's
+  :mod:`.layout`: torque motor, tip, ports, lines, then the cap and rod sides as its two
+  chambers); inside the implicit block
   (:mod:`.circuit_block`) each cylinder's extension follows, moving at its step-start rate;
   then, for each *folded* vane (its rotor and shaft in the block, :mod:`.circuit_rotor`), the
   rotor's rate and the link's position: a folded branch's extension slot is its rotor's;
@@ -13,8 +17,8 @@ the same right-hand side.
   folded vane's: its link's);
 - parameters: the supply's block, then each branch's block.
 
-A folded vane's MuJoCo activation is its four states and then its rotor's position and rate
-(:data:`FOLDED_BRANCH_STATES`).
+A folded vane's MuJoCo activation is its branch's states and then its rotor's position and
+rate (:func:`activation_size`).
 """
 
 from __future__ import annotations
@@ -23,21 +27,36 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
+from hydromj.circuit_params import (
+    CylinderParams,
+    JetPipeValveParams,
+    SpoolValveParams,
+    SupplyParams,
+    VaneParams,
+)
+from hydromj.hydraulics import layout
 from hydromj.hydraulics.jit import jitable
+from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, N_PARAMS, N_STATES
 from hydromj.params import RotorParams
 
 # State.
 SUPPLY_PRESSURE = 0  # P_s, the supply node (pump outlet, line, accumulator) [Pa]
 BRANCH_STATES = 4
-SPOOL_POSITION = 0  # per branch: spool position, share of its full stroke [1]
+"""A spool branch's states."""
+SPOOL_POSITION = 0  # per spool branch: spool position, share of its full stroke [1]
 SPOOL_VELOCITY = 1  # [1/s]
-CAP_PRESSURE = 2  # cylinder chamber 1, cap side [Pa]
-ROD_PRESSURE = 3  # chamber 2, rod side [Pa]
+SPOOL_CAP_PRESSURE = 2  # cylinder chamber 1, cap side [Pa]
+SPOOL_ROD_PRESSURE = 3  # chamber 2, rod side [Pa]
+SPOOL_ROTOR_POSITION = 4  # a folded vane's activation on a spool valve: its rotor [rad]
+SPOOL_ROTOR_RATE = 5  # [rad/s]
 BRANCH_STATE_NAMES = ("spool_position", "spool_velocity_1_s", "cap_pressure_pa", "rod_pressure_pa")
-ROTOR_POSITION = 4  # a folded vane's activation: its rotor's angle from the travel's end [rad]
-ROTOR_RATE = 5  # [rad/s]
-FOLDED_BRANCH_STATES = 6
+JET_BRANCH_STATES = N_STATES
+"""A jet-pipe branch's states: the elbow's nine (:data:`~.layout.STATE_NAMES`), its two
+chambers the actuator's cap and rod sides."""
+JET_CAP = CHAMBER1_PRESSURE
+ROTOR_STATES = 2
+"""A folded vane's activation after its branch's states: its rotor's angle from the
+travel's end [rad] and rate [rad/s]."""
 
 # Inputs, per branch.
 BRANCH_INPUTS = 3
@@ -95,8 +114,25 @@ N_SUPPLY_PARAMS = 18
     B_ROTOR_DAMPING,  # the rotor's own drag [N·m·s/rad]
     B_SHAFT_STIFFNESS,  # K_s [N·m/rad]
     B_SHAFT_DAMPING,  # c_s [N·m·s/rad]
-) = range(22)
-N_BRANCH_PARAMS = 22
+    B_VALVE_KIND,  # VALVE_SPOOL or VALVE_JET_PIPE
+) = range(23)
+B_JET = 23
+"""A jet-pipe branch's valve and lines, packed as the elbow's (:mod:`.layout`'s ``P_*``)."""
+N_BRANCH_PARAMS = B_JET + N_PARAMS
+VALVE_SPOOL = 0.0
+VALVE_JET_PIPE = 1.0
+
+
+def valve_states(valve_kind: str) -> int:
+    """How many states a branch of a valve of ``valve_kind`` (``"spool"`` or
+    ``"jet_pipe"``) has."""
+    return JET_BRANCH_STATES if valve_kind == "jet_pipe" else BRANCH_STATES
+
+
+def valve_cap_offset(valve_kind: str) -> int:
+    """Where a branch of a valve of ``valve_kind`` holds its cap-side pressure among its
+    states (its rod side's next)."""
+    return JET_CAP if valve_kind == "jet_pipe" else SPOOL_CAP_PRESSURE
 
 
 @jitable
@@ -106,9 +142,52 @@ def branch_count(p: np.ndarray) -> int:
 
 
 @jitable
-def state_base(branch: int) -> int:
+def is_jet_pipe(p: np.ndarray, branch: int) -> bool:
+    """Whether branch ``branch``'s valve is a jet pipe (else a spool valve)."""
+    return p[param_base(branch) + B_VALVE_KIND] == VALVE_JET_PIPE
+
+
+@jitable
+def branch_states(p: np.ndarray, branch: int) -> int:
+    """How many states branch ``branch`` has: :data:`BRANCH_STATES` or
+    :data:`JET_BRANCH_STATES`."""
+    return JET_BRANCH_STATES if is_jet_pipe(p, branch) else BRANCH_STATES
+
+
+@jitable
+def cap_offset(p: np.ndarray, branch: int) -> int:
+    """Where branch ``branch``'s cap-side pressure sits among its states (its rod side's
+    next)."""
+    return JET_CAP if is_jet_pipe(p, branch) else SPOOL_CAP_PRESSURE
+
+
+@jitable
+def activation_size(p: np.ndarray, branch: int) -> int:
+    """Branch ``branch``'s MuJoCo activation: its states and, folded, its rotor's two."""
+    return branch_states(p, branch) + (ROTOR_STATES if is_folded(p, branch) else 0)
+
+
+@jitable
+def state_base(p: np.ndarray, branch: int) -> int:
     """Where branch ``branch``'s states start in the circuit's state."""
-    return 1 + BRANCH_STATES * branch
+    base = 1
+    for k in range(branch):
+        base += branch_states(p, k)
+    return base
+
+
+@jitable
+def cap_index(p: np.ndarray, branch: int) -> int:
+    """Where branch ``branch``'s cap-side pressure sits in the circuit's state (its rod
+    side's next)."""
+    return state_base(p, branch) + cap_offset(p, branch)
+
+
+@jitable
+def jet_params(p: np.ndarray, branch: int) -> np.ndarray:
+    """A jet-pipe branch's valve and lines, as the elbow's packed parameters (a view)."""
+    start = param_base(branch) + B_JET
+    return p[start : start + N_PARAMS]
 
 
 @jitable
@@ -124,9 +203,9 @@ def input_base(branch: int) -> int:
 
 
 @jitable
-def circuit_size(branches: int) -> int:
-    """The number of states of a circuit of ``branches`` branches."""
-    return 1 + BRANCH_STATES * branches
+def circuit_size(p: np.ndarray) -> int:
+    """The number of states of the packed circuit ``p``."""
+    return state_base(p, branch_count(p))
 
 
 @jitable
@@ -153,7 +232,7 @@ def rotor_slot(p: np.ndarray, branch: int) -> int:
     for k in range(branch):
         if is_folded(p, k):
             before += 1
-    return circuit_size(n) + n + 2 * before
+    return circuit_size(p) + n + 2 * before
 
 
 @jitable
@@ -161,7 +240,7 @@ def block_size(p: np.ndarray) -> int:
     """The number of states of its implicit block: the circuit's, each extension, and each
     folded branch's rotor rate and link position."""
     n = branch_count(p)
-    return circuit_size(n) + n + 2 * folded_count(p)
+    return circuit_size(p) + n + 2 * folded_count(p)
 
 
 _BRANCH_KEYS = {
@@ -183,7 +262,7 @@ _BRANCH_KEYS = {
 
 def pack_circuit(
     supply: SupplyParams,
-    branches: Sequence[tuple[SpoolValveParams, CylinderParams | VaneParams]],
+    branches: Sequence[tuple[SpoolValveParams | JetPipeValveParams, CylinderParams | VaneParams]],
     rotors: Sequence[RotorParams | None] | None = None,
 ) -> np.ndarray:
     """Flat float64 parameter vector of a circuit (see the ``S_*`` and ``B_*`` indices): the
@@ -215,12 +294,18 @@ def pack_circuit(
     values = head
     for (valve, actuator), rotor in zip(branches, rotors, strict=True):
         block = [0.0] * N_BRANCH_PARAMS
-        block[B_FLOW_GAIN] = valve.flow_gain
-        block[B_LAP] = valve.lap_fraction
-        block[B_LAND_LEAK] = valve.land_leakage_m3_s_pa
-        block[B_VALVE_WN] = valve.natural_frequency_rad_s
-        block[B_VALVE_ZETA] = valve.damping_ratio
         block[B_RATED_CURRENT] = valve.rated_current_a
+        if valve.kind == "jet_pipe":
+            block[B_VALVE_KIND] = VALVE_JET_PIPE
+            block[B_VALVE_WN] = valve.valve_natural_frequency_rad_s
+            block[B_VALVE_ZETA] = valve.valve_damping_ratio
+            block[B_JET : B_JET + N_PARAMS] = jet_pipe_vector(valve, supply)
+        else:
+            block[B_FLOW_GAIN] = valve.flow_gain
+            block[B_LAP] = valve.lap_fraction
+            block[B_LAND_LEAK] = valve.land_leakage_m3_s_pa
+            block[B_VALVE_WN] = valve.natural_frequency_rad_s
+            block[B_VALVE_ZETA] = valve.damping_ratio
         own = actuator.branch_values()
         for key, index in _BRANCH_KEYS.items():
             block[index] = own[key]
@@ -235,20 +320,63 @@ def pack_circuit(
     return np.array(values, dtype=np.float64)
 
 
+def jet_pipe_vector(valve: JetPipeValveParams, supply: SupplyParams) -> list[float]:
+    """A jet-pipe valve's packed parameters in the elbow's layout (:mod:`.layout`), the oil,
+    tank and supply setting the circuit's; the chambers' entries unused (zero): the branch's
+    actuator holds its own."""
+    values = [0.0] * N_PARAMS
+    values[layout.P_SUPPLY] = supply.supply_pressure_pa
+    values[layout.P_RETURN] = supply.return_pressure_pa
+    values[layout.P_BULK] = supply.bulk_modulus_pa
+    values[layout.P_AIR] = supply.entrained_air_fraction
+    values[layout.P_PLAM] = supply.laminar_transition_pa
+    values[layout.P_RHO] = valve.oil_density_kg_m3
+    values[layout.P_CD] = valve.discharge_coefficient
+    values[layout.P_IRATED] = valve.rated_current_a
+    values[layout.P_HYST] = valve.hysteresis_half_width_a
+    values[layout.P_LAG] = valve.torque_motor_lag_s
+    values[layout.P_WN] = valve.valve_natural_frequency_rad_s
+    values[layout.P_ZETA] = valve.valve_damping_ratio
+    values[layout.P_TIPGAIN] = valve.tip_gain_m_per_a
+    values[layout.P_FLOWFORCE] = valve.flow_force_m_per_pa
+    values[layout.P_RADIUS] = valve.jet_radius_m
+    values[layout.P_OFFSET] = valve.receiver_offset_m
+    values[layout.P_SPILL] = valve.spill_ratio
+    values[layout.P_CLEAR] = valve.clearance_area_m2
+    values[layout.P_VPORT] = valve.port_volume_m3
+    values[layout.P_LINE_R] = valve.line_resistance_pa_s_m3
+    values[layout.P_LINE_I] = valve.line_inertance_kg_m4
+    return values
+
+
 @jitable
 def block_scale(p: np.ndarray) -> np.ndarray:
     """Typical magnitude of each state of the circuit's block [its unit], for scaled Newton
     solves: the supply pressure for pressures, the full stroke and one in 10 ms for spools,
-    each cylinder's stroke for its extension, a folded rotor's travel in one second for its
-    rate (a vane turns its travel in seconds) and its travel for its link's position."""
+    a jet pipe's as the elbow's (:func:`~.layout.state_scale`: its rated current, its jet's
+    radius and that at its natural frequency, a line's flow the actuator's area over its
+    stroke in 0.1 s), each cylinder's stroke for its extension, a folded rotor's travel in
+    one second for its rate (a vane turns its travel in seconds) and its travel for its
+    link's position."""
     n = branch_count(p)
     scale = np.full(block_size(p), p[S_SUPPLY])
+    circuit = circuit_size(p)
     for k in range(n):
-        base = state_base(k)
-        stroke = p[param_base(k) + B_STROKE]
-        scale[base + SPOOL_POSITION] = 1.0
-        scale[base + SPOOL_VELOCITY] = 100.0
-        scale[circuit_size(n) + k] = stroke
+        base = state_base(p, k)
+        pb = param_base(k)
+        stroke = p[pb + B_STROKE]
+        if is_jet_pipe(p, k):
+            jet = jet_params(p, k)
+            scale[base + layout.MOTOR_CURRENT] = jet[layout.P_IRATED]
+            scale[base + layout.TIP_POSITION] = jet[layout.P_RADIUS]
+            scale[base + layout.TIP_VELOCITY] = jet[layout.P_RADIUS] * jet[layout.P_WN]
+            flow = p[pb + B_CAP_AREA] * stroke * 10.0
+            scale[base + layout.LINE1_FLOW] = flow
+            scale[base + layout.LINE2_FLOW] = flow
+        else:
+            scale[base + SPOOL_POSITION] = 1.0
+            scale[base + SPOOL_VELOCITY] = 100.0
+        scale[circuit + k] = stroke
         if is_folded(p, k):
             slot = rotor_slot(p, k)
             scale[slot] = stroke

@@ -126,12 +126,25 @@ def deadzone(error: float, half_width: float) -> float:
 @jitable
 def port_flows(y: np.ndarray, p: np.ndarray) -> tuple[float, float]:
     """Net valve flow into port 1 and port 2, ``g1 - g4`` and ``g2 - g3`` [m^3/s]."""
+    g1, g4, g2, g3 = orifice_flows(y, p[P_SUPPLY], p)
+    return g1 - g4, g2 - g3
+
+
+@jitable
+def orifice_flows(
+    y: np.ndarray, supply_pa: float, p: np.ndarray
+) -> tuple[float, float, float, float]:
+    """The four orifices' flows [m^3/s] at supply pressure ``supply_pa`` [Pa]: supply to
+    port 1 (g1), port 1 to return (g4), supply to port 2 (g2), port 2 to return (g3)."""
     a1, a2, a3, a4 = valve_areas(y[TIP_POSITION], p)
     pr1 = y[PORT1_PRESSURE]
     pr2 = y[PORT2_PRESSURE]
-    q1 = orifice_flow(a1, p[P_SUPPLY] - pr1, p) - orifice_flow(a4, pr1 - p[P_RETURN], p)
-    q2 = orifice_flow(a2, p[P_SUPPLY] - pr2, p) - orifice_flow(a3, pr2 - p[P_RETURN], p)
-    return q1, q2
+    return (
+        orifice_flow(a1, supply_pa - pr1, p),
+        orifice_flow(a4, pr1 - p[P_RETURN], p),
+        orifice_flow(a2, supply_pa - pr2, p),
+        orifice_flow(a3, pr2 - p[P_RETURN], p),
+    )
 
 
 @jitable
@@ -151,6 +164,30 @@ def hydraulic_rhs(
 ) -> None:
     """:func:`rhs` with its inputs as numbers: the current [A], the vane's angle [rad] and
     speed [rad/s]."""
+    valve_line_rhs(y, current_a, p[P_SUPPLY], p, out)
+    p1 = y[CHAMBER1_PRESSURE]
+    p2 = y[CHAMBER2_PRESSURE]
+    line1 = y[LINE1_FLOW]
+    line2 = y[LINE2_FLOW]
+    swept = p[P_DV] * vane_angle
+    displaced = p[P_DV] * vane_speed
+    leak = p[P_LEAK] * (p1 - p2)
+    out[CHAMBER1_PRESSURE] = (
+        effective_bulk_modulus(p1, p) / (p[P_VCHAMBER] + swept) * (line1 - displaced - leak)
+    )
+    out[CHAMBER2_PRESSURE] = (
+        effective_bulk_modulus(p2, p) / (p[P_VCHAMBER] - swept) * (line2 + displaced + leak)
+    )
+
+
+@jitable
+def valve_line_rhs(
+    y: np.ndarray, current_a: float, supply_pa: float, p: np.ndarray, out: np.ndarray
+) -> None:
+    """The torque motor's, the tip's, the ports' and the lines' rates (the first seven states
+    of ``out``) at supply pressure ``supply_pa`` [Pa]: what a jet-pipe valve does whatever
+    chambers its lines feed (:data:`CHAMBER1_PRESSURE` and :data:`CHAMBER2_PRESSURE` of
+    ``y``)."""
     current = min(max(current_a, -p[P_IRATED]), p[P_IRATED])  # amplifier limit
     out[MOTOR_CURRENT] = deadzone(current - y[MOTOR_CURRENT], p[P_HYST]) / p[P_LAG]
 
@@ -163,26 +200,16 @@ def hydraulic_rhs(
         wn * wn * (tip_target - y[TIP_POSITION]) - 2.0 * p[P_ZETA] * wn * y[TIP_VELOCITY]
     )
 
-    valve1, valve2 = port_flows(y, p)
+    g1, g4, g2, g3 = orifice_flows(y, supply_pa, p)
     line1 = y[LINE1_FLOW]
     line2 = y[LINE2_FLOW]
-    out[PORT1_PRESSURE] = effective_bulk_modulus(pr1, p) / p[P_VPORT] * (valve1 - line1)
-    out[PORT2_PRESSURE] = effective_bulk_modulus(pr2, p) / p[P_VPORT] * (valve2 - line2)
+    out[PORT1_PRESSURE] = effective_bulk_modulus(pr1, p) / p[P_VPORT] * (g1 - g4 - line1)
+    out[PORT2_PRESSURE] = effective_bulk_modulus(pr2, p) / p[P_VPORT] * (g2 - g3 - line2)
 
     p1 = y[CHAMBER1_PRESSURE]
     p2 = y[CHAMBER2_PRESSURE]
     out[LINE1_FLOW] = (pr1 - p1 - p[P_LINE_R] * line1) / p[P_LINE_I]
     out[LINE2_FLOW] = (pr2 - p2 - p[P_LINE_R] * line2) / p[P_LINE_I]
-
-    swept = p[P_DV] * vane_angle
-    displaced = p[P_DV] * vane_speed
-    leak = p[P_LEAK] * (p1 - p2)
-    out[CHAMBER1_PRESSURE] = (
-        effective_bulk_modulus(p1, p) / (p[P_VCHAMBER] + swept) * (line1 - displaced - leak)
-    )
-    out[CHAMBER2_PRESSURE] = (
-        effective_bulk_modulus(p2, p) / (p[P_VCHAMBER] - swept) * (line2 + displaced + leak)
-    )
 
 
 @jitable
@@ -254,6 +281,27 @@ def hydraulic_jacobian(
     """:func:`rhs_jacobian` with its inputs as numbers (as :func:`hydraulic_rhs`): writes the
     nonzero entries of the first :data:`N_STATES` rows and columns of ``out``, which the caller
     has zeroed."""
+    valve_line_jacobian(y, current_a, p[P_SUPPLY], p, out)
+
+    volume1, volume2, beta1, beta2, flow1, flow2 = chamber_terms(y, vane_angle, vane_speed, p)
+    out[CHAMBER1_PRESSURE, LINE1_FLOW] = beta1 / volume1
+    out[CHAMBER1_PRESSURE, CHAMBER1_PRESSURE] = (
+        _bulk_modulus_slope(y[CHAMBER1_PRESSURE], p) * flow1 - beta1 * p[P_LEAK]
+    ) / volume1
+    out[CHAMBER1_PRESSURE, CHAMBER2_PRESSURE] = beta1 * p[P_LEAK] / volume1
+    out[CHAMBER2_PRESSURE, LINE2_FLOW] = beta2 / volume2
+    out[CHAMBER2_PRESSURE, CHAMBER2_PRESSURE] = (
+        _bulk_modulus_slope(y[CHAMBER2_PRESSURE], p) * flow2 - beta2 * p[P_LEAK]
+    ) / volume2
+    out[CHAMBER2_PRESSURE, CHAMBER1_PRESSURE] = beta2 * p[P_LEAK] / volume2
+
+
+@jitable
+def valve_line_jacobian(
+    y: np.ndarray, current_a: float, supply_pa: float, p: np.ndarray, out: np.ndarray
+) -> None:
+    """d(:func:`valve_line_rhs`)/dy: the nonzero entries of the first seven rows of ``out``
+    (zeroed by the caller), the lines' in the chambers' columns too."""
     current = min(max(current_a, -p[P_IRATED]), p[P_IRATED])
     if abs(current - y[MOTOR_CURRENT]) > p[P_HYST]:
         out[MOTOR_CURRENT, MOTOR_CURRENT] = -1.0 / p[P_LAG]
@@ -271,13 +319,14 @@ def hydraulic_jacobian(
     a1, a2, a3, a4 = valve_areas(tip, p)
     slope1 = _overlap_slope(tip - p[P_OFFSET], p[P_RADIUS])
     slope2 = _overlap_slope(tip + p[P_OFFSET], p[P_RADIUS])
-    valve1, valve2 = port_flows(y, p)
+    g1, g4, g2, g3 = orifice_flows(y, supply_pa, p)
+    valve1, valve2 = g1 - g4, g2 - g3
     for port, line, area_in, area_out, slope, net in (
         (PORT1_PRESSURE, LINE1_FLOW, a1, a4, slope1, valve1),
         (PORT2_PRESSURE, LINE2_FLOW, a2, a3, slope2, valve2),
     ):
         pr = y[port]
-        supply_drop = p[P_SUPPLY] - pr
+        supply_drop = supply_pa - pr
         return_drop = pr - p[P_RETURN]
         # d(net)/d(pr) and d(net)/d(tip): the mouth's uncovered part drains what it loses
         d_pressure = -gain * (
@@ -304,20 +353,29 @@ def hydraulic_jacobian(
         out[line, chamber] = -1.0 / p[P_LINE_I]
         out[line, line] = -p[P_LINE_R] / p[P_LINE_I]
 
-    volume1, volume2, beta1, beta2, flow1, flow2 = chamber_terms(y, vane_angle, vane_speed, p)
-    out[CHAMBER1_PRESSURE, LINE1_FLOW] = beta1 / volume1
-    out[CHAMBER1_PRESSURE, CHAMBER1_PRESSURE] = (
-        _bulk_modulus_slope(y[CHAMBER1_PRESSURE], p) * flow1 - beta1 * p[P_LEAK]
-    ) / volume1
-    out[CHAMBER1_PRESSURE, CHAMBER2_PRESSURE] = beta1 * p[P_LEAK] / volume1
-    out[CHAMBER2_PRESSURE, LINE2_FLOW] = beta2 / volume2
-    out[CHAMBER2_PRESSURE, CHAMBER2_PRESSURE] = (
-        _bulk_modulus_slope(y[CHAMBER2_PRESSURE], p) * flow2 - beta2 * p[P_LEAK]
-    ) / volume2
-    out[CHAMBER2_PRESSURE, CHAMBER1_PRESSURE] = beta2 * p[P_LEAK] / volume2
-
 
 @jitable
 def actuator_torque(y: np.ndarray, p: np.ndarray) -> float:
     """Vane torque ``D_v (P1 - P2)`` [N·m]."""
     return p[P_DV] * (y[CHAMBER1_PRESSURE] - y[CHAMBER2_PRESSURE])
+
+
+@jitable
+def supply_draw_slopes(
+    y: np.ndarray, supply_pa: float, p: np.ndarray
+) -> tuple[float, float, float, float, float]:
+    """How the flows the valve draws from supply (g1 into port 1, g2 into port 2) change
+    [m^3/s per unit]: d(g1 + g2)/d(tip), /d(port 1), /d(port 2) pressures; d(g1)/d(supply)
+    and d(g2)/d(supply) pressure."""
+    gain = p[P_CD] * math.sqrt(2.0 / p[P_RHO])
+    tip = y[TIP_POSITION]
+    a1, a2, _, _ = valve_areas(tip, p)
+    drop1 = supply_pa - y[PORT1_PRESSURE]
+    drop2 = supply_pa - y[PORT2_PRESSURE]
+    d_tip = gain * (
+        _overlap_slope(tip - p[P_OFFSET], p[P_RADIUS]) * _orifice_root(drop1, p)
+        + _overlap_slope(tip + p[P_OFFSET], p[P_RADIUS]) * _orifice_root(drop2, p)
+    )
+    d_supply1 = gain * a1 * _orifice_root_slope(drop1, p)
+    d_supply2 = gain * a2 * _orifice_root_slope(drop2, p)
+    return d_tip, -d_supply1, -d_supply2, d_supply1, d_supply2

@@ -45,12 +45,6 @@ from hydromj.control.task_space import KinematicsParams
 from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.environments.contact import contact_parameters
 from hydromj.errors import ParameterError, ReachError
-from hydromj.hydraulics.circuit_layout import (
-    CAP_PRESSURE,
-    ROD_PRESSURE,
-    ROTOR_POSITION,
-    ROTOR_RATE,
-)
 from hydromj.sim.arm_control import REACH_TOLERANCE_M, ArmImpedanceController
 from hydromj.sim.arm_model import NominalArm, joint_reduced_model, kinematics_numbers
 from hydromj.sim.arm_scene import ArmScene
@@ -243,12 +237,13 @@ class ArmRun(MachineRun):
         links = plant.extensions_m()
         for k, b in enumerate(plant.spec.branches):
             load = torque[k] / b.actuator.displacement_m3_per_rad
-            plant.data.act[b.member.act_adr + CAP_PRESSURE] = middle + 0.5 * load
-            plant.data.act[b.member.act_adr + ROD_PRESSURE] = middle - 0.5 * load
+            cap = b.member.act_adr + b.cap_offset
+            plant.data.act[cap] = middle + 0.5 * load
+            plant.data.act[cap + 1] = middle - 0.5 * load
             if b.rotor is not None:
                 twist = torque[k] / b.rotor.shaft_stiffness_nm_rad
-                plant.data.act[b.member.act_adr + ROTOR_POSITION] = links[k] + twist
-                plant.data.act[b.member.act_adr + ROTOR_RATE] = 0.0
+                plant.data.act[b.member.act_adr + b.rotor_offset] = links[k] + twist
+                plant.data.act[b.member.act_adr + b.rotor_offset + 1] = 0.0
         mujoco.mj_forward(plant.model, plant.data)
 
     def _tables(self, declared, given, keys, start, what) -> dict[str, np.ndarray]:

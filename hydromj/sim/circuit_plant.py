@@ -18,7 +18,8 @@ from hydromj.bridge import HUB, blocks
 from hydromj.bridge.circuit_blocks import CircuitSpec
 from hydromj.bridge.readings import circuit_state_ok, pressure_problem, proof_problem
 from hydromj.errors import DivergenceError, ParameterError
-from hydromj.hydraulics.circuit_layout import CAP_PRESSURE, ROD_PRESSURE, SPOOL_POSITION
+from hydromj.hydraulics.circuit_layout import SPOOL_POSITION
+from hydromj.hydraulics.layout import TIP_POSITION
 from hydromj.model.mjcf import start_pose
 from hydromj.sim.circuit_scene import CircuitScene, check_circuit_step, extensions
 
@@ -47,7 +48,8 @@ class CircuitPlant:
         self.names = tuple(b.member.name for b in self.spec.branches)
         pressures = [self.spec.supply_member.act_adr]
         for b in self.spec.branches:
-            pressures += [b.member.act_adr + CAP_PRESSURE, b.member.act_adr + ROD_PRESSURE]
+            cap = b.member.act_adr + b.cap_offset
+            pressures += [cap, cap + 1]
         self.pressure_adrs = np.array(pressures, dtype=np.int64)
         # The lowest proof pressure each of the pressures loads [Pa], and whose.
         self.proofs = proof_pressures(self.spec)
@@ -152,11 +154,23 @@ class CircuitPlant:
         return float(self.data.act[self.spec.supply_member.act_adr])
 
     def branch_states(self) -> np.ndarray:
-        """Each cylinder's spool position [1], spool speed [1/s], cap and rod pressures [Pa]
-        (rows in the order of :attr:`names`)."""
-        return np.array(
-            [self.data.act[b.member.act_adr : b.member.act_adr + 4] for b in self.spec.branches]
-        )
+        """Each branch's valve and chamber states (rows in the order of :attr:`names`): a
+        spool valve's position [1], speed [1/s], cap and rod pressures [Pa]; a jet pipe's nine
+        (:data:`~hydromj.hydraulics.layout.STATE_NAMES`). Branches of both kinds: use
+        :meth:`circuit_states`."""
+        sizes = {b.hydraulic_states for b in self.spec.branches}
+        if len(sizes) > 1:
+            raise ValueError("the branches' valves differ: use circuit_states()")
+        return np.array([self._own_states(b) for b in self.spec.branches])
+
+    def circuit_states(self) -> np.ndarray:
+        """The circuit's state (:mod:`~hydromj.hydraulics.circuit_layout`): the supply
+        pressure [Pa], then each branch's valve and chamber states."""
+        own = [self._own_states(b) for b in self.spec.branches]
+        return np.concatenate([[self.supply_pressure_pa], *own])
+
+    def _own_states(self, b) -> np.ndarray:
+        return self.data.act[b.member.act_adr : b.member.act_adr + b.hydraulic_states].copy()
 
     def extensions_m(self) -> np.ndarray:
         """Each cylinder's extension [m]."""
@@ -170,8 +184,16 @@ class CircuitPlant:
         )
 
     def spools(self) -> np.ndarray:
-        """Each spool's position [share of its stroke]."""
-        return self.branch_states()[:, SPOOL_POSITION]
+        """Each valve's position: a spool's [share of its stroke], a jet pipe's tip [share of
+        its jet's radius]."""
+        return np.array(
+            [
+                self.data.act[b.member.act_adr + TIP_POSITION] / b.valve.jet_radius_m
+                if b.valve.kind == "jet_pipe"
+                else self.data.act[b.member.act_adr + SPOOL_POSITION]
+                for b in self.spec.branches
+            ]
+        )
 
     def close(self) -> None:
         """Stop serving the model now."""
@@ -216,7 +238,7 @@ def sample_open_loop(
                 plant.step()
             times.append(plant.time_s)
             qpos.append(plant.data.qpos.copy())
-            states.append([plant.supply_pressure_pa, *plant.branch_states().ravel()])
+            states.append(plant.circuit_states())
             act.append(plant.data.act.copy())
     finally:
         plant.close()

@@ -12,27 +12,38 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams
+from hydromj.circuit_params import (
+    CylinderParams,
+    JetPipeValveParams,
+    SpoolValveParams,
+    SupplyParams,
+    VaneParams,
+)
 from hydromj.errors import DivergenceError
 from hydromj.hydraulics.circuit import (
     N_POWERS,
-    branch_flows,
+    branch_inflows,
     circuit_powers,
     circuit_rhs,
+    piston_leak,
     rod_force,
 )
 from hydromj.hydraulics.circuit_layout import (
     BRANCH_INPUTS,
-    CAP_PRESSURE,
     EXTENSION,
     EXTENSION_RATE,
-    ROD_PRESSURE,
     SUPPLY_PRESSURE,
     VALVE_CURRENT,
+    block_scale,
+    branch_count,
+    branch_states,
+    cap_index,
     circuit_size,
+    is_jet_pipe,
     pack_circuit,
     state_base,
 )
+from hydromj.hydraulics.layout import PORT1_PRESSURE, PORT2_PRESSURE
 
 
 @dataclasses.dataclass(frozen=True)
@@ -65,7 +76,7 @@ class CircuitTrace:
 
 def simulate_circuit(
     supply: SupplyParams,
-    branches: Sequence[tuple[SpoolValveParams, CylinderParams]],
+    branches: Sequence[tuple[SpoolValveParams | JetPipeValveParams, CylinderParams | VaneParams]],
     loads: Sequence[RodLoad],
     currents: Callable[[float], Sequence[float]],
     duration_s: float,
@@ -77,7 +88,7 @@ def simulate_circuit(
     circuit's states) over ``duration_s`` [s], the valve currents [A] from ``currents(t)``."""
     p = pack_circuit(supply, branches)
     n = len(branches)
-    size = circuit_size(n)
+    size = circuit_size(p)
     if len(loads) != n or len(initial_state) != size:
         raise ValueError(f"{n} branches need {n} loads and {size} initial states")
     mech = size  # each branch: extension, rate
@@ -106,12 +117,12 @@ def simulate_circuit(
             dx[mech + 2 * k] = x[mech + 2 * k + 1]
             if load.mass_kg is not None:
                 dx[mech + 2 * k + 1] = (rod_force(y, inputs, p, k) - load.force_n) / load.mass_kg
-            p_to_a, a_to_t, p_to_b, b_to_t, leak = branch_flows(y, p, k)
+            into_cap, into_rod, drawn = branch_inflows(y, p, k)
             base = quad + N_POWERS + 4 * k
-            dx[base] = p_to_a - a_to_t
-            dx[base + 1] = p_to_b - b_to_t
-            dx[base + 2] = leak
-            dx[base + 3] = p_to_a + p_to_b
+            dx[base] = into_cap
+            dx[base + 1] = into_rod
+            dx[base + 2] = piston_leak(y, p, k)
+            dx[base + 3] = drawn
         return dx
 
     x0 = np.zeros(total)
@@ -119,8 +130,19 @@ def simulate_circuit(
     for k, load in enumerate(loads):
         x0[mech + 2 * k] = load.extension_m
     times = np.linspace(0.0, duration_s, samples)
+    # The integrals feed nothing back: their columns are empty (differenced, SciPy would
+    # grow their step without bound looking for an effect).
+    sparsity = np.ones((total, total))
+    sparsity[:, quad:] = 0.0
     solution = solve_ivp(
-        f, (0.0, duration_s), x0, method="BDF", t_eval=times, rtol=rtol, atol=_atol(x0, size, n)
+        f,
+        (0.0, duration_s),
+        x0,
+        method="BDF",
+        t_eval=times,
+        rtol=rtol,
+        atol=_atol(x0, p),
+        jac_sparsity=sparsity,
     )
     if not solution.success:
         raise DivergenceError(f"the circuit reference failed: {solution.message}", solution.t[-1])
@@ -140,15 +162,25 @@ def simulate_circuit(
     )
 
 
-def _atol(x0: np.ndarray, size: int, n: int) -> np.ndarray:
-    """Absolute tolerances per state: 1 Pa on pressures, 1e-9 on spools, 1e-12 m and m/s on
-    the rods, 1e-6 J and 1e-15 m^3 on the integrals."""
+def _atol(x0: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Absolute tolerances per state: 1 Pa on pressures, 1e-9 on spools, 1e-9 of its scale
+    on a jet pipe's torque motor, tip and lines (:func:`~.circuit_layout.block_scale`),
+    1e-12 m and m/s on the rods, 1e-6 J and 1e-15 m^3 on the integrals."""
+    n = branch_count(p)
+    size = circuit_size(p)
+    scale = block_scale(p)
     atol = np.full(len(x0), 1e-6)
     atol[SUPPLY_PRESSURE] = 1.0
     for k in range(n):
-        base = state_base(k)
-        atol[base : base + 2] = 1e-9
-        atol[base + CAP_PRESSURE] = atol[base + ROD_PRESSURE] = 1.0
+        base = state_base(p, k)
+        states = branch_states(p, k)
+        atol[base : base + states] = 1e-9 * scale[base : base + states]
+        if is_jet_pipe(p, k):
+            atol[base + PORT1_PRESSURE] = atol[base + PORT2_PRESSURE] = 1.0
+        else:
+            atol[base : base + 2] = 1e-9
+        cap_i = cap_index(p, k)
+        atol[cap_i] = atol[cap_i + 1] = 1.0
     atol[size : size + 2 * n] = 1e-12
     atol[size + 2 * n + N_POWERS :] = 1e-15
     return atol
@@ -188,9 +220,6 @@ def simulate_machine(
     from hydromj.bridge.blocks import unactuated
     from hydromj.hydraulics.circuit_block import circuit_block_rhs
     from hydromj.hydraulics.circuit_layout import (
-        BRANCH_STATES,
-        ROTOR_POSITION,
-        ROTOR_RATE,
         block_size,
         param_base,
         rotor_slot,
@@ -205,7 +234,7 @@ def simulate_machine(
     mujoco.mj_forward(model, data)
     p = spec.packed()
     n = len(spec.branches)
-    size = circuit_size(n)
+    size = circuit_size(p)
     folded = [k for k, b in enumerate(spec.branches) if b.rotor is not None]
     slots = {k: (j, rotor_slot(p, k)) for j, k in enumerate(folded)}  # its rotor's, the block's
     nq, nv = model.nq, model.nv
@@ -215,10 +244,11 @@ def simulate_machine(
     y0[SUPPLY_PRESSURE] = activation[spec.supply_member.act_adr][0]
     for k, b in enumerate(spec.branches):
         states = activation[b.member.act_adr]
-        y0[state_base(k) : state_base(k) + BRANCH_STATES] = states[:BRANCH_STATES]
+        own = b.hydraulic_states
+        y0[state_base(p, k) : state_base(p, k) + own] = states[:own]
         if k in slots:
             j = slots[k][0]
-            rotors0[2 * j : 2 * j + 2] = states[[ROTOR_POSITION, ROTOR_RATE]]
+            rotors0[2 * j : 2 * j + 2] = states[own : own + 2]
     ids = [b.member.actuator_id for b in spec.branches]
     retracted = np.array([b.actuator.branch_values()["retracted_length"] for b in spec.branches])
     inputs = np.empty(BRANCH_INPUTS * n)
@@ -271,7 +301,7 @@ def simulate_machine(
 
     x0 = np.concatenate([data.qpos.copy(), data.qvel.copy(), y0, rotors0])
     atol = np.concatenate(
-        [np.full(nq + nv, 1e-10), _atol(y0, size, n)[:size], np.full(len(rotors0), 1e-10)]
+        [np.full(nq + nv, 1e-10), _atol(y0, p)[:size], np.full(len(rotors0), 1e-10)]
     )
     times = np.linspace(0.0, duration_s, samples)
     # A folded rotor's stiff row dwarfs what some columns change: SciPy's finite-difference

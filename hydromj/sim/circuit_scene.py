@@ -21,6 +21,12 @@ Declared through ``<custom>``, one ``<text>`` per hydraulic actuator:
   activation then ends with the rotor's angle and rate), MuJoCo turns the hinge by the
   shaft's torque.
 
+A ``VALVE_PRESET`` of a jet pipe (``sarcos_jet_pipe``,
+:data:`~hydromj.presets.JET_PIPE_PRESETS`) gives a branch the elbow's jet-pipe servovalve with
+its torque motor and lines (:class:`~hydromj.circuit_params.JetPipeValveParams`): ``actdim="9"``
+(the elbow's nine states, its chambers the actuator's cap and rod sides; ``"11"`` folded),
+drawing from the circuit's supply as a spool valve does.
+
 Every hydraulic actuator is ``dyntype="user" gaintype="user" biastype="user"``.
 """
 
@@ -40,9 +46,9 @@ from hydromj.bridge.circuit_blocks import (
     CircuitMember,
     CircuitSpec,
 )
-from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
+from hydromj.circuit_params import CylinderParams, SupplyParams, VaneParams
 from hydromj.errors import ParameterError, SceneError
-from hydromj.hydraulics.circuit_layout import BRANCH_STATES, FOLDED_BRANCH_STATES
+from hydromj.hydraulics.circuit_layout import ROTOR_STATES, valve_states
 from hydromj.hydraulics.step_limits import FRICTION_STEP_LIMIT, shaft_step_problem
 from hydromj.model.catalog import resolve_scene
 from hydromj.model.mjcf import (
@@ -55,7 +61,7 @@ from hydromj.model.mjcf import (
 )
 from hydromj.model.vocabulary import check_custom_names, circuit_claims
 from hydromj.params import RotorParams, field_names, is_flag, replace_checked
-from hydromj.presets import circuit_preset
+from hydromj.presets import circuit_preset, valve_class
 from hydromj.sim.scene import (
     ROTOR_KEY,
     actuator_rotor,
@@ -170,10 +176,12 @@ def _check_transmission(model: mujoco.MjModel, i: int, name: str) -> None:
         raise SceneError(f"cylinder {name!r} has gear 0: it would push nothing")
 
 
-def _branch_rotor(model: mujoco.MjModel, i: int, name: str, kind: str) -> RotorParams | None:
-    """A vane's rotor and shaft if it is folded (``actdim="6"`` and every
-    ``hydromj:ACTUATOR:rotor:FIELD``, :class:`~hydromj.params.RotorParams`), else None; a
-    cylinder declaring one is refused."""
+def _branch_rotor(
+    model: mujoco.MjModel, i: int, name: str, kind: str, states: int
+) -> RotorParams | None:
+    """A vane's rotor and shaft if it is folded (``actdim`` its valve's ``states`` and two,
+    and every ``hydromj:ACTUATOR:rotor:FIELD``, :class:`~hydromj.params.RotorParams`), else
+    None; a cylinder declaring one is refused."""
     if kind != "vane":
         if custom_numbers(model, f"hydromj:{name}:{ROTOR_KEY}"):
             raise SceneError(
@@ -182,7 +190,7 @@ def _branch_rotor(model: mujoco.MjModel, i: int, name: str, kind: str) -> RotorP
             )
         return None
     actdim = int(model.actuator_actnum[i])
-    return actuator_rotor(model, name, actdim, BRANCH_STATES, FOLDED_BRANCH_STATES)
+    return actuator_rotor(model, name, actdim, states, states + ROTOR_STATES)
 
 
 _ACTUATOR_KINDS = {
@@ -218,13 +226,13 @@ def circuit_from_model(model: mujoco.MjModel) -> CircuitSpec:
         elif words[0] in _ACTUATOR_KINDS and len(words) == 3:
             kind = words[0]
             cls, check_transmission = _ACTUATOR_KINDS[kind]
-            rotor = _branch_rotor(model, i, name, kind)
-            _check_user(
-                model, i, name, BRANCH_STATES if rotor is None else FOLDED_BRANCH_STATES, kind
-            )
+            valve_cls = valve_class(words[2])
+            states = valve_states(valve_cls.kind)
+            rotor = _branch_rotor(model, i, name, kind, states)
+            _check_user(model, i, name, states if rotor is None else states + ROTOR_STATES, kind)
             check_transmission(model, i, name)
             actuator = _params(model, f"hydromj:{name}:{kind}:", cls, words[1], name)
-            valve = _params(model, f"hydromj:{name}:valve:", SpoolValveParams, words[2], name)
+            valve = _params(model, f"hydromj:{name}:valve:", valve_cls, words[2], name)
             check_valve_settings(model, i, member.ctrl_adr, name, valve.rated_current_a)
             branches.append(Branch(member, valve, actuator, rotor))
         else:

@@ -1,0 +1,380 @@
+"""A circuit's jet-pipe branch (the elbow's servovalve, torque motor and lines on a circuit's
+supply): the elbow's truth model where the two describe the same actuator, its Jacobian, its
+energy balance and its compiled twin, and SciPy's BDF on the circuit's own equations."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import mujoco
+import numba
+import numpy as np
+import pytest
+
+from hydromj.circuit_params import JetPipeValveParams, SupplyParams, VaneParams
+from hydromj.control.servo import CylinderServoParams
+from hydromj.hydraulics.circuit import (
+    N_POWERS,
+    POWER_PISTONS,
+    POWER_PUMP,
+    POWER_PUMP_LEAK,
+    POWER_RELIEF,
+    POWER_STORED,
+    POWER_VALVES,
+    POWER_WORK,
+    circuit_powers,
+    circuit_rhs,
+)
+from hydromj.hydraulics.circuit_layout import (
+    BRANCH_INPUTS,
+    JET_BRANCH_STATES,
+    SUPPLY_PRESSURE,
+    block_scale,
+    block_size,
+    branch_states,
+    circuit_size,
+    pack_circuit,
+    rotor_slot,
+    state_base,
+)
+from hydromj.hydraulics.fluid import bulk_modulus
+from hydromj.hydraulics.layout import (
+    CHAMBER1_PRESSURE,
+    N_STATES,
+    pack_parameters,
+    state_scale,
+)
+from hydromj.hydraulics.truth_model import rhs
+from hydromj.params import HydraulicParams, RotorParams
+from hydromj.presets import (
+    CYLINDER_PRESETS,
+    JET_PIPE_PRESETS,
+    SUPPLY_PRESETS,
+    VALVE_PRESETS,
+    valve_class,
+)
+from hydromj.resources import MODELS_DIR
+from hydromj.sim.circuit_plant import CircuitPlant, sample_open_loop
+from hydromj.sim.circuit_reference import RodLoad, simulate_circuit, simulate_machine
+from hydromj.sim.circuit_scene import load_circuit_scene
+from hydromj.sim.machine_run import MachineRun
+from tests.utils import random_hydraulic_state
+
+ELBOW = HydraulicParams()
+JET = JET_PIPE_PRESETS["sarcos_jet_pipe"]
+VANE = VaneParams(
+    displacement_m3_per_rad=ELBOW.displacement_m3_per_rad,
+    chamber_volume_m3=ELBOW.chamber_volume_m3,
+    leakage_m3_per_s_pa=ELBOW.leakage_m3_per_s_pa,
+)
+ELBOW_SUPPLY = SupplyParams(
+    supply_pressure_pa=ELBOW.supply_pressure_pa,
+    return_pressure_pa=ELBOW.return_pressure_pa,
+    bulk_modulus_pa=ELBOW.bulk_modulus_pa,
+    entrained_air_fraction=ELBOW.entrained_air_fraction,
+    laminar_transition_pa=ELBOW.laminar_transition_pa,
+)
+PUMP = SUPPLY_PRESETS["excavator_pump"]
+SPOOL = VALVE_PRESETS["proportional_60lpm"]
+BOOM = CYLINDER_PRESETS["boom_70_40"]
+
+
+def test_the_jet_pipe_preset_is_the_elbows_valve_field_by_field():
+    """Every field of the circuit's jet-pipe valve is the elbow's, value and metadata, so the
+    two cannot drift apart; a jet-pipe preset name picks the jet-pipe kind."""
+    assert JetPipeValveParams.from_hydraulic(ELBOW) == JET
+    elbow_fields = {f.name: f for f in dataclasses.fields(HydraulicParams)}
+    for f in dataclasses.fields(JetPipeValveParams):
+        assert f.metadata == elbow_fields[f.name].metadata, f.name
+    assert JET.line_resistance_pa_s_m3 == ELBOW.line_resistance_pa_s_m3
+    assert JET.line_inertance_kg_m4 == ELBOW.line_inertance_kg_m4
+    assert valve_class("sarcos_jet_pipe") is JetPipeValveParams
+    assert valve_class("proportional_60lpm").kind == "spool"
+
+
+def test_a_jet_pipe_vane_on_an_ideal_supply_is_the_elbows_truth_model():
+    """The elbow's actuator written as a one-branch circuit (its valve, its vane's
+    displacement, chambers and leakage, on an ideal supply at its pressure): at 300 random
+    states over the whole envelope the valve's, ports' and lines' rates are the elbow's bit
+    for bit (the same functions), the chambers' to 1e-12 of their scale (the circuit measures
+    the vane from its travel's end, the elbow from its middle: the volumes round apart by a
+    few ulps)."""
+    p = pack_circuit(ELBOW_SUPPLY, [(JET, VANE)])
+    elbow = pack_parameters(ELBOW)
+    scale = state_scale(ELBOW)
+    travel = VANE.travel_rad
+    rng = np.random.default_rng(5)
+    assert circuit_size(p) == 1 + JET_BRANCH_STATES
+    for _ in range(300):
+        states = np.empty(N_STATES)
+        random_hydraulic_state(rng, ELBOW, scale, states)
+        angle = rng.uniform(-0.45, 0.45) * travel
+        speed = rng.normal() * 3.0
+        current = rng.uniform(-1.2, 1.2)
+        expected = np.empty(N_STATES)
+        rhs(states, np.array([current, angle, speed]), elbow, expected)
+        y = np.concatenate([[ELBOW.supply_pressure_pa], states])
+        u = np.array([current, angle + travel / 2.0, speed])
+        got = np.empty(len(y))
+        circuit_rhs(y, u, p, got)
+        assert got[SUPPLY_PRESSURE] == 0.0
+        assert np.array_equal(got[1 : CHAMBER1_PRESSURE + 1], expected[:CHAMBER1_PRESSURE])
+        chambers = slice(1 + CHAMBER1_PRESSURE, None)
+        rate_scale = ELBOW.supply_pressure_pa * 1e3  # a chamber's pressure rate [Pa/s]
+        assert np.abs(got[chambers] - expected[CHAMBER1_PRESSURE:]).max() <= 1e-12 * max(
+            rate_scale, np.abs(expected).max()
+        )
+
+
+ROTOR = RotorParams(2e-3, 0.5, 2.5e4, 0.3)
+MIXED = [(JET, VANE), (SPOOL, BOOM), (JET, CYLINDER_PRESETS["stick_63_35"])]
+"""A jet pipe on a vane, a spool valve on a cylinder, a jet pipe on a cylinder."""
+
+
+def _random_block(rng, p, supply_pa: float) -> np.ndarray:
+    """A random state of ``p``'s block: a jet branch over its whole envelope
+    (:func:`tests.utils.random_hydraulic_state`), a spool branch's spool and pressures, each
+    actuator inside its travel, a folded rotor near its link."""
+    y = np.zeros(block_size(p))
+    y[SUPPLY_PRESSURE] = supply_pa
+    scale = state_scale(ELBOW)
+    for k in range(len(MIXED)):
+        base = state_base(p, k)
+        if branch_states(p, k) == JET_BRANCH_STATES:
+            random_hydraulic_state(rng, ELBOW, scale, y[base : base + JET_BRANCH_STATES])
+        else:
+            y[base] = rng.uniform(-0.9, 0.9)
+            y[base + 1] = rng.uniform(-50, 50)
+            y[base + 2 : base + 4] = rng.uniform(2e6, 1.8e7, 2)
+        stroke = MIXED[k][1].branch_values()["stroke"]
+        y[circuit_size(p) + k] = rng.uniform(0.1, 0.9) * stroke
+    if len(y) > circuit_size(p) + len(MIXED):  # the vane folded: its rotor near its link
+        slot = rotor_slot(p, 0)
+        y[slot] = rng.uniform(-3.0, 3.0)
+        y[slot + 1] = y[circuit_size(p)] + rng.uniform(-1e-3, 1e-3)
+    return y
+
+
+@pytest.mark.parametrize("supply_name", ["ideal_210bar", "excavator_pump", "compensated_pump"])
+@pytest.mark.parametrize("folded", [False, True])
+def test_the_mixed_blocks_analytic_jacobian_is_its_finite_difference_one(supply_name, folded):
+    """A jet-pipe vane (on its hinge or folded with its rotor), a spool-valve cylinder and a
+    jet-pipe cylinder on one supply: at 40 random states the analytic Jacobian of the block
+    against forward differences (bound 1e-5 of its largest entry, the elbow's: the
+    differences' truncation near an orifice's laminar transition), the supply's row and
+    column (what the valves draw, and how the ports feel the supply) included."""
+    from hydromj.hydraulics.circuit_block import circuit_block_jacobian
+    from hydromj.hydraulics.integrator import finite_difference_jacobian
+
+    supply = SUPPLY_PRESETS[supply_name]
+    low, high = (2.12e7, 2.19e7) if supply_name == "compensated_pump" else (1.5e7, 2.4e7)
+    p = pack_circuit(supply, MIXED, [ROTOR if folded else None, None, None])
+    rng = np.random.default_rng(11)
+    for _ in range(40):
+        y = _random_block(rng, p, rng.uniform(low, high))
+        u = np.array([rng.uniform(-1.2, 1.2), 0.0, rng.normal()] * 3)
+        u[BRANCH_INPUTS + 0] = rng.uniform(-0.012, 0.012)  # the spool valve's current [A]
+        analytic = np.empty((len(y), len(y)))
+        circuit_block_jacobian(y, u, p, analytic)
+        scale = block_scale(p)
+        analytic *= scale[None, :] / scale[:, None]
+        differences = finite_difference_jacobian(y, u, p, scale)
+        largest = max(1.0, np.abs(differences).max())
+        assert np.abs(analytic - differences).max() <= 1e-5 * largest
+
+
+@pytest.mark.parametrize("supply_name", ["ideal_210bar", "excavator_pump"])
+def test_the_jet_pipe_branchs_powers_sum_to_the_pumps_at_every_state(supply_name):
+    """``pump = relief + pump_leak + valves + pistons + work + stored`` holds pointwise with
+    jet-pipe branches (their orifices' and lines' heat, their ports' and lines' storage) at
+    200 random states (bound 1e-9 of the largest term: the sum's rounding)."""
+    supply = SUPPLY_PRESETS[supply_name]
+    p = pack_circuit(supply, MIXED)
+    rng = np.random.default_rng(13)
+    powers = np.empty(N_POWERS)
+    for _ in range(200):
+        y = _random_block(rng, p, rng.uniform(1.5e7, 2.4e7))[: circuit_size(p)]
+        u = np.array([rng.uniform(-1.2, 1.2), 0.0, rng.normal()] * 3)
+        for k in range(3):
+            stroke = MIXED[k][1].branch_values()["stroke"]
+            u[BRANCH_INPUTS * k + 1] = rng.uniform(0.1, 0.9) * stroke
+        circuit_powers(y, u, p, powers)
+        parts = powers[
+            [POWER_RELIEF, POWER_PUMP_LEAK, POWER_VALVES, POWER_PISTONS, POWER_WORK, POWER_STORED]
+        ]
+        assert powers[POWER_PUMP] == pytest.approx(parts.sum(), abs=1e-9 * np.abs(powers).max())
+
+
+def test_the_compiled_jet_pipe_circuit_is_bit_identical_to_the_plain_one():
+    """numba compiles the very same right-hand side, Jacobian and powers: a mixed circuit on
+    a pump gives the same bits both ways at 20 random states."""
+    from hydromj.hydraulics.circuit_block import circuit_block_jacobian, circuit_block_rhs
+
+    fast_rhs = numba.njit(circuit_block_rhs)
+    fast_jacobian = numba.njit(circuit_block_jacobian)
+    fast_powers = numba.njit(circuit_powers)
+    p = pack_circuit(PUMP, MIXED, [ROTOR, None, None])
+    rng = np.random.default_rng(17)
+    for _ in range(20):
+        y = _random_block(rng, p, rng.uniform(1.5e7, 2.4e7))
+        u = np.array([rng.uniform(-1.2, 1.2), 0.0, rng.normal()] * 3)
+        for plain_fn, fast_fn, shape in (
+            (circuit_block_rhs, fast_rhs, (len(y),)),
+            (circuit_block_jacobian, fast_jacobian, (len(y), len(y))),
+        ):
+            plain, fast = np.empty(shape), np.empty(shape)
+            plain_fn(y, u, p, plain)
+            fast_fn(y, u, p, fast)
+            assert np.array_equal(plain, fast)
+        plain, fast = np.empty(N_POWERS), np.empty(N_POWERS)
+        y_circuit = y[: circuit_size(p)]
+        circuit_powers(y_circuit, u, p, plain)
+        fast_powers(y_circuit, u, p, fast)
+        assert np.array_equal(plain, fast)
+
+
+def test_a_jet_pipe_vane_and_a_cylinder_on_one_pump_balance_their_energy():
+    """SciPy's BDF on the circuit's own equations: a jet-pipe vane swinging a mass and a
+    spool-valve cylinder lifting a load on one pump. Over the run the
+    pump's energy equals the heat, the work and what the oil, the gas and the lines stored
+    (the integrals of the power terms, bound 1e-9 of the pump's: the terms sum pointwise),
+    and each jet-pipe chamber's volume balance closes: what its line delivered equals the
+    swept volume, the compression and the leakage (bound 1e-4 of the swept volume: the
+    trapezoid over 4001 samples)."""
+    branches = [(JET, VANE), (SPOOL, BOOM)]
+    loads = [RodLoad(1.2, 0.05, 0.0), RodLoad(0.1, 500.0, 5000.0)]
+    p = pack_circuit(PUMP, branches)
+    level = 0.5 * (PUMP.supply_pressure_pa + PUMP.return_pressure_pa)
+    y0 = np.zeros(circuit_size(p))
+    y0[SUPPLY_PRESSURE] = PUMP.supply_pressure_pa
+    jet = state_base(p, 0)
+    y0[jet + 3 : jet + 5] = level  # the ports
+    y0[jet + 7 : jet + 9] = level  # the chambers
+    spool = state_base(p, 1)
+    y0[spool + 2 : spool + 4] = 5e6
+
+    def currents(t):
+        return [0.3 if t < 0.3 else -0.2, 0.006 if t < 0.4 else -0.004]
+
+    trace = simulate_circuit(PUMP, branches, loads, currents, 0.8, y0, samples=4001)
+    energy = trace.energy_j[-1]
+    assert energy[POWER_VALVES] > 0.0 and energy[POWER_WORK] != 0.0
+    parts = energy[
+        [POWER_RELIEF, POWER_PUMP_LEAK, POWER_VALVES, POWER_PISTONS, POWER_WORK, POWER_STORED]
+    ].sum()
+    assert parts == pytest.approx(energy[POWER_PUMP], rel=1e-9)
+    angle = trace.extension_m[:, 0]
+    assert np.ptp(angle) > 0.2  # the vane swung
+    swept = VANE.displacement_m3_per_rad * (angle[-1] - angle[0])
+    values = VANE.branch_values()
+    cap = trace.states[:, jet + CHAMBER1_PRESSURE]
+    mid_angle = 0.5 * (angle[1:] + angle[:-1])
+    volume = values["cap_dead"] + values["cap_area"] * mid_angle
+    mid_p = 0.5 * (cap[1:] + cap[:-1])
+    beta = np.vectorize(bulk_modulus)(mid_p, PUMP.bulk_modulus_pa, PUMP.entrained_air_fraction)
+    compression = np.sum(volume / beta * np.diff(cap))
+    delivered = trace.cap_inflow_m3[-1, 0]
+    leaked = trace.piston_leak_m3[-1, 0]
+    assert delivered == pytest.approx(swept + compression + leaked, abs=1e-4 * abs(swept))
+
+
+# --- inside MuJoCo: a user model with a jet-pipe wrist and two cylinders on one pump ---------
+
+WRIST = MODELS_DIR / "cylinder_examples" / "jet_pipe_wrist.xml"
+
+
+def _wrist_currents(t: float) -> list[float]:
+    """The boom's and stick's spool currents [A] (10 mA rated) and the wrist's jet pipe's
+    (1 A rated)."""
+    return [0.002 * math.sin(2 * math.pi * t), -0.001, 0.3 * math.sin(4 * math.pi * t)]
+
+
+def test_the_wrist_model_declares_a_jet_pipe_among_spool_valves():
+    spec = load_circuit_scene(WRIST).circuit
+    assert [b.valve.kind for b in spec.branches] == ["spool", "spool", "jet_pipe"]
+    assert [b.states for b in spec.branches] == [4, 4, 9]
+    assert not spec.supply.ideal  # one pump feeds all three
+
+
+def test_the_jet_pipe_wrist_in_mujoco_converges_to_the_bdf_reference():
+    """Open loop for 0.5 s (the boom and the stick on their spool valves, the wrist's jet pipe
+    on a 2 Hz sine), MuJoCo's run against SciPy's BDF on the same equations (MuJoCo's
+    rigid-body functions for the mechanics, the circuit block's right-hand side for the
+    hydraulics). First order in the step: the errors halve (ratios 1.8-2.2; measured 2.02 on
+    the joints, 1.94 on the states) and stay under 1.5x what was measured at 0.5 ms (joints
+    7.13e-4 rad, the circuit's pressures 1.50 bar)."""
+    scene = load_circuit_scene(WRIST)
+    reference = simulate_machine(scene.model, scene.circuit, _wrist_currents, 0.5, samples=101)
+    assert np.ptp(reference.qpos, axis=0).min() > 0.05  # every joint moved
+    errors = []
+    for dt, (angle_bound, pressure_bound) in {
+        5e-4: (7.13e-4, 1.50e5),
+        2.5e-4: (None, None),
+    }.items():
+        run = sample_open_loop(scene, _wrist_currents, dt, 0.5, 100)
+        angle = np.abs(run.qpos - reference.qpos[1:]).max()
+        states = np.abs(run.states - reference.states[1:]).max()
+        if angle_bound is not None:
+            assert angle < 1.5 * angle_bound and states < 1.5 * pressure_bound
+        errors.append((angle, states))
+    (a0, s0), (a1, s1) = errors
+    assert 1.8 < a0 / a1 < 2.2 and 1.8 < s0 / s1 < 2.2
+
+
+def test_the_compiled_step_of_a_jet_pipe_circuit_is_the_plain_one_on_mujocos_arrays():
+    """The step the leader's callback runs, compiled and plain, on a running wrist model's
+    arrays: the same bits, and the rates MuJoCo was handed."""
+    from hydromj.hydraulics.circuit_step import step_circuit
+    from hydromj.hydraulics.compiled import compiled_step_circuit
+
+    plant = CircuitPlant(load_circuit_scene(WRIST))
+    try:
+        plant.set_currents([0.002, -0.001, 0.4])
+        plant.step(300)
+        m, d, spec = plant.model, plant.data, plant.spec
+        mujoco.mj_forward(m, d)
+        args = (
+            spec.supply_member.act_adr,
+            np.array([b.member.act_adr for b in spec.branches], dtype=np.int64),
+            np.array([b.member.ctrl_adr for b in spec.branches], dtype=np.int64),
+            np.array([b.member.actuator_id for b in spec.branches], dtype=np.int64),
+            spec.packed(),
+            m.opt.timestep,
+            plant.max_substep_s,
+        )
+        arrays = (d.act, d.ctrl, d.actuator_length, d.actuator_velocity)
+        plain, fast = np.zeros(m.na), np.zeros(m.na)
+        assert step_circuit(arrays[0], plain, *arrays[1:], *args)
+        assert compiled_step_circuit()(arrays[0], fast, *arrays[1:], *args)
+        assert plain.tobytes() == fast.tobytes() == d.act_dot.tobytes()
+        assert np.abs(plain[spec.branches[2].member.act_adr :]).max() > 0.0
+    finally:
+        plant.close()
+
+
+def test_servos_drive_the_spool_cylinders_and_the_jet_pipe_vane_sharing_one_pump():
+    """The machine's run: position servos on all three, the wrist's gain for its 1 A valve
+    (4 A/rad: the full current at 0.25 rad). Each settles on its last waypoint to within what
+    its proportional servo leaves against gravity (bound 1.5x what was measured over the last
+    0.1 s: boom 0.12 mm, wrist 3.4 mrad); the plain and compiled loops give the same rows bit
+    for bit."""
+    servo = CylinderServoParams(angle_gain_a_per_rad=4.0)
+    scene = load_circuit_scene(WRIST)
+    rows = {}
+    for fast in (True, False):
+        with MachineRun(scene, duration_s=2.0, servo=servo, fast_path=fast) as run:
+            rows[fast] = run.run().traces
+    for name in rows[True]:
+        assert np.array_equal(np.asarray(rows[True][name]), np.asarray(rows[False][name])), name
+    traces = rows[True]
+    time_s = np.asarray(traces["time_s"])
+    late = time_s > 1.9
+    wrist = np.asarray(traces["position/wrist/actual_rad"])
+    wrist_ref = np.asarray(traces["position/wrist/reference_rad"])
+    assert np.ptp(wrist) > 0.35  # it turned through the commanded 0.4 rad
+    assert np.abs(wrist - wrist_ref)[late].max() < 1.5 * 3.4e-3
+    boom = np.asarray(traces["position/boom/actual_m"])
+    boom_ref = np.asarray(traces["position/boom/reference_m"])
+    assert np.abs(boom - boom_ref)[late].max() < 1.5 * 1.2e-4
+    assert np.abs(np.asarray(traces["valve/wrist/current_a"])).max() <= 1.0
