@@ -82,7 +82,7 @@ class ArmSpec(MachineSpec):
     def to_dict(self) -> dict[str, Any]:
         data = super().to_dict()
         data["kind"] = KIND
-        del data["servo"], data["waypoints"]  # an arm's joints follow the controller
+        del data["servo"], data["waypoints"], data["impedance"]  # they follow its controller
         data["controller"] = {
             "space": self.space,
             "variant": self.variant,
@@ -201,10 +201,10 @@ class ArmSpec(MachineSpec):
             attr = _SERIES[group]
             kept = tuple(w for w in getattr(self, attr) if w[0] != rest)
             return dataclasses.replace(self, **{attr: (*kept, (rest, values))})
-        if group in ("servo", "waypoints"):
+        if group in ("servo", "waypoints", "impedance"):
             raise ParameterError(
                 f"--set {name}: an arm's joints follow its impedance controller, not position "
-                "servos (controller.*, task.AXIS, force.AXIS, joint.JOINT)"
+                "servos or a vane's own (controller.*, task.AXIS, force.AXIS, joint.JOINT)"
             )
         return super()._changed(name, text)
 

@@ -16,8 +16,9 @@ from typing import Any, ClassVar
 from hydromj.errors import ParameterError
 from hydromj.params import (
     HydraulicParams,
-    LineNumbers,
     flag,
+    line_inertance,
+    line_resistance,
     param,
     validate,
 )
@@ -189,14 +190,13 @@ def _elbow_field(name: str) -> Any:
 
 
 @dataclasses.dataclass(frozen=True)
-class JetPipeValveParams(LineNumbers):
+class JetPipeValveParams:
     """The elbow's jet-pipe servovalve as a circuit's valve: its torque motor, jet pipe,
     receivers and the lines to the actuator (:func:`~hydromj.hydraulics.truth_model.
     valve_line_rhs`), drawing from the circuit's supply. Every field, default and source is
-    the elbow's (:class:`~hydromj.params.HydraulicParams`); the oil's bulk modulus and air,
-    the tank and the laminar transition are the supply's."""
+    the elbow's (:class:`~hydromj.params.HydraulicParams`); the oil (its density, bulk
+    modulus and air), the tank and the laminar transition are the supply's."""
 
-    oil_density_kg_m3: float = _elbow_field("oil_density_kg_m3")
     oil_viscosity_pa_s: float = _elbow_field("oil_viscosity_pa_s")
     discharge_coefficient: float = _elbow_field("discharge_coefficient")
     rated_current_a: float = _elbow_field("rated_current_a")
@@ -224,6 +224,42 @@ class JetPipeValveParams(LineNumbers):
     def from_hydraulic(cls, params: HydraulicParams) -> JetPipeValveParams:
         """The valve of the elbow's ``params`` (its supply and chambers left out)."""
         return cls(**{f.name: getattr(params, f.name) for f in dataclasses.fields(cls)})
+
+    def line_resistance_pa_s_m3(self) -> float:
+        """Each line's laminar resistance [Pa·s/m^3] (:func:`~hydromj.params.line_resistance`)."""
+        return line_resistance(self.oil_viscosity_pa_s, self.line_length_m, self.line_diameter_m)
+
+    def line_inertance_kg_m4(self, supply: SupplyParams) -> float:
+        """Each line's inertance [kg/m^4] in ``supply``'s oil
+        (:func:`~hydromj.params.line_inertance`)."""
+        return line_inertance(supply.oil_density_kg_m3, self.line_length_m, self.line_diameter_m)
+
+    def hydraulic_params(
+        self, supply: SupplyParams, vane: VaneParams | None = None
+    ) -> HydraulicParams:
+        """The elbow's parameter set of this valve on ``vane`` at ``supply``'s setting: what
+        the elbow's steady-state functions (the reduced model's flow gain, leakage and bulk
+        modulus, :mod:`hydromj.hydraulics.steady_state`) take. The proof pressure is the
+        lower of the valve's and the vane's. Without a vane (the valve's own numbers, as its
+        no-load flow), the elbow's vane."""
+        vane = vane or VaneParams()
+        return HydraulicParams(
+            supply_pressure_pa=supply.supply_pressure_pa,
+            return_pressure_pa=supply.return_pressure_pa,
+            bulk_modulus_pa=supply.bulk_modulus_pa,
+            entrained_air_fraction=supply.entrained_air_fraction,
+            laminar_transition_pa=supply.laminar_transition_pa,
+            oil_density_kg_m3=supply.oil_density_kg_m3,
+            chamber_volume_m3=vane.chamber_volume_m3,
+            displacement_m3_per_rad=vane.displacement_m3_per_rad,
+            leakage_m3_per_s_pa=vane.leakage_m3_per_s_pa,
+            **{
+                f.name: min(getattr(self, f.name), vane.proof_pressure_pa)
+                if f.name == "proof_pressure_pa"
+                else getattr(self, f.name)
+                for f in dataclasses.fields(self)
+            },
+        )
 
 
 @dataclasses.dataclass(frozen=True)

@@ -218,6 +218,8 @@ def _view(args: argparse.Namespace) -> int:
         sink_options = {"plots": ARM_PLOTS if arm else CIRCUIT_PLOTS}
         sink_options["markers"] = task_markers() if arm else {}
         label = "impedance control" if arm else "position servos"
+        if run.impedance:
+            label += f", the paper's impedance controller on {', '.join(run.impedance)}"
         circuit = _scene_path(spec)
         where = f"{circuit.stem} ({circuit.name}), hydraulic circuit, {label}"
     else:
@@ -327,8 +329,10 @@ def _run_circuit(args: argparse.Namespace, spec) -> int:
         exc.outputs = written  # type: ignore[attr-defined]  # for main's one-line report
         raise
     wall = time.perf_counter() - start
-    loop = "compiled" if spec.fast_path else "Python"
+    loop = "compiled" if run.compiled_loop else "Python"
     control = "position servos"
+    if run.impedance:
+        control += f", the paper's impedance controller on {', '.join(run.impedance)}"
     if arm:
         robust = ", contact-robust" if run.controller.variant == "robust" else ""
         control = f"impedance control in {run.space} space{robust}"
@@ -415,7 +419,9 @@ def _design_machine(args: argparse.Namespace, spec) -> int:
     with spec.build() as run:
         held_s = held_time_s(run)
         units = {b.member.name: b.actuator.kind for b in run.plant.spec.branches}
-        title = f"scene      {path.stem}, {_servos(len(units))}"
+        title = f"scene      {path.stem}, {_servos(len(units) - len(run.impedance))}"
+        if run.impedance:
+            title += f", the paper's impedance controller on {', '.join(run.impedance)}"
         try:
             verdict = machine_loop_verdict(run, held_s)
         except InfeasibleError as exc:  # a verdict too: no held state to judge (a limit cycle)

@@ -6,9 +6,12 @@ length, the servo, each actuator's waypoints and every hydraulic parameter, edit
 - ``servo.FIELD`` (:class:`~hydromj.control.servo.CylinderServoParams`);
 - ``waypoints.CYLINDER="t0 x0 t1 x1 ..."`` [s, m];
 - ``supply.FIELD`` (:class:`~hydromj.circuit_params.SupplyParams`);
+- ``impedance.NAME.…``: the paper's impedance controller on vane ``NAME``
+  (:mod:`hydromj.impedance_spec`);
 - ``hydraulics.NAME.cylinder.FIELD`` (or ``.vane.FIELD``) and ``hydraulics.NAME.valve.FIELD``
   (:class:`~hydromj.circuit_params.CylinderParams`, :class:`~hydromj.circuit_params.VaneParams`,
-  :class:`~hydromj.circuit_params.SpoolValveParams`); a folded vane's
+  :class:`~hydromj.circuit_params.SpoolValveParams` or, for a jet pipe,
+  :class:`~hydromj.circuit_params.JetPipeValveParams`); a folded vane's
   ``hydraulics.NAME.rotor.FIELD`` (:class:`~hydromj.params.RotorParams`).
 
 Every value is checked where it lands, naming the field and its allowed range.
@@ -25,14 +28,22 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from hydromj import impedance_spec
 from hydromj.bridge.circuit_blocks import Branch, CircuitSpec
-from hydromj.circuit_params import CylinderParams, SpoolValveParams, SupplyParams, VaneParams
+from hydromj.circuit_params import (
+    CylinderParams,
+    JetPipeValveParams,
+    SpoolValveParams,
+    SupplyParams,
+    VaneParams,
+)
 from hydromj.control.servo import CylinderServoParams
 from hydromj.errors import ParameterError
 from hydromj.model.catalog import resolve_scene
 from hydromj.model.mjcf import scene_digest
 from hydromj.params import RotorParams, check_value, field_names, is_flag, replace_checked
 from hydromj.sim.circuit_scene import CircuitScene, check_travel, load_circuit_scene
+from hydromj.sim.machine_control import JointImpedance
 from hydromj.sim.machine_run import MachineRun, check_waypoints
 from hydromj.sim.run_config import RunConfig
 from hydromj.text_formats import field_comment, parse_json, toml_tables
@@ -47,6 +58,16 @@ _GROUPS = {
     "rotor": RotorParams,
 }
 """An actuator's parameter groups under ``hydraulics.NAME.``."""
+_VALVES = (SpoolValveParams, JetPipeValveParams)
+"""What ``hydraulics.NAME.valve.`` may be: the branch's valve kind is its scene's."""
+
+
+def group_class(group: str, field: str) -> type | None:
+    """The parameter class of ``hydraulics.NAME.GROUP.FIELD``: a valve's field is a spool
+    valve's or a jet pipe's, whichever has it (the scene's valve checks it again)."""
+    if group == "valve":
+        return next((cls for cls in _VALVES if field in field_names(cls)), SpoolValveParams)
+    return _GROUPS.get(group)
 
 
 def canonical_key(key: str) -> str:
@@ -182,6 +203,9 @@ class MachineSpec:
     waypoints: tuple[tuple[str, tuple[float, ...]], ...] = ()
     supply: tuple[tuple[str, float | bool], ...] = ()
     hydraulics: tuple[tuple[str, str, str, float], ...] = ()  # actuator, group, field, value
+    impedance: tuple[
+        tuple[str, JointImpedance], ...
+    ] = ()  # the vanes the paper's controller drives
 
     def with_changes(self, changes: Mapping[str, Any]) -> MachineSpec:
         """This spec with ``--set`` style changes applied in order (text, or numbers as a
@@ -206,9 +230,17 @@ class MachineSpec:
             "waypoints": {name: list(values) for name, values in self.waypoints},
             "supply": dict(self.supply),
             "hydraulics": [list(item) for item in self.hydraulics],
+            "impedance": impedance_spec.to_dict(self.impedance),
         }
 
-    TABLES: ClassVar[tuple[str, ...]] = ("run", "servo", "waypoints", "supply", "hydraulics")
+    TABLES: ClassVar[tuple[str, ...]] = (
+        "run",
+        "servo",
+        "waypoints",
+        "supply",
+        "hydraulics",
+        "impedance",
+    )
     """The groups of :meth:`to_dict` beside ``kind`` and ``scene``."""
 
     @classmethod
@@ -254,6 +286,7 @@ class MachineSpec:
         for actuator, group, name, value in hydraulics_items(data.get("hydraulics", [])):
             key = f"hydraulics.{actuator}.{group}.{name}"
             changes[key] = as_text(key, value)
+        changes |= impedance_spec.changes_from(data.get("impedance", {}), as_text)
         return changes
 
     def to_json(self) -> str:
@@ -275,7 +308,9 @@ class MachineSpec:
 
         def comment(path: tuple[str, ...], name: str) -> str:
             if len(path) == 3 and path[0] == "hydraulics":
-                return field_comment(_GROUPS.get(path[2]), name)
+                return field_comment(group_class(path[2], name), name)
+            if path and path[0] == "impedance":
+                return impedance_spec.comment(path, name, self.impedance)
             if path and path[-1].endswith("waypoints"):
                 return "  # t0 v0 t1 v1 ... [s, and m, rad, N or N·m]"
             return field_comment(classes.get(path), name, source=path != ("run",))
@@ -307,6 +342,8 @@ class MachineSpec:
             return getattr(self, rest)
         if group == "servo" and rest in field_names(CylinderServoParams):
             return getattr(self.servo, rest)
+        if group == "impedance":
+            return impedance_spec.value(self.impedance, key)
         # A value this spec sets is its own: read without building the circuit, so that a
         # point whose fields clash (a bore below its rod) still shows what it was.
         own = {f"supply.{k}": v for k, v in self.supply}
@@ -353,18 +390,22 @@ class MachineSpec:
             value = _typed(SupplyParams, rest, name, text)
             kept = tuple(item for item in self.supply if item[0] != rest)
             return dataclasses.replace(self, supply=(*kept, (rest, value)))
+        if group == "impedance":
+            changed = impedance_spec.changed(self.impedance, name, text, _number)
+            return dataclasses.replace(self, impedance=changed)
         if group == "hydraulics":
             actuator, _, tail = rest.partition(".")
             kind, _, field = tail.partition(".")
             if actuator and field and kind in _GROUPS:
-                value = _typed(_GROUPS[kind], field, name, text)
+                value = _typed(group_class(kind, field), field, name, text)
                 kept = tuple(h for h in self.hydraulics if h[:3] != (actuator, kind, field))
                 return dataclasses.replace(self, hydraulics=(*kept, (actuator, kind, field, value)))
         raise ParameterError(
             f"--set {name}: unknown; a circuit scene takes run.duration_s, run.timestep_s, "
             "run.control_rate_hz, servo.FIELD, waypoints.CYLINDER, supply.FIELD, "
             "hydraulics.NAME.cylinder.FIELD, hydraulics.NAME.vane.FIELD, "
-            "hydraulics.NAME.valve.FIELD, hydraulics.NAME.rotor.FIELD"
+            "hydraulics.NAME.valve.FIELD, hydraulics.NAME.rotor.FIELD, "
+            f"{impedance_spec.KEYS}"
         )
 
     def circuit_scene(self) -> CircuitScene:
@@ -399,7 +440,13 @@ class MachineSpec:
             mine = [(k, f, v) for c, k, f, v in self.hydraulics if c == b.member.name]
             own = {f: v for k, f, v in mine if k == b.actuator.kind}
             actuator = replace_checked(b.actuator, own)
-            valve = replace_checked(b.valve, {f: v for k, f, v in mine if k == "valve"})
+            try:
+                valve = replace_checked(b.valve, {f: v for k, f, v in mine if k == "valve"})
+            except ParameterError as exc:
+                kind = "jet pipe" if b.valve.kind == "jet_pipe" else "spool valve"
+                raise ParameterError(
+                    f"hydraulics.{b.member.name}.valve ({b.member.name!r} has a {kind}): {exc}"
+                ) from None
             rotor = b.rotor
             if rotor is not None:
                 rotor = replace_checked(rotor, {f: v for k, f, v in mine if k == "rotor"})
@@ -410,11 +457,11 @@ class MachineSpec:
 
     def ticks_compiled(self) -> bool:
         """Whether this run takes the compiled circuit loop, read without building it: the
-        fast path on (an arm's too: its controller's tick is compiled with it) and no Python MuJoCo
-        callback."""
+        fast path on (an arm's too: its controller's tick is compiled with it), no Python MuJoCo
+        callback and no vane under the impedance controller (its tick runs in Python)."""
         from hydromj.bridge.hub import python_callbacks
 
-        return self.fast_path and not python_callbacks()
+        return self.fast_path and not python_callbacks() and not self.impedance
 
     def build(self) -> MachineRun:
         """The run this spec describes."""
@@ -427,6 +474,7 @@ class MachineSpec:
             timestep_s=self.timestep_s,
             control_rate_hz=self.control_rate_hz,
             fast_path=self.fast_path,
+            impedance=dict(self.impedance),
         )
 
     @property

@@ -140,29 +140,8 @@ def line_inertance(density_kg_m3: float, length_m: float, diameter_m: float) -> 
     return density_kg_m3 * length_m / (math.pi * diameter_m**2 / 4)
 
 
-class LineNumbers:
-    """Each line's derived numbers, for a parameter set with ``oil_viscosity_pa_s``,
-    ``oil_density_kg_m3``, ``line_length_m`` and ``line_diameter_m`` (the elbow's and a
-    circuit's jet-pipe valve)."""
-
-    oil_viscosity_pa_s: float
-    oil_density_kg_m3: float
-    line_length_m: float
-    line_diameter_m: float
-
-    @property
-    def line_resistance_pa_s_m3(self) -> float:
-        """Laminar (Hagen-Poiseuille) line resistance [Pa·s/m^3] (:func:`line_resistance`)."""
-        return line_resistance(self.oil_viscosity_pa_s, self.line_length_m, self.line_diameter_m)
-
-    @property
-    def line_inertance_kg_m4(self) -> float:
-        """Fluid inertance of one line [kg/m^4] (:func:`line_inertance`)."""
-        return line_inertance(self.oil_density_kg_m3, self.line_length_m, self.line_diameter_m)
-
-
 @dataclasses.dataclass(frozen=True)
-class HydraulicParams(LineNumbers):
+class HydraulicParams:
     """Jet-pipe servovalve, lines and rotary vane chambers of one hydraulic actuator.
 
     Defaults are the SARCOS elbow *estimate* documented in ``models/sarcos_elbow/README.md``;
@@ -258,6 +237,16 @@ class HydraulicParams(LineNumbers):
             )
 
     # Derived quantities [SI].
+    @property
+    def line_resistance_pa_s_m3(self) -> float:
+        """Laminar (Hagen-Poiseuille) line resistance [Pa·s/m^3] (:func:`line_resistance`)."""
+        return line_resistance(self.oil_viscosity_pa_s, self.line_length_m, self.line_diameter_m)
+
+    @property
+    def line_inertance_kg_m4(self) -> float:
+        """Fluid inertance of one line [kg/m^4] (:func:`line_inertance`)."""
+        return line_inertance(self.oil_density_kg_m3, self.line_length_m, self.line_diameter_m)
+
     @property
     def total_volume_m3(self) -> float:
         """V_t: both chambers and lines at theta = 0 [m^3]."""

@@ -196,6 +196,24 @@ def circuit_parameter_table(spec) -> list[str]:
                 spec.servo,
             )
         )
+        for name, setup in spec.impedance:
+            sections += [
+                (
+                    f"{name}: the paper's impedance controller, the {setup.variant} variant "
+                    f"(--set impedance.{name}.variant=paper|robust)",
+                    None,
+                ),
+                (f"{name}: trajectory (--set impedance.{name}.trajectory.*)", setup.trajectory),
+                (
+                    f"{name}: desired contact torque (--set impedance.{name}.desired_torque.*)",
+                    setup.contact_torque,
+                ),
+                (
+                    f"{name}: impedance, eq. 19 (--set impedance.{name}.impedance.*)",
+                    setup.impedance,
+                ),
+                (f"{name}: feedback, eq. 23 (--set impedance.{name}.feedback.*)", setup.gains),
+            ]
     for title, obj in sections:
         lines.append(f"# {title}")
         if obj is not None:
@@ -212,10 +230,22 @@ def circuit_parameter_table(spec) -> list[str]:
         lines.append(
             _line(f"{b.member.name}.push_at_supply", stall, units["force"], "", "A1 (P_S - P_R)")
         )
-        speed = b.valve.rated_flow_m3_s / v["cap_area"]
+        if b.valve.kind == "jet_pipe":
+            from hydromj.hydraulics.steady_state import valve_flow_gain
+
+            elbow = b.valve.hydraulic_params(s)
+            drop = s.supply_pressure_pa - s.return_pressure_pa
+            flow = valve_flow_gain(elbow) * b.valve.rated_current_a * math.sqrt(drop)
+            source = "K i_r sqrt(P_S - P_R) / A1: the jet pipe's fitted no-load flow"
+        else:
+            flow, source = b.valve.rated_flow_m3_s, "Q_rated / A1"
         lines.append(
             _line(
-                f"{b.member.name}.rated_speed", speed, f"{units['position']}/s", "", "Q_rated / A1"
+                f"{b.member.name}.rated_speed",
+                flow / v["cap_area"],
+                f"{units['position']}/s",
+                "",
+                source,
             )
         )
     return lines

@@ -24,9 +24,10 @@ from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics.spool_valve import valve_flows
 from hydromj.logging.readback import read_rrd
 from hydromj.resources import MODELS_DIR, SCENES_DIR
-from hydromj.sim.arm_model import NominalArm, joint_reduced_model
+from hydromj.sim.arm_model import NominalArm
 from hydromj.sim.arm_run import ArmRun, pose_trace, wrench_trace
 from hydromj.sim.arm_scene import load_arm_scene
+from hydromj.sim.joint_model import joint_reduced_model
 from hydromj.sim.mechanics import nominal_reduced_model
 from hydromj.sim.scene import load_scene
 

@@ -74,6 +74,7 @@ ELBOW_SUPPLY = SupplyParams(
     bulk_modulus_pa=ELBOW.bulk_modulus_pa,
     entrained_air_fraction=ELBOW.entrained_air_fraction,
     laminar_transition_pa=ELBOW.laminar_transition_pa,
+    oil_density_kg_m3=ELBOW.oil_density_kg_m3,
 )
 PUMP = SUPPLY_PRESETS["excavator_pump"]
 SPOOL = VALVE_PRESETS["proportional_60lpm"]
@@ -82,13 +83,14 @@ BOOM = CYLINDER_PRESETS["boom_70_40"]
 
 def test_the_jet_pipe_preset_is_the_elbows_valve_field_by_field():
     """Every field of the circuit's jet-pipe valve is the elbow's, value and metadata, so the
-    two cannot drift apart; a jet-pipe preset name picks the jet-pipe kind."""
+    two cannot drift apart (the oil's density is the supply's); a jet-pipe preset name picks
+    the jet-pipe kind."""
     assert JetPipeValveParams.from_hydraulic(ELBOW) == JET
     elbow_fields = {f.name: f for f in dataclasses.fields(HydraulicParams)}
     for f in dataclasses.fields(JetPipeValveParams):
         assert f.metadata == elbow_fields[f.name].metadata, f.name
-    assert JET.line_resistance_pa_s_m3 == ELBOW.line_resistance_pa_s_m3
-    assert JET.line_inertance_kg_m4 == ELBOW.line_inertance_kg_m4
+    assert JET.line_resistance_pa_s_m3() == ELBOW.line_resistance_pa_s_m3
+    assert JET.line_inertance_kg_m4(ELBOW_SUPPLY) == ELBOW.line_inertance_kg_m4
     assert valve_class("sarcos_jet_pipe") is JetPipeValveParams
     assert valve_class("proportional_60lpm").kind == "spool"
 
@@ -378,3 +380,80 @@ def test_servos_drive_the_spool_cylinders_and_the_jet_pipe_vane_sharing_one_pump
     boom_ref = np.asarray(traces["position/boom/reference_m"])
     assert np.abs(boom - boom_ref)[late].max() < 1.5 * 1.2e-4
     assert np.abs(np.asarray(traces["valve/wrist/current_a"])).max() <= 1.0
+
+
+# --- the paper's controller on a machine's jet-pipe vane -------------------------------------
+
+
+def test_a_jet_pipe_vane_branch_gives_back_the_elbows_parameters_and_reduced_model():
+    """The elbow's actuator as a circuit branch gives back the elbow's parameter set exactly,
+    so the controller's reduced model of the branch is the elbow's: the same fitted flow
+    gain, leakage and bulk modulus (:func:`~hydromj.sim.mechanics.nominal_reduced_model`)."""
+    from hydromj.bridge.circuit_blocks import Branch, CircuitMember
+    from hydromj.hydraulics.steady_state import (
+        load_leakage_m3_s_pa,
+        valve_flow_gain,
+        working_bulk_modulus_pa,
+    )
+    from hydromj.sim.joint_model import joint_reduced_model
+
+    assert JET.hydraulic_params(ELBOW_SUPPLY, VANE) == ELBOW
+    branch = Branch(CircuitMember(1, "wrist", 1, 1), JET, VANE)
+    model = joint_reduced_model(branch, ELBOW_SUPPLY, 0.05)
+    gain = valve_flow_gain(ELBOW)
+    assert model.flow_gain_m3_s_a_sqrt_pa == gain
+    assert model.leakage_m3_per_s_pa == load_leakage_m3_s_pa(ELBOW, gain)
+    assert model.bulk_modulus_pa == working_bulk_modulus_pa(ELBOW)
+    assert model.total_volume_m3 == ELBOW.total_volume_m3
+    assert model.gravity_torque_nm == 0.0
+
+
+def test_the_papers_controller_turns_the_jet_pipe_wrist_while_servos_hold_the_cylinders():
+    """The README's example: the paper's impedance controller on the wrist's jet-pipe vane
+    along a 0.4 rad cycloid in 1 s (its §5.2 set, in free space: τ_e = 0, so θ_I is θ_d
+    through eq. 19), position servos holding the boom and the stick, one pump. Bounds 1.5x
+    what was measured: the hinge follows θ_I to 14.1 mrad while moving and θ_d to 4.8 mrad
+    after 1.5 s; the cylinders stay within 0.40 mm (boom) and 0.94 mm (stick) of their
+    holds; the current never passes the valve's ±1 A. The plain and fast paths give the
+    same rows bit for bit; the recording carries the controller's signals."""
+    from hydromj.control.trajectories import Cycloid
+    from hydromj.sim.machine_control import IMPEDANCE_TRACES, JointImpedance
+
+    scene = load_circuit_scene(WRIST)
+    wrist = JointImpedance(trajectory=Cycloid(amplitude_rad=0.4, rise_time_s=1.0))
+    traces = {}
+    for fast in (True, False):
+        with MachineRun(scene, duration_s=2.0, impedance={"wrist": wrist}, fast_path=fast) as run:
+            assert not run.compiled_loop  # the impedance tick runs in Python
+            traces[fast] = run.run().traces
+    for name in traces[True]:
+        assert np.array_equal(np.asarray(traces[True][name]), np.asarray(traces[False][name]))
+    tr = {name: np.asarray(values) for name, values in traces[True].items()}
+    for signal in IMPEDANCE_TRACES:
+        assert f"control/wrist/{signal}" in tr
+    time_s = tr["time_s"]
+    angle = tr["position/wrist/actual_rad"] - VANE.travel_rad / 2.0  # the hinge's angle
+    assert np.abs(angle - tr["control/wrist/theta_imp_rad"]).max() < 1.5 * 14.1e-3
+    late = time_s > 1.5
+    assert np.abs(angle - tr["control/wrist/theta_des_rad"])[late].max() < 1.5 * 4.8e-3
+    assert np.ptp(angle) > 0.39
+    assert np.all(tr["control/wrist/contact_torque_nm"] == 0.0)  # free space
+    assert np.abs(tr["valve/wrist/current_a"]).max() <= 1.0
+    for name, bound in (("boom", 0.40e-3), ("stick", 0.94e-3)):
+        error = tr[f"position/{name}/actual_m"] - tr[f"position/{name}/reference_m"]
+        assert np.abs(error).max() < 1.5 * bound, name
+
+
+@pytest.mark.parametrize(
+    "name, match",
+    [
+        ("boom", "drives a vane's hinge; 'boom' is a cylinder"),
+        ("elbow", "no such actuator"),
+    ],
+)
+def test_the_impedance_controller_on_a_cylinder_or_an_unknown_actuator_is_refused(name, match):
+    from hydromj.errors import ParameterError
+    from hydromj.sim.machine_control import JointImpedance
+
+    with pytest.raises(ParameterError, match=match):
+        MachineRun(load_circuit_scene(WRIST), duration_s=0.1, impedance={name: JointImpedance()})

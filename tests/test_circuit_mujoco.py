@@ -419,6 +419,7 @@ def test_the_example_models_declare_what_their_cards_say():
         SLIDE: (["cylinder"], True),
         LEVER: (["cylinder"], False),
         EXAMPLES / "two_vanes.xml": (["vane", "vane"], False),
+        EXAMPLES / "jet_pipe_wrist.xml": (["cylinder", "cylinder", "vane"], False),
     }
     for path, (kinds, ideal) in expected.items():
         spec = load_circuit_scene(path).circuit

@@ -321,16 +321,16 @@ def pack_circuit(
 
 
 def jet_pipe_vector(valve: JetPipeValveParams, supply: SupplyParams) -> list[float]:
-    """A jet-pipe valve's packed parameters in the elbow's layout (:mod:`.layout`), the oil,
-    tank and supply setting the circuit's; the chambers' entries unused (zero): the branch's
-    actuator holds its own."""
+    """A jet-pipe valve's packed parameters in the elbow's layout (:mod:`.layout`), the oil
+    (density, bulk modulus, air), tank and supply setting the circuit's; the chambers'
+    entries unused (zero): the branch's actuator holds its own."""
     values = [0.0] * N_PARAMS
     values[layout.P_SUPPLY] = supply.supply_pressure_pa
     values[layout.P_RETURN] = supply.return_pressure_pa
     values[layout.P_BULK] = supply.bulk_modulus_pa
     values[layout.P_AIR] = supply.entrained_air_fraction
     values[layout.P_PLAM] = supply.laminar_transition_pa
-    values[layout.P_RHO] = valve.oil_density_kg_m3
+    values[layout.P_RHO] = supply.oil_density_kg_m3
     values[layout.P_CD] = valve.discharge_coefficient
     values[layout.P_IRATED] = valve.rated_current_a
     values[layout.P_HYST] = valve.hysteresis_half_width_a
@@ -344,8 +344,8 @@ def jet_pipe_vector(valve: JetPipeValveParams, supply: SupplyParams) -> list[flo
     values[layout.P_SPILL] = valve.spill_ratio
     values[layout.P_CLEAR] = valve.clearance_area_m2
     values[layout.P_VPORT] = valve.port_volume_m3
-    values[layout.P_LINE_R] = valve.line_resistance_pa_s_m3
-    values[layout.P_LINE_I] = valve.line_inertance_kg_m4
+    values[layout.P_LINE_R] = valve.line_resistance_pa_s_m3()
+    values[layout.P_LINE_I] = valve.line_inertance_kg_m4(supply)
     return values
 
 

@@ -6,18 +6,13 @@ circuit's parameters."""
 from __future__ import annotations
 
 import copy
-import math
 
 import mujoco
 import numpy as np
 
 from hydromj.arm_params import NominalModelParams
 from hydromj.bridge import nominal
-from hydromj.bridge.circuit_blocks import Branch
-from hydromj.circuit_params import SupplyParams
-from hydromj.control.reduced_model import ReducedModel
 from hydromj.control.task_space import KinematicsParams
-from hydromj.hydraulics.fluid import bulk_modulus
 from hydromj.sim.arm_scene import ArmScene
 
 
@@ -163,30 +158,3 @@ def _subtree(model: mujoco.MjModel, root: int) -> list[int]:
         if int(model.body_parentid[body]) in bodies:
             bodies.append(body)
     return bodies
-
-
-def joint_reduced_model(
-    branch: Branch, supply: SupplyParams, inertia_kg_m2: float, friction_scale: float = 1.0
-) -> ReducedModel:
-    """A vane joint's reduced model (eqs. 9-10) from its circuit's numbers: the ideal
-    critical-centre valve ``Q_L = K i/i_r sqrt((ΔP - P_L)/2)`` (a land's flow gain ``K``, two
-    lands in series), ``V_t`` both chambers, β at the mid pressure, ``R_v`` the vane's
-    cross-port leakage plus one land's (the null leakage's slope in ``P_L``), the seals'
-    viscous and Coulomb friction; ``inertia_kg_m2`` is a diagonal of ``M(q)``, for the
-    design rule (the controller's feed-forward takes ``M(q)`` itself)."""
-    vane, valve = branch.actuator, branch.valve
-    drop = supply.supply_pressure_pa - supply.return_pressure_pa
-    middle = 0.5 * (supply.supply_pressure_pa + supply.return_pressure_pa)
-    return ReducedModel(
-        inertia_kg_m2=inertia_kg_m2,
-        damping_nm_s_rad=vane.viscous_friction_nm_s_rad * friction_scale,
-        gravity_torque_nm=0.0,
-        friction_torque_nm=vane.coulomb_friction_nm * friction_scale,
-        displacement_m3_per_rad=vane.displacement_m3_per_rad,
-        total_volume_m3=2.0 * vane.chamber_volume_m3,
-        bulk_modulus_pa=bulk_modulus(middle, supply.bulk_modulus_pa, supply.entrained_air_fraction),
-        leakage_m3_per_s_pa=vane.leakage_m3_per_s_pa + valve.land_leakage_m3_s_pa,
-        pressure_drop_pa=drop,
-        flow_gain_m3_s_a_sqrt_pa=valve.flow_gain / (valve.rated_current_a * math.sqrt(2.0)),
-        friction_smoothing_rad_s=vane.friction_speed_rad_s,
-    )

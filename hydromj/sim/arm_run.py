@@ -46,9 +46,10 @@ from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.environments.contact import contact_parameters
 from hydromj.errors import ParameterError, ReachError
 from hydromj.sim.arm_control import REACH_TOLERANCE_M, ArmImpedanceController
-from hydromj.sim.arm_model import NominalArm, joint_reduced_model, kinematics_numbers
+from hydromj.sim.arm_model import NominalArm, kinematics_numbers
 from hydromj.sim.arm_scene import ArmScene
 from hydromj.sim.circuit_plant import valve_current_refusal
+from hydromj.sim.joint_model import joint_reduced_model
 from hydromj.sim.machine_run import MachineRun, noticed
 
 POSE_UNITS = {"x": "m", "z": "m", "pitch": "rad"}

@@ -29,6 +29,7 @@ from hydromj.hydraulics.circuit_step import READING_BRANCH, READING_SUPPLY, read
 from hydromj.hydraulics.compiled import compiled_circuit_readings
 from hydromj.sim.circuit_plant import CircuitPlant
 from hydromj.sim.circuit_scene import CircuitScene
+from hydromj.sim.machine_control import JointImpedance, MachineControllers
 from hydromj.sim.recorder import Recorder, Result, Sink
 
 
@@ -158,6 +159,7 @@ class MachineRun:
         timestep_s: float | None = None,
         control_rate_hz: float = 1000.0,
         fast_path: bool = True,
+        impedance: Mapping[str, JointImpedance] | None = None,
     ) -> None:
         self.fast_path = fast_path
         if not (math.isfinite(duration_s) and duration_s > 0):
@@ -219,11 +221,20 @@ class MachineRun:
         self._ids = np.array([b.member.actuator_id for b in spec.branches], dtype=np.int64)
         self._readings = np.empty(readings_size(len(spec.branches)))
         self._readings_fn = compiled_circuit_readings()
-        self.controller = PositionServos(
+        servos = PositionServos(
             [self.waypoints[b.member.name] for b in spec.branches],
             [self.servo.gains(kind) for kind in self.kinds],
             [b.valve.rated_current_a for b in spec.branches],
         )
+        try:
+            self.controller = MachineControllers(
+                self.plant.model, self.plant.data, spec, servos, impedance
+            )
+        except ParameterError:
+            self.plant.close()
+            raise
+        self.impedance = dict(impedance or {})
+        self.names += self.controller.trace_names()
         self.controller.reset(self.period_s)
 
     def metadata(self) -> dict[str, Any]:
@@ -250,7 +261,7 @@ class MachineRun:
         recorder = Recorder(self.names, sinks, self.metadata(), keep=keep_traces)
         energy = np.zeros(N_POWERS)
         try:
-            done = self._compiled_ticks(recorder, energy) if self.fast_path else 0
+            done = self._compiled_ticks(recorder, energy) if self.compiled_loop else 0
             self._read()  # where the Python ticks start (all of them, or the arena's rest)
             for _ in range(done, self.ticks):
                 recorder.append(self._tick(energy))
@@ -264,6 +275,13 @@ class MachineRun:
         recorder.close(result)
         self.plant.close()
         return result
+
+    @property
+    def compiled_loop(self) -> bool:
+        """Whether the ticks run in the compiled loop: on the fast path with position servos
+        alone (an impedance-controlled vane's tick runs in Python, the hydraulics compiled
+        in MuJoCo's callbacks either way)."""
+        return self.fast_path and not self.impedance
 
     def last_setpoint(self) -> tuple[str, float]:
         """The setpoints that move last and when they stop [s]: ``("waypoints of 'NAME'",
@@ -325,7 +343,7 @@ class MachineRun:
         the relief's... [J], :data:`N_POWERS` of them) summing the tick's in place. On the
         fast path the compiled loop runs it (the same row as the Python tick's)."""
         energy = np.zeros(N_POWERS) if energy is None else energy
-        if not self.fast_path:
+        if not self.compiled_loop:
             return self._tick(energy)
         kernel, run_chunk = self._loop(energy)
         run_chunk = noticed(kernel.LOOP, run_chunk, kernel.cache_fresh)
@@ -418,7 +436,7 @@ class MachineRun:
         (the ticks run and the loop's status)."""
         kernel = circuit_kernel()
         plant = self._loop_arguments()
-        servos = self.controller
+        servos = self.controller.servos
         starts = np.cumsum([0] + [len(t) for t in servos.tables]).astype(np.int64)
         points = np.ascontiguousarray(np.concatenate(servos.tables), dtype=np.float64)
 
@@ -451,11 +469,16 @@ class MachineRun:
         n = len(plant.spec.branches)
         positions = [before[READING_BRANCH * k] for k in range(n)]
         rates = [before[READING_BRANCH * k + 1] for k in range(n)]
-        currents, refs = self.controller.update(plant.time_s, positions, rates)
+        pressures = [
+            (before[READING_BRANCH * k + 2], before[READING_BRANCH * k + 3]) for k in range(n)
+        ]
+        currents, refs, extra = self.controller.update(
+            plant.time_s, plant.data, positions, rates, pressures
+        )
         plant.set_currents(currents)
         energy += before[-N_POWERS:] * self.period_s
         plant.step(self.steps_per_tick, check_each=False)
-        return self._row(refs, currents, energy)
+        return self._row(refs, currents, energy) + extra
 
     def _read(self) -> np.ndarray:
         """The circuit's readings now (:func:`~hydromj.hydraulics.circuit_step.circuit_readings`,

@@ -64,7 +64,6 @@
     <numeric name="hydromj:stick:cylinder:retracted_length_m" data="0.7850"/>
     <numeric name="hydromj:wrist:vane:displacement_m3_per_rad" data="2e-5"/>
     <numeric name="hydromj:wrist:vane:chamber_volume_m3" data="4e-5"/>
-    <numeric name="hydromj:waypoints:boom" data="0 0.25 1.5 0.17"/>
     <!-- a vane's waypoints run along its travel, from its end: 1.2 rad is the hinge at 0 -->
     <numeric name="hydromj:waypoints:wrist" data="0 1.2 1.0 1.6"/>
   </custom>

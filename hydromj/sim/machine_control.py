@@ -1,0 +1,179 @@
+"""A machine's controllers per actuator: the position servo on every actuator by default,
+the paper's impedance controller (:class:`~hydromj.control.impedance_controller.
+ImpedanceController`, eqs. 19-23, one joint) on the vanes a run names. Each vane's
+controller reads its hinge's angle and rate, its two chamber pressures and the torque the
+environment applies to the hinge (MuJoCo's constraint forces on it,
+:func:`~hydromj.sim.measure.environment_torque`), and believes its own reduced model
+(:func:`~hydromj.sim.arm_model.joint_reduced_model`: the circuit's numbers for the vane and
+its valve, the joint's inertia at the start pose)."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+
+import mujoco
+import numpy as np
+
+from hydromj.control.base import Measurement
+from hydromj.control.feedback import FeedbackGains
+from hydromj.control.impedance_controller import ImpedanceController, check_variant
+from hydromj.control.impedance_filter import ImpedanceParams
+from hydromj.control.servo import PositionServos
+from hydromj.control.trajectories import ConstantTorque, Cycloid, TorqueProfile, Trajectory
+from hydromj.errors import ParameterError
+from hydromj.sim.joint_model import joint_reduced_model
+from hydromj.sim.measure import environment_torque
+
+
+@dataclasses.dataclass(frozen=True)
+class JointImpedance:
+    """The paper's impedance controller on one vane: the desired hinge angle over time (its
+    angle from the hinge's zero [rad], as the elbow's), the desired impedance (eq. 19), the
+    feedback gains and current limit (eq. 23: the limit is the valve's rated current where
+    it is lower), the desired contact torque and the variant."""
+
+    trajectory: Trajectory = dataclasses.field(default_factory=Cycloid)
+    impedance: ImpedanceParams = dataclasses.field(default_factory=ImpedanceParams)
+    gains: FeedbackGains = dataclasses.field(default_factory=FeedbackGains)
+    contact_torque: TorqueProfile = dataclasses.field(default_factory=ConstantTorque)
+    variant: str = "paper"
+
+    def __post_init__(self) -> None:
+        check_variant(self.variant)
+
+
+IMPEDANCE_TRACES = (*ImpedanceController.signal_names, "contact_torque_nm")
+"""What a run records of each impedance-controlled vane, under ``control/NAME/``."""
+
+
+@dataclasses.dataclass(frozen=True)
+class _Joint:
+    """Where an impedance-controlled vane's hinge sits in MuJoCo, and its travel's origin."""
+
+    branch: int
+    qpos_adr: int
+    dof_adr: int
+    retracted_rad: float  # the hinge's angle at the vane's travel's end
+
+
+class MachineControllers:
+    """The currents of a machine's valves each tick: ``servos`` on every actuator, replaced
+    on the vanes of ``impedance`` (name -> :class:`JointImpedance`) by their impedance
+    controllers."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        spec,
+        servos: PositionServos,
+        impedance: Mapping[str, JointImpedance] | None = None,
+    ) -> None:
+        """``spec`` is the machine's :class:`~hydromj.bridge.circuit_blocks.CircuitSpec`;
+        ``data`` at the run's start pose (the reduced models' inertia is ``M(q)``'s there)."""
+        self.servos = servos
+        self.model = model
+        names = [b.member.name for b in spec.branches]
+        self.joints: list[_Joint] = []
+        self.controllers: list[ImpedanceController] = []
+        self.names: list[str] = []
+        mass = np.zeros((model.nv, model.nv))
+        mujoco.mj_fullM(model, data, mass)
+        for name, setup in (impedance or {}).items():
+            if name not in names:
+                raise ParameterError(
+                    f"impedance on {name!r}: no such actuator (the model's: {', '.join(names)})"
+                )
+            k = names.index(name)
+            branch = spec.branches[k]
+            if branch.actuator.kind != "vane":
+                raise ParameterError(
+                    f"impedance on {name!r}: the paper's controller drives a vane's hinge; "
+                    f"{name!r} is a {branch.actuator.kind} (its position servo drives it)"
+                )
+            joint = int(model.actuator_trnid[branch.member.actuator_id, 0])
+            dof = int(model.jnt_dofadr[joint])
+            reduced = joint_reduced_model(branch, spec.supply, float(mass[dof, dof]))
+            gains = setup.gains
+            rated = branch.valve.rated_current_a
+            if gains.current_limit_a > rated:
+                gains = dataclasses.replace(gains, current_limit_a=rated)
+            self.controllers.append(
+                ImpedanceController(
+                    setup.trajectory,
+                    reduced,
+                    setup.impedance,
+                    gains,
+                    setup.contact_torque,
+                    setup.variant,
+                )
+            )
+            retracted = branch.actuator.branch_values()["retracted_length"]
+            self.joints.append(_Joint(k, int(model.jnt_qposadr[joint]), dof, retracted))
+            self.names.append(name)
+
+    def reset(self, period_s: float) -> None:
+        """Ready to tick every ``period_s`` [s]: each impedance filter starts at its joint."""
+        self.servos.reset(period_s)
+        for controller in self.controllers:
+            controller.reset(period_s)
+
+    def trace_names(self) -> list[str]:
+        """The traces the impedance controllers add to a run's rows (:data:`IMPEDANCE_TRACES`
+        per vane)."""
+        return [f"control/{name}/{signal}" for name in self.names for signal in IMPEDANCE_TRACES]
+
+    def update(
+        self,
+        time_s: float,
+        data: mujoco.MjData,
+        positions: Sequence[float],
+        rates: Sequence[float],
+        pressures: Sequence[tuple[float, float]],
+    ) -> tuple[list[float], list[tuple[float, float]], list[float]]:
+        """The currents [A] at ``time_s`` [s] from each actuator's position and rate along its
+        travel and its cap and rod pressures [Pa]; each one's reference and rate along its
+        travel (an impedance-controlled vane's: its desired angle's); the impedance traces."""
+        currents, refs = self.servos.update(time_s, positions, rates)
+        extra: list[float] = []
+        for joint, controller in zip(self.joints, self.controllers, strict=True):
+            k = joint.branch
+            cap, rod = pressures[k]
+            torque = environment_torque(self.model, data, joint.dof_adr)
+            out = controller.update(
+                Measurement(
+                    time_s,
+                    float(data.qpos[joint.qpos_adr]),
+                    float(data.qvel[joint.dof_adr]),
+                    cap,
+                    rod,
+                    torque,
+                )
+            )
+            currents[k] = out.current_a
+            desired = controller.trajectory(time_s)
+            refs[k] = (desired.angle_rad - joint.retracted_rad, desired.velocity_rad_s)
+            extra += [*out.signals, torque]
+        return currents, refs, extra
+
+    def state_vector(self) -> np.ndarray:
+        """What the controllers carry between ticks, flat: each impedance controller's state
+        (the servos carry none)."""
+        parts = [np.asarray(c.state(), dtype=np.float64) for c in self.controllers]
+        return np.concatenate([self.servos.state_vector(), *parts])
+
+    def set_state_vector(self, values: np.ndarray) -> None:
+        """Continue from a :meth:`state_vector`."""
+        start = 0
+        for controller in self.controllers:
+            size = len(controller.state())
+            controller.set_state(tuple(values[start : start + size]))
+            start += size
+
+    def state_steps(self) -> np.ndarray:
+        """The central differences' step of each state (the impedance controller's own)."""
+        steps = [
+            np.asarray(c.STATE_STEPS[: len(c.state())], dtype=np.float64) for c in self.controllers
+        ]
+        return np.concatenate([self.servos.state_steps(), *steps])
