@@ -1,9 +1,10 @@
 """The hydraulic circuits' numbers the README quotes: MuJoCo against SciPy's BDF for the sled
-(one cylinder on a slide joint), the boom (three cylinders between bodies on one pump) and the
-arm (three folded vanes, their rotors and shafts in the block) at three steps, the energy
-balance of a two-cylinder run from the states alone, and the speed
-of the boom (a MuJoCo step with the circuit's callbacks, a whole `MachineRun`). Everything
-into docs/circuits.json.
+(one cylinder on a slide joint), the boom (three cylinders between bodies on one pump), the
+arm (three folded vanes, their rotors and shafts in the block) and the jet-pipe wrist (a
+jet-pipe vane and two spool-valve cylinders on one pump) at three steps, the energy balance
+of a two-cylinder run from the states alone, and the speed of the boom (a MuJoCo step with
+the circuit's callbacks, a whole `MachineRun`) and of the wrist model (servos; the paper's
+impedance controller on the wrist). Everything into docs/circuits.json.
 
     python scripts/circuit_check.py [--json docs/circuits.json] [--small]
 
@@ -121,6 +122,59 @@ def boom(steps=STEPS, duration_s: float = 1.0) -> list[dict]:
             }
         )
     return rows
+
+
+WRIST = MODELS_DIR / "cylinder_examples" / "jet_pipe_wrist.xml"
+
+
+def _wrist_valves(t):
+    return [0.002 * math.sin(2 * math.pi * t), -0.001, 0.3 * math.sin(4 * math.pi * t)]
+
+
+def jet_pipe_wrist(steps=(*STEPS[1:], 1.25e-4), duration_s: float = 0.5) -> list[dict]:
+    """The jet-pipe wrist among two spool-valve cylinders on one pump, open loop for 0.5 s,
+    against the continuous-time reference: the joints and every state of the circuit (the
+    jet pipe's torque motor, tip, ports and lines included, each in its unit; the largest is
+    a pressure's)."""
+    scene = load_circuit_scene(WRIST)
+    samples = round(duration_s * 200)
+    reference = simulate_machine(
+        scene.model, scene.circuit, _wrist_valves, duration_s, samples=samples + 1
+    )
+    rows = []
+    for dt in steps:
+        run = sample_open_loop(scene, _wrist_valves, dt, duration_s, samples)
+        rows.append(
+            {
+                "timestep_s": dt,
+                "angle_error_rad": float(np.abs(run.qpos - reference.qpos[1:]).max()),
+                "state_error": float(np.abs(run.states - reference.states[1:]).max()),
+            }
+        )
+    return rows
+
+
+def wrist_speed(repeats: int = 3, run_s: float = 3.0) -> dict:
+    """A 3 s run of the wrist model at its 0.5 ms step: position servos on all three in the
+    compiled loop, and the paper's impedance controller on the wrist (its tick in Python),
+    the median of three each."""
+    from hydromj.control.trajectories import Cycloid
+    from hydromj.sim.machine_control import JointImpedance
+
+    scene = load_circuit_scene(WRIST)
+    impedance = {"wrist": JointImpedance(trajectory=Cycloid(amplitude_rad=0.4))}
+    MachineRun(scene, duration_s=0.1).run(keep_traces=False)  # the compiled loop loaded
+    runs = {}
+    for label, given in (("servos_compiled", None), ("impedance_python", impedance)):
+        walls = []
+        for _ in range(repeats):
+            run = MachineRun(scene, duration_s=run_s, impedance=given)
+            start = time.perf_counter()
+            run.run(keep_traces=False)
+            walls.append(time.perf_counter() - start)
+        wall = statistics.median(walls)
+        runs[label] = {"wall_s": wall, "real_time": run_s / wall}
+    return runs
 
 
 ARM_STEPS = (2.5e-4, 1.25e-4, 6.25e-5)
@@ -268,6 +322,10 @@ def main() -> int:
         "sled": lambda: sled(STEPS[:1], reference_s or 0.5) if small else sled(),
         "boom": lambda: boom(STEPS[:1], reference_s) if small else boom(),
         "folded_arm": lambda: folded_arm(ARM_STEPS[:1], reference_s) if small else folded_arm(),
+        "jet_pipe_wrist": (
+            lambda: jet_pipe_wrist(STEPS[1:2], reference_s) if small else jet_pipe_wrist()
+        ),
+        "wrist_speed": lambda: wrist_speed(1, 0.3) if small else wrist_speed(),
         "energy_balance": energy_balance,
         "speed": lambda: speed(1, 0.3) if small else speed(),
     }
@@ -280,6 +338,9 @@ def main() -> int:
         print(f"boom   {row}")
     for row in report["folded_arm"]:
         print(f"arm    {row}")
+    for row in report["jet_pipe_wrist"]:
+        print(f"wrist  {row}")
+    print(f"wrist  {report['wrist_speed']}")
     print(f"energy {report['energy_balance']}")
     print(f"speed  {report['speed']}")
     Path(args.json).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")

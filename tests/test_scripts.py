@@ -72,7 +72,18 @@ def test_the_benchmark_runs_every_part_small(tmp_path):
     ("script", "parts"),
     [
         ("arm_check.py", ("scenes", "static_balance", "payload", "design", "robust_design")),
-        ("circuit_check.py", ("sled", "boom", "folded_arm", "energy_balance", "speed")),
+        (
+            "circuit_check.py",
+            (
+                "sled",
+                "boom",
+                "folded_arm",
+                "jet_pipe_wrist",
+                "wrist_speed",
+                "energy_balance",
+                "speed",
+            ),
+        ),
         ("design_check.py", ("rows", "full_loop_agreed", "hand_built_agreed")),
         ("timings.py", ("rule", "sweeps", "startup")),
         ("machine_batch.py", ("batches",)),

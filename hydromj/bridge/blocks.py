@@ -43,7 +43,7 @@ from hydromj.hydraulics.layout import N_BLOCK_STATES, N_PARAMS, N_ROTOR_STATES
 U_PARAMS = 9
 U_SCALE = U_PARAMS + N_PARAMS
 U_END = U_SCALE + N_BLOCK_STATES
-USER_WIDTH = 72
+USER_WIDTH = 76
 """Columns of ``actuator_user`` that a hydraulic actuator takes (after the scene's own): the
 elbow's block (:data:`U_END`) or a circuit member's, whichever is wider (a jet-pipe branch
 carries the elbow's packed valve: :mod:`.circuit_blocks` checks that it fits)."""

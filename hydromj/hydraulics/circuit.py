@@ -185,7 +185,6 @@ def branch_volumes(u: np.ndarray, p: np.ndarray, branch: int) -> tuple[float, fl
 def circuit_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """Write dy/dt of the circuit's state into ``out`` (units of ``y`` per second)."""
     drawn = 0.0
-    supply = supply_pressure(y, p)
     for k in range(branch_count(p)):
         sb = state_base(p, k)
         pb = param_base(k)
@@ -195,10 +194,12 @@ def circuit_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) ->
             valve_line_rhs(
                 y[sb : sb + size],
                 u[ib + VALVE_CURRENT],
-                supply,
+                supply_pressure(y, p),
                 jet_params(p, k),
                 out[sb : sb + size],
             )
+            into_cap, into_rod, draw = branch_inflows(y, p, k)
+            leak = piston_leak(y, p, k)
         else:
             out[sb + SPOOL_POSITION] = y[sb + SPOOL_VELOCITY]
             out[sb + SPOOL_VELOCITY] = spool_acceleration(
@@ -209,8 +210,8 @@ def circuit_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) ->
                 p[pb + B_VALVE_WN],
                 p[pb + B_VALVE_ZETA],
             )
-        into_cap, into_rod, draw = branch_inflows(y, p, k)
-        leak = piston_leak(y, p, k)
+            p_to_a, a_to_t, p_to_b, b_to_t, leak = branch_flows(y, p, k)
+            into_cap, into_rod, draw = p_to_a - a_to_t, p_to_b - b_to_t, p_to_a + p_to_b
         cap_volume, rod_volume = branch_volumes(u, p, k)
         rate = u[ib + EXTENSION_RATE]
         cap_i = cap_index(p, k)

@@ -79,7 +79,7 @@ from hydromj.hydraulics.layout import (
 )
 from hydromj.hydraulics.spool_valve import land_openings
 from hydromj.hydraulics.supply import gas_volume, pump_flow, relief_flow, supply_capacitance
-from hydromj.hydraulics.truth_model import orifice_flows, supply_draw_slopes, valve_line_jacobian
+from hydromj.hydraulics.truth_model import supply_draw_slopes, valve_line_jacobian
 
 
 @jitable
@@ -156,11 +156,11 @@ def circuit_block_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.
         cap = y[row1]
         rod = y[row2]
         if is_jet_pipe(p, k):
-            d_in1, d_in2, draw = _jet_slopes(y, u, p, k, supply, capacitance, ideal, out)
+            into_cap, into_rod, draw = branch_inflows(y, p, k)
+            piston = piston_leak(y, p, k)
         else:
-            d_in1, d_in2, draw = _spool_slopes(y, p, k, supply, capacitance, ideal, out)
-        into_cap, into_rod, _ = branch_inflows(y, p, k)
-        piston = piston_leak(y, p, k)
+            p_to_a, a_to_t, p_to_b, b_to_t, piston = branch_flows(y, p, k)
+            into_cap, into_rod, draw = p_to_a - a_to_t, p_to_b - b_to_t, p_to_a + p_to_b
         seal = p[pb + B_PISTON_LEAK]
         folded = is_folded(p, k)
         slot = rotor_slot(p, k) if folded else -1
@@ -174,36 +174,39 @@ def circuit_block_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.
         beta2 = bulk_modulus(rod, bulk, air)
         net1 = into_cap - piston - cap_area * rate
         net2 = into_rod + piston + rod_area * rate
-        # the chambers' rows: d_in1 and d_in2 hold d(inflow)/dy of the valve's side
-        for j in range(len(y)):
-            if d_in1[j] != 0.0:
-                out[row1, j] = beta1 * d_in1[j] / cap_volume
-            if d_in2[j] != 0.0:
-                out[row2, j] = beta2 * d_in2[j] / rod_volume
+        # the valve's rows, and its entries in the chambers' rows but their own pressures'
+        # (d_cap, d_rod: d(inflow)/d(own pressure)), and the supply's own slope (d_supply)
+        if is_jet_pipe(p, k):
+            d_cap, d_rod, d_supply = _jet_slopes(
+                y, u, p, k, supply, capacitance, ideal, beta1, cap_volume, beta2, rod_volume, out
+            )
+        else:
+            d_cap, d_rod, d_supply = _spool_slopes(
+                y, p, k, supply, capacitance, ideal, beta1, cap_volume, beta2, rod_volume, out
+            )
         out[row1, row1] = (
-            bulk_modulus_slope(cap, bulk, air) * net1 + beta1 * (d_in1[row1] - seal)
+            bulk_modulus_slope(cap, bulk, air) * net1 + beta1 * (d_cap - seal)
         ) / cap_volume
-        out[row1, row2] = beta1 * (d_in1[row2] + seal) / cap_volume
+        out[row1, row2] = beta1 * seal / cap_volume
         out[row1, size + k] = -beta1 * net1 * cap_area / (cap_volume * cap_volume)
         out[row2, row2] = (
-            bulk_modulus_slope(rod, bulk, air) * net2 + beta2 * (d_in2[row2] - seal)
+            bulk_modulus_slope(rod, bulk, air) * net2 + beta2 * (d_rod - seal)
         ) / rod_volume
-        out[row2, row1] = beta2 * (d_in2[row1] + seal) / rod_volume
+        out[row2, row1] = beta2 * seal / rod_volume
         out[row2, size + k] = beta2 * net2 * rod_area / (rod_volume * rod_volume)
         if folded:  # the displaced flows follow the rotor, the rotor the chambers and shaft
             out[row1, slot] = -beta1 * cap_area / cap_volume
             out[row2, slot] = beta2 * rod_area / rod_volume
             out[size + k, slot] = 1.0
-            d_cap, d_rod, d_x, d_v, d_link = rotor_slopes(x, rate, p, pb)
-            out[slot, row1] = d_cap
-            out[slot, row2] = d_rod
-            out[slot, size + k] = d_x
-            out[slot, slot] = d_v
-            out[slot, slot + 1] = d_link
+            r_cap, r_rod, r_x, r_v, r_link = rotor_slopes(x, rate, p, pb)
+            out[slot, row1] = r_cap
+            out[slot, row2] = r_rod
+            out[slot, size + k] = r_x
+            out[slot, slot] = r_v
+            out[slot, slot + 1] = r_link
         if not ideal:
             net_supply -= draw
-            d_net_supply -= out[SUPPLY_PRESSURE, SUPPLY_PRESSURE]
-            out[SUPPLY_PRESSURE, SUPPLY_PRESSURE] = 0.0
+            d_net_supply -= d_supply
     if not ideal:
         d_net_supply += _supply_slope(supply, p)
         out[SUPPLY_PRESSURE, SUPPLY_PRESSURE] = (
@@ -220,11 +223,17 @@ def _spool_slopes(
     supply: float,
     capacitance: float,
     ideal: bool,
+    beta1: float,
+    cap_volume: float,
+    beta2: float,
+    rod_volume: float,
     out: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, float]:
-    """A spool branch's part of the Jacobian: its spool's rows into ``out``, the supply
-    row's entries in its states (the supply's own slope in ``out[0, 0]``, for the caller to
-    collect), and d(inflow)/dy of its cap and rod sides, and the flow it draws [m^3/s]."""
+) -> tuple[float, float, float]:
+    """A spool branch's part of the Jacobian into ``out``: its spool's rows, the chambers'
+    entries in the spool and the supply pressure (``beta1``, ``beta2`` [Pa] the chambers'
+    bulk moduli, the volumes [m^3] theirs), the supply row's in its states; returns what the
+    caller sums: each side's inflow's slope in its own pressure [m^3/(s·Pa)] and the
+    supply's own slope of what the valve draws (0 on an ideal supply)."""
     sb = state_base(p, k)
     pb = param_base(k)
     row1 = cap_index(p, k)
@@ -251,21 +260,16 @@ def _spool_slopes(
     pb_p = gain * reverse * orifice_root_slope(supply - rod, lam) + leak
     bt_s = gain * d_forward * orifice_root(rod - tank, lam)
     bt_p = gain * forward * orifice_root_slope(rod - tank, lam) + leak
-    p_to_a, _, p_to_b, _, _ = branch_flows(y, p, k)
-    d_in1 = np.zeros(len(y))
-    d_in2 = np.zeros(len(y))
-    d_in1[row1] = -pa_p - at_p
-    d_in1[sb + SPOOL_POSITION] = pa_s - at_s
-    d_in2[row2] = -pb_p - bt_p
-    d_in2[sb + SPOOL_POSITION] = pb_s - bt_s
-    if not ideal:  # an ideal supply's pressure is its setting, not a state
-        d_in1[SUPPLY_PRESSURE] = pa_p
-        d_in2[SUPPLY_PRESSURE] = pb_p
-        out[SUPPLY_PRESSURE, SUPPLY_PRESSURE] = pa_p + pb_p
-        out[SUPPLY_PRESSURE, sb + SPOOL_POSITION] = -(pa_s + pb_s) / capacitance
-        out[SUPPLY_PRESSURE, row1] = pa_p / capacitance
-        out[SUPPLY_PRESSURE, row2] = pb_p / capacitance
-    return d_in1, d_in2, p_to_a + p_to_b
+    out[row1, sb + SPOOL_POSITION] = beta1 * (pa_s - at_s) / cap_volume
+    out[row2, sb + SPOOL_POSITION] = beta2 * (pb_s - bt_s) / rod_volume
+    if ideal:  # an ideal supply's pressure is its setting, not a state
+        return -pa_p - at_p, -pb_p - bt_p, 0.0
+    out[row1, SUPPLY_PRESSURE] = beta1 * pa_p / cap_volume
+    out[row2, SUPPLY_PRESSURE] = beta2 * pb_p / rod_volume
+    out[SUPPLY_PRESSURE, sb + SPOOL_POSITION] = -(pa_s + pb_s) / capacitance
+    out[SUPPLY_PRESSURE, row1] = pa_p / capacitance
+    out[SUPPLY_PRESSURE, row2] = pb_p / capacitance
+    return -pa_p - at_p, -pb_p - bt_p, pa_p + pb_p
 
 
 @jitable
@@ -277,11 +281,16 @@ def _jet_slopes(
     supply: float,
     capacitance: float,
     ideal: bool,
+    beta1: float,
+    cap_volume: float,
+    beta2: float,
+    rod_volume: float,
     out: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, float]:
+) -> tuple[float, float, float]:
     """A jet-pipe branch's part of the Jacobian, as :func:`_spool_slopes`: its torque
     motor's, tip's, ports' and lines' rows (:func:`~.truth_model.valve_line_jacobian`), the
-    ports' slopes in the supply pressure; its lines feed the chambers."""
+    ports' slopes in the supply pressure; its lines feed the chambers (no slope in their
+    own pressures)."""
     sb = state_base(p, k)
     size = branch_states(p, k)
     jet = jet_params(p, k)
@@ -289,22 +298,20 @@ def _jet_slopes(
     valve_line_jacobian(
         states, u[input_base(k) + VALVE_CURRENT], supply, jet, out[sb : sb + size, sb : sb + size]
     )
-    g1, _, g2, _ = orifice_flows(states, supply, jet)
-    d_in1 = np.zeros(len(y))
-    d_in2 = np.zeros(len(y))
-    d_in1[sb + LINE1_FLOW] = 1.0
-    d_in2[sb + LINE2_FLOW] = 1.0
-    if not ideal:
-        d_tip, d_port1, d_port2, d_supply1, d_supply2 = supply_draw_slopes(states, supply, jet)
-        for port, d_supply in ((PORT1_PRESSURE, d_supply1), (PORT2_PRESSURE, d_supply2)):
-            out[sb + port, SUPPLY_PRESSURE] = (
-                bulk_modulus(y[sb + port], p[S_BULK], p[S_AIR]) * d_supply / jet[P_VPORT]
-            )
-        out[SUPPLY_PRESSURE, SUPPLY_PRESSURE] = d_supply1 + d_supply2
-        out[SUPPLY_PRESSURE, sb + TIP_POSITION] = -d_tip / capacitance
-        out[SUPPLY_PRESSURE, sb + PORT1_PRESSURE] = -d_port1 / capacitance
-        out[SUPPLY_PRESSURE, sb + PORT2_PRESSURE] = -d_port2 / capacitance
-    return d_in1, d_in2, g1 + g2
+    row1 = cap_index(p, k)
+    out[row1, sb + LINE1_FLOW] = beta1 / cap_volume
+    out[row1 + 1, sb + LINE2_FLOW] = beta2 / rod_volume
+    if ideal:
+        return 0.0, 0.0, 0.0
+    d_tip, d_port1, d_port2, d_supply1, d_supply2 = supply_draw_slopes(states, supply, jet)
+    for port, d_supply in ((PORT1_PRESSURE, d_supply1), (PORT2_PRESSURE, d_supply2)):
+        out[sb + port, SUPPLY_PRESSURE] = (
+            bulk_modulus(y[sb + port], p[S_BULK], p[S_AIR]) * d_supply / jet[P_VPORT]
+        )
+    out[SUPPLY_PRESSURE, sb + TIP_POSITION] = -d_tip / capacitance
+    out[SUPPLY_PRESSURE, sb + PORT1_PRESSURE] = -d_port1 / capacitance
+    out[SUPPLY_PRESSURE, sb + PORT2_PRESSURE] = -d_port2 / capacitance
+    return 0.0, 0.0, d_supply1 + d_supply2
 
 
 @jitable

@@ -115,8 +115,10 @@ N_SUPPLY_PARAMS = 18
     B_SHAFT_STIFFNESS,  # K_s [N·m/rad]
     B_SHAFT_DAMPING,  # c_s [N·m·s/rad]
     B_VALVE_KIND,  # VALVE_SPOOL or VALVE_JET_PIPE
-) = range(23)
-B_JET = 23
+    B_STATE_BASE,  # where its states start in the circuit's state (pack_circuit counts)
+    B_CAP_INDEX,  # where its cap-side pressure sits there (its rod side's next)
+) = range(25)
+B_JET = 25
 """A jet-pipe branch's valve and lines, packed as the elbow's (:mod:`.layout`'s ``P_*``)."""
 N_BRANCH_PARAMS = B_JET + N_PARAMS
 VALVE_SPOOL = 0.0
@@ -169,18 +171,16 @@ def activation_size(p: np.ndarray, branch: int) -> int:
 
 @jitable
 def state_base(p: np.ndarray, branch: int) -> int:
-    """Where branch ``branch``'s states start in the circuit's state."""
-    base = 1
-    for k in range(branch):
-        base += branch_states(p, k)
-    return base
+    """Where branch ``branch``'s states start in the circuit's state (counted once, by
+    :func:`pack_circuit`)."""
+    return int(p[param_base(branch) + B_STATE_BASE])
 
 
 @jitable
 def cap_index(p: np.ndarray, branch: int) -> int:
     """Where branch ``branch``'s cap-side pressure sits in the circuit's state (its rod
     side's next)."""
-    return state_base(p, branch) + cap_offset(p, branch)
+    return int(p[param_base(branch) + B_CAP_INDEX])
 
 
 @jitable
@@ -205,7 +205,8 @@ def input_base(branch: int) -> int:
 @jitable
 def circuit_size(p: np.ndarray) -> int:
     """The number of states of the packed circuit ``p``."""
-    return state_base(p, branch_count(p))
+    last = branch_count(p) - 1
+    return 1 if last < 0 else state_base(p, last) + branch_states(p, last)
 
 
 @jitable
@@ -292,8 +293,12 @@ def pack_circuit(
     head[S_LINE_VOLUME] = supply.line_volume_m3
     head[S_BRANCHES] = float(len(branches))
     values = head
+    base = 1
     for (valve, actuator), rotor in zip(branches, rotors, strict=True):
         block = [0.0] * N_BRANCH_PARAMS
+        block[B_STATE_BASE] = float(base)
+        block[B_CAP_INDEX] = float(base + valve_cap_offset(valve.kind))
+        base += valve_states(valve.kind)
         block[B_RATED_CURRENT] = valve.rated_current_a
         if valve.kind == "jet_pipe":
             block[B_VALVE_KIND] = VALVE_JET_PIPE
