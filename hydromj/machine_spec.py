@@ -3,7 +3,9 @@ length, the servo, each actuator's waypoints and every hydraulic parameter, edit
 ``--set NAME=VALUE`` as the elbow's :class:`~hydromj.spec.RunSpec` is:
 
 - ``run.duration_s``, ``run.timestep_s``, ``run.control_rate_hz``, ``run.fast_path``;
-- ``servo.FIELD`` (:class:`~hydromj.control.servo.CylinderServoParams`);
+- ``servo.FIELD`` (:class:`~hydromj.control.servo.CylinderServoParams`), every actuator's,
+  and ``servo.NAME.FIELD``, one actuator's (over what its model declares,
+  ``hydromj:NAME:servo:FIELD``);
 - ``waypoints.CYLINDER="t0 x0 t1 x1 ..."`` [s, m];
 - ``supply.FIELD`` (:class:`~hydromj.circuit_params.SupplyParams`);
 - ``impedance.NAME.…``: the paper's impedance controller on vane ``NAME``
@@ -200,6 +202,7 @@ class MachineSpec:
     control_rate_hz: float = 1000.0
     fast_path: bool = True  # the compiled tick loop (False: the Python loop, the same rows)
     servo: CylinderServoParams = dataclasses.field(default_factory=CylinderServoParams)
+    actuator_servos: tuple[tuple[str, str, float], ...] = ()  # actuator, field, value
     waypoints: tuple[tuple[str, tuple[float, ...]], ...] = ()
     supply: tuple[tuple[str, float | bool], ...] = ()
     hydraulics: tuple[tuple[str, str, str, float], ...] = ()  # actuator, group, field, value
@@ -226,12 +229,19 @@ class MachineSpec:
                 "control_rate_hz": self.control_rate_hz,
                 "fast_path": self.fast_path,
             },
-            "servo": dataclasses.asdict(self.servo),
+            "servo": {**dataclasses.asdict(self.servo), **self._actuator_servo_tables()},
             "waypoints": {name: list(values) for name, values in self.waypoints},
             "supply": dict(self.supply),
             "hydraulics": [list(item) for item in self.hydraulics],
             "impedance": impedance_spec.to_dict(self.impedance),
         }
+
+    def _actuator_servo_tables(self) -> dict[str, dict[str, float]]:
+        """Each actuator's own servo changes, as ``[servo.NAME]`` tables."""
+        tables: dict[str, dict[str, float]] = {}
+        for name, field, value in self.actuator_servos:
+            tables.setdefault(name, {})[field] = value
+        return tables
 
     TABLES: ClassVar[tuple[str, ...]] = (
         "run",
@@ -281,7 +291,11 @@ class MachineSpec:
         changes: dict[str, str] = {}
         for group in ("run", "servo", "waypoints", "supply"):
             for name, value in table_items(data, group):
-                if value is not None:
+                if group == "servo" and isinstance(value, Mapping):  # [servo.NAME]
+                    for field, number in table_items(data["servo"], name):
+                        key = f"servo.{name}.{field}"
+                        changes[key] = as_text(key, number)
+                elif value is not None:
                     changes[f"{group}.{name}"] = as_text(f"{group}.{name}", value)
         for actuator, group, name, value in hydraulics_items(data.get("hydraulics", [])):
             key = f"hydraulics.{actuator}.{group}.{name}"
@@ -311,6 +325,8 @@ class MachineSpec:
                 return field_comment(group_class(path[2], name), name)
             if path and path[0] == "impedance":
                 return impedance_spec.comment(path, name, self.impedance)
+            if len(path) == 2 and path[0] == "servo":  # one actuator's [servo.NAME]
+                return field_comment(CylinderServoParams, name, source=False)
             if path and path[-1].endswith("waypoints"):
                 return "  # t0 v0 t1 v1 ... [s, and m, rad, N or N·m]"
             return field_comment(classes.get(path), name, source=path != ("run",))
@@ -342,6 +358,15 @@ class MachineSpec:
             return getattr(self, rest)
         if group == "servo" and rest in field_names(CylinderServoParams):
             return getattr(self.servo, rest)
+        if group == "servo" and "." in rest:
+            actuator, _, field = rest.partition(".")
+            own = {(a, f): v for a, f, v in self.actuator_servos}
+            if (actuator, field) in own:
+                return own[(actuator, field)]
+            if field in field_names(CylinderServoParams):
+                with self.build() as run:
+                    if actuator in run.actuator_servos:
+                        return getattr(run.actuator_servos[actuator], field)
         if group == "impedance":
             return impedance_spec.value(self.impedance, key)
         # A value this spec sets is its own: read without building the circuit, so that a
@@ -377,6 +402,11 @@ class MachineSpec:
         if group == "run" and rest in ("duration_s", "timestep_s", "control_rate_hz"):
             value = _typed(RunConfig, rest, name, text)  # the elbow's run's ranges
             return dataclasses.replace(self, **{rest: value})
+        if group == "servo" and "." in rest:  # servo.NAME.FIELD: one actuator's
+            actuator, _, field = rest.partition(".")
+            value = _typed(CylinderServoParams, field, name, text)
+            kept = tuple(a for a in self.actuator_servos if a[:2] != (actuator, field))
+            return dataclasses.replace(self, actuator_servos=(*kept, (actuator, field, value)))
         if group == "servo":
             return dataclasses.replace(
                 self, servo=replace_checked(self.servo, {rest: _number(name, text)})
@@ -402,7 +432,7 @@ class MachineSpec:
                 return dataclasses.replace(self, hydraulics=(*kept, (actuator, kind, field, value)))
         raise ParameterError(
             f"--set {name}: unknown; a circuit scene takes run.duration_s, run.timestep_s, "
-            "run.control_rate_hz, servo.FIELD, waypoints.CYLINDER, supply.FIELD, "
+            "run.control_rate_hz, servo.FIELD, servo.NAME.FIELD, waypoints.CYLINDER, supply.FIELD, "
             "hydraulics.NAME.cylinder.FIELD, hydraulics.NAME.vane.FIELD, "
             "hydraulics.NAME.valve.FIELD, hydraulics.NAME.rotor.FIELD, "
             f"{impedance_spec.KEYS}"
@@ -472,6 +502,7 @@ class MachineSpec:
             servo=self.servo,
             waypoints=waypoints,
             timestep_s=self.timestep_s,
+            servos=self._actuator_servo_tables(),
             control_rate_hz=self.control_rate_hz,
             fast_path=self.fast_path,
             impedance=dict(self.impedance),

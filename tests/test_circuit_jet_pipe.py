@@ -356,16 +356,18 @@ def test_the_compiled_step_of_a_jet_pipe_circuit_is_the_plain_one_on_mujocos_arr
 
 
 def test_servos_drive_the_spool_cylinders_and_the_jet_pipe_vane_sharing_one_pump():
-    """The machine's run: position servos on all three, the wrist's gain for its 1 A valve
-    (4 A/rad: the full current at 0.25 rad). Each settles on its last waypoint to within what
-    its proportional servo leaves against gravity (bound 1.5x what was measured over the last
-    0.1 s: boom 0.12 mm, wrist 3.4 mrad); the plain and compiled loops give the same rows bit
-    for bit."""
-    servo = CylinderServoParams(angle_gain_a_per_rad=4.0)
+    """The machine's run: position servos on all three, the wrist's own gain for its 1 A
+    valve declared by the model (4 A/rad: the full current at 0.25 rad). The wrist turns its
+    0.4 rad and settles on its last waypoint, the boom holds, each to within what its
+    proportional servo leaves against gravity (bound 1.5x what was measured over the last
+    0.1 s: boom 0.059 mm, wrist 0.033 mrad; the wrist lags by at most 76 mrad while moving);
+    the plain and compiled loops give the same rows bit for bit."""
     scene = load_circuit_scene(WRIST)
     rows = {}
     for fast in (True, False):
-        with MachineRun(scene, duration_s=2.0, servo=servo, fast_path=fast) as run:
+        with MachineRun(scene, duration_s=2.0, fast_path=fast) as run:
+            assert run.actuator_servos["wrist"].angle_gain_a_per_rad == 4.0
+            assert run.actuator_servos["boom"] == CylinderServoParams()
             rows[fast] = run.run().traces
     for name in rows[True]:
         assert np.array_equal(np.asarray(rows[True][name]), np.asarray(rows[False][name])), name
@@ -375,10 +377,11 @@ def test_servos_drive_the_spool_cylinders_and_the_jet_pipe_vane_sharing_one_pump
     wrist = np.asarray(traces["position/wrist/actual_rad"])
     wrist_ref = np.asarray(traces["position/wrist/reference_rad"])
     assert np.ptp(wrist) > 0.35  # it turned through the commanded 0.4 rad
-    assert np.abs(wrist - wrist_ref)[late].max() < 1.5 * 3.4e-3
+    assert np.abs(wrist - wrist_ref)[late].max() < 1.5 * 3.3e-5
+    assert np.abs(wrist - wrist_ref).max() < 1.5 * 0.076
     boom = np.asarray(traces["position/boom/actual_m"])
     boom_ref = np.asarray(traces["position/boom/reference_m"])
-    assert np.abs(boom - boom_ref)[late].max() < 1.5 * 1.2e-4
+    assert np.abs(boom - boom_ref)[late].max() < 1.5 * 5.9e-5
     assert np.abs(np.asarray(traces["valve/wrist/current_a"])).max() <= 1.0
 
 

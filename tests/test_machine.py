@@ -506,3 +506,62 @@ def test_the_arm_scene_runs_from_the_cli(tmp_path, capsys):
     for k in range(3):  # the wrist's force/torque sensor, every component, beside the plots
         assert len(recording[f"/sensor/wrist_force/{k}"]["time_s"]) == 500
         assert len(recording[f"/sensor/wrist_torque/{k}"]["time_s"]) == 500
+
+
+WRIST = MODELS_DIR / "cylinder_examples" / "jet_pipe_wrist.xml"
+
+
+def test_each_actuator_may_have_its_own_servo_gains_declared_or_set():
+    """Every actuator's servo is the run's, then what its model declares
+    (``hydromj:NAME:servo:FIELD``), then what ``servo.NAME.FIELD`` sets: the jet-pipe wrist
+    declares 4 A/rad for its 1 A valve, a ``--set`` of the wrist's overrides it, the run's own
+    ``servo.FIELD`` stays every other actuator's. The gains reach the compiled loop (the
+    recording's metadata, the loop's gain row)."""
+    spec = MachineSpec(scene=str(WRIST)).with_changes(
+        {"servo.angle_gain_a_per_rad": "0.01", "servo.boom.position_gain_a_per_m": "0.2"}
+    )
+    with spec.build() as run:
+        servos = run.actuator_servos
+        assert servos["wrist"].angle_gain_a_per_rad == 4.0  # the model's, over the run's
+        assert servos["boom"].position_gain_a_per_m == 0.2
+        assert servos["stick"].position_gain_a_per_m == 0.15
+        assert run.controller.servos.gains[0][0] == 0.2
+        assert run.controller.servos.gains[2][0] == 4.0
+        assert run.metadata()["cylinders"]["boom"]["servo"]["position_gain_a_per_m"] == 0.2
+    set_wrist = spec.with_changes({"servo.wrist.angle_gain_a_per_rad": "2"})
+    assert set_wrist.value("servo.wrist.angle_gain_a_per_rad") == 2.0
+    with set_wrist.build() as run:
+        assert run.controller.servos.gains[2][0] == 2.0
+    assert MachineSpec.from_json(set_wrist.to_json()) == set_wrist
+    text = set_wrist.to_toml()
+    assert "[servo.wrist]\nangle_gain_a_per_rad = 2.0  # [A/rad] in [0, 1000]\n" in text
+
+
+@pytest.mark.parametrize(
+    "key, match",
+    [
+        ("servo.elbow.angle_gain_a_per_rad", "servo.elbow: no such actuator"),
+        ("servo.wrist.angle_gain", "unknown parameter 'angle_gain' for CylinderServoParams"),
+        ("servo.wrist.angle_gain_a_per_rad", r"outside the allowed range \[0, 1000\]"),
+    ],
+)
+def test_a_bad_actuator_servo_key_is_refused_by_name(key, match):
+    value = "5000" if key.endswith("a_per_rad") and "wrist" in key else "1"
+    with pytest.raises(ParameterError, match=match):
+        MachineSpec(scene=str(WRIST)).with_changes({key: value}).build().close()
+
+
+def test_a_models_servo_declaration_is_checked_and_an_arm_takes_none(tmp_path):
+    text = WRIST.read_text()
+    path = tmp_path / "wrist.xml"
+    path.write_text(text.replace("wrist:servo:angle_gain_a_per_rad", "wrist:servo:gain"))
+    with pytest.raises(ParameterError, match="servo of 'wrist': unknown parameter 'gain'"):
+        MachineRun(load_circuit_scene(path), duration_s=0.1)
+    from hydromj.resources import SCENES_DIR
+
+    arm = (SCENES_DIR / "arm_reach.xml").read_text().replace("../models/", f"{MODELS_DIR}/")
+    assert "</custom>" in arm
+    line = '<numeric name="hydromj:shoulder:servo:angle_gain_a_per_rad" data="1"/>'
+    (tmp_path / "arm.xml").write_text(arm.replace("</custom>", f"  {line}\n</custom>"))
+    with pytest.raises(SceneError, match="names nothing hydromj reads here"):
+        load_circuit_scene(tmp_path / "arm.xml")

@@ -53,10 +53,11 @@ def elbow_claims(actuator_name: str) -> list[str]:
     ]
 
 
-def circuit_claims(circuit: CircuitSpec) -> list[str]:
+def circuit_claims(circuit: CircuitSpec, servos: bool = True) -> list[str]:
     """The ``<custom>`` names a circuit scene's loader reads
     (:func:`~hydromj.model.vocabulary.check_custom_names`): the supply's kind and fields, each
-    branch's kind, its actuator's, valve's and rotor's fields and its waypoints."""
+    branch's kind, its actuator's, valve's and rotor's fields, its waypoints and (``servos``:
+    not an arm's, whose controller drives every joint) its servo's fields."""
     supply = re.escape(circuit.supply_member.name)
     claims = ["hydromj:description", f"hydromj:{supply}", f"hydromj:{supply}:[^:]+"]
     for b in circuit.branches:
@@ -68,6 +69,8 @@ def circuit_claims(circuit: CircuitSpec) -> list[str]:
             f"hydromj:{name}:rotor:[^:]+",
             f"hydromj:waypoints:{name}",
         ]
+        if servos:
+            claims.append(f"hydromj:{name}:servo:[^:]+")
     return claims
 
 

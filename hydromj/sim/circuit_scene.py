@@ -99,7 +99,8 @@ def load_circuit_scene(name_or_path: str | Path) -> CircuitScene:
     circuit = circuit_from_model(model)
     from hydromj.model.vocabulary import arm_claims, declares_arm
 
-    claims = circuit_claims(circuit) + (arm_claims(model, circuit) if declares_arm(model) else [])
+    arm = declares_arm(model)
+    claims = circuit_claims(circuit, servos=not arm) + (arm_claims(model, circuit) if arm else [])
     check_custom_names(model, claims, path.name)
     return CircuitScene(path.stem, path, model, circuit, declared)
 

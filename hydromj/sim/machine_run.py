@@ -27,6 +27,8 @@ from hydromj.errors import CallbackError, ParameterError
 from hydromj.hydraulics.circuit import N_POWERS, POWER_NAMES
 from hydromj.hydraulics.circuit_step import READING_BRANCH, READING_SUPPLY, readings_size
 from hydromj.hydraulics.compiled import compiled_circuit_readings
+from hydromj.model.mjcf import custom_numbers
+from hydromj.params import replace_checked
 from hydromj.sim.circuit_plant import CircuitPlant
 from hydromj.sim.circuit_scene import CircuitScene
 from hydromj.sim.machine_control import JointImpedance, MachineControllers
@@ -44,6 +46,29 @@ def waypoints_from_model(model: mujoco.MjModel, names: Sequence[str]) -> dict[st
         start, size = model.numeric_adr[index], model.numeric_size[index]
         found[name] = check_waypoints(name, model.numeric_data[start : start + size])
     return found
+
+
+def servo_overrides_from_model(
+    model: mujoco.MjModel, names: Sequence[str]
+) -> dict[str, dict[str, float]]:
+    """The servo gains a model declares per actuator (``<numeric
+    name="hydromj:NAME:servo:FIELD">``, :class:`~hydromj.control.servo.CylinderServoParams`'s
+    fields), by actuator; an unknown field or a value out of range is refused by name."""
+    found = {}
+    for name in names:
+        own = custom_numbers(model, f"hydromj:{name}:servo:")
+        if own:
+            check_servo(name, own)
+            found[name] = own
+    return found
+
+
+def check_servo(name: str, changes: Mapping[str, float]) -> CylinderServoParams:
+    """The servo of actuator ``name``: the default one with ``changes``, each checked."""
+    try:
+        return replace_checked(CylinderServoParams(), dict(changes))
+    except ParameterError as exc:
+        raise ParameterError(f"servo of {name!r}: {exc}") from None
 
 
 def check_waypoints(name: str, values: Sequence[float]) -> np.ndarray:
@@ -157,6 +182,7 @@ class MachineRun:
         servo: CylinderServoParams | None = None,
         waypoints: Mapping[str, np.ndarray] | None = None,
         timestep_s: float | None = None,
+        servos: Mapping[str, Mapping[str, float]] | None = None,
         control_rate_hz: float = 1000.0,
         fast_path: bool = True,
         impedance: Mapping[str, JointImpedance] | None = None,
@@ -221,9 +247,17 @@ class MachineRun:
         self._ids = np.array([b.member.actuator_id for b in spec.branches], dtype=np.int64)
         self._readings = np.empty(readings_size(len(spec.branches)))
         self._readings_fn = compiled_circuit_readings()
+        try:
+            self.actuator_servos = self._actuator_servos(scene, servos or {})
+        except ParameterError:
+            self.plant.close()
+            raise
         servos = PositionServos(
             [self.waypoints[b.member.name] for b in spec.branches],
-            [self.servo.gains(kind) for kind in self.kinds],
+            [
+                self.actuator_servos[b.member.name].gains(kind)
+                for b, kind in zip(spec.branches, self.kinds, strict=True)
+            ],
             [b.valve.rated_current_a for b in spec.branches],
         )
         try:
@@ -237,6 +271,20 @@ class MachineRun:
         self.names += self.controller.trace_names()
         self.controller.reset(self.period_s)
 
+    def _actuator_servos(
+        self, scene: CircuitScene, servos: Mapping[str, Mapping[str, float]]
+    ) -> dict[str, CylinderServoParams]:
+        """Each actuator's servo: the run's, then what its model declares, then ``servos``'s
+        changes (by actuator), each checked by name."""
+        own = servo_overrides_from_model(scene.model, self.cylinders)
+        for name, changes in servos.items():
+            if name not in self.cylinders:
+                raise ParameterError(
+                    f"servo.{name}: no such actuator (the model's: {', '.join(self.cylinders)})"
+                )
+            own[name] = {**own.get(name, {}), **changes}
+        return {name: replace_checked(self.servo, own.get(name, {})) for name in self.cylinders}
+
     def metadata(self) -> dict[str, Any]:
         """What the recording shows of the run."""
         return {
@@ -249,6 +297,7 @@ class MachineRun:
                 b.member.name: {
                     b.actuator.kind: dataclasses.asdict(b.actuator),
                     "valve": dataclasses.asdict(b.valve),
+                    "servo": dataclasses.asdict(self.actuator_servos[b.member.name]),
                     "waypoints": self.waypoints[b.member.name].tolist(),
                 }
                 for b in self.plant.spec.branches

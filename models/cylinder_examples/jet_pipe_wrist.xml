@@ -64,6 +64,9 @@
     <numeric name="hydromj:stick:cylinder:retracted_length_m" data="0.7850"/>
     <numeric name="hydromj:wrist:vane:displacement_m3_per_rad" data="2e-5"/>
     <numeric name="hydromj:wrist:vane:chamber_volume_m3" data="4e-5"/>
+    <!-- its servo's own gain: the jet pipe's rated current is 1 A, the spool valves' 10 mA;
+         4 A/rad opens it fully at 0.25 rad of error -->
+    <numeric name="hydromj:wrist:servo:angle_gain_a_per_rad" data="4"/>
     <!-- a vane's waypoints run along its travel, from its end: 1.2 rad is the hinge at 0 -->
     <numeric name="hydromj:waypoints:wrist" data="0 1.2 1.0 1.6"/>
   </custom>
