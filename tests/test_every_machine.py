@@ -1,8 +1,9 @@
 """Every command on one scene of each machine: the elbow (one jet-pipe vane on an ideal
 supply, the paper's impedance controller), the boom (three cylinders on one pump, position
-servos) and the arm (three folded vanes on a pump, the impedance controller per joint):
-``run`` with its recording and video, ``spec`` and back, ``run_batch``, ``sweep`` with a
-failing point, ``view`` and ``design``."""
+servos), the arm (three folded vanes on a pump, the impedance controller per joint) and a
+user's model, the wrist (two spool-valve cylinders under servos and a jet-pipe vane under
+the paper's impedance controller, one pump): ``run`` with its recording and video, ``spec``
+and back, ``run_batch``, ``sweep`` with a failing point, ``view`` and ``design``."""
 
 from __future__ import annotations
 
@@ -15,15 +16,28 @@ import hydromj
 from hydromj.cli import main
 from hydromj.design.report import SHARED_VERDICT_KEYS
 from hydromj.logging.readback import read_rrd
+from hydromj.resources import MODELS_DIR
 from tests.test_view import virtual_display, watched_view  # noqa: F401 (a fixture)
 from tests.utils import explicit_scene
 
+WRIST = str(MODELS_DIR / "cylinder_examples" / "jet_pipe_wrist.xml")
 MACHINES = {
     "elbow": ("torsional_wall", "/joint/angle/actual"),
     "boom": ("boom_ground", "/position/boom/actual_m"),
     "arm": ("arm_wall_press", "/joint/shoulder/actual_rad"),
+    "wrist": (WRIST, "/control/wrist/theta_imp_rad"),
 }
 """Each machine's scene and one trace its recording must hold."""
+IMPEDANCE = "impedance.wrist.trajectory.amplitude_rad=0.4"
+"""What puts the paper's controller on the wrist's vane."""
+SETS = {"wrist": ["--set", IMPEDANCE]}
+"""What each machine's commands add (the wrist's controller)."""
+
+
+def _changes(machine: str) -> dict[str, str]:
+    """:data:`SETS` as ``describe``'s changes."""
+    words = SETS.get(machine, [])
+    return dict(word.split("=", 1) for word in words[1::2])
 
 
 @pytest.mark.parametrize("machine", sorted(MACHINES))
@@ -31,7 +45,7 @@ def test_run_records_and_films_each_machine(machine, tmp_path, capsys):
     scene, trace = MACHINES[machine]
     rrd, video = tmp_path / "run.rrd", tmp_path / "run.mp4"
     args = ["run", scene, "--duration", "0.2", "--out", str(rrd), "--video", str(video)]
-    assert main(args) == 0
+    assert main([*args, *SETS.get(machine, [])]) == 0
     assert f"written    {rrd}, {video}" in capsys.readouterr().out
     recording = read_rrd(rrd)
     assert trace in recording
@@ -49,9 +63,11 @@ def test_spec_round_trips_for_each_machine(machine, suffix, tmp_path, capsys):
         "elbow": "impedance.torque_gain=20",
         "boom": "servo.position_gain_a_per_m=0.1",
         "arm": "controller.task.force_gain=2",
+        "wrist": "impedance.wrist.feedback.kp_a_per_rad=5",
     }[machine]
     as_json = ["--json"] if suffix == ".json" else []
-    assert main(["spec", scene, "--set", change, "--set", "run.duration_s=0.1", *as_json]) == 0
+    sets = ["--set", change, "--set", "run.duration_s=0.1", *SETS.get(machine, [])]
+    assert main(["spec", scene, *sets, *as_json]) == 0
     text = capsys.readouterr().out
     path = tmp_path / f"run{suffix}"
     path.write_text(text)
@@ -68,8 +84,13 @@ def test_describe_gives_each_scene_its_description_and_files_give_it_back(machin
     from hydromj.descriptions import description_from_file, description_from_json
 
     scene = MACHINES[machine][0]
-    spec = hydromj.describe(scene, {"run.duration_s": 0.1})
-    expected = {"elbow": hydromj.RunSpec, "boom": hydromj.MachineSpec, "arm": hydromj.ArmSpec}
+    spec = hydromj.describe(scene, {"run.duration_s": 0.1, **_changes(machine)})
+    expected = {
+        "elbow": hydromj.RunSpec,
+        "boom": hydromj.MachineSpec,
+        "arm": hydromj.ArmSpec,
+        "wrist": hydromj.MachineSpec,
+    }
     assert type(spec) is expected[machine]
     assert description_from_json(spec.to_json()) == spec
     path = tmp_path / "run.json"
@@ -89,9 +110,12 @@ def test_a_description_of_an_unknown_kind_is_refused_by_name():
 
 
 def test_run_batch_takes_every_machine_at_once():
-    specs = [hydromj.describe(scene, {"run.duration_s": 0.1}) for scene, _ in MACHINES.values()]
+    specs = [
+        hydromj.describe(scene, {"run.duration_s": 0.1, **_changes(machine)})
+        for machine, (scene, _) in MACHINES.items()
+    ]
     results = hydromj.run_batch(specs, threads=2)
-    assert [r.ticks for r in results] == [100, 100, 100]
+    assert [r.ticks for r in results] == [100, 100, 100, 100]
     assert all(r.error is None for r in results)
 
 
@@ -101,7 +125,7 @@ def _failing_grid(machine: str, tmp_path) -> tuple[str, list[str]]:
     past the proof pressure."""
     if machine == "elbow":
         return str(explicit_scene(tmp_path)), ["--grid", "run.timestep_s=2.5e-4,1e-3"]
-    grid = ["--grid", "supply.pump_flow_m3_s=1e-4,0.01"]
+    grid = ["--grid", "supply.pump_flow_m3_s=1e-4,0.01", *SETS.get(machine, [])]
     if machine == "arm":
         grid = ["--set", "supply.ideal=false", *grid]
     return MACHINES[machine][0], grid
@@ -125,16 +149,17 @@ def test_sweep_keeps_a_failing_point_as_a_row_on_each_machine(machine, tmp_path,
 def test_view_shows_each_machine_under_xvfb(machine, virtual_display):  # noqa: F811
     """``hydromj view SCENE --duration 1.5`` on a virtual display: it exits 0 by itself and
     what it draws is not a blank screen."""
-    assert watched_view(virtual_display, 1.5, scene=MACHINES[machine][0])
+    more = tuple(SETS.get(machine, []))
+    assert watched_view(virtual_display, 1.5, scene=MACHINES[machine][0], more=more)
 
 
 @pytest.mark.parametrize("machine", sorted(MACHINES))
 def test_design_judges_each_machine(machine, capsys):
     """``hydromj design --json``: each machine's shipped scene is smooth (exit 0), the
     verdict from the tick that runs (the elbow's MuJoCo loop, the boom's servos, the arm's
-    impedance controller)."""
+    impedance controller, the wrist's servos and its vane's impedance controller)."""
     scene = MACHINES[machine][0]
-    assert main(["design", scene, "--json"]) == 0
+    assert main(["design", scene, "--json", *SETS.get(machine, [])]) == 0
     verdict = json.loads(capsys.readouterr().out)["full_loop"]
     assert set(SHARED_VERDICT_KEYS) <= set(verdict)  # one shape for every machine
     assert verdict["state"] in ("smooth", "quiet") and verdict["stable"] is True

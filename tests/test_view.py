@@ -455,11 +455,13 @@ def _view(display: str, seconds: float, *more: str, scene: str = "free_space") -
     return subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
 
 
-def watched_view(display: str, seconds: float, scene: str = "free_space") -> list[np.ndarray]:
-    """``hydromj view SCENE --duration SECONDS`` on ``display``, screenshots taken while it
-    runs (every 0.25 s, at most 80); it must exit 0 by its duration. The lit screenshots
-    (more than 5 % of the pixels brighter than 60)."""
-    view = _view(display, seconds, scene=scene)
+def watched_view(
+    display: str, seconds: float, scene: str = "free_space", more: tuple[str, ...] = ()
+) -> list[np.ndarray]:
+    """``hydromj view SCENE --duration SECONDS`` (and ``more`` arguments) on ``display``,
+    screenshots taken while it runs (every 0.25 s, at most 80); it must exit 0 by its
+    duration. The lit screenshots (more than 5 % of the pixels brighter than 60)."""
+    view = _view(display, seconds, *more, scene=scene)
     shots = []
     while view.poll() is None and len(shots) < 80:
         time.sleep(0.25)

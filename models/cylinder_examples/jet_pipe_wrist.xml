@@ -14,7 +14,20 @@
       <geom type="capsule" rgba="0.95 0.7 0.1 1" contype="2" conaffinity="1"/>
     </default>
   </default>
+  <!-- what a viewer and a video show: a sky, a floor that touches nothing, a key light and a
+       camera on the machine (the boom's scenes' own) -->
+  <visual>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.4 0.4 0.4" specular="0.1 0.1 0.1"/>
+  </visual>
+  <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.42 0.55 0.68" rgb2="0.06 0.08 0.11" width="256" height="1536"/>
+    <texture name="floor" type="2d" builtin="checker" rgb1="0.27 0.29 0.31" rgb2="0.2 0.22 0.24" width="256" height="256" mark="edge" markrgb="0.34 0.36 0.38"/>
+    <material name="floor" texture="floor" texrepeat="4 4" texuniform="true" reflectance="0.08"/>
+  </asset>
   <worldbody>
+    <light name="key" pos="-1.7 -5 7.2" dir="3 5 -6" diffuse="0.6 0.6 0.6" castshadow="true"/>
+    <geom name="floor" type="plane" pos="1.3 0 -0.05" size="10 10 0.05" material="floor" contype="0" conaffinity="0"/>
+    <camera name="scene" pos="-2.79 -5.84 3.13" xyaxes="0.819 -0.574 0 0.148 0.212 0.966" fovy="45"/>
     <body name="base" pos="0 0 0">
       <geom name="house" type="box" pos="-0.2 0 0.5" size="0.5 0.6 0.5" rgba="0.3 0.3 0.3 1"
             contype="0" conaffinity="0"/>
