@@ -102,26 +102,32 @@ def _boom_valves(t):
     ]
 
 
-def boom(steps=STEPS, duration_s: float = 1.0) -> list[dict]:
-    """The boom open loop for 1 s against the continuous-time reference."""
-    scene = load_circuit_scene("boom_free_space")
+def _open_loop_errors(
+    scene, valves, steps, duration_s: float, states=None, label: str = "pressure_error_pa"
+) -> list[dict]:
+    """A circuit model open loop for ``duration_s`` against the continuous-time reference,
+    at each step: the joints' largest error [rad] and the circuit states' (``states``: the
+    columns compared, all by default) under ``label``."""
     samples = round(duration_s * 200)
-    reference = simulate_machine(
-        scene.model, scene.circuit, _boom_valves, duration_s, samples=samples + 1
-    )
+    reference = simulate_machine(scene.model, scene.circuit, valves, duration_s, samples + 1)
     rows = []
     for dt in steps:
-        run = sample_open_loop(scene, _boom_valves, dt, duration_s, samples)
+        run = sample_open_loop(scene, valves, dt, duration_s, samples)
+        errors = np.abs(run.states - reference.states[1:])
         rows.append(
             {
                 "timestep_s": dt,
                 "angle_error_rad": float(np.abs(run.qpos - reference.qpos[1:]).max()),
-                "pressure_error_pa": float(
-                    np.abs(run.states - reference.states[1:])[:, PRESSURES].max()
-                ),
+                label: float((errors if states is None else errors[:, states]).max()),
             }
         )
     return rows
+
+
+def boom(steps=STEPS, duration_s: float = 1.0) -> list[dict]:
+    """The boom open loop for 1 s against the continuous-time reference (its pressures)."""
+    scene = load_circuit_scene("boom_free_space")
+    return _open_loop_errors(scene, _boom_valves, steps, duration_s, PRESSURES)
 
 
 WRIST = MODELS_DIR / "cylinder_examples" / "jet_pipe_wrist.xml"
@@ -137,21 +143,7 @@ def jet_pipe_wrist(steps=(*STEPS[1:], 1.25e-4), duration_s: float = 0.5) -> list
     jet pipe's torque motor, tip, ports and lines included, each in its unit; the largest is
     a pressure's)."""
     scene = load_circuit_scene(WRIST)
-    samples = round(duration_s * 200)
-    reference = simulate_machine(
-        scene.model, scene.circuit, _wrist_valves, duration_s, samples=samples + 1
-    )
-    rows = []
-    for dt in steps:
-        run = sample_open_loop(scene, _wrist_valves, dt, duration_s, samples)
-        rows.append(
-            {
-                "timestep_s": dt,
-                "angle_error_rad": float(np.abs(run.qpos - reference.qpos[1:]).max()),
-                "state_error": float(np.abs(run.states - reference.states[1:]).max()),
-            }
-        )
-    return rows
+    return _open_loop_errors(scene, _wrist_valves, steps, duration_s, label="state_error")
 
 
 def wrist_speed(repeats: int = 3, run_s: float = 3.0) -> dict:

@@ -460,3 +460,19 @@ def test_the_impedance_controller_on_a_cylinder_or_an_unknown_actuator_is_refuse
 
     with pytest.raises(ParameterError, match=match):
         MachineRun(load_circuit_scene(WRIST), duration_s=0.1, impedance={name: JointImpedance()})
+
+
+def test_a_reset_run_ticks_by_hand_as_a_fresh_one_impedance_filters_included():
+    """Ticked by hand, reset, ticked again: the same rows as the first time, bit for bit
+    (the reset clears the impedance controller's filters, as the viewer's reset needs)."""
+    from hydromj.control.trajectories import Cycloid
+    from hydromj.sim.machine_control import JointImpedance
+
+    wrist = JointImpedance(trajectory=Cycloid(amplitude_rad=0.4, rise_time_s=0.2))
+    with MachineRun(load_circuit_scene(WRIST), duration_s=1.0, impedance={"wrist": wrist}) as run:
+        run.reset()
+        first = [run.tick() for _ in range(100)]
+        run.reset()
+        again = [run.tick() for _ in range(100)]
+    assert np.array_equal(np.array(first), np.array(again))
+    assert np.ptp(np.array(first)[:, 1:], axis=0).max() > 0.0  # it moved

@@ -120,3 +120,26 @@ def test_the_controller_on_a_cylinder_or_on_an_arm_is_refused_by_name():
         hydromj.describe(WRIST, {"impedance.boom.variant": "paper"}).build()
     with pytest.raises(ParameterError, match="an arm's joints follow its impedance controller"):
         hydromj.describe("arm_reach", {"impedance.shoulder.variant": "paper"})
+
+
+@pytest.mark.parametrize(
+    "changes, match",
+    [
+        (
+            {"impedance.wrist.trajectory.kind": "sine"},
+            "the impedance setpoints of 'wrist' never stop moving",
+        ),
+        (
+            {"impedance.wrist.trajectory.start_s": "2.5"},
+            "the impedance setpoints of 'wrist' move until 3.5 s, the run's end",
+        ),
+    ],
+)
+def test_the_design_rule_refuses_a_vanes_setpoints_that_do_not_come_to_rest(changes, match, capsys):
+    """The rule judges a held state: an impedance trajectory that never stops, or stops only
+    after the run's end, is named (it had been linearised while moving)."""
+    args = ["design", WRIST]
+    for key, value in changes.items():
+        args += ["--set", f"{key}={value}"]
+    assert main(args) != 0
+    assert match in capsys.readouterr().err

@@ -57,3 +57,33 @@ def test_ramp_sine_and_torque_profiles_go_where_they_say():
     assert ramp(0.5).torque_nm == 0.0 and ramp(1.25).torque_nm == pytest.approx(1.0)
     assert ramp(1.25).rate_nm_s == pytest.approx(4.0) and ramp(3.0).torque_nm == 2.0
     assert ConstantTorque(torque_nm=1.0, start_s=0.5)(0.4).torque_nm == 0.0
+
+
+def test_each_kind_says_when_it_stops_moving():
+    """When the setpoints come to rest [s] (what the design rule of a machine's vane needs):
+    a step at its start, a rise or ramp at its end, taps after their last retraction, a
+    swinging sine never; the torque profiles alike."""
+    import math
+
+    from hydromj.control.trajectories import (
+        ConstantTorque,
+        Cycloid,
+        InOut,
+        Ramp,
+        RampTorque,
+        Sine,
+        Step,
+        moves_until_s,
+    )
+
+    assert moves_until_s(Step(start_s=0.2)) == 0.2
+    assert moves_until_s(Cycloid(rise_time_s=1.0, start_s=0.5)) == 1.5
+    assert moves_until_s(Ramp(rise_time_s=2.0)) == 2.0
+    taps = InOut(taps=2, move_time_s=0.3, hold_time_s=0.2, start_s=0.1)
+    assert moves_until_s(taps) == pytest.approx(0.1 + 2 * 1.0 - 0.2)
+    assert taps(moves_until_s(taps)).angle_rad == pytest.approx(taps.retract_rad)
+    assert moves_until_s(Sine()) == math.inf
+    assert moves_until_s(Sine(amplitude_rad=0.0, start_s=0.3)) == 0.3
+    assert moves_until_s(ConstantTorque(start_s=0.4)) == 0.4
+    assert moves_until_s(RampTorque(rise_time_s=0.5, start_s=1.0)) == 1.5
+    assert moves_until_s(lambda t: None) == math.inf  # not built in: it may never stop

@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from typing import NamedTuple, Protocol
+from typing import Any, NamedTuple, Protocol
 
 from hydromj.errors import ParameterError
 from hydromj.hydraulics.jit import jitable
@@ -311,6 +311,24 @@ TRAJECTORIES = {"step": Step, "cycloid": Cycloid, "in_out": InOut, "ramp": Ramp,
 TORQUE_PROFILES = {"constant": ConstantTorque, "ramp": RampTorque}
 """Built-in desired contact torque (τ_d) kinds by name: a constant (a step at ``start_s``)
 or a ramp."""
+
+
+def moves_until_s(setpoints: Any) -> float:
+    """When a built-in trajectory or torque profile stops changing [s]: a step's start, a
+    rise's or ramp's end, the last retraction of taps; ``inf`` for a sine that swings and
+    for a kind not built in (it may move for ever)."""
+    if isinstance(setpoints, Step | ConstantTorque):
+        return setpoints.start_s
+    if isinstance(setpoints, _Rise | RampTorque):
+        return setpoints.start_s + setpoints.rise_time_s
+    if isinstance(setpoints, InOut):
+        period = 2.0 * (setpoints.move_time_s + setpoints.hold_time_s)
+        return setpoints.start_s + setpoints.taps * period - setpoints.hold_time_s
+    if isinstance(setpoints, Sine) and (
+        setpoints.amplitude_rad == 0.0 or setpoints.frequency_hz == 0.0
+    ):
+        return setpoints.start_s
+    return math.inf
 
 
 def settled_time_s(trajectory, duration_s: float) -> float:

@@ -277,6 +277,11 @@ def held_time_s(run: MachineRun) -> float:
     setpoints that still move there."""
     end = run.ticks * run.period_s
     what, last = run.last_setpoint()
+    if math.isinf(last):
+        raise ParameterError(
+            f"{what} never stop moving (a sine, or a trajectory not built in): the rule "
+            "judges a held state (give setpoints that come to rest)"
+        )
     if last >= end - run.period_s:
         raise ParameterError(
             f"{what} move until {last:g} s, the run's end: the rule judges a held state (give "

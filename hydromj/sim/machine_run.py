@@ -23,6 +23,7 @@ import numpy as np
 
 from hydromj.bridge import blocks
 from hydromj.control.servo import CylinderServoParams, PositionServos
+from hydromj.control.trajectories import moves_until_s
 from hydromj.errors import CallbackError, ParameterError
 from hydromj.hydraulics.circuit import N_POWERS, POWER_NAMES
 from hydromj.hydraulics.circuit_step import READING_BRANCH, READING_SUPPLY, readings_size
@@ -334,9 +335,22 @@ class MachineRun:
 
     def last_setpoint(self) -> tuple[str, float]:
         """The setpoints that move last and when they stop [s]: ``("waypoints of 'NAME'",
-        t)`` of the actuator whose last waypoint is latest."""
-        name, table = max(self.waypoints.items(), key=lambda item: item[1][-1, 0])
-        return f"waypoints of {name!r}", float(table[-1, 0])
+        t)`` of the servo whose last waypoint is latest, or an impedance-controlled vane's
+        trajectory and desired torque (``inf``: they may never stop,
+        :func:`~hydromj.control.trajectories.moves_until_s`)."""
+        last = [
+            (f"waypoints of {name!r}", float(table[-1, 0]))
+            for name, table in self.waypoints.items()
+            if name not in self.impedance
+        ]
+        last += [
+            (
+                f"the impedance setpoints of {name!r}",
+                max(moves_until_s(setup.trajectory), moves_until_s(setup.contact_torque)),
+            )
+            for name, setup in self.impedance.items()
+        ]
+        return max(last, key=lambda item: item[1])
 
     def loop_fields(self) -> list[tuple[str, float | None]]:
         """The MuJoCo data a tick reads (:mod:`hydromj.design.machine_loop`), each with the
@@ -382,9 +396,11 @@ class MachineRun:
         self._read()
 
     def reset(self) -> None:
-        """Back to the run's start, ready to :meth:`tick` by hand (the servo has no state:
-        its references follow the time)."""
+        """Back to the run's start, ready to :meth:`tick` by hand: the plant, and an
+        impedance controller's filters (the servos have no state: their references follow
+        the time)."""
         self.plant.reset()
+        self.controller.reset(self.period_s)
         self.start()
 
     def tick(self, energy: np.ndarray | None = None) -> list[float]:
