@@ -487,11 +487,11 @@ class MachineSpec:
 
     def ticks_compiled(self) -> bool:
         """Whether this run takes the compiled circuit loop, read without building it: the
-        fast path on (an arm's too: its controller's tick is compiled with it), no Python MuJoCo
-        callback and no vane under the impedance controller (its tick runs in Python)."""
+        fast path on (an arm's too: its controller's tick is compiled with it; an impedance
+        vane's too: its setpoints are built-in kinds) and no Python MuJoCo callback."""
         from hydromj.bridge.hub import python_callbacks
 
-        return self.fast_path and not python_callbacks() and not self.impedance
+        return self.fast_path and not python_callbacks()
 
     def build(self) -> MachineRun:
         """The run this spec describes."""

@@ -147,9 +147,9 @@ def jet_pipe_wrist(steps=(*STEPS[1:], 1.25e-4), duration_s: float = 0.5) -> list
 
 
 def wrist_speed(repeats: int = 3, run_s: float = 3.0) -> dict:
-    """A 3 s run of the wrist model at its 0.5 ms step: position servos on all three in the
-    compiled loop, and the paper's impedance controller on the wrist (its tick in Python),
-    the median of three each."""
+    """A 3 s run of the wrist model at its 0.5 ms step, the median of three each: position
+    servos on all three, and the paper's impedance controller on the wrist, each in the
+    compiled loop and in the Python one (the hydraulics compiled in MuJoCo's callbacks)."""
     from hydromj.control.trajectories import Cycloid
     from hydromj.sim.machine_control import JointImpedance
 
@@ -157,10 +157,16 @@ def wrist_speed(repeats: int = 3, run_s: float = 3.0) -> dict:
     impedance = {"wrist": JointImpedance(trajectory=Cycloid(amplitude_rad=0.4))}
     MachineRun(scene, duration_s=0.1).run(keep_traces=False)  # the compiled loop loaded
     runs = {}
-    for label, given in (("servos_compiled", None), ("impedance_python", impedance)):
+    cases = (
+        ("servos_compiled", None, True),
+        ("servos_python", None, False),
+        ("impedance_compiled", impedance, True),
+        ("impedance_python", impedance, False),
+    )
+    for label, given, fast in cases:
         walls = []
         for _ in range(repeats):
-            run = MachineRun(scene, duration_s=run_s, impedance=given)
+            run = MachineRun(scene, duration_s=run_s, impedance=given, fast_path=fast)
             start = time.perf_counter()
             run.run(keep_traces=False)
             walls.append(time.perf_counter() - start)

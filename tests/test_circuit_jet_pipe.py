@@ -418,7 +418,8 @@ def test_the_papers_controller_turns_the_jet_pipe_wrist_while_servos_hold_the_cy
     what was measured: the hinge follows θ_I to 14.1 mrad while moving and θ_d to 4.8 mrad
     after 1.5 s; the cylinders stay within 0.40 mm (boom) and 0.94 mm (stick) of their
     holds; the current never passes the valve's ±1 A. The plain and fast paths give the
-    same rows bit for bit; the recording carries the controller's signals."""
+    same rows bit for bit (the compiled loop and the Python one); the recording carries the
+    controller's signals."""
     from hydromj.control.trajectories import Cycloid
     from hydromj.sim.machine_control import IMPEDANCE_TRACES, JointImpedance
 
@@ -427,7 +428,7 @@ def test_the_papers_controller_turns_the_jet_pipe_wrist_while_servos_hold_the_cy
     traces = {}
     for fast in (True, False):
         with MachineRun(scene, duration_s=2.0, impedance={"wrist": wrist}, fast_path=fast) as run:
-            assert not run.compiled_loop  # the impedance tick runs in Python
+            assert run.compiled_loop == fast
             traces[fast] = run.run().traces
     for name in traces[True]:
         assert np.array_equal(np.asarray(traces[True][name]), np.asarray(traces[False][name]))
@@ -462,17 +463,86 @@ def test_the_impedance_controller_on_a_cylinder_or_an_unknown_actuator_is_refuse
         MachineRun(load_circuit_scene(WRIST), duration_s=0.1, impedance={name: JointImpedance()})
 
 
-def test_a_reset_run_ticks_by_hand_as_a_fresh_one_impedance_filters_included():
+@pytest.mark.parametrize("fast", [True, False])
+def test_a_reset_run_ticks_by_hand_as_a_fresh_one_impedance_filters_included(fast):
     """Ticked by hand, reset, ticked again: the same rows as the first time, bit for bit
-    (the reset clears the impedance controller's filters, as the viewer's reset needs)."""
+    (the reset clears the impedance controller's filters, as the viewer's reset needs), and
+    the same on the compiled loop (a tick a call) as on the Python one."""
     from hydromj.control.trajectories import Cycloid
     from hydromj.sim.machine_control import JointImpedance
 
     wrist = JointImpedance(trajectory=Cycloid(amplitude_rad=0.4, rise_time_s=0.2))
-    with MachineRun(load_circuit_scene(WRIST), duration_s=1.0, impedance={"wrist": wrist}) as run:
-        run.reset()
-        first = [run.tick() for _ in range(100)]
-        run.reset()
-        again = [run.tick() for _ in range(100)]
-    assert np.array_equal(np.array(first), np.array(again))
-    assert np.ptp(np.array(first)[:, 1:], axis=0).max() > 0.0  # it moved
+    ticked = {}
+    for path in (fast, not fast):
+        scene = load_circuit_scene(WRIST)
+        with MachineRun(scene, duration_s=1.0, impedance={"wrist": wrist}, fast_path=path) as run:
+            run.reset()
+            first = [run.tick() for _ in range(100)]
+            run.reset()
+            again = [run.tick() for _ in range(100)]
+            ticked[path] = np.array(first)
+        assert np.array_equal(np.array(first), np.array(again))
+    assert np.ptp(ticked[fast][:, 1:], axis=0).max() > 0.0  # it moved
+    assert ticked[True].tobytes() == ticked[False].tobytes()
+
+
+@pytest.mark.parametrize("jacobian", ["dense", "sparse"])
+@pytest.mark.parametrize("variant", ["paper", "robust"])
+def test_the_compiled_loop_runs_the_impedance_vane_as_the_python_loop_in_contact(
+    tmp_path, jacobian, variant
+):
+    """The wrist driven by the paper's controller past its joint's limit (1 rad asked, the
+    hinge stops at 0.9), with a desired torque that ramps: the environment's torque on the
+    hinge is the limit's constraint force, read from MuJoCo's constraint rows (dense or
+    sparse Jacobian). The compiled loop gives the Python loop's rows bit for bit, and the
+    controllers end in the same state; the contact is there (tens of N·m for a third of
+    the run)."""
+    from hydromj.control.trajectories import Cycloid, RampTorque
+    from hydromj.sim.machine_control import JointImpedance
+
+    text = WRIST.read_text(encoding="utf-8")
+    option = '<option timestep="0.0005"/>'
+    assert option in text
+    path = tmp_path / "wrist.xml"
+    path.write_text(text.replace(option, f'<option timestep="0.0005" jacobian="{jacobian}"/>'))
+    wrist = JointImpedance(
+        trajectory=Cycloid(amplitude_rad=1.0, rise_time_s=0.5),
+        contact_torque=RampTorque(torque_nm=5.0, rise_time_s=0.5),
+        variant=variant,
+    )
+    runs = {}
+    for fast in (True, False):
+        scene = load_circuit_scene(path)
+        with MachineRun(scene, duration_s=1.0, impedance={"wrist": wrist}, fast_path=fast) as run:
+            assert run.compiled_loop == fast
+            runs[fast] = (run.run(), run.controller_state())
+    (fast, fast_state), (plain, plain_state) = runs[True], runs[False]
+    assert fast.traces.keys() == plain.traces.keys()
+    for trace, values in fast.traces.items():
+        assert values.tobytes() == plain[trace].tobytes(), trace
+    assert fast_state.tobytes() == plain_state.tobytes()
+    torque = np.abs(fast["control/wrist/contact_torque_nm"])
+    assert torque.max() > 50.0 and np.mean(torque > 1.0) > 0.05
+
+
+def test_a_setpoint_of_the_users_own_runs_the_python_loop_and_says_why():
+    """An impedance vane's trajectory of a type of the user's (a Python callable the
+    compiled loop cannot call) takes the Python loop; the run says which and why."""
+    from hydromj.control.trajectories import Cycloid, Setpoint
+    from hydromj.sim.machine_control import JointImpedance
+
+    class Held:
+        row = ()
+
+        def __call__(self, time_s: float) -> Setpoint:
+            return Setpoint(0.1, 0.0, 0.0, 0.0)
+
+    wrist = JointImpedance(trajectory=Held())
+    with MachineRun(load_circuit_scene(WRIST), duration_s=0.1, impedance={"wrist": wrist}) as run:
+        assert not run.compiled_loop
+        assert "trajectory of 'wrist' is of its own (Held)" in run.loop_refusal()
+        result = run.run()
+    assert np.isfinite(result["control/wrist/theta_des_rad"]).all()
+    wrist = JointImpedance(trajectory=Cycloid())
+    with MachineRun(load_circuit_scene(WRIST), duration_s=0.1, impedance={"wrist": wrist}) as run:
+        assert run.compiled_loop and run.loop_refusal() is None

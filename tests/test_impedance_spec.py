@@ -39,7 +39,14 @@ def test_the_impedance_keys_land_where_they_say():
     assert setup.gains.kp_a_per_rad == 5.0
     assert spec.value("impedance.wrist.trajectory.kind") == "sine"
     assert spec.value("impedance.wrist.feedback.kp_a_per_rad") == 5.0
-    assert not spec.ticks_compiled()  # the impedance tick runs in Python
+    assert spec.ticks_compiled()  # the impedance tick is compiled with the servos'
+    with spec.build() as run:
+        assert run.compiled_loop == spec.ticks_compiled()
+        assert run.metadata()["loop"] == "compiled"
+    plain = spec.with_changes({"run.fast_path": "false"})
+    assert not plain.ticks_compiled()
+    with plain.build() as run:
+        assert run.metadata()["loop"].startswith("python: the plain path")
 
 
 @pytest.mark.parametrize("suffix", ["toml", "json"])
@@ -90,7 +97,7 @@ def test_a_run_of_the_description_puts_the_controller_on_the_vane(capsys, tmp_pa
     )
     printed = capsys.readouterr().out
     assert code == 0
-    assert "position servos, the paper's impedance controller on wrist, Python loop" in printed
+    assert "position servos, the paper's impedance controller on wrist, compiled loop" in printed
     from hydromj.logging.readback import read_rrd
 
     recorded = read_rrd(out)

@@ -59,7 +59,8 @@ def _stamp() -> str:
         digest.update(Path(module.__file__).read_bytes())
     for name in ("pointers.py", "mujoco_c.py", "mujoco_calls.py", "readings.py"):
         digest.update(Path(__file__).with_name(name).read_bytes())
-    digest.update(Path(__file__).with_name("machine_tick.py").read_bytes())
+    for name in ("machine_tick.py", "constraint_rows.py"):
+        digest.update(Path(__file__).with_name(name).read_bytes())
     return f"arm loop {layout.describe() if layout else None} {digest.hexdigest()[:16]}"
 
 

@@ -53,7 +53,7 @@ def loop_cache_stamp() -> str:
         digest.update(Path(module.__file__).read_bytes())
     for module in (second_order, trajectories):
         digest.update(Path(module.__file__).read_bytes())
-    for name in ("pointers.py", "mujoco_c.py", "readings.py"):
+    for name in ("pointers.py", "mujoco_c.py", "readings.py", "constraint_rows.py"):
         digest.update(Path(__file__).with_name(name).read_bytes())
     return f"loop {layout.describe() if layout else None} {digest.hexdigest()[:16]}"
 

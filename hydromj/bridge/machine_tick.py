@@ -6,6 +6,7 @@ steps, the state check after them, and the row a tick writes (the Python loop's
 
 from __future__ import annotations
 
+from hydromj.bridge.constraint_rows import environment_torque
 from hydromj.bridge.mujoco_c import mj_step
 from hydromj.bridge.pointers import float_at, word
 from hydromj.bridge.readings import circuit_state_ok
@@ -41,10 +42,12 @@ NARENA, MAXUSE_STACK, MAXUSE_ARENA = _LAYOUT.arena_sizes
     P_ACT_ADRS,  # per branch
     P_CTRL_ADRS,
     P_IDS,  # actuator ids
-) = range(19)
+    P_QFRC_CONSTRAINT,  # qfrc_constraint (an environment's torque on a joint)
+) = range(20)
 
 # The index row.
-I_SUPPLY_ADR, I_BRANCHES, I_STEPS, I_ARENA_LIMIT, I_FAILED_ADR, I_SIZE = 0, 1, 2, 3, 4, 5
+I_SUPPLY_ADR, I_BRANCHES, I_STEPS, I_ARENA_LIMIT, I_FAILED_ADR = 0, 1, 2, 3, 4
+I_NV, I_SPARSE, I_SIZE = 5, 6, 7  # the model's nv, and whether its Jacobians are sparse
 OK, FAILED, ARENA = 0, 1, 2
 """What a loop returns beside the ticks it ran: all ran, a failing state (its row written,
 its state left for Python), MuJoCo's arena past its share before a tick."""
@@ -56,6 +59,15 @@ def arena_full(plant) -> bool:
     data = plant[P_DATA]
     used = word(data, MAXUSE_STACK) + word(data, MAXUSE_ARENA)
     return used > plant[P_INDEX][I_ARENA_LIMIT]
+
+
+@jitable
+def joint_torque(plant, dof) -> float:
+    """The torque the environment applies on ``dof`` [N·m] (:func:`~hydromj.bridge.
+    constraint_rows.environment_torque`)."""
+    index = plant[P_INDEX]
+    sparse = index[I_SPARSE] != 0
+    return environment_torque(plant[P_DATA], plant[P_QFRC_CONSTRAINT], dof, index[I_NV], sparse)
 
 
 @jitable

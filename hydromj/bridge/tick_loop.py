@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from numba.extending import register_jitable
 
 from hydromj.bridge.compile_cache import loop_cache_stamp
+from hydromj.bridge.constraint_rows import environment_torque as _environment_torque
 from hydromj.bridge.mujoco_c import mj_step as _mj_step
-from hydromj.bridge.pointers import f64, float_at, i32, int32_at, word
-from hydromj.bridge.readings import constraint_torque, state_ok
+from hydromj.bridge.pointers import float_at, word
+from hydromj.bridge.readings import state_ok
 from hydromj.bridge.structs import loop_layout
 from hydromj.control.impedance_tick import impedance_tick as _impedance_tick
 from hydromj.control.pd_servo import pd_tick
@@ -37,8 +37,7 @@ from hydromj.hydraulics.layout import (
 _LAYOUT = loop_layout()
 if _LAYOUT is None:
     raise ImportError("this MuJoCo build's mjData layout is not recognised for the loop")
-TIME, NEFC = _LAYOUT.time, _LAYOUT.nefc
-EFC_TYPE, EFC_ROWNNZ, EFC_ROWADR, EFC_COLIND, EFC_J, EFC_FORCE = _LAYOUT.efc_arrays
+TIME = _LAYOUT.time
 NARENA, MAXUSE_STACK, MAXUSE_ARENA = _LAYOUT.arena_sizes
 guard_cache(__file__, loop_cache_stamp(), stale="tick_loop.*.nb[ic]")
 CACHE = caching()
@@ -57,38 +56,11 @@ failed the check; the arena filled past ``index[I_ARENA_LIMIT]`` (MuJoCo's answe
 overflowing stack is an error that compiled code cannot catch: Python must step on)."""
 
 
-@register_jitable
-def _i32_pointer(base, offset):
-    """The int32 array whose pointer sits at ``base + offset``."""
-    return i32(word(base, offset))
-
-
-@register_jitable
-def _f64_pointer(base, offset):
-    """The float64 array whose pointer sits at ``base + offset``."""
-    return f64(word(base, offset))
-
-
 @numba.njit(cache=CACHE)
 def environment_torque(data_address, qfrc_constraint, dof, nv, sparse):
-    """τ_e [N·m] as the Python loop measures it
-    (:func:`~hydromj.bridge.readings.constraint_torque`), on the constraint rows read from
-    the data at ``data_address``."""
-    nefc = int32_at(data_address, NEFC)
-    rows = max(nefc, 1)  # an empty arena array: a row never read
-    kinds = numba.carray(_i32_pointer(data_address, EFC_TYPE), (rows,))
-    force = numba.carray(_f64_pointer(data_address, EFC_FORCE), (rows,))
-    rownnz = numba.carray(_i32_pointer(data_address, EFC_ROWNNZ), (rows,))
-    rowadr = numba.carray(_i32_pointer(data_address, EFC_ROWADR), (rows,))
-    if sparse:
-        nnz = max(rowadr[nefc - 1] + rownnz[nefc - 1], 1) if nefc else 1
-    else:
-        nnz = max(nefc * nv, 1)
-    colind = numba.carray(_i32_pointer(data_address, EFC_COLIND), (nnz if sparse else 1,))
-    jacobian = numba.carray(_f64_pointer(data_address, EFC_J), (nnz,))
-    return constraint_torque(
-        qfrc_constraint, kinds, force, jacobian, rownnz, rowadr, colind, nefc, dof, nv, sparse
-    )
+    """τ_e [N·m] as the Python loop measures it (:func:`~hydromj.bridge.constraint_rows.
+    environment_torque`, compiled on its own for the tests)."""
+    return _environment_torque(data_address, qfrc_constraint, dof, nv, sparse)
 
 
 @numba.njit(nogil=True, cache=CACHE)
@@ -134,7 +106,7 @@ def run_ticks(
         p1, p2 = act[adr + CHAMBER1_PRESSURE], act[adr + CHAMBER2_PRESSURE]
         measurement[0], measurement[1], measurement[2] = time, qpos[elbow_qpos], qvel[elbow_dof]
         measurement[3], measurement[4] = p1, p2
-        measurement[5] = environment_torque(data_address, qfrc_constraint, elbow_dof, nv, sparse)
+        measurement[5] = _environment_torque(data_address, qfrc_constraint, elbow_dof, nv, sparse)
         desired = setpoint(trajectory, trajectory_row, time)
         if kind == IMPEDANCE:
             torque_desired = torque_setpoint(torque_kind, torque_row, time)

@@ -50,7 +50,7 @@ from hydromj.sim.arm_model import NominalArm, kinematics_numbers
 from hydromj.sim.arm_scene import ArmScene
 from hydromj.sim.circuit_plant import valve_current_refusal
 from hydromj.sim.joint_model import joint_reduced_model
-from hydromj.sim.machine_run import MachineRun, noticed
+from hydromj.sim.machine_run import PLAIN_LOOP, MachineRun, noticed
 
 POSE_UNITS = {"x": "m", "z": "m", "pitch": "rad"}
 FORCE_UNITS = {"x": "n", "z": "n", "pitch": "nm"}
@@ -290,6 +290,11 @@ class ArmRun(MachineRun):
         self._hold_start(self._plant_scene)
         self.controller.reset(self.period_s)
         self.start()
+
+    def loop_refusal(self) -> str | None:
+        """Why the ticks run in Python (the plain path), or None: the arm's controller runs
+        in the compiled arm loop (:mod:`hydromj.bridge.arm_loop`)."""
+        return None if self.fast_path else PLAIN_LOOP
 
     def last_setpoint(self) -> tuple[str, float]:
         """The path that moves last and when it stops [s]: a task axis's, a force's or a

@@ -20,7 +20,14 @@ from hydromj.control.feedback import FeedbackGains
 from hydromj.control.impedance_controller import ImpedanceController, check_variant
 from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.servo import PositionServos
-from hydromj.control.trajectories import ConstantTorque, Cycloid, TorqueProfile, Trajectory
+from hydromj.control.trajectories import (
+    TORQUE_CODES,
+    TRAJECTORY_CODES,
+    ConstantTorque,
+    Cycloid,
+    TorqueProfile,
+    Trajectory,
+)
 from hydromj.errors import ParameterError
 from hydromj.sim.joint_model import joint_reduced_model
 from hydromj.sim.measure import environment_torque
@@ -156,6 +163,57 @@ class MachineControllers:
             refs[k] = (desired.angle_rad - joint.retracted_rad, desired.velocity_rad_s)
             extra += [*out.signals, torque]
         return currents, refs, extra
+
+    def loop_refusal(self) -> str | None:
+        """Why the compiled loop cannot run these controllers (a setpoint of the user's own
+        type, which only Python can call), or None where it can."""
+        for name, controller in zip(self.names, self.controllers, strict=True):
+            if type(controller.trajectory) not in TRAJECTORY_CODES:
+                kind = type(controller.trajectory).__name__
+                return f"the trajectory of {name!r} is of its own ({kind}) and runs in Python"
+            if type(controller.contact_torque) not in TORQUE_CODES:
+                kind = type(controller.contact_torque).__name__
+                return f"the desired torque of {name!r} is of its own ({kind}) and runs in Python"
+        return None
+
+    def vane_rows(self) -> tuple[np.ndarray, ...]:
+        """The impedance-controlled vanes as the compiled loop takes them
+        (:func:`~hydromj.bridge.circuit_loop.run_circuit_ticks`' ``vanes``): index rows
+        (branch, hinge's qpos and dof addresses, trajectory and torque codes), parameter rows,
+        reduced-model rows, state rows (copies: :meth:`set_state_rows` hands them back),
+        setpoint rows (padded) and each hinge's angle at its travel's origin [rad]."""
+        count = len(self.controllers)
+        index = np.zeros((count, 5), dtype=np.int64)
+        rows = [controller.rows() for controller in self.controllers]
+        for j, (joint, controller) in enumerate(zip(self.joints, self.controllers, strict=True)):
+            index[j] = (
+                joint.branch,
+                joint.qpos_adr,
+                joint.dof_adr,
+                TRAJECTORY_CODES[type(controller.trajectory)],
+                TORQUE_CODES[type(controller.contact_torque)],
+            )
+
+        def table(values: list, width: int) -> np.ndarray:
+            out = np.zeros((count, max([width, *(len(v) for v in values)])))
+            for j, value in enumerate(values):
+                out[j, : len(value)] = value
+            return out
+
+        return (
+            index,
+            table([r[0] for r in rows], 1),
+            table([r[1] for r in rows], 1),
+            table([r[2] for r in rows], 1),
+            table([c.trajectory.row for c in self.controllers], 1),
+            table([c.contact_torque.row for c in self.controllers], 1),
+            np.array([joint.retracted_rad for joint in self.joints], dtype=np.float64),
+        )
+
+    def set_state_rows(self, states: np.ndarray) -> None:
+        """Continue from the state rows the compiled loop advanced (:meth:`vane_rows`)."""
+        for controller, row in zip(self.controllers, states, strict=True):
+            controller.set_state_row(row)
 
     def state_vector(self) -> np.ndarray:
         """What the controllers carry between ticks, flat: each impedance controller's state

@@ -32,6 +32,7 @@ from hydromj.model.mjcf import custom_numbers
 from hydromj.params import replace_checked
 from hydromj.sim.circuit_plant import CircuitPlant
 from hydromj.sim.circuit_scene import CircuitScene
+from hydromj.sim.compiled_loop import COMPILED
 from hydromj.sim.machine_control import JointImpedance, MachineControllers
 from hydromj.sim.recorder import Recorder, Result, Sink
 
@@ -87,6 +88,8 @@ def check_waypoints(name: str, values: Sequence[float]) -> np.ndarray:
 
 
 _SUFFIX = {"cylinder": ("m", "rod_n"), "vane": ("rad", "shaft_nm")}
+PLAIN_LOOP = "the plain path (run.fast_path = false) ticks in Python"
+"""Why a run on the plain path ticks in Python (its metadata's ``loop``: ``python: ...``)."""
 """Each actuator kind's position unit and force trace: a cylinder's extension [m] and rod
 force [N], a vane's angle along its travel [rad] and shaft torque [N·m]."""
 
@@ -288,8 +291,10 @@ class MachineRun:
 
     def metadata(self) -> dict[str, Any]:
         """What the recording shows of the run."""
+        refusal = self.loop_refusal()
         return {
             "scene": self.scene.name,
+            "loop": COMPILED if refusal is None else f"python: {refusal}",
             "timestep_s": self.plant.model.opt.timestep,
             "control_period_s": self.period_s,
             "servo": dataclasses.asdict(self.servo),
@@ -328,10 +333,16 @@ class MachineRun:
 
     @property
     def compiled_loop(self) -> bool:
-        """Whether the ticks run in the compiled loop: on the fast path with position servos
-        alone (an impedance-controlled vane's tick runs in Python, the hydraulics compiled
-        in MuJoCo's callbacks either way)."""
-        return self.fast_path and not self.impedance
+        """Whether the ticks run in the compiled loop (:meth:`loop_refusal` finds nothing);
+        the hydraulics are compiled in MuJoCo's callbacks either way."""
+        return self.loop_refusal() is None
+
+    def loop_refusal(self) -> str | None:
+        """Why the ticks run in Python, or None where the compiled loop runs them: the plain
+        path, or an impedance-controlled vane's setpoint of the user's own type."""
+        if not self.fast_path:
+            return PLAIN_LOOP
+        return self.controller.loop_refusal()
 
     def last_setpoint(self) -> tuple[str, float]:
         """The setpoints that move last and when they stop [s]: ``("waypoints of 'NAME'",
@@ -474,6 +485,8 @@ class MachineRun:
         index[tick.I_STEPS] = self.steps_per_tick
         index[tick.I_ARENA_LIMIT] = int(ARENA_SHARE * d.narena)
         index[tick.I_FAILED_ADR] = blocks.userdata_adr(m) + blocks.D_FAILED
+        index[tick.I_NV] = m.nv
+        index[tick.I_SPARSE] = int(mujoco.mj_isSparse(m))
         return (
             m._address,
             d._address,
@@ -494,6 +507,7 @@ class MachineRun:
             self._act_adrs,
             self._ctrl_adrs,
             self._ids,
+            d.qfrc_constraint,
         )
 
     def _loop(self, energy: np.ndarray):
@@ -505,18 +519,25 @@ class MachineRun:
         starts = np.cumsum([0] + [len(t) for t in servos.tables]).astype(np.int64)
         points = np.ascontiguousarray(np.concatenate(servos.tables), dtype=np.float64)
 
+        controllers = self.controller
+
         def run_chunk(rows: np.ndarray) -> tuple[int, int]:
-            return kernel.run_circuit_ticks(
-                plant,
-                servos.gains,
-                servos.limits,
-                points,
-                starts,
-                self._packed,
-                self.period_s,
-                energy,
-                rows,
-            )
+            vanes = controllers.vane_rows()  # the controllers' state as it is now
+            try:
+                return kernel.run_circuit_ticks(
+                    plant,
+                    servos.gains,
+                    servos.limits,
+                    points,
+                    starts,
+                    vanes,
+                    self._packed,
+                    self.period_s,
+                    energy,
+                    rows,
+                )
+            finally:  # where the chunk left them, a failure's tick included
+                controllers.set_state_rows(vanes[3])
 
         return kernel, run_chunk
 
