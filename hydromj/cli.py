@@ -108,51 +108,38 @@ def _is_machine(spec) -> bool:
 
 # Commands -----------------------------------------------------------------------------------
 def _run(args: argparse.Namespace) -> int:
+    """``hydromj run``: any machine's run, the same way: its recording (the run's own views
+    and markers), the traces and video asked, and the report the run makes of itself."""
     from hydromj.logging import NpzSink, RerunSink
-    from hydromj.sim.summary import RunSummary
 
     spec = _description(args)
-    if _is_machine(spec):
-        return _run_circuit(args, spec)
-    if spec.controller == "impedance":
-        limit, reference, label = spec.feedback.current_limit_a, "theta_imp_rad", "impedance"
-    else:
-        limit, reference, label = spec.pd.current_limit_a, "theta_des_rad", "PD servo"
-    summary = RunSummary(reference, limit)
-    with spec.build() as sim:
-        out = Path(args.out) if args.out else Path("runs") / f"{sim.scene.name}.rrd"
-        video, mp4 = _video(args, sim.model)
+    with spec.build() as run:
+        out = Path(args.out) if args.out else Path("runs") / f"{run.scene.name}.rrd"
+        video, mp4 = _video(args, run.model)
         sinks: list[Any] = [
-            RerunSink(out, model=sim.model, spawn=args.spawn, connect=args.connect, video=video)
+            RerunSink(
+                out,
+                model=run.model,
+                spawn=args.spawn,
+                connect=args.connect,
+                plots=run.recording_views,
+                markers=run.markers(),
+                video=video,
+            )
         ]
         if args.traces:
             sinks.append(NpzSink(args.traces))
         sinks += mp4
         written = ", ".join(str(s.path) for s in sinks)
+        report = run.report()
         start = time.perf_counter()
         try:
-            sim.run([*sinks, summary], keep_traces=False)
+            run.run([*sinks, report], keep_traces=False)  # the sinks hold the traces
         except BaseException as exc:
             exc.outputs = written  # type: ignore[attr-defined]  # for main's one-line report
             raise
         wall = time.perf_counter() - start
-    s = summary
-    symbol = "theta_I" if reference == "theta_imp_rad" else "theta_d"
-    path = "compiled" if spec.run.fast_path else "plain-Python"
-    kind = spec.kind_of("trajectory")
-    print(
-        f"scene      {sim.scene.name} ({sim.scene.path.name}), {kind} trajectory, "
-        f"{label} control, {path} hydraulics"
-    )
-    print(f"simulated  {s.final_time_s + sim.plant.period_s:.3f} s in {wall:.2f} s")
-    print(
-        f"angle      final {s.final_angle_rad:.4f} rad, max |theta - {symbol}| "
-        f"{s.max_tracking_error_rad:.4f} rad"
-    )
-    print(
-        f"current    max |i| {s.max_current_a:.3f} A, saturated {100 * s.saturated_fraction:.1f} %"
-    )
-    print(f"contact    peak |tau_e| {s.peak_contact_torque_nm:.3f} N·m")
+    print("\n".join(report.lines(wall)))
     print(f"written    {written}")
     return 0
 
@@ -203,30 +190,20 @@ def _view(args: argparse.Namespace) -> int:
     settings = ViewSettings(rate=args.rate, duration_s=args.duration)
     bare = argparse.Namespace(**{**vars(args), "duration": None})  # the session's, not the run's
     spec = _description(bare)
-    circuit_spec = spec if _is_machine(spec) else None
     check_display()  # before the scene is built: one line, no window
     out = check_writable(Path(args.record)) if args.record else None
-    sink_options: dict[str, Any] = {}
-    if circuit_spec is not None:
-        from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_PLOTS
-        from hydromj.sim.arm_run import ArmRun, task_markers
-
-        run = circuit_spec.build()
+    if _is_machine(spec):
+        run = spec.build()
         live: Any = MachineLive(run)
-        close = run.plant.close
-        arm = isinstance(run, ArmRun)
-        sink_options = {"plots": ARM_PLOTS if arm else CIRCUIT_PLOTS}
-        sink_options["markers"] = task_markers() if arm else {}
-        label = "impedance control" if arm else "position servos"
-        if run.impedance:
-            label += f", the paper's impedance controller on {', '.join(run.impedance)}"
-        circuit = _scene_path(spec)
-        where = f"{circuit.stem} ({circuit.name}), hydraulic circuit, {label}"
+        scene = _scene_path(spec)
+        where = f"{scene.stem} ({scene.name}), hydraulic circuit, {run.control_words()}"
     else:
-        sim = spec.build()
-        live, close = ElbowLive(sim), sim.close
+        run = spec.build()
+        live = ElbowLive(run)
         label = "impedance" if spec.controller == "impedance" else "PD servo"
-        where = f"{sim.scene.name} ({sim.scene.path.name}), {label} control"
+        where = f"{run.scene.name} ({run.scene.path.name}), {label} control"
+    sink_options = {"plots": run.recording_views, "markers": run.markers()}
+    close = run.close
     try:
         sinks = [RerunSink(out, model=live.model, **sink_options)] if out is not None else []
         session: LiveSession | None = None
@@ -277,93 +254,6 @@ def _takes(path: Path) -> str:
         "their waypoints); it takes --duration, --plain, --spec (the file hydromj spec "
         "prints) and --set (run.*, servo.*, waypoints.*, supply.*, hydraulics.*)"
     )
-
-
-def _run_circuit(args: argparse.Namespace, spec) -> int:
-    """``hydromj run`` of a model with a hydraulic circuit: the cylinders' position servos
-    along their waypoints; every pressure, flow, force, the supply and the energy logged."""
-
-    from hydromj.logging import NpzSink, RerunSink
-    from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_PLOTS
-    from hydromj.sim.arm_run import ArmRun, pose_trace, task_markers, wrench_trace
-    from hydromj.sim.machine_run import force_trace, position_trace
-    from hydromj.sim.summary import TraceStats
-
-    path = _scene_path(spec)
-    run = spec.build()
-    arm = isinstance(run, ArmRun)
-    out = Path(args.out) if args.out else Path("runs") / f"{path.stem}.rrd"
-    plots = ARM_PLOTS if arm else CIRCUIT_PLOTS
-    markers = task_markers() if arm else {}
-    try:
-        video, mp4 = _video(args, run.plant.model)
-        sinks: list[Any] = [
-            RerunSink(
-                out,
-                model=run.plant.model,
-                spawn=args.spawn,
-                connect=args.connect,
-                plots=plots,
-                markers=markers,
-                video=video,
-            )
-        ]
-    except BaseException:
-        run.plant.close()
-        raise
-    if args.traces:
-        sinks.append(NpzSink(args.traces))
-    sinks += mp4
-    written = ", ".join(str(s.path) for s in sinks)
-    pairs = {
-        name: (position_trace(name, kind), position_trace(name, kind, "reference"))
-        for name, kind in zip(run.cylinders, run.kinds, strict=True)
-    }
-    if arm:
-        pairs |= {f"task {a}": (pose_trace(a), pose_trace(a, "impedance")) for a in "xz"}
-    stats = TraceStats(pairs)
-    start = time.perf_counter()
-    try:
-        run.run([*sinks, stats], keep_traces=False)  # the sinks hold the traces, not memory
-    except BaseException as exc:
-        exc.outputs = written  # type: ignore[attr-defined]  # for main's one-line report
-        raise
-    wall = time.perf_counter() - start
-    loop = "compiled" if run.compiled_loop else "Python"
-    control = "position servos"
-    if run.impedance:
-        control += f", the paper's impedance controller on {', '.join(run.impedance)}"
-    if arm:
-        robust = ", contact-robust" if run.controller.variant == "robust" else ""
-        control = f"impedance control in {run.space} space{robust}"
-    print(f"scene      {path.stem} ({path.name}), hydraulic circuit, {control}, {loop} loop")
-    print(f"simulated  {stats.last['time_s']:.3f} s in {wall:.2f} s")
-    if arm:
-        errors = [stats.largest_difference[f"task {a}"] for a in "xz"]
-        wrench = [stats.largest[wrench_trace(a)] for a in "xz"]
-        print(
-            f"task point max |x - x_I| {errors[0] * 1e3:.2f} mm, |z - z_I| "
-            f"{errors[1] * 1e3:.2f} mm; peak |F_x| {wrench[0]:.1f} N, |F_z| {wrench[1]:.1f} N "
-            "from outside"
-        )
-    for name, kind in zip(run.cylinders, run.kinds, strict=True):
-        error = stats.largest_difference[name]
-        peak = max(stats.high[f"pressure/{name}/cap_pa"], stats.high[f"pressure/{name}/rod_pa"])
-        force = stats.largest[force_trace(name, kind)]
-        linear = kind == "cylinder"
-        print(
-            f"{name:10s} max |error| {error * 1e3:.1f} {'mm' if linear else 'mrad'}, "
-            f"peak pressure {peak / 1e5:.1f} bar, max |{'force' if linear else 'torque'}| "
-            + (f"{force / 1e3:.2f} kN" if linear else f"{force:.1f} N·m")
-        )
-    low, high = stats.low["supply/pressure_pa"], stats.high["supply/pressure_pa"]
-    pump, work = stats.last["energy/pump_j"], stats.last["energy/work_j"]
-    print(
-        f"supply     {low / 1e5:.1f} to {high / 1e5:.1f} bar; pump "
-        f"{pump / 1e3:.2f} kJ, work on the actuators {work / 1e3:.2f} kJ"
-    )
-    print(f"written    {written}")
-    return 0
 
 
 def _print_spec(args: argparse.Namespace) -> int:

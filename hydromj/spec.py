@@ -512,6 +512,13 @@ class RunSpec:
         except ParameterError as exc:
             raise ParameterError(f"{path.name}: {exc}") from None
 
+    @classmethod
+    def kind_name(cls) -> None:
+        """The ``kind`` its descriptions carry: none (the elbow's, the first; a circuit's
+        and an arm's carry theirs, :meth:`MachineSpec.kind_name
+        <hydromj.machine_spec.MachineSpec.kind_name>`)."""
+        return None
+
     def key(self) -> str:
         """A stable hash of the content (hex, 20 digits): equal specs of equal scenes give
         equal keys in every process and on every machine. It covers the spec and the content

@@ -149,3 +149,26 @@ def test_a_short_boom_run_is_not_judged_oscillating_while_its_waypoints_move(tmp
     rows = pq.read_table(tmp_path / "results.parquet").to_pylist()
     assert all(r["oscillating"] is None for r in rows)
     assert all(r["final_swing"] > 1e-3 for r in rows)
+
+
+def test_a_vane_on_a_sine_that_never_stops_is_not_judged_oscillating():
+    """The wrist's vane under the paper's controller along a sine (it never comes to rest):
+    its swing is the path's own, so the row's ``oscillating`` is None, and the rule is not
+    asked (its setpoints move to the run's end), though every servo's last waypoint lies
+    more than the swing window before the end. Judged by the waypoints alone, the sine's
+    swing had counted as an oscillation."""
+    from hydromj.resources import MODELS_DIR
+
+    wrist = MachineSpec(str(MODELS_DIR / "cylinder_examples" / "jet_pipe_wrist.xml"))
+    spec = wrist.with_changes(
+        {
+            "run.duration_s": "2.5",
+            "impedance.wrist.trajectory.kind": "sine",
+            "impedance.wrist.trajectory.amplitude_rad": "0.2",
+        }
+    )
+    (row,) = run_block([spec.to_json()])
+    assert row["error"] == "" and not row["diverged"]
+    assert row["final_swing"] > 0.1  # the sine's own swing, 0.4 rad peak to peak
+    assert row["oscillating"] is None
+    assert row["rule"] == ""

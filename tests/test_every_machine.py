@@ -52,6 +52,36 @@ def test_run_records_and_films_each_machine(machine, tmp_path, capsys):
     assert video.stat().st_size > 1000
 
 
+@pytest.mark.parametrize("machine", sorted(MACHINES))
+def test_every_machines_run_offers_what_the_commands_ask_of_it(machine):
+    """What ``run``, ``view`` and a sweep's recordings ask of a built run, the same for
+    every machine: its model, its recording's views by name, its markers, and a report
+    that gathers its numbers as the rows pass and says them (the scene first, the
+    simulated time next), as ``hydromj run`` prints it."""
+    from hydromj.logging.blueprint import VIEWS
+
+    scene, _ = MACHINES[machine]
+    spec = hydromj.describe(scene, {"run.duration_s": "0.05", **_changes(machine)})
+    with spec.build() as run:
+        assert run.model.nq >= 1
+        assert run.recording_views in VIEWS
+        assert all(len(marker) == 2 for marker in run.markers().values())
+        report = run.report()
+        run.run([report], keep_traces=False)
+    lines = report.lines(1.0)
+    assert lines[0].startswith(f"scene      {run.scene.name} (")
+    assert lines[1].startswith("simulated  0.050 s in 1.00 s")
+    assert all(np.isfinite(float(word)) for line in lines for word in line.split() if _number(word))
+
+
+def _number(word: str) -> bool:
+    try:
+        float(word)
+    except ValueError:
+        return False
+    return True
+
+
 @pytest.mark.parametrize("suffix", [".toml", ".json"])
 @pytest.mark.parametrize("machine", sorted(MACHINES))
 def test_spec_round_trips_for_each_machine(machine, suffix, tmp_path, capsys):

@@ -42,6 +42,19 @@ ARM_PLOTS = (
 )
 """The views of a run of an arm under its impedance controller (:mod:`hydromj.sim.arm_run`)."""
 
+VIEWS = {"elbow": PLOTS, "circuit": CIRCUIT_PLOTS, "arm": ARM_PLOTS}
+"""The views of each run's recording by the name a run gives (its ``recording_views``)."""
+
+
+def views(plots: str | Sequence[tuple[str, str]]) -> Sequence[tuple[str, str]]:
+    """``plots`` as (title, entity) pairs: given so, or by a run's name for them
+    (:data:`VIEWS`)."""
+    if not isinstance(plots, str):
+        return plots
+    if plots not in VIEWS:
+        raise ValueError(f"plots {plots!r} unknown; known: {', '.join(VIEWS)}")
+    return VIEWS[plots]
+
 
 VIDEO = "video"
 """The entity of a run's rendered video (:mod:`hydromj.logging.video`)."""

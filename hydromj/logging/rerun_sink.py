@@ -27,7 +27,7 @@ import numpy as np
 import rerun as rr
 
 from hydromj.errors import OutputError
-from hydromj.logging.blueprint import PLOTS, VIDEO, blueprint
+from hydromj.logging.blueprint import PLOTS, VIDEO, blueprint, views
 from hydromj.logging.geometry import WORLD, PoseLogger, camera_eye, log_geometry
 from hydromj.logging.layout import QPOS_PREFIX, TRACKING_ERROR, join, series_for
 from hydromj.logging.paths import check_writable
@@ -144,8 +144,8 @@ class RerunSink:
     """Writes one run into a recording: a path (a recording of its own, optionally also
     streamed to a viewer: ``spawn``, ``connect``) or a shared :class:`RerunRecording`
     (several runs, one file). ``model`` adds the 3D view of the run's scene; ``plots`` are
-    its own recording's views (:data:`~hydromj.logging.blueprint.CIRCUIT_PLOTS` for a
-    circuit model's run). ``markers`` are points drawn in the 3D view beside the model, each
+    its own recording's views, or their name (:data:`~hydromj.logging.blueprint.VIEWS`: a
+    run's ``recording_views``). ``markers`` are points drawn in the 3D view beside the model, each
     ``name: ((x, y, z) trace names, RGB)`` in world coordinates [m] (a ``None`` trace: 0),
     e.g. an arm's task point and its references. ``video`` renders the run offscreen from
     its recorded poses into an H.264 stream beside the plots (:mod:`.video`; it needs
@@ -158,10 +158,11 @@ class RerunSink:
         model: mujoco.MjModel | None = None,
         spawn: bool = False,
         connect: str | None = None,
-        plots: Sequence[tuple[str, str]] = PLOTS,
+        plots: str | Sequence[tuple[str, str]] = PLOTS,
         markers: Mapping[str, tuple[tuple[str | None, str | None, str | None], tuple]] = (),
         video: VideoSettings | None = None,
     ) -> None:
+        plots = views(plots)
         if video is not None and model is None:
             raise ValueError("RerunSink: a video needs the run's model")
         self.video = video

@@ -51,6 +51,7 @@ from hydromj.sim.arm_scene import ArmScene
 from hydromj.sim.circuit_plant import valve_current_refusal
 from hydromj.sim.joint_model import joint_reduced_model
 from hydromj.sim.machine_run import PLAIN_LOOP, MachineRun, noticed
+from hydromj.sim.summary import TraceStats
 
 POSE_UNITS = {"x": "m", "z": "m", "pitch": "rad"}
 FORCE_UNITS = {"x": "n", "z": "n", "pitch": "nm"}
@@ -290,6 +291,32 @@ class ArmRun(MachineRun):
         self._hold_start(self._plant_scene)
         self.controller.reset(self.period_s)
         self.start()
+
+    recording_views = "arm"
+    """The recording's views (:data:`hydromj.logging.blueprint.VIEWS`): the task point, the
+    wrench, the joints, the load pressures, the currents, the chambers, the supply."""
+
+    def markers(self) -> dict[str, Any]:
+        """The task point's desired, impedance and actual poses (:func:`task_markers`)."""
+        return task_markers()
+
+    def control_words(self) -> str:
+        robust = ", contact-robust" if self.controller.variant == "robust" else ""
+        return f"impedance control in {self.space} space{robust}"
+
+    def _report_pairs(self) -> dict[str, tuple[str, str]]:
+        pairs = super()._report_pairs()
+        return pairs | {f"task {a}": (pose_trace(a), pose_trace(a, "impedance")) for a in "xz"}
+
+    def _task_lines(self, stats: TraceStats) -> list[str]:
+        """The task point's largest error from its impedance pose, the largest wrench."""
+        errors = [stats.largest_difference[f"task {a}"] for a in "xz"]
+        wrench = [stats.largest[wrench_trace(a)] for a in "xz"]
+        return [
+            f"task point max |x - x_I| {errors[0] * 1e3:.2f} mm, |z - z_I| "
+            f"{errors[1] * 1e3:.2f} mm; peak |F_x| {wrench[0]:.1f} N, |F_z| {wrench[1]:.1f} N "
+            "from outside"
+        ]
 
     def loop_refusal(self) -> str | None:
         """Why the ticks run in Python (the plain path), or None: the arm's controller runs

@@ -25,7 +25,7 @@ from hydromj.bridge import blocks
 from hydromj.control.servo import CylinderServoParams, PositionServos
 from hydromj.control.trajectories import moves_until_s
 from hydromj.errors import CallbackError, ParameterError
-from hydromj.hydraulics.circuit import N_POWERS, POWER_NAMES
+from hydromj.hydraulics.circuit import N_POWERS
 from hydromj.hydraulics.circuit_step import READING_BRANCH, READING_SUPPLY, readings_size
 from hydromj.hydraulics.compiled import compiled_circuit_readings
 from hydromj.model.mjcf import custom_numbers
@@ -34,7 +34,10 @@ from hydromj.sim.circuit_plant import CircuitPlant
 from hydromj.sim.circuit_scene import CircuitScene
 from hydromj.sim.compiled_loop import COMPILED
 from hydromj.sim.machine_control import JointImpedance, MachineControllers
+from hydromj.sim.machine_report import actuator_lines, actuator_pairs, scene_line, supply_line
+from hydromj.sim.machine_traces import trace_names
 from hydromj.sim.recorder import Recorder, Result, Sink
+from hydromj.sim.summary import RunReport, TraceStats
 
 
 def waypoints_from_model(model: mujoco.MjModel, names: Sequence[str]) -> dict[str, np.ndarray]:
@@ -87,64 +90,8 @@ def check_waypoints(name: str, values: Sequence[float]) -> np.ndarray:
     return points
 
 
-_SUFFIX = {"cylinder": ("m", "rod_n"), "vane": ("rad", "shaft_nm")}
 PLAIN_LOOP = "the plain path (run.fast_path = false) ticks in Python"
 """Why a run on the plain path ticks in Python (its metadata's ``loop``: ``python: ...``)."""
-"""Each actuator kind's position unit and force trace: a cylinder's extension [m] and rod
-force [N], a vane's angle along its travel [rad] and shaft torque [N·m]."""
-
-
-def position_trace(name: str, kind: str, which: str = "actual") -> str:
-    """The trace of an actuator's position (``which``: actual or reference)."""
-    return f"position/{name}/{which}_{_SUFFIX[kind][0]}"
-
-
-def force_trace(name: str, kind: str) -> str:
-    """The trace of an actuator's force (a cylinder's) or torque (a vane's)."""
-    return f"force/{name}/{_SUFFIX[kind][1]}"
-
-
-def trace_names(model: mujoco.MjModel, actuators: Sequence[tuple[str, str]]) -> list[str]:
-    """The traces of a run, their entity paths in the recording: per actuator (its name and
-    kind) under ``position/``, ``velocity/``, ``pressure/``, ``valve/``, ``force/``,
-    ``flow/``; the supply under ``supply/``, the energies under ``energy/``, each of the
-    model's MuJoCo sensors under ``sensor/`` (one trace per component, in its own units: a
-    force sensor's [N]); MuJoCo's ``qpos_k`` for the 3D view."""
-    names = ["time_s"] + [f"qpos_{k}" for k in range(model.nq)]
-    for c, kind in actuators:
-        unit = _SUFFIX[kind][0]
-        names += [
-            position_trace(c, kind),
-            position_trace(c, kind, "reference"),
-            f"velocity/{c}/actual_{unit}_s",
-            f"velocity/{c}/reference_{unit}_s",
-            f"pressure/{c}/cap_pa",
-            f"pressure/{c}/rod_pa",
-            f"valve/{c}/current_a",
-            f"valve/{c}/spool",
-            force_trace(c, kind),
-            f"flow/{c}/cap_in_m3_s",
-            f"flow/{c}/rod_in_m3_s",
-        ]
-    names += [
-        "supply/pressure_pa",
-        "supply/pump_flow_m3_s",
-        "supply/relief_flow_m3_s",
-        "supply/drawn_flow_m3_s",
-    ]
-    names += [f"energy/{n.removesuffix('_w')}_j" for n in POWER_NAMES]
-    names += sensor_traces(model)
-    return names
-
-
-def sensor_traces(model: mujoco.MjModel) -> list[str]:
-    """``sensor/NAME/k`` for every component ``k`` of every MuJoCo sensor, in ``sensordata``
-    order (an unnamed sensor by its index)."""
-    names = []
-    for i in range(model.nsensor):
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SENSOR, i) or f"sensor{i}"
-        names += [f"sensor/{name}/{k}" for k in range(int(model.sensor_dim[i]))]
-    return names
 
 
 @cache
@@ -309,6 +256,52 @@ class MachineRun:
                 for b in self.plant.spec.branches
             },
         }
+
+    # What the commands above a run ask of every machine's -------------------------------
+    recording_views = "circuit"
+    """The recording's views (:data:`hydromj.logging.blueprint.VIEWS`): positions, pressures,
+    valves, forces, flows, the supply, the energies, MuJoCo's sensors."""
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        """The run's MuJoCo model."""
+        return self.plant.model
+
+    def markers(self) -> dict[str, Any]:
+        """Points the recording's 3D view draws beside the model: none."""
+        return {}
+
+    def control_words(self) -> str:
+        """What drives the actuators, in words (the report's and the viewer's)."""
+        control = "position servos"
+        if self.impedance:
+            control += f", the paper's impedance controller on {', '.join(self.impedance)}"
+        return control
+
+    def report(self) -> RunReport:
+        """What ``hydromj run`` says of this run (:mod:`hydromj.sim.machine_report`): the
+        scene, controllers and loop, then :meth:`_task_lines`, a line per actuator and the
+        supply's."""
+        names, kinds, compiled = self.cylinders, self.kinds, self.compiled_loop
+
+        def describe(stats: TraceStats, wall_s: float) -> list[str]:
+            return [
+                scene_line(self.scene, self.control_words(), compiled),
+                f"simulated  {stats.last['time_s']:.3f} s in {wall_s:.2f} s",
+                *self._task_lines(stats),
+                *actuator_lines(names, kinds, stats),
+                supply_line(stats),
+            ]
+
+        return RunReport(TraceStats(self._report_pairs()), describe)
+
+    def _report_pairs(self) -> dict[str, tuple[str, str]]:
+        """The (actual, reference) traces whose largest difference the report gives."""
+        return actuator_pairs(self.cylinders, self.kinds)
+
+    def _task_lines(self, stats: TraceStats) -> list[str]:
+        """The report's lines between the time and the actuators': none here."""
+        return []
 
     def run(self, sinks: Sequence[Sink] = (), keep_traces: bool = True) -> Result:
         """Simulate, handing the rows to ``sinks``; a failure or an interrupt closes them

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -10,6 +11,8 @@ from typing import Any
 import mujoco
 
 from hydromj.control.base import Controller, Measurement
+from hydromj.control.impedance_controller import ImpedanceController
+from hydromj.control.trajectories import TRAJECTORIES
 from hydromj.errors import SceneError
 from hydromj.params import HydraulicParams
 from hydromj.sim.compiled_loop import COMPILED, compiled_ticks, refusal
@@ -18,7 +21,11 @@ from hydromj.sim.mujoco_plant import MujocoPlant
 from hydromj.sim.recorder import Result, Sink
 from hydromj.sim.run_config import RunConfig
 from hydromj.sim.scene import Scene, load_scene
+from hydromj.sim.summary import RunReport, RunSummary
 from hydromj.versions import versions
+
+TRAJECTORY_NAMES = {cls: name for name, cls in TRAJECTORIES.items()}
+"""Each built-in trajectory class's kind (``cycloid``, ...), as the run description names it."""
 
 
 class Simulation:
@@ -122,6 +129,42 @@ class Simulation:
             reset=False,
             compiled=compiled,
         )
+
+    # What the commands above a run ask of every machine's -------------------------------
+    recording_views = "elbow"
+    """The recording's views (:data:`hydromj.logging.blueprint.VIEWS`): the paper's figures."""
+
+    def markers(self) -> dict[str, Any]:
+        """Points the recording's 3D view draws beside the model: none."""
+        return {}
+
+    def report(self) -> RunReport:
+        """What ``hydromj run`` says of this run: the scene, controller and path, the final
+        angle, the largest tracking error (θ − θ_I, or θ − θ_d under the PD servo), the
+        current and its saturation, the peak contact torque."""
+        impedance = isinstance(self.controller, ImpedanceController)
+        reference = "theta_imp_rad" if impedance else "theta_des_rad"
+        label = "impedance" if impedance else "PD servo"
+        limit = getattr(getattr(self.controller, "gains", None), "current_limit_a", math.inf)
+        trajectory = type(self.controller.trajectory)
+        kind = TRAJECTORY_NAMES.get(trajectory, trajectory.__name__)
+        path = "compiled" if self.config.fast_path else "plain-Python"
+        symbol = "theta_I" if impedance else "theta_d"
+        scene, period_s = self.scene, self.plant.period_s
+
+        def describe(s: RunSummary, wall_s: float) -> list[str]:
+            return [
+                f"scene      {scene.name} ({scene.path.name}), {kind} trajectory, "
+                f"{label} control, {path} hydraulics",
+                f"simulated  {s.final_time_s + period_s:.3f} s in {wall_s:.2f} s",
+                f"angle      final {s.final_angle_rad:.4f} rad, max |theta - {symbol}| "
+                f"{s.max_tracking_error_rad:.4f} rad",
+                f"current    max |i| {s.max_current_a:.3f} A, saturated "
+                f"{100 * s.saturated_fraction:.1f} %",
+                f"contact    peak |tau_e| {s.peak_contact_torque_nm:.3f} N·m",
+            ]
+
+        return RunReport(RunSummary(reference, limit), describe)
 
     def loop_refusal(self) -> str | None:
         """Why this run takes the Python tick loop (``run.compiled_loop`` false, a Python

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -83,3 +83,27 @@ class TraceStats:
 
     def close(self, result: Result) -> None:
         """Nothing to release."""
+
+
+class RunReport:
+    """What ``hydromj run`` says of a run, any machine's: a sink gathering the run's
+    headline numbers in ``stats`` (:class:`RunSummary`, :class:`TraceStats`) as the rows
+    pass, and ``describe(stats, wall_s)``, the lines it prints of them after ``wall_s`` [s]
+    of wall time. Each run makes its own (``report()``)."""
+
+    def __init__(self, stats: Any, describe: Callable[[Any, float], list[str]]) -> None:
+        self.stats = stats
+        self._describe = describe
+
+    def open(self, names: Sequence[str], metadata: dict[str, Any]) -> None:
+        self.stats.open(names, metadata)
+
+    def write(self, chunk: dict[str, np.ndarray]) -> None:
+        self.stats.write(chunk)
+
+    def close(self, result: Result) -> None:
+        self.stats.close(result)
+
+    def lines(self, wall_s: float) -> list[str]:
+        """The report's lines, the run having taken ``wall_s`` [s]."""
+        return self._describe(self.stats, wall_s)

@@ -71,6 +71,7 @@ def arm_metrics(run: ArmRun, result: Result) -> dict[str, Any]:
     row["error"] = result.error or ""
     row["diverged"] = bool(result.error)
     row["rule"] = ""
+    row["oscillating"] = None  # judged only at a pressing plateau
     if not result.traces or len(result.traces["time_s"]) == 0:
         return row
     t = result["time_s"]

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from hydromj.errors import InfeasibleError, ParameterError
-from hydromj.sim.machine_run import force_trace, position_trace
+from hydromj.sim.machine_traces import force_trace, position_trace
 from hydromj.sim.recorder import Result
 from hydromj.study.rule_columns import judged, unjudged
 
@@ -104,6 +104,17 @@ def circuit_metrics(
     if not result.error and time_s[-1] - SWING_WINDOW_S >= last_waypoint_s:
         row["oscillating"] = bool(swing > SWING_LIMIT)
     return row
+
+
+def machine_metrics(run, result: Result) -> dict[str, Any]:
+    """:func:`circuit_metrics` of a finished (or failed) :class:`~hydromj.sim.machine_run.
+    MachineRun`: its actuators, and the time its last setpoint comes to rest (its servos'
+    last waypoint, an impedance vane's trajectory and desired torque: one that never stops
+    leaves the swing unjudged)."""
+    actuators = [
+        (b.member.name, b.actuator.kind, b.valve.rated_current_a) for b in run.plant.spec.branches
+    ]
+    return circuit_metrics(actuators, result, run.last_setpoint()[1])
 
 
 def rule_metrics(build) -> dict[str, Any]:

@@ -11,6 +11,8 @@ run that fails is a row with its error; a worker that dies has its blocks redone
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -41,20 +43,44 @@ def run_block(spec_texts: Sequence[str]) -> list[dict[str, Any]]:
     """A task: the runs of a block (JSON run descriptions of any machine, mixed), each with
     its metrics; one run's traces are held at a time (its metrics computed, they are
     dropped)."""
-    from hydromj.arm_spec import ArmSpec
     from hydromj.descriptions import description_from_json
-    from hydromj.machine_spec import MachineSpec
 
     rows = []
     for text in spec_texts:
         spec = description_from_json(text)
-        if isinstance(spec, ArmSpec):
-            rows.append(_arm_row(spec))
-        elif isinstance(spec, MachineSpec):
-            rows.append(_circuit_row(spec))
-        else:
-            rows.append(_elbow_row(spec))
+        rows.append(study_kind(spec.kind_name()).row(spec))
     return rows
+
+
+@dataclasses.dataclass(frozen=True)
+class StudyKind:
+    """What a study measures of one kind of machine's runs (the elbow's, a circuit's, an
+    arm's: the description's ``kind_name()``, its stored rows' ``kind``): the metrics a row
+    holds (name: what it means) and the function that runs a description into its row."""
+
+    kind: str | None
+    metrics: dict[str, str]
+    row: Callable[[Any], dict[str, Any]]
+
+
+def study_kind(kind: str | None) -> StudyKind:
+    """The study of the runs of ``kind`` (None: the elbow's); the one place the study tells
+    the machines apart."""
+    if kind is None:
+        return StudyKind(None, METRICS, _elbow_row)
+    if kind == CIRCUIT_ROW:
+        from hydromj.study import circuit_metrics as module
+
+        table, measure = module.CIRCUIT_METRICS, module.machine_metrics
+    elif kind == ARM_ROW:
+        from hydromj.study import arm_metrics as module
+
+        table, measure = module.ARM_METRICS, module.arm_metrics
+    else:
+        raise ParameterError(f"a study of {kind!r} runs: unknown kind")
+    judge = module.rule_metrics
+    row = functools.partial(_machine_row, kind=kind, table=table, measure=measure, judge=judge)
+    return StudyKind(kind, table, row)
 
 
 def _elbow_row(spec: RunSpec) -> dict[str, Any]:
@@ -65,28 +91,24 @@ def _elbow_row(spec: RunSpec) -> dict[str, Any]:
     return {"key": spec.key(), **run_metrics(spec, run_one(spec))}
 
 
-def _circuit_row(spec) -> dict[str, Any]:
-    """One circuit run and its metrics; a run that fails is a row with its error."""
-    from hydromj.study.circuit_metrics import CIRCUIT_METRICS, circuit_metrics, rule_metrics
-
+def _machine_row(spec, kind: str, table: dict[str, str], measure, judge) -> dict[str, Any]:
+    """One run of a machine with a circuit (a circuit's, an arm's) and its metrics:
+    ``measure(run, result)``, then where it did not diverge ``judge(build)``, the design
+    rule's verdict; a run that cannot be built or fails is a row with its error."""
     key = spec.key()
     try:
         run = spec.build()
     except HydromjError as exc:  # fields that clash (a bore below its rod): a row, not a loss
-        unbuilt = unbuilt_metrics(CIRCUIT_METRICS, exc)
-        return {"key": key, "kind": CIRCUIT_ROW, **unbuilt, "rule": "", "oscillating": None}
-    actuators = [
-        (b.member.name, b.actuator.kind, b.valve.rated_current_a) for b in run.plant.spec.branches
-    ]
-    last_waypoint_s = max(float(table[-1, 0]) for table in run.waypoints.values())
+        unbuilt = unbuilt_metrics(table, exc) | {"rule": "", "oscillating": None}
+        return {"key": key, "kind": kind, **unbuilt}
     try:
         result = run.run()
     except HydromjError as exc:
         result = exc.result  # type: ignore[attr-defined]
-    row = circuit_metrics(actuators, result, last_waypoint_s)
+    row = measure(run, result)
     if not row["diverged"]:
-        row |= rule_metrics(spec.build)
-    return {"key": key, "kind": CIRCUIT_ROW, **row}
+        row |= judge(spec.build)
+    return {"key": key, "kind": kind, **row}
 
 
 def unbuilt_metrics(metrics: dict[str, str], exc: Exception) -> dict[str, Any]:
@@ -100,39 +122,6 @@ CIRCUIT_ROW = "circuit"
 """The ``kind`` of a stored row of a circuit scene's run (the elbow's carry none)."""
 ARM_ROW = "arm"
 """The ``kind`` of a stored row of an arm's run."""
-
-
-def _arm_row(spec) -> dict[str, Any]:
-    """One arm run, its metrics and the design rule's verdict at its pressing plateau; a run
-    that fails is a row with its error."""
-    from hydromj.study.arm_metrics import ARM_METRICS, arm_metrics, rule_metrics
-
-    key = spec.key()
-    try:
-        run = spec.build()
-    except HydromjError as exc:
-        return {"key": key, "kind": ARM_ROW, **unbuilt_metrics(ARM_METRICS, exc), "rule": ""}
-    try:
-        result = run.run()
-    except HydromjError as exc:
-        result = exc.result  # type: ignore[attr-defined]
-    row = arm_metrics(run, result)
-    if not row["diverged"]:
-        row |= rule_metrics(spec.build)
-    return {"key": key, "kind": ARM_ROW, **row}
-
-
-def _metrics_of(row: dict[str, Any]) -> dict[str, str]:
-    """The metrics a stored row must hold, by its kind."""
-    if row.get("kind") == ARM_ROW:
-        from hydromj.study.arm_metrics import ARM_METRICS
-
-        return ARM_METRICS
-    if row.get("kind") == CIRCUIT_ROW:
-        from hydromj.study.circuit_metrics import CIRCUIT_METRICS
-
-        return CIRCUIT_METRICS
-    return METRICS
 
 
 class Store:
@@ -169,7 +158,14 @@ class Store:
             found = row.get("key") if isinstance(row, dict) else type(row).__name__
             self._warn(f"sweep store: {path.name} holds {found!r}, not its key; computing it again")
             return None
-        lacking = [name for name in _metrics_of(row) if name not in row]
+        try:
+            metrics = study_kind(row.get("kind")).metrics
+        except ParameterError:
+            self._warn(
+                f"sweep store: {path.name} is of kind {row.get('kind')!r}; computing it again"
+            )
+            return None
+        lacking = [name for name in metrics if name not in row]
         if lacking:  # written before these metrics existed: its table row would be blank
             self._warn(
                 f"sweep store: {path.name} lacks {', '.join(lacking)} (an older hydromj wrote "
@@ -329,18 +325,7 @@ def _block_key(block: list[str]) -> str:
 
 def metric_names(spec) -> dict[str, str]:
     """The metrics of a spec's runs: the elbow's, a circuit scene's or an arm's."""
-    from hydromj.arm_spec import ArmSpec
-    from hydromj.machine_spec import MachineSpec
-
-    if isinstance(spec, ArmSpec):
-        from hydromj.study.arm_metrics import ARM_METRICS
-
-        return ARM_METRICS
-    if isinstance(spec, MachineSpec):
-        from hydromj.study.circuit_metrics import CIRCUIT_METRICS
-
-        return CIRCUIT_METRICS
-    return METRICS
+    return study_kind(spec.kind_name()).metrics
 
 
 def table_rows(sweep: Sweep, specs: list[RunSpec], store: Store) -> list[dict[str, Any]]:
@@ -400,25 +385,15 @@ def record(specs: list[RunSpec], count: int, folder: Path) -> list[Path]:
     out = folder / "rrd"
     out.mkdir(exist_ok=True)
     written = []
-    from hydromj.arm_spec import ArmSpec
-    from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_PLOTS
-    from hydromj.machine_spec import MachineSpec
-    from hydromj.sim.arm_run import task_markers
-
     for index in picks:
         spec = specs[index]
         path = out / f"point_{index:04d}_{spec.key()}.rrd"
         try:
-            if isinstance(spec, MachineSpec):
-                run = spec.build()
-                arm = isinstance(spec, ArmSpec)
-                plots = ARM_PLOTS if arm else CIRCUIT_PLOTS
-                markers = task_markers() if arm else {}
-                sink = RerunSink(path, model=run.plant.model, plots=plots, markers=markers)
+            with spec.build() as run:  # any machine's: its own views and markers
+                sink = RerunSink(
+                    path, model=run.model, plots=run.recording_views, markers=run.markers()
+                )
                 run.run([sink], keep_traces=False)
-            else:
-                with spec.build() as sim:
-                    sim.run([RerunSink(path, model=sim.scene.model)], keep_traces=False)
         except HydromjError:
             pass  # a failing run still leaves its recording up to the failure
         written.append(path)

@@ -14,7 +14,8 @@ import numpy as np
 from hydromj.hydraulics.circuit import N_POWERS
 from hydromj.sim.arm_run import ArmRun, pose_trace, wrench_trace
 from hydromj.sim.loop import control_tick, trace_names
-from hydromj.sim.machine_run import MachineRun, force_trace, position_trace
+from hydromj.sim.machine_run import MachineRun
+from hydromj.sim.machine_traces import force_trace, position_trace
 from hydromj.sim.measure import applied_torque
 from hydromj.sim.simulation import Simulation
 from hydromj.view.overlay import elbow_lines, machine_lines
