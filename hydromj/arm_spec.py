@@ -98,6 +98,13 @@ class ArmSpec(MachineSpec):
             data[f"{group}_waypoints"] = {k: list(v) for k, v in getattr(self, attr)}
         return data
 
+    RUN_WORDS: ClassVar[str] = "an arm's run"
+    SCENE_WORDS: ClassVar[str] = "an arm (impedance control of its vanes in joint or task space)"
+    SET_GROUPS: ClassVar[str] = (
+        "run.*, controller.*, surface.*, nominal.*, payload.*, task.*, force.*, joint.*, "
+        "supply.*, hydraulics.*"
+    )
+
     TABLES: ClassVar[tuple[str, ...]] = (
         "run",
         "controller",

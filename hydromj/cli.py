@@ -55,41 +55,30 @@ def _description(args: argparse.Namespace):
             wanted = description_class(args.scene)
             if wanted is not type(spec):
                 raise ParameterError(
-                    f"--spec {Path(args.spec).name} describes {_machine_words(type(spec))}; "
-                    f"scene {Path(args.scene).stem} takes {_machine_words(wanted)}"
+                    f"--spec {Path(args.spec).name} describes {spec.RUN_WORDS}; "
+                    f"scene {Path(args.scene).stem} takes {wanted.RUN_WORDS}"
                 )
             spec = dataclasses.replace(spec, scene=args.scene)
     else:
         spec = describe(args.scene) if args.scene is not None else RunSpec()
     flags: dict[str, Any] = {}
-    if isinstance(spec, RunSpec):
-        if getattr(args, "controller", None):
-            flags["controller"] = args.controller
-        if getattr(args, "trajectory", None):
-            flags["trajectory.kind"] = args.trajectory
-    else:
-        for flag, given in (
-            ("--controller", getattr(args, "controller", None)),
-            ("--trajectory", getattr(args, "trajectory", None)),
-            ("--pin-model", getattr(args, "pin_model", False)),
-        ):
-            if given:
-                raise ParameterError(f"{flag}: {_takes(_scene_path(spec))}")
+    for dest, flag in (
+        ("controller", "--controller"),
+        ("trajectory", "--trajectory"),
+        ("pin_model", "--pin-model"),
+    ):
+        given = getattr(args, dest, None)
+        if not given:
+            continue
+        if dest not in spec.FLAG_KEYS:
+            raise ParameterError(f"{flag}: {_takes(spec)}")
+        if spec.FLAG_KEYS[dest] is not None:
+            flags[spec.FLAG_KEYS[dest]] = given
     if getattr(args, "duration", None) is not None:
         flags["run.duration_s"] = str(args.duration)
     if getattr(args, "plain", False):
         flags["run.fast_path"] = "false"
     return spec.with_changes(flags).with_changes(_set_items(args.set))
-
-
-def _machine_words(kind: type) -> str:
-    """What a description class runs, for a refusal: ``an elbow's run``, ..."""
-    from hydromj.arm_spec import ArmSpec
-    from hydromj.machine_spec import MachineSpec
-
-    if issubclass(kind, ArmSpec):
-        return "an arm's run"
-    return "a circuit's run" if issubclass(kind, MachineSpec) else "an elbow's run"
 
 
 def _scene_path(spec) -> Path:
@@ -238,21 +227,13 @@ def _view(args: argparse.Namespace) -> int:
     return 0
 
 
-def _takes(path: Path) -> str:
-    """What a circuit's or an arm's scene takes on the command line, for a refusal."""
-    from hydromj.model.mjcf import is_arm_scene
-
-    if is_arm_scene(path):
-        return (
-            f"scene {path.stem} is an arm (impedance control of its vanes in joint or task "
-            "space); it takes --duration, --plain, --spec (the file hydromj spec prints) and "
-            "--set (run.*, controller.*, surface.*, nominal.*, payload.*, task.*, force.*, "
-            "joint.*, supply.*, hydraulics.*: hydromj params " + path.stem + ")"
-        )
+def _takes(spec) -> str:
+    """What a scene that refuses the elbow's flags takes on the command line instead, for a
+    refusal: its description's own words and ``--set`` groups."""
+    stem = _scene_path(spec).stem
     return (
-        f"scene {path.stem} is a hydraulic circuit (position servos on its actuators along "
-        "their waypoints); it takes --duration, --plain, --spec (the file hydromj spec "
-        "prints) and --set (run.*, servo.*, waypoints.*, supply.*, hydraulics.*)"
+        f"scene {stem} is {spec.SCENE_WORDS}; it takes --duration, --plain, --spec (the file "
+        f"hydromj spec prints) and --set ({spec.SET_GROUPS}: hydromj params {stem})"
     )
 
 

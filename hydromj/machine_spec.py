@@ -243,6 +243,19 @@ class MachineSpec:
             tables.setdefault(name, {})[field] = value
         return tables
 
+    RUN_WORDS: ClassVar[str] = "a circuit's run"
+    """What it describes, in a refusal's words."""
+    SCENE_WORDS: ClassVar[str] = (
+        "a hydraulic circuit (position servos on its actuators along their waypoints, the "
+        "paper's impedance controller on the vanes impedance.NAME.* names)"
+    )
+    """What its scene is, in a refusal's words."""
+    SET_GROUPS: ClassVar[str] = "run.*, servo.*, waypoints.*, impedance.*, supply.*, hydraulics.*"
+    """The ``--set`` groups it takes."""
+    FLAG_KEYS: ClassVar[dict[str, str | None]] = {}
+    """The command line's own flags it takes: none (the elbow's ``--controller``,
+    ``--trajectory`` and ``--pin-model`` are refused, naming what it takes)."""
+
     TABLES: ClassVar[tuple[str, ...]] = (
         "run",
         "servo",

@@ -31,7 +31,7 @@ import hashlib
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 from hydromj.control import (
     TORQUE_PROFILES,
@@ -511,6 +511,16 @@ class RunSpec:
             return cls.from_dict(parse_toml(text), path.parent)
         except ParameterError as exc:
             raise ParameterError(f"{path.name}: {exc}") from None
+
+    RUN_WORDS: ClassVar[str] = "an elbow's run"
+    """What it describes, in a refusal's words."""
+    FLAG_KEYS: ClassVar[dict[str, str | None]] = {
+        "controller": "controller",
+        "trajectory": "trajectory.kind",
+        "pin_model": None,
+    }
+    """The command line's own flags it takes (``--controller``, ``--trajectory``,
+    ``--pin-model``), each the key it sets (None: a sweep's, no key)."""
 
     @classmethod
     def kind_name(cls) -> None:

@@ -150,3 +150,13 @@ def test_the_design_rule_refuses_a_vanes_setpoints_that_do_not_come_to_rest(chan
         args += ["--set", f"{key}={value}"]
     assert main(args) != 0
     assert match in capsys.readouterr().err
+
+
+def test_the_elbows_controller_flag_on_a_machine_names_the_impedance_keys(capsys):
+    """``--controller`` is the elbow's; on a machine it is refused, naming what the machine
+    takes instead, ``impedance.*`` among its ``--set`` groups (the list had lacked it)."""
+    assert main(["run", WRIST, "--controller", "impedance", "--duration", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("hydromj: error: --controller: scene jet_pipe_wrist is a hydraulic")
+    assert "impedance.*" in err and "hydromj params jet_pipe_wrist" in err
+    assert len(err.strip().splitlines()) == 1

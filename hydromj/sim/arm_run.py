@@ -304,6 +304,10 @@ class ArmRun(MachineRun):
         robust = ", contact-robust" if self.controller.variant == "robust" else ""
         return f"impedance control in {self.space} space{robust}"
 
+    def task_point(self, row: Mapping[str, float]) -> tuple[float, ...]:
+        """The task point's x, z [m] and the wrench from outside, F_x, F_z [N], in a row."""
+        return tuple(row[pose_trace(a)] for a in "xz") + tuple(row[wrench_trace(a)] for a in "xz")
+
     def _report_pairs(self) -> dict[str, tuple[str, str]]:
         pairs = super()._report_pairs()
         return pairs | {f"task {a}": (pose_trace(a), pose_trace(a, "impedance")) for a in "xz"}

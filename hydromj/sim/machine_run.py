@@ -295,6 +295,11 @@ class MachineRun:
 
         return RunReport(TraceStats(self._report_pairs()), describe)
 
+    def task_point(self, row: Mapping[str, float]) -> tuple[float, ...] | None:
+        """A tool point's pose and the wrench on it in a row, for the viewer's lines (x, z
+        [m], F_x, F_z [N]); None: a circuit's run has no task point."""
+        return None
+
     def _report_pairs(self) -> dict[str, tuple[str, str]]:
         """The (actual, reference) traces whose largest difference the report gives."""
         return actuator_pairs(self.cylinders, self.kinds)

@@ -12,7 +12,6 @@ import mujoco
 import numpy as np
 
 from hydromj.hydraulics.circuit import N_POWERS
-from hydromj.sim.arm_run import ArmRun, pose_trace, wrench_trace
 from hydromj.sim.loop import control_tick, trace_names
 from hydromj.sim.machine_run import MachineRun
 from hydromj.sim.machine_traces import force_trace, position_trace
@@ -124,11 +123,7 @@ class MachineLive:
             )
             for name, kind in zip(run.cylinders, run.kinds, strict=True)
         ]
-        task = None
-        if isinstance(run, ArmRun):
-            task = tuple(row[pose_trace(a)] for a in "xz") + tuple(
-                row[wrench_trace(a)] for a in "xz"
-            )
+        task = run.task_point(row)
         return machine_lines(actuators, row["supply/pressure_pa"], task, push[0][1], push[1][1])
 
     def metadata(self) -> dict[str, Any]:
