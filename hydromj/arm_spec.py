@@ -2,6 +2,9 @@
 description (:class:`~hydromj.machine_spec.MachineSpec`: the run, the supply, every vane
 and valve) and the controller's, edited by ``--set NAME=VALUE``:
 
+- ``controller=impedance|servos``: ``servos`` turns the description into a circuit's
+  (:class:`~hydromj.machine_spec.MachineSpec` of the same scene, run, supply and
+  hydraulics): position servos on the joints, ``servo.*`` and ``waypoints.*`` then taken;
 - ``controller.space=joint|task``, ``controller.variant=paper|robust``;
 - ``controller.joint.FIELD`` (:class:`~hydromj.control.ImpedanceParams`, per joint),
   ``controller.task.FIELD`` (:class:`~hydromj.control.arm_controller.TaskImpedanceParams`),
@@ -99,10 +102,13 @@ class ArmSpec(MachineSpec):
         return data
 
     RUN_WORDS: ClassVar[str] = "an arm's run"
-    SCENE_WORDS: ClassVar[str] = "an arm (impedance control of its vanes in joint or task space)"
+    SCENE_WORDS: ClassVar[str] = (
+        "an arm (impedance control of its vanes in joint or task space, or position servos: "
+        "controller=servos)"
+    )
     SET_GROUPS: ClassVar[str] = (
-        "run.*, controller.*, surface.*, nominal.*, payload.*, task.*, force.*, joint.*, "
-        "supply.*, hydraulics.*"
+        "controller, run.*, controller.*, surface.*, nominal.*, payload.*, task.*, force.*, "
+        "joint.*, supply.*, hydraulics.*"
     )
 
     TABLES: ClassVar[tuple[str, ...]] = (
@@ -148,6 +154,8 @@ class ArmSpec(MachineSpec):
         return changes
 
     def value(self, key: str) -> Any:
+        if key == "controller":
+            return "impedance"
         group, _, rest = key.partition(".")
         if group == "controller":
             if rest == "space":
@@ -165,9 +173,11 @@ class ArmSpec(MachineSpec):
             return getattr(self.surface_params(), rest)
         return super().value(key)
 
-    def _changed(self, name: str, text: Any) -> ArmSpec:
+    def _changed(self, name: str, text: Any) -> MachineSpec:
         text = str(text)
         group, _, rest = name.partition(".")
+        if name == "controller":
+            return self._with_controller(text.strip())
         if group == "controller":
             if rest == "space":
                 check_space(text.strip())
@@ -211,9 +221,25 @@ class ArmSpec(MachineSpec):
         if group in ("servo", "waypoints", "impedance"):
             raise ParameterError(
                 f"--set {name}: an arm's joints follow its impedance controller, not position "
-                "servos or a vane's own (controller.*, task.AXIS, force.AXIS, joint.JOINT)"
+                "servos or a vane's own (controller.*, task.AXIS, force.AXIS, joint.JOINT); "
+                "--set controller=servos first puts position servos on them"
             )
         return super()._changed(name, text)
+
+    def _with_controller(self, controller: str) -> MachineSpec:
+        """``controller=impedance`` (its own: this spec) or ``servos``: the circuit's
+        description of the same scene, run, supply and hydraulics, position servos on every
+        joint (the arm's controller settings, which servos do not read, left behind)."""
+        if controller == "impedance":
+            return self
+        if controller != "servos":
+            raise ParameterError(
+                f"--set controller={controller}: an arm takes impedance (its own controller, "
+                "in joint or task space) or servos (a position servo on each joint)"
+            )
+        return MachineSpec(
+            **{f.name: getattr(self, f.name) for f in dataclasses.fields(MachineSpec)}
+        )
 
     def arm_scene(self) -> ArmScene:
         """The arm's scene, compiled and checked, with this spec's hydraulic changes."""

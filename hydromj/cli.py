@@ -53,7 +53,7 @@ def _description(args: argparse.Namespace):
         spec = description_from_file(args.spec)
         if args.scene is not None:
             wanted = description_class(args.scene)
-            if wanted is not type(spec):
+            if not issubclass(wanted, type(spec)):  # servos on an arm: a circuit's, it may
                 raise ParameterError(
                     f"--spec {Path(args.spec).name} describes {spec.RUN_WORDS}; "
                     f"scene {Path(args.scene).stem} takes {wanted.RUN_WORDS}"

@@ -250,7 +250,9 @@ class MachineSpec:
         "paper's impedance controller on the vanes impedance.NAME.* names)"
     )
     """What its scene is, in a refusal's words."""
-    SET_GROUPS: ClassVar[str] = "run.*, servo.*, waypoints.*, impedance.*, supply.*, hydraulics.*"
+    SET_GROUPS: ClassVar[str] = (
+        "controller=servos, run.*, servo.*, waypoints.*, impedance.*, supply.*, hydraulics.*"
+    )
     """The ``--set`` groups it takes."""
     FLAG_KEYS: ClassVar[dict[str, str | None]] = {}
     """The command line's own flags it takes: none (the elbow's ``--controller``,
@@ -366,6 +368,8 @@ class MachineSpec:
     def value(self, key: str) -> Any:
         """The present value of a ``--set`` key (what a sweep's table shows)."""
         key = canonical_key(key)
+        if key == "controller":
+            return "servos"
         group, _, rest = key.partition(".")
         if group == "run" and rest in ("duration_s", "timestep_s", "control_rate_hz", "fast_path"):
             return getattr(self, rest)
@@ -409,6 +413,14 @@ class MachineSpec:
     def _changed(self, name: str, text: Any) -> MachineSpec:
         text = str(text).lower() if isinstance(text, bool) else str(text)
         name = canonical_key(name)
+        if name == "controller":
+            if text.strip() != "servos":
+                raise ParameterError(
+                    f"--set controller={text.strip()}: a circuit's actuators take position "
+                    "servos (servos); the paper's controller goes on a vane by "
+                    "impedance.NAME.*, and an arm's scene described afresh takes its own"
+                )
+            return self
         group, _, rest = name.partition(".")
         if group == "run" and rest == "fast_path":
             return dataclasses.replace(self, fast_path=_flag(name, text))

@@ -178,7 +178,8 @@ def circuit_parameter_table(spec) -> list[str]:
         sections += [
             (
                 f"controller: the {spec.variant} variant in {space} space (--set "
-                "controller.space=joint|task, controller.variant=paper|robust)",
+                "controller.space=joint|task, controller.variant=paper|robust; "
+                "controller=servos: position servos instead)",
                 None,
             ),
             ("joint impedance, per joint (--set controller.joint.*)", spec.joint_impedance),

@@ -870,3 +870,51 @@ def test_a_sweeps_rule_judges_an_arm_where_hydromj_design_does():
     assert rule_metrics(ArmSpec("arm_reach").build)["rule"] == "smooth"
     moving = ArmSpec("arm_reach").with_changes({"run.duration_s": "2"})
     assert rule_metrics(moving.build)["rule"] == ""
+
+
+def test_servos_on_an_arms_scene_from_its_description(tmp_path, capsys):
+    """``controller=servos`` on an arm's scene: the circuit's description of the same scene,
+    run, supply and hydraulics, position servos on every joint (``servo.*`` and
+    ``waypoints.*`` then taken). The elbow, asked 0.1 rad in 1 s at 0.05 A/rad, follows its
+    minimum-jerk reference to 3.4 mrad as measured (bound 1.5x) in the compiled loop and
+    ends within 5 mrad of it (a proportional servo on a leaky vane under gravity droops:
+    1.4 mrad measured); ``hydromj spec`` writes it as a circuit's file and the arm's scene
+    takes that file back; ``servo.*`` before it, and any other controller, are refused by
+    name."""
+    from hydromj.descriptions import describe
+
+    changes = {
+        "run.duration_s": "1.5",
+        "supply.relief_cracking_pressure_pa": "2.2e7",
+        "hydraulics.elbow.valve.rated_current_a": "0.012",
+        "controller": "servos",
+        "servo.angle_gain_a_per_rad": "0.05",
+    }
+    spec = describe("arm_wall_press", changes)
+    assert type(spec).__name__ == "MachineSpec" and spec.scene == "arm_wall_press"
+    assert spec.value("controller") == "servos" and spec.duration_s == 1.5
+    assert spec.value("supply.relief_cracking_pressure_pa") == 2.2e7
+    assert spec.value("hydraulics.elbow.valve.rated_current_a") == 0.012
+    with spec.build() as run:
+        start = float(dict(zip(run.cylinders, run.plant.extensions_m(), strict=True))["elbow"])
+    spec = spec.with_changes({"waypoints.elbow": f"0 {start!r} 1.0 {start + 0.1!r}"})
+    with spec.build() as run:
+        assert run.compiled_loop and run.control_words() == "position servos"
+        result = run.run()
+    error = result["position/elbow/actual_rad"] - result["position/elbow/reference_rad"]
+    assert np.abs(error).max() < 1.5 * 3.4e-3
+    assert abs(result["position/elbow/actual_rad"][-1] - (start + 0.1)) < 5e-3
+    path = tmp_path / "servos.toml"
+    assert main(["spec", "arm_wall_press", "--set", "controller=servos"]) == 0
+    path.write_text(capsys.readouterr().out, encoding="utf-8")
+    assert 'kind = "circuit"' in path.read_text(encoding="utf-8")
+    out = tmp_path / "servos.rrd"
+    args = ["run", "arm_wall_press", "--spec", str(path), "--duration", "0.1", "--out", str(out)]
+    assert main(args) == 0
+    assert "hydraulic circuit, position servos, compiled loop" in capsys.readouterr().out
+    assert "/position/elbow/actual_rad" in read_rrd(out)
+    with pytest.raises(ParameterError, match="controller=servos first puts position servos"):
+        describe("arm_wall_press", {"servo.angle_gain_a_per_rad": "0.05"})
+    with pytest.raises(ParameterError, match=r"an arm takes impedance .* or servos"):
+        describe("arm_wall_press", {"controller": "pd"})
+    assert describe("arm_wall_press", {"controller": "impedance"}) == ArmSpec("arm_wall_press")
