@@ -488,10 +488,12 @@ def test_every_scenes_spec_runs_again_with_spec(scene, changes, tmp_path, capsys
 
 def test_an_arm_scene_is_named_an_arm_and_what_it_takes_is_listed(capsys):
     """It was called "a hydraulic circuit (position servos ...)" and the list of what it
-    takes omitted controller.*, surface.*, nominal.*."""
+    takes omitted controller.*, surface.*, nominal.*; position servos are what
+    ``controller=servos`` puts on it instead."""
     assert main(["run", "arm_wall_press", "--controller", "pd"]) == EXIT_ERROR
     err = capsys.readouterr().err
-    assert "is an arm (impedance control" in err and "position servos" not in err
+    assert "is an arm (impedance control" in err and "hydraulic circuit" not in err
+    assert "or position servos: controller=servos)" in err
     for group in ("controller.*", "surface.*", "nominal.*", "payload.*"):
         assert group in err
 
