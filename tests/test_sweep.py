@@ -223,7 +223,8 @@ def test_monte_carlo_points_are_seeded_and_within_the_spread():
 def test_a_corrupt_or_swapped_store_file_is_named_and_computed_again(in_process, tmp_path, capsys):
     """A corrupt store file (empty, truncated, binary, not an object, no key) crashed every
     later sweep, and two swapped files showed each other's metrics. Each is now named on
-    stderr, counts as missing and is computed again; the table is the clean one."""
+    stderr, counts as missing and is computed again; the table is the clean one. So is a
+    row of an older hydromj (a metric missing) and one of a kind no study knows."""
     folder, _ = in_process
     shutil.copytree(folder / "runs", tmp_path / "runs")
     files = sorted((tmp_path / "runs").glob("*.json"))
@@ -239,9 +240,11 @@ def test_a_corrupt_or_swapped_store_file_is_named_and_computed_again(in_process,
     assert err.count("computing it again") == 4 and files[2].name in err
     older = json.loads(files[1].read_text())
     del older["full_loop_state"]  # a metric an older hydromj did not write: recomputed too
-    for text in ("", "[1, 2]", '{"metrics": 1}', json.dumps(older)):
+    foreign = {**json.loads(files[1].read_text()), "kind": "crane"}  # a kind none studies
+    for text in ("", "[1, 2]", '{"metrics": 1}', json.dumps(older), json.dumps(foreign)):
         files[1].write_text(text)
         assert run_sweep(Sweep(BASE, GRID), tmp_path, progress=None)["computed"] == 1
+    assert f"{files[1].name} is of kind 'crane'; computing it again" in capsys.readouterr().err
 
 
 def test_store_writes_are_whole_and_never_share_a_temporary_file(tmp_path):
