@@ -14,6 +14,7 @@ impedance controller on the wrist). Everything into docs/circuits.json.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import statistics
@@ -164,15 +165,25 @@ def wrist_speed(repeats: int = 3, run_s: float = 3.0) -> dict:
         ("impedance_python", impedance, False),
     )
     for label, given, fast in cases:
-        walls = []
-        for _ in range(repeats):
-            run = MachineRun(scene, duration_s=run_s, impedance=given, fast_path=fast)
-            start = time.perf_counter()
-            run.run(keep_traces=False)
-            walls.append(time.perf_counter() - start)
-        wall = statistics.median(walls)
-        runs[label] = {"wall_s": wall, "real_time": run_s / wall}
+        runs[label] = _timed(
+            functools.partial(MachineRun, scene, duration_s=run_s, impedance=given, fast_path=fast),
+            repeats,
+            run_s,
+        )
     return runs
+
+
+def _timed(build, repeats: int, run_s: float) -> dict:
+    """The median wall time [s] of ``repeats`` runs of ``build()`` (each built anew, its
+    build not timed) and its real-time factor over ``run_s`` [s] of simulated time."""
+    walls = []
+    for _ in range(repeats):
+        run = build()
+        start = time.perf_counter()
+        run.run(keep_traces=False)
+        walls.append(time.perf_counter() - start)
+    wall = statistics.median(walls)
+    return {"wall_s": wall, "real_time": run_s / wall}
 
 
 ARM_STEPS = (2.5e-4, 1.25e-4, 6.25e-5)
@@ -298,14 +309,13 @@ def speed(repeats: int = 3, run_s: float = 3.0) -> dict:
     MachineRun(scene, duration_s=0.1).run(keep_traces=False)  # the compiled loop loaded
     for loop, fast in (("compiled", True), ("python", False)):
         for dt in (5e-4, 1e-3):
-            walls = []
-            for _ in range(repeats):
-                run = MachineRun(scene, duration_s=run_s, timestep_s=dt, fast_path=fast)
-                start = time.perf_counter()
-                run.run(keep_traces=False)
-                walls.append(time.perf_counter() - start)
-            wall = statistics.median(walls)
-            runs[f"{loop}_{dt:g}"] = {"wall_s": wall, "real_time": run_s / wall}
+            runs[f"{loop}_{dt:g}"] = _timed(
+                functools.partial(
+                    MachineRun, scene, duration_s=run_s, timestep_s=dt, fast_path=fast
+                ),
+                repeats,
+                run_s,
+            )
     return {"step_us": statistics.median(times) * 1e6, "machine_run": runs}
 
 
