@@ -422,6 +422,7 @@ def test_the_papers_controller_turns_the_jet_pipe_wrist_while_servos_hold_the_cy
     controller's signals."""
     from hydromj.control.trajectories import Cycloid
     from hydromj.sim.machine_control import IMPEDANCE_TRACES, JointImpedance
+    from hydromj.sim.machine_traces import joint_signal_trace
 
     scene = load_circuit_scene(WRIST)
     wrist = JointImpedance(trajectory=Cycloid(amplitude_rad=0.4, rise_time_s=1.0))
@@ -434,14 +435,14 @@ def test_the_papers_controller_turns_the_jet_pipe_wrist_while_servos_hold_the_cy
         assert np.array_equal(np.asarray(traces[True][name]), np.asarray(traces[False][name]))
     tr = {name: np.asarray(values) for name, values in traces[True].items()}
     for signal in IMPEDANCE_TRACES:
-        assert f"control/wrist/{signal}" in tr
+        assert joint_signal_trace(signal, "wrist") in tr
     time_s = tr["time_s"]
     angle = tr["position/wrist/actual_rad"] - VANE.travel_rad / 2.0  # the hinge's angle
-    assert np.abs(angle - tr["control/wrist/theta_imp_rad"]).max() < 1.5 * 14.1e-3
+    assert np.abs(angle - tr["joint/wrist/impedance_rad"]).max() < 1.5 * 14.1e-3
     late = time_s > 1.5
-    assert np.abs(angle - tr["control/wrist/theta_des_rad"])[late].max() < 1.5 * 4.8e-3
+    assert np.abs(angle - tr["joint/wrist/desired_rad"])[late].max() < 1.5 * 4.8e-3
     assert np.ptp(angle) > 0.39
-    assert np.all(tr["control/wrist/contact_torque_nm"] == 0.0)  # free space
+    assert np.all(tr["torque/wrist/environment_nm"] == 0.0)  # free space
     assert np.abs(tr["valve/wrist/current_a"]).max() <= 1.0
     for name, bound in (("boom", 0.40e-3), ("stick", 0.94e-3)):
         error = tr[f"position/{name}/actual_m"] - tr[f"position/{name}/reference_m"]
@@ -521,7 +522,7 @@ def test_the_compiled_loop_runs_the_impedance_vane_as_the_python_loop_in_contact
     for trace, values in fast.traces.items():
         assert values.tobytes() == plain[trace].tobytes(), trace
     assert fast_state.tobytes() == plain_state.tobytes()
-    torque = np.abs(fast["control/wrist/contact_torque_nm"])
+    torque = np.abs(fast["torque/wrist/environment_nm"])
     assert torque.max() > 50.0 and np.mean(torque > 1.0) > 0.05
 
 
@@ -542,7 +543,7 @@ def test_a_setpoint_of_the_users_own_runs_the_python_loop_and_says_why():
         assert not run.compiled_loop
         assert "trajectory of 'wrist' is of its own (Held)" in run.loop_refusal()
         result = run.run()
-    assert np.isfinite(result["control/wrist/theta_des_rad"]).all()
+    assert np.isfinite(result["joint/wrist/desired_rad"]).all()
     wrist = JointImpedance(trajectory=Cycloid())
     with MachineRun(load_circuit_scene(WRIST), duration_s=0.1, impedance={"wrist": wrist}) as run:
         assert run.compiled_loop and run.loop_refusal() is None

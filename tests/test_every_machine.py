@@ -25,7 +25,7 @@ MACHINES = {
     "elbow": ("torsional_wall", "/joint/angle/actual"),
     "boom": ("boom_ground", "/position/boom/actual_m"),
     "arm": ("arm_wall_press", "/joint/shoulder/actual_rad"),
-    "wrist": (WRIST, "/control/wrist/theta_imp_rad"),
+    "wrist": (WRIST, "/joint/wrist/impedance_rad"),
 }
 """Each machine's scene and one trace its recording must hold."""
 IMPEDANCE = "impedance.wrist.trajectory.amplitude_rad=0.4"

@@ -101,8 +101,9 @@ def test_a_run_of_the_description_puts_the_controller_on_the_vane(capsys, tmp_pa
     from hydromj.logging.readback import read_rrd
 
     recorded = read_rrd(out)
-    assert "/control/wrist/theta_imp_rad" in recorded
-    assert "/control/wrist/contact_torque_nm" in recorded
+    assert "/joint/wrist/impedance_rad" in recorded
+    assert "/torque/wrist/environment_nm" in recorded
+    assert "/joint/wrist/actual_rad" in recorded  # the angle it measured, beside θ_I
 
 
 @pytest.mark.parametrize(

@@ -41,6 +41,7 @@ from hydromj.bridge.machine_tick import (
     time_now,
 )
 from hydromj.bridge.structs import loop_layout
+from hydromj.bridge.vane_index import V_BRANCH, V_DOF, V_QPOS, V_TORQUE, V_TRAJECTORY
 from hydromj.control import waypoints
 from hydromj.control.impedance_tick import SIGNAL_NAMES, impedance_tick
 from hydromj.control.trajectories import setpoint, torque_setpoint
@@ -56,7 +57,7 @@ def _stamp() -> str:
     layout = loop_layout()
     digest = hashlib.sha256()
     digest.update(Path(waypoints.__file__).read_bytes())
-    for name in ("machine_tick.py", "constraint_rows.py"):
+    for name in ("machine_tick.py", "constraint_rows.py", "vane_index.py"):
         digest.update(Path(__file__).with_name(name).read_bytes())
     # the impedance controller's sources and the readers', as the elbow's loop keys on them
     digest.update(loop_cache_stamp().encode())
@@ -68,12 +69,10 @@ guard_cache(__file__, STAMP, stale="circuit_loop.*.nb[ic]")
 CACHE = caching()
 
 
-# A vane's index row (``vanes[0]``).
-V_BRANCH, V_QPOS, V_DOF, V_TRAJECTORY, V_TORQUE, V_SIZE = range(6)
-VANE_TRACES = len(SIGNAL_NAMES) + 1
+VANE_TRACES = len(SIGNAL_NAMES) + 3
 """What a tick records of each impedance-controlled vane, after MuJoCo's sensors: the
-controller's signals and the environment's torque on the hinge
-(:data:`~hydromj.sim.machine_control.IMPEDANCE_TRACES`)."""
+controller's signals, the environment's torque on the hinge and the hinge's angle and rate it
+measured (:data:`~hydromj.sim.machine_control.IMPEDANCE_TRACES`)."""
 
 
 @numba.njit(nogil=True, cache=CACHE)
@@ -128,6 +127,8 @@ def run_circuit_ticks(
             for i in range(len(SIGNAL_NAMES)):
                 extra[j, i] = signals[i]
             extra[j, len(SIGNAL_NAMES)] = measurement[5]
+            extra[j, len(SIGNAL_NAMES) + 1] = measurement[1]
+            extra[j, len(SIGNAL_NAMES) + 2] = measurement[2]
         for k in range(n):
             ctrl[ctrl_adrs[k]] = currents[k]
         for i in range(N_POWERS):

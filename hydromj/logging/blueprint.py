@@ -30,19 +30,37 @@ CIRCUIT_PLOTS = (
 )
 """The views of a run of a circuit model (:mod:`hydromj.sim.machine_run`)."""
 
-ARM_PLOTS = (
-    ("Task point: desired, impedance, actual [m, rad]", "task/pose"),
-    ("Wrench on the tool from outside; the force asked [N, N·m]", "task/force"),
+JOINT_PLOTS = (
     ("Joints: desired, impedance, actual [rad]", "joint"),
     ("Load pressures: the feed-forward's reference and the vane's [MPa]", "load_pressure"),
     ("Valve currents: feed-forward, feedback, applied [A]", "current"),
+)
+"""The views of the joints an impedance controller drives (the one vocabulary's ``joint/``,
+``load_pressure/``, ``current/``: :mod:`hydromj.sim.machine_traces`)."""
+
+CIRCUIT_IMPEDANCE_PLOTS = (
+    *JOINT_PLOTS,
+    ("The environment's torque on each joint (Fig. 9) [N·m]", "torque"),
+    *CIRCUIT_PLOTS,
+)
+"""The views of a circuit with the paper's controller on some of its vanes."""
+
+ARM_PLOTS = (
+    ("Task point: desired, impedance, actual [m, rad]", "task/pose"),
+    ("Wrench on the tool from outside; the force asked [N, N·m]", "task/force"),
+    *JOINT_PLOTS,
     ("Chamber pressures [MPa]", "pressure"),
     ("Supply: pressure [MPa], pump, relief, drawn flows [m^3/s]", "supply"),
     ("Wrist force/torque sensor [N, N·m]", "sensor"),
 )
 """The views of a run of an arm under its impedance controller (:mod:`hydromj.sim.arm_run`)."""
 
-VIEWS = {"elbow": PLOTS, "circuit": CIRCUIT_PLOTS, "arm": ARM_PLOTS}
+VIEWS = {
+    "elbow": PLOTS,
+    "circuit": CIRCUIT_PLOTS,
+    "circuit_impedance": CIRCUIT_IMPEDANCE_PLOTS,
+    "arm": ARM_PLOTS,
+}
 """The views of each run's recording by the name a run gives (its ``recording_views``)."""
 
 

@@ -259,6 +259,10 @@ class ArmRun(MachineRun):
             )
         return {k: tables.get(k, np.array([[0.0, start[i]]])) for i, k in enumerate(keys)}
 
+    def former_names(self) -> dict[str, str]:
+        """None: the arm's traces had these names from the start."""
+        return {}
+
     def metadata(self) -> dict[str, Any]:
         data = super().metadata()
         c = self.controller

@@ -15,6 +15,7 @@ from collections.abc import Mapping, Sequence
 import mujoco
 import numpy as np
 
+from hydromj.bridge.vane_index import V_BRANCH, V_DOF, V_QPOS, V_SIZE, V_TORQUE, V_TRAJECTORY
 from hydromj.control.base import Measurement
 from hydromj.control.feedback import FeedbackGains
 from hydromj.control.impedance_controller import ImpedanceController, check_variant
@@ -30,6 +31,7 @@ from hydromj.control.trajectories import (
 )
 from hydromj.errors import ParameterError
 from hydromj.sim.joint_model import joint_reduced_model
+from hydromj.sim.machine_traces import joint_signal_trace
 from hydromj.sim.measure import environment_torque
 
 
@@ -50,8 +52,15 @@ class JointImpedance:
         check_variant(self.variant)
 
 
-IMPEDANCE_TRACES = (*ImpedanceController.signal_names, "contact_torque_nm")
-"""What a run records of each impedance-controlled vane, under ``control/NAME/``."""
+IMPEDANCE_TRACES = (
+    *ImpedanceController.signal_names,
+    "contact_torque_nm",
+    "theta_rad",
+    "omega_rad_s",
+)
+"""What a run records of each impedance-controlled vane, in the one vocabulary under its
+joint's name (:data:`~hydromj.sim.machine_traces.JOINT_SIGNALS`: ``joint/JOINT/impedance_rad``,
+``current/JOINT/feedforward_a``, ``torque/JOINT/environment_nm``, ...)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -62,6 +71,7 @@ class _Joint:
     qpos_adr: int
     dof_adr: int
     retracted_rad: float  # the hinge's angle at the vane's travel's end
+    name: str  # the hinge's MJCF name: its traces' (``joint/NAME/...``)
 
 
 class MachineControllers:
@@ -117,7 +127,8 @@ class MachineControllers:
                 )
             )
             retracted = branch.actuator.branch_values()["retracted_length"]
-            self.joints.append(_Joint(k, int(model.jnt_qposadr[joint]), dof, retracted))
+            hinge = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint) or name
+            self.joints.append(_Joint(k, int(model.jnt_qposadr[joint]), dof, retracted, hinge))
             self.names.append(name)
 
     def reset(self, period_s: float) -> None:
@@ -129,7 +140,20 @@ class MachineControllers:
     def trace_names(self) -> list[str]:
         """The traces the impedance controllers add to a run's rows (:data:`IMPEDANCE_TRACES`
         per vane)."""
-        return [f"control/{name}/{signal}" for name in self.names for signal in IMPEDANCE_TRACES]
+        return [
+            joint_signal_trace(signal, joint.name)
+            for joint in self.joints
+            for signal in IMPEDANCE_TRACES
+        ]
+
+    def former_names(self) -> dict[str, str]:
+        """The names these traces had before the one vocabulary (``control/ACTUATOR/SIGNAL``),
+        each to its present name, so code and recordings of then still read."""
+        return {
+            f"control/{name}/{signal}": joint_signal_trace(signal, joint.name)
+            for name, joint in zip(self.names, self.joints, strict=True)
+            for signal in (*ImpedanceController.signal_names, "contact_torque_nm")
+        }
 
     def update(
         self,
@@ -148,20 +172,12 @@ class MachineControllers:
             k = joint.branch
             cap, rod = pressures[k]
             torque = environment_torque(self.model, data, joint.dof_adr)
-            out = controller.update(
-                Measurement(
-                    time_s,
-                    float(data.qpos[joint.qpos_adr]),
-                    float(data.qvel[joint.dof_adr]),
-                    cap,
-                    rod,
-                    torque,
-                )
-            )
+            angle, rate = float(data.qpos[joint.qpos_adr]), float(data.qvel[joint.dof_adr])
+            out = controller.update(Measurement(time_s, angle, rate, cap, rod, torque))
             currents[k] = out.current_a
             desired = controller.trajectory(time_s)
             refs[k] = (desired.angle_rad - joint.retracted_rad, desired.velocity_rad_s)
-            extra += [*out.signals, torque]
+            extra += [*out.signals, torque, angle, rate]
         return currents, refs, extra
 
     def loop_refusal(self) -> str | None:
@@ -183,30 +199,29 @@ class MachineControllers:
         reduced-model rows, state rows (copies: :meth:`set_state_rows` hands them back),
         setpoint rows (padded) and each hinge's angle at its travel's origin [rad]."""
         count = len(self.controllers)
-        index = np.zeros((count, 5), dtype=np.int64)
+        index = np.zeros((count, V_SIZE), dtype=np.int64)
         rows = [controller.rows() for controller in self.controllers]
         for j, (joint, controller) in enumerate(zip(self.joints, self.controllers, strict=True)):
-            index[j] = (
-                joint.branch,
-                joint.qpos_adr,
-                joint.dof_adr,
-                TRAJECTORY_CODES[type(controller.trajectory)],
-                TORQUE_CODES[type(controller.contact_torque)],
-            )
+            index[j, V_BRANCH] = joint.branch
+            index[j, V_QPOS], index[j, V_DOF] = joint.qpos_adr, joint.dof_adr
+            index[j, V_TRAJECTORY] = TRAJECTORY_CODES[type(controller.trajectory)]
+            index[j, V_TORQUE] = TORQUE_CODES[type(controller.contact_torque)]
 
-        def table(values: list, width: int) -> np.ndarray:
-            out = np.zeros((count, max([width, *(len(v) for v in values)])))
+        def table(values: list) -> np.ndarray:
+            """The rows padded with zeros to the longest, one column at least (a setpoint of
+            no numbers still passes the compiled loop a 2-D array)."""
+            out = np.zeros((count, max([1, *(len(v) for v in values)])))
             for j, value in enumerate(values):
                 out[j, : len(value)] = value
             return out
 
         return (
             index,
-            table([r[0] for r in rows], 1),
-            table([r[1] for r in rows], 1),
-            table([r[2] for r in rows], 1),
-            table([c.trajectory.row for c in self.controllers], 1),
-            table([c.contact_torque.row for c in self.controllers], 1),
+            table([r[0] for r in rows]),
+            table([r[1] for r in rows]),
+            table([r[2] for r in rows]),
+            table([c.trajectory.row for c in self.controllers]),
+            table([c.contact_torque.row for c in self.controllers]),
             np.array([joint.retracted_rad for joint in self.joints], dtype=np.float64),
         )
 

@@ -35,7 +35,7 @@ from hydromj.sim.circuit_scene import CircuitScene
 from hydromj.sim.compiled_loop import COMPILED
 from hydromj.sim.machine_control import JointImpedance, MachineControllers
 from hydromj.sim.machine_report import actuator_lines, actuator_pairs, scene_line, supply_line
-from hydromj.sim.machine_traces import trace_names
+from hydromj.sim.machine_traces import joint_aliases, trace_names
 from hydromj.sim.recorder import Recorder, Result, Sink
 from hydromj.sim.summary import RunReport, TraceStats
 
@@ -236,12 +236,26 @@ class MachineRun:
             own[name] = {**own.get(name, {}), **changes}
         return {name: replace_checked(self.servo, own.get(name, {})) for name in self.cylinders}
 
+    def trace_aliases(self) -> dict[str, str]:
+        """Other names of this run's traces, each to the name it keeps (:attr:`Result.aliases`):
+        a joint's angle (``joint/JOINT/actual_rad``) for its ``qpos_k`` where the run keeps
+        none of its own, the impedance traces' former names."""
+        kept = set(self.names)
+        aliases = {a: n for a, n in joint_aliases(self.plant.model).items() if a not in kept}
+        return {**aliases, **self.former_names()}
+
+    def former_names(self) -> dict[str, str]:
+        """The names the impedance traces had before the one vocabulary, each to its present
+        name (:meth:`MachineControllers.former_names`)."""
+        return self.controller.former_names()
+
     def metadata(self) -> dict[str, Any]:
         """What the recording shows of the run."""
         refusal = self.loop_refusal()
         return {
             "scene": self.scene.name,
             "loop": COMPILED if refusal is None else f"python: {refusal}",
+            "trace_aliases": self.trace_aliases(),
             "timestep_s": self.plant.model.opt.timestep,
             "control_period_s": self.period_s,
             "servo": dataclasses.asdict(self.servo),
@@ -258,9 +272,13 @@ class MachineRun:
         }
 
     # What the commands above a run ask of every machine's -------------------------------
-    recording_views = "circuit"
-    """The recording's views (:data:`hydromj.logging.blueprint.VIEWS`): positions, pressures,
-    valves, forces, flows, the supply, the energies, MuJoCo's sensors."""
+    @property
+    def recording_views(self) -> str:
+        """The recording's views (:data:`hydromj.logging.blueprint.VIEWS`): positions,
+        pressures, valves, forces, flows, the supply, the energies, MuJoCo's sensors; first
+        the joints, load pressures, currents and environment torques of the vanes under the
+        paper's controller, if any."""
+        return "circuit_impedance" if self.controller.joints else "circuit"
 
     @property
     def model(self) -> mujoco.MjModel:

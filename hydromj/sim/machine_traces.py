@@ -1,5 +1,17 @@
-"""The names of a machine run's traces (``position/NAME/...``, ``force/NAME/...``, the supply's,
-the energies, MuJoCo's sensors): what a run writes and its report, metrics and viewer read."""
+"""The one vocabulary of a run's traces: what a run writes and its report, metrics and viewer
+read, for the elbow, a circuit and an arm alike.
+
+- per actuator ``NAME`` (its MJCF name): ``position/NAME/...``, ``velocity/``, ``pressure/``,
+  ``valve/``, ``force/``, ``flow/``;
+- per joint ``JOINT`` a controller drives (its MJCF joint's name): ``joint/JOINT/actual_rad``,
+  ``desired_rad``, ``impedance_rad`` (and ``_rad_s`` rates), ``load_pressure/JOINT/...``,
+  ``current/JOINT/...``, ``torque/JOINT/environment_nm`` (:data:`JOINT_SIGNALS`);
+- the supply's under ``supply/``, the energies under ``energy/``, MuJoCo's sensors under
+  ``sensor/``, MuJoCo's ``qpos_k``.
+
+A run's other names for its traces (the elbow's flat ``theta_rad``, ...; a joint's angle for
+its ``qpos_k``) are its metadata's ``trace_aliases``, which :class:`~hydromj.sim.recorder.Result`
+reads by (:func:`elbow_aliases`, :func:`joint_aliases`)."""
 
 from __future__ import annotations
 
@@ -55,6 +67,74 @@ def trace_names(model: mujoco.MjModel, actuators: Sequence[tuple[str, str]]) -> 
     names += [f"energy/{n.removesuffix('_w')}_j" for n in POWER_NAMES]
     names += sensor_traces(model)
     return names
+
+
+JOINT_SIGNALS: dict[str, str] = {
+    "theta_rad": "joint/{}/actual_rad",
+    "omega_rad_s": "joint/{}/actual_rad_s",
+    "theta_des_rad": "joint/{}/desired_rad",
+    "omega_des_rad_s": "joint/{}/desired_rad_s",
+    "theta_imp_rad": "joint/{}/impedance_rad",
+    "omega_imp_rad_s": "joint/{}/impedance_rad_s",
+    "load_pressure_pa": "load_pressure/{}/actual_pa",
+    "load_pressure_ref_pa": "load_pressure/{}/reference_pa",
+    "current_ff_a": "current/{}/feedforward_a",
+    "current_fb_a": "current/{}/feedback_a",
+    "current_unsaturated_a": "current/{}/unsaturated_a",
+    "current_a": "current/{}/applied_a",
+    "contact_torque_nm": "torque/{}/environment_nm",
+}
+"""A joint controller's signals (the elbow's flat names, the tick's ``SIGNAL_NAMES``) in the one
+vocabulary, ``{}`` the joint's name: θ, θ̇; θ_d, θ̇_d; θ_I, θ̇_I [rad, rad/s]; P_L, P_LI [Pa];
+i_ff, i_fb, their sum before saturation, the applied current [A]; τ_e, the environment's
+torque on the joint [N·m]."""
+
+ELBOW_ACTUATOR_SIGNALS: dict[str, str] = {
+    "current_a": "valve/{}/current_a",
+    "p1_pa": "pressure/{}/cap_pa",
+    "p2_pa": "pressure/{}/rod_pa",
+}
+"""The elbow's flat names that are its actuator's traces, ``{}`` the actuator's name: the valve
+current [A], chamber 1 (the cap's side: ``P_L = P1 - P2``) and chamber 2 [Pa]."""
+
+
+def joint_signal_trace(signal: str, joint: str) -> str:
+    """The trace of a joint controller's ``signal`` (a key of :data:`JOINT_SIGNALS`)."""
+    return JOINT_SIGNALS[signal].format(joint)
+
+
+def elbow_aliases(names: Sequence[str], joint: str, actuator: str) -> dict[str, str]:
+    """The one vocabulary's names of the elbow's flat traces among ``names``, each to its flat
+    name: ``joint/JOINT/actual_rad`` → ``theta_rad``, ``pressure/ACTUATOR/cap_pa`` → ``p1_pa``,
+    .... The vane's own angle and the jet pipe's tip have no counterpart there."""
+    aliases = {}
+    for flat in names:
+        if flat in JOINT_SIGNALS:
+            aliases[joint_signal_trace(flat, joint)] = flat
+        if flat in ELBOW_ACTUATOR_SIGNALS:
+            aliases[ELBOW_ACTUATOR_SIGNALS[flat].format(actuator)] = flat
+    return aliases
+
+
+def joint_aliases(model: mujoco.MjModel) -> dict[str, str]:
+    """``joint/JOINT/actual_rad`` (a hinge's) or ``actual_m`` (a slide's) → ``qpos_k`` for
+    every named one-coordinate joint of ``model``."""
+    units = {mujoco.mjtJoint.mjJNT_HINGE: "rad", mujoco.mjtJoint.mjJNT_SLIDE: "m"}
+    aliases = {}
+    for j in range(model.njnt):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j)
+        unit = units.get(mujoco.mjtJoint(int(model.jnt_type[j])))
+        if name and unit:
+            aliases[f"joint/{name}/actual_{unit}"] = f"qpos_{int(model.jnt_qposadr[j])}"
+    return aliases
+
+
+def joint_name(model: mujoco.MjModel, qpos_adr: int) -> str:
+    """The name of the joint whose coordinate is ``qpos[qpos_adr]`` (``qpos_k`` unnamed)."""
+    for j in range(model.njnt):
+        if int(model.jnt_qposadr[j]) == qpos_adr:
+            return mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"qpos_{qpos_adr}"
+    raise ValueError(f"no joint of the model has qpos[{qpos_adr}]")
 
 
 def sensor_traces(model: mujoco.MjModel) -> list[str]:

@@ -40,8 +40,27 @@ class Result:
     def completed(self) -> bool:
         return self.error is None
 
+    @property
+    def aliases(self) -> dict[str, str]:
+        """The run's other names for its traces, each to the name it is kept by: the one
+        vocabulary's for the elbow's flat traces (``joint/elbow/actual_rad`` for
+        ``theta_rad``), a joint's angle for its ``qpos_k``
+        (:mod:`~hydromj.sim.machine_traces`); the metadata's ``trace_aliases``."""
+        return self.metadata.get("trace_aliases", {})
+
     def __getitem__(self, name: str) -> np.ndarray:
-        return self.traces[name]
+        """The trace ``name``, by the name it is kept by or by one of :attr:`aliases`."""
+        if name in self.traces:
+            return self.traces[name]
+        stored = self.aliases.get(name)
+        if stored is None or stored not in self.traces:
+            raise KeyError(name)
+        return self.traces[stored]
+
+    def __contains__(self, name: object) -> bool:
+        if not isinstance(name, str):
+            return False
+        return name in self.traces or self.aliases.get(name, "") in self.traces
 
     def __len__(self) -> int:
         return self.ticks

@@ -16,7 +16,8 @@ from hydromj.control.trajectories import TRAJECTORIES
 from hydromj.errors import SceneError
 from hydromj.params import HydraulicParams
 from hydromj.sim.compiled_loop import COMPILED, compiled_ticks, refusal
-from hydromj.sim.loop import run_loop
+from hydromj.sim.loop import run_loop, trace_names
+from hydromj.sim.machine_traces import elbow_aliases, joint_aliases, joint_name
 from hydromj.sim.mujoco_plant import MujocoPlant
 from hydromj.sim.recorder import Result, Sink
 from hydromj.sim.run_config import RunConfig
@@ -173,11 +174,26 @@ class Simulation:
             return "run.compiled_loop = false"
         return refusal(self.plant, self.controller)
 
+    def trace_aliases(self) -> dict[str, str]:
+        """The one vocabulary's names of this run's flat traces (``joint/elbow/actual_rad``
+        for ``theta_rad``, ``pressure/valve/cap_pa`` for ``p1_pa``, a joint's angle for its
+        ``qpos_k``), each to the name the traces keep (:attr:`Result.aliases`)."""
+        model, scene = self.model, self.scene
+        return {
+            **joint_aliases(model),
+            **elbow_aliases(
+                trace_names(self.plant, self.controller),
+                joint_name(model, scene.elbow_qpos_adr),
+                scene.actuator.name,
+            ),
+        }
+
     def metadata(self) -> dict:
         """Static facts about the run, for the sinks."""
         return {
             **self.plant.metadata(),
             "controller": type(self.controller).__name__,
+            "trace_aliases": self.trace_aliases(),
             "loop": COMPILED if (why := self.loop_refusal()) is None else f"python: {why}",
             "controller_settings": _settings(self.controller),
             "run": dataclasses.asdict(self.config),
