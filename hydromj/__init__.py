@@ -48,6 +48,7 @@ _EXPORTS = {
     "RerunRecording": "hydromj.logging",
     "RerunSink": "hydromj.logging",
     "NpzSink": "hydromj.logging",
+    "read_traces": "hydromj.logging",
     "HydromjError": "hydromj.errors",
 }
 
@@ -74,6 +75,7 @@ __all__ = [
     "design_contact",
     "load_scene",
     "nominal_reduced_model",
+    "read_traces",
     "run_batch",
 ]
 
@@ -91,7 +93,7 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time __getattr__ impo
     )
     from hydromj.descriptions import describe
     from hydromj.errors import HydromjError
-    from hydromj.logging import NpzSink, RerunRecording, RerunSink
+    from hydromj.logging import NpzSink, RerunRecording, RerunSink, read_traces
     from hydromj.machine_spec import MachineSpec
     from hydromj.params import HydraulicParams
     from hydromj.sim import Result, RunConfig, Simulation, load_scene

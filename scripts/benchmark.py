@@ -343,7 +343,7 @@ def accuracy_by_scene(size: Size) -> list[dict]:
                 loop = sim.metadata()["loop"]
             torque = float(np.mean(result["contact_torque_nm"][-settled:]))
             breaks = {}
-            if "environment_broken" in result.traces:  # when a breaking environment broke
+            if "environment_broken" in result:  # when a breaking environment broke
                 for key, run_result in (("break_s", result), ("reference_break_s", reference)):
                     broken = np.flatnonzero(run_result["environment_broken"] > 0.5)
                     breaks[key] = float(run_result["time_s"][broken[0]]) if broken.size else None

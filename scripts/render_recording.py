@@ -22,7 +22,7 @@ import numpy as np
 from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
-from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_PLOTS, PLOTS
+from hydromj.logging.blueprint import ARM_PLOTS, CIRCUIT_IMPEDANCE_PLOTS, CIRCUIT_PLOTS, PLOTS
 from hydromj.logging.readback import read_rrd
 
 
@@ -91,24 +91,30 @@ def side_view(ax, recording: dict, time_s: float, alpha: float) -> np.ndarray:
 
 
 MACHINES = (
-    ("an arm's", ARM_PLOTS, "/task/pose"),
-    ("a circuit's", CIRCUIT_PLOTS, "/position/"),
-    ("an elbow's", PLOTS, "/joint/angle"),
+    ("an arm's", ARM_PLOTS, ("/task/pose",)),
+    (
+        "a circuit's with the paper's controller on a vane",
+        CIRCUIT_IMPEDANCE_PLOTS,
+        ("/position/", "/joint/"),
+    ),
+    ("a circuit's", CIRCUIT_PLOTS, ("/position/",)),
+    ("an elbow's", PLOTS, ("/joint/",)),
 )
-"""Each machine's views and an entity only its recordings hold (the arm's first: an arm's
-recording holds a circuit's entities too)."""
+"""Each machine's views and the entities only its recordings hold, each one's first (an
+arm's recording holds a circuit's entities too, a circuit's and an arm's an elbow's
+``joint/``)."""
 MAX_LEGEND = 8
 """Series in a view beyond which its legend is left out (a model's sensors, say)."""
 
 
 def views_of(recording: dict) -> tuple[str, tuple]:
     """Which machine's recording it is and the views to draw."""
-    for name, plots, marker in MACHINES:
-        if any(path.startswith(marker) for path in recording):
+    for name, plots, markers in MACHINES:
+        if all(any(path.startswith(m) for path in recording) for m in markers):
             return name, plots
     raise SystemExit(
         "render_recording: the recording holds none of an elbow's, a circuit's or an arm's "
-        "views (joint/angle, position/, task/pose)"
+        "views (joint/, position/, task/pose)"
     )
 
 

@@ -100,7 +100,7 @@ def test_each_keeps_what_the_caller_asks_and_drops_the_traces(mixed_specs, alone
     seen = []
 
     def final_angle(spec, result):
-        seen.append(weakref.ref(result.traces["theta_rad"]) if result.traces else None)
+        seen.append(weakref.ref(result.traces["joint/elbow/actual_rad"]) if result.traces else None)
         return result.ticks, float(result["theta_rad"][-1]) if result.ticks else None
 
     kept = hydromj.run_batch(mixed_specs[:3], each=final_angle)

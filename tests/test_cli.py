@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from rerun.chunk import RrdReader
 
+from hydromj import read_traces
 from hydromj.cli import EXIT_ERROR, main
 from hydromj.logging.readback import read_rrd
 from tests.utils import default_signals, explicit_scene
@@ -48,6 +49,8 @@ def test_run_writes_rrd_and_npz(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "peak |tau_e|" in out and "impedance control" in out
     traces = np.load(npz)
+    result = read_traces(npz)  # the file read back: by the flat names as well
+    assert result.completed and result.ticks == 300
     for name in (
         "time_s",
         "theta_rad",
@@ -63,10 +66,12 @@ def test_run_writes_rrd_and_npz(tmp_path, capsys):
         "load_pressure_pa",
         "contact_torque_nm",
     ):
-        assert traces[name].shape == (300,), name
+        assert result[name].shape == (300,), name
+        assert np.array_equal(result[name], traces[result.aliases.get(name, name)]), name
     assert bool(traces["completed"])
-    np.testing.assert_allclose(traces["load_pressure_pa"], traces["p1_pa"] - traces["p2_pa"])
-    assert "/joint/angle/actual" in rrd_entities(rrd)
+    cap, rod = traces["pressure/valve/cap_pa"], traces["pressure/valve/rod_pa"]
+    np.testing.assert_allclose(traces["load_pressure/elbow/actual_pa"], cap - rod)
+    assert "/joint/elbow/actual_rad" in rrd_entities(rrd)
 
 
 def test_run_with_the_pd_servo_and_overrides(tmp_path, capsys):
@@ -89,7 +94,7 @@ def test_run_with_the_pd_servo_and_overrides(tmp_path, capsys):
     traces = np.load(npz)
     assert "theta_imp_rad" not in traces
     # One tick of P control from rest: i = K_p (theta_d - theta) = 3 * 0.1 A.
-    assert traces["current_a"][0] == pytest.approx(0.3)
+    assert traces["current/elbow/applied_a"][0] == pytest.approx(0.3)
 
 
 def test_design_command_gives_the_eq18_minimum(capsys):
@@ -174,7 +179,7 @@ def test_out_of_memory_or_a_system_error_is_one_line_with_the_ticks_kept(
     assert ("out of memory" if failure is MemoryError else "No space left") in line
     traces = np.load(npz)
     assert len(traces["time_s"]) == 300 and not bool(traces["completed"])
-    assert len(read_rrd(rrd)["/joint/angle/actual"]["time_s"]) == 300
+    assert len(read_rrd(rrd)["/joint/elbow/actual_rad"]["time_s"]) == 300
 
 
 def test_spawn_without_a_display_is_only_our_line(tmp_path):
@@ -319,8 +324,8 @@ def test_diverging_run_exits_nonzero_and_keeps_what_it_computed(tmp_path):
     assert not bool(traces["completed"]) and "diverged" in str(traces["error"])
     assert 0 < len(traces["time_s"]) < 300
     # The recording holds every tick computed up to the failure, the same values.
-    angle = read_rrd(rrd)["/joint/angle/actual"]
-    np.testing.assert_array_equal(angle["Scalars:scalars"][:, 0], traces["theta_rad"])
+    angle = read_rrd(rrd)["/joint/elbow/actual_rad"]
+    np.testing.assert_array_equal(angle["Scalars:scalars"][:, 0], traces["joint/elbow/actual_rad"])
 
 
 def flushed_ticks(rrd) -> int:
@@ -328,7 +333,7 @@ def flushed_ticks(rrd) -> int:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # no footer yet: the file is still growing
-            return len(read_rrd(rrd)["/joint/angle/actual"]["time_s"])
+            return len(read_rrd(rrd)["/joint/elbow/actual_rad"]["time_s"])
     except Exception:  # not there yet, or its last message half-written
         return 0
 
@@ -358,7 +363,7 @@ def test_interrupted_run_leaves_a_readable_recording(tmp_path, sig):
     # and the partial one flushed on the way out.
     recording = read_rrd(rrd)
     np.testing.assert_allclose(
-        recording["/joint/angle/actual"]["time_s"], traces["time_s"], rtol=0, atol=2e-9
+        recording["/joint/elbow/actual_rad"]["time_s"], traces["time_s"], rtol=0, atol=2e-9
     )
     assert "stopped" in str(recording["/run/status"]["static"])
 

@@ -9,6 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from hydromj import read_traces
 from hydromj.cli import EXIT_ERROR, main
 from hydromj.control import ImpedanceParams
 from hydromj.control.design import contact_torque_response, settled_contact_torque
@@ -77,7 +78,7 @@ def test_a_new_wall_scene_has_the_stiffness_asked_for(tmp_path, capsys):
     npz = tmp_path / "w.npz"
     argv = ["run", str(scene), "--controller", "pd", "--duration", "2", "--traces", str(npz)]
     assert main([*argv, "--out", str(tmp_path / "w.rrd")]) == 0
-    traces = np.load(npz)
+    traces = read_traces(npz)
     delta = traces["theta_rad"][-1] - 0.15
     assert delta > 0.05  # pressed well in
     stiffness = -traces["contact_torque_nm"][-1] / (0.5 * math.sin(2 * delta))
@@ -173,7 +174,7 @@ def test_in_out_leaves_and_remakes_contact(tmp_path):
     npz = tmp_path / "io.npz"
     argv = ["run", "torsional_wall", "--trajectory", "in_out", "--traces", str(npz)]
     assert main([*argv, "--out", str(tmp_path / "io.rrd")]) == 0
-    touching = np.load(npz)["contact_torque_nm"] < -1e-6
+    touching = read_traces(npz)["contact_torque_nm"] < -1e-6
     makes = np.count_nonzero(np.diff(touching.astype(int)) == 1)
     leaves = np.count_nonzero(np.diff(touching.astype(int)) == -1)
     assert makes >= 3 and leaves >= 3  # the first contact, then two more

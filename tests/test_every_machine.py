@@ -22,7 +22,7 @@ from tests.utils import explicit_scene
 
 WRIST = str(MODELS_DIR / "cylinder_examples" / "jet_pipe_wrist.xml")
 MACHINES = {
-    "elbow": ("torsional_wall", "/joint/angle/actual"),
+    "elbow": ("torsional_wall", "/joint/elbow/actual_rad"),
     "boom": ("boom_ground", "/position/boom/actual_m"),
     "arm": ("arm_wall_press", "/joint/shoulder/actual_rad"),
     "wrist": (WRIST, "/joint/wrist/impedance_rad"),

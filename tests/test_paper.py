@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from rerun.chunk import RrdReader
 
+from hydromj import read_traces
 from hydromj.cli import main
 from hydromj.control import design_contact
 from hydromj.logging.readback import read_rrd
@@ -35,15 +36,16 @@ def test_reproduction_writes_every_file(reproduction):
     out, report = reproduction
     for name in (*STEPS, "contact_cycloid"):
         traces = np.load(out / f"{name}.npz")
+        result = read_traces(out / f"{name}.npz")
         for trace in ("theta_imp_rad", "current_ff_a", "current_fb_a", "load_pressure_ref_pa"):
-            assert trace in traces, (name, trace)
+            assert trace in result and result.aliases[trace] in traces.files, (name, trace)
         assert bool(traces["completed"])
         settings = json.loads(str(traces["metadata_json"]))["controller_settings"]
         assert {"model", "impedance", "gains", "trajectory"} <= set(settings)
         entities = {
             str(c.entity_path) for c in RrdReader(str(out / f"{name}.rrd")).stream().to_chunks()
         }
-        assert {"/joint/angle/impedance", "/valve/current/feedforward"} <= entities
+        assert {"/joint/elbow/impedance_rad", "/current/elbow/feedforward_a"} <= entities
     numbers = sorted(int(f.split("_")[0][3:]) for f in report["figures"] if f.startswith("fig"))
     assert numbers == list(range(4, 11))  # the paper's Figures 4-10
     for figure in report["figures"]:
@@ -57,8 +59,8 @@ def test_reproduction_writes_every_file(reproduction):
     both = read_rrd(out / "contact_compared.rrd")
     for name in ("contact_cycloid", "contact_cycloid_pd"):
         np.testing.assert_array_equal(
-            both[f"/runs/{name}/joint/angle/actual"]["Scalars:scalars"][:, 0],
-            np.load(out / f"{name}.npz")["theta_rad"],
+            both[f"/runs/{name}/joint/elbow/actual_rad"]["Scalars:scalars"][:, 0],
+            read_traces(out / f"{name}.npz")["theta_rad"],
         )
 
 

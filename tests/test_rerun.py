@@ -1,6 +1,7 @@
 """The Rerun recording read back: traces, timeline, static facts, 3D geometry and poses,
 the stored blueprint, several runs in one file, and live streaming to a viewer."""
 
+import json
 import math
 import socket
 
@@ -11,7 +12,7 @@ import rerun as rr
 
 from hydromj.cli import EXIT_ERROR, main
 from hydromj.logging import RerunRecording, log_result
-from hydromj.logging.layout import SERIES
+from hydromj.logging.layout import LABELS
 from hydromj.logging.readback import read_rrd
 from hydromj.paper.experiments import experiment, run_experiment
 from hydromj.sim import load_scene
@@ -27,18 +28,27 @@ def wall_run(tmp_path_factory):
 
 
 def test_every_trace_is_in_its_entity_with_the_same_values(wall_run):
+    """Each of the paper's traces is its own entity, named in the one vocabulary (the
+    ``.npz`` key), labelled with the paper's symbol and unit; the tracking error θ − θ_I is
+    derived per joint."""
     recording, traces = wall_run
-    for name, series in SERIES.items():
-        if name not in traces:
-            continue  # the PD servo's desired velocity
-        entry = recording[f"/{series.entity}"]
-        plotted = traces[name] * series.scale  # pressures in MPa, the rest as traced
+    aliases = json.loads(str(traces["metadata_json"]))["trace_aliases"]
+    checked = 0
+    for flat, (label, scale) in LABELS.items():
+        name = aliases.get(flat)
+        if name not in traces.files:
+            continue  # the PD servo's desired velocity, an environment's own signals
+        entry = recording[f"/{name}"]
+        plotted = traces[name] * scale  # pressures in MPa, the rest as traced
         np.testing.assert_array_equal(entry["Scalars:scalars"][:, 0], plotted, err_msg=name)
-        assert entry["static"]["SeriesLines:names"] == [[series.label]]
-        assert "[" in series.label  # the unit
+        assert entry["static"]["SeriesLines:names"] == [[label]]
+        assert "[" in label  # the unit
         np.testing.assert_allclose(entry["time_s"], traces["time_s"], rtol=0, atol=2e-9)
-    error = recording["/joint/tracking_error"]["Scalars:scalars"][:, 0]
-    np.testing.assert_allclose(error, traces["theta_rad"] - traces["theta_imp_rad"], atol=1e-15)
+        checked += 1
+    assert checked == 17  # the plant's ten traces less time, the impedance controller's seven
+    error = recording["/tracking/elbow/error_rad"]["Scalars:scalars"][:, 0]
+    expected = traces["joint/elbow/actual_rad"] - traces["joint/elbow/impedance_rad"]
+    np.testing.assert_allclose(error, expected, atol=1e-15)
     assert len(traces["time_s"]) == 500
 
 
@@ -62,21 +72,21 @@ def test_geometry_is_logged_once_and_bodies_move_with_the_joint(wall_run):
     # The link's pose: a rotation about +y by theta (MuJoCo's hinge axis), xyzw quaternion.
     link = recording["/world/link"]
     quat = link["Transform3D:quaternion"]
-    theta = traces["theta_rad"]
+    theta = traces["joint/elbow/actual_rad"]
     np.testing.assert_allclose(quat[:, 1], np.sin(theta / 2), atol=1e-6)  # float32 storage
     np.testing.assert_allclose(quat[:, 3], np.cos(theta / 2), atol=1e-6)
     assert np.ptp(theta) > 0.05  # it did swing
     # The vane is drawn on the link (the rotor rides in the actuator; its twist, a few
     # mrad at most, is a trace, not a pose).
     assert "Boxes3D:half_sizes" in recording["/world/link/vane"]["static"]
-    assert np.max(np.abs(traces["vane_angle_rad"] - theta)) < 5e-3
+    assert np.max(np.abs(traces["rotor/valve/angle_rad"] - theta)) < 5e-3
 
 
 def test_blueprint_is_stored(wall_run):
     recording, _ = wall_run
     views = {p for p in recording["__blueprint__"] if p.startswith("/view/")}
-    # Five time-series views, the 3D view and the run document (each with its contents).
-    assert len({v.split("/")[2] for v in views}) == 7
+    # Seven time-series views, the 3D view and the run document (each with its contents).
+    assert len({v.split("/")[2] for v in views}) == 9
 
 
 def test_user_scene_geometry_includes_meshes(tmp_path):
@@ -110,11 +120,11 @@ def test_several_runs_in_one_recording(tmp_path):
     back = read_rrd(tmp_path / "both.rrd")
     for prefix, result in results.items():
         np.testing.assert_array_equal(
-            back[f"/{prefix}/joint/angle/actual"]["Scalars:scalars"][:, 0], result["theta_rad"]
+            back[f"/{prefix}/joint/elbow/actual_rad"]["Scalars:scalars"][:, 0], result["theta_rad"]
         )
         assert f"/{prefix}/world/link/forearm" in back
-    assert "/runs/impedance/joint/angle/impedance" in back
-    assert "/runs/pd/joint/angle/impedance" not in back
+    assert "/runs/impedance/joint/elbow/impedance_rad" in back
+    assert "/runs/pd/joint/elbow/impedance_rad" not in back
     # Side by side in 3D: each run's world is offset along +y.
     offsets = [back[f"/{p}/world"]["static"]["Transform3D:translation"][0][0] for p in prefixes]
     assert offsets[1][1] - offsets[0][1] == pytest.approx(0.8)
@@ -133,7 +143,7 @@ def test_connect_streams_to_a_running_viewer_and_still_writes_the_file(tmp_path)
     assert (
         main(["run", "free_space", "--duration", "0.05", "--out", str(rrd), "--connect", url]) == 0
     )
-    assert len(read_rrd(rrd)["/joint/angle/actual"]["time_s"]) == 50
+    assert len(read_rrd(rrd)["/joint/elbow/actual_rad"]["time_s"]) == 50
 
 
 def test_connect_to_nothing_is_one_clear_line(tmp_path, capsys):

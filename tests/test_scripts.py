@@ -126,17 +126,21 @@ def test_the_writers_check_the_committed_files_without_writing(script):
 
 def test_render_recording_draws_every_machines_recording(tmp_path):
     """A boom's recording used to come out as empty axes with exit 0, then was refused; now
-    the elbow's, the boom's and the arm's are each drawn with their own views, and a file
-    that is no recording is refused in one line."""
+    the elbow's, the boom's, the arm's and a circuit's with the paper's controller on a vane
+    are each drawn with their own views, and a file that is no recording is refused in one
+    line."""
     from hydromj.cli import main
+    from hydromj.resources import MODELS_DIR
 
-    for scene, name in (
-        ("torsional_wall", "elbow"),
-        ("boom_free_space", "boom"),
-        ("arm_reach", "arm"),
+    wrist = str(MODELS_DIR / "cylinder_examples" / "jet_pipe_wrist.xml")
+    for scene, name, more in (
+        ("torsional_wall", "elbow", []),
+        ("boom_free_space", "boom", []),
+        ("arm_reach", "arm", []),
+        (wrist, "wrist", ["--set", "impedance.wrist.trajectory.amplitude_rad=0.2"]),
     ):
         rrd, png = tmp_path / f"{name}.rrd", tmp_path / f"{name}.png"
-        assert main(["run", scene, "--duration", "0.7", "--out", str(rrd)]) == 0
+        assert main(["run", scene, "--duration", "0.7", "--out", str(rrd), *more]) == 0
         drawn = run("render_recording.py", str(rrd), str(png), "--times", "0.3,0.6")
         assert drawn.returncode == 0, drawn.stderr[-2000:]
         assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 50_000

@@ -1,6 +1,7 @@
-"""One trace vocabulary: the elbow, an arm and a circuit's impedance vane read by the same
-names (``joint/JOINT/...``, ``current/JOINT/...``, ``pressure/ACTUATOR/...``), the elbow's
-flat names and a vane's former ones kept, a name no run has refused by name."""
+"""One trace vocabulary: the elbow, an arm and a circuit's impedance vane keep their traces by
+the same names (``joint/JOINT/...``, ``current/JOINT/...``, ``pressure/ACTUATOR/...``); the
+elbow's flat names and a vane's former ones still read (a Result, a sink's chunk, a file read
+back); a name no run has is refused by name, and so is a file that holds no traces."""
 
 from __future__ import annotations
 
@@ -41,21 +42,25 @@ def wrist():
         return run.run()
 
 
-def test_the_elbows_flat_traces_read_by_the_one_vocabulary(elbow):
-    """Every flat trace with a counterpart reads as the same array under its new name: the
-    joint's by the hinge's name (``elbow``), the valve's and the chambers' by the actuator's
-    (``valve``); P_L = P1 − P2 holds between the names (the plant computes it so)."""
+def test_the_elbows_traces_are_kept_in_the_one_vocabulary_and_read_by_their_flat_names(elbow):
+    """The elbow's run keeps every trace by its one vocabulary's name (the joint's by the
+    hinge's name, ``elbow``; the chambers' and the jet pipe's by the actuator's, ``valve``)
+    and reads each by its flat name too, the very array; P_L = P1 − P2 holds between the
+    names (the plant computes it so)."""
     assert elbow.completed
+    flat_kept = [n for n in elbow.traces if "/" not in n and n != "time_s"]
+    assert all(n.startswith("qpos_") for n in flat_kept), flat_kept
     for flat, template in JOINT_SIGNALS.items():
-        if flat in elbow.traces:
-            assert elbow[template.format("elbow")] is elbow.traces[flat], flat
-    assert elbow["valve/valve/current_a"] is elbow.traces["current_a"]
+        if template.format("elbow") in elbow.traces:
+            assert elbow[flat] is elbow.traces[template.format("elbow")], flat
+    assert elbow["valve/valve/current_a"] is elbow["current_a"]
+    assert elbow["vane_angle_rad"] is elbow.traces["rotor/valve/angle_rad"]
     cap, rod = elbow["pressure/valve/cap_pa"], elbow["pressure/valve/rod_pa"]
-    assert np.array_equal(cap, elbow.traces["p1_pa"]) and np.array_equal(rod, elbow["p2_pa"])
+    assert cap is elbow["p1_pa"] and rod is elbow["p2_pa"]
     np.testing.assert_allclose(
         elbow["load_pressure/elbow/actual_pa"], cap - rod, rtol=0, atol=1e-9 * np.abs(cap).max()
     )
-    assert "joint/elbow/desired_rad" in elbow and "joint/elbow/nothing_rad" not in elbow
+    assert "theta_des_rad" in elbow and "joint/elbow/nothing_rad" not in elbow
 
 
 def test_a_vanes_controller_traces_are_named_by_its_hinge_as_an_arms_joints(wrist):
@@ -97,14 +102,29 @@ def test_a_name_no_run_has_is_a_key_error_naming_it(elbow):
 
 
 def test_the_aliases_travel_with_the_traces_file(tmp_path):
-    """The ``.npz`` keeps the flat names and its metadata the aliases, so a reader of the file
-    can name the traces as a live run's result does."""
+    """The ``.npz`` keeps the one vocabulary's names and its metadata the flat ones, so a
+    reader of the file can name the traces as the paper does."""
     path = tmp_path / "elbow.npz"
     spec = describe("free_space").with_changes({"run.duration_s": 0.05})
     with spec.build() as sim:
-        sim.run([NpzSink(path)])
+        result = sim.run([NpzSink(path)])
     with np.load(path) as stored:
         aliases = json.loads(str(stored["metadata_json"]))["trace_aliases"]
-        assert "theta_rad" in stored.files
-    assert aliases["joint/elbow/actual_rad"] == "theta_rad"
-    assert aliases["current/elbow/applied_a"] == "current_a"
+        assert set(stored.files) >= set(result.traces)
+        angle = stored[aliases["theta_rad"]]
+    assert aliases["theta_rad"] == "joint/elbow/actual_rad"
+    assert aliases["current_a"] == "current/elbow/applied_a"
+    assert np.array_equal(angle, result["theta_rad"])
+
+
+def test_a_file_that_holds_no_traces_is_refused_by_name(tmp_path):
+    from hydromj import read_traces
+    from hydromj.errors import OutputError
+
+    other = tmp_path / "other.npz"
+    other.write_bytes(b"not an npz")
+    with pytest.raises(OutputError, match=r"other\.npz"):
+        read_traces(other)
+    np.savez(tmp_path / "bare.npz", x=np.zeros(3))  # an .npz, not a run's
+    with pytest.raises(OutputError, match=r"bare\.npz.*metadata_json"):
+        read_traces(tmp_path / "bare.npz")

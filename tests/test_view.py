@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from hydromj import read_traces
 from hydromj.arm_spec import ArmSpec
 from hydromj.cli import main
 from hydromj.errors import ParameterError
@@ -134,7 +135,7 @@ def test_the_link_yields_to_a_push_as_its_impedance_asks(tmp_path):
     with sim:
         report = session.run()
     assert report.timed_out and report.ticks == 4000 and report.resets == 0
-    traces = np.load(out)
+    traces = read_traces(out)
     impedance = sim.controller.impedance
     tau = traces["contact_torque_nm"][-1]
     deflection = traces["theta_imp_rad"][-1] - traces["theta_des_rad"][-1]

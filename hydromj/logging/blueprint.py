@@ -7,16 +7,19 @@ from collections.abc import Sequence
 import rerun.blueprint as rrb
 
 from hydromj.logging.geometry import WORLD
-from hydromj.logging.layout import TRACKING_ERROR, join
+from hydromj.logging.layout import join
 
 PLOTS = (
-    ("Angle: θ, θ_I, θ_d (Figs. 4, 8)", "joint/angle"),
-    ("Tracking error θ − θ_I (Fig. 5)", TRACKING_ERROR.entity),
-    ("Valve current: total, i_ff, i_fb (Figs. 6, 10)", "valve/current"),
-    ("Pressures P1, P2, P_L, P_LI", "actuator/pressure"),
-    ("Contact torque τ_e (Fig. 9)", "environment"),
+    ("Angle: θ, θ_I, θ_d (Figs. 4, 8)", "joint"),
+    ("Tracking error θ − θ_I (Fig. 5)", "tracking"),
+    ("Valve current: total, i_ff, i_fb (Figs. 6, 10)", "current"),
+    ("Chamber pressures P1, P2 [MPa]", "pressure"),
+    ("Load pressures P_L, P_LI [MPa]", "load_pressure"),
+    ("Contact torque τ_e (Fig. 9)", "torque"),
+    ("The environment: its face's angle, whether it gave way", "environment"),
 )
-"""(title, entity below each run's prefix) of the time-series views."""
+"""(title, entity below each run's prefix) of the elbow's time-series views: the one
+vocabulary's groups (:mod:`hydromj.sim.machine_traces`)."""
 
 CIRCUIT_PLOTS = (
     ("Positions: actual and reference [m, rad]", "position"),
@@ -32,6 +35,7 @@ CIRCUIT_PLOTS = (
 
 JOINT_PLOTS = (
     ("Joints: desired, impedance, actual [rad]", "joint"),
+    ("Tracking error θ − θ_I per joint [rad]", "tracking"),
     ("Load pressures: the feed-forward's reference and the vane's [MPa]", "load_pressure"),
     ("Valve currents: feed-forward, feedback, applied [A]", "current"),
 )

@@ -3,6 +3,7 @@ series label (with its unit) shown in the viewer."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import NamedTuple
 
 
@@ -20,49 +21,69 @@ MPA = 1e-6
 """Pa to MPa, for the plots."""
 
 
-SERIES: dict[str, Series] = {
-    "theta_rad": Series("joint/angle/actual", "θ actual [rad]"),
-    "theta_imp_rad": Series("joint/angle/impedance", "θ_I impedance [rad]"),
-    "theta_des_rad": Series("joint/angle/desired", "θ_d desired [rad]"),
-    "omega_rad_s": Series("joint/velocity/actual", "θ̇ actual [rad/s]"),
-    "omega_imp_rad_s": Series("joint/velocity/impedance", "θ̇_I impedance [rad/s]"),
-    "omega_des_rad_s": Series("joint/velocity/desired", "θ̇_d desired [rad/s]"),
-    "current_a": Series("valve/current/total", "i applied [A]"),
-    "current_ff_a": Series("valve/current/feedforward", "i_ff feed-forward [A]"),
-    "current_fb_a": Series("valve/current/feedback", "i_fb feedback [A]"),
-    "current_unsaturated_a": Series("valve/current/unsaturated", "i before saturation [A]"),
-    "valve_tip_m": Series("valve/tip_position", "jet-pipe tip x_v [m]"),
-    "p1_pa": Series("actuator/pressure/p1", "P1 chamber 1 [MPa]", MPA),
-    "p2_pa": Series("actuator/pressure/p2", "P2 chamber 2 [MPa]", MPA),
-    "load_pressure_pa": Series("actuator/pressure/load", "P_L = P1 − P2 [MPa]", MPA),
-    "load_pressure_ref_pa": Series("actuator/pressure/load_ref", "P_LI reference [MPa]", MPA),
-    "vane_angle_rad": Series("actuator/vane/angle", "vane angle [rad]"),
-    "vane_speed_rad_s": Series("actuator/vane/speed", "vane speed [rad/s]"),
-    "contact_torque_nm": Series("environment/contact_torque", "τ_e on the link [N·m]"),
-    "environment_angle_rad": Series("environment/angle", "the environment's face θ [rad]"),
-    "environment_broken": Series("environment/broken", "the environment gave way [0/1]"),
+LABELS: dict[str, tuple[str, float]] = {
+    "theta_rad": ("θ actual [rad]", 1.0),
+    "theta_imp_rad": ("θ_I impedance [rad]", 1.0),
+    "theta_des_rad": ("θ_d desired [rad]", 1.0),
+    "omega_rad_s": ("θ̇ actual [rad/s]", 1.0),
+    "omega_imp_rad_s": ("θ̇_I impedance [rad/s]", 1.0),
+    "omega_des_rad_s": ("θ̇_d desired [rad/s]", 1.0),
+    "current_a": ("i applied [A]", 1.0),
+    "current_ff_a": ("i_ff feed-forward [A]", 1.0),
+    "current_fb_a": ("i_fb feedback [A]", 1.0),
+    "current_unsaturated_a": ("i before saturation [A]", 1.0),
+    "valve_tip_m": ("jet-pipe tip x_v [m]", 1.0),
+    "p1_pa": ("P1 chamber 1 [MPa]", MPA),
+    "p2_pa": ("P2 chamber 2 [MPa]", MPA),
+    "load_pressure_pa": ("P_L = P1 − P2 [MPa]", MPA),
+    "load_pressure_ref_pa": ("P_LI reference [MPa]", MPA),
+    "vane_angle_rad": ("vane angle [rad]", 1.0),
+    "vane_speed_rad_s": ("vane speed [rad/s]", 1.0),
+    "contact_torque_nm": ("τ_e on the link [N·m]", 1.0),
+    "environment_angle_rad": ("the environment's face θ [rad]", 1.0),
+    "environment_broken": ("the environment gave way [0/1]", 1.0),
 }
-"""The known traces. Others (a user controller's signals) go to ``controller/<name>``."""
+"""The paper's label and plotting scale of each trace the elbow's loop writes, by its flat
+name (the recording names it in the one vocabulary: :mod:`hydromj.sim.machine_traces`)."""
 
-TRACKING_ERROR = Series("joint/tracking_error", "θ − reference [rad]")
-"""Derived series: θ − θ_I for the impedance controller, θ − θ_d otherwise."""
+TRACKING_LABEL = "θ − reference [rad]"
+"""Derived series, one per controlled joint: θ − θ_I under an impedance controller, θ − θ_d
+under a servo (:func:`tracking_pairs`)."""
 
 QPOS_PREFIX = "qpos_"
 """Traces of MuJoCo's generalised coordinates: they drive the 3D view, not a plot."""
 
 
-def series_for(name: str) -> Series:
-    """The entity, label and plotting scale of a trace name; a name that is a path (a
-    circuit's: ``pressure/boom/cap_pa``) is its own entity, labelled by what follows its
-    group (a pressure in MPa)."""
-    if name in SERIES:
-        return SERIES[name]
+def series_for(name: str, flat: str | None = None) -> Series:
+    """The entity, label and plotting scale of a trace ``name`` (its flat name ``flat``, if it
+    has one: the paper's label); a name that is a path (``pressure/boom/cap_pa``) is its own
+    entity, labelled by what follows its group (a pressure in MPa)."""
+    if flat in LABELS:
+        label, scale = LABELS[flat]
+        return Series(name, label, scale)
     if "/" in name:
         label = name.split("/", 1)[1].replace("/", " ")
-        if name.endswith("_pa"):  # a circuit's pressure: plotted in MPa
+        if name.endswith("_pa"):  # a pressure: plotted in MPa
             return Series(name, f"{label.removesuffix('_pa')} [MPa]", MPA)
         return Series(name, label)
     return Series(f"controller/{name}", name)
+
+
+def tracking_pairs(names: Sequence[str]) -> dict[str, tuple[str, str]]:
+    """``tracking/JOINT/error_rad`` → (θ, its reference) for every joint among ``names`` with
+    an actual angle and an impedance (else a desired) one: ``joint/JOINT/actual_rad`` less
+    ``joint/JOINT/impedance_rad`` (or ``desired_rad``)."""
+    present = set(names)
+    pairs = {}
+    for name in names:
+        if not (name.startswith("joint/") and name.endswith("/actual_rad")):
+            continue
+        joint = name.removeprefix("joint/").removesuffix("/actual_rad")
+        for which in ("impedance", "desired"):
+            if f"joint/{joint}/{which}_rad" in present:
+                pairs[f"tracking/{joint}/error_rad"] = (name, f"joint/{joint}/{which}_rad")
+                break
+    return pairs
 
 
 def join(prefix: str, path: str) -> str:

@@ -22,6 +22,8 @@ from hydromj.logging.paths import check_writable
 from hydromj.sim.recorder import Result
 
 _COPY_BYTES = 1 << 20
+_EXTRA = ("metadata_json", "completed", "error")
+"""What the file holds beside the traces."""
 
 
 class NpzSink:
@@ -83,3 +85,20 @@ class NpzSink:
         if self._spool is not None:
             shutil.rmtree(self._spool, ignore_errors=True)
             self._spool = None
+
+
+def read_traces(path: Path | str) -> Result:
+    """A ``.npz`` an :class:`NpzSink` wrote, read back as a :class:`Result`: each trace by the
+    name the file keeps it under and by its aliases from the file's metadata (the elbow's
+    ``theta_rad`` for ``joint/elbow/actual_rad``); ``error`` and the tick count as the run
+    ended. A file of a release before the one vocabulary reads by its own (flat) names."""
+    path = Path(path)
+    try:
+        with np.load(path) as stored:
+            metadata = json.loads(str(stored["metadata_json"]))
+            error = str(stored["error"]) or None
+            traces = {k: stored[k] for k in stored.files if k not in _EXTRA}
+    except (OSError, KeyError, ValueError) as exc:
+        raise OutputError(f"cannot read {path} as a run's traces: {exc}") from None
+    ticks = len(traces.get("time_s", ()))
+    return Result(str(metadata.get("scene", path.stem)), traces, metadata, error, ticks)

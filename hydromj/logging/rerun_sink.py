@@ -29,10 +29,11 @@ import rerun as rr
 from hydromj.errors import OutputError
 from hydromj.logging.blueprint import PLOTS, VIDEO, blueprint, views
 from hydromj.logging.geometry import WORLD, PoseLogger, camera_eye, log_geometry
-from hydromj.logging.layout import QPOS_PREFIX, TRACKING_ERROR, join, series_for
+from hydromj.logging.layout import QPOS_PREFIX, TRACKING_LABEL, join, series_for, tracking_pairs
 from hydromj.logging.paths import check_writable
 from hydromj.logging.run_panel import run_panel
 from hydromj.logging.video import H264Encoder, RunFrames, VideoSettings
+from hydromj.sim.machine_traces import flat_names
 from hydromj.sim.recorder import Result
 
 TIMELINE = "sim_time"
@@ -194,19 +195,16 @@ class RerunSink:
             static=True,
         )
         self._series = {}
+        flat = flat_names(metadata.get("trace_aliases", {}))
         for name in names:
             if name == "time_s" or name.startswith(QPOS_PREFIX):
                 continue
-            series = series_for(name)
+            series = series_for(name, flat.get(name))
             self._series[name] = (join(p, series.entity), series.scale)
             stream.log(join(p, series.entity), rr.SeriesLines(names=series.label), static=True)
-        self._reference = next((n for n in ("theta_imp_rad", "theta_des_rad") if n in names), None)
-        if self._reference is not None:
-            stream.log(
-                join(p, TRACKING_ERROR.entity),
-                rr.SeriesLines(names=TRACKING_ERROR.label),
-                static=True,
-            )
+        self._tracking = tracking_pairs(names)
+        for entity in self._tracking:
+            stream.log(join(p, entity), rr.SeriesLines(names=TRACKING_LABEL), static=True)
         self._qpos = [n for n in names if n.startswith(QPOS_PREFIX)]
         self._poses = None
         if self.model is not None:
@@ -254,11 +252,11 @@ class RerunSink:
         for name, (entity, scale) in self._series.items():
             values = chunk[name] if scale == 1.0 else chunk[name] * scale
             stream.send_columns(entity, indexes=[times], columns=rr.Scalars.columns(scalars=values))
-        if self._reference is not None:
+        for entity, (actual, reference) in self._tracking.items():
             stream.send_columns(
-                join(self.prefix, TRACKING_ERROR.entity),
+                join(self.prefix, entity),
                 indexes=[times],
-                columns=rr.Scalars.columns(scalars=chunk["theta_rad"] - chunk[self._reference]),
+                columns=rr.Scalars.columns(scalars=chunk[actual] - chunk[reference]),
             )
         if self._poses is not None:
             qpos = np.column_stack([chunk[n] for n in self._qpos])

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hydromj.paper.experiments import SPECS_DIR
+from hydromj.sim.machine_traces import flat_names
 from hydromj.versions import versions
 
 if TYPE_CHECKING:
@@ -37,10 +38,14 @@ def versions_key() -> str:
 
 
 def traces_digest(result: Result) -> str:
-    """A digest of every trace of ``result``, names and bits [32 hex digits]."""
+    """A digest of every trace of ``result``, names and bits [32 hex digits]. A trace with a
+    flat name (the elbow's ``theta_rad``, which the run keeps as ``joint/elbow/actual_rad``)
+    is digested under it: what the paper's runs are known by, so the one vocabulary's names
+    move no digest, and a digest that moves is a bit that moved."""
+    flat = flat_names(result.aliases)
     digest = hashlib.sha256()
-    for name in sorted(result.traces):
-        digest.update(name.encode())
+    for name in sorted(result.traces, key=lambda n: flat.get(n, n)):
+        digest.update(flat.get(name, name).encode())
         digest.update(np.ascontiguousarray(result.traces[name]).tobytes())
     return digest.hexdigest()[:32]
 

@@ -18,7 +18,7 @@ def _rms(values: np.ndarray) -> float:
 def tracking(result: Result, current_limit_a: float, settled_from_s: float | None = None) -> dict:
     """Tracking of θ_I (or θ_d for the PD servo) and the current the valve took."""
     t = result["time_s"]
-    reference = result.traces.get("theta_imp_rad", result.traces.get("theta_des_rad"))
+    reference = result.get("theta_imp_rad", result.get("theta_des_rad"))
     error = result["theta_rad"] - reference
     start = t[-1] - SETTLED_WINDOW_S if settled_from_s is None else settled_from_s
     out = {
@@ -30,7 +30,7 @@ def tracking(result: Result, current_limit_a: float, settled_from_s: float | Non
             np.mean(np.abs(result["current_unsaturated_a"]) > current_limit_a)
         ),
     }
-    if "current_ff_a" in result.traces:
+    if "current_ff_a" in result:
         out["rms_current_ff_a"] = _rms(result["current_ff_a"])
         out["rms_current_fb_a"] = _rms(result["current_fb_a"])
     return out
@@ -102,7 +102,7 @@ STOPPED_RAD_S = 0.01
 def break_response(result: Result, current_limit_a: float) -> dict | None:
     """What the joint does after an environment gives way (``environment_broken``): when,
     at what torque, how far θ runs past where it was, the peak current, the time to stop."""
-    broken = result.traces.get("environment_broken")
+    broken = result.get("environment_broken")
     if broken is None or not np.any(broken > 0):
         return None
     t, theta, omega = result["time_s"], result["theta_rad"], result["omega_rad_s"]

@@ -12,6 +12,7 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Protocol
 
 from hydromj.control.base import Controller, Measurement
+from hydromj.sim.machine_traces import elbow_names
 from hydromj.sim.recorder import Recorder, Result, Sink
 
 PLANT_TRACES = (
@@ -27,7 +28,9 @@ PLANT_TRACES = (
     "contact_torque_nm",
     "valve_tip_m",
 )
-"""The plant's traces, the first columns of every run (SI units in the names)."""
+"""The plant's columns of a tick's row, the first of every run (SI units in the names); the
+recorder names them in the one vocabulary (:func:`~hydromj.sim.machine_traces.elbow_names`:
+``theta_rad`` is kept as ``joint/JOINT/actual_rad`` and read by both)."""
 
 
 class Plant(Protocol):
@@ -37,6 +40,8 @@ class Plant(Protocol):
     period_s: float
     signal_names: tuple[str, ...]  # the environment's own traces (may be empty)
     pose_names: tuple[str, ...]  # trailing traces: generalised coordinates (may be empty)
+    joint_name: str  # the joint's and the actuator's names, the traces' (``joint/NAME/...``)
+    actuator_name: str
 
     def reset(self) -> None:
         """Back to the initial state (at rest, hydraulics at their null point)."""
@@ -88,9 +93,10 @@ def run_loop(
     if reset:
         plant.reset()
         controller.reset(plant.period_s)
-    recorder = Recorder(
-        trace_names(plant, controller), sinks, dict(metadata or {}), chunk_ticks, keep_traces
-    )
+    names, aliases = recorded_names(plant, controller)
+    metadata = dict(metadata or {})
+    metadata["trace_aliases"] = {**aliases, **metadata.get("trace_aliases", {})}
+    recorder = Recorder(names, sinks, metadata, chunk_ticks, keep_traces)
     error: BaseException | None = None
     try:
         if compiled is not None:
@@ -119,6 +125,13 @@ def trace_names(plant: Plant, controller: Controller) -> tuple[str, ...]:
         + tuple(plant.signal_names)
         + tuple(plant.pose_names)
     )
+
+
+def recorded_names(plant: Plant, controller: Controller) -> tuple[tuple[str, ...], dict[str, str]]:
+    """The names the recorder keeps a row's traces by (:func:`trace_names` in the one
+    vocabulary, :func:`~hydromj.sim.machine_traces.elbow_names`) and the flat names they are
+    also read by."""
+    return elbow_names(trace_names(plant, controller), plant.joint_name, plant.actuator_name)
 
 
 def control_tick(plant: Plant, controller: Controller) -> tuple[float, ...]:

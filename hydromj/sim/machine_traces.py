@@ -4,14 +4,16 @@ read, for the elbow, a circuit and an arm alike.
 - per actuator ``NAME`` (its MJCF name): ``position/NAME/...``, ``velocity/``, ``pressure/``,
   ``valve/``, ``force/``, ``flow/``;
 - per joint ``JOINT`` a controller drives (its MJCF joint's name): ``joint/JOINT/actual_rad``,
-  ``desired_rad``, ``impedance_rad`` (and ``_rad_s`` rates), ``load_pressure/JOINT/...``,
-  ``current/JOINT/...``, ``torque/JOINT/environment_nm`` (:data:`JOINT_SIGNALS`);
+  ``desired_rad``, ``impedance_rad``, their rates ``joint_rate/JOINT/..._rad_s``,
+  ``load_pressure/JOINT/...``, ``current/JOINT/...``, ``torque/JOINT/environment_nm``
+  (:data:`JOINT_SIGNALS`); the elbow's rotor and jet pipe, ``rotor/NAME/angle_rad``,
+  ``valve/NAME/tip_m``; an environment's own signals under ``environment/``;
 - the supply's under ``supply/``, the energies under ``energy/``, MuJoCo's sensors under
   ``sensor/``, MuJoCo's ``qpos_k``.
 
 A run's other names for its traces (the elbow's flat ``theta_rad``, ...; a joint's angle for
 its ``qpos_k``) are its metadata's ``trace_aliases``, which :class:`~hydromj.sim.recorder.Result`
-reads by (:func:`elbow_aliases`, :func:`joint_aliases`)."""
+reads by (:func:`elbow_names`, :func:`joint_aliases`)."""
 
 from __future__ import annotations
 
@@ -71,11 +73,11 @@ def trace_names(model: mujoco.MjModel, actuators: Sequence[tuple[str, str]]) -> 
 
 JOINT_SIGNALS: dict[str, str] = {
     "theta_rad": "joint/{}/actual_rad",
-    "omega_rad_s": "joint/{}/actual_rad_s",
     "theta_des_rad": "joint/{}/desired_rad",
-    "omega_des_rad_s": "joint/{}/desired_rad_s",
     "theta_imp_rad": "joint/{}/impedance_rad",
-    "omega_imp_rad_s": "joint/{}/impedance_rad_s",
+    "omega_rad_s": "joint_rate/{}/actual_rad_s",
+    "omega_des_rad_s": "joint_rate/{}/desired_rad_s",
+    "omega_imp_rad_s": "joint_rate/{}/impedance_rad_s",
     "load_pressure_pa": "load_pressure/{}/actual_pa",
     "load_pressure_ref_pa": "load_pressure/{}/reference_pa",
     "current_ff_a": "current/{}/feedforward_a",
@@ -85,17 +87,24 @@ JOINT_SIGNALS: dict[str, str] = {
     "contact_torque_nm": "torque/{}/environment_nm",
 }
 """A joint controller's signals (the elbow's flat names, the tick's ``SIGNAL_NAMES``) in the one
-vocabulary, ``{}`` the joint's name: θ, θ̇; θ_d, θ̇_d; θ_I, θ̇_I [rad, rad/s]; P_L, P_LI [Pa];
+vocabulary, ``{}`` the joint's name: θ, θ_d, θ_I [rad]; θ̇, θ̇_d, θ̇_I [rad/s]; P_L, P_LI [Pa];
 i_ff, i_fb, their sum before saturation, the applied current [A]; τ_e, the environment's
 torque on the joint [N·m]."""
 
 ELBOW_ACTUATOR_SIGNALS: dict[str, str] = {
-    "current_a": "valve/{}/current_a",
     "p1_pa": "pressure/{}/cap_pa",
     "p2_pa": "pressure/{}/rod_pa",
+    "valve_tip_m": "valve/{}/tip_m",
+    "vane_angle_rad": "rotor/{}/angle_rad",
+    "vane_speed_rad_s": "rotor/{}/speed_rad_s",
 }
-"""The elbow's flat names that are its actuator's traces, ``{}`` the actuator's name: the valve
-current [A], chamber 1 (the cap's side: ``P_L = P1 - P2``) and chamber 2 [Pa]."""
+"""The elbow's flat names that are its actuator's traces, ``{}`` the actuator's name: chamber 1
+(the cap's side: ``P_L = P1 - P2``) and chamber 2 [Pa], the jet pipe's tip [m], the vane
+rotor's angle [rad] and speed [rad/s] (the hinge's coordinates: the rotor turns the link
+through the shaft)."""
+
+ENVIRONMENT_PREFIX = "environment_"
+"""An environment's own signals (``environment_angle_rad``) go under ``environment/``."""
 
 
 def joint_signal_trace(signal: str, joint: str) -> str:
@@ -103,17 +112,38 @@ def joint_signal_trace(signal: str, joint: str) -> str:
     return JOINT_SIGNALS[signal].format(joint)
 
 
-def elbow_aliases(names: Sequence[str], joint: str, actuator: str) -> dict[str, str]:
-    """The one vocabulary's names of the elbow's flat traces among ``names``, each to its flat
-    name: ``joint/JOINT/actual_rad`` → ``theta_rad``, ``pressure/ACTUATOR/cap_pa`` → ``p1_pa``,
-    .... The vane's own angle and the jet pipe's tip have no counterpart there."""
-    aliases = {}
-    for flat in names:
-        if flat in JOINT_SIGNALS:
-            aliases[joint_signal_trace(flat, joint)] = flat
-        if flat in ELBOW_ACTUATOR_SIGNALS:
-            aliases[ELBOW_ACTUATOR_SIGNALS[flat].format(actuator)] = flat
-    return aliases
+def one_name(flat: str, joint: str, actuator: str) -> str:
+    """A flat trace name of the elbow's loop (:data:`~hydromj.sim.loop.PLANT_TRACES`, its
+    controllers' and environments' signals) in the one vocabulary, ``joint`` the hinge's
+    and ``actuator`` the actuator's MJCF name: ``theta_rad`` → ``joint/elbow/actual_rad``,
+    ``p1_pa`` → ``pressure/valve/cap_pa``, ``environment_broken`` → ``environment/broken``.
+    ``time_s``, ``qpos_k`` and a user controller's own signals keep theirs."""
+    if flat in JOINT_SIGNALS:
+        return JOINT_SIGNALS[flat].format(joint)
+    if flat in ELBOW_ACTUATOR_SIGNALS:
+        return ELBOW_ACTUATOR_SIGNALS[flat].format(actuator)
+    if flat.startswith(ENVIRONMENT_PREFIX):
+        return "environment/" + flat.removeprefix(ENVIRONMENT_PREFIX)
+    return flat
+
+
+def elbow_names(
+    flat: Sequence[str], joint: str, actuator: str
+) -> tuple[tuple[str, ...], dict[str, str]]:
+    """The one vocabulary's names of the elbow loop's ``flat`` traces (:func:`one_name`), and
+    the aliases they are also read by, each to its name: the flat name itself, and the
+    valve's current (``valve/ACTUATOR/current_a``) for the current the controller applied."""
+    names = tuple(one_name(f, joint, actuator) for f in flat)
+    aliases = {f: n for f, n in zip(flat, names, strict=True) if f != n}
+    if "current_a" in aliases:
+        aliases[f"valve/{actuator}/current_a"] = aliases["current_a"]
+    return names, aliases
+
+
+def flat_names(aliases: dict[str, str]) -> dict[str, str]:
+    """Each trace's flat name among ``aliases`` (a run's ``trace_aliases``), by the name it is
+    kept by: what the paper's labels and digests know a trace by."""
+    return {kept: alias for alias, kept in aliases.items() if "/" not in alias}
 
 
 def joint_aliases(model: mujoco.MjModel) -> dict[str, str]:

@@ -27,6 +27,7 @@ from hydromj.hydraulics.layout import (
 )
 from hydromj.hydraulics.steady_state import held_vane_state
 from hydromj.params import HydraulicParams
+from hydromj.sim.machine_traces import joint_name
 from hydromj.sim.measure import applied_torque, environment_torque
 from hydromj.sim.run_config import RunConfig
 from hydromj.sim.scene import Scene, check_actuator_params, check_rotor_step
@@ -56,6 +57,8 @@ class MujocoPlant:
             self, HUB.unregister, self.model, self.actuator.actuator_id
         )
         self.pose_names = tuple(f"qpos_{k}" for k in range(self.model.nq))
+        self.joint_name = joint_name(self.model, scene.elbow_qpos_adr)
+        self.actuator_name = scene.actuator.name
         env = scene.environment
         self.driver = env.driver(self.model) if env is not None else None
         self.signal_names = self.driver.signal_names if self.driver is not None else ()

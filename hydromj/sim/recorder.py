@@ -57,6 +57,10 @@ class Result:
             raise KeyError(name)
         return self.traces[stored]
 
+    def get(self, name: str, default: np.ndarray | None = None) -> np.ndarray | None:
+        """The trace ``name`` (or an alias of it), else ``default``."""
+        return self[name] if name in self else default
+
     def __contains__(self, name: object) -> bool:
         if not isinstance(name, str):
             return False
@@ -64,6 +68,22 @@ class Result:
 
     def __len__(self) -> int:
         return self.ticks
+
+
+class TraceChunk(dict):
+    """A chunk of a run's traces, each by the name the run keeps it by (its keys) and, on
+    lookup, by the run's aliases too (:attr:`Result.aliases`): a sink of the user's that
+    reads ``chunk["theta_rad"]`` gets ``joint/elbow/actual_rad``."""
+
+    def __init__(self, columns, aliases: dict[str, str]) -> None:
+        super().__init__(columns)
+        self.aliases = aliases
+
+    def __missing__(self, name: str) -> np.ndarray:
+        stored = self.aliases.get(name)
+        if stored is None or not dict.__contains__(self, stored):
+            raise KeyError(name)
+        return self[stored]
 
 
 class Recorder:
@@ -88,6 +108,7 @@ class Recorder:
         self._keep = keep
         self._sinks = list(sinks)
         self.metadata = metadata
+        self._aliases = dict(metadata.get("trace_aliases", {}))
         for sink in self._sinks:
             sink.open(self.names, metadata)
 
@@ -119,7 +140,7 @@ class Recorder:
         self._rows = 0
         if self._keep:
             self._kept.append(columns)
-        chunk = dict(zip(self.names, columns, strict=True))
+        chunk = TraceChunk(zip(self.names, columns, strict=True), self._aliases)
         with held_signals():  # every sink gets the whole chunk, or none does
             for sink in self._sinks:
                 sink.write(chunk)

@@ -148,6 +148,8 @@ class ReferencePlant:
 
     signal_names: tuple[str, ...] = ()
     pose_names: tuple[str, ...] = ()
+    joint_name = "elbow"  # its traces' names: the shipped elbow's joint and actuator
+    actuator_name = "valve"
 
     def __init__(self, ode: PlantODE, solve: Solver, period_s: float, name: str = "") -> None:
         self.ode = ode

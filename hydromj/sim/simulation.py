@@ -16,8 +16,8 @@ from hydromj.control.trajectories import TRAJECTORIES
 from hydromj.errors import SceneError
 from hydromj.params import HydraulicParams
 from hydromj.sim.compiled_loop import COMPILED, compiled_ticks, refusal
-from hydromj.sim.loop import run_loop, trace_names
-from hydromj.sim.machine_traces import elbow_aliases, joint_aliases, joint_name
+from hydromj.sim.loop import recorded_names, run_loop
+from hydromj.sim.machine_traces import joint_aliases
 from hydromj.sim.mujoco_plant import MujocoPlant
 from hydromj.sim.recorder import Result, Sink
 from hydromj.sim.run_config import RunConfig
@@ -165,7 +165,7 @@ class Simulation:
                 f"contact    peak |tau_e| {s.peak_contact_torque_nm:.3f} N·m",
             ]
 
-        return RunReport(RunSummary(reference, limit), describe)
+        return RunReport(RunSummary(reference, limit, self.plant.joint_name), describe)
 
     def loop_refusal(self) -> str | None:
         """Why this run takes the Python tick loop (``run.compiled_loop`` false, a Python
@@ -175,18 +175,13 @@ class Simulation:
         return refusal(self.plant, self.controller)
 
     def trace_aliases(self) -> dict[str, str]:
-        """The one vocabulary's names of this run's flat traces (``joint/elbow/actual_rad``
-        for ``theta_rad``, ``pressure/valve/cap_pa`` for ``p1_pa``, a joint's angle for its
-        ``qpos_k``), each to the name the traces keep (:attr:`Result.aliases`)."""
-        model, scene = self.model, self.scene
-        return {
-            **joint_aliases(model),
-            **elbow_aliases(
-                trace_names(self.plant, self.controller),
-                joint_name(model, scene.elbow_qpos_adr),
-                scene.actuator.name,
-            ),
-        }
+        """The other names of this run's traces, each to the name it is kept by
+        (:attr:`Result.aliases`): the flat ones (``theta_rad`` for ``joint/elbow/actual_rad``),
+        and a hinge's or slide's angle (``joint/NAME/actual_rad``) for its ``qpos_k`` where
+        the run keeps none of its own."""
+        kept, aliases = recorded_names(self.plant, self.controller)
+        joints = {a: n for a, n in joint_aliases(self.model).items() if a not in kept}
+        return {**joints, **aliases}
 
     def metadata(self) -> dict:
         """Static facts about the run, for the sinks."""

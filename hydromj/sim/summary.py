@@ -8,14 +8,16 @@ from typing import Any
 
 import numpy as np
 
+from hydromj.sim.machine_traces import JOINT_SIGNALS, joint_signal_trace
 from hydromj.sim.recorder import Result
 
 
 class RunSummary:
     """Final angle, the largest tracking error ``|θ − reference|``, the largest current, the
-    share of ticks whose unsaturated current passed ``limit_a``, the peak contact torque."""
+    share of ticks whose unsaturated current passed ``limit_a``, the peak contact torque, of
+    the elbow's ``joint`` (its traces' name); ``reference`` is the flat name of θ_I or θ_d."""
 
-    def __init__(self, reference: str, limit_a: float) -> None:
+    def __init__(self, reference: str, limit_a: float, joint: str = "elbow") -> None:
         self.reference = reference
         self.limit_a = limit_a
         self.ticks = 0
@@ -25,6 +27,10 @@ class RunSummary:
         self.max_current_a = 0.0
         self.peak_contact_torque_nm = 0.0
         self._saturated_ticks = 0
+        name = {s: joint_signal_trace(s, joint) for s in JOINT_SIGNALS}
+        self._angle, self._reference = name["theta_rad"], name[reference]
+        self._current, self._unsaturated = name["current_a"], name["current_unsaturated_a"]
+        self._torque = name["contact_torque_nm"]
 
     @property
     def saturated_fraction(self) -> float:
@@ -34,16 +40,16 @@ class RunSummary:
         """Nothing to prepare."""
 
     def write(self, chunk: dict[str, np.ndarray]) -> None:
-        theta = chunk["theta_rad"]
+        theta = chunk[self._angle]
         self.ticks += len(theta)
         self.final_angle_rad = float(theta[-1])
         self.final_time_s = float(chunk["time_s"][-1])
-        error = np.abs(theta - chunk[self.reference]).max()
+        error = np.abs(theta - chunk[self._reference]).max()
         self.max_tracking_error_rad = max(self.max_tracking_error_rad, float(error))
-        self.max_current_a = max(self.max_current_a, float(np.abs(chunk["current_a"]).max()))
-        torque = float(np.abs(chunk["contact_torque_nm"]).max())
+        self.max_current_a = max(self.max_current_a, float(np.abs(chunk[self._current]).max()))
+        torque = float(np.abs(chunk[self._torque]).max())
         self.peak_contact_torque_nm = max(self.peak_contact_torque_nm, torque)
-        unsaturated = chunk["current_unsaturated_a"]
+        unsaturated = chunk[self._unsaturated]
         self._saturated_ticks += int((np.abs(unsaturated) > self.limit_a).sum())
 
     def close(self, result: Result) -> None:

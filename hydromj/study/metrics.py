@@ -77,7 +77,7 @@ def trace_metrics(result: Result, reference: str, current_limit_a: float) -> dic
     touch = contact(result)
     settled = _settled(result)
     error = np.abs(np.asarray(result["theta_rad"]) - np.asarray(result[reference]))
-    name = "current_unsaturated_a" if "current_unsaturated_a" in result.traces else "current_a"
+    name = "current_unsaturated_a" if "current_unsaturated_a" in result else "current_a"
     row: dict[str, Any] = {
         "contact_losses": touch["bounces"],
         "oscillating": None,

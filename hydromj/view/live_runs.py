@@ -12,9 +12,9 @@ import mujoco
 import numpy as np
 
 from hydromj.hydraulics.circuit import N_POWERS
-from hydromj.sim.loop import control_tick, trace_names
+from hydromj.sim.loop import control_tick, recorded_names
 from hydromj.sim.machine_run import MachineRun
-from hydromj.sim.machine_traces import force_trace, position_trace
+from hydromj.sim.machine_traces import flat_names, force_trace, position_trace
 from hydromj.sim.measure import applied_torque
 from hydromj.sim.simulation import Simulation
 from hydromj.view.overlay import elbow_lines, machine_lines
@@ -55,7 +55,8 @@ class ElbowLive:
     def __init__(self, sim: Simulation) -> None:
         self.sim = sim
         self.name = sim.plant.name
-        self.names = trace_names(sim.plant, sim.controller)
+        self.names, aliases = recorded_names(sim.plant, sim.controller)
+        self._flat = flat_names(aliases)  # the overlay reads the paper's names
         self.model, self.data = sim.model, sim.data
         self.period_s = sim.plant.period_s
 
@@ -73,7 +74,7 @@ class ElbowLive:
         return (("N·m on the joint", torque),)
 
     def lines(self, row: dict[str, float], push: Push) -> list[tuple[str, str]]:
-        return elbow_lines(row, push[0][1])
+        return elbow_lines({self._flat.get(k, k): v for k, v in row.items()}, push[0][1])
 
     def metadata(self) -> dict[str, Any]:
         return self.sim.metadata()
