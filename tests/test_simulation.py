@@ -153,6 +153,21 @@ def test_close_and_with_unregister_at_once():
         sim.run()
 
 
+def test_a_controllers_signal_named_as_another_trace_is_refused_by_both_names():
+    """A controller of the user's whose signal is called ``theta_rad`` would have been kept
+    under the plant's θ (``joint/elbow/actual_rad``), one of the two lost without a word; the
+    simulation refuses it when built, naming both, and leaves no model with the hub."""
+    from hydromj.errors import ParameterError
+
+    class Echo(OpenLoop):
+        signal_names = ("theta_rad",)
+
+    served = HUB.served_models
+    with pytest.raises(ParameterError, match=r"'joint/elbow/actual_rad' twice.*'theta_rad'"):
+        Simulation("free_space", Echo(lambda t: 0.0), SHORT)
+    assert HUB.served_models == served
+
+
 def test_a_run_that_keeps_no_traces_still_feeds_its_sinks():
     class Rows:
         def __init__(self):

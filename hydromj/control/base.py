@@ -37,6 +37,22 @@ class Controller(Protocol):
 
 
 @jitable
+def pd_law(
+    position_gain: float,
+    velocity_gain: float,
+    reference: float,
+    position: float,
+    reference_rate: float,
+    rate: float,
+) -> float:
+    """``K_p (x_ref − x) + K_v (v_ref − v)`` before saturation: the law of every position
+    servo, the elbow's PD servo on θ [rad] (:func:`~hydromj.control.pd_servo.pd_tick`) and a
+    circuit's servo on each actuator's travel [m or rad]
+    (:func:`~hydromj.control.waypoints.servo_current`)."""
+    return position_gain * (reference - position) + velocity_gain * (reference_rate - rate)
+
+
+@jitable
 def saturate(current_a: float, limit_a: float) -> float:
     """Clamp a current to ``[-limit_a, limit_a]`` [A] (a NaN stays NaN)."""
     if current_a < -limit_a:

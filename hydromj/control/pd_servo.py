@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from hydromj.control.base import ControlOutput, Measurement, saturate
+from hydromj.control.base import ControlOutput, Measurement, pd_law, saturate
 from hydromj.control.trajectories import Trajectory
 from hydromj.hydraulics.jit import jitable
 from hydromj.params import param, validate
@@ -26,7 +26,7 @@ class PDGains:
 def pd_tick(gains, desired, measurement, out) -> float:
     """One tick of the servo: the valve current [A]; ``gains`` = (K_p, K_v, i_max), ``desired``
     θ_d and its rates, ``measurement`` (time, θ, θ̇, ...); ``out`` gets the three signals."""
-    raw = gains[0] * (desired[0] - measurement[1]) + gains[1] * (desired[1] - measurement[2])
+    raw = pd_law(gains[0], gains[1], desired[0], measurement[1], desired[1], measurement[2])
     out[0], out[1], out[2] = desired[0], desired[1], raw
     return saturate(raw, gains[2])
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hydromj.control.base import pd_law, saturate
 from hydromj.hydraulics.jit import jitable
 
 
@@ -44,9 +45,10 @@ def servo_current(
     rate: float,
     limit_a: float,
 ) -> float:
-    """``K_p (x_ref - x) + K_v (v_ref - v)`` clipped to ``±limit_a`` [A]."""
-    raw = position_gain * (reference - position) + velocity_gain * (reference_rate - rate)
-    return min(max(raw, -limit_a), limit_a)
+    """``K_p (x_ref - x) + K_v (v_ref - v)`` clipped to ``±limit_a`` [A]: the elbow's PD law
+    (:func:`~hydromj.control.base.pd_law`) on an actuator's travel."""
+    raw = pd_law(position_gain, velocity_gain, reference, position, reference_rate, rate)
+    return saturate(raw, limit_a)
 
 
 @jitable

@@ -21,6 +21,7 @@ from collections.abc import Sequence
 
 import mujoco
 
+from hydromj.errors import ParameterError
 from hydromj.hydraulics.circuit import POWER_NAMES
 
 _SUFFIX = {"cylinder": ("m", "rod_n"), "vane": ("rad", "shaft_nm")}
@@ -134,6 +135,14 @@ def elbow_names(
     the aliases they are also read by, each to its name: the flat name itself, and the
     valve's current (``valve/ACTUATOR/current_a``) for the current the controller applied."""
     names = tuple(one_name(f, joint, actuator) for f in flat)
+    seen: dict[str, str] = {}
+    for f, n in zip(flat, names, strict=True):
+        if n in seen:  # a controller's signal named as the plant's trace: one would be lost
+            raise ParameterError(
+                f"trace {n!r} twice (from {seen[n]!r} and {f!r}): a controller's or an "
+                "environment's signal has the name of another trace of the run; rename it"
+            )
+        seen[n] = f
     aliases = {f: n for f, n in zip(flat, names, strict=True) if f != n}
     if "current_a" in aliases:
         aliases[f"valve/{actuator}/current_a"] = aliases["current_a"]

@@ -13,7 +13,7 @@ import mujoco
 from hydromj.control.base import Controller, Measurement
 from hydromj.control.impedance_controller import ImpedanceController
 from hydromj.control.trajectories import TRAJECTORIES
-from hydromj.errors import SceneError
+from hydromj.errors import ParameterError, SceneError
 from hydromj.params import HydraulicParams
 from hydromj.sim.compiled_loop import COMPILED, compiled_ticks, refusal
 from hydromj.sim.loop import recorded_names, run_loop
@@ -59,6 +59,11 @@ class Simulation:
         self.params = hydraulics or self.scene.actuator.params
         self.description = dict(description) if description is not None else None
         self.plant = MujocoPlant(self.scene, self.config, self.params)
+        try:
+            recorded_names(self.plant, controller)  # a signal named as another trace: refused
+        except ParameterError:
+            self.plant.close()
+            raise
         self.controller.reset(self.plant.period_s)
 
     # The plant's parts, for users who step by hand ---------------------------------------
