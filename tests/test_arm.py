@@ -593,25 +593,16 @@ def test_with_the_other_joints_locked_the_arms_controller_is_the_elbows(tmp_path
         path_of, model, run.controller.joint_impedance, run.controller.gains[1]
     )
     elbow.reset(run.period_s)
-    start = spec.build()
-    start.start()
-    first = start.measurement()
-    start.plant.close()
     names = [f"joint/{j}/actual_rad" for j in JOINTS]
     wrenches = [wrench_trace(a) for a in ("x", "z", "pitch")]
     differences = []
-    for k in range(len(traces["time_s"])):
-        if k == 0:
-            q, rate = first.q, first.v[1]
-            p1, p2, wrench = first.p1_pa[1], first.p2_pa[1], first.wrench
-        else:
-            q = np.array([traces[name][k - 1] for name in names])
-            rate = traces["velocity/elbow/actual_rad_s"][k - 1]
-            p1, p2 = traces["pressure/elbow/cap_pa"][k - 1], traces["pressure/elbow/rod_pa"][k - 1]
-            wrench = np.array([traces[name][k - 1] for name in wrenches])
+    for k in range(len(traces["time_s"])):  # each row the tick's start: what it measured
+        q = np.array([traces[name][k] for name in names])
+        rate = traces["velocity/elbow/actual_rad_s"][k]
+        p1, p2 = traces["pressure/elbow/cap_pa"][k], traces["pressure/elbow/rod_pa"][k]
+        wrench = np.array([traces[name][k] for name in wrenches])
         torque = (nominal.task_jacobian(q).T @ wrench)[1]
-        time_s = traces["time_s"][k] - run.period_s  # the run's clock, the tick's start
-        out = elbow.update(Measurement(time_s, q[1] + offset, rate, p1, p2, torque))
+        out = elbow.update(Measurement(traces["time_s"][k], q[1] + offset, rate, p1, p2, torque))
         differences.append(out.current_a - traces["current/elbow/applied_a"][k])
     assert np.abs(differences).max() < 1e-12
 

@@ -165,7 +165,7 @@ def test_a_batch_of_every_machine_is_each_run_alone_bit_for_bit(machines, machin
 
 def test_a_failing_machine_run_is_its_own_result(machines_alone):
     ticks = [r.ticks for r in machines_alone]
-    assert ticks == [200, 200, 200, 37, 200]
+    assert ticks == [200, 200, 200, 38, 200]  # the failing run: every tick start it reached
     failed = machines_alone[3]
     assert "passes the 345.0 bar proof pressure of the supply 'supply'" in failed.error
     assert all(r.error is None for k, r in enumerate(machines_alone) if k != 3)

@@ -467,8 +467,8 @@ def test_a_pressure_past_a_parts_proof_pressure_stops_the_run_naming_the_part():
     the boom's cylinder to 19 103 bar and 4.8 MN with exit 0. Each part has a proof
     pressure now (1.5 x its rating: an estimate, stated in its parameter's source); past
     the lowest one a pressure loads, the run stops and names that part. At 0.01 m^3/s the
-    supply passes the pump's 345 bar after 37 ticks: both tick loops keep those 37 and say
-    the same."""
+    supply passes the pump's 345 bar at the end of the 38th tick: both tick loops keep the
+    38 rows (each a tick's start, t = 0 to 0.037 s) and say the same."""
     from hydromj.machine_spec import MachineSpec
 
     found = []
@@ -481,7 +481,7 @@ def test_a_pressure_past_a_parts_proof_pressure_stops_the_run_naming_the_part():
         found.append((str(info.value), len(info.value.result)))
     assert found[0] == found[1]
     message, kept = found[0]
-    assert kept == 37 and "simulation diverged at t = 0.038 s" in message
+    assert kept == 38 and "simulation diverged at t = 0.038 s" in message
     assert "passes the 345.0 bar proof pressure of the supply 'supply'" in message
 
 

@@ -65,16 +65,17 @@ def test_the_elbows_traces_are_kept_in_the_one_vocabulary_and_read_by_their_flat
 
 def test_a_vanes_controller_traces_are_named_by_its_hinge_as_an_arms_joints(wrist):
     """The wrist's impedance traces are ``joint/wrist/...``, ``current/wrist/...``,
-    ``torque/wrist/...``; the measured angle is the hinge's MuJoCo coordinate one row earlier
-    (the controller measures at the tick's start, the plant's traces are the tick's end),
-    bit for bit; the former ``control/wrist/...`` names read the same arrays."""
+    ``torque/wrist/...``; the angle the controller measured is the row's MuJoCo coordinate of
+    the hinge, bit for bit (every trace of a row is the tick's start); the former
+    ``control/wrist/...`` names read the same arrays."""
     from hydromj.sim.machine_control import IMPEDANCE_TRACES
 
     assert wrist.completed
     for signal in IMPEDANCE_TRACES:
         assert joint_signal_trace(signal, "wrist") in wrist.traces, signal
     measured = wrist["joint/wrist/actual_rad"]
-    assert np.array_equal(measured[1:], wrist["qpos_2"][:-1])  # the hinge's qpos, a tick on
+    assert np.array_equal(measured, wrist["qpos_2"])  # one row time: the tick's start
+    assert wrist["time_s"][0] == 0.0 and measured[0] == 0.0  # the first row is the start
     for former, now in (
         ("theta_imp_rad", "joint/wrist/impedance_rad"),
         ("current_ff_a", "current/wrist/feedforward_a"),

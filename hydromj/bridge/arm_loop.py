@@ -78,9 +78,9 @@ valve current not finite (``found``: the joint, the current, the time)."""
 @numba.njit(nogil=True, cache=CACHE)
 def run_arm_ticks(plant, packed, period_s, energy, nom, ctl, sensors, low, high, found, rows):
     """Run ``len(rows)`` ticks of the arm's controller on ``plant`` (:mod:`.machine_tick`'s
-    tuple), each row as :meth:`ArmRun._tick` writes it; return the ticks run and ``OK``,
-    ``FAILED`` (the failing tick's row written, its state left for Python), ``ARENA`` or
-    :data:`REACH`."""
+    tuple), each row as :meth:`ArmRun._tick` writes it (the tick's start); return the ticks
+    run and ``OK``, ``FAILED`` (the failing tick's row written, its state after the steps left
+    for Python), ``ARENA`` or :data:`REACH`."""
     ctrl, ctrl_adrs = plant[tick.P_CTRL], plant[tick.P_CTRL_ADRS]
     qpos, qvel, sensordata = plant[tick.P_QPOS], plant[tick.P_QVEL], plant[tick.P_SENSORS]
     n = ctrl_adrs.shape[0]
@@ -109,13 +109,15 @@ def run_arm_ticks(plant, packed, period_s, energy, nom, ctl, sensors, low, high,
             ctrl[ctrl_adrs[k]] = currents[k]
             refs[k, 0] = signals[arm_tick.SIGNALS_PER_JOINT * k + 1] - low[k]
             refs[k, 1] = signals[arm_tick.SIGNALS_PER_JOINT * k + 2]
+        # The row is the tick's start (the state the controller measured), kept before the
+        # steps, as the elbow's and a circuit's.
+        at = tick.circuit_row(rows[step], plant, readings, refs, currents, energy)
+        arm_row_tail(nom, signals, currents, q, p1, p2, wrench, rows[step], at)
         for i in range(N_POWERS):
             energy[i] += readings[base + i] * period_s
         tick.step_plant(plant)
         tick.read_circuit(plant, packed, readings)
-        at = tick.circuit_row(rows[step], plant, readings, refs, currents, energy)
         arm_measure(nom, qpos, qvel, sensordata, readings, sensors, q, qd, p1, p2, wrench)
-        arm_row_tail(nom, signals, currents, q, p1, p2, wrench, rows[step], at)
         if not tick.plant_ok(plant):
             return step + 1, tick.FAILED
     return rows.shape[0], tick.OK

@@ -80,9 +80,9 @@ def run_circuit_ticks(
     plant, gains, limits, points, point_starts, vanes, packed, period_s, energy, rows
 ):
     """Run ``len(rows)`` ticks on ``plant`` (:mod:`.machine_tick`'s tuple), each row as
-    :meth:`MachineRun._tick` writes it; return the ticks run and :data:`~.machine_tick.OK`,
-    :data:`~.machine_tick.FAILED` (the failing tick's row written, its state left for
-    Python) or :data:`~.machine_tick.ARENA`.
+    :meth:`MachineRun._tick` writes it (the tick's start); return the ticks run and
+    :data:`~.machine_tick.OK`, :data:`~.machine_tick.FAILED` (the failing tick's row written,
+    its state after the steps left for Python) or :data:`~.machine_tick.ARENA`.
 
     Every actuator's servo runs along its waypoints (``points`` from ``point_starts``); the
     vanes of ``vanes`` replace theirs with the paper's controller. ``vanes`` is (index rows,
@@ -131,14 +131,16 @@ def run_circuit_ticks(
             extra[j, len(SIGNAL_NAMES) + 2] = measurement[2]
         for k in range(n):
             ctrl[ctrl_adrs[k]] = currents[k]
-        for i in range(N_POWERS):
-            energy[i] += readings[base + i] * period_s
-        step_plant(plant)
-        read_circuit(plant, packed, readings)
+        # The row is the tick's start, as the elbow's: the state the controller read, what
+        # it set for the tick, the energies so far; kept before a step that may fail.
         at = circuit_row(rows[tick], plant, readings, refs, currents, energy)
         for j in range(index.shape[0]):
             for i in range(VANE_TRACES):
                 rows[tick, at + VANE_TRACES * j + i] = extra[j, i]
+        for i in range(N_POWERS):
+            energy[i] += readings[base + i] * period_s
+        step_plant(plant)
+        read_circuit(plant, packed, readings)
         if not plant_ok(plant):
             return tick + 1, FAILED
     return rows.shape[0], OK

@@ -50,7 +50,7 @@ from hydromj.sim.arm_model import NominalArm, kinematics_numbers
 from hydromj.sim.arm_scene import ArmScene
 from hydromj.sim.circuit_plant import valve_current_refusal
 from hydromj.sim.joint_model import joint_reduced_model
-from hydromj.sim.machine_run import PLAIN_LOOP, MachineRun, noticed
+from hydromj.sim.machine_run import PLAIN_LOOP, MachineRun, Record, noticed
 from hydromj.sim.summary import TraceStats
 
 POSE_UNITS = {"x": "m", "z": "m", "pitch": "rad"}
@@ -455,9 +455,10 @@ class ArmRun(MachineRun):
             f"pitch {target[2]:.4g} rad) is out of the arm's reach ({why})"
         )
 
-    def _tick(self, energy: np.ndarray) -> list[float]:
-        """One controller tick: measure, the currents, the reach check, the steps, the row;
-        the compiled loop's order exactly."""
+    def _tick(self, energy: np.ndarray, record: Record | None = None) -> list[float]:
+        """One controller tick: measure, the currents, the reach check, the row (the tick's
+        start: what the controller measured and set), the steps; the compiled loop's order
+        exactly."""
         plant = self.plant
         measured = self._measured if self._measured is not None else self.measurement()
         currents, signals = self.controller.update(measured)
@@ -473,27 +474,25 @@ class ArmRun(MachineRun):
         if code != REACH_OK:
             raise self._reach_error(code, found, measured.time_s)
         plant.set_currents(currents)
-        energy += self._readings[-len(energy) :] * self.period_s
-        plant.step(self.steps_per_tick, check_each=False)
         n = len(self.arm.dofs)
         per = SIGNALS_PER_JOINT
         refs = [(signals[per * k + 1] - self.retracted[k], signals[per * k + 2]) for k in range(n)]
         row = self._row(refs, list(currents), energy)
-        after = self.measurement()  # the row's, and the next tick's start
         tail = np.empty(9 * n + 15)
         arm_row_tail(
             self.nominal.arrays,
             signals,
             currents,
-            after.q,
-            after.p1_pa,
-            after.p2_pa,
-            after.wrench,
+            measured.q,
+            measured.p1_pa,
+            measured.p2_pa,
+            measured.wrench,
             tail,
             0,
         )
-        self._measured = after
-        return row + list(tail)
+        row = self._advance(row + list(tail), energy, record)
+        self._measured = self.measurement()  # the next tick's start
+        return row
 
     def _loop(self, energy: np.ndarray):
         """The compiled arm loop (:mod:`hydromj.bridge.arm_loop`) on this run's arrays."""

@@ -90,6 +90,9 @@ def check_waypoints(name: str, values: Sequence[float]) -> np.ndarray:
     return points
 
 
+Record = Callable[[list[float]], None]
+"""Takes a tick's row as soon as it is made, before the steps that may fail."""
+
 PLAIN_LOOP = "the plain path (run.fast_path = false) ticks in Python"
 """Why a run on the plain path ticks in Python (its metadata's ``loop``: ``python: ...``)."""
 
@@ -305,7 +308,7 @@ class MachineRun:
         def describe(stats: TraceStats, wall_s: float) -> list[str]:
             return [
                 scene_line(self.scene, self.control_words(), compiled),
-                f"simulated  {stats.last['time_s']:.3f} s in {wall_s:.2f} s",
+                f"simulated  {stats.last['time_s'] + self.period_s:.3f} s in {wall_s:.2f} s",
                 *self._task_lines(stats),
                 *actuator_lines(names, kinds, stats),
                 supply_line(stats),
@@ -335,7 +338,7 @@ class MachineRun:
             done = self._compiled_ticks(recorder, energy) if self.compiled_loop else 0
             self._read()  # where the Python ticks start (all of them, or the arena's rest)
             for _ in range(done, self.ticks):
-                recorder.append(self._tick(energy))
+                self._tick(energy, recorder.append)  # each row kept before its steps
         except BaseException as exc:  # a failure or an interrupt: keep what was computed
             result = recorder.result(self.scene.name, error=str(exc) or type(exc).__name__)
             recorder.close(result)
@@ -430,21 +433,25 @@ class MachineRun:
         self.controller.reset(self.period_s)
         self.start()
 
-    def tick(self, energy: np.ndarray | None = None) -> list[float]:
-        """One tick by hand (after :meth:`reset`): the row it makes, ``energy`` (the pump's,
-        the relief's... [J], :data:`N_POWERS` of them) summing the tick's in place. On the
-        fast path the compiled loop runs it (the same row as the Python tick's)."""
+    def tick(self, energy: np.ndarray | None = None, record: Record | None = None) -> list[float]:
+        """One tick by hand (after :meth:`reset`): the row it makes (the tick's start: the
+        state it read, what it set), also handed to ``record`` before the steps, so a failing
+        one is kept; ``energy`` (the pump's, the relief's... [J], :data:`N_POWERS` of them)
+        sums the tick's in place. On the fast path the compiled loop runs it (the same row as
+        the Python tick's)."""
         energy = np.zeros(N_POWERS) if energy is None else energy
         if not self.compiled_loop:
-            return self._tick(energy)
+            return self._tick(energy, record)
         kernel, run_chunk = self._loop(energy)
         run_chunk = noticed(kernel.LOOP, run_chunk, kernel.cache_fresh)
         rows = np.empty((1, len(self.names)))
         start_s = self.plant.time_s
-        _, status = run_chunk(rows)
+        ran, status = run_chunk(rows)
         if status == kernel.ARENA:  # MuJoCo's arena past its share: the Python tick
-            return self._tick(energy)
+            return self._tick(energy, record)
         self._read()  # the readings the next tick starts from
+        if ran and record is not None:
+            record(list(rows[0]))
         if status == kernel.FAILED:
             self.plant.check(start_s + self.period_s)
             raise CallbackError(
@@ -470,9 +477,8 @@ class MachineRun:
             rows = block[: min(len(block), self.ticks - done)]
             ran, status = run_chunk(rows)
             if status == kernel.FAILED:
-                # The failing tick's row is the state after its steps: the diverged state,
-                # or MuJoCo's reset of it (t back at 0); the Python loop keeps no row of it.
-                recorder.extend(rows[: ran - 1])
+                # The failing tick's row is its start, kept as the Python loop keeps it.
+                recorder.extend(rows[:ran])
                 plant.check(start_s + (done + ran) * self.period_s)
                 raise CallbackError(
                     f"the compiled circuit loop stopped at t = {plant.time_s:.6g} s on a state "
@@ -561,11 +567,12 @@ class MachineRun:
         """A compiled loop's stop other than a failing state or a full arena (none here)."""
         raise CallbackError(f"the compiled circuit loop stopped with status {status}")
 
-    def _tick(self, energy: np.ndarray) -> list[float]:
+    def _tick(self, energy: np.ndarray, record: Record | None = None) -> list[float]:
         """One servo tick from the readings of the state it starts at (:meth:`_read` after
-        the last tick): the currents, the energy over the tick (the powers do not depend on
-        the currents), the steps, the readings after them for the row and the next tick.
-        The compiled loop's order exactly."""
+        the last tick): the currents; the row, the tick's start (handed to ``record`` before
+        the steps, which may fail); the energy over the tick (the powers do not depend on the
+        currents); the steps; the readings after them for the next tick. The compiled loop's
+        order exactly."""
         plant = self.plant
         before = self._readings
         n = len(plant.spec.branches)
@@ -578,9 +585,19 @@ class MachineRun:
             plant.time_s, plant.data, positions, rates, pressures
         )
         plant.set_currents(currents)
-        energy += before[-N_POWERS:] * self.period_s
-        plant.step(self.steps_per_tick, check_each=False)
-        return self._row(refs, currents, energy) + extra
+        row = self._row(refs, currents, energy) + extra
+        return self._advance(row, energy, record)
+
+    def _advance(self, row: list[float], energy: np.ndarray, record: Record | None) -> list[float]:
+        """The rest of a tick whose ``row`` (its start) is made: handed to ``record``, the
+        energy over the tick summed, the steps, the readings after them (the next tick's
+        start)."""
+        if record is not None:
+            record(row)
+        energy += self._readings[-N_POWERS:] * self.period_s
+        self.plant.step(self.steps_per_tick, check_each=False)
+        self._read()
+        return row
 
     def _read(self) -> np.ndarray:
         """The circuit's readings now (:func:`~hydromj.hydraulics.circuit_step.circuit_readings`,
@@ -601,8 +618,11 @@ class MachineRun:
         return self._readings
 
     def _row(self, refs, currents, energy) -> list[float]:
+        """The row of the tick's start: the state the controller read, the references and
+        currents it set for the tick, the energies so far (:func:`~hydromj.bridge.
+        machine_tick.circuit_row`'s layout)."""
         plant = self.plant
-        now = self._read()  # the state after the tick: the row's, and the next tick's start
+        now = self._readings
         forces = plant.forces_n()
         row = [plant.time_s, *plant.data.qpos]
         for k in range(len(plant.spec.branches)):

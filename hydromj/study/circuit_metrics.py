@@ -96,12 +96,14 @@ def circuit_metrics(
         "work_j": float(result["energy/work_j"][-1]),
     }
     time_s = result["time_s"]
-    window = time_s >= time_s[-1] - SWING_WINDOW_S
+    # the run's end: its last row is its last tick's start
+    end_s = time_s[-1] + float(result.metadata.get("control_period_s", 0.0))
+    window = time_s >= end_s - SWING_WINDOW_S
     swing = max(
         float(np.ptp(result[position_trace(name, kind)][window])) for name, kind, _ in actuators
     )
     row["final_swing"] = swing
-    if not result.error and time_s[-1] - SWING_WINDOW_S >= last_waypoint_s:
+    if not result.error and end_s - SWING_WINDOW_S >= last_waypoint_s:
         row["oscillating"] = bool(swing > SWING_LIMIT)
     return row
 

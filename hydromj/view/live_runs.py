@@ -99,9 +99,7 @@ class MachineLive:
         self._energy[:] = 0.0
 
     def tick(self, record: Record) -> Sequence[float]:
-        values = self.run.tick(self._energy)  # a failing step raises before a row exists
-        record(values)
-        return values
+        return self.run.tick(self._energy, record)  # the row recorded before the steps
 
     def push(self) -> Push:
         applied = self.data.xfrc_applied
