@@ -23,7 +23,6 @@ settled contact.
 
 from __future__ import annotations
 
-import cmath
 import dataclasses
 import math
 from typing import TYPE_CHECKING
@@ -38,6 +37,7 @@ from hydromj.control.impedance_controller import ImpedanceController
 from hydromj.control.reduced_model import ReducedModel
 from hydromj.control.trajectories import settled_time_s
 from hydromj.design.differences import central_differences
+from hydromj.design.poles import continuous_mode
 from hydromj.errors import InfeasibleError, ParameterError
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE
 from hydromj.hydraulics.steady_state import held_vane_state
@@ -350,9 +350,7 @@ def verdict(
     for k, z in enumerate(poles):
         if z.imag <= 1e-12 or abs(z) < 1e-9:  # one of each pair; modes faster than the tick
             continue
-        s = cmath.log(z) / period_s
-        zeta = -s.real / abs(s)
-        hz = abs(s.imag) / (2 * math.pi)
+        hz, zeta = continuous_mode(z, period_s)
         if speeds is not None:
             link, twist = (
                 abs(vectors[speeds[0], k]),

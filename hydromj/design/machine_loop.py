@@ -18,7 +18,6 @@ spool's stroke are where a large motion leaves it.
 
 from __future__ import annotations
 
-import cmath
 import dataclasses
 import math
 
@@ -26,6 +25,7 @@ import numpy as np
 
 from hydromj.design.differences import central_differences
 from hydromj.design.full_loop import DAMPING_FLOOR
+from hydromj.design.poles import least_damped
 from hydromj.errors import HydromjError, InfeasibleError, ParameterError
 from hydromj.hydraulics.circuit_layout import block_scale, state_base
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, LINE1_FLOW, PORT1_PRESSURE
@@ -221,20 +221,6 @@ def tick_jacobian(loop, x, steps, time_s, warmstart, known) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         raise InfeasibleError("the loop's tick map has a non-finite derivative at its state")
     return a
-
-
-def least_damped(poles: np.ndarray, period_s: float) -> tuple[float, float]:
-    """Frequency [Hz] and damping ratio of the least damped oscillatory pole (its
-    continuous equivalent ``s = ln z / T``); ``(0, 1)`` if none oscillates."""
-    best = (0.0, 1.0)
-    for z in poles:
-        if abs(z.imag) < 1e-9 or abs(z) == 0.0:
-            continue
-        s = cmath.log(z) / period_s
-        zeta = -s.real / abs(s)
-        if zeta < best[1]:
-            best = (abs(s.imag) / (2 * math.pi), zeta)
-    return best
 
 
 class Judged:
