@@ -6,8 +6,8 @@ rule against the plant on points it was not tuned on. Everything into docs/arm.j
 
     python scripts/arm_check.py [--json docs/arm.json] [--small]
 
-It takes about three minutes on two cores, saying on stderr which part it runs. ``--small``
-(the test's) runs every part on its first point only, each timed run once.
+It takes under a minute on two cores (40 s measured), saying on stderr which part it runs.
+``--small`` (the test's) runs every part on its first point only, each timed run once.
 """
 
 from __future__ import annotations
