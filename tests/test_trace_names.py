@@ -129,3 +129,29 @@ def test_a_file_that_holds_no_traces_is_refused_by_name(tmp_path):
     np.savez(tmp_path / "bare.npz", x=np.zeros(3))  # an .npz, not a run's
     with pytest.raises(OutputError, match=r"bare\.npz.*metadata_json"):
         read_traces(tmp_path / "bare.npz")
+
+
+def test_a_sink_of_the_users_reads_a_chunk_by_the_flat_names_too():
+    """A sink written against the flat names (``chunk["theta_rad"]``, ``"p1_pa" in chunk``,
+    ``chunk.get``) gets the traces the chunk keeps by the one vocabulary's names."""
+    seen = {}
+
+    class Flat:
+        def open(self, names, metadata):
+            seen["names"] = tuple(names)
+
+        def write(self, chunk):
+            assert "theta_rad" in chunk and "p1_pa" in chunk and "nothing_rad" not in chunk
+            assert chunk["theta_rad"] is chunk["joint/elbow/actual_rad"]
+            assert chunk.get("p2_pa") is chunk["pressure/valve/rod_pa"]
+            assert chunk.get("nothing_rad") is None
+            seen.setdefault("rows", 0)
+            seen["rows"] += len(chunk["theta_rad"])
+
+        def close(self, result):
+            pass
+
+    spec = describe("free_space").with_changes({"run.duration_s": 0.05})
+    with spec.build() as sim:
+        sim.run([Flat()])
+    assert seen["rows"] == 50 and "joint/elbow/actual_rad" in seen["names"]

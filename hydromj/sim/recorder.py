@@ -85,6 +85,14 @@ class TraceChunk(dict):
             raise KeyError(name)
         return self[stored]
 
+    def __contains__(self, name: object) -> bool:
+        if dict.__contains__(self, name):
+            return True
+        return isinstance(name, str) and dict.__contains__(self, self.aliases.get(name, ""))
+
+    def get(self, name: str, default: Any = None) -> Any:  # type: ignore[override]
+        return self[name] if name in self else default
+
 
 class Recorder:
     """Gathers rows into chunks of ``chunk_ticks``, hands each full chunk to the sinks, and
