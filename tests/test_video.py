@@ -87,16 +87,15 @@ def test_a_video_run_records_its_frames_beside_the_plots(tmp_path, capsys):
 
 
 def test_a_video_into_an_mp4_file(tmp_path, capsys):
-    """``--video FILE.mp4`` on an arm's scene: duration × fps + 1 frames in the file (a
-    circuit's rows are at its ticks' ends, so the last falls on 0.5 s), none in the
-    recording."""
+    """``--video FILE.mp4`` on an arm's scene: duration × fps frames in the file (its rows
+    are its ticks' starts, as the elbow's: the last at 0.499 s), none in the recording."""
     out, clip = tmp_path / "arm.rrd", tmp_path / "arm.mp4"
     args = ["run", "arm_reach", "--duration", "0.5", "--out", str(out)]
     assert main([*args, "--video", str(clip), "--fps", "20", "--video-size", "160x120"]) == 0
     assert str(clip) in capsys.readouterr().out
     with av.open(str(clip)) as container:
         count = sum(1 for _ in container.decode(video=0))
-    assert count == 11  # frames at 0, 0.05, ... 0.5 s
+    assert count == 10  # frames at 0, 0.05, ... 0.45 s
     assert "/video" not in read_rrd(out)
 
 
