@@ -52,12 +52,11 @@ class JointImpedance:
         check_variant(self.variant)
 
 
-IMPEDANCE_TRACES = (
-    *ImpedanceController.signal_names,
-    "contact_torque_nm",
-    "theta_rad",
-    "omega_rad_s",
-)
+FORMER_TRACES = (*ImpedanceController.signal_names, "contact_torque_nm")
+"""What a run recorded of each impedance-controlled vane under ``control/NAME/`` before the one
+vocabulary (:meth:`MachineControllers.former_names`)."""
+
+IMPEDANCE_TRACES = (*FORMER_TRACES, "theta_rad", "omega_rad_s")
 """What a run records of each impedance-controlled vane, in the one vocabulary under its
 joint's name (:data:`~hydromj.sim.machine_traces.JOINT_SIGNALS`: ``joint/JOINT/impedance_rad``,
 ``current/JOINT/feedforward_a``, ``torque/JOINT/environment_nm``, ...)."""
@@ -152,7 +151,7 @@ class MachineControllers:
         return {
             f"control/{name}/{signal}": joint_signal_trace(signal, joint.name)
             for name, joint in zip(self.names, self.joints, strict=True)
-            for signal in (*ImpedanceController.signal_names, "contact_torque_nm")
+            for signal in FORMER_TRACES
         }
 
     def update(

@@ -21,6 +21,31 @@ class Sink(Protocol):
     def close(self, result: Result) -> None: ...
 
 
+class Traces(dict):
+    """A run's traces (or a chunk of them), each by the name the run keeps it by (its keys)
+    and, on lookup, by the run's aliases too (``trace_aliases``): ``traces["theta_rad"]``,
+    ``"theta_rad" in traces`` and ``traces.get("theta_rad")`` find ``joint/elbow/actual_rad``.
+    A sink's chunks and a :class:`Result`'s traces are one."""
+
+    def __init__(self, columns: Any = (), aliases: dict[str, str] | None = None) -> None:
+        super().__init__(columns)
+        self.aliases = aliases if aliases is not None else {}
+
+    def __missing__(self, name: str) -> np.ndarray:
+        stored = self.aliases.get(name)
+        if stored is None or not dict.__contains__(self, stored):
+            raise KeyError(name)
+        return self[stored]
+
+    def __contains__(self, name: object) -> bool:
+        if dict.__contains__(self, name):
+            return True
+        return isinstance(name, str) and dict.__contains__(self, self.aliases.get(name, ""))
+
+    def get(self, name: str, default: Any = None) -> Any:  # type: ignore[override]
+        return self[name] if name in self else default
+
+
 @dataclasses.dataclass
 class Result:
     """The traces of a run, one row per controller tick, SI units (names carry the unit).
@@ -40,58 +65,30 @@ class Result:
     def completed(self) -> bool:
         return self.error is None
 
+    def __post_init__(self) -> None:
+        self.traces = Traces(self.traces, self.metadata.get("trace_aliases", {}))
+
     @property
     def aliases(self) -> dict[str, str]:
-        """The run's other names for its traces, each to the name it is kept by: the one
-        vocabulary's for the elbow's flat traces (``joint/elbow/actual_rad`` for
-        ``theta_rad``), a joint's angle for its ``qpos_k``
-        (:mod:`~hydromj.sim.machine_traces`); the metadata's ``trace_aliases``."""
-        return self.metadata.get("trace_aliases", {})
+        """The run's other names for its traces, each to the name it is kept by: the flat
+        names of the elbow's (``theta_rad`` for ``joint/elbow/actual_rad``), a joint's angle
+        for its ``qpos_k`` (:mod:`~hydromj.sim.machine_traces`); the metadata's
+        ``trace_aliases``."""
+        return self.traces.aliases
 
     def __getitem__(self, name: str) -> np.ndarray:
         """The trace ``name``, by the name it is kept by or by one of :attr:`aliases`."""
-        if name in self.traces:
-            return self.traces[name]
-        stored = self.aliases.get(name)
-        if stored is None or stored not in self.traces:
-            raise KeyError(name)
-        return self.traces[stored]
+        return self.traces[name]
 
     def get(self, name: str, default: np.ndarray | None = None) -> np.ndarray | None:
         """The trace ``name`` (or an alias of it), else ``default``."""
-        return self[name] if name in self else default
+        return self.traces.get(name, default)
 
     def __contains__(self, name: object) -> bool:
-        if not isinstance(name, str):
-            return False
-        return name in self.traces or self.aliases.get(name, "") in self.traces
+        return name in self.traces
 
     def __len__(self) -> int:
         return self.ticks
-
-
-class TraceChunk(dict):
-    """A chunk of a run's traces, each by the name the run keeps it by (its keys) and, on
-    lookup, by the run's aliases too (:attr:`Result.aliases`): a sink of the user's that
-    reads ``chunk["theta_rad"]`` gets ``joint/elbow/actual_rad``."""
-
-    def __init__(self, columns, aliases: dict[str, str]) -> None:
-        super().__init__(columns)
-        self.aliases = aliases
-
-    def __missing__(self, name: str) -> np.ndarray:
-        stored = self.aliases.get(name)
-        if stored is None or not dict.__contains__(self, stored):
-            raise KeyError(name)
-        return self[stored]
-
-    def __contains__(self, name: object) -> bool:
-        if dict.__contains__(self, name):
-            return True
-        return isinstance(name, str) and dict.__contains__(self, self.aliases.get(name, ""))
-
-    def get(self, name: str, default: Any = None) -> Any:  # type: ignore[override]
-        return self[name] if name in self else default
 
 
 class Recorder:
@@ -148,7 +145,7 @@ class Recorder:
         self._rows = 0
         if self._keep:
             self._kept.append(columns)
-        chunk = TraceChunk(zip(self.names, columns, strict=True), self._aliases)
+        chunk = Traces(zip(self.names, columns, strict=True), self._aliases)
         with held_signals():  # every sink gets the whole chunk, or none does
             for sink in self._sinks:
                 sink.write(chunk)

@@ -17,7 +17,7 @@ class RunSummary:
     share of ticks whose unsaturated current passed ``limit_a``, the peak contact torque, of
     the elbow's ``joint`` (its traces' name); ``reference`` is the flat name of θ_I or θ_d."""
 
-    def __init__(self, reference: str, limit_a: float, joint: str = "elbow") -> None:
+    def __init__(self, reference: str, limit_a: float, joint: str) -> None:
         self.reference = reference
         self.limit_a = limit_a
         self.ticks = 0

@@ -97,7 +97,7 @@ def circuit_metrics(
     }
     time_s = result["time_s"]
     # the run's end: its last row is its last tick's start
-    end_s = time_s[-1] + float(result.metadata.get("control_period_s", 0.0))
+    end_s = time_s[-1] + float(result.metadata["control_period_s"])
     window = time_s >= end_s - SWING_WINDOW_S
     swing = max(
         float(np.ptp(result[position_trace(name, kind)][window])) for name, kind, _ in actuators
