@@ -31,6 +31,7 @@ from hydromj.design.kick import (
     kick_settled,
     place,
 )
+from hydromj.design.newton import SETTLED_RESIDUAL, fixed_point, moving, scale_of
 from hydromj.design.settled import CONTACT_THRESHOLD_NM
 from hydromj.errors import HydromjError
 from hydromj.hydraulics.layout import ROTOR_SPEED
@@ -38,13 +39,8 @@ from hydromj.hydraulics.layout import ROTOR_SPEED
 if TYPE_CHECKING:  # the spec imports the simulation: no import at run time
     from hydromj.spec import RunSpec
 
-NEWTON_ITERATIONS = 12
 HOLD_S = 1.0
 """How long the PD servo holds the plant at the static rest, for a start [s]."""
-NEWTON_TOLERANCE = 1e-9
-"""Largest scaled change of the tick map at the settled state, where Newton stops."""
-SETTLED_RESIDUAL = 1e-6
-"""Largest scaled change a state may keep and still count as settled."""
 
 
 class _Tick:
@@ -140,46 +136,6 @@ def _jacobian(tick: _Tick, z: np.ndarray) -> np.ndarray:
     return central_differences(tick, z, tick.steps)
 
 
-def _moving(jacobian: np.ndarray) -> list[int]:
-    """The states the tick moves: one whose row is the identity's (the static pressure
-    law's washout held, a pole at exactly 1 that nothing excites) is left out."""
-    n = len(jacobian)
-    return [j for j in range(n) if not np.allclose(jacobian[j], np.eye(n)[j], rtol=0, atol=1e-12)]
-
-
-def _residual(tick: _Tick, z: np.ndarray, scale: np.ndarray) -> float:
-    try:
-        return float(np.max(np.abs(tick(z) - z) / scale))
-    except HydromjError:  # the step took the state where the plant cannot go
-        return np.inf
-
-
-def _newton(tick: _Tick, z: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """The settled state: a fixed point of the tick map, by Newton's method with the
-    differenced Jacobian, each step halved until the residual falls."""
-    residual = _residual(tick, z, scale)
-    for _ in range(NEWTON_ITERATIONS):
-        if residual < NEWTON_TOLERANCE:
-            break
-        jacobian = _jacobian(tick, z)
-        keep = _moving(jacobian)
-        step = np.zeros_like(z)
-        # In scaled coordinates (pressures in MPa-sized units and flows in 1e-5 m³/s alike):
-        # unscaled, the system spans 20 decades and the solve loses the step.
-        s = scale[keep]
-        system = (jacobian[np.ix_(keep, keep)] - np.eye(len(keep))) * s[None, :] / s[:, None]
-        step[keep] = s * np.linalg.lstsq(system, -(tick(z) - z)[keep] / s, rcond=None)[0]
-        for _ in range(12):
-            trial = _residual(tick, z + step, scale)
-            if trial < residual:
-                z, residual = z + step, trial
-                break
-            step = step / 2
-        else:
-            break  # no step lowers it: as settled as it gets
-    return z
-
-
 def _settled_state(tick: _Tick, spec: RunSpec, start: np.ndarray | None) -> np.ndarray | None:
     """The loop's fixed point by Newton, from ``start`` (a neighbour's, when given), else
     from the PD servo's static hold, else from the run itself; None if none converges."""
@@ -190,11 +146,11 @@ def _settled_state(tick: _Tick, spec: RunSpec, start: np.ndarray | None) -> np.n
     for begin in starts:
         try:
             z = begin()
-            scale = np.maximum(np.abs(z), tick.steps * 1e3)
-            z = _newton(tick, z, scale)
+            scale = scale_of(z, tick.steps)
+            z, left = fixed_point(tick, z, scale, lambda state: _jacobian(tick, state))
         except HydromjError:  # this start led where the plant cannot go: the next one
             continue
-        if _residual(tick, z, scale) < SETTLED_RESIDUAL:
+        if left < SETTLED_RESIDUAL:
             return z
     return None
 
@@ -229,7 +185,7 @@ def mujoco_loop_point(
             tick(z)  # the data at the settled state, the controller's output there
         except HydromjError as exc:
             return infeasible_verdict(f"the settled state cannot be differenced: {exc}"), None
-        keep = _moving(jacobian)
+        keep = np.flatnonzero(moving(jacobian)).tolist()
         meas = tick.plant.measure()
         if abs(meas.contact_torque_nm) <= CONTACT_THRESHOLD_NM:
             return infeasible_verdict("no contact at the settled state"), z

@@ -25,6 +25,7 @@ import numpy as np
 
 from hydromj.design.differences import central_differences
 from hydromj.design.full_loop import DAMPING_FLOOR
+from hydromj.design.newton import SETTLED_RESIDUAL, fixed_point, moving, scale_of
 from hydromj.design.poles import least_damped
 from hydromj.errors import HydromjError, InfeasibleError, ParameterError
 from hydromj.hydraulics.circuit_layout import block_scale, state_base
@@ -34,14 +35,6 @@ from hydromj.sim.machine_run import MachineRun
 AVERAGED_S = 0.1
 """Newton starts from the loop's state averaged over the last this of the run (the same
 state where it has settled; near the fixed point where it rings about it)."""
-NEWTON_ITERATIONS = 12
-NEWTON_TOLERANCE = 1e-9
-"""The fixed point is taken when a tick moves the scaled state by less than this."""
-NEWTON_HALVINGS = 6
-"""A Newton step that does not shrink the residual is halved up to this many times (from a
-limit cycle's average the loop's contact is far from linear: with the arm's flexible shafts,
-full steps on the pressed wall's unstable point at K_f = 8 on 3e4 N/m swung the residual
-between 4 and 11 without end)."""
 
 
 class MachineLoop:
@@ -153,64 +146,25 @@ def linearised(
     x = loop.state() if total is None else total / averaged
     steps = loop.steps()
     known = np.isfinite(x) & (steps > 0)  # the rest (flags, an unused solution) held as is
+
+    def tick(state: np.ndarray) -> np.ndarray:
+        return loop.tick(state, time_s, warmstart)
+
+    def jacobian(state: np.ndarray) -> np.ndarray:
+        return tick_jacobian(loop, state, steps, time_s, warmstart, known)
+
+    where = f"{what} finds no {held} near its state at {settle_s:g} s"
     try:
-        x, jacobian, residual = _fixed_point(loop, x, steps, time_s, warmstart, known)
+        x, residual = fixed_point(tick, x, scale_of(x, steps), jacobian, known)
+        a = jacobian(x) if residual < SETTLED_RESIDUAL else None
     except HydromjError as exc:  # Newton stepped where the plant cannot be (a pressure < 0)
-        raise InfeasibleError(
-            f"{what} finds no {held} near its state at {settle_s:g} s "
-            f"(Newton left the plant's domain: {exc})"
-        ) from None
-    if residual >= NEWTON_TOLERANCE:
-        raise InfeasibleError(
-            f"{what} finds no {held} near its state at {settle_s:g} s "
-            f"(Newton's residual {residual:.3g})"
-        )
+        raise InfeasibleError(f"{where} (Newton left the plant's domain: {exc})") from None
+    if a is None:
+        raise InfeasibleError(f"{where} (Newton's residual {residual:.3g})")
     loop.set_state(x)
     run.start()
-    keep = ~frozen(jacobian) & known
-    return LinearisedLoop(x, jacobian, keep, residual, run.period_s, time_s, warmstart)
-
-
-def frozen(a: np.ndarray) -> np.ndarray:
-    """States the tick never moves and nothing reads into (a row of the identity): a pole
-    at exactly 1 that nothing excites (the ideal supply, the unused filters)."""
-    n = len(a)
-    eye = np.eye(n)
-    return np.array([np.array_equal(a[j], eye[j]) for j in range(n)])
-
-
-def _fixed_point(loop, x, steps, time_s, warmstart, known):
-    """Newton on ``tick(x) = x`` from ``x``: the state it ends at, the tick's Jacobian at
-    that state (None where Newton did not converge) and the scaled residual there."""
-    x = x.copy()
-
-    def scaled_move(state: np.ndarray) -> np.ndarray:
-        moved = np.zeros(len(state))
-        moved[known] = (loop.tick(state, time_s, warmstart) - state)[known] / steps[known]
-        return moved
-
-    moved = scaled_move(x)
-    residual = float(np.abs(moved).max()) * 1e-6
-    for _ in range(NEWTON_ITERATIONS):
-        if residual < NEWTON_TOLERANCE:
-            break
-        jacobian = tick_jacobian(loop, x, steps, time_s, warmstart, known)
-        keep = ~frozen(jacobian) & known
-        scaled = jacobian[np.ix_(keep, keep)]
-        correction = np.zeros(len(x))
-        correction[keep] = np.linalg.solve(scaled - np.eye(keep.sum()), -moved[keep] * steps[keep])
-        share = 1.0
-        for _ in range(NEWTON_HALVINGS + 1):  # the first share that shrinks the residual
-            trial = x + share * correction
-            trial_moved = scaled_move(trial)
-            trial_residual = float(np.abs(trial_moved).max()) * 1e-6
-            if trial_residual < residual:
-                break
-            share *= 0.5
-        x, moved, residual = trial, trial_moved, trial_residual
-    if residual >= NEWTON_TOLERANCE:
-        return x, None, residual  # no fixed point: the caller refuses it
-    return x, tick_jacobian(loop, x, steps, time_s, warmstart, known), residual
+    keep = moving(a, known)
+    return LinearisedLoop(x, a, keep, residual, run.period_s, time_s, warmstart)
 
 
 def tick_jacobian(loop, x, steps, time_s, warmstart, known) -> np.ndarray:
