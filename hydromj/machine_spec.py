@@ -511,7 +511,7 @@ class MachineSpec:
         return changed
 
     def ticks_compiled(self) -> bool:
-        """Whether this run takes the compiled circuit loop, read without building it: the
+        """Whether this run takes the compiled machine loop, read without building it: the
         fast path on (an arm's too: its controller's tick is compiled with it; an impedance
         vane's too: its setpoints are built-in kinds) and no Python MuJoCo callback."""
         from hydromj.bridge.hub import python_callbacks

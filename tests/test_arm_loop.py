@@ -1,5 +1,5 @@
 """The arm's tick as one source for two paths (:mod:`hydromj.bridge.arm_tick`,
-:mod:`hydromj.bridge.arm_loop`): the compiled loop's rows are the Python loop's bit for bit
+:mod:`hydromj.bridge.machine_ticks`): the compiled loop's rows are the Python loop's bit for bit
 on every arm scene, in joint and task space, with the robust variant, up to a stop; and the
 small linear algebra written out for it (:mod:`hydromj.control.task_space`) against
 LAPACK's."""

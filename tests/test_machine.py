@@ -411,11 +411,9 @@ def test_hydromj_spec_prints_a_circuit_run_and_design_judges_its_servos(capsys):
     assert "held       at 3 s: boom -61.17 kN" in out and "full loop  smooth" in out
     assert main(["design", "boom_ground", "--stiffness", "4900"]) == 2  # the elbow's flags
     assert "the elbow's design flags" in capsys.readouterr().err
-    # a held state the rule cannot find (the servos limit-cycle): a verdict, exit 1
+    # a held state the servos leave (the plant limit-cycles about it): a verdict, exit 1
     assert main(["design", "boom_free_space", "--set", "servo.position_gain_a_per_m=2"]) == 1
-    assert "full loop  infeasible: the machine's loop finds no settled state" in (
-        capsys.readouterr().out
-    )
+    assert "full loop  unstable: spectral radius 1.02" in capsys.readouterr().out
     assert main(["design", "boom_ground", "--set", "waypoints.boom=0 0.25 3 0.17"]) == 2
     assert "waypoints of 'boom' move until 3 s, the run's end" in capsys.readouterr().err
 

@@ -1,6 +1,6 @@
 """One tick of the arm's impedance controller for N joints, in joint or task space, as
 jitable functions of flat arrays: the plain path (:class:`~hydromj.sim.arm_control.
-ArmImpedanceController`) and the compiled loop (:mod:`.arm_loop`) run these very
+ArmImpedanceController`) and the compiled loop (:mod:`.machine_ticks`) run these very
 functions, so their rows are the same bits.
 
 Each tick, for the measured joint angles and rates, chamber pressures and the environment's

@@ -2,7 +2,7 @@
 controller a circuit's run ticks (:class:`~hydromj.sim.machine_run.MachineRun`), with the
 controllers' protocol (``reset``, ``update`` to currents, the state the design rule
 differences). Its tick is the jitable :func:`~hydromj.control.waypoints.minimum_jerk` and
-:func:`~hydromj.control.waypoints.servo_current`, which the compiled circuit loop runs too."""
+:func:`~hydromj.control.waypoints.servo_current`, which the compiled machine loop runs too."""
 
 from __future__ import annotations
 

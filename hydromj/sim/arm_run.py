@@ -4,7 +4,7 @@ the circuit's plant stepped in MuJoCo, the controller fed each tick with the joi
 vanes' pressures and the wrist sensor's wrench, its nominal rigid-body model a copy of the
 scene's (perturbed if asked), a payload and the surface's contact applied to the plant only.
 
-The ticks run in a compiled loop that frees the GIL (:mod:`hydromj.bridge.arm_loop`: the
+The ticks run in a compiled loop that frees the GIL (:mod:`hydromj.bridge.machine_ticks`: the
 controller's inverse dynamics and kinematics are MuJoCo's C functions on the nominal model),
 or in Python (``fast_path=False``), the very functions in the very order, the same rows: a
 run records every trace of a circuit's run (:mod:`.machine_run`) and the controller's own,
@@ -17,7 +17,6 @@ from __future__ import annotations
 import copy
 import dataclasses
 from collections.abc import Mapping
-from functools import cache
 from typing import Any
 
 import mujoco
@@ -50,7 +49,7 @@ from hydromj.sim.arm_model import NominalArm, kinematics_numbers
 from hydromj.sim.arm_scene import ArmScene
 from hydromj.sim.circuit_plant import valve_current_refusal
 from hydromj.sim.joint_model import joint_reduced_model
-from hydromj.sim.machine_run import PLAIN_LOOP, MachineRun, Record, noticed
+from hydromj.sim.machine_run import PLAIN_LOOP, MachineRun, Record, machine_kernel, noticed
 from hydromj.sim.summary import TraceStats
 
 POSE_UNITS = {"x": "m", "z": "m", "pitch": "rad"}
@@ -90,17 +89,6 @@ def pose_trace(axis: str, which: str = "actual") -> str:
 def wrench_trace(axis: str) -> str:
     """The trace of the wrench from outside on the tool along ``axis``."""
     return f"task/force/wrench_{axis}_{FORCE_UNITS[axis]}"
-
-
-@cache
-def arm_kernel():
-    """The compiled arm loop's module (its functions compile, or load from numba's disk
-    cache, on their first call, inside the hub's notice: :func:`~.machine_run.noticed`)."""
-    from hydromj.bridge.hub import compiling
-
-    with compiling(lambda: False):
-        from hydromj.bridge import arm_loop
-    return arm_loop
 
 
 def apply_payload(model: mujoco.MjModel, body: int, payload: PayloadParams) -> None:
@@ -328,7 +316,7 @@ class ArmRun(MachineRun):
 
     def loop_refusal(self) -> str | None:
         """Why the ticks run in Python (the plain path), or None: the arm's controller runs
-        in the compiled arm loop (:mod:`hydromj.bridge.arm_loop`)."""
+        in the compiled machine loop (:mod:`hydromj.bridge.machine_ticks`)."""
         return None if self.fast_path else PLAIN_LOOP
 
     def last_setpoint(self) -> tuple[str, float]:
@@ -420,10 +408,12 @@ class ArmRun(MachineRun):
         found = np.zeros(1 + len(q))
         check = first_unreachable
         if self.fast_path:
-            kernel = arm_kernel()
+            kernel = machine_kernel()
             compiled = kernel.first_unreachable_compiled
             check = noticed(
-                compiled, compiled, lambda: kernel.cache_fresh("first_unreachable_compiled")
+                lambda: bool(compiled.signatures),
+                compiled,
+                lambda: kernel.cache_fresh("first_unreachable_compiled"),
             )
         row = check(
             self.nominal.arrays,
@@ -495,34 +485,28 @@ class ArmRun(MachineRun):
         return row
 
     def _loop(self, energy: np.ndarray):
-        """The compiled arm loop (:mod:`hydromj.bridge.arm_loop`) on this run's arrays."""
-        kernel = arm_kernel()
+        """The compiled machine loop (:mod:`hydromj.bridge.machine_ticks`) on this run's arrays,
+        the arm's controller its context (:class:`~hydromj.bridge.machine_ticks.ArmContext`)."""
+        kernel = machine_kernel()
         plant = self._loop_arguments()
         low = np.ascontiguousarray(self.retracted, dtype=float)
         high = np.ascontiguousarray(self.retracted + self.travel, dtype=float)
         self._found = np.zeros(4)  # arm_reach's finding, the time, its code
+        context = kernel.ArmContext(
+            self.nominal.arrays, self.controller.arrays, self._sensors, low, high, self._found
+        )
 
         def run_chunk(rows: np.ndarray) -> tuple[int, int]:
-            return kernel.run_arm_ticks(
-                plant,
-                self._packed,
-                self.period_s,
-                energy,
-                self.nominal.arrays,
-                self.controller.arrays,
-                self._sensors,
-                low,
-                high,
-                self._found,
-                rows,
+            return kernel.run_machine_ticks(
+                context, plant, self._packed, self.period_s, energy, rows
             )
 
-        return kernel, run_chunk
+        return kernel, self._noticed(kernel, kernel.ArmContext, run_chunk)
 
     def _loop_stopped(self, status: int) -> None:
         """The compiled loop stopped before a tick whose trajectory leaves the arm's reach or
         whose valve current is not finite: the error the Python loop raises there."""
-        kernel = arm_kernel()
+        kernel = machine_kernel()
         if status == kernel.NONFINITE:
             k = int(self._found[0])
             raise ParameterError(valve_current_refusal(self.plant.names[k], self._found[1]))

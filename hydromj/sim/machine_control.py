@@ -193,7 +193,7 @@ class MachineControllers:
 
     def vane_rows(self) -> tuple[np.ndarray, ...]:
         """The impedance-controlled vanes as the compiled loop takes them
-        (:func:`~hydromj.bridge.circuit_loop.run_circuit_ticks`' ``vanes``): index rows
+        (:class:`~hydromj.bridge.machine_ticks.ServoContext`'s ``vanes``): index rows
         (branch, hinge's qpos and dof addresses, trajectory and torque codes), parameter rows,
         reduced-model rows, state rows (copies: :meth:`set_state_rows` hands them back),
         setpoint rows (padded) and each hinge's angle at its travel's origin [rad]."""

@@ -98,25 +98,28 @@ PLAIN_LOOP = "the plain path (run.fast_path = false) ticks in Python"
 
 
 @cache
-def circuit_kernel():
-    """The compiled circuit loop's module (its loop compiles, or loads from numba's disk
-    cache, on its first call, inside the hub's notice: :func:`noticed`)."""
+def machine_kernel():
+    """The one compiled machine loop's module (:mod:`hydromj.bridge.machine_ticks`: its loop
+    compiles, or loads from numba's disk cache, for each kind of controller on its first
+    call, inside the hub's notice: :func:`noticed`)."""
     from hydromj.bridge.hub import compiling
 
     with compiling(lambda: False):
-        from hydromj.bridge import circuit_loop
-    return circuit_loop
+        from hydromj.bridge import machine_ticks
+    return machine_ticks
 
 
-def noticed(loop: Any, call: Callable[..., Any], fresh: Callable[[], bool]) -> Callable[..., Any]:
-    """``call`` (which runs the compiled ``loop``, a numba dispatcher) inside
-    :func:`~hydromj.bridge.hub.compiling` until numba has compiled or loaded the loop's code
-    in this process (``fresh``: whether its disk cache will load): the stderr notice when
-    the first call is a long compile, and an interrupt held until it ends."""
+def noticed(
+    ready: Callable[[], bool], call: Callable[..., Any], fresh: Callable[[], bool]
+) -> Callable[..., Any]:
+    """``call`` (which runs compiled code) inside :func:`~hydromj.bridge.hub.compiling`
+    until numba has compiled or loaded that code in this process (``ready``; ``fresh``:
+    whether its disk cache will load): the stderr notice when the first call is a long
+    compile, and an interrupt held until it ends."""
     from hydromj.bridge.hub import compiling
 
     def first(*args: Any) -> Any:
-        if loop.signatures:
+        if ready():
             return call(*args)
         with compiling(fresh):
             return call(*args)
@@ -443,7 +446,6 @@ class MachineRun:
         if not self.compiled_loop:
             return self._tick(energy, record)
         kernel, run_chunk = self._loop(energy)
-        run_chunk = noticed(kernel.LOOP, run_chunk, kernel.cache_fresh)
         rows = np.empty((1, len(self.names)))
         start_s = self.plant.time_s
         ran, status = run_chunk(rows)
@@ -469,7 +471,6 @@ class MachineRun:
         same rows). A failing state is named by the plant's own check, any other stop by
         :meth:`_loop_stopped`."""
         kernel, run_chunk = self._loop(energy)
-        run_chunk = noticed(kernel.LOOP, run_chunk, kernel.cache_fresh)
         plant = self.plant
         block = np.empty((recorder.chunk_ticks, len(self.names)))
         done, start_s = 0, plant.time_s
@@ -481,7 +482,7 @@ class MachineRun:
                 recorder.extend(rows[:ran])
                 plant.check(start_s + (done + ran) * self.period_s)
                 raise CallbackError(
-                    f"the compiled circuit loop stopped at t = {plant.time_s:.6g} s on a state "
+                    f"the compiled machine loop stopped at t = {plant.time_s:.6g} s on a state "
                     "the plant's check passes: please report it"
                 )
             recorder.extend(rows[:ran])
@@ -534,38 +535,39 @@ class MachineRun:
 
     def _loop(self, energy: np.ndarray):
         """The compiled loop's module and a function of a chunk's rows that runs them
-        (the ticks run and the loop's status)."""
-        kernel = circuit_kernel()
+        (the ticks run and the loop's status): every actuator's servo, the impedance
+        controller on the vanes it drives (:class:`~hydromj.bridge.machine_ticks.ServoContext`)."""
+        kernel = machine_kernel()
         plant = self._loop_arguments()
         servos = self.controller.servos
         starts = np.cumsum([0] + [len(t) for t in servos.tables]).astype(np.int64)
         points = np.ascontiguousarray(np.concatenate(servos.tables), dtype=np.float64)
-
         controllers = self.controller
 
         def run_chunk(rows: np.ndarray) -> tuple[int, int]:
             vanes = controllers.vane_rows()  # the controllers' state as it is now
+            context = kernel.ServoContext(servos.gains, servos.limits, points, starts, vanes)
             try:
-                return kernel.run_circuit_ticks(
-                    plant,
-                    servos.gains,
-                    servos.limits,
-                    points,
-                    starts,
-                    vanes,
-                    self._packed,
-                    self.period_s,
-                    energy,
-                    rows,
+                return kernel.run_machine_ticks(
+                    context, plant, self._packed, self.period_s, energy, rows
                 )
             finally:  # where the chunk left them, a failure's tick included
                 controllers.set_state_rows(vanes[3])
 
-        return kernel, run_chunk
+        return kernel, self._noticed(kernel, kernel.ServoContext, run_chunk)
+
+    @staticmethod
+    def _noticed(kernel, kind: type, run_chunk: Callable[..., Any]) -> Callable[..., Any]:
+        """``run_chunk`` inside the hub's notice until the loop is compiled for ``kind``."""
+        return noticed(
+            lambda: kernel.compiled_for(kind),
+            run_chunk,
+            lambda: kernel.cache_fresh(kind=kind),
+        )
 
     def _loop_stopped(self, status: int) -> None:
         """A compiled loop's stop other than a failing state or a full arena (none here)."""
-        raise CallbackError(f"the compiled circuit loop stopped with status {status}")
+        raise CallbackError(f"the compiled machine loop stopped with status {status}")
 
     def _tick(self, energy: np.ndarray, record: Record | None = None) -> list[float]:
         """One servo tick from the readings of the state it starts at (:meth:`_read` after
