@@ -244,65 +244,32 @@ def _print_spec(args: argparse.Namespace) -> int:
     return 0
 
 
-def _design_arm(args: argparse.Namespace, spec) -> int:
-    """``hydromj design`` of an arm's scene: the arm's whole loop linearised at the end of its
-    pressing plateau (:func:`~hydromj.design.arm.arm_loop_verdict`)."""
-    from hydromj.design.arm import arm_loop_verdict
-    from hydromj.study.arm_metrics import settled_time_s
-
-    path = _scene_path(spec)
-    # asked for K_f 16 on 1e5 N/m, it judged the scene's own and said smooth
-    _refuse_elbow_flags(
-        args,
-        "an arm's impedance and surface are set with --set (controller.task.force_gain, "
-        "controller.task.stiffness_n_m, surface.stiffness_n_m, ...: hydromj params "
-        + path.stem
-        + ")",
-    )
-    with spec.build() as run:
-        settled_s, pressing = settled_time_s(run)
-        robust = ", contact-robust" if run.controller.variant == "robust" else ""
-        title = f"scene      {path.stem}, impedance control in {run.space} space{robust}"
-        try:
-            verdict = arm_loop_verdict(run, settled_s - run.period_s)
-        except InfeasibleError as exc:  # a verdict too: no settled state (a sliding contact)
-            return _infeasible(args, path, settled_s, title, exc)
-    fx, fz, moment = verdict.wrench
-    where = (
-        f"{'contact' if pressing else 'held':10s} settled at {settled_s:g} s: F_x {fx:.2f} N, "
-        f"F_z {fz:.2f} N, M {moment:.3f} N·m from outside"
-    )
-    extra = {"space": run.space, "variant": run.controller.variant}
-    return _loop_verdict(args, path, settled_s, verdict, [title, where], extra)
-
-
 def _design_machine(args: argparse.Namespace, spec) -> int:
-    """``hydromj design`` of a circuit's scene: its servo loop linearised where the run holds
-    still, at its end (:func:`~hydromj.design.machine_loop.machine_loop_verdict`)."""
-    from hydromj.design.machine_loop import held_time_s, machine_loop_verdict
+    """``hydromj design`` of a scene with a hydraulic circuit (a circuit's, an arm's): its
+    loop linearised where it holds still, at its end or at the end of an arm's pressing
+    plateau (:func:`~hydromj.design.machine_loop.machine_loop_verdict`)."""
+    from hydromj.design.machine_loop import judged_time_s, machine_loop_verdict
 
     path = _scene_path(spec)
-    _refuse_elbow_flags(
-        args,
-        "a circuit's servos and hydraulics are set with --set (servo.position_gain_a_per_m, "
-        "supply.*, hydraulics.*: hydromj params " + path.stem + ")",
-    )
+    # asked for K_f 16 on 1e5 N/m, an arm's design judged the scene's own and said smooth
+    _refuse_elbow_flags(args, _takes(spec))
     with spec.build() as run:
-        held_s = held_time_s(run)
-        units = {b.member.name: b.actuator.kind for b in run.plant.spec.branches}
-        title = f"scene      {path.stem}, {_servos(len(units) - len(run.impedance))}"
-        if run.impedance:
-            title += f", the paper's impedance controller on {', '.join(run.impedance)}"
+        settle_s, pressing = judged_time_s(run)
+        title = f"scene      {path.stem}, {run.control_words()}"
         try:
-            verdict = machine_loop_verdict(run, held_s)
-        except InfeasibleError as exc:  # a verdict too: no held state to judge (a limit cycle)
-            return _infeasible(args, path, held_s, title, exc)
+            verdict = machine_loop_verdict(run, settle_s)
+        except InfeasibleError as exc:  # a verdict too: no held state (a sliding contact)
+            return _infeasible(args, path, settle_s, title, exc)
+        units = {b.member.name: b.actuator.kind for b in run.plant.spec.branches}
     forces = ", ".join(
         f"{name} {force / 1e3:.2f} kN" if units[name] == "cylinder" else f"{name} {force:.1f} N·m"
         for name, force in verdict.forces.items()
     )
-    where = f"held       at {held_s:g} s: {forces} (each actuator's force or torque)"
-    return _loop_verdict(args, path, held_s, verdict, [title, where])
+    lines = [title, f"{'contact' if pressing else 'held':10s} at {settle_s:g} s: {forces}"]
+    if verdict.wrench is not None:
+        fx, fz, moment = verdict.wrench
+        lines.append(f"wrench     F_x {fx:.2f} N, F_z {fz:.2f} N, M {moment:.3f} N·m from outside")
+    return _loop_verdict(args, path, settle_s, verdict, lines)
 
 
 def _refuse_elbow_flags(args: argparse.Namespace, instead: str) -> None:
@@ -319,12 +286,11 @@ def _loop_verdict(
     settled_s: float,
     verdict: Any,
     lines: list[str],
-    extra: dict[str, Any] | None = None,
 ) -> int:
     """A circuit's or an arm's design verdict (``lines`` before it), in text or JSON; exit 0
     only when the loop is smooth, as the elbow's."""
     if args.json:
-        report = {"scene": path.stem, **(extra or {}), "settled_s": settled_s}
+        report = {"scene": path.stem, "settled_s": settled_s}
         report["full_loop"] = {**dataclasses.asdict(verdict), "state": verdict.state}
         print(json.dumps(report, indent=2))
     else:
@@ -351,10 +317,6 @@ def _infeasible(
     return 1
 
 
-def _servos(count: int) -> str:
-    return f"position servos on {count} actuator{'' if count == 1 else 's'}"
-
-
 ELBOW_DESIGN_FLAGS = (
     ("--inertia", "inertia"),
     ("--damping", "damping"),
@@ -371,11 +333,7 @@ ELBOW_DESIGN_FLAGS = (
 
 
 def _design(args: argparse.Namespace) -> int:
-    from hydromj.arm_spec import ArmSpec
-
     spec = _description(args)
-    if isinstance(spec, ArmSpec):
-        return _design_arm(args, spec)
     if _is_machine(spec):
         return _design_machine(args, spec)
     from hydromj.design.full_loop import Contact

@@ -27,7 +27,8 @@ from script_help import machine, said, script_parser
 from hydromj.arm_spec import ArmSpec
 from hydromj.control.arm_controller import settled_contact_force
 from hydromj.sim.arm_run import pose_trace, wrench_trace
-from hydromj.study.arm_metrics import arm_metrics, rule_metrics
+from hydromj.study.arm_metrics import arm_metrics
+from hydromj.study.rule_columns import rule_metrics
 
 SCENES = ("arm_reach", "arm_wall_press", "arm_table_wipe", "arm_wall_taps")
 JOINTS = ("shoulder", "elbow", "wrist")

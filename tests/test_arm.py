@@ -626,15 +626,15 @@ def test_the_arms_design_rule_agrees_with_the_plant_either_side_of_its_edge():
     settles (its ripple under 1e-3 N); at K_f = 8 on 3e4 N/m unstable (a pole outside the
     unit circle, a growing mode near 50 Hz), and the plant limit-cycles, bouncing off the
     wall (its ripple over 10 N, the force back to zero each cycle)."""
-    from hydromj.design.arm import arm_loop_verdict
+    from hydromj.design.machine_loop import machine_loop_verdict
 
-    smooth = arm_loop_verdict(_press(1.0, 1e4).build(), 2.25)
+    smooth = machine_loop_verdict(_press(1.0, 1e4).build(), 2.25)
     assert smooth.state == "smooth" and smooth.spectral_radius < 1.0
     _, settled = _run("arm_wall_press", run__duration_s=2.3)
     force = _window(settled, wrench_trace("x"), 2.0, 2.25)
     assert smooth.wrench[0] == pytest.approx(force.mean(), rel=1e-6)
     assert force.std() < 1e-3
-    rough = arm_loop_verdict(_press(8.0, 3e4).build(), 2.25)
+    rough = machine_loop_verdict(_press(8.0, 3e4).build(), 2.25)
     assert rough.state == "unstable" and rough.spectral_radius > 1.0
     assert rough.damping_ratio < 0 and 40.0 < rough.frequency_hz < 60.0
     traces = _press(8.0, 3e4).build().run().traces
@@ -668,7 +668,7 @@ def test_hydromj_design_judges_an_arms_pressing_or_where_it_holds_still(capsys):
     assert "full loop  smooth" in out and "F_x -29.87 N" in out
     assert main(["design", "arm_reach"]) == 0
     out = capsys.readouterr().out
-    assert "held       settled at 3 s" in out and "full loop  smooth" in out
+    assert "held       at 3 s" in out and "full loop  smooth" in out
     assert main(["design", "arm_reach", "--set", "run.duration_s=2"]) == 2
     assert "waypoints move until" in capsys.readouterr().err
     # the wipe slides along the table under its held force: no fixed point, a verdict (exit 1)
@@ -709,7 +709,7 @@ def test_joint_space_follows_a_task_path_and_the_rule_judges_it():
     that path by inverse kinematics, as closely as the task-space run (the square to 1 mm);
     pressing the wall with the paper's joint K_f = 50 the rule calls the contact unstable and
     the plant rings, with K_f = 1 smooth and settled."""
-    from hydromj.design.arm import arm_loop_verdict
+    from hydromj.design.machine_loop import machine_loop_verdict
 
     run, traces = _run("arm_reach", controller__space="joint")
     assert run.joints_follow_task
@@ -724,7 +724,7 @@ def test_joint_space_follows_a_task_path_and_the_rule_judges_it():
                 "run.duration_s": "2.3",
             }
         )
-        assert arm_loop_verdict(spec.build(), 2.25).state == state
+        assert machine_loop_verdict(spec.build(), 2.25).state == state
         force = _window(spec.build().run().traces, wrench_trace("x"), 2.0, 2.25)
         assert (force.std() > 1.0) == (state == "unstable")
 
@@ -759,13 +759,13 @@ def test_the_contact_robust_variant_widens_where_the_arms_contact_is_smooth():
     static balance, to 0.1 % (the issue's bound is 2 %; measured 0.016 %, its contact mode
     settling slower than the paper's variant's). On 3e4 N/m, with the flexible shafts, both
     variants ring (the robust one by 2.5 N)."""
-    from hydromj.design.arm import arm_loop_verdict
+    from hydromj.design.machine_loop import machine_loop_verdict
 
-    paper = arm_loop_verdict(_press(8.0, 2e4).build(), 2.25)
+    paper = machine_loop_verdict(_press(8.0, 2e4).build(), 2.25)
     assert paper.state == "unstable"
     spec = _press(8.0, 2e4).with_changes({"controller.variant": "robust"})
     assert spec.value("controller.variant") == "robust"
-    assert arm_loop_verdict(spec.build(), 2.25).state == "smooth"
+    assert machine_loop_verdict(spec.build(), 2.25).state == "smooth"
     run = spec.build()
     force = _window(run.run().traces, wrench_trace("x"), 2.0, 2.25)
     assert force.std() < 0.01
@@ -856,7 +856,7 @@ def test_a_sweeps_rule_judges_an_arm_where_hydromj_design_does():
     """The sweep's rule columns judged an arm at a pressing plateau only (the reach: empty,
     where ``hydromj design arm_reach`` gives smooth); both now take the plateau's end, else
     where the run holds still, and leave a run whose path still moves at its end unjudged."""
-    from hydromj.study.arm_metrics import rule_metrics
+    from hydromj.study.rule_columns import rule_metrics
 
     assert rule_metrics(ArmSpec("arm_reach").build)["rule"] == "smooth"
     moving = ArmSpec("arm_reach").with_changes({"run.duration_s": "2"})

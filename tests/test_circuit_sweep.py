@@ -126,15 +126,17 @@ def test_a_sweep_over_a_folded_vanes_rotor_field_writes_its_table(tmp_path):
 def test_a_boom_sweep_sets_the_design_rule_beside_the_plant(tmp_path, capsys):
     """Each point's row holds the rule's verdict where the run holds still and whether the
     cylinders still swing over its last second: the shipped servo gain is smooth and still,
-    four times it unstable and swinging, at 2 A/m the rule finds no held state and the plant
-    swings; the sweep says the rule agrees on all three."""
+    four times it unstable and swinging, and at 2 A/m more unstable still (Newton once left
+    the supply's proof pressure there and found no held state) and swinging; the sweep says
+    the rule agrees on all three."""
     import pyarrow.parquet as pq
 
     args = ["sweep", "boom_free_space", "--duration", "6", "--out", str(tmp_path)]
     assert main([*args, "--grid", "servo.position_gain_a_per_m=0.15,0.6,2"]) == 0
     assert "2 oscillating; the design rule agrees on 3 of 3" in capsys.readouterr().out
     rows = pq.read_table(tmp_path / "results.parquet").to_pylist()
-    assert [r["rule"] for r in rows] == ["smooth", "unstable", "none"]
+    assert [r["rule"] for r in rows] == ["smooth", "unstable", "unstable"]
+    assert rows[2]["rule_damping_ratio"] < rows[1]["rule_damping_ratio"] < 0
     assert [r["oscillating"] for r in rows] == [False, True, True]
     assert rows[0]["final_swing"] < 1e-5 < 1e-3 < min(r["final_swing"] for r in rows[1:])
 

@@ -194,6 +194,9 @@ def test_design_judges_each_machine(machine, capsys):
     assert set(SHARED_VERDICT_KEYS) <= set(verdict)  # one shape for every machine
     assert verdict["state"] in ("smooth", "quiet") and verdict["stable"] is True
     assert np.isfinite(verdict["spectral_radius"]) and verdict["spectral_radius"] < 1.0
+    if machine != "elbow":  # one rule for every machine with a circuit: its held forces
+        assert all(np.isfinite(force) for force in verdict["forces"].values())
+        assert (verdict["wrench"] is None) == (machine != "arm")  # the arm's wrist sensor's
 
 
 @pytest.mark.parametrize("machine", ["boom", "arm"])

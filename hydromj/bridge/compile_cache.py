@@ -65,16 +65,13 @@ def kinematics_cache_stamp() -> str:
     return f"kinematics {mujoco.__version__} {hashlib.sha256(declarations).hexdigest()[:16]}"
 
 
-def cache_is_fresh(
-    module: str, functions: tuple[str, ...], stamp: str, signature: str | None = None
-) -> bool:
+def cache_is_fresh(module: str, functions: tuple[str, ...], stamp: str) -> bool:
     """Whether ``functions`` of the compiled module ``module`` of this package (a file name
-    in ``bridge/``) will load from numba's cache under ``stamp`` (for a signature that names
-    ``signature``, when given: the loop compiled for one kind of context)."""
+    in ``bridge/``) will load from numba's cache under ``stamp``."""
     from hydromj.hydraulics import compiled
 
     path = str(Path(__file__).with_name(module))
-    return compiled.cache_is_fresh(path, functions, stamp, signature=signature)
+    return compiled.cache_is_fresh(path, functions, stamp)
 
 
 def library_path() -> str:

@@ -20,7 +20,10 @@ the context's type when the loop compiles, never per tick):
   (:mod:`.arm_tick`: its nominal model's kinematics and inverse dynamics through MuJoCo's C
   functions), the reach check: :meth:`hydromj.sim.arm_run.ArmRun._tick`'s.
 
-So the rows are the Python loop's bits. It stops at the first tick whose state fails the
+Each kind enters by its own thin function (:func:`run_servo_ticks`, :func:`run_arm_ticks`)
+that makes its context inside the compiled code: so whether a kind's loop is compiled in this
+process, or will load from the disk cache, is asked of its own entry by name. The rows are
+the Python loop's bits. It stops at the first tick whose state fails the
 check, before a tick that would start with MuJoCo's arena fuller than its limit, or where the
 controller refuses its tick (an arm's trajectory out of reach); Python then names the
 failure, or steps on.
@@ -258,7 +261,7 @@ def _no_reading(context, work, plant, readings):
     return None
 
 
-_STAGE = {"jit_options": {"cache": CACHE}}
+_STAGE = {"inline": "always", "jit_options": {"cache": CACHE}}
 
 
 @overload(scratch, **_STAGE)
@@ -281,7 +284,7 @@ def _row_tail(context, work, row, at, currents):
     return _pick(context, _servo_tail, _arm_tail)
 
 
-@numba.njit(nogil=True, cache=CACHE)
+@jitable
 def run_machine_ticks(context, plant, packed, period_s, energy, rows):
     """Run ``len(rows)`` ticks of the controller ``context`` on ``plant``
     (:mod:`.machine_tick`'s tuple), each row as the Python loop writes it (the tick's start:
@@ -321,13 +324,29 @@ def run_machine_ticks(context, plant, packed, period_s, energy, rows):
     return rows.shape[0], OK
 
 
-LOOP = run_machine_ticks
-"""The loop's numba dispatcher (what :func:`hydromj.sim.machine_run.noticed` asks)."""
+@numba.njit(nogil=True, cache=CACHE)
+def run_servo_ticks(
+    gains, limits, points, point_starts, vanes, plant, packed, period_s, energy, rows
+):
+    """:func:`run_machine_ticks` under a :class:`ServoContext` of these."""
+    context = ServoContext(gains, limits, points, point_starts, vanes)
+    return run_machine_ticks(context, plant, packed, period_s, energy, rows)
+
+
+@numba.njit(nogil=True, cache=CACHE)
+def run_arm_ticks(nom, ctl, sensors, low, high, found, plant, packed, period_s, energy, rows):
+    """:func:`run_machine_ticks` under an :class:`ArmContext` of these."""
+    context = ArmContext(nom, ctl, sensors, low, high, found)
+    return run_machine_ticks(context, plant, packed, period_s, energy, rows)
+
+
+ENTRIES = {ServoContext: run_servo_ticks, ArmContext: run_arm_ticks}
+"""Each kind of context's entry into the one loop (numba dispatchers)."""
 
 
 def compiled_for(kind: type) -> bool:
     """Whether this process has compiled (or loaded) the loop for contexts of ``kind``."""
-    return any(kind.__name__ in str(signature[0]) for signature in LOOP.signatures)
+    return bool(ENTRIES[kind].overloads)  # a dict: cheap, where .signatures builds a list
 
 
 @numba.njit(nogil=True, cache=CACHE)
@@ -337,9 +356,6 @@ def first_unreachable_compiled(nom, targets, start, kinematics, low, high, toler
     return first_unreachable(nom, targets, start, kinematics, low, high, tolerance, found)
 
 
-def cache_fresh(function: str = "run_machine_ticks", kind: type | None = None) -> bool:
-    """Whether ``function``'s compiled code (for contexts of ``kind``) will load from
-    numba's disk cache (no compile)."""
-    return cache_is_fresh(
-        Path(__file__).name, (function,), STAMP, None if kind is None else kind.__name__
-    )
+def cache_fresh(function: str = "run_servo_ticks") -> bool:
+    """Whether ``function``'s compiled code will load from numba's disk cache (no compile)."""
+    return cache_is_fresh(Path(__file__).name, (function,), STAMP)

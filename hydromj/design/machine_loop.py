@@ -200,7 +200,8 @@ class Judged:
 
 @dataclasses.dataclass(frozen=True)
 class MachineLoopVerdict(Judged):
-    """A machine's linearised loop at its held state (its servos' or its controller's)."""
+    """A machine's linearised loop where it holds still (its servos', its impedance
+    controllers', an arm's at its settled contact)."""
 
     stable: bool
     spectral_radius: float
@@ -209,6 +210,7 @@ class MachineLoopVerdict(Judged):
     forces: dict[str, float]  # each actuator's force (a vane's torque) held [N or N·m]
     states: int  # the loop's moving states
     residual: float  # the fixed point's scaled residual
+    wrench: tuple[float, float, float] | None = None  # on the tool, from outside [N, N, N·m]
 
 
 def held_time_s(run: MachineRun) -> float:
@@ -230,18 +232,31 @@ def held_time_s(run: MachineRun) -> float:
     return end
 
 
+def judged_time_s(run: MachineRun) -> tuple[float, bool]:
+    """Where the rule judges a run [s], and whether its contact presses there: the end of
+    its pressing plateau (:meth:`~hydromj.sim.machine_run.MachineRun.pressing_plateau`: an
+    arm's held force), else its end, where it holds still (:func:`held_time_s`, which
+    refuses setpoints still moving there)."""
+    plateau = run.pressing_plateau()
+    return (plateau[1], True) if plateau is not None else (held_time_s(run), False)
+
+
 def machine_loop_verdict(run: MachineRun, settle_s: float | None = None) -> MachineLoopVerdict:
-    """The rule's verdict on ``run``'s loop held at ``settle_s`` (None: the run's end,
-    :func:`held_time_s`); :class:`InfeasibleError` when it has no fixed point there."""
-    settle_s = held_time_s(run) if settle_s is None else settle_s
-    linear = linearised(run, settle_s, "the machine's loop")
+    """The rule's verdict on ``run``'s loop held at ``settle_s`` (None: where the rule
+    judges it, :func:`judged_time_s`); :class:`InfeasibleError` when it has no fixed point
+    there (a contact that slides, servos that leave their state)."""
+    settle_s = judged_time_s(run)[0] if settle_s is None else settle_s
+    held = "settled state" if run.pressing_plateau() is None else "settled contact"
+    linear = linearised(run, settle_s, "the machine's loop", held)
     radius, frequency, damping = linear.modes()
+    wrench = run.wrench_from_outside()  # at the fixed point, as the tick starts there
     loop = MachineLoop(run)
     loop.tick(linear.state, linear.time_s, linear.warmstart)  # the forces of the held state
     names = [b.member.name for b in run.plant.spec.branches]
     forces = {name: float(f) for name, f in zip(names, run.plant.forces_n(), strict=True)}
     loop.set_state(linear.state)
     run.start()
+    moving = int(linear.keep.sum())
     return MachineLoopVerdict(
-        radius < 1.0, radius, frequency, damping, forces, int(linear.keep.sum()), linear.residual
+        radius < 1.0, radius, frequency, damping, forces, moving, linear.residual, wrench
     )

@@ -115,17 +115,13 @@ def guard_cache(module_file: str, extra: str = "", stale: str | None = None) -> 
 
 
 def cache_is_fresh(
-    module_file: str,
-    functions: tuple[str, ...],
-    extra: str = "",
-    source: str | None = None,
-    signature: str | None = None,
+    module_file: str, functions: tuple[str, ...], extra: str = "", source: str | None = None
 ) -> bool:
     """True when numba's cache for ``module_file`` (its guard's stamp) was written from the
     present sources and ``extra``, and holds, for each of ``functions`` of ``source``
-    (default ``module_file``), an index numba itself will take as current (with an entry
-    whose signature names ``signature``, when given): a start then loads and compiles
-    nothing. Reads numba's index files as numba does; anything unexpected is False."""
+    (default ``module_file``), an index numba itself will take as current: a start then
+    loads and compiles nothing. Reads numba's index files as numba does; anything
+    unexpected is False."""
     import pickle
 
     import numba
@@ -137,9 +133,7 @@ def cache_is_fresh(
         with open(index, "rb") as f:
             if pickle.load(f) != numba.__version__:
                 return False
-            stamp, overloads = pickle.loads(f.read())
-        if signature is not None and not any(signature in str(key) for key in overloads):
-            return False
+            stamp, _ = pickle.loads(f.read())
         return stamp == expected
 
     try:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import itertools
 from collections.abc import Mapping
 from typing import Any
 
@@ -292,6 +293,33 @@ class ArmRun(MachineRun):
         """The task point's desired, impedance and actual poses (:func:`task_markers`)."""
         return task_markers()
 
+    def pressing_plateau(self) -> tuple[float, float] | None:
+        """The last interval [s] over which the asked force is at its largest and held (the
+        force waypoints' last flat stretch at the peak), within the run; None if none."""
+        best = None
+        forces = self.force_waypoints.values()
+        peak = max((np.abs(w[:, 1]).max() for w in forces), default=0.0)
+        if peak <= 0.0:
+            return None
+        times = sorted({t for w in forces for t in w[:, 0]})
+        end_of_run = self.ticks * self.period_s
+        for start, end in itertools.pairwise(times):
+            mid = 0.5 * (start + end)
+            values = [np.interp(mid, w[:, 0], w[:, 1]) for w in forces]
+            at_ends = [
+                (np.interp(start, w[:, 0], w[:, 1]), np.interp(end, w[:, 0], w[:, 1]))
+                for w in forces
+            ]
+            held = all(abs(a - b) < 1e-12 for a, b in at_ends)
+            if held and max(abs(v) for v in values) >= peak * (1 - 1e-12) and end <= end_of_run:
+                best = (start, end)
+        return best
+
+    def wrench_from_outside(self) -> tuple[float, float, float]:
+        """The wrist sensor's wrench on the tool from outside now [N, N, N·m]."""
+        fx, fz, moment = (float(v) for v in self.measurement().wrench)
+        return fx, fz, moment
+
     def control_words(self) -> str:
         robust = ", contact-robust" if self.controller.variant == "robust" else ""
         return f"impedance control in {self.space} space{robust}"
@@ -411,7 +439,7 @@ class ArmRun(MachineRun):
             kernel = machine_kernel()
             compiled = kernel.first_unreachable_compiled
             check = noticed(
-                lambda: bool(compiled.signatures),
+                lambda: bool(compiled.overloads),
                 compiled,
                 lambda: kernel.cache_fresh("first_unreachable_compiled"),
             )
@@ -492,13 +520,26 @@ class ArmRun(MachineRun):
         low = np.ascontiguousarray(self.retracted, dtype=float)
         high = np.ascontiguousarray(self.retracted + self.travel, dtype=float)
         self._found = np.zeros(4)  # arm_reach's finding, the time, its code
-        context = kernel.ArmContext(
-            self.nominal.arrays, self.controller.arrays, self._sensors, low, high, self._found
+        nom, ctl, sensors, found = (
+            self.nominal.arrays,
+            self.controller.arrays,
+            self._sensors,
+            self._found,
         )
 
         def run_chunk(rows: np.ndarray) -> tuple[int, int]:
-            return kernel.run_machine_ticks(
-                context, plant, self._packed, self.period_s, energy, rows
+            return kernel.run_arm_ticks(
+                nom,
+                ctl,
+                sensors,
+                low,
+                high,
+                found,
+                plant,
+                self._packed,
+                self.period_s,
+                energy,
+                rows,
             )
 
         return kernel, self._noticed(kernel, kernel.ArmContext, run_chunk)

@@ -385,6 +385,17 @@ class MachineRun:
         ]
         return max(last, key=lambda item: item[1])
 
+    def pressing_plateau(self) -> tuple[float, float] | None:
+        """The last interval [s] over which the force the controller asks is at its largest
+        and held; None: it asks none (servos hold positions; an impedance vane's torque is
+        its joint's, not a contact's)."""
+        return None
+
+    def wrench_from_outside(self) -> tuple[float, float, float] | None:
+        """The wrench on the tool from outside now [N, N, N·m]; None: no wrist sensor reads
+        one."""
+        return None
+
     def loop_fields(self) -> list[tuple[str, float | None]]:
         """The MuJoCo data a tick reads (:mod:`hydromj.design.machine_loop`), each with the
         central difference's step in its units (None: per activation): the joints, the
@@ -546,10 +557,18 @@ class MachineRun:
 
         def run_chunk(rows: np.ndarray) -> tuple[int, int]:
             vanes = controllers.vane_rows()  # the controllers' state as it is now
-            context = kernel.ServoContext(servos.gains, servos.limits, points, starts, vanes)
             try:
-                return kernel.run_machine_ticks(
-                    context, plant, self._packed, self.period_s, energy, rows
+                return kernel.run_servo_ticks(
+                    servos.gains,
+                    servos.limits,
+                    points,
+                    starts,
+                    vanes,
+                    plant,
+                    self._packed,
+                    self.period_s,
+                    energy,
+                    rows,
                 )
             finally:  # where the chunk left them, a failure's tick included
                 controllers.set_state_rows(vanes[3])
@@ -559,10 +578,9 @@ class MachineRun:
     @staticmethod
     def _noticed(kernel, kind: type, run_chunk: Callable[..., Any]) -> Callable[..., Any]:
         """``run_chunk`` inside the hub's notice until the loop is compiled for ``kind``."""
+        entry = kernel.ENTRIES[kind].__name__
         return noticed(
-            lambda: kernel.compiled_for(kind),
-            run_chunk,
-            lambda: kernel.cache_fresh(kind=kind),
+            lambda: kernel.compiled_for(kind), run_chunk, lambda: kernel.cache_fresh(entry)
         )
 
     def _loop_stopped(self, status: int) -> None:

@@ -5,16 +5,13 @@ units; NaN where a run has nothing to say."""
 
 from __future__ import annotations
 
-import itertools
 import math
 from typing import Any
 
 import numpy as np
 
-from hydromj.errors import InfeasibleError, ParameterError
 from hydromj.sim.arm_run import ArmRun, pose_trace, wrench_trace
 from hydromj.sim.recorder import Result
-from hydromj.study.rule_columns import judged, unjudged
 
 CONTACT_N = 1.0
 """A force from outside above this [N] counts as contact."""
@@ -42,28 +39,6 @@ ARM_METRICS = {
 """Each metric's name and meaning (the columns of an arm sweep's table)."""
 
 
-def pressing_plateau(run: ArmRun) -> tuple[float, float] | None:
-    """The last interval [s] over which the asked force is at its largest and held (the
-    force waypoints' last flat stretch at the peak), within the run; None if none."""
-    best = None
-    peak = max((np.abs(w[:, 1]).max() for w in run.force_waypoints.values()), default=0.0)
-    if peak <= 0.0:
-        return None
-    times = sorted({t for w in run.force_waypoints.values() for t in w[:, 0]})
-    end_of_run = run.ticks * run.period_s
-    for start, end in itertools.pairwise(times):
-        mid = 0.5 * (start + end)
-        values = [np.interp(mid, w[:, 0], w[:, 1]) for w in run.force_waypoints.values()]
-        at_ends = [
-            (np.interp(start, w[:, 0], w[:, 1]), np.interp(end, w[:, 0], w[:, 1]))
-            for w in run.force_waypoints.values()
-        ]
-        held = all(abs(a - b) < 1e-12 for a, b in at_ends)
-        if held and max(abs(v) for v in values) >= peak * (1 - 1e-12) and end <= end_of_run:
-            best = (start, end)
-    return best
-
-
 def arm_metrics(run: ArmRun, result: Result) -> dict[str, Any]:
     """The metrics of one finished (or failed) run; the rule's fields are left for
     :func:`rule_metrics`."""
@@ -88,7 +63,7 @@ def arm_metrics(run: ArmRun, result: Result) -> dict[str, Any]:
         "peak_force_n": float(force.max()),
         "saturated_fraction": float(np.any(saturated, axis=0).mean()),
     }
-    plateau = pressing_plateau(run)
+    plateau = run.pressing_plateau()
     if plateau is not None:
         start, end = plateau
         window = force[(t >= end - (end - start) / 3) & (t < end)]
@@ -98,32 +73,3 @@ def arm_metrics(run: ArmRun, result: Result) -> dict[str, Any]:
             row["pressing_ripple_n"] = ripple
             row["oscillating"] = bool(ripple > max(RIPPLE_SHARE * window.mean(), 0.1))
     return row
-
-
-def settled_time_s(run: ArmRun) -> tuple[float, bool]:
-    """Where the rule judges an arm's run [s], and whether it presses there: the end of its
-    pressing plateau (:func:`pressing_plateau`), else where the run holds still, every path
-    behind it (:func:`~hydromj.design.machine_loop.held_time_s`, which refuses a path still
-    moving at the run's end with ParameterError)."""
-    from hydromj.design.machine_loop import held_time_s
-
-    plateau = pressing_plateau(run)
-    return (plateau[1], True) if plateau is not None else (held_time_s(run), False)
-
-
-def rule_metrics(build) -> dict[str, Any]:
-    """The design rule's verdict (:func:`~hydromj.design.arm.arm_loop_verdict`) where a fresh
-    run from ``build()`` settles (:func:`settled_time_s`); empty fields where its paths still
-    move at its end, ``rule`` "none" where the loop has no settled state there."""
-    from hydromj.design.arm import arm_loop_verdict
-
-    with build() as run:
-        try:
-            settled_s, _ = settled_time_s(run)
-        except ParameterError:  # a path still moving at the run's end: nothing held to judge
-            return unjudged()
-        try:
-            verdict = arm_loop_verdict(run, settled_s - run.period_s)
-        except InfeasibleError:
-            return unjudged() | {"rule": "none"}
-    return judged(verdict)

@@ -10,10 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from hydromj.errors import InfeasibleError, ParameterError
 from hydromj.sim.machine_traces import force_trace, position_trace
 from hydromj.sim.recorder import Result
-from hydromj.study.rule_columns import judged, unjudged
 
 CAVITATION_PA = 1e5
 """A chamber below this absolute pressure [Pa] counts as cavitating (the oil's air comes out
@@ -117,21 +115,3 @@ def machine_metrics(run, result: Result) -> dict[str, Any]:
         (b.member.name, b.actuator.kind, b.valve.rated_current_a) for b in run.plant.spec.branches
     ]
     return circuit_metrics(actuators, result, run.last_setpoint()[1])
-
-
-def rule_metrics(build) -> dict[str, Any]:
-    """The design rule's verdict (:func:`~hydromj.design.machine_loop.machine_loop_verdict`)
-    where a fresh run from ``build()`` holds still, at its end; ``rule`` "none" where the loop
-    has no held state there, empty where its waypoints still move then."""
-    from hydromj.design.machine_loop import held_time_s, machine_loop_verdict
-
-    with build() as run:
-        try:
-            held_s = held_time_s(run)
-        except ParameterError:  # its waypoints move until its end: no held state to judge
-            return unjudged()
-        try:
-            verdict = machine_loop_verdict(run, held_s)
-        except InfeasibleError:
-            return unjudged() | {"rule": "none"}
-    return judged(verdict)

@@ -24,3 +24,22 @@ def judged(verdict: Any) -> dict[str, Any]:
         "rule_frequency_hz": verdict.frequency_hz,
         "rule_damping_ratio": verdict.damping_ratio,
     }
+
+
+def rule_metrics(build) -> dict[str, Any]:
+    """The rule's columns for a fresh run from ``build()`` (a circuit's, an arm's), judged
+    where :func:`~hydromj.design.machine_loop.judged_time_s` says; ``rule`` "none" where the
+    loop has no held state there, empty where its setpoints still move at its end."""
+    from hydromj.design.machine_loop import judged_time_s, machine_loop_verdict
+    from hydromj.errors import InfeasibleError, ParameterError
+
+    with build() as run:
+        try:
+            settle_s, _ = judged_time_s(run)
+        except ParameterError:  # its setpoints move until its end: no held state to judge
+            return unjudged()
+        try:
+            verdict = machine_loop_verdict(run, settle_s)
+        except InfeasibleError:
+            return unjudged() | {"rule": "none"}
+    return judged(verdict)

@@ -29,6 +29,7 @@ from hydromj.errors import HydromjError, OutputError, ParameterError
 from hydromj.spec import RunSpec
 from hydromj.study.metrics import METRICS, run_metrics
 from hydromj.study.points import Sweep
+from hydromj.study.rule_columns import rule_metrics
 
 SCHEDULER_ADDRESS = re.compile(
     r"((tcp|tls|ws|wss)://)?[A-Za-z0-9.\-]+:\d{1,5}|(tcp|tls)://\[[0-9a-fA-F:]+\]:\d{1,5}"
@@ -78,7 +79,7 @@ def study_kind(kind: str | None) -> StudyKind:
         table, measure = module.ARM_METRICS, module.arm_metrics
     else:
         raise ParameterError(f"a study of {kind!r} runs: unknown kind")
-    judge = module.rule_metrics
+    judge = rule_metrics
     row = functools.partial(_machine_row, kind=kind, table=table, measure=measure, judge=judge)
     return StudyKind(kind, table, row)
 
