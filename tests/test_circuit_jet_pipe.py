@@ -547,3 +547,94 @@ def test_a_setpoint_of_the_users_own_runs_the_python_loop_and_says_why():
     wrist = JointImpedance(trajectory=Cycloid())
     with MachineRun(load_circuit_scene(WRIST), duration_s=0.1, impedance={"wrist": wrist}) as run:
         assert run.compiled_loop and run.loop_refusal() is None
+
+
+def _elbow_as_one_branch_circuit(folder) -> str:
+    """The shipped elbow model (``models/sarcos_elbow/elbow.xml``) declared as a circuit: an
+    ideal supply at the elbow's pressure and oil, and its actuator a jet-pipe vane of the
+    elbow's displacement, chambers and leakage, folded with the elbow's own rotor and shaft
+    (its ``hydromj:valve:rotor:*`` numbers, one vocabulary), the vane's seal friction nil
+    (the elbow's is the joint's ``frictionloss``, in both)."""
+    text = (MODELS_DIR / "sarcos_elbow" / "elbow.xml").read_text()
+    declared = '<text name="hydromj:valve" data="sarcos_elbow"/>'
+    fields = [f.name for f in dataclasses.fields(SupplyParams)]
+    supply = {name: getattr(ELBOW, name) for name in fields if hasattr(ELBOW, name)}
+    vane = {
+        "displacement_m3_per_rad": VANE.displacement_m3_per_rad,
+        "chamber_volume_m3": VANE.chamber_volume_m3,
+        "leakage_m3_per_s_pa": VANE.leakage_m3_per_s_pa,
+        "travel_rad": 3.0,  # the hinge's range, -1.5 to 1.5 rad
+        "coulomb_friction_nm": 0.0,
+        "viscous_friction_nm_s_rad": 0.0,
+    }
+    numbers = [f'<numeric name="hydromj:supply:{k}" data="{v!r}"/>' for k, v in supply.items()]
+    numbers += [f'<numeric name="hydromj:valve:vane:{k}" data="{v!r}"/>' for k, v in vane.items()]
+    circuit = "\n".join(
+        [
+            '<text name="hydromj:supply" data="supply ideal_210bar"/>',
+            '<text name="hydromj:valve" data="vane sarcos_vane sarcos_jet_pipe"/>',
+            *numbers,
+        ]
+    )
+    actuator = (
+        '<general name="supply" joint="elbow" gear="0" dyntype="user" gaintype="user" '
+        'biastype="user" actdim="1"/>\n<general name="valve" joint="elbow" dyntype="user" '
+        'gaintype="user" biastype="user" actdim="11"/>'
+    )
+    assert declared in text and 'ctrlrange="-1 1"/>' in text
+    text = text.replace(declared, circuit)
+    start = text.index('<general name="valve"')
+    end = text.index("/>", start) + 2
+    path = folder / "elbow_circuit.xml"
+    path.write_text(text[:start] + actuator + text[end:])
+    return str(path)
+
+
+def test_the_elbow_as_a_one_branch_circuit_runs_as_the_elbow_in_mujoco(tmp_path):
+    """The elbow's plant (its own actuator callback) and the same elbow declared as a
+    one-branch circuit (the circuit's callback: a jet pipe on an ideal supply, the rotor
+    folded), started from one state and driven by one current (a 2 Hz sine of 0.2 A, held
+    over each 1 ms tick) for 0.5 s: the link's angle and the chamber pressures agree to
+    1e-12 of the swing and of the supply (measured 3e-14 and 2e-14: the right-hand sides
+    agree but for the chambers' volumes, which round apart by a few ulps, and the loop is
+    stable, so rounding does not grow). The circuit measures the rotor from its travel's end,
+    the elbow from its middle. The ground for running the elbow through the circuit's code."""
+    from hydromj.sim import RunConfig, Simulation, load_scene
+    from tests.utils import OpenLoop
+
+    period_s = 1e-3
+
+    def current(t: float) -> float:
+        return 0.2 * math.sin(2 * math.pi * 2.0 * math.floor(t / period_s + 1e-9) * period_s)
+
+    config = RunConfig(duration_s=0.5)
+    with Simulation(load_scene("free_space"), OpenLoop(current), config) as sim:
+        start = (sim.data.qpos.copy(), sim.data.qvel.copy(), sim.data.act.copy())
+        timestep_s = sim.model.opt.timestep
+        elbow = sim.run()
+    circuit = load_circuit_scene(_elbow_as_one_branch_circuit(tmp_path))
+    assert circuit.model.opt.timestep == timestep_s
+    plant = CircuitPlant(circuit, timestep_s=timestep_s)
+    try:
+        d = plant.data
+        d.qpos[:], d.qvel[:] = start[0], start[1]
+        branch = circuit.circuit.branches[0].member.act_adr
+        d.act[branch : branch + len(start[2])] = start[2]
+        d.act[branch + JET_BRANCH_STATES] += 1.5  # the rotor from its travel's end
+        mujoco.mj_forward(plant.model, d)
+        steps = round(period_s / circuit.model.opt.timestep)
+        angle, pressure = [], []
+        for _ in range(len(elbow["time_s"])):
+            plant.set_currents([current(plant.time_s)])
+            for _ in range(steps):
+                plant.step()
+            angle.append(d.qpos[0])
+            pressure.append(d.act[branch + CHAMBER1_PRESSURE])
+    finally:
+        plant.close()
+    # the elbow's rows are its ticks' starts: row k + 1 is the state after tick k
+    theta = elbow["theta_rad"]
+    swing = np.ptp(theta)
+    assert swing > 0.2  # it moved: 0.23 rad
+    assert np.abs(theta[1:] - angle[:-1]).max() <= 1e-12 * swing
+    assert np.abs(elbow["p1_pa"][1:] - pressure[:-1]).max() <= 1e-12 * ELBOW.supply_pressure_pa
