@@ -22,7 +22,7 @@ the context's type when the loop compiles, never per tick):
 
 Each kind enters by its own thin function (:func:`run_servo_ticks`, :func:`run_arm_ticks`)
 that makes its context inside the compiled code: so whether a kind's loop is compiled in this
-process, or will load from the disk cache, is asked of its own entry by name. The rows are
+process, or will load from the disk cache, is asked of its own entry. The rows are
 the Python loop's bits. It stops at the first tick whose state fails the
 check, before a tick that would start with MuJoCo's arena fuller than its limit, or where the
 controller refuses its tick (an arm's trajectory out of reach); Python then names the
@@ -340,15 +340,6 @@ def run_arm_ticks(nom, ctl, sensors, low, high, found, plant, packed, period_s, 
     return run_machine_ticks(context, plant, packed, period_s, energy, rows)
 
 
-ENTRIES = {ServoContext: run_servo_ticks, ArmContext: run_arm_ticks}
-"""Each kind of context's entry into the one loop (numba dispatchers)."""
-
-
-def compiled_for(kind: type) -> bool:
-    """Whether this process has compiled (or loaded) the loop for contexts of ``kind``."""
-    return bool(ENTRIES[kind].overloads)  # a dict: cheap, where .signatures builds a list
-
-
 @numba.njit(nogil=True, cache=CACHE)
 def first_unreachable_compiled(nom, targets, start, kinematics, low, high, tolerance, found):
     """:func:`~hydromj.bridge.arm_tick.first_unreachable`, compiled (an arm run's path check
@@ -356,6 +347,6 @@ def first_unreachable_compiled(nom, targets, start, kinematics, low, high, toler
     return first_unreachable(nom, targets, start, kinematics, low, high, tolerance, found)
 
 
-def cache_fresh(function: str = "run_servo_ticks") -> bool:
+def cache_fresh(function: str) -> bool:
     """Whether ``function``'s compiled code will load from numba's disk cache (no compile)."""
     return cache_is_fresh(Path(__file__).name, (function,), STAMP)

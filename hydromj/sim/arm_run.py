@@ -438,11 +438,7 @@ class ArmRun(MachineRun):
         if self.fast_path:
             kernel = machine_kernel()
             compiled = kernel.first_unreachable_compiled
-            check = noticed(
-                lambda: bool(compiled.overloads),
-                compiled,
-                lambda: kernel.cache_fresh("first_unreachable_compiled"),
-            )
+            check = noticed(compiled, compiled, lambda: kernel.cache_fresh(compiled.__name__))
         row = check(
             self.nominal.arrays,
             targets,
@@ -542,7 +538,8 @@ class ArmRun(MachineRun):
                 rows,
             )
 
-        return kernel, self._noticed(kernel, kernel.ArmContext, run_chunk)
+        entry = kernel.run_arm_ticks
+        return kernel, noticed(entry, run_chunk, lambda: kernel.cache_fresh(entry.__name__))
 
     def _loop_stopped(self, status: int) -> None:
         """The compiled loop stopped before a tick whose trajectory leaves the arm's reach or

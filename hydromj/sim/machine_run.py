@@ -109,17 +109,16 @@ def machine_kernel():
     return machine_ticks
 
 
-def noticed(
-    ready: Callable[[], bool], call: Callable[..., Any], fresh: Callable[[], bool]
-) -> Callable[..., Any]:
-    """``call`` (which runs compiled code) inside :func:`~hydromj.bridge.hub.compiling`
-    until numba has compiled or loaded that code in this process (``ready``; ``fresh``:
-    whether its disk cache will load): the stderr notice when the first call is a long
-    compile, and an interrupt held until it ends."""
+def noticed(loop: Any, call: Callable[..., Any], fresh: Callable[[], bool]) -> Callable[..., Any]:
+    """``call`` (which runs the compiled ``loop``, a numba dispatcher) inside
+    :func:`~hydromj.bridge.hub.compiling` until numba has compiled or loaded the loop's code
+    in this process (``fresh``: whether its disk cache will load): the stderr notice when
+    the first call is a long compile, and an interrupt held until it ends. (It asks the
+    dispatcher's ``overloads``, a dict: its ``signatures`` builds a list, 14 µs a call.)"""
     from hydromj.bridge.hub import compiling
 
     def first(*args: Any) -> Any:
-        if ready():
+        if loop.overloads:
             return call(*args)
         with compiling(fresh):
             return call(*args)
@@ -573,15 +572,8 @@ class MachineRun:
             finally:  # where the chunk left them, a failure's tick included
                 controllers.set_state_rows(vanes[3])
 
-        return kernel, self._noticed(kernel, kernel.ServoContext, run_chunk)
-
-    @staticmethod
-    def _noticed(kernel, kind: type, run_chunk: Callable[..., Any]) -> Callable[..., Any]:
-        """``run_chunk`` inside the hub's notice until the loop is compiled for ``kind``."""
-        entry = kernel.ENTRIES[kind].__name__
-        return noticed(
-            lambda: kernel.compiled_for(kind), run_chunk, lambda: kernel.cache_fresh(entry)
-        )
+        entry = kernel.run_servo_ticks
+        return kernel, noticed(entry, run_chunk, lambda: kernel.cache_fresh(entry.__name__))
 
     def _loop_stopped(self, status: int) -> None:
         """A compiled loop's stop other than a failing state or a full arena (none here)."""
