@@ -88,13 +88,6 @@ def _scene_path(spec) -> Path:
     return resolve_scene(spec.scene)
 
 
-def _is_machine(spec) -> bool:
-    """Whether a description is a circuit's or an arm's (a model with a hydraulic circuit)."""
-    from hydromj.machine_spec import MachineSpec
-
-    return isinstance(spec, MachineSpec)
-
-
 # Commands -----------------------------------------------------------------------------------
 def _run(args: argparse.Namespace) -> int:
     """``hydromj run``: any machine's run, the same way: its recording (the run's own views
@@ -173,7 +166,7 @@ def _video(args: argparse.Namespace, model) -> tuple[Any, list[Any]]:
 def _view(args: argparse.Namespace) -> int:
     """``hydromj view``: the scene live in MuJoCo's viewer, the mouse pushing its bodies."""
     from hydromj.logging import RerunSink, check_writable
-    from hydromj.view import ElbowLive, LiveSession, MachineLive, ViewSettings
+    from hydromj.view import LiveSession, ViewSettings, live_run
     from hydromj.view.window import ViewerWindow, check_display
 
     settings = ViewSettings(rate=args.rate, duration_s=args.duration)
@@ -181,19 +174,11 @@ def _view(args: argparse.Namespace) -> int:
     spec = _description(bare)
     check_display()  # before the scene is built: one line, no window
     out = check_writable(Path(args.record)) if args.record else None
-    if _is_machine(spec):
-        run = spec.build()
-        live: Any = MachineLive(run)
-        scene = _scene_path(spec)
-        where = f"{scene.stem} ({scene.name}), hydraulic circuit, {run.control_words()}"
-    else:
-        run = spec.build()
-        live = ElbowLive(run)
-        label = "impedance" if spec.controller == "impedance" else "PD servo"
-        where = f"{run.scene.name} ({run.scene.path.name}), {label} control"
-    sink_options = {"plots": run.recording_views, "markers": run.markers()}
+    run = spec.build()
     close = run.close
     try:
+        live = live_run(run)
+        sink_options = {"plots": run.recording_views, "markers": run.markers()}
         sinks = [RerunSink(out, model=live.model, **sink_options)] if out is not None else []
         session: LiveSession | None = None
 
@@ -212,7 +197,7 @@ def _view(args: argparse.Namespace) -> int:
     finally:
         close()
     ended = "its duration" if report.timed_out else "the window closed"
-    print(f"scene      {where}, live")
+    print(f"scene      {live.where}, live")
     print(
         f"viewed     {report.simulated_s:.3f} s simulated in {report.wall_s:.2f} s "
         f"(asked {settings.rate:g} × real time), {report.ticks} ticks, {report.resets} resets; "
@@ -333,9 +318,16 @@ ELBOW_DESIGN_FLAGS = (
 
 
 def _design(args: argparse.Namespace) -> int:
+    """``hydromj design``: the rule the description names (:attr:`DESIGN_RULE`): the
+    elbow's (eq. 18 over a K_e range and its whole loop) or any machine's loop."""
     spec = _description(args)
-    if _is_machine(spec):
-        return _design_machine(args, spec)
+    rules = {"contact": _design_contact, "loop": _design_machine}
+    return rules[spec.DESIGN_RULE](args, spec)
+
+
+def _design_contact(args: argparse.Namespace, spec) -> int:
+    """``hydromj design`` of the elbow: eq. 18's contact over the K_e range asked, and the
+    whole loop, actuator included, at the scene's contact (:mod:`hydromj.design.report`)."""
     from hydromj.design.full_loop import Contact
     from hydromj.design.report import design_report
     from hydromj.sim.scene import environment_numbers
@@ -423,7 +415,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
         check_scheduler_address(args.scheduler)
     base = _description(args)
-    if args.pin_model and not _is_machine(base):
+    if args.pin_model:  # the elbow's alone: _description refused it for the others
         nominal = dataclasses.asdict(base.nominal_model())
         base = base.with_changes({f"model.{name}": value for name, value in nominal.items()})
     sweep = Sweep(
@@ -525,11 +517,7 @@ def _scenes(args: argparse.Namespace) -> int:
 
 
 def _params(args: argparse.Namespace) -> int:
-    from hydromj.params_table import circuit_parameter_table, parameter_table
-
-    spec = _description(args)
-    lines = circuit_parameter_table(spec) if _is_machine(spec) else parameter_table(spec)
-    for line in lines:
+    for line in _description(args).parameter_lines():
         print(line)
     return 0
 

@@ -257,6 +257,9 @@ class MachineSpec:
     FLAG_KEYS: ClassVar[dict[str, str | None]] = {}
     """The command line's own flags it takes: none (the elbow's ``--controller``,
     ``--trajectory`` and ``--pin-model`` are refused, naming what it takes)."""
+    DESIGN_RULE: ClassVar[str] = "loop"
+    """What ``hydromj design`` judges of it: its loop where it holds still
+    (:func:`hydromj.design.machine_loop.machine_loop_verdict`)."""
 
     TABLES: ClassVar[tuple[str, ...]] = (
         "run",
@@ -326,6 +329,13 @@ class MachineSpec:
     def from_json(cls, text: str, base_dir: Path | None = None) -> MachineSpec:
         """The spec :meth:`to_json` wrote."""
         return cls.from_dict(parse_json(text), base_dir)
+
+    def parameter_lines(self) -> list[str]:
+        """``hydromj params``: the supply, each actuator's cylinder or vane and its valve and
+        the controllers, with what ``--set`` names (headers start with ``#``)."""
+        from hydromj.params_table import circuit_parameter_table
+
+        return circuit_parameter_table(self)
 
     def to_toml(self) -> str:
         """TOML of :meth:`to_dict` (every value reads back exactly), each field commented

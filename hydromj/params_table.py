@@ -6,13 +6,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from hydromj.hydraulics.steady_state import no_load_flow_m3_s
 from hydromj.params import describe, field_info
 from hydromj.presets import circuit_preset
 from hydromj.sim.mechanics import link_mechanics
-from hydromj.spec import RunSpec
+
+if TYPE_CHECKING:
+    from hydromj.spec import RunSpec
 
 
 def _rows(

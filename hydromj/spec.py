@@ -314,6 +314,13 @@ class RunSpec:
         """The spec's scene, compiled and checked."""
         return load_scene(self.scene)
 
+    def parameter_lines(self) -> list[str]:
+        """``hydromj params``: every parameter of this run, its value, unit, allowed range and
+        source, and the mechanics read from the compiled scene (headers start with ``#``)."""
+        from hydromj.params_table import parameter_table
+
+        return parameter_table(self)
+
     def nominal_model(self, scene: Scene | None = None) -> ReducedModel:
         """The impedance controller's reduced model: the nominal one of this spec's plant
         (:func:`hydromj.sim.mechanics.nominal_reduced_model`), then ``model``'s changes.
@@ -521,6 +528,9 @@ class RunSpec:
     }
     """The command line's own flags it takes (``--controller``, ``--trajectory``,
     ``--pin-model``), each the key it sets (None: a sweep's, no key)."""
+    DESIGN_RULE: ClassVar[str] = "contact"
+    """What ``hydromj design`` judges of it: eq. 18's contact over a K_e range, then the
+    whole loop at the scene's contact (:func:`hydromj.design.report.design_report`)."""
 
     @classmethod
     def kind_name(cls) -> None:

@@ -144,6 +144,11 @@ class Simulation:
         """Points the recording's 3D view draws beside the model: none."""
         return {}
 
+    def control_words(self) -> str:
+        """What drives the valve, in words (the viewer's)."""
+        impedance = isinstance(self.controller, ImpedanceController)
+        return "impedance control" if impedance else "PD servo control"
+
     def report(self) -> RunReport:
         """What ``hydromj run`` says of this run: the scene, controller and path, the final
         angle, the largest tracking error (θ − θ_I, or θ − θ_d under the PD servo), the

@@ -7,7 +7,15 @@
 interface the session draws on (a test draws on its own).
 """
 
-from hydromj.view.live_runs import ElbowLive, LiveRun, MachineLive
+from hydromj.view.live_runs import ElbowLive, LiveRun, MachineLive, live_run
 from hydromj.view.session import LiveSession, Screen, ViewSettings
 
-__all__ = ["ElbowLive", "LiveRun", "LiveSession", "MachineLive", "Screen", "ViewSettings"]
+__all__ = [
+    "ElbowLive",
+    "LiveRun",
+    "LiveSession",
+    "MachineLive",
+    "Screen",
+    "ViewSettings",
+    "live_run",
+]

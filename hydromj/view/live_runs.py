@@ -32,6 +32,7 @@ class LiveRun(Protocol):
     model: mujoco.MjModel
     data: mujoco.MjData
     period_s: float  # the controller's tick [s]
+    where: str  # the scene, its file and what controls it, in words
 
     def reset(self) -> None:
         """Back to the start, ready to tick."""
@@ -49,6 +50,12 @@ class LiveRun(Protocol):
     def metadata(self) -> dict[str, Any]: ...
 
 
+def live_run(run: Simulation | MachineRun) -> LiveRun:
+    """A run behind the live interface: the elbow's simulation or a machine's run (the one
+    place the viewer tells them apart, until the elbow runs as a one-vane circuit)."""
+    return MachineLive(run) if isinstance(run, MachineRun) else ElbowLive(run)
+
+
 class ElbowLive:
     """The elbow's simulation: the push is its torque about the joint [N·m]."""
 
@@ -59,6 +66,7 @@ class ElbowLive:
         self._flat = flat_names(aliases)  # the overlay reads the paper's names
         self.model, self.data = sim.model, sim.data
         self.period_s = sim.plant.period_s
+        self.where = f"{sim.scene.name} ({sim.scene.path.name}), {sim.control_words()}"
 
     def reset(self) -> None:
         self.sim.reset()
@@ -92,6 +100,8 @@ class MachineLive:
         self.names = tuple(run.names)
         self.model, self.data = run.plant.model, run.plant.data
         self.period_s = run.period_s
+        path = run.scene.path
+        self.where = f"{path.stem} ({path.name}), hydraulic circuit, {run.control_words()}"
         self._energy = np.zeros(N_POWERS)
 
     def reset(self) -> None:
