@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
+from pathlib import Path
 
 import mujoco
 import numba
@@ -638,3 +640,60 @@ def test_the_elbow_as_a_one_branch_circuit_runs_as_the_elbow_in_mujoco(tmp_path)
     assert swing > 0.2  # it moved: 0.23 rad
     assert np.abs(theta[1:] - angle[:-1]).max() <= 1e-12 * swing
     assert np.abs(elbow["p1_pa"][1:] - pressure[:-1]).max() <= 1e-12 * ELBOW.supply_pressure_pa
+
+
+def _elbow_scene_as_circuit(folder, scene: str) -> str:
+    """A shipped elbow scene with its model declared as a one-branch circuit
+    (:func:`_elbow_as_one_branch_circuit`), its environment's own numbers dropped (the
+    circuit's vocabulary has none: the bodies and contacts are the same)."""
+    from hydromj.resources import SCENES_DIR
+
+    model = Path(_elbow_as_one_branch_circuit(folder)).name
+    text = (SCENES_DIR / f"{scene}.xml").read_text()
+    text = text.replace("../models/sarcos_elbow/elbow.xml", model)
+    text = re.sub(r'<(numeric|text) name="hydromj:environment[^>]*/>', "", text)
+    path = folder / f"{scene}.xml"
+    path.write_text(text)
+    return str(path)
+
+
+@pytest.mark.parametrize("scene", ["free_space", "torsional_wall", "damped_wall"])
+def test_the_elbow_as_a_circuit_under_the_papers_controller_runs_as_the_elbow(scene, tmp_path):
+    """The paper's impedance controller on the elbow declared as a one-branch circuit (the
+    circuit's plant, loop and controllers) and the elbow's own run, each with the shipped
+    spec's trajectory, impedance, gains and desired torque, for 2 s: the vane's controller
+    believes the elbow's nominal model field for field (its hinge's mechanics read from
+    MuJoCo, the jet pipe's flows fitted as the elbow's), both start at the jet pipe's null
+    point, and the traces agree: the angle to 1e-9 of its swing, the chamber pressures to
+    1e-9 of the supply, the current to 1e-8 A (measured: free 1.5e-12, 1.7e-12, 5e-12 A;
+    wall 4e-13, 2e-12, 6e-12 A; damped wall 6.5e-12, 1.8e-10, 1.1e-9 A, its current riding
+    the ±1 A limit: the chambers' volumes round apart by a few ulps, as open loop, where the
+    angles agree to 3e-14, and a stable loop keeps it small; the gains turn it to amperes).
+    Not on the scenes whose environments move by a driver of the elbow's plant (a swaying
+    pole, a roof that breaks: the circuit's plant has none yet), nor on the spring paddle,
+    whose run is chaotic: a 1e-13 change of the elbow's own supply pressure moves its angle
+    by 6e-3 rad."""
+    from hydromj.sim.machine_control import JointImpedance
+    from hydromj.spec import RunSpec
+
+    spec = RunSpec(scene=scene).with_changes({"run.duration_s": 2.0})
+    with spec.build() as sim:
+        c = sim.controller
+        believed = c.model
+        elbow = sim.run()
+    assert elbow.completed
+    vane = JointImpedance(c.trajectory, c.impedance, c.gains, c.contact_torque, c.variant)
+    path = _elbow_scene_as_circuit(tmp_path, scene)
+    with MachineRun(load_circuit_scene(path), duration_s=2.0, impedance={"valve": vane}) as run:
+        assert run.compiled_loop
+        assert run.controller.controllers[0].model == believed
+        circuit = run.run()
+    assert circuit.completed
+    theta = elbow["theta_rad"]
+    assert len(theta) == len(circuit["joint/elbow/actual_rad"]) == 2000
+    assert np.ptp(theta) > 0.1  # it moved: 0.12 rad to the wall, 0.30 free
+    assert np.abs(theta - circuit["joint/elbow/actual_rad"]).max() <= 1e-9 * np.ptp(theta)
+    for side, name in (("p1_pa", "cap_pa"), ("p2_pa", "rod_pa")):
+        difference = np.abs(elbow[side] - circuit[f"pressure/valve/{name}"]).max()
+        assert difference <= 1e-9 * ELBOW.supply_pressure_pa
+    assert np.abs(elbow["current_a"] - circuit["valve/valve/current_a"]).max() <= 1e-8

@@ -412,25 +412,35 @@ def virtual_display():
     """An Xvfb display with GLX (Mesa's llvmpipe renders the viewer); its name."""
     xvfb = _tool("Xvfb")
     _tool("xwd")
-    for number in range(97, 120):
-        if not os.path.exists(f"/tmp/.X11-unix/X{number}"):
-            break
-    name = f":{number}"
-    server = subprocess.Popen(
-        [xvfb, name, "-screen", "0", "1280x800x24", "+extension", "GLX", "-nolisten", "tcp"],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
+    server, name = _start_xvfb(xvfb)
     try:
-        deadline = time.monotonic() + 10.0
-        while not os.path.exists(f"/tmp/.X11-unix/X{number}"):
-            if server.poll() is not None or time.monotonic() > deadline:
-                pytest.fail(f"Xvfb {name} did not start")
-            time.sleep(0.05)
         yield name
     finally:
         server.terminate()
         server.wait(10)
+
+
+def _start_xvfb(xvfb: str) -> tuple[subprocess.Popen, str]:
+    """An Xvfb server on the first free display number from :97 and its display's name; a
+    number another test's server (another pytest worker's) took first is passed over."""
+    for number in range(97, 160):
+        if os.path.exists(f"/tmp/.X11-unix/X{number}"):
+            continue
+        name = f":{number}"
+        server = subprocess.Popen(
+            [xvfb, name, "-screen", "0", "1280x800x24", "+extension", "GLX", "-nolisten", "tcp"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        deadline = time.monotonic() + 10.0
+        while server.poll() is None and not os.path.exists(f"/tmp/.X11-unix/X{number}"):
+            if time.monotonic() > deadline:
+                server.terminate()
+                pytest.fail(f"Xvfb {name} did not start in 10 s")
+            time.sleep(0.05)
+        if server.poll() is None:
+            return server, name
+    pytest.fail("Xvfb found no free display from :97 to :159")
 
 
 def _screenshot(display: str) -> np.ndarray | None:

@@ -48,6 +48,7 @@ from hydromj.hydraulics.circuit_layout import (
 )
 from hydromj.hydraulics.jit import jitable
 from hydromj.hydraulics.layout import PORT1_PRESSURE, PORT2_PRESSURE
+from hydromj.hydraulics.steady_state import held_vane_state
 from hydromj.params import RotorParams
 
 (
@@ -163,8 +164,11 @@ class CircuitSpec:
     ) -> dict[int, np.ndarray]:
         """Each member's activation at rest [act_adr -> states]: the supply at its pressure,
         every spool (or jet) centred, both chambers (and a jet pipe's ports) at
-        ``chamber_pa`` (default: mid-way between supply and tank, what a centred valve's
-        leakage holds); a folded vane's rotor at rest where its link is, ``positions`` (each
+        ``chamber_pa``; by default where a centred valve holds them: a spool valve's
+        mid-way between supply and tank (its lands' leakage balanced), a jet pipe's at its
+        null point (its receivers' and chambers' pressures with the jet centred and the
+        actuator still, :func:`~hydromj.hydraulics.steady_state.held_vane_state`, as the
+        elbow starts); a folded vane's rotor at rest where its link is, ``positions`` (each
         branch's, along its travel [m or rad])."""
         s = self.supply
         level = 0.5 * (s.supply_pressure_pa + s.return_pressure_pa)
@@ -173,7 +177,11 @@ class CircuitSpec:
         for b, x in zip(self.branches, positions, strict=True):
             own = np.zeros(b.states)
             own[b.cap_offset : b.cap_offset + 2] = level
-            if b.valve.kind == "jet_pipe":  # its ports too
+            if b.valve.kind == "jet_pipe" and chamber_pa is None:
+                vane = b.actuator if b.actuator.kind == "vane" else None
+                null = held_vane_state(b.valve.hydraulic_params(s, vane), 0.0)
+                own[:JET_BRANCH_STATES] = null
+            elif b.valve.kind == "jet_pipe":  # its ports too
                 own[PORT1_PRESSURE] = own[PORT2_PRESSURE] = level
             if b.rotor is not None:
                 own[b.rotor_offset] = float(x)

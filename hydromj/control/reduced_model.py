@@ -36,7 +36,7 @@ class ReducedModel:
 
     inertia_kg_m2: float = param(_REQUIRED, "kg·m^2", 1e-9, 1e6, "J_t: vane and link, rigid")
     damping_nm_s_rad: float = param(_REQUIRED, "N·m·s/rad", 0.0, 1e6, "b_t: viscous")
-    gravity_torque_nm: float = param(_REQUIRED, "N·m", 0.0, 1e6, "W_t of W_t sin(theta)")
+    gravity_torque_nm: float = param(_REQUIRED, "N·m", 0.0, 1e6, "W_t of W_t sin(theta - theta_g)")
     friction_torque_nm: float = param(_REQUIRED, "N·m", 0.0, 1e6, "F_c: 0 in the paper")
     displacement_m3_per_rad: float = param(_REQUIRED, "m^3/rad", 1e-9, 1e-2, "D_v")
     total_volume_m3: float = param(_REQUIRED, "m^3", 1e-9, 1e-1, "V_t: both sides")
@@ -53,6 +53,13 @@ class ReducedModel:
     )
     sqrt_guard_fraction: float = param(
         0.05, "1", 1e-6, 1.0, "floor of the eq. 22 root argument, share of P_S - P_R"
+    )
+    gravity_angle_rad: float = param(
+        0.0,
+        "rad",
+        -math.pi,
+        math.pi,
+        "theta_g: where gravity's torque is nil, hanging (0: the paper's)",
     )
 
     def __post_init__(self) -> None:
@@ -78,13 +85,14 @@ class ReducedModel:
             self.flow_gain_m3_s_a_sqrt_pa,
             self.friction_smoothing_rad_s,
             self.sqrt_guard_fraction,
+            self.gravity_angle_rad,
         )
 
 
 # Where each parameter sits in ReducedModel.vector (and in the controller's parameter row).
 M_INERTIA, M_DAMPING, M_GRAVITY, M_FRICTION, M_DISPLACEMENT, M_COMPLIANCE = range(6)
-M_LEAKAGE, M_DROP, M_FLOW_GAIN, M_SMOOTHING, M_GUARD = range(6, 11)
-M_SIZE = 11
+M_LEAKAGE, M_DROP, M_FLOW_GAIN, M_SMOOTHING, M_GUARD, M_GRAVITY_ANGLE = range(6, 12)
+M_SIZE = 12
 
 
 # The array functions: ``r`` is ReducedModel.vector (a tuple) on the plain path and a slice
@@ -112,7 +120,7 @@ def pressure_for(r, angle_rad, velocity_rad_s, acceleration_rad_s2, torque_nm):
     return (
         r[M_INERTIA] * acceleration_rad_s2
         + r[M_DAMPING] * velocity_rad_s
-        + r[M_GRAVITY] * math.sin(angle_rad)
+        + r[M_GRAVITY] * math.sin(angle_rad - r[M_GRAVITY_ANGLE])
         + friction_torque(r, velocity_rad_s)
         - torque_nm
     ) / r[M_DISPLACEMENT]
@@ -124,7 +132,7 @@ def pressure_rate_for(r, angle_rad, velocity_rad_s, acceleration_rad_s2, jerk_ra
     return (
         r[M_INERTIA] * jerk_rad_s3
         + r[M_DAMPING] * acceleration_rad_s2
-        + r[M_GRAVITY] * math.cos(angle_rad) * velocity_rad_s
+        + r[M_GRAVITY] * math.cos(angle_rad - r[M_GRAVITY_ANGLE]) * velocity_rad_s
         + friction_torque_rate(r, velocity_rad_s, acceleration_rad_s2)
         - rate_nm_s
     ) / r[M_DISPLACEMENT]
@@ -228,7 +236,7 @@ def reduced_rhs(
         m.displacement_m3_per_rad * load_pressure_pa
         + torque_nm
         - m.damping_nm_s_rad * velocity_rad_s
-        - m.gravity_torque_nm * math.sin(angle_rad)
+        - m.gravity_torque_nm * math.sin(angle_rad - m.gravity_angle_rad)
         - m.friction_torque_nm * math.tanh(velocity_rad_s / m.friction_smoothing_rad_s)
     ) / m.inertia_kg_m2
     flow = valve_load_flow(m, current_a, load_pressure_pa)

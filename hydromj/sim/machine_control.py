@@ -4,8 +4,8 @@ ImpedanceController`, eqs. 19-23, one joint) on the vanes a run names. Each vane
 controller reads its hinge's angle and rate, its two chamber pressures and the torque the
 environment applies to the hinge (MuJoCo's constraint forces on it,
 :func:`~hydromj.sim.measure.environment_torque`), and believes its own reduced model
-(:func:`~hydromj.sim.arm_model.joint_reduced_model`: the circuit's numbers for the vane and
-its valve, the joint's inertia at the start pose)."""
+(:func:`~hydromj.sim.joint_model.hinge_reduced_model`: the circuit's numbers for the vane
+and its valve, the hinge's mechanics as MuJoCo has them at the start pose, the elbow's way)."""
 
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ from hydromj.control.trajectories import (
     Trajectory,
 )
 from hydromj.errors import ParameterError
-from hydromj.sim.joint_model import joint_reduced_model
+from hydromj.sim.joint_model import hinge_reduced_model
 from hydromj.sim.machine_traces import joint_signal_trace
 from hydromj.sim.measure import environment_torque
 
@@ -94,8 +94,6 @@ class MachineControllers:
         self.joints: list[_Joint] = []
         self.controllers: list[ImpedanceController] = []
         self.names: list[str] = []
-        mass = np.zeros((model.nv, model.nv))
-        mujoco.mj_fullM(model, data, mass)
         for name, setup in (impedance or {}).items():
             if name not in names:
                 raise ParameterError(
@@ -110,7 +108,7 @@ class MachineControllers:
                 )
             joint = int(model.actuator_trnid[branch.member.actuator_id, 0])
             dof = int(model.jnt_dofadr[joint])
-            reduced = joint_reduced_model(branch, spec.supply, float(mass[dof, dof]))
+            reduced = hinge_reduced_model(model, data, branch, spec.supply)
             gains = setup.gains
             rated = branch.valve.rated_current_a
             if gains.current_limit_a > rated:
