@@ -642,13 +642,22 @@ def test_the_elbow_as_a_one_branch_circuit_runs_as_the_elbow_in_mujoco(tmp_path)
     assert np.abs(elbow["p1_pa"][1:] - pressure[:-1]).max() <= 1e-12 * ELBOW.supply_pressure_pa
 
 
-def _elbow_scene_as_circuit(folder, scene: str) -> str:
+def _elbow_scene_as_circuit(folder, scene: str, relays: bool = True) -> str:
     """A shipped elbow scene with its model declared as a one-branch circuit
     (:func:`_elbow_as_one_branch_circuit`), its environment's own numbers dropped (the
-    circuit's vocabulary has none: the bodies and contacts are the same)."""
+    circuit's vocabulary has none: the bodies and contacts are the same). Without
+    ``relays``: the torque motor's play and the joint's ``frictionloss`` at 0, as the
+    elbow's design rule takes them out (they have no linear twin)."""
     from hydromj.resources import SCENES_DIR
 
-    model = Path(_elbow_as_one_branch_circuit(folder)).name
+    model_path = Path(_elbow_as_one_branch_circuit(folder))
+    model = model_path.name
+    if not relays:
+        text = model_path.read_text()
+        assert 'frictionloss="2.0"' in text
+        play = '<numeric name="hydromj:valve:valve:hysteresis_half_width_a" data="0.0"/>'
+        text = text.replace('frictionloss="2.0"', 'frictionloss="0"')
+        model_path.write_text(text.replace("<custom>", f"<custom>\n{play}", 1))
     text = (SCENES_DIR / f"{scene}.xml").read_text()
     text = text.replace("../models/sarcos_elbow/elbow.xml", model)
     text = re.sub(r'<(numeric|text) name="hydromj:environment[^>]*/>', "", text)

@@ -3,7 +3,8 @@
 The state of the loop at a tick is MuJoCo's (what the run reads: joint angles and rates,
 every actuator's activation, i.e. the supply, each spool and its rate, each chamber's
 pressure, a folded vane's rotor; the readings that lag the state by a step: the sensors, the
-actuators' lengths and rates) and the controller's (:meth:`~hydromj.sim.machine_run.
+actuators' lengths and rates, and the constraint forces where a vane's controller reads its
+hinge's torque from them) and the controller's (:meth:`~hydromj.sim.machine_run.
 MachineRun.controller_state`: none for the position servos, every filter for the impedance
 controller). One tick maps it to the next: the controller's update, then MuJoCo's steps
 through the hydraulic callbacks, contacts as MuJoCo's solver makes them. The rule
@@ -21,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import mujoco
 import numpy as np
 
 from hydromj.design.differences import central_differences
@@ -37,17 +39,26 @@ AVERAGED_S = 0.1
 state where it has settled; near the fixed point where it rings about it)."""
 
 
+AT_STATE_FIELDS = ("qpos", "qvel", "act")
+"""The loop's MuJoCo state where its readings are computed at the state (``at_state``)."""
+
+
 class MachineLoop:
     """The tick map of a :class:`~hydromj.sim.machine_run.MachineRun` (an arm's too) on a
     flat state: the MuJoCo fields the run names (:meth:`~hydromj.sim.machine_run.MachineRun.
-    loop_fields`), then its controller's state."""
+    loop_fields`), then its controller's state. ``at_state``: the readings (the sensors, the
+    actuators' lengths and rates, the constraint forces) computed at the state by
+    ``mj_forward``, as the elbow's rule reads them (:mod:`hydromj.design.linearise`), where
+    by default they are states of their own, a MuJoCo step behind, as the run reads them."""
 
-    def __init__(self, run: MachineRun) -> None:
+    def __init__(self, run: MachineRun, at_state: bool = False) -> None:
         self.run = run
+        self.at_state = at_state
         m = run.plant.model
-        self._parts = [
-            (name, getattr(run.plant.data, name).size, step) for name, step in run.loop_fields()
-        ]
+        fields = run.loop_fields()
+        if at_state:
+            fields = [(name, step) for name, step in fields if name in AT_STATE_FIELDS]
+        self._parts = [(name, getattr(run.plant.data, name).size, step) for name, step in fields]
         act_steps = np.full(m.na, 100.0)  # pressures [Pa]
         packed = run.plant.spec.packed()
         scale = block_scale(packed)
@@ -66,6 +77,15 @@ class MachineLoop:
                 act_steps[adr + b.rotor_offset] = 1e-7
                 act_steps[adr + b.rotor_offset + 1] = 1e-5
         self._act_steps = act_steps
+
+    def where(self, field: str) -> int:
+        """Where MuJoCo's ``field`` (``qvel``, ``act``, ...) starts in the flat state."""
+        start = 0
+        for name, size, _ in self._parts:
+            if name == field:
+                return start
+            start += size
+        raise KeyError(f"{field} is not part of the loop's state")
 
     def state(self) -> np.ndarray:
         d = self.run.plant.data
@@ -94,6 +114,8 @@ class MachineLoop:
         self.set_state(x)
         d.time = time_s
         d.qacc_warmstart[:] = warmstart
+        if self.at_state:
+            mujoco.mj_forward(self.run.plant.model, d)
         self.run.start()
         self.run.tick()
         return self.state()
@@ -125,16 +147,20 @@ class LinearisedLoop:
 
 
 def linearised(
-    run: MachineRun, settle_s: float, what: str, held: str = "settled state"
+    run: MachineRun,
+    settle_s: float,
+    what: str,
+    held: str = "settled state",
+    at_state: bool = False,
 ) -> LinearisedLoop:
     """Run ``run`` to ``settle_s`` (its setpoints held from there on), find the loop's fixed
     point by Newton from the state averaged over the run's last :data:`AVERAGED_S`, and
     linearise it there; :class:`InfeasibleError` when no fixed point is found ("``what``
-    finds no ``held`` near its state at ...")."""
+    finds no ``held`` near its state at ..."). ``at_state``: :class:`MachineLoop`'s."""
     ticks = round(settle_s / run.period_s)
     averaged = min(ticks // 2, round(AVERAGED_S / run.period_s))
     run.start()
-    loop = MachineLoop(run)
+    loop = MachineLoop(run, at_state)
     total = None
     for k in range(ticks):
         run.tick()

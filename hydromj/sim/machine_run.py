@@ -399,8 +399,9 @@ class MachineRun:
         """The MuJoCo data a tick reads (:mod:`hydromj.design.machine_loop`), each with the
         central difference's step in its units (None: per activation): the joints, the
         activations, and what lags the state by a step (the sensors; the actuators' lengths
-        and rates, which the servos read)."""
-        return [
+        and rates, which the servos read; with an impedance-controlled vane, the constraint
+        forces, whose torque on its hinge it reads as the environment's)."""
+        fields: list[tuple[str, float | None]] = [
             ("qpos", 1e-7),
             ("qvel", 1e-5),
             ("act", None),
@@ -408,6 +409,7 @@ class MachineRun:
             ("actuator_length", 1e-7),
             ("actuator_velocity", 1e-5),
         ]
+        return fields + ([("qfrc_constraint", 1e-4)] if self.impedance else [])
 
     def controller_state(self) -> np.ndarray:
         """What the controller carries between ticks, flat (its ``state_vector``)."""
