@@ -285,6 +285,12 @@ def _loop_verdict(
             f"tick, least damped mode {verdict.frequency_hz:.1f} Hz, damping ratio "
             f"{verdict.damping_ratio:.3f} ({verdict.states} states)"
         )
+        if not math.isnan(verdict.rotor_frequency_hz):
+            print(
+                f"rotors     the least damped rotor's own mode {verdict.rotor_frequency_hz:.0f} "
+                f"Hz as the tick sees it, damping ratio {verdict.rotor_damping_ratio:.3f} "
+                "(its own: left out of the floor)"
+            )
     return 0 if verdict.smooth else 1
 
 

@@ -85,8 +85,7 @@ def _elbow_rule_and_the_machines(tmp_path, at_state: bool):
     """The elbow's design rule on the paper's torsional wall, and the machine's rule on the
     same elbow declared as a one-branch circuit under the same controller (its relays out
     of the scene, as the elbow's rule takes them out): the elbow's verdict, and the machine's
-    contact and rotor modes told apart as the elbow's are (full_loop.verdict)."""
-    from hydromj.design.full_loop import verdict
+    contact and rotor modes told apart as the elbow's are (design.poles.loop_modes)."""
     from hydromj.design.linearise import mujoco_loop_verdict
     from hydromj.sim.circuit_scene import load_circuit_scene
     from hydromj.sim.machine_control import JointImpedance
@@ -102,14 +101,8 @@ def _elbow_rule_and_the_machines(tmp_path, at_state: bool):
     scene = load_circuit_scene(_elbow_scene_as_circuit(tmp_path, "torsional_wall", False))
     with MachineRun(scene, duration_s=spec.run.duration_s, impedance={"valve": vane}) as run:
         linear = linearised(run, run.ticks * run.period_s, "the loop", at_state=at_state)
-        loop, model = MachineLoop(run, at_state), run.plant.model
-        branch = run.plant.spec.branches[0]
-        hinge = model.jnt_dofadr[model.actuator_trnid[branch.member.actuator_id, 0]]
-        link = loop.where("qvel") + hinge
-        rotor = loop.where("act") + branch.member.act_adr + branch.rotor_offset + 1
-    keep = np.flatnonzero(linear.keep).tolist()
-    matrix = linear.jacobian[np.ix_(keep, keep)]
-    machine = verdict(matrix, linear.period_s, 0.0, 0.0, (keep.index(link), keep.index(rotor)))
+    assert len(linear.speeds) == 1  # the folded vane's hinge and rotor
+    machine = linear.modes()
     return elbow, machine
 
 
@@ -120,7 +113,7 @@ def test_the_machines_rule_on_the_elbow_as_a_circuit_is_the_elbows_rule(tmp_path
     frequency and damping to 1e-6 (measured 4e-10, 2e-8 and 2e-7: two central-difference
     Jacobians of one tick map at one fixed point, Newton's residuals 1e-9)."""
     elbow, machine = _elbow_rule_and_the_machines(tmp_path, at_state=True)
-    assert elbow.stable and machine.stable
+    assert elbow.stable and machine.spectral_radius < 1.0
     assert machine.spectral_radius == pytest.approx(elbow.spectral_radius, rel=1e-8)
     assert machine.frequency_hz == pytest.approx(elbow.frequency_hz, rel=1e-6)
     assert machine.damping_ratio == pytest.approx(elbow.damping_ratio, rel=1e-6)
@@ -137,7 +130,7 @@ def test_the_machines_rule_reads_the_wall_a_step_late_as_the_run_does(tmp_path):
     a quarter millisecond late (a 0.04 rad lag at 26 Hz) moves from the elbow's rule's by
     1.2 % in frequency, 4 % in damping (measured 26.09 Hz, ζ 0.324; 26.40 Hz, ζ 0.338)."""
     elbow, machine = _elbow_rule_and_the_machines(tmp_path, at_state=False)
-    assert machine.stable and machine.spectral_radius < 0.98
+    assert machine.spectral_radius < 0.98
     assert machine.frequency_hz == pytest.approx(elbow.frequency_hz, rel=0.02)
     assert machine.damping_ratio == pytest.approx(elbow.damping_ratio, rel=0.06)
     assert machine.rotor_frequency_hz == pytest.approx(elbow.rotor_frequency_hz, rel=1e-3)

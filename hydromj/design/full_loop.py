@@ -37,7 +37,7 @@ from hydromj.control.impedance_controller import ImpedanceController
 from hydromj.control.reduced_model import ReducedModel
 from hydromj.control.trajectories import settled_time_s
 from hydromj.design.differences import central_differences
-from hydromj.design.poles import continuous_mode
+from hydromj.design.poles import loop_modes
 from hydromj.errors import InfeasibleError, ParameterError
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE
 from hydromj.hydraulics.steady_state import held_vane_state
@@ -327,12 +327,6 @@ def closed_loop_matrix(
     return np.vstack([top, bottom]), float(x[THETA]), -torque
 
 
-ROTOR_SHARE = 0.9
-"""A mode is the rotor's when the shaft's twist rate carries at least this share of its
-motion, ``|ω_v − ω| / (|ω_v − ω| + |ω|)`` (the contact's modes turn rotor and link
-together: a share near 0; the rotor's swings it against a link 180 times heavier: near 1)."""
-
-
 def verdict(
     matrix: np.ndarray,
     period_s: float,
@@ -342,37 +336,21 @@ def verdict(
 ) -> LoopVerdict:
     """Stability (spectral radius) and the least damped oscillatory mode of a closed-loop
     tick matrix; ``speeds``: where the link's and a folded actuator's rotor's speeds sit in
-    its state, to tell the rotor's own mode (:data:`ROTOR_SHARE`) from the loop's."""
-    poles, vectors = np.linalg.eig(matrix)
-    radius = float(np.max(np.abs(poles)))
-    frequency, damping = 0.0, 1.0
-    rotor_frequency, rotor_damping = math.nan, math.nan
-    for k, z in enumerate(poles):
-        if z.imag <= 1e-12 or abs(z) < 1e-9:  # one of each pair; modes faster than the tick
-            continue
-        hz, zeta = continuous_mode(z, period_s)
-        if speeds is not None:
-            link, twist = (
-                abs(vectors[speeds[0], k]),
-                abs(vectors[speeds[1], k] - vectors[speeds[0], k]),
-            )
-            if twist >= ROTOR_SHARE * (twist + link):
-                if math.isnan(rotor_damping) or zeta < rotor_damping:  # the least damped
-                    rotor_frequency, rotor_damping = hz, float(zeta)
-                continue
-        if zeta < damping:
-            frequency, damping = hz, zeta
+    its state, to tell the rotor's own mode (:data:`~hydromj.design.poles.ROTOR_SHARE`) from
+    the loop's (:func:`~hydromj.design.poles.loop_modes`)."""
+    modes = loop_modes(matrix, period_s, () if speeds is None else (speeds,))
+    radius = modes.spectral_radius
     settling = math.log(50.0) * period_s / -math.log(radius) if 0 < radius < 1 else math.inf
     return LoopVerdict(
         radius < 1.0,
         radius,
-        frequency,
-        float(damping),
+        modes.frequency_hz,
+        modes.damping_ratio,
         angle_rad,
         torque_nm,
         settling_time_s=settling,
-        rotor_frequency_hz=rotor_frequency,
-        rotor_damping_ratio=rotor_damping,
+        rotor_frequency_hz=modes.rotor_frequency_hz,
+        rotor_damping_ratio=modes.rotor_damping_ratio,
     )
 
 

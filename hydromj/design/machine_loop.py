@@ -28,7 +28,7 @@ import numpy as np
 from hydromj.design.differences import central_differences
 from hydromj.design.full_loop import DAMPING_FLOOR
 from hydromj.design.newton import SETTLED_RESIDUAL, fixed_point, moving, scale_of
-from hydromj.design.poles import least_damped
+from hydromj.design.poles import LoopModes, loop_modes
 from hydromj.errors import HydromjError, InfeasibleError, ParameterError
 from hydromj.hydraulics.circuit_layout import block_scale, state_base
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, LINE1_FLOW, PORT1_PRESSURE
@@ -134,16 +134,22 @@ class LinearisedLoop:
     period_s: float
     time_s: float
     warmstart: np.ndarray
+    speeds: tuple[tuple[int, int], ...] = ()  # each folded vane's link and rotor speed
 
     def poles(self) -> np.ndarray:
         """The eigenvalues of the Jacobian over the states the tick moves."""
         return np.linalg.eigvals(self.jacobian[np.ix_(self.keep, self.keep)])
 
-    def modes(self) -> tuple[float, float, float]:
-        """The spectral radius, and the frequency [Hz] and damping ratio of the least damped
-        oscillatory pole."""
-        poles = self.poles()
-        return (float(np.abs(poles).max()), *least_damped(poles, self.period_s))
+    def modes(self) -> LoopModes:
+        """The loop's modes over the states the tick moves, a folded rotor's own told apart
+        (:func:`~hydromj.design.poles.loop_modes`, the elbow's rule's analysis)."""
+        kept = np.flatnonzero(self.keep).tolist()
+        speeds = tuple(
+            (kept.index(link), kept.index(rotor))
+            for link, rotor in self.speeds
+            if link in kept and rotor in kept
+        )
+        return loop_modes(self.jacobian[np.ix_(kept, kept)], self.period_s, speeds)
 
 
 def linearised(
@@ -190,7 +196,22 @@ def linearised(
     loop.set_state(x)
     run.start()
     keep = moving(a, known)
-    return LinearisedLoop(x, a, keep, residual, run.period_s, time_s, warmstart)
+    speeds = rotor_speeds(loop)
+    return LinearisedLoop(x, a, keep, residual, run.period_s, time_s, warmstart, speeds)
+
+
+def rotor_speeds(loop: MachineLoop) -> tuple[tuple[int, int], ...]:
+    """Where each folded vane's hinge speed and rotor speed sit in ``loop``'s flat state."""
+    model, spec = loop.run.plant.model, loop.run.plant.spec
+    qvel, act = loop.where("qvel"), loop.where("act")
+    return tuple(
+        (
+            qvel + int(model.jnt_dofadr[model.actuator_trnid[b.member.actuator_id, 0]]),
+            act + b.member.act_adr + b.rotor_offset + 1,
+        )
+        for b in spec.branches
+        if b.rotor is not None
+    )
 
 
 def tick_jacobian(loop, x, steps, time_s, warmstart, known) -> np.ndarray:
@@ -237,6 +258,11 @@ class MachineLoopVerdict(Judged):
     states: int  # the loop's moving states
     residual: float  # the fixed point's scaled residual
     wrench: tuple[float, float, float] | None = None  # on the tool, from outside [N, N, N·m]
+    # A folded vane's rotor swinging on its shaft against a link nearly still, as the tick
+    # sees it: its damping is its own (seal drag, shaft, oil), left out of the damping floor
+    # as the elbow's rule leaves it (not out of stability); nan where there is none.
+    rotor_frequency_hz: float = math.nan
+    rotor_damping_ratio: float = math.nan
 
 
 def held_time_s(run: MachineRun) -> float:
@@ -274,7 +300,7 @@ def machine_loop_verdict(run: MachineRun, settle_s: float | None = None) -> Mach
     settle_s = judged_time_s(run)[0] if settle_s is None else settle_s
     held = "settled state" if run.pressing_plateau() is None else "settled contact"
     linear = linearised(run, settle_s, "the machine's loop", held)
-    radius, frequency, damping = linear.modes()
+    modes = linear.modes()
     wrench = run.wrench_from_outside()  # at the fixed point, as the tick starts there
     loop = MachineLoop(run)
     loop.tick(linear.state, linear.time_s, linear.warmstart)  # the forces of the held state
@@ -284,5 +310,14 @@ def machine_loop_verdict(run: MachineRun, settle_s: float | None = None) -> Mach
     run.start()
     moving = int(linear.keep.sum())
     return MachineLoopVerdict(
-        radius < 1.0, radius, frequency, damping, forces, moving, linear.residual, wrench
+        modes.spectral_radius < 1.0,
+        modes.spectral_radius,
+        modes.frequency_hz,
+        modes.damping_ratio,
+        forces,
+        moving,
+        linear.residual,
+        wrench,
+        modes.rotor_frequency_hz,
+        modes.rotor_damping_ratio,
     )
