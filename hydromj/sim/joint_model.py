@@ -74,7 +74,7 @@ def hinge_reduced_model(
     torque the hinge feels turning alone, the other joints where ``data`` has them (MuJoCo's
     bias force at zero speed is a sinusoid of a hinge's own angle: two poses give it). The
     valve's and oil's numbers are :func:`joint_reduced_model`'s. For the elbow declared as a
-    circuit, the elbow's own nominal model (:mod:`tests.test_circuit_jet_pipe`)."""
+    circuit it is the elbow's own nominal model, field for field (a test holds it)."""
     joint = int(model.actuator_trnid[branch.member.actuator_id, 0])
     qpos_adr, dof = int(model.jnt_qposadr[joint]), int(model.jnt_dofadr[joint])
     still = unactuated(model)
