@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import re
 from pathlib import Path
 
 import mujoco
@@ -16,6 +15,7 @@ import pytest
 
 from hydromj.circuit_params import JetPipeValveParams, SupplyParams, VaneParams
 from hydromj.control.servo import CylinderServoParams
+from hydromj.errors import SceneError
 from hydromj.hydraulics.circuit import (
     N_POWERS,
     POWER_PISTONS,
@@ -644,8 +644,7 @@ def test_the_elbow_as_a_one_branch_circuit_runs_as_the_elbow_in_mujoco(tmp_path)
 
 def _elbow_scene_as_circuit(folder, scene: str, relays: bool = True) -> str:
     """A shipped elbow scene with its model declared as a one-branch circuit
-    (:func:`_elbow_as_one_branch_circuit`), its environment's own numbers dropped (the
-    circuit's vocabulary has none: the bodies and contacts are the same). Without
+    (:func:`_elbow_as_one_branch_circuit`), its environment as the scene declares it. Without
     ``relays``: the torque motor's play and the joint's ``frictionloss`` at 0, as the
     elbow's design rule takes them out (they have no linear twin)."""
     from hydromj.resources import SCENES_DIR
@@ -660,7 +659,6 @@ def _elbow_scene_as_circuit(folder, scene: str, relays: bool = True) -> str:
         model_path.write_text(text.replace("<custom>", f"<custom>\n{play}", 1))
     text = (SCENES_DIR / f"{scene}.xml").read_text()
     text = text.replace("../models/sarcos_elbow/elbow.xml", model)
-    text = re.sub(r'<(numeric|text) name="hydromj:environment[^>]*/>', "", text)
     path = folder / f"{scene}.xml"
     path.write_text(text)
     return str(path)
@@ -706,3 +704,35 @@ def test_the_elbow_as_a_circuit_under_the_papers_controller_runs_as_the_elbow(sc
         difference = np.abs(elbow[side] - circuit[f"pressure/valve/{name}"]).max()
         assert difference <= 1e-9 * ELBOW.supply_pressure_pa
     assert np.abs(elbow["current_a"] - circuit["valve/valve/current_a"]).max() <= 1e-8
+
+
+@pytest.mark.parametrize("scene", ["free_space", "torsional_wall", "damped_wall", "spring_paddle"])
+def test_an_elbow_scene_declared_as_a_circuit_keeps_its_environment(scene, tmp_path):
+    """A circuit's scene reads the environment it was written from as the elbow's does (one
+    vocabulary): the same environment as the shipped scene's, checked against what its
+    numbers build."""
+    from hydromj.sim import load_scene
+
+    circuit = load_circuit_scene(_elbow_scene_as_circuit(tmp_path, scene))
+    assert circuit.environment is not None
+    assert circuit.environment == load_scene(scene).environment
+
+
+def test_a_circuit_scene_is_what_its_environments_numbers_build(tmp_path):
+    """An edit of an environment's number alone (the wall's stiffness, its contact left as
+    it was) is refused in a circuit's scene as in the elbow's, naming what to do."""
+    path = Path(_elbow_scene_as_circuit(tmp_path, "torsional_wall"))
+    text = path.read_text()
+    declared = 'name="hydromj:environment:stiffness_nm_rad" data="112.98482902761668"'
+    assert declared in text
+    path.write_text(text.replace(declared, declared.replace("112.98482902761668", "300")))
+    with pytest.raises(SceneError, match="is not what those numbers build"):
+        load_circuit_scene(path)
+
+
+@pytest.mark.parametrize("scene", ["swaying_pole", "brittle_roof"])
+def test_an_environment_moved_by_a_driver_is_refused_in_a_circuit(scene, tmp_path):
+    """A swaying pole's motion and a roof's break are the elbow's plant's drivers; a
+    circuit's plant runs none yet, so such a scene is refused by name, not run still."""
+    with pytest.raises(SceneError, match="moves by a driver of the elbow's plant"):
+        load_circuit_scene(_elbow_scene_as_circuit(tmp_path, scene))

@@ -40,13 +40,17 @@ def check_custom_names(model: mujoco.MjModel, claims: Sequence[str], scene: str)
                 )
 
 
+ENVIRONMENT_CLAIMS = ("hydromj:environment", "hydromj:environment:[^:]+")
+"""The names of the environment a scene was written from (its kind and its numbers), any
+scene's: the elbow's, a circuit's, an arm's."""
+
+
 def elbow_claims(actuator_name: str) -> list[str]:
     """The ``<custom>`` names an elbow scene's loader reads (:func:`check_custom_names`)."""
     name = re.escape(actuator_name)
     return [
         "hydromj:description",
-        "hydromj:environment",
-        "hydromj:environment:[^:]+",
+        *ENVIRONMENT_CLAIMS,
         f"hydromj:{name}",
         f"hydromj:{name}:[^:]+",
         f"hydromj:{name}:rotor:[^:]+",

@@ -47,6 +47,9 @@ from hydromj.bridge.circuit_blocks import (
     CircuitSpec,
 )
 from hydromj.circuit_params import CylinderParams, SupplyParams, VaneParams
+from hydromj.environments.base import Environment
+from hydromj.environments.builder import check_environment
+from hydromj.environments.registry import declared_environment
 from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics.circuit_layout import ROTOR_STATES, valve_states
 from hydromj.hydraulics.step_limits import FRICTION_STEP_LIMIT, shaft_step_problem
@@ -59,7 +62,7 @@ from hydromj.model.mjcf import (
     include_tree,
     start_pose,
 )
-from hydromj.model.vocabulary import check_custom_names, circuit_claims
+from hydromj.model.vocabulary import ENVIRONMENT_CLAIMS, check_custom_names, circuit_claims
 from hydromj.params import RotorParams, field_names, is_flag, replace_checked
 from hydromj.presets import circuit_preset, valve_class
 from hydromj.sim.scene import (
@@ -85,6 +88,7 @@ class CircuitScene:
     model: mujoco.MjModel
     circuit: CircuitSpec
     timestep_declared: bool
+    environment: Environment | None = None  # what it was built from (None: hand-made)
 
 
 def load_circuit_scene(name_or_path: str | Path) -> CircuitScene:
@@ -101,8 +105,17 @@ def load_circuit_scene(name_or_path: str | Path) -> CircuitScene:
 
     arm = declares_arm(model)
     claims = circuit_claims(circuit, servos=not arm) + (arm_claims(model, circuit) if arm else [])
-    check_custom_names(model, claims, path.name)
-    return CircuitScene(path.stem, path, model, circuit, declared)
+    check_custom_names(model, claims + list(ENVIRONMENT_CLAIMS), path.name)
+    environment = declared_environment(model, path.name)
+    if environment is not None:  # a scene written from an environment's numbers is them
+        if environment.driver(model) is not None:
+            raise SceneError(
+                f"scene {path.name}: its {environment.kind} moves by a driver of the elbow's "
+                "plant, which a circuit's plant does not run yet (on the elbow's own model "
+                "it runs)"
+            )
+        check_environment(path, environment)
+    return CircuitScene(path.stem, path, model, circuit, declared, environment)
 
 
 def _member(model: mujoco.MjModel, i: int) -> CircuitMember:
