@@ -81,11 +81,12 @@ def test_the_servo_rule_reads_the_run_not_the_loop_it_took():
     assert verdicts[0] == verdicts[1]
 
 
-def _elbow_rule_and_the_machines(tmp_path, at_state: bool):
+def _elbow_rule_and_the_machines(tmp_path, at_state: bool, relays: bool = False):
     """The elbow's design rule on the paper's torsional wall, and the machine's rule on the
-    same elbow declared as a one-branch circuit under the same controller (its relays out
-    of the scene, as the elbow's rule takes them out): the elbow's verdict, and the machine's
-    contact and rotor modes told apart as the elbow's are (design.poles.loop_modes)."""
+    same elbow declared as a one-branch circuit under the same controller (its relays, the
+    torque motor's play and the joint's frictionloss, out of the scene unless ``relays``: the
+    elbow's rule takes them out of its plant and of the valve its controller is fitted to):
+    the elbow's verdict, and the machine's modes (design.poles.loop_modes)."""
     from hydromj.design.linearise import mujoco_loop_verdict
     from hydromj.sim.circuit_scene import load_circuit_scene
     from hydromj.sim.machine_control import JointImpedance
@@ -98,7 +99,7 @@ def _elbow_rule_and_the_machines(tmp_path, at_state: bool):
     with spec.build() as sim:
         c = sim.controller
     vane = JointImpedance(c.trajectory, c.impedance, c.gains, c.contact_torque, c.variant)
-    scene = load_circuit_scene(_elbow_scene_as_circuit(tmp_path, "torsional_wall", False))
+    scene = load_circuit_scene(_elbow_scene_as_circuit(tmp_path, "torsional_wall", relays))
     with MachineRun(scene, duration_s=spec.run.duration_s, impedance={"valve": vane}) as run:
         linear = linearised(run, run.ticks * run.period_s, "the loop", at_state=at_state)
     assert len(linear.speeds) == 1  # the folded vane's hinge and rotor
@@ -134,3 +135,22 @@ def test_the_machines_rule_reads_the_wall_a_step_late_as_the_run_does(tmp_path):
     assert machine.frequency_hz == pytest.approx(elbow.frequency_hz, rel=0.02)
     assert machine.damping_ratio == pytest.approx(elbow.damping_ratio, rel=0.06)
     assert machine.rotor_frequency_hz == pytest.approx(elbow.rotor_frequency_hz, rel=1e-3)
+
+
+def test_the_machines_rule_sets_the_relays_aside_itself(tmp_path):
+    """The elbow as a circuit with its relays in the scene (the torque motor's play, 2 N·m
+    of joint friction): the rule takes them out of its copy of the plant and out of what the
+    controller believes of the joint's friction, as the elbow's rule does, and judges the
+    loop. Before, Newton stopped at a residual of 1e-3 (with the play alone, a pole at 1).
+    Its modes are the relay-free scene's to within what differs between them: the
+    controller that runs is fitted to its valve with the play, whose flow gain and leakage
+    are 1.3 % above the valve's without it (measured: spectral radius 1e-4 apart, the
+    contact mode's frequency 3e-4 and damping 1.1 %)."""
+    (tmp_path / "kept").mkdir()
+    (tmp_path / "out").mkdir()
+    _, kept = _elbow_rule_and_the_machines(tmp_path / "kept", at_state=False, relays=True)
+    _, out = _elbow_rule_and_the_machines(tmp_path / "out", at_state=False, relays=False)
+    assert kept.spectral_radius < 0.98
+    assert kept.spectral_radius == pytest.approx(out.spectral_radius, rel=1e-3)
+    assert kept.frequency_hz == pytest.approx(out.frequency_hz, rel=1e-2)
+    assert kept.damping_ratio == pytest.approx(out.damping_ratio, rel=0.03)

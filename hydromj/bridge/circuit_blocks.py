@@ -189,6 +189,18 @@ class CircuitSpec:
         return states
 
 
+def without_play(spec: CircuitSpec) -> CircuitSpec:
+    """``spec`` with every jet pipe's torque-motor play at 0 (a relay with no linear twin:
+    what a design rule linearises, as the elbow's takes it out)."""
+    branches = tuple(
+        dataclasses.replace(b, valve=dataclasses.replace(b.valve, hysteresis_half_width_a=0.0))
+        if b.valve.kind == "jet_pipe"
+        else b
+        for b in spec.branches
+    )
+    return dataclasses.replace(spec, branches=branches)
+
+
 def write_circuit(model: mujoco.MjModel, spec: CircuitSpec, mode: float, substep_s: float):
     """Fill every member's block of ``spec`` in ``model``."""
     if len(spec.branches) > MAX_BRANCHES:

@@ -159,12 +159,14 @@ def linearised(
     held: str = "settled state",
     at_state: bool = False,
 ) -> LinearisedLoop:
-    """Run ``run`` to ``settle_s`` (its setpoints held from there on), find the loop's fixed
+    """Run ``run`` to ``settle_s`` (its setpoints held from there on; its relays set aside,
+    :meth:`~hydromj.sim.machine_run.MachineRun.set_relays_aside`), find the loop's fixed
     point by Newton from the state averaged over the run's last :data:`AVERAGED_S`, and
     linearise it there; :class:`InfeasibleError` when no fixed point is found ("``what``
     finds no ``held`` near its state at ..."). ``at_state``: :class:`MachineLoop`'s."""
     ticks = round(settle_s / run.period_s)
     averaged = min(ticks // 2, round(AVERAGED_S / run.period_s))
+    run.set_relays_aside()
     run.start()
     loop = MachineLoop(run, at_state)
     total = None

@@ -361,6 +361,9 @@ class ArmRun(MachineRun):
         ]
         return max(paths, key=lambda path: path[1])
 
+    def _controller_friction_aside(self) -> None:
+        """Nothing: the arm's controller believes its seals' friction alone (smooth, kept)."""
+
     def loop_fields(self) -> list[tuple[str, float | None]]:
         """As a servo run's, less the actuators' lengths and rates: the arm's controller
         reads the joints and the wrist sensor."""

@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 
 from hydromj.bridge import HUB, blocks
-from hydromj.bridge.circuit_blocks import CircuitSpec
+from hydromj.bridge.circuit_blocks import CircuitSpec, without_play, write_circuit
 from hydromj.bridge.readings import circuit_state_ok, pressure_problem, proof_problem
 from hydromj.errors import DivergenceError, ParameterError
 from hydromj.hydraulics.circuit_layout import SPOOL_POSITION
@@ -71,6 +71,14 @@ class CircuitPlant:
         blocks.data_block(self.model, self.data)[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
         self.warnings_at_start = self.data.warning.number.copy()
+
+    def set_play_aside(self) -> None:
+        """Every jet pipe's torque-motor play at 0, its blocks written again (a design rule's
+        plant: :func:`~hydromj.bridge.circuit_blocks.without_play`); nothing where there is
+        no jet pipe."""
+        if any(b.valve.kind == "jet_pipe" for b in self.spec.branches):
+            self.spec = without_play(self.spec)
+            write_circuit(self.model, self.spec, blocks.MODE_COMPILED, self.max_substep_s)
 
     def set_currents(self, currents) -> None:
         """Each valve's current [A], in the order of :attr:`names`; a non-finite one is

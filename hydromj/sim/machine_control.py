@@ -128,6 +128,15 @@ class MachineControllers:
             self.joints.append(_Joint(k, int(model.jnt_qposadr[joint]), dof, retracted, hinge))
             self.names.append(name)
 
+    def set_friction_aside(self, model: mujoco.MjModel) -> None:
+        """Each impedance controller believes no more of its hinge's ``frictionloss`` (a relay
+        a design rule takes out of the plant, :meth:`~hydromj.sim.machine_run.MachineRun.
+        set_relays_aside`); its seal's smooth friction it keeps."""
+        for joint, controller in zip(self.joints, self.controllers, strict=True):
+            believed = controller.model.friction_torque_nm
+            kept = max(believed - float(model.dof_frictionloss[joint.dof_adr]), 0.0)
+            controller.model = dataclasses.replace(controller.model, friction_torque_nm=kept)
+
     def reset(self, period_s: float) -> None:
         """Ready to tick every ``period_s`` [s]: each impedance filter starts at its joint."""
         self.servos.reset(period_s)

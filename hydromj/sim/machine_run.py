@@ -411,6 +411,19 @@ class MachineRun:
         ]
         return fields + ([("qfrc_constraint", 1e-4)] if self.impedance else [])
 
+    def set_relays_aside(self) -> None:
+        """The relays with no linear twin taken out, as the elbow's design rule takes them
+        out (:mod:`hydromj.design.linearise`): every jet pipe's play, the joints'
+        ``frictionloss``, and what a controller believed of it. The run is then the rule's."""
+        self.plant.set_play_aside()
+        self._packed = self.plant.spec.packed()
+        self._controller_friction_aside()
+        self.plant.model.dof_frictionloss[:] = 0.0
+
+    def _controller_friction_aside(self) -> None:
+        """The impedance-controlled vanes' belief in their hinges' ``frictionloss``, out."""
+        self.controller.set_friction_aside(self.plant.model)
+
     def controller_state(self) -> np.ndarray:
         """What the controller carries between ticks, flat (its ``state_vector``)."""
         return self.controller.state_vector()
