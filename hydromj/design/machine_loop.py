@@ -298,7 +298,9 @@ def judged_time_s(run: MachineRun) -> tuple[float, bool]:
 def machine_loop_verdict(run: MachineRun, settle_s: float | None = None) -> MachineLoopVerdict:
     """The rule's verdict on ``run``'s loop held at ``settle_s`` (None: where the rule
     judges it, :func:`judged_time_s`); :class:`InfeasibleError` when it has no fixed point
-    there (a contact that slides, servos that leave their state)."""
+    there (a contact that slides, servos that leave their state). ``run`` is the rule's
+    afterwards: its relays are set aside (:meth:`~hydromj.sim.machine_run.MachineRun.
+    set_relays_aside`)."""
     settle_s = judged_time_s(run)[0] if settle_s is None else settle_s
     held = "settled state" if run.pressing_plateau() is None else "settled contact"
     linear = linearised(run, settle_s, "the machine's loop", held)

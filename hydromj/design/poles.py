@@ -66,16 +66,3 @@ def continuous_mode(z: complex, period_s: float) -> tuple[float, float]:
     ``period_s`` [s], through its continuous equivalent ``s = ln z / T``."""
     s = cmath.log(z) / period_s
     return abs(s.imag) / (2 * math.pi), -s.real / abs(s)
-
-
-def least_damped(poles: np.ndarray, period_s: float) -> tuple[float, float]:
-    """Frequency [Hz] and damping ratio of the least damped oscillatory pole; ``(0, 1)`` if
-    none oscillates."""
-    best = (0.0, 1.0)
-    for z in poles:
-        if abs(z.imag) < 1e-9 or abs(z) == 0.0:
-            continue
-        hz, zeta = continuous_mode(z, period_s)
-        if zeta < best[1]:
-            best = (hz, zeta)
-    return best
