@@ -664,7 +664,9 @@ def _elbow_scene_as_circuit(folder, scene: str, relays: bool = True) -> str:
     return str(path)
 
 
-@pytest.mark.parametrize("scene", ["free_space", "torsional_wall", "damped_wall"])
+@pytest.mark.parametrize(
+    "scene", ["free_space", "torsional_wall", "damped_wall", "swaying_pole", "brittle_roof"]
+)
 def test_the_elbow_as_a_circuit_under_the_papers_controller_runs_as_the_elbow(scene, tmp_path):
     """The paper's impedance controller on the elbow declared as a one-branch circuit (the
     circuit's plant, loop and controllers) and the elbow's own run, each with the shipped
@@ -676,10 +678,11 @@ def test_the_elbow_as_a_circuit_under_the_papers_controller_runs_as_the_elbow(sc
     wall 4e-13, 2e-12, 6e-12 A; damped wall 6.5e-12, 1.8e-10, 1.1e-9 A, its current riding
     the ±1 A limit: the chambers' volumes round apart by a few ulps, as open loop, where the
     angles agree to 3e-14, and a stable loop keeps it small; the gains turn it to amperes).
-    Not on the scenes whose environments move by a driver of the elbow's plant (a swaying
-    pole, a roof that breaks: the circuit's plant has none yet), nor on the spring paddle,
-    whose run is chaotic: a 1e-13 change of the elbow's own supply pressure moves its angle
-    by 6e-3 rad."""
+    The environments that move by a driver run it in both plants, in Python (swaying pole
+    2.3e-13 of the swing, 7.7e-13 of the supply, 2.0e-12 A; brittle roof 2e-14, 1.9e-13,
+    2e-13 A), the pole's angle the same trace, the roof broken at the same tick. Not on the
+    spring paddle, whose run is chaotic: a 1e-13 change of the elbow's own supply pressure
+    moves its angle by 6e-3 rad."""
     from hydromj.sim.machine_control import JointImpedance
     from hydromj.spec import RunSpec
 
@@ -692,10 +695,17 @@ def test_the_elbow_as_a_circuit_under_the_papers_controller_runs_as_the_elbow(sc
     vane = JointImpedance(c.trajectory, c.impedance, c.gains, c.contact_torque, c.variant)
     path = _elbow_scene_as_circuit(tmp_path, scene)
     with MachineRun(load_circuit_scene(path), duration_s=2.0, impedance={"valve": vane}) as run:
-        assert run.compiled_loop
+        driven = sim.plant.driver is not None
+        assert run.compiled_loop is not driven
         assert run.controller.controllers[0].model == believed
         circuit = run.run()
     assert circuit.completed
+    for name in ("environment/angle_rad", "environment/broken"):
+        assert (name in elbow.traces) is (name in circuit.traces)
+        if name in elbow.traces:  # the pole's angle: a function of time; the roof's break
+            assert np.array_equal(elbow[name], circuit[name])
+    if scene == "brittle_roof":
+        assert elbow["environment_broken"].any()  # it broke, mid-run
     theta = elbow["theta_rad"]
     assert len(theta) == len(circuit["joint/elbow/actual_rad"]) == 2000
     assert np.ptp(theta) > 0.1  # it moved: 0.12 rad to the wall, 0.30 free
@@ -706,7 +716,17 @@ def test_the_elbow_as_a_circuit_under_the_papers_controller_runs_as_the_elbow(sc
     assert np.abs(elbow["current_a"] - circuit["valve/valve/current_a"]).max() <= 1e-8
 
 
-@pytest.mark.parametrize("scene", ["free_space", "torsional_wall", "damped_wall", "spring_paddle"])
+@pytest.mark.parametrize(
+    "scene",
+    [
+        "free_space",
+        "torsional_wall",
+        "damped_wall",
+        "spring_paddle",
+        "swaying_pole",
+        "brittle_roof",
+    ],
+)
 def test_an_elbow_scene_declared_as_a_circuit_keeps_its_environment(scene, tmp_path):
     """A circuit's scene reads the environment it was written from as the elbow's does (one
     vocabulary): the same environment as the shipped scene's, checked against what its
@@ -730,9 +750,21 @@ def test_a_circuit_scene_is_what_its_environments_numbers_build(tmp_path):
         load_circuit_scene(path)
 
 
-@pytest.mark.parametrize("scene", ["swaying_pole", "brittle_roof"])
-def test_an_environment_moved_by_a_driver_is_refused_in_a_circuit(scene, tmp_path):
-    """A swaying pole's motion and a roof's break are the elbow's plant's drivers; a
-    circuit's plant runs none yet, so such a scene is refused by name, not run still."""
-    with pytest.raises(SceneError, match="moves by a driver of the elbow's plant"):
-        load_circuit_scene(_elbow_scene_as_circuit(tmp_path, scene))
+@pytest.mark.parametrize(
+    ("scene", "driver"), [("swaying_pole", "SwayDriver"), ("brittle_roof", "BreakDriver")]
+)
+def test_an_environment_moved_by_a_driver_runs_it_in_a_circuits_python_loop(
+    scene, driver, tmp_path
+):
+    """A swaying pole's motion and a roof's break are their drivers' (Python, as on the
+    elbow's plant): a circuit's run says why its ticks leave the compiled loop, naming the
+    driver, and records the environment's own signal under ``environment/``."""
+    scene_ = load_circuit_scene(_elbow_scene_as_circuit(tmp_path, scene))
+    assert scene_.environment.kind == scene
+    with MachineRun(scene_, duration_s=0.01) as run:
+        assert run.loop_refusal() == f"the environment's driver ({driver}) runs in Python"
+        result = run.run()
+    assert result.completed
+    assert [n for n in result.traces if n.startswith("environment/")] == [
+        "environment/angle_rad" if scene == "swaying_pole" else "environment/broken"
+    ]

@@ -154,3 +154,45 @@ def test_the_machines_rule_sets_the_relays_aside_itself(tmp_path):
     assert kept.spectral_radius == pytest.approx(out.spectral_radius, rel=1e-3)
     assert kept.frequency_hz == pytest.approx(out.frequency_hz, rel=1e-2)
     assert kept.damping_ratio == pytest.approx(out.damping_ratio, rel=0.03)
+
+
+def _machine_rule_on_the_elbow_scene(folder, scene: str):
+    """The machine's rule on a shipped elbow scene declared as a one-branch circuit (its
+    relays out) under the scene's own impedance controller: the verdict, and the run after
+    it (the rule's)."""
+    from hydromj.sim.circuit_scene import load_circuit_scene
+    from hydromj.sim.machine_control import JointImpedance
+    from hydromj.sim.machine_run import MachineRun
+    from hydromj.spec import RunSpec
+    from tests.test_circuit_jet_pipe import _elbow_scene_as_circuit
+
+    spec = RunSpec(scene=scene)
+    with spec.build() as sim:
+        c = sim.controller
+    vane = JointImpedance(c.trajectory, c.impedance, c.gains, c.contact_torque, c.variant)
+    folder.mkdir()
+    loaded = load_circuit_scene(_elbow_scene_as_circuit(folder, scene, relays=False))
+    run = MachineRun(loaded, duration_s=spec.run.duration_s, impedance={"valve": vane})
+    with run:
+        return machine_loop_verdict(run), run
+
+
+def test_the_machines_rule_judges_a_moving_environment_as_its_run_leaves_it(tmp_path):
+    """An environment that moves by a driver moves while the rule's run settles, and is held
+    as it stands from there on (the elbow's rule finds it so). The swaying pole (±0.01 rad
+    at 1 Hz) is then where its last step posed it, 1.6e-5 rad ahead of its mean at the
+    settled time (4 s): its loop is the torsional wall's, whose contact it shares, to 1e-6
+    (measured: radius 6e-10, frequency 3e-8, damping 9e-8). The brittle roof broke under the
+    run's 2 N·m (it gives way at 1.5): its face no longer touches, and the rule judges the
+    loop in free space, not the wall's (98 Hz where the wall's contact mode is 26 Hz). The
+    rule's run keeps no environment trace and takes the compiled loop again."""
+    wall, _ = _machine_rule_on_the_elbow_scene(tmp_path / "wall", "torsional_wall")
+    pole, run = _machine_rule_on_the_elbow_scene(tmp_path / "pole", "swaying_pole")
+    assert run.compiled_loop and not any(n.startswith("environment/") for n in run.names)
+    assert pole.spectral_radius == pytest.approx(wall.spectral_radius, rel=1e-6)
+    assert pole.frequency_hz == pytest.approx(wall.frequency_hz, rel=1e-6)
+    assert pole.damping_ratio == pytest.approx(wall.damping_ratio, rel=1e-6)
+    roof, run = _machine_rule_on_the_elbow_scene(tmp_path / "roof", "brittle_roof")
+    face = run.plant.model.geom("face")
+    assert face.contype == 0 and face.conaffinity == 0  # broken: it touches nothing
+    assert roof.stable and roof.frequency_hz > 2 * wall.frequency_hz

@@ -160,7 +160,9 @@ def linearised(
     at_state: bool = False,
 ) -> LinearisedLoop:
     """Run ``run`` to ``settle_s`` (its setpoints held from there on; its relays set aside,
-    :meth:`~hydromj.sim.machine_run.MachineRun.set_relays_aside`), find the loop's fixed
+    :meth:`~hydromj.sim.machine_run.MachineRun.set_relays_aside`; an environment that moves
+    by a driver moving until then and held as it stands from there on, as the elbow's rule
+    finds it), find the loop's fixed
     point by Newton from the state averaged over the run's last :data:`AVERAGED_S`, and
     linearise it there; :class:`InfeasibleError` when no fixed point is found ("``what``
     finds no ``held`` near its state at ..."). ``at_state``: :class:`MachineLoop`'s."""
@@ -175,6 +177,7 @@ def linearised(
         if k >= ticks - averaged:
             state = loop.state()
             total = state if total is None else total + state
+    run.hold_environment()  # a pole where it stands, a roof as the run left it
     time_s = run.plant.time_s
     warmstart = run.plant.data.qacc_warmstart.copy()
     x = loop.state() if total is None else total / averaged

@@ -44,7 +44,7 @@ from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.task_space import KinematicsParams
 from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.environments.contact import contact_parameters
-from hydromj.errors import ParameterError, ReachError
+from hydromj.errors import ParameterError, ReachError, SceneError
 from hydromj.sim.arm_control import REACH_TOLERANCE_M, ArmImpedanceController
 from hydromj.sim.arm_model import NominalArm, kinematics_numbers
 from hydromj.sim.arm_scene import ArmScene
@@ -154,6 +154,12 @@ class ArmRun(MachineRun):
             control_rate_hz=control_rate_hz,
             fast_path=fast_path,
         )
+        if self.plant.driver is not None:
+            self.plant.close()
+            raise SceneError(
+                f"scene {arm.circuit.path.name}: an arm's run runs no environment that moves by "
+                f"a driver (its {arm.circuit.environment.kind}); a machine's run does"
+            )
         self.nominal_params = nominal or NominalModelParams()
         self.nominal = NominalArm(arm, self.nominal_params)
         spec = self.plant.spec

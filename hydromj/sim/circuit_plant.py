@@ -17,17 +17,24 @@ import numpy as np
 from hydromj.bridge import HUB, blocks
 from hydromj.bridge.circuit_blocks import CircuitSpec, without_play, write_circuit
 from hydromj.bridge.readings import circuit_state_ok, pressure_problem, proof_problem
+from hydromj.control.base import Measurement
+from hydromj.environments.base import LINK_BODY_JOINT
 from hydromj.errors import DivergenceError, ParameterError
 from hydromj.hydraulics.circuit_layout import SPOOL_POSITION
 from hydromj.hydraulics.layout import TIP_POSITION
 from hydromj.model.mjcf import start_pose
 from hydromj.sim.circuit_scene import CircuitScene, check_circuit_step, extensions
+from hydromj.sim.machine_traces import environment_trace
+from hydromj.sim.measure import environment_torque
 
 
 class CircuitPlant:
     """One circuit model stepping in MuJoCo. ``timestep_s`` overrides the model's step;
     ``max_substep_s`` bounds the implicit sub-steps (default: one per MuJoCo step).
-    ``close`` unregisters from the hub at once (else the garbage collector does)."""
+    ``close`` unregisters from the hub at once (else the garbage collector does). An
+    environment that moves on its own (a swaying pole, a roof that breaks) is run by its
+    driver, as the elbow's plant runs it: posed before every step, told the readings at its
+    hinge every tick (:meth:`tick_environment`)."""
 
     def __init__(
         self,
@@ -55,7 +62,28 @@ class CircuitPlant:
         self.proofs = proof_pressures(self.spec)
         self.proof_pa = np.array([proof for proof, _ in self.proofs])
         self._warnings = self.data.warning.number  # a live view of MuJoCo's counters
+        env = scene.environment
+        self.driver = env.driver(self.model) if env is not None else None
+        self.environment_names = tuple(
+            environment_trace(name) for name in (self.driver.signal_names if self.driver else ())
+        )
+        """The traces of the environment's own signals (``environment/angle_rad``...)."""
+        self._hinge = self._environment_hinge() if self.driver is not None else None
         self.reset()
+
+    def _environment_hinge(self) -> tuple[int, int, tuple[int, int] | None]:
+        """Where the environment's driver reads: the qpos and dof addresses of the hinge its
+        face meets (:data:`~hydromj.environments.base.LINK_BODY_JOINT`) and the act addresses
+        of the cap and rod pressures of the vane on it (None: no vane)."""
+        m = self.model
+        joint = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, LINK_BODY_JOINT)
+        chambers = None
+        for b in self.spec.branches:
+            on_joint = int(m.actuator_trntype[b.member.actuator_id]) == mujoco.mjtTrn.mjTRN_JOINT
+            if on_joint and int(m.actuator_trnid[b.member.actuator_id, 0]) == joint:
+                cap = b.member.act_adr + b.cap_offset
+                chambers = (cap, cap + 1)
+        return int(m.jnt_qposadr[joint]), int(m.jnt_dofadr[joint]), chambers
 
     def reset(self, chamber_pa: float | None = None) -> None:
         """Back to the run's start pose at rest (:func:`~hydromj.model.mjcf.start_pose`),
@@ -69,8 +97,36 @@ class CircuitPlant:
         for adr, states in self.spec.initial_activation(positions, chamber_pa).items():
             self.data.act[adr : adr + len(states)] = states
         blocks.data_block(self.model, self.data)[:] = 0.0
+        if self.driver is not None:
+            self.driver.reset(self.model, self.data)
         mujoco.mj_forward(self.model, self.data)
         self.warnings_at_start = self.data.warning.number.copy()
+
+    def hold_environment(self) -> None:
+        """The environment held as it stands now from here on (a pole where it was last
+        posed, a roof whole or broken as it is): its driver set aside, and its traces (a
+        design rule's plant: a motion of the environment's own has no fixed point)."""
+        self.driver = None
+        self.environment_names = ()
+
+    def tick_environment(self) -> None:
+        """The environment's driver, if any, sees the readings at its hinge now: the time
+        [s], the hinge's angle [rad] and rate [rad/s], the vane's chamber pressures [Pa]
+        (NaN: no vane on it) and the torque the environment applies to it [N·m] (a roof
+        decides here whether it breaks)."""
+        if self.driver is None:
+            return
+        qpos, dof, chambers = self._hinge
+        d = self.data
+        p1 = float(d.act[chambers[0]]) if chambers else math.nan
+        p2 = float(d.act[chambers[1]]) if chambers else math.nan
+        torque = environment_torque(self.model, d, dof)
+        meas = Measurement(d.time, float(d.qpos[qpos]), float(d.qvel[dof]), p1, p2, torque)
+        self.driver.tick(self.model, d, meas)
+
+    def environment_signals(self) -> list[float]:
+        """The environment's own signals now (:attr:`environment_names`)."""
+        return list(self.driver.signals()) if self.driver is not None else []
 
     def set_play_aside(self) -> None:
         """Every jet pipe's torque-motor play at 0, its blocks written again (a design rule's
@@ -93,7 +149,10 @@ class CircuitPlant:
         after the last: a controller tick's, as the compiled loop checks);
         :class:`DivergenceError` names the failure."""
         start, dt = self.data.time, self.model.opt.timestep
+        posed = self.driver if self.driver is not None and self.driver.per_step else None
         for k in range(steps):
+            if posed is not None:  # a moving environment is posed before every step
+                posed.step(self.model, self.data)
             mujoco.mj_step(self.model, self.data)
             if check_each:
                 self.check(start + (k + 1) * dt)

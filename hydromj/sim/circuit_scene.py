@@ -108,12 +108,6 @@ def load_circuit_scene(name_or_path: str | Path) -> CircuitScene:
     check_custom_names(model, claims + list(ENVIRONMENT_CLAIMS), path.name)
     environment = declared_environment(model, path.name)
     if environment is not None:  # a scene written from an environment's numbers is them
-        if environment.driver(model) is not None:
-            raise SceneError(
-                f"scene {path.name}: its {environment.kind} moves by a driver of the elbow's "
-                "plant, which a circuit's plant does not run yet (on the elbow's own model "
-                "it runs)"
-            )
         check_environment(path, environment)
     return CircuitScene(path.stem, path, model, circuit, declared, environment)
 

@@ -225,6 +225,7 @@ class MachineRun:
             raise
         self.impedance = dict(impedance or {})
         self.names += self.controller.trace_names()
+        self.names += self.plant.environment_names  # last: the row's end (:meth:`_tick`)
         self.controller.reset(self.period_s)
 
     def _actuator_servos(
@@ -360,9 +361,13 @@ class MachineRun:
 
     def loop_refusal(self) -> str | None:
         """Why the ticks run in Python, or None where the compiled loop runs them: the plain
-        path, or an impedance-controlled vane's setpoint of the user's own type."""
+        path, an environment that moves by a driver (as the elbow's compiled loop, the
+        compiled machine loop runs none), or an impedance-controlled vane's setpoint of the
+        user's own type."""
         if not self.fast_path:
             return PLAIN_LOOP
+        if self.plant.driver is not None:
+            return f"the environment's driver ({type(self.plant.driver).__name__}) runs in Python"
         return self.controller.loop_refusal()
 
     def last_setpoint(self) -> tuple[str, float]:
@@ -419,6 +424,15 @@ class MachineRun:
         self._packed = self.plant.spec.packed()
         self._controller_friction_aside()
         self.plant.model.dof_frictionloss[:] = 0.0
+
+    def hold_environment(self) -> None:
+        """An environment that moves by a driver held as it stands now, its traces gone from
+        the rows (:meth:`~hydromj.sim.circuit_plant.CircuitPlant.hold_environment`: a design
+        rule's, once its run has settled)."""
+        held = len(self.plant.environment_names)
+        if held:
+            self.names = self.names[:-held]
+        self.plant.hold_environment()
 
     def _controller_friction_aside(self) -> None:
         """The impedance-controlled vanes' belief in their hinges' ``frictionloss``, out."""
@@ -608,11 +622,12 @@ class MachineRun:
         pressures = [
             (before[READING_BRANCH * k + 2], before[READING_BRANCH * k + 3]) for k in range(n)
         ]
+        plant.tick_environment()  # as the elbow's plant: before the controller reads
         currents, refs, extra = self.controller.update(
             plant.time_s, plant.data, positions, rates, pressures
         )
         plant.set_currents(currents)
-        row = self._row(refs, currents, energy) + extra
+        row = self._row(refs, currents, energy) + extra + plant.environment_signals()
         return self._advance(row, energy, record)
 
     def _advance(self, row: list[float], energy: np.ndarray, record: Record | None) -> list[float]:

@@ -108,6 +108,12 @@ ENVIRONMENT_PREFIX = "environment_"
 """An environment's own signals (``environment_angle_rad``) go under ``environment/``."""
 
 
+def environment_trace(signal: str) -> str:
+    """The trace of an environment's own signal: ``environment_angle_rad`` →
+    ``environment/angle_rad``."""
+    return "environment/" + signal.removeprefix(ENVIRONMENT_PREFIX)
+
+
 def joint_signal_trace(signal: str, joint: str) -> str:
     """The trace of a joint controller's ``signal`` (a key of :data:`JOINT_SIGNALS`)."""
     return JOINT_SIGNALS[signal].format(joint)
@@ -124,7 +130,7 @@ def one_name(flat: str, joint: str, actuator: str) -> str:
     if flat in ELBOW_ACTUATOR_SIGNALS:
         return ELBOW_ACTUATOR_SIGNALS[flat].format(actuator)
     if flat.startswith(ENVIRONMENT_PREFIX):
-        return "environment/" + flat.removeprefix(ENVIRONMENT_PREFIX)
+        return environment_trace(flat)
     return flat
 
 
