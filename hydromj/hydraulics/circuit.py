@@ -51,10 +51,13 @@ from hydromj.hydraulics.circuit_layout import (
     branch_count,
     branch_states,
     cap_index,
+    circuit_size,
     input_base,
+    is_folded,
     is_jet_pipe,
     jet_params,
     param_base,
+    rotor_slot,
     state_base,
 )
 from hydromj.hydraulics.cylinder import (
@@ -184,11 +187,28 @@ def branch_volumes(u: np.ndarray, p: np.ndarray, branch: int) -> tuple[float, fl
 @jitable
 def circuit_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """Write dy/dt of the circuit's state into ``out`` (units of ``y`` per second)."""
+    circuit_rates(y, u, p, out, False)
+
+
+@jitable
+def circuit_rates(
+    y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray, in_block: bool
+) -> None:
+    """:func:`circuit_rhs`; ``in_block``: ``y`` is the implicit block's
+    (:mod:`.circuit_block`), whose extensions and folded vanes' rotor rates the chambers see
+    in place of ``u``'s (read where they are, no copy of the inputs made)."""
     drawn = 0.0
+    ideal = p[S_IDEAL] > 0.0
+    size_of_circuit = circuit_size(p)
     for k in range(branch_count(p)):
         sb = state_base(p, k)
         pb = param_base(k)
         ib = input_base(k)
+        extension = y[size_of_circuit + k] if in_block else u[ib + EXTENSION]
+        if in_block and is_folded(p, k):
+            rate = y[rotor_slot(p, k)]
+        else:
+            rate = u[ib + EXTENSION_RATE]
         if is_jet_pipe(p, k):
             size = branch_states(p, k)
             valve_line_rhs(
@@ -198,7 +218,10 @@ def circuit_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) ->
                 jet_params(p, k),
                 out[sb : sb + size],
             )
-            into_cap, into_rod, draw = branch_inflows(y, p, k)
+            # its lines feed the chambers; what it draws matters to a supply with a state
+            # alone (its orifices' flows a second time: an ideal supply's step skips them)
+            into_cap, into_rod = y[sb + LINE1_FLOW], y[sb + LINE2_FLOW]
+            draw = 0.0 if ideal else branch_inflows(y, p, k)[2]
             leak = piston_leak(y, p, k)
         else:
             out[sb + SPOOL_POSITION] = y[sb + SPOOL_VELOCITY]
@@ -212,8 +235,14 @@ def circuit_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) ->
             )
             p_to_a, a_to_t, p_to_b, b_to_t, leak = branch_flows(y, p, k)
             into_cap, into_rod, draw = p_to_a - a_to_t, p_to_b - b_to_t, p_to_a + p_to_b
-        cap_volume, rod_volume = branch_volumes(u, p, k)
-        rate = u[ib + EXTENSION_RATE]
+        cap_volume, rod_volume = chamber_volumes(
+            extension,
+            p[pb + B_CAP_AREA],
+            p[pb + B_ROD_AREA],
+            p[pb + B_STROKE],
+            p[pb + B_CAP_DEAD],
+            p[pb + B_ROD_DEAD],
+        )
         cap_i = cap_index(p, k)
         cap = y[cap_i]
         rod = y[cap_i + 1]
@@ -229,7 +258,7 @@ def circuit_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarray) ->
         )
         drawn += draw
     supply = y[SUPPLY_PRESSURE]
-    if p[S_IDEAL] > 0.0:
+    if ideal:
         out[SUPPLY_PRESSURE] = 0.0
     else:
         out[SUPPLY_PRESSURE] = (

@@ -11,7 +11,7 @@ import numpy as np
 from hydromj.hydraulics.circuit import (
     branch_flows,
     branch_inflows,
-    circuit_rhs,
+    circuit_rates,
     piston_leak,
     supply_pressure,
 )
@@ -101,11 +101,10 @@ def circuit_block_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarr
     (:func:`~.circuit_rotor.rotor_acceleration`) and its link, moving at ``u``'s rate."""
     n = branch_count(p)
     size = circuit_size(p)
-    inputs = np.empty(len(u))
-    chamber_inputs(y, u, p, inputs)
     for k in range(n):
         ib = input_base(k)
-        out[size + k] = inputs[ib + EXTENSION_RATE]
+        # an extension moves at its step-start rate; a folded vane's at its rotor's
+        out[size + k] = y[rotor_slot(p, k)] if is_folded(p, k) else u[ib + EXTENSION_RATE]
         if is_folded(p, k):
             slot = rotor_slot(p, k)
             cap_i = cap_index(p, k)
@@ -120,7 +119,7 @@ def circuit_block_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarr
                 param_base(k),
             )
             out[slot + 1] = u[ib + EXTENSION_RATE]
-    circuit_rhs(y, inputs, p, out)
+    circuit_rates(y, u, p, out, True)
 
 
 @jitable
@@ -155,8 +154,10 @@ def circuit_block_jacobian(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.
         row2 = row1 + 1
         cap = y[row1]
         rod = y[row2]
-        if is_jet_pipe(p, k):
-            into_cap, into_rod, draw = branch_inflows(y, p, k)
+        if is_jet_pipe(p, k):  # its lines feed the chambers; its draw, a supply's with a state
+            sb = state_base(p, k)
+            into_cap, into_rod = y[sb + LINE1_FLOW], y[sb + LINE2_FLOW]
+            draw = 0.0 if ideal else branch_inflows(y, p, k)[2]
             piston = piston_leak(y, p, k)
         else:
             p_to_a, a_to_t, p_to_b, b_to_t, piston = branch_flows(y, p, k)

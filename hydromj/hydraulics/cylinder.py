@@ -37,7 +37,10 @@ def pressure_force(cap_pa: float, rod_pa: float, cap_area: float, rod_area: floa
 
 @jitable
 def friction_force(rate_m_s: float, coulomb_n: float, viscous: float, velocity_m_s: float) -> float:
-    """The seal's friction [N], along the motion: ``F_c tanh(v / v_s) + b v``."""
+    """The seal's friction [N], along the motion: ``F_c tanh(v / v_s) + b v`` (no ``tanh``
+    taken where ``F_c`` is 0: a vane whose dry friction is its hinge's, every step)."""
+    if coulomb_n == 0.0:
+        return viscous * rate_m_s
     return coulomb_n * math.tanh(rate_m_s / velocity_m_s) + viscous * rate_m_s
 
 
@@ -57,6 +60,8 @@ def end_stop_force(
 @jitable
 def friction_slope(rate_m_s: float, coulomb_n: float, viscous: float, velocity_m_s: float) -> float:
     """d(:func:`friction_force`)/dv [N·s/m]."""
+    if coulomb_n == 0.0:
+        return viscous
     t = math.tanh(rate_m_s / velocity_m_s)
     return coulomb_n * (1.0 - t * t) / velocity_m_s + viscous
 
