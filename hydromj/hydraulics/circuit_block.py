@@ -252,15 +252,16 @@ def _spool_slopes(
     leak = p[pb + B_LAND_LEAK]
     forward, reverse = land_openings(spool, p[pb + B_LAP])
     d_forward, d_reverse = _opening_slopes(spool, p[pb + B_LAP])
-    # each land's flow: its slopes in the spool and in its upstream pressure
-    pa_s = gain * d_forward * orifice_root(supply - cap, lam)
-    pa_p = gain * forward * orifice_root_slope(supply - cap, lam) + leak
-    at_s = gain * d_reverse * orifice_root(cap - tank, lam)
-    at_p = gain * reverse * orifice_root_slope(cap - tank, lam) + leak
-    pb_s = gain * d_reverse * orifice_root(supply - rod, lam)
-    pb_p = gain * reverse * orifice_root_slope(supply - rod, lam) + leak
-    bt_s = gain * d_forward * orifice_root(rod - tank, lam)
-    bt_p = gain * forward * orifice_root_slope(rod - tank, lam) + leak
+    # each land's flow: its slopes in the spool and in its upstream pressure (a closed
+    # land's roots not taken: two of the four are closed at any spool off its centre)
+    pa_s = gain * d_forward * orifice_root(supply - cap, lam) if d_forward else 0.0
+    pa_p = (gain * forward * orifice_root_slope(supply - cap, lam) if forward else 0.0) + leak
+    at_s = gain * d_reverse * orifice_root(cap - tank, lam) if d_reverse else 0.0
+    at_p = (gain * reverse * orifice_root_slope(cap - tank, lam) if reverse else 0.0) + leak
+    pb_s = gain * d_reverse * orifice_root(supply - rod, lam) if d_reverse else 0.0
+    pb_p = (gain * reverse * orifice_root_slope(supply - rod, lam) if reverse else 0.0) + leak
+    bt_s = gain * d_forward * orifice_root(rod - tank, lam) if d_forward else 0.0
+    bt_p = (gain * forward * orifice_root_slope(rod - tank, lam) if forward else 0.0) + leak
     out[row1, sb + SPOOL_POSITION] = beta1 * (pa_s - at_s) / cap_volume
     out[row2, sb + SPOOL_POSITION] = beta2 * (pb_s - bt_s) / rod_volume
     if ideal:  # an ideal supply's pressure is its setting, not a state

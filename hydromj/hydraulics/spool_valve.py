@@ -43,7 +43,10 @@ def land_flow(
     opening: float, drop_pa: float, flow_gain: float, leakage: float, laminar_pa: float
 ) -> float:
     """Flow through one land [m^3/s] at ``opening`` [1] and pressure drop ``drop_pa`` [Pa]:
-    the orifice ``K opening root(dp)`` and the leakage ``G dp``."""
+    the orifice ``K opening root(dp)`` and the leakage ``G dp`` (a closed land's root not
+    taken: at any spool off its centre, two of the four lands are closed)."""
+    if opening == 0.0:
+        return leakage * drop_pa
     return flow_gain * opening * orifice_root(drop_pa, laminar_pa) + leakage * drop_pa
 
 
