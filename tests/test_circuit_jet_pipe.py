@@ -64,6 +64,15 @@ from hydromj.sim.machine_run import MachineRun
 from tests.utils import random_hydraulic_state
 
 ELBOW = HydraulicParams()
+ELBOW_SCENES = [
+    "free_space",
+    "torsional_wall",
+    "damped_wall",
+    "spring_paddle",
+    "swaying_pole",
+    "brittle_roof",
+]
+"""The elbow's shipped scenes."""
 JET = JET_PIPE_PRESETS["sarcos_jet_pipe"]
 VANE = VaneParams(
     displacement_m3_per_rad=ELBOW.displacement_m3_per_rad,
@@ -667,9 +676,10 @@ def _elbow_scene_as_circuit(folder, scene: str, relays: bool = True) -> str:
 @pytest.mark.parametrize(
     "scene", ["free_space", "torsional_wall", "damped_wall", "swaying_pole", "brittle_roof"]
 )
-def test_the_elbow_as_a_circuit_under_the_papers_controller_runs_as_the_elbow(scene, tmp_path):
-    """The paper's impedance controller on the elbow declared as a one-branch circuit (the
-    circuit's plant, loop and controllers) and the elbow's own run, each with the shipped
+def test_the_elbow_as_a_circuit_under_the_papers_controller_runs_as_the_elbow(scene):
+    """The paper's impedance controller on the shipped elbow scene read as a one-branch
+    circuit (:mod:`hydromj.model.elbow_circuit`; the circuit's plant, loop and controllers)
+    and the elbow's own run, each with the shipped
     spec's trajectory, impedance, gains and desired torque, for 2 s: the vane's controller
     believes the elbow's nominal model field for field (its hinge's mechanics read from
     MuJoCo, the jet pipe's flows fitted as the elbow's), both start at the jet pipe's null
@@ -693,8 +703,8 @@ def test_the_elbow_as_a_circuit_under_the_papers_controller_runs_as_the_elbow(sc
         elbow = sim.run()
     assert elbow.completed
     vane = JointImpedance(c.trajectory, c.impedance, c.gains, c.contact_torque, c.variant)
-    path = _elbow_scene_as_circuit(tmp_path, scene)
-    with MachineRun(load_circuit_scene(path), duration_s=2.0, impedance={"valve": vane}) as run:
+    circuit_scene = load_circuit_scene(scene)  # the shipped scene, read in the circuit's words
+    with MachineRun(circuit_scene, duration_s=2.0, impedance={"valve": vane}) as run:
         driven = sim.plant.driver is not None
         assert run.compiled_loop is not driven
         assert run.controller.controllers[0].model == believed
@@ -716,17 +726,7 @@ def test_the_elbow_as_a_circuit_under_the_papers_controller_runs_as_the_elbow(sc
     assert np.abs(elbow["current_a"] - circuit["valve/valve/current_a"]).max() <= 1e-8
 
 
-@pytest.mark.parametrize(
-    "scene",
-    [
-        "free_space",
-        "torsional_wall",
-        "damped_wall",
-        "spring_paddle",
-        "swaying_pole",
-        "brittle_roof",
-    ],
-)
+@pytest.mark.parametrize("scene", ELBOW_SCENES)
 def test_an_elbow_scene_declared_as_a_circuit_keeps_its_environment(scene, tmp_path):
     """A circuit's scene reads the environment it was written from as the elbow's does (one
     vocabulary): the same environment as the shipped scene's, checked against what its

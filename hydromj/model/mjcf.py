@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import hashlib
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
@@ -111,11 +112,13 @@ def included_files(path: Path) -> list[Path]:
     return [(path.parent / i.get("file", "")).resolve() for i in root.iter("include")]
 
 
-def compile_model(path: Path, text: str | None = None) -> mujoco.MjModel:
+def compile_model(
+    path: Path, text: str | None = None, edit: Callable[[mujoco.MjSpec], None] | None = None
+) -> mujoco.MjModel:
     """Compile an MJCF file, or ``text`` standing for it, with room for the hydraulic
-    actuator's blocks (:func:`hydromj.bridge.blocks.reserve`); SceneError on failure, or
-    when MuJoCo compiled it in degrees (its compiler setting is what counts, whichever file
-    said it)."""
+    actuator's blocks (:func:`hydromj.bridge.blocks.reserve`), ``edit`` first applied to its
+    spec (a declaration read in other words); SceneError on failure, or when MuJoCo compiled
+    it in degrees (its compiler setting is what counts, whichever file said it)."""
     try:
         if text is not None:
             spec = mujoco.MjSpec.from_string(text)
@@ -127,6 +130,8 @@ def compile_model(path: Path, text: str | None = None) -> mujoco.MjModel:
                 '<compiler angle="degree">, or none says radian); hydromj scenes use '
                 '<compiler angle="radian"/>'
             )
+        if edit is not None:
+            edit(spec)
         blocks.reserve(spec)
         return spec.compile()
     except ValueError as exc:

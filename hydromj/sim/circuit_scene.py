@@ -54,6 +54,7 @@ from hydromj.errors import ParameterError, SceneError
 from hydromj.hydraulics.circuit_layout import ROTOR_STATES, valve_states
 from hydromj.hydraulics.step_limits import FRICTION_STEP_LIMIT, shaft_step_problem
 from hydromj.model.catalog import resolve_scene
+from hydromj.model.elbow_circuit import declare_as_circuit, elbow_actuator
 from hydromj.model.mjcf import (
     check_radians,
     compile_model,
@@ -67,6 +68,7 @@ from hydromj.params import RotorParams, field_names, is_flag, replace_checked
 from hydromj.presets import circuit_preset, valve_class
 from hydromj.sim.scene import (
     ROTOR_KEY,
+    actuator_params,
     actuator_rotor,
     check_callback_settings,
     check_valve_settings,
@@ -98,6 +100,9 @@ def load_circuit_scene(name_or_path: str | Path) -> CircuitScene:
     files, declared = include_tree(path)
     check_radians(files)
     model = compile_model(path)
+    elbow = elbow_actuator(model)
+    if elbow is not None:  # the elbow's declaration, read in the circuit's words
+        model = _elbow_as_circuit(path, model, elbow)
     if not math.isfinite(model.opt.timestep) or model.opt.timestep <= 0:
         raise SceneError(f"scene {path.name}: timestep must be positive")
     circuit = circuit_from_model(model)
@@ -110,6 +115,20 @@ def load_circuit_scene(name_or_path: str | Path) -> CircuitScene:
     if environment is not None:  # a scene written from an environment's numbers is them
         check_environment(path, environment)
     return CircuitScene(path.stem, path, model, circuit, declared, environment)
+
+
+def _elbow_as_circuit(path: Path, model: mujoco.MjModel, actuator: str) -> mujoco.MjModel:
+    """``model`` (compiled from ``path``) compiled again with its ``actuator``, declared in
+    the elbow's words, declared as a one-branch circuit
+    (:func:`~hydromj.model.elbow_circuit.declare_as_circuit`): the elbow's preset and
+    overrides read by the elbow's own reader, the hinge's range its vane's travel."""
+    i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, actuator)
+    joint = int(model.actuator_trnid[i, 0])
+    hinge = model.jnt_range[joint] if model.jnt_limited[joint] else (0.0, 0.0)
+    hydraulics = actuator_params(model, actuator)
+    return compile_model(
+        path, edit=lambda spec: declare_as_circuit(spec, actuator, hydraulics, hinge)
+    )
 
 
 def _member(model: mujoco.MjModel, i: int) -> CircuitMember:
