@@ -14,7 +14,16 @@ is a one-branch circuit, and a circuit's loader reads it as one:
 
 The translation is made on the model's spec before it compiles (:func:`declare_as_circuit`):
 the elbow's words for its actuator are replaced by the circuit's and a supply actuator
-(:data:`SUPPLY_ACTUATOR`, gear 0, one activation) is added; the files stay as written."""
+(:data:`SUPPLY_ACTUATOR`, gear 0, one activation) is added; the files stay as written.
+
+On the folded elbow (every shipped scene) the circuit's plant and the elbow's agree to
+rounding. A vane that is not folded (``models/sarcos_elbow/elbow_rigid.xml``) is coupled to
+its hinge as a circuit couples a cylinder (its chambers following the hinge within the step,
+its torque from the step's end pressures), where the elbow's plant holds the vane over the
+step: the two then differ by their discretisations (measured under the paper's controller
+for 2 s: 7.5e-5 of the angle's swing, 1.1e-4 of the supply pressure). The tendon-shafted
+elbow (``elbow_tendon.xml``) is refused by the circuit's step check: its vane's end stops
+against the light rotor need a shorter step."""
 
 from __future__ import annotations
 
