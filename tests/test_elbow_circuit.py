@@ -123,3 +123,34 @@ def test_a_circuit_description_runs_the_elbow_through_the_circuits_code(tmp_path
     assert "hydraulic circuit" in out and "the paper's impedance controller on valve" in out
     assert "compiled loop" in out
     assert "/joint/elbow/actual_rad" in read_rrd(rrd)
+
+
+def test_every_command_takes_the_elbow_as_a_circuit(tmp_path, capsys):
+    """``spec`` writes the circuit's description of the elbow and reads it back, ``params``
+    lists the supply's fields read from the elbow's preset, and ``design`` judges the loop by
+    the machine's rule: smooth at the paper's wall, its contact mode near the elbow's own
+    rule's 26.4 Hz (it reads the wall a step late, as the run does: 26.1 Hz measured)."""
+    import json
+    import re
+
+    from hydromj.cli import main
+
+    description = {
+        "kind": "circuit",
+        "scene": "torsional_wall",
+        "impedance": {"valve": {"trajectory": {"amplitude_rad": 0.3}}},
+    }
+    spec = tmp_path / "elbow.json"
+    spec.write_text(json.dumps(description))
+    assert main(["spec", "--spec", str(spec)]) == 0
+    toml = tmp_path / "elbow.toml"
+    toml.write_text(capsys.readouterr().out)
+    assert main(["spec", "--spec", str(toml)]) == 0
+    assert capsys.readouterr().out == toml.read_text()
+    assert main(["params", "--spec", str(spec)]) == 0
+    assert "supply_pressure_pa               2.06843e+07" in capsys.readouterr().out
+    assert main(["design", "--spec", str(spec)]) == 0
+    verdict = capsys.readouterr().out
+    assert "full loop  smooth" in verdict
+    frequency = float(re.search(r"least damped mode ([0-9.]+) Hz", verdict).group(1))
+    assert abs(frequency - 26.4) < 0.02 * 26.4
