@@ -768,3 +768,18 @@ def test_an_environment_moved_by_a_driver_runs_it_in_a_circuits_python_loop(
     assert [n for n in result.traces if n.startswith("environment/")] == [
         "environment/angle_rad" if scene == "swaying_pole" else "environment/broken"
     ]
+
+
+@pytest.mark.parametrize(
+    ("environment", "body"), [("swaying_pole", "pole"), ("brittle_roof", "roof")]
+)
+def test_a_driver_on_a_model_without_its_bodies_is_refused(environment, body):
+    """A moving environment handed to a model that lacks what its driver moves (the boom's,
+    given a pole by hand: a loader never builds one) is refused by name before the hub serves
+    the model, not run on whatever body index -1 reads."""
+    from hydromj.environments.registry import ENVIRONMENTS
+
+    boom = load_circuit_scene("boom_ground")
+    scene = dataclasses.replace(boom, environment=ENVIRONMENTS[environment]())
+    with pytest.raises(SceneError, match=f"moves the mocap body '{body}', which the model lacks"):
+        CircuitPlant(scene)

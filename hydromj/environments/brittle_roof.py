@@ -13,6 +13,7 @@ from hydromj.control.base import Measurement
 from hydromj.environments.base import FACE_GEOM, Tip, vector
 from hydromj.environments.swaying_pole import quat_about_y
 from hydromj.environments.wall import RigidFace
+from hydromj.errors import SceneError
 from hydromj.params import param, validate
 
 FALL_SPEED_RAD_S = 2.0
@@ -56,6 +57,10 @@ class BreakDriver:
     def __init__(self, roof: BrittleRoof, model: mujoco.MjModel) -> None:
         self.roof = roof
         body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "roof")
+        if body < 0 or model.body_mocapid[body] < 0:
+            raise SceneError(
+                "the brittle roof's driver moves the mocap body 'roof', which the model lacks"
+            )
         self.mocap = int(model.body_mocapid[body])
         self.geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FACE_GEOM)
         self._collides = (

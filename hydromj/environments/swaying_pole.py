@@ -13,6 +13,7 @@ import mujoco
 from hydromj.control.base import Measurement
 from hydromj.environments.base import Tip, vector
 from hydromj.environments.wall import RigidFace
+from hydromj.errors import SceneError
 from hydromj.params import param, validate
 
 
@@ -61,6 +62,10 @@ class SwayDriver:
     def __init__(self, pole: SwayingPole, model: mujoco.MjModel) -> None:
         self.pole = pole
         body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "pole")
+        if body < 0 or model.body_mocapid[body] < 0:
+            raise SceneError(
+                "the swaying pole's driver moves the mocap body 'pole', which the model lacks"
+            )
         self.mocap = int(model.body_mocapid[body])
         self._angle = 0.0
 

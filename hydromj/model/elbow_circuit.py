@@ -28,11 +28,13 @@ against the light rotor need a shorter step."""
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 
 import mujoco
 
 from hydromj.circuit_params import JetPipeValveParams, SupplyParams
 from hydromj.errors import SceneError
+from hydromj.model.mjcf import custom_text
 from hydromj.params import HydraulicParams
 from hydromj.presets import PRESETS
 
@@ -52,8 +54,6 @@ def elbow_actuator(model: mujoco.MjModel) -> str | None:
     """The name of ``model``'s hydraulic actuator where it is declared in the elbow's words
     (its one ``dyntype="user"`` actuator naming an elbow preset, :data:`~hydromj.presets.
     PRESETS`), else None."""
-    from hydromj.model.mjcf import custom_text
-
     user = [
         i for i in range(model.nactuator) if model.actuator_dyntype[i] == mujoco.mjtDyn.mjDYN_USER
     ]
@@ -65,7 +65,10 @@ def elbow_actuator(model: mujoco.MjModel) -> str | None:
 
 
 def declare_as_circuit(
-    spec: mujoco.MjSpec, actuator: str, hydraulics: HydraulicParams, hinge_range_rad
+    spec: mujoco.MjSpec,
+    actuator: str,
+    hydraulics: HydraulicParams,
+    hinge_range_rad: Sequence[float],
 ) -> None:
     """Rewrite ``spec`` (a model whose ``actuator`` the elbow's words declare with
     ``hydraulics``, its preset with the model's overrides, on a hinge of range

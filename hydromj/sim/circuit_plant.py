@@ -19,7 +19,7 @@ from hydromj.bridge.circuit_blocks import CircuitSpec, without_play, write_circu
 from hydromj.bridge.readings import circuit_state_ok, pressure_problem, proof_problem
 from hydromj.control.base import Measurement
 from hydromj.environments.base import LINK_BODY_JOINT
-from hydromj.errors import DivergenceError, ParameterError
+from hydromj.errors import DivergenceError, ParameterError, SceneError
 from hydromj.hydraulics.circuit_layout import SPOOL_POSITION
 from hydromj.hydraulics.layout import TIP_POSITION
 from hydromj.model.mjcf import start_pose
@@ -50,6 +50,13 @@ class CircuitPlant:
         check_circuit_step(self.model, self.spec, self.model.opt.timestep)
         self.data = mujoco.MjData(self.model)
         self.max_substep_s = max_substep_s or self.model.opt.timestep
+        env = scene.environment  # its moving part, checked before the hub serves the model
+        self.driver = env.driver(self.model) if env is not None else None
+        self.environment_names = tuple(
+            environment_trace(name) for name in (self.driver.signal_names if self.driver else ())
+        )
+        """The traces of the environment's own signals (``environment/angle_rad``...)."""
+        self._hinge = self._environment_hinge() if self.driver is not None else None
         HUB.register_circuit(self.model, self.data, self.spec, self.max_substep_s)
         self._unregister = weakref.finalize(self, HUB.unregister_circuit, self.model, self.spec)
         self.names = tuple(b.member.name for b in self.spec.branches)
@@ -62,13 +69,6 @@ class CircuitPlant:
         self.proofs = proof_pressures(self.spec)
         self.proof_pa = np.array([proof for proof, _ in self.proofs])
         self._warnings = self.data.warning.number  # a live view of MuJoCo's counters
-        env = scene.environment
-        self.driver = env.driver(self.model) if env is not None else None
-        self.environment_names = tuple(
-            environment_trace(name) for name in (self.driver.signal_names if self.driver else ())
-        )
-        """The traces of the environment's own signals (``environment/angle_rad``...)."""
-        self._hinge = self._environment_hinge() if self.driver is not None else None
         self.reset()
 
     def _environment_hinge(self) -> tuple[int, int, tuple[int, int] | None]:
@@ -77,6 +77,11 @@ class CircuitPlant:
         of the cap and rod pressures of the vane on it (None: no vane)."""
         m = self.model
         joint = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, LINK_BODY_JOINT)
+        if joint < 0:  # its loader checked the environment's build, which needs the hinge
+            raise SceneError(
+                f"the environment's driver reads the hinge {LINK_BODY_JOINT!r}, which the "
+                "model lacks"
+            )
         chambers = None
         for b in self.spec.branches:
             on_joint = int(m.actuator_trntype[b.member.actuator_id]) == mujoco.mjtTrn.mjTRN_JOINT
