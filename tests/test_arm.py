@@ -909,3 +909,28 @@ def test_servos_on_an_arms_scene_from_its_description(tmp_path, capsys):
     with pytest.raises(ParameterError, match=r"an arm takes impedance .* or servos"):
         describe("arm_wall_press", {"controller": "pd"})
     assert describe("arm_wall_press", {"controller": "impedance"}) == ArmSpec("arm_wall_press")
+
+
+def test_an_arms_run_refuses_an_environment_moved_by_a_driver(tmp_path):
+    """A circuit's plant runs a moving environment's driver; an arm's run does not (its rows
+    follow the circuit's, where a machine's run puts the environment's signals): an arm
+    scene handed a swaying pole by hand (its model given the pole's mocap body, which a
+    loader never builds for an arm) is refused by name, not run with its columns shifted."""
+    import dataclasses
+
+    from hydromj.environments.swaying_pole import SwayingPole
+    from hydromj.errors import SceneError
+    from hydromj.resources import SCENES_DIR
+    from hydromj.sim.arm_run import ArmRun
+    from hydromj.sim.arm_scene import load_arm_scene
+
+    text = (SCENES_DIR / "arm_reach.xml").read_text()
+    model = str((SCENES_DIR.parent / "models" / "sarcos_arm" / "arm.xml").resolve())
+    text = text.replace("../models/sarcos_arm/arm.xml", model)
+    text = text.replace("<worldbody>", '<worldbody>\n<body name="pole" mocap="true"/>', 1)
+    path = tmp_path / "arm_with_a_pole.xml"
+    path.write_text(text)
+    arm = load_arm_scene(path)
+    circuit = dataclasses.replace(arm.circuit, environment=SwayingPole())
+    with pytest.raises(SceneError, match="an arm's run runs no environment that moves by a driver"):
+        ArmRun(dataclasses.replace(arm, circuit=circuit), duration_s=0.01)
