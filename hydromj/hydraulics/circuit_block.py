@@ -103,10 +103,11 @@ def circuit_block_rhs(y: np.ndarray, u: np.ndarray, p: np.ndarray, out: np.ndarr
     size = circuit_size(p)
     for k in range(n):
         ib = input_base(k)
-        # an extension moves at its step-start rate; a folded vane's at its rotor's
-        out[size + k] = y[rotor_slot(p, k)] if is_folded(p, k) else u[ib + EXTENSION_RATE]
-        if is_folded(p, k):
+        if not is_folded(p, k):  # an extension moves at its step-start rate
+            out[size + k] = u[ib + EXTENSION_RATE]
+        else:  # a folded vane's at its rotor's, the rotor driven, its link at the link's rate
             slot = rotor_slot(p, k)
+            out[size + k] = y[slot]
             cap_i = cap_index(p, k)
             out[slot] = rotor_acceleration(
                 y[cap_i],
