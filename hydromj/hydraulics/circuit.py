@@ -110,8 +110,11 @@ POWER_NAMES = (
 @jitable
 def supply_pressure(y: np.ndarray, p: np.ndarray) -> float:
     """The pressure every valve draws from [Pa]: an ideal supply's setting (whatever its
-    state holds: a reset activation of zeros cannot turn it off), else the state's."""
-    return p[S_SUPPLY] if p[S_IDEAL] > 0.0 else y[SUPPLY_PRESSURE]
+    state holds: a reset activation of zeros cannot turn it off), else the state's; both
+    read before the choice (:mod:`.jit`: this runs in every branch of every right-hand
+    side)."""
+    setting, state = p[S_SUPPLY], y[SUPPLY_PRESSURE]
+    return setting if p[S_IDEAL] > 0.0 else state
 
 
 @jitable
@@ -286,19 +289,15 @@ def branch_force(
     cap_pa: float, rod_pa: float, extension_m: float, rate_m_s: float, p: np.ndarray, pb: int
 ) -> float:
     """The force on a rod, pushing it out [N]: the pressures', less the seal's friction,
-    plus the end stops' (:mod:`.cylinder`); ``p[pb:]`` holds the branch's parameters."""
+    plus the end stops' (:mod:`.cylinder`); ``p[pb:]`` holds the branch's parameters (read
+    before the terms that branch: :mod:`.jit`)."""
+    cap_area, rod_area = p[pb + B_CAP_AREA], p[pb + B_ROD_AREA]
+    coulomb, viscous, slip = p[pb + B_COULOMB], p[pb + B_VISCOUS], p[pb + B_FRICTION_VELOCITY]
+    stroke, stiffness, damping = p[pb + B_STROKE], p[pb + B_STOP_STIFFNESS], p[pb + B_STOP_DAMPING]
     return (
-        pressure_force(cap_pa, rod_pa, p[pb + B_CAP_AREA], p[pb + B_ROD_AREA])
-        - friction_force(
-            rate_m_s, p[pb + B_COULOMB], p[pb + B_VISCOUS], p[pb + B_FRICTION_VELOCITY]
-        )
-        + end_stop_force(
-            extension_m,
-            rate_m_s,
-            p[pb + B_STROKE],
-            p[pb + B_STOP_STIFFNESS],
-            p[pb + B_STOP_DAMPING],
-        )
+        pressure_force(cap_pa, rod_pa, cap_area, rod_area)
+        - friction_force(rate_m_s, coulomb, viscous, slip)
+        + end_stop_force(extension_m, rate_m_s, stroke, stiffness, damping)
     )
 
 

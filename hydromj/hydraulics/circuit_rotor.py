@@ -55,11 +55,13 @@ def rotor_acceleration(
     p: np.ndarray,
     pb: int,
 ) -> float:
-    """``dv_r/dt`` [rad/s^2] of a folded vane's rotor (module docstring)."""
-    drive = branch_force(cap_pa, rod_pa, rotor_m, rotor_rate, p, pb)
-    drag = p[pb + B_ROTOR_DAMPING] * rotor_rate
+    """``dv_r/dt`` [rad/s^2] of a folded vane's rotor (module docstring); its parameters read
+    before the force, whose terms branch (:mod:`.jit`)."""
+    damping, inertia = p[pb + B_ROTOR_DAMPING], p[pb + B_ROTOR_INERTIA]
     twist = circuit_shaft_torque(rotor_m, rotor_rate, link_m, link_rate, p, pb)
-    return (drive - drag - twist) / p[pb + B_ROTOR_INERTIA]
+    drive = branch_force(cap_pa, rod_pa, rotor_m, rotor_rate, p, pb)
+    drag = damping * rotor_rate
+    return (drive - drag - twist) / inertia
 
 
 @jitable

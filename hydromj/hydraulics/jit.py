@@ -2,6 +2,13 @@
 compiles the very same functions (callees inlined) for the fast path.
 
 Without numba installed, ``jitable`` is the identity and only the plain path exists.
+
+On a step's hot path, read an array's entries before calling a function that branches, and
+choose between values already read rather than read different arrays in different branches:
+numba otherwise reference-counts the arrays there, an atomic increment and decrement on each
+call (measured: 438 increments a MuJoCo step of the three-vane arm before, 259 after;
+``circuit.supply_pressure`` alone cost two a call, in every branch of every right-hand side).
+The order of the arithmetic is unchanged, so the results are the same bits.
 """
 
 from __future__ import annotations

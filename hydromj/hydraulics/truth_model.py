@@ -104,12 +104,12 @@ def effective_bulk_modulus(pressure_pa: float, p: np.ndarray) -> float:
 @jitable
 def valve_areas(tip_position_m: float, p: np.ndarray) -> tuple[float, float, float, float]:
     """Orifice areas (supply->1, supply->2, 2->return, 1->return) at a tip position [m^2]."""
-    radius = p[P_RADIUS]
-    mouth = math.pi * radius * radius
-    a1 = overlap_area(tip_position_m - p[P_OFFSET], radius)
-    a2 = overlap_area(tip_position_m + p[P_OFFSET], radius)
-    a3 = p[P_SPILL] * (mouth - a2) + p[P_CLEAR]
-    a4 = p[P_SPILL] * (mouth - a1) + p[P_CLEAR]
+    radius, offset, spill, clearance = p[P_RADIUS], p[P_OFFSET], p[P_SPILL], p[P_CLEAR]
+    mouth = math.pi * radius * radius  # parameters read first (:mod:`.jit`)
+    a1 = overlap_area(tip_position_m - offset, radius)
+    a2 = overlap_area(tip_position_m + offset, radius)
+    a3 = spill * (mouth - a2) + clearance
+    a4 = spill * (mouth - a1) + clearance
     return a1, a2, a3, a4
 
 
@@ -189,7 +189,8 @@ def valve_line_rhs(
     chambers its lines feed (:data:`CHAMBER1_PRESSURE` and :data:`CHAMBER2_PRESSURE` of
     ``y``)."""
     current = min(max(current_a, -p[P_IRATED]), p[P_IRATED])  # amplifier limit
-    out[MOTOR_CURRENT] = deadzone(current - y[MOTOR_CURRENT], p[P_HYST]) / p[P_LAG]
+    lag = p[P_LAG]  # read before the branching dead zone (:mod:`.jit`)
+    out[MOTOR_CURRENT] = deadzone(current - y[MOTOR_CURRENT], p[P_HYST]) / lag
 
     wn = p[P_WN]
     pr1 = y[PORT1_PRESSURE]
