@@ -58,9 +58,12 @@ def traces_hash(spec, result) -> str:
     return digest.hexdigest()
 
 
-def measure(runs: int, run_s: float, repeats: int) -> list[dict]:
-    """Every machine's batch on 1 and 2 threads, interleaved over ``repeats``."""
-    specs = {name: machine_specs(name, runs, run_s) for name in MACHINES}
+def measure(
+    runs: int, run_s: float, repeats: int, machines: tuple[str, ...] = tuple(MACHINES)
+) -> list[dict]:
+    """Each machine's batch (every one of :data:`MACHINES` unless ``machines`` names some)
+    on 1 and 2 threads, interleaved over ``repeats``."""
+    specs = {name: machine_specs(name, runs, run_s) for name in machines}
     for batch in specs.values():  # compile or load every path first, untimed
         hydromj.run_batch(batch[:1], threads=1)
     walls: dict[tuple[str, int], list[float]] = {}
@@ -112,15 +115,20 @@ def plant_step_bound(spec, steps: int) -> dict:
     state, called from compiled code as the loops call it, and the real-time factor that
     bounds a tick loop at the scene's timestep: the median of three consecutive timings of
     ``steps`` steps."""
-    stepper = numba.njit(_steps)
-    times = []
     with spec.build() as run:
-        m, d = run.plant.model, run.plant.data
-        stepper(m._address, d._address, 1)  # compiled before the clock starts
-        for _ in range(3):
-            start = time.perf_counter()
-            stepper(m._address, d._address, steps)
-            times.append((time.perf_counter() - start) / steps)
+        return run_step_bound(run, steps)
+
+
+def run_step_bound(run, steps: int) -> dict:
+    """:func:`plant_step_bound` of a run already built (its plant stepped from where it is)."""
+    stepper = numba.njit(_steps)
+    m, d = run.plant.model, run.plant.data
+    stepper(m._address, d._address, 1)  # compiled before the clock starts
+    times = []
+    for _ in range(3):
+        start = time.perf_counter()
+        stepper(m._address, d._address, steps)
+        times.append((time.perf_counter() - start) / steps)
     step_s = statistics.median(times)
     return {
         "timestep_s": m.opt.timestep,

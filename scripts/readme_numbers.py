@@ -56,6 +56,7 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "machine_line": machine_line,
         "step_accuracy_table": step_accuracy_table,
         "speed_targets_table": speed_targets_table,
+        "machine_targets_table": machine_targets_table,
         "other_elbows_table": other_elbows_table,
         "contact_mode_table": contact_mode_table,
         "ablation_table": ablation_table,
@@ -246,6 +247,50 @@ def benchmark_table(report: dict[str, Any]) -> str:
             for row in report["variants"]
         ),
     )
+
+
+def machine_targets_table(report: dict[str, Any]) -> str:
+    """Every shipped machine's run with its recording against the one-machine targets
+    (``scripts/machine_targets.py``): the whole run's speed, the speed beyond its fixed cost
+    (marked met or missed from the numbers themselves) and the bound its plant's step sets
+    alone; then the arm's batch (Markdown)."""
+    own = next(row for row in report["runs"] if row["machine"] == "elbow")["marginal_real_time"]
+    rows = []
+    for row in report["runs"]:
+        speed = row["marginal_real_time"]
+        if row["machine"] == "elbow":
+            target, met = "the reference", None
+        elif row["machine"].startswith("elbow"):
+            target, met = f"≥ {own:.1f} × (the elbow's own)", speed >= own
+        else:
+            target, met = f"≥ {row['target_real_time']:g} ×", speed >= row["target_real_time"]
+        rows.append(
+            [
+                row["machine"],
+                f"`{row['scene']}`",
+                f"{row['real_time']:.1f} ×",
+                f"{speed:.1f} ×",
+                target,
+                f"{row['plant_step_bound_real_time']:.0f} ×",
+                "" if met is None else ("met" if met else "missed"),
+            ]
+        )
+    batch = report["arm_batch"]
+    speedup, goal = batch["speedup_2_threads"], batch["target_speedup_2_threads"]
+    same = ", the same bits" if batch["bit_identical"] else ", other bits"
+    rows.append(
+        [
+            "arm",
+            f"`run_batch`, {batch['runs']} runs of `{batch['scene']}`, 1 to 2 threads",
+            "",
+            f"{speedup:.2f} ×{same}",
+            f"≥ {goal:g} ×, the same bits",
+            "",
+            "met" if speedup >= goal and batch["bit_identical"] else "missed",
+        ]
+    )
+    header = ["machine", "run", "whole run", "beyond the fixed cost", "target", "step alone", ""]
+    return markdown_table(header, rows)
 
 
 def speed_targets_table(report: dict[str, Any]) -> str:

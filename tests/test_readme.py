@@ -92,3 +92,38 @@ def test_the_speed_targets_are_marked_from_the_numbers():
     rows = speed_targets_table(report).splitlines()[2:]
     marks = [row.rstrip(" |").rsplit("| ", 1)[1] for row in rows]
     assert marks == ["met", "missed", "met", "missed", "met", "met"]
+
+
+def test_the_machine_targets_are_marked_from_the_numbers():
+    """The one-machine targets table says met or missed from the numbers beyond each run's
+    fixed cost, the elbow through the one machine against the elbow's own, never by hand."""
+    from readme_numbers import machine_targets_table
+
+    def run(machine, speed, target=None):
+        return {
+            "machine": machine,
+            "scene": "s",
+            "real_time": speed / 2,
+            "marginal_real_time": speed,
+            "target_real_time": target,
+            "plant_step_bound_real_time": 99.0,
+        }
+
+    report = {
+        "runs": [
+            run("elbow", 50.0),
+            run("elbow (one machine)", 51.0),
+            run("arm", 29.0, 30.0),
+            run("boom", 60.0, 60.0),
+        ],
+        "arm_batch": {
+            "runs": 64,
+            "scene": "s",
+            "speedup_2_threads": 1.9,
+            "bit_identical": False,
+            "target_speedup_2_threads": 1.8,
+        },
+    }
+    rows = machine_targets_table(report).splitlines()[2:]
+    marks = [row.split("|")[-2].strip() for row in rows]
+    assert marks == ["", "met", "missed", "met", "missed"]

@@ -87,6 +87,7 @@ def test_the_benchmark_runs_every_part_small(tmp_path):
         ("design_check.py", ("rows", "full_loop_agreed", "hand_built_agreed")),
         ("timings.py", ("rule", "sweeps", "startup")),
         ("machine_batch.py", ("batches",)),
+        ("machine_targets.py", ("runs", "arm_batch")),
         ("servo_design_check.py", ("points", "kick_error")),
     ],
 )
@@ -105,6 +106,11 @@ def test_each_long_script_runs_whole_when_small_and_says_what_it_runs(script, pa
         assert all(r["bit_identical"] for r in rows)
         assert [r["compiled"] for r in rows] == [True, True, True]
         assert all(r["plant_step_bound_real_time"] > 0 for r in rows)
+    if script == "machine_targets.py":  # the elbow both ways, an arm, a boom; the arm's batch
+        machines = [r["machine"] for r in report["runs"]]
+        assert machines == ["elbow", "elbow (one machine)", "arm", "boom"]
+        assert all(r["loop"] == "compiled" and r["real_time"] > 0 for r in report["runs"])
+        assert report["arm_batch"]["bit_identical"]
 
 
 def test_the_arm_checks_machine_names_the_versions(tmp_path):
