@@ -83,8 +83,8 @@ def _build(kind: str, scene: str, duration_s: float | None):
 
 
 def timed_run(kind: str, scene: str, duration_s: float | None, folder: Path) -> dict:
-    """One run with its recording: its simulated time [s], the wall time of ``run`` [s],
-    the loop that ran it, and (``steps``, after the run) its plant's step bound."""
+    """One run with its recording: its simulated time [s], the wall time of ``run`` [s]
+    and the loop that ran it."""
     with _build(kind, scene, duration_s) as run:
         sink = RerunSink(
             folder / f"{scene}.rrd",
