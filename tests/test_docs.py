@@ -20,6 +20,7 @@ SCRIPTS = {  # docs file: the script that writes it, with its output flag
     "environments.json": ("environment_table.py", "--json"),
     "relays.json": ("relay_check.py", "--json"),
     "splitting.json": ("splitting_study.py", "--json"),
+    "machine_rule_check.json": ("machine_rule_check.py", "--json"),
 }
 
 

@@ -1,0 +1,132 @@
+"""The machine's design rule on the elbow's held-out points: what the elbow's own rule
+(eq. 18 and its full loop, kicked) would become if ``hydromj design`` judged the elbow as
+the one machine's code judges a circuit (its tick linearised where the run holds still, no
+kick). Each point of ``design_check.py`` runs through the elbow read as a one-branch circuit
+under the same controller; the machine's verdict is set against the plant's and the elbow
+rule's, both from ``docs/design_check.json`` (the plants are the same runs: the elbow's and
+the circuit's traces agree to 1e-9 of the swing). Every number into
+docs/machine_rule_check.json.
+
+    python scripts/machine_rule_check.py [--json docs/machine_rule_check.json] [--small]
+
+``--small`` (the test's) checks the first point only.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+from pathlib import Path
+
+from design_check import specs
+from script_help import said, script_parser
+
+from hydromj.design.machine_loop import machine_loop_verdict
+from hydromj.errors import HydromjError
+from hydromj.sim.circuit_scene import load_circuit_scene
+from hydromj.sim.machine_control import JointImpedance
+from hydromj.sim.machine_run import MachineRun
+from hydromj.sim.scene import rebuilt_text
+from hydromj.study.validation import agrees
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def machine_verdict(spec, folder: Path) -> dict:
+    """The machine's rule on one held-out point: the elbow's scene (its environment rebuilt
+    from the point's numbers) read as a circuit, the paper's controller as the elbow's own
+    run sets it, judged where the run holds still."""
+    with spec.build() as sim:
+        controller = sim.controller
+        duration_s = sim.config.duration_s
+        scene = sim.scene
+    path = scene.path
+    if spec.environment is not None:  # the point's environment, written as the elbow's is
+        path = folder / f"{scene.name}.xml"
+        path.write_text(rebuilt_text(spec.environment, scene.name, scene.path), encoding="utf-8")
+    vane = JointImpedance(
+        controller.trajectory,
+        controller.impedance,
+        controller.gains,
+        controller.contact_torque,
+        controller.variant,
+    )
+    try:
+        with MachineRun(
+            load_circuit_scene(path), duration_s=duration_s, impedance={"valve": vane}
+        ) as run:
+            verdict = machine_loop_verdict(run)
+    except HydromjError as exc:
+        return {"machine": "infeasible", "machine_reason": str(exc)}
+    return {
+        "machine": verdict.state,
+        "machine_reason": "",
+        "machine_frequency_hz": verdict.frequency_hz,
+        "machine_damping_ratio": verdict.damping_ratio,
+    }
+
+
+def check(labels=None) -> list[dict]:
+    """Every held-out point's three verdicts (those of ``labels``, or all), in order."""
+    stored = json.loads((ROOT / "docs" / "design_check.json").read_text(encoding="utf-8"))
+    plant = {row["point"]: row for row in stored["rows"]}
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        for label, spec in specs(labels).items():
+            elbow = plant[label]
+            found = machine_verdict(spec, Path(folder))
+            rows.append(
+                {
+                    "point": label,
+                    "plant": elbow["plant"],
+                    "elbow_rule": elbow["full_loop"],
+                    "elbow_frequency_hz": elbow["full_loop_frequency_hz"],
+                    "elbow_damping_ratio": elbow["full_loop_damping_ratio"],
+                    **found,
+                    "elbow_agrees": agrees(elbow["full_loop"], elbow["plant"]),
+                    "machine_agrees": agrees(found["machine"], elbow["plant"]),
+                }
+            )
+    return rows
+
+
+def main() -> None:
+    parser = script_parser(__doc__)
+    default = ROOT / "docs" / "machine_rule_check.json"
+    parser.add_argument("--json", default=str(default), help="where to write the numbers")
+    parser.add_argument("--small", action="store_true", help="the first point only")
+    args = parser.parse_args()
+    labels = (next(iter(specs())),) if args.small else None
+    rows = said("the held-out points", lambda: check(labels))
+    for row in rows:
+        print(
+            f"{row['point']:44s} plant {row['plant']:11s} elbow's rule {row['elbow_rule']:11s}"
+            f" machine's {row['machine']:11s}{'' if row['machine_agrees'] else '(wrong)'}"
+        )
+    both = [r for r in rows if "machine_damping_ratio" in r and r["elbow_damping_ratio"] > 0]
+    shifts = [r["machine_damping_ratio"] - r["elbow_damping_ratio"] for r in both]
+    report = {
+        "points": len(rows),
+        "elbow_agreed": sum(r["elbow_agrees"] for r in rows),
+        "machine_agreed": sum(r["machine_agrees"] for r in rows),
+        "machine_wrong_quiet": sum(
+            not r["machine_agrees"] and r["elbow_rule"] == "quiet" for r in rows
+        ),
+        "machine_wrong_smooth": sum(
+            not r["machine_agrees"] and r["elbow_rule"] == "smooth" for r in rows
+        ),
+        "machine_wrong_infeasible": sum(
+            not r["machine_agrees"] and r["elbow_rule"] == "infeasible" for r in rows
+        ),
+        # the machine's least damped mode's ζ less the elbow rule's, where both damp it
+        "lowest_shift_in_damping_ratio": min(shifts) if shifts else None,
+        "highest_shift_in_damping_ratio": max(shifts) if shifts else None,
+        "largest_drop_in_damping_ratio": -min(shifts) if shifts else None,
+        "rows": rows,
+    }
+    print(f"the machine's rule agrees with the plant on {report['machine_agreed']} of {len(rows)}")
+    Path(args.json).write_text(json.dumps(report, indent=2, allow_nan=True) + "\n")
+
+
+if __name__ == "__main__":
+    main()
