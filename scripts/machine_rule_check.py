@@ -51,19 +51,23 @@ def machine_verdict(spec, folder: Path) -> dict:
         controller.contact_torque,
         controller.variant,
     )
-    try:
-        with MachineRun(
-            load_circuit_scene(path), duration_s=duration_s, impedance={"valve": vane}
-        ) as run:
-            verdict = machine_loop_verdict(run)
-    except HydromjError as exc:
-        return {"machine": "infeasible", "machine_reason": str(exc)}
-    return {
-        "machine": verdict.state,
-        "machine_reason": "",
-        "machine_frequency_hz": verdict.frequency_hz,
-        "machine_damping_ratio": verdict.damping_ratio,
-    }
+    found = {}
+    for key, at_state in (("machine", False), ("machine_at_state", True)):
+        try:
+            with MachineRun(
+                load_circuit_scene(path), duration_s=duration_s, impedance={"valve": vane}
+            ) as run:
+                verdict = machine_loop_verdict(run, at_state=at_state)
+        except HydromjError as exc:
+            found |= {key: "infeasible", f"{key}_reason": str(exc)}
+            continue
+        found |= {
+            key: verdict.state,
+            f"{key}_reason": "",
+            f"{key}_frequency_hz": verdict.frequency_hz,
+            f"{key}_damping_ratio": verdict.damping_ratio,
+        }
+    return found
 
 
 def check(labels=None) -> list[dict]:
@@ -85,6 +89,7 @@ def check(labels=None) -> list[dict]:
                     **found,
                     "elbow_agrees": agrees(elbow["full_loop"], elbow["plant"]),
                     "machine_agrees": agrees(found["machine"], elbow["plant"]),
+                    "machine_at_state_agrees": agrees(found["machine_at_state"], elbow["plant"]),
                 }
             )
     return rows
@@ -103,8 +108,19 @@ def main() -> None:
             f"{row['point']:44s} plant {row['plant']:11s} elbow's rule {row['elbow_rule']:11s}"
             f" machine's {row['machine']:11s}{'' if row['machine_agrees'] else '(wrong)'}"
         )
-    both = [r for r in rows if "machine_damping_ratio" in r and r["elbow_damping_ratio"] > 0]
-    shifts = [r["machine_damping_ratio"] - r["elbow_damping_ratio"] for r in both]
+
+    def shifts(key: str) -> list[float]:
+        """The verdict's least damped mode's ζ less the elbow rule's, where both damp it."""
+        both = [r for r in rows if f"{key}_damping_ratio" in r and r["elbow_damping_ratio"] > 0]
+        return [r[f"{key}_damping_ratio"] - r["elbow_damping_ratio"] for r in both]
+
+    def frequency_shift(key: str) -> float | None:
+        """The largest relative difference of the verdict's contact mode from the elbow's."""
+        both = [r for r in rows if f"{key}_frequency_hz" in r and r["elbow_frequency_hz"] > 0]
+        changes = [abs(r[f"{key}_frequency_hz"] / r["elbow_frequency_hz"] - 1) for r in both]
+        return max(changes) if changes else None
+
+    lagged, at_state = shifts("machine"), shifts("machine_at_state")
     report = {
         "points": len(rows),
         "elbow_agreed": sum(r["elbow_agrees"] for r in rows),
@@ -119,9 +135,16 @@ def main() -> None:
             not r["machine_agrees"] and r["elbow_rule"] == "infeasible" for r in rows
         ),
         # the machine's least damped mode's ζ less the elbow rule's, where both damp it
-        "lowest_shift_in_damping_ratio": min(shifts) if shifts else None,
-        "highest_shift_in_damping_ratio": max(shifts) if shifts else None,
-        "largest_drop_in_damping_ratio": -min(shifts) if shifts else None,
+        "lowest_shift_in_damping_ratio": min(lagged) if lagged else None,
+        "highest_shift_in_damping_ratio": max(lagged) if lagged else None,
+        "largest_drop_in_damping_ratio": -min(lagged) if lagged else None,
+        "largest_frequency_shift": frequency_shift("machine"),
+        # the same, the readings taken at the state as the elbow's rule takes them
+        "at_state_agreed": sum(r["machine_at_state_agrees"] for r in rows),
+        "at_state_largest_shift_in_damping_ratio": max(abs(v) for v in at_state)
+        if at_state
+        else None,
+        "at_state_largest_frequency_shift": frequency_shift("machine_at_state"),
         "rows": rows,
     }
     print(f"the machine's rule agrees with the plant on {report['machine_agreed']} of {len(rows)}")

@@ -125,6 +125,31 @@ def test_a_circuit_description_runs_the_elbow_through_the_circuits_code(tmp_path
     assert "/joint/elbow/actual_rad" in read_rrd(rrd)
 
 
+def test_the_machines_rule_read_at_the_state_finds_the_elbow_rules_contact_mode():
+    """On the paper's wall, the machine's rule with the readings taken at the state (as the
+    elbow's rule takes them) finds the elbow rule's contact mode (26.42 Hz, ζ 0.338,
+    ``docs/design_check.json``'s rule on this wall): measured 26.40 Hz (0.1 %), ζ 0.334; taken
+    a step behind, as the run reads them, 26.1 Hz. The bounds, 0.5 % and 0.01, are the
+    largest the 26 held-out points show read at the state (0.7 %, 0.005) on the wall the
+    elbow was tuned on."""
+    from hydromj.design.machine_loop import machine_loop_verdict
+    from hydromj.sim.machine_control import JointImpedance
+    from hydromj.sim.machine_run import MachineRun
+    from hydromj.spec import RunSpec
+
+    with RunSpec(scene="torsional_wall").build() as sim:
+        c = sim.controller
+    vane = JointImpedance(c.trajectory, c.impedance, c.gains, c.contact_torque, c.variant)
+    verdicts = {}
+    for at_state in (False, True):
+        scene = load_circuit_scene("torsional_wall")
+        with MachineRun(scene, duration_s=3.0, impedance={"valve": vane}) as run:
+            verdicts[at_state] = machine_loop_verdict(run, at_state=at_state)
+    assert abs(verdicts[True].frequency_hz / 26.42 - 1) < 0.005
+    assert abs(verdicts[True].damping_ratio - 0.338) < 0.01
+    assert verdicts[False].frequency_hz < verdicts[True].frequency_hz  # the step's lag
+
+
 def test_every_command_takes_the_elbow_as_a_circuit(tmp_path, capsys):
     """``spec`` writes the circuit's description of the elbow and reads it back, ``params``
     lists the supply's fields read from the elbow's preset, and ``design`` judges the loop by

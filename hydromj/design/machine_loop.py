@@ -298,18 +298,21 @@ def judged_time_s(run: MachineRun) -> tuple[float, bool]:
     return (plateau[1], True) if plateau is not None else (held_time_s(run), False)
 
 
-def machine_loop_verdict(run: MachineRun, settle_s: float | None = None) -> MachineLoopVerdict:
+def machine_loop_verdict(
+    run: MachineRun, settle_s: float | None = None, at_state: bool = False
+) -> MachineLoopVerdict:
     """The rule's verdict on ``run``'s loop held at ``settle_s`` (None: where the rule
     judges it, :func:`judged_time_s`); :class:`InfeasibleError` when it has no fixed point
     there (a contact that slides, servos that leave their state). ``run`` is the rule's
     afterwards: its relays are set aside (:meth:`~hydromj.sim.machine_run.MachineRun.
-    set_relays_aside`)."""
+    set_relays_aside`). ``at_state``: the readings taken at the state, as the elbow's rule
+    takes them (:class:`MachineLoop`), not a MuJoCo step behind it as the run takes them."""
     settle_s = judged_time_s(run)[0] if settle_s is None else settle_s
     held = "settled state" if run.pressing_plateau() is None else "settled contact"
-    linear = linearised(run, settle_s, "the machine's loop", held)
+    linear = linearised(run, settle_s, "the machine's loop", held, at_state)
     modes = linear.modes()
     wrench = run.wrench_from_outside()  # at the fixed point, as the tick starts there
-    loop = MachineLoop(run)
+    loop = MachineLoop(run, at_state)
     loop.tick(linear.state, linear.time_s, linear.warmstart)  # the forces of the held state
     names = [b.member.name for b in run.plant.spec.branches]
     forces = {name: float(f) for name, f in zip(names, run.plant.forces_n(), strict=True)}
