@@ -232,8 +232,10 @@ def _print_spec(args: argparse.Namespace) -> int:
 def _design_machine(args: argparse.Namespace, spec) -> int:
     """``hydromj design`` of a scene with a hydraulic circuit (a circuit's, an arm's): its
     loop linearised where it holds still, at its end or at the end of an arm's pressing
-    plateau (:func:`~hydromj.design.machine_loop.machine_loop_verdict`)."""
-    from hydromj.design.machine_loop import judged_time_s, machine_loop_verdict
+    plateau, its currents checked and, where the paper's controller drives a vane, its
+    settled contact kicked (:func:`~hydromj.design.machine_kick.contact_verdict`)."""
+    from hydromj.design.machine_kick import contact_verdict
+    from hydromj.design.machine_loop import judged_time_s
 
     path = _scene_path(spec)
     # asked for K_f 16 on 1e5 N/m, an arm's design judged the scene's own and said smooth
@@ -241,11 +243,11 @@ def _design_machine(args: argparse.Namespace, spec) -> int:
     with spec.build() as run:
         settle_s, pressing = judged_time_s(run)
         title = f"scene      {path.stem}, {run.control_words()}"
-        try:
-            verdict = machine_loop_verdict(run, settle_s)
-        except InfeasibleError as exc:  # a verdict too: no held state (a sliding contact)
-            return _infeasible(args, path, settle_s, title, exc)
         units = {b.member.name: b.actuator.kind for b in run.plant.spec.branches}
+    try:
+        verdict = contact_verdict(spec.build, settle_s)
+    except InfeasibleError as exc:  # a verdict too: no held state (a sliding contact)
+        return _infeasible(args, path, settle_s, title, exc)
     forces = ", ".join(
         f"{name} {force / 1e3:.2f} kN" if units[name] == "cylinder" else f"{name} {force:.1f} N·m"
         for name, force in verdict.forces.items()
@@ -291,7 +293,26 @@ def _loop_verdict(
                 f"Hz as the tick sees it, damping ratio {verdict.rotor_damping_ratio:.3f} "
                 "(its own: left out of the floor)"
             )
-    return 0 if verdict.smooth else 1
+        if getattr(verdict, "kicked", False):
+            print(f"kicked     {_kick_words(verdict)}")
+    settles = verdict.state in ("smooth", "quiet") if getattr(verdict, "kicked", False) else None
+    return 0 if (verdict.smooth if settles is None else settles) else 1
+
+
+def _kick_words(verdict: Any) -> str:
+    """What a machine's kicked settled contact did (:mod:`hydromj.design.machine_kick`)."""
+    where = (
+        f"the settled contact kicked up to {verdict.kicked_rad_s:.3g} rad/s at its hinges "
+        "(play, friction, current limit in place)"
+    )
+    if verdict.kick_error:
+        return f"{where}: {verdict.kick_error}"
+    if math.isnan(verdict.rings_from_rad_s):
+        return f"{where}: holds still (±{verdict.ripple_nm:.2g} N·m)"
+    return (
+        f"{where}: rings after a kick of {verdict.rings_from_rad_s:.3g} rad/s, "
+        f"±{verdict.ripple_nm:.3g} N·m"
+    )
 
 
 def _infeasible(

@@ -21,6 +21,7 @@ from pathlib import Path
 from design_check import specs
 from script_help import said, script_parser
 
+from hydromj.design.machine_kick import contact_verdict
 from hydromj.design.machine_loop import machine_loop_verdict
 from hydromj.errors import HydromjError
 from hydromj.sim.circuit_scene import load_circuit_scene
@@ -51,13 +52,24 @@ def machine_verdict(spec, folder: Path) -> dict:
         controller.contact_torque,
         controller.variant,
     )
+
+    def fresh() -> MachineRun:
+        return MachineRun(
+            load_circuit_scene(path), duration_s=duration_s, impedance={"valve": vane}
+        )
+
+    def linear_only():
+        with fresh() as run:
+            return machine_loop_verdict(run)
+
     found = {}
-    for key, at_state in (("machine", False), ("machine_at_state", True)):
+    for key, judge in (
+        ("linear", linear_only),
+        ("machine", lambda: contact_verdict(fresh)),
+        ("machine_at_state", lambda: contact_verdict(fresh, at_state=True)),
+    ):
         try:
-            with MachineRun(
-                load_circuit_scene(path), duration_s=duration_s, impedance={"valve": vane}
-            ) as run:
-                verdict = machine_loop_verdict(run, at_state=at_state)
+            verdict = judge()
         except HydromjError as exc:
             found |= {key: "infeasible", f"{key}_reason": str(exc)}
             continue
@@ -88,6 +100,7 @@ def check(labels=None) -> list[dict]:
                     "elbow_damping_ratio": elbow["full_loop_damping_ratio"],
                     **found,
                     "elbow_agrees": agrees(elbow["full_loop"], elbow["plant"]),
+                    "linear_agrees": agrees(found["linear"], elbow["plant"]),
                     "machine_agrees": agrees(found["machine"], elbow["plant"]),
                     "machine_at_state_agrees": agrees(found["machine_at_state"], elbow["plant"]),
                 }
@@ -106,7 +119,9 @@ def main() -> None:
     for row in rows:
         print(
             f"{row['point']:44s} plant {row['plant']:11s} elbow's rule {row['elbow_rule']:11s}"
-            f" machine's {row['machine']:11s}{'' if row['machine_agrees'] else '(wrong)'}"
+            f" linear {row['linear']:11s} machine's {row['machine']:11s}"
+            f"{'' if row['machine_agrees'] else '(wrong)':8s} at the state "
+            f"{row['machine_at_state']:11s}{'' if row['machine_at_state_agrees'] else '(wrong)'}"
         )
 
     def shifts(key: str) -> list[float]:
@@ -120,25 +135,26 @@ def main() -> None:
         changes = [abs(r[f"{key}_frequency_hz"] / r["elbow_frequency_hz"] - 1) for r in both]
         return max(changes) if changes else None
 
-    lagged, at_state = shifts("machine"), shifts("machine_at_state")
+    def wrong(key: str, elbow_rule: str) -> int:
+        """The points the verdict gets wrong where the elbow's rule says ``elbow_rule``."""
+        return sum(not r[f"{key}_agrees"] and r["elbow_rule"] == elbow_rule for r in rows)
+
+    lagged, at_state = shifts("linear"), shifts("machine_at_state")
     report = {
         "points": len(rows),
         "elbow_agreed": sum(r["elbow_agrees"] for r in rows),
-        "machine_agreed": sum(r["machine_agrees"] for r in rows),
-        "machine_wrong_quiet": sum(
-            not r["machine_agrees"] and r["elbow_rule"] == "quiet" for r in rows
-        ),
-        "machine_wrong_smooth": sum(
-            not r["machine_agrees"] and r["elbow_rule"] == "smooth" for r in rows
-        ),
-        "machine_wrong_infeasible": sum(
-            not r["machine_agrees"] and r["elbow_rule"] == "infeasible" for r in rows
-        ),
-        # the machine's least damped mode's ζ less the elbow rule's, where both damp it
+        # the linear loop alone, read as the run reads (a MuJoCo step behind the state)
+        "linear_agreed": sum(r["linear_agrees"] for r in rows),
+        "linear_wrong_quiet": wrong("linear", "quiet"),
+        "linear_wrong_smooth": wrong("linear", "smooth"),
+        "linear_wrong_infeasible": wrong("linear", "infeasible"),
+        # its least damped mode's ζ less the elbow rule's, where both damp it
         "lowest_shift_in_damping_ratio": min(lagged) if lagged else None,
         "highest_shift_in_damping_ratio": max(lagged) if lagged else None,
         "largest_drop_in_damping_ratio": -min(lagged) if lagged else None,
-        "largest_frequency_shift": frequency_shift("machine"),
+        "largest_frequency_shift": frequency_shift("linear"),
+        # the machine's rule: its currents checked, its contact kicked
+        "machine_agreed": sum(r["machine_agrees"] for r in rows),
         # the same, the readings taken at the state as the elbow's rule takes them
         "at_state_agreed": sum(r["machine_at_state_agrees"] for r in rows),
         "at_state_largest_shift_in_damping_ratio": max(abs(v) for v in at_state)

@@ -268,6 +268,29 @@ class MachineLoopVerdict(Judged):
     # as the elbow's rule leaves it (not out of stability); nan where there is none.
     rotor_frequency_hz: float = math.nan
     rotor_damping_ratio: float = math.nan
+    # Its settled contact kicked, every relay in place (hydromj.design.machine_kick, where
+    # the paper's controller drives a vane); nan where it was not kicked.
+    kicked_rad_s: float = math.nan  # the largest kick [rad/s]
+    rings_from_rad_s: float = math.nan  # the least kick after which it rang (nan: none)
+    ripple_nm: float = math.nan  # the torque ripple after the largest kick [N·m]
+    kick_error: str = ""  # why a kicked run stopped (it then rings)
+
+    @property
+    def kicked(self) -> bool:
+        """Whether the settled contact was kicked (then the kick decides ringing)."""
+        return not math.isnan(self.kicked_rad_s)
+
+    @property
+    def state(self) -> str:
+        """:class:`Judged`'s, or kicked as the elbow's rule's verdict is
+        (:attr:`~hydromj.design.full_loop.LoopVerdict.state`): a contact that rings is
+        ``oscillatory`` (``unstable`` where its linear loop is), one that holds still
+        ``smooth``, or ``quiet`` where its linear loop is not smooth."""
+        if not self.kicked:
+            return Judged.state.fget(self)
+        if math.isnan(self.rings_from_rad_s):
+            return "smooth" if self.smooth else "quiet"
+        return "oscillatory" if self.stable else "unstable"
 
 
 def held_time_s(run: MachineRun) -> float:
@@ -301,6 +324,13 @@ def judged_time_s(run: MachineRun) -> tuple[float, bool]:
 def machine_loop_verdict(
     run: MachineRun, settle_s: float | None = None, at_state: bool = False
 ) -> MachineLoopVerdict:
+    """:func:`verdict_and_loop`'s verdict."""
+    return verdict_and_loop(run, settle_s, at_state)[0]
+
+
+def verdict_and_loop(
+    run: MachineRun, settle_s: float | None = None, at_state: bool = False
+) -> tuple[MachineLoopVerdict, LinearisedLoop]:
     """The rule's verdict on ``run``'s loop held at ``settle_s`` (None: where the rule
     judges it, :func:`judged_time_s`); :class:`InfeasibleError` when it has no fixed point
     there (a contact that slides, servos that leave their state). ``run`` is the rule's
@@ -319,7 +349,7 @@ def machine_loop_verdict(
     loop.set_state(linear.state)
     run.start()
     moving = int(linear.keep.sum())
-    return MachineLoopVerdict(
+    verdict = MachineLoopVerdict(
         modes.spectral_radius < 1.0,
         modes.spectral_radius,
         modes.frequency_hz,
@@ -331,3 +361,4 @@ def machine_loop_verdict(
         modes.rotor_frequency_hz,
         modes.rotor_damping_ratio,
     )
+    return verdict, linear
