@@ -1,5 +1,6 @@
 """The design rule's columns in a sweep's row, the same for every machine judged by its tick
-(:mod:`hydromj.design.machine_loop`): the verdict, and its numbers."""
+(:mod:`hydromj.design.machine_loop`, :mod:`hydromj.design.machine_kick`): the verdict, and
+its numbers."""
 
 from __future__ import annotations
 
@@ -27,10 +28,13 @@ def judged(verdict: Any) -> dict[str, Any]:
 
 
 def rule_metrics(build) -> dict[str, Any]:
-    """The rule's columns for a fresh run from ``build()`` (a circuit's, an arm's), judged
-    where :func:`~hydromj.design.machine_loop.judged_time_s` says; ``rule`` "none" where the
-    loop has no held state there, empty where its setpoints still move at its end."""
-    from hydromj.design.machine_loop import judged_time_s, machine_loop_verdict
+    """The rule's columns for fresh runs from ``build()`` (a circuit's, an arm's), judged
+    where :func:`~hydromj.design.machine_loop.judged_time_s` says, as ``hydromj design``
+    judges them (:func:`~hydromj.design.machine_kick.contact_verdict`: the currents checked,
+    a vane's settled contact kicked); ``rule`` "none" where the loop has no held state there
+    (or a valve saturates in it), empty where its setpoints still move at its end."""
+    from hydromj.design.machine_kick import contact_verdict
+    from hydromj.design.machine_loop import judged_time_s
     from hydromj.errors import InfeasibleError, ParameterError
 
     with build() as run:
@@ -38,8 +42,8 @@ def rule_metrics(build) -> dict[str, Any]:
             settle_s, _ = judged_time_s(run)
         except ParameterError:  # its setpoints move until its end: no held state to judge
             return unjudged()
-        try:
-            verdict = machine_loop_verdict(run, settle_s)
-        except InfeasibleError:
-            return unjudged() | {"rule": "none"}
+    try:
+        verdict = contact_verdict(build, settle_s)
+    except InfeasibleError:
+        return unjudged() | {"rule": "none"}
     return judged(verdict)
