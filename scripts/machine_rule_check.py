@@ -45,13 +45,7 @@ def machine_verdict(spec, folder: Path) -> dict:
     if spec.environment is not None:  # the point's environment, written as the elbow's is
         path = folder / f"{scene.name}.xml"
         path.write_text(rebuilt_text(spec.environment, scene.name, scene.path), encoding="utf-8")
-    vane = JointImpedance(
-        controller.trajectory,
-        controller.impedance,
-        controller.gains,
-        controller.contact_torque,
-        controller.variant,
-    )
+    vane = JointImpedance.like(controller)
 
     def fresh() -> MachineRun:
         return MachineRun(

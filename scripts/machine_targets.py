@@ -68,7 +68,7 @@ def _elbow_as_circuit(duration_s: float | None):
     with spec.build() as sim:
         c = sim.controller
         duration = sim.config.duration_s
-    vane = JointImpedance(c.trajectory, c.impedance, c.gains, c.contact_torque, c.variant)
+    vane = JointImpedance.like(c)
     return MachineRun(
         load_circuit_scene(ELBOW_SCENE), duration_s=duration, impedance={"valve": vane}
     )

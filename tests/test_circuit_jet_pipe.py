@@ -702,7 +702,7 @@ def test_the_elbow_as_a_circuit_under_the_papers_controller_runs_as_the_elbow(sc
         believed = c.model
         elbow = sim.run()
     assert elbow.completed
-    vane = JointImpedance(c.trajectory, c.impedance, c.gains, c.contact_torque, c.variant)
+    vane = JointImpedance.like(c)
     circuit_scene = load_circuit_scene(scene)  # the shipped scene, read in the circuit's words
     with MachineRun(circuit_scene, duration_s=2.0, impedance={"valve": vane}) as run:
         driven = sim.plant.driver is not None

@@ -139,7 +139,7 @@ def test_the_machines_rule_read_at_the_state_finds_the_elbow_rules_contact_mode(
 
     with RunSpec(scene="torsional_wall").build() as sim:
         c = sim.controller
-    vane = JointImpedance(c.trajectory, c.impedance, c.gains, c.contact_torque, c.variant)
+    vane = JointImpedance.like(c)
     verdicts = {}
     for at_state in (False, True):
         scene = load_circuit_scene("torsional_wall")

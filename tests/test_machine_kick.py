@@ -36,7 +36,7 @@ def _elbow_point(label: str, folder: Path):
         scene = sim.scene
     path = folder / f"{scene.name}.xml"
     path.write_text(rebuilt_text(spec.environment, scene.name, scene.path), encoding="utf-8")
-    vane = JointImpedance(c.trajectory, c.impedance, c.gains, c.contact_torque, c.variant)
+    vane = JointImpedance.like(c)
     return lambda: MachineRun(
         load_circuit_scene(path), duration_s=duration, impedance={"valve": vane}
     )

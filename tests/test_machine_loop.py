@@ -98,7 +98,7 @@ def _elbow_rule_and_the_machines(tmp_path, at_state: bool, relays: bool = False)
     elbow = mujoco_loop_verdict(spec, kick=False)
     with spec.build() as sim:
         c = sim.controller
-    vane = JointImpedance(c.trajectory, c.impedance, c.gains, c.contact_torque, c.variant)
+    vane = JointImpedance.like(c)
     scene = load_circuit_scene(_elbow_scene_as_circuit(tmp_path, "torsional_wall", relays))
     with MachineRun(scene, duration_s=spec.run.duration_s, impedance={"valve": vane}) as run:
         linear = linearised(run, run.ticks * run.period_s, "the loop", at_state=at_state)
@@ -169,7 +169,7 @@ def _machine_rule_on_the_elbow_scene(folder, scene: str):
     spec = RunSpec(scene=scene)
     with spec.build() as sim:
         c = sim.controller
-    vane = JointImpedance(c.trajectory, c.impedance, c.gains, c.contact_torque, c.variant)
+    vane = JointImpedance.like(c)
     folder.mkdir()
     loaded = load_circuit_scene(_elbow_scene_as_circuit(folder, scene, relays=False))
     run = MachineRun(loaded, duration_s=spec.run.duration_s, impedance={"valve": vane})

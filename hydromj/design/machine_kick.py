@@ -25,7 +25,14 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from hydromj.design.kick import JUDGED_S, KICK_FLOOR_RAD_S, KICK_FRACTIONS, KICK_S, Kick
+from hydromj.design.kick import (
+    JUDGED_S,
+    KICK_FLOOR_RAD_S,
+    KICK_FRACTIONS,
+    KICK_S,
+    SPEED_SAMPLES,
+    Kick,
+)
 from hydromj.design.machine_loop import (
     LinearisedLoop,
     MachineLoop,
@@ -36,9 +43,6 @@ from hydromj.design.settled import CONTACT_THRESHOLD_NM, judge_settled
 from hydromj.errors import HydromjError, InfeasibleError
 from hydromj.sim.machine_control import MachineControllers
 from hydromj.sim.machine_run import MachineRun
-
-SPEED_SAMPLES = 20001
-"""At most this many samples of a trajectory find its peak speed (as the elbow's kick)."""
 
 
 def contact_verdict(
@@ -79,7 +83,8 @@ def contact_verdict(
 
 def kick_speeds(run: MachineRun) -> tuple[float, ...]:
     """The kicks [rad/s]: :data:`~.kick.KICK_FRACTIONS` of the fastest impedance trajectory's
-    peak speed over the run, at least :data:`~.kick.KICK_FLOOR_RAD_S`."""
+    peak speed over the run (at most :data:`~.kick.SPEED_SAMPLES` samples), at least
+    :data:`~.kick.KICK_FLOOR_RAD_S`."""
     duration_s = run.ticks * run.period_s
     times = np.linspace(0.0, duration_s, min(run.ticks + 1, SPEED_SAMPLES))
     peak = max(

@@ -51,6 +51,18 @@ class JointImpedance:
     def __post_init__(self) -> None:
         check_variant(self.variant)
 
+    @classmethod
+    def like(cls, controller: ImpedanceController) -> JointImpedance:
+        """The setup of ``controller`` (an elbow's run's, say): its trajectory, impedance,
+        gains, contact torque and variant, for a vane of a circuit."""
+        return cls(
+            controller.trajectory,
+            controller.impedance,
+            controller.gains,
+            controller.contact_torque,
+            controller.variant,
+        )
+
 
 FORMER_TRACES = (*ImpedanceController.signal_names, "contact_torque_nm")
 """What a run recorded of each impedance-controlled vane under ``control/NAME/`` before the one
