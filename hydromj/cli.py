@@ -275,7 +275,7 @@ def _loop_verdict(
     lines: list[str],
 ) -> int:
     """A circuit's or an arm's design verdict (``lines`` before it), in text or JSON; exit 0
-    only when the loop is smooth, as the elbow's."""
+    only when the loop comes to rest (smooth, or quiet where kicked), as the elbow's."""
     if args.json:
         report = {"scene": path.stem, "settled_s": settled_s}
         report["full_loop"] = {**dataclasses.asdict(verdict), "state": verdict.state}
@@ -293,10 +293,11 @@ def _loop_verdict(
                 f"Hz as the tick sees it, damping ratio {verdict.rotor_damping_ratio:.3f} "
                 "(its own: left out of the floor)"
             )
-        if getattr(verdict, "kicked", False):
+        if verdict.kicked:
             print(f"kicked     {_kick_words(verdict)}")
-    settles = verdict.state in ("smooth", "quiet") if getattr(verdict, "kicked", False) else None
-    return 0 if (verdict.smooth if settles is None else settles) else 1
+    from hydromj.design.full_loop import SETTLING
+
+    return 0 if verdict.state in SETTLING else 1  # quiet only where kicked
 
 
 def _kick_words(verdict: Any) -> str:

@@ -257,19 +257,22 @@ def machine_targets_table(report: dict[str, Any]) -> str:
     own = next(row for row in report["runs"] if row["machine"] == "elbow")["marginal_real_time"]
     rows = []
     for row in report["runs"]:
+        # None: the longer run took no longer (the script's noise), so no speed and no mark
         speed = row["marginal_real_time"]
         if row["machine"] == "elbow":
             target, met = "the reference", None
         elif row["machine"].startswith("elbow"):
-            target, met = f"≥ {own:.1f} × (the elbow's own)", speed >= own
+            target = "the elbow's own" if own is None else f"≥ {own:.1f} × (the elbow's own)"
+            met = None if speed is None or own is None else speed >= own
         else:
-            target, met = f"≥ {row['target_real_time']:g} ×", speed >= row["target_real_time"]
+            target = f"≥ {row['target_real_time']:g} ×"
+            met = None if speed is None else speed >= row["target_real_time"]
         rows.append(
             [
                 row["machine"],
                 f"`{row['scene']}`",
                 f"{row['real_time']:.1f} ×",
-                f"{speed:.1f} ×",
+                "—" if speed is None else f"{speed:.1f} ×",
                 target,
                 f"{row['plant_step_bound_real_time']:.0f} ×",
                 "" if met is None else ("met" if met else "missed"),

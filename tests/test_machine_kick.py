@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from hydromj.design.kick import KICK_FRACTIONS
 from hydromj.design.machine_kick import contact_verdict
 from hydromj.design.machine_loop import machine_loop_verdict
 from hydromj.errors import InfeasibleError
@@ -68,7 +69,8 @@ def test_a_wall_that_rings_is_measured_ringing(tmp_path):
     the kicked contact rings from the small kick."""
     verdict = contact_verdict(_elbow_point("wall 0.12 rad, K_e 300, K_f 80", tmp_path))
     assert verdict.state == "unstable"
-    assert verdict.rings_from_rad_s == min(0.05 * verdict.kicked_rad_s, verdict.kicked_rad_s)
+    small, large = KICK_FRACTIONS
+    assert verdict.rings_from_rad_s == pytest.approx(small / large * verdict.kicked_rad_s)
 
 
 def test_servos_alone_and_a_vane_in_free_space_are_not_kicked():

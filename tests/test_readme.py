@@ -127,3 +127,6 @@ def test_the_machine_targets_are_marked_from_the_numbers():
     rows = machine_targets_table(report).splitlines()[2:]
     marks = [row.split("|")[-2].strip() for row in rows]
     assert marks == ["", "met", "missed", "met", "missed"]
+    report["runs"][2]["marginal_real_time"] = None  # the longer run took no longer: no mark
+    row = machine_targets_table(report).splitlines()[4]
+    assert "| — |" in row and row.split("|")[-2].strip() == ""

@@ -66,11 +66,12 @@ def contact_verdict(
             if abs(row[run.names.index(f"torque/{joint.name}/environment_nm")])
             > CONTACT_THRESHOLD_NM
         ]
+        speeds = kick_speeds(run)
     if reason:
         raise InfeasibleError(reason)
     if not touching:  # no contact to kick: the linear loop speaks (the elbow's needs one)
         return verdict
-    kicks = machine_kicks(fresh, linear, touching, at_state)
+    kicks = machine_kicks(fresh, linear, touching, speeds, at_state)
     ringing = [k.speed_rad_s for k in kicks if k.rings]
     return dataclasses.replace(
         verdict,
@@ -141,15 +142,14 @@ def machine_kicks(
     fresh: Callable[[], MachineRun],
     linear: LinearisedLoop,
     touching: list[str],
+    speeds: tuple[float, ...],
     at_state: bool = False,
 ) -> tuple[Kick, ...]:
-    """Each kick of :func:`kick_speeds` from ``linear``'s fixed point, in a run ``fresh``
-    makes (every relay in place), the setpoints held at the fixed point's time, the contact
-    judged at the ``touching`` hinges (``at_state``: the fixed point's loop's,
-    :class:`~.machine_loop.MachineLoop`)."""
+    """Each kick of ``speeds`` [rad/s] (:func:`kick_speeds`) from ``linear``'s fixed point,
+    in a run ``fresh`` makes (every relay in place), the setpoints held at the fixed point's
+    time, the contact judged at the ``touching`` hinges (``at_state``: the fixed point's
+    loop's, :class:`~.machine_loop.MachineLoop`)."""
     kicks = []
-    with fresh() as probe:
-        speeds = kick_speeds(probe)
     for speed in speeds:
         with fresh() as run:
             kicks.append(_kicked(MachineLoop(run, at_state), linear, speed, touching))
