@@ -35,7 +35,7 @@ from hydromj.control.arm_controller import (
 from hydromj.control.impedance_controller import check_variant
 from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.task_space import KinematicsParams
-from hydromj.errors import ParameterError
+from hydromj.errors import ParameterError, SceneError
 from hydromj.machine_spec import MachineSpec, _number, as_text, json_kind, table_items
 from hydromj.params import check_value, field_names, replace_checked
 from hydromj.sim.arm_run import ArmRun
@@ -124,6 +124,17 @@ class ArmSpec(MachineSpec):
     @classmethod
     def kind_name(cls) -> str:
         return KIND
+
+    @classmethod
+    def of_scene(cls, scene: str) -> ArmSpec:
+        """The run of ``scene`` as it stands: its controller's and its run's settings the
+        scene chooses (``hydromj:controller:GROUP:FIELD``, ``hydromj:run:FIELD``) over the
+        defaults."""
+        spec = cls(scene=scene)
+        try:
+            return spec.with_changes(dict(spec.arm_scene().settings))
+        except ParameterError as exc:
+            raise SceneError(f"scene {scene}: {exc}") from None
 
     def field_classes(self) -> dict[tuple[str, ...], type]:
         classes = super().field_classes()

@@ -45,7 +45,7 @@ def describe(
 ) -> RunDescription:
     """The run of ``scene`` with ``changes`` (``--set``'s keys and values), in the
     description the scene takes (:func:`description_class`)."""
-    spec = description_class(scene)(scene=str(scene))
+    spec = description_class(scene).of_scene(str(scene))
     return spec.with_changes(changes) if changes else spec
 
 

@@ -210,6 +210,11 @@ class MachineSpec:
         tuple[str, JointImpedance], ...
     ] = ()  # the vanes the paper's controller drives
 
+    @classmethod
+    def of_scene(cls, scene: str) -> MachineSpec:
+        """The run of ``scene`` as it stands, before any change."""
+        return cls(scene=scene)
+
     def with_changes(self, changes: Mapping[str, Any]) -> MachineSpec:
         """This spec with ``--set`` style changes applied in order (text, or numbers as a
         sweep's points give them)."""
@@ -295,7 +300,7 @@ class MachineSpec:
         scene = data["scene"]
         if base_dir is not None:
             scene = relative_scene(scene, base_dir)
-        return cls(scene=scene).with_changes(cls._changes_from(data))
+        return cls.of_scene(scene).with_changes(cls._changes_from(data))
 
     @classmethod
     def kind_name(cls) -> str:

@@ -420,6 +420,11 @@ class RunSpec:
         }
 
     @classmethod
+    def of_scene(cls, scene: str) -> RunSpec:
+        """The run of ``scene`` as it stands, before any change."""
+        return cls(scene=scene)
+
+    @classmethod
     def from_dict(cls, data: Mapping[str, Any], base_dir: Path | None = None) -> RunSpec:
         """The spec of :meth:`to_dict`'s data, or of a partial one: a group may list only
         some fields (the rest: the scene's hydraulics and timestep, the defaults

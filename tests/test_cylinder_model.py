@@ -131,36 +131,62 @@ def test_the_steady_pressures_are_where_the_plants_valve_keeps_the_flows_ratio(c
     assert p_to_b - b_to_t == pytest.approx(-model.area_ratio * (p_to_a - a_to_t), rel=bound)
 
 
+PRESSURES = [(5e6, 12e6), (15e6, 3e6), (9e6, 9e6)]
+"""Chamber pressures [Pa] off the steady split (cap, rod): a cylinder at rest, say."""
+
+
 @pytest.mark.parametrize("air", [0.0, IDEAL.entrained_air_fraction])
 def test_a_blocked_cylinders_load_pressure_rises_as_the_plants(air):
-    """The rod held still, the spool open, the chambers at the model's steady pressures:
-    the model's ``ṗ_L`` against the plant's ``ṗ1 − α ṗ2``. Without air the oil's bulk
-    modulus is one number and they agree to 2e-6 (the laminar root, as above); with the
-    supply's entrained air each chamber's modulus depends on its pressure and the model
-    holds one, at mid-span: they agree to that spread, ``max |β_e(P) / β − 1|`` over the
-    two chambers (up to 2 % here, where a chamber is near the return pressure)."""
+    """The rod held still, the spool open either way, the chambers at the steady split of
+    three load pressures and at three pairs off it: the model's ``ṗ_L`` against the plant's
+    ``ṗ1 − α ṗ2``, each chamber's rate taken at the model's bulk modulus (the plant's
+    depends on the chamber's pressure where the oil holds air; the model holds one, at
+    mid-span: up to 3 % apart here, near the return pressure). They agree to the laminar
+    root's error, ``(p_lam / Δp)² / 4`` at each open land's drop, added."""
     supply = dataclasses.replace(IDEAL, entrained_air_fraction=air)
     model = CylinderReducedModel.from_circuit(BOOM, VALVE, supply)
     r = model.vector
     extension = 0.2
     for command in (0.3, -0.3):
         current = command * VALVE.rated_current_a
-        for load_pa in (-3e6, 0.0, 5e6):
-            cap, rod = cm.steady_pressures(r, load_pa, command >= 0)
+        split = [cm.steady_pressures(r, load, command >= 0) for load in (-3e6, 0.0, 5e6)]
+        for cap, rod in [*split, *PRESSURES]:
             p, y = _plant_state(supply, VALVE, BOOM, command, cap, rod)
             inputs = np.zeros(BRANCH_INPUTS)
             inputs[VALVE_CURRENT], inputs[EXTENSION] = current, extension
             rates = np.zeros_like(y)
             circuit_rhs(y, inputs, p, rates)
             base = state_base(p, 0)
-            cap_rate, rod_rate = rates[base + SPOOL_CAP_PRESSURE], rates[base + SPOOL_ROD_PRESSURE]
-            plant = cap_rate - model.area_ratio * rod_rate
-            predicted = cm.reduced_rhs(model, extension, 0.0, load_pa, current, 200.0, 0.0)[2]
-            spread = max(
-                abs(bulk_modulus(pa, supply.bulk_modulus_pa, air) / model.bulk_modulus_pa - 1)
-                for pa in (cap, rod)
+            moduli = [bulk_modulus(pa, supply.bulk_modulus_pa, air) for pa in (cap, rod)]
+            cap_rate = rates[base + SPOOL_CAP_PRESSURE] / moduli[0]
+            rod_rate = rates[base + SPOOL_ROD_PRESSURE] / moduli[1]
+            plant = model.bulk_modulus_pa * (cap_rate - model.area_ratio * rod_rate)
+            predicted = cm.load_pressure_rate(r, extension, 0.0, current, cap, rod)
+            if command >= 0:
+                drops = (supply.supply_pressure_pa - cap, rod - supply.return_pressure_pa)
+            else:
+                drops = (cap - supply.return_pressure_pa, supply.supply_pressure_pa - rod)
+            laminar = sum((supply.laminar_transition_pa / d) ** 2 / 4 for d in drops)
+            assert abs(predicted / plant - 1) <= laminar
+
+
+def test_the_feedforward_asks_the_rate_it_is_given_at_the_reference_split():
+    """``current_at`` inverts ``load_pressure_rate`` (to 1e-12), at chamber pressures whose
+    load pressure :func:`reference_chambers` moved to the reference's (to 1e-9 of the
+    supply), their split kept (``P1 + α P2`` unchanged)."""
+    model = CylinderReducedModel.from_circuit(BOOM, VALVE, IDEAL)
+    r = model.vector
+    for cap, rod in PRESSURES:
+        for reference in (-4e6, 2e6):
+            moved = cm.reference_chambers(r, reference, cap, rod)
+            assert cm.load_pressure_of(r, *moved) == pytest.approx(reference, abs=1e-9 * 21e6)
+            assert moved[0] * model.area_ratio + moved[1] * 1.0 == pytest.approx(
+                cap * model.area_ratio + rod, rel=1e-12
             )
-            assert abs(predicted / plant - 1) <= max(spread, 2e-6)
+            for speed, rate in ((0.1, 0.0), (-0.05, 2e8), (0.0, -5e8)):
+                current = cm.current_at(r, 0.2, speed, rate, *moved)
+                back = cm.load_pressure_rate(r, 0.2, speed, current, *moved)
+                assert back == pytest.approx(rate, abs=1e-12 * 1e9)
 
 
 def _settled_speed(valve, cylinder, current_a, load_n, extension_m) -> tuple[float, float]:
@@ -182,24 +208,25 @@ SPEEDS = [(0.15, 5000.0), (-0.14, 5000.0), (0.3, -3000.0), (-0.2, -8000.0)]
 
 @pytest.mark.parametrize("speed_m_s, load_n", SPEEDS)
 def test_the_feedforward_current_moves_the_plants_rod_at_the_speed_asked(speed_m_s, load_n):
-    """The feed-forward's current for a steady speed against a load (``ṗ_L = 0``), held on
-    the plant's valve, its rod moving 200 kg from rest: it settles at the speed asked.
-    The oil column's ringing (a mode near 70 Hz, little damped) must be under 1e-4 of the
-    speed by then; its mean over the last 0.1 s (seven periods) is what is compared.
-    Without leakage to 1e-5 (the laminar root under 1e-6, the ringing's mean the rest);
-    with the valve's and the piston's leakage to the leaks' share of the flow,
-    ``(|L1| + |L2|) / (A1 |v|)`` (the model takes the leaks at the no-leak pressures)."""
+    """The feed-forward's current for a steady speed against a load (``ṗ_L = 0``, the
+    chambers at the steady split a steadily moving rod has), held on the plant's valve, its
+    rod moving 200 kg from rest: it settles at the speed asked. The oil column's ringing (a
+    mode near 70 Hz, little damped) must be under 1e-4 of the speed by then; its mean over
+    the last 0.1 s (seven periods) is what is compared. Without leakage to 1e-5 (the laminar
+    root under 1e-6, the ringing's mean the rest); with the valve's and the piston's
+    leakage to the leaks' share of the flow, ``(|L1| + |L2|) / (A1 |v|)`` (with leaks the
+    steady split is not exactly the no-leak one the current was asked at)."""
     extension = 0.1 if speed_m_s > 0 else 0.4
     for valve, cylinder, leaky in ((TIGHT_VALVE, TIGHT_BOOM, False), (VALVE, BOOM, True)):
         model = CylinderReducedModel.from_circuit(cylinder, valve, IDEAL)
         r = model.vector
         load_pa = cm.load_pressure_for(r, load_n, speed_m_s)
-        current = cm.current_for(r, cm.flow_for(r, extension, speed_m_s, load_pa, 0.0), load_pa)
+        cap, rod = cm.steady_pressures(r, load_pa, speed_m_s > 0)
+        current = cm.current_at(r, extension, speed_m_s, 0.0, cap, rod)
         assert abs(current) < valve.rated_current_a  # the spool within its stroke
         speed, ringing = _settled_speed(valve, cylinder, current, load_n, extension)
         assert ringing < 1e-4 * abs(speed)
         if leaky:
-            cap, rod = cm.steady_pressures(r, load_pa, speed_m_s > 0)
             span = IDEAL.supply_pressure_pa + IDEAL.return_pressure_pa
             leaks = model.land_leakage_m3_s_pa * (abs(span - 2 * cap) + abs(span - 2 * rod))
             leaks += 2 * model.piston_leakage_m3_s_pa * abs(cap - rod)
@@ -210,20 +237,21 @@ def test_the_feedforward_current_moves_the_plants_rod_at_the_speed_asked(speed_m
 
 
 def test_the_compiled_functions_give_the_plain_ones_bits():
-    """The same source through numba and plain Python: the feed-forward's chain, the
-    leaks and the reduced right-hand side's terms, bit for bit over 200 random points."""
+    """The same source through numba and plain Python: the feed-forward's chain (the load
+    pressure through a lever arm and its rate, the reference split, the current), the
+    chambers' rate, the steady law, bit for bit over 200 random points."""
 
     def plain(r, x, v, pl, rate, current):
-        q = cm.flow_for(r, x, v, pl, rate)
         cap, rod = cm.steady_pressures(r, pl, v >= 0.0)
+        moved = cm.reference_chambers(r, pl + 1e6, cap + 2e6, rod)
         return (
-            q,
-            cm.current_for(r, q, pl),
+            cm.current_at(r, x, v, rate, moved[0], moved[1]),
+            cm.load_pressure_rate(r, x, v, current, cap, rod),
             cm.valve_flow(r, current, pl),
-            cm.leak_flow(r, x, pl, current >= 0.0),
             cm.capacitance(r, x),
             cm.load_pressure_of(r, cap, rod),
-            cm.load_pressure_for(r, 1234.5, v),
+            cm.hinge_load_pressure(r, 1234.5, 0.3, v),
+            cm.hinge_load_pressure_rate(r, 1234.5, -50.0, -0.3, 0.02, v, rate * 1e-9),
         )
 
     compiled = numba.njit(cache=False)(plain)

@@ -21,6 +21,7 @@ SCRIPTS = {  # docs file: the script that writes it, with its output flag
     "relays.json": ("relay_check.py", "--json"),
     "splitting.json": ("splitting_study.py", "--json"),
     "machine_rule_check.json": ("machine_rule_check.py", "--json"),
+    "boom_impedance.json": ("boom_impedance_check.py", "--json"),
 }
 
 

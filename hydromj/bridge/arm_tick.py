@@ -26,13 +26,16 @@ from __future__ import annotations
 import numpy as np
 
 from hydromj.bridge.nominal import (
+    actuator_length,
     inverse_dynamics_into,
     joint_motion_into,
+    lever_arm,
     solve_pose_into,
     task_jacobian_into,
     task_pose_into,
     wrench_into,
 )
+from hydromj.control import cylinder_model as cyl
 from hydromj.control.base import saturate
 from hydromj.control.feedback import feedback_current
 from hydromj.control.impedance_tick import (
@@ -68,7 +71,12 @@ from hydromj.hydraulics.jit import jitable
     C_MEMORY_SET,  # 3: whether each row of C_MEMORY holds one yet (0, 1)
     C_POINTS,  # every waypoint table, stacked ((t, value) rows): the joints', task, force
     C_STARTS,  # int64, n + 7: where each table starts, and the end
-) = range(11)
+    C_KINDS,  # int64, n: what turns each joint (JOINT_VANE, JOINT_CYLINDER)
+    C_CYLINDERS,  # n × C_SIZE: each cylinder joint's reduced cylinder (a vane's: zeros)
+    C_REFERENCES,  # n × 2: each actuator's reference along its travel and its rate, a tick's
+    C_ORIGINS,  # n: each vane's hinge angle at its travel's origin [rad] (a cylinder's: 0)
+) = range(15)
+JOINT_VANE, JOINT_CYLINDER = 0, 1
 SPACE, FOLLOWS_TASK = 0, 1
 PERIOD, PRESSURE_STEP, KINEMATICS, REACH_TOLERANCE = 0, 1, 2, 6
 Q_REF, Q_DESIRED, PATH_LAST = 0, 1, 2
@@ -126,11 +134,12 @@ def _joint_setpoints(nom, ctl, t, n, out) -> None:
 
 
 @jitable
-def arm_update(nom, ctl, t, q, qd, p1, p2, wrench, currents, signals) -> None:
+def arm_update(nom, ctl, t, q, qd, p1, p2, wrench, supply_pa, currents, signals) -> None:
     """One tick: the valve currents [A] per joint into ``currents`` and the tick's signals
     into ``signals`` (per joint :data:`SIGNALS_PER_JOINT`, then :data:`TASK_SIGNALS`) for the
-    measured angles ``q`` [rad], rates ``qd`` [rad/s], chamber pressures ``p1``, ``p2`` [Pa]
-    and ``wrench``; the filters' states advance in ``ctl``."""
+    measured angles ``q`` [rad], rates ``qd`` [rad/s], chamber pressures ``p1``, ``p2`` [Pa],
+    ``wrench`` and supply pressure ``supply_pa`` [Pa] (a cylinder's valve law takes it; NaN:
+    its model's own); the filters' states advance in ``ctl``."""
     n = q.shape[0]
     numbers = ctl[C_NUMBERS]
     period, k0 = numbers[PERIOD], KINEMATICS
@@ -260,7 +269,7 @@ def arm_update(nom, ctl, t, q, qd, p1, p2, wrench, currents, signals) -> None:
         for axis in range(3):
             task[0, axis], task[1, axis] = task_desired[axis, 0], task_now[0, axis]
     _joint_currents(
-        nom, ctl, q, qd, p1, p2, desired, now, mid, tau, torque_rates, currents, signals
+        nom, ctl, q, qd, p1, p2, supply_pa, desired, now, mid, tau, torque_rates, currents, signals
     )
     base = SIGNALS_PER_JOINT * n
     for row in range(5):
@@ -269,49 +278,106 @@ def arm_update(nom, ctl, t, q, qd, p1, p2, wrench, currents, signals) -> None:
 
 
 @jitable
+def _levers_into(nom, kinds, levers, lengths, at) -> None:
+    """Column ``at`` of ``levers`` and ``lengths``: each cylinder joint's moment arm [m/rad]
+    and length [m] at the nominal data's pose (after an inverse-dynamics call)."""
+    for k in range(kinds.shape[0]):
+        if kinds[k] == JOINT_CYLINDER:
+            levers[k, at] = lever_arm(nom, k)
+            lengths[k, at] = actuator_length(nom, k)
+
+
+@jitable
 def _joint_currents(
-    nom, ctl, q, qd, p1, p2, desired, now, mid, tau, torque_rates, currents, signals
+    nom, ctl, q, qd, p1, p2, supply_pa, desired, now, mid, tau, torque_rates, currents, signals
 ):
     """The feed-forward from the nominal rigid body and each joint's reduced model, the
-    feedback of eq. 23, the saturation; the joints' signals of the tick."""
+    feedback of eq. 23, the saturation; the joints' signals of the tick.
+
+    A vane joint's load pressure is ``(τ_rb + b q̇ + F_c s(q̇) − τ_e) / D_v``. A cylinder
+    joint's turns the hinge through its lever arm ``ρ(q)`` (the nominal model's moment at
+    the trajectory's pose, its rate along the trajectory by the same central difference as
+    the rigid body's): ``F = (τ_rb − τ_e) / ρ``, the seal's friction at the rod's speed
+    ``ρ q̇`` (:mod:`hydromj.control.cylinder_model`), its current from the cylinder's valve
+    law at its chambers' measured split moved to the reference's load pressure and at the
+    measured supply pressure, as an excavator's controller reads its pump's
+    (:func:`~hydromj.control.cylinder_model.current_at`); its angle and rate errors turn with
+    the sign of ``ρ`` (extending lowers a joint whose ``ρ`` is negative)."""
     n = q.shape[0]
     numbers = ctl[C_NUMBERS]
     period, h = numbers[PERIOD], numbers[PRESSURE_STEP]
+    kinds = ctl[C_KINDS]
+    levers = np.zeros((n, 4))  # at the trajectory's pose now, mid-tick, ahead, behind
+    lengths = np.zeros((n, 4))
     rigid_now = np.empty(n)
     rigid_mid = np.empty(n)
     ahead = np.empty(n)
     behind = np.empty(n)
     inverse_dynamics_into(nom, now[0], now[1], now[2], rigid_now)
+    _levers_into(nom, kinds, levers, lengths, 0)
     inverse_dynamics_into(nom, mid[0], mid[1], mid[2], rigid_mid)
+    _levers_into(nom, kinds, levers, lengths, 1)
     x_step, v_step, a_step = np.empty(n), np.empty(n), np.empty(n)
     for k in range(n):  # the derivative along the trajectory, centrally
         x_step[k] = mid[0, k] + h * mid[1, k]
         v_step[k] = mid[1, k] + h * mid[2, k]
         a_step[k] = mid[2, k] + h * mid[3, k]
     inverse_dynamics_into(nom, x_step, v_step, a_step, ahead)
+    _levers_into(nom, kinds, levers, lengths, 2)
     for k in range(n):
         x_step[k] = mid[0, k] - h * mid[1, k]
         v_step[k] = mid[1, k] - h * mid[2, k]
         a_step[k] = mid[2, k] - h * mid[3, k]
     inverse_dynamics_into(nom, x_step, v_step, a_step, behind)
+    _levers_into(nom, kinds, levers, lengths, 3)
     rows, reduced, states = ctl[C_JOINT_ROWS], ctl[C_REDUCED], ctl[C_JOINT_STATES]
+    cylinders, references, origins = ctl[C_CYLINDERS], ctl[C_REFERENCES], ctl[C_ORIGINS]
     for k in range(n):
         r, p, state = reduced[k], rows[k], states[k]
         rigid_rate = (ahead[k] - behind[k]) / (2.0 * h)
         tau_mid = tau[k] + 0.5 * period * torque_rates[k]
-        p_ref = pressure_for_rigid(r, rigid_now[k], now[1, k], tau[k])
-        p_mid = pressure_for_rigid(r, rigid_mid[k], mid[1, k], tau_mid)
-        p_rate = pressure_rate_for_rigid(r, rigid_rate, mid[1, k], mid[2, k], torque_rates[k])
-        i_ff = current_for(r, flow_for(r, mid[1, k], p_mid, p_rate), p_mid)
+        if kinds[k] == JOINT_CYLINDER:
+            c = cylinders[k].copy()
+            if supply_pa == supply_pa:  # measured (not NaN)
+                c[cyl.C_SUPPLY] = supply_pa
+            lever, lever_mid = levers[k, 0], levers[k, 1]
+            lever_rate = (levers[k, 2] - levers[k, 3]) / (2.0 * h)
+            p_ref = cyl.hinge_load_pressure(c, rigid_now[k] - tau[k], lever, now[1, k])
+            p_mid = cyl.hinge_load_pressure(c, rigid_mid[k] - tau_mid, lever_mid, mid[1, k])
+            p_rate = cyl.hinge_load_pressure_rate(
+                c,
+                rigid_mid[k] - tau_mid,
+                rigid_rate - torque_rates[k],
+                lever_mid,
+                lever_rate,
+                mid[1, k],
+                mid[2, k],
+            )
+            extension = lengths[k, 1] - c[cyl.C_RETRACTED]
+            cap, rod = cyl.reference_chambers(c, p_mid, p1[k], p2[k])
+            i_ff = cyl.current_at(c, extension, lever_mid * mid[1, k], p_rate, cap, rod)
+            turn = 1.0 if lever >= 0.0 else -1.0
+            measured = cyl.load_pressure_of(c, p1[k], p2[k])
+            references[k, 0] = lengths[k, 0] - c[cyl.C_RETRACTED]
+            references[k, 1] = lever * now[1, k]
+        else:
+            p_ref = pressure_for_rigid(r, rigid_now[k], now[1, k], tau[k])
+            p_mid = pressure_for_rigid(r, rigid_mid[k], mid[1, k], tau_mid)
+            p_rate = pressure_rate_for_rigid(r, rigid_rate, mid[1, k], mid[2, k], torque_rates[k])
+            i_ff = current_for(r, flow_for(r, mid[1, k], p_mid, p_rate), p_mid)
+            turn = 1.0
+            measured = p1[k] - p2[k]
+            references[k, 0] = now[0, k] - origins[k]
+            references[k, 1] = now[1, k]
         i_fb, state[S_LOWPASS] = feedback_current(
             p[P_KP],
             p[P_KV],
             p[P_KPL],
             p[P_WASHOUT],
             state[S_LOWPASS],
-            now[0, k] - q[k],
-            now[1, k] - qd[k],
-            p_ref - (p1[k] - p2[k]),
+            turn * (now[0, k] - q[k]),
+            turn * (now[1, k] - qd[k]),
+            p_ref - measured,
         )
         raw = i_ff + i_fb
         currents[k] = saturate(raw, p[P_LIMIT])
@@ -353,17 +419,21 @@ def arm_reach(nom, ctl, signals, low, high, found) -> int:
 
 
 @jitable
-def arm_measure(nom, qpos, qvel, sensordata, readings, sensors, q, qd, p1, p2, wrench) -> None:
+def arm_measure(
+    nom, qpos, qvel, sensordata, readings, sensors, q, qd, p1, p2, wrench, supply
+) -> None:
     """What the controller reads of the plant now: the joints' angles and rates, the
-    chambers' pressures (the circuit's ``readings``) and the wrench on the tool from the wrist
-    sensor. ``sensors`` (int64): the joints' qpos addresses (n), their dof addresses (n), then
-    the force, torque, accelerometer and angular-acceleration sensors' addresses (-1: none)."""
+    chambers' pressures and the supply's (``supply[0]``; the circuit's ``readings``) and the
+    wrench on the tool from the wrist sensor. ``sensors`` (int64): the joints' qpos addresses
+    (n), their dof addresses (n), then the force, torque, accelerometer and
+    angular-acceleration sensors' addresses (-1: none)."""
     n = q.shape[0]
     for k in range(n):
         q[k] = qpos[sensors[k]]
         qd[k] = qvel[sensors[n + k]]
         p1[k] = readings[READING_BRANCH * k + 2]
         p2[k] = readings[READING_BRANCH * k + 3]
+    supply[0] = readings[READING_BRANCH * n]
     force_adr, torque_adr = sensors[2 * n], sensors[2 * n + 1]
     acc_adr, spin_adr = sensors[2 * n + 2], sensors[2 * n + 3]
     acc_at = acc_adr if acc_adr >= 0 else 0
@@ -382,16 +452,20 @@ def arm_measure(nom, qpos, qvel, sensordata, readings, sensors, q, qd, p1, p2, w
 
 
 @jitable
-def arm_row_tail(nom, signals, currents, q, p1, p2, wrench, row, at) -> int:
+def arm_row_tail(nom, ctl, signals, currents, q, p1, p2, wrench, row, at) -> int:
     """The controller's part of a tick's row from ``at``, at the tick's end (``q``, the
-    pressures and ``wrench`` measured after its steps): per joint θ_d, θ_I, θ, P_LI, P_L,
-    i_ff, i_fb, i_ff + i_fb, i; then the task's desired, impedance and actual poses, the
-    wrench and the force asked. Returns where the row ends."""
+    pressures and ``wrench`` measured after its steps): per joint θ_d, θ_I, θ, P_LI, P_L (a
+    cylinder's ``F_p / A1``), i_ff, i_fb, i_ff + i_fb, i; then the task's desired, impedance
+    and actual poses, the wrench and the force asked. Returns where the row ends."""
     n = q.shape[0]
     for k in range(n):
         s = SIGNALS_PER_JOINT * k
         row[at], row[at + 1], row[at + 2] = signals[s], signals[s + 1], q[k]
-        row[at + 3], row[at + 4] = signals[s + 3], p1[k] - p2[k]
+        if ctl[C_KINDS][k] == JOINT_CYLINDER:
+            load = cyl.load_pressure_of(ctl[C_CYLINDERS][k], p1[k], p2[k])
+        else:
+            load = p1[k] - p2[k]
+        row[at + 3], row[at + 4] = signals[s + 3], load
         row[at + 5], row[at + 6], row[at + 7] = signals[s + 4], signals[s + 5], signals[s + 6]
         row[at + 8] = currents[k]
         at += 9

@@ -185,25 +185,27 @@ def _servo_tail(context, work, row, at, currents) -> None:
 @jitable
 def _arm_scratch(context, n):
     """The controller's signals and what it measures: joint angles [rad] and rates [rad/s],
-    chamber pressures [Pa], the wrench on the tool [N, N, N·m]."""
+    chamber pressures [Pa], the wrench on the tool [N, N, N·m], the supply pressure [Pa]."""
     signals = np.empty(arm_tick.SIGNALS_PER_JOINT * n + arm_tick.TASK_SIGNALS)
-    return signals, np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(3)
+    return signals, np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(3), np.empty(1)
 
 
 @jitable
 def _arm_measured(context, work, plant, readings) -> None:
     """What the arm's controller reads of the plant now (:func:`~.arm_tick.arm_measure`)."""
-    _, q, qd, p1, p2, wrench = work
+    _, q, qd, p1, p2, wrench, supply = work
     qpos, qvel, sensors = plant[P_QPOS], plant[P_QVEL], plant[P_SENSORS]
-    arm_measure(context.nom, qpos, qvel, sensors, readings, context.sensors, q, qd, p1, p2, wrench)
+    arm_measure(
+        context.nom, qpos, qvel, sensors, readings, context.sensors, q, qd, p1, p2, wrench, supply
+    )
 
 
 @jitable
 def _arm_control(context, work, plant, readings, t, currents, refs) -> int:
     """The arm's controller's tick, refused where its trajectory leaves the arm's reach or a
     current is not finite (as the Python loop's ``set_currents`` refuses it)."""
-    signals, q, qd, p1, p2, wrench = work
-    arm_update(context.nom, context.ctl, t, q, qd, p1, p2, wrench, currents, signals)
+    signals, q, qd, p1, p2, wrench, supply = work
+    arm_update(context.nom, context.ctl, t, q, qd, p1, p2, wrench, supply[0], currents, signals)
     reach = arm_reach(context.nom, context.ctl, signals, context.low, context.high, context.found)
     if reach != REACH_OK:
         context.found[2], context.found[3] = t, reach
@@ -212,17 +214,17 @@ def _arm_control(context, work, plant, readings, t, currents, refs) -> int:
         if not np.isfinite(currents[k]):
             context.found[0], context.found[1], context.found[2] = k, currents[k], t
             return NONFINITE
+    references = context.ctl[arm_tick.C_REFERENCES]
     for k in range(currents.shape[0]):
-        refs[k, 0] = signals[arm_tick.SIGNALS_PER_JOINT * k + 1] - context.low[k]
-        refs[k, 1] = signals[arm_tick.SIGNALS_PER_JOINT * k + 2]
+        refs[k, 0], refs[k, 1] = references[k, 0], references[k, 1]
     return OK
 
 
 @jitable
 def _arm_tail(context, work, row, at, currents) -> None:
     """The arm's controller's part of the row, from ``at`` (:func:`~.arm_tick.arm_row_tail`)."""
-    signals, q, _, p1, p2, wrench = work
-    arm_row_tail(context.nom, signals, currents, q, p1, p2, wrench, row, at)
+    signals, q, _, p1, p2, wrench, _ = work
+    arm_row_tail(context.nom, context.ctl, signals, currents, q, p1, p2, wrench, row, at)
 
 
 # --- the stages by the context's kind, picked when the loop compiles ---------------------------

@@ -43,7 +43,13 @@ from hydromj.hydraulics.jit import jitable
     N_SUBTREE_MASS,
     N_GRAVITY,
     N_TOOL_BODIES,  # int64: the tool's body and every body below it
-) = range(22)
+    N_ACTUATORS,  # int64: each joint's actuator
+    N_ACTUATOR_MOMENT,  # the actuators' moments, sparse (MuJoCo's rows, columns)
+    N_MOMENT_ROWADR,
+    N_MOMENT_ROWNNZ,
+    N_MOMENT_COLIND,
+    N_ACTUATOR_LENGTH,
+) = range(28)
 TASK_SITE, SENSOR_SITE, TOOL_BODY, ACCELEROMETER_SITE = range(4)
 
 
@@ -54,9 +60,11 @@ def nominal_arrays(
     qpos_adrs: np.ndarray,
     sites: tuple[int, int, int, int],
     tool_bodies: list[int],
+    actuators: list[int],
 ) -> tuple:
     """The tuple the functions here read: ``model`` and ``data``'s addresses and views of
-    their arrays (kept alive by the caller holding ``model`` and ``data``)."""
+    their arrays (kept alive by the caller holding ``model`` and ``data``); ``actuators``
+    each joint's actuator (its lever arm and length, :func:`lever_arm`)."""
     return (
         model._address,
         data._address,
@@ -80,6 +88,12 @@ def nominal_arrays(
         model.body_subtreemass,
         model.opt.gravity,
         np.array(tool_bodies, dtype=np.int64),
+        np.array(actuators, dtype=np.int64),
+        data.actuator_moment,
+        data.moment_rowadr,
+        data.moment_rownnz,
+        data.moment_colind,
+        data.actuator_length,
     )
 
 
@@ -138,6 +152,26 @@ def inverse_dynamics_into(nom, q, v, a, out) -> None:
     force = nom[N_QFRC_INVERSE]
     for k in range(dofs.shape[0]):
         out[k] = force[dofs[k]]
+
+
+@jitable
+def lever_arm(nom, k) -> float:
+    """Joint ``k``'s actuator's moment arm at the data's pose, ``∂length/∂q_k`` [m/rad for a
+    cylinder's length in m, 1 for a vane on its hinge]: MuJoCo's ``actuator_moment`` on the
+    joint's dof, after a call that computes the positions (:func:`inverse_dynamics_into`)."""
+    actuator, dof = nom[N_ACTUATORS][k], nom[N_DOFS][k]
+    start = nom[N_MOMENT_ROWADR][actuator]
+    columns, moments = nom[N_MOMENT_COLIND], nom[N_ACTUATOR_MOMENT]
+    arm = 0.0
+    for i in range(start, start + nom[N_MOMENT_ROWNNZ][actuator]):
+        arm = moments[i] if columns[i] == dof else arm
+    return arm
+
+
+@jitable
+def actuator_length(nom, k) -> float:
+    """Joint ``k``'s actuator's length at the data's pose [m, or rad]."""
+    return nom[N_ACTUATOR_LENGTH][nom[N_ACTUATORS][k]]
 
 
 @jitable

@@ -26,6 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydromj.control.cylinder_model import CylinderReducedModel, valve_flow
 from hydromj.control.design import settled_contact_torque
 from hydromj.control.feedback import FeedbackGains
 from hydromj.control.impedance_filter import ImpedanceParams
@@ -129,8 +130,9 @@ def settled_contact_force(
 
 class ArmMeasurement(NamedTuple):
     """What the arm's controller reads each tick, SI: joint angles [rad] and rates
-    [rad/s], each vane's chamber pressures [Pa], and the wrench the environment applies to
-    the tool at the task point, in the world ``(F_x [N], F_z [N], M_φ [N·m])``."""
+    [rad/s], each actuator's chamber pressures [Pa], the wrench the environment applies to
+    the tool at the task point, in the world ``(F_x [N], F_z [N], M_φ [N·m])``, and the
+    supply's pressure [Pa] (a cylinder joint's valve law reads it; NaN: its model's own)."""
 
     time_s: float
     q: np.ndarray
@@ -138,6 +140,7 @@ class ArmMeasurement(NamedTuple):
     p1_pa: np.ndarray
     p2_pa: np.ndarray
     wrench: np.ndarray
+    supply_pa: float = math.nan
 
 
 SIGNALS_PER_JOINT = ("desired_rad", "impedance_rad", "impedance_rad_s", "load_pressure_ref_pa")
@@ -158,6 +161,29 @@ def loop_gains_for(
     ``K_p = ω_p D_v / K_q`` and likewise ``K_v``, ``K_pl``."""
     per_amp = model.flow_gain_m3_s_a_sqrt_pa * math.sqrt(model.pressure_drop_pa)
     scale = model.displacement_m3_per_rad / per_amp
+    return FeedbackGains(
+        kp_a_per_rad=position_gain_1_s * scale,
+        kv_a_s_per_rad=velocity_gain * scale,
+        kpl_a_per_pa=pressure_gain_rad_s_pa * scale,
+        current_limit_a=current_limit_a,
+    )
+
+
+def cylinder_loop_gains_for(
+    model: CylinderReducedModel,
+    lever_m: float,
+    position_gain_1_s: float,
+    velocity_gain: float,
+    pressure_gain_rad_s_pa: float,
+    current_limit_a: float,
+) -> FeedbackGains:
+    """Eq. 23's gains [A/rad, A·s/rad, A/Pa] of a joint a cylinder turns, from the same loop
+    gains as a vane's (:func:`loop_gains_for`): its valve's no-load flow into the cap side
+    per ampere ``K_q`` (:func:`~hydromj.control.cylinder_model.valve_flow` at ``p_L = 0``)
+    turns a current into the joint speed ``K_q / (A1 |ρ|)`` per ampere at the lever arm
+    ``lever_m`` [m/rad] (the start pose's), so ``K_p = ω_p A1 |ρ| / K_q`` and likewise."""
+    per_amp = valve_flow(model.vector, 1.0, 0.0)
+    scale = model.cap_area_m2 * abs(lever_m) / per_amp
     return FeedbackGains(
         kp_a_per_rad=position_gain_1_s * scale,
         kv_a_s_per_rad=velocity_gain * scale,
@@ -197,13 +223,17 @@ class ArmLoopGains:
     def __post_init__(self) -> None:
         validate(self)
 
-    def for_joint(self, model: ReducedModel, current_limit_a: float) -> FeedbackGains:
-        """One joint's gains of eq. 23 [A/rad, A·s/rad, A/Pa] and its washout."""
-        gains = loop_gains_for(
-            model,
-            self.position_gain_1_s,
-            self.velocity_gain,
-            self.pressure_gain_rad_s_pa,
-            current_limit_a,
-        )
+    def for_joint(
+        self,
+        model: ReducedModel | CylinderReducedModel,
+        current_limit_a: float,
+        lever_m: float = 1.0,
+    ) -> FeedbackGains:
+        """One joint's gains of eq. 23 [A/rad, A·s/rad, A/Pa] and its washout: a vane's, or
+        a cylinder's at the lever arm ``lever_m`` [m/rad]."""
+        loop = (self.position_gain_1_s, self.velocity_gain, self.pressure_gain_rad_s_pa)
+        if isinstance(model, CylinderReducedModel):
+            gains = cylinder_loop_gains_for(model, lever_m, *loop, current_limit_a)
+        else:
+            gains = loop_gains_for(model, *loop, current_limit_a)
         return dataclasses.replace(gains, pressure_washout_hz=self.pressure_washout_hz)

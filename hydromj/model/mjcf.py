@@ -172,6 +172,39 @@ START_KEY = "home"
 ``qpos``, at rest); else MuJoCo's ``qpos0``."""
 
 
+def posed_scene(path: Path, qpos, out: Path) -> Path:
+    """Write ``path``'s scene to ``out`` starting at ``qpos`` (its :data:`START_KEY`
+    keyframe, made or replaced), its includes made absolute so it compiles from anywhere;
+    returns ``out``. For studies of a scene at other poses than its own."""
+    root = ET.parse(path).getroot()
+    for include in root.iter("include"):
+        include.set("file", str((path.parent / include.get("file", "")).resolve()))
+    frames = root.find("keyframe")
+    if frames is None:
+        frames = ET.SubElement(root, "keyframe")
+    for key in frames.findall("key"):
+        if key.get("name") == START_KEY:
+            frames.remove(key)
+    ET.SubElement(frames, "key", name=START_KEY, qpos=" ".join(f"{q:.17g}" for q in qpos))
+    ET.ElementTree(root).write(out, encoding="unicode")
+    return out
+
+
+def turned_joints(model: mujoco.MjModel, actuator_id: int) -> list[int]:
+    """The joints an actuator moves at the model's pose: its own joint, or those on whose
+    dofs its tendon's or site pair's moment is not zero."""
+    if model.actuator_trntype[actuator_id] == mujoco.mjtTrn.mjTRN_JOINT:
+        return [int(model.actuator_trnid[actuator_id, 0])]
+    data = mujoco.MjData(model)
+    mujoco.mj_fwdPosition(model, data)
+    start, count = int(data.moment_rowadr[actuator_id]), int(data.moment_rownnz[actuator_id])
+    return [
+        int(model.dof_jntid[data.moment_colind[i]])
+        for i in range(start, start + count)
+        if data.actuator_moment[i] != 0.0
+    ]
+
+
 def start_pose(model: mujoco.MjModel, data: mujoco.MjData) -> None:
     """Reset ``data`` to where a run starts: at rest, in the ``home`` keyframe's pose if the
     model has one (:data:`START_KEY`), else at ``qpos0``."""

@@ -11,7 +11,11 @@ import mujoco
 
 from hydromj.control.arm_controller import TASK_AXES
 from hydromj.errors import SceneError
-from hydromj.model.mjcf import ARM_TEXT
+from hydromj.model.mjcf import ARM_TEXT, turned_joints
+
+CONTROLLER_GROUPS = ("joint", "task", "feedback", "kinematics")
+"""The arm controller's groups a scene may set fields of (``hydromj:controller:GROUP:FIELD``,
+the run description's ``controller.GROUP.FIELD``)."""
 
 if TYPE_CHECKING:
     from hydromj.bridge.circuit_blocks import CircuitSpec
@@ -85,16 +89,21 @@ def declares_arm(model: mujoco.MjModel) -> bool:
 
 def arm_claims(model: mujoco.MjModel, circuit) -> list[str]:
     """The ``<custom>`` names an arm's loader reads beyond its circuit's
-    (:func:`~hydromj.model.vocabulary.check_custom_names`): the arm's sensors and space, the task
+    (:func:`~hydromj.model.vocabulary.check_custom_names`): the arm's sensors and space, its
+    controller's settings the scene chooses (``hydromj:controller:GROUP:FIELD``) and its
+    run's length (``hydromj:run:duration_s``), the task
     path and forces per axis, the joints' paths, the surface and its fields."""
     axes = "|".join(TASK_AXES)
     joints = []
     for b in circuit.branches:
-        joint = int(model.actuator_trnid[b.member.actuator_id, 0])
-        joints.append(re.escape(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint) or ""))
+        for joint in turned_joints(model, b.member.actuator_id):
+            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint) or ""
+            joints.append(re.escape(name))
     return [
         ARM_TEXT,
         f"{ARM_TEXT}:space",
+        f"hydromj:controller:({'|'.join(CONTROLLER_GROUPS)}):[^:]+",
+        "hydromj:run:duration_s",
         f"hydromj:task:({axes})",
         f"hydromj:force:({axes})",
         f"hydromj:joint:({'|'.join(joints)})",

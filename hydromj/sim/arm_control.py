@@ -11,7 +11,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from hydromj.bridge import arm_tick
-from hydromj.bridge.arm_tick import SIGNALS_PER_JOINT, TASK_SIGNALS
+from hydromj.bridge.arm_tick import JOINT_CYLINDER, JOINT_VANE, SIGNALS_PER_JOINT, TASK_SIGNALS
 from hydromj.control.arm_controller import (
     SIGNALS_PER_AXIS,
     TASK_AXES,
@@ -20,11 +20,12 @@ from hydromj.control.arm_controller import (
     check_space,
 )
 from hydromj.control.arm_controller import SIGNALS_PER_JOINT as JOINT_SIGNAL_NAMES
+from hydromj.control.cylinder_model import C_SIZE, CylinderReducedModel
 from hydromj.control.feedback import FeedbackGains
 from hydromj.control.impedance_controller import check_variant
 from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.impedance_tick import P_SIZE, S_SIZE, S_STARTED, parameter_row
-from hydromj.control.reduced_model import ReducedModel
+from hydromj.control.reduced_model import M_SIZE, ReducedModel
 from hydromj.control.task_space import KinematicsParams
 from hydromj.errors import ParameterError
 from hydromj.sim.arm_model import NominalArm, kinematics_numbers
@@ -38,10 +39,13 @@ class ArmImpedanceController:
     """``i_j = sat(i_ff,j + i_fb,j)`` for every joint of an arm (:mod:`hydromj.bridge.
     arm_tick`).
 
-    ``joints`` are the reduced models (eqs. 9-10) of the joints' vanes and valves, in the
-    nominal model's joint order: their displacement, compliance, leakage, supply drop, flow
-    gain, and their seals' viscous (``damping``) and Coulomb friction; their inertia and
-    gravity fields are not used (``M(q)`` and ``g(q)`` come from ``nominal``). The
+    ``joints`` are the reduced models of what turns each joint, in the nominal model's joint
+    order: a vane's and its valve's (eqs. 9-10: their displacement, compliance, leakage,
+    supply drop, flow gain, and their seals' viscous (``damping``) and Coulomb friction;
+    their inertia and gravity fields are not used: ``M(q)`` and ``g(q)`` come from
+    ``nominal``), or a cylinder's and its valve's (:class:`~hydromj.control.cylinder_model.
+    CylinderReducedModel`, through the nominal model's lever arm); ``origins`` each vane's
+    hinge angle at its travel's origin [rad] (its reference along its travel). The
     setpoints are waypoint tables (``(t, value)`` rows, minimum-jerk between them): one per
     joint, per task axis and per task force (or torque); ``follows_task`` makes a joint-space
     run follow the task tables by inverse kinematics from ``start_q``."""
@@ -49,7 +53,7 @@ class ArmImpedanceController:
     def __init__(
         self,
         nominal: NominalArm,
-        joints: Sequence[ReducedModel],
+        joints: Sequence[ReducedModel | CylinderReducedModel],
         gains: Sequence[FeedbackGains],
         joint_tables: Sequence[np.ndarray],
         task_tables: Sequence[np.ndarray],
@@ -62,6 +66,7 @@ class ArmImpedanceController:
         kinematics: KinematicsParams | None = None,
         pressure_step_s: float = 1e-4,
         variant: str = "paper",
+        origins: Sequence[float] | None = None,
     ) -> None:
         check_space(space)
         check_variant(variant)
@@ -86,6 +91,7 @@ class ArmImpedanceController:
         self.follows_task = follows_task and space == "joint"
         self.pressure_step_s = pressure_step_s
         self.start_q = np.array(start_q, dtype=float)
+        self.origins = np.zeros(n) if origins is None else np.array(origins, dtype=float)
         tables = [*joint_tables, *task_tables, *force_tables]
         self._points = np.ascontiguousarray(np.concatenate(tables), dtype=float)
         self._starts = np.cumsum([0] + [len(t) for t in tables]).astype(np.int64)
@@ -123,13 +129,17 @@ class ArmImpedanceController:
             numbers,
             joint_rows,
             task_rows,
-            np.array([j.vector for j in self.joints], dtype=float),
+            np.array([_vane_row(j) for j in self.joints], dtype=float),
             np.zeros((self.n, S_SIZE)),
             np.zeros((3, S_SIZE)),
             memory,
             np.zeros(3),
             self._points,
             self._starts,
+            np.array([_kind(j) for j in self.joints], dtype=np.int64),
+            np.array([_cylinder_row(j) for j in self.joints], dtype=float).reshape(self.n, C_SIZE),
+            np.zeros((self.n, 2)),
+            self.origins.copy(),
         )
 
     def _arrays(self) -> tuple:
@@ -184,10 +194,26 @@ class ArmImpedanceController:
             _floats(m.p1_pa),
             _floats(m.p2_pa),
             _floats(m.wrench),
+            float(m.supply_pa),
             currents,
             signals,
         )
         return currents, signals
+
+
+def _kind(joint: ReducedModel | CylinderReducedModel) -> int:
+    """What turns a joint, as the tick reads it."""
+    return JOINT_CYLINDER if isinstance(joint, CylinderReducedModel) else JOINT_VANE
+
+
+def _vane_row(joint: ReducedModel | CylinderReducedModel) -> tuple[float, ...]:
+    """A vane joint's reduced-model row (a cylinder joint's: zeros, unread)."""
+    return (0.0,) * M_SIZE if isinstance(joint, CylinderReducedModel) else joint.vector
+
+
+def _cylinder_row(joint: ReducedModel | CylinderReducedModel) -> tuple[float, ...]:
+    """A cylinder joint's reduced-cylinder row (a vane joint's: zeros, unread)."""
+    return joint.vector if isinstance(joint, CylinderReducedModel) else (0.0,) * C_SIZE
 
 
 def _floats(values) -> np.ndarray:

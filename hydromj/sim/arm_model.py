@@ -41,8 +41,15 @@ class NominalArm:
         self.tool_body = arm.tool_body
         self.accelerometer_site = arm.accelerometer_site
         sites = (arm.task_site, arm.sensor_site, arm.tool_body, arm.accelerometer_site)
+        actuators = [b.member.actuator_id for b in arm.circuit.circuit.branches]
         self.arrays = nominal.nominal_arrays(
-            model, self.data, self.dofs, self.qpos_adrs, sites, _subtree(model, arm.tool_body)
+            model,
+            self.data,
+            self.dofs,
+            self.qpos_adrs,
+            sites,
+            _subtree(model, arm.tool_body),
+            actuators,
         )
 
     def joint_inertias(self, q: np.ndarray) -> np.ndarray:
@@ -54,6 +61,16 @@ class NominalArm:
         full = np.zeros((self.model.nv, self.model.nv))
         mujoco.mj_fullM(self.model, d, full)
         return np.array([full[k, k] for k in self.dofs])
+
+    def levers(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Each joint's actuator's moment arm (:func:`~hydromj.bridge.nominal.lever_arm`:
+        [m/rad] for a cylinder, 1 for a vane) and length [m, or rad] at ``q``."""
+        n = self.dof_count
+        nominal.inverse_dynamics_into(
+            self.arrays, _floats(q), np.zeros(n), np.zeros(n), np.empty(n)
+        )
+        arms = np.array([nominal.lever_arm(self.arrays, k) for k in range(n)])
+        return arms, np.array([nominal.actuator_length(self.arrays, k) for k in range(n)])
 
     def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """``M(q) a + c(q, v) + g(q) - τ_passive`` [N·m] at the arm's joints (MuJoCo's

@@ -25,14 +25,15 @@ import numpy as np
 
 from hydromj.arm_params import NominalModelParams, PayloadParams, SurfaceParams
 from hydromj.bridge.arm_tick import (
+    C_REFERENCES,
     REACH_JOINT,
     REACH_OK,
-    SIGNALS_PER_JOINT,
     arm_measure,
     arm_reach,
     arm_row_tail,
     first_unreachable,
 )
+from hydromj.control import cylinder_model
 from hydromj.control.arm_controller import (
     TASK_AXES,
     ArmLoopGains,
@@ -40,7 +41,9 @@ from hydromj.control.arm_controller import (
     TaskImpedanceParams,
     check_space,
 )
+from hydromj.control.cylinder_model import CylinderReducedModel
 from hydromj.control.impedance_filter import ImpedanceParams
+from hydromj.control.reduced_model import ReducedModel
 from hydromj.control.task_space import KinematicsParams
 from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.environments.contact import contact_parameters
@@ -98,6 +101,73 @@ def apply_payload(model: mujoco.MjModel, body: int, payload: PayloadParams) -> N
     if payload.mass_kg > 0.0:
         model.body_mass[body] += payload.mass_kg
         mujoco.mj_setConst(model, mujoco.MjData(model))
+
+
+def _joint_model(
+    branch, supply, inertia_kg_m2: float, friction_scale: float
+) -> ReducedModel | CylinderReducedModel:
+    """What the controller believes of the actuator turning one joint: a vane's reduced
+    model (:func:`~hydromj.sim.joint_model.joint_reduced_model`) or a cylinder's, its seal's
+    friction scaled as a vane's."""
+    if branch.actuator.kind == "vane":
+        return joint_reduced_model(branch, supply, inertia_kg_m2, friction_scale)
+    model = CylinderReducedModel.from_circuit(branch.actuator, branch.valve, supply)
+    return dataclasses.replace(
+        model,
+        coulomb_friction_n=model.coulomb_friction_n * friction_scale,
+        viscous_friction_n_s_m=model.viscous_friction_n_s_m * friction_scale,
+    )
+
+
+def _held_chambers(model: CylinderReducedModel, force_n: float) -> tuple[float, float]:
+    """Chamber pressures [Pa] that push a resting rod with ``force_n`` [N]: midway between
+    the valve's steady splits of ``p_L = F / A1`` extending and retracting (both push with
+    it, so their mean does)."""
+    load = force_n / model.cap_area_m2
+    out_cap, out_rod = cylinder_model.steady_pressures(model.vector, load, True)
+    in_cap, in_rod = cylinder_model.steady_pressures(model.vector, load, False)
+    return 0.5 * (out_cap + in_cap), 0.5 * (out_rod + in_rod)
+
+
+def cylinder_hinge_travel(
+    nominal: NominalArm, arm: ArmScene, k: int, q0: np.ndarray, branch
+) -> tuple[float, float]:
+    """The angles [rad] of joint ``k``, the others at ``q0``, between which its cylinder's rod
+    stays within its stroke (``0 <= length - retracted <= stroke``), found about ``q0`` over
+    the joint's range (or a turn either way) to 1e-9 rad; :class:`~hydromj.errors.
+    ParameterError` where the rod is outside its stroke at ``q0``."""
+    values = branch.actuator.branch_values()
+    retracted, stroke = values["retracted_length"], values["stroke"]
+    joint = int(arm.model.dof_jntid[arm.dofs[k]])
+    name = arm.joint_names[k]
+
+    def inside(angle: float) -> float:
+        """How far within the stroke the rod is at ``angle`` [m] (negative: outside)."""
+        q = q0.copy()
+        q[k] = angle
+        extension = nominal.levers(q)[1][k] - retracted
+        return min(extension, stroke - extension)
+
+    if inside(q0[k]) < 0.0:
+        raise ParameterError(
+            f"the cylinder turning {name!r} is outside its stroke at the start pose "
+            f"({q0[k]:.4g} rad)"
+        )
+    if arm.model.jnt_limited[joint]:
+        bounds = (float(arm.model.jnt_range[joint, 0]), float(arm.model.jnt_range[joint, 1]))
+    else:
+        bounds = (q0[k] - np.pi, q0[k] + np.pi)
+    ends = []
+    for bound in bounds:
+        if inside(bound) >= 0.0:
+            ends.append(bound)
+            continue
+        good, bad = float(q0[k]), bound
+        while abs(bad - good) > 1e-9:
+            middle = 0.5 * (good + bad)
+            good, bad = (middle, bad) if inside(middle) >= 0.0 else (good, middle)
+        ends.append(good)
+    return ends[0], ends[1]
 
 
 def apply_surface(model: mujoco.MjModel, geom: int, tool: int, surface: SurfaceParams) -> None:
@@ -166,14 +236,16 @@ class ArmRun(MachineRun):
         q0 = self.plant.data.qpos[list(arm.qpos_adrs)].copy()
         inertias = self.nominal.joint_inertias(q0)
         friction = self.nominal_params.friction_scale
+        levers, _ = self.nominal.levers(q0)
         self.joint_models = [
-            joint_reduced_model(b, spec.supply, inertia, friction)
+            _joint_model(b, spec.supply, inertia, friction)
             for b, inertia in zip(spec.branches, inertias, strict=True)
         ]
         gains = [
-            self.loop_gains.for_joint(r, b.valve.rated_current_a)
-            for r, b in zip(self.joint_models, spec.branches, strict=True)
+            self.loop_gains.for_joint(r, b.valve.rated_current_a, lever)
+            for r, b, lever in zip(self.joint_models, spec.branches, levers, strict=True)
         ]
+        self.retracted, self.travel = self._joint_travels(q0)
         self.task_waypoints = self._tables(
             arm.task_waypoints, task_waypoints, TASK_AXES, self.nominal.task_pose(q0), "task"
         )
@@ -201,14 +273,14 @@ class ArmRun(MachineRun):
             follows_task=self.joints_follow_task,
             kinematics=kinematics,
             variant=variant,
+            origins=[
+                r if b.actuator.kind == "vane" else 0.0
+                for r, b in zip(self.retracted, spec.branches, strict=True)
+            ],
         )
         self.controller.reset(self.period_s)
         self._plant_scene = plant_scene
         self._hold_start(plant_scene)
-        self.retracted = np.array(
-            [b.actuator.branch_values()["retracted_length"] for b in spec.branches]
-        )
-        self.travel = np.array([b.actuator.branch_values()["stroke"] for b in spec.branches])
         self.names = self.names + arm_trace_names(arm.joint_names)
         self._measured: ArmMeasurement | None = None  # the last tick's end, measured
         sensors = [arm.force_adr, arm.torque_adr, arm.accelerometer_adr]
@@ -220,11 +292,29 @@ class ArmRun(MachineRun):
             self.plant.close()
             raise
 
+    def _joint_travels(self, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Each joint's angle at its actuator's travel's origin [rad] and the travel's span
+        [rad]: a vane's own (its retracted angle, its sweep); for a cylinder the hinge's
+        angles, the other joints at ``q0``, between which its rod stays within its stroke
+        (:func:`cylinder_hinge_travel`)."""
+        origins, spans = [], []
+        for k, b in enumerate(self.plant.spec.branches):
+            values = b.actuator.branch_values()
+            if b.actuator.kind == "vane":
+                origins.append(values["retracted_length"])
+                spans.append(values["stroke"])
+                continue
+            low, high = cylinder_hinge_travel(self.nominal, self.arm, k, q0, b)
+            origins.append(low)
+            spans.append(high - low)
+        return np.array(origins), np.array(spans)
+
     def _hold_start(self, plant_scene) -> None:
         """Start each vane's chambers at the load pressure that holds the plant still against
         gravity at its start pose (``P_L = g(q) / D_v``, split about the mid pressure), as an
         arm held by its valves would be: without it the arm drops from equal chambers. A
-        folded vane's shaft starts wound by what it carries, ``g(q) / K_s``."""
+        folded vane's shaft starts wound by what it carries, ``g(q) / K_s``. A cylinder's
+        chambers push with ``g(q) / ρ(q)`` (:func:`_held_chambers`)."""
         plant, arm = self.plant, self.arm
         held = NominalArm(dataclasses.replace(arm, circuit=plant_scene))
         q = plant.data.qpos[list(arm.qpos_adrs)].copy()
@@ -232,9 +322,15 @@ class ArmRun(MachineRun):
         supply = plant.spec.supply
         middle = 0.5 * (supply.supply_pressure_pa + supply.return_pressure_pa)
         links = plant.extensions_m()
+        levers, _ = held.levers(q)
         for k, b in enumerate(plant.spec.branches):
-            load = torque[k] / b.actuator.displacement_m3_per_rad
             cap = b.member.act_adr + b.cap_offset
+            if b.actuator.kind == "cylinder":
+                plant.data.act[cap], plant.data.act[cap + 1] = _held_chambers(
+                    self.joint_models[k], torque[k] / levers[k]
+                )
+                continue
+            load = torque[k] / b.actuator.displacement_m3_per_rad
             plant.data.act[cap] = middle + 0.5 * load
             plant.data.act[cap + 1] = middle - 0.5 * load
             if b.rotor is not None:
@@ -384,6 +480,7 @@ class ArmRun(MachineRun):
         d = self.plant.data
         n = len(self.arm.dofs)
         q, qd, p1, p2, wrench = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(3)
+        supply = np.empty(1)
         arm_measure(
             self.nominal.arrays,
             d.qpos,
@@ -396,8 +493,9 @@ class ArmRun(MachineRun):
             p1,
             p2,
             wrench,
+            supply,
         )
-        return ArmMeasurement(self.plant.time_s, q, qd, p1, p2, wrench)
+        return ArmMeasurement(self.plant.time_s, q, qd, p1, p2, wrench, float(supply[0]))
 
     def _reach_error(self, code: int, found: np.ndarray, time_s: float) -> ReachError:
         """The error of :func:`~hydromj.bridge.arm_tick.arm_reach`'s finding ``code``."""
@@ -406,7 +504,7 @@ class ArmRun(MachineRun):
             low, high = self.retracted[k], self.retracted[k] + self.travel[k]
             return ReachError(
                 f"t = {time_s:.4g} s: the impedance trajectory asks {self.arm.joint_names[k]} "
-                f"at {q:.4g} rad, outside its vane's travel [{low:.4g}, {high:.4g}] rad (a "
+                f"at {q:.4g} rad, outside its actuator's travel [{low:.4g}, {high:.4g}] rad (a "
                 "force asked, or a path, beyond what the arm can do)"
             )
         return ReachError(
@@ -423,15 +521,15 @@ class ArmRun(MachineRun):
 
     def _check_waypoints_reach(self) -> None:
         """Refuse a task path whose waypoints the arm cannot reach, or a joint path beyond a
-        vane's travel, before any step."""
+        vane's or cylinder's travel, before any step."""
         for name, low, high in zip(
             self.arm.joint_names, self.retracted, self.retracted + self.travel, strict=True
         ):
             for q in self.joint_waypoints[name][:, 1]:
                 if not low <= q <= high:
                     raise ParameterError(
-                        f"joint waypoints of {name!r}: {q:.4g} rad is outside its vane's travel "
-                        f"[{low:.4g}, {high:.4g}] rad"
+                        f"joint waypoints of {name!r}: {q:.4g} rad is outside its actuator's "
+                        f"travel [{low:.4g}, {high:.4g}] rad"
                     )
         if self.space != "task" and not self.joints_follow_task:
             return
@@ -471,7 +569,7 @@ class ArmRun(MachineRun):
         why = (
             f"the nearest pose is {miss * 1e3:.3g} mm away"
             if not outside
-            else f"it needs {', '.join(outside)} beyond its vane's travel"
+            else f"it needs {', '.join(outside)} beyond its actuator's travel"
         )
         raise ParameterError(
             f"the task path at t = {t:.4g} s (x {target[0]:.4g} m, z {target[1]:.4g} m, "
@@ -498,12 +596,13 @@ class ArmRun(MachineRun):
             raise self._reach_error(code, found, measured.time_s)
         plant.set_currents(currents)
         n = len(self.arm.dofs)
-        per = SIGNALS_PER_JOINT
-        refs = [(signals[per * k + 1] - self.retracted[k], signals[per * k + 2]) for k in range(n)]
+        references = self.controller.arrays[C_REFERENCES]
+        refs = [(references[k, 0], references[k, 1]) for k in range(n)]
         row = self._row(refs, list(currents), energy)
         tail = np.empty(9 * n + 15)
         arm_row_tail(
             self.nominal.arrays,
+            self.controller.arrays,
             signals,
             currents,
             measured.q,

@@ -1,5 +1,7 @@
-"""Arms: circuit scenes whose vanes the arm's impedance controller drives, with a task
-point, a wrist force/torque sensor and, perhaps, a surface to press.
+"""Arms: circuit scenes whose vanes or cylinders the arm's impedance controller drives, each
+turning one hinge of the pitch plane (a vane on its hinge; a cylinder through a tendon or a
+site pair, its lever arm MuJoCo's moment), with a task point, a wrist force/torque sensor
+and, perhaps, a surface to press.
 
 Declared through ``<custom>`` beside the circuit's declarations
 (:mod:`hydromj.sim.circuit_scene`):
@@ -16,11 +18,16 @@ Declared through ``<custom>`` beside the circuit's declarations
   axis (``x``, ``z`` [m], ``pitch`` [rad]); ``hydromj:force:AXIS``: the force [N] (torque
   [N·m]) the tool should apply to the environment; ``hydromj:joint:JOINT``: a joint's path
   [rad]; each held at its start if not given;
+- ``<numeric name="hydromj:controller:GROUP:FIELD" data="VALUE"/>``: the scene's own
+  setting of one of the controller's fields (``GROUP`` joint, task, feedback or kinematics),
+  the run description's ``controller.GROUP.FIELD`` before any change a run makes to it (a
+  machine of its own scale: a boom's desired inertia is not a wrist's); likewise
+  ``hydromj:run:FIELD`` (``duration_s``: a scene whose paths outlast the default 3 s);
 - ``<text name="hydromj:surface" data="GEOM"/>`` with ``hydromj:surface:stiffness_n_m`` and
   ``hydromj:surface:damping_n_s_m``: the geom the tip meets, its contact set in physical
   units when the run is built.
 
-The task space is the arm's pitch plane: every vane's hinge turns about ±y.
+The task space is the arm's pitch plane: every hinge turns about ±y.
 """
 
 from __future__ import annotations
@@ -35,7 +42,7 @@ from hydromj.arm_params import SurfaceParams
 from hydromj.control.arm_controller import TASK_AXES, check_space
 from hydromj.errors import ParameterError, SceneError
 from hydromj.model.catalog import resolve_scene
-from hydromj.model.mjcf import custom_numbers, custom_text
+from hydromj.model.mjcf import custom_numbers, custom_text, turned_joints
 from hydromj.model.vocabulary import ARM_TEXT
 from hydromj.params import replace_checked
 from hydromj.sim.circuit_scene import CircuitScene, load_circuit_scene
@@ -55,7 +62,7 @@ class ArmScene:
     accelerometer_adr: int  # -1: none (the tool taken at rest when reading the wrench)
     accelerometer_site: int
     angular_acceleration_adr: int  # -1: none (the tool's spin left in the moment read)
-    joint_names: tuple[str, ...]  # the vanes' hinges, in the circuit's branch order
+    joint_names: tuple[str, ...]  # the hinges the vanes or cylinders turn, in branch order
     dofs: tuple[int, ...]
     qpos_adrs: tuple[int, ...]
     space: str
@@ -64,6 +71,7 @@ class ArmScene:
     joint_waypoints: dict[str, np.ndarray]
     surface_geom: int  # -1: none
     surface: SurfaceParams
+    settings: tuple[tuple[str, float], ...] = ()  # the run's controller.* and run.* keys
 
     @property
     def name(self) -> str:
@@ -119,6 +127,22 @@ def _check_tool_below(model: mujoco.MjModel, tool: int, joints: list[int]) -> No
             )
 
 
+def _turned_joint(model: mujoco.MjModel, branch) -> int:
+    """The hinge a branch turns: a vane's own joint, or the one joint a cylinder's tendon or
+    site pair moves (:func:`~hydromj.model.mjcf.turned_joints`)."""
+    moved = turned_joints(model, branch.member.actuator_id)
+    if len(moved) != 1:
+        turned = ", ".join(
+            mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or str(j) for j in moved
+        )
+        raise SceneError(
+            f"{ARM_TEXT}: the arm's controller turns each joint by one actuator; "
+            f"{branch.member.name!r} moves {len(moved)} joints ({turned or 'none'}) at the "
+            "model's pose, not one"
+        )
+    return moved[0]
+
+
 def _series(model: mujoco.MjModel, key: str) -> np.ndarray | None:
     index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, key)
     if index < 0:
@@ -169,13 +193,14 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
             )
     names, joints, dofs, qadrs = [], [], [], []
     for b in scene.circuit.branches:
-        if b.actuator.kind != "vane":
-            raise SceneError(
-                f"{ARM_TEXT}: the arm's controller drives vanes; {b.member.name!r} is a "
-                f"{b.actuator.kind}"
-            )
-        joint = int(model.actuator_trnid[b.member.actuator_id, 0])
+        joint = _turned_joint(model, b)
         axis = model.jnt_axis[joint]
+        if model.jnt_type[joint] != mujoco.mjtJoint.mjJNT_HINGE:
+            kind = mujoco.mjtJoint(model.jnt_type[joint]).name.removeprefix("mjJNT_").lower()
+            raise SceneError(
+                f"{ARM_TEXT}: the arm's controller turns hinges; {b.member.name!r} moves "
+                f"{mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint)!r}, a {kind}"
+            )
         if not np.allclose(np.abs(axis), (0.0, 1.0, 0.0)):
             raise SceneError(
                 f"{ARM_TEXT}: the task space is the pitch plane; the hinge of "
@@ -231,6 +256,11 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
         joints,
         surface_geom,
         surface,
+        tuple(
+            (f"{group}.{key.replace(':', '.')}", value)
+            for group in ("controller", "run")
+            for key, value in custom_numbers(model, f"hydromj:{group}:").items()
+        ),
     )
 
 

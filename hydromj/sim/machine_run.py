@@ -403,14 +403,15 @@ class MachineRun:
     def loop_fields(self) -> list[tuple[str, float | None]]:
         """The MuJoCo data a tick reads (:mod:`hydromj.design.machine_loop`), each with the
         central difference's step in its units (None: per activation): the joints, the
-        activations, and what lags the state by a step (the sensors; the actuators' lengths
-        and rates, which the servos read; with an impedance-controlled vane, the constraint
-        forces, whose torque on its hinge it reads as the environment's)."""
+        activations, and what lags the state by a step (the actuators' lengths and rates,
+        which the servos read; with an impedance-controlled vane, the constraint forces,
+        whose torque on its hinge it reads as the environment's). Not the sensors: no
+        servo and no vane's controller reads them (the boom's wrist and bucket sensors, in the
+        state a step late, kept Newton from settling its servos' loop: residual 0.0102)."""
         fields: list[tuple[str, float | None]] = [
             ("qpos", 1e-7),
             ("qvel", 1e-5),
             ("act", None),
-            ("sensordata", 1e-4),
             ("actuator_length", 1e-7),
             ("actuator_velocity", 1e-5),
         ]

@@ -35,10 +35,21 @@
           <body name="tool" pos="1.1 0 0" euler="0 0.8 0">
             <joint name="tool" type="hinge" axis="0 -1 0" range="-1.1 0.9" limited="true"
                    damping="5"/>
-            <geom name="tool" class="link" type="box" pos="0.25 0 0" size="0.25 0.25 0.04"
-                  mass="50" rgba="0.5 0.5 0.55 1"/>
             <site name="tool_eye" pos="-0.12 0 0.1" size="0.03"/>
-            <site name="tool_tip" pos="0.5 0 0" size="0.03"/>
+            <!-- the bucket, welded to the tool's hinge: its plate, its edge (the task point)
+                 and, at the pin, the wrist's force/torque sensor site (a body of no joint of
+                 its own, so the sensor reads what the bucket meets) -->
+            <body name="bucket">
+              <geom name="tool" class="link" type="box" pos="0.25 0 0" size="0.25 0.25 0.04"
+                    mass="50" rgba="0.5 0.5 0.55 1"/>
+              <site name="tool_tip" pos="0.5 0 0" size="0.03"/>
+              <!-- the cutting edge's contact (class 4, as the arm's tip: a scene's ground of
+                   conaffinity 4 meets it alone, not the plate); massless -->
+              <geom name="edge" type="sphere" pos="0.5 0 0" size="0.02" mass="0" contype="4"
+                    conaffinity="0" rgba="0.8 0.2 0.1 1"/>
+              <site name="wrist" pos="0 0 0" size="0.02"/>
+              <site name="bucket_centre" pos="0.25 0 0" size="0.01"/>
+            </body>
           </body>
         </body>
       </body>
@@ -56,6 +67,14 @@
     <general name="stick" class="cylinder" tendon="stick_line"/>
     <general name="tool" class="cylinder" tendon="tool_line"/>
   </actuator>
+  <sensor>
+    <!-- what the tool's pin passes to the bucket: an arm scene's wrist sensor -->
+    <force name="wrist_force" site="wrist"/>
+    <torque name="wrist_torque" site="wrist"/>
+    <!-- the bucket's own motion, which the controller takes out of the wrist's reading -->
+    <accelerometer name="bucket_acceleration" site="bucket_centre"/>
+    <frameangacc name="bucket_angular_acceleration" objtype="site" objname="bucket_centre"/>
+  </sensor>
   <custom>
     <text name="hydromj:supply" data="supply excavator_pump"/>
     <text name="hydromj:boom" data="cylinder boom_70_40 proportional_60lpm"/>

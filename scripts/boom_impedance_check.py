@@ -1,0 +1,115 @@
+"""The paper's impedance controller on the boom's cylinders, checked: the feed-forward alone
+holding the boom against gravity at five poses (every feedback gain 0, held 1 s in joint
+space on the scene's pump), and boom_press's bucket edge in compacted soil against the task
+impedance's static balance (eq. 19 at rest, Cartesian). Every number into
+docs/boom_impedance.json.
+
+    python scripts/boom_impedance_check.py [--json docs/boom_impedance.json] [--small]
+
+``--small`` (the test's) holds one pose for 0.2 s and presses for 1.4 s.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from script_help import said, script_parser
+
+from hydromj.arm_spec import ArmSpec
+from hydromj.control.arm_controller import settled_contact_force
+from hydromj.model.mjcf import posed_scene
+from hydromj.resources import SCENES_DIR
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = SCENES_DIR / "boom_press.xml"
+JOINTS = ("boom", "stick", "tool")
+POSES = [(0.0, 0.0, 0.0), (0.3, -0.4, 0.5), (-0.3, 0.5, -0.6), (0.4, 0.6, 0.2), (-0.2, -0.6, -0.9)]
+"""The held poses [rad]: the start, and four across the joints' travels."""
+SOIL_FACE_M = 0.60
+"""Where the edge's task point meets the soil [m]: its top at 0.58 m, the edge's 0.02 m."""
+PRESS = (1.8, 2.4)
+"""The settled press [s]: the force asked held from 1.3 s to 2.4 s."""
+
+
+def boom_at(pose, folder: Path) -> str:
+    """boom_press started at ``pose``, its soil lowered out of the edge's reach."""
+    path = posed_scene(SCENE, pose, folder / f"boom_{abs(hash(pose))}.xml")
+    path.write_text(path.read_text().replace('pos="2.3 0 0.38"', 'pos="2.3 0 -3.0"'))
+    return str(path)
+
+
+def held_still(pose, folder: Path, duration_s: float) -> dict:
+    """The feed-forward alone at ``pose``: each joint's largest drift [rad] over the run."""
+    changes = {f"joint.{j}": f"0 {q}" for j, q in zip(JOINTS, pose, strict=True)}
+    changes |= {
+        "controller.space": "joint",
+        "controller.joint.torque_gain": "0",
+        "controller.feedback.position_gain_1_s": "0",
+        "controller.feedback.pressure_gain_rad_s_pa": "0",
+        "run.duration_s": str(duration_s),
+    }
+    with ArmSpec.of_scene(boom_at(pose, folder)).with_changes(changes).build() as run:
+        traces = run.run().traces
+    drifts = {
+        j: float(np.abs(traces[f"joint/{j}/actual_rad"] - q).max())
+        for j, q in zip(JOINTS, pose, strict=True)
+    }
+    return {"pose_rad": list(pose), "drift_rad": drifts}
+
+
+def pressed(duration_s: float | None) -> dict:
+    """boom_press's settled press against the static balance."""
+    spec = ArmSpec.of_scene(str(SCENE))
+    if duration_s is not None:
+        spec = spec.with_changes({"run.duration_s": str(duration_s)})
+    with spec.build() as run:
+        traces = run.run().traces
+        axis = run.controller.task_impedance.axes()[1]
+        stiffness = run.surface.stiffness_n_m
+    expected = settled_contact_force(axis, stiffness, SOIL_FACE_M, 0.595, -3000.0, normal=-1.0)
+    t = traces["time_s"]
+    window = (t >= PRESS[0]) & (t < PRESS[1])
+    force = traces["task/force/wrench_z_n"]
+    tracking = traces["task/pose/actual_z_m"] - traces["task/pose/impedance_z_m"]
+    settled = force[window] if window.any() else force[-1:]
+    return {
+        "static_balance_n": expected,
+        "settled_mean_n": float(settled.mean()),
+        "settled_std_n": float(settled.std()),
+        "relative_error": float(settled.mean() / expected - 1.0),
+        "tracking_max_m": float(np.abs(tracking[window] if window.any() else tracking).max()),
+        "peak_force_n": float(np.abs(force).max()),
+    }
+
+
+def main() -> None:
+    parser = script_parser(__doc__)
+    parser.add_argument("--json", type=Path, default=ROOT / "docs" / "boom_impedance.json")
+    parser.add_argument("--small", action="store_true")
+    args = parser.parse_args()
+    poses = POSES[:1] if args.small else POSES
+    with tempfile.TemporaryDirectory() as folder:
+        duration = 0.2 if args.small else 1.0
+        held = [
+            said(
+                f"holding the boom at {pose}", lambda p=pose: held_still(p, Path(folder), duration)
+            )
+            for pose in poses
+        ]
+    press = said("pressing the soil", lambda: pressed(1.4 if args.small else None))
+    worst = max(max(h["drift_rad"].values()) for h in held)
+    result = {"held": held, "largest_drift_rad": worst, "press": press}
+    args.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+    print(f"largest drift {worst * 1e3:.3f} mrad over {len(held)} poses")
+    print(
+        f"press: {press['settled_mean_n']:.1f} N settled, static balance "
+        f"{press['static_balance_n']:.1f} N ({press['relative_error']:.1e}), spread "
+        f"{press['settled_std_n']:.2f} N"
+    )
+
+
+if __name__ == "__main__":
+    main()
