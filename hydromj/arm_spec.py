@@ -30,6 +30,7 @@ from hydromj.control.arm_controller import (
     TASK_AXES,
     ArmLoopGains,
     TaskImpedanceParams,
+    check_force_source,
     check_space,
 )
 from hydromj.control.impedance_controller import check_variant
@@ -71,6 +72,7 @@ class ArmSpec(MachineSpec):
     fast_path: bool = True  # the compiled tick loop (False: the Python loop, the same rows)
     space: str | None = None  # None: the scene's
     variant: str = "paper"  # or "robust": the elbow's contact-robust feed-forward
+    force_source: str = "sensor"  # or "pressures": the wrench from the chambers, no sensor
     joint_impedance: ImpedanceParams = dataclasses.field(default_factory=ImpedanceParams)
     task_impedance: TaskImpedanceParams = dataclasses.field(default_factory=TaskImpedanceParams)
     loop_gains: ArmLoopGains = dataclasses.field(default_factory=ArmLoopGains)
@@ -89,6 +91,7 @@ class ArmSpec(MachineSpec):
         data["controller"] = {
             "space": self.space,
             "variant": self.variant,
+            "force_source": self.force_source,
             **{
                 group: dataclasses.asdict(getattr(self, attr))
                 for group, (attr, _) in _CONTROLLER_GROUPS.items()
@@ -173,6 +176,8 @@ class ArmSpec(MachineSpec):
                 return self.space or self.arm_scene().space
             if rest == "variant":
                 return self.variant
+            if rest == "force_source":
+                return self.force_source
             sub, _, field = rest.partition(".")
             if sub in _CONTROLLER_GROUPS:
                 attr, cls = _CONTROLLER_GROUPS[sub]
@@ -196,6 +201,9 @@ class ArmSpec(MachineSpec):
             if rest == "variant":
                 check_variant(text.strip())
                 return dataclasses.replace(self, variant=text.strip())
+            if rest == "force_source":
+                check_force_source(text.strip())
+                return dataclasses.replace(self, force_source=text.strip())
             sub, _, field = rest.partition(".")
             if sub in _CONTROLLER_GROUPS and field:
                 attr, _ = _CONTROLLER_GROUPS[sub]
@@ -203,7 +211,7 @@ class ArmSpec(MachineSpec):
                 return dataclasses.replace(self, **{attr: changed})
             raise ParameterError(
                 f"--set {name}: unknown; the controller takes controller.space, "
-                "controller.variant, "
+                "controller.variant, controller.force_source, "
                 + ", ".join(f"controller.{g}.FIELD" for g in _CONTROLLER_GROUPS)
             )
         if group in _PLAIN_GROUPS and rest:
@@ -284,6 +292,7 @@ class ArmSpec(MachineSpec):
             control_rate_hz=self.control_rate_hz,
             variant=self.variant,
             fast_path=self.fast_path,
+            force_source=self.force_source,
         )
 
 

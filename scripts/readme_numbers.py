@@ -68,6 +68,8 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "arm_scene_table": arm_scene_table,
         "arm_balance_table": arm_balance_table,
         "arm_design_table": arm_design_table,
+        "boom_design_table": boom_design_table,
+        "boom_grading_table": boom_grading_table,
         "arm_joint_table": arm_joint_table,
         "arm_nominal_table": arm_nominal_table,
         "arm_robust_design_table": lambda report: arm_design_table(report, "robust_design"),
@@ -489,6 +491,45 @@ def arm_design_table(report: dict[str, Any], key: str = "design") -> str:
             line.append(f"{plant} / {row['rule'] or '-'}{mark}")
         rows.append(line)
     return markdown_table(["K_e \\ K_f", *[f"{g:g}" for g in gains]], rows)
+
+
+def boom_grading_table(report: dict[str, Any]) -> str:
+    """boom_grade's normal force over its stroke against the static balance, per force
+    source and nominal model, Markdown."""
+    rows = [
+        [
+            "wrist sensor" if row["force_source"] == "sensor" else "the pressures",
+            row["nominal"],
+            f"{row['rms_error_share'] * 100:.2f} %",
+            f"{row['peak_error_share'] * 100:.2f} %",
+            f"{row['reacted_rms_error_n']:.2f} N",
+        ]
+        for row in report["grading"]
+    ]
+    header = ["wrench from", "nominal model", "RMS error", "peak error", "reacted − sensor"]
+    return markdown_table(header, rows)
+
+
+def boom_design_table(report: dict[str, Any]) -> str:
+    """The boom's design rule against its plant on the held-out grid: one row per soil and
+    task damping, one cell per force gain (the plant's outcome / the rule's verdict, ✗
+    where they disagree), Markdown."""
+    gains = sorted({row["force_gain"] for row in report["rows"]})
+    cells = {(r["soil"], r["damping_n_s_m"], r["force_gain"]): r for r in report["rows"]}
+    keys = list(dict.fromkeys((r["soil"], r["damping_n_s_m"]) for r in report["rows"]))
+    rows = []
+    for soil, damping in keys:
+        stiffness = cells[(soil, damping, gains[0])]["stiffness_n_m"]
+        exponent = f"{stiffness:.1e}".replace("e+0", "e")
+        line = [f"{soil} ({exponent} N/m)", f"{damping:g}"]
+        for k_f in gains:
+            row = cells[(soil, damping, k_f)]
+            plant = "settles" if row["plant_settles"] else "rings"
+            mark = "" if row["agrees"] else " ✗"
+            line.append(f"{plant} / {row['rule'] or '-'}{mark}")
+        rows.append(line)
+    header = ["soil", "B_d [N·s/m]", *[f"K_f {g:g}" for g in gains]]
+    return markdown_table(header, rows)
 
 
 def arm_joint_table(report: dict[str, Any]) -> str:

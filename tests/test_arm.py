@@ -425,7 +425,10 @@ def test_the_arms_run_description_round_trips_and_its_table_names_the_controller
         ({"servo.angle_gain_a_per_rad": "1"}, "not position servos"),
         ({"surface.stiffness_n_m": "0"}, "stiffness_n_m = 0.0 is outside"),
         ({"payload.mass_kg": "-1"}, "mass_kg = -1.0 is outside"),
-        ({"controller.bogus.x": "1"}, "controller.space, controller.variant, controller.joint"),
+        (
+            {"controller.bogus.x": "1"},
+            "controller.space, controller.variant, controller.force_source, controller.joint",
+        ),
         ({"controller.variant": "fast"}, "controller.variant .fast. unknown"),
     ],
 )

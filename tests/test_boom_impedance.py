@@ -136,11 +136,42 @@ def test_the_settled_press_meets_the_task_impedances_static_balance():
     assert np.all(edge < SOIL_FACE_M)  # in the soil throughout
 
 
+GRADE = (1.6, 5.15)
+"""boom_grade's stroke along the soil [s]: the force asked held, the edge moving."""
+
+
+@pytest.mark.parametrize("source", ["sensor", "pressures"])
+def test_grading_holds_the_normal_force_along_the_stroke(source):
+    """boom_grade drags the edge 0.4 m along the soil (one minimum-jerk stroke, 0.2 m/s at
+    its middle) holding 3 kN asked: the soil's push stays at the task impedance's static
+    balance to 2 % RMS and 2 % at its peak over the stroke (the issue's bound at 0.2 m/s;
+    measured 0.08 % and 0.5 %, the wrist sensor's wrench or the pressures' estimate of it
+    alike). Without a sensor the estimate follows the sensor's reading to 1 N RMS (the
+    controller's nominal model is the plant's here; measured 0.12 N)."""
+    run, traces = _run("boom_grade", controller__force_source=source)
+    axis = run.controller.task_impedance.axes()[1]
+    expected = settled_contact_force(axis, 2e6, SOIL_FACE_M, 0.595, -3000.0, normal=-1.0)
+    force = _window(traces, wrench_trace("z"), *GRADE)
+    error = force - expected
+    assert np.sqrt(np.mean(error**2)) < 0.02 * expected
+    assert np.abs(error).max() < 0.02 * expected
+    along = _window(traces, "task/pose/actual_x_m", *GRADE)
+    assert along[0] - along[-1] > 0.39  # it graded the stroke
+    speed = np.abs(np.gradient(traces["task/pose/actual_x_m"], traces["time_s"])).max()
+    assert speed == pytest.approx(0.2, rel=0.01)
+    reacted = _window(traces, "task/force/reacted_z_n", *GRADE)
+    if source == "sensor":
+        assert np.array_equal(reacted, force)
+    else:
+        assert np.sqrt(np.mean((reacted - force) ** 2)) < 1.0
+
+
 def test_the_compiled_loop_gives_the_plain_loops_bits():
-    """boom_press through the press (1.4 s): every trace the compiled loop records is the
-    plain Python loop's, bit for bit."""
-    fast = _run("boom_press", run__duration_s=1.4)[1]
-    plain = _run("boom_press", run__duration_s=1.4, run__fast_path="false")[1]
+    """boom_press through the press (1.4 s), its wrench from the pressures: every trace the
+    compiled loop records is the plain Python loop's, bit for bit."""
+    sensorless = {"run__duration_s": 1.4, "controller__force_source": "pressures"}
+    fast = _run("boom_press", **sensorless)[1]
+    plain = _run("boom_press", **sensorless, run__fast_path="false")[1]
     assert set(fast) == set(plain)
     for name in fast:
         assert np.array_equal(fast[name], plain[name], equal_nan=True), name
@@ -170,6 +201,11 @@ def test_a_misspelled_controller_setting_in_a_scene_is_refused_by_name(tmp_path)
         path.write_text(text.replace(old, new))
         with pytest.raises((SceneError, ParameterError), match=words):
             ArmSpec.of_scene(str(path)).build()
+
+
+def test_an_unknown_force_source_is_refused_by_name():
+    with pytest.raises(ParameterError, match=r"controller\.force_source 'strain' unknown"):
+        ArmSpec.of_scene("boom_press").with_changes({"controller.force_source": "strain"})
 
 
 def test_a_cylinder_on_a_slide_is_refused_as_an_arms_joint(tmp_path):

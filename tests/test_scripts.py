@@ -89,6 +89,7 @@ def test_the_benchmark_runs_every_part_small(tmp_path):
         ("machine_batch.py", ("batches",)),
         ("machine_targets.py", ("runs", "arm_batch")),
         ("servo_design_check.py", ("points", "kick_error")),
+        ("boom_design_check.py", ("rows", "points")),
     ],
 )
 def test_each_long_script_runs_whole_when_small_and_says_what_it_runs(script, parts, tmp_path):

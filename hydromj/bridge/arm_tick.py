@@ -49,11 +49,15 @@ from hydromj.control.impedance_tick import (
     filter_tick,
 )
 from hydromj.control.reduced_model import (
+    M_DAMPING,
+    M_DISPLACEMENT,
     current_for,
     flow_for,
+    friction_torque,
     pressure_for_rigid,
     pressure_rate_for_rigid,
 )
+from hydromj.control.task_space import invert_into
 from hydromj.control.waypoints import minimum_jerk_derivatives
 from hydromj.hydraulics.circuit_step import READING_BRANCH
 from hydromj.hydraulics.jit import jitable
@@ -75,17 +79,21 @@ from hydromj.hydraulics.jit import jitable
     C_CYLINDERS,  # n × C_SIZE: each cylinder joint's reduced cylinder (a vane's: zeros)
     C_REFERENCES,  # n × 2: each actuator's reference along its travel and its rate, a tick's
     C_ORIGINS,  # n: each vane's hinge angle at its travel's origin [rad] (a cylinder's: 0)
-) = range(15)
+    C_LAST_RATES,  # n + 1: the joints' rates a tick ago [rad/s], then whether they are set
+) = range(16)
 JOINT_VANE, JOINT_CYLINDER = 0, 1
-SPACE, FOLLOWS_TASK = 0, 1
+SPACE, FOLLOWS_TASK, FORCE_SOURCE = 0, 1, 2
+FROM_SENSOR, FROM_PRESSURES = 0, 1
+"""Where the wrench the filters react to comes from: the wrist sensor, or the actuators'
+pressures less the nominal model's rigid body and friction (:func:`pressure_wrench_into`)."""
 PERIOD, PRESSURE_STEP, KINEMATICS, REACH_TOLERANCE = 0, 1, 2, 6
 Q_REF, Q_DESIRED, PATH_LAST = 0, 1, 2
 
 SIGNALS_PER_JOINT = 7
 """Per joint: θ_d, θ_I, θ̇_I, P_LI, i_ff, i_fb, i_ff + i_fb."""
-TASK_SIGNALS = 15
+TASK_SIGNALS = 18
 """Per task axis (x, z, pitch): the desired pose, the impedance's, the actual, the wrench
-from outside, the force asked."""
+from outside (the sensor's), the force asked, the wrench the filters reacted to."""
 REACH_OK, REACH_JOINT, REACH_TASK = 0, 1, 2
 """What :func:`arm_reach` finds: nothing, a joint reference outside its vane's travel, a
 task trajectory out of the joints' reach."""
@@ -154,12 +162,18 @@ def arm_update(nom, ctl, t, q, qd, p1, p2, wrench, supply_pa, currents, signals)
             rate,
             acceleration,
         )
+    reacted = np.empty(3)
+    if ctl[C_FLAGS][FORCE_SOURCE] == FROM_PRESSURES:
+        pressure_wrench_into(nom, ctl, q, qd, p1, p2, jacobian, reacted)
+    else:
+        for axis in range(3):
+            reacted[axis] = wrench[axis]
     tau = np.empty(n)
     for k in range(n):
-        tau[k] = jacobian[0, k] * wrench[0] + jacobian[1, k] * wrench[1]
-        tau[k] += jacobian[2, k] * wrench[2]
+        tau[k] = jacobian[0, k] * reacted[0] + jacobian[1, k] * reacted[1]
+        tau[k] += jacobian[2, k] * reacted[2]
     torque_rates = np.zeros(n)
-    task = np.zeros((5, 3))
+    task = np.zeros((6, 3))
     pose = np.empty(3)
     task_pose_into(nom, q, pose)
     for axis in range(3):
@@ -168,6 +182,7 @@ def arm_update(nom, ctl, t, q, qd, p1, p2, wrench, supply_pa, currents, signals)
             wrench[axis],
             force_desired[axis, 0],
         )
+        task[5, axis] = reacted[axis]
     now = np.empty((3, n))
     mid = np.empty((4, n))
     desired = np.zeros((n, 4))
@@ -220,7 +235,7 @@ def arm_update(nom, ctl, t, q, qd, p1, p2, wrench, supply_pa, currents, signals)
                 force_desired[axis],
                 pose[axis],
                 task_rate[axis],
-                wrench[axis],
+                reacted[axis],
             )
             task_now[0, axis], task_now[1, axis] = out[0], out[1]
             task_mid[0, axis], task_mid[1, axis] = out[3], out[4]
@@ -272,9 +287,54 @@ def arm_update(nom, ctl, t, q, qd, p1, p2, wrench, supply_pa, currents, signals)
         nom, ctl, q, qd, p1, p2, supply_pa, desired, now, mid, tau, torque_rates, currents, signals
     )
     base = SIGNALS_PER_JOINT * n
-    for row in range(5):
+    for row in range(6):
         for axis in range(3):
             signals[base + 3 * row + axis] = task[row, axis]
+
+
+@jitable
+def pressure_wrench_into(nom, ctl, q, qd, p1, p2, jacobian, out) -> None:
+    """``out``: the wrench on the tool at the task point [N, N, N·m] that the actuators'
+    pressures say the environment applies, without a force sensor (as virtual
+    decomposition control estimates it): each joint's actuator torque from its chambers
+    (a cylinder's ``ρ (F_p − friction)``, a vane's ``D_v P_L − b q̇ − F_c s(q̇)``) less the
+    nominal rigid body's ``M(q) q̈ + c + g`` (with the pins' damping), ``q̈`` the joints'
+    rates differenced over the last tick (0 on the first), solved through ``Jᵀ W = τ_e``
+    (three joints, three task axes)."""
+    n = q.shape[0]
+    period = ctl[C_NUMBERS][PERIOD]
+    last = ctl[C_LAST_RATES]
+    acceleration = np.zeros(n)
+    if last[n] != 0.0:
+        for k in range(n):
+            acceleration[k] = (qd[k] - last[k]) / period
+    for k in range(n):
+        last[k] = qd[k]
+    last[n] = 1.0
+    rigid = np.empty(n)
+    inverse_dynamics_into(nom, q, qd, acceleration, rigid)
+    kinds, cylinders, reduced = ctl[C_KINDS], ctl[C_CYLINDERS], ctl[C_REDUCED]
+    environment = np.empty(n)
+    for k in range(n):
+        if kinds[k] == JOINT_CYLINDER:
+            c = cylinders[k]
+            lever = lever_arm(nom, k)
+            push = c[cyl.C_CAP_AREA] * cyl.load_pressure_of(c, p1[k], p2[k])
+            actuator = lever * (push - cyl.seal_friction(c, lever * qd[k]))
+        else:
+            r = reduced[k]
+            actuator = r[M_DISPLACEMENT] * (p1[k] - p2[k]) - r[M_DAMPING] * qd[k]
+            actuator -= friction_torque(r, qd[k])
+        environment[k] = rigid[k] - actuator
+    transpose = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            transpose[i, j] = jacobian[j, i]
+    inverse = np.empty((3, 3))
+    invert_into(transpose, inverse)
+    for i in range(3):
+        out[i] = inverse[i, 0] * environment[0] + inverse[i, 1] * environment[1]
+        out[i] += inverse[i, 2] * environment[2]
 
 
 @jitable
@@ -476,9 +536,9 @@ def arm_row_tail(nom, ctl, signals, currents, q, p1, p2, wrench, row, at) -> int
     task_pose_into(nom, q, pose)
     row[at + 6], row[at + 7], row[at + 8] = pose[0], pose[1], pose[2]
     row[at + 9], row[at + 10], row[at + 11] = wrench[0], wrench[1], wrench[2]
-    for i in range(3):
+    for i in range(6):
         row[at + 12 + i] = signals[base + 12 + i]
-    return at + 15
+    return at + 18
 
 
 @jitable

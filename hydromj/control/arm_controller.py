@@ -43,6 +43,20 @@ TASK_AXES = ("x", "z", "pitch")
 """The task coordinates: the task point's x and z [m], its pitch about -y [rad]."""
 
 
+FORCE_SOURCES = ("sensor", "pressures")
+"""What the filters react to: ``sensor``, the wrist force/torque sensor's wrench on the tool;
+``pressures``, the wrench the actuators' chamber pressures say, less the nominal rigid body
+and friction (force-sensorless, as virtual decomposition control estimates it)."""
+
+
+def check_force_source(source: str) -> None:
+    """Refuse a force source that is not one of :data:`FORCE_SOURCES`, naming the key."""
+    if source not in FORCE_SOURCES:
+        raise ParameterError(
+            f"controller.force_source {source!r} unknown; known: {', '.join(FORCE_SOURCES)}"
+        )
+
+
 def check_space(space: str) -> None:
     """Refuse a space that is not one of :data:`SPACES`, naming the key."""
     if space not in SPACES:

@@ -17,6 +17,7 @@ from hydromj.control.arm_controller import (
     TASK_AXES,
     ArmMeasurement,
     TaskImpedanceParams,
+    check_force_source,
     check_space,
 )
 from hydromj.control.arm_controller import SIGNALS_PER_JOINT as JOINT_SIGNAL_NAMES
@@ -45,7 +46,9 @@ class ArmImpedanceController:
     their inertia and gravity fields are not used: ``M(q)`` and ``g(q)`` come from
     ``nominal``), or a cylinder's and its valve's (:class:`~hydromj.control.cylinder_model.
     CylinderReducedModel`, through the nominal model's lever arm); ``origins`` each vane's
-    hinge angle at its travel's origin [rad] (its reference along its travel). The
+    hinge angle at its travel's origin [rad] (its reference along its travel);
+    ``force_source`` what the filters react to (:data:`~hydromj.control.arm_controller.
+    FORCE_SOURCES`: the wrist sensor's wrench, or the pressures' estimate of it). The
     setpoints are waypoint tables (``(t, value)`` rows, minimum-jerk between them): one per
     joint, per task axis and per task force (or torque); ``follows_task`` makes a joint-space
     run follow the task tables by inverse kinematics from ``start_q``."""
@@ -67,8 +70,10 @@ class ArmImpedanceController:
         pressure_step_s: float = 1e-4,
         variant: str = "paper",
         origins: Sequence[float] | None = None,
+        force_source: str = "sensor",
     ) -> None:
         check_space(space)
+        check_force_source(force_source)
         check_variant(variant)
         n = nominal.dof_count
         if len(joints) != n or len(gains) != n or len(joint_tables) != n:
@@ -78,6 +83,12 @@ class ArmImpedanceController:
             )
         if len(task_tables) != 3 or len(force_tables) != 3:
             raise ParameterError("the arm's controller needs waypoints per task axis (x, z, pitch)")
+        if n != 3 and force_source == "pressures":
+            raise ParameterError(
+                f"controller.force_source=pressures solves the tool's wrench from three joints' "
+                f"torques (x, z, pitch); this arm has {n}"
+            )
+        self.force_source = force_source
         if n < 3 and (space == "task" or follows_task):
             raise ParameterError(
                 f"task-space control (x, z and pitch) needs at least 3 joints; this arm has {n} "
@@ -123,7 +134,14 @@ class ArmImpedanceController:
                 REACH_TOLERANCE_M,
             ]
         )
-        flags = np.array([0 if self.space == "joint" else 1, int(self.follows_task)], np.int64)
+        flags = np.array(
+            [
+                0 if self.space == "joint" else 1,
+                int(self.follows_task),
+                arm_tick.FROM_PRESSURES if self.force_source == "pressures" else 0,
+            ],
+            np.int64,
+        )
         self.arrays = (
             flags,
             numbers,
@@ -140,6 +158,7 @@ class ArmImpedanceController:
             np.array([_cylinder_row(j) for j in self.joints], dtype=float).reshape(self.n, C_SIZE),
             np.zeros((self.n, 2)),
             self.origins.copy(),
+            np.zeros(self.n + 1),
         )
 
     def _arrays(self) -> tuple:

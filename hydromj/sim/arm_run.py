@@ -72,6 +72,7 @@ def arm_trace_names(joints: tuple[str, ...]) -> list[str]:
         names += [f"task/pose/{which}_{a}_{POSE_UNITS[a]}" for a in TASK_AXES]
     names += [f"task/force/wrench_{a}_{FORCE_UNITS[a]}" for a in TASK_AXES]
     names += [f"task/force/asked_{a}_{FORCE_UNITS[a]}" for a in TASK_AXES]
+    names += [f"task/force/reacted_{a}_{FORCE_UNITS[a]}" for a in TASK_AXES]
     return names
 
 
@@ -206,6 +207,7 @@ class ArmRun(MachineRun):
         control_rate_hz: float = 1000.0,
         variant: str = "paper",
         fast_path: bool = True,
+        force_source: str = "sensor",
     ) -> None:
         self.arm = arm
         self.space = space or arm.space
@@ -273,6 +275,7 @@ class ArmRun(MachineRun):
             follows_task=self.joints_follow_task,
             kinematics=kinematics,
             variant=variant,
+            force_source=force_source,
             origins=[
                 r if b.actuator.kind == "vane" else 0.0
                 for r, b in zip(self.retracted, spec.branches, strict=True)
@@ -360,6 +363,7 @@ class ArmRun(MachineRun):
         data["controller"] = {
             "space": self.space,
             "variant": c.variant,
+            "force_source": c.force_source,
             "joint_impedance": dataclasses.asdict(c.joint_impedance),
             "task_impedance": dataclasses.asdict(c.task_impedance),
             "loop_gains": dataclasses.asdict(self.loop_gains),
@@ -424,7 +428,10 @@ class ArmRun(MachineRun):
 
     def control_words(self) -> str:
         robust = ", contact-robust" if self.controller.variant == "robust" else ""
-        return f"impedance control in {self.space} space{robust}"
+        sensorless = (
+            ", the wrench from the pressures" if self.controller.force_source == "pressures" else ""
+        )
+        return f"impedance control in {self.space} space{robust}{sensorless}"
 
     def task_point(self, row: Mapping[str, float]) -> tuple[float, ...]:
         """The task point's x, z [m] and the wrench from outside, F_x, F_z [N], in a row."""
@@ -599,7 +606,7 @@ class ArmRun(MachineRun):
         references = self.controller.arrays[C_REFERENCES]
         refs = [(references[k, 0], references[k, 1]) for k in range(n)]
         row = self._row(refs, list(currents), energy)
-        tail = np.empty(9 * n + 15)
+        tail = np.empty(9 * n + 18)
         arm_row_tail(
             self.nominal.arrays,
             self.controller.arrays,
