@@ -4,7 +4,8 @@ soil, a concrete slab), under three force gains and three task dampings of the z
 points. Each point runs the plant through the press (held from 1.3 s to 2.4 s) and asks
 the rule (``hydromj design``'s: the machine's tick linearised where the press holds still);
 the plant settles where the pressing force ripples less than 1 % of itself over the
-plateau's last third. Every number into docs/boom_design.json.
+plateau's last third (a sweep's row of each point: ``hydromj sweep boom_press`` maps the
+same). Every number into docs/boom_design.json.
 
     python scripts/boom_design_check.py [--json docs/boom_design.json] [--small]
 
@@ -18,16 +19,13 @@ from __future__ import annotations
 
 import itertools
 import json
-import statistics
 import sys
-import time
 from pathlib import Path
 
 from script_help import machine, said, script_parser
 
 from hydromj.arm_spec import ArmSpec
-from hydromj.study.arm_metrics import arm_metrics
-from hydromj.study.rule_columns import rule_metrics
+from hydromj.study.sweep import ARM_ROW, study_kind
 
 ROOT = Path(__file__).resolve().parents[1]
 SOILS = {"loose soil": 2.5e5, "compacted soil": 2e6, "concrete slab": 1e8}
@@ -40,7 +38,8 @@ third and three times it."""
 
 
 def point(soil: str, force_gain: float, damping: float) -> dict:
-    """The plant's and the rule's verdicts on one point (said on stderr)."""
+    """The plant's and the rule's verdicts on one point, as a sweep's row has them
+    (:func:`~hydromj.study.sweep.study_kind`; said on stderr)."""
     print(f"{soil}, K_f {force_gain:g}, B_d {damping:g} N·s/m", file=sys.stderr, flush=True)
     spec = ArmSpec.of_scene("boom_press").with_changes(
         {
@@ -50,15 +49,7 @@ def point(soil: str, force_gain: float, damping: float) -> dict:
             "run.duration_s": "2.4",
         }
     )
-    with spec.build() as run:
-        try:
-            result = run.run()
-        except Exception as exc:  # a run that fails is an unsettled point
-            result = exc.result  # type: ignore[attr-defined]
-        row = arm_metrics(run, result)
-    start = time.perf_counter()
-    row |= rule_metrics(spec.build)
-    rule_s = time.perf_counter() - start
+    row = study_kind(ARM_ROW).row(spec)
     settles = row["oscillating"] is False and not row["diverged"]
     return {
         "soil": soil,
@@ -73,7 +64,6 @@ def point(soil: str, force_gain: float, damping: float) -> dict:
         "rule_frequency_hz": row["rule_frequency_hz"],
         "rule_damping_ratio": row["rule_damping_ratio"],
         "agrees": bool((row["rule"] == "smooth") == settles),
-        "rule_s": rule_s,
     }
 
 
@@ -92,7 +82,6 @@ def main() -> None:
         "agreed": sum(r["agrees"] for r in rows),
         "plant_settled": sum(r["plant_settles"] for r in rows),
         "rule_smooth": sum(r["rule"] == "smooth" for r in rows),
-        "rule_s_median": statistics.median(r["rule_s"] for r in rows),
         "rows": rows,
     }
     args.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
