@@ -166,6 +166,25 @@ def test_grading_holds_the_normal_force_along_the_stroke(source):
         assert np.sqrt(np.mean((reacted - force) ** 2)) < 1.0
 
 
+def test_the_taps_make_and_break_contact_four_times():
+    """boom_taps: four taps 8 mm into the soil, no force asked: the contact made and lost
+    four times (a push above 1 N, then none), each tap's peak between the static balance of
+    a held tap (eq. 19 with ``F_d = 0``: 5333 N) and 2.5 times it (the edge arrives at
+    speed: measured 2.0 times), the four alike to 1 % (measured 0.1 %), nothing after."""
+    run, traces = _run("boom_taps")
+    axis = run.controller.task_impedance.axes()[1]
+    held = settled_contact_force(axis, 2e6, SOIL_FACE_M, 0.592, 0.0, normal=-1.0)
+    push = traces[wrench_trace("z")]
+    pressing = push > 1.0
+    onsets = np.flatnonzero(pressing[1:] & ~pressing[:-1])
+    releases = np.flatnonzero(~pressing[1:] & pressing[:-1])
+    assert len(onsets) == 4 and len(releases) == 4
+    peaks = [push[a : b + 1].max() for a, b in zip(onsets, releases, strict=True)]
+    assert all(held < peak < 2.5 * held for peak in peaks)
+    assert max(peaks) < 1.01 * min(peaks)
+    assert np.abs(_window(traces, wrench_trace("z"), 3.3, 4.0)).max() < 1e-6
+
+
 def test_the_compiled_loop_gives_the_plain_loops_bits():
     """boom_press through the press (1.4 s), its wrench from the pressures: every trace the
     compiled loop records is the plain Python loop's, bit for bit."""
