@@ -5,7 +5,9 @@ and valve) and the controller's, edited by ``--set NAME=VALUE``:
 - ``controller=impedance|servos``: ``servos`` turns the description into a circuit's
   (:class:`~hydromj.machine_spec.MachineSpec` of the same scene, run, supply and
   hydraulics): position servos on the joints, ``servo.*`` and ``waypoints.*`` then taken;
-- ``controller.space=joint|task``, ``controller.variant=paper|robust``;
+- ``controller.space=joint|task``, ``controller.variant=paper|robust``,
+  ``controller.force_source=sensor|pressures`` (the wrist sensor's wrench, or the
+  pressures' estimate of it);
 - ``controller.joint.FIELD`` (:class:`~hydromj.control.ImpedanceParams`, per joint),
   ``controller.task.FIELD`` (:class:`~hydromj.control.arm_controller.TaskImpedanceParams`),
   ``controller.feedback.FIELD`` (:class:`~hydromj.control.arm_controller.ArmLoopGains`),

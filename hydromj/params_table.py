@@ -179,8 +179,9 @@ def circuit_parameter_table(spec) -> list[str]:
         space = spec.value("controller.space")
         sections += [
             (
-                f"controller: the {spec.variant} variant in {space} space (--set "
-                "controller.space=joint|task, controller.variant=paper|robust; "
+                f"controller: the {spec.variant} variant in {space} space, the wrench from "
+                f"the {spec.force_source} (--set controller.space=joint|task, "
+                "controller.variant=paper|robust, controller.force_source=sensor|pressures; "
                 "controller=servos: position servos instead)",
                 None,
             ),
