@@ -222,6 +222,17 @@ def test_a_misspelled_controller_setting_in_a_scene_is_refused_by_name(tmp_path)
             ArmSpec.of_scene(str(path)).build()
 
 
+def test_the_rule_carries_the_pressure_estimates_memory(capsys):
+    """``hydromj design boom_press`` with the wrench from the pressures: the rule's loop
+    holds the three joint rates the estimate differences (49 states against the sensor's
+    46) and calls the press smooth, as with the sensor."""
+    for source, states in (("sensor", 46), ("pressures", 49)):
+        args = ["design", "boom_press", "--set", f"controller.force_source={source}"]
+        assert main(args) == 0
+        out = capsys.readouterr().out
+        assert "full loop  smooth" in out and f"({states} states)" in out, out
+
+
 def test_an_unknown_force_source_is_refused_by_name():
     with pytest.raises(ParameterError, match=r"controller\.force_source 'strain' unknown"):
         ArmSpec.of_scene("boom_press").with_changes({"controller.force_source": "strain"})

@@ -168,8 +168,10 @@ class ArmImpedanceController:
 
     def state_vector(self) -> np.ndarray:
         """Everything the controller carries between ticks, flat (the filters' rows, joint
-        then task axes, and the task space's last joint solution, NaN before the first): for
-        the full-loop rule, which differences the tick map through :meth:`set_state_vector`."""
+        then task axes, the task space's last joint solution, NaN before the first, and,
+        where the wrench comes from the pressures, the joints' rates a tick ago and whether
+        they are set): for the full-loop rule, which differences the tick map through
+        :meth:`set_state_vector`."""
         arrays = self._arrays()
         rows = np.concatenate(
             [arrays[arm_tick.C_JOINT_STATES].ravel(), arrays[arm_tick.C_TASK_STATES].ravel()]
@@ -177,7 +179,9 @@ class ArmImpedanceController:
         q_ref = arrays[arm_tick.C_MEMORY][arm_tick.Q_REF]
         if arrays[arm_tick.C_MEMORY_SET][arm_tick.Q_REF] == 0.0:
             q_ref = np.full(self.n, np.nan)
-        return np.concatenate([rows, q_ref])
+        if self.force_source != "pressures":
+            return np.concatenate([rows, q_ref])
+        return np.concatenate([rows, q_ref, arrays[arm_tick.C_LAST_RATES]])
 
     def set_state_vector(self, values: np.ndarray) -> None:
         """Continue from a :meth:`state_vector` (as if running)."""
@@ -186,7 +190,9 @@ class ArmImpedanceController:
         rows = np.asarray(values[:k], dtype=float).reshape(self.n + 3, S_SIZE)
         arrays[arm_tick.C_JOINT_STATES][:] = rows[: self.n]
         arrays[arm_tick.C_TASK_STATES][:] = rows[self.n :]
-        q_ref = np.asarray(values[k:], dtype=float)
+        q_ref = np.asarray(values[k : k + self.n], dtype=float)
+        if self.force_source == "pressures":
+            arrays[arm_tick.C_LAST_RATES][:] = values[k + self.n :]
         known = not np.isnan(q_ref).any()
         arrays[arm_tick.C_MEMORY_SET][arm_tick.Q_REF] = 1.0 if known else 0.0
         if known:
@@ -194,9 +200,12 @@ class ArmImpedanceController:
 
     def state_steps(self) -> np.ndarray:
         """The central differences' step for each of :meth:`state_vector` (the full-loop
-        rule's): 1e-6 for every filter state, 0 for the filters' started flags (constants)."""
+        rule's): 1e-6 for every filter state and last rate, 0 for the started flags
+        (constants)."""
         steps = np.full(len(self.state_vector()), 1e-6)
         steps[S_STARTED : (self.n + 3) * S_SIZE : S_SIZE] = 0.0
+        if self.force_source == "pressures":
+            steps[-1] = 0.0  # the last rates' set flag
         return steps
 
     def update(self, m: ArmMeasurement) -> tuple[np.ndarray, np.ndarray]:
