@@ -233,6 +233,15 @@ def test_the_rule_carries_the_pressure_estimates_memory(capsys):
         assert "full loop  smooth" in out and f"({states} states)" in out, out
 
 
+def test_a_start_with_a_rod_outside_its_stroke_is_refused_by_name(tmp_path):
+    """The boom started at 0.48 rad, inside its hinge's range but past its cylinder's
+    stroke (which ends at 0.459 rad): the circuit's loader refuses it before any step,
+    naming the cylinder and its travel."""
+    scene = _boom_at(tmp_path, (0.48, 0.0, 0.0))
+    with pytest.raises(SceneError, match=r"cylinder 'boom' starts at extension .* outside"):
+        ArmSpec.of_scene(scene).build()
+
+
 def test_an_unknown_force_source_is_refused_by_name():
     with pytest.raises(ParameterError, match=r"controller\.force_source 'strain' unknown"):
         ArmSpec.of_scene("boom_press").with_changes({"controller.force_source": "strain"})
@@ -268,4 +277,4 @@ def test_the_cylinders_reduced_model_is_the_circuits():
             assert isinstance(model, CylinderReducedModel)
             assert model.retracted_length_m == branch.actuator.retracted_length_m
             assert model.cap_area_m2 == branch.actuator.cap_area_m2
-            assert cm.C_RETRACTED == len(model.vector) - 1
+            assert model.vector[cm.C_RETRACTED] == branch.actuator.retracted_length_m

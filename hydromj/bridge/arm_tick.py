@@ -516,7 +516,8 @@ def arm_row_tail(nom, ctl, signals, currents, q, p1, p2, wrench, row, at) -> int
     """The controller's part of a tick's row from ``at``, at the tick's end (``q``, the
     pressures and ``wrench`` measured after its steps): per joint θ_d, θ_I, θ, P_LI, P_L (a
     cylinder's ``F_p / A1``), i_ff, i_fb, i_ff + i_fb, i; then the task's desired, impedance
-    and actual poses, the wrench and the force asked. Returns where the row ends."""
+    and actual poses, the wrench, the force asked and the wrench reacted to. Returns where
+    the row ends."""
     n = q.shape[0]
     for k in range(n):
         s = SIGNALS_PER_JOINT * k

@@ -135,12 +135,11 @@ def cylinder_hinge_travel(
 ) -> tuple[float, float]:
     """The angles [rad] of joint ``k``, the others at ``q0``, between which its cylinder's rod
     stays within its stroke (``0 <= length - retracted <= stroke``), found about ``q0`` over
-    the joint's range (or a turn either way) to 1e-9 rad; :class:`~hydromj.errors.
-    ParameterError` where the rod is outside its stroke at ``q0``."""
+    the joint's range (or a turn either way) to 1e-9 rad (the circuit's loader has refused
+    a rod outside its stroke at ``q0``)."""
     values = branch.actuator.branch_values()
     retracted, stroke = values["retracted_length"], values["stroke"]
     joint = int(arm.model.dof_jntid[arm.dofs[k]])
-    name = arm.joint_names[k]
 
     def inside(angle: float) -> float:
         """How far within the stroke the rod is at ``angle`` [m] (negative: outside)."""
@@ -149,11 +148,6 @@ def cylinder_hinge_travel(
         extension = nominal.levers(q)[1][k] - retracted
         return min(extension, stroke - extension)
 
-    if inside(q0[k]) < 0.0:
-        raise ParameterError(
-            f"the cylinder turning {name!r} is outside its stroke at the start pose "
-            f"({q0[k]:.4g} rad)"
-        )
     if arm.model.jnt_limited[joint]:
         bounds = (float(arm.model.jnt_range[joint, 0]), float(arm.model.jnt_range[joint, 1]))
     else:
