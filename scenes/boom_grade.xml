@@ -1,9 +1,9 @@
 <mujoco model="boom_grade">
   <!-- Grading: the paper's impedance controller on the boom's three cylinders, in task
        space, drags the bucket's edge 0.4 m along compacted soil towards the machine at
-       0.2 m/s while it holds 3 kN into it. The soil is a spring-damper of 2e6 N/m and
-       2e4 N·s/m under the edge (frictionless, so its normal law is the stated one), set in
-       physical units when the run is built. -->
+       0.2 m/s while it holds 3 kN into it. The soil is boom_press's, a spring-damper of
+       2e6 N/m and 1.47e4 N·s/m under the edge from its physical parameters (frictionless,
+       so its normal law is the stated one), set when the run is built. -->
   <compiler angle="radian"/>
   <include file="../models/boom/boom.xml"/>
   <visual>
@@ -41,8 +41,9 @@
     <numeric name="hydromj:controller:task:rotational_stiffness_nm_rad" data="1e4"/>
     <numeric name="hydromj:controller:feedback:pressure_gain_rad_s_pa" data="2e-8"/>
     <text name="hydromj:surface" data="ground"/>
-    <numeric name="hydromj:surface:stiffness_n_m" data="2e6"/>
-    <numeric name="hydromj:surface:damping_n_s_m" data="2e4"/>
+    <!-- the ground from its physical parameters (hydromj.environments.ground): compacted
+         soil, 80 MN/m^3 under 0.025 m^2 of edge, 1900 kg/m^3, V_s 200 m/s, ν 0.3 -->
+    <text name="hydromj:ground" data="compacted_soil"/>
     <numeric name="hydromj:run:duration_s" data="6"/>
     <!-- the edge's path [s, m]: down to 5 mm above the soil, 5 mm into it, up at the end;
          along the soil 0.4 m towards the machine from 1.5 s to 5.25 s (one minimum-jerk

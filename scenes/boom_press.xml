@@ -1,9 +1,9 @@
 <mujoco model="boom_press">
   <!-- The paper's impedance controller on the boom's three cylinders, in task space: the
        bucket's edge (x, z, pitch in the boom's plane) comes down onto compacted soil, asks
-       3 kN into it, holds, and lifts off. The soil is a spring-damper of 2e6 N/m and
-       2e4 N·s/m under the edge, set in physical units when the run is built; the force the
-       controller reacts to is the wrist sensor's at the bucket's pin. -->
+       3 kN into it, holds, and lifts off. The soil is a spring-damper under the edge from
+       its physical parameters (2e6 N/m, 1.47e4 N·s/m), set when the run is built; the
+       force the controller reacts to is the wrist sensor's at the bucket's pin. -->
   <compiler angle="radian"/>
   <include file="../models/boom/boom.xml"/>
   <visual>
@@ -41,8 +41,9 @@
     <numeric name="hydromj:controller:task:rotational_stiffness_nm_rad" data="1e4"/>
     <numeric name="hydromj:controller:feedback:pressure_gain_rad_s_pa" data="2e-8"/>
     <text name="hydromj:surface" data="ground"/>
-    <numeric name="hydromj:surface:stiffness_n_m" data="2e6"/>
-    <numeric name="hydromj:surface:damping_n_s_m" data="2e4"/>
+    <!-- the ground from its physical parameters (hydromj.environments.ground): compacted
+         soil, 80 MN/m^3 under 0.025 m^2 of edge, 1900 kg/m^3, V_s 200 m/s, ν 0.3 -->
+    <text name="hydromj:ground" data="compacted_soil"/>
     <!-- the edge's path [s, m]: down to 5 mm above the soil, 5 mm into it, up at the end -->
     <numeric name="hydromj:task:z" data="0 0.655 0.2 0.655 0.8 0.605 1.0 0.595 2.6 0.595 3.0 0.64"/>
     <!-- the force the bucket asks of the soil [s, N]: pressing down, held 1.3 to 2.4 s -->

@@ -40,8 +40,9 @@
     <numeric name="hydromj:controller:task:rotational_stiffness_nm_rad" data="1e4"/>
     <numeric name="hydromj:controller:feedback:pressure_gain_rad_s_pa" data="2e-8"/>
     <text name="hydromj:surface" data="ground"/>
-    <numeric name="hydromj:surface:stiffness_n_m" data="2e6"/>
-    <numeric name="hydromj:surface:damping_n_s_m" data="2e4"/>
+    <!-- the ground from its physical parameters (hydromj.environments.ground): compacted
+         soil, 80 MN/m^3 under 0.025 m^2 of edge, 1900 kg/m^3, V_s 200 m/s, ν 0.3 -->
+    <text name="hydromj:ground" data="compacted_soil"/>
     <numeric name="hydromj:run:duration_s" data="4"/>
     <!-- the edge's path [s, m]: down to 1 cm above the soil, four taps 8 mm into it, up -->
     <numeric name="hydromj:task:z" data="0 0.655 0.8 0.61 1.1 0.592 1.4 0.61 1.7 0.592 2.0 0.61 2.3 0.592 2.6 0.61 2.9 0.592 3.2 0.61 3.7 0.655"/>

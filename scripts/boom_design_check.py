@@ -9,10 +9,13 @@ same). Every number into docs/boom_design.json.
 
     python scripts/boom_design_check.py [--json docs/boom_design.json] [--small]
 
-The soils, as the edge meets them: a subgrade modulus times the edge's bearing area (0.5 m
-of edge, 5 cm deep: 0.025 m^2). Loose soil 10 MN/m^3 (2.5e5 N/m), compacted soil 80 MN/m^3
-(2e6 N/m, the scene's own), a slab on its bed 4 GN/m^3 (1e8 N/m); the scene's damping
-(2e4 N·s/m) on all three. ``--small`` (the test's) judges one point.
+The soils, as the edge meets them: the grounds' stiffnesses (:mod:`hydromj.environments.
+ground`: a subgrade modulus times the edge's bearing area, 0.5 m of edge 5 cm deep, 0.025
+m^2). Loose soil 10 MN/m^3 (2.5e5 N/m), compacted soil 80 MN/m^3 (2e6 N/m, the scene's
+own), a slab on its bed 4 GN/m^3 (1e8 N/m); one damping on all three, 2e4 N·s/m (the grid
+was picked, and run, with it: the grounds' own dashpots came after, and the slab's, 2e5
+N·s/m, needs a step of 0.25 ms, boom_press_slab's). ``--small`` (the test's) judges one
+point.
 """
 
 from __future__ import annotations
@@ -25,11 +28,18 @@ from pathlib import Path
 from script_help import machine, said, script_parser
 
 from hydromj.arm_spec import ArmSpec
+from hydromj.environments.ground import GROUNDS
 from hydromj.study.sweep import ARM_ROW, study_kind
 
 ROOT = Path(__file__).resolve().parents[1]
-SOILS = {"loose soil": 2.5e5, "compacted soil": 2e6, "concrete slab": 1e8}
+SOILS = {
+    "loose soil": GROUNDS["loose_soil"].stiffness_n_m(),
+    "compacted soil": GROUNDS["compacted_soil"].stiffness_n_m(),
+    "concrete slab": GROUNDS["concrete_slab"].stiffness_n_m(),
+}
 """The ground's stiffness under the edge [N/m] (the docstring's reasoning)."""
+DAMPING_N_S_M = 2e4
+"""The ground's damping on every point [N·s/m] (the docstring's)."""
 FORCE_GAINS = (0.1, 1.0, 10.0)
 """K_f of the z axis: the scene's 0.1, and ten and a hundred times it."""
 DAMPINGS = (3e3, 1.1e4, 3e4)
@@ -44,6 +54,7 @@ def point(soil: str, force_gain: float, damping: float) -> dict:
     spec = ArmSpec.of_scene("boom_press").with_changes(
         {
             "surface.stiffness_n_m": str(SOILS[soil]),
+            "surface.damping_n_s_m": str(DAMPING_N_S_M),
             "controller.task.force_gain": str(force_gain),
             "controller.task.damping_n_s_m": str(damping),
             "run.duration_s": "2.4",

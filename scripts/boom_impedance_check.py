@@ -1,6 +1,7 @@
 """The paper's impedance controller on the boom's cylinders, checked: the feed-forward alone
 holding the boom against gravity at five poses (every feedback gain 0, held 1 s in joint
-space on the scene's pump); boom_press's bucket edge in compacted soil against the task
+space on the scene's pump); the bucket edge pressing each ground (loose soil, compacted
+soil, a concrete slab: boom_press_loose, boom_press, boom_press_slab) against the task
 impedance's static balance (eq. 19 at rest, Cartesian); boom_grade's normal force along
 its 0.4 m stroke (0.2 m/s at its middle) against that balance, with the wrist sensor's
 wrench and with the pressures' estimate of it, the controller's nominal model the plant's
@@ -8,7 +9,8 @@ and 5 % heavier with 1.5 times the friction. Every number into docs/boom_impedan
 
     python scripts/boom_impedance_check.py [--json docs/boom_impedance.json] [--small]
 
-``--small`` (the test's) holds one pose for 0.2 s, presses for 1.4 s and grades once.
+``--small`` (the test's) holds one pose for 0.2 s, presses compacted soil for 1.4 s and
+grades once.
 """
 
 from __future__ import annotations
@@ -62,22 +64,38 @@ def held_still(pose, folder: Path, duration_s: float) -> dict:
     return {"pose_rad": list(pose), "drift_rad": drifts}
 
 
-def pressed(duration_s: float | None) -> dict:
-    """boom_press's settled press against the static balance."""
-    spec = ArmSpec.of_scene(str(SCENE))
+GROUND_SCENES = {
+    "loose_soil": ("boom_press_loose", 0.595),
+    "compacted_soil": ("boom_press", 0.595),
+    "concrete_slab": ("boom_press_slab", SOIL_FACE_M),
+}
+"""Each ground's press: its scene and where the edge is asked to [m] (5 mm into the soils,
+at the slab's face)."""
+
+
+def pressed(ground: str, duration_s: float | None) -> dict:
+    """A ground's settled press against the static balance, and the force loop's gain
+    ``K_f K_e / K_d`` that sets whether it settles."""
+    scene, desired = GROUND_SCENES[ground]
+    spec = ArmSpec.of_scene(scene)
     if duration_s is not None:
         spec = spec.with_changes({"run.duration_s": str(duration_s)})
     with spec.build() as run:
         traces = run.run().traces
         axis = run.controller.task_impedance.axes()[1]
-        stiffness = run.surface.stiffness_n_m
-    expected = settled_contact_force(axis, stiffness, SOIL_FACE_M, 0.595, -3000.0, normal=-1.0)
+        surface = run.surface
+    k_e = surface.stiffness_n_m
+    expected = settled_contact_force(axis, k_e, SOIL_FACE_M, desired, -3000.0, normal=-1.0)
     t = traces["time_s"]
     window = (t >= PRESS[0]) & (t < PRESS[1])
     force = traces["task/force/wrench_z_n"]
     tracking = traces["task/pose/actual_z_m"] - traces["task/pose/impedance_z_m"]
     settled = force[window] if window.any() else force[-1:]
     return {
+        "scene": scene,
+        "stiffness_n_m": k_e,
+        "damping_n_s_m": surface.damping_n_s_m,
+        "force_loop_gain": axis.torque_gain * k_e / axis.stiffness_nm_rad,
         "static_balance_n": expected,
         "settled_mean_n": float(settled.mean()),
         "settled_std_n": float(settled.std()),
@@ -182,7 +200,12 @@ def main() -> None:
             )
             for pose in poses
         ]
-    press = said("pressing the soil", lambda: pressed(1.4 if args.small else None))
+    grounds = ["compacted_soil"] if args.small else list(GROUND_SCENES)
+    presses = {
+        g: said(f"pressing {g}", lambda g=g: pressed(g, 1.4 if args.small else None))
+        for g in grounds
+    }
+    press = presses["compacted_soil"]
     cases = (
         [("pressures", "the plant's")]
         if args.small
@@ -190,14 +213,22 @@ def main() -> None:
     )
     grading = said("grading", lambda: [graded(*case) for case in cases])
     worst = max(max(h["drift_rad"].values()) for h in held)
-    result = {"held": held, "largest_drift_rad": worst, "press": press, "grading": grading}
+    result = {
+        "held": held,
+        "largest_drift_rad": worst,
+        "press": press,
+        "presses": presses,
+        "grading": grading,
+    }
     args.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
     print(f"largest drift {worst * 1e3:.3f} mrad over {len(held)} poses")
-    print(
-        f"press: {press['settled_mean_n']:.1f} N settled, static balance "
-        f"{press['static_balance_n']:.1f} N ({press['relative_error']:.1e}), spread "
-        f"{press['settled_std_n']:.2f} N"
-    )
+    for ground, row in presses.items():
+        print(
+            f"press on {ground} (K_f K_e/K_d {row['force_loop_gain']:g}): "
+            f"{row['settled_mean_n']:.1f} N settled, static balance "
+            f"{row['static_balance_n']:.1f} N ({row['relative_error']:+.1e}), spread "
+            f"{row['settled_std_n']:.2f} N"
+        )
     for row in grading:
         print(
             f"grading, {row['force_source']}, nominal {row['nominal']}: "

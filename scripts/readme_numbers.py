@@ -70,6 +70,7 @@ def _renderers() -> dict[str, Callable[[Any], str]]:
         "arm_design_table": arm_design_table,
         "boom_design_table": boom_design_table,
         "boom_grading_table": boom_grading_table,
+        "boom_ground_table": boom_ground_table,
         "arm_joint_table": arm_joint_table,
         "arm_nominal_table": arm_nominal_table,
         "arm_robust_design_table": lambda report: arm_design_table(report, "robust_design"),
@@ -507,6 +508,33 @@ def boom_grading_table(report: dict[str, Any]) -> str:
         for row in report["grading"]
     ]
     header = ["wrench from", "nominal model", "RMS error", "peak error", "reacted − sensor"]
+    return markdown_table(header, rows)
+
+
+def boom_ground_table(report: dict[str, Any]) -> str:
+    """The boom pressing each ground: its contact from its physical parameters, the force
+    loop's gain, the settled press against the static balance, Markdown."""
+    rows = [
+        [
+            f"{ground.replace('_', ' ')} (`{row['scene']}`)",
+            f"{row['stiffness_n_m']:.3g}",
+            f"{row['damping_n_s_m']:.3g}",
+            f"{row['force_loop_gain']:g}",
+            f"{row['static_balance_n']:.1f}",
+            f"{row['settled_mean_n']:.1f}",
+            f"{row['settled_std_n']:.2f}",
+        ]
+        for ground, row in report["presses"].items()
+    ]
+    header = [
+        "ground",
+        "K_e [N/m]",
+        "B_e [N·s/m]",
+        "K_f K_e / K_d",
+        "static balance [N]",
+        "settled push [N]",
+        "its spread [N]",
+    ]
     return markdown_table(header, rows)
 
 

@@ -19,11 +19,13 @@ from hydromj.cli import main
 from hydromj.control import cylinder_model as cm
 from hydromj.control.arm_controller import settled_contact_force
 from hydromj.control.cylinder_model import CylinderReducedModel
+from hydromj.environments.ground import GROUNDS
 from hydromj.errors import ParameterError, SceneError
 from hydromj.model.mjcf import posed_scene
 from hydromj.resources import MODELS_DIR, SCENES_DIR
 from hydromj.sim.arm_run import wrench_trace
 from hydromj.sim.arm_scene import load_arm_scene
+from hydromj.study.sweep import ARM_ROW, study_kind
 
 JOINTS = ("boom", "stick", "tool")
 SOIL_FACE_M = 0.60
@@ -113,19 +115,25 @@ def test_the_feed_forward_alone_holds_the_boom_still(tmp_path, pose):
         assert gain * drift < 0.005 * 0.01, joint
 
 
-def test_the_settled_press_meets_the_task_impedances_static_balance():
-    """The bucket's edge asked 5 mm into soil of 2e6 N/m with 3 kN asked down, settled
-    (1.8-2.4 s): the soil's push the wrist sensor reads against eq. 19's static balance in
-    Cartesian form, ``K_d (z - z_d) = K_f (F_e + F_d)`` with ``F_e = K_e (z_face - z)``:
-    within 1 % (the balance holds where the edge tracks its impedance pose: held here to
-    0.02 mm, 40 N of soil, 0.75 %; measured 1.4 µm and 7e-6), its spread under 0.1 %
-    (measured 0.02 %)."""
-    run, traces = _run("boom_press")
+@pytest.mark.parametrize(
+    ("scene", "ground"), [("boom_press", "compacted_soil"), ("boom_press_loose", "loose_soil")]
+)
+def test_the_settled_press_meets_the_task_impedances_static_balance(scene, ground):
+    """The bucket's edge asked 5 mm into compacted soil (2e6 N/m) or loose soil (2.5e5 N/m),
+    each from its physical parameters, with 3 kN asked down, settled (1.8-2.4 s): the soil's
+    push the wrist sensor reads against eq. 19's static balance in Cartesian form,
+    ``K_d (z - z_d) = K_f (F_e + F_d)`` with ``F_e = K_e (z_face - z)``: within 1 % (the
+    balance holds where the edge tracks its impedance pose: held here to 0.02 mm, 40 N of
+    the stiffer soil, 0.75 %; measured 1.4 µm and 7e-6), its spread under 0.1 % (measured
+    0.02 %)."""
+    run, traces = _run(scene)
+    k_e = GROUNDS[ground].stiffness_n_m()
+    assert run.surface.stiffness_n_m == k_e
     axis = run.controller.task_impedance.axes()[1]
-    expected = settled_contact_force(axis, 2e6, SOIL_FACE_M, 0.595, -3000.0, normal=-1.0)
+    expected = settled_contact_force(axis, k_e, SOIL_FACE_M, 0.595, -3000.0, normal=-1.0)
     k_d, k_f = axis.stiffness_nm_rad, axis.torque_gain
-    z = (k_d * 0.595 + k_f * 2e6 * SOIL_FACE_M - k_f * 3000.0) / (k_d + k_f * 2e6)
-    assert expected == pytest.approx(2e6 * (SOIL_FACE_M - z), rel=1e-12)  # by hand
+    z = (k_d * 0.595 + k_f * k_e * SOIL_FACE_M - k_f * 3000.0) / (k_d + k_f * k_e)
+    assert expected == pytest.approx(k_e * (SOIL_FACE_M - z), rel=1e-12)  # by hand
     settled = _window(traces, wrench_trace("z"), 1.8, 2.4)
     assert settled.mean() == pytest.approx(expected, rel=0.01)
     assert settled.std() < 1e-3 * expected
@@ -134,6 +142,26 @@ def test_the_settled_press_meets_the_task_impedances_static_balance():
     assert np.abs(tracking).max() < 2e-5
     edge = _window(traces, "task/pose/actual_z_m", 1.8, 2.4)
     assert np.all(edge < SOIL_FACE_M)  # in the soil throughout
+
+
+def test_on_the_slab_the_soils_gains_bounce_and_the_rule_does_not_call_them_smooth():
+    """boom_press_slab: the soil's gains on a concrete slab (1e8 N/m from its physical
+    parameters, on a 0.25 ms step that resolves its dashpot). The force loop's gain
+    ``K_f K_e / K_d`` is 100 there against 2 on compacted soil: the edge bounces on the slab
+    while the force is asked, the push over the plateau's last third (a sweep's row) swinging
+    by more than the static balance's 2970 N itself (measured 10.8 kN peaks, the push lost
+    between), and the design rule finds no settled contact to call smooth."""
+    spec = ArmSpec.of_scene("boom_press_slab").with_changes({"run.duration_s": "2.4"})
+    with spec.build() as run:
+        axis = run.controller.task_impedance.axes()[1]
+    k_e = GROUNDS["concrete_slab"].stiffness_n_m()
+    assert axis.torque_gain * k_e / axis.stiffness_nm_rad == pytest.approx(100.0)
+    balance = settled_contact_force(axis, k_e, SOIL_FACE_M, SOIL_FACE_M, -3000.0, normal=-1.0)
+    assert balance == pytest.approx(2970.3, abs=0.1)
+    row = study_kind(ARM_ROW).row(spec)
+    assert row["oscillating"] and not row["diverged"]
+    assert row["pressing_ripple_n"] > balance
+    assert row["rule"] != "smooth"
 
 
 GRADE = (1.6, 5.15)

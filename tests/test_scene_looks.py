@@ -23,6 +23,7 @@ from hydromj.spec import RunSpec
 
 HAND_MADE = ["boom_free_space", "boom_ground", "arm_free_space", "arm_reach", "arm_table_wipe"]
 HAND_MADE += ["arm_wall_press", "arm_wall_taps", "boom_press", "boom_grade", "boom_taps"]
+HAND_MADE += ["boom_press_loose", "boom_press_slab"]
 
 
 def _looks(model: mujoco.MjModel) -> None:

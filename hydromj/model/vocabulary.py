@@ -92,7 +92,7 @@ def arm_claims(model: mujoco.MjModel, circuit) -> list[str]:
     (:func:`~hydromj.model.vocabulary.check_custom_names`): the arm's sensors and space, its
     controller's settings the scene chooses (``hydromj:controller:GROUP:FIELD``) and its
     run's length (``hydromj:run:duration_s``), the task
-    path and forces per axis, the joints' paths, the surface and its fields."""
+    path and forces per axis, the joints' paths, the surface and its fields, or its ground's."""
     axes = "|".join(TASK_AXES)
     joints = []
     for b in circuit.branches:
@@ -109,4 +109,6 @@ def arm_claims(model: mujoco.MjModel, circuit) -> list[str]:
         f"hydromj:joint:({'|'.join(joints)})",
         "hydromj:surface",
         "hydromj:surface:[^:]+",
+        "hydromj:ground",
+        "hydromj:ground:[^:]+",
     ]

@@ -46,7 +46,7 @@ from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.reduced_model import ReducedModel
 from hydromj.control.task_space import KinematicsParams
 from hydromj.control.waypoints import minimum_jerk_derivatives
-from hydromj.environments.contact import contact_parameters
+from hydromj.environments.contact import contact_inverse_weight, contact_parameters
 from hydromj.errors import ParameterError, ReachError, SceneError
 from hydromj.sim.arm_control import REACH_TOLERANCE_M, ArmImpedanceController
 from hydromj.sim.arm_model import NominalArm, kinematics_numbers
@@ -178,6 +178,33 @@ def apply_surface(model: mujoco.MjModel, geom: int, tool: int, surface: SurfaceP
     model.geom_priority[geom] = max(int(model.geom_priority.max()), 0) + 1
 
 
+def check_surface_resolved(
+    model: mujoco.MjModel, geom: int, tool: int, surface: SurfaceParams, timestep_s: float
+) -> None:
+    """Refuse a surface whose contact the step cannot resolve. MuJoCo computes the contact's
+    force from the state at the step's start, so over a step ``h`` the tool's velocity into
+    the surface changes by ``B A h`` of itself and its penetration's spring turns it at
+    ``ω h = h sqrt(K A)`` (``A`` the contact's inverse weight [1/kg]): past ``B A h = 1``
+    the dashpot reverses the velocity it should only stop (past 2 it grows), and past
+    ``K A h² = 1`` the spring's step is a sixth of its period. The dashpot is held to 1/2
+    (measured on boom_press_slab at a 0.5 ms step: at 0.92 the contact chatters at a
+    quarter of the step's rate, at 0.45 it does not), the spring to 1."""
+    if geom < 0:
+        return
+    weight = contact_inverse_weight(model, tool, int(model.geom_bodyid[geom]))
+    limits = {
+        "damping_n_s_m": (surface.damping_n_s_m, 0.5 / (weight * timestep_s), "N·s/m"),
+        "stiffness_n_m": (surface.stiffness_n_m, 1.0 / (weight * timestep_s**2), "N/m"),
+    }
+    for field, (value, most, unit) in limits.items():
+        if value > most:
+            raise ParameterError(
+                f"surface.{field} = {value:.4g} {unit} is more than a {timestep_s * 1e3:g} ms "
+                f"step resolves on this tool ({1.0 / weight:.4g} kg at the contact): at most "
+                f"{most:.4g} {unit}; shorten the step (run.timestep_s) or soften the ground"
+            )
+
+
 class ArmRun(MachineRun):
     """One run of an arm's scene under its impedance controller (``space`` joint or task;
     default the scene's); the rest as :class:`~hydromj.sim.machine_run.MachineRun`."""
@@ -213,6 +240,9 @@ class ArmRun(MachineRun):
         apply_payload(model, arm.tool_body, self.payload)
         apply_surface(model, arm.surface_geom, arm.tool_body, self.surface)
         plant_scene = dataclasses.replace(arm.circuit, model=model)
+        check_surface_resolved(
+            model, arm.surface_geom, arm.tool_body, self.surface, timestep_s or model.opt.timestep
+        )
         super().__init__(
             plant_scene,
             duration_s=duration_s,

@@ -25,7 +25,11 @@ Declared through ``<custom>`` beside the circuit's declarations
   ``hydromj:run:FIELD`` (``duration_s``: a scene whose paths outlast the default 3 s);
 - ``<text name="hydromj:surface" data="GEOM"/>`` with ``hydromj:surface:stiffness_n_m`` and
   ``hydromj:surface:damping_n_s_m``: the geom the tip meets, its contact set in physical
-  units when the run is built.
+  units when the run is built; or, in place of the two numbers, the ground's own physical
+  parameters (:mod:`hydromj.environments.ground`): ``<text name="hydromj:ground"
+  data="loose_soil|compacted_soil|concrete_slab"/>`` and any of its fields as
+  ``hydromj:ground:FIELD`` (a subgrade modulus, density, shear-wave speed, Poisson's ratio
+  and bearing area), the contact's stiffness and damping computed from them.
 
 The task space is the arm's pitch plane: every hinge turns about ±y.
 """
@@ -33,6 +37,7 @@ The task space is the arm's pitch plane: every hinge turns about ±y.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 from pathlib import Path
 
 import mujoco
@@ -40,6 +45,7 @@ import numpy as np
 
 from hydromj.arm_params import SurfaceParams
 from hydromj.control.arm_controller import TASK_AXES, check_space
+from hydromj.environments.ground import GROUNDS, Ground
 from hydromj.errors import ParameterError, SceneError
 from hydromj.model.catalog import resolve_scene
 from hydromj.model.mjcf import custom_numbers, custom_text, turned_joints
@@ -72,6 +78,7 @@ class ArmScene:
     surface_geom: int  # -1: none
     surface: SurfaceParams
     settings: tuple[tuple[str, float], ...] = ()  # the run's controller.* and run.* keys
+    ground: Ground | None = None  # the ground the surface's contact was computed from
 
     @property
     def name(self) -> str:
@@ -221,7 +228,7 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
         joints = {j: w for j in names if (w := _series(model, f"hydromj:joint:{j}")) is not None}
     except ParameterError as exc:
         raise SceneError(f"scene {scene.name}: {exc}") from None
-    surface_geom, surface = -1, SurfaceParams()
+    surface_geom, surface, ground = -1, SurfaceParams(), None
     surface_name = (custom_text(model, "hydromj:surface") or "").strip()
     if surface_name:
         surface_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, surface_name)
@@ -233,10 +240,21 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
                 '; its stated stiffness holds only frictionless (condim="1"): with MuJoCo\'s '
                 "friction rows the normal force is no longer K pen"
             )
+        ground = _ground(model, scene.name)
+        numbers = custom_numbers(model, "hydromj:surface:")
+        if ground is not None and numbers:
+            raise SceneError(
+                f"scene {scene.name}: hydromj:ground and hydromj:surface:"
+                f"{next(iter(numbers))} both set the surface's contact; give one"
+            )
         try:
-            surface = replace_checked(surface, custom_numbers(model, "hydromj:surface:"))
+            surface = replace_checked(surface, numbers) if ground is None else ground.surface()
         except ParameterError as exc:
             raise SceneError(f"scene {scene.name}: {exc}") from None
+    elif custom_text(model, "hydromj:ground") is not None:
+        raise SceneError(
+            f"scene {scene.name}: hydromj:ground without hydromj:surface (the geom it is)"
+        )
     return ArmScene(
         scene,
         site,
@@ -261,7 +279,27 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
             for group in ("controller", "run")
             for key, value in custom_numbers(model, f"hydromj:{group}:").items()
         ),
+        ground,
     )
+
+
+def _ground(model: mujoco.MjModel, scene_name: str) -> Ground | None:
+    """The scene's ground (``hydromj:ground``, a named ground and its fields), or None."""
+    name = custom_text(model, "hydromj:ground")
+    if name is None:
+        return None
+    name = name.strip()
+    if name not in GROUNDS:
+        close = difflib.get_close_matches(name, GROUNDS)
+        hint = f"did you mean {close[0]}? " if close else ""
+        raise SceneError(
+            f"scene {scene_name}: hydromj:ground {name!r} is no ground; {hint}"
+            f"known: {', '.join(GROUNDS)}"
+        )
+    try:
+        return replace_checked(GROUNDS[name], custom_numbers(model, "hydromj:ground:"))
+    except ParameterError as exc:
+        raise SceneError(f"scene {scene_name}: {exc}") from None
 
 
 def load_arm_scene(name_or_path: str | Path) -> ArmScene:
