@@ -134,10 +134,13 @@ class ArmSpec(MachineSpec):
     def of_scene(cls, scene: str) -> ArmSpec:
         """The run of ``scene`` as it stands: its controller's and its run's settings the
         scene chooses (``hydromj:controller:GROUP:FIELD``, ``hydromj:run:FIELD``) over the
-        defaults."""
+        defaults; on a machine without a wrist sensor the wrench from the pressures."""
         spec = cls(scene=scene)
+        arm = spec.arm_scene()
+        if not arm.has_wrist_sensor:  # no sensor: the pressures' estimate is its wrench
+            spec = dataclasses.replace(spec, force_source="pressures")
         try:
-            return spec.with_changes(dict(spec.arm_scene().settings))
+            return spec.with_changes(dict(arm.settings))
         except ParameterError as exc:
             raise SceneError(f"scene {scene}: {exc}") from None
 

@@ -306,3 +306,43 @@ def test_the_cylinders_reduced_model_is_the_circuits():
             assert model.retracted_length_m == branch.actuator.retracted_length_m
             assert model.cap_area_m2 == branch.actuator.cap_area_m2
             assert model.vector[cm.C_RETRACTED] == branch.actuator.retracted_length_m
+
+
+def _sensorless(tmp_path) -> str:
+    """boom_press declaring its task site alone: a machine without a wrist sensor."""
+    text = (SCENES_DIR / "boom_press.xml").read_text(encoding="utf-8")
+    declared = (
+        '<text name="hydromj:arm" data="tool_tip wrist_force wrist_torque '
+        'bucket_acceleration bucket_angular_acceleration"/>'
+    )
+    assert declared in text
+    text = text.replace(declared, '<text name="hydromj:arm" data="tool_tip"/>')
+    path = tmp_path / "boom_press.xml"
+    path.write_text(text.replace("../models", str(MODELS_DIR)), encoding="utf-8")
+    return str(path)
+
+
+def test_a_machine_without_a_wrist_sensor_presses_on_the_pressures_estimate(tmp_path, capsys):
+    """boom_press declaring no sensor takes its wrench from the pressures without being told,
+    and runs bit for bit as the sensor's scene told to (its controller reads no sensor
+    then), save the sensor's own wrench, which it records as NaN; its summary and a sweep's
+    row read the estimate. Told to use a sensor it has not, it is refused by name."""
+    path = _sensorless(tmp_path)
+    spec = ArmSpec.of_scene(path).with_changes({"run.duration_s": "1.4"})
+    assert spec.value("controller.force_source") == "pressures"
+    told = {"run__duration_s": 1.4, "controller__force_source": "pressures"}
+    run, sensorless = _run(path, run__duration_s=1.4)
+    assert run.wrench_from_outside() is None
+    sensed = _run("boom_press", **told)[1]
+    assert set(sensorless) == set(sensed)
+    for name in sensed:
+        if name.startswith("task/force/wrench_"):
+            assert np.all(np.isnan(sensorless[name])), name
+        else:
+            assert np.array_equal(sensorless[name], sensed[name], equal_nan=True), name
+    assert np.abs(sensorless["task/force/reacted_z_n"]).max() > 1000.0  # it pressed
+    assert main(["run", path, "--set", "run.duration_s=1.4", "--out", str(tmp_path / "r.rrd")]) == 0
+    assert "estimated from the pressures" in capsys.readouterr().out
+    refusal = r"controller\.force_source=sensor: .* no wrist sensor"
+    with pytest.raises(ParameterError, match=refusal):
+        spec.with_changes({"controller.force_source": "sensor"}).build()

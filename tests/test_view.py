@@ -421,9 +421,13 @@ def virtual_display():
 
 
 def _start_xvfb(xvfb: str) -> tuple[subprocess.Popen, str]:
-    """An Xvfb server on the first free display number from :97 and its display's name; a
-    number another test's server (another pytest worker's) took first is passed over."""
-    for number in range(97, 160):
+    """An Xvfb server on the first free display number of this pytest worker's own range
+    (from :97, twenty a worker: two workers checking one free number at once would both take
+    it, and one's server would fail after the other's socket made it look up) and its
+    display's name; a number something else took first is passed over."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw")
+    first = 97 + 20 * (int(worker) if worker.isdigit() else 0)
+    for number in range(first, first + 20):
         if os.path.exists(f"/tmp/.X11-unix/X{number}"):
             continue
         name = f":{number}"
@@ -440,7 +444,7 @@ def _start_xvfb(xvfb: str) -> tuple[subprocess.Popen, str]:
             time.sleep(0.05)
         if server.poll() is None:
             return server, name
-    pytest.fail("Xvfb found no free display from :97 to :159")
+    pytest.fail(f"Xvfb found no free display from :{first} to :{first + 19}")
 
 
 def _screenshot(display: str) -> np.ndarray | None:

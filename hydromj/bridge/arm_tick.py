@@ -484,9 +484,9 @@ def arm_measure(
 ) -> None:
     """What the controller reads of the plant now: the joints' angles and rates, the
     chambers' pressures and the supply's (``supply[0]``; the circuit's ``readings``) and the
-    wrench on the tool from the wrist sensor. ``sensors`` (int64): the joints' qpos addresses
-    (n), their dof addresses (n), then the force, torque, accelerometer and
-    angular-acceleration sensors' addresses (-1: none)."""
+    wrench on the tool from the wrist sensor (NaN without one). ``sensors`` (int64): the
+    joints' qpos addresses (n), their dof addresses (n), then the force, torque,
+    accelerometer and angular-acceleration sensors' addresses (-1: none)."""
     n = q.shape[0]
     for k in range(n):
         q[k] = qpos[sensors[k]]
@@ -495,6 +495,10 @@ def arm_measure(
         p2[k] = readings[READING_BRANCH * k + 3]
     supply[0] = readings[READING_BRANCH * n]
     force_adr, torque_adr = sensors[2 * n], sensors[2 * n + 1]
+    if force_adr < 0:
+        for axis in range(3):
+            wrench[axis] = np.nan
+        return
     acc_adr, spin_adr = sensors[2 * n + 2], sensors[2 * n + 3]
     acc_at = acc_adr if acc_adr >= 0 else 0
     spin_at = spin_adr if spin_adr >= 0 else 0

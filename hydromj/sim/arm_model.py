@@ -37,10 +37,11 @@ class NominalArm:
         self.qpos_adrs = np.array(arm.qpos_adrs, dtype=np.int64)
         self.dof_count = len(arm.dofs)
         self.task_site = arm.task_site
-        self.sensor_site = arm.sensor_site
+        # without a wrist sensor its frame is the task point's (the wrench is not read)
+        self.sensor_site = arm.sensor_site if arm.has_wrist_sensor else arm.task_site
         self.tool_body = arm.tool_body
         self.accelerometer_site = arm.accelerometer_site
-        sites = (arm.task_site, arm.sensor_site, arm.tool_body, arm.accelerometer_site)
+        sites = (arm.task_site, self.sensor_site, arm.tool_body, arm.accelerometer_site)
         actuators = [b.member.actuator_id for b in arm.circuit.circuit.branches]
         self.arrays = nominal.nominal_arrays(
             model,

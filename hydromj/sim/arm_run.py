@@ -92,8 +92,14 @@ def pose_trace(axis: str, which: str = "actual") -> str:
 
 
 def wrench_trace(axis: str) -> str:
-    """The trace of the wrench from outside on the tool along ``axis``."""
+    """The trace of the wrench from outside on the tool along ``axis`` (the wrist sensor's;
+    NaN without one)."""
     return f"task/force/wrench_{axis}_{FORCE_UNITS[axis]}"
+
+
+def reacted_trace(axis: str) -> str:
+    """The trace of the wrench the controller's filters reacted to along ``axis``."""
+    return f"task/force/reacted_{axis}_{FORCE_UNITS[axis]}"
 
 
 def apply_payload(model: mujoco.MjModel, body: int, payload: PayloadParams) -> None:
@@ -233,6 +239,12 @@ class ArmRun(MachineRun):
         self.arm = arm
         self.space = space or arm.space
         check_space(self.space)
+        if force_source == "sensor" and not arm.has_wrist_sensor:
+            raise ParameterError(
+                f"controller.force_source=sensor: scene {arm.circuit.path.name} declares no "
+                "wrist sensor (its hydromj:arm gives the task site alone); its wrench comes "
+                "from the pressures (controller.force_source=pressures)"
+            )
         self.payload = payload or PayloadParams()
         self.surface = surface or arm.surface
         self.loop_gains = loop_gains or ArmLoopGains()
@@ -445,10 +457,18 @@ class ArmRun(MachineRun):
                 best = (start, end)
         return best
 
-    def wrench_from_outside(self) -> tuple[float, float, float]:
-        """The wrist sensor's wrench on the tool from outside now [N, N, N·m]."""
+    def wrench_from_outside(self) -> tuple[float, float, float] | None:
+        """The wrist sensor's wrench on the tool from outside now [N, N, N·m]; None without
+        a sensor."""
+        if not self.arm.has_wrist_sensor:
+            return None
         fx, fz, moment = (float(v) for v in self.measurement().wrench)
         return fx, fz, moment
+
+    def felt_wrench_trace(self, axis: str) -> str:
+        """The trace of the wrench from outside the run knows along ``axis``: the wrist
+        sensor's, or without one the pressures' estimate the controller reacted to."""
+        return wrench_trace(axis) if self.arm.has_wrist_sensor else reacted_trace(axis)
 
     def control_words(self) -> str:
         robust = ", contact-robust" if self.controller.variant == "robust" else ""
@@ -458,8 +478,10 @@ class ArmRun(MachineRun):
         return f"impedance control in {self.space} space{robust}{sensorless}"
 
     def task_point(self, row: Mapping[str, float]) -> tuple[float, ...]:
-        """The task point's x, z [m] and the wrench from outside, F_x, F_z [N], in a row."""
-        return tuple(row[pose_trace(a)] for a in "xz") + tuple(row[wrench_trace(a)] for a in "xz")
+        """The task point's x, z [m] and the wrench from outside, F_x, F_z [N], in a row
+        (:meth:`felt_wrench_trace`'s)."""
+        poses = tuple(row[pose_trace(a)] for a in "xz")
+        return poses + tuple(row[self.felt_wrench_trace(a)] for a in "xz")
 
     def _report_pairs(self) -> dict[str, tuple[str, str]]:
         pairs = super()._report_pairs()
@@ -468,11 +490,12 @@ class ArmRun(MachineRun):
     def _task_lines(self, stats: TraceStats) -> list[str]:
         """The task point's largest error from its impedance pose, the largest wrench."""
         errors = [stats.largest_difference[f"task {a}"] for a in "xz"]
-        wrench = [stats.largest[wrench_trace(a)] for a in "xz"]
+        wrench = [stats.largest[self.felt_wrench_trace(a)] for a in "xz"]
+        source = "from outside" if self.arm.has_wrist_sensor else "estimated from the pressures"
         return [
             f"task point max |x - x_I| {errors[0] * 1e3:.2f} mm, |z - z_I| "
             f"{errors[1] * 1e3:.2f} mm; peak |F_x| {wrench[0]:.1f} N, |F_z| {wrench[1]:.1f} N "
-            "from outside"
+            f"{source}"
         ]
 
     def loop_refusal(self) -> str | None:

@@ -11,7 +11,10 @@ Declared through ``<custom>`` beside the circuit's declarations
   ``torque`` sensors at the wrist (one site, on the tool's body: they measure what the wrist
   exerts on the tool) and, if given, an ``accelerometer`` at the tool's centre of mass, which
   lets the controller take the tool's own inertial force out of the sensor's reading, and a
-  ``frameangacc`` on the tool, which takes its spin's inertial moment out too;
+  ``frameangacc`` on the tool, which takes its spin's inertial moment out too; or
+  ``data="TASK_SITE"`` alone, a machine without a wrist sensor: its tool the site's body,
+  the wrench its controller reacts to the pressures' estimate
+  (``controller.force_source=pressures``, the only one it takes), none measured;
 - ``<text name="hydromj:arm:space" data="joint|task"/>``: where the impedance acts (default
   ``joint``);
 - ``<numeric name="hydromj:task:AXIS" data="t0 x0 t1 x1 ..."/>``: the task point's path per
@@ -61,9 +64,9 @@ class ArmScene:
 
     circuit: CircuitScene
     task_site: int
-    force_adr: int  # sensordata address of the wrist's force (3, in the site's frame)
-    torque_adr: int
-    sensor_site: int
+    force_adr: int  # sensordata address of the wrist's force (3, in the site's frame); -1: none
+    torque_adr: int  # -1: none
+    sensor_site: int  # -1: no wrist sensor
     tool_body: int
     accelerometer_adr: int  # -1: none (the tool taken at rest when reading the wrench)
     accelerometer_site: int
@@ -83,6 +86,11 @@ class ArmScene:
     @property
     def name(self) -> str:
         return self.circuit.name
+
+    @property
+    def has_wrist_sensor(self) -> bool:
+        """Whether the scene declares the wrist's force and torque sensors."""
+        return self.force_adr >= 0
 
     @property
     def model(self) -> mujoco.MjModel:
@@ -162,22 +170,30 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
     """The arm a checked circuit scene declares; :class:`SceneError` names what is missing."""
     model = scene.model
     declared = (custom_text(model, ARM_TEXT) or "").split()
-    if len(declared) not in (3, 4, 5):
+    if len(declared) not in (1, 3, 4, 5):
         raise SceneError(
-            f'scene {scene.name}: <text name="{ARM_TEXT}"> must give "TASK_SITE FORCE_SENSOR '
-            f'TORQUE_SENSOR [ACCELEROMETER [ANGULAR_ACCELERATION]]", got {" ".join(declared)!r}'
+            f'scene {scene.name}: <text name="{ARM_TEXT}"> must give "TASK_SITE [FORCE_SENSOR '
+            'TORQUE_SENSOR [ACCELEROMETER [ANGULAR_ACCELERATION]]]", got '
+            f"{' '.join(declared)!r}"
         )
-    site_name, force_name, torque_name = declared[:3]
+    site_name = declared[0]
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site_name)
     if site < 0:
         raise SceneError(f"{ARM_TEXT}: no site named {site_name!r} for the task point")
-    force = _sensor(model, force_name, mujoco.mjtSensor.mjSENS_FORCE, "force")
-    torque = _sensor(model, torque_name, mujoco.mjtSensor.mjSENS_TORQUE, "torque")
-    sensor_site = int(model.sensor_objid[force])
-    if int(model.sensor_objid[torque]) != sensor_site:
-        raise SceneError(f"{ARM_TEXT}: {force_name!r} and {torque_name!r} must share a site")
-    tool = int(model.site_bodyid[sensor_site])
-    _check_tool_body(model, tool, mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SITE, sensor_site))
+    force_adr = torque_adr = sensor_site = -1
+    if len(declared) == 1:  # no sensor to read a joint's torque: the site's body is the tool
+        tool = int(model.site_bodyid[site])
+    else:
+        force_name, torque_name = declared[1:3]
+        force = _sensor(model, force_name, mujoco.mjtSensor.mjSENS_FORCE, "force")
+        torque = _sensor(model, torque_name, mujoco.mjtSensor.mjSENS_TORQUE, "torque")
+        sensor_site = int(model.sensor_objid[force])
+        if int(model.sensor_objid[torque]) != sensor_site:
+            raise SceneError(f"{ARM_TEXT}: {force_name!r} and {torque_name!r} must share a site")
+        force_adr, torque_adr = int(model.sensor_adr[force]), int(model.sensor_adr[torque])
+        tool = int(model.site_bodyid[sensor_site])
+        sensor_name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SITE, sensor_site)
+        _check_tool_body(model, tool, sensor_name)
     accelerometer_adr, accelerometer_site = -1, -1
     if len(declared) >= 4:
         index = _sensor(model, declared[3], mujoco.mjtSensor.mjSENS_ACCELEROMETER, "accelerometer")
@@ -258,8 +274,8 @@ def arm_from_circuit(scene: CircuitScene) -> ArmScene:
     return ArmScene(
         scene,
         site,
-        int(model.sensor_adr[force]),
-        int(model.sensor_adr[torque]),
+        force_adr,
+        torque_adr,
         sensor_site,
         tool,
         accelerometer_adr,

@@ -1,7 +1,8 @@
 """What a sweep measures of each run of an arm under its impedance controller (one row of its
 table): the task point's path error, the force it met while pressing, contacts made, the
 valves' saturation, and the design rule's verdict at the pressing plateau, named with their
-units; NaN where a run has nothing to say."""
+units; NaN where a run has nothing to say. The force is the wrist sensor's, or on a machine
+without one the pressures' estimate (:meth:`~hydromj.sim.arm_run.ArmRun.felt_wrench_trace`)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from hydromj.sim.arm_run import ArmRun, pose_trace, wrench_trace
+from hydromj.sim.arm_run import ArmRun, pose_trace
 from hydromj.sim.recorder import Result
 
 CONTACT_N = 1.0
@@ -51,7 +52,7 @@ def arm_metrics(run: ArmRun, result: Result) -> dict[str, Any]:
         return row
     t = result["time_s"]
     path = [np.abs(result[pose_trace(a)] - result[pose_trace(a, "impedance")]).max() for a in "xz"]
-    force = np.hypot(result[wrench_trace("x")], result[wrench_trace("z")])
+    force = np.hypot(result[run.felt_wrench_trace("x")], result[run.felt_wrench_trace("z")])
     touching = force > CONTACT_N
     saturated = [
         np.abs(result[f"valve/{b.member.name}/current_a"]) >= b.valve.rated_current_a * (1 - 1e-12)
