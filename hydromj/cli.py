@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from hydromj.display import shown
 from hydromj.errors import HydromjError, InfeasibleError, ParameterError
 from hydromj.versions import versions_line
 
@@ -173,7 +174,7 @@ def _view(args: argparse.Namespace) -> int:
     bare = argparse.Namespace(**{**vars(args), "duration": None})  # the session's, not the run's
     spec = _description(bare)
     check_display()  # before the scene is built: one line, no window
-    out = check_writable(Path(args.record)) if args.record else None
+    out = check_writable(Path(args.out)) if args.out else None
     run = spec.build()
     close = run.close
     try:
@@ -249,7 +250,9 @@ def _design_machine(args: argparse.Namespace, spec) -> int:
     except InfeasibleError as exc:  # a verdict too: no held state (a sliding contact)
         return _infeasible(args, path, settle_s, title, exc)
     forces = ", ".join(
-        f"{name} {force / 1e3:.2f} kN" if units[name] == "cylinder" else f"{name} {force:.1f} N·m"
+        f"{name} {shown('force', force, '.0f')}"
+        if units[name] == "cylinder"
+        else f"{name} {shown('torque', force, '.1f')}"
         for name, force in verdict.forces.items()
     )
     lines = [title, f"{'contact' if pressing else 'held':10s} at {settle_s:g} s: {forces}"]
@@ -454,7 +457,7 @@ def _sweep(args: argparse.Namespace) -> int:
         args.seed,
     )
     out = Path(args.out)
-    report = run_sweep(sweep, out, args.workers, args.scheduler, args.record)
+    report = run_sweep(sweep, out, args.workers, args.scheduler, args.recordings)
     rows = report["rows"]
     failed = sum(1 for r in rows if r["error"])
     if rows and "rule" in rows[0]:  # an arm's or a circuit's: the plant and the rule
@@ -497,12 +500,15 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 def _scene_new(args: argparse.Namespace) -> int:
     from hydromj.environments import ENVIRONMENTS
-    from hydromj.environments.builder import write_scene
+    from hydromj.environments.builder import BUILTIN, write_scene
     from hydromj.logging import check_writable
     from hydromj.spec import parse_value
 
-    cls = ENVIRONMENTS[args.kind]
-    changes: dict[str, float] = {}
+    # a kind (wall) starts from its defaults, a built-in scene's name (damped_wall) from that
+    # scene's environment
+    start = BUILTIN.get(args.kind)
+    cls = type(start) if start is not None else ENVIRONMENTS[args.kind]
+    changes: dict[str, float] = dict(start.fields()) if start is not None else {}
     for key, text in _set_items(args.set).items():
         group, _, name = key.rpartition(".")
         if group not in ("", "environment"):
@@ -565,9 +571,13 @@ def _add_spec_arguments(
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="change a parameter: hydraulics.*, impedance.*, feedback.*, model.* (the "
-        "controller's reduced model), pd.*, trajectory.* (and trajectory.kind), run.*, "
-        "controller; a bare NAME where it is unique",
+        help="change a parameter (SI units): the elbow's hydraulics.*, impedance.*, "
+        "feedback.*, model.* (the controller's reduced model), pd.*, trajectory.* (and "
+        "trajectory.kind), desired_torque.*, environment.*, run.*, controller; a machine's "
+        "hydraulics.MEMBER.*, servo.*, impedance.VANE.*, controller.* (an arm's space, "
+        "variant, force_source and groups), surface.*, nominal.*, payload.*, waypoints.*, "
+        "task.*, force.*, joint.*; a bare NAME where it is unique (`hydromj params SCENE` "
+        "lists a scene's every name)",
     )
     from hydromj.control import TRAJECTORIES
     from hydromj.spec import CONTROLLERS
@@ -627,8 +637,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--plain",
         action="store_true",
-        help="the plain-Python hydraulic step instead of the compiled one (same equations; "
-        "for debugging, about 30x slower (the benchmark); run.fast_path=false)",
+        help="the plain-Python loop instead of the compiled one (the same equations, bit for "
+        "bit; for debugging, and slower by what the benchmark measures per machine; "
+        "run.fast_path=false)",
     )
     run.add_argument(
         "--connect",
@@ -645,7 +656,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_spec_arguments(view, duration="end the session after this simulated time [s]")
     view.add_argument("--rate", type=float, default=1.0, help="simulated s per wall-clock s")
-    view.add_argument("--record", metavar="FILE.rrd", help="also record the session")
+    view.add_argument("--out", metavar="FILE.rrd", help="also record the session (as run's --out)")
     view.set_defaults(func=_view)
     spec = sub.add_parser(
         "spec",
@@ -712,7 +723,9 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", required=True, help="folder of the table, maps and runs")
     sweep.add_argument("--workers", type=int, help="an embedded Dask LocalCluster of N processes")
     sweep.add_argument("--scheduler", help="a Dask scheduler's address (tcp://HOST:8786)")
-    sweep.add_argument("--record", type=int, default=0, help="write the .rrd of N runs")
+    sweep.add_argument(
+        "--recordings", type=int, default=0, metavar="N", help="write the .rrd of N of the runs"
+    )
     sweep.set_defaults(func=_sweep)
     repro = sub.add_parser(
         "reproduce", help="run the paper's §5 experiments, write .rrd/.npz/figures/results"
@@ -723,8 +736,15 @@ def build_parser() -> argparse.ArgumentParser:
     scenes.set_defaults(func=_scenes)
     scene = sub.add_parser("scene", help="write a new scene: `hydromj scene new KIND --out FILE`")
     scene_sub = scene.add_subparsers(dest="action", required=True)
+    from hydromj.environments.builder import BUILTIN
+
     new = scene_sub.add_parser("new", help="write an MJCF scene of one environment kind")
-    new.add_argument("kind", choices=sorted(ENVIRONMENTS), help="the environment")
+    new.add_argument(
+        "kind",
+        choices=sorted({*ENVIRONMENTS, *BUILTIN}),
+        help="the environment: a kind (its defaults) or a built-in elbow scene's name (that "
+        "scene's environment, torsional_wall the paper's wall)",
+    )
     new.add_argument("--out", required=True, help="the scene file to write (.xml)")
     new.add_argument(
         "--set",

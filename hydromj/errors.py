@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
+
 
 class HydromjError(Exception):
     """Base class: the CLI turns any of these into one clear line and a non-zero exit."""
@@ -48,3 +51,17 @@ class RenderError(HydromjError, RuntimeError):
 
 class ViewerError(HydromjError, RuntimeError):
     """MuJoCo's viewer cannot open here (no display): the message says what to do."""
+
+
+def did_you_mean(word: str, choices: Iterable[str]) -> str:
+    """``"did you mean NAME? "`` for the choices closest to a mistyped ``word`` (difflib's
+    ratio 0.6 and above, at most three), or ``""`` when none is close."""
+    close = difflib.get_close_matches(str(word), list(choices), n=3)
+    return f"did you mean {' or '.join(close)}? " if close else ""
+
+
+def unknown_choice(what: str, value: object, known: Iterable[str]) -> str:
+    """The message for a ``value`` of ``what`` that is none of ``known``: what it is, the
+    nearest spellings, every choice."""
+    known = list(known)
+    return f"{what} {value!r} unknown; {did_you_mean(str(value), known)}known: {', '.join(known)}"

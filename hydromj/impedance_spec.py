@@ -24,7 +24,7 @@ from hydromj.control.feedback import FeedbackGains
 from hydromj.control.impedance_controller import VARIANTS, check_variant
 from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.trajectories import TORQUE_PROFILES, TRAJECTORIES
-from hydromj.errors import ParameterError
+from hydromj.errors import ParameterError, unknown_choice
 from hydromj.params import field_names, replace_checked
 from hydromj.sim.machine_control import JointImpedance
 from hydromj.text_formats import field_comment
@@ -68,9 +68,7 @@ def changed(setups: Setups, key: str, text: str, number) -> Setups:
         attr, kinds = KINDED[rest[0]]
         if rest[1] == "kind":
             if text.strip() not in kinds:
-                raise ParameterError(
-                    f"--set {key}: {text.strip()!r} unknown; known: {', '.join(kinds)}"
-                )
+                raise ParameterError(f"--set {unknown_choice(key, text.strip(), kinds)}")
             setup = dataclasses.replace(setup, **{attr: kinds[text.strip()]()})
         else:
             setup = dataclasses.replace(

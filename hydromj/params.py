@@ -11,7 +11,7 @@ import math
 from collections.abc import Mapping
 from typing import Any, NamedTuple, TypeVar
 
-from hydromj.errors import ParameterError
+from hydromj.errors import ParameterError, did_you_mean
 from hydromj.units import psi_to_pa
 
 T = TypeVar("T")
@@ -39,6 +39,11 @@ def is_flag(cls: type, name: str) -> bool:
     return any(f.name == name and f.metadata.get("flag") for f in dataclasses.fields(cls))
 
 
+def _unit_suffix(unit: str) -> str:
+    """`` [unit]`` after a range, nothing for a ratio (unit ``1``: no stray "1")."""
+    return "" if unit in ("", "1") else f" {unit}"
+
+
 def _check_number(owner: str, f: dataclasses.Field, value: Any) -> None:
     low, high = f.metadata["range"]
     if isinstance(value, bool) or not isinstance(value, int | float):
@@ -46,7 +51,7 @@ def _check_number(owner: str, f: dataclasses.Field, value: Any) -> None:
     if not math.isfinite(value) or not low <= value <= high:
         raise ParameterError(
             f"{owner}.{f.name} = {value!r} is outside the allowed range "
-            f"[{low:g}, {high:g}] {f.metadata['unit']}"
+            f"[{low:g}, {high:g}]{_unit_suffix(f.metadata['unit'])}"
         )
 
 
@@ -77,7 +82,8 @@ def replace_checked(obj: T, changes: Mapping[str, float]) -> T:
     for name in changes:
         if name not in known:
             raise ParameterError(
-                f"unknown parameter {name!r} for {type(obj).__name__}; known: {', '.join(known)}"
+                f"unknown parameter {name!r} for {type(obj).__name__}; "
+                f"{did_you_mean(name, known)}known: {', '.join(known)}"
             )
     return dataclasses.replace(obj, **changes)
 
@@ -123,7 +129,8 @@ def check_value(cls: type, name: str, value: Any) -> float:
     numeric = {f.name: f for f in dataclasses.fields(cls) if "range" in f.metadata}
     if name not in numeric:
         raise ParameterError(
-            f"unknown parameter {name!r} for {cls.__name__}; known: {', '.join(numeric)}"
+            f"unknown parameter {name!r} for {cls.__name__}; {did_you_mean(name, numeric)}"
+            f"known: {', '.join(numeric)}"
         )
     _check_number(cls.__name__, numeric[name], value)
     return float(value)

@@ -46,7 +46,7 @@ from hydromj.control import (
 from hydromj.control.base import Controller
 from hydromj.control.impedance_controller import VARIANTS, check_variant
 from hydromj.environments.base import Environment
-from hydromj.errors import HydromjError, ParameterError
+from hydromj.errors import HydromjError, ParameterError, did_you_mean, unknown_choice
 from hydromj.model.catalog import resolve_scene
 from hydromj.model.mjcf import scene_digest
 from hydromj.params import (
@@ -116,7 +116,7 @@ def _kind(group: str, value: Any) -> str:
 
 def _new_kind(group: str, kind: Any) -> Any:
     if kind not in KINDED[group]:
-        raise ParameterError(f"{group}.kind {kind!r} unknown; known: {', '.join(KINDED[group])}")
+        raise ParameterError(unknown_choice(f"{group}.kind", kind, KINDED[group]))
     return KINDED[group][kind]()
 
 
@@ -155,9 +155,7 @@ class RunSpec:
             raise ParameterError(f"scene must be a built-in name or an MJCF path, got {scene!r}")
         object.__setattr__(self, "scene", scene)
         if self.controller not in CONTROLLERS:
-            raise ParameterError(
-                f"controller {self.controller!r} unknown; known: {', '.join(CONTROLLERS)}"
-            )
+            raise ParameterError(unknown_choice("controller", self.controller, CONTROLLERS))
         check_variant(self.variant)
         for group in KINDED:
             _kind(group, getattr(self, group))
@@ -273,7 +271,10 @@ class RunSpec:
         group, dot, name = key.rpartition(".")
         if dot:
             if group not in groups:
-                raise ParameterError(f"{key}: unknown group {group!r}; known: {', '.join(groups)}")
+                raise ParameterError(
+                    f"{key}: unknown group {group!r}; {did_you_mean(group, groups)}"
+                    f"known: {', '.join(groups)}"
+                )
             return group, name
         owners = [g for g, cls in groups.items() if cls is not None and key in field_names(cls)]
         if len(owners) > 1:
@@ -566,8 +567,8 @@ def parse_value(cls: type, name: str, key: str, value: Any) -> Any:
     (text is parsed); unknown names and bad values name ``key``."""
     if name not in field_names(cls):
         raise ParameterError(
-            f"{key}: unknown parameter {name!r} for {cls.__name__}; known: "
-            f"{', '.join(field_names(cls))}"
+            f"{key}: unknown parameter {name!r} for {cls.__name__}; "
+            f"{did_you_mean(name, field_names(cls))}known: {', '.join(field_names(cls))}"
         )
     if is_flag(cls, name):
         text = str(value).strip().lower()

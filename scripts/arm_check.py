@@ -22,7 +22,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-from script_help import machine, said, script_parser
+from script_help import machine, said, script_parser, table
 
 from hydromj.arm_spec import ArmSpec
 from hydromj.control.arm_controller import settled_contact_force
@@ -381,7 +381,7 @@ def main() -> int:
     for name, part in parts.items():
         report[name] = said(name, part)
     for name in ("scenes", "static_balance", "wipe", "payload", "hold", "joint_space", "nominal"):
-        print(f"{name:14s} {report[name]}")
+        print(table(name.replace("_", " "), report[name]) + "\n")
     for name in ("design", "robust_design"):
         print(f"{name:14s} {report[name]['agreed']} of {report[name]['points']} agree")
     Path(args.json).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")

@@ -684,7 +684,7 @@ def main() -> None:
     jit_s = time.perf_counter() - start
     report["startup_s"] = {"imports": IMPORT_S, "scene_compile": compile_s, "jit_or_cache": jit_s}
     report["startup_process_s"] = process_startup(size.startup_repeats)
-    print(f"machine   {report['machine']}")
+    print(f"machine   {', '.join(f'{k} {v}' for k, v in report['machine'].items())}")
     print(
         f"start-up  imports {IMPORT_S:.2f} s, scene {compile_s:.3f} s, "
         f"first compiled run (JIT or its disk cache) {jit_s:.2f} s; `hydromj run --duration "

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-from script_help import machine, said, script_parser
+from script_help import machine, said, script_parser, table
 
 from hydromj.hydraulics.circuit import (
     POWER_PISTONS,
@@ -340,17 +340,17 @@ def main() -> int:
     report = {"machine": machine()}
     for name, part in parts.items():
         report[name] = said(name, part)
-    for row in report["sled"]:
-        print(f"sled   {row}")
-    for row in report["boom"]:
-        print(f"boom   {row}")
-    for row in report["folded_arm"]:
-        print(f"arm    {row}")
-    for row in report["jet_pipe_wrist"]:
-        print(f"wrist  {row}")
-    print(f"wrist  {report['wrist_speed']}")
-    print(f"energy {report['energy_balance']}")
-    print(f"speed  {report['speed']}")
+    titles = {
+        "sled": "the sled against SciPy's BDF, per step",
+        "boom": "the boom against SciPy's BDF, per step",
+        "folded_arm": "the folded arm against SciPy's BDF, per step",
+        "jet_pipe_wrist": "the jet-pipe wrist against SciPy's BDF, per step",
+        "wrist_speed": "the wrist's speed",
+        "energy_balance": "the energy balance [J]",
+        "speed": "speed",
+    }
+    for name, title in titles.items():
+        print(table(title, report[name]) + "\n")
     Path(args.json).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
     return 0
 

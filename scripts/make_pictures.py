@@ -173,7 +173,8 @@ def maps(folder: Path) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     drawn: list[Path] = []
     for name, (across, along) in MAPS.items():
-        drawn += draw_maps(rows(name), across, along, folder, stem=name)
+        scene = "torsional_wall (robust variant)" if name.startswith("robust") else "torsional_wall"
+        drawn += draw_maps(rows(name), across, along, folder, stem=name, scene=scene)
     return drawn
 
 

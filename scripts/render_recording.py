@@ -13,6 +13,8 @@ holds none of them is refused in one line.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import matplotlib
 from script_help import script_parser
 
@@ -127,15 +129,17 @@ def _series(recording: dict, entity: str):
 
 def draw_view(ax, recording: dict, title: str, entity: str) -> None:
     """One time-series view: every scalar series under ``/entity`` as the recording holds it
-    (its sink's display units: pressures in MPa)."""
+    (in the units every output shows: pressures in bar), its numbers written whole (no
+    offset or exponent over the axis), its legend beside the plot, off the curves."""
     count = 0
     for path, entry in _series(recording, entity):
         label = entry["static"].get("SeriesLines:names", [[path]])[0][0]
         ax.plot(entry["time_s"], entry["Scalars:scalars"][:, 0], label=label, lw=1)
         count += 1
     ax.set_title(title, fontsize=9)
+    ax.ticklabel_format(axis="y", style="plain", useOffset=False)
     if 0 < count <= MAX_LEGEND:
-        ax.legend(fontsize=6)
+        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     ax.grid(alpha=0.3)
     ax.set_xlabel("simulated time [s]", fontsize=8)
 
@@ -156,7 +160,7 @@ def main() -> None:
     machine, plots = views_of(recording)
     plots = [(title, e) for title, e in plots if any(_series(recording, e))]  # none empty
     rows = (len(plots) + 1) // 2
-    fig = plt.figure(figsize=(13, 2.4 * rows + 1))
+    fig = plt.figure(figsize=(16, 2.4 * rows + 1))
     grid = fig.add_gridspec(rows, 3)
     for n, (title, entity) in enumerate(plots):
         draw_view(fig.add_subplot(grid[n // 2, n % 2]), recording, title, entity)
@@ -176,8 +180,8 @@ def main() -> None:
         ax.set_ylim(low[1] - margin, high[1] + margin)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
-    name = args.rrd.rsplit("/", 1)[-1]
-    fig.suptitle(f"{name}: {machine} run, drawn from the recording's own data", fontsize=10)
+    scene = Path(args.rrd).stem  # a run's recording is named after its scene
+    fig.suptitle(f"{scene}: {machine} run, drawn from its recording's data", fontsize=10)
     fig.tight_layout()
     fig.savefig(args.png, dpi=100)
 

@@ -432,17 +432,22 @@ def test_the_example_models_declare_what_their_cards_say():
             assert packed[param_base(k) + B_CAP_AREA] == area
 
 
-def test_the_readme_shows_the_example_file_as_it_is():
-    """The README's section on cylinders quotes models/cylinder_examples/slide.xml: each of
-    its quoted lines is in the file (the file a test runs)."""
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
-    section = readme[readme.index("### Cylinders on your own model") :]
+@pytest.mark.parametrize(
+    ("page", "heading"),
+    [("docs/guide/circuits.md", "## Cylinders on your own model"), ("README.md", "own model")],
+)
+def test_the_pages_show_the_example_file_as_it_is(page, heading):
+    """The guide's section on cylinders and the README quote
+    models/cylinder_examples/slide.xml: each of their quoted lines is in the file (the file a
+    test runs)."""
+    text = (Path(__file__).resolve().parents[1] / page).read_text(encoding="utf-8")
+    section = text[text.index(heading) :]
     snippet = section[section.index("```xml") + len("```xml") : section.index("```\n\n")]
-    text = SLIDE.read_text()
+    model = SLIDE.read_text()
     lines = [line for line in snippet.strip("\n").splitlines() if line.strip()]
     assert len(lines) > 8
     for line in lines:
-        assert line in text, line
+        assert line in model, line
 
 
 def test_an_activation_reset_to_zeros_is_named_not_run_on():

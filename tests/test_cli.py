@@ -47,7 +47,7 @@ def test_run_writes_rrd_and_npz(tmp_path, capsys):
     code = main(argv)
     assert code == 0
     out = capsys.readouterr().out
-    assert "peak |tau_e|" in out and "impedance control" in out
+    assert "peak |τ_e|" in out and "impedance control" in out
     traces = np.load(npz)
     result = read_traces(npz)  # the file read back: by the flat names as well
     assert result.completed and result.ticks == 300
@@ -392,7 +392,8 @@ def test_every_command_named_in_help_and_a_version(capsys):
 
 @pytest.mark.parametrize("command", ["spec", "params", "design"])
 def test_the_run_flags_work_on_every_spec_command(command, capsys):
-    """The README says every command takes --trajectory, --controller and --duration."""
+    """The guide's CLI page says every command takes --trajectory, --controller and
+    --duration."""
     argv = [command, "--duration", "1.5", "--trajectory", "cycloid"]
     if command != "design":
         argv += ["--controller", "pd"]

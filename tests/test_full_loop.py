@@ -86,7 +86,7 @@ def test_a_point_the_plant_cannot_hold_is_a_verdict_with_its_reason():
     crushing = full_loop_verdict(BASE.with_changes({"desired_torque.torque_nm": 200.0}))
     assert crushing.state == "infeasible"
     assert "cannot hold the contact's load pressure" in crushing.infeasible
-    assert "MPa" in crushing.infeasible
+    assert " bar" in crushing.infeasible
 
 
 def test_range_wording_names_the_sub_ranges():

@@ -408,7 +408,7 @@ def test_hydromj_spec_prints_a_circuit_run_and_design_judges_its_servos(capsys):
     )
     assert main(["design", "boom_ground"]) == 0  # it refused a circuit; its servos are smooth
     out = capsys.readouterr().out
-    assert "held       at 3 s: boom -61.17 kN" in out and "full loop  smooth" in out
+    assert "held       at 3 s: boom -61168 N" in out and "full loop  smooth" in out
     assert main(["design", "boom_ground", "--stiffness", "4900"]) == 2  # the elbow's flags
     assert "the elbow's design flags" in capsys.readouterr().err
     # a held state the servos leave (the plant limit-cycles about it): a verdict, exit 1

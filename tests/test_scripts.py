@@ -15,14 +15,17 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / "scripts"
-HELPERS = ("script_help.py", "readme_numbers.py")
-"""The scripts' shared helpers and the README's number checker: imported, not run."""
+HELPERS = ("script_help.py", "readme_numbers.py", "cli_reference.py")
+"""The scripts' shared helpers, the pages' number checker and their CLI reference: imported,
+not run."""
 TRACKED = ("docs", "scenes", "hydromj/paper/specs", "README.md")
 """What a script may write when asked to: ``--help`` must touch none of it."""
 
 
 def run(script: str, *args: str, cwd: Path | None = None, **env: str):
-    return subprocess.run(
+    """The script run as a user runs it; what it prints is for a person: numbers as numbers
+    (no ``np.float64(...)`` of a dict printed raw)."""
+    done = subprocess.run(
         [sys.executable, str(SCRIPTS / script), *args],
         capture_output=True,
         text=True,
@@ -30,6 +33,9 @@ def run(script: str, *args: str, cwd: Path | None = None, **env: str):
         cwd=cwd,
         env={**os.environ, **env},
     )
+    for raw in ("np.float64(", "np.int64(", "np.bool_("):
+        assert raw not in done.stdout, f"{script} printed a raw {raw[:-1]}: {done.stdout[:300]}"
+    return done
 
 
 def _stamps() -> dict[Path, int]:

@@ -334,8 +334,8 @@ def test_the_overlay_shows_the_numbers_in_its_units():
         "contact_torque_nm": -3.0,
     }
     shown = _shown(session_lines(1.25, "paused", 0.0) + elbow_lines(row, 1.5))
-    assert shown["P1 / P2"] == "12.50 / 8.00 MPa"
-    assert shown["load pressure"] == "+4.50 MPa"
+    assert shown["P1 / P2"] == "125.0 / 80.0 bar"
+    assert shown["load pressure"] == "+45.0 bar"
     assert shown["theta_I"] == "+0.1200 rad"
     assert shown["of it, the push"] == "+1.50 N m"
     assert shown["time"] == "1.250 s, paused"
@@ -345,9 +345,9 @@ def test_the_overlay_shows_the_numbers_in_its_units():
     ]
     shown = _shown(machine_lines(machine, 20e6, (0.6, 0.8, -10.0, 2.5), 10.0, 0.5))
     assert shown["pushed from outside"] == "10.0 N, 0.50 N m"
-    assert shown["boom"] == "250.0 mm (ref 262.5), -1.50 kN, +0.400 A"
+    assert shown["boom"] == "250.0 mm (ref 262.5), -1500 N, +0.400 A"
     assert shown["wrist"] == "500.0 mrad (ref 250.0), +12.5 N m, -0.100 A"
-    assert shown["supply"] == "20.00 MPa"
+    assert shown["supply"] == "200.0 bar"
     assert shown["wrench from outside"] == "F_x -10.00 N, F_z +2.50 N"
 
 

@@ -33,7 +33,7 @@ from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.reduced_model import (
     ReducedModel,
 )
-from hydromj.errors import ParameterError
+from hydromj.errors import ParameterError, unknown_choice
 from hydromj.params import param, validate
 
 SPACES = ("joint", "task")
@@ -52,15 +52,13 @@ and friction (force-sensorless, as virtual decomposition control estimates it)."
 def check_force_source(source: str) -> None:
     """Refuse a force source that is not one of :data:`FORCE_SOURCES`, naming the key."""
     if source not in FORCE_SOURCES:
-        raise ParameterError(
-            f"controller.force_source {source!r} unknown; known: {', '.join(FORCE_SOURCES)}"
-        )
+        raise ParameterError(unknown_choice("controller.force_source", source, FORCE_SOURCES))
 
 
 def check_space(space: str) -> None:
     """Refuse a space that is not one of :data:`SPACES`, naming the key."""
     if space not in SPACES:
-        raise ParameterError(f"controller.space {space!r} unknown; known: {', '.join(SPACES)}")
+        raise ParameterError(unknown_choice("controller.space", space, SPACES))
 
 
 @dataclasses.dataclass(frozen=True)

@@ -23,7 +23,7 @@ from hydromj.control.feedback import FeedbackGains
 from hydromj.control.impedance_filter import ImpedanceParams
 from hydromj.control.reduced_model import ReducedModel
 from hydromj.control.trajectories import ConstantTorque, TorqueProfile, Trajectory
-from hydromj.errors import ParameterError
+from hydromj.errors import ParameterError, unknown_choice
 
 VARIANTS = ("paper", "robust")
 """``paper``: the feed-forward along θ_I, as printed; ``robust``: along θ_I^free."""
@@ -32,9 +32,7 @@ VARIANTS = ("paper", "robust")
 def check_variant(variant: str) -> None:
     """Refuse a variant that is not one of :data:`VARIANTS`, naming the key."""
     if variant not in VARIANTS:
-        raise ParameterError(
-            f"controller.variant {variant!r} unknown; known: {', '.join(VARIANTS)}"
-        )
+        raise ParameterError(unknown_choice("controller.variant", variant, VARIANTS))
 
 
 class ImpedanceController:

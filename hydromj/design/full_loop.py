@@ -38,6 +38,7 @@ from hydromj.control.reduced_model import ReducedModel
 from hydromj.control.trajectories import settled_time_s
 from hydromj.design.differences import central_differences
 from hydromj.design.poles import loop_modes
+from hydromj.display import shown
 from hydromj.errors import InfeasibleError, ParameterError
 from hydromj.hydraulics.layout import CHAMBER1_PRESSURE, CHAMBER2_PRESSURE
 from hydromj.hydraulics.steady_state import held_vane_state
@@ -171,9 +172,9 @@ def contact_statics(
     )
     if low * high > 0:
         raise InfeasibleError(
-            f"the valve cannot hold the contact's load pressure {load_pressure / 1e6:.4g} MPa "
-            f"(at ±{rated:g} A it holds {(low + load_pressure) / 1e6:.4g} to "
-            f"{(high + load_pressure) / 1e6:.4g} MPa)"
+            f"the valve cannot hold the contact's load pressure {shown('pressure', load_pressure)} "
+            f"(at ±{rated:g} A it holds {shown('pressure', low + load_pressure)} to "
+            f"{shown('pressure', high + load_pressure)})"
         )
     return theta, twist, load_pressure
 

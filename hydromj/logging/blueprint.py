@@ -13,8 +13,8 @@ PLOTS = (
     ("Angle: θ, θ_I, θ_d (Figs. 4, 8)", "joint"),
     ("Tracking error θ − θ_I (Fig. 5)", "tracking"),
     ("Valve current: total, i_ff, i_fb (Figs. 6, 10)", "current"),
-    ("Chamber pressures P1, P2 [MPa]", "pressure"),
-    ("Load pressures P_L, P_LI [MPa]", "load_pressure"),
+    ("Chamber pressures P1, P2 [bar]", "pressure"),
+    ("Load pressures P_L, P_LI [bar]", "load_pressure"),
     ("Contact torque τ_e (Fig. 9)", "torque"),
     ("The environment: its face's angle, whether it gave way", "environment"),
 )
@@ -23,12 +23,12 @@ vocabulary's groups (:mod:`hydromj.sim.machine_traces`)."""
 
 CIRCUIT_PLOTS = (
     ("Positions: actual and reference [m, rad]", "position"),
-    ("Chamber pressures [MPa]", "pressure"),
+    ("Chamber pressures [bar]", "pressure"),
     ("Valves: current [A], spool [1]", "valve"),
     ("Forces [N] and torques [N·m]", "force"),
-    ("Valve flows into the chambers [m^3/s]", "flow"),
-    ("Supply: pressure [MPa], pump, relief, drawn flows [m^3/s]", "supply"),
-    ("Energy: pump, relief, its leakage, valves, seals, work, stored [J]", "energy"),
+    ("Valve flows into the chambers [L/min]", "flow"),
+    ("Supply: pressure [bar], pump, relief, drawn flows [L/min]", "supply"),
+    ("Energy: pump, relief, its leakage, valves, seals, work, stored [kJ]", "energy"),
     ("MuJoCo sensors (a force/torque sensor's [N], [N·m])", "sensor"),
 )
 """The views of a run of a circuit model (:mod:`hydromj.sim.machine_run`)."""
@@ -36,7 +36,7 @@ CIRCUIT_PLOTS = (
 JOINT_PLOTS = (
     ("Joints: desired, impedance, actual [rad]", "joint"),
     ("Tracking error θ − θ_I per joint [rad]", "tracking"),
-    ("Load pressures: the feed-forward's reference and the vane's [MPa]", "load_pressure"),
+    ("Load pressures: the feed-forward's reference and the vane's [bar]", "load_pressure"),
     ("Valve currents: feed-forward, feedback, applied [A]", "current"),
 )
 """The views of the joints an impedance controller drives (the one vocabulary's ``joint/``,
@@ -53,8 +53,8 @@ ARM_PLOTS = (
     ("Task point: desired, impedance, actual [m, rad]", "task/pose"),
     ("Wrench on the tool from outside; the force asked [N, N·m]", "task/force"),
     *JOINT_PLOTS,
-    ("Chamber pressures [MPa]", "pressure"),
-    ("Supply: pressure [MPa], pump, relief, drawn flows [m^3/s]", "supply"),
+    ("Chamber pressures [bar]", "pressure"),
+    ("Supply: pressure [bar], pump, relief, drawn flows [L/min]", "supply"),
     ("Wrist force/torque sensor [N, N·m]", "sensor"),
 )
 """The views of a run of an arm under its impedance controller (:mod:`hydromj.sim.arm_run`)."""

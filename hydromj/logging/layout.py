@@ -6,19 +6,24 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import NamedTuple
 
+from hydromj.display import label, scale
+
 
 class Series(NamedTuple):
     """One trace's entity path (below the run's prefix), its label with the unit it is
-    plotted in, and the factor from the trace's SI unit to that one (pressures are plotted
-    in MPa: the traces and the ``.npz`` keep Pa)."""
+    plotted in, and the factor from the trace's SI unit to that one (the units every output
+    shows, :mod:`hydromj.display`: pressures in bar, flows in L/min, energies in kJ; the
+    traces and the ``.npz`` keep SI)."""
 
     entity: str
     label: str
     scale: float = 1.0
 
 
-MPA = 1e-6
-"""Pa to MPa, for the plots."""
+BAR = scale("pressure")
+"""Pa to bar, for the plots."""
+SUFFIXES = {"_pa": "pressure", "_m3_s": "flow", "_j": "energy"}
+"""A traced name's SI suffix and the quantity whose display unit its plot takes."""
 
 
 LABELS: dict[str, tuple[str, float]] = {
@@ -33,10 +38,10 @@ LABELS: dict[str, tuple[str, float]] = {
     "current_fb_a": ("i_fb feedback [A]", 1.0),
     "current_unsaturated_a": ("i before saturation [A]", 1.0),
     "valve_tip_m": ("jet-pipe tip x_v [m]", 1.0),
-    "p1_pa": ("P1 chamber 1 [MPa]", MPA),
-    "p2_pa": ("P2 chamber 2 [MPa]", MPA),
-    "load_pressure_pa": ("P_L = P1 − P2 [MPa]", MPA),
-    "load_pressure_ref_pa": ("P_LI reference [MPa]", MPA),
+    "p1_pa": (f"P1 chamber 1 {label('pressure')}", BAR),
+    "p2_pa": (f"P2 chamber 2 {label('pressure')}", BAR),
+    "load_pressure_pa": (f"P_L = P1 − P2 {label('pressure')}", BAR),
+    "load_pressure_ref_pa": (f"P_LI reference {label('pressure')}", BAR),
     "vane_angle_rad": ("vane angle [rad]", 1.0),
     "vane_speed_rad_s": ("vane speed [rad/s]", 1.0),
     "contact_torque_nm": ("τ_e on the link [N·m]", 1.0),
@@ -57,15 +62,19 @@ QPOS_PREFIX = "qpos_"
 def series_for(name: str, flat: str | None = None) -> Series:
     """The entity, label and plotting scale of a trace ``name`` (its flat name ``flat``, if it
     has one: the paper's label); a name that is a path (``pressure/boom/cap_pa``) is its own
-    entity, labelled by what follows its group (a pressure in MPa)."""
+    entity, labelled by what follows its group (a pressure in bar, a flow in L/min, an energy
+    in kJ)."""
     if flat in LABELS:
-        label, scale = LABELS[flat]
-        return Series(name, label, scale)
+        text, factor = LABELS[flat]
+        return Series(name, text, factor)
     if "/" in name:
-        label = name.split("/", 1)[1].replace("/", " ")
-        if name.endswith("_pa"):  # a pressure: plotted in MPa
-            return Series(name, f"{label.removesuffix('_pa')} [MPa]", MPA)
-        return Series(name, label)
+        text = name.split("/", 1)[1].replace("/", " ")
+        for suffix, quantity in SUFFIXES.items():
+            if name.endswith(suffix):
+                return Series(
+                    name, f"{text.removesuffix(suffix)} {label(quantity)}", scale(quantity)
+                )
+        return Series(name, text)
     return Series(f"controller/{name}", name)
 
 

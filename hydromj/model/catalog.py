@@ -6,7 +6,7 @@ import dataclasses
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from hydromj.errors import SceneError
+from hydromj.errors import SceneError, did_you_mean
 from hydromj.model.mjcf import is_circuit_scene
 from hydromj.resources import SCENES_DIR
 
@@ -49,5 +49,8 @@ def resolve_scene(name_or_path: str | Path) -> Path:
         return SCENES_DIR / f"{candidate}.xml"
     if candidate.is_file():
         return candidate.resolve()
-    names = ", ".join(s.name for s in builtin_scenes())
-    raise SceneError(f"scene {str(name_or_path)!r} not found: not a built-in ({names}) nor a file")
+    names = [s.name for s in builtin_scenes()]
+    raise SceneError(
+        f"scene {str(name_or_path)!r} not found: not a file, nor a built-in; "
+        f"{did_you_mean(str(name_or_path), names)}built-in: {', '.join(names)}"
+    )

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from hydromj.display import scale, shown
 from hydromj.sim.machine_traces import force_trace, position_trace
 from hydromj.sim.summary import TraceStats
 
@@ -35,9 +36,11 @@ def actuator_lines(names: Sequence[str], kinds: Sequence[str], stats: TraceStats
         force = stats.largest[force_trace(name, kind)]
         linear = kind == "cylinder"
         lines.append(
-            f"{name:10s} max |error| {error * 1e3:.1f} {'mm' if linear else 'mrad'}, "
-            f"peak pressure {peak / 1e5:.1f} bar, max |{'force' if linear else 'torque'}| "
-            + (f"{force / 1e3:.2f} kN" if linear else f"{force:.1f} N·m")
+            f"{name:10s} max |error| "
+            f"{shown('length error' if linear else 'angle error', error, '.1f')}, "
+            f"peak pressure {shown('pressure', peak, '.1f')}, "
+            f"max |{'force' if linear else 'torque'}| "
+            + (shown("force", force, ".0f") if linear else shown("torque", force, ".1f"))
         )
     return lines
 
@@ -47,6 +50,6 @@ def supply_line(stats: TraceStats) -> str:
     low, high = stats.low["supply/pressure_pa"], stats.high["supply/pressure_pa"]
     pump, work = stats.last["energy/pump_j"], stats.last["energy/work_j"]
     return (
-        f"supply     {low / 1e5:.1f} to {high / 1e5:.1f} bar; pump "
-        f"{pump / 1e3:.2f} kJ, work on the actuators {work / 1e3:.2f} kJ"
+        f"supply     {low * scale('pressure'):.1f} to {shown('pressure', high, '.1f')}; pump "
+        f"{shown('energy', pump, '.2f')}, work on the actuators {shown('energy', work, '.2f')}"
     )

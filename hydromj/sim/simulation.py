@@ -13,6 +13,7 @@ import mujoco
 from hydromj.control.base import Controller, Measurement
 from hydromj.control.impedance_controller import ImpedanceController
 from hydromj.control.trajectories import TRAJECTORIES
+from hydromj.display import shown
 from hydromj.errors import ParameterError, SceneError
 from hydromj.params import HydraulicParams
 from hydromj.sim.compiled_loop import COMPILED, compiled_ticks, refusal
@@ -160,7 +161,7 @@ class Simulation:
         trajectory = type(self.controller.trajectory)
         kind = TRAJECTORY_NAMES.get(trajectory, trajectory.__name__)
         path = "compiled" if self.config.fast_path else "plain-Python"
-        symbol = "theta_I" if impedance else "theta_d"
+        symbol = "θ_I" if impedance else "θ_d"
         scene, period_s = self.scene, self.plant.period_s
 
         def describe(s: RunSummary, wall_s: float) -> list[str]:
@@ -168,11 +169,11 @@ class Simulation:
                 f"scene      {scene.name} ({scene.path.name}), {kind} trajectory, "
                 f"{label} control, {path} hydraulics",
                 f"simulated  {s.final_time_s + period_s:.3f} s in {wall_s:.2f} s",
-                f"angle      final {s.final_angle_rad:.4f} rad, max |theta - {symbol}| "
-                f"{s.max_tracking_error_rad:.4f} rad",
+                f"angle      final {shown('angle', s.final_angle_rad, '.4f')}, max |θ − {symbol}| "
+                f"{shown('angle error', s.max_tracking_error_rad, '.2f')}",
                 f"current    max |i| {s.max_current_a:.3f} A, saturated "
                 f"{100 * s.saturated_fraction:.1f} %",
-                f"contact    peak |tau_e| {s.peak_contact_torque_nm:.3f} N·m",
+                f"contact    peak |τ_e| {shown('torque', s.peak_contact_torque_nm, '.3f')}",
             ]
 
         return RunReport(RunSummary(reference, limit, self.plant.joint_name), describe)

@@ -1,9 +1,15 @@
 """The numbers shown over the scene while it runs: plain ASCII (the viewer's font has no
-Greek), pressures in MPa, SI otherwise."""
+Greek, nor ·: N m for N·m), in the units every output shows (:mod:`hydromj.display`: bar
+for pressure)."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+
+from hydromj.display import scale, shown
+
+BAR = scale("pressure")
+"""Pa to the shown pressure unit."""
 
 KEYS_HELP = (
     ("space", "pause / resume"),
@@ -30,8 +36,8 @@ def elbow_lines(row: Mapping[str, float], push_nm: float) -> Lines:
         ("link angle theta", f"{row['theta_rad']:+.4f} rad"),
         ("theta_I" if reference == "theta_imp_rad" else "theta_d", f"{row[reference]:+.4f} rad"),
         ("valve current", f"{row['current_a']:+.3f} A"),
-        ("P1 / P2", f"{row['p1_pa'] / 1e6:.2f} / {row['p2_pa'] / 1e6:.2f} MPa"),
-        ("load pressure", f"{row['load_pressure_pa'] / 1e6:+.2f} MPa"),
+        ("P1 / P2", f"{row['p1_pa'] * BAR:.1f} / {shown('pressure', row['p2_pa'], '.1f')}"),
+        ("load pressure", shown("pressure", row["load_pressure_pa"], "+.1f")),
         ("tau_e on the link", f"{row['contact_torque_nm']:+.2f} N m"),
         ("of it, the push", f"{push_nm:+.2f} N m"),
     ]
@@ -52,14 +58,14 @@ def machine_lines(
     lines: Lines = []
     for name, kind, x, reference, cap, rod, current, force in actuators:
         unit, load = (
-            ("mm", f"{force / 1e3:+.2f} kN")
+            ("mm", shown("force", force, "+.0f"))
             if kind == "cylinder"
             else ("mrad", f"{force:+.1f} N m")
         )
         where = f"{x * 1e3:.1f} {unit} (ref {reference * 1e3:.1f})"
         lines.append((name, f"{where}, {load}, {current:+.3f} A"))
-        lines.append(("  cap / rod", f"{cap / 1e6:.2f} / {rod / 1e6:.2f} MPa"))
-    lines.append(("supply", f"{supply_pa / 1e6:.2f} MPa"))
+        lines.append(("  cap / rod", f"{cap * BAR:.1f} / {shown('pressure', rod, '.1f')}"))
+    lines.append(("supply", shown("pressure", supply_pa, ".1f")))
     if task is not None:
         x, z, fx, fz = task
         lines.append(("task point x, z", f"{x:.4f}, {z:.4f} m"))
