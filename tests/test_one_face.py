@@ -120,3 +120,23 @@ def test_scene_new_takes_the_names_the_scene_list_gives(tmp_path, capsys):
         for n in ("t.xml", "w.xml")
     ]
     assert numbers[0] == numbers[1]
+
+
+def test_a_recording_shows_no_empty_view_and_legends_sit_in_their_corners():
+    """An elbow pressing a fixed wall traces no ``environment/``: its recording leaves that
+    view out (θ − reference, derived from ``joint/``, stays); the elbow's views put their
+    legends in the corners the runs leave empty."""
+    from hydromj.logging.blueprint import LEGEND_CORNERS, PLOTS, _legend
+    from hydromj.logging.rerun_sink import views_with_data
+
+    names = [
+        "time_s",
+        "joint/elbow/actual_rad",
+        "current/elbow/applied_a",
+        "torque/elbow/environment_nm",
+    ]
+    kept = [entity for _, entity in views_with_data(PLOTS, names)]
+    assert kept == ["joint", "tracking", "current", "torque"]
+    for entity in LEGEND_CORNERS:
+        assert _legend(entity) is not None
+    assert _legend("sensor") is None

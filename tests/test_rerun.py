@@ -85,8 +85,9 @@ def test_geometry_is_logged_once_and_bodies_move_with_the_joint(wall_run):
 def test_blueprint_is_stored(wall_run):
     recording, _ = wall_run
     views = {p for p in recording["__blueprint__"] if p.startswith("/view/")}
-    # Seven time-series views, the 3D view and the run document (each with its contents).
-    assert len({v.split("/")[2] for v in views}) == 9
+    # Six time-series views (the seventh, a moving environment's, is left out: the wall does
+    # not move), the 3D view and the run document (each with its contents).
+    assert len({v.split("/")[2] for v in views}) == 8
 
 
 def test_user_scene_geometry_includes_meshes(tmp_path):

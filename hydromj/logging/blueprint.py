@@ -59,6 +59,19 @@ ARM_PLOTS = (
 )
 """The views of a run of an arm under its impedance controller (:mod:`hydromj.sim.arm_run`)."""
 
+LEGEND_CORNERS = {
+    "joint": "LeftTop",
+    "tracking": "RightTop",
+    "current": "RightTop",
+    "pressure": "RightBottom",
+    "load_pressure": "RightBottom",
+    "torque": "RightTop",
+}
+"""Where each view's legend sits: the corner the paper's runs leave emptiest (the angle's
+curves rise from the bottom left and settle on the right, the torque settles low; the
+currents and the pressures keep to a band), so the legend covers as little of the curves as
+Rerun's corners allow. A view not named here puts it where Rerun does."""
+
 VIEWS = {
     "elbow": PLOTS,
     "circuit": CIRCUIT_PLOTS,
@@ -82,6 +95,13 @@ VIDEO = "video"
 """The entity of a run's rendered video (:mod:`hydromj.logging.video`)."""
 
 
+def _legend(entity: str) -> rrb.PlotLegend | None:
+    corner = LEGEND_CORNERS.get(entity)
+    if corner is None:
+        return None
+    return rrb.PlotLegend(corner=getattr(rrb.components.Corner2D, corner), visible=True)
+
+
 def blueprint(
     prefixes: Sequence[str] = ("",),
     plots: Sequence[tuple[str, str]] = PLOTS,
@@ -97,6 +117,7 @@ def blueprint(
             name=title,
             origin="/",
             contents=[f"+ /{join(p, entity)}/**" for p in prefixes],
+            plot_legend=_legend(entity),
         )
         for title, entity in plots
     ]
@@ -119,7 +140,7 @@ def blueprint(
     ]
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Grid(*plots),
+            rrb.Grid(*plots, grid_columns=2),  # wide plots: a legend covers less of them
             rrb.Vertical(
                 *videos,
                 scene,

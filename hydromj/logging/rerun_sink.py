@@ -141,6 +141,23 @@ class RerunRecording:
         self.stream.disconnect()
 
 
+DERIVED_VIEWS = {"tracking": "joint/"}
+"""Views of series the sink derives (θ − reference) and the traces they come from."""
+
+
+def views_with_data(
+    plots: Sequence[tuple[str, str]], names: Sequence[str]
+) -> list[tuple[str, str]]:
+    """The views some trace of the run fills (an elbow pressing a fixed wall has no
+    ``environment/`` to plot: no empty view)."""
+
+    def filled(entity: str) -> bool:
+        source = DERIVED_VIEWS.get(entity, f"{entity}/")
+        return any(name.startswith(source) for name in names)
+
+    return [(title, entity) for title, entity in plots if filled(entity)]
+
+
 class RerunSink:
     """Writes one run into a recording: a path (a recording of its own, optionally also
     streamed to a viewer: ``spawn``, ``connect``) or a shared :class:`RerunRecording`
@@ -183,7 +200,8 @@ class RerunSink:
         target = self._target
         if self._own:
             eye = camera_eye(self.model) if self.model is not None else None
-            recording = RerunRecording(self.path, (self.prefix,), **self._viewer, eye=eye)
+            shown = {**self._viewer, "plots": views_with_data(self._viewer["plots"], names)}
+            recording = RerunRecording(self.path, (self.prefix,), **shown, eye=eye)
         else:
             recording = target
         assert isinstance(recording, RerunRecording)
