@@ -40,7 +40,7 @@ from hydromj.circuit_params import (
     VaneParams,
 )
 from hydromj.control.servo import CylinderServoParams
-from hydromj.errors import ParameterError
+from hydromj.errors import ParameterError, did_you_mean
 from hydromj.model.catalog import resolve_scene
 from hydromj.model.mjcf import scene_digest
 from hydromj.params import RotorParams, check_value, field_names, is_flag, replace_checked
@@ -292,7 +292,8 @@ class MachineSpec:
         unknown = sorted(set(data) - {"kind", "scene", *cls.TABLES})
         if unknown:
             raise ParameterError(
-                f"{kind} run description: unknown key(s) {', '.join(unknown)}; known: kind, "
+                f"{kind} run description: unknown key(s) {', '.join(unknown)}; "
+                f"{did_you_mean(unknown[0], ('kind', 'scene', *cls.TABLES))}known: kind, "
                 f"scene, {', '.join(cls.TABLES)}"
             )
         if not isinstance(data.get("scene"), str):

@@ -439,7 +439,10 @@ class RunSpec:
         known = (*TOP_LEVEL, *GROUP_ORDER, ENVIRONMENT)
         unknown = [k for k in data if k not in known]
         if unknown:
-            raise ParameterError(f"unknown key(s) {', '.join(unknown)}; known: {', '.join(known)}")
+            raise ParameterError(
+                f"unknown key(s) {', '.join(unknown)}; {did_you_mean(unknown[0], known)}"
+                f"known: {', '.join(known)}"
+            )
         for group in (*GROUP_ORDER, ENVIRONMENT):
             if not isinstance(data.get(group, {}), Mapping):
                 raise ParameterError(f"[{group}] must be a table of NAME = VALUE")

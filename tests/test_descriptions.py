@@ -83,7 +83,7 @@ def test_a_relative_scene_in_a_description_is_read_from_the_files_folder(tmp_pat
     [
         (
             'kind = "circuit"\nscene = "boom_ground"\n[servos]\nposition_gain_a_per_m = 1\n',
-            r"unknown key\(s\) servos; known: kind, scene, run, servo",
+            r"unknown key\(s\) servos; did you mean servo\? known: kind, scene, run, servo",
         ),
         ('kind = "circuit"\nscene = "boom_ground"\n[run]\nduration = 1\n', "run.duration: unknown"),
         ('kind = "circuit"\nscene = "boom_ground"\nrun = 3\n', r"\[run\] must be a table"),

@@ -140,3 +140,16 @@ def test_a_recording_shows_no_empty_view_and_legends_sit_in_their_corners():
     for entity in LEGEND_CORNERS:
         assert _legend(entity) is not None
     assert _legend("sensor") is None
+
+
+def test_a_near_miss_in_a_scene_or_a_run_description_gets_the_nearest_spelling(tmp_path, capsys):
+    scene = (ROOT / "scenes" / "boom_press.xml").read_text(encoding="utf-8")
+    scene = scene.replace('"hydromj:ground"', '"hydromj:groud"')
+    path = tmp_path / "boom.xml"
+    path.write_text(scene.replace("../models", str(ROOT / "models")), encoding="utf-8")
+    assert main(["run", str(path)]) == 2
+    assert "did you mean hydromj:ground" in capsys.readouterr().err
+    spec = tmp_path / "d.toml"
+    spec.write_text('kind = "arm"\nscene = "boom_press"\n[controler]\nspace = "joint"\n')
+    assert main(["run", "--spec", str(spec)]) == 2
+    assert "did you mean controller?" in capsys.readouterr().err

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 import mujoco
 
 from hydromj.control.arm_controller import TASK_AXES
-from hydromj.errors import SceneError
+from hydromj.errors import SceneError, did_you_mean
 from hydromj.model.mjcf import ARM_TEXT, turned_joints
 
 CONTROLLER_GROUPS = ("joint", "task", "feedback", "kinematics")
@@ -37,10 +37,11 @@ def check_custom_names(model: mujoco.MjModel, claims: Sequence[str], scene: str)
             name = mujoco.mj_id2name(model, kind, i) or ""
             if name.startswith(CUSTOM_PREFIX) and not any(p.fullmatch(name) for p in patterns):
                 tag = "numeric" if kind == mujoco.mjtObj.mjOBJ_NUMERIC else "text"
-                readable = ", ".join(claim.replace("[^:]+", "FIELD") for claim in claims)
+                readable = [claim.replace("[^:]+", "FIELD") for claim in claims]
+                plain = [claim for claim in claims if re.escape(claim) == claim]
                 raise SceneError(
-                    f'scene {scene}: <{tag} name="{name}"> names nothing hydromj reads here '
-                    f"(this scene takes {readable})"
+                    f'scene {scene}: <{tag} name="{name}"> names nothing hydromj reads here; '
+                    f"{did_you_mean(name, plain)}(this scene takes {', '.join(readable)})"
                 )
 
 
