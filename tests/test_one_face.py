@@ -153,3 +153,47 @@ def test_a_near_miss_in_a_scene_or_a_run_description_gets_the_nearest_spelling(t
     spec.write_text('kind = "arm"\nscene = "boom_press"\n[controler]\nspace = "joint"\n')
     assert main(["run", "--spec", str(spec)]) == 2
     assert "did you mean controller?" in capsys.readouterr().err
+
+
+def test_a_parameters_label_gives_the_unit_its_field_declares():
+    """The maps name a swept field's unit from its name's SI suffix: for every field the
+    parameter sets declare (param()'s unit), the label's unit is that one (a pressure shown
+    in bar), so a suffix the table lacks cannot label an axis wrong in silence."""
+    import dataclasses
+    import importlib
+
+    from hydromj.display import parameter_label
+
+    modules = [
+        "hydromj.params",
+        "hydromj.circuit_params",
+        "hydromj.arm_params",
+        "hydromj.environments.ground",
+        "hydromj.environments.wall",
+        "hydromj.environments.spring_paddle",
+        "hydromj.environments.swaying_pole",
+        "hydromj.environments.brittle_roof",
+        "hydromj.control.impedance_filter",
+        "hydromj.control.task_space",
+        "hydromj.control.arm_controller",
+        "hydromj.control.feedback",
+        "hydromj.control.trajectories",
+        "hydromj.control.pd_servo",
+        "hydromj.control.servo",
+        "hydromj.control.cylinder_model",
+        "hydromj.control.reduced_model",
+    ]
+    checked = 0
+    for module in modules:
+        for cls in vars(importlib.import_module(module)).values():
+            if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)):
+                continue
+            for field in dataclasses.fields(cls):
+                unit = field.metadata.get("unit")
+                if not unit or field.metadata.get("flag"):
+                    continue
+                declared = unit.replace("^3", "³").replace("^2", "²")
+                shown_as = parameter_label(f"group.{field.name}")[0].rsplit("[", 1)[1][:-1]
+                assert shown_as == ("bar" if declared == "Pa" else declared), (cls, field.name)
+                checked += 1
+    assert checked > 100

@@ -40,7 +40,6 @@ The task space is the arm's pitch plane: every hinge turns about ±y.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 from pathlib import Path
 
 import mujoco
@@ -49,7 +48,7 @@ import numpy as np
 from hydromj.arm_params import SurfaceParams
 from hydromj.control.arm_controller import TASK_AXES, check_space
 from hydromj.environments.ground import GROUNDS, Ground
-from hydromj.errors import ParameterError, SceneError
+from hydromj.errors import ParameterError, SceneError, unknown_choice
 from hydromj.model.catalog import resolve_scene
 from hydromj.model.mjcf import custom_numbers, custom_text, turned_joints
 from hydromj.model.vocabulary import ARM_TEXT
@@ -306,12 +305,7 @@ def _ground(model: mujoco.MjModel, scene_name: str) -> Ground | None:
         return None
     name = name.strip()
     if name not in GROUNDS:
-        close = difflib.get_close_matches(name, GROUNDS)
-        hint = f"did you mean {close[0]}? " if close else ""
-        raise SceneError(
-            f"scene {scene_name}: hydromj:ground {name!r} is no ground; {hint}"
-            f"known: {', '.join(GROUNDS)}"
-        )
+        raise SceneError(f"scene {scene_name}: {unknown_choice('hydromj:ground', name, GROUNDS)}")
     try:
         return replace_checked(GROUNDS[name], custom_numbers(model, "hydromj:ground:"))
     except ParameterError as exc:
